@@ -1,14 +1,23 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! IceDEM: discrete element simulation of sea ice loading and breaking against offshore
+//! structures.
+//!
+//! The data flow, one folder per stage:
+//!
+//! ```text
+//! scenario.toml ──parse──▶ scenario::raw ──validate──▶ scenario::Scenario ──build──▶ build::Model
+//! build::Model ──▶ engine::Simulation ──step…──▶ probes ──▶ output (CSV, JSON, DAT, VTK, PNG)
+//! ```
+//!
+//! - [`scenario`]: the TOML file, its schema, validation with located errors.
+//! - [`build`]: particles, bonds and structure meshes from a scenario.
+//! - [`physics`]: the laws (contact, parallel bond, water, sphere–triangle, ice properties),
+//!   pure functions with their unit tests.
+//! - [`engine`]: the CPU backend: structure-of-arrays state, cell lists, two-pass
+//!   deterministic force sums, integration.
+//! - [`output`]: result files and plots.
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub mod build;
+pub mod engine;
+pub mod output;
+pub mod physics;
+pub mod scenario;

@@ -1,0 +1,8 @@
+//! Physical laws as pure functions of plain data, each with its unit tests (SPEC §2).
+
+pub mod bond;
+pub mod contact;
+pub mod ice_properties;
+pub mod timestep;
+pub mod triangle;
+pub mod water;

@@ -1,0 +1,6 @@
+//! The scenario file: raw serde types, validation, schema and key reference.
+
+pub mod model;
+pub mod raw;
+
+pub use model::*;

@@ -1,0 +1,180 @@
+//! The validated scenario: every value checked, every default filled in, SI units, no
+//! `Option`s and no strings the physics has to interpret. Built by [`super::validate`].
+
+pub use super::raw::{ConeDirection, Packing};
+use glam::DVec3;
+
+/// A checked, defaulted scenario: what the builders and the engine take.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Free-text title [-].
+    pub title: String,
+    /// Ice properties (given and derived) and the ice body.
+    pub ice: Ice,
+    /// Water and gravity.
+    pub water: Water,
+    /// The structure.
+    pub structure: Structure,
+    /// Element (micro) parameters.
+    pub element: Element,
+    /// Run controls.
+    pub run: Run,
+}
+
+/// Where the ice strength came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StrengthSource {
+    /// Temperature and salinity were given; strengths derived.
+    PhysicalProperties,
+    /// Strengths were given; brine volume derived by inverting Timco & O'Brien (1994).
+    Strengths,
+}
+
+/// Ice properties, given and derived (SPEC §1.1, §2.2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ice {
+    /// Ice density ρi [kg/m³].
+    pub density: f64,
+    /// Ice temperature T [°C]; `None` when the strengths were given instead.
+    pub temperature_c: Option<f64>,
+    /// Ice salinity S [‰]; `None` when the strengths were given instead.
+    pub salinity_ppt: Option<f64>,
+    /// Brine volume νb as a fraction [-] (SPEC 15 gives it in ‰; this is ‰/1000).
+    pub brine_volume: f64,
+    /// Strength reduction factor β = exp(−4.29·√νb) [-] (SPEC 14).
+    pub beta: f64,
+    /// Flexural strength σf [Pa] (given, or Timco & O'Brien 1994).
+    pub flexural_strength: f64,
+    /// Uniaxial compressive strength σc [Pa] (given, or Timco & Frederking 1990).
+    pub compressive_strength: f64,
+    /// Strain rate used in the compressive-strength relation [1/s].
+    pub strain_rate: f64,
+    /// Which set the user gave.
+    pub source: StrengthSource,
+    /// The level ice sheet.
+    pub level: LevelIce,
+}
+
+/// A level ice sheet (SPEC §1.1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelIce {
+    /// Length along x [m].
+    pub length: f64,
+    /// Width along y [m].
+    pub width: f64,
+    /// Thickness h [m].
+    pub thickness: f64,
+    /// Particle diameter d [m].
+    pub particle_diameter: f64,
+    /// Lattice packing.
+    pub packing: Packing,
+    /// Corner with the smallest x and y, [x, y] [m].
+    pub position: [f64; 2],
+    /// Drift velocity V [m/s].
+    pub velocity: DVec3,
+    /// Boundary stiffness ratio Kb/Kn [-].
+    pub kb_kn: f64,
+}
+
+/// Water and gravity (SPEC §2.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Water {
+    /// Seawater density ρw [kg/m³].
+    pub density: f64,
+    /// Gravitational acceleration g [m/s²].
+    pub gravity: f64,
+    /// Current velocity, uniform in depth [m/s].
+    pub current: DVec3,
+}
+
+/// Shape of a structure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// Vertical cylinder standing on the reference point.
+    Cylinder {
+        /// Radius R [m].
+        radius: f64,
+        /// Height H [m].
+        height: f64,
+    },
+    /// Ice-breaking cone on a shaft.
+    Cone {
+        /// Breaking direction.
+        direction: ConeDirection,
+        /// Diameter at z = 0 [m] (widest diameter for upward-downward).
+        waterline_diameter: f64,
+        /// Cone angle from the horizontal α [rad].
+        angle: f64,
+        /// Height of each conical part [m].
+        cone_height: f64,
+        /// Shaft (neck) diameter [m].
+        shaft_diameter: f64,
+        /// Shaft (neck) height above the cone [m].
+        shaft_height: f64,
+    },
+}
+
+/// A fixed structure (SPEC §1.2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Structure {
+    /// Reference point: loads' moments are about it [m].
+    pub position: DVec3,
+    /// Shape and dimensions.
+    pub shape: Shape,
+    /// Facets around the circumference [-].
+    pub segments: u32,
+    /// Particle–structure friction coefficient [-].
+    pub friction: f64,
+}
+
+/// Element (micro) parameters (SPEC §1.3), with the bond strengths already reduced by β.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Element {
+    /// Elastic modulus E between particles [Pa].
+    pub youngs_modulus: f64,
+    /// Ks/Kn for contacts and bonds [-].
+    pub stiffness_ratio: f64,
+    /// Particle–particle friction μ [-].
+    pub friction: f64,
+    /// Particle–particle restitution e [-].
+    pub restitution: f64,
+    /// Particle–structure restitution [-].
+    pub structure_restitution: f64,
+    /// Drag coefficient Cd [-].
+    pub drag_coefficient: f64,
+    /// Added-mass coefficient Cm [-].
+    pub added_mass_coefficient: f64,
+    /// Rotational water drag coefficient [-].
+    pub rotational_drag_coefficient: f64,
+    /// σb,max [Pa].
+    pub bond_tensile_strength_max: f64,
+    /// τb,max [Pa].
+    pub bond_shear_strength_max: f64,
+    /// Bond tensile strength σb = β·σb,max [Pa] (SPEC 13).
+    pub bond_tensile_strength: f64,
+    /// Bond shear strength τb = β·τb,max [Pa].
+    pub bond_shear_strength: f64,
+    /// Bond radius multiplier λ [-].
+    pub bond_radius_multiplier: f64,
+    /// Damping ratio of bond springs [-].
+    pub bond_damping_ratio: f64,
+}
+
+/// Run controls.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Simulated time [s].
+    pub duration: f64,
+    /// Fixed time step [s], or `None` for the automatic step Tbc/divisor.
+    pub time_step: Option<f64>,
+    /// Divisor of Tbc for the automatic step [-].
+    pub time_step_divisor: f64,
+    /// Interval between time-history rows [s].
+    pub output_interval: f64,
+    /// Interval between animation frames [s].
+    pub frame_interval: f64,
+    /// Verlet skin as a fraction of the largest diameter [-].
+    pub skin: f64,
+    /// Random seed [-].
+    pub seed: u64,
+}

@@ -1,0 +1,261 @@
+//! The scenario file as written by the user: serde types that mirror the TOML one to one.
+//!
+//! Every optional key is an `Option`; [`super::validate`] turns these into the checked,
+//! defaulted [`super::Scenario`] that the rest of the program takes. The doc comments here are
+//! the single source of the key reference (`docs/scenario-reference.md`) and of the JSON
+//! Schema printed by `icedem schema`: the first line names the quantity with its unit in
+//! brackets, later lines give the default and the rule.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// An IceDEM scenario: the ice, the water, the structure, the element (micro) parameters and
+/// the run controls.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    /// Scenario format version [-]. This program reads version 1.
+    pub version: u32,
+    /// Free text shown in summaries and plot titles [-].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// Sea ice: physical properties and strengths, and the ice body.
+    pub ice: RawIce,
+    /// Sea water, gravity and current. Defaults to still sea water of 1025 kg/m³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water: Option<RawWater>,
+    /// The offshore structure the ice acts on.
+    pub structure: RawStructure,
+    /// Element (micro) parameters of the bonded particles. Every key has a default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub element: Option<RawElement>,
+    /// Run controls: duration, time step, output intervals, seed.
+    pub run: RawRun,
+}
+
+/// Sea-ice properties. Give either the physical properties (`temperature_c` and
+/// `salinity_ppt`) or the strengths (`flexural_strength`, optionally `compressive_strength`);
+/// the other set is derived and shown by `icedem check`.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawIce {
+    /// Ice density ρi [kg/m³]. Default 900; must lie in 800..=1000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Ice temperature T [°C]. Brine volume (SPEC 15) is valid for -22.9 ≤ T ≤ -0.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature_c: Option<f64>,
+    /// Ice salinity S [‰]. Must lie in 0..=40.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub salinity_ppt: Option<f64>,
+    /// Flexural strength σf [Pa]. Give instead of temperature and salinity; the brine volume
+    /// is then derived by inverting Timco & O'Brien (1994). Must lie in 0.05e6..=1.76e6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexural_strength: Option<f64>,
+    /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the
+    /// brine volume (Timco & Frederking 1990) when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compressive_strength: Option<f64>,
+    /// Nominal strain rate for the compressive-strength relation [1/s]. Default 1e-3; must
+    /// lie in 1e-8..=1e-1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strain_rate: Option<f64>,
+    /// A level ice sheet.
+    pub level: RawLevelIce,
+}
+
+/// Lattice packing of the particles in a level ice sheet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Packing {
+    /// Simple cubic lattice: 6 bonded neighbours per interior particle.
+    Cubic,
+    /// Hexagonal close packing (ABAB layers): 12 bonded neighbours per interior particle.
+    Hexagonal,
+}
+
+/// A level ice sheet: a rectangular bonded plate floating at its hydrostatic draft.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawLevelIce {
+    /// Sheet length along x [m]. Must be > 0.
+    pub length: f64,
+    /// Sheet width along y [m]. Must be > 0.
+    pub width: f64,
+    /// Ice thickness h [m]. Must be > 0 and at least one particle diameter.
+    pub thickness: f64,
+    /// Particle diameter d [m]. Must be > 0.
+    pub particle_diameter: f64,
+    /// Lattice packing: "cubic" or "hexagonal". Default "cubic".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<Packing>,
+    /// Corner of the sheet with the smallest x and y, [x, y] [m]. The sheet is placed at its
+    /// floating draft in z.
+    pub position: [f64; 2],
+    /// Drift velocity V of the ice, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Boundary stiffness ratio Kb/Kn [-]: 0 is a finite free sheet, 1 an infinite sheet whose
+    /// far edges (all but the leading edge) are tied horizontally to anchors moving at V.
+    /// Default 0; must lie in 0..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kb_kn: Option<f64>,
+}
+
+/// Sea water and gravity.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawWater {
+    /// Seawater density ρw [kg/m³]. Default 1025; must lie in 990..=1100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Gravitational acceleration g [m/s²]. Default 9.80665; must lie in 0..=20.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<f64>,
+    /// Current velocity, uniform in depth, [ux, uy, uz] [m/s]. Default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current: Option<[f64; 3]>,
+}
+
+/// Direction of a cone: which way it breaks the ice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConeDirection {
+    /// Narrows upward; the ice rides up and fails downward in bending.
+    Upward,
+    /// Narrows downward; the ice is pushed down and fails upward in bending.
+    Downward,
+    /// Widest at the waterline: an upward cone above a downward cone (Bohai jacket legs).
+    UpwardDownward,
+}
+
+/// The structure, fixed in place. `kind` selects the shape.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawStructure {
+    /// A vertical cylinder standing on its reference point.
+    Cylinder {
+        /// Reference point: the centre of the cylinder's base, [x, y, z] [m]. Loads' moments
+        /// are taken about it.
+        position: [f64; 3],
+        /// Cylinder radius R [m]. Must be > 0.
+        radius: f64,
+        /// Cylinder height H [m], upward from the base. Must be > 0.
+        height: f64,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<f64>,
+    },
+    /// An ice-breaking cone on a cylindrical shaft.
+    Cone {
+        /// Reference point: the centre of the shaft at its lowest point, [x, y, z] [m].
+        position: [f64; 3],
+        /// "upward", "downward" or "upward-downward".
+        direction: ConeDirection,
+        /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
+        /// diameter, at the waterline). Must be > 0.
+        waterline_diameter: f64,
+        /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
+        angle_deg: f64,
+        /// Height of the conical part [m] (of each part for upward-downward). Must be > 0.
+        cone_height: f64,
+        /// Diameter of the shaft (neck) the cone sits on [m]. Must be > 0 and smaller than the
+        /// cone's diameters.
+        shaft_diameter: f64,
+        /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shaft_height: Option<f64>,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<f64>,
+    },
+}
+
+/// Element (micro) parameters (SPEC §1.3).
+#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawElement {
+    /// Elastic modulus E between particles [Pa]. Default 1e9; must lie in 1e6..=1e11.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus: Option<f64>,
+    /// Ratio of tangential to normal stiffness Ks/Kn [-], for contacts and bonds. Default 0.5;
+    /// must lie in 0.1..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_ratio: Option<f64>,
+    /// Particle–particle friction coefficient μ [-]. Default 0.3; must lie in 0..=2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Particle–particle restitution coefficient e [-]. Default 0.3; must lie in 0.01..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// Particle–structure friction coefficient [-]. Default 0.15; must lie in 0..=2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub structure_friction: Option<f64>,
+    /// Particle–structure restitution coefficient [-]. Default 0.3; must lie in 0.01..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub structure_restitution: Option<f64>,
+    /// Drag coefficient Cd of a particle against the water [-]. Default 1.0; must lie in 0..=5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_coefficient: Option<f64>,
+    /// Added-mass coefficient Cm [-]. Default 0.5; must lie in 0..=2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub added_mass_coefficient: Option<f64>,
+    /// Rotational water drag coefficient [-]: torque = -c·ρw·r⁵·|ω|·ω·(V_sub/V), so free
+    /// pieces do not spin forever. Default 0.5; must lie in 0..=10.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotational_drag_coefficient: Option<f64>,
+    /// Maximum bond tensile strength σb,max [Pa] (SPEC 13: σb = β(νb)·σb,max). Default 1.2e6;
+    /// must lie in 1e3..=1e8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_tensile_strength_max: Option<f64>,
+    /// Maximum bond shear strength τb,max [Pa] (τb = β(νb)·τb,max). Default 2·σb,max; must lie
+    /// in 1e3..=1e8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_shear_strength_max: Option<f64>,
+    /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB). Default 1; must
+    /// lie in 0.1..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_radius_multiplier: Option<f64>,
+    /// Damping ratio of the bond springs [-] (viscous, acts on the relative velocity, not
+    /// counted in the bond stresses). Defaults to ζn of the particle restitution (SPEC 6);
+    /// must lie in 0..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_damping_ratio: Option<f64>,
+}
+
+/// Run controls.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRun {
+    /// Simulated time [s]. Must be > 0; `icedem run --duration` overrides it.
+    pub duration: f64,
+    /// Fixed time step Δt [s]. Default: Tbc / `time_step_divisor` over the stiffest, lightest
+    /// pair (SPEC 7). Must be > 0 and not above the automatic step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_step: Option<f64>,
+    /// Divisor of the binary contact time Tbc for the automatic time step [-]. Default 50;
+    /// must lie in 10..=1000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_step_divisor: Option<f64>,
+    /// Interval between rows of the time-history CSV files [s]; each row holds the mean over
+    /// the interval. Default 0.01; must lie in Δt..=duration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_interval: Option<f64>,
+    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView) [s]. Default 0.1; must
+    /// be > 0. 0 frames are written when it exceeds the duration, except the first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_interval: Option<f64>,
+    /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
+    /// Default 0.2; must lie in 0.01..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
+    /// Random seed [-]. Default 1. The same scenario and seed give the same results.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
