@@ -2,3 +2,7 @@
 //! time integration.
 
 pub mod mesh_grid;
+pub mod neighbors;
+pub mod simulation;
+
+pub use simulation::{BondBreak, Simulation, StageTimes, StepProbe};

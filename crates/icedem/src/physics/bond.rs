@@ -94,22 +94,58 @@ pub fn axial_stiffness(law: &BondLaw, ra: f64, rb: f64) -> f64 {
     law.youngs_modulus / (ra + rb) * BondDisc::new(law.radius_multiplier, ra, rb).area
 }
 
-/// Masses and moments of inertia of the two bonded particles, for the bond damping.
+/// Per-bond constants that depend only on the two particles' sizes and masses: the disc,
+/// the stiffnesses per unit area and the four damping coefficients. Monodisperse ice has one
+/// of these for all its bonds, so the hot loop does no square roots.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BondInertia {
-    /// Reduced mass mA·mB/(mA + mB) [kg].
-    pub mass: f64,
-    /// Reduced moment of inertia IA·IB/(IA + IB) [kg·m²].
-    pub inertia: f64,
+pub struct BondConst {
+    /// The disc geometry.
+    pub disc: BondDisc,
+    /// Normal stiffness per unit area k̄n = E/(rA + rB) [Pa/m].
+    pub kn: f64,
+    /// Shear stiffness per unit area k̄s [Pa/m].
+    pub ks: f64,
+    /// Normal damping [N·s/m].
+    pub cn: f64,
+    /// Shear damping [N·s/m].
+    pub cs: f64,
+    /// Twist damping [N·m·s].
+    pub ct: f64,
+    /// Bending damping [N·m·s].
+    pub cb: f64,
+}
+
+impl BondConst {
+    /// Constants of a bond between particles of radii `ra`, `rb` [m], masses `ma`, `mb` [kg]
+    /// and moments of inertia `ia`, `ib` [kg·m²].
+    pub fn new(law: &BondLaw, ra: f64, rb: f64, ma: f64, mb: f64, ia: f64, ib: f64) -> Self {
+        let disc = BondDisc::new(law.radius_multiplier, ra, rb);
+        let kn = law.youngs_modulus / (ra + rb);
+        let ks = law.stiffness_ratio * kn;
+        let m = ma * mb / (ma + mb);
+        let i = ia * ib / (ia + ib);
+        // Viscous damping of ratio ζ on each of the four springs: c = 2ζ·√(m_red·k).
+        let z2 = 2.0 * law.damping_ratio;
+        BondConst {
+            disc,
+            kn,
+            ks,
+            cn: z2 * (m * kn * disc.area).sqrt(),
+            cs: z2 * (m * ks * disc.area).sqrt(),
+            ct: z2 * (i * ks * disc.polar).sqrt(),
+            cb: z2 * (i * kn * disc.inertia).sqrt(),
+        }
+    }
 }
 
 /// Advances a bond by one step and returns its load on both particles, or the failure mode
 /// if the elastic load reaches the strength (the bond then carries nothing from this step
 /// on). `a`, `b` are the particles at the start of the step; increments use their relative
 /// velocities over `dt` [s].
+#[inline]
 pub fn update_bond(
     law: &BondLaw,
-    inertia: &BondInertia,
+    k: &BondConst,
     state: &mut BondState,
     a: &Body,
     b: &Body,
@@ -118,9 +154,7 @@ pub fn update_bond(
     let d = b.x - a.x;
     let dist = d.length();
     let n = if dist > 0.0 { d / dist } else { DVec3::Z };
-    let disc = BondDisc::new(law.radius_multiplier, a.r, b.r);
-    let kn = law.youngs_modulus / (a.r + b.r); // k̄n [Pa/m]
-    let ks = law.stiffness_ratio * kn; // k̄s [Pa/m]
+    let disc = &k.disc;
 
     // Contact point on the axis, splitting the gap in proportion to the radii.
     let la = dist * a.r / (a.r + b.r);
@@ -149,28 +183,21 @@ pub fn update_bond(
 
     // Incremental elastic update (seed §2.3.1b): ΔF̄n = −k̄n·A·Δun, ΔF̄s = −k̄s·A·Δus,
     // ΔM̄n = −k̄s·J·Δθn, ΔM̄s = −k̄n·I·Δθs (loads on B).
-    state.normal_force -= kn * disc.area * vn * dt;
-    state.shear_force -= ks * disc.area * vt * dt;
-    state.twist_moment -= ks * disc.polar * wn * dt;
-    state.bending_moment -= kn * disc.inertia * wt * dt;
+    state.normal_force -= k.kn * disc.area * vn * dt;
+    state.shear_force -= k.ks * disc.area * vt * dt;
+    state.twist_moment -= k.ks * disc.polar * wn * dt;
+    state.bending_moment -= k.kn * disc.inertia * wt * dt;
 
-    let (sigma, tau) = peak_stresses(&disc, state);
+    let (sigma, tau) = peak_stresses(disc, state);
     let tension_ratio = sigma / law.tensile_strength;
     let shear_ratio = tau / law.shear_strength;
     if tension_ratio >= 1.0 || shear_ratio >= 1.0 {
         return Err(if tension_ratio >= shear_ratio { FailureMode::Tension } else { FailureMode::Shear });
     }
 
-    // Viscous damping of ratio ζ on each of the four springs: c = 2ζ·√(m_red·k).
-    let z2 = 2.0 * law.damping_ratio;
-    let cn = z2 * (inertia.mass * kn * disc.area).sqrt();
-    let cs = z2 * (inertia.mass * ks * disc.area).sqrt();
-    let ct = z2 * (inertia.inertia * ks * disc.polar).sqrt();
-    let cb = z2 * (inertia.inertia * kn * disc.inertia).sqrt();
-
     // Load on B: F̄n pushes B away from A along +n when positive (compression).
-    let force_b = state.normal_force * n + state.shear_force - cn * vn * n - cs * vt;
-    let moment_b = state.twist_moment * n + state.bending_moment - ct * wn * n - cb * wt;
+    let force_b = state.normal_force * n + state.shear_force - k.cn * vn * n - k.cs * vt;
+    let moment_b = state.twist_moment * n + state.bending_moment - k.ct * wn * n - k.cb * wt;
     let torque_b = moment_b + (-lb * n).cross(force_b);
     let torque_a = -moment_b + (la * n).cross(-force_b);
     Ok(PairLoad { force_a: -force_b, torque_a, torque_b })
@@ -205,25 +232,24 @@ mod tests {
     /// breaks; returns the largest elastic stresses seen before the break and the mode.
     fn drive(vb: DVec3, wb: DVec3) -> (f64, f64, BondState, FailureMode) {
         let law = law();
-        let inertia = BondInertia { mass: 1.0, inertia: 1.0 };
+        let k = BondConst::new(&law, R, R, 1.0, 1.0, 1.0, 1.0);
         let disc = BondDisc::new(1.0, R, R);
-        let (a, mut b) = pair(vb, wb);
+        let (a, b) = pair(vb, wb);
         let mut s = BondState::default();
         let dt = 1e-7;
         let (mut smax, mut tmax) = (0.0f64, 0.0f64);
         let mut last = s;
         for _ in 0..10_000_000 {
-            match update_bond(&law, &inertia, &mut s, &a, &b, dt) {
+            match update_bond(&law, &k, &mut s, &a, &b, dt) {
                 Ok(_) => {
                     let (sg, t) = peak_stresses(&disc, &s);
                     smax = smax.max(sg);
                     tmax = tmax.max(t);
                     last = s;
                 }
+                // Small motions: the geometry stays fixed, the increments come from velocities.
                 Err(mode) => return (smax, tmax, last, mode),
             }
-            // Only small motions: keep the geometry fixed, the increments come from velocities.
-            b.x += DVec3::ZERO;
         }
         panic!("bond never broke");
     }
@@ -269,11 +295,11 @@ mod tests {
     #[test]
     fn compression_does_not_break_a_bond() {
         let law = law();
-        let inertia = BondInertia { mass: 1.0, inertia: 1.0 };
+        let k = BondConst::new(&law, R, R, 1.0, 1.0, 1.0, 1.0);
         let (a, b) = pair(DVec3::new(-1.0, 0.0, 0.0), DVec3::ZERO);
         let mut s = BondState::default();
         for _ in 0..10_000 {
-            assert!(update_bond(&law, &inertia, &mut s, &a, &b, 1e-6).is_ok());
+            assert!(update_bond(&law, &k, &mut s, &a, &b, 1e-6).is_ok());
         }
         assert!(s.normal_force > 0.0);
     }
@@ -281,10 +307,10 @@ mod tests {
     #[test]
     fn axial_stiffness_equals_e_a_over_l() {
         let law = law();
-        let inertia = BondInertia { mass: 1.0, inertia: 1.0 };
+        let k = BondConst::new(&law, R, R, 1.0, 1.0, 1.0, 1.0);
         let (a, b) = pair(DVec3::new(1e-3, 0.0, 0.0), DVec3::ZERO);
         let mut s = BondState::default();
-        let load = update_bond(&law, &inertia, &mut s, &a, &b, 1e-3).unwrap();
+        let load = update_bond(&law, &k, &mut s, &a, &b, 1e-3).unwrap();
         // Stretch of 1e-6 m: F = E·πR²/(2R)·δ pulls A towards B (+x).
         let expected = 1e9 * PI * R * R / (2.0 * R) * 1e-6;
         assert!((load.force_a.x - expected).abs() < 1e-9 * expected);
@@ -294,11 +320,11 @@ mod tests {
     #[test]
     fn loads_balance_forces_and_angular_momentum() {
         let law = BondLaw { damping_ratio: 0.3, ..law() };
-        let inertia = BondInertia { mass: 0.3, inertia: 1e-3 };
         let a = Body { x: DVec3::new(0.1, 0.2, 0.3), v: DVec3::new(0.1, -0.2, 0.05), w: DVec3::new(1.0, 2.0, -1.0), r: R };
         let b = Body { x: a.x + DVec3::new(0.06, 0.07, 0.02), v: DVec3::ZERO, w: DVec3::new(-3.0, 0.5, 0.0), r: 0.9 * R };
         let mut s = BondState { normal_force: 10.0, shear_force: DVec3::new(0.0, 3.0, -1.0), twist_moment: 0.1, bending_moment: DVec3::new(0.2, 0.0, 0.1) };
-        let l = update_bond(&law, &inertia, &mut s, &a, &b, 1e-4).unwrap();
+        let k = BondConst::new(&law, a.r, b.r, 0.3, 0.4, 1e-3, 2e-3);
+        let l = update_bond(&law, &k, &mut s, &a, &b, 1e-4).unwrap();
         let total = a.x.cross(l.force_a) + b.x.cross(-l.force_a) + l.torque_a + l.torque_b;
         assert!(total.length() < 1e-9 * (1.0 + l.force_a.length()), "{total}");
     }

@@ -1,0 +1,561 @@
+//! The CPU backend: one [`Simulation`] holds the state of a model in structure-of-arrays
+//! form and advances it step by step.
+//!
+//! One step (the stage names are the `bench` columns too):
+//! 1. `neighbors` — rebuild the contact pair list when a particle has moved half the skin
+//!    since the last build, or a bond broke (its pair becomes a contact).
+//! 2. `contacts` — pass 1a: every candidate pair evaluates its contact law once and writes
+//!    its load into the pair's slot.
+//! 3. `bonds` — pass 1b: every intact bond advances and writes its load into its slot.
+//! 4. `integrate` — pass 2: every particle sums its pair and bond slots in a fixed order,
+//!    adds `water` (gravity, buoyancy, drag, added mass), `structure` contacts and boundary
+//!    springs, and advances. The structure load is the sum over fixed chunks of particles,
+//!    added in chunk order.
+//!
+//! No atomics and no order that depends on scheduling, so any thread count gives the same
+//! bits (DESIGN.md "Deterministic forces without atomics").
+
+use super::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
+use super::neighbors::pairs_within;
+use crate::build::mesh::TriMesh;
+use crate::build::{Anchor, ContactLaw, Model};
+use crate::physics::bond::{update_bond, BondConst, BondLaw, BondState, FailureMode};
+use crate::physics::contact::{contact_force, sphere_contact, Body, PairLoad};
+use crate::physics::integrate::advance;
+use crate::physics::water::{Floater, WaterLaw};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+/// Particles (or pairs) per parallel work item. Fixed, so reductions over chunks are added in
+/// the same order whatever the thread count.
+const CHUNK: usize = 2048;
+
+/// Incidence lists: for particle i, `entries[offsets[i]..offsets[i+1]]` are the slots of its
+/// pairs, each `slot << 1 | (1 if i is the pair's second particle)`, ascending.
+#[derive(Debug, Clone, Default)]
+struct Incidence {
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl Incidence {
+    fn new(n: usize, pairs: &[[u32; 2]]) -> Self {
+        let mut offsets = vec![0u32; n + 1];
+        for p in pairs {
+            offsets[p[0] as usize + 1] += 1;
+            offsets[p[1] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut entries = vec![0u32; 2 * pairs.len()];
+        for (s, p) in pairs.iter().enumerate() {
+            for (side, &i) in p.iter().enumerate() {
+                entries[fill[i as usize] as usize] = (s as u32) << 1 | side as u32;
+                fill[i as usize] += 1;
+            }
+        }
+        Incidence { offsets, entries }
+    }
+
+    #[inline]
+    fn of(&self, i: usize) -> &[u32] {
+        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    fn bytes(&self) -> usize {
+        4 * (self.offsets.capacity() + self.entries.capacity())
+    }
+}
+
+/// Adds the loads of particle i's slots to its force and torque, in slot order.
+#[inline]
+fn sum_slots(inc: &Incidence, loads: &[PairLoad], i: usize, f: &mut DVec3, t: &mut DVec3) {
+    for &e in inc.of(i) {
+        let l = &loads[(e >> 1) as usize];
+        if e & 1 == 0 {
+            *f += l.force_a;
+            *t += l.torque_a;
+        } else {
+            *f -= l.force_a;
+            *t += l.torque_b;
+        }
+    }
+}
+
+/// A bond failure, as recorded in `bond_breaks.csv` and the summary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BondBreak {
+    /// Time of the break [s].
+    pub time: f64,
+    /// Midpoint of the two particles [m].
+    pub position: DVec3,
+    /// The failure mode.
+    pub mode: FailureMode,
+    /// The two particles' ids.
+    pub particles: [u32; 2],
+}
+
+/// What one step measured.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepProbe {
+    /// Ice force on the structure [N] (= −Σ contact forces on the particles).
+    pub force: DVec3,
+    /// Its moment about the structure reference point [N·m].
+    pub moment: DVec3,
+    /// Particle–structure contacts [-].
+    pub structure_contacts: u32,
+    /// Bonds that broke this step [-].
+    pub breaks: u32,
+}
+
+/// Time spent per stage, for `bench`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StageTimes {
+    /// Neighbour list rebuilds.
+    pub neighbors: Duration,
+    /// Pass 1a: particle contacts.
+    pub contacts: Duration,
+    /// Pass 1b: bonds.
+    pub bonds: Duration,
+    /// Pass 2: sums, water, structure, boundary, integration.
+    pub integrate: Duration,
+}
+
+/// State of a running simulation (the CPU backend).
+pub struct Simulation {
+    // Particles (structure of arrays; slot = id in this version, no re-sorting).
+    /// Particle centres [m].
+    pub position: Vec<DVec3>,
+    /// Velocities at the current step [m/s].
+    pub velocity: Vec<DVec3>,
+    velocity_half: Vec<DVec3>,
+    /// Angular velocities at the current step [rad/s].
+    pub omega: Vec<DVec3>,
+    omega_half: Vec<DVec3>,
+    /// Radii [m].
+    pub radius: Vec<f64>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    volume: Vec<f64>,
+    height: Vec<f64>,
+    /// Broken bonds per particle [-].
+    pub broken_bonds: Vec<u32>,
+    anchor_of: Vec<u32>,
+    anchors: Vec<Anchor>,
+    wall_history: Vec<Vec<(u32, DVec3)>>,
+
+    // Bonds.
+    bond_pair: Vec<[u32; 2]>,
+    bond_state: Vec<BondState>,
+    bond_intact: Vec<bool>,
+    bond_class: Vec<u16>,
+    bond_consts: Vec<BondConst>,
+    bond_load: Vec<PairLoad>,
+    bond_inc: Incidence,
+    intact_bonds: usize,
+
+    // Contacts.
+    pairs: Vec<[u32; 2]>,
+    pair_spring: Vec<DVec3>,
+    pair_load: Vec<PairLoad>,
+    pair_inc: Incidence,
+    reference: Vec<DVec3>,
+    rebuild: bool,
+    skin: f64,
+
+    // Structure.
+    mesh: TriMesh,
+    grid: MeshGrid,
+    structure_reference: DVec3,
+
+    // Laws.
+    contact: ContactLaw,
+    bond: BondLaw,
+    water: WaterLaw,
+    /// Time step Δt [s].
+    pub dt: f64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken [-].
+    pub step: u64,
+    /// Breaks by tension and by shear so far [-].
+    pub broken_by_mode: [u64; 2],
+    /// Breaks not yet taken by [`Simulation::take_breaks`].
+    breaks: Vec<BondBreak>,
+    /// Wall time per stage.
+    pub stage_times: StageTimes,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+}
+
+impl Simulation {
+    /// Loads a model into a simulation that runs on `threads` threads (0: all cores).
+    pub fn new(model: &Model, threads: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+        let pool = std::sync::Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build()?);
+        let n = model.particles.len();
+        let p = &model.particles;
+        let mut anchor_of = vec![u32::MAX; n];
+        for (a, anchor) in model.anchors.iter().enumerate() {
+            anchor_of[anchor.particle as usize] = a as u32;
+        }
+        // One set of bond constants per distinct pair of particle kinds.
+        let mut classes: HashMap<[u64; 6], u16> = HashMap::new();
+        let mut bond_consts = Vec::new();
+        let bond_class = model
+            .bonds
+            .iter()
+            .map(|&[a, b]| {
+                let (pa, pb) = (&p[a as usize], &p[b as usize]);
+                let key = [pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia].map(f64::to_bits);
+                *classes.entry(key).or_insert_with(|| {
+                    bond_consts.push(BondConst::new(&model.bond, pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia));
+                    (bond_consts.len() - 1) as u16
+                })
+            })
+            .collect();
+        let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
+        let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max);
+        Ok(Simulation {
+            position: p.iter().map(|q| q.position).collect(),
+            velocity: p.iter().map(|q| q.velocity).collect(),
+            velocity_half: p.iter().map(|q| q.velocity).collect(),
+            omega: vec![DVec3::ZERO; n],
+            omega_half: vec![DVec3::ZERO; n],
+            radius: p.iter().map(|q| q.radius).collect(),
+            mass: p.iter().map(|q| q.mass).collect(),
+            inertia: p.iter().map(|q| q.inertia).collect(),
+            volume: p.iter().map(|q| q.volume).collect(),
+            height: p.iter().map(|q| q.height).collect(),
+            broken_bonds: vec![0; n],
+            anchor_of,
+            anchors: model.anchors.clone(),
+            wall_history: vec![Vec::new(); n],
+            bond_pair: model.bonds.clone(),
+            bond_state: vec![BondState::default(); model.bonds.len()],
+            bond_intact: vec![true; model.bonds.len()],
+            bond_class,
+            bond_consts,
+            bond_load: vec![PairLoad::default(); model.bonds.len()],
+            bond_inc: Incidence::new(n, &model.bonds),
+            intact_bonds: model.bonds.len(),
+            pairs: Vec::new(),
+            pair_spring: Vec::new(),
+            pair_load: Vec::new(),
+            pair_inc: Incidence::new(n, &[]),
+            reference: p.iter().map(|q| q.position).collect(),
+            rebuild: true,
+            skin: model.skin,
+            mesh: model.mesh.clone(),
+            grid,
+            structure_reference: model.structure_reference,
+            contact: model.contact,
+            bond: model.bond,
+            water: model.water,
+            dt: model.dt,
+            time: 0.0,
+            step: 0,
+            broken_by_mode: [0, 0],
+            breaks: Vec::new(),
+            stage_times: StageTimes::default(),
+            pool,
+        })
+    }
+
+    /// Number of particles [-].
+    pub fn particle_count(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Number of bonds at the start [-].
+    pub fn bond_count(&self) -> usize {
+        self.bond_pair.len()
+    }
+
+    /// Number of intact bonds [-].
+    pub fn intact_bonds(&self) -> usize {
+        self.intact_bonds
+    }
+
+    /// The structure mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// Bond failures since the last call, in the order they happened (bond order within a
+    /// step).
+    pub fn take_breaks(&mut self) -> Vec<BondBreak> {
+        std::mem::take(&mut self.breaks)
+    }
+
+    /// Memory held by the state [bytes].
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let n = self.position.capacity();
+        // position, velocity, velocity_half, omega, omega_half, reference; radius, mass,
+        // inertia, volume, height; broken_bonds, anchor_of; the wall-history list header.
+        let per_particle = 6 * size_of::<DVec3>() + 5 * size_of::<f64>() + 2 * size_of::<u32>() + size_of::<Vec<(u32, DVec3)>>();
+        let wall: usize = self.wall_history.iter().map(|h| h.capacity() * size_of::<(u32, DVec3)>()).sum();
+        let b = self.bond_pair.capacity();
+        let per_bond = size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
+        let c = self.pairs.capacity();
+        let per_pair = size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>();
+        n * per_particle + wall + b * per_bond + c * per_pair + self.bond_inc.bytes() + self.pair_inc.bytes()
+    }
+
+    /// Advances `n` steps and calls `probe` after each one.
+    pub fn run(&mut self, n: u64, mut probe: impl FnMut(&Simulation, &StepProbe) + Send) {
+        let pool = self.pool.clone();
+        pool.install(|| {
+            for _ in 0..n {
+                let p = self.step_inner();
+                probe(self, &p);
+            }
+        });
+    }
+
+    /// Threads this simulation runs on [-].
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Advances one step and returns what it measured.
+    pub fn step_once(&mut self) -> StepProbe {
+        let pool = self.pool.clone();
+        pool.install(|| self.step_inner())
+    }
+
+    fn step_inner(&mut self) -> StepProbe {
+        let t0 = Instant::now();
+        if self.rebuild {
+            self.rebuild_pairs();
+        }
+        let t1 = Instant::now();
+        self.compute_contacts();
+        let t2 = Instant::now();
+        let breaks = self.compute_bonds();
+        let t3 = Instant::now();
+        let probe = self.integrate(breaks);
+        let t4 = Instant::now();
+        self.stage_times.neighbors += t1 - t0;
+        self.stage_times.contacts += t2 - t1;
+        self.stage_times.bonds += t3 - t2;
+        self.stage_times.integrate += t4 - t3;
+        probe
+    }
+
+    fn body(&self, i: usize) -> Body {
+        Body { x: self.position[i], v: self.velocity[i], w: self.omega[i], r: self.radius[i] }
+    }
+
+    fn rebuild_pairs(&mut self) {
+        let bond_inc = &self.bond_inc;
+        let bond_pair = &self.bond_pair;
+        let bond_intact = &self.bond_intact;
+        // Pairs held by an intact bond interact through the bond only (SPEC §2.2: contact
+        // takes over after the bond breaks).
+        let new_pairs = pairs_within(&self.position, &self.radius, self.skin, |i, j| {
+            !bond_inc.of(i as usize).iter().any(|&e| {
+                let b = (e >> 1) as usize;
+                bond_intact[b] && bond_pair[b][0] == i && bond_pair[b][1] == j
+            })
+        });
+        // Carry each surviving pair's tangential spring over (both lists are sorted).
+        let mut springs = vec![DVec3::ZERO; new_pairs.len()];
+        let mut k = 0;
+        for (s, p) in new_pairs.iter().enumerate() {
+            while k < self.pairs.len() && self.pairs[k] < *p {
+                k += 1;
+            }
+            if k < self.pairs.len() && self.pairs[k] == *p {
+                springs[s] = self.pair_spring[k];
+            }
+        }
+        self.pair_inc = Incidence::new(self.position.len(), &new_pairs);
+        self.pair_load = vec![PairLoad::default(); new_pairs.len()];
+        self.pairs = new_pairs;
+        self.pair_spring = springs;
+        self.reference.copy_from_slice(&self.position);
+        self.rebuild = false;
+    }
+
+    fn compute_contacts(&mut self) {
+        let (dt, law) = (self.dt, self.contact);
+        let mut loads = std::mem::take(&mut self.pair_load);
+        let mut springs = std::mem::take(&mut self.pair_spring);
+        let this = &*self;
+        loads.par_iter_mut().zip(springs.par_iter_mut()).enumerate().with_min_len(CHUNK).for_each(|(s, (load, spring))| {
+            let [a, b] = this.pairs[s];
+            let (a, b) = (a as usize, b as usize);
+            let params = law.pair(this.radius[a], this.radius[b], this.mass[a], this.mass[b]);
+            match sphere_contact(&params, &this.body(a), &this.body(b), spring, dt) {
+                Some(l) => *load = l,
+                None => {
+                    *load = PairLoad::default();
+                    *spring = DVec3::ZERO;
+                }
+            }
+        });
+        self.pair_load = loads;
+        self.pair_spring = springs;
+    }
+
+    /// Pass 1b. Returns the bonds that broke this step, ascending.
+    fn compute_bonds(&mut self) -> Vec<(u32, FailureMode)> {
+        let dt = self.dt;
+        let mut loads = std::mem::take(&mut self.bond_load);
+        let mut states = std::mem::take(&mut self.bond_state);
+        let this = &*self;
+        let broken: Vec<Vec<(u32, FailureMode)>> = loads
+            .par_chunks_mut(CHUNK)
+            .zip(states.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, (loads, states))| {
+                let mut broken = Vec::new();
+                for (k, (load, state)) in loads.iter_mut().zip(states.iter_mut()).enumerate() {
+                    let b = c * CHUNK + k;
+                    if !this.bond_intact[b] {
+                        continue;
+                    }
+                    let [i, j] = this.bond_pair[b];
+                    let konst = &this.bond_consts[this.bond_class[b] as usize];
+                    match update_bond(&this.bond, konst, state, &this.body(i as usize), &this.body(j as usize), dt) {
+                        Ok(l) => *load = l,
+                        Err(mode) => {
+                            *load = PairLoad::default();
+                            broken.push((b as u32, mode));
+                        }
+                    }
+                }
+                broken
+            })
+            .collect();
+        self.bond_load = loads;
+        self.bond_state = states;
+        let broken = broken.concat();
+        for &(b, mode) in &broken {
+            let [i, j] = self.bond_pair[b as usize];
+            self.bond_intact[b as usize] = false;
+            self.intact_bonds -= 1;
+            self.broken_bonds[i as usize] += 1;
+            self.broken_bonds[j as usize] += 1;
+            self.broken_by_mode[(mode == FailureMode::Shear) as usize] += 1;
+            self.breaks.push(BondBreak {
+                time: self.time,
+                position: 0.5 * (self.position[i as usize] + self.position[j as usize]),
+                mode,
+                particles: [i, j],
+            });
+        }
+        if !broken.is_empty() {
+            self.rebuild = true;
+        }
+        broken
+    }
+
+    /// Pass 2: per-particle sums, water, structure, boundary springs and integration.
+    fn integrate(&mut self, broken: Vec<(u32, FailureMode)>) -> StepProbe {
+        let (dt, time) = (self.dt, self.time);
+        let n = self.position.len();
+        let mut position = std::mem::take(&mut self.position);
+        let mut velocity = std::mem::take(&mut self.velocity);
+        let mut velocity_half = std::mem::take(&mut self.velocity_half);
+        let mut omega = std::mem::take(&mut self.omega);
+        let mut omega_half = std::mem::take(&mut self.omega_half);
+        let mut history = std::mem::take(&mut self.wall_history);
+        let this = &*self;
+        struct ChunkSum {
+            force: DVec3,
+            moment: DVec3,
+            contacts: u32,
+            max_move2: f64,
+        }
+        let sums: Vec<ChunkSum> = position
+            .par_chunks_mut(CHUNK)
+            .zip(velocity.par_chunks_mut(CHUNK))
+            .zip(velocity_half.par_chunks_mut(CHUNK))
+            .zip(omega.par_chunks_mut(CHUNK))
+            .zip(omega_half.par_chunks_mut(CHUNK))
+            .zip(history.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, (((((x, v), vh), w), wh), hist))| {
+                let mut sum = ChunkSum { force: DVec3::ZERO, moment: DVec3::ZERO, contacts: 0, max_move2: 0.0 };
+                let mut found: Vec<MeshContact> = Vec::new();
+                for k in 0..x.len() {
+                    let i = c * CHUNK + k;
+                    let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+                    sum_slots(&this.pair_inc, &this.pair_load, i, &mut f, &mut t);
+                    sum_slots(&this.bond_inc, &this.bond_load, i, &mut f, &mut t);
+                    let r = this.radius[i];
+                    let m = this.mass[i];
+
+                    // Water and gravity.
+                    let floater = Floater { z: x[k].z, radius: r, volume: this.volume[i], height: this.height[i], mass: m };
+                    let wl = this.water.load(&floater, v[k], w[k]);
+                    f += wl.force;
+                    t += wl.torque;
+
+                    // Structure contacts, each with its tangential history kept by feature.
+                    sphere_mesh_contacts(&this.mesh, &this.grid, x[k], r, &mut found);
+                    if !found.is_empty() || !hist[k].is_empty() {
+                        let params = this.contact.wall(r, m);
+                        let mut next = Vec::with_capacity(found.len());
+                        for mc in &found {
+                            let mut spring = hist[k].iter().find(|h| h.0 == mc.feature).map_or(DVec3::ZERO, |h| h.1);
+                            let arm = mc.point - x[k];
+                            let v_rel = v[k] + w[k].cross(arm);
+                            let fc = contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, dt);
+                            f += fc;
+                            t += arm.cross(fc);
+                            sum.force -= fc;
+                            sum.moment += (mc.point - this.structure_reference).cross(-fc);
+                            sum.contacts += 1;
+                            next.push((mc.feature, spring));
+                        }
+                        hist[k] = next;
+                    }
+
+                    // Far-edge boundary spring (horizontal only: the far field floats freely).
+                    let a = this.anchor_of[i];
+                    if a != u32::MAX {
+                        let an = &this.anchors[a as usize];
+                        let mut d = x[k] - (an.origin + an.velocity * time);
+                        let mut dv = v[k] - an.velocity;
+                        d.z = 0.0;
+                        dv.z = 0.0;
+                        f += -an.stiffness * d - an.damping * dv;
+                    }
+
+                    advance(&mut x[k], &mut vh[k], &mut v[k], f / (m + wl.added_mass), dt);
+                    let mut zero = DVec3::ZERO;
+                    advance(&mut zero, &mut wh[k], &mut w[k], t / this.inertia[i], dt);
+                    sum.max_move2 = sum.max_move2.max((x[k] - this.reference[i]).length_squared());
+                }
+                sum
+            })
+            .collect();
+        debug_assert_eq!(n, position.len());
+        self.position = position;
+        self.velocity = velocity;
+        self.velocity_half = velocity_half;
+        self.omega = omega;
+        self.omega_half = omega_half;
+        self.wall_history = history;
+        let mut probe = StepProbe { breaks: broken.len() as u32, ..StepProbe::default() };
+        let mut max_move2 = 0.0f64;
+        for s in &sums {
+            probe.force += s.force;
+            probe.moment += s.moment;
+            probe.structure_contacts += s.contacts;
+            max_move2 = max_move2.max(s.max_move2);
+        }
+        if max_move2 > 0.25 * self.skin * self.skin {
+            self.rebuild = true;
+        }
+        self.time += dt;
+        self.step += 1;
+        probe
+    }
+}
