@@ -588,7 +588,11 @@ mod tests {
             let m = revolve(&[(3.0, 0.0), (3.0, 4.0), (3.0, 10.0)], 16, DVec3::new(5.0, 5.0, 0.0)).expect("prism");
             let g = MeshGrid::new(&m, 0.8, 0.5).expect("grid");
             let inside = (0..m.triangles.len()).all(|t| (p - m.vertices[m.triangles[t][0] as usize]).dot(m.normals[t]) <= 0.0);
-            prop_assume!(!inside);
+            // Inside points are outside this rule's scope; skipped rather than rejected, since
+            // about a third of the samples fall inside.
+            if inside {
+                return Ok(());
+            }
             let dist = (0..m.triangles.len())
                 .map(|t| { let [a, b, c] = m.triangle_vertices(t); p.distance(closest_point_on_triangle(p, a, b, c).0) })
                 .fold(f64::INFINITY, f64::min);
