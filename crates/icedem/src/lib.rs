@@ -16,6 +16,8 @@
 //!   deterministic force sums, integration.
 //! - [`output`]: result files and plots.
 
+#![allow(rustdoc::broken_intra_doc_links)] // unit brackets like `[m]` in docs are not links
+
 pub mod build;
 pub mod engine;
 pub mod output;

@@ -19,6 +19,9 @@ pub enum BuildError {
     /// The structure mesh is invalid.
     #[error("structure mesh: {0}")]
     Mesh(#[from] MeshError),
+    /// The structure's contact grid could not be built.
+    #[error("structure grid: {0}")]
+    Grid(#[from] crate::engine::mesh_grid::GridError),
     /// A fixed time step larger than the stable automatic one.
     #[error("run.time_step = {given} must not exceed the automatic step Tbc/{divisor} = {auto:.3e} [s]: a larger step is unstable")]
     TimeStepTooLarge {
@@ -240,7 +243,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
 /// Rejects a model whose ice starts in contact with the structure: the first step would
 /// fire those particles off with the full overlap force.
 fn check_initial_overlap(mesh: &TriMesh, positions: &[DVec3], r: f64) -> Result<(), BuildError> {
-    let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r, r);
+    let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r, r)?;
     let mut out = Vec::new();
     let mut first = None;
     let mut count = 0;

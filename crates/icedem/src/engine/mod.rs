@@ -5,4 +5,4 @@ pub mod mesh_grid;
 pub mod neighbors;
 pub mod simulation;
 
-pub use simulation::{BondBreak, Simulation, StageTimes, StepProbe};
+pub use simulation::{BondBreak, EngineError, Simulation, StageTimes, StepProbe};

@@ -32,6 +32,11 @@ use std::time::{Duration, Instant};
 /// the same order whatever the thread count.
 const CHUNK: usize = 2048;
 
+/// Flag: the particle does not move.
+const FIXED: u8 = 1;
+/// Flag: the particle carries an external force.
+const LOADED: u8 = 2;
+
 /// Incidence lists: for particle i, `entries[offsets[i]..offsets[i+1]]` are the slots of its
 /// pairs, each `slot << 1 | (1 if i is the pair's second particle)`, ascending.
 #[derive(Debug, Clone, Default)]
@@ -84,6 +89,17 @@ fn sum_slots(inc: &Incidence, loads: &[PairLoad], i: usize, f: &mut DVec3, t: &m
             *t += l.torque_b;
         }
     }
+}
+
+/// Why a simulation could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// The thread pool could not be created.
+    #[error("thread pool: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// The structure's contact grid could not be built.
+    #[error("structure grid: {0}")]
+    Grid(#[from] super::mesh_grid::GridError),
 }
 
 /// A bond failure, as recorded in `bond_breaks.csv` and the summary.
@@ -146,6 +162,13 @@ pub struct Simulation {
     pub broken_bonds: Vec<u32>,
     anchor_of: Vec<u32>,
     anchors: Vec<Anchor>,
+    /// Per-particle flags: [`FIXED`] holds a particle still, [`LOADED`] marks an entry in
+    /// `external`.
+    flags: Vec<u8>,
+    /// External forces [N], sorted by particle (virtual tests: tip loads, platens).
+    external: Vec<(u32, DVec3)>,
+    /// Cundall local damping coefficient α [-] (0 for dynamics; ~0.7 for static tests).
+    local_damping: f64,
     wall_history: Vec<Vec<(u32, DVec3)>>,
 
     // Bonds.
@@ -193,7 +216,7 @@ pub struct Simulation {
 
 impl Simulation {
     /// Loads a model into a simulation that runs on `threads` threads (0: all cores).
-    pub fn new(model: &Model, threads: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+    pub fn new(model: &Model, threads: usize) -> Result<Self, EngineError> {
         let pool = std::sync::Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build()?);
         let n = model.particles.len();
         let p = &model.particles;
@@ -217,7 +240,7 @@ impl Simulation {
             })
             .collect();
         let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
-        let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max);
+        let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max)?;
         Ok(Simulation {
             position: p.iter().map(|q| q.position).collect(),
             velocity: p.iter().map(|q| q.velocity).collect(),
@@ -232,6 +255,9 @@ impl Simulation {
             broken_bonds: vec![0; n],
             anchor_of,
             anchors: model.anchors.clone(),
+            flags: vec![0; n],
+            external: Vec::new(),
+            local_damping: 0.0,
             wall_history: vec![Vec::new(); n],
             bond_pair: model.bonds.clone(),
             bond_state: vec![BondState::default(); model.bonds.len()],
@@ -262,6 +288,34 @@ impl Simulation {
             stage_times: StageTimes::default(),
             pool,
         })
+    }
+
+    /// Holds particle `i` still (velocity zero, position kept) or releases it.
+    pub fn set_fixed(&mut self, i: usize, fixed: bool) {
+        if fixed {
+            self.flags[i] |= FIXED;
+            self.velocity[i] = DVec3::ZERO;
+            self.velocity_half[i] = DVec3::ZERO;
+            self.omega[i] = DVec3::ZERO;
+            self.omega_half[i] = DVec3::ZERO;
+        } else {
+            self.flags[i] &= !FIXED;
+        }
+    }
+
+    /// Applies a constant external force `force` [N] to particle `i` (replacing any earlier one).
+    pub fn set_external_force(&mut self, i: usize, force: DVec3) {
+        match self.external.binary_search_by_key(&(i as u32), |e| e.0) {
+            Ok(k) => self.external[k].1 = force,
+            Err(k) => self.external.insert(k, (i as u32, force)),
+        }
+        self.flags[i] |= LOADED;
+    }
+
+    /// Sets Cundall's local damping α [-]: each force component is reduced by α·|F| against
+    /// the velocity. A numerical device for static equilibria (virtual tests); 0 for dynamics.
+    pub fn set_local_damping(&mut self, alpha: f64) {
+        self.local_damping = alpha;
     }
 
     /// Number of particles [-].
@@ -528,6 +582,21 @@ impl Simulation {
                         f += -an.stiffness * d - an.damping * dv;
                     }
 
+                    let flags = this.flags[i];
+                    if flags & LOADED != 0 {
+                        if let Ok(e) = this.external.binary_search_by_key(&(i as u32), |e| e.0) {
+                            f += this.external[e].1;
+                        }
+                    }
+                    if flags & FIXED != 0 {
+                        sum.max_move2 = sum.max_move2.max((x[k] - this.reference[i]).length_squared());
+                        continue;
+                    }
+                    if this.local_damping > 0.0 {
+                        let damp = |f: DVec3, v: DVec3| f - this.local_damping * f.abs() * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO);
+                        f = damp(f, vh[k]);
+                        t = damp(t, wh[k]);
+                    }
                     advance(&mut x[k], &mut vh[k], &mut v[k], f / (m + wl.added_mass), dt);
                     let mut zero = DVec3::ZERO;
                     advance(&mut zero, &mut wh[k], &mut w[k], t / this.inertia[i], dt);
