@@ -58,11 +58,6 @@ impl LineReader {
         self.line
     }
 
-    /// The file being read.
-    pub(crate) fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// A parse error at the current line.
     pub(crate) fn error(&self, message: impl Into<String>) -> OutputError {
         self.error_at(self.line, message)

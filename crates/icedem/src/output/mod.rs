@@ -27,7 +27,7 @@ pub mod vtk;
 
 use std::path::PathBuf;
 
-
+pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
 pub use atomic::{write_atomic, PartialFile};
 pub use number::format_f64;
 
