@@ -41,7 +41,8 @@ use super::OutputError;
 pub const MAGIC: &str = "# IceDEM ANIMATION_3D.DAT version 1";
 /// Second line: the particle row columns.
 pub const COLUMNS: &str = "# columns: id x y z diameter u v w wx wy wz custom";
-const UNITS: &str = "# units: x y z diameter [m]; u v w [m/s]; wx wy wz [rad/s]; custom [as chosen]; \
+const UNITS: &str =
+    "# units: x y z diameter [m]; u v w [m/s]; wx wy wz [rad/s]; custom [as chosen]; \
                      triangle nodes are 0-based";
 /// The start every magic line shares, to tell "another version" from "not this format".
 const MAGIC_STEM: &str = "# IceDEM ANIMATION_3D.DAT version ";
@@ -61,10 +62,16 @@ impl AnimationWriter {
     /// Creates `<path>.partial` and writes the header with the structure's `vertices` [m] and
     /// `triangles` (0-based vertex indices; one out of range is refused with `InvalidInput`).
     pub fn create(path: &Path, vertices: &[DVec3], triangles: &[[u32; 3]]) -> io::Result<Self> {
-        if let Some(t) = triangles.iter().position(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
+        if let Some(t) = triangles
+            .iter()
+            .position(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+        {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!("triangle {t} refers past the {} structure nodes", vertices.len()),
+                format!(
+                    "triangle {t} refers past the {} structure nodes",
+                    vertices.len()
+                ),
             ));
         }
         let mut file = PartialFile::create(path)?;
@@ -75,7 +82,11 @@ impl AnimationWriter {
         s.push('\n');
         s.push_str(UNITS);
         s.push('\n');
-        s.push_str(&format!("STRUCTURE NODES={} TRIANGLES={}\n", vertices.len(), triangles.len()));
+        s.push_str(&format!(
+            "STRUCTURE NODES={} TRIANGLES={}\n",
+            vertices.len(),
+            triangles.len()
+        ));
         for v in vertices {
             push_vec3(&mut s, *v);
             s.push('\n');
@@ -84,7 +95,10 @@ impl AnimationWriter {
             s.push_str(&format!("{a} {b} {c}\n"));
         }
         file.write_all(s.as_bytes())?;
-        Ok(Self { file, line: String::with_capacity(512) })
+        Ok(Self {
+            file,
+            line: String::with_capacity(512),
+        })
     }
 
     /// Appends one frame: the `ZONE` line, then one row per particle, `custom` last.
@@ -176,8 +190,12 @@ pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
     }
     if r.text() != MAGIC {
         return Err(match r.text().strip_prefix(MAGIC_STEM) {
-            Some(v) => r.error(format!("unsupported ANIMATION_3D.DAT version {v}: this program reads version 1")),
-            None => r.error(format!("not an IceDEM ANIMATION_3D.DAT file: the first line must be `{MAGIC}`")),
+            Some(v) => r.error(format!(
+                "unsupported ANIMATION_3D.DAT version {v}: this program reads version 1"
+            )),
+            None => r.error(format!(
+                "not an IceDEM ANIMATION_3D.DAT file: the first line must be `{MAGIC}`"
+            )),
         });
     }
     if !r.advance()? || r.text() != COLUMNS {
@@ -185,7 +203,9 @@ pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
     }
     let (n_nodes, n_tris) = loop {
         if !r.advance()? {
-            return Err(r.error_at_end("file ends before the `STRUCTURE NODES=<n> TRIANGLES=<m>` line"));
+            return Err(
+                r.error_at_end("file ends before the `STRUCTURE NODES=<n> TRIANGLES=<m>` line")
+            );
         }
         if r.text().starts_with('#') {
             continue;
@@ -205,14 +225,21 @@ pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
     let mut triangles = Vec::with_capacity(n_tris.min(MAX_PREALLOC));
     for k in 0..n_tris {
         if !r.advance()? {
-            return Err(r.error_at_end(format!("file ends after {k} of {n_tris} structure triangles")));
+            return Err(r.error_at_end(format!(
+                "file ends after {k} of {n_tris} structure triangles"
+            )));
         }
         let f = fields::<3>(r.text(), "triangle `n1 n2 n3`").map_err(|m| r.error(m))?;
         let mut tri = [0u32; 3];
         for (j, (slot, field)) in tri.iter_mut().zip(f).enumerate() {
-            let i: u32 = field.parse().map_err(|_| r.error(format!("n{}: `{field}` is not a node index", j + 1)))?;
+            let i: u32 = field
+                .parse()
+                .map_err(|_| r.error(format!("n{}: `{field}` is not a node index", j + 1)))?;
             if i as usize >= n_nodes {
-                return Err(r.error(format!("n{}: node {i} is out of range (NODES={n_nodes}, 0-based)", j + 1)));
+                return Err(r.error(format!(
+                    "n{}: node {i} is out of range (NODES={n_nodes}, 0-based)",
+                    j + 1
+                )));
             }
             *slot = i;
         }
@@ -240,20 +267,35 @@ pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
                     "file ends after {k} of the N={n} particles of the frame at line {zone_line}: truncated frame"
                 )));
             }
-            let f = fields::<12>(r.text(), "particle row `id x y z diameter u v w wx wy wz custom`")
-                .map_err(|m| r.error(m))?;
-            let id: u32 = f[0].parse().map_err(|_| r.error(format!("id: `{}` is not a particle id", f[0])))?;
+            let f = fields::<12>(
+                r.text(),
+                "particle row `id x y z diameter u v w wx wy wz custom`",
+            )
+            .map_err(|m| r.error(m))?;
+            let id: u32 = f[0]
+                .parse()
+                .map_err(|_| r.error(format!("id: `{}` is not a particle id", f[0])))?;
             let num = |i: usize, name: &str| parse_f64(f[i], name).map_err(|m| r.error(m));
             frame.ids.push(id);
-            frame.positions.push(DVec3::new(num(1, "x")?, num(2, "y")?, num(3, "z")?));
+            frame
+                .positions
+                .push(DVec3::new(num(1, "x")?, num(2, "y")?, num(3, "z")?));
             frame.diameters.push(num(4, "diameter")?);
-            frame.velocities.push(DVec3::new(num(5, "u")?, num(6, "v")?, num(7, "w")?));
-            frame.angular_velocities.push(DVec3::new(num(8, "wx")?, num(9, "wy")?, num(10, "wz")?));
+            frame
+                .velocities
+                .push(DVec3::new(num(5, "u")?, num(6, "v")?, num(7, "w")?));
+            frame
+                .angular_velocities
+                .push(DVec3::new(num(8, "wx")?, num(9, "wy")?, num(10, "wz")?));
             frame.custom.push(num(11, "custom")?);
         }
         frames.push(frame);
     }
-    Ok(Animation { vertices, triangles, frames })
+    Ok(Animation {
+        vertices,
+        triangles,
+        frames,
+    })
 }
 
 /// Splits a line into exactly `N` whitespace-separated fields.
@@ -261,7 +303,9 @@ fn fields<'a, const N: usize>(line: &'a str, what: &str) -> Result<[&'a str; N],
     let mut out = [""; N];
     let mut it = line.split_ascii_whitespace();
     for (i, slot) in out.iter_mut().enumerate() {
-        *slot = it.next().ok_or_else(|| format!("{what}: {i} fields, expected {N}"))?;
+        *slot = it
+            .next()
+            .ok_or_else(|| format!("{what}: {i} fields, expected {N}"))?;
     }
     if it.next().is_some() {
         return Err(format!("{what}: more than {N} fields"));
@@ -270,7 +314,11 @@ fn fields<'a, const N: usize>(line: &'a str, what: &str) -> Result<[&'a str; N],
 }
 
 fn parse_vec3(f: &[&str; 3], names: [&str; 3]) -> Result<DVec3, String> {
-    Ok(DVec3::new(parse_f64(f[0], names[0])?, parse_f64(f[1], names[1])?, parse_f64(f[2], names[2])?))
+    Ok(DVec3::new(
+        parse_f64(f[0], names[0])?,
+        parse_f64(f[1], names[1])?,
+        parse_f64(f[2], names[2])?,
+    ))
 }
 
 /// Parses `STRUCTURE NODES=<n> TRIANGLES=<m>`.
@@ -281,20 +329,30 @@ fn parse_structure_line(line: &str) -> Result<(usize, usize), String> {
         return Err(expected.into());
     }
     let count = |field: &str, key: &str| -> Result<usize, String> {
-        let v = field.strip_prefix(key).ok_or_else(|| expected.to_string())?;
-        v.parse().map_err(|_| format!("{key}: `{v}` is not a count"))
+        let v = field
+            .strip_prefix(key)
+            .ok_or_else(|| expected.to_string())?;
+        v.parse()
+            .map_err(|_| format!("{key}: `{v}` is not a count"))
     };
     Ok((count(f[1], "NODES=")?, count(f[2], "TRIANGLES=")?))
 }
 
 /// Parses `ZONE T="<time>" N=<particles>`.
 fn parse_zone_line(line: &str) -> Result<(f64, usize), String> {
-    let expected = || format!("expected a frame header `ZONE T=\"<time s>\" N=<particles>`, found `{}`", clip(line));
+    let expected = || {
+        format!(
+            "expected a frame header `ZONE T=\"<time s>\" N=<particles>`, found `{}`",
+            clip(line)
+        )
+    };
     let rest = line.strip_prefix("ZONE T=\"").ok_or_else(expected)?;
     let (time, rest) = rest.split_once('"').ok_or_else(expected)?;
     let time = parse_f64(time, "ZONE T")?;
     let n = rest.strip_prefix(" N=").ok_or_else(expected)?;
-    let n = n.parse().map_err(|_| format!("ZONE N: `{n}` is not a particle count"))?;
+    let n = n
+        .parse()
+        .map_err(|_| format!("ZONE N: `{n}` is not a particle count"))?;
     Ok((time, n))
 }
 
@@ -329,7 +387,9 @@ mod tests {
             Owned {
                 time,
                 ids: (0..n).map(|i| 100 + i).collect(),
-                pos: (0..n).map(|i| DVec3::new(f(i, 0.1), -f(i, 1.0 / 3.0), 1e-9 * f(i, 1.0))).collect(),
+                pos: (0..n)
+                    .map(|i| DVec3::new(f(i, 0.1), -f(i, 1.0 / 3.0), 1e-9 * f(i, 1.0)))
+                    .collect(),
                 vel: (0..n).map(|i| DVec3::new(f(i, 2.0), 0.0, -0.0)).collect(),
                 omega: (0..n).map(|i| DVec3::new(1e20, f(i, -7.0), 0.5)).collect(),
                 diam: (0..n).map(|i| 0.2 + f64::from(i) * 1e-3).collect(),
@@ -352,12 +412,15 @@ mod tests {
         }
     }
 
-    const VERTICES: [DVec3; 4] =
-        [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.5, 0.5, 2.0)];
+    const VERTICES: [DVec3; 4] = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(0.5, 0.5, 2.0)];
     const TRIANGLES: [[u32; 3]; 3] = [[0, 1, 3], [1, 2, 3], [2, 0, 3]];
 
     fn write_sample(path: &Path) -> Vec<Owned> {
-        let frames = vec![Owned::sample(0.0, 3), Owned::sample(0.05, 2), Owned::sample(0.1, 0)];
+        let frames = vec![
+            Owned::sample(0.0, 3),
+            Owned::sample(0.05, 2),
+            Owned::sample(0.1, 0),
+        ];
         let mut w = AnimationWriter::create(path, &VERTICES, &TRIANGLES).unwrap();
         for f in &frames {
             w.write_frame(&f.frame()).unwrap();
@@ -368,7 +431,10 @@ mod tests {
     }
 
     fn bits(v: &[DVec3]) -> Vec<u64> {
-        v.iter().flat_map(|p| p.to_array()).map(f64::to_bits).collect()
+        v.iter()
+            .flat_map(|p| p.to_array())
+            .map(f64::to_bits)
+            .collect()
     }
 
     #[test]
@@ -402,7 +468,10 @@ mod tests {
     fn structure_only_file_is_valid() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("a.dat");
-        AnimationWriter::create(&path, &[], &[]).unwrap().finish().unwrap();
+        AnimationWriter::create(&path, &[], &[])
+            .unwrap()
+            .finish()
+            .unwrap();
         let a = read_animation(&path).unwrap();
         assert!(a.vertices.is_empty() && a.triangles.is_empty() && a.frames.is_empty());
     }
@@ -416,7 +485,10 @@ mod tests {
         let mut w = AnimationWriter::create(&path, &VERTICES, &TRIANGLES).unwrap();
         let mut f = Owned::sample(0.0, 2);
         f.custom.pop();
-        assert_eq!(w.write_frame(&f.frame()).unwrap_err().kind(), io::ErrorKind::InvalidInput);
+        assert_eq!(
+            w.write_frame(&f.frame()).unwrap_err().kind(),
+            io::ErrorKind::InvalidInput
+        );
     }
 
     /// Writes the sample, lets `edit` change its lines, and expects a parse error at `line`.
@@ -424,7 +496,11 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("ANIMATION_3D.DAT");
         write_sample(&path);
-        let mut lines: Vec<String> = fs::read_to_string(&path).unwrap().lines().map(String::from).collect();
+        let mut lines: Vec<String> = fs::read_to_string(&path)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
         edit(&mut lines);
         let mut text = lines.join("\n");
         text.push('\n');
@@ -445,34 +521,70 @@ mod tests {
 
     #[test]
     fn rejects_missing_or_wrong_magic() {
-        expect_rejected(|l| { l.remove(0); }, 1, "not an IceDEM ANIMATION_3D.DAT file");
-        expect_rejected(|l| l[0] = "# IceDEM ANIMATION_3D.DAT version 2".into(), 1, "unsupported");
+        expect_rejected(
+            |l| {
+                l.remove(0);
+            },
+            1,
+            "not an IceDEM ANIMATION_3D.DAT file",
+        );
+        expect_rejected(
+            |l| l[0] = "# IceDEM ANIMATION_3D.DAT version 2".into(),
+            1,
+            "unsupported",
+        );
         expect_rejected(|l| l[1] = "# columns: id x y z".into(), 2, "second line");
     }
 
     #[test]
     fn rejects_bad_structure_header() {
-        expect_rejected(|l| l[3] = "STRUCTURE NODES=4".into(), 4, "STRUCTURE NODES=<n> TRIANGLES=<m>");
-        expect_rejected(|l| l[3] = "STRUCTURE NODES=four TRIANGLES=3".into(), 4, "not a count");
+        expect_rejected(
+            |l| l[3] = "STRUCTURE NODES=4".into(),
+            4,
+            "STRUCTURE NODES=<n> TRIANGLES=<m>",
+        );
+        expect_rejected(
+            |l| l[3] = "STRUCTURE NODES=four TRIANGLES=3".into(),
+            4,
+            "not a count",
+        );
     }
 
     #[test]
     fn rejects_wrong_counts() {
         // One node too many declared: the first triangle line is read as a node (3 fields, fine),
         // so the last triangle slot swallows the ZONE line.
-        expect_rejected(|l| l[3] = "STRUCTURE NODES=5 TRIANGLES=3".into(), 12, "n1: `ZONE` is not a node index");
+        expect_rejected(
+            |l| l[3] = "STRUCTURE NODES=5 TRIANGLES=3".into(),
+            12,
+            "n1: `ZONE` is not a node index",
+        );
         // A node line with a missing coordinate.
         expect_rejected(|l| l[5] = "1 0".into(), 6, "2 fields, expected 3");
         // A frame with more particle rows than its N.
-        expect_rejected(|l| l[15] = "ZONE T=\"0.05\" N=1".into(), 18, "expected a frame header");
+        expect_rejected(
+            |l| l[15] = "ZONE T=\"0.05\" N=1".into(),
+            18,
+            "expected a frame header",
+        );
         // A particle row with an extra field.
         expect_rejected(|l| l[12].push_str(" 7"), 13, "more than 12 fields");
     }
 
     #[test]
     fn rejects_truncated_last_frame() {
-        expect_rejected(|l| { l.truncate(17); }, 18, "truncated frame");
-        expect_rejected(|l| l[18] = "ZONE T=\"0.1\" N=1000000000000".into(), 20, "file ends after 0 of the N=1000000000000");
+        expect_rejected(
+            |l| {
+                l.truncate(17);
+            },
+            18,
+            "truncated frame",
+        );
+        expect_rejected(
+            |l| l[18] = "ZONE T=\"0.1\" N=1000000000000".into(),
+            20,
+            "file ends after 0 of the N=1000000000000",
+        );
     }
 
     #[test]
@@ -489,10 +601,26 @@ mod tests {
     #[test]
     fn rejects_bad_numbers() {
         expect_rejected(|l| l[4] = "0 zero 0".into(), 5, "y: `zero` is not a number");
-        expect_rejected(|l| l[12] = l[12].replacen("0.2", "0.2.1", 1), 13, "diameter");
-        expect_rejected(|l| l[12] = l[12].replacen("100", "-100", 1), 13, "id: `-100`");
-        expect_rejected(|l| l[11] = "ZONE T=\"soon\" N=3".into(), 12, "ZONE T: `soon` is not a number");
-        expect_rejected(|l| l[11] = "ZONE T=\"0\" N=-3".into(), 12, "not a particle count");
+        expect_rejected(
+            |l| l[12] = l[12].replacen("0.2", "0.2.1", 1),
+            13,
+            "diameter",
+        );
+        expect_rejected(
+            |l| l[12] = l[12].replacen("100", "-100", 1),
+            13,
+            "id: `-100`",
+        );
+        expect_rejected(
+            |l| l[11] = "ZONE T=\"soon\" N=3".into(),
+            12,
+            "ZONE T: `soon` is not a number",
+        );
+        expect_rejected(
+            |l| l[11] = "ZONE T=\"0\" N=-3".into(),
+            12,
+            "not a particle count",
+        );
     }
 
     #[test]
@@ -503,7 +631,11 @@ mod tests {
 
     #[test]
     fn rejects_comments_after_structure() {
-        expect_rejected(|l| l.insert(11, "# frames follow".into()), 12, "expected a frame header");
+        expect_rejected(
+            |l| l.insert(11, "# frames follow".into()),
+            12,
+            "expected a frame header",
+        );
     }
 
     #[test]

@@ -96,7 +96,11 @@ impl PartialFile {
             Err(e) if e.kind() == io::ErrorKind::NotFound => {}
             Err(e) => return Err(e),
         }
-        Ok(Self { writer: BufWriter::with_capacity(1 << 16, file), partial, final_path: final_path.to_path_buf() })
+        Ok(Self {
+            writer: BufWriter::with_capacity(1 << 16, file),
+            partial,
+            final_path: final_path.to_path_buf(),
+        })
     }
 
     /// The final name the file takes in [`finish`](PartialFile::finish).
@@ -191,7 +195,10 @@ mod tests {
             let mut f = PartialFile::create(&path).unwrap();
             f.write_all(b"time_s\n0.1\n").unwrap();
         }
-        assert!(!path.exists(), "the stale final file must not survive a new, interrupted run");
+        assert!(
+            !path.exists(),
+            "the stale final file must not survive a new, interrupted run"
+        );
         assert_eq!(fs::read(partial_path(&path)).unwrap(), b"time_s\n0.1\n");
     }
 }

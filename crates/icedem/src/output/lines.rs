@@ -21,7 +21,12 @@ impl LineReader {
     /// Opens `path` for reading.
     pub(crate) fn open(path: &Path) -> Result<Self, OutputError> {
         let file = File::open(path).map_err(|e| OutputError::io(path, e))?;
-        Ok(Self { inner: BufReader::new(file), path: path.to_path_buf(), line: 0, buf: String::new() })
+        Ok(Self {
+            inner: BufReader::new(file),
+            path: path.to_path_buf(),
+            line: 0,
+            buf: String::new(),
+        })
     }
 
     /// Advances to the next line; `Ok(false)` at the end of the file.
@@ -69,11 +74,18 @@ impl LineReader {
     }
 
     fn error_at(&self, line: usize, message: impl Into<String>) -> OutputError {
-        OutputError::Parse { path: self.path.clone(), line, message: message.into() }
+        OutputError::Parse {
+            path: self.path.clone(),
+            line,
+            message: message.into(),
+        }
     }
 }
 
 /// Parses one whitespace- or comma-separated field as `f64`, naming it in the error.
 pub(crate) fn parse_f64(field: &str, what: &str) -> Result<f64, String> {
-    field.trim().parse::<f64>().map_err(|_| format!("{what}: `{field}` is not a number"))
+    field
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| format!("{what}: `{field}` is not a number"))
 }

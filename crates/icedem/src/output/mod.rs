@@ -30,6 +30,7 @@ use std::path::PathBuf;
 pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
 pub use atomic::{write_atomic, PartialFile};
 pub use number::format_f64;
+pub use plots::plot_results;
 
 pub use timeseries::{read_csv, Table, TimeSeriesWriter};
 pub use vtk::{write_mesh_vtp, write_particles_vtp, ParticleFrame, PvdCollection};
@@ -77,6 +78,9 @@ pub enum OutputError {
 impl OutputError {
     /// An [`OutputError::Io`] for `path`.
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        OutputError::Io { path: path.into(), source }
+        OutputError::Io {
+            path: path.into(),
+            source,
+        }
     }
 }

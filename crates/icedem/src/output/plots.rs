@@ -1,1 +1,431 @@
-//! placeholder
+//! PNG plots of a run's time histories (plotters, bitmap backend).
+//!
+//! Text is drawn with the Ubuntu Light TTF embedded in `epaint_default_fonts`, registered once
+//! with plotters under the generic family names, so plotting needs no system fonts. Each plot
+//! is rendered into memory first, then encoded to `<name>.tmp.png` and renamed (an atomic
+//! write: the encoder picks the format from the extension, hence `.tmp.png`, not `.png.tmp`).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::backend::RGBPixel;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+use super::timeseries::{read_csv, Table};
+use super::OutputError;
+
+/// Width of every plot [px].
+pub const WIDTH: u32 = 1200;
+/// Height of every plot [px].
+pub const HEIGHT: u32 = 700;
+
+/// Font families plotters may ask for; all map to the one embedded face.
+const FAMILIES: [&str; 3] = ["sans-serif", "serif", "monospace"];
+
+/// Registers the embedded font once per process; `false` if the font bytes were rejected.
+fn ensure_font() -> bool {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    *REGISTERED.get_or_init(|| {
+        FAMILIES.iter().all(|family| {
+            register_font(
+                family,
+                FontStyle::Normal,
+                epaint_default_fonts::UBUNTU_LIGHT,
+            )
+            .is_ok()
+        })
+    })
+}
+
+/// One curve of a plot.
+struct Curve {
+    label: &'static str,
+    color: RGBColor,
+    points: Vec<(f64, f64)>,
+}
+
+/// What a plot shows, independent of where it is drawn.
+struct Figure {
+    title: &'static str,
+    x_label: &'static str,
+    y_label: &'static str,
+    curves: Vec<Curve>,
+}
+
+/// The span of `values` (finite ones only), padded so curves do not sit on the frame and a
+/// constant series still gets a usable axis.
+fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    if lo == hi {
+        let pad = (lo.abs() * 0.05).max(1.0);
+        return (lo - pad, hi + pad);
+    }
+    let pad = (hi - lo) * pad_fraction;
+    (lo - pad, hi + pad)
+}
+
+/// Draws `fig` into an RGB buffer of `WIDTH × HEIGHT` pixels.
+fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
+    if !ensure_font() {
+        return Err("the embedded font could not be loaded".into());
+    }
+    let backend = BitMapBackend::<RGBPixel>::with_buffer_and_format(buf, (WIDTH, HEIGHT))
+        .map_err(|e| e.to_string())?;
+    let root = backend.into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+
+    let points = || fig.curves.iter().flat_map(|c| c.points.iter());
+    let (x0, x1) = padded_range(points().map(|p| p.0), 0.0);
+    let (y0, y1) = padded_range(points().map(|p| p.1), 0.05);
+
+    let mut chart = ChartBuilder::on(&root)
+        .caption(fig.title, ("sans-serif", 32))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(fig.x_label)
+        .y_desc(fig.y_label)
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 22))
+        .draw()
+        .map_err(|e| e.to_string())?;
+
+    for curve in &fig.curves {
+        let color = curve.color;
+        // Non-finite samples (a diverged run) are left out rather than drawn off the chart.
+        let pts = curve
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite());
+        chart
+            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            .map_err(|e| e.to_string())?
+            .label(curve.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 20))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Encodes an RGB buffer as PNG at `path`, atomically.
+fn save_png(buf: &[u8], path: &Path) -> Result<(), OutputError> {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!("{stem}.tmp.png"));
+    let plot_err = |message: String| OutputError::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    let encoded = (|| {
+        let mut backend = BitMapBackend::new(&tmp, (WIDTH, HEIGHT));
+        backend
+            .blit_bitmap((0, 0), (WIDTH, HEIGHT), buf)
+            .map_err(|e| e.to_string())?;
+        backend.present().map_err(|e| e.to_string())
+    })();
+    let result = encoded
+        .map_err(plot_err)
+        .and_then(|()| fs::rename(&tmp, path).map_err(|e| OutputError::io(path, e)));
+    if result.is_err() {
+        // Best effort: do not leave a half-encoded temporary behind.
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The column `name` of `table` read from `path`, or an error naming both.
+fn column(table: &Table, name: &str, path: &Path) -> Result<Vec<f64>, OutputError> {
+    table.column(name).ok_or_else(|| OutputError::Content {
+        path: path.to_path_buf(),
+        message: format!("no column `{name}` (columns: {})", table.columns.join(",")),
+    })
+}
+
+/// Reads a CSV input of a plot and insists on at least one data row.
+fn read_input(path: &Path) -> Result<Table, OutputError> {
+    let table = read_csv(path)?;
+    if table.rows.is_empty() {
+        return Err(OutputError::Content {
+            path: path.to_path_buf(),
+            message: "no data rows to plot".into(),
+        });
+    }
+    Ok(table)
+}
+
+/// Pairs `time` with each of `values` scaled by `scale`.
+fn series(time: &[f64], values: &[f64], scale: f64) -> Vec<(f64, f64)> {
+    time.iter()
+        .zip(values)
+        .map(|(&t, &v)| (t, v * scale))
+        .collect()
+}
+
+/// The two figures of a results folder, from `ice_force.csv` and `bonds.csv`.
+fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
+    let force_path = dir.join("ice_force.csv");
+    let bonds_path = dir.join("bonds.csv");
+    // Both inputs are read and checked before any plot is written, so a bad folder leaves
+    // no half set of plots behind.
+    let force = read_input(&force_path)?;
+    let bonds = read_input(&bonds_path)?;
+
+    let t = column(&force, "time_s", &force_path)?;
+    let kn = 1e-3; // N → kN
+    let force_fig = Figure {
+        title: "Global ice force",
+        x_label: "Time [s]",
+        y_label: "Force [kN]",
+        curves: vec![
+            Curve {
+                label: "Fx",
+                color: RGBColor(220, 30, 30),
+                points: series(&t, &column(&force, "fx_N", &force_path)?, kn),
+            },
+            Curve {
+                label: "Fy",
+                color: RGBColor(30, 60, 220),
+                points: series(&t, &column(&force, "fy_N", &force_path)?, kn),
+            },
+            Curve {
+                label: "Fz",
+                color: RGBColor(20, 150, 40),
+                points: series(&t, &column(&force, "fz_N", &force_path)?, kn),
+            },
+        ],
+    };
+
+    let t = column(&bonds, "time_s", &bonds_path)?;
+    let bonds_fig = Figure {
+        title: "Broken bonds",
+        x_label: "Time [s]",
+        y_label: "Broken bonds [-]",
+        curves: vec![
+            Curve {
+                label: "total",
+                color: RGBColor(20, 20, 20),
+                points: series(&t, &column(&bonds, "broken", &bonds_path)?, 1.0),
+            },
+            Curve {
+                label: "tension",
+                color: RGBColor(220, 30, 30),
+                points: series(&t, &column(&bonds, "broken_tension", &bonds_path)?, 1.0),
+            },
+            Curve {
+                label: "shear",
+                color: RGBColor(30, 60, 220),
+                points: series(&t, &column(&bonds, "broken_shear", &bonds_path)?, 1.0),
+            },
+        ],
+    };
+    Ok([force_fig, bonds_fig])
+}
+
+/// Plots a results folder: reads `dir/ice_force.csv` (`time_s,fx_N,fy_N,fz_N,…`) and
+/// `dir/bonds.csv` (`time_s,intact,broken,broken_tension,broken_shear`), writes
+/// `dir/plots/ice_force.png` (Fx, Fy, Fz [kN] against time [s]) and
+/// `dir/plots/broken_bonds.png` (broken bonds in total, by tension, by shear), and returns the
+/// paths written.
+///
+/// A missing, empty, truncated or malformed input, or one without data rows or a needed
+/// column, is an error naming that file; nothing is plotted then.
+pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let figs = figures(dir)?;
+    let out_dir = dir.join("plots");
+    fs::create_dir_all(&out_dir).map_err(|e| OutputError::io(&out_dir, e))?;
+    let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+    let mut written = Vec::with_capacity(figs.len());
+    for (fig, name) in figs.iter().zip(["ice_force.png", "broken_bonds.png"]) {
+        let path = out_dir.join(name);
+        render(fig, &mut buf).map_err(|message| OutputError::Plot {
+            path: path.clone(),
+            message,
+        })?;
+        save_png(&buf, &path)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: plots are real PNGs with visible curves and text, and bad inputs are named in the error.
+    use super::*;
+
+    fn write_inputs(dir: &Path) {
+        let mut force = String::from("time_s,fx_N,fy_N,fz_N,mx_Nm,my_Nm,mz_Nm\n");
+        let mut bonds = String::from("time_s,intact,broken,broken_tension,broken_shear\n");
+        for i in 0..200 {
+            let t = f64::from(i) * 0.01;
+            let fx = 2e5 * (t * 7.0).sin().abs() + 1e4 * t;
+            force.push_str(&format!(
+                "{t},{fx},{},{},0,0,0\n",
+                -3e4 * t,
+                5e3 * (t * 3.0).cos()
+            ));
+            let tension = i / 3;
+            let shear = i / 5;
+            bonds.push_str(&format!(
+                "{t},{},{},{tension},{shear}\n",
+                1000 - tension - shear,
+                tension + shear
+            ));
+        }
+        fs::write(dir.join("ice_force.csv"), force).unwrap();
+        fs::write(dir.join("bonds.csv"), bonds).unwrap();
+    }
+
+    /// Counts pixels for which `pred(r, g, b)` holds.
+    fn count(buf: &[u8], pred: impl Fn(u8, u8, u8) -> bool) -> usize {
+        buf.chunks_exact(3)
+            .filter(|p| pred(p[0], p[1], p[2]))
+            .count()
+    }
+
+    #[test]
+    fn plots_are_png_with_curves_and_text() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        let written = plot_results(dir.path()).unwrap();
+        assert_eq!(
+            written,
+            [
+                dir.path().join("plots/ice_force.png"),
+                dir.path().join("plots/broken_bonds.png")
+            ]
+        );
+        for path in &written {
+            let bytes = fs::read(path).unwrap();
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+            // IHDR is the first chunk: width and height as big-endian u32 after the chunk type.
+            assert_eq!(&bytes[12..16], b"IHDR");
+            assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), WIDTH);
+            assert_eq!(
+                u32::from_be_bytes(bytes[20..24].try_into().unwrap()),
+                HEIGHT
+            );
+            // A blank 1200×700 image compresses to well under 10 KB; curves and text do not.
+            assert!(
+                bytes.len() > 15_000,
+                "{} is only {} bytes",
+                path.display(),
+                bytes.len()
+            );
+        }
+        let leftovers: Vec<_> = fs::read_dir(dir.path().join("plots"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains("tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+
+    #[test]
+    fn rendered_figure_shows_each_curve_and_the_title() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        let [force, _] = figures(dir.path()).unwrap();
+        let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+        render(&force, &mut buf).unwrap();
+        let red = count(&buf, |r, g, b| r > 180 && g < 90 && b < 90);
+        let blue = count(&buf, |r, g, b| b > 180 && r < 90 && g < 120);
+        let green = count(&buf, |r, g, b| g > 110 && r < 80 && b < 90);
+        assert!(
+            red > 500 && blue > 500 && green > 500,
+            "red {red}, blue {blue}, green {green}"
+        );
+        // The title is dark text in the top band; without a working font there would be none.
+        let top = &buf[..(WIDTH * 60 * 3) as usize];
+        let dark = count(top, |r, g, b| r < 100 && g < 100 && b < 100);
+        assert!(dark > 200, "only {dark} dark pixels in the title band");
+        let white = count(&buf, |r, g, b| r == 255 && g == 255 && b == 255);
+        assert!(
+            white > (WIDTH * HEIGHT / 2) as usize,
+            "background should be mostly white"
+        );
+    }
+
+    #[test]
+    fn constant_and_single_sample_series_get_an_axis() {
+        assert_eq!(padded_range([3.0].into_iter(), 0.05), (2.0, 4.0));
+        assert_eq!(padded_range([f64::NAN].into_iter(), 0.05), (0.0, 1.0));
+        let (lo, hi) = padded_range([0.0, 10.0, f64::INFINITY].into_iter(), 0.1);
+        assert_eq!((lo, hi), (-1.0, 11.0));
+    }
+
+    fn expect_error(prepare: impl FnOnce(&Path), needles: &[&str]) {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        prepare(dir.path());
+        let err = plot_results(dir.path()).unwrap_err().to_string();
+        for n in needles {
+            assert!(err.contains(n), "`{err}` lacks `{n}`");
+        }
+        assert!(
+            !dir.path().join("plots/ice_force.png").exists(),
+            "nothing is plotted from a bad folder"
+        );
+    }
+
+    #[test]
+    fn bad_inputs_are_named() {
+        expect_error(
+            |d| fs::remove_file(d.join("bonds.csv")).unwrap(),
+            &["bonds.csv"],
+        );
+        expect_error(
+            |d| fs::write(d.join("ice_force.csv"), "").unwrap(),
+            &["ice_force.csv", "empty file"],
+        );
+        expect_error(
+            |d| {
+                fs::write(
+                    d.join("ice_force.csv"),
+                    "time_s,fx_N,fy_N,fz_N\n0,1,2,3\n0.1,4",
+                )
+                .unwrap()
+            },
+            &["ice_force.csv:3", "truncated"],
+        );
+        expect_error(
+            |d| {
+                fs::write(
+                    d.join("bonds.csv"),
+                    "time_s,intact,broken,broken_tension,broken_shear\n",
+                )
+                .unwrap()
+            },
+            &["bonds.csv", "no data rows"],
+        );
+        expect_error(
+            |d| fs::write(d.join("ice_force.csv"), "time_s,fx_N,fy_N\n0,1,2\n").unwrap(),
+            &["ice_force.csv", "no column `fz_N`"],
+        );
+    }
+}

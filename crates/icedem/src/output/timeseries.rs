@@ -28,26 +28,47 @@ impl TimeSeriesWriter {
     /// (`InvalidInput`): it would make the header unreadable.
     pub fn new(path: &Path, columns: &[&str]) -> io::Result<Self> {
         if columns.is_empty() {
-            return Err(io::Error::new(io::ErrorKind::InvalidInput, "a time series needs at least one column"));
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                "a time series needs at least one column",
+            ));
         }
-        if let Some(bad) = columns.iter().find(|c| c.trim().is_empty() || c.contains([',', '"', '\n', '\r'])) {
-            return Err(io::Error::new(io::ErrorKind::InvalidInput, format!("bad CSV column name {bad:?}")));
+        if let Some(bad) = columns
+            .iter()
+            .find(|c| c.trim().is_empty() || c.contains([',', '"', '\n', '\r']))
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("bad CSV column name {bad:?}"),
+            ));
         }
         let mut file = PartialFile::create(path)?;
         let mut header = columns.join(",");
         header.push('\n');
         file.write_all(header.as_bytes())?;
-        Ok(Self { file, columns: columns.len(), line: String::with_capacity(256) })
+        Ok(Self {
+            file,
+            columns: columns.len(),
+            line: String::with_capacity(256),
+        })
     }
 
     /// Appends one row; `values` must have one number per column (else `InvalidInput`).
     pub fn write_row(&mut self, values: &[f64]) -> io::Result<()> {
-        debug_assert_eq!(values.len(), self.columns, "row length must match the header");
+        debug_assert_eq!(
+            values.len(),
+            self.columns,
+            "row length must match the header"
+        );
         if values.len() != self.columns {
             // Checked in release too: a short row would silently corrupt the file.
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
-                format!("row has {} values, header has {} columns", values.len(), self.columns),
+                format!(
+                    "row has {} values, header has {} columns",
+                    values.len(),
+                    self.columns
+                ),
             ));
         }
         self.line.clear();
@@ -116,12 +137,19 @@ pub fn read_csv(path: &Path) -> Result<Table, OutputError> {
         let mut row = Vec::with_capacity(columns.len());
         for (i, field) in text.split(',').enumerate() {
             let Some(name) = columns.get(i) else {
-                return Err(r.error(format!("more than the {} fields of the header", columns.len())));
+                return Err(r.error(format!(
+                    "more than the {} fields of the header",
+                    columns.len()
+                )));
             };
             row.push(parse_f64(field, name).map_err(|m| r.error(m))?);
         }
         if row.len() != columns.len() {
-            return Err(r.error(format!("{} fields, the header has {}", row.len(), columns.len())));
+            return Err(r.error(format!(
+                "{} fields, the header has {}",
+                row.len(),
+                columns.len()
+            )));
         }
         rows.push(row);
     }
@@ -162,7 +190,10 @@ mod tests {
         for row in &rows {
             w.write_row(row).unwrap();
         }
-        assert!(!path.exists(), "unfinished series must not have its final name");
+        assert!(
+            !path.exists(),
+            "unfinished series must not have its final name"
+        );
         w.finish().unwrap();
         let t = read_csv(&path).unwrap();
         assert_eq!(t.columns, ["time_s", "fx_N", "fy_N", "fz_N"]);
@@ -175,7 +206,10 @@ mod tests {
         assert_eq!(t.column("fy_N").unwrap()[2], -1.0);
         assert!(t.column("mz_Nm").is_none());
         let text = fs::read_to_string(&path).unwrap();
-        assert!(text.starts_with("time_s,fx_N,fy_N,fz_N\n0,0.3333333333333333,-2.5e-12,7e22\n"), "{text}");
+        assert!(
+            text.starts_with("time_s,fx_N,fy_N,fz_N\n0,0.3333333333333333,-2.5e-12,7e22\n"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -94,7 +94,11 @@ enum Block<'a> {
     F64(&'a [f64]),
     Vec3(&'a [DVec3]),
     /// `start, start + step, …` (`count` values) as Int64: vertex connectivity and offsets.
-    Iota { start: i64, step: i64, count: usize },
+    Iota {
+        start: i64,
+        step: i64,
+        count: usize,
+    },
     /// Triangle node indices flattened, as Int64.
     Triangles(&'a [[u32; 3]]),
 }
@@ -116,20 +120,38 @@ impl Block<'_> {
         w.write_all(&self.byte_len().to_le_bytes())?;
         match self {
             Block::Scalar(x) => w.write_all(&x.to_le_bytes()),
-            Block::U32(v) => v.iter().try_for_each(|x| w.write_all(&x.to_le_bytes())),
-            Block::F64(v) => v.iter().try_for_each(|x| w.write_all(&x.to_le_bytes())),
-            Block::Vec3(v) => v
-                .iter()
-                .flat_map(|p| p.to_array())
-                .try_for_each(|x| w.write_all(&x.to_le_bytes())),
-            Block::Iota { start, step, count } => {
-                (0..*count as i64).try_for_each(|i| w.write_all(&(start + i * step).to_le_bytes()))
+            Block::U32(v) => write_le(w, v.iter().map(|x| x.to_le_bytes())),
+            Block::F64(v) => write_le(w, v.iter().map(|x| x.to_le_bytes())),
+            Block::Vec3(v) => {
+                write_le(w, v.iter().flat_map(|p| p.to_array()).map(f64::to_le_bytes))
             }
+            Block::Iota { start, step, count } => write_le(
+                w,
+                (0..*count as i64).map(|i| (start + i * step).to_le_bytes()),
+            ),
             Block::Triangles(t) => {
-                t.iter().flatten().try_for_each(|&i| w.write_all(&i64::from(i).to_le_bytes()))
+                write_le(w, t.iter().flatten().map(|&i| i64::from(i).to_le_bytes()))
             }
         }
     }
+}
+
+/// Writes fixed-size little-endian items through a local chunk, so a 10⁶-particle frame
+/// costs a few hundred writer calls rather than millions of dynamically dispatched ones.
+fn write_le<const K: usize>(
+    w: &mut dyn Write,
+    items: impl Iterator<Item = [u8; K]>,
+) -> io::Result<()> {
+    const CHUNK: usize = 1 << 16;
+    let mut buf = Vec::with_capacity(CHUNK);
+    for item in items {
+        buf.extend_from_slice(&item);
+        if buf.len() + K > CHUNK {
+            w.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    w.write_all(&buf)
 }
 
 /// Collects the XML header and the appended blocks it points to, keeping offsets in step.
@@ -142,7 +164,11 @@ struct VtpBuilder<'a> {
 impl<'a> VtpBuilder<'a> {
     /// Starts the file: VTKFile, PolyData, the time as field data, and the Piece element.
     fn new(time: f64, points: usize, verts: usize, polys: usize) -> Self {
-        let mut b = Self { xml: String::with_capacity(2048), blocks: Vec::new(), next_offset: 0 };
+        let mut b = Self {
+            xml: String::with_capacity(2048),
+            blocks: Vec::new(),
+            next_offset: 0,
+        };
         b.xml.push_str(concat!(
             "<?xml version=\"1.0\"?>\n",
             "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
@@ -160,8 +186,17 @@ impl<'a> VtpBuilder<'a> {
     }
 
     /// Declares one appended DataArray and queues its block.
-    fn array(&mut self, ty: &str, name: &str, components: usize, tuples: Option<usize>, block: Block<'a>) {
-        let tuples = tuples.map(|n| format!(" NumberOfTuples=\"{n}\"")).unwrap_or_default();
+    fn array(
+        &mut self,
+        ty: &str,
+        name: &str,
+        components: usize,
+        tuples: Option<usize>,
+        block: Block<'a>,
+    ) {
+        let tuples = tuples
+            .map(|n| format!(" NumberOfTuples=\"{n}\""))
+            .unwrap_or_default();
         self.xml.push_str(&format!(
             "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{components}\"{tuples} \
              format=\"appended\" offset=\"{}\"/>\n",
@@ -207,20 +242,59 @@ pub fn write_particles_vtp(path: &Path, frame: &ParticleFrame) -> io::Result<()>
     let n = frame.len();
     let mut b = VtpBuilder::new(frame.time, n, n, 0);
     // Active attributes, so ParaView colours and glyphs sensibly without extra clicks.
-    b.xml.push_str("      <PointData Scalars=\"diameter\" Vectors=\"velocity\">\n");
+    b.xml
+        .push_str("      <PointData Scalars=\"diameter\" Vectors=\"velocity\">\n");
     b.array("UInt32", "id", 1, None, Block::U32(frame.ids));
-    b.array("Float64", "velocity", 3, None, Block::Vec3(frame.velocities));
-    b.array("Float64", "angular_velocity", 3, None, Block::Vec3(frame.angular_velocities));
+    b.array(
+        "Float64",
+        "velocity",
+        3,
+        None,
+        Block::Vec3(frame.velocities),
+    );
+    b.array(
+        "Float64",
+        "angular_velocity",
+        3,
+        None,
+        Block::Vec3(frame.angular_velocities),
+    );
     b.array("Float64", "diameter", 1, None, Block::F64(frame.diameters));
-    b.array("UInt32", "broken_bonds", 1, None, Block::U32(frame.broken_bonds));
+    b.array(
+        "UInt32",
+        "broken_bonds",
+        1,
+        None,
+        Block::U32(frame.broken_bonds),
+    );
     b.array("Float64", "custom", 1, None, Block::F64(frame.custom));
     b.close("PointData");
     b.open("Points");
     b.array("Float64", "Points", 3, None, Block::Vec3(frame.positions));
     b.close("Points");
     b.open("Verts");
-    b.array("Int64", "connectivity", 1, None, Block::Iota { start: 0, step: 1, count: n });
-    b.array("Int64", "offsets", 1, None, Block::Iota { start: 1, step: 1, count: n });
+    b.array(
+        "Int64",
+        "connectivity",
+        1,
+        None,
+        Block::Iota {
+            start: 0,
+            step: 1,
+            count: n,
+        },
+    );
+    b.array(
+        "Int64",
+        "offsets",
+        1,
+        None,
+        Block::Iota {
+            start: 1,
+            step: 1,
+            count: n,
+        },
+    );
     b.close("Verts");
     b.write(path)
 }
@@ -237,7 +311,10 @@ pub fn write_mesh_vtp(path: &Path, vertices: &[DVec3], triangles: &[[u32; 3]]) -
     {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
-            format!("triangle {t} {tri:?} refers past the {} vertices", vertices.len()),
+            format!(
+                "triangle {t} {tri:?} refers past the {} vertices",
+                vertices.len()
+            ),
         ));
     }
     let mut b = VtpBuilder::new(0.0, vertices.len(), 0, triangles.len());
@@ -245,8 +322,24 @@ pub fn write_mesh_vtp(path: &Path, vertices: &[DVec3], triangles: &[[u32; 3]]) -
     b.array("Float64", "Points", 3, None, Block::Vec3(vertices));
     b.close("Points");
     b.open("Polys");
-    b.array("Int64", "connectivity", 1, None, Block::Triangles(triangles));
-    b.array("Int64", "offsets", 1, None, Block::Iota { start: 3, step: 3, count: triangles.len() });
+    b.array(
+        "Int64",
+        "connectivity",
+        1,
+        None,
+        Block::Triangles(triangles),
+    );
+    b.array(
+        "Int64",
+        "offsets",
+        1,
+        None,
+        Block::Iota {
+            start: 3,
+            step: 3,
+            count: triangles.len(),
+        },
+    );
     b.close("Polys");
     b.write(path)
 }
@@ -329,7 +422,10 @@ mod tests {
 
     fn attr(tag: &str, name: &str) -> String {
         let key = format!(" {name}=\"");
-        let start = tag.find(&key).unwrap_or_else(|| panic!("no {name} in {tag}")) + key.len();
+        let start = tag
+            .find(&key)
+            .unwrap_or_else(|| panic!("no {name} in {tag}"))
+            + key.len();
         let len = tag[start..].find('"').unwrap();
         tag[start..start + len].to_string()
     }
@@ -337,9 +433,15 @@ mod tests {
     /// A minimal reader: checks the appended layout and returns each array's raw bytes by name.
     fn read_vtp(bytes: &[u8]) -> (String, BTreeMap<String, (Declared, Vec<u8>)>) {
         let marker = b"<AppendedData encoding=\"raw\">\n   _";
-        let pos = bytes.windows(marker.len()).position(|w| w == marker).expect("appended marker");
+        let pos = bytes
+            .windows(marker.len())
+            .position(|w| w == marker)
+            .expect("appended marker");
         let header = std::str::from_utf8(&bytes[..pos]).unwrap().to_string();
-        assert!(header.contains("header_type=\"UInt64\"") && header.contains("byte_order=\"LittleEndian\""));
+        assert!(
+            header.contains("header_type=\"UInt64\"")
+                && header.contains("byte_order=\"LittleEndian\"")
+        );
         let data = &bytes[pos + marker.len()..];
         let mut declared: Vec<(String, Declared)> = header
             .split("<DataArray")
@@ -359,8 +461,12 @@ mod tests {
         let mut expect_offset = 0;
         let mut out = BTreeMap::new();
         for (name, d) in declared {
-            assert_eq!(d.offset, expect_offset, "array {name} does not start where the previous ended");
-            let size = u64::from_le_bytes(data[d.offset..d.offset + 8].try_into().unwrap()) as usize;
+            assert_eq!(
+                d.offset, expect_offset,
+                "array {name} does not start where the previous ended"
+            );
+            let size =
+                u64::from_le_bytes(data[d.offset..d.offset + 8].try_into().unwrap()) as usize;
             let body = data[d.offset + 8..d.offset + 8 + size].to_vec();
             expect_offset = d.offset + 8 + size;
             out.insert(name, (d, body));
@@ -370,18 +476,28 @@ mod tests {
     }
 
     fn f64s(b: &[u8]) -> Vec<f64> {
-        b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
+        b.chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect()
     }
     fn i64s(b: &[u8]) -> Vec<i64> {
-        b.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap())).collect()
+        b.chunks_exact(8)
+            .map(|c| i64::from_le_bytes(c.try_into().unwrap()))
+            .collect()
     }
     fn u32s(b: &[u8]) -> Vec<u32> {
-        b.chunks_exact(4).map(|c| u32::from_le_bytes(c.try_into().unwrap())).collect()
+        b.chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+            .collect()
     }
 
     #[test]
     fn particles_round_trip_bit_for_bit() {
-        let positions = [DVec3::new(0.1, -2.0 / 3.0, 1e-300), DVec3::new(5.0, 6.5, -0.0), DVec3::splat(1.0 / 7.0)];
+        let positions = [
+            DVec3::new(0.1, -2.0 / 3.0, 1e-300),
+            DVec3::new(5.0, 6.5, -0.0),
+            DVec3::splat(1.0 / 7.0),
+        ];
         let velocities = [DVec3::X, DVec3::new(0.0, -1.25, 3.0), DVec3::ZERO];
         let omegas = [DVec3::Z * 2.0, DVec3::ZERO, DVec3::new(1e5, -1e-5, 0.3)];
         let frame = ParticleFrame {
@@ -399,18 +515,34 @@ mod tests {
         write_particles_vtp(&path, &frame).unwrap();
         assert!(!dir.path().join("particles_000001.vtp.tmp").exists());
         let (header, arrays) = read_vtp(&fs::read(&path).unwrap());
-        assert!(header.contains("NumberOfPoints=\"3\" NumberOfVerts=\"3\""), "{header}");
+        assert!(
+            header.contains("NumberOfPoints=\"3\" NumberOfVerts=\"3\""),
+            "{header}"
+        );
 
         let (d, pts) = &arrays["Points"];
         assert_eq!((d.ty.as_str(), d.components), ("Float64", 3));
         let got: Vec<u64> = f64s(pts).iter().map(|x| x.to_bits()).collect();
-        let want: Vec<u64> = positions.iter().flat_map(|p| p.to_array()).map(f64::to_bits).collect();
+        let want: Vec<u64> = positions
+            .iter()
+            .flat_map(|p| p.to_array())
+            .map(f64::to_bits)
+            .collect();
         assert_eq!(got, want);
 
         let vel = f64s(&arrays["velocity"].1);
-        assert_eq!(vel, velocities.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>());
+        assert_eq!(
+            vel,
+            velocities
+                .iter()
+                .flat_map(|p| p.to_array())
+                .collect::<Vec<_>>()
+        );
         let om = f64s(&arrays["angular_velocity"].1);
-        assert_eq!(om, omegas.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>());
+        assert_eq!(
+            om,
+            omegas.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>()
+        );
         assert_eq!(arrays["id"].0.ty, "UInt32");
         assert_eq!(u32s(&arrays["id"].1), [7, 3, 42]);
         assert_eq!(u32s(&arrays["broken_bonds"].1), [0, 2, 5]);
@@ -419,6 +551,45 @@ mod tests {
         assert_eq!(f64s(&arrays["TimeValue"].1), [0.125]);
         assert_eq!(i64s(&arrays["connectivity"].1), [0, 1, 2]);
         assert_eq!(i64s(&arrays["offsets"].1), [1, 2, 3]);
+    }
+
+    #[test]
+    fn large_frame_crosses_write_chunks_intact() {
+        // 5000 particles: each Float64 vector block is 120 kB, more than one 64 KiB chunk.
+        let n = 5000;
+        let positions: Vec<DVec3> = (0..n)
+            .map(|i| DVec3::new(i as f64, (i as f64).sqrt(), -1.0 / (1.0 + i as f64)))
+            .collect();
+        let zeros = vec![DVec3::ZERO; n];
+        let ids: Vec<u32> = (0..n as u32).rev().collect();
+        let scalars: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let counts = vec![1u32; n];
+        let frame = ParticleFrame {
+            time: 2.0,
+            ids: &ids,
+            positions: &positions,
+            velocities: &zeros,
+            angular_velocities: &positions,
+            diameters: &scalars,
+            broken_bonds: &counts,
+            custom: &scalars,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.vtp");
+        write_particles_vtp(&path, &frame).unwrap();
+        let (_, arrays) = read_vtp(&fs::read(&path).unwrap());
+        let want: Vec<u64> = positions
+            .iter()
+            .flat_map(|p| p.to_array())
+            .map(f64::to_bits)
+            .collect();
+        let got: Vec<u64> = f64s(&arrays["Points"].1)
+            .iter()
+            .map(|x| x.to_bits())
+            .collect();
+        assert_eq!(got, want);
+        assert_eq!(u32s(&arrays["id"].1), ids);
+        assert_eq!(i64s(&arrays["offsets"].1).last(), Some(&(n as i64)));
     }
 
     #[test]
@@ -468,9 +639,21 @@ mod tests {
         let path = dir.path().join("structure.vtp");
         write_mesh_vtp(&path, &vertices, &triangles).unwrap();
         let (header, arrays) = read_vtp(&fs::read(&path).unwrap());
-        assert!(header.contains("NumberOfPoints=\"4\" NumberOfVerts=\"0\""), "{header}");
-        assert!(header.contains("NumberOfPolys=\"2\"") && header.contains("<Polys>"), "{header}");
-        assert_eq!(f64s(&arrays["Points"].1), vertices.iter().flat_map(|p| p.to_array()).collect::<Vec<_>>());
+        assert!(
+            header.contains("NumberOfPoints=\"4\" NumberOfVerts=\"0\""),
+            "{header}"
+        );
+        assert!(
+            header.contains("NumberOfPolys=\"2\"") && header.contains("<Polys>"),
+            "{header}"
+        );
+        assert_eq!(
+            f64s(&arrays["Points"].1),
+            vertices
+                .iter()
+                .flat_map(|p| p.to_array())
+                .collect::<Vec<_>>()
+        );
         assert_eq!(i64s(&arrays["connectivity"].1), [0, 1, 2, 1, 3, 2]);
         assert_eq!(i64s(&arrays["offsets"].1), [3, 6]);
 
@@ -491,8 +674,13 @@ mod tests {
         assert!(text.starts_with("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\""));
         let sets: Vec<&str> = text.lines().filter(|l| l.contains("<DataSet")).collect();
         assert_eq!(sets.len(), 2);
-        assert!(sets[0].contains("timestep=\"0\"") && sets[0].contains("file=\"particles_000000.vtp\""));
-        assert!(sets[1].contains("timestep=\"1.5e-7\"") && sets[1].contains("file=\"a&amp;b&quot;c.vtp\""));
+        assert!(
+            sets[0].contains("timestep=\"0\"") && sets[0].contains("file=\"particles_000000.vtp\"")
+        );
+        assert!(
+            sets[1].contains("timestep=\"1.5e-7\"")
+                && sets[1].contains("file=\"a&amp;b&quot;c.vtp\"")
+        );
         assert!(text.ends_with("  </Collection>\n</VTKFile>\n"));
         assert_eq!(pvd.entries().len(), 2);
     }
