@@ -1,6 +1,113 @@
 //! The scenario file: raw serde types, validation, schema and key reference.
+//!
+//! [`parse`] reads a scenario in three stages, collecting every error of a stage before it
+//! stops: TOML syntax (all recoverable syntax errors), structure (the spanned TOML tree is
+//! walked against the JSON Schema of [`raw::RawScenario`]: unknown keys, missing keys, wrong
+//! types, invalid enum values), then semantics ([`validate`]: every range and cross-field
+//! rule of the doc comments in [`raw`]). Unknown keys, and bad values of optional keys, do not
+//! stop the semantic stage: they are dropped and the rest of the file is still checked.
 
+mod diagnostics;
 pub mod model;
 pub mod raw;
+mod reference;
+mod resolve;
+mod schema_check;
+pub mod templates;
+pub mod validate;
 
+pub use diagnostics::{Diagnostic, ScenarioError};
 pub use model::*;
+pub use reference::{json_schema, key_reference};
+pub use resolve::{resolved_toml, to_raw};
+
+use std::path::Path;
+
+use diagnostics::Locator;
+
+/// Reads and validates the scenario file at `path`.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let source = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&source, &path.display().to_string())
+}
+
+/// Parses and validates scenario text; `file_name` is used in the diagnostics.
+pub fn parse(source: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
+    let mut loc = Locator::new(file_name, source);
+
+    // Stage 1: TOML syntax, every recoverable error.
+    let (doc, syntax) = toml::de::DeTable::parse_recoverable(source);
+    if !syntax.is_empty() {
+        let mut diags: Vec<Diagnostic> = syntax
+            .iter()
+            .map(|e| {
+                let offset = e.span().map_or(0, |s| s.start);
+                loc.at_offset(
+                    offset,
+                    "",
+                    None,
+                    format!("TOML syntax: {}", e.message().trim()),
+                )
+            })
+            .collect();
+        sort(&mut diags);
+        return Err(ScenarioError::Invalid(diags));
+    }
+
+    // Stage 2: structure, against the schema.
+    let structural = schema_check::check(doc.get_ref(), reference::schema_value(), &mut loc);
+    let mut diags = structural.diagnostics;
+    if !structural.recoverable {
+        sort(&mut diags);
+        return Err(ScenarioError::Invalid(diags));
+    }
+
+    // Stage 3: deserialize (unknown keys dropped) and validate.
+    let raw = toml::from_str::<toml::Table>(source).and_then(|mut table| {
+        for path in &structural.prune {
+            remove(&mut table, path);
+        }
+        toml::Value::Table(table).try_into::<raw::RawScenario>()
+    });
+    match raw {
+        Ok(raw) => match validate::validate(&raw, &loc) {
+            Ok(s) if diags.is_empty() => return Ok(s),
+            Ok(_) => {}
+            Err(more) => diags.extend(more),
+        },
+        // Dropping keys can leave a file serde rejects; its problems are already reported.
+        Err(_) if !diags.is_empty() => {}
+        // The schema walk should have caught this; report serde's message all the same.
+        Err(e) => {
+            let offset = e.span().map_or(0, |s| s.start);
+            diags.push(loc.at_offset(offset, "", None, e.message().trim().to_string()));
+        }
+    }
+    sort(&mut diags);
+    Err(ScenarioError::Invalid(diags))
+}
+
+fn sort(diags: &mut [Diagnostic]) {
+    diags.sort_by(|a, b| (a.line, a.column, &a.key_path).cmp(&(b.line, b.column, &b.key_path)));
+}
+
+/// Removes the key at `path` (segments from the root) from `table`.
+fn remove(table: &mut toml::Table, path: &[String]) {
+    match path {
+        [] => {}
+        [last] => {
+            table.remove(last);
+        }
+        [first, rest @ ..] => {
+            if let Some(toml::Value::Table(t)) = table.get_mut(first) {
+                remove(t, rest);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 pub struct RawScenario {
     /// Scenario format version [-]. This program reads version 1.
     pub version: u32,
-    /// Free text shown in summaries and plot titles [-].
+    /// Free text shown in summaries and plot titles [-]. Default empty.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub title: Option<String>,
     /// Sea ice: physical properties and strengths, and the ice body.
@@ -53,7 +53,7 @@ pub struct RawIce {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexural_strength: Option<f64>,
     /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the
-    /// brine volume (Timco & Frederking 1990) when not given.
+    /// brine volume (Timco & Frederking 1990) when not given. Must be > 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub compressive_strength: Option<f64>,
     /// Nominal strain rate for the compressive-strength relation [1/s]. Default 1e-3; must
@@ -145,13 +145,15 @@ pub enum RawStructure {
         /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
+        /// must lie in 0..=2.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         friction: Option<f64>,
     },
     /// An ice-breaking cone on a cylindrical shaft.
     Cone {
-        /// Reference point: the centre of the shaft at its lowest point, [x, y, z] [m].
+        /// Reference point: the centre of the shaft at its lowest point, [x, y, z] [m]. Loads'
+        /// moments are taken about it. Its z must be at or below the cone's lowest point.
         position: [f64; 3],
         /// "upward", "downward" or "upward-downward".
         direction: ConeDirection,
@@ -161,9 +163,16 @@ pub enum RawStructure {
         /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
         angle_deg: f64,
         /// Height of the conical part [m] (of each part for upward-downward). Must be > 0.
+        /// Geometry: an upward (downward) cone narrows upward (downward) to the shaft diameter
+        /// and passes z = 0 at the waterline diameter, so its narrow end is at
+        /// z = ±(waterline_diameter − shaft_diameter)/2·tan α and its wide end cone_height
+        /// further away; cone_height must be at least that reach. An upward-downward cone is
+        /// widest at z = 0 and spans −cone_height..cone_height; its narrow ends,
+        /// waterline_diameter − 2·cone_height/tan α wide, must not be narrower than the shaft.
         cone_height: f64,
         /// Diameter of the shaft (neck) the cone sits on [m]. Must be > 0 and smaller than the
-        /// cone's diameters.
+        /// waterline diameter. The shaft runs from the reference point up to shaft_height above
+        /// the cone's top.
         shaft_diameter: f64,
         /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -171,7 +180,8 @@ pub enum RawStructure {
         /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
+        /// must lie in 0..=2.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         friction: Option<f64>,
     },

@@ -1,0 +1,327 @@
+//! The JSON Schema and the Markdown key reference, both generated from the doc comments of
+//! [`super::raw`] (via `schemars`), so the file format has one source of truth.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+use super::raw::RawScenario;
+
+/// The JSON Schema of [`RawScenario`] as a JSON value (built once).
+pub(crate) fn schema_value() -> &'static Value {
+    static SCHEMA: OnceLock<Value> = OnceLock::new();
+    SCHEMA.get_or_init(|| schemars::schema_for!(RawScenario).to_value())
+}
+
+/// The JSON Schema (draft 2020-12) of the scenario file, pretty-printed, for editors.
+pub fn json_schema() -> String {
+    serde_json::to_string_pretty(schema_value()).unwrap_or_default()
+}
+
+/// Follows `$ref` and drops the `null` branch of optional values.
+pub(crate) fn resolve(mut schema: &Value) -> &Value {
+    let root = schema_value();
+    for _ in 0..16 {
+        if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
+            if let Some(s) = root
+                .get("$defs")
+                .and_then(|d| d.get(r.trim_start_matches("#/$defs/")))
+            {
+                schema = s;
+                continue;
+            }
+        }
+        if let Some(any) = schema.get("anyOf").and_then(Value::as_array) {
+            let non_null: Vec<&Value> = any
+                .iter()
+                .filter(|b| b.get("type").and_then(Value::as_str) != Some("null"))
+                .collect();
+            if non_null.len() == 1 && non_null.len() < any.len() {
+                schema = non_null[0];
+                continue;
+            }
+        }
+        break;
+    }
+    schema
+}
+
+/// The doc text of a schema node on one line.
+fn description(schema: &Value) -> String {
+    schema
+        .get("description")
+        .and_then(Value::as_str)
+        .map(|d| d.split_whitespace().collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
+/// The unit of a doc text: the first `[...]` holding no comma (so `[x, y] [m]` gives `m`).
+pub(crate) fn unit_of(doc: &str) -> Option<String> {
+    let mut rest = doc;
+    while let Some(open) = rest.find('[') {
+        let after = &rest[open + 1..];
+        let close = after.find(']')?;
+        let inside = &after[..close];
+        if !inside.is_empty() && !inside.contains(',') {
+            return Some(inside.to_string());
+        }
+        rest = &after[close + 1..];
+    }
+    None
+}
+
+fn is_table(schema: &Value) -> bool {
+    let s = resolve(schema);
+    s.get("type").and_then(Value::as_str) == Some("object") || tag_branches(s).is_some()
+}
+
+/// The branches of an internally tagged enum, with their `kind` tags.
+fn tag_branches(schema: &Value) -> Option<Vec<(String, &Value)>> {
+    let branches = schema.get("oneOf")?.as_array()?;
+    branches
+        .iter()
+        .map(|b| {
+            let tag = b.get("properties")?.get("kind")?.get("const")?.as_str()?;
+            Some((tag.to_string(), b))
+        })
+        .collect()
+}
+
+/// Key path → unit, for every key of every table (all structure kinds).
+pub(crate) fn units() -> HashMap<String, String> {
+    fn walk(schema: &Value, path: &str, out: &mut HashMap<String, String>) {
+        let s = resolve(schema);
+        if let Some(branches) = tag_branches(s) {
+            for (_, b) in branches {
+                walk(b, path, out);
+            }
+            return;
+        }
+        let Some(props) = s.get("properties").and_then(Value::as_object) else {
+            return;
+        };
+        for (k, v) in props {
+            let p = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            if let Some(u) = unit_of(&description(v)) {
+                out.insert(p.clone(), u);
+            }
+            walk(v, &p, out);
+        }
+    }
+    let mut out = HashMap::new();
+    walk(schema_value(), "", &mut out);
+    out
+}
+
+fn type_text(schema: &Value) -> String {
+    let s = resolve(schema);
+    if let Some(b) = s.get("oneOf").and_then(Value::as_array) {
+        let consts: Vec<String> = b
+            .iter()
+            .filter_map(|v| v.get("const").and_then(Value::as_str))
+            .map(|c| format!("`\"{c}\"`"))
+            .collect();
+        if consts.len() == b.len() {
+            return consts.join(" or ");
+        }
+    }
+    let ty = match s.get("type") {
+        Some(Value::String(t)) => t.clone(),
+        Some(Value::Array(ts)) => ts
+            .iter()
+            .filter_map(Value::as_str)
+            .find(|t| *t != "null")
+            .unwrap_or("")
+            .to_string(),
+        _ => String::new(),
+    };
+    match ty.as_str() {
+        "array" => {
+            let n = s.get("minItems").and_then(Value::as_u64).unwrap_or(0);
+            let item = s.get("items").map(type_text).unwrap_or_default();
+            format!("array of {n} {item}s")
+        }
+        "object" => "table".to_string(),
+        other => other.to_string(),
+    }
+}
+
+fn section(out: &mut String, header: &str, schema: &Value, path: &str) {
+    let s = resolve(schema);
+    let _ = writeln!(out, "## `{header}`\n");
+    let doc = description(s);
+    if !doc.is_empty() {
+        let _ = writeln!(out, "{doc}\n");
+    }
+    let Some(props) = s.get("properties").and_then(Value::as_object) else {
+        return;
+    };
+    let required: Vec<&str> = s
+        .get("required")
+        .and_then(Value::as_array)
+        .map(|r| r.iter().filter_map(Value::as_str).collect())
+        .unwrap_or_default();
+    // Required keys first, in declaration order, then the optional ones alphabetically.
+    let mut keys: Vec<&String> = required
+        .iter()
+        .filter_map(|r| props.get_key_value(*r).map(|(k, _)| k))
+        .collect();
+    keys.extend(props.keys().filter(|k| !required.contains(&k.as_str())));
+
+    let _ = writeln!(
+        out,
+        "| key | type | required | unit | meaning, default and rule |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|");
+    let mut subtables = Vec::new();
+    for k in keys {
+        let v = &props[k];
+        let d = description(v);
+        let req = if required.contains(&k.as_str()) {
+            "yes"
+        } else {
+            "no"
+        };
+        let unit = unit_of(&d).unwrap_or_default();
+        let d = if d.is_empty() && k == "kind" {
+            "Selects the structure kind.".to_string()
+        } else {
+            d
+        };
+        let ty = if is_table(v) {
+            "table".to_string()
+        } else {
+            type_text(v)
+        };
+        let _ = writeln!(
+            out,
+            "| `{k}` | {ty} | {req} | {unit} | {} |",
+            d.replace('|', "\\|")
+        );
+        if is_table(v) {
+            subtables.push((k.clone(), v));
+        }
+    }
+    let _ = writeln!(out);
+    for (k, v) in subtables {
+        let p = if path.is_empty() {
+            k
+        } else {
+            format!("{path}.{k}")
+        };
+        let sub = resolve(v);
+        if let Some(branches) = tag_branches(sub) {
+            let doc = description(sub);
+            let _ = writeln!(out, "## `[{p}]`\n\n{doc}\n");
+            for (tag, b) in branches {
+                section(out, &format!("[{p}] kind = \"{tag}\""), b, &p);
+            }
+        } else {
+            section(out, &format!("[{p}]"), v, &p);
+        }
+    }
+}
+
+/// The Markdown key reference of the scenario file: one table per section with each key's
+/// type, whether it is required, its unit, and its doc text (meaning, default, rule).
+///
+/// `docs/scenario-reference.md` is this text; a test keeps the two equal.
+pub fn key_reference() -> String {
+    let mut out = String::new();
+    out.push_str("# IceDEM scenario file reference\n\n");
+    out.push_str(
+        "<!-- Generated from the doc comments of crates/icedem/src/scenario/raw.rs by \
+         `icedem::scenario::key_reference()`; do not edit by hand. Regenerate with \
+         `ICEDEM_BLESS=1 cargo test -p icedem --lib scenario::reference`. -->\n\n",
+    );
+    out.push_str(
+        "A scenario is a TOML file. Units are SI (m, s, kg, N, Pa) except angles (`*_deg`), \
+         temperature in °C (`*_c`) and salinity in ‰ (`*_ppt`). z points up; the still water \
+         surface is z = 0. `icedem new` writes a commented template; `icedem check` validates \
+         a file and reports every error with its line, column, key, value, rule and unit.\n\n",
+    );
+    section(&mut out, "top level", schema_value(), "");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: docs/scenario-reference.md equals key_reference(), and the schema and
+    // reference carry the doc comments' units and every key.
+    use super::*;
+
+    #[test]
+    fn unit_extraction() {
+        assert_eq!(
+            unit_of("Corner, [x, y] [m]. More [s]").as_deref(),
+            Some("m")
+        );
+        assert_eq!(unit_of("Ratio Kb/Kn [-]: 0 is").as_deref(), Some("-"));
+        assert_eq!(unit_of("No unit here"), None);
+        let u = units();
+        assert_eq!(u.get("ice.level.thickness").map(String::as_str), Some("m"));
+        assert_eq!(
+            u.get("structure.angle_deg").map(String::as_str),
+            Some("deg")
+        );
+        assert_eq!(u.get("ice.salinity_ppt").map(String::as_str), Some("‰"));
+        assert_eq!(u.get("ice.level.velocity").map(String::as_str), Some("m/s"));
+    }
+
+    #[test]
+    fn schema_is_json_with_all_sections() {
+        let v: Value = serde_json::from_str(&json_schema()).unwrap();
+        let defs = v.get("$defs").unwrap();
+        for d in [
+            "RawIce",
+            "RawLevelIce",
+            "RawWater",
+            "RawStructure",
+            "RawElement",
+            "RawRun",
+        ] {
+            assert!(defs.get(d).is_some(), "{d}");
+        }
+    }
+
+    #[test]
+    fn reference_lists_every_key() {
+        let r = key_reference();
+        for k in [
+            "`thickness`",
+            "`bond_damping_ratio`",
+            "`angle_deg`",
+            "`radius`",
+            "`seed`",
+        ] {
+            assert!(r.contains(k), "{k} missing");
+        }
+        assert!(r.contains("## `[structure] kind = \"cone\"`"));
+        assert!(r.contains("| `thickness` | number | yes | m |"));
+    }
+
+    #[test]
+    fn committed_reference_is_up_to_date() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../docs/scenario-reference.md"
+        );
+        let fresh = key_reference();
+        if std::env::var_os("ICEDEM_BLESS").is_some() {
+            std::fs::write(path, &fresh).unwrap();
+            return;
+        }
+        let committed = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(
+            committed == fresh,
+            "docs/scenario-reference.md is out of date with the doc comments of scenario/raw.rs; \
+             regenerate it with: ICEDEM_BLESS=1 cargo test -p icedem --lib scenario::reference"
+        );
+    }
+}

@@ -1,0 +1,144 @@
+//! The resolved scenario: every default filled in, written back as TOML.
+
+use super::model::*;
+use super::raw::*;
+
+/// Degrees whose conversion back to radians gives `rad` exactly, preferring a short decimal.
+fn degrees_exact(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    for digits in [6, 9, 12, 15] {
+        if let Ok(short) = format!("{d:.digits$}").parse::<f64>() {
+            if short.to_radians() == rad {
+                return short;
+            }
+        }
+    }
+    // Nudge by a few ulps until the round trip is exact.
+    let mut lo = d;
+    let mut hi = d;
+    for _ in 0..8 {
+        if lo.to_radians() == rad {
+            return lo;
+        }
+        if hi.to_radians() == rad {
+            return hi;
+        }
+        lo = f64::from_bits(lo.to_bits().wrapping_sub(1));
+        hi = f64::from_bits(hi.to_bits().wrapping_add(1));
+    }
+    d
+}
+
+/// The fully populated raw form of `s`: what the file would say with every default written.
+pub fn to_raw(s: &Scenario) -> RawScenario {
+    let i = &s.ice;
+    let (temperature_c, salinity_ppt, flexural_strength, compressive_strength) = match i.source {
+        StrengthSource::PhysicalProperties => (i.temperature_c, i.salinity_ppt, None, None),
+        StrengthSource::Strengths => (
+            None,
+            None,
+            Some(i.flexural_strength),
+            Some(i.compressive_strength),
+        ),
+    };
+    let l = &i.level;
+    let st = &s.structure;
+    let position = st.position.to_array();
+    let structure = match st.shape {
+        Shape::Cylinder { radius, height } => RawStructure::Cylinder {
+            position,
+            radius,
+            height,
+            segments: Some(st.segments),
+            friction: Some(st.friction),
+        },
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            cone_height,
+            shaft_diameter,
+            shaft_height,
+        } => RawStructure::Cone {
+            position,
+            direction,
+            waterline_diameter,
+            angle_deg: degrees_exact(angle),
+            cone_height,
+            shaft_diameter,
+            shaft_height: Some(shaft_height),
+            segments: Some(st.segments),
+            friction: Some(st.friction),
+        },
+    };
+    let e = &s.element;
+    let r = &s.run;
+    RawScenario {
+        version: 1,
+        title: Some(s.title.clone()),
+        ice: RawIce {
+            density: Some(i.density),
+            temperature_c,
+            salinity_ppt,
+            flexural_strength,
+            compressive_strength,
+            strain_rate: Some(i.strain_rate),
+            level: RawLevelIce {
+                length: l.length,
+                width: l.width,
+                thickness: l.thickness,
+                particle_diameter: l.particle_diameter,
+                packing: Some(l.packing),
+                position: l.position,
+                velocity: Some(l.velocity.to_array()),
+                kb_kn: Some(l.kb_kn),
+            },
+        },
+        water: Some(RawWater {
+            density: Some(s.water.density),
+            gravity: Some(s.water.gravity),
+            current: Some(s.water.current.to_array()),
+        }),
+        structure,
+        element: Some(RawElement {
+            youngs_modulus: Some(e.youngs_modulus),
+            stiffness_ratio: Some(e.stiffness_ratio),
+            friction: Some(e.friction),
+            restitution: Some(e.restitution),
+            structure_friction: Some(st.friction),
+            structure_restitution: Some(e.structure_restitution),
+            drag_coefficient: Some(e.drag_coefficient),
+            added_mass_coefficient: Some(e.added_mass_coefficient),
+            rotational_drag_coefficient: Some(e.rotational_drag_coefficient),
+            bond_tensile_strength_max: Some(e.bond_tensile_strength_max),
+            bond_shear_strength_max: Some(e.bond_shear_strength_max),
+            bond_radius_multiplier: Some(e.bond_radius_multiplier),
+            bond_damping_ratio: Some(e.bond_damping_ratio),
+        }),
+        run: RawRun {
+            duration: r.duration,
+            time_step: r.time_step,
+            time_step_divisor: Some(r.time_step_divisor),
+            output_interval: Some(r.output_interval),
+            frame_interval: Some(r.frame_interval),
+            skin: Some(r.skin),
+            seed: Some(r.seed),
+        },
+    }
+}
+
+/// The scenario as TOML with every default filled in (the automatic time step stays
+/// automatic: `run.time_step` is written only when fixed). `parse` of the result gives back
+/// an equal [`Scenario`].
+///
+/// A scenario TOML cannot hold (a seed above `i64::MAX`, built in code) gives a one-line
+/// `# ...` comment saying why instead.
+pub fn resolved_toml(s: &Scenario) -> String {
+    match toml::to_string(&to_raw(s)) {
+        Ok(t) => format!(
+            "# Resolved scenario: every default filled in (icedem).\n# Derived ice properties: brine volume {:.4} (fraction), beta {:.4}, flexural strength {:.4e} Pa, compressive strength {:.4e} Pa.\n{t}",
+            s.ice.brine_volume, s.ice.beta, s.ice.flexural_strength, s.ice.compressive_strength
+        ),
+        Err(e) => format!("# this scenario cannot be written as TOML: {e}\n"),
+    }
+}
