@@ -56,7 +56,11 @@ struct Figure {
 
 /// The span of `values` (finite ones only), padded so curves do not sit on the frame and a
 /// constant series still gets a usable axis.
+///
+/// The span is kept within ±`f64::MAX / 8` and at least a relative 1e-9 wide: plotters panics
+/// on axes whose width overflows or underflows, and a diverged run can write such values.
 fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
+    const LIMIT: f64 = f64::MAX / 8.0;
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -65,11 +69,13 @@ fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f
     if lo > hi {
         return (0.0, 1.0);
     }
-    if lo == hi {
+    let (lo, hi) = (lo.clamp(-LIMIT, LIMIT), hi.clamp(-LIMIT, LIMIT));
+    let span = hi - lo;
+    if span <= 1e-9 * lo.abs().max(hi.abs()) || span < 1e-200 {
         let pad = (lo.abs() * 0.05).max(1.0);
         return (lo - pad, hi + pad);
     }
-    let pad = (hi - lo) * pad_fraction;
+    let pad = span * pad_fraction;
     (lo - pad, hi + pad)
 }
 
@@ -377,6 +383,49 @@ mod tests {
         assert_eq!(padded_range([f64::NAN].into_iter(), 0.05), (0.0, 1.0));
         let (lo, hi) = padded_range([0.0, 10.0, f64::INFINITY].into_iter(), 0.1);
         assert_eq!((lo, hi), (-1.0, 11.0));
+    }
+
+    #[test]
+    fn extreme_values_do_not_panic() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        let force = "time_s,fx_N,fy_N,fz_N\n0,1e308,-1.7e308,NaN\n1e-300,-1e308,inf,0\n";
+        fs::write(dir.path().join("ice_force.csv"), force).unwrap();
+        let bonds = "time_s,intact,broken,broken_tension,broken_shear\n\
+                     -1.7e308,0,1.7e308,-1.7e308,0\n1.7e308,0,0,5e-324,-0\n";
+        fs::write(dir.path().join("bonds.csv"), bonds).unwrap();
+        // A diverged run may hold anything; plotting it must end in a picture or an error.
+        let result = plot_results(dir.path());
+        assert!(result.is_ok(), "{result:?}");
+    }
+
+    #[test]
+    fn extreme_ranges_render() {
+        let cases: [&[f64]; 6] = [
+            &[-f64::MAX, f64::MAX],
+            &[0.0, 5e-324],
+            &[1e300, 1e300 * (1.0 + 1e-15)],
+            &[f64::MAX, f64::MAX],
+            &[-1e-310, 1e-310],
+            &[f64::NAN, f64::INFINITY],
+        ];
+        let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+        for xs in cases {
+            for ys in cases {
+                let points = xs.iter().copied().zip(ys.iter().copied()).collect();
+                let fig = Figure {
+                    title: "t",
+                    x_label: "x",
+                    y_label: "y",
+                    curves: vec![Curve {
+                        label: "c",
+                        color: RED,
+                        points,
+                    }],
+                };
+                assert!(render(&fig, &mut buf).is_ok(), "x {xs:?} y {ys:?}");
+            }
+        }
     }
 
     fn expect_error(prepare: impl FnOnce(&Path), needles: &[&str]) {

@@ -99,9 +99,17 @@ pub struct Table {
 
 impl Table {
     /// The values of the column called `name`, top to bottom; `None` if there is no such column.
+    ///
+    /// A row too short for the column (only possible in a hand-built table) gives NaN.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.columns.iter().position(|c| c == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
+        // `get`: the fields are public, so a hand-built ragged table must not panic here.
+        Some(
+            self.rows
+                .iter()
+                .map(|r| r.get(i).copied().unwrap_or(f64::NAN))
+                .collect(),
+        )
     }
 }
 
