@@ -269,7 +269,12 @@ pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     let mut written = Vec::with_capacity(figs.len());
     for (fig, name) in figs.iter().zip(["ice_force.png", "broken_bonds.png"]) {
         let path = out_dir.join(name);
-        render(fig, &mut buf).map_err(|message| OutputError::Plot {
+        // plotters is third-party code fed with numbers from a results file; should it still
+        // panic on some input, report that as a plot error instead of taking the program down.
+        let rendered =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| render(fig, &mut buf)))
+                .unwrap_or_else(|_| Err("the plotting library failed on these values".into()));
+        rendered.map_err(|message| OutputError::Plot {
             path: path.clone(),
             message,
         })?;
