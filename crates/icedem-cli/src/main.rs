@@ -1,3 +1,163 @@
-fn main() {
-    println!("Hello, world!");
+//! `icedem`: the command-line program (SPEC §4).
+
+mod bench;
+mod check;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use icedem::run::{run, Progress, RunOptions};
+use icedem::scenario::{self, templates};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Sea ice against offshore structures, by the discrete element method.
+#[derive(Parser)]
+#[command(name = "icedem", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write a commented template scenario.
+    New {
+        /// Template name: level-cone, level-cylinder.
+        template: String,
+        /// Scenario file to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Validate a scenario and print the model summary and estimates.
+    Check {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Worker threads for the run-time estimate (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+    /// Run a scenario and write the results folder.
+    Run {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Results folder.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Simulated time [s], overriding run.duration.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Plot a results folder: PNGs of ice force and broken bonds in DIR/plots/.
+    Plot {
+        /// Results folder written by `icedem run`.
+        dir: PathBuf,
+    },
+    /// Print the JSON Schema of the scenario file.
+    Schema,
+    /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
+    Bench {
+        /// Steps per measurement.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Thread counts to measure, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn load(file: &PathBuf) -> Result<scenario::Scenario> {
+    // ScenarioError's Display lists every diagnostic with its location.
+    scenario::load(file).map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+fn dispatch(command: Command) -> Result<()> {
+    match command {
+        Command::New { template, output, force } => {
+            let Some(t) = templates::find(&template) else {
+                let names: Vec<&str> = templates::TEMPLATES.iter().map(|t| t.name).collect();
+                bail!("unknown template `{template}`; available: {}", names.join(", "));
+            };
+            if output.exists() && !force {
+                bail!("{} exists; pass --force to overwrite it", output.display());
+            }
+            icedem::output::write_atomic(&output, t.source.as_bytes()).with_context(|| format!("writing {}", output.display()))?;
+            println!("wrote {} ({}): edit it, then `icedem check {}`", output.display(), t.description, output.display());
+            Ok(())
+        }
+        Command::Check { file, threads } => {
+            let s = load(&file)?;
+            check::print(&file, &s, threads)
+        }
+        Command::Run { file, output, threads, duration, quiet } => {
+            let s = load(&file)?;
+            if let Some(d) = duration {
+                if !(d.is_finite() && d > 0.0) {
+                    bail!("--duration {d} must be > 0 [s]");
+                }
+            }
+            let opts = RunOptions { threads, duration };
+            let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(1) };
+            bar.set_style(
+                ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            let duration_s = duration.unwrap_or(s.run.duration);
+            let summary = run(&s, &output, &opts, |p: &Progress| {
+                bar.set_length(p.steps);
+                bar.set_position(p.step);
+                let steps_per_s = p.step as f64 / p.elapsed_s.max(1e-9);
+                bar.set_message(format!("{:.3}/{:.3} s  {:.0} steps/s  {:.2e} particle-steps/s", p.time, duration_s, steps_per_s, p.particle_steps_per_s));
+            })?;
+            bar.finish_and_clear();
+            if !quiet {
+                println!(
+                    "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {} threads: {:.3e} particle-steps/s",
+                    summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.threads, summary.particle_steps_per_s
+                );
+                println!(
+                    "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear)",
+                    summary.peak_fx_N / 1e3,
+                    summary.mean_fx_N / 1e3,
+                    summary.broken_bonds,
+                    summary.broken_tension,
+                    summary.broken_shear
+                );
+                println!("results in {}", output.display());
+            }
+            Ok(())
+        }
+        Command::Plot { dir } => {
+            let written = icedem::output::plot_results(&dir)?;
+            for p in written {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        Command::Schema => {
+            println!("{}", scenario::json_schema());
+            Ok(())
+        }
+        Command::Bench { steps, threads } => bench::run(steps, &threads),
+    }
 }

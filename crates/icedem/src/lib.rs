@@ -15,6 +15,7 @@
 //! - [`engine`]: the CPU backend: structure-of-arrays state, cell lists, two-pass
 //!   deterministic force sums, integration.
 //! - [`output`]: result files and plots.
+//! - [`run`]: a whole run, from a scenario to a results folder.
 
 #![allow(rustdoc::broken_intra_doc_links)] // unit brackets like `[m]` in docs are not links
 
@@ -22,4 +23,5 @@ pub mod build;
 pub mod engine;
 pub mod output;
 pub mod physics;
+pub mod run;
 pub mod scenario;
