@@ -43,12 +43,15 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     );
     let lvl = &ice.level;
     println!(
-        "  level ice {} × {} m, h = {} m modelled as {} {:?} layers of d = {} m ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
+        "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {} m ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
         lvl.length,
         lvl.width,
         lvl.thickness,
         model.layers,
-        lvl.packing,
+        match lvl.packing {
+            icedem::scenario::Packing::Cubic => "cubic",
+            icedem::scenario::Packing::Hexagonal => "hexagonal",
+        },
         lvl.particle_diameter,
         model.modelled_thickness,
         ice.density / s.water.density * model.modelled_thickness,

@@ -40,7 +40,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
-    /// Run a scenario and write the results folder.
+    /// Run a scenario and write the results folder, plots included.
     Run {
         /// Scenario file (TOML).
         file: PathBuf,
@@ -130,6 +130,7 @@ fn dispatch(command: Command) -> Result<()> {
                 bar.set_message(format!("{:.3}/{:.3} s  {:.0} steps/s  {:.2e} particle-steps/s", p.time, duration_s, steps_per_s, p.particle_steps_per_s));
             })?;
             bar.finish_and_clear();
+            let plots = icedem::output::plot_results(&output)?;
             if !quiet {
                 println!(
                     "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {} threads: {:.3e} particle-steps/s",
@@ -143,6 +144,9 @@ fn dispatch(command: Command) -> Result<()> {
                     summary.broken_tension,
                     summary.broken_shear
                 );
+                for p in plots {
+                    println!("wrote {}", p.display());
+                }
                 println!("results in {}", output.display());
             }
             Ok(())
