@@ -80,7 +80,11 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            match e.downcast_ref::<scenario::ScenarioError>() {
+                // Already formatted as `error: …` lines with locations, one per mistake.
+                Some(diagnostics) => eprintln!("{diagnostics}"),
+                None => eprintln!("error: {e:#}"),
+            }
             ExitCode::FAILURE
         }
     }
@@ -88,7 +92,7 @@ fn main() -> ExitCode {
 
 fn load(file: &PathBuf) -> Result<scenario::Scenario> {
     // ScenarioError's Display lists every diagnostic with its location.
-    scenario::load(file).map_err(|e| anyhow::anyhow!("{e}"))
+    Ok(scenario::load(file)?)
 }
 
 fn dispatch(command: Command) -> Result<()> {

@@ -150,6 +150,9 @@ pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Mode
     let mut s = scenario.clone();
     if let Some(d) = opts.duration {
         s.run.duration = d;
+        // Keep the resolved scenario valid (output_interval ≤ duration): a short trial run
+        // then writes one row at its end.
+        s.run.output_interval = s.run.output_interval.min(d);
     }
     let model = build(&s)?;
     Ok((s, model))
