@@ -12,8 +12,11 @@ use icedem::scenario::{self, Shape};
 use std::time::Instant;
 
 fn case() -> Result<scenario::Scenario> {
-    let src = scenario::templates::find("level-cylinder").map(|t| t.source).unwrap_or_default();
-    let mut s = scenario::parse(src, "level-cylinder template").map_err(|e| anyhow::anyhow!("{e}"))?;
+    let src = scenario::templates::find("level-cylinder")
+        .map(|t| t.source)
+        .unwrap_or_default();
+    let mut s =
+        scenario::parse(src, "level-cylinder template").map_err(|e| anyhow::anyhow!("{e}"))?;
     let lvl = &mut s.ice.level;
     lvl.length = 20.0;
     lvl.width = 10.0;
@@ -24,7 +27,10 @@ fn case() -> Result<scenario::Scenario> {
     lvl.kb_kn = 1.0;
     s.ice.density = 900.0;
     let radius = 1.0;
-    s.structure.shape = Shape::Cylinder { radius, height: 4.0 };
+    s.structure.shape = Shape::Cylinder {
+        radius,
+        height: 4.0,
+    };
     s.structure.position = DVec3::new(0.0, 0.0, -2.0);
     lvl.position = [-radius - 0.0005 - 20.0, -5.0];
     Ok(s)
@@ -42,7 +48,15 @@ pub fn run(steps: u64, threads: &[usize]) -> Result<()> {
     );
     println!(
         "{:>7} {:>10} {:>16} {:>10} {:>9} {:>9} {:>9} {:>9} {:>8}",
-        "threads", "wall_s", "particle-steps/s", "bytes/part", "neighbors", "contacts", "bonds", "integrate", "broken"
+        "threads",
+        "wall_s",
+        "particle-steps/s",
+        "bytes/part",
+        "neighbors",
+        "contacts",
+        "bonds",
+        "integrate",
+        "broken"
     );
     let mut first: Option<Vec<DVec3>> = None;
     for &t in threads {
@@ -52,7 +66,9 @@ pub fn run(steps: u64, threads: &[usize]) -> Result<()> {
         let wall = t0.elapsed().as_secs_f64();
         let n = sim.particle_count() as f64;
         let st = sim.stage_times;
-        let total = (st.neighbors + st.contacts + st.bonds + st.integrate).as_secs_f64().max(1e-12);
+        let total = (st.neighbors + st.contacts + st.bonds + st.integrate)
+            .as_secs_f64()
+            .max(1e-12);
         let pct = |d: std::time::Duration| format!("{:.0}%", 100.0 * d.as_secs_f64() / total);
         println!(
             "{:>7} {:>10.2} {:>16.3e} {:>10.0} {:>9} {:>9} {:>9} {:>9} {:>8}",

@@ -26,9 +26,17 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             ice.salinity_ppt.unwrap_or(f64::NAN),
             ice.density
         ),
-        StrengthSource::Strengths => println!("  given: σf = {:.3} MPa, ρi = {} kg/m³", ice.flexural_strength / 1e6, ice.density),
+        StrengthSource::Strengths => println!(
+            "  given: σf = {:.3} MPa, ρi = {} kg/m³",
+            ice.flexural_strength / 1e6,
+            ice.density
+        ),
     }
-    println!("  brine volume νb = {:.2} ‰, β = exp(-4.29·√νb) = {:.3}", ice.brine_volume * 1e3, ice.beta);
+    println!(
+        "  brine volume νb = {:.2} ‰, β = exp(-4.29·√νb) = {:.3}",
+        ice.brine_volume * 1e3,
+        ice.beta
+    );
     println!(
         "  flexural strength σf = {:.3} MPa (Timco & O'Brien 1994), compressive σc = {:.3} MPa (Timco & Frederking 1990, ε̇ = {:e} 1/s)",
         ice.flexural_strength / 1e6,
@@ -62,9 +70,19 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     );
     println!("structure");
     match &s.structure.shape {
-        Shape::Cylinder { radius, height } => println!("  vertical cylinder R = {radius} m, H = {height} m"),
-        Shape::Cone { direction, waterline_diameter, angle, .. } => {
-            println!("  {direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°", angle.to_degrees())
+        Shape::Cylinder { radius, height } => {
+            println!("  vertical cylinder R = {radius} m, H = {height} m")
+        }
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            ..
+        } => {
+            println!(
+                "  {direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                angle.to_degrees()
+            )
         }
     }
     let mesh = sim.mesh();
@@ -74,14 +92,25 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         s.structure.position.y,
         s.structure.position.z,
         mesh.triangles.len(),
-        if mesh.is_watertight() { "watertight" } else { "open (not watertight)" }
+        if mesh.is_watertight() {
+            "watertight"
+        } else {
+            "open (not watertight)"
+        }
     );
     println!("model");
     println!("  particles {}", sim.particle_count());
     println!("  bonds {}", sim.bond_count());
     println!("  boundary springs {}", model.anchors.len());
-    let dt_kind = if s.run.time_step.is_some() { "fixed" } else { "automatic" };
-    println!("  Δt = {:.4e} s ({dt_kind}; Tbc/{} = {:.4e} s)", model.dt, s.run.time_step_divisor, model.auto_dt);
+    let dt_kind = if s.run.time_step.is_some() {
+        "fixed"
+    } else {
+        "automatic"
+    };
+    println!(
+        "  Δt = {:.4e} s ({dt_kind}; Tbc/{} = {:.4e} s)",
+        model.dt, s.run.time_step_divisor, model.auto_dt
+    );
     println!("  steps {} for {} s", model.steps, s.run.duration);
 
     // Time a few steps of the real model for the estimate, and measure its memory after them
@@ -90,7 +119,11 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     sim.run(SAMPLE_STEPS, |_, _| {});
     let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
     let mem = sim.memory_bytes();
-    println!("  memory {:.1} MiB ({:.0} bytes per particle, bonds included)", mem as f64 / 1048576.0, mem as f64 / sim.particle_count().max(1) as f64);
+    println!(
+        "  memory {:.1} MiB ({:.0} bytes per particle, bonds included)",
+        mem as f64 / 1048576.0,
+        mem as f64 / sim.particle_count().max(1) as f64
+    );
     let est = per_step * model.steps as f64;
     println!(
         "  estimated wall time {} on {} threads ({:.2e} particle-steps/s measured over {SAMPLE_STEPS} steps)",

@@ -90,30 +90,49 @@ fn main() -> ExitCode {
     }
 }
 
-fn load(file: &PathBuf) -> Result<scenario::Scenario> {
+fn load(file: &std::path::Path) -> Result<scenario::Scenario> {
     // ScenarioError's Display lists every diagnostic with its location.
     Ok(scenario::load(file)?)
 }
 
 fn dispatch(command: Command) -> Result<()> {
     match command {
-        Command::New { template, output, force } => {
+        Command::New {
+            template,
+            output,
+            force,
+        } => {
             let Some(t) = templates::find(&template) else {
                 let names: Vec<&str> = templates::TEMPLATES.iter().map(|t| t.name).collect();
-                bail!("unknown template `{template}`; available: {}", names.join(", "));
+                bail!(
+                    "unknown template `{template}`; available: {}",
+                    names.join(", ")
+                );
             };
             if output.exists() && !force {
                 bail!("{} exists; pass --force to overwrite it", output.display());
             }
-            icedem::output::write_atomic(&output, t.source.as_bytes()).with_context(|| format!("writing {}", output.display()))?;
-            println!("wrote {} ({}): edit it, then `icedem check {}`", output.display(), t.description, output.display());
+            icedem::output::write_atomic(&output, t.source.as_bytes())
+                .with_context(|| format!("writing {}", output.display()))?;
+            println!(
+                "wrote {} ({}): edit it, then `icedem check {}`",
+                output.display(),
+                t.description,
+                output.display()
+            );
             Ok(())
         }
         Command::Check { file, threads } => {
             let s = load(&file)?;
             check::print(&file, &s, threads)
         }
-        Command::Run { file, output, threads, duration, quiet } => {
+        Command::Run {
+            file,
+            output,
+            threads,
+            duration,
+            quiet,
+        } => {
             let s = load(&file)?;
             if let Some(d) = duration {
                 if !(d.is_finite() && d > 0.0) {
@@ -121,7 +140,11 @@ fn dispatch(command: Command) -> Result<()> {
                 }
             }
             let opts = RunOptions { threads, duration };
-            let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::new(1) };
+            let bar = if quiet {
+                ProgressBar::hidden()
+            } else {
+                ProgressBar::new(1)
+            };
             bar.set_style(
                 ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -131,7 +154,10 @@ fn dispatch(command: Command) -> Result<()> {
                 bar.set_length(p.steps);
                 bar.set_position(p.step);
                 let steps_per_s = p.step as f64 / p.elapsed_s.max(1e-9);
-                bar.set_message(format!("{:.3}/{:.3} s  {:.0} steps/s  {:.2e} particle-steps/s", p.time, duration_s, steps_per_s, p.particle_steps_per_s));
+                bar.set_message(format!(
+                    "{:.3}/{:.3} s  {:.0} steps/s  {:.2e} particle-steps/s",
+                    p.time, duration_s, steps_per_s, p.particle_steps_per_s
+                ));
             })?;
             bar.finish_and_clear();
             let plots = icedem::output::plot_results(&output)?;

@@ -6,15 +6,25 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn icedem(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_icedem")).args(args).current_dir(dir).output().expect("the icedem binary runs")
+    Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the icedem binary runs")
 }
 
 fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 fn template(name: &str) -> String {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem/templates").join(format!("{name}.toml"));
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../icedem/templates")
+        .join(format!("{name}.toml"));
     std::fs::read_to_string(p).expect("template file")
 }
 
@@ -28,30 +38,78 @@ fn both_templates_check_and_run_a_few_steps() {
         let o = icedem(&["check", &file], dir.path());
         assert!(o.status.success(), "{}", text(&o));
         let t = text(&o);
-        for key in ["particles", "bonds", "Δt", "steps", "memory", "estimated wall time", "brine volume"] {
+        for key in [
+            "particles",
+            "bonds",
+            "Δt",
+            "steps",
+            "memory",
+            "estimated wall time",
+            "brine volume",
+        ] {
             assert!(t.contains(key), "check output lacks {key}:\n{t}");
         }
         let out = format!("res-{name}");
-        let o = icedem(&["run", &file, "-o", &out, "--duration", "0.001", "--quiet"], dir.path());
+        let o = icedem(
+            &["run", &file, "-o", &out, "--duration", "0.001", "--quiet"],
+            dir.path(),
+        );
         assert!(o.status.success(), "{}", text(&o));
         let res = dir.path().join(&out);
-        for f in ["ice_force.csv", "bonds.csv", "bond_breaks.csv", "summary.json", "ANIMATION_3D.DAT", "particles.pvd", "structure.vtp", "scenario.resolved.toml", "plots/ice_force.png", "plots/broken_bonds.png"] {
+        for f in [
+            "ice_force.csv",
+            "bonds.csv",
+            "bond_breaks.csv",
+            "summary.json",
+            "ANIMATION_3D.DAT",
+            "particles.pvd",
+            "structure.vtp",
+            "scenario.resolved.toml",
+            "plots/ice_force.png",
+            "plots/broken_bonds.png",
+        ] {
             assert!(res.join(f).is_file(), "{name}: missing {f}");
         }
         let csv = std::fs::read_to_string(res.join("ice_force.csv")).unwrap();
-        assert_eq!(csv.lines().next(), Some("time_s,fx_N,fy_N,fz_N,mx_Nm,my_Nm,mz_Nm"));
+        assert_eq!(
+            csv.lines().next(),
+            Some("time_s,fx_N,fy_N,fz_N,mx_Nm,my_Nm,mz_Nm")
+        );
         let bonds = std::fs::read_to_string(res.join("bonds.csv")).unwrap();
-        assert_eq!(bonds.lines().next(), Some("time_s,intact,broken,broken_tension,broken_shear"));
-        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(res.join("summary.json")).unwrap()).unwrap();
-        for key in ["particles", "bonds", "dt_s", "steps", "wall_time_s", "particle_steps_per_s", "threads", "peak_fx_N", "mean_fx_N", "broken_bonds"] {
+        assert_eq!(
+            bonds.lines().next(),
+            Some("time_s,intact,broken,broken_tension,broken_shear")
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(res.join("summary.json")).unwrap())
+                .unwrap();
+        for key in [
+            "particles",
+            "bonds",
+            "dt_s",
+            "steps",
+            "wall_time_s",
+            "particle_steps_per_s",
+            "threads",
+            "peak_fx_N",
+            "mean_fx_N",
+            "broken_bonds",
+        ] {
             assert!(summary.get(key).is_some(), "summary lacks {key}");
         }
         assert!(summary["particles"].as_u64().unwrap() > 1000);
         // The resolved scenario is itself a valid scenario.
-        let o = icedem(&["check", &format!("{out}/scenario.resolved.toml")], dir.path());
+        let o = icedem(
+            &["check", &format!("{out}/scenario.resolved.toml")],
+            dir.path(),
+        );
         assert!(o.status.success(), "{}", text(&o));
         // No streamed file was left half-written.
-        assert!(std::fs::read_dir(&res).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".partial")));
+        assert!(std::fs::read_dir(&res).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".partial")));
     }
 }
 
@@ -71,17 +129,44 @@ fn one_and_two_threads_write_identical_histories() {
     let mut files = Vec::new();
     for threads in ["1", "2"] {
         let out = format!("t{threads}");
-        let o = icedem(&["run", "s.toml", "-o", &out, "--threads", threads, "--duration", "0.08", "--quiet"], dir.path());
+        let o = icedem(
+            &[
+                "run",
+                "s.toml",
+                "-o",
+                &out,
+                "--threads",
+                threads,
+                "--duration",
+                "0.08",
+                "--quiet",
+            ],
+            dir.path(),
+        );
         assert!(o.status.success(), "{}", text(&o));
         let read = |f: &str| std::fs::read(dir.path().join(&out).join(f)).unwrap();
         files.push((read("ice_force.csv"), read("bonds.csv")));
     }
     // The ice did touch the cone: some non-zero force rows.
     let csv = String::from_utf8(files[0].0.clone()).unwrap();
-    let loaded = csv.lines().skip(1).filter(|l| l.split(',').nth(1).is_some_and(|fx| fx.parse::<f64>().unwrap() != 0.0)).count();
+    let loaded = csv
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            l.split(',')
+                .nth(1)
+                .is_some_and(|fx| fx.parse::<f64>().unwrap() != 0.0)
+        })
+        .count();
     assert!(loaded > 5, "the ice never reached the cone:\n{csv}");
-    assert!(files[0].0 == files[1].0, "ice_force.csv differs between 1 and 2 threads");
-    assert!(files[0].1 == files[1].1, "bonds.csv differs between 1 and 2 threads");
+    assert!(
+        files[0].0 == files[1].0,
+        "ice_force.csv differs between 1 and 2 threads"
+    );
+    assert!(
+        files[0].1 == files[1].1,
+        "bonds.csv differs between 1 and 2 threads"
+    );
 }
 
 #[test]
@@ -96,9 +181,17 @@ fn three_mistakes_are_reported_together_with_lines_and_key_paths() {
     let o = icedem(&["check", "bad.toml"], dir.path());
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let t = text(&o);
-    for (path, needle) in [("ice.level.thickness", "thickness = -0.3"), ("element.restitution", "restitution = 1.5"), ("ice.level.packing", "packing = \"cubik\"")] {
+    for (path, needle) in [
+        ("ice.level.thickness", "thickness = -0.3"),
+        ("element.restitution", "restitution = 1.5"),
+        ("ice.level.packing", "packing = \"cubik\""),
+    ] {
         assert!(t.contains(path), "no {path} in:\n{t}");
-        assert!(t.contains(&format!("bad.toml:{}:", line_of(needle))), "no line {} for {path} in:\n{t}", line_of(needle));
+        assert!(
+            t.contains(&format!("bad.toml:{}:", line_of(needle))),
+            "no line {} for {path} in:\n{t}",
+            line_of(needle)
+        );
     }
 }
 
@@ -117,15 +210,28 @@ fn an_unknown_key_is_named() {
 fn broken_files_fail_cleanly_without_panicking() {
     let dir = tempfile::tempdir().unwrap();
     let src = template("level-cone");
-    let cases = [src[..src.len() / 2].to_string(), "not toml at all [[[".into(), String::new(), "\u{0}\u{1}binary".into()];
+    let cases = [
+        src[..src.len() / 2].to_string(),
+        "not toml at all [[[".into(),
+        String::new(),
+        "\u{0}\u{1}binary".into(),
+    ];
     for (k, c) in cases.iter().enumerate() {
         let f = format!("c{k}.toml");
         std::fs::write(dir.path().join(&f), c).unwrap();
         for cmd in ["check", "run"] {
-            let args: Vec<&str> = if cmd == "run" { vec![cmd, &f, "-o", "out", "--quiet"] } else { vec![cmd, &f] };
+            let args: Vec<&str> = if cmd == "run" {
+                vec![cmd, &f, "-o", "out", "--quiet"]
+            } else {
+                vec![cmd, &f]
+            };
             let o = icedem(&args, dir.path());
             assert_eq!(o.status.code(), Some(1), "case {k} {cmd}: {}", text(&o));
-            assert!(!text(&o).contains("panicked"), "case {k} {cmd}: {}", text(&o));
+            assert!(
+                !text(&o).contains("panicked"),
+                "case {k} {cmd}: {}",
+                text(&o)
+            );
         }
     }
     let o = icedem(&["check", "missing.toml"], dir.path());
@@ -141,8 +247,15 @@ fn new_refuses_unknown_templates_and_overwrites() {
     let o = icedem(&["new", "nope", "-o", "x.toml"], dir.path());
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o).contains("level-cone"));
-    assert!(icedem(&["new", "level-cone", "-o", "x.toml"], dir.path()).status.success());
-    assert_eq!(icedem(&["new", "level-cone", "-o", "x.toml"], dir.path()).status.code(), Some(1));
+    assert!(icedem(&["new", "level-cone", "-o", "x.toml"], dir.path())
+        .status
+        .success());
+    assert_eq!(
+        icedem(&["new", "level-cone", "-o", "x.toml"], dir.path())
+            .status
+            .code(),
+        Some(1)
+    );
 }
 
 #[test]

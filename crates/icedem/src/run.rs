@@ -9,7 +9,10 @@
 
 use crate::build::{build, BuildError, Model};
 use crate::engine::{EngineError, Simulation, StepProbe};
-use crate::output::{write_atomic, write_mesh_vtp, write_particles_vtp, AnimationWriter, ParticleFrame, PartialFile, PvdCollection, TimeSeriesWriter};
+use crate::output::{
+    write_atomic, write_mesh_vtp, write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame,
+    PvdCollection, TimeSeriesWriter,
+};
 use crate::physics::bond::FailureMode;
 use crate::scenario::{resolved_toml, Scenario};
 use glam::DVec3;
@@ -18,9 +21,16 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Header of `ice_force.csv`.
-pub const ICE_FORCE_COLUMNS: [&str; 7] = ["time_s", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"];
+pub const ICE_FORCE_COLUMNS: [&str; 7] =
+    ["time_s", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"];
 /// Header of `bonds.csv`.
-pub const BONDS_COLUMNS: [&str; 5] = ["time_s", "intact", "broken", "broken_tension", "broken_shear"];
+pub const BONDS_COLUMNS: [&str; 5] = [
+    "time_s",
+    "intact",
+    "broken",
+    "broken_tension",
+    "broken_shear",
+];
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
@@ -128,11 +138,19 @@ pub struct Summary {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io { path: path.to_path_buf(), source }
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// The per-particle "custom" colouring quantity in the frames: broken bonds of the particle.
-fn frame<'a>(sim: &'a Simulation, diameters: &'a [f64], ids: &'a [u32], custom: &'a [f64]) -> ParticleFrame<'a> {
+fn frame<'a>(
+    sim: &'a Simulation,
+    diameters: &'a [f64],
+    ids: &'a [u32],
+    custom: &'a [f64],
+) -> ParticleFrame<'a> {
     ParticleFrame {
         time: sim.time,
         ids,
@@ -159,36 +177,58 @@ pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Mode
 }
 
 /// Runs a scenario and writes its results into `out_dir` (created if missing).
-pub fn run(scenario: &Scenario, out_dir: &Path, opts: &RunOptions, mut progress: impl FnMut(&Progress) + Send) -> Result<Summary, RunError> {
+pub fn run(
+    scenario: &Scenario,
+    out_dir: &Path,
+    opts: &RunOptions,
+    mut progress: impl FnMut(&Progress) + Send,
+) -> Result<Summary, RunError> {
     let (s, model) = prepare(scenario, opts)?;
     std::fs::create_dir_all(out_dir.join("frames")).map_err(io_err(out_dir))?;
     let path = |name: &str| out_dir.join(name);
     // A summary from an earlier run in this folder would describe other results.
     let _ = std::fs::remove_file(path("summary.json"));
-    write_atomic(&path("scenario.resolved.toml"), resolved_toml(&s).as_bytes()).map_err(io_err(&path("scenario.resolved.toml")))?;
+    write_atomic(
+        &path("scenario.resolved.toml"),
+        resolved_toml(&s).as_bytes(),
+    )
+    .map_err(io_err(&path("scenario.resolved.toml")))?;
 
     let mut sim = Simulation::new(&model, opts.threads)?;
     let mesh = sim.mesh().clone();
-    write_mesh_vtp(&path("structure.vtp"), &mesh.vertices, &mesh.triangles).map_err(io_err(&path("structure.vtp")))?;
+    write_mesh_vtp(&path("structure.vtp"), &mesh.vertices, &mesh.triangles)
+        .map_err(io_err(&path("structure.vtp")))?;
 
-    let mut forces = TimeSeriesWriter::new(&path("ice_force.csv"), &ICE_FORCE_COLUMNS).map_err(io_err(&path("ice_force.csv")))?;
-    let mut bonds = TimeSeriesWriter::new(&path("bonds.csv"), &BONDS_COLUMNS).map_err(io_err(&path("bonds.csv")))?;
-    let mut breaks = PartialFile::create(&path("bond_breaks.csv")).map_err(io_err(&path("bond_breaks.csv")))?;
-    writeln!(breaks, "time_s,x_m,y_m,z_m,mode,particle_a,particle_b").map_err(io_err(&path("bond_breaks.csv")))?;
-    let mut animation = AnimationWriter::create(&path("ANIMATION_3D.DAT"), &mesh.vertices, &mesh.triangles).map_err(io_err(&path("ANIMATION_3D.DAT")))?;
+    let mut forces = TimeSeriesWriter::new(&path("ice_force.csv"), &ICE_FORCE_COLUMNS)
+        .map_err(io_err(&path("ice_force.csv")))?;
+    let mut bonds = TimeSeriesWriter::new(&path("bonds.csv"), &BONDS_COLUMNS)
+        .map_err(io_err(&path("bonds.csv")))?;
+    let mut breaks =
+        PartialFile::create(&path("bond_breaks.csv")).map_err(io_err(&path("bond_breaks.csv")))?;
+    writeln!(breaks, "time_s,x_m,y_m,z_m,mode,particle_a,particle_b")
+        .map_err(io_err(&path("bond_breaks.csv")))?;
+    let mut animation =
+        AnimationWriter::create(&path("ANIMATION_3D.DAT"), &mesh.vertices, &mesh.triangles)
+            .map_err(io_err(&path("ANIMATION_3D.DAT")))?;
     let mut pvd = PvdCollection::new();
 
     let n = sim.particle_count();
     let diameters: Vec<f64> = sim.radius.iter().map(|r| 2.0 * r).collect();
     let ids: Vec<u32> = (0..n as u32).collect();
-    let write_frame = |sim: &Simulation, pvd: &mut PvdCollection, animation: &mut AnimationWriter| -> Result<(), RunError> {
+    let write_frame = |sim: &Simulation,
+                       pvd: &mut PvdCollection,
+                       animation: &mut AnimationWriter|
+     -> Result<(), RunError> {
         let custom: Vec<f64> = sim.broken_bonds.iter().map(|&b| b as f64).collect();
         let f = frame(sim, &diameters, &ids, &custom);
         let name = format!("frames/particles_{:06}.vtp", pvd.entries().len());
         write_particles_vtp(&path(&name), &f).map_err(io_err(&path(&name)))?;
         pvd.push(sim.time, &name);
-        pvd.write(&path("particles.pvd")).map_err(io_err(&path("particles.pvd")))?;
-        animation.write_frame(&f).map_err(io_err(&path("ANIMATION_3D.DAT")))
+        pvd.write(&path("particles.pvd"))
+            .map_err(io_err(&path("particles.pvd")))?;
+        animation
+            .write_frame(&f)
+            .map_err(io_err(&path("ANIMATION_3D.DAT")))
     };
     write_frame(&sim, &mut pvd, &mut animation)?;
 
@@ -207,7 +247,9 @@ pub fn run(scenario: &Scenario, out_dir: &Path, opts: &RunOptions, mut progress:
     let mut done = 0u64;
     // Step in blocks between outputs; the closure records each step's probe.
     while done < steps && failure.is_none() {
-        let block = (steps - done).min(steps_per_row - done % steps_per_row).min(steps_per_frame - done % steps_per_frame);
+        let block = (steps - done)
+            .min(steps_per_row - done % steps_per_row)
+            .min(steps_per_frame - done % steps_per_frame);
         sim.run(block, |_, p: &StepProbe| {
             acc.0 += p.force;
             acc.1 += p.moment;
@@ -220,18 +262,39 @@ pub fn run(scenario: &Scenario, out_dir: &Path, opts: &RunOptions, mut progress:
         if done % steps_per_row == 0 || done == steps {
             let (f, m) = (acc.0 / acc.2 as f64, acc.1 / acc.2 as f64);
             acc = (DVec3::ZERO, DVec3::ZERO, 0);
-            forces.write_row(&[sim.time, f.x, f.y, f.z, m.x, m.y, m.z]).map_err(io_err(&path("ice_force.csv")))?;
+            forces
+                .write_row(&[sim.time, f.x, f.y, f.z, m.x, m.y, m.z])
+                .map_err(io_err(&path("ice_force.csv")))?;
             rows_fx.push(f.x);
             rows_fy_abs_max = rows_fy_abs_max.max(f.y.abs());
             rows_fz_max = rows_fz_max.max(f.z);
             let [t, sh] = sim.broken_by_mode;
-            bonds.write_row(&[sim.time, sim.intact_bonds() as f64, (t + sh) as f64, t as f64, sh as f64]).map_err(io_err(&path("bonds.csv")))?;
+            bonds
+                .write_row(&[
+                    sim.time,
+                    sim.intact_bonds() as f64,
+                    (t + sh) as f64,
+                    t as f64,
+                    sh as f64,
+                ])
+                .map_err(io_err(&path("bonds.csv")))?;
             for b in sim.take_breaks() {
                 let mode = match b.mode {
                     FailureMode::Tension => "tension",
                     FailureMode::Shear => "shear",
                 };
-                writeln!(breaks, "{},{},{},{},{},{},{}", b.time, b.position.x, b.position.y, b.position.z, mode, b.particles[0], b.particles[1]).map_err(io_err(&path("bond_breaks.csv")))?;
+                writeln!(
+                    breaks,
+                    "{},{},{},{},{},{},{}",
+                    b.time,
+                    b.position.x,
+                    b.position.y,
+                    b.position.z,
+                    mode,
+                    b.particles[0],
+                    b.particles[1]
+                )
+                .map_err(io_err(&path("bond_breaks.csv")))?;
             }
             if !f.is_finite() || sim.position.iter().any(|p| !p.is_finite()) {
                 failure = Some(RunError::Unstable { time: sim.time });
@@ -243,7 +306,13 @@ pub fn run(scenario: &Scenario, out_dir: &Path, opts: &RunOptions, mut progress:
         if last_report.elapsed().as_secs_f64() > 0.2 || done == steps {
             last_report = Instant::now();
             let elapsed = started.elapsed().as_secs_f64();
-            progress(&Progress { step: done, steps, time: sim.time, elapsed_s: elapsed, particle_steps_per_s: (done as f64 * n as f64) / elapsed.max(1e-9) });
+            progress(&Progress {
+                step: done,
+                steps,
+                time: sim.time,
+                elapsed_s: elapsed,
+                particle_steps_per_s: (done as f64 * n as f64) / elapsed.max(1e-9),
+            });
         }
     }
     if let Some(e) = failure {
@@ -254,7 +323,9 @@ pub fn run(scenario: &Scenario, out_dir: &Path, opts: &RunOptions, mut progress:
     forces.finish().map_err(io_err(&path("ice_force.csv")))?;
     bonds.finish().map_err(io_err(&path("bonds.csv")))?;
     breaks.finish().map_err(io_err(&path("bond_breaks.csv")))?;
-    animation.finish().map_err(io_err(&path("ANIMATION_3D.DAT")))?;
+    animation
+        .finish()
+        .map_err(io_err(&path("ANIMATION_3D.DAT")))?;
 
     let rows = rows_fx.len().max(1) as f64;
     let mean_rows = rows_fx.iter().sum::<f64>() / rows;

@@ -23,9 +23,19 @@ fn loaded_beam(load: DVec3) -> DVec3 {
     model.water.density = 0.0;
     let mut sim = Simulation::new(&model, 2).unwrap();
     sim.set_local_damping(0.7);
-    let x0 = sim.position.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
-    let x1 = sim.position.iter().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max);
-    let tip: Vec<usize> = (0..sim.particle_count()).filter(|&i| sim.position[i].x > x1 - 0.5 * D).collect();
+    let x0 = sim
+        .position
+        .iter()
+        .map(|p| p.x)
+        .fold(f64::INFINITY, f64::min);
+    let x1 = sim
+        .position
+        .iter()
+        .map(|p| p.x)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let tip: Vec<usize> = (0..sim.particle_count())
+        .filter(|&i| sim.position[i].x > x1 - 0.5 * D)
+        .collect();
     for i in 0..sim.particle_count() {
         if sim.position[i].x < x0 + 0.5 * D {
             sim.set_fixed(i, true);
@@ -35,7 +45,13 @@ fn loaded_beam(load: DVec3) -> DVec3 {
         sim.set_external_force(i, load / tip.len() as f64);
     }
     let start: Vec<DVec3> = tip.iter().map(|&i| sim.position[i]).collect();
-    let mean_tip = |sim: &Simulation| tip.iter().zip(&start).map(|(&i, p0)| sim.position[i] - *p0).sum::<DVec3>() / tip.len() as f64;
+    let mean_tip = |sim: &Simulation| {
+        tip.iter()
+            .zip(&start)
+            .map(|(&i, p0)| sim.position[i] - *p0)
+            .sum::<DVec3>()
+            / tip.len() as f64
+    };
     // Run until the tip stops moving (relative change below 1e-5 over 2000 steps).
     let mut last = DVec3::ZERO;
     for _ in 0..200 {
@@ -57,10 +73,16 @@ fn tip_deflection_matches_euler_bernoulli() {
     let axial = loaded_beam(DVec3::new(f, 0.0, 0.0)).x;
     let e = f * l / (b * h * axial);
     // Lattice estimate for λ = 1: E·πr²/(2r) per bond over a (2r)² cell → π/4·E.
-    assert!((e / (std::f64::consts::FRAC_PI_4 * 1e8) - 1.0).abs() < 0.05, "emergent E = {e}");
+    assert!(
+        (e / (std::f64::consts::FRAC_PI_4 * 1e8) - 1.0).abs() < 0.05,
+        "emergent E = {e}"
+    );
     let bending = loaded_beam(DVec3::new(0.0, 0.0, -f)).z;
     let i = b * h * h * h / 12.0;
     let expected = -f * l * l * l / (3.0 * e * i);
     eprintln!("tip deflection {bending:.6e} m, Euler–Bernoulli {expected:.6e} m, E = {e:.4e} Pa");
-    assert!((bending / expected - 1.0).abs() < 0.10, "tip {bending}, expected {expected}");
+    assert!(
+        (bending / expected - 1.0).abs() < 0.10,
+        "tip {bending}, expected {expected}"
+    );
 }

@@ -56,7 +56,10 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64) -> Lattice {
     for k in 0..layers {
         for j in 0..ny {
             for i in 0..nx {
-                let (mut x, mut y) = (x0 + (i as f64 + 0.5) * d, y0 + 0.5 * d + j as f64 * row_spacing);
+                let (mut x, mut y) = (
+                    x0 + (i as f64 + 0.5) * d,
+                    y0 + 0.5 * d + j as f64 * row_spacing,
+                );
                 if ice.packing == Packing::Hexagonal {
                     if j % 2 == 1 {
                         x += 0.5 * d;
@@ -73,7 +76,15 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64) -> Lattice {
         }
     }
     let far_edge = far_edge(&positions, ice.velocity, d);
-    Lattice { positions, diameter: d, cell_volume, layer_spacing, layers, thickness, far_edge }
+    Lattice {
+        positions,
+        diameter: d,
+        cell_volume,
+        layer_spacing,
+        layers,
+        thickness,
+        far_edge,
+    }
 }
 
 /// The particles on the sheet's far edges: all edges but the leading one (the edge whose
@@ -140,9 +151,17 @@ mod tests {
         let l = lattice(&ice(Packing::Cubic), 0.9);
         assert_eq!(l.positions.len(), 20 * 10 * 3);
         assert_eq!(l.layers, 3);
-        let zmin = l.positions.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        let zmin = l
+            .positions
+            .iter()
+            .map(|p| p.z)
+            .fold(f64::INFINITY, f64::min);
         assert!((zmin - 0.05 - (-0.9 * 0.3)).abs() < 1e-12);
-        let xmin = l.positions.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+        let xmin = l
+            .positions
+            .iter()
+            .map(|p| p.x)
+            .fold(f64::INFINITY, f64::min);
         assert!((xmin - (-2.95)).abs() < 1e-12);
     }
 
@@ -150,12 +169,20 @@ mod tests {
     fn far_edges_exclude_the_leading_edge() {
         let l = lattice(&ice(Packing::Cubic), 0.9);
         // Drift +x: leading edge is +x; tied: −x column and both y rows.
-        let xmax = l.positions.iter().map(|p| p.x).fold(f64::NEG_INFINITY, f64::max);
+        let xmax = l
+            .positions
+            .iter()
+            .map(|p| p.x)
+            .fold(f64::NEG_INFINITY, f64::max);
         for &i in &l.far_edge {
             let p = l.positions[i as usize];
             assert!(p.x < -2.9 || p.y < -0.4 || p.y > 0.4);
         }
-        assert!(l.far_edge.iter().all(|&i| l.positions[i as usize].x < xmax - 1e-9 || l.positions[i as usize].y.abs() > 0.4));
+        assert!(l
+            .far_edge
+            .iter()
+            .all(|&i| l.positions[i as usize].x < xmax - 1e-9
+                || l.positions[i as usize].y.abs() > 0.4));
         // Per layer: 10 (−x) + 2·19 (sides, minus shared corners) = 48.
         assert_eq!(l.far_edge.len(), 3 * (10 + 2 * 19));
     }

@@ -94,7 +94,12 @@ impl TriMesh {
         }
         for (node, v) in vertices.iter().enumerate() {
             if !v.is_finite() {
-                return Err(MeshError::NonFiniteVertex { node, x: v.x, y: v.y, z: v.z });
+                return Err(MeshError::NonFiniteVertex {
+                    node,
+                    x: v.x,
+                    y: v.y,
+                    z: v.z,
+                });
             }
         }
         let mut normals = Vec::with_capacity(triangles.len());
@@ -110,7 +115,10 @@ impl TriMesh {
             }
             let [a, b, c] = tri.map(|i| vertices[i as usize]);
             let cross = (b - a).cross(c - a);
-            let longest2 = (b - a).length_squared().max((c - b).length_squared()).max((a - c).length_squared());
+            let longest2 = (b - a)
+                .length_squared()
+                .max((c - b).length_squared())
+                .max((a - c).length_squared());
             let len = cross.length();
             // Written so a NaN area also counts as degenerate.
             let has_area = len > DEGENERATE_RELATIVE_AREA * longest2;
@@ -143,7 +151,13 @@ impl TriMesh {
         if count > u32::MAX as usize {
             return Err(MeshError::TooManyFeatures { count });
         }
-        Ok(TriMesh { vertices, triangles, normals, edges, triangle_edges })
+        Ok(TriMesh {
+            vertices,
+            triangles,
+            normals,
+            edges,
+            triangle_edges,
+        })
     }
 
     /// True when every edge is shared by exactly two triangles (a closed surface).
@@ -186,7 +200,11 @@ impl TriMesh {
 
     /// Total surface area [m²].
     pub fn area(&self) -> f64 {
-        self.triangles.iter().enumerate().map(|(t, _)| self.triangle_area(t)).sum()
+        self.triangles
+            .iter()
+            .enumerate()
+            .map(|(t, _)| self.triangle_area(t))
+            .sum()
     }
 
     /// Area of triangle `t` [m²].
@@ -308,7 +326,8 @@ mod tests {
 
     #[test]
     fn open_mesh_is_not_watertight() {
-        let m = TriMesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]).expect("valid");
+        let m =
+            TriMesh::new(vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]).expect("valid");
         assert!(!m.is_watertight());
         assert_eq!(m.edges.len(), 3);
     }
@@ -317,7 +336,14 @@ mod tests {
     fn errors_name_the_triangle_or_node() {
         let v = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
         let e = TriMesh::new(v.clone(), vec![[0, 1, 2], [0, 1, 3]]).unwrap_err();
-        assert_eq!(e, MeshError::IndexOutOfRange { triangle: 1, index: 3, vertex_count: 3 });
+        assert_eq!(
+            e,
+            MeshError::IndexOutOfRange {
+                triangle: 1,
+                index: 3,
+                vertex_count: 3
+            }
+        );
         assert!(e.to_string().contains("triangle 1"));
 
         let mut bad = v.clone();
@@ -328,7 +354,10 @@ mod tests {
 
         let mut inf = v.clone();
         inf[0].x = f64::INFINITY;
-        assert!(matches!(TriMesh::new(inf, vec![[0, 1, 2]]), Err(MeshError::NonFiniteVertex { node: 0, .. })));
+        assert!(matches!(
+            TriMesh::new(inf, vec![[0, 1, 2]]),
+            Err(MeshError::NonFiniteVertex { node: 0, .. })
+        ));
 
         let collinear = vec![DVec3::ZERO, DVec3::X, 2.0 * DVec3::X];
         let e = TriMesh::new(collinear, vec![[0, 1, 2]]).unwrap_err();

@@ -101,13 +101,30 @@ pub struct ContactLaw {
 impl ContactLaw {
     /// Parameters of the contact between particles a and b.
     pub fn pair(&self, ra: f64, rb: f64, ma: f64, mb: f64) -> ContactParams {
-        let (ka, kb) = (particle_stiffness(self.youngs_modulus, ra), particle_stiffness(self.youngs_modulus, rb));
-        ContactParams::pair(ka, kb, ma, mb, self.restitution, self.stiffness_ratio, self.friction)
+        let (ka, kb) = (
+            particle_stiffness(self.youngs_modulus, ra),
+            particle_stiffness(self.youngs_modulus, rb),
+        );
+        ContactParams::pair(
+            ka,
+            kb,
+            ma,
+            mb,
+            self.restitution,
+            self.stiffness_ratio,
+            self.friction,
+        )
     }
 
     /// Parameters of a particle's contact with the structure.
     pub fn wall(&self, r: f64, m: f64) -> ContactParams {
-        ContactParams::wall(particle_stiffness(self.youngs_modulus, r), m, self.structure_restitution, self.stiffness_ratio, self.structure_friction)
+        ContactParams::wall(
+            particle_stiffness(self.youngs_modulus, r),
+            m,
+            self.structure_restitution,
+            self.stiffness_ratio,
+            self.structure_friction,
+        )
     }
 }
 
@@ -201,7 +218,11 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     let auto_dt = auto_time_step(k, kb, mass, e.restitution, s.run.time_step_divisor);
     let dt = match s.run.time_step {
         Some(given) if given > auto_dt * (1.0 + 1e-9) => {
-            return Err(BuildError::TimeStepTooLarge { given, auto: auto_dt, divisor: s.run.time_step_divisor })
+            return Err(BuildError::TimeStepTooLarge {
+                given,
+                auto: auto_dt,
+                divisor: s.run.time_step_divisor,
+            })
         }
         Some(given) => given,
         None => auto_dt,
@@ -255,7 +276,12 @@ fn check_initial_overlap(mesh: &TriMesh, positions: &[DVec3], r: f64) -> Result<
         }
     }
     match first {
-        Some(p) => Err(BuildError::InitialOverlap { count, x: p.x, y: p.y, z: p.z }),
+        Some(p) => Err(BuildError::InitialOverlap {
+            count,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        }),
         None => Ok(()),
     }
 }

@@ -46,10 +46,15 @@ const MAX_REVOLVE_VERTICES: usize = 50_000_000;
 pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<TriMesh, MeshError> {
     let bad = |why: String| Err(MeshError::InvalidGeometry(why));
     if segments < 3 {
-        return bad(format!("a surface of revolution needs at least 3 segments, got {segments}"));
+        return bad(format!(
+            "a surface of revolution needs at least 3 segments, got {segments}"
+        ));
     }
     if profile.len() < 2 {
-        return bad(format!("a profile needs at least 2 points, got {}", profile.len()));
+        return bad(format!(
+            "a profile needs at least 2 points, got {}",
+            profile.len()
+        ));
     }
     if !center.is_finite() {
         return bad(format!("the axis point {center} is not finite"));
@@ -64,7 +69,9 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
         }
         // A zero radius inside the profile would pinch the surface into a non-manifold point.
         if r == 0.0 && i != 0 && i != last {
-            return bad(format!("profile point {i} has radius 0 but is not an end point"));
+            return bad(format!(
+                "profile point {i} has radius 0 but is not an end point"
+            ));
         }
         if i > 0 && profile[i - 1] == (r, z) {
             return bad(format!("profile points {} and {i} coincide", i - 1));
@@ -75,7 +82,10 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
     }
     let n = segments as usize;
     if n.saturating_mul(profile.len() + 2) > MAX_REVOLVE_VERTICES {
-        return bad(format!("{segments} segments × {} profile points is too many vertices", profile.len()));
+        return bad(format!(
+            "{segments} segments × {} profile points is too many vertices",
+            profile.len()
+        ));
     }
 
     // Angles as i/n of a turn, so vertex 0 lies exactly on +x.
@@ -95,7 +105,13 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
         }
     }
     let apex = |i: usize| profile[i].0 == 0.0;
-    let v = |i: usize, j: usize| if apex(i) { start[i] } else { start[i] + (j % n) as u32 };
+    let v = |i: usize, j: usize| {
+        if apex(i) {
+            start[i]
+        } else {
+            start[i] + (j % n) as u32
+        }
+    };
 
     let mut triangles = Vec::new();
     for i in 0..last {
@@ -130,7 +146,9 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
     let mesh = TriMesh::new(vertices, triangles)?;
     let outward = mesh.volume() > 0.0;
     if !outward {
-        return bad("the profile must run bottom to top with the solid on the axis side".to_string());
+        return bad(
+            "the profile must run bottom to top with the solid on the axis side".to_string(),
+        );
     }
     Ok(mesh)
 }
@@ -143,7 +161,9 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
 pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
     let p = s.position;
     if !p.is_finite() {
-        return Err(MeshError::InvalidGeometry(format!("structure position {p} is not finite")));
+        return Err(MeshError::InvalidGeometry(format!(
+            "structure position {p} is not finite"
+        )));
     }
     match &s.shape {
         Shape::Cylinder { radius, height } => {
@@ -151,7 +171,14 @@ pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
             positive("cylinder height", *height)?;
             revolve(&[(*radius, 0.0), (*radius, *height)], s.segments, p)
         }
-        Shape::Cone { direction, waterline_diameter, angle, cone_height, shaft_diameter, shaft_height } => {
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            cone_height,
+            shaft_diameter,
+            shaft_height,
+        } => {
             let profile = cone_profile(
                 *direction,
                 *waterline_diameter,
@@ -171,7 +198,9 @@ fn positive(name: &str, value: f64) -> Result<(), MeshError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(MeshError::InvalidGeometry(format!("{name} = {value} must be > 0 [m]")))
+        Err(MeshError::InvalidGeometry(format!(
+            "{name} = {value} must be > 0 [m]"
+        )))
     }
 }
 
@@ -190,10 +219,15 @@ fn cone_profile(
     positive("cone cone_height", cone_height)?;
     positive("cone shaft_diameter", shaft_diameter)?;
     if !(shaft_height.is_finite() && shaft_height >= 0.0) {
-        return bad(format!("cone shaft_height = {shaft_height} must be ≥ 0 [m]"));
+        return bad(format!(
+            "cone shaft_height = {shaft_height} must be ≥ 0 [m]"
+        ));
     }
     if !(angle.is_finite() && angle > 0.0 && angle < std::f64::consts::FRAC_PI_2) {
-        return bad(format!("cone angle = {} must lie strictly between 0 and 90 [deg]", angle.to_degrees()));
+        return bad(format!(
+            "cone angle = {} must lie strictly between 0 and 90 [deg]",
+            angle.to_degrees()
+        ));
     }
     if shaft_diameter >= waterline_diameter {
         return bad(format!(
@@ -249,7 +283,11 @@ fn cone_profile(
         ConeDirection::UpwardDownward => {
             // Each part stops at the shaft radius or its cone height, whichever comes first;
             // the end radius is set exactly to rs in the first case so no sliver annulus appears.
-            let (h, r_end) = if cone_height >= run { (run, rs) } else { (cone_height, rw - cone_height / tan) };
+            let (h, r_end) = if cone_height >= run {
+                (run, rs)
+            } else {
+                (cone_height, rw - cone_height / tan)
+            };
             pts.push((rs, bottom_z.min(-h)));
             pts.push((rs, -h));
             pts.push((r_end, -h));
@@ -281,8 +319,14 @@ fn clip_below(pts: &[(f64, f64)], zc: f64) -> Vec<(f64, f64)> {
         return pts.to_vec();
     }
     let ((r0, z0), (r1, z1)) = (pts[k - 1], pts[k]);
-    let first = if z0 == zc { (r0, z0) } else { (r0 + (r1 - r0) * (zc - z0) / (z1 - z0), zc) };
-    std::iter::once(first).chain(pts[k..].iter().copied()).collect()
+    let first = if z0 == zc {
+        (r0, z0)
+    } else {
+        (r0 + (r1 - r0) * (zc - z0) / (z1 - z0), zc)
+    };
+    std::iter::once(first)
+        .chain(pts[k..].iter().copied())
+        .collect()
 }
 
 #[cfg(test)]
@@ -306,7 +350,12 @@ mod tests {
     }
 
     fn cylinder(position: DVec3, radius: f64, height: f64, segments: u32) -> Structure {
-        Structure { position, shape: Shape::Cylinder { radius, height }, segments, friction: 0.1 }
+        Structure {
+            position,
+            shape: Shape::Cylinder { radius, height },
+            segments,
+            friction: 0.1,
+        }
     }
 
     fn cone(direction: ConeDirection, z0: f64, cone_height: f64, shaft_height: f64) -> Structure {
@@ -334,9 +383,15 @@ mod tests {
             let n = m.normals[t];
             let horizontal = (a.z == b.z) && (b.z == c.z);
             if horizontal {
-                assert!((n.z.abs() - 1.0).abs() < 1e-12, "cap normal {n} not vertical");
+                assert!(
+                    (n.z.abs() - 1.0).abs() < 1e-12,
+                    "cap normal {n} not vertical"
+                );
             } else {
-                assert!(n.dot(radial) > 0.0, "side normal {n} of triangle {t} points to the axis");
+                assert!(
+                    n.dot(radial) > 0.0,
+                    "side normal {n} of triangle {t} points to the axis"
+                );
             }
         }
     }
@@ -344,15 +399,25 @@ mod tests {
     /// (radius, z) of the vertices lying on the angle-0 generator (y = axis.y, x > axis.x), in
     /// vertex order, which is profile order (rings are built bottom to top).
     fn generator(m: &TriMesh, axis: DVec3) -> Vec<(f64, f64)> {
-        let g: Vec<(f64, f64)> =
-            m.vertices.iter().filter(|v| v.y == axis.y && v.x > axis.x).map(|v| (v.x - axis.x, v.z)).collect();
-        assert!(g.windows(2).all(|w| w[0].1 <= w[1].1), "generator not bottom to top: {g:?}");
+        let g: Vec<(f64, f64)> = m
+            .vertices
+            .iter()
+            .filter(|v| v.y == axis.y && v.x > axis.x)
+            .map(|v| (v.x - axis.x, v.z))
+            .collect();
+        assert!(
+            g.windows(2).all(|w| w[0].1 <= w[1].1),
+            "generator not bottom to top: {g:?}"
+        );
         g
     }
 
     /// Radius of the mesh's angle-0 generator at height z, interpolated along its edges.
     fn radius_at(g: &[(f64, f64)], z: f64) -> f64 {
-        let w = g.windows(2).find(|w| w[0].1 < z && z < w[1].1).expect("z inside a band");
+        let w = g
+            .windows(2)
+            .find(|w| w[0].1 < z && z < w[1].1)
+            .expect("z inside a band");
         let ((r0, z0), (r1, z1)) = (w[0], w[1]);
         r0 + (r1 - r0) * (z - z0) / (z1 - z0)
     }
@@ -365,7 +430,11 @@ mod tests {
         assert!(m.is_watertight());
         assert!(m.is_consistently_oriented());
         let exact = n as f64 / 2.0 * r * r * (TAU / n as f64).sin() * h;
-        assert!((m.volume() - exact).abs() <= 1e-9 * exact, "volume {} vs {exact}", m.volume());
+        assert!(
+            (m.volume() - exact).abs() <= 1e-9 * exact,
+            "volume {} vs {exact}",
+            m.volume()
+        );
         // Side area of the prism plus two polygon caps.
         let side = n as f64 * 2.0 * r * (PI / n as f64).sin() * h;
         let cap = n as f64 / 2.0 * r * r * (TAU / n as f64).sin();
@@ -408,7 +477,9 @@ mod tests {
     #[test]
     fn upward_cone_follows_its_formula() {
         let s = cone(ConeDirection::Upward, -10.0, 5.0, 2.0);
-        let Shape::Cone { angle, .. } = s.shape else { unreachable!() };
+        let Shape::Cone { angle, .. } = s.shape else {
+            unreachable!()
+        };
         let (rw, rs, tan) = (4.0, 1.5, angle.tan());
         let z_top = (rw - rs) * tan;
         let z_b = z_top - 5.0;
@@ -417,14 +488,26 @@ mod tests {
         assert_outward(&m, s.position);
         let g = generator(&m, s.position);
         // Vertices on the conical face sit on r = rw − z/tan α, and one ring is the waterline.
-        let on_face: Vec<_> = g.iter().filter(|&&(_, z)| z >= z_b && z <= z_top).filter(|&&(r, _)| r > rs).collect();
-        assert!(on_face.iter().any(|&&(r, z)| z == 0.0 && (r - rw).abs() < 1e-12));
+        let on_face: Vec<_> = g
+            .iter()
+            .filter(|&&(_, z)| z >= z_b && z <= z_top)
+            .filter(|&&(r, _)| r > rs)
+            .collect();
+        assert!(on_face
+            .iter()
+            .any(|&&(r, z)| z == 0.0 && (r - rw).abs() < 1e-12));
         for &&(r, z) in &on_face {
-            assert!((r - (rw - z / tan)).abs() < 1e-12, "vertex ({r}, {z}) off the cone");
+            assert!(
+                (r - (rw - z / tan)).abs() < 1e-12,
+                "vertex ({r}, {z}) off the cone"
+            );
         }
         for f in [0.05, 0.3, 0.5, 0.9] {
             let z = z_b + f * (z_top - z_b);
-            assert!((radius_at(&g, z) - (rw - z / tan)).abs() < 1e-12, "radius at z = {z}");
+            assert!(
+                (radius_at(&g, z) - (rw - z / tan)).abs() < 1e-12,
+                "radius at z = {z}"
+            );
         }
         // Shaft below and neck above have the shaft radius.
         assert!((radius_at(&g, -9.0) - rs).abs() < 1e-12);
@@ -434,7 +517,14 @@ mod tests {
         assert!((hi.z - (z_top + 2.0)).abs() < 1e-12);
         let r_b = rw - z_b / tan;
         assert!((hi.x - (3.0 + r_b)).abs() < 1e-12);
-        let profile = [(rs, -10.0), (rs, z_b), (r_b, z_b), (rw, 0.0), (rs, z_top), (rs, z_top + 2.0)];
+        let profile = [
+            (rs, -10.0),
+            (rs, z_b),
+            (r_b, z_b),
+            (rw, 0.0),
+            (rs, z_top),
+            (rs, z_top + 2.0),
+        ];
         let exact = polygon_solid_volume(&profile, 24);
         assert!((m.volume() - exact).abs() <= 1e-9 * exact);
     }
@@ -442,7 +532,9 @@ mod tests {
     #[test]
     fn upward_cone_is_cut_at_a_high_reference_point() {
         let s = cone(ConeDirection::Upward, -0.5, 5.0, 0.0);
-        let Shape::Cone { angle, .. } = s.shape else { unreachable!() };
+        let Shape::Cone { angle, .. } = s.shape else {
+            unreachable!()
+        };
         let m = structure_mesh(&s).expect("valid cone");
         assert!(m.is_watertight());
         let g = generator(&m, s.position);
@@ -456,7 +548,9 @@ mod tests {
     #[test]
     fn downward_cone_is_the_mirror_image() {
         let s = cone(ConeDirection::Downward, -12.0, 5.0, 2.0);
-        let Shape::Cone { angle, .. } = s.shape else { unreachable!() };
+        let Shape::Cone { angle, .. } = s.shape else {
+            unreachable!()
+        };
         let (rw, rs, tan) = (4.0, 1.5, angle.tan());
         let z_n = -(rw - rs) * tan;
         let z_w = z_n + 5.0;
@@ -467,7 +561,10 @@ mod tests {
         assert!(g.iter().any(|&(r, z)| z == 0.0 && (r - rw).abs() < 1e-12));
         for f in [0.05, 0.3, 0.5, 0.9] {
             let z = z_n + f * (z_w - z_n);
-            assert!((radius_at(&g, z) - (rw + z / tan)).abs() < 1e-12, "radius at z = {z}");
+            assert!(
+                (radius_at(&g, z) - (rw + z / tan)).abs() < 1e-12,
+                "radius at z = {z}"
+            );
         }
         assert!((radius_at(&g, z_w + 1.0) - rs).abs() < 1e-12);
         assert!((radius_at(&g, -11.0) - rs).abs() < 1e-12);
@@ -475,7 +572,14 @@ mod tests {
         assert_eq!(lo.z, -12.0);
         assert!((hi.z - (z_w + 2.0)).abs() < 1e-12);
         let r_w = rw + z_w / tan;
-        let profile = [(rs, -12.0), (rs, z_n), (rw, 0.0), (r_w, z_w), (rs, z_w), (rs, z_w + 2.0)];
+        let profile = [
+            (rs, -12.0),
+            (rs, z_n),
+            (rw, 0.0),
+            (r_w, z_w),
+            (rs, z_w),
+            (rs, z_w + 2.0),
+        ];
         let exact = polygon_solid_volume(&profile, 24);
         assert!((m.volume() - exact).abs() <= 1e-9 * exact);
     }
@@ -484,7 +588,9 @@ mod tests {
     fn upward_downward_cone_is_widest_at_the_waterline() {
         // Short parts (1 m) stop at their cone height, wider than the shaft.
         let s = cone(ConeDirection::UpwardDownward, -9.0, 1.0, 2.0);
-        let Shape::Cone { angle, .. } = s.shape else { unreachable!() };
+        let Shape::Cone { angle, .. } = s.shape else {
+            unreachable!()
+        };
         let (rw, rs, tan) = (4.0, 1.5, angle.tan());
         let m = structure_mesh(&s).expect("valid cone");
         assert!(m.is_watertight() && m.is_consistently_oriented());
@@ -492,10 +598,21 @@ mod tests {
         let g = generator(&m, s.position);
         assert!(g.iter().any(|&(r, z)| z == 0.0 && (r - rw).abs() < 1e-12));
         for z in [-0.8, -0.3, 0.2, 0.7] {
-            assert!((radius_at(&g, z) - (rw - z.abs() / tan)).abs() < 1e-12, "radius at z = {z}");
+            assert!(
+                (radius_at(&g, z) - (rw - z.abs() / tan)).abs() < 1e-12,
+                "radius at z = {z}"
+            );
         }
         let r_end = rw - 1.0 / tan;
-        let profile = [(rs, -9.0), (rs, -1.0), (r_end, -1.0), (rw, 0.0), (r_end, 1.0), (rs, 1.0), (rs, 3.0)];
+        let profile = [
+            (rs, -9.0),
+            (rs, -1.0),
+            (r_end, -1.0),
+            (rw, 0.0),
+            (r_end, 1.0),
+            (rs, 1.0),
+            (rs, 3.0),
+        ];
         let exact = polygon_solid_volume(&profile, 24);
         assert!((m.volume() - exact).abs() <= 1e-9 * exact);
         assert!((m.bounds().1.x - (3.0 + rw)).abs() < 1e-12);
@@ -516,7 +633,10 @@ mod tests {
     #[test]
     fn inconsistent_structures_are_errors() {
         let too_short = cone(ConeDirection::Upward, -5.0, 0.5, 2.0);
-        assert!(matches!(structure_mesh(&too_short), Err(MeshError::InvalidGeometry(_))));
+        assert!(matches!(
+            structure_mesh(&too_short),
+            Err(MeshError::InvalidGeometry(_))
+        ));
         let too_short = cone(ConeDirection::Downward, -5.0, 0.5, 2.0);
         assert!(structure_mesh(&too_short).is_err());
         let above_water = cone(ConeDirection::Upward, 0.5, 5.0, 2.0);

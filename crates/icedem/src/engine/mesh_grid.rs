@@ -84,7 +84,10 @@ impl MeshGrid {
         let boxes: Vec<(DVec3, DVec3)> = (0..mesh.triangles.len())
             .map(|t| {
                 let [a, b, c] = mesh.triangle_vertices(t);
-                (a.min(b).min(c) - DVec3::splat(margin), a.max(b).max(c) + DVec3::splat(margin))
+                (
+                    a.min(b).min(c) - DVec3::splat(margin),
+                    a.max(b).max(c) + DVec3::splat(margin),
+                )
             })
             .collect();
 
@@ -102,7 +105,10 @@ impl MeshGrid {
             let entries: usize = boxes
                 .iter()
                 .map(|&(bl, bh)| {
-                    let (i0, i1) = (cell_index(origin, size, dims, bl), cell_index(origin, size, dims, bh));
+                    let (i0, i1) = (
+                        cell_index(origin, size, dims, bl),
+                        cell_index(origin, size, dims, bh),
+                    );
                     (0..3).map(|k| i1[k] - i0[k] + 1).product::<usize>()
                 })
                 .sum();
@@ -119,7 +125,10 @@ impl MeshGrid {
         for pass in 0..2 {
             let mut fill = cell_start.clone();
             for (t, &(bl, bh)) in boxes.iter().enumerate() {
-                let (i0, i1) = (cell_index(origin, size, dims, bl), cell_index(origin, size, dims, bh));
+                let (i0, i1) = (
+                    cell_index(origin, size, dims, bl),
+                    cell_index(origin, size, dims, bh),
+                );
                 for z in i0[2]..=i1[2] {
                     for y in i0[1]..=i1[1] {
                         for x in i0[0]..=i1[0] {
@@ -277,7 +286,13 @@ pub struct MeshContact {
 ///    surface: the direction to the centre must not lean (beyond a 1e-9 cosine) into any
 ///    adjacent triangle (edges) or along any adjacent edge (vertices). Without this rule the
 ///    diagonal of a flat quad facet reports a second contact next to a real edge contact.
-pub fn sphere_mesh_contacts(mesh: &TriMesh, grid: &MeshGrid, center: DVec3, radius: f64, out: &mut Vec<MeshContact>) {
+pub fn sphere_mesh_contacts(
+    mesh: &TriMesh,
+    grid: &MeshGrid,
+    center: DVec3,
+    radius: f64,
+    out: &mut Vec<MeshContact>,
+) {
     out.clear();
     let valid = radius > 0.0 && radius.is_finite() && center.is_finite() && grid.matches(mesh);
     if !valid {
@@ -290,7 +305,13 @@ pub fn sphere_mesh_contacts(mesh: &TriMesh, grid: &MeshGrid, center: DVec3, radi
 }
 
 /// The raw (pre-de-duplication) contact of one triangle, if any.
-fn triangle_contact(mesh: &TriMesh, t: u32, center: DVec3, radius: f64, out: &mut Vec<MeshContact>) {
+fn triangle_contact(
+    mesh: &TriMesh,
+    t: u32,
+    center: DVec3,
+    radius: f64,
+    out: &mut Vec<MeshContact>,
+) {
     let tu = t as usize;
     let [a, b, c] = mesh.triangle_vertices(tu);
     let (q, feature) = closest_point_on_triangle(center, a, b, c);
@@ -299,7 +320,12 @@ fn triangle_contact(mesh: &TriMesh, t: u32, center: DVec3, radius: f64, out: &mu
             let n = mesh.normals[tu];
             let s = (center - a).dot(n);
             if s > -radius && s < radius {
-                out.push(MeshContact { feature: mesh.face_feature(t), point: q, normal: n, overlap: radius - s });
+                out.push(MeshContact {
+                    feature: mesh.face_feature(t),
+                    point: q,
+                    normal: n,
+                    overlap: radius - s,
+                });
             }
             return;
         }
@@ -318,7 +344,12 @@ fn triangle_contact(mesh: &TriMesh, t: u32, center: DVec3, radius: f64, out: &mu
     let d = center.distance(q);
     // Below this the direction (centre − point)/d is round-off.
     if d < radius && d > 1e-12 * radius {
-        out.push(MeshContact { feature: id, point: q, normal: (center - q) / d, overlap: radius - d });
+        out.push(MeshContact {
+            feature: id,
+            point: q,
+            normal: (center - q) / d,
+            overlap: radius - d,
+        });
     }
 }
 
@@ -337,12 +368,16 @@ fn dedupe(mesh: &TriMesh, grid: &MeshGrid, out: &mut Vec<MeshContact>) {
         let (faces, rest) = out.split_at(nf);
         let keep = match mesh.feature(c.feature) {
             Some(MeshFeature::Edge(e)) => {
-                !faces.iter().any(|f| mesh.triangle_edges[f.feature as usize].contains(&e))
+                !faces
+                    .iter()
+                    .any(|f| mesh.triangle_edges[f.feature as usize].contains(&e))
                     && edge_is_local_min(mesh, grid, e, c.normal)
             }
             Some(MeshFeature::Vertex(v)) => {
                 let edges = &rest[..kept_edges];
-                !faces.iter().any(|f| mesh.triangles[f.feature as usize].contains(&v))
+                !faces
+                    .iter()
+                    .any(|f| mesh.triangles[f.feature as usize].contains(&v))
                     && !edges.iter().any(|ec| match mesh.feature(ec.feature) {
                         Some(MeshFeature::Edge(e)) => mesh.edges[e as usize].contains(&v),
                         _ => false,
@@ -368,10 +403,13 @@ fn edge_is_local_min(mesh: &TriMesh, grid: &MeshGrid, e: u32, n: DVec3) -> bool 
     let [i, j] = mesh.edges[e as usize];
     let (lo, hi) = (mesh.vertices[i as usize], mesh.vertices[j as usize]);
     let s = (hi - lo).normalize();
-    let range = grid.edge_tri_start[e as usize] as usize..grid.edge_tri_start[e as usize + 1] as usize;
+    let range =
+        grid.edge_tri_start[e as usize] as usize..grid.edge_tri_start[e as usize + 1] as usize;
     grid.edge_tris[range].iter().all(|&t| {
         let tri = mesh.triangles[t as usize];
-        let Some(&third) = tri.iter().find(|&&v| v != i && v != j) else { return true };
+        let Some(&third) = tri.iter().find(|&&v| v != i && v != j) else {
+            return true;
+        };
         let to_third = mesh.vertices[third as usize] - lo;
         // In-plane direction perpendicular to the edge, pointing into the triangle.
         let inward = (to_third - s * to_third.dot(s)).normalize();
@@ -383,7 +421,8 @@ fn edge_is_local_min(mesh: &TriMesh, grid: &MeshGrid, e: u32, n: DVec3) -> bool 
 /// to the centre leans along none of its edges.
 fn vertex_is_local_min(mesh: &TriMesh, grid: &MeshGrid, v: u32, n: DVec3) -> bool {
     let p = mesh.vertices[v as usize];
-    let range = grid.vertex_edge_start[v as usize] as usize..grid.vertex_edge_start[v as usize + 1] as usize;
+    let range = grid.vertex_edge_start[v as usize] as usize
+        ..grid.vertex_edge_start[v as usize + 1] as usize;
     grid.vertex_edges[range].iter().all(|&e| {
         let [i, j] = mesh.edges[e as usize];
         let other = if i == v { j } else { i };
@@ -433,13 +472,22 @@ mod tests {
     }
 
     fn contacts(mesh: &TriMesh, grid: &MeshGrid, center: DVec3, radius: f64) -> Vec<MeshContact> {
-        let mut out = vec![MeshContact { feature: 99, point: DVec3::ZERO, normal: DVec3::X, overlap: 1.0 }];
+        let mut out = vec![MeshContact {
+            feature: 99,
+            point: DVec3::ZERO,
+            normal: DVec3::X,
+            overlap: 1.0,
+        }];
         sphere_mesh_contacts(mesh, grid, center, radius, &mut out);
         out
     }
 
     fn edge_id(mesh: &TriMesh, a: u32, b: u32) -> u32 {
-        let e = mesh.edges.iter().position(|&e| e == [a.min(b), a.max(b)]).expect("edge exists");
+        let e = mesh
+            .edges
+            .iter()
+            .position(|&e| e == [a.min(b), a.max(b)])
+            .expect("edge exists");
         mesh.edge_feature(e as u32)
     }
 
@@ -455,7 +503,10 @@ mod tests {
         let c = (apothem + r - delta) * dir + DVec3::new(0.0, 0.0, 2.5);
         let out = contacts(&m, &g, c, r);
         assert_eq!(out.len(), 1, "{out:?}");
-        assert!(matches!(m.feature(out[0].feature), Some(MeshFeature::Face(_))));
+        assert!(matches!(
+            m.feature(out[0].feature),
+            Some(MeshFeature::Face(_))
+        ));
         assert_eq!(m.triangles[out[0].feature as usize], [0, 1, 9]);
         assert!((out[0].overlap - delta).abs() < 1e-12);
         assert!((out[0].normal - dir).length() < 1e-12);
@@ -473,13 +524,19 @@ mod tests {
         for t in 0..m.triangles.len() as u32 {
             triangle_contact(&m, t, c, 0.5, &mut raw);
         }
-        assert!(raw.iter().any(|k| k.feature == edge_id(&m, 0, 9)), "diagonal should be in reach: {raw:?}");
+        assert!(
+            raw.iter().any(|k| k.feature == edge_id(&m, 0, 9)),
+            "diagonal should be in reach: {raw:?}"
+        );
         let out = contacts(&m, &g, c, 0.5);
         assert_eq!(out.len(), 1, "{out:?}");
         assert_eq!(out[0].feature, edge_id(&m, 0, 8));
         assert!((out[0].overlap - 0.05).abs() < 1e-12);
         // The bisector of the two facet normals at ±22.5° is +x.
-        let (n1, n2) = (DVec3::new((PI / 8.0).cos(), (PI / 8.0).sin(), 0.0), DVec3::new((PI / 8.0).cos(), -(PI / 8.0).sin(), 0.0));
+        let (n1, n2) = (
+            DVec3::new((PI / 8.0).cos(), (PI / 8.0).sin(), 0.0),
+            DVec3::new((PI / 8.0).cos(), -(PI / 8.0).sin(), 0.0),
+        );
         assert!((out[0].normal - (n1 + n2).normalize()).length() < 1e-12);
         assert_eq!(out[0].point, DVec3::new(1.0, 0.0, 1.0));
     }
@@ -511,7 +568,10 @@ mod tests {
         let c = DVec3::new(0.8, 0.05, 10.2);
         let out = contacts(&m, &g, c, r);
         assert_eq!(out.len(), 1, "{out:?}");
-        assert!(matches!(m.feature(out[0].feature), Some(MeshFeature::Face(_))));
+        assert!(matches!(
+            m.feature(out[0].feature),
+            Some(MeshFeature::Face(_))
+        ));
         assert_eq!(out[0].normal, DVec3::Z);
         assert!((out[0].overlap - 0.1).abs() < 1e-12);
     }
@@ -533,9 +593,15 @@ mod tests {
     #[test]
     fn grid_inputs_are_checked_and_cells_capped() {
         let m = prism();
-        assert_eq!(MeshGrid::new(&m, 0.0, 0.5).unwrap_err(), GridError::InvalidCellSize(0.0));
+        assert_eq!(
+            MeshGrid::new(&m, 0.0, 0.5).unwrap_err(),
+            GridError::InvalidCellSize(0.0)
+        );
         assert!(MeshGrid::new(&m, f64::NAN, 0.5).is_err());
-        assert_eq!(MeshGrid::new(&m, 1.0, -0.5).unwrap_err(), GridError::InvalidMargin(-0.5));
+        assert_eq!(
+            MeshGrid::new(&m, 1.0, -0.5).unwrap_err(),
+            GridError::InvalidMargin(-0.5)
+        );
         let g = MeshGrid::new(&m, 1e-6, 0.5).expect("coarsened grid");
         assert!(g.cell_count() <= MAX_CELLS);
         assert!(g.cell_size() > 1e-6);
@@ -549,8 +615,13 @@ mod tests {
 
     /// Points around a vertical axis through `axis` (radius ρ, height z), to sample near a
     /// surface of revolution rather than in empty space.
-    fn around(axis: DVec3, rho: std::ops::Range<f64>, z: std::ops::Range<f64>) -> impl Strategy<Value = DVec3> {
-        (0.0..2.0 * PI, rho, z).prop_map(move |(t, r, z)| DVec3::new(axis.x + r * t.cos(), axis.y + r * t.sin(), z))
+    fn around(
+        axis: DVec3,
+        rho: std::ops::Range<f64>,
+        z: std::ops::Range<f64>,
+    ) -> impl Strategy<Value = DVec3> {
+        (0.0..2.0 * PI, rho, z)
+            .prop_map(move |(t, r, z)| DVec3::new(axis.x + r * t.cos(), axis.y + r * t.sin(), z))
     }
 
     proptest! {

@@ -51,7 +51,10 @@ impl CellGrid {
         };
         let inv_cell = 1.0 / cell;
         let n_cells = dims[0] * dims[1] * dims[2];
-        let cell_of: Vec<u32> = positions.iter().map(|p| Self::index(lo, inv_cell, dims, *p) as u32).collect();
+        let cell_of: Vec<u32> = positions
+            .iter()
+            .map(|p| Self::index(lo, inv_cell, dims, *p) as u32)
+            .collect();
         // Counting sort by cell: particles of a cell stay in ascending index order.
         let mut start = vec![0u32; n_cells + 1];
         for &c in &cell_of {
@@ -66,7 +69,13 @@ impl CellGrid {
             particles[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
-        CellGrid { origin: lo, inv_cell, dims, start, particles }
+        CellGrid {
+            origin: lo,
+            inv_cell,
+            dims,
+            start,
+            particles,
+        }
     }
 
     fn coords(origin: DVec3, inv_cell: f64, dims: [usize; 3], p: DVec3) -> [usize; 3] {
@@ -87,7 +96,10 @@ impl CellGrid {
             for y in cy.saturating_sub(1)..=(cy + 1).min(self.dims[1] - 1) {
                 let row = (z * self.dims[1] + y) * self.dims[0];
                 let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.dims[0] - 1));
-                let (s, e) = (self.start[row + x0] as usize, self.start[row + x1 + 1] as usize);
+                let (s, e) = (
+                    self.start[row + x0] as usize,
+                    self.start[row + x1 + 1] as usize,
+                );
                 for &j in &self.particles[s..e] {
                     f(j);
                 }
@@ -98,7 +110,12 @@ impl CellGrid {
 
 /// All pairs (i < j) whose spheres are closer than touching plus `extra` [m]:
 /// |xi − xj| < ri + rj + extra, for which `keep(i, j)` holds. Sorted by (i, j).
-pub fn pairs_within(positions: &[DVec3], radii: &[f64], extra: f64, keep: impl Fn(u32, u32) -> bool + Sync) -> Vec<[u32; 2]> {
+pub fn pairs_within(
+    positions: &[DVec3],
+    radii: &[f64],
+    extra: f64,
+    keep: impl Fn(u32, u32) -> bool + Sync,
+) -> Vec<[u32; 2]> {
     let r_max = radii.iter().cloned().fold(0.0, f64::max);
     let grid = CellGrid::new(positions, 2.0 * r_max + extra);
     let chunks: Vec<Vec<[u32; 2]>> = (0..positions.len().div_ceil(CHUNK))
@@ -142,7 +159,15 @@ mod tests {
     fn matches_brute_force() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
         let n = 3000;
-        let positions: Vec<DVec3> = (0..n).map(|_| DVec3::new(rng.random::<f64>() * 3.0, rng.random::<f64>() * 2.0, rng.random::<f64>() * 0.3)).collect();
+        let positions: Vec<DVec3> = (0..n)
+            .map(|_| {
+                DVec3::new(
+                    rng.random::<f64>() * 3.0,
+                    rng.random::<f64>() * 2.0,
+                    rng.random::<f64>() * 0.3,
+                )
+            })
+            .collect();
         let radii: Vec<f64> = (0..n).map(|_| 0.02 + 0.02 * rng.random::<f64>()).collect();
         let got = pairs_within(&positions, &radii, 0.01, |_, _| true);
         let mut want = Vec::new();

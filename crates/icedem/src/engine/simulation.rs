@@ -217,7 +217,11 @@ pub struct Simulation {
 impl Simulation {
     /// Loads a model into a simulation that runs on `threads` threads (0: all cores).
     pub fn new(model: &Model, threads: usize) -> Result<Self, EngineError> {
-        let pool = std::sync::Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build()?);
+        let pool = std::sync::Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()?,
+        );
         let n = model.particles.len();
         let p = &model.particles;
         let mut anchor_of = vec![u32::MAX; n];
@@ -232,9 +236,20 @@ impl Simulation {
             .iter()
             .map(|&[a, b]| {
                 let (pa, pb) = (&p[a as usize], &p[b as usize]);
-                let key = [pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia].map(f64::to_bits);
+                let key = [
+                    pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
+                ]
+                .map(f64::to_bits);
                 *classes.entry(key).or_insert_with(|| {
-                    bond_consts.push(BondConst::new(&model.bond, pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia));
+                    bond_consts.push(BondConst::new(
+                        &model.bond,
+                        pa.radius,
+                        pb.radius,
+                        pa.mass,
+                        pb.mass,
+                        pa.inertia,
+                        pb.inertia,
+                    ));
                     (bond_consts.len() - 1) as u16
                 })
             })
@@ -350,13 +365,26 @@ impl Simulation {
         let n = self.position.capacity();
         // position, velocity, velocity_half, omega, omega_half, reference; radius, mass,
         // inertia, volume, height; broken_bonds, anchor_of; the wall-history list header.
-        let per_particle = 6 * size_of::<DVec3>() + 5 * size_of::<f64>() + 2 * size_of::<u32>() + size_of::<Vec<(u32, DVec3)>>();
-        let wall: usize = self.wall_history.iter().map(|h| h.capacity() * size_of::<(u32, DVec3)>()).sum();
+        let per_particle = 6 * size_of::<DVec3>()
+            + 5 * size_of::<f64>()
+            + 2 * size_of::<u32>()
+            + size_of::<Vec<(u32, DVec3)>>();
+        let wall: usize = self
+            .wall_history
+            .iter()
+            .map(|h| h.capacity() * size_of::<(u32, DVec3)>())
+            .sum();
         let b = self.bond_pair.capacity();
-        let per_bond = size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
+        let per_bond =
+            size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
         let c = self.pairs.capacity();
         let per_pair = size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>();
-        n * per_particle + wall + b * per_bond + c * per_pair + self.bond_inc.bytes() + self.pair_inc.bytes()
+        n * per_particle
+            + wall
+            + b * per_bond
+            + c * per_pair
+            + self.bond_inc.bytes()
+            + self.pair_inc.bytes()
     }
 
     /// Advances `n` steps and calls `probe` after each one.
@@ -401,7 +429,12 @@ impl Simulation {
     }
 
     fn body(&self, i: usize) -> Body {
-        Body { x: self.position[i], v: self.velocity[i], w: self.omega[i], r: self.radius[i] }
+        Body {
+            x: self.position[i],
+            v: self.velocity[i],
+            w: self.omega[i],
+            r: self.radius[i],
+        }
     }
 
     fn rebuild_pairs(&mut self) {
@@ -440,18 +473,23 @@ impl Simulation {
         let mut loads = std::mem::take(&mut self.pair_load);
         let mut springs = std::mem::take(&mut self.pair_spring);
         let this = &*self;
-        loads.par_iter_mut().zip(springs.par_iter_mut()).enumerate().with_min_len(CHUNK).for_each(|(s, (load, spring))| {
-            let [a, b] = this.pairs[s];
-            let (a, b) = (a as usize, b as usize);
-            let params = law.pair(this.radius[a], this.radius[b], this.mass[a], this.mass[b]);
-            match sphere_contact(&params, &this.body(a), &this.body(b), spring, dt) {
-                Some(l) => *load = l,
-                None => {
-                    *load = PairLoad::default();
-                    *spring = DVec3::ZERO;
+        loads
+            .par_iter_mut()
+            .zip(springs.par_iter_mut())
+            .enumerate()
+            .with_min_len(CHUNK)
+            .for_each(|(s, (load, spring))| {
+                let [a, b] = this.pairs[s];
+                let (a, b) = (a as usize, b as usize);
+                let params = law.pair(this.radius[a], this.radius[b], this.mass[a], this.mass[b]);
+                match sphere_contact(&params, &this.body(a), &this.body(b), spring, dt) {
+                    Some(l) => *load = l,
+                    None => {
+                        *load = PairLoad::default();
+                        *spring = DVec3::ZERO;
+                    }
                 }
-            }
-        });
+            });
         self.pair_load = loads;
         self.pair_spring = springs;
     }
@@ -475,7 +513,14 @@ impl Simulation {
                     }
                     let [i, j] = this.bond_pair[b];
                     let konst = &this.bond_consts[this.bond_class[b] as usize];
-                    match update_bond(&this.bond, konst, state, &this.body(i as usize), &this.body(j as usize), dt) {
+                    match update_bond(
+                        &this.bond,
+                        konst,
+                        state,
+                        &this.body(i as usize),
+                        &this.body(j as usize),
+                        dt,
+                    ) {
                         Ok(l) => *load = l,
                         Err(mode) => {
                             *load = PairLoad::default();
@@ -535,7 +580,12 @@ impl Simulation {
             .zip(history.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(c, (((((x, v), vh), w), wh), hist))| {
-                let mut sum = ChunkSum { force: DVec3::ZERO, moment: DVec3::ZERO, contacts: 0, max_move2: 0.0 };
+                let mut sum = ChunkSum {
+                    force: DVec3::ZERO,
+                    moment: DVec3::ZERO,
+                    contacts: 0,
+                    max_move2: 0.0,
+                };
                 let mut found: Vec<MeshContact> = Vec::new();
                 for k in 0..x.len() {
                     let i = c * CHUNK + k;
@@ -546,7 +596,13 @@ impl Simulation {
                     let m = this.mass[i];
 
                     // Water and gravity.
-                    let floater = Floater { z: x[k].z, radius: r, volume: this.volume[i], height: this.height[i], mass: m };
+                    let floater = Floater {
+                        z: x[k].z,
+                        radius: r,
+                        volume: this.volume[i],
+                        height: this.height[i],
+                        mass: m,
+                    };
                     let wl = this.water.load(&floater, v[k], w[k]);
                     f += wl.force;
                     t += wl.torque;
@@ -557,10 +613,20 @@ impl Simulation {
                         let params = this.contact.wall(r, m);
                         let mut next = Vec::with_capacity(found.len());
                         for mc in &found {
-                            let mut spring = hist[k].iter().find(|h| h.0 == mc.feature).map_or(DVec3::ZERO, |h| h.1);
+                            let mut spring = hist[k]
+                                .iter()
+                                .find(|h| h.0 == mc.feature)
+                                .map_or(DVec3::ZERO, |h| h.1);
                             let arm = mc.point - x[k];
                             let v_rel = v[k] + w[k].cross(arm);
-                            let fc = contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, dt);
+                            let fc = contact_force(
+                                &params,
+                                -mc.normal,
+                                mc.overlap,
+                                v_rel,
+                                &mut spring,
+                                dt,
+                            );
                             f += fc;
                             t += arm.cross(fc);
                             sum.force -= fc;
@@ -589,18 +655,32 @@ impl Simulation {
                         }
                     }
                     if flags & FIXED != 0 {
-                        sum.max_move2 = sum.max_move2.max((x[k] - this.reference[i]).length_squared());
+                        sum.max_move2 = sum
+                            .max_move2
+                            .max((x[k] - this.reference[i]).length_squared());
                         continue;
                     }
                     if this.local_damping > 0.0 {
-                        let damp = |f: DVec3, v: DVec3| f - this.local_damping * f.abs() * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO);
+                        let damp = |f: DVec3, v: DVec3| {
+                            f - this.local_damping
+                                * f.abs()
+                                * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO)
+                        };
                         f = damp(f, vh[k]);
                         t = damp(t, wh[k]);
                     }
-                    advance(&mut x[k], &mut vh[k], &mut v[k], f / (m + wl.added_mass), dt);
+                    advance(
+                        &mut x[k],
+                        &mut vh[k],
+                        &mut v[k],
+                        f / (m + wl.added_mass),
+                        dt,
+                    );
                     let mut zero = DVec3::ZERO;
                     advance(&mut zero, &mut wh[k], &mut w[k], t / this.inertia[i], dt);
-                    sum.max_move2 = sum.max_move2.max((x[k] - this.reference[i]).length_squared());
+                    sum.max_move2 = sum
+                        .max_move2
+                        .max((x[k] - this.reference[i]).length_squared());
                 }
                 sum
             })
@@ -612,7 +692,10 @@ impl Simulation {
         self.omega = omega;
         self.omega_half = omega_half;
         self.wall_history = history;
-        let mut probe = StepProbe { breaks: broken.len() as u32, ..StepProbe::default() };
+        let mut probe = StepProbe {
+            breaks: broken.len() as u32,
+            ..StepProbe::default()
+        };
         let mut max_move2 = 0.0f64;
         for s in &sums {
             probe.force += s.force;

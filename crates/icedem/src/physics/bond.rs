@@ -76,14 +76,20 @@ impl BondDisc {
     pub fn new(radius_multiplier: f64, ra: f64, rb: f64) -> Self {
         let r = radius_multiplier * ra.min(rb);
         let r2 = r * r;
-        BondDisc { radius: r, area: PI * r2, inertia: 0.25 * PI * r2 * r2, polar: 0.5 * PI * r2 * r2 }
+        BondDisc {
+            radius: r,
+            area: PI * r2,
+            inertia: 0.25 * PI * r2 * r2,
+            polar: 0.5 * PI * r2 * r2,
+        }
     }
 }
 
 /// Peak stresses of a bond: (σmax, τmax) [Pa], SPEC (10) and (11).
 pub fn peak_stresses(disc: &BondDisc, s: &BondState) -> (f64, f64) {
     // SPEC (10): σmax = −F̄n/A + |M̄s|·R̄/I
-    let sigma = -s.normal_force / disc.area + s.bending_moment.length() * disc.radius / disc.inertia;
+    let sigma =
+        -s.normal_force / disc.area + s.bending_moment.length() * disc.radius / disc.inertia;
     // SPEC (11): τmax = |F̄s|/A + |M̄n|·R̄/J
     let tau = s.shear_force.length() / disc.area + s.twist_moment.abs() * disc.radius / disc.polar;
     (sigma, tau)
@@ -192,7 +198,11 @@ pub fn update_bond(
     let tension_ratio = sigma / law.tensile_strength;
     let shear_ratio = tau / law.shear_strength;
     if tension_ratio >= 1.0 || shear_ratio >= 1.0 {
-        return Err(if tension_ratio >= shear_ratio { FailureMode::Tension } else { FailureMode::Shear });
+        return Err(if tension_ratio >= shear_ratio {
+            FailureMode::Tension
+        } else {
+            FailureMode::Shear
+        });
     }
 
     // Load on B: F̄n pushes B away from A along +n when positive (compression).
@@ -200,7 +210,11 @@ pub fn update_bond(
     let moment_b = state.twist_moment * n + state.bending_moment - k.ct * wn * n - k.cb * wt;
     let torque_b = moment_b + (-lb * n).cross(force_b);
     let torque_a = -moment_b + (la * n).cross(-force_b);
-    Ok(PairLoad { force_a: -force_b, torque_a, torque_b })
+    Ok(PairLoad {
+        force_a: -force_b,
+        torque_a,
+        torque_b,
+    })
 }
 
 #[cfg(test)]
@@ -223,8 +237,18 @@ mod tests {
     }
 
     fn pair(vb: DVec3, wb: DVec3) -> (Body, Body) {
-        let a = Body { x: DVec3::ZERO, v: DVec3::ZERO, w: DVec3::ZERO, r: R };
-        let b = Body { x: DVec3::new(2.0 * R, 0.0, 0.0), v: vb, w: wb, r: R };
+        let a = Body {
+            x: DVec3::ZERO,
+            v: DVec3::ZERO,
+            w: DVec3::ZERO,
+            r: R,
+        };
+        let b = Body {
+            x: DVec3::new(2.0 * R, 0.0, 0.0),
+            v: vb,
+            w: wb,
+            r: R,
+        };
         (a, b)
     }
 
@@ -319,13 +343,34 @@ mod tests {
 
     #[test]
     fn loads_balance_forces_and_angular_momentum() {
-        let law = BondLaw { damping_ratio: 0.3, ..law() };
-        let a = Body { x: DVec3::new(0.1, 0.2, 0.3), v: DVec3::new(0.1, -0.2, 0.05), w: DVec3::new(1.0, 2.0, -1.0), r: R };
-        let b = Body { x: a.x + DVec3::new(0.06, 0.07, 0.02), v: DVec3::ZERO, w: DVec3::new(-3.0, 0.5, 0.0), r: 0.9 * R };
-        let mut s = BondState { normal_force: 10.0, shear_force: DVec3::new(0.0, 3.0, -1.0), twist_moment: 0.1, bending_moment: DVec3::new(0.2, 0.0, 0.1) };
+        let law = BondLaw {
+            damping_ratio: 0.3,
+            ..law()
+        };
+        let a = Body {
+            x: DVec3::new(0.1, 0.2, 0.3),
+            v: DVec3::new(0.1, -0.2, 0.05),
+            w: DVec3::new(1.0, 2.0, -1.0),
+            r: R,
+        };
+        let b = Body {
+            x: a.x + DVec3::new(0.06, 0.07, 0.02),
+            v: DVec3::ZERO,
+            w: DVec3::new(-3.0, 0.5, 0.0),
+            r: 0.9 * R,
+        };
+        let mut s = BondState {
+            normal_force: 10.0,
+            shear_force: DVec3::new(0.0, 3.0, -1.0),
+            twist_moment: 0.1,
+            bending_moment: DVec3::new(0.2, 0.0, 0.1),
+        };
         let k = BondConst::new(&law, a.r, b.r, 0.3, 0.4, 1e-3, 2e-3);
         let l = update_bond(&law, &k, &mut s, &a, &b, 1e-4).unwrap();
         let total = a.x.cross(l.force_a) + b.x.cross(-l.force_a) + l.torque_a + l.torque_b;
-        assert!(total.length() < 1e-9 * (1.0 + l.force_a.length()), "{total}");
+        assert!(
+            total.length() < 1e-9 * (1.0 + l.force_a.length()),
+            "{total}"
+        );
     }
 }

@@ -73,17 +73,39 @@ pub struct ContactParams {
 
 impl ContactParams {
     /// Contact between two particles of stiffness `ka`, `kb` [N/m] and mass `ma`, `mb` [kg].
-    pub fn pair(ka: f64, kb: f64, ma: f64, mb: f64, restitution: f64, stiffness_ratio: f64, friction: f64) -> Self {
+    pub fn pair(
+        ka: f64,
+        kb: f64,
+        ma: f64,
+        mb: f64,
+        restitution: f64,
+        stiffness_ratio: f64,
+        friction: f64,
+    ) -> Self {
         let kn = pair_stiffness(ka, kb);
         let cn = normal_damping(damping_ratio(restitution), pair_mass(ma, mb), kn);
-        ContactParams { kn, cn, ks: stiffness_ratio * kn, cs: 0.0, friction }
+        ContactParams {
+            kn,
+            cn,
+            ks: stiffness_ratio * kn,
+            cs: 0.0,
+            friction,
+        }
     }
 
     /// Contact of a particle (stiffness `k` [N/m], mass `m` [kg]) with a rigid structure:
     /// the structure counts as a particle of the same stiffness (so Kn = k by SPEC 4) and of
     /// infinite mass (so M = 2·m and a head-on impact returns the structure restitution).
     pub fn wall(k: f64, m: f64, restitution: f64, stiffness_ratio: f64, friction: f64) -> Self {
-        Self::pair(k, k, m, f64::INFINITY, restitution, stiffness_ratio, friction)
+        Self::pair(
+            k,
+            k,
+            m,
+            f64::INFINITY,
+            restitution,
+            stiffness_ratio,
+            friction,
+        )
     }
 }
 
@@ -96,7 +118,14 @@ impl ContactParams {
 /// dashpot may pull at the end of a contact, which is what makes the restitution exact);
 /// SPEC (2): Fs* = −Ks·xs − Cs·ẋs; SPEC (3): |Fs| ≤ μ·max(Fn, 0), with the spring reset to
 /// the slip value when the cap acts so that it does not store more than friction allows.
-pub fn contact_force(p: &ContactParams, n: DVec3, overlap: f64, v_rel: DVec3, spring: &mut DVec3, dt: f64) -> DVec3 {
+pub fn contact_force(
+    p: &ContactParams,
+    n: DVec3,
+    overlap: f64,
+    v_rel: DVec3,
+    spring: &mut DVec3,
+    dt: f64,
+) -> DVec3 {
     let vn = v_rel.dot(n); // > 0 while approaching
     let fn_mag = p.kn * overlap + p.cn * vn;
     let vt = v_rel - vn * n;
@@ -114,7 +143,11 @@ pub fn contact_force(p: &ContactParams, n: DVec3, overlap: f64, v_rel: DVec3, sp
     let fs_len = fs.length();
     if fs_len > cap {
         fs *= if fs_len > 0.0 { cap / fs_len } else { 0.0 };
-        s = if p.ks > 0.0 { -(fs + p.cs * vt) / p.ks } else { DVec3::ZERO };
+        s = if p.ks > 0.0 {
+            -(fs + p.cs * vt) / p.ks
+        } else {
+            DVec3::ZERO
+        };
     }
     *spring = s;
     -fn_mag * n + fs
@@ -147,7 +180,13 @@ pub struct Body {
 
 /// Sphere–sphere contact load, or `None` when the spheres do not overlap. `spring` is the
 /// pair's tangential history [m].
-pub fn sphere_contact(p: &ContactParams, a: &Body, b: &Body, spring: &mut DVec3, dt: f64) -> Option<PairLoad> {
+pub fn sphere_contact(
+    p: &ContactParams,
+    a: &Body,
+    b: &Body,
+    spring: &mut DVec3,
+    dt: f64,
+) -> Option<PairLoad> {
     let d = b.x - a.x;
     let dist = d.length();
     let overlap = a.r + b.r - dist;
@@ -161,7 +200,11 @@ pub fn sphere_contact(p: &ContactParams, a: &Body, b: &Body, spring: &mut DVec3,
     let va = a.v + a.w.cross(la * n);
     let vb = b.v + b.w.cross(-lb * n);
     let f = contact_force(p, n, overlap, va - vb, spring, dt);
-    Some(PairLoad { force_a: f, torque_a: (la * n).cross(f), torque_b: (-lb * n).cross(-f) })
+    Some(PairLoad {
+        force_a: f,
+        torque_a: (la * n).cross(f),
+        torque_b: (-lb * n).cross(-f),
+    })
 }
 
 #[cfg(test)]
@@ -172,7 +215,12 @@ mod tests {
     use crate::physics::integrate::advance;
 
     fn body(x: f64, v: f64) -> Body {
-        Body { x: DVec3::new(x, 0.0, 0.0), v: DVec3::new(v, 0.0, 0.0), w: DVec3::ZERO, r: 0.05 }
+        Body {
+            x: DVec3::new(x, 0.0, 0.0),
+            v: DVec3::new(v, 0.0, 0.0),
+            w: DVec3::ZERO,
+            r: 0.05,
+        }
     }
 
     #[test]
@@ -194,13 +242,26 @@ mod tests {
     #[test]
     fn action_equals_reaction_including_torque_balance() {
         let p = ContactParams::pair(1e7, 2e7, 0.5, 0.9, 0.4, 0.5, 0.3);
-        let a = Body { x: DVec3::ZERO, v: DVec3::new(0.1, 0.2, 0.0), w: DVec3::new(1.0, -2.0, 3.0), r: 0.05 };
-        let b = Body { x: DVec3::new(0.06, 0.05, 0.01), v: DVec3::ZERO, w: DVec3::new(0.0, 4.0, 0.0), r: 0.04 };
+        let a = Body {
+            x: DVec3::ZERO,
+            v: DVec3::new(0.1, 0.2, 0.0),
+            w: DVec3::new(1.0, -2.0, 3.0),
+            r: 0.05,
+        };
+        let b = Body {
+            x: DVec3::new(0.06, 0.05, 0.01),
+            v: DVec3::ZERO,
+            w: DVec3::new(0.0, 4.0, 0.0),
+            r: 0.04,
+        };
         let mut s = DVec3::new(1e-5, 0.0, 0.0);
         let l = sphere_contact(&p, &a, &b, &mut s, 1e-5).unwrap();
         // Angular momentum about the origin is conserved: xA×FA + xB×FB + τA + τB = 0.
         let total = a.x.cross(l.force_a) + b.x.cross(-l.force_a) + l.torque_a + l.torque_b;
-        assert!(total.length() < 1e-9 * l.force_a.length().max(1.0), "{total}");
+        assert!(
+            total.length() < 1e-9 * l.force_a.length().max(1.0),
+            "{total}"
+        );
     }
 
     /// Integrates a head-on impact of two equal spheres with the engine's scheme
@@ -241,7 +302,11 @@ mod tests {
         let (mut x, mut vh, mut v) = (DVec3::new(-1e-5, 0.0, 0.0), DVec3::X, DVec3::X);
         let mut s = DVec3::ZERO;
         while v.x > 0.0 || x.x > 0.0 {
-            let f = if x.x > 0.0 { contact_force(&p, DVec3::X, x.x, v, &mut s, dt) } else { DVec3::ZERO };
+            let f = if x.x > 0.0 {
+                contact_force(&p, DVec3::X, x.x, v, &mut s, dt)
+            } else {
+                DVec3::ZERO
+            };
             advance(&mut x, &mut vh, &mut v, f / m, dt);
         }
         // In free flight the half-step velocity is the exact rebound speed.
@@ -264,7 +329,13 @@ mod tests {
 
     #[test]
     fn tangential_spring_rotates_with_the_contact_plane() {
-        let p = ContactParams { kn: 1e7, cn: 0.0, ks: 5e6, cs: 0.0, friction: 10.0 };
+        let p = ContactParams {
+            kn: 1e7,
+            cn: 0.0,
+            ks: 5e6,
+            cs: 0.0,
+            friction: 10.0,
+        };
         let mut s = DVec3::new(0.0, 1e-4, 0.0);
         // The normal turns from x to y: the spring is projected into the new plane with its
         // length kept.
@@ -273,5 +344,60 @@ mod tests {
         assert!(s.dot(n).abs() < 1e-15);
         assert!((s.length() - 1e-4).abs() < 1e-15);
         assert!((f.dot(n) + 1e4).abs() < 1e-6);
+    }
+
+    mod properties {
+        // Rule pinned: on random pair geometries the contact load is finite, continuous in the
+        // overlap, and a dissipative impact never returns more energy than it received.
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #[test]
+            fn finite_and_balanced(
+                dx in -0.2f64..0.2, dy in -0.2f64..0.2, dz in -0.2f64..0.2,
+                ra in 0.01f64..0.1, rb in 0.01f64..0.1,
+                vx in -5.0f64..5.0, wz in -50.0f64..50.0,
+                e in 0.05f64..1.0, mu in 0.0f64..1.0,
+            ) {
+                let p = ContactParams::pair(1e7, 3e7, 0.5, 0.7, e, 0.5, mu);
+                let a = Body { x: DVec3::ZERO, v: DVec3::new(vx, 0.0, 0.0), w: DVec3::new(0.0, 0.0, wz), r: ra };
+                let b = Body { x: DVec3::new(dx, dy, dz), v: DVec3::ZERO, w: DVec3::ZERO, r: rb };
+                let mut s = DVec3::ZERO;
+                if let Some(l) = sphere_contact(&p, &a, &b, &mut s, 1e-6) {
+                    prop_assert!(l.force_a.is_finite() && l.torque_a.is_finite() && l.torque_b.is_finite());
+                    let total = b.x.cross(-l.force_a) + l.torque_a + l.torque_b;
+                    prop_assert!(total.length() <= 1e-9 * (1.0 + l.force_a.length()));
+                }
+            }
+
+            #[test]
+            fn continuous_in_the_overlap(overlap in 1e-6f64..1e-3, e in 0.05f64..1.0) {
+                let p = ContactParams::pair(1e7, 1e7, 0.5, 0.5, e, 0.5, 0.3);
+                let f = |d: f64| {
+                    let mut spring = DVec3::ZERO;
+                    contact_force(&p, DVec3::X, d, DVec3::ZERO, &mut spring, 1e-6).x
+                };
+                prop_assert!((f(overlap + 1e-9) - f(overlap)).abs() <= 1e7 * 1.01e-9);
+            }
+
+            #[test]
+            fn impacts_never_gain_energy(e in 0.05f64..1.0, speed in 0.01f64..5.0) {
+                let (m, k) = (0.5, particle_stiffness(1e9, 0.05));
+                let p = ContactParams::pair(k, k, m, m, e, 0.5, 0.3);
+                let dt = contact_time(p.kn, m, damping_ratio(e)) / 50.0;
+                let (mut a, mut b) = (body(0.0, speed), body(0.1 + 1e-5, -speed));
+                let (mut ha, mut hb) = (a.v, b.v);
+                let mut s = DVec3::ZERO;
+                for _ in 0..10_000 {
+                    let f = sphere_contact(&p, &a, &b, &mut s, dt).map_or(DVec3::ZERO, |l| l.force_a);
+                    advance(&mut a.x, &mut ha, &mut a.v, f / m, dt);
+                    advance(&mut b.x, &mut hb, &mut b.v, -f / m, dt);
+                    if b.x.x - a.x.x > 0.1 + 1e-4 && hb.x > 0.0 { break; }
+                }
+                // Kinetic energy after ≤ before (0.1 % for the integration error at e = 1).
+                prop_assert!(ha.length_squared() + hb.length_squared() <= 2.0 * speed * speed * 1.001);
+            }
+        }
     }
 }

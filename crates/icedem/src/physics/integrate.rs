@@ -27,4 +27,3 @@ pub fn advance(x: &mut DVec3, v_half: &mut DVec3, v: &mut DVec3, a: DVec3, dt: f
     *x += *v_half * dt;
     *v = *v_half + a * (0.5 * dt);
 }
-

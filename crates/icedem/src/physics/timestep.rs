@@ -7,7 +7,13 @@ use super::contact::{contact_time, damping_ratio};
 /// stiffness `k_max` [N/m] and whose lightest has mass `m_min` [kg]. `extra_stiffness` [N/m]
 /// is stiffness acting in parallel on one particle (Kb boundary springs). Taking the largest
 /// stiffness with the smallest mass bounds every real pair, so the step is safe for all.
-pub fn auto_time_step(k_max: f64, extra_stiffness: f64, m_min: f64, restitution: f64, divisor: f64) -> f64 {
+pub fn auto_time_step(
+    k_max: f64,
+    extra_stiffness: f64,
+    m_min: f64,
+    restitution: f64,
+    divisor: f64,
+) -> f64 {
     // Pair mass of two equal lightest particles is m_min (SPEC 5).
     contact_time(k_max + extra_stiffness, m_min, damping_ratio(restitution)) / divisor
 }

@@ -77,7 +77,11 @@ fn nearest_side(p: DVec3, v: [DVec3; 3]) -> (DVec3, Feature) {
         let (s, e) = (v[k], v[(k + 1) % 3]);
         let se = e - s;
         let len2 = se.length_squared();
-        let t = if len2 > 0.0 { ((p - s).dot(se) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if len2 > 0.0 {
+            ((p - s).dot(se) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let (q, f) = if t <= 0.0 {
             (s, Feature::Vertex(k as u8))
         } else if t >= 1.0 {
@@ -178,13 +182,29 @@ mod tests {
     fn each_region_of_a_unit_triangle() {
         let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
         let cases = [
-            (DVec3::new(0.2, 0.2, 3.0), DVec3::new(0.2, 0.2, 0.0), Feature::Face),
+            (
+                DVec3::new(0.2, 0.2, 3.0),
+                DVec3::new(0.2, 0.2, 0.0),
+                Feature::Face,
+            ),
             (DVec3::new(-1.0, -1.0, 1.0), a, Feature::Vertex(0)),
             (DVec3::new(2.0, -0.5, 0.0), b, Feature::Vertex(1)),
             (DVec3::new(-0.5, 2.0, -1.0), c, Feature::Vertex(2)),
-            (DVec3::new(0.5, -1.0, 0.0), DVec3::new(0.5, 0.0, 0.0), Feature::Edge(0)),
-            (DVec3::new(1.0, 1.0, 0.5), DVec3::new(0.5, 0.5, 0.0), Feature::Edge(1)),
-            (DVec3::new(-2.0, 0.25, 0.0), DVec3::new(0.0, 0.25, 0.0), Feature::Edge(2)),
+            (
+                DVec3::new(0.5, -1.0, 0.0),
+                DVec3::new(0.5, 0.0, 0.0),
+                Feature::Edge(0),
+            ),
+            (
+                DVec3::new(1.0, 1.0, 0.5),
+                DVec3::new(0.5, 0.5, 0.0),
+                Feature::Edge(1),
+            ),
+            (
+                DVec3::new(-2.0, 0.25, 0.0),
+                DVec3::new(0.0, 0.25, 0.0),
+                Feature::Edge(2),
+            ),
         ];
         for (p, q, f) in cases {
             let (got, feature) = closest_point_on_triangle(p, a, b, c);

@@ -104,7 +104,11 @@ impl WaterLaw {
         // Rotational drag −c·ρw·r⁵·|ω|·ω·f: a tumbling sphere's viscous-pressure torque scale.
         let r5 = p.radius.powi(5);
         let torque = -self.rotational_drag_coefficient * self.density * r5 * f * w.length() * w;
-        WaterLoad { force: gravity + buoyancy + drag, torque, added_mass: self.added_mass_coefficient * self.density * v_sub }
+        WaterLoad {
+            force: gravity + buoyancy + drag,
+            torque,
+            added_mass: self.added_mass_coefficient * self.density * v_sub,
+        }
     }
 }
 
@@ -138,7 +142,13 @@ mod tests {
     #[test]
     fn fully_submerged_buoyancy_is_archimedes() {
         let w = law(Buoyancy::Prism);
-        let p = Floater { z: -1.0, radius: 0.05, volume: 1e-3, height: 0.1, mass: 0.9 };
+        let p = Floater {
+            z: -1.0,
+            radius: 0.05,
+            volume: 1e-3,
+            height: 0.1,
+            mass: 0.9,
+        };
         let l = w.load(&p, DVec3::ZERO, DVec3::ZERO);
         assert!((l.force.z - (1025.0 * 9.81 * 1e-3 - 0.9 * 9.81)).abs() < 1e-12);
         assert!((l.added_mass - 0.5 * 1025.0 * 1e-3).abs() < 1e-12);
@@ -147,7 +157,13 @@ mod tests {
     #[test]
     fn drag_is_quadratic_and_opposes_motion() {
         let w = law(Buoyancy::Prism);
-        let p = Floater { z: -1.0, radius: 0.05, volume: 1e-3, height: 0.1, mass: 1.025 };
+        let p = Floater {
+            z: -1.0,
+            radius: 0.05,
+            volume: 1e-3,
+            height: 0.1,
+            mass: 1.025,
+        };
         let f1 = w.load(&p, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO).force;
         let f2 = w.load(&p, DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO).force;
         assert!(f1.x < 0.0);
@@ -163,7 +179,13 @@ mod tests {
         let net = |draft: f64| {
             (0..layers)
                 .map(|k| {
-                    let p = Floater { z: -draft + (k as f64 + 0.5) * d, radius: 0.5 * d, volume: d * d * d, height: d, mass: rho_i * d * d * d };
+                    let p = Floater {
+                        z: -draft + (k as f64 + 0.5) * d,
+                        radius: 0.5 * d,
+                        volume: d * d * d,
+                        height: d,
+                        mass: rho_i * d * d * d,
+                    };
                     w.load(&p, DVec3::ZERO, DVec3::ZERO).force.z
                 })
                 .sum::<f64>()
@@ -171,7 +193,11 @@ mod tests {
         let (mut lo, mut hi) = (0.0, layers as f64 * d);
         for _ in 0..100 {
             let mid = 0.5 * (lo + hi);
-            if net(mid) > 0.0 { hi = mid } else { lo = mid }
+            if net(mid) > 0.0 {
+                hi = mid
+            } else {
+                lo = mid
+            }
         }
         0.5 * (lo + hi)
     }
@@ -181,7 +207,10 @@ mod tests {
         for layers in 1..=5 {
             let h = layers as f64 * 0.1;
             let draft = sheet_draft(Buoyancy::Prism, layers);
-            assert!((draft - 900.0 / 1025.0 * h).abs() < 1e-9, "{layers} layers: {draft}");
+            assert!(
+                (draft - 900.0 / 1025.0 * h).abs() < 1e-9,
+                "{layers} layers: {draft}"
+            );
         }
     }
 
@@ -190,6 +219,9 @@ mod tests {
         let h = 0.2;
         let draft = sheet_draft(Buoyancy::SphericalCap, 2);
         let err = (draft - 900.0 / 1025.0 * h).abs() / (900.0 / 1025.0 * h);
-        assert!(err > 0.03, "the spherical cap is off by {err} for two layers");
+        assert!(
+            err > 0.03,
+            "the spherical cap is off by {err} for two layers"
+        );
     }
 }

@@ -29,7 +29,11 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
                 kb_kn: 1.0,
             },
         },
-        water: Water { density: 1025.0, gravity: 9.80665, current: DVec3::ZERO },
+        water: Water {
+            density: 1025.0,
+            gravity: 9.80665,
+            current: DVec3::ZERO,
+        },
         structure: Structure {
             position: DVec3::new(0.0, 0.0, -1.5),
             shape: Shape::Cone {
@@ -59,7 +63,15 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             bond_radius_multiplier: 1.0,
             bond_damping_ratio: 0.36,
         },
-        run: Run { duration: 1.0, time_step: None, time_step_divisor: 50.0, output_interval: 0.01, frame_interval: 0.1, skin: 0.2, seed: 1 },
+        run: Run {
+            duration: 1.0,
+            time_step: None,
+            time_step_divisor: 50.0,
+            output_interval: 0.01,
+            frame_interval: 0.1,
+            skin: 0.2,
+            seed: 1,
+        },
     }
 }
 
