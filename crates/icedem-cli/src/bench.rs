@@ -17,22 +17,23 @@ fn case() -> Result<scenario::Scenario> {
         .unwrap_or_default();
     let mut s =
         scenario::parse(src, "level-cylinder template").map_err(|e| anyhow::anyhow!("{e}"))?;
-    let lvl = &mut s.ice.level;
-    lvl.length = 20.0;
-    lvl.width = 10.0;
-    lvl.thickness = 0.2;
-    lvl.particle_diameter = 0.1;
-    lvl.packing = scenario::Packing::Cubic;
-    lvl.velocity = DVec3::new(1.0, 0.0, 0.0);
-    lvl.kb_kn = 1.0;
-    s.ice.density = 900.0;
     let radius = 1.0;
+    s.ice.density = 900.0;
+    s.ice.level = Some(scenario::LevelIce {
+        length: 20.0,
+        width: 10.0,
+        thickness: 0.2,
+        particle_diameter: 0.1,
+        packing: scenario::Packing::Cubic,
+        position: [-radius - 0.0005 - 20.0, -5.0],
+        velocity: DVec3::new(1.0, 0.0, 0.0),
+        kb_kn: 1.0,
+    });
     s.structure.shape = Shape::Cylinder {
         radius,
         height: 4.0,
     };
     s.structure.position = DVec3::new(0.0, 0.0, -2.0);
-    lvl.position = [-radius - 0.0005 - 20.0, -5.0];
     Ok(s)
 }
 

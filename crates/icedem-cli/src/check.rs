@@ -49,8 +49,8 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         e.bond_tensile_strength / 1e6,
         e.bond_shear_strength / 1e6
     );
-    let lvl = &ice.level;
-    println!(
+    if let Some(lvl) = &ice.level {
+        println!(
         "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {} m ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
         lvl.length,
         lvl.width,
@@ -68,6 +68,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         lvl.velocity.z,
         lvl.kb_kn
     );
+    }
     println!("structure");
     match &s.structure.shape {
         Shape::Cylinder { radius, height } => {

@@ -12,9 +12,9 @@ use icedem::scenario::{ConeDirection, Packing, Shape};
 fn run_against(shape: Shape, packing: Packing) -> (DVec3, usize) {
     let mut s = common::sheet_against_cone(1.0, 1.0, 0.2, 0.1, 1.0);
     s.structure.shape = shape;
-    s.ice.level.packing = packing;
+    s.ice.level.as_mut().unwrap().packing = packing;
     // Leading edge 2 cm from the waterline radius 0.6.
-    s.ice.level.position = [-0.62 - 0.2 - 1.0, -0.5];
+    s.ice.level.as_mut().unwrap().position = [-0.62 - 0.2 - 1.0, -0.5];
     let model = build(&s).unwrap();
     let mut sim = Simulation::new(&model, 2).unwrap();
     let mut impulse = DVec3::ZERO;
@@ -57,7 +57,7 @@ fn every_structure_kind_takes_load_in_the_drift_direction() {
 fn hexagonal_sheet_bonds_twelve_neighbours_inside() {
     let s = common::free_sheet(2.0, 2.0, 0.33, 0.1);
     let mut s = s;
-    s.ice.level.packing = Packing::Hexagonal;
+    s.ice.level.as_mut().unwrap().packing = Packing::Hexagonal;
     let model = build(&s).unwrap();
     let n = model.particles.len();
     let mut degree = vec![0usize; n];

@@ -16,6 +16,9 @@ use mesh::{MeshError, TriMesh};
 /// Why a scenario could not be built into a model.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
+    /// The scenario has no ice body.
+    #[error("the scenario has no ice: give ice.level, ice.floes or ice.ridge")]
+    NoIce,
     /// The structure mesh is invalid.
     #[error("structure mesh: {0}")]
     Mesh(#[from] MeshError),
@@ -163,7 +166,9 @@ pub struct Model {
 
 /// Builds the model of a scenario.
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
-    let ice = &s.ice.level;
+    let Some(ice) = s.ice.level.as_ref() else {
+        return Err(BuildError::NoIce);
+    };
     let lattice = level_ice::lattice(ice, s.ice.density / s.water.density);
     let r = 0.5 * lattice.diameter;
     let mass = s.ice.density * lattice.cell_volume;

@@ -51,8 +51,105 @@ pub struct Ice {
     pub strain_rate: f64,
     /// Which set the user gave.
     pub source: StrengthSource,
-    /// The level ice sheet.
-    pub level: LevelIce,
+    /// A level ice sheet, if any.
+    pub level: Option<LevelIce>,
+    /// A field of floes, if any.
+    pub floes: Option<FloeField>,
+    /// A first-year ridge, if any (embedded in the level ice when both are given).
+    pub ridge: Option<Ridge>,
+}
+
+/// A normal distribution as engineers quote it: mean and variance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normal {
+    /// Mean [unit of the quantity].
+    pub mean: f64,
+    /// Variance [unit²].
+    pub variance: f64,
+}
+
+/// How the floes of a field are shaped and sized (SPEC §1.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FloeShapes {
+    /// Polygons of a seeded Voronoi tessellation of the area.
+    Polygon {
+        /// Average floe size: the square root of the mean cell area [m].
+        average_size: f64,
+        /// Thickness of every floe [m].
+        thickness: f64,
+    },
+    /// Circular floes.
+    Circle {
+        /// Diameter distribution [m].
+        diameter: Normal,
+        /// Thickness distribution [m].
+        thickness: Normal,
+    },
+    /// Rectangular floes, randomly oriented.
+    Rectangle {
+        /// Long-side length distribution [m].
+        length: Normal,
+        /// Short side / long side [-].
+        aspect_ratio: f64,
+        /// Thickness distribution [m].
+        thickness: Normal,
+    },
+}
+
+/// A field of separate floes over an L × W area (SPEC §1.1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FloeField {
+    /// Area length along x [m].
+    pub length: f64,
+    /// Area width along y [m].
+    pub width: f64,
+    /// Corner of the area with the smallest x and y [m].
+    pub position: [f64; 2],
+    /// Target concentration: floe area / field area [-].
+    pub concentration: f64,
+    /// Floe shapes and sizes.
+    pub shapes: FloeShapes,
+    /// Particle diameter [m] (each floe adjusts it slightly so its layers fill its thickness).
+    pub particle_diameter: f64,
+    /// Lattice packing inside each floe.
+    pub packing: Packing,
+    /// Drift velocity of every floe [m/s].
+    pub velocity: DVec3,
+}
+
+/// A first-year ridge (SPEC §1.1): a sail above, a consolidated layer at the waterline and a
+/// keel below, of trapezoidal cross-section, running along y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ridge {
+    /// Ridge length along its axis (y) [m].
+    pub length: f64,
+    /// Position of the ridge axis: [x of the axis, smallest y] [m].
+    pub position: [f64; 2],
+    /// Sail height above the water line [m].
+    pub sail_height: f64,
+    /// Sail slope angle from the horizontal [rad].
+    pub sail_angle: f64,
+    /// Consolidated-layer thickness [m].
+    pub consolidated_thickness: f64,
+    /// Keel depth below the water line [m].
+    pub keel_depth: f64,
+    /// Keel bottom width [m].
+    pub keel_bottom_width: f64,
+    /// Keel slope angle from the horizontal [rad].
+    pub keel_angle: f64,
+    /// Particle diameter [m].
+    pub particle_diameter: f64,
+    /// Rubble cohesion c [Pa] (strength of the rubble bonds).
+    pub rubble_cohesion: f64,
+    /// Rubble friction angle φ [rad] (rubble contact friction tan φ).
+    pub rubble_friction_angle: f64,
+    /// Rubble porosity [-].
+    pub rubble_porosity: f64,
+    /// Consolidated-layer compressive strength [Pa]; its bonds are the level-ice bonds scaled
+    /// by this over the ice's compressive strength.
+    pub consolidated_compressive_strength: f64,
+    /// Drift velocity [m/s] (the level ice's when embedded).
+    pub velocity: DVec3,
 }
 
 /// A level ice sheet (SPEC §1.1).
@@ -85,6 +182,26 @@ pub struct Water {
     pub gravity: f64,
     /// Current velocity, uniform in depth [m/s].
     pub current: DVec3,
+    /// A regular wave, if any.
+    pub wave: Option<Wave>,
+}
+
+/// A regular (linear, finite-depth) wave with the Stokes amplitude correction of SPEC §1.1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wave {
+    /// Wave length λ [m].
+    pub length: f64,
+    /// Wave height H (crest to trough) [m].
+    pub height: f64,
+    /// Water depth d [m].
+    pub depth: f64,
+    /// Period T [s]: derived from λ, H and d by ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), or given
+    /// (then λ was derived from it).
+    pub period: f64,
+    /// Whether the user gave the period (and λ was derived) [-].
+    pub period_given: bool,
+    /// Direction of propagation in the x–y plane, from +x towards +y [rad].
+    pub direction: f64,
 }
 
 /// Shape of a structure.

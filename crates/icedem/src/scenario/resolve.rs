@@ -41,7 +41,18 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             Some(i.compressive_strength),
         ),
     };
-    let l = &i.level;
+    // Interim: every validated scenario has level ice until floes and ridges join the raw format.
+    let fallback = LevelIce {
+        length: 0.0,
+        width: 0.0,
+        thickness: 0.0,
+        particle_diameter: 0.0,
+        packing: Packing::Cubic,
+        position: [0.0, 0.0],
+        velocity: glam::DVec3::ZERO,
+        kb_kn: 0.0,
+    };
+    let l = i.level.as_ref().unwrap_or(&fallback);
     let st = &s.structure;
     let position = st.position.to_array();
     let structure = match st.shape {

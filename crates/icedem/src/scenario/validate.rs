@@ -266,6 +266,7 @@ fn water(c: &mut Checker<'_, '_>, w: RawWater) -> Option<Water> {
         density,
         gravity,
         current,
+        wave: None,
     })
 }
 
@@ -320,7 +321,9 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
         compressive_strength,
         strain_rate,
         source,
-        level,
+        level: Some(level),
+        floes: None,
+        ridge: None,
     })
 }
 

@@ -18,7 +18,7 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             compressive_strength: 2.0e6,
             strain_rate: 1e-3,
             source: StrengthSource::PhysicalProperties,
-            level: LevelIce {
+            level: Some(LevelIce {
                 length,
                 width,
                 thickness,
@@ -27,12 +27,15 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
                 position: [-1.0 - length, -0.5 * width],
                 velocity: DVec3::new(speed, 0.0, 0.0),
                 kb_kn: 1.0,
-            },
+            }),
+            floes: None,
+            ridge: None,
         },
         water: Water {
             density: 1025.0,
             gravity: 9.80665,
             current: DVec3::ZERO,
+            wave: None,
         },
         structure: Structure {
             position: DVec3::new(0.0, 0.0, -1.5),
@@ -79,6 +82,6 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
 pub fn free_sheet(length: f64, width: f64, thickness: f64, d: f64) -> Scenario {
     let mut s = sheet_against_cone(length, width, thickness, d, 0.0);
     s.structure.position = DVec3::new(1000.0, 1000.0, -1.5);
-    s.ice.level.kb_kn = 0.0;
+    s.ice.level.as_mut().unwrap().kb_kn = 0.0;
     s
 }
