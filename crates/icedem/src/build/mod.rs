@@ -36,7 +36,7 @@ pub enum BuildError {
         divisor: f64,
     },
     /// The ice overlaps the structure at the start.
-    #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move ice.level.position away from the structure")]
+    #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice away from the structure")]
     InitialOverlap {
         /// Number of overlapping particles.
         count: usize,
@@ -66,6 +66,50 @@ pub struct ParticleInit {
     pub volume: f64,
     /// Height of the represented prism [m].
     pub height: f64,
+    /// The ice body it belongs to (index into [`Model::bodies`]).
+    pub body: u32,
+    /// Its contact material.
+    pub material: Material,
+}
+
+/// Contact material of a particle: which friction its contacts use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Material {
+    /// Sheet ice (level ice, floes, a ridge's consolidated layer): friction μ.
+    Ice = 0,
+    /// Ridge rubble: friction tan φ between two rubble particles.
+    Rubble = 1,
+}
+
+/// What kind of ice body a body is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyKind {
+    /// A level ice sheet (with an embedded ridge's consolidated layer).
+    Level,
+    /// One floe of a field.
+    Floe,
+    /// A ridge's sail and keel rubble.
+    Rubble,
+}
+
+/// One ice body of a model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IceBody {
+    /// Name shown in previews and summaries.
+    pub name: String,
+    /// Kind.
+    pub kind: BodyKind,
+}
+
+/// Bond materials: index into [`Model::bond_laws`].
+pub mod bond_material {
+    /// Level ice and floes.
+    pub const ICE: u8 = 0;
+    /// A ridge's consolidated layer.
+    pub const CONSOLIDATED: u8 = 1;
+    /// Ridge rubble (cohesive bonds).
+    pub const RUBBLE: u8 = 2;
 }
 
 /// A horizontal spring tying a far-edge particle to an anchor moving at the drift velocity
@@ -99,15 +143,24 @@ pub struct ContactLaw {
     pub structure_friction: f64,
     /// Particle–structure restitution [-].
     pub structure_restitution: f64,
+    /// Friction between two rubble particles, tan φ [-].
+    pub rubble_friction: f64,
 }
 
 impl ContactLaw {
-    /// Parameters of the contact between particles a and b.
-    pub fn pair(&self, ra: f64, rb: f64, ma: f64, mb: f64) -> ContactParams {
+    /// Parameters of the contact between particles a and b of materials `qa`, `qb`
+    /// ([`Material`] as u8): rubble on rubble slides with tan φ, anything else with μ.
+    pub fn pair(&self, ra: f64, rb: f64, ma: f64, mb: f64, qa: u8, qb: u8) -> ContactParams {
         let (ka, kb) = (
             particle_stiffness(self.youngs_modulus, ra),
             particle_stiffness(self.youngs_modulus, rb),
         );
+        let rubble = Material::Rubble as u8;
+        let friction = if qa == rubble && qb == rubble {
+            self.rubble_friction
+        } else {
+            self.friction
+        };
         ContactParams::pair(
             ka,
             kb,
@@ -115,7 +168,7 @@ impl ContactLaw {
             mb,
             self.restitution,
             self.stiffness_ratio,
-            self.friction,
+            friction,
         )
     }
 
@@ -136,8 +189,14 @@ impl ContactLaw {
 pub struct Model {
     /// Particles in storage order; a particle's id is its index here.
     pub particles: Vec<ParticleInit>,
+    /// The ice bodies (level sheet, floes, rubble).
+    pub bodies: Vec<IceBody>,
     /// Bonded pairs (a < b), sorted.
     pub bonds: Vec<[u32; 2]>,
+    /// Bond material of each bond (index into `bond_laws`, see [`bond_material`]).
+    pub bond_material: Vec<u8>,
+    /// Bond laws by material.
+    pub bond_laws: Vec<BondLaw>,
     /// Far-edge boundary springs.
     pub anchors: Vec<Anchor>,
     /// The structure surface.
@@ -146,8 +205,6 @@ pub struct Model {
     pub structure_reference: DVec3,
     /// Contact law.
     pub contact: ContactLaw,
-    /// Bond law of the ice.
-    pub bond: BondLaw,
     /// Water and gravity.
     pub water: WaterLaw,
     /// Time step Δt [s].
@@ -158,39 +215,136 @@ pub struct Model {
     pub steps: u64,
     /// Verlet skin [m].
     pub skin: f64,
-    /// Modelled ice thickness (layers × layer spacing) [m].
+    /// Modelled level-ice thickness (layers × layer spacing) [m]; 0 without level ice.
     pub modelled_thickness: f64,
-    /// Layers in the sheet [-].
+    /// Layers in the level sheet [-]; 0 without level ice.
     pub layers: usize,
+}
+
+/// Particles and bonds being assembled from the ice bodies.
+#[derive(Default)]
+struct Assembly {
+    particles: Vec<ParticleInit>,
+    bodies: Vec<IceBody>,
+    bonds: Vec<[u32; 2]>,
+    bond_material: Vec<u8>,
+}
+
+impl Assembly {
+    /// Adds a body and bonds its touching particles (centre distance within
+    /// (rA + rB)·(1 + `gap`)) with `material(a, b)`.
+    fn add_body(
+        &mut self,
+        body: IceBody,
+        particles: Vec<ParticleInit>,
+        gap: f64,
+        material: impl Fn(&ParticleInit, &ParticleInit) -> u8,
+    ) {
+        let id = self.bodies.len() as u32;
+        self.bodies.push(body);
+        let first = self.particles.len() as u32;
+        let positions: Vec<DVec3> = particles.iter().map(|p| p.position).collect();
+        let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
+        let r_max = radii.iter().cloned().fold(0.0, f64::max);
+        for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * gap, |a, b| {
+            let (pa, pb) = (&particles[a as usize], &particles[b as usize]);
+            (pb.position - pa.position).length() <= (pa.radius + pb.radius) * (1.0 + gap)
+        }) {
+            self.bond_material
+                .push(material(&particles[a as usize], &particles[b as usize]));
+            self.bonds.push([first + a, first + b]);
+        }
+        self.particles.extend(
+            particles
+                .into_iter()
+                .map(|p| ParticleInit { body: id, ..p }),
+        );
+    }
+}
+
+/// A particle of sheet ice representing a lattice cell.
+fn ice_particle(
+    position: DVec3,
+    velocity: DVec3,
+    diameter: f64,
+    cell_volume: f64,
+    layer_spacing: f64,
+    density: f64,
+) -> ParticleInit {
+    let r = 0.5 * diameter;
+    let mass = density * cell_volume;
+    ParticleInit {
+        position,
+        velocity,
+        radius: r,
+        mass,
+        inertia: 0.4 * mass * r * r,
+        volume: cell_volume,
+        height: layer_spacing,
+        body: 0,
+        material: Material::Ice,
+    }
 }
 
 /// Builds the model of a scenario.
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
-    let Some(ice) = s.ice.level.as_ref() else {
-        return Err(BuildError::NoIce);
-    };
-    let lattice = level_ice::lattice(ice, s.ice.density / s.water.density);
-    let r = 0.5 * lattice.diameter;
-    let mass = s.ice.density * lattice.cell_volume;
-    let particles: Vec<ParticleInit> = lattice
-        .positions
-        .iter()
-        .map(|&position| ParticleInit {
-            position,
-            velocity: ice.velocity,
-            radius: r,
-            mass,
-            inertia: 0.4 * mass * r * r,
-            volume: lattice.cell_volume,
-            height: lattice.layer_spacing,
-        })
-        .collect();
-    let positions: Vec<DVec3> = particles.iter().map(|p| p.position).collect();
-    let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
-    // Touching neighbours are bonded: centre distance within 1e-6·d of rA + rB.
-    let bonds = pairs_within(&positions, &radii, 1e-6 * lattice.diameter, |_, _| true);
-
     let e = &s.element;
+    let draft_ratio = s.ice.density / s.water.density;
+    let zeta = crate::physics::contact::damping_ratio(e.restitution);
+    let mut asm = Assembly::default();
+    let mut anchors = Vec::new();
+    let (mut modelled_thickness, mut layers) = (0.0, 0);
+    // Touching lattice neighbours are bonded: centre distance within 1e-6 of rA + rB.
+    const LATTICE_GAP: f64 = 1e-6;
+
+    if let Some(ice) = &s.ice.level {
+        let lattice = level_ice::lattice(ice, draft_ratio);
+        modelled_thickness = lattice.thickness;
+        layers = lattice.layers;
+        let particles: Vec<ParticleInit> = lattice
+            .positions
+            .iter()
+            .map(|&p| {
+                ice_particle(
+                    p,
+                    ice.velocity,
+                    lattice.diameter,
+                    lattice.cell_volume,
+                    lattice.layer_spacing,
+                    s.ice.density,
+                )
+            })
+            .collect();
+        let k = particle_stiffness(e.youngs_modulus, 0.5 * lattice.diameter);
+        let kb = ice.kb_kn * k;
+        if kb > 0.0 {
+            let mass = particles.first().map_or(0.0, |p| p.mass);
+            anchors = lattice
+                .far_edge
+                .iter()
+                .map(|&i| Anchor {
+                    particle: i,
+                    origin: lattice.positions[i as usize],
+                    velocity: ice.velocity,
+                    stiffness: kb,
+                    damping: zeta * (2.0 * mass * kb).sqrt(),
+                })
+                .collect();
+        }
+        asm.add_body(
+            IceBody {
+                name: "level ice".into(),
+                kind: BodyKind::Level,
+            },
+            particles,
+            LATTICE_GAP,
+            |_, _| bond_material::ICE,
+        );
+    }
+    if asm.particles.is_empty() {
+        return Err(BuildError::NoIce);
+    }
+
     let contact = ContactLaw {
         youngs_modulus: e.youngs_modulus,
         stiffness_ratio: e.stiffness_ratio,
@@ -198,29 +352,59 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         restitution: e.restitution,
         structure_friction: s.structure.friction,
         structure_restitution: e.structure_restitution,
+        rubble_friction: s
+            .ice
+            .ridge
+            .as_ref()
+            .map_or(e.friction, |r| r.rubble_friction_angle.tan()),
     };
-    let k = particle_stiffness(e.youngs_modulus, r);
-    let zeta = crate::physics::contact::damping_ratio(e.restitution);
-    let kb = ice.kb_kn * k;
-    let anchors = lattice
-        .far_edge
-        .iter()
-        .map(|&i| Anchor {
-            particle: i,
-            origin: positions[i as usize],
-            velocity: ice.velocity,
-            stiffness: kb,
-            damping: zeta * (2.0 * mass * kb).sqrt(),
-        })
-        .filter(|_| kb > 0.0)
-        .collect();
+    let ice_bond = BondLaw {
+        youngs_modulus: e.youngs_modulus,
+        stiffness_ratio: e.stiffness_ratio,
+        radius_multiplier: e.bond_radius_multiplier,
+        tensile_strength: e.bond_tensile_strength,
+        shear_strength: e.bond_shear_strength,
+        damping_ratio: e.bond_damping_ratio,
+    };
+    let (consolidated_bond, rubble_bond) = match &s.ice.ridge {
+        Some(r) => {
+            // The consolidated layer is level ice of another strength: bonds scaled by the
+            // ratio of compressive strengths. Rubble bonds carry the Mohr–Coulomb cohesion c
+            // in tension and shear.
+            let scale = r.consolidated_compressive_strength / s.ice.compressive_strength;
+            (
+                BondLaw {
+                    tensile_strength: ice_bond.tensile_strength * scale,
+                    shear_strength: ice_bond.shear_strength * scale,
+                    ..ice_bond
+                },
+                BondLaw {
+                    tensile_strength: r.rubble_cohesion.max(1e-9),
+                    shear_strength: r.rubble_cohesion.max(1e-9),
+                    ..ice_bond
+                },
+            )
+        }
+        None => (ice_bond, ice_bond),
+    };
 
     let mesh = structure::structure_mesh(&s.structure)?;
-    check_initial_overlap(&mesh, &positions, r)?;
+    check_initial_overlap(&mesh, &asm.particles)?;
 
-    // Stiffest spring on one particle: the contact/bond Kn (a bond of λ ≤ 1 is not stiffer
-    // than the contact, see physics::bond) plus a boundary spring in parallel.
-    let auto_dt = auto_time_step(k, kb, mass, e.restitution, s.run.time_step_divisor);
+    // Stiffest spring on one particle over the lightest: the contact/bond Kn (a bond of
+    // λ ≤ 1 is not stiffer than the contact, see physics::bond) plus a boundary spring.
+    let r_max = asm.particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+    let m_min = asm
+        .particles
+        .iter()
+        .map(|p| p.mass)
+        .fold(f64::INFINITY, f64::min);
+    let k_max = particle_stiffness(e.youngs_modulus, r_max);
+    let kb_max = anchors
+        .iter()
+        .map(|a: &Anchor| a.stiffness)
+        .fold(0.0, f64::max);
+    let auto_dt = auto_time_step(k_max, kb_max, m_min, e.restitution, s.run.time_step_divisor);
     let dt = match s.run.time_step {
         Some(given) if given > auto_dt * (1.0 + 1e-9) => {
             return Err(BuildError::TimeStepTooLarge {
@@ -233,21 +417,22 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         None => auto_dt,
     };
     let steps = (s.run.duration / dt).ceil() as u64;
+    let Assembly {
+        particles,
+        bodies,
+        bonds,
+        bond_material,
+    } = asm;
     Ok(Model {
         particles,
+        bodies,
         bonds,
+        bond_material,
+        bond_laws: vec![ice_bond, consolidated_bond, rubble_bond],
         anchors,
         mesh,
         structure_reference: s.structure.position,
         contact,
-        bond: BondLaw {
-            youngs_modulus: e.youngs_modulus,
-            stiffness_ratio: e.stiffness_ratio,
-            radius_multiplier: e.bond_radius_multiplier,
-            tensile_strength: e.bond_tensile_strength,
-            shear_strength: e.bond_shear_strength,
-            damping_ratio: e.bond_damping_ratio,
-        },
         water: WaterLaw {
             density: s.water.density,
             gravity: s.water.gravity,
@@ -260,24 +445,25 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         dt,
         auto_dt,
         steps,
-        skin: s.run.skin * lattice.diameter,
-        modelled_thickness: lattice.thickness,
-        layers: lattice.layers,
+        skin: s.run.skin * 2.0 * r_max,
+        modelled_thickness,
+        layers,
     })
 }
 
 /// Rejects a model whose ice starts in contact with the structure: the first step would
 /// fire those particles off with the full overlap force.
-fn check_initial_overlap(mesh: &TriMesh, positions: &[DVec3], r: f64) -> Result<(), BuildError> {
-    let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r, r)?;
+fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(), BuildError> {
+    let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+    let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r_max, r_max)?;
     let mut out = Vec::new();
     let mut first = None;
     let mut count = 0;
-    for p in positions {
-        crate::engine::mesh_grid::sphere_mesh_contacts(mesh, &grid, *p, r, &mut out);
+    for p in particles {
+        crate::engine::mesh_grid::sphere_mesh_contacts(mesh, &grid, p.position, p.radius, &mut out);
         if !out.is_empty() {
             count += 1;
-            first.get_or_insert(*p);
+            first.get_or_insert(p.position);
         }
     }
     match first {

@@ -91,6 +91,14 @@ fn sum_slots(inc: &Incidence, loads: &[PairLoad], i: usize, f: &mut DVec3, t: &m
     }
 }
 
+/// Bond constants shared by the bonds of one material between one pair of particle kinds.
+#[derive(Debug, Clone, Copy)]
+struct BondClass {
+    /// Index into the bond laws.
+    law: u8,
+    konst: BondConst,
+}
+
 /// Why a simulation could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum EngineError {
@@ -158,6 +166,10 @@ pub struct Simulation {
     inertia: Vec<f64>,
     volume: Vec<f64>,
     height: Vec<f64>,
+    /// Contact material per particle (see [`crate::build::Material`]).
+    material: Vec<u8>,
+    /// Ice body per particle [-].
+    pub body: Vec<u32>,
     /// Broken bonds per particle [-].
     pub broken_bonds: Vec<u32>,
     anchor_of: Vec<u32>,
@@ -176,7 +188,7 @@ pub struct Simulation {
     bond_state: Vec<BondState>,
     bond_intact: Vec<bool>,
     bond_class: Vec<u16>,
-    bond_consts: Vec<BondConst>,
+    bond_consts: Vec<BondClass>,
     bond_load: Vec<PairLoad>,
     bond_inc: Incidence,
     intact_bonds: usize,
@@ -197,7 +209,7 @@ pub struct Simulation {
 
     // Laws.
     contact: ContactLaw,
-    bond: BondLaw,
+    bond_laws: Vec<BondLaw>,
     water: WaterLaw,
     /// Time step Δt [s].
     pub dt: f64,
@@ -228,28 +240,36 @@ impl Simulation {
         for (a, anchor) in model.anchors.iter().enumerate() {
             anchor_of[anchor.particle as usize] = a as u32;
         }
-        // One set of bond constants per distinct pair of particle kinds.
-        let mut classes: HashMap<[u64; 6], u16> = HashMap::new();
+        // One set of bond constants per distinct (material, pair of particle kinds).
+        let mut classes: HashMap<[u64; 7], u16> = HashMap::new();
         let mut bond_consts = Vec::new();
         let bond_class = model
             .bonds
             .iter()
-            .map(|&[a, b]| {
+            .zip(&model.bond_material)
+            .map(|(&[a, b], &material)| {
                 let (pa, pb) = (&p[a as usize], &p[b as usize]);
-                let key = [
-                    pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
-                ]
-                .map(f64::to_bits);
+                let mut key = [0u64; 7];
+                key[..6].copy_from_slice(
+                    &[
+                        pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
+                    ]
+                    .map(f64::to_bits),
+                );
+                key[6] = material as u64;
                 *classes.entry(key).or_insert_with(|| {
-                    bond_consts.push(BondConst::new(
-                        &model.bond,
-                        pa.radius,
-                        pb.radius,
-                        pa.mass,
-                        pb.mass,
-                        pa.inertia,
-                        pb.inertia,
-                    ));
+                    bond_consts.push(BondClass {
+                        law: material,
+                        konst: BondConst::new(
+                            &model.bond_laws[material as usize],
+                            pa.radius,
+                            pb.radius,
+                            pa.mass,
+                            pb.mass,
+                            pa.inertia,
+                            pb.inertia,
+                        ),
+                    });
                     (bond_consts.len() - 1) as u16
                 })
             })
@@ -267,6 +287,8 @@ impl Simulation {
             inertia: p.iter().map(|q| q.inertia).collect(),
             volume: p.iter().map(|q| q.volume).collect(),
             height: p.iter().map(|q| q.height).collect(),
+            material: p.iter().map(|q| q.material as u8).collect(),
+            body: p.iter().map(|q| q.body).collect(),
             broken_bonds: vec![0; n],
             anchor_of,
             anchors: model.anchors.clone(),
@@ -293,7 +315,7 @@ impl Simulation {
             grid,
             structure_reference: model.structure_reference,
             contact: model.contact,
-            bond: model.bond,
+            bond_laws: model.bond_laws.clone(),
             water: model.water,
             dt: model.dt,
             time: 0.0,
@@ -481,7 +503,14 @@ impl Simulation {
             .for_each(|(s, (load, spring))| {
                 let [a, b] = this.pairs[s];
                 let (a, b) = (a as usize, b as usize);
-                let params = law.pair(this.radius[a], this.radius[b], this.mass[a], this.mass[b]);
+                let params = law.pair(
+                    this.radius[a],
+                    this.radius[b],
+                    this.mass[a],
+                    this.mass[b],
+                    this.material[a],
+                    this.material[b],
+                );
                 match sphere_contact(&params, &this.body(a), &this.body(b), spring, dt) {
                     Some(l) => *load = l,
                     None => {
@@ -512,10 +541,10 @@ impl Simulation {
                         continue;
                     }
                     let [i, j] = this.bond_pair[b];
-                    let konst = &this.bond_consts[this.bond_class[b] as usize];
+                    let class = &this.bond_consts[this.bond_class[b] as usize];
                     match update_bond(
-                        &this.bond,
-                        konst,
+                        &this.bond_laws[class.law as usize],
+                        &class.konst,
                         state,
                         &this.body(i as usize),
                         &this.body(j as usize),
