@@ -69,6 +69,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         lvl.kb_kn
     );
     }
+    print_floes_ridge_wave(s)?;
     println!("structure");
     match &s.structure.shape {
         Shape::Cylinder { radius, height } => {
@@ -143,4 +144,112 @@ fn human(s: f64) -> String {
     } else {
         format!("{:.1} h", s / 3600.0)
     }
+}
+
+/// `icedem preview`: top and side views of the built model.
+pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
+    let model = build(s)?;
+    let positions: Vec<glam::DVec3> = model.particles.iter().map(|p| p.position).collect();
+    let radii: Vec<f64> = model.particles.iter().map(|p| p.radius).collect();
+    let bodies: Vec<u32> = model.particles.iter().map(|p| p.body).collect();
+    let names: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
+    let lines = vec![
+        format!("{} particles, {} bonds, {} bodies", positions.len(), model.bonds.len(), model.bodies.len()),
+        format!("Δt = {:.3e} s, {} steps for {} s", model.dt, model.steps, s.run.duration),
+    ];
+    let input = icedem::output::PreviewInput {
+        title: if s.title.is_empty() { "IceDEM model" } else { &s.title },
+        positions: &positions,
+        radii: &radii,
+        bodies: &bodies,
+        body_names: &names,
+        mesh_vertices: &model.mesh.vertices,
+        mesh_triangles: &model.mesh.triangles,
+        water_level: 0.0,
+        lines: &lines,
+    };
+    icedem::output::render_preview(output, &input)?;
+    Ok(())
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len().max(1) as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+}
+
+/// The derived quantities of floe fields, ridges and waves an engineer checks.
+fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
+    use icedem::build::{floes, ridge};
+    let draft_ratio = s.ice.density / s.water.density;
+    if let Some(f) = &s.ice.floes {
+        let field = floes::generate(f, s.run.seed)?;
+        let sizes: Vec<f64> = field
+            .iter()
+            .map(|fl| match &fl.outline {
+                floes::FloeOutline::Circle { radius } => 2.0 * radius,
+                floes::FloeOutline::Rectangle { length, .. } => *length,
+                floes::FloeOutline::Polygon(_) => floes::floe_area(fl).sqrt(),
+            })
+            .collect();
+        let thick: Vec<f64> = field.iter().map(|fl| fl.thickness).collect();
+        let (sm, ss) = mean_std(&sizes);
+        let (tm, ts) = mean_std(&thick);
+        let what = match f.shapes {
+            icedem::scenario::FloeShapes::Polygon { .. } => "polygon (size = √area)",
+            icedem::scenario::FloeShapes::Circle { .. } => "circle (size = diameter)",
+            icedem::scenario::FloeShapes::Rectangle { .. } => "rectangle (size = long side)",
+        };
+        println!(
+            "  floe field {} × {} m: {} {what} floes, concentration {:.3} (target {})",
+            f.length,
+            f.width,
+            field.len(),
+            floes::concentration(&field, f),
+            f.concentration
+        );
+        println!("  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m");
+    }
+    if let Some(r) = &s.ice.ridge {
+        let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
+        println!(
+            "  ridge {} m long at x = {} m: sail {} m ({:.0}°), consolidated layer {} m (z {:.3}…{:.3} m, {:.2} m wide), keel {} m deep ({:.0}°, bottom {} m wide)",
+            r.length,
+            r.position[0],
+            r.sail_height,
+            r.sail_angle.to_degrees(),
+            r.consolidated_thickness,
+            rp.z_consolidated.0,
+            rp.z_consolidated.1,
+            rp.consolidated_width,
+            r.keel_depth,
+            r.keel_angle.to_degrees(),
+            r.keel_bottom_width
+        );
+        println!(
+            "  rubble porosity: sail {:.3}, keel {:.3} (target {}); cohesion {} Pa, friction tan φ = {:.3}; consolidated σc = {:.3} MPa",
+            ridge::porosity(&rp, ridge::RidgePart::Sail, r, draft_ratio),
+            ridge::porosity(&rp, ridge::RidgePart::Keel, r, draft_ratio),
+            r.rubble_porosity,
+            r.rubble_cohesion,
+            r.rubble_friction_angle.tan(),
+            r.consolidated_compressive_strength / 1e6
+        );
+    }
+    if let Some(w) = &s.water.wave {
+        let k = icedem::physics::wave::WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity);
+        println!("water");
+        println!(
+            "  wave λ = {:.3} m, H = {} m, depth {} m: period T = {:.3} s ({}), phase speed {:.3} m/s, group speed {:.3} m/s, steepness H/λ = {:.4}",
+            w.length,
+            w.height,
+            w.depth,
+            w.period,
+            if w.period_given { "given; λ derived" } else { "derived" },
+            k.phase_speed(),
+            k.group_speed(),
+            w.height / w.length
+        );
+    }
+    Ok(())
 }

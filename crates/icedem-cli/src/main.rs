@@ -40,6 +40,14 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
+    /// Draw a scenario's model (top and side views) to a PNG before running it.
+    Preview {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Image file to write (PNG).
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Run a scenario and write the results folder, plots included.
     Run {
         /// Scenario file (TOML).
@@ -120,6 +128,12 @@ fn dispatch(command: Command) -> Result<()> {
                 t.description,
                 output.display()
             );
+            Ok(())
+        }
+        Command::Preview { file, output } => {
+            let s = load(&file)?;
+            check::preview(&s, &output)?;
+            println!("wrote {}", output.display());
             Ok(())
         }
         Command::Check { file, threads } => {

@@ -1,7 +1,9 @@
 //! Builders: turn a validated scenario into particles, bonds and structure meshes.
 
+pub mod floes;
 pub mod level_ice;
 pub mod mesh;
+pub mod ridge;
 pub mod structure;
 
 use crate::engine::neighbors::pairs_within;
@@ -9,6 +11,7 @@ use crate::physics::bond::BondLaw;
 use crate::physics::contact::{particle_stiffness, ContactParams};
 use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
+use crate::physics::wave::WaveKinematics;
 use crate::scenario::Scenario;
 use glam::DVec3;
 use mesh::{MeshError, TriMesh};
@@ -25,6 +28,12 @@ pub enum BuildError {
     /// The structure's contact grid could not be built.
     #[error("structure grid: {0}")]
     Grid(#[from] crate::engine::mesh_grid::GridError),
+    /// The floe field cannot be generated.
+    #[error("ice.floes: {0}")]
+    Floes(#[from] floes::FloeError),
+    /// The ridge cannot be laid out.
+    #[error("ice.ridge: {0}")]
+    Ridge(#[from] ridge::RidgeError),
     /// A fixed time step larger than the stable automatic one.
     #[error("run.time_step = {given} must not exceed the automatic step Tbc/{divisor} = {auto:.3e} [s]: a larger step is unstable")]
     TimeStepTooLarge {
@@ -231,36 +240,41 @@ struct Assembly {
 }
 
 impl Assembly {
-    /// Adds a body and bonds its touching particles (centre distance within
-    /// (rA + rB)·(1 + `gap`)) with `material(a, b)`.
-    fn add_body(
-        &mut self,
-        body: IceBody,
-        particles: Vec<ParticleInit>,
-        gap: f64,
-        material: impl Fn(&ParticleInit, &ParticleInit) -> u8,
-    ) {
+    /// Adds a body. `class[i]` is particle i's bond class (a [`bond_material`] value); two
+    /// particles are bonded when their centre distance is within (rA + rB)·(1 + gap) with
+    /// gap = [`LATTICE_GAP`] for sheet ice and [`RUBBLE_GAP`] when either is rubble, and the
+    /// bond takes the larger class (rubble ties weaker than consolidated ice, weaker than
+    /// level ice).
+    fn add_body(&mut self, body: IceBody, particles: Vec<ParticleInit>, class: &[u8]) {
         let id = self.bodies.len() as u32;
         self.bodies.push(body);
         let first = self.particles.len() as u32;
         let positions: Vec<DVec3> = particles.iter().map(|p| p.position).collect();
         let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
         let r_max = radii.iter().cloned().fold(0.0, f64::max);
-        for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * gap, |a, b| {
-            let (pa, pb) = (&particles[a as usize], &particles[b as usize]);
-            (pb.position - pa.position).length() <= (pa.radius + pb.radius) * (1.0 + gap)
+        let gap = |a: usize, b: usize| {
+            if class[a] == bond_material::RUBBLE || class[b] == bond_material::RUBBLE {
+                RUBBLE_GAP
+            } else {
+                LATTICE_GAP
+            }
+        };
+        for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * RUBBLE_GAP, |a, b| {
+            let (a, b) = (a as usize, b as usize);
+            (positions[b] - positions[a]).length() <= (radii[a] + radii[b]) * (1.0 + gap(a, b))
         }) {
-            self.bond_material
-                .push(material(&particles[a as usize], &particles[b as usize]));
+            self.bond_material.push(class[a as usize].max(class[b as usize]));
             self.bonds.push([first + a, first + b]);
         }
-        self.particles.extend(
-            particles
-                .into_iter()
-                .map(|p| ParticleInit { body: id, ..p }),
-        );
+        self.particles.extend(particles.into_iter().map(|p| ParticleInit { body: id, ..p }));
     }
 }
+
+/// Lattice neighbours touch: bonded when the centre distance is within 1e-6 of rA + rB.
+const LATTICE_GAP: f64 = 1e-6;
+/// Rubble sits on a jittered lattice with gaps (radius 0.45·d, jitter ≤ 0.05·d): face
+/// neighbours are within (rA + rB)·1.25, diagonal ones (√2·d) are not.
+const RUBBLE_GAP: f64 = 0.25;
 
 /// A particle of sheet ice representing a lattice cell.
 fn ice_particle(
@@ -286,6 +300,23 @@ fn ice_particle(
     }
 }
 
+/// The particles of a ridge layout and their bond classes: the consolidated layer is sheet
+/// ice (class CONSOLIDATED), sail and keel are rubble.
+fn ridge_particles(rp: &ridge::RidgeParticles, velocity: DVec3, density: f64) -> (Vec<ParticleInit>, Vec<u8>) {
+    let mut particles = Vec::with_capacity(rp.positions.len());
+    let mut class = Vec::with_capacity(rp.positions.len());
+    for k in 0..rp.positions.len() {
+        let rubble = rp.parts[k] != ridge::RidgePart::Consolidated;
+        let mut p = ice_particle(rp.positions[k], velocity, 2.0 * rp.radii[k], rp.cell_volume[k], rp.layer_spacing, density);
+        if rubble {
+            p.material = Material::Rubble;
+        }
+        particles.push(p);
+        class.push(if rubble { bond_material::RUBBLE } else { bond_material::CONSOLIDATED });
+    }
+    (particles, class)
+}
+
 /// Builds the model of a scenario.
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     let e = &s.element;
@@ -294,36 +325,48 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     let mut asm = Assembly::default();
     let mut anchors = Vec::new();
     let (mut modelled_thickness, mut layers) = (0.0, 0);
-    // Touching lattice neighbours are bonded: centre distance within 1e-6 of rA + rB.
-    const LATTICE_GAP: f64 = 1e-6;
 
     if let Some(ice) = &s.ice.level {
         let lattice = level_ice::lattice(ice, draft_ratio);
         modelled_thickness = lattice.thickness;
         layers = lattice.layers;
-        let particles: Vec<ParticleInit> = lattice
+        let mut particles: Vec<ParticleInit> = lattice
             .positions
             .iter()
-            .map(|&p| {
-                ice_particle(
-                    p,
-                    ice.velocity,
-                    lattice.diameter,
-                    lattice.cell_volume,
-                    lattice.layer_spacing,
-                    s.ice.density,
-                )
-            })
+            .map(|&p| ice_particle(p, ice.velocity, lattice.diameter, lattice.cell_volume, lattice.layer_spacing, s.ice.density))
             .collect();
+        let mut class = vec![bond_material::ICE; particles.len()];
+        // Level-ice index of each kept particle (an embedded ridge replaces the sheet where
+        // its consolidated layer is).
+        let mut kept: Vec<u32> = (0..particles.len() as u32).collect();
+        let mut name = "level ice".to_string();
+        if let Some(r) = &s.ice.ridge {
+            let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
+            let half = 0.5 * rp.consolidated_width;
+            let (y0, y1) = (r.position[1], r.position[1] + r.length);
+            let inside = |p: &DVec3| (p.x - r.position[0]).abs() < half && p.y > y0 && p.y < y1;
+            kept.retain(|&i| !inside(&particles[i as usize].position));
+            particles = kept.iter().map(|&i| particles[i as usize]).collect();
+            class = vec![bond_material::ICE; particles.len()];
+            let (ridge_particles, ridge_class) = ridge_particles(&rp, ice.velocity, s.ice.density);
+            particles.extend(ridge_particles);
+            class.extend(ridge_class);
+            name = "level ice with ridge".into();
+        }
         let k = particle_stiffness(e.youngs_modulus, 0.5 * lattice.diameter);
         let kb = ice.kb_kn * k;
         if kb > 0.0 {
             let mass = particles.first().map_or(0.0, |p| p.mass);
+            let mut new_index = vec![u32::MAX; lattice.positions.len()];
+            for (new, &old) in kept.iter().enumerate() {
+                new_index[old as usize] = new as u32;
+            }
             anchors = lattice
                 .far_edge
                 .iter()
+                .filter(|&&i| new_index[i as usize] != u32::MAX)
                 .map(|&i| Anchor {
-                    particle: i,
+                    particle: new_index[i as usize],
                     origin: lattice.positions[i as usize],
                     velocity: ice.velocity,
                     stiffness: kb,
@@ -331,15 +374,23 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
                 })
                 .collect();
         }
-        asm.add_body(
-            IceBody {
-                name: "level ice".into(),
-                kind: BodyKind::Level,
-            },
-            particles,
-            LATTICE_GAP,
-            |_, _| bond_material::ICE,
-        );
+        asm.add_body(IceBody { name, kind: BodyKind::Level }, particles, &class);
+    } else if let Some(r) = &s.ice.ridge {
+        let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
+        let (particles, class) = ridge_particles(&rp, r.velocity, s.ice.density);
+        asm.add_body(IceBody { name: "ridge".into(), kind: BodyKind::Rubble }, particles, &class);
+    }
+    if let Some(f) = &s.ice.floes {
+        for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
+            let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio);
+            let particles: Vec<ParticleInit> = fp
+                .positions
+                .iter()
+                .map(|&p| ice_particle(p, f.velocity, fp.diameter, fp.cell_volume, fp.layer_spacing, s.ice.density))
+                .collect();
+            let class = vec![bond_material::ICE; particles.len()];
+            asm.add_body(IceBody { name: format!("floe {}", k + 1), kind: BodyKind::Floe }, particles, &class);
+        }
     }
     if asm.particles.is_empty() {
         return Err(BuildError::NoIce);
@@ -441,6 +492,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             added_mass_coefficient: e.added_mass_coefficient,
             rotational_drag_coefficient: e.rotational_drag_coefficient,
             buoyancy: Buoyancy::Prism,
+            wave: s.water.wave.map(|w| WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity)),
         },
         dt,
         auto_dt,

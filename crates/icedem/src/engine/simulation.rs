@@ -626,13 +626,13 @@ impl Simulation {
 
                     // Water and gravity.
                     let floater = Floater {
-                        z: x[k].z,
+                        position: x[k],
                         radius: r,
                         volume: this.volume[i],
                         height: this.height[i],
                         mass: m,
                     };
-                    let wl = this.water.load(&floater, v[k], w[k]);
+                    let wl = this.water.load(&floater, v[k], w[k], time);
                     f += wl.force;
                     t += wl.torque;
 

@@ -12,6 +12,7 @@
 //! 5 % too high (a one-layer sheet 11 %) because a cap's volume is not linear in depth; the
 //! test `spherical_cap_misses_the_draft_of_a_thin_sheet` shows it.
 
+use super::wave::WaveKinematics;
 use glam::DVec3;
 use std::f64::consts::PI;
 
@@ -41,13 +42,15 @@ pub struct WaterLaw {
     pub rotational_drag_coefficient: f64,
     /// Submerged-volume model.
     pub buoyancy: Buoyancy,
+    /// A regular wave, if any: it moves the surface (buoyancy) and the water (drag, inertia).
+    pub wave: Option<WaveKinematics>,
 }
 
 /// A particle as the water sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Floater {
-    /// Centre height z [m] (still water at z = 0).
-    pub z: f64,
+    /// Centre [m] (still water at z = 0).
+    pub position: DVec3,
     /// Sphere radius r [m].
     pub radius: f64,
     /// Represented volume V [m³].
@@ -83,29 +86,46 @@ pub struct WaterLoad {
 }
 
 impl WaterLaw {
-    /// Submerged fraction of a particle [-].
-    pub fn submerged_fraction(&self, p: &Floater) -> f64 {
+    /// Submerged fraction of a particle under a water surface at height `level` [m] [-].
+    pub fn submerged_fraction(&self, p: &Floater, level: f64) -> f64 {
+        let z = p.position.z - level;
         match self.buoyancy {
-            Buoyancy::Prism => prism_submerged_fraction(p.z, p.height),
-            Buoyancy::SphericalCap => sphere_submerged_fraction(p.z, p.radius),
+            Buoyancy::Prism => prism_submerged_fraction(z, p.height),
+            Buoyancy::SphericalCap => sphere_submerged_fraction(z, p.radius),
         }
     }
 
-    /// Gravity and water forces on a particle moving at `v` [m/s] and spinning at `w` [rad/s].
-    pub fn load(&self, p: &Floater, v: DVec3, w: DVec3) -> WaterLoad {
-        let f = self.submerged_fraction(p);
+    /// Gravity and water forces at time `t` [s] on a particle moving at `v` [m/s] and
+    /// spinning at `w` [rad/s].
+    ///
+    /// In a wave: buoyancy is hydrostatic up to the local surface η(x, y, t), which carries
+    /// the vertical Froude–Krylov force of a long wave; drag acts on the velocity relative to
+    /// current + orbital velocity; the inertia force is ρw·V_sub·(a_h + Cm·a) with a the
+    /// orbital acceleration and a_h its horizontal part (the horizontal Froude–Krylov force
+    /// plus the added mass; the vertical Froude–Krylov part is already in the buoyancy).
+    pub fn load(&self, p: &Floater, v: DVec3, w: DVec3, t: f64) -> WaterLoad {
+        let (level, u_wave, a_wave) = match &self.wave {
+            Some(wave) => {
+                let x = p.position;
+                (wave.elevation(x.x, x.y, t), wave.velocity(x, t), wave.acceleration(x, t))
+            }
+            None => (0.0, DVec3::ZERO, DVec3::ZERO),
+        };
+        let f = self.submerged_fraction(p, level);
         let v_sub = f * p.volume;
         let gravity = DVec3::new(0.0, 0.0, -p.mass * self.gravity);
         let buoyancy = DVec3::new(0.0, 0.0, self.density * self.gravity * v_sub);
+        let a_h = DVec3::new(a_wave.x, a_wave.y, 0.0);
+        let inertia = self.density * v_sub * (a_h + self.added_mass_coefficient * a_wave);
         // Drag ½·ρw·Cd·A_sub·|u − v|·(u − v), A_sub = π·r²·(submerged fraction).
-        let rel = self.current - v;
+        let rel = self.current + u_wave - v;
         let area = PI * p.radius * p.radius * f;
         let drag = 0.5 * self.density * self.drag_coefficient * area * rel.length() * rel;
         // Rotational drag −c·ρw·r⁵·|ω|·ω·f: a tumbling sphere's viscous-pressure torque scale.
         let r5 = p.radius.powi(5);
         let torque = -self.rotational_drag_coefficient * self.density * r5 * f * w.length() * w;
         WaterLoad {
-            force: gravity + buoyancy + drag,
+            force: gravity + buoyancy + drag + inertia,
             torque,
             added_mass: self.added_mass_coefficient * self.density * v_sub,
         }
@@ -127,6 +147,7 @@ mod tests {
             added_mass_coefficient: 0.5,
             rotational_drag_coefficient: 0.5,
             buoyancy: b,
+            wave: None,
         }
     }
 
@@ -143,13 +164,13 @@ mod tests {
     fn fully_submerged_buoyancy_is_archimedes() {
         let w = law(Buoyancy::Prism);
         let p = Floater {
-            z: -1.0,
+            position: DVec3::new(0.0, 0.0, -1.0),
             radius: 0.05,
             volume: 1e-3,
             height: 0.1,
             mass: 0.9,
         };
-        let l = w.load(&p, DVec3::ZERO, DVec3::ZERO);
+        let l = w.load(&p, DVec3::ZERO, DVec3::ZERO, 0.0);
         assert!((l.force.z - (1025.0 * 9.81 * 1e-3 - 0.9 * 9.81)).abs() < 1e-12);
         assert!((l.added_mass - 0.5 * 1025.0 * 1e-3).abs() < 1e-12);
     }
@@ -158,14 +179,14 @@ mod tests {
     fn drag_is_quadratic_and_opposes_motion() {
         let w = law(Buoyancy::Prism);
         let p = Floater {
-            z: -1.0,
+            position: DVec3::new(0.0, 0.0, -1.0),
             radius: 0.05,
             volume: 1e-3,
             height: 0.1,
             mass: 1.025,
         };
-        let f1 = w.load(&p, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO).force;
-        let f2 = w.load(&p, DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO).force;
+        let f1 = w.load(&p, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO, 0.0).force;
+        let f2 = w.load(&p, DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO, 0.0).force;
         assert!(f1.x < 0.0);
         assert!((f2.x / f1.x - 4.0).abs() < 1e-12);
         assert!((f1.x + 0.5 * 1025.0 * PI * 0.0025).abs() < 1e-9);
@@ -180,13 +201,13 @@ mod tests {
             (0..layers)
                 .map(|k| {
                     let p = Floater {
-                        z: -draft + (k as f64 + 0.5) * d,
+                        position: DVec3::new(0.0, 0.0, -draft + (k as f64 + 0.5) * d),
                         radius: 0.5 * d,
                         volume: d * d * d,
                         height: d,
                         mass: rho_i * d * d * d,
                     };
-                    w.load(&p, DVec3::ZERO, DVec3::ZERO).force.z
+                    w.load(&p, DVec3::ZERO, DVec3::ZERO, 0.0).force.z
                 })
                 .sum::<f64>()
         };
