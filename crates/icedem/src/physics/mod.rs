@@ -7,3 +7,4 @@ pub mod integrate;
 pub mod timestep;
 pub mod triangle;
 pub mod water;
+pub mod wave;
