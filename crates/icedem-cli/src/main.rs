@@ -23,7 +23,8 @@ struct Cli {
 enum Command {
     /// Write a commented template scenario.
     New {
-        /// Template name: level-cone, level-cylinder.
+        /// Template name: level-cone, level-cylinder, floes-polygon, floes-circle,
+        /// floes-rectangle, ridge, floes-waves.
         template: String,
         /// Scenario file to write.
         #[arg(short, long)]

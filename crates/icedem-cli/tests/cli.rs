@@ -28,10 +28,13 @@ fn template(name: &str) -> String {
     std::fs::read_to_string(p).expect("template file")
 }
 
+/// Every template `icedem new` offers.
+const TEMPLATES: [&str; 7] = ["level-cone", "level-cylinder", "floes-polygon", "floes-circle", "floes-rectangle", "ridge", "floes-waves"];
+
 #[test]
-fn both_templates_check_and_run_a_few_steps() {
+fn every_template_checks_previews_and_runs_a_few_steps() {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["level-cone", "level-cylinder"] {
+    for name in TEMPLATES {
         let file = format!("{name}.toml");
         let o = icedem(&["new", name, "-o", &file], dir.path());
         assert!(o.status.success(), "{}", text(&o));
@@ -97,7 +100,7 @@ fn both_templates_check_and_run_a_few_steps() {
         ] {
             assert!(summary.get(key).is_some(), "summary lacks {key}");
         }
-        assert!(summary["particles"].as_u64().unwrap() > 1000);
+        assert!(summary["particles"].as_u64().unwrap() > 500, "{name}: {summary}");
         // The resolved scenario is itself a valid scenario.
         let o = icedem(
             &["check", &format!("{out}/scenario.resolved.toml")],
