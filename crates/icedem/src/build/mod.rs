@@ -2,6 +2,7 @@
 
 pub mod level_ice;
 pub mod mesh;
+pub mod ridge;
 pub mod structure;
 
 use crate::engine::neighbors::pairs_within;
