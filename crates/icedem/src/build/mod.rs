@@ -12,7 +12,7 @@ use crate::physics::contact::{particle_stiffness, ContactParams};
 use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
 use crate::physics::wave::WaveKinematics;
-use crate::scenario::Scenario;
+use crate::scenario::{LevelIce, Ridge, Scenario};
 use glam::DVec3;
 use mesh::{MeshError, TriMesh};
 
@@ -242,9 +242,9 @@ struct Assembly {
 impl Assembly {
     /// Adds a body. `class[i]` is particle i's bond class (a [`bond_material`] value); two
     /// particles are bonded when their centre distance is within (rA + rB)·(1 + gap) with
-    /// gap = [`LATTICE_GAP`] for sheet ice and [`RUBBLE_GAP`] when either is rubble, and the
-    /// bond takes the larger class (rubble ties weaker than consolidated ice, weaker than
-    /// level ice).
+    /// gap = [`LATTICE_GAP`] between sheet particles of one class and [`RUBBLE_GAP`]
+    /// otherwise, and the bond takes the larger class (rubble ties are weaker than
+    /// consolidated ice, which may differ from level ice).
     fn add_body(&mut self, body: IceBody, particles: Vec<ParticleInit>, class: &[u8]) {
         let id = self.bodies.len() as u32;
         self.bodies.push(body);
@@ -252,13 +252,10 @@ impl Assembly {
         let positions: Vec<DVec3> = particles.iter().map(|p| p.position).collect();
         let radii: Vec<f64> = particles.iter().map(|p| p.radius).collect();
         let r_max = radii.iter().cloned().fold(0.0, f64::max);
-        let gap = |a: usize, b: usize| {
-            if class[a] == bond_material::RUBBLE || class[b] == bond_material::RUBBLE {
-                RUBBLE_GAP
-            } else {
-                LATTICE_GAP
-            }
-        };
+        // Within one lattice, neighbours touch exactly; across lattices (rubble, or level ice
+        // against a consolidated layer of another thickness, whose layer planes are offset
+        // vertically by up to d/2) they are a little apart.
+        let gap = |a: usize, b: usize| if class[a] == class[b] && class[a] != bond_material::RUBBLE { LATTICE_GAP } else { RUBBLE_GAP };
         for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * RUBBLE_GAP, |a, b| {
             let (a, b) = (a as usize, b as usize);
             (positions[b] - positions[a]).length() <= (radii[a] + radii[b]) * (1.0 + gap(a, b))
@@ -298,6 +295,18 @@ fn ice_particle(
         body: 0,
         material: Material::Ice,
     }
+}
+
+/// The ridge moved by less than half a particle diameter so that its lattice columns line up
+/// with the level sheet's (see [`ridge::is_aligned_with`]): the consolidated layer then meets
+/// the sheet face to face, one diameter apart.
+fn aligned_ridge(r: &Ridge, ice: &LevelIce) -> Ridge {
+    let d = ice.particle_diameter;
+    let (x0, y0) = (ice.position[0], ice.position[1]);
+    let mut r = r.clone();
+    r.position[0] = x0 + (((r.position[0] - x0) / d - 0.5).round() + 0.5) * d;
+    r.position[1] = y0 + ((r.position[1] - y0) / d).round() * d;
+    r
 }
 
 /// The particles of a ridge layout and their bond classes: the consolidated layer is sheet
@@ -341,6 +350,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         let mut kept: Vec<u32> = (0..particles.len() as u32).collect();
         let mut name = "level ice".to_string();
         if let Some(r) = &s.ice.ridge {
+            let r = &aligned_ridge(r, ice);
             let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
             let half = 0.5 * rp.consolidated_width;
             let (y0, y1) = (r.position[1], r.position[1] + r.length);
