@@ -16,12 +16,14 @@
 //! - [`vtk`]: ParaView files (VTK XML PolyData with raw appended data, `.pvd` collections).
 //! - [`animation`]: the seed program's `ANIMATION_3D.DAT` text format (SPEC §5.2).
 //! - [`plots`]: PNG plots of the force and bond time histories.
+//! - [`preview`]: a PNG picture of a model before it runs (top and side view).
 
 pub mod animation;
 pub mod atomic;
 mod lines;
 mod number;
 pub mod plots;
+pub mod preview;
 pub mod timeseries;
 pub mod vtk;
 
@@ -31,6 +33,7 @@ pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
 pub use atomic::{write_atomic, PartialFile};
 pub use number::format_f64;
 pub use plots::plot_results;
+pub use preview::{render_preview, PreviewInput};
 
 pub use timeseries::{read_csv, Table, TimeSeriesWriter};
 pub use vtk::{write_mesh_vtp, write_particles_vtp, ParticleFrame, PvdCollection};

@@ -25,7 +25,7 @@ pub const HEIGHT: u32 = 700;
 const FAMILIES: [&str; 3] = ["sans-serif", "serif", "monospace"];
 
 /// Registers the embedded font once per process; `false` if the font bytes were rejected.
-fn ensure_font() -> bool {
+pub(super) fn ensure_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| {
         FAMILIES.iter().all(|family| {
@@ -137,8 +137,12 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Encodes an RGB buffer as PNG at `path`, atomically.
-fn save_png(buf: &[u8], path: &Path) -> Result<(), OutputError> {
+/// Encodes an RGB buffer of `width × height` pixels as PNG at `path`, atomically.
+pub(super) fn save_png(
+    buf: &[u8],
+    (width, height): (u32, u32),
+    path: &Path,
+) -> Result<(), OutputError> {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -149,9 +153,9 @@ fn save_png(buf: &[u8], path: &Path) -> Result<(), OutputError> {
         message,
     };
     let encoded = (|| {
-        let mut backend = BitMapBackend::new(&tmp, (WIDTH, HEIGHT));
+        let mut backend = BitMapBackend::new(&tmp, (width, height));
         backend
-            .blit_bitmap((0, 0), (WIDTH, HEIGHT), buf)
+            .blit_bitmap((0, 0), (width, height), buf)
             .map_err(|e| e.to_string())?;
         backend.present().map_err(|e| e.to_string())
     })();
@@ -278,7 +282,7 @@ pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
             path: path.clone(),
             message,
         })?;
-        save_png(&buf, &path)?;
+        save_png(&buf, (WIDTH, HEIGHT), &path)?;
         written.push(path);
     }
     Ok(written)
