@@ -86,6 +86,10 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
             diags.push(loc.at_offset(offset, "", None, e.message().trim().to_string()));
         }
     }
+    if diags.is_empty() {
+        // Unreachable in practice: every rejection comes with a diagnostic.
+        diags.push(loc.at_offset(0, "", None, "is not a valid scenario".to_string()));
+    }
     sort(&mut diags);
     Err(ScenarioError::Invalid(diags))
 }
@@ -109,5 +113,7 @@ fn remove(table: &mut toml::Table, path: &[String]) {
     }
 }
 
+#[cfg(test)]
+mod ice_body_tests;
 #[cfg(test)]
 mod tests;

@@ -60,8 +60,17 @@ pub struct RawIce {
     /// lie in 1e-8..=1e-1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strain_rate: Option<f64>,
-    /// A level ice sheet.
-    pub level: RawLevelIce,
+    /// A level ice sheet. Give at least one of `level`, `floes` and `ridge`; `floes` stands
+    /// alone (a field of floes is its own scenario), a `ridge` with `level` is embedded in the
+    /// sheet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level: Option<RawLevelIce>,
+    /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floes: Option<RawFloes>,
+    /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ridge: Option<RawRidge>,
 }
 
 /// Lattice packing of the particles in a level ice sheet.
@@ -102,6 +111,134 @@ pub struct RawLevelIce {
     pub kb_kn: Option<f64>,
 }
 
+/// Shape of the floes of a field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum FloeKind {
+    /// Polygons of a seeded Voronoi tessellation of the area; floes are removed at random
+    /// until the concentration is met.
+    Polygon,
+    /// Circular floes of normally distributed diameter and thickness, placed at random
+    /// without overlap until the concentration is met.
+    Circle,
+    /// Rectangular floes, randomly oriented, of normally distributed long side and thickness,
+    /// placed at random without overlap until the concentration is met.
+    Rectangle,
+}
+
+/// A field of separate, unbonded floes over a rectangular area, each floe a bonded plate
+/// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked
+/// "polygon only" or "circle and rectangle" belong to those kinds, and a key of another kind
+/// is an error.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawFloes {
+    /// Floe shape: "polygon", "circle" or "rectangle".
+    pub kind: FloeKind,
+    /// Length of the field's area along x [m]. Must be > 0.
+    pub length: f64,
+    /// Width of the field's area along y [m]. Must be > 0.
+    pub width: f64,
+    /// Corner of the area with the smallest x and y, [x, y] [m].
+    pub position: [f64; 2],
+    /// Concentration C: floe area over the area of the field [-]. Must lie in 0 < C ≤ 1; for
+    /// circle and rectangle floes C ≤ 0.7 (random placement without overlap cannot pack
+    /// denser; use polygon floes for close pack).
+    pub concentration: f64,
+    /// Particle diameter d [m]. Must be > 0; each floe adjusts it slightly so that whole
+    /// layers fill its thickness.
+    pub particle_diameter: f64,
+    /// Lattice packing inside each floe: "cubic" or "hexagonal". Default "cubic".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<Packing>,
+    /// Drift velocity of every floe, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Average floe size [m]: the square root of the mean Voronoi cell area. Polygon only,
+    /// required there; must be > particle_diameter and < min(length, width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_size: Option<f64>,
+    /// Thickness of every floe [m]. Polygon only, required there; must be ≥ particle_diameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness: Option<f64>,
+    /// Mean floe size [m]: the diameter (circle) or the long side (rectangle). Circle and
+    /// rectangle only, required there; must be ≥ 2·particle_diameter and < min(length, width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_mean: Option<f64>,
+    /// Variance of the floe size [m²]. Circle and rectangle only, required there; must be ≥ 0.
+    /// Sizes are drawn from Normal(size_mean, size_variance) truncated at 2·particle_diameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_variance: Option<f64>,
+    /// Mean floe thickness [m]. Circle and rectangle only, required there; must be ≥
+    /// particle_diameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_mean: Option<f64>,
+    /// Variance of the floe thickness [m²]. Circle and rectangle only, required there; must be
+    /// ≥ 0. Thicknesses are drawn from Normal(thickness_mean, thickness_variance) truncated at
+    /// one particle diameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_variance: Option<f64>,
+    /// Short side over long side of every floe [-]. Rectangle only; default 0.5, must lie in
+    /// 0.1..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aspect_ratio: Option<f64>,
+}
+
+/// A first-year ridge running along y, of trapezoidal cross-section: a rubble sail above the
+/// water line, a consolidated layer at the water line (bonded like level ice) and a rubble keel
+/// below it. The rubble is randomly packed at the given porosity and weakly bonded with the
+/// Mohr–Coulomb cohesion. With `[ice.level]` the ridge is embedded in the sheet.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawRidge {
+    /// Ridge length along its axis (y) [m]. Must be > 0; embedded, its y-range must lie inside
+    /// the level sheet's.
+    pub length: f64,
+    /// Position of the ridge, [x of the axis, smallest y] [m]. Embedded, the axis must lie
+    /// inside the level sheet with the keel's top width and the sail's base width inside it
+    /// too.
+    pub position: [f64; 2],
+    /// Sail height above the water line [m]. Must be ≥ 0 (0: no sail).
+    pub sail_height: f64,
+    /// Consolidated-layer thickness [m]. Must be ≥ particle_diameter.
+    pub consolidated_thickness: f64,
+    /// Keel depth below the water line [m]. Must be > consolidated_thickness. The keel's top
+    /// width, at the water line, is keel_bottom_width + 2·keel_depth/tan(keel_angle).
+    pub keel_depth: f64,
+    /// Keel bottom width [m]. Must be ≥ 0.
+    pub keel_bottom_width: f64,
+    /// Particle diameter d [m]. Must be > 0; embedded, it must equal
+    /// ice.level.particle_diameter.
+    pub particle_diameter: f64,
+    /// Sail slope angle from the horizontal [deg]. Default 25; must lie in 10..=60. The sail's
+    /// base width is 2·sail_height/tan(sail_angle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sail_angle_deg: Option<f64>,
+    /// Keel slope angle from the horizontal [deg]. Default 30; must lie in 10..=60.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keel_angle_deg: Option<f64>,
+    /// Rubble cohesion c [Pa] (Mohr–Coulomb; the strength of the rubble bonds). Default 5e3;
+    /// must be ≥ 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cohesion: Option<f64>,
+    /// Rubble friction angle φ [deg] (rubble contact friction tan φ). Default 35; must lie in
+    /// 0..=60.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_angle_deg: Option<f64>,
+    /// Rubble porosity [-]. Default 0.3; must lie in 0.1..=0.6.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub porosity: Option<f64>,
+    /// Compressive strength of the consolidated layer [Pa]. Defaults to the ice's compressive
+    /// strength (given or derived); must be > 0. Its bonds are the level-ice bonds scaled by
+    /// this over the ice's compressive strength.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub consolidated_compressive_strength: Option<f64>,
+    /// Drift velocity of a free ridge, [vx, vy, vz] [m/s]. Default [0, 0, 0]. Embedded, the
+    /// ridge moves with the sheet: leave it out or give ice.level.velocity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+}
+
 /// Sea water and gravity.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -115,6 +252,33 @@ pub struct RawWater {
     /// Current velocity, uniform in depth, [ux, uy, uz] [m/s]. Default [0, 0, 0].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current: Option<[f64; 3]>,
+    /// A regular wave (linear, finite depth, with the Stokes amplitude correction). Default:
+    /// none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wave: Option<RawWave>,
+}
+
+/// A regular wave. Give exactly one of `length` and `period`; the other is derived from
+/// ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), k = 2π/λ, ω = 2π/T, and shown by `icedem check`.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawWave {
+    /// Wave height H, crest to trough [m]. Must be > 0, at most length/7 (steeper waves break)
+    /// and below 0.78·depth (depth-limited breaking).
+    pub height: f64,
+    /// Wave length λ [m]. Must be > 0. Give this or `period`, not both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Wave period T [s]. Must be > 0. Give this or `length`, not both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
+    /// Water depth d [m]. Default 20; must be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
+    /// Direction of propagation in the x–y plane, from +x towards +y [deg]. Default 0 (towards
+    /// +x); must lie in -180..=180.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction_deg: Option<f64>,
 }
 
 /// Direction of a cone: which way it breaks the ice.

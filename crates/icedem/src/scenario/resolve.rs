@@ -41,18 +41,6 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             Some(i.compressive_strength),
         ),
     };
-    // Interim: every validated scenario has level ice until floes and ridges join the raw format.
-    let fallback = LevelIce {
-        length: 0.0,
-        width: 0.0,
-        thickness: 0.0,
-        particle_diameter: 0.0,
-        packing: Packing::Cubic,
-        position: [0.0, 0.0],
-        velocity: glam::DVec3::ZERO,
-        kb_kn: 0.0,
-    };
-    let l = i.level.as_ref().unwrap_or(&fallback);
     let st = &s.structure;
     let position = st.position.to_array();
     let structure = match st.shape {
@@ -94,21 +82,15 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             flexural_strength,
             compressive_strength,
             strain_rate: Some(i.strain_rate),
-            level: RawLevelIce {
-                length: l.length,
-                width: l.width,
-                thickness: l.thickness,
-                particle_diameter: l.particle_diameter,
-                packing: Some(l.packing),
-                position: l.position,
-                velocity: Some(l.velocity.to_array()),
-                kb_kn: Some(l.kb_kn),
-            },
+            level: i.level.as_ref().map(raw_level),
+            floes: i.floes.as_ref().map(raw_floes),
+            ridge: i.ridge.as_ref().map(raw_ridge),
         },
         water: Some(RawWater {
             density: Some(s.water.density),
             gravity: Some(s.water.gravity),
             current: Some(s.water.current.to_array()),
+            wave: s.water.wave.as_ref().map(raw_wave),
         }),
         structure,
         element: Some(RawElement {
@@ -135,6 +117,103 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             skin: Some(r.skin),
             seed: Some(r.seed),
         },
+    }
+}
+
+fn raw_level(l: &LevelIce) -> RawLevelIce {
+    RawLevelIce {
+        length: l.length,
+        width: l.width,
+        thickness: l.thickness,
+        particle_diameter: l.particle_diameter,
+        packing: Some(l.packing),
+        position: l.position,
+        velocity: Some(l.velocity.to_array()),
+        kb_kn: Some(l.kb_kn),
+    }
+}
+
+fn raw_floes(f: &FloeField) -> RawFloes {
+    let mut r = RawFloes {
+        kind: FloeKind::Polygon,
+        length: f.length,
+        width: f.width,
+        position: f.position,
+        concentration: f.concentration,
+        particle_diameter: f.particle_diameter,
+        packing: Some(f.packing),
+        velocity: Some(f.velocity.to_array()),
+        average_size: None,
+        thickness: None,
+        size_mean: None,
+        size_variance: None,
+        thickness_mean: None,
+        thickness_variance: None,
+        aspect_ratio: None,
+    };
+    let mut normals = |size: &Normal, thickness: &Normal| {
+        r.size_mean = Some(size.mean);
+        r.size_variance = Some(size.variance);
+        r.thickness_mean = Some(thickness.mean);
+        r.thickness_variance = Some(thickness.variance);
+    };
+    match &f.shapes {
+        FloeShapes::Polygon {
+            average_size,
+            thickness,
+        } => {
+            r.average_size = Some(*average_size);
+            r.thickness = Some(*thickness);
+        }
+        FloeShapes::Circle {
+            diameter,
+            thickness,
+        } => {
+            normals(diameter, thickness);
+            r.kind = FloeKind::Circle;
+        }
+        FloeShapes::Rectangle {
+            length,
+            aspect_ratio,
+            thickness,
+        } => {
+            normals(length, thickness);
+            r.kind = FloeKind::Rectangle;
+            r.aspect_ratio = Some(*aspect_ratio);
+        }
+    }
+    r
+}
+
+fn raw_ridge(r: &Ridge) -> RawRidge {
+    RawRidge {
+        length: r.length,
+        position: r.position,
+        sail_height: r.sail_height,
+        consolidated_thickness: r.consolidated_thickness,
+        keel_depth: r.keel_depth,
+        keel_bottom_width: r.keel_bottom_width,
+        particle_diameter: r.particle_diameter,
+        sail_angle_deg: Some(degrees_exact(r.sail_angle)),
+        keel_angle_deg: Some(degrees_exact(r.keel_angle)),
+        cohesion: Some(r.rubble_cohesion),
+        friction_angle_deg: Some(degrees_exact(r.rubble_friction_angle)),
+        porosity: Some(r.rubble_porosity),
+        consolidated_compressive_strength: Some(r.consolidated_compressive_strength),
+        // Embedded, this is the level ice's velocity, which the rules accept.
+        velocity: Some(r.velocity.to_array()),
+    }
+}
+
+/// The wave as given: the length or the period, whichever the user gave (the other is
+/// derived again on reading, to the same bits).
+fn raw_wave(w: &Wave) -> RawWave {
+    RawWave {
+        height: w.height,
+        length: (!w.period_given).then_some(w.length),
+        period: w.period_given.then_some(w.period),
+        depth: Some(w.depth),
+        direction_deg: Some(degrees_exact(w.direction)),
     }
 }
 

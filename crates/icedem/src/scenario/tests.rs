@@ -26,7 +26,19 @@ fn errors(src: &str) -> Vec<Diagnostic> {
 
 #[test]
 fn templates_parse_with_expected_values() {
-    assert_eq!(TEMPLATES.len(), 2);
+    assert_eq!(TEMPLATES.len(), 7);
+    let names: Vec<&str> = TEMPLATES.iter().map(|t| t.name).collect();
+    for n in [
+        "level-cone",
+        "level-cylinder",
+        "floes-polygon",
+        "floes-circle",
+        "floes-rectangle",
+        "ridge",
+        "floes-waves",
+    ] {
+        assert!(find(n).is_some() && names.contains(&n), "{n}");
+    }
     for t in TEMPLATES {
         parse(t.source, t.name).unwrap_or_else(|e| panic!("{}: {e}", t.name));
     }
@@ -283,9 +295,11 @@ fn resolved_toml_round_trips() {
             "skin",
             "gravity",
             "segments",
-            "kb_kn",
         ] {
             assert!(text.contains(k), "{k} missing from\n{text}");
+        }
+        if s.ice.level.is_some() {
+            assert!(text.contains("kb_kn"), "kb_kn missing from\n{text}");
         }
     }
 }

@@ -95,6 +95,19 @@ impl Checker<'_, '_> {
         v
     }
 
+    /// Whether the file holds `path` (a key or a table), even if a structural error dropped it.
+    fn in_file(&self, path: &str) -> bool {
+        self.loc.values.contains_key(path) || self.loc.keys.contains_key(path)
+    }
+
+    /// A finite value at least `min`; `what` names the bound in the message.
+    fn at_least(&mut self, path: &str, v: f64, min: f64, what: &str) -> f64 {
+        if self.ok(&[path]) && (v.is_nan() || v < min) {
+            self.err(path, format!("must be ≥ {what}"));
+        }
+        v
+    }
+
     fn vec3(&mut self, path: &str, v: [f64; 3]) -> DVec3 {
         for (i, x) in v.iter().enumerate() {
             self.finite(&format!("{path}[{i}]"), *x);
@@ -112,7 +125,15 @@ fn fmt_num(x: f64) -> String {
     }
 }
 
-/// Validates `raw`, locating problems with `loc`.
+/// A derived number as a short text: five significant digits.
+fn fmt_derived(x: f64) -> String {
+    format!("{x:.4e}")
+        .parse::<f64>()
+        .map_or_else(|_| fmt_num(x), fmt_num)
+}
+
+/// Validates `raw`, locating problems with `loc`. The errors may be empty when the only
+/// problems are values the structural stage already reported and dropped.
 pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario, Vec<Diagnostic>> {
     let mut c = Checker {
         loc,
@@ -129,7 +150,7 @@ pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario,
     }
 
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
-    let water = water(&mut c, raw.water.clone().unwrap_or_default());
+    let water = water(&mut c, &raw.water.clone().unwrap_or_default());
     let ice = ice_section(&mut c, &raw.ice);
     let structure = structure(&mut c, &raw.structure, element.as_ref().map(|e| e.1));
     let run = run(&mut c, &raw.run);
@@ -158,13 +179,9 @@ pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario,
                 run,
             })
         }
-        _ => {
-            if c.diags.is_empty() {
-                // Unreachable in practice: every `None` above comes with a diagnostic.
-                c.err_bare("", "is not a valid scenario");
-            }
-            Err(c.diags)
-        }
+        // Every `None` above comes with a diagnostic, here or (for a value the structural
+        // stage dropped) in the caller's list; `parse` covers an empty list all the same.
+        _ => Err(c.diags),
     }
 }
 
@@ -256,18 +273,192 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     ))
 }
 
-fn water(c: &mut Checker<'_, '_>, w: RawWater) -> Option<Water> {
+fn water(c: &mut Checker<'_, '_>, w: &RawWater) -> Option<Water> {
     let density = c.or_default("water.density", w.density, 1025.0);
     c.range("water.density", density, 990.0, 1100.0);
     let gravity = c.or_default("water.gravity", w.gravity, 9.80665);
     c.range("water.gravity", gravity, 0.0, 20.0);
     let current = c.vec3("water.current", w.current.unwrap_or([0.0; 3]));
+    let wave = match &w.wave {
+        Some(raw) => Some(wave(c, raw, gravity)?),
+        None => None,
+    };
     Some(Water {
         density,
         gravity,
         current,
-        wave: None,
+        wave,
     })
+}
+
+/// Depth-limited breaking: a wave higher than this fraction of the depth breaks [-].
+const DEPTH_BREAKING_RATIO: f64 = 0.78;
+/// Steepness limit H/λ of a regular wave before it breaks (Michell 1893, ≈ 0.142) [-].
+const MAX_STEEPNESS: f64 = 1.0 / 7.0;
+
+fn wave(c: &mut Checker<'_, '_>, w: &RawWave, gravity: f64) -> Option<Wave> {
+    let p = |k: &str| format!("water.wave.{k}");
+    let height = c.finite(&p("height"), w.height);
+    c.positive(&p("height"), height);
+    let depth = c.or_default(&p("depth"), w.depth, 20.0);
+    c.positive(&p("depth"), depth);
+    let direction = c.or_default(&p("direction_deg"), w.direction_deg, 0.0);
+    c.range(&p("direction_deg"), direction, -180.0, 180.0);
+    if let Some(l) = w.length {
+        c.finite(&p("length"), l);
+        c.positive(&p("length"), l);
+    }
+    if let Some(t) = w.period {
+        c.finite(&p("period"), t);
+        c.positive(&p("period"), t);
+    }
+    let (length, period) = match (w.length, w.period) {
+        (Some(_), Some(_)) => {
+            c.err(
+                &p("period"),
+                "cannot be given with water.wave.length: give the length or the period, and the \
+                 other is derived",
+            );
+            return None;
+        }
+        (None, None) => {
+            // A length or period dropped by the structural stage is reported there already.
+            if !c.in_file(&p("length")) && !c.in_file(&p("period")) {
+                c.err_bare(
+                    "water.wave",
+                    "needs `length` or `period` (exactly one; the other is derived)",
+                );
+            }
+            return None;
+        }
+        given => given,
+    };
+    if c.ok(&[&p("height"), &p("depth")]) && height >= DEPTH_BREAKING_RATIO * depth {
+        c.err(
+            &p("height"),
+            format!(
+                "must be < {DEPTH_BREAKING_RATIO}·water.wave.depth = {}: a wave this high breaks \
+                 in {} m of water (depth-limited breaking)",
+                fmt_derived(DEPTH_BREAKING_RATIO * depth),
+                fmt_num(depth)
+            ),
+        );
+    }
+    let inputs = [
+        &p("height"),
+        &p("depth"),
+        &p("length"),
+        &p("period"),
+        "water.gravity",
+    ];
+    if !c.ok(&inputs) {
+        return None;
+    }
+    if gravity <= 0.0 {
+        c.err(
+            "water.gravity",
+            "must be > 0 with a wave: the dispersion relation needs gravity",
+        );
+        return None;
+    }
+    let (t, l) = match wave_period_and_length(length, period, height, depth, gravity) {
+        Ok(tl) => tl,
+        Err(e) => {
+            let key = if period.is_some() { "period" } else { "length" };
+            c.err(&p(key), e);
+            return None;
+        }
+    };
+    let steepness = height / l;
+    if steepness > MAX_STEEPNESS {
+        let from = if period.is_some() {
+            format!(", derived from water.wave.period = {} s", fmt_derived(t))
+        } else {
+            String::new()
+        };
+        c.err(
+            &p("height"),
+            format!(
+                "must be ≤ λ/7 = {}: the steepness H/λ = {:.3} is above the breaking limit 1/7 \
+                 = 0.143 (λ = {} m{from})",
+                fmt_derived(l / 7.0),
+                steepness,
+                fmt_derived(l)
+            ),
+        );
+        return None;
+    }
+    Some(Wave {
+        length: l,
+        height,
+        depth,
+        period: t,
+        period_given: period.is_some(),
+        direction: direction.to_radians(),
+    })
+}
+
+/// The period and length [s, m] of a regular wave from one of them, by the finite-depth
+/// dispersion relation with the Stokes amplitude correction (SPEC §1.1):
+/// ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), k = 2π/λ, ω = 2π/T.
+/// A given period is solved for k by bisection (the right side grows monotonically in k).
+fn wave_period_and_length(
+    length: Option<f64>,
+    period: Option<f64>,
+    height: f64,
+    depth: f64,
+    g: f64,
+) -> Result<(f64, f64), String> {
+    use std::f64::consts::TAU;
+    let omega2 = |k: f64| g * k * (k * depth).tanh() * (1.0 + (0.5 * k * height).powi(2));
+    let usable = |x: f64| x.is_finite() && x > 0.0;
+    if !(usable(height) && usable(depth) && usable(g)) {
+        return Err("needs a finite, positive height, depth and gravity".into());
+    }
+    match (length, period) {
+        (Some(l), None) if usable(l) => {
+            // SPEC §1.1: ω² = g·k·tanh(k·d)·(1 + (k·H/2)²)
+            let w = omega2(TAU / l).sqrt();
+            let t = TAU / w;
+            if usable(t) {
+                Ok((t, l))
+            } else {
+                Err(format!("gives no finite wave period (ω = {w} rad/s)"))
+            }
+        }
+        (None, Some(t)) if usable(t) => {
+            let target = (TAU / t).powi(2);
+            // f(0) = 0 < ω²; grow the upper bound until it brackets the root.
+            let mut hi = (target / g).max((target / (g * depth)).sqrt());
+            let mut tries = 0;
+            while omega2(hi) < target {
+                hi *= 2.0;
+                tries += 1;
+                if tries > 200 || !hi.is_finite() {
+                    return Err(format!("gives no wave length for a period of {t} s"));
+                }
+            }
+            let mut lo = 0.0;
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if omega2(mid) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let l = TAU / (0.5 * (lo + hi));
+            if usable(l) {
+                Ok((t, l))
+            } else {
+                Err(format!("gives no finite wave length for a period of {t} s"))
+            }
+        }
+        _ => Err("needs exactly one of a finite, positive length or period".into()),
+    }
 }
 
 fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
@@ -275,8 +466,6 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
     c.range("ice.density", density, 800.0, 1000.0);
     let strain_rate = c.or_default("ice.strain_rate", i.strain_rate, 1e-3);
     c.range("ice.strain_rate", strain_rate, 1e-8, 1e-1);
-    let level = level(c, &i.level);
-
     let physical = i.temperature_c.is_some() || i.salinity_ppt.is_some();
     let strengths = i.flexural_strength.is_some() || i.compressive_strength.is_some();
     let derived = match (physical, strengths) {
@@ -305,8 +494,10 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
         (true, false) => physical_properties(c, i, strain_rate),
         (false, true) => given_strengths(c, i, strain_rate),
     };
+    let compressive = derived.map(|d| d.2);
+    let body = ice_body(c, i, compressive);
     let (brine_volume, flexural_strength, compressive_strength, source) = derived?;
-    let level = level?;
+    let (level, floes, ridge) = body?;
     Some(Ice {
         density,
         temperature_c: i
@@ -321,10 +512,69 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
         compressive_strength,
         strain_rate,
         source,
-        level: Some(level),
-        floes: None,
-        ridge: None,
+        level,
+        floes,
+        ridge,
     })
+}
+
+/// A section that failed its own rules is `Some(None)` (and clears `ok`); one not given or
+/// dropped by the structural stage is `None`.
+fn section_result<T>(x: Option<Option<T>>, ok: &mut bool) -> Option<T> {
+    match x {
+        Some(Some(v)) => Some(v),
+        Some(None) => {
+            *ok = false;
+            None
+        }
+        None => None,
+    }
+}
+
+type Body = (Option<LevelIce>, Option<FloeField>, Option<Ridge>);
+
+/// The ice body: level ice, a floe field, a ridge (alone or embedded in the level ice).
+/// `compressive` is the ice's compressive strength when it could be derived.
+fn ice_body(c: &mut Checker<'_, '_>, i: &RawIce, compressive: Option<f64>) -> Option<Body> {
+    // A section dropped by the structural stage is already reported: it still counts as
+    // present for the rules on which sections go together.
+    let present = |c: &Checker<'_, '_>, key: &str, given: bool| given || c.in_file(key);
+    let has_level = present(c, "ice.level", i.level.is_some());
+    let has_floes = present(c, "ice.floes", i.floes.is_some());
+    let has_ridge = present(c, "ice.ridge", i.ridge.is_some());
+    if !(has_level || has_floes || has_ridge) {
+        c.err_bare(
+            "ice",
+            "needs an ice body: at least one of [ice.level], [ice.floes] and [ice.ridge]",
+        );
+        return None;
+    }
+    let mut ok = true;
+    if has_floes && (has_level || has_ridge) {
+        let other = if has_level {
+            "[ice.level]"
+        } else {
+            "[ice.ridge]"
+        };
+        c.err_bare(
+            "ice.floes",
+            format!(
+                "cannot be combined with {other}: a field of floes is its own scenario (a ridge \
+                 can be embedded in [ice.level] instead)"
+            ),
+        );
+        ok = false;
+    }
+    let level = i.level.as_ref().map(|l| level(c, l));
+    let floes = i.floes.as_ref().map(|f| floes(c, f));
+    let ridge = i
+        .ridge
+        .as_ref()
+        .map(|r| ridge(c, r, level.as_ref().and_then(|l| l.as_ref()), compressive));
+    let level = section_result(level, &mut ok);
+    let floes = section_result(floes, &mut ok);
+    let ridge = section_result(ridge, &mut ok);
+    ok.then_some((level, floes, ridge))
 }
 
 type Derived = (f64, f64, f64, StrengthSource);
@@ -478,6 +728,453 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
         velocity,
         kb_kn,
     })
+}
+
+/// Concentration above which random placement without overlap rarely succeeds: random
+/// sequential packing of discs jams near 0.55, of rectangles near 0.55–0.6 [-].
+const MAX_RANDOM_CONCENTRATION: f64 = 0.7;
+
+impl FloeKind {
+    fn name(self) -> &'static str {
+        match self {
+            FloeKind::Polygon => "polygon",
+            FloeKind::Circle => "circle",
+            FloeKind::Rectangle => "rectangle",
+        }
+    }
+}
+
+/// The floe kinds a kind-specific key of `[ice.floes]` belongs to.
+const FLOE_KIND_KEYS: &[(&str, &[FloeKind])] = &[
+    ("average_size", &[FloeKind::Polygon]),
+    ("thickness", &[FloeKind::Polygon]),
+    ("size_mean", &[FloeKind::Circle, FloeKind::Rectangle]),
+    ("size_variance", &[FloeKind::Circle, FloeKind::Rectangle]),
+    ("thickness_mean", &[FloeKind::Circle, FloeKind::Rectangle]),
+    (
+        "thickness_variance",
+        &[FloeKind::Circle, FloeKind::Rectangle],
+    ),
+    ("aspect_ratio", &[FloeKind::Rectangle]),
+];
+
+fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
+    let p = |k: &str| format!("ice.floes.{k}");
+    let kind = f.kind;
+    let given = |k: &str| match k {
+        "average_size" => f.average_size.is_some(),
+        "thickness" => f.thickness.is_some(),
+        "size_mean" => f.size_mean.is_some(),
+        "size_variance" => f.size_variance.is_some(),
+        "thickness_mean" => f.thickness_mean.is_some(),
+        "thickness_variance" => f.thickness_variance.is_some(),
+        "aspect_ratio" => f.aspect_ratio.is_some(),
+        _ => false,
+    };
+    let mut ok = true;
+    for (key, kinds) in FLOE_KIND_KEYS {
+        if !kinds.contains(&kind) && (given(key) || c.in_file(&p(key))) {
+            let owners: Vec<String> = kinds.iter().map(|k| format!("\"{}\"", k.name())).collect();
+            c.err(
+                &p(key),
+                format!(
+                    "belongs to kind = {}, not to kind = \"{}\"",
+                    owners.join(" and "),
+                    kind.name()
+                ),
+            );
+            ok = false;
+        }
+    }
+    // A kind-specific key required by `kind`; `None` (and an error) when it is missing.
+    let mut need = |c: &mut Checker<'_, '_>, key: &str, v: Option<f64>| -> Option<f64> {
+        match v {
+            Some(x) => Some(c.finite(&p(key), x)),
+            None => {
+                // Dropped by the structural stage (wrong type): reported there.
+                if !c.in_file(&p(key)) {
+                    c.err_bare(
+                        &p(key),
+                        format!("is missing (required for kind = \"{}\")", kind.name()),
+                    );
+                }
+                ok = false;
+                None
+            }
+        }
+    };
+
+    let length = c.finite(&p("length"), f.length);
+    c.positive(&p("length"), length);
+    let width = c.finite(&p("width"), f.width);
+    c.positive(&p("width"), width);
+    for (i, x) in f.position.iter().enumerate() {
+        c.finite(&format!("ice.floes.position[{i}]"), *x);
+    }
+    let d = c.finite(&p("particle_diameter"), f.particle_diameter);
+    c.positive(&p("particle_diameter"), d);
+    let conc = c.finite(&p("concentration"), f.concentration);
+    if c.ok(&[&p("concentration")]) && !(conc > 0.0 && conc <= 1.0) {
+        c.err(&p("concentration"), "must lie in 0 < C ≤ 1");
+    }
+    let velocity = c.vec3(&p("velocity"), f.velocity.unwrap_or([0.0; 3]));
+    let d_ok = c.ok(&[&p("particle_diameter")]);
+    let area_ok = c.ok(&[&p("length"), &p("width")]);
+    let smaller_side = length.min(width);
+
+    let shapes = match kind {
+        FloeKind::Polygon => {
+            let size = need(c, "average_size", f.average_size);
+            let thickness = need(c, "thickness", f.thickness);
+            if let Some(a) = size {
+                c.positive(&p("average_size"), a);
+                if d_ok && c.ok(&[&p("average_size")]) && a <= d {
+                    c.err(
+                        &p("average_size"),
+                        format!(
+                            "must be > ice.floes.particle_diameter = {} (a floe of at least one \
+                             particle)",
+                            fmt_num(d)
+                        ),
+                    );
+                }
+                if area_ok && c.ok(&[&p("average_size")]) && a >= smaller_side {
+                    c.err(
+                        &p("average_size"),
+                        format!(
+                            "must be < min(ice.floes.length, ice.floes.width) = {}: the area must \
+                             hold more than one floe",
+                            fmt_num(smaller_side)
+                        ),
+                    );
+                }
+            }
+            if let Some(h) = thickness {
+                c.positive(&p("thickness"), h);
+                if d_ok {
+                    c.at_least(
+                        &p("thickness"),
+                        h,
+                        d,
+                        &format!(
+                            "ice.floes.particle_diameter = {} (at least one particle)",
+                            fmt_num(d)
+                        ),
+                    );
+                }
+            }
+            match (size, thickness) {
+                (Some(average_size), Some(thickness)) => Some(FloeShapes::Polygon {
+                    average_size,
+                    thickness,
+                }),
+                _ => None,
+            }
+        }
+        FloeKind::Circle | FloeKind::Rectangle => {
+            if c.ok(&[&p("concentration")]) && conc > MAX_RANDOM_CONCENTRATION {
+                c.err(
+                    &p("concentration"),
+                    format!(
+                        "must be ≤ {MAX_RANDOM_CONCENTRATION} for {} floes: random placement \
+                         without overlap cannot pack them denser; use kind = \"polygon\" for a \
+                         close pack",
+                        kind.name()
+                    ),
+                );
+            }
+            let size_mean = need(c, "size_mean", f.size_mean);
+            let size_variance = need(c, "size_variance", f.size_variance);
+            let thickness_mean = need(c, "thickness_mean", f.thickness_mean);
+            let thickness_variance = need(c, "thickness_variance", f.thickness_variance);
+            if let Some(m) = size_mean {
+                c.positive(&p("size_mean"), m);
+                if d_ok {
+                    c.at_least(
+                        &p("size_mean"),
+                        m,
+                        2.0 * d,
+                        &format!(
+                            "2·ice.floes.particle_diameter = {} (a floe at least two particles \
+                             across)",
+                            fmt_num(2.0 * d)
+                        ),
+                    );
+                }
+                if area_ok && c.ok(&[&p("size_mean")]) && m >= smaller_side {
+                    c.err(
+                        &p("size_mean"),
+                        format!(
+                            "must be < min(ice.floes.length, ice.floes.width) = {}: the floes must \
+                             fit in the area",
+                            fmt_num(smaller_side)
+                        ),
+                    );
+                }
+            }
+            if let Some(v) = size_variance {
+                c.non_negative(&p("size_variance"), v);
+            }
+            if let Some(h) = thickness_mean {
+                c.positive(&p("thickness_mean"), h);
+                if d_ok {
+                    c.at_least(
+                        &p("thickness_mean"),
+                        h,
+                        d,
+                        &format!(
+                            "ice.floes.particle_diameter = {} (at least one particle)",
+                            fmt_num(d)
+                        ),
+                    );
+                }
+            }
+            if let Some(v) = thickness_variance {
+                c.non_negative(&p("thickness_variance"), v);
+            }
+            let aspect_ratio = if kind == FloeKind::Rectangle {
+                let a = c.or_default(&p("aspect_ratio"), f.aspect_ratio, 0.5);
+                c.range(&p("aspect_ratio"), a, 0.1, 1.0)
+            } else {
+                0.5
+            };
+            match (size_mean, size_variance, thickness_mean, thickness_variance) {
+                (Some(sm), Some(sv), Some(tm), Some(tv)) => {
+                    let size = Normal {
+                        mean: sm,
+                        variance: sv,
+                    };
+                    let thickness = Normal {
+                        mean: tm,
+                        variance: tv,
+                    };
+                    Some(if kind == FloeKind::Circle {
+                        FloeShapes::Circle {
+                            diameter: size,
+                            thickness,
+                        }
+                    } else {
+                        FloeShapes::Rectangle {
+                            length: size,
+                            aspect_ratio,
+                            thickness,
+                        }
+                    })
+                }
+                _ => None,
+            }
+        }
+    };
+    let shapes = shapes?;
+    ok.then_some(FloeField {
+        length,
+        width,
+        position: f.position,
+        concentration: conc,
+        shapes,
+        particle_diameter: d,
+        packing: f.packing.unwrap_or(Packing::Cubic),
+        velocity,
+    })
+}
+
+fn ridge(
+    c: &mut Checker<'_, '_>,
+    r: &RawRidge,
+    level: Option<&LevelIce>,
+    compressive: Option<f64>,
+) -> Option<Ridge> {
+    let p = |k: &str| format!("ice.ridge.{k}");
+    let length = c.finite(&p("length"), r.length);
+    c.positive(&p("length"), length);
+    for (i, x) in r.position.iter().enumerate() {
+        c.finite(&format!("ice.ridge.position[{i}]"), *x);
+    }
+    let d = c.finite(&p("particle_diameter"), r.particle_diameter);
+    c.positive(&p("particle_diameter"), d);
+    let sail_height = c.finite(&p("sail_height"), r.sail_height);
+    c.non_negative(&p("sail_height"), sail_height);
+    let sail_angle = c.or_default(&p("sail_angle_deg"), r.sail_angle_deg, 25.0);
+    c.range(&p("sail_angle_deg"), sail_angle, 10.0, 60.0);
+    let hc = c.finite(&p("consolidated_thickness"), r.consolidated_thickness);
+    c.positive(&p("consolidated_thickness"), hc);
+    if c.ok(&[&p("particle_diameter")]) {
+        c.at_least(
+            &p("consolidated_thickness"),
+            hc,
+            d,
+            &format!(
+                "ice.ridge.particle_diameter = {} (at least one particle)",
+                fmt_num(d)
+            ),
+        );
+    }
+    let keel_depth = c.finite(&p("keel_depth"), r.keel_depth);
+    c.positive(&p("keel_depth"), keel_depth);
+    if c.ok(&[&p("keel_depth"), &p("consolidated_thickness")]) && keel_depth <= hc {
+        c.err(
+            &p("keel_depth"),
+            format!(
+                "must be > ice.ridge.consolidated_thickness = {} (the keel reaches below the \
+                 consolidated layer)",
+                fmt_num(hc)
+            ),
+        );
+    }
+    let keel_bottom_width = c.finite(&p("keel_bottom_width"), r.keel_bottom_width);
+    c.non_negative(&p("keel_bottom_width"), keel_bottom_width);
+    let keel_angle = c.or_default(&p("keel_angle_deg"), r.keel_angle_deg, 30.0);
+    c.range(&p("keel_angle_deg"), keel_angle, 10.0, 60.0);
+    let cohesion = c.or_default(&p("cohesion"), r.cohesion, 5e3);
+    c.non_negative(&p("cohesion"), cohesion);
+    let friction_angle = c.or_default(&p("friction_angle_deg"), r.friction_angle_deg, 35.0);
+    c.range(&p("friction_angle_deg"), friction_angle, 0.0, 60.0);
+    let porosity = c.or_default(&p("porosity"), r.porosity, 0.3);
+    c.range(&p("porosity"), porosity, 0.1, 0.6);
+    let consolidated_strength = match (r.consolidated_compressive_strength, compressive) {
+        (Some(x), _) => {
+            c.finite(&p("consolidated_compressive_strength"), x);
+            Some(c.positive(&p("consolidated_compressive_strength"), x))
+        }
+        (None, Some(sc)) => {
+            c.defaults.insert(
+                p("consolidated_compressive_strength"),
+                format!("{} (the ice's compressive strength)", fmt_num(sc)),
+            );
+            Some(sc)
+        }
+        // The ice strengths are wrong, and reported.
+        (None, None) => None,
+    };
+    let velocity = r.velocity.map(|v| c.vec3(&p("velocity"), v));
+
+    let velocity = match level {
+        None => velocity.unwrap_or(DVec3::ZERO),
+        Some(l) => {
+            embedded(c, r, l, keel_angle, sail_angle);
+            if let Some(v) = velocity {
+                if c.ok(&[&p("velocity")]) && v != l.velocity {
+                    c.err(
+                        &p("velocity"),
+                        format!(
+                            "must equal ice.level.velocity = {:?} or be left out: an embedded \
+                             ridge moves with the sheet",
+                            l.velocity.to_array()
+                        ),
+                    );
+                }
+            }
+            l.velocity
+        }
+    };
+    Some(Ridge {
+        length,
+        position: r.position,
+        sail_height,
+        sail_angle: sail_angle.to_radians(),
+        consolidated_thickness: hc,
+        keel_depth,
+        keel_bottom_width,
+        keel_angle: keel_angle.to_radians(),
+        particle_diameter: d,
+        rubble_cohesion: cohesion,
+        rubble_friction_angle: friction_angle.to_radians(),
+        rubble_porosity: porosity,
+        consolidated_compressive_strength: consolidated_strength?,
+        velocity,
+    })
+}
+
+/// The rules of a ridge embedded in level ice `l`: the same particles, and the ridge's
+/// footprint (axis, keel top width, sail base width, y-range) inside the sheet.
+fn embedded(c: &mut Checker<'_, '_>, r: &RawRidge, l: &LevelIce, keel_deg: f64, sail_deg: f64) {
+    let p = |k: &str| format!("ice.ridge.{k}");
+    let level_ok = |c: &Checker<'_, '_>, keys: &[&str]| {
+        keys.iter().all(|k| c.ok(&[&format!("ice.level.{k}")]))
+    };
+    if c.ok(&[&p("particle_diameter")])
+        && level_ok(c, &["particle_diameter"])
+        && r.particle_diameter != l.particle_diameter
+    {
+        c.err(
+            &p("particle_diameter"),
+            format!(
+                "must equal ice.level.particle_diameter = {}: an embedded ridge is built on the \
+                 sheet's lattice",
+                fmt_num(l.particle_diameter)
+            ),
+        );
+    }
+    let [x_axis, y0] = r.position;
+    let [lx, ly] = l.position;
+    let x_keys = [
+        "ice.ridge.position[0]",
+        "ice.ridge.keel_depth",
+        "ice.ridge.keel_bottom_width",
+        "ice.ridge.keel_angle_deg",
+        "ice.ridge.sail_height",
+        "ice.ridge.sail_angle_deg",
+    ];
+    if c.ok(&x_keys) && level_ok(c, &["length", "position[0]"]) {
+        let (x_min, x_max) = (lx, lx + l.length);
+        // Keel top width at the water line, and sail base width (see the key docs).
+        let keel = r.keel_bottom_width + 2.0 * r.keel_depth / keel_deg.to_radians().tan();
+        let sail = 2.0 * r.sail_height / sail_deg.to_radians().tan();
+        let (half, what) = if keel >= sail {
+            (
+                0.5 * keel,
+                format!("the keel's top width {} m", fmt_derived(keel)),
+            )
+        } else {
+            (
+                0.5 * sail,
+                format!("the sail's base width {} m", fmt_derived(sail)),
+            )
+        };
+        if !(x_axis > x_min && x_axis < x_max) {
+            c.err(
+                "ice.ridge.position[0]",
+                format!(
+                    "must lie inside the level ice, {}..{} in x: the ridge is embedded in \
+                     [ice.level]",
+                    fmt_num(x_min),
+                    fmt_num(x_max)
+                ),
+            );
+        } else if x_axis - half < x_min || x_axis + half > x_max {
+            c.err(
+                "ice.ridge.position[0]",
+                format!(
+                    "must lie in {}..={} so that {what} fits inside the level ice ({}..{} in x)",
+                    fmt_derived(x_min + half),
+                    fmt_derived(x_max - half),
+                    fmt_num(x_min),
+                    fmt_num(x_max)
+                ),
+            );
+        }
+    }
+    if c.ok(&["ice.ridge.position[1]", "ice.ridge.length"])
+        && level_ok(c, &["width", "position[1]"])
+    {
+        let (y_min, y_max) = (ly, ly + l.width);
+        // A rounding slack of a nanometre, so a ridge across the whole sheet passes.
+        let eps = 1e-9 * (1.0 + y_min.abs().max(y_max.abs()));
+        if y0 < y_min - eps || y0 + r.length > y_max + eps {
+            c.err(
+                "ice.ridge.length",
+                format!(
+                    "with ice.ridge.position[1] = {} spans y = {}..{}, outside the level ice's \
+                     {}..{}: an embedded ridge must lie inside the sheet",
+                    fmt_num(y0),
+                    fmt_num(y0),
+                    fmt_num(y0 + r.length),
+                    fmt_num(y_min),
+                    fmt_num(y_max)
+                ),
+            );
+        }
+    }
 }
 
 fn segments(c: &mut Checker<'_, '_>, s: Option<u32>) -> u32 {
@@ -693,4 +1390,66 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
         skin,
         seed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: the wave solver meets the deep- and shallow-water limits of the dispersion
+    // relation, inverts itself, and answers every input with a value or an error.
+    use super::wave_period_and_length as solve;
+    use std::f64::consts::TAU;
+
+    const G: f64 = 9.80665;
+
+    #[test]
+    fn deep_and_shallow_limits() {
+        // Deep water (k·d = 2π·50), a tiny wave: T = √(2π·λ/g) = √(2π·10/9.80665) = 2.531 s.
+        let (t, _) = solve(Some(10.0), None, 1e-6, 500.0, G).unwrap();
+        assert!((t - (TAU * 10.0 / G).sqrt()).abs() < 1e-9, "{t}");
+        // Shallow water (k·d = 2π/1000): celerity λ/T → √(g·d) = √(9.80665) = 3.1316 m/s.
+        let (t, l) = solve(Some(1000.0), None, 1e-6, 1.0, G).unwrap();
+        assert!((l / t - G.sqrt()).abs() < 1e-4, "{}", l / t);
+        // The Stokes term shortens the period of a finite wave.
+        let (t_big, _) = solve(Some(10.0), None, 1.0, 500.0, G).unwrap();
+        assert!(t_big < t.min(2.531), "{t_big}");
+    }
+
+    #[test]
+    fn period_inverts_length() {
+        for (l, h, d) in [(50.0, 1.0, 20.0), (5.0, 0.1, 0.5), (300.0, 10.0, 3000.0)] {
+            let (t, _) = solve(Some(l), None, h, d, G).unwrap();
+            let (t2, l2) = solve(None, Some(t), h, d, G).unwrap();
+            assert_eq!(t2, t);
+            assert!((l2 - l).abs() < 1e-9 * l, "{l} → {t} → {l2}");
+        }
+    }
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        let n = f64::NAN;
+        for (l, t, h, d, g) in [
+            (Some(10.0), Some(2.0), 1.0, 20.0, G),
+            (None, None, 1.0, 20.0, G),
+            (Some(-1.0), None, 1.0, 20.0, G),
+            (None, Some(0.0), 1.0, 20.0, G),
+            (Some(n), None, 1.0, 20.0, G),
+            (None, Some(f64::INFINITY), 1.0, 20.0, G),
+            (Some(10.0), None, 1.0, 20.0, 0.0),
+            (Some(10.0), None, n, 20.0, G),
+            (None, Some(2.0), 1.0, -3.0, G),
+        ] {
+            assert!(solve(l, t, h, d, g).is_err(), "{l:?} {t:?} {h} {d} {g}");
+        }
+        // Extreme but valid inputs give finite answers.
+        for t in [1e-300, 1e-9, 1e9, 1e300] {
+            if let Ok((_, l)) = solve(None, Some(t), 0.1, 20.0, G) {
+                assert!(l.is_finite() && l > 0.0, "{t} → {l}");
+            }
+        }
+        // λ = 1000 km in 20 m of water: shallow, T = λ/√(g·d) = 1e6/14.005 = 71 404 s.
+        let (t, _) = solve(Some(1e6), None, 0.1, 20.0, G).unwrap();
+        assert!((t - 1e6 / (G * 20.0).sqrt()).abs() < 1.0, "{t}");
+        // Where ω² underflows there is no period: an error, not a panic.
+        assert!(solve(Some(f64::MAX), None, 0.1, 20.0, G).is_err());
+    }
 }
