@@ -684,8 +684,14 @@ fn resolved_toml_round_trips_new_sections() {
         let back = parse(&text, "resolved.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!(s, back, "{text}");
         if let Some(w) = &s.water.wave {
-            // Only the quantity given is written; the other is derived again.
+            // Only the quantity given is written; the other is derived again, and shown.
             assert_eq!(text.contains("period ="), w.period_given, "{text}");
+            let shown = if w.period_given {
+                format!("wave length {:.4} m", w.length)
+            } else {
+                format!("wave period {:.4} s", w.period)
+            };
+            assert!(text.contains(&shown), "{shown} not in\n{text}");
         }
         if s.ice.ridge.is_some() {
             for k in [

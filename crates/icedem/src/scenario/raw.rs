@@ -127,9 +127,9 @@ pub enum FloeKind {
 }
 
 /// A field of separate, unbonded floes over a rectangular area, each floe a bonded plate
-/// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked
-/// "polygon only" or "circle and rectangle" belong to those kinds, and a key of another kind
-/// is an error.
+/// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked "polygon
+/// only", "circle and rectangle only" or "rectangle only" belong to those kinds, and a key of
+/// another kind is an error.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawFloes {

@@ -272,6 +272,18 @@ mod tests {
         );
         assert_eq!(u.get("ice.salinity_ppt").map(String::as_str), Some("‰"));
         assert_eq!(u.get("ice.level.velocity").map(String::as_str), Some("m/s"));
+        for (k, unit) in [
+            ("ice.floes.size_variance", "m²"),
+            ("ice.floes.concentration", "-"),
+            ("ice.floes.position", "m"),
+            ("ice.ridge.position", "m"),
+            ("ice.ridge.keel_angle_deg", "deg"),
+            ("ice.ridge.cohesion", "Pa"),
+            ("water.wave.period", "s"),
+            ("water.wave.direction_deg", "deg"),
+        ] {
+            assert_eq!(u.get(k).map(String::as_str), Some(unit), "{k}");
+        }
     }
 
     #[test]
@@ -285,6 +297,9 @@ mod tests {
             "RawStructure",
             "RawElement",
             "RawRun",
+            "RawFloes",
+            "RawRidge",
+            "RawWave",
         ] {
             assert!(defs.get(d).is_some(), "{d}");
         }
@@ -304,6 +319,12 @@ mod tests {
         }
         assert!(r.contains("## `[structure] kind = \"cone\"`"));
         assert!(r.contains("| `thickness` | number | yes | m |"));
+        for header in ["## `[ice.floes]`", "## `[ice.ridge]`", "## `[water.wave]`"] {
+            assert!(r.contains(header), "{header} missing");
+        }
+        assert!(r.contains("| `kind` | `\"polygon\"` or `\"circle\"` or `\"rectangle\"` | yes |"));
+        assert!(r.contains("| `keel_depth` | number | yes | m |"));
+        assert!(r.contains("| `level` | table | no |"));
     }
 
     #[test]

@@ -224,9 +224,20 @@ fn raw_wave(w: &Wave) -> RawWave {
 /// A scenario TOML cannot hold (a seed above `i64::MAX`, built in code) gives a one-line
 /// `# ...` comment saying why instead.
 pub fn resolved_toml(s: &Scenario) -> String {
+    let wave = match &s.water.wave {
+        Some(w) if w.period_given => format!(
+            "# Derived wave length {:.4} m (from the period {} s).\n",
+            w.length, w.period
+        ),
+        Some(w) => format!(
+            "# Derived wave period {:.4} s (from the length {} m).\n",
+            w.period, w.length
+        ),
+        None => String::new(),
+    };
     match toml::to_string(&to_raw(s)) {
         Ok(t) => format!(
-            "# Resolved scenario: every default filled in (icedem).\n# Derived ice properties: brine volume {:.4} (fraction), beta {:.4}, flexural strength {:.4e} Pa, compressive strength {:.4e} Pa.\n{t}",
+            "# Resolved scenario: every default filled in (icedem).\n# Derived ice properties: brine volume {:.4} (fraction), beta {:.4}, flexural strength {:.4e} Pa, compressive strength {:.4e} Pa.\n{wave}{t}",
             s.ice.brine_volume, s.ice.beta, s.ice.flexural_strength, s.ice.compressive_strength
         ),
         Err(e) => format!("# this scenario cannot be written as TOML: {e}\n"),
