@@ -480,18 +480,41 @@ fn embedded_ridge_rules() {
         "velocity = [0.5, 0.0, 0.0]",
     );
     ok(&same);
-    // The keel (8.62 m wide at the water line) must fit in the 10 m sheet: an axis 1 m off
-    // the middle leaves it sticking out; an axis off the sheet is named as such.
+    // The keel's top, 1.0 + 2·(2.2 − 900/1025·0.5)/tan 30° = 1.0 + 2·1.760976/0.577350 =
+    // 7.1002 m wide, must fit in the 10 m sheet (x = -10.9..-0.9): an axis at x = -3 leaves it
+    // sticking out (it must lie in -7.3499..=-4.4501); an axis off the sheet is named as such.
     let off = edit(
         template("ridge"),
         "position = [-5.9, -3.0]",
-        "position = [-4.9, -3.0]",
+        "position = [-3.0, -3.0]",
     );
     let d = errors(&off);
     assert_eq!(d.len(), 1, "{d:#?}");
     let e = at(&d, "ice.ridge.position[0]");
     assert_eq!(e.line, line_after(&off, "[ice.ridge]", "position ="));
-    assert!(e.rule.contains("keel's top width 8.62"), "{}", e.rule);
+    assert!(
+        e.rule.contains("keel's top width 7.1002 m") && e.rule.contains("-7.3499..=-4.4501"),
+        "{}",
+        e.rule
+    );
+    // Heavier ice floats deeper and leaves a narrower keel top: 1.0 + 2·(2.2 − 0.5)/tan 30°
+    // = 6.8890 m with ρi = ρw = 1000 (then -7.4555..=-4.3445 admits x = -4.4).
+    let heavy = edit(
+        template("ridge"),
+        "position = [-5.9, -3.0]",
+        "position = [-4.4, -3.0]",
+    );
+    let heavy = edit(&heavy, "density = 900.0", "density = 1000.0");
+    let heavy = edit(&heavy, "density = 1025.0", "density = 1000.0");
+    ok(&heavy);
+    let light = edit(
+        template("ridge"),
+        "position = [-5.9, -3.0]",
+        "position = [-4.4, -3.0]",
+    );
+    assert!(at(&errors(&light), "ice.ridge.position[0]")
+        .rule
+        .contains("7.1002"));
     let out = edit(
         template("ridge"),
         "position = [-5.9, -3.0]",

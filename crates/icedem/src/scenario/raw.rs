@@ -195,23 +195,24 @@ pub struct RawRidge {
     /// the level sheet's.
     pub length: f64,
     /// Position of the ridge, [x of the axis, smallest y] [m]. Embedded, the axis must lie
-    /// inside the level sheet with the keel's top width and the sail's base width inside it
-    /// too.
+    /// inside the level sheet with the keel's top width inside it too.
     pub position: [f64; 2],
     /// Sail height above the water line [m]. Must be ≥ 0 (0: no sail).
     pub sail_height: f64,
     /// Consolidated-layer thickness [m]. Must be ≥ particle_diameter.
     pub consolidated_thickness: f64,
-    /// Keel depth below the water line [m]. Must be > consolidated_thickness. The keel's top
-    /// width, at the water line, is keel_bottom_width + 2·keel_depth/tan(keel_angle).
+    /// Keel depth below the water line [m]. Must be > consolidated_thickness. The keel runs
+    /// from the bottom of the consolidated layer, at its floating draft ρi/ρw·hc below the
+    /// water line, down to keel_depth; its top width, which the consolidated layer shares, is
+    /// keel_bottom_width + 2·(keel_depth − ρi/ρw·consolidated_thickness)/tan(keel_angle).
     pub keel_depth: f64,
     /// Keel bottom width [m]. Must be ≥ 0.
     pub keel_bottom_width: f64,
     /// Particle diameter d [m]. Must be > 0; embedded, it must equal
     /// ice.level.particle_diameter.
     pub particle_diameter: f64,
-    /// Sail slope angle from the horizontal [deg]. Default 25; must lie in 10..=60. The sail's
-    /// base width is 2·sail_height/tan(sail_angle).
+    /// Sail slope angle from the horizontal [deg]. Default 25; must lie in 10..=60. The sail
+    /// rises from the top of the consolidated layer and is clipped to the keel's top width.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sail_angle_deg: Option<f64>,
     /// Keel slope angle from the horizontal [deg]. Default 30; must lie in 10..=60.

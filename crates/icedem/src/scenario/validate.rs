@@ -151,7 +151,7 @@ pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario,
 
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
     let water = water(&mut c, &raw.water.clone().unwrap_or_default());
-    let ice = ice_section(&mut c, &raw.ice);
+    let ice = ice_section(&mut c, &raw.ice, water.as_ref().map(|w| w.density));
     let structure = structure(&mut c, &raw.structure, element.as_ref().map(|e| e.1));
     let run = run(&mut c, &raw.run);
 
@@ -461,7 +461,8 @@ fn wave_period_and_length(
     }
 }
 
-fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
+/// `water_density` is ρw when the water section could be read.
+fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) -> Option<Ice> {
     let density = c.or_default("ice.density", i.density, 900.0);
     c.range("ice.density", density, 800.0, 1000.0);
     let strain_rate = c.or_default("ice.strain_rate", i.strain_rate, 1e-3);
@@ -495,7 +496,11 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce) -> Option<Ice> {
         (false, true) => given_strengths(c, i, strain_rate),
     };
     let compressive = derived.map(|d| d.2);
-    let body = ice_body(c, i, compressive);
+    // ρi/ρw: the floating draft as a fraction of the thickness, when both densities are good.
+    let draft_ratio = water_density
+        .filter(|_| c.ok(&["ice.density", "water.density"]))
+        .map(|rw| density / rw);
+    let body = ice_body(c, i, compressive, draft_ratio);
     let (brine_volume, flexural_strength, compressive_strength, source) = derived?;
     let (level, floes, ridge) = body?;
     Some(Ice {
@@ -535,7 +540,13 @@ type Body = (Option<LevelIce>, Option<FloeField>, Option<Ridge>);
 
 /// The ice body: level ice, a floe field, a ridge (alone or embedded in the level ice).
 /// `compressive` is the ice's compressive strength when it could be derived.
-fn ice_body(c: &mut Checker<'_, '_>, i: &RawIce, compressive: Option<f64>) -> Option<Body> {
+/// `draft_ratio` is ρi/ρw when both densities are good.
+fn ice_body(
+    c: &mut Checker<'_, '_>,
+    i: &RawIce,
+    compressive: Option<f64>,
+    draft_ratio: Option<f64>,
+) -> Option<Body> {
     // A section dropped by the structural stage is already reported: it still counts as
     // present for the rules on which sections go together.
     let present = |c: &Checker<'_, '_>, key: &str, given: bool| given || c.in_file(key);
@@ -567,10 +578,10 @@ fn ice_body(c: &mut Checker<'_, '_>, i: &RawIce, compressive: Option<f64>) -> Op
     }
     let level = i.level.as_ref().map(|l| level(c, l));
     let floes = i.floes.as_ref().map(|f| floes(c, f));
-    let ridge = i
-        .ridge
-        .as_ref()
-        .map(|r| ridge(c, r, level.as_ref().and_then(|l| l.as_ref()), compressive));
+    let ridge = i.ridge.as_ref().map(|r| {
+        let level = level.as_ref().and_then(|l| l.as_ref());
+        ridge(c, r, level, compressive, draft_ratio)
+    });
     let level = section_result(level, &mut ok);
     let floes = section_result(floes, &mut ok);
     let ridge = section_result(ridge, &mut ok);
@@ -983,6 +994,7 @@ fn ridge(
     r: &RawRidge,
     level: Option<&LevelIce>,
     compressive: Option<f64>,
+    draft_ratio: Option<f64>,
 ) -> Option<Ridge> {
     let p = |k: &str| format!("ice.ridge.{k}");
     let length = c.finite(&p("length"), r.length);
@@ -1051,7 +1063,7 @@ fn ridge(
     let velocity = match level {
         None => velocity.unwrap_or(DVec3::ZERO),
         Some(l) => {
-            embedded(c, r, l, keel_angle, sail_angle);
+            embedded(c, r, l, keel_angle, draft_ratio);
             if let Some(v) = velocity {
                 if c.ok(&[&p("velocity")]) && v != l.velocity {
                     c.err(
@@ -1086,8 +1098,14 @@ fn ridge(
 }
 
 /// The rules of a ridge embedded in level ice `l`: the same particles, and the ridge's
-/// footprint (axis, keel top width, sail base width, y-range) inside the sheet.
-fn embedded(c: &mut Checker<'_, '_>, r: &RawRidge, l: &LevelIce, keel_deg: f64, sail_deg: f64) {
+/// footprint (axis, keel top width, y-range) inside the sheet. `draft_ratio` is ρi/ρw.
+fn embedded(
+    c: &mut Checker<'_, '_>,
+    r: &RawRidge,
+    l: &LevelIce,
+    keel_deg: f64,
+    draft_ratio: Option<f64>,
+) {
     let p = |k: &str| format!("ice.ridge.{k}");
     let level_ok = |c: &Checker<'_, '_>, keys: &[&str]| {
         keys.iter().all(|k| c.ok(&[&format!("ice.level.{k}")]))
@@ -1107,30 +1125,21 @@ fn embedded(c: &mut Checker<'_, '_>, r: &RawRidge, l: &LevelIce, keel_deg: f64, 
     }
     let [x_axis, y0] = r.position;
     let [lx, ly] = l.position;
-    let x_keys = [
-        "ice.ridge.position[0]",
-        "ice.ridge.keel_depth",
-        "ice.ridge.keel_bottom_width",
-        "ice.ridge.keel_angle_deg",
-        "ice.ridge.sail_height",
-        "ice.ridge.sail_angle_deg",
-    ];
-    if c.ok(&x_keys) && level_ok(c, &["length", "position[0]"]) {
+    if c.ok(&["ice.ridge.position[0]"]) && level_ok(c, &["length", "position[0]"]) {
         let (x_min, x_max) = (lx, lx + l.length);
-        // Keel top width at the water line, and sail base width (see the key docs).
-        let keel = r.keel_bottom_width + 2.0 * r.keel_depth / keel_deg.to_radians().tan();
-        let sail = 2.0 * r.sail_height / sail_deg.to_radians().tan();
-        let (half, what) = if keel >= sail {
-            (
-                0.5 * keel,
-                format!("the keel's top width {} m", fmt_derived(keel)),
-            )
-        } else {
-            (
-                0.5 * sail,
-                format!("the sail's base width {} m", fmt_derived(sail)),
-            )
-        };
+        let width_keys = [
+            "ice.ridge.keel_depth",
+            "ice.ridge.keel_bottom_width",
+            "ice.ridge.keel_angle_deg",
+            "ice.ridge.consolidated_thickness",
+        ];
+        // Keel top width W = b + 2·(K − ρi/ρw·hc)/tan β, at the consolidated layer's bottom
+        // (see the key docs); the consolidated layer is as wide, the sail no wider.
+        let keel = draft_ratio.filter(|_| c.ok(&width_keys)).map(|ratio| {
+            r.keel_bottom_width
+                + 2.0 * (r.keel_depth - ratio * r.consolidated_thickness)
+                    / keel_deg.to_radians().tan()
+        });
         if !(x_axis > x_min && x_axis < x_max) {
             c.err(
                 "ice.ridge.position[0]",
@@ -1141,13 +1150,17 @@ fn embedded(c: &mut Checker<'_, '_>, r: &RawRidge, l: &LevelIce, keel_deg: f64, 
                     fmt_num(x_max)
                 ),
             );
-        } else if x_axis - half < x_min || x_axis + half > x_max {
+        } else if let Some(w) =
+            keel.filter(|w| x_axis - 0.5 * w < x_min || x_axis + 0.5 * w > x_max)
+        {
             c.err(
                 "ice.ridge.position[0]",
                 format!(
-                    "must lie in {}..={} so that {what} fits inside the level ice ({}..{} in x)",
-                    fmt_derived(x_min + half),
-                    fmt_derived(x_max - half),
+                    "must lie in {}..={} so that the keel's top width {} m fits inside the level \
+                     ice ({}..{} in x)",
+                    fmt_derived(x_min + 0.5 * w),
+                    fmt_derived(x_max - 0.5 * w),
+                    fmt_derived(w),
                     fmt_num(x_min),
                     fmt_num(x_max)
                 ),
