@@ -30,19 +30,31 @@ fn small_floe_heaves_with_the_wave() {
             heave.push((sim.time, sim.position.iter().map(|p| p.z).sum::<f64>() / n));
         }
     });
-    // Skip the first period (start-up transient).
-    let tail: Vec<(f64, f64)> = heave.into_iter().filter(|(t, _)| *t > period).collect();
+    // Analyse the last three periods (the wave ramps up over the first, see WaterLaw).
+    let t0 = 2.0 * period;
+    let tail: Vec<(f64, f64)> = heave.into_iter().filter(|(t, _)| *t >= t0).collect();
     let mean = tail.iter().map(|h| h.1).sum::<f64>() / tail.len() as f64;
-    let up_crossings: Vec<f64> = tail
-        .windows(2)
-        .filter(|w| w[0].1 < mean && w[1].1 >= mean)
-        .map(|w| w[0].0 + (mean - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
-        .collect();
-    assert!(up_crossings.len() >= 3, "{up_crossings:?}");
-    let measured = (up_crossings[up_crossings.len() - 1] - up_crossings[0]) / (up_crossings.len() - 1) as f64;
-    let (lo, hi) = tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| (lo.min(h.1), hi.max(h.1)));
-    let amplitude = 0.5 * (hi - lo);
-    eprintln!("heave period {measured:.4} s (wave {period:.4} s), amplitude {amplitude:.4} m (wave {:.4} m)", 0.5 * height);
+    // Amplitude spectrum |Z(ω)| of the heave by direct Fourier sums over the window.
+    let spectrum = |w: f64| {
+        let (mut c, mut s) = (0.0, 0.0);
+        for (t, z) in &tail {
+            c += (z - mean) * (w * t).cos();
+            s += (z - mean) * (w * t).sin();
+        }
+        2.0 * (c * c + s * s).sqrt() / tail.len() as f64
+    };
+    // Spectral peak over 0.5…2 × the wave frequency, on a 0.1 % grid.
+    let (mut best_w, mut best_a) = (0.0, 0.0);
+    for k in 0..=1500 {
+        let w = omega * (0.5 + k as f64 * 0.001);
+        let a = spectrum(w);
+        if a > best_a {
+            (best_w, best_a) = (w, a);
+        }
+    }
+    let measured = 2.0 * std::f64::consts::PI / best_w;
+    let amplitude = spectrum(omega);
+    eprintln!("heave spectral peak period {measured:.4} s (wave {period:.4} s), amplitude at the wave frequency {amplitude:.4} m (wave {:.4} m)", 0.5 * height);
     assert!((measured / period - 1.0).abs() < 0.05, "period {measured} vs {period}");
     assert!((amplitude / (0.5 * height) - 1.0).abs() < 0.10, "amplitude {amplitude}");
 }

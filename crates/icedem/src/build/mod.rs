@@ -503,6 +503,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             rotational_drag_coefficient: e.rotational_drag_coefficient,
             buoyancy: Buoyancy::Prism,
             wave: s.water.wave.map(|w| WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity)),
+            wave_ramp: s.water.wave.map_or(0.0, |w| w.period),
         },
         dt,
         auto_dt,

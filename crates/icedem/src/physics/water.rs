@@ -44,6 +44,19 @@ pub struct WaterLaw {
     pub buoyancy: Buoyancy,
     /// A regular wave, if any: it moves the surface (buoyancy) and the water (drag, inertia).
     pub wave: Option<WaveKinematics>,
+    /// Time over which the wave grows from still water to its full height [s]: ice that
+    /// starts at rest on a flat surface would otherwise be dropped into a wave trough or crest
+    /// at t = 0 and ring at its heave period. One wave period by default.
+    pub wave_ramp: f64,
+}
+
+/// Smooth start-up factor of a wave: ½·(1 − cos(π·t/T_ramp)) for t < T_ramp, then 1 [-].
+pub fn ramp(t: f64, duration: f64) -> f64 {
+    if t >= duration || duration <= 0.0 {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * t / duration).cos())
+    }
 }
 
 /// A particle as the water sees it.
@@ -107,7 +120,8 @@ impl WaterLaw {
         let (level, u_wave, a_wave) = match &self.wave {
             Some(wave) => {
                 let x = p.position;
-                (wave.elevation(x.x, x.y, t), wave.velocity(x, t), wave.acceleration(x, t))
+                let f = ramp(t, self.wave_ramp);
+                (f * wave.elevation(x.x, x.y, t), f * wave.velocity(x, t), f * wave.acceleration(x, t))
             }
             None => (0.0, DVec3::ZERO, DVec3::ZERO),
         };
@@ -148,6 +162,7 @@ mod tests {
             rotational_drag_coefficient: 0.5,
             buoyancy: b,
             wave: None,
+            wave_ramp: 0.0,
         }
     }
 

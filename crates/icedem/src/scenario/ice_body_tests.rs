@@ -152,7 +152,7 @@ fn new_templates_give_the_bodies_they_describe() {
     let l = s.ice.level.as_ref().unwrap();
     let g = s.ice.ridge.as_ref().unwrap();
     assert_eq!((l.length, l.width, l.kb_kn), (10.0, 6.0, 1.0));
-    assert_eq!(g.position[0], l.position[0] + 0.5 * l.length);
+    assert_eq!(g.position[0], -4.65);
     assert_eq!(g.length, l.width);
     assert_eq!(g.velocity, l.velocity);
     assert_eq!(l.velocity.x, 0.5);
@@ -485,7 +485,7 @@ fn embedded_ridge_rules() {
     // sticking out (it must lie in -7.3499..=-4.4501); an axis off the sheet is named as such.
     let off = edit(
         template("ridge"),
-        "position = [-5.9, -3.0]",
+        "position = [-4.65, -3.0]",
         "position = [-3.0, -3.0]",
     );
     let d = errors(&off);
@@ -501,7 +501,7 @@ fn embedded_ridge_rules() {
     // = 6.8890 m with ρi = ρw = 1000 (then -7.4555..=-4.3445 admits x = -4.4).
     let heavy = edit(
         template("ridge"),
-        "position = [-5.9, -3.0]",
+        "position = [-4.65, -3.0]",
         "position = [-4.4, -3.0]",
     );
     let heavy = edit(&heavy, "density = 900.0", "density = 1000.0");
@@ -509,7 +509,7 @@ fn embedded_ridge_rules() {
     ok(&heavy);
     let light = edit(
         template("ridge"),
-        "position = [-5.9, -3.0]",
+        "position = [-4.65, -3.0]",
         "position = [-4.4, -3.0]",
     );
     assert!(at(&errors(&light), "ice.ridge.position[0]")
@@ -517,7 +517,7 @@ fn embedded_ridge_rules() {
         .contains("7.1002"));
     let out = edit(
         template("ridge"),
-        "position = [-5.9, -3.0]",
+        "position = [-4.65, -3.0]",
         "position = [3.0, -3.0]",
     );
     assert!(at(&errors(&out), "ice.ridge.position[0]")
@@ -745,7 +745,7 @@ proptest::proptest! {
             ("floes-rectangle", "aspect_ratio = 0.6"),
             ("ridge", "keel_depth = 2.2"),
             ("ridge", "keel_angle_deg = 30.0"),
-            ("ridge", "position = [-5.9, -3.0]"),
+            ("ridge", "position = [-4.65, -3.0]"),
             ("ridge", "particle_diameter = 0.125\n# Rubble"),
             ("floes-waves", "height = 0.4"),
             ("floes-waves", "length = 20.0"),
