@@ -1,5 +1,6 @@
 //! Builders: turn a validated scenario into particles, bonds and structure meshes.
 
+pub mod floes;
 pub mod level_ice;
 pub mod mesh;
 pub mod structure;
