@@ -22,9 +22,9 @@ pub const MAX_FLOES: usize = 2_000_000;
 
 /// Random positions tried for a circle / rectangle floe before contact placement [-].
 const UNIFORM_TRIES: usize = 40;
-/// Placements against a random placed floe tried after the uniform ones [-]: they fill the
-/// gaps uniform sampling cannot find near jamming (random sequential adsorption of discs
-/// stalls near 0.55 of *effective* cover, and the clearance inflates every floe).
+/// Placements against a placed floe tried after the uniform ones [-]: they fill the gaps
+/// uniform sampling cannot find near jamming (random sequential adsorption of discs stalls
+/// near 0.55 of *effective* cover, and the clearance inflates every floe).
 const CONTACT_TRIES: usize = 80;
 /// Drawing rounds for circle / rectangle fields [-]: each round draws the missing area anew.
 const MAX_ROUNDS: usize = 64;
@@ -166,6 +166,16 @@ pub fn concentration(floes: &[Floe], field: &FloeField) -> f64 {
 ///
 /// The result lies within [`CONCENTRATION_TOLERANCE`] of the target or an error says why
 /// not (and, for polygons, what the tessellation can reach).
+///
+/// Reachable concentrations (measured, 150 m × 150 m, size ~ Normal(5 m, 1 m²)):
+/// * polygons: 1 − (gap loss) ≈ 1 − perimeter·d'/(2·area) per floe, ≈ 0.90 for 10 m floes
+///   and d = 0.5 m; anything up to that lands within ±0.01 once the field holds ≥ 50 floes;
+/// * circles: ≈ 0.54 with floes ten particle diameters across (d = 0.5 m), ≈ 0.65 at forty
+///   (d = 0.125 m);
+/// * rectangles (aspect 0.7): ≈ 0.52 at ten diameters, ≈ 0.65 at forty.
+///
+/// Beyond that the field jams (random placement with a clearance) and the error suggests
+/// polygon floes, which tile the area.
 pub fn generate(field: &FloeField, seed: u64) -> Result<Vec<Floe>, FloeError> {
     check_field(field)?;
     let mut rng = Pcg64::seed_from_u64(seed);
@@ -890,11 +900,7 @@ fn draw_body(
         center: [0.0, 0.0],
         thickness: h,
         lattice_diameter: fit.diameter,
-        area: if rectangle {
-            4.0 * a * b
-        } else {
-            std::f64::consts::PI * a * a
-        },
+        area: if rectangle { 4.0 * a * b } else { PI * a * a },
         bound: a.hypot(b),
     })
 }
