@@ -154,11 +154,23 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
     let bodies: Vec<u32> = model.particles.iter().map(|p| p.body).collect();
     let names: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
     let lines = vec![
-        format!("{} particles, {} bonds, {} bodies", positions.len(), model.bonds.len(), model.bodies.len()),
-        format!("Δt = {:.3e} s, {} steps for {} s", model.dt, model.steps, s.run.duration),
+        format!(
+            "{} particles, {} bonds, {} bodies",
+            positions.len(),
+            model.bonds.len(),
+            model.bodies.len()
+        ),
+        format!(
+            "Δt = {:.3e} s, {} steps for {} s",
+            model.dt, model.steps, s.run.duration
+        ),
     ];
     let input = icedem::output::PreviewInput {
-        title: if s.title.is_empty() { "IceDEM model" } else { &s.title },
+        title: if s.title.is_empty() {
+            "IceDEM model"
+        } else {
+            &s.title
+        },
         positions: &positions,
         radii: &radii,
         bodies: &bodies,
@@ -175,7 +187,10 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
 fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len().max(1) as f64;
     let m = v.iter().sum::<f64>() / n;
-    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
+    )
 }
 
 /// The derived quantities of floe fields, ridges and waves an engineer checks.
@@ -208,7 +223,9 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
             floes::concentration(&field, f),
             f.concentration
         );
-        println!("  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m");
+        println!(
+            "  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m"
+        );
     }
     if let Some(r) = &s.ice.ridge {
         let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
@@ -237,7 +254,13 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         );
     }
     if let Some(w) = &s.water.wave {
-        let k = icedem::physics::wave::WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity);
+        let k = icedem::physics::wave::WaveKinematics::new(
+            w.length,
+            w.height,
+            w.depth,
+            w.direction,
+            s.water.gravity,
+        );
         println!("water");
         println!(
             "  wave λ = {:.3} m, H = {} m, depth {} m: period T = {:.3} s ({}), phase speed {:.3} m/s, group speed {:.3} m/s, steepness H/λ = {:.4}",

@@ -29,7 +29,15 @@ fn template(name: &str) -> String {
 }
 
 /// Every template `icedem new` offers.
-const TEMPLATES: [&str; 7] = ["level-cone", "level-cylinder", "floes-polygon", "floes-circle", "floes-rectangle", "ridge", "floes-waves"];
+const TEMPLATES: [&str; 7] = [
+    "level-cone",
+    "level-cylinder",
+    "floes-polygon",
+    "floes-circle",
+    "floes-rectangle",
+    "ridge",
+    "floes-waves",
+];
 
 #[test]
 fn every_template_checks_previews_and_runs_a_few_steps() {
@@ -100,7 +108,10 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
         ] {
             assert!(summary.get(key).is_some(), "summary lacks {key}");
         }
-        assert!(summary["particles"].as_u64().unwrap() > 500, "{name}: {summary}");
+        assert!(
+            summary["particles"].as_u64().unwrap() > 500,
+            "{name}: {summary}"
+        );
         // The resolved scenario is itself a valid scenario.
         let o = icedem(
             &["check", &format!("{out}/scenario.resolved.toml")],

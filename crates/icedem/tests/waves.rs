@@ -17,7 +17,14 @@ fn small_floe_heaves_with_the_wave() {
     let (length, height, depth) = (20.0, 0.4, 20.0);
     let omega = icedem::physics::wave::omega_from_length(length, height, depth, s.water.gravity);
     let period = 2.0 * std::f64::consts::PI / omega;
-    s.water.wave = Some(Wave { length, height, depth, period, period_given: false, direction: 0.0 });
+    s.water.wave = Some(Wave {
+        length,
+        height,
+        depth,
+        period,
+        period_given: false,
+        direction: 0.0,
+    });
     let model = build(&s).unwrap();
     let mut sim = Simulation::new(&model, 2).unwrap();
     let n = sim.particle_count() as f64;
@@ -55,8 +62,14 @@ fn small_floe_heaves_with_the_wave() {
     let measured = 2.0 * std::f64::consts::PI / best_w;
     let amplitude = spectrum(omega);
     eprintln!("heave spectral peak period {measured:.4} s (wave {period:.4} s), amplitude at the wave frequency {amplitude:.4} m (wave {:.4} m)", 0.5 * height);
-    assert!((measured / period - 1.0).abs() < 0.05, "period {measured} vs {period}");
-    assert!((amplitude / (0.5 * height) - 1.0).abs() < 0.10, "amplitude {amplitude}");
+    assert!(
+        (measured / period - 1.0).abs() < 0.05,
+        "period {measured} vs {period}"
+    );
+    assert!(
+        (amplitude / (0.5 * height) - 1.0).abs() < 0.10,
+        "amplitude {amplitude}"
+    );
 }
 
 #[test]
@@ -66,7 +79,12 @@ fn floe_in_still_water_stays_at_rest() {
     let mut sim = Simulation::new(&model, 2).unwrap();
     let start = sim.position.clone();
     sim.run((1.0 / model.dt) as u64, |_, _| {});
-    let max_move = sim.position.iter().zip(&start).map(|(a, b)| (*a - *b).length()).fold(0.0, f64::max);
+    let max_move = sim
+        .position
+        .iter()
+        .zip(&start)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
     let max_speed = sim.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
     // The layers settle against each other by the bonds' elastic strain (~1e-6 m) only.
     assert!(max_move < 1e-4, "moved {max_move} m");

@@ -255,15 +255,26 @@ impl Assembly {
         // Within one lattice, neighbours touch exactly; across lattices (rubble, or level ice
         // against a consolidated layer of another thickness, whose layer planes are offset
         // vertically by up to d/2) they are a little apart.
-        let gap = |a: usize, b: usize| if class[a] == class[b] && class[a] != bond_material::RUBBLE { LATTICE_GAP } else { RUBBLE_GAP };
+        let gap = |a: usize, b: usize| {
+            if class[a] == class[b] && class[a] != bond_material::RUBBLE {
+                LATTICE_GAP
+            } else {
+                RUBBLE_GAP
+            }
+        };
         for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * RUBBLE_GAP, |a, b| {
             let (a, b) = (a as usize, b as usize);
             (positions[b] - positions[a]).length() <= (radii[a] + radii[b]) * (1.0 + gap(a, b))
         }) {
-            self.bond_material.push(class[a as usize].max(class[b as usize]));
+            self.bond_material
+                .push(class[a as usize].max(class[b as usize]));
             self.bonds.push([first + a, first + b]);
         }
-        self.particles.extend(particles.into_iter().map(|p| ParticleInit { body: id, ..p }));
+        self.particles.extend(
+            particles
+                .into_iter()
+                .map(|p| ParticleInit { body: id, ..p }),
+        );
     }
 }
 
@@ -311,17 +322,32 @@ fn aligned_ridge(r: &Ridge, ice: &LevelIce) -> Ridge {
 
 /// The particles of a ridge layout and their bond classes: the consolidated layer is sheet
 /// ice (class CONSOLIDATED), sail and keel are rubble.
-fn ridge_particles(rp: &ridge::RidgeParticles, velocity: DVec3, density: f64) -> (Vec<ParticleInit>, Vec<u8>) {
+fn ridge_particles(
+    rp: &ridge::RidgeParticles,
+    velocity: DVec3,
+    density: f64,
+) -> (Vec<ParticleInit>, Vec<u8>) {
     let mut particles = Vec::with_capacity(rp.positions.len());
     let mut class = Vec::with_capacity(rp.positions.len());
     for k in 0..rp.positions.len() {
         let rubble = rp.parts[k] != ridge::RidgePart::Consolidated;
-        let mut p = ice_particle(rp.positions[k], velocity, 2.0 * rp.radii[k], rp.cell_volume[k], rp.layer_spacing, density);
+        let mut p = ice_particle(
+            rp.positions[k],
+            velocity,
+            2.0 * rp.radii[k],
+            rp.cell_volume[k],
+            rp.layer_spacing,
+            density,
+        );
         if rubble {
             p.material = Material::Rubble;
         }
         particles.push(p);
-        class.push(if rubble { bond_material::RUBBLE } else { bond_material::CONSOLIDATED });
+        class.push(if rubble {
+            bond_material::RUBBLE
+        } else {
+            bond_material::CONSOLIDATED
+        });
     }
     (particles, class)
 }
@@ -342,7 +368,16 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         let mut particles: Vec<ParticleInit> = lattice
             .positions
             .iter()
-            .map(|&p| ice_particle(p, ice.velocity, lattice.diameter, lattice.cell_volume, lattice.layer_spacing, s.ice.density))
+            .map(|&p| {
+                ice_particle(
+                    p,
+                    ice.velocity,
+                    lattice.diameter,
+                    lattice.cell_volume,
+                    lattice.layer_spacing,
+                    s.ice.density,
+                )
+            })
             .collect();
         let mut class = vec![bond_material::ICE; particles.len()];
         // Level-ice index of each kept particle (an embedded ridge replaces the sheet where
@@ -384,11 +419,25 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
                 })
                 .collect();
         }
-        asm.add_body(IceBody { name, kind: BodyKind::Level }, particles, &class);
+        asm.add_body(
+            IceBody {
+                name,
+                kind: BodyKind::Level,
+            },
+            particles,
+            &class,
+        );
     } else if let Some(r) = &s.ice.ridge {
         let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
         let (particles, class) = ridge_particles(&rp, r.velocity, s.ice.density);
-        asm.add_body(IceBody { name: "ridge".into(), kind: BodyKind::Rubble }, particles, &class);
+        asm.add_body(
+            IceBody {
+                name: "ridge".into(),
+                kind: BodyKind::Rubble,
+            },
+            particles,
+            &class,
+        );
     }
     if let Some(f) = &s.ice.floes {
         for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
@@ -396,10 +445,26 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             let particles: Vec<ParticleInit> = fp
                 .positions
                 .iter()
-                .map(|&p| ice_particle(p, f.velocity, fp.diameter, fp.cell_volume, fp.layer_spacing, s.ice.density))
+                .map(|&p| {
+                    ice_particle(
+                        p,
+                        f.velocity,
+                        fp.diameter,
+                        fp.cell_volume,
+                        fp.layer_spacing,
+                        s.ice.density,
+                    )
+                })
                 .collect();
             let class = vec![bond_material::ICE; particles.len()];
-            asm.add_body(IceBody { name: format!("floe {}", k + 1), kind: BodyKind::Floe }, particles, &class);
+            asm.add_body(
+                IceBody {
+                    name: format!("floe {}", k + 1),
+                    kind: BodyKind::Floe,
+                },
+                particles,
+                &class,
+            );
         }
     }
     if asm.particles.is_empty() {
@@ -502,7 +567,9 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             added_mass_coefficient: e.added_mass_coefficient,
             rotational_drag_coefficient: e.rotational_drag_coefficient,
             buoyancy: Buoyancy::Prism,
-            wave: s.water.wave.map(|w| WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity)),
+            wave: s.water.wave.map(|w| {
+                WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity)
+            }),
             wave_ramp: s.water.wave.map_or(0.0, |w| w.period),
         },
         dt,

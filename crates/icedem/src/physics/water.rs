@@ -121,7 +121,11 @@ impl WaterLaw {
             Some(wave) => {
                 let x = p.position;
                 let f = ramp(t, self.wave_ramp);
-                (f * wave.elevation(x.x, x.y, t), f * wave.velocity(x, t), f * wave.acceleration(x, t))
+                (
+                    f * wave.elevation(x.x, x.y, t),
+                    f * wave.velocity(x, t),
+                    f * wave.acceleration(x, t),
+                )
             }
             None => (0.0, DVec3::ZERO, DVec3::ZERO),
         };
@@ -200,8 +204,12 @@ mod tests {
             height: 0.1,
             mass: 1.025,
         };
-        let f1 = w.load(&p, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO, 0.0).force;
-        let f2 = w.load(&p, DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO, 0.0).force;
+        let f1 = w
+            .load(&p, DVec3::new(1.0, 0.0, 0.0), DVec3::ZERO, 0.0)
+            .force;
+        let f2 = w
+            .load(&p, DVec3::new(2.0, 0.0, 0.0), DVec3::ZERO, 0.0)
+            .force;
         assert!(f1.x < 0.0);
         assert!((f2.x / f1.x - 4.0).abs() < 1e-12);
         assert!((f1.x + 0.5 * 1025.0 * PI * 0.0025).abs() < 1e-9);
