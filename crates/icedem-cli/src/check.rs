@@ -72,6 +72,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     print_floes_ridge_wave(s)?;
     println!("structure");
     match &s.structure.shape {
+        Shape::Mesh { path, scale, .. } => println!("  mesh {} (scale {scale})", path.display()),
         Shape::Cylinder { radius, height } => {
             println!("  vertical cylinder R = {radius} m, H = {height} m")
         }

@@ -159,7 +159,23 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
 /// waterline diameter, an angle outside (0, 90°), a cone too short to reach the waterline, or
 /// a cone whose reference point lies above the waterline.
 pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
-    let p = s.position;
+    if s.legs.len() <= 1 {
+        let offset = s.legs.first().copied().unwrap_or(DVec3::ZERO);
+        return leg_mesh(s, s.position + offset);
+    }
+    // Several legs: one mesh holding every leg's surface (vertex indices offset per leg).
+    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+    for offset in &s.legs {
+        let leg = leg_mesh(s, s.position + *offset)?;
+        let base = vertices.len() as u32;
+        vertices.extend_from_slice(&leg.vertices);
+        triangles.extend(leg.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    TriMesh::new(vertices, triangles)
+}
+
+/// The mesh of one leg standing on `p` [m].
+fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
     if !p.is_finite() {
         return Err(MeshError::InvalidGeometry(format!(
             "structure position {p} is not finite"
@@ -191,6 +207,10 @@ pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
             // Profile z values are absolute elevations, so the axis point sits at z = 0.
             revolve(&profile, s.segments, DVec3::new(p.x, p.y, 0.0))
         }
+        Shape::Mesh { path, .. } => Err(MeshError::InvalidGeometry(format!(
+            "{}: mesh files are read by the mesh importer",
+            path.display()
+        ))),
     }
 }
 
@@ -355,6 +375,9 @@ mod tests {
             shape: Shape::Cylinder { radius, height },
             segments,
             friction: 0.1,
+            legs: vec![DVec3::ZERO],
+            dynamics: crate::scenario::Dynamics::Fixed,
+            panels: None,
         }
     }
 
@@ -371,6 +394,9 @@ mod tests {
             },
             segments: 24,
             friction: 0.1,
+            legs: vec![DVec3::ZERO],
+            dynamics: crate::scenario::Dynamics::Fixed,
+            panels: None,
         }
     }
 

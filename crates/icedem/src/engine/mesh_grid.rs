@@ -458,6 +458,9 @@ mod tests {
             },
             segments: 12,
             friction: 0.1,
+            legs: vec![DVec3::ZERO],
+            dynamics: crate::scenario::Dynamics::Fixed,
+            panels: None,
         };
         structure_mesh(&s).expect("valid cone")
     }

@@ -229,19 +229,75 @@ pub enum Shape {
         /// Shaft (neck) height above the cone [m].
         shaft_height: f64,
     },
+    /// A triangle mesh from a file (STL ASCII or binary, Wavefront OBJ, or the plain-text
+    /// node/triangle format of SPEC §5.3), placed by scale, then rotation, then translation.
+    Mesh {
+        /// The mesh file, resolved against the scenario file's folder.
+        path: std::path::PathBuf,
+        /// Uniform scale factor applied to the file's coordinates [-].
+        scale: f64,
+        /// Rotations about x, then y, then z (right-handed) [rad].
+        rotation: DVec3,
+        /// Translation applied last, relative to the leg's position [m].
+        translation: DVec3,
+    },
 }
 
-/// A fixed structure (SPEC §1.2).
+/// How the structure moves (SPEC §1.2).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dynamics {
+    /// Fixed in place.
+    Fixed,
+    /// A rigid body on springs: M·ẍ + C·ẋ + K·x = F_ice per direction. A direction with zero
+    /// stiffness stays fixed.
+    Springs {
+        /// Structure mass M [kg].
+        mass: f64,
+        /// Stiffness (kx, ky, kz) [N/m].
+        stiffness: DVec3,
+        /// Damping (cx, cy, cz) [N·s/m].
+        damping: DVec3,
+    },
+    /// Moving at a prescribed constant velocity (a towed structure) [m/s].
+    Towed {
+        /// Velocity [m/s].
+        velocity: DVec3,
+    },
+}
+
+/// Local-force panels on each leg (SPEC §1.2): rows of panels stacked from a bottom
+/// elevation, each spanning a central angle around the leg's vertical axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panels {
+    /// Height of one row [m].
+    pub row_height: f64,
+    /// Number of rows [-].
+    pub rows: u32,
+    /// Elevation of the bottom of the lowest row [m].
+    pub bottom: f64,
+    /// Central angle of one panel [rad]; columns = round(2π / angle), column 0 starts at +x
+    /// and columns go counter-clockwise seen from above.
+    pub angle: f64,
+}
+
+/// The structure (SPEC §1.2): one shape repeated on each leg.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Structure {
-    /// Reference point: loads' moments are about it [m].
+    /// Reference point: loads' moments are about it, and the first leg stands on it [m].
     pub position: DVec3,
-    /// Shape and dimensions.
+    /// Shape and dimensions of each leg.
     pub shape: Shape,
-    /// Facets around the circumference [-].
+    /// Facets around the circumference [-] (built shapes).
     pub segments: u32,
     /// Particle–structure friction coefficient [-].
     pub friction: f64,
+    /// Horizontal offsets of the legs from `position`, [dx, dy, 0] [m]; one leg at [0, 0, 0]
+    /// unless several are given.
+    pub legs: Vec<DVec3>,
+    /// How the structure moves.
+    pub dynamics: Dynamics,
+    /// Local-force panels, if any.
+    pub panels: Option<Panels>,
 }
 
 /// Element (micro) parameters (SPEC §1.3), with the bond strengths already reduced by β.

@@ -44,6 +44,14 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
     let st = &s.structure;
     let position = st.position.to_array();
     let structure = match st.shape {
+        // Interim: the raw format has no mesh keys yet, so no validated scenario holds one.
+        Shape::Mesh { .. } => RawStructure::Cylinder {
+            position,
+            radius: 0.0,
+            height: 0.0,
+            segments: None,
+            friction: None,
+        },
         Shape::Cylinder { radius, height } => RawStructure::Cylinder {
             position,
             radius,

@@ -1296,6 +1296,9 @@ fn structure(
         shape,
         segments,
         friction,
+        legs: vec![DVec3::ZERO],
+        dynamics: Dynamics::Fixed,
+        panels: None,
     })
 }
 

@@ -49,6 +49,9 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             },
             segments: 32,
             friction: 0.15,
+            legs: vec![DVec3::ZERO],
+            dynamics: Dynamics::Fixed,
+            panels: None,
         },
         element: Element {
             youngs_modulus: 1e9,
