@@ -257,21 +257,57 @@ fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
     Ok([force_fig, bonds_fig])
 }
 
+/// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`.
+fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
+    let path = dir.join("structure.csv");
+    let table = read_input(&path)?;
+    let t = column(&table, "time_s", &path)?;
+    let colors = [RGBColor(220, 30, 30), RGBColor(30, 60, 220), RGBColor(20, 150, 40)];
+    let curves = |names: [&'static str; 3], labels: [&'static str; 3], scale: f64| -> Result<Vec<Curve>, OutputError> {
+        let mut out = Vec::new();
+        for k in 0..3 {
+            out.push(Curve { label: labels[k], color: colors[k], points: series(&t, &column(&table, names[k], &path)?, scale) });
+        }
+        Ok(out)
+    };
+    Ok([
+        Figure {
+            title: "Structure displacement",
+            x_label: "Time [s]",
+            y_label: "Displacement [mm]",
+            curves: curves(["ux_m", "uy_m", "uz_m"], ["ux", "uy", "uz"], 1e3)?,
+        },
+        Figure {
+            title: "Structure acceleration",
+            x_label: "Time [s]",
+            y_label: "Acceleration [m/s²]",
+            curves: curves(["ax_m_s2", "ay_m_s2", "az_m_s2"], ["ax", "ay", "az"], 1.0)?,
+        },
+    ])
+}
+
 /// Plots a results folder: reads `dir/ice_force.csv` (`time_s,fx_N,fy_N,fz_N,…`) and
 /// `dir/bonds.csv` (`time_s,intact,broken,broken_tension,broken_shear`), writes
 /// `dir/plots/ice_force.png` (Fx, Fy, Fz [kN] against time [s]) and
 /// `dir/plots/broken_bonds.png` (broken bonds in total, by tension, by shear), and returns the
-/// paths written.
+/// paths written. With a `structure.csv` (a compliant or towed structure) it also writes
+/// `structure_displacement.png` and `structure_acceleration.png`.
 ///
 /// A missing, empty, truncated or malformed input, or one without data rows or a needed
 /// column, is an error naming that file; nothing is plotted then.
 pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    let figs = figures(dir)?;
+    let mut figs: Vec<(Figure, &str)> = figures(dir)?.into_iter().zip(["ice_force.png", "broken_bonds.png"]).collect();
+    // A compliant or towed structure also has its motion plotted.
+    if dir.join("structure.csv").is_file() {
+        let [d, a] = structure_figures(dir)?;
+        figs.push((d, "structure_displacement.png"));
+        figs.push((a, "structure_acceleration.png"));
+    }
     let out_dir = dir.join("plots");
     fs::create_dir_all(&out_dir).map_err(|e| OutputError::io(&out_dir, e))?;
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
     let mut written = Vec::with_capacity(figs.len());
-    for (fig, name) in figs.iter().zip(["ice_force.png", "broken_bonds.png"]) {
+    for (fig, name) in &figs {
         let path = out_dir.join(name);
         // plotters is third-party code fed with numbers from a results file; should it still
         // panic on some input, report that as a plot error instead of taking the program down.
