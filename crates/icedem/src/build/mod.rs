@@ -3,6 +3,7 @@
 pub mod floes;
 pub mod level_ice;
 pub mod mesh;
+pub mod mesh_io;
 pub mod ridge;
 pub mod structure;
 
