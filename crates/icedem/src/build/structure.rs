@@ -207,10 +207,13 @@ fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
             // Profile z values are absolute elevations, so the axis point sits at z = 0.
             revolve(&profile, s.segments, DVec3::new(p.x, p.y, 0.0))
         }
-        Shape::Mesh { path, .. } => Err(MeshError::InvalidGeometry(format!(
-            "{}: mesh files are read by the mesh importer",
-            path.display()
-        ))),
+        Shape::Mesh { path, scale, rotation, translation } => {
+            // The file's coordinates are placed by scale, rotation and translation, then
+            // moved to the leg's position.
+            let imported = super::mesh_io::load_shape(path, *scale, *rotation, *translation + p)
+                .map_err(|e| MeshError::InvalidGeometry(e.to_string()))?;
+            Ok(imported.mesh)
+        }
     }
 }
 
