@@ -3,6 +3,7 @@
 
 pub mod mesh_grid;
 pub mod neighbors;
+pub mod panels;
 pub mod simulation;
 
 pub use simulation::{BondBreak, EngineError, Simulation, StageTimes, StepProbe};

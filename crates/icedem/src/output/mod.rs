@@ -22,6 +22,7 @@ pub mod animation;
 pub mod atomic;
 mod lines;
 mod number;
+pub mod panel_plots;
 pub mod plots;
 pub mod preview;
 pub mod timeseries;

@@ -4,6 +4,7 @@ pub mod bond;
 pub mod contact;
 pub mod ice_properties;
 pub mod integrate;
+pub mod structure_dynamics;
 pub mod timestep;
 pub mod triangle;
 pub mod water;
