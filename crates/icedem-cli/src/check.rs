@@ -101,6 +101,55 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             "open (not watertight)"
         }
     );
+    if s.structure.legs.len() > 1 {
+        let legs: Vec<String> = s
+            .structure
+            .legs
+            .iter()
+            .map(|o| format!("[{}, {}]", o.x, o.y))
+            .collect();
+        println!("  {} legs at offsets {}", legs.len(), legs.join(", "));
+    }
+    match &s.structure.dynamics {
+        icedem::scenario::Dynamics::Fixed => println!("  fixed in place"),
+        icedem::scenario::Dynamics::Towed { velocity } => {
+            println!(
+                "  towed at [{}, {}, {}] m/s",
+                velocity.x, velocity.y, velocity.z
+            )
+        }
+        icedem::scenario::Dynamics::Springs {
+            mass,
+            stiffness,
+            damping,
+        } => {
+            let osc = icedem::physics::structure_dynamics::Oscillator {
+                mass: *mass,
+                stiffness: *stiffness,
+                damping: *damping,
+            };
+            let (f, z) = (osc.natural_frequency(), osc.damping_ratio());
+            println!("  on springs, M = {mass} kg:");
+            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+                if stiffness[k] > 0.0 {
+                    println!("    {axis}: k = {:e} N/m, c = {:e} N·s/m: natural frequency {:.4} Hz (period {:.4} s), damping ratio {:.4}", stiffness[k], damping[k], f[k], 1.0 / f[k], z[k]);
+                } else {
+                    println!("    {axis}: fixed (no stiffness)");
+                }
+            }
+        }
+    }
+    if let Some(layout) = sim.panels() {
+        let p = s.structure.panels.as_ref();
+        println!(
+            "  {} local-force panels: {} rows of {} m from z = {} m, {:.1}° each",
+            layout.count(),
+            p.map_or(0, |p| p.rows),
+            p.map_or(0.0, |p| p.row_height),
+            p.map_or(0.0, |p| p.bottom),
+            p.map_or(0.0, |p| p.angle.to_degrees())
+        );
+    }
     println!("model");
     println!("  particles {}", sim.particle_count());
     println!("  bonds {}", sim.bond_count());

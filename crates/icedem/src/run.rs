@@ -7,8 +7,10 @@
 //! interrupted run never leaves a half-written file under a final name, and `summary.json`
 //! exists only for a finished run.
 
-use crate::build::{build, BuildError, Model};
+use crate::build::{build, BuildError, Model, StructureMotion};
+use crate::engine::panels::pressure_area_curve;
 use crate::engine::{EngineError, Simulation, StepProbe};
+use crate::output::panel_plots::plot_panels;
 use crate::output::{
     write_atomic, write_mesh_vtp, write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame,
     PvdCollection, TimeSeriesWriter,
@@ -23,6 +25,10 @@ use std::time::Instant;
 /// Header of `ice_force.csv`.
 pub const ICE_FORCE_COLUMNS: [&str; 7] =
     ["time_s", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"];
+/// Header of `structure.csv`.
+pub const STRUCTURE_COLUMNS: [&str; 10] = [
+    "time_s", "ux_m", "uy_m", "uz_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2",
+];
 /// Header of `bonds.csv`.
 pub const BONDS_COLUMNS: [&str; 5] = [
     "time_s",
@@ -50,6 +56,9 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    /// A plot could not be drawn.
+    #[error("{0}")]
+    Plot(String),
     /// The simulation blew up (a non-finite position).
     #[error("the simulation became unstable at t = {time:.6} s (non-finite particle state); reduce run.time_step or check the element parameters")]
     Unstable {
@@ -135,6 +144,16 @@ pub struct Summary {
     pub frames: usize,
     /// Modelled ice thickness (layers × layer spacing) [m].
     pub modelled_thickness_m: f64,
+    /// Largest |displacement| of the structure per direction [m] (0 when fixed).
+    pub peak_displacement_m: [f64; 3],
+    /// Largest |acceleration| of the structure per direction [m/s²].
+    pub peak_acceleration_m_s2: [f64; 3],
+    /// Largest panel pressure over the output rows [Pa] (absent without panels).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_panel_pressure_Pa: Option<f64>,
+    /// Pressure–area curve: (area [m²], peak pressure [Pa]) for 1, 2, 4 … merged panels.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pressure_area: Vec<(f64, f64)>,
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
@@ -207,6 +226,31 @@ pub fn run(
         PartialFile::create(&path("bond_breaks.csv")).map_err(io_err(&path("bond_breaks.csv")))?;
     writeln!(breaks, "time_s,x_m,y_m,z_m,mode,particle_a,particle_b")
         .map_err(io_err(&path("bond_breaks.csv")))?;
+    // A moving structure gets its motion history; panels their pressure history.
+    let mut structure = match model.motion {
+        StructureMotion::Fixed => None,
+        _ => Some(
+            TimeSeriesWriter::new(&path("structure.csv"), &STRUCTURE_COLUMNS)
+                .map_err(io_err(&path("structure.csv")))?,
+        ),
+    };
+    let panel_names: Vec<String> = sim.panels().map(|p| p.column_names()).unwrap_or_default();
+    let mut panels = match sim.panels() {
+        Some(_) => {
+            let mut cols: Vec<&str> = vec!["time_s"];
+            cols.extend(panel_names.iter().map(|c| c.as_str()));
+            Some(
+                TimeSeriesWriter::new(&path("panels.csv"), &cols)
+                    .map_err(io_err(&path("panels.csv")))?,
+            )
+        }
+        None => None,
+    };
+    let n_panels = panel_names.len();
+    let mut panel_acc = vec![DVec3::ZERO; n_panels];
+    let mut panel_rows: Vec<Vec<DVec3>> = Vec::new();
+    let mut peak_pressure = vec![f64::NEG_INFINITY; n_panels];
+    let (mut peak_u, mut peak_a) = (DVec3::ZERO, DVec3::ZERO);
     let mut animation =
         AnimationWriter::create(&path("ANIMATION_3D.DAT"), &mesh.vertices, &mesh.triangles)
             .map_err(io_err(&path("ANIMATION_3D.DAT")))?;
@@ -250,7 +294,10 @@ pub fn run(
         let block = (steps - done)
             .min(steps_per_row - done % steps_per_row)
             .min(steps_per_frame - done % steps_per_frame);
-        sim.run(block, |_, p: &StepProbe| {
+        sim.run(block, |sim, p: &StepProbe| {
+            for (a, f) in panel_acc.iter_mut().zip(&sim.panel_forces) {
+                *a += *f;
+            }
             acc.0 += p.force;
             acc.1 += p.moment;
             acc.2 += 1;
@@ -261,7 +308,32 @@ pub fn run(
         done += block;
         if done % steps_per_row == 0 || done == steps {
             let (f, m) = (acc.0 / acc.2 as f64, acc.1 / acc.2 as f64);
+            let steps_in_row = acc.2 as f64;
             acc = (DVec3::ZERO, DVec3::ZERO, 0);
+            if let (Some(w), Some(layout)) = (panels.as_mut(), sim.panels()) {
+                let mean: Vec<DVec3> = panel_acc.iter().map(|a| *a / steps_in_row).collect();
+                panel_acc.iter_mut().for_each(|a| *a = DVec3::ZERO);
+                let pressures = layout.pressures(&mean);
+                for (peak, p) in peak_pressure.iter_mut().zip(&pressures) {
+                    *peak = peak.max(*p);
+                }
+                let mut row = vec![sim.time];
+                row.extend(pressures);
+                w.write_row(&row).map_err(io_err(&path("panels.csv")))?;
+                panel_rows.push(mean);
+            }
+            if let Some(w) = structure.as_mut() {
+                let st = &sim.structure_state;
+                let (u, v, a) = (
+                    sim.structure_displacement,
+                    sim.structure_velocity,
+                    st.acceleration,
+                );
+                peak_u = peak_u.max(u.abs());
+                peak_a = peak_a.max(a.abs());
+                w.write_row(&[sim.time, u.x, u.y, u.z, v.x, v.y, v.z, a.x, a.y, a.z])
+                    .map_err(io_err(&path("structure.csv")))?;
+            }
             forces
                 .write_row(&[sim.time, f.x, f.y, f.z, m.x, m.y, m.z])
                 .map_err(io_err(&path("ice_force.csv")))?;
@@ -326,6 +398,24 @@ pub fn run(
     animation
         .finish()
         .map_err(io_err(&path("ANIMATION_3D.DAT")))?;
+    if let Some(w) = structure {
+        w.finish().map_err(io_err(&path("structure.csv")))?;
+    }
+    let mut panel_curve = Vec::new();
+    if let (Some(w), Some(layout)) = (panels, sim.panels()) {
+        w.finish().map_err(io_err(&path("panels.csv")))?;
+        panel_curve = pressure_area_curve(layout, &panel_rows);
+        plot_panels(
+            out_dir,
+            &panel_names,
+            layout.rows(),
+            layout.columns(),
+            layout.legs(),
+            &peak_pressure,
+            &panel_curve,
+        )
+        .map_err(|e| RunError::Plot(e.to_string()))?;
+    }
 
     let rows = rows_fx.len().max(1) as f64;
     let mean_rows = rows_fx.iter().sum::<f64>() / rows;
@@ -357,6 +447,15 @@ pub fn run(
         broken_shear: bs,
         frames: pvd.entries().len(),
         modelled_thickness_m: model.modelled_thickness,
+        peak_displacement_m: peak_u.to_array(),
+        peak_acceleration_m_s2: peak_a.to_array(),
+        peak_panel_pressure_Pa: (n_panels > 0).then(|| {
+            peak_pressure
+                .iter()
+                .cloned()
+                .fold(f64::NEG_INFINITY, f64::max)
+        }),
+        pressure_area: panel_curve,
     };
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     write_atomic(&path("summary.json"), json.as_bytes()).map_err(io_err(&path("summary.json")))?;

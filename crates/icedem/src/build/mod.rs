@@ -8,11 +8,14 @@ pub mod ridge;
 pub mod structure;
 
 use crate::engine::neighbors::pairs_within;
+use crate::engine::panels::PanelLayout;
 use crate::physics::bond::BondLaw;
 use crate::physics::contact::{particle_stiffness, ContactParams};
+use crate::physics::structure_dynamics::Oscillator;
 use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
 use crate::physics::wave::WaveKinematics;
+use crate::scenario::Dynamics;
 use crate::scenario::{LevelIce, Ridge, Scenario};
 use glam::DVec3;
 use mesh::{MeshError, TriMesh};
@@ -211,6 +214,12 @@ pub struct Model {
     pub anchors: Vec<Anchor>,
     /// The structure surface.
     pub mesh: TriMesh,
+    /// The leg each mesh vertex belongs to.
+    pub leg_of_vertex: Vec<u32>,
+    /// How the structure moves.
+    pub motion: StructureMotion,
+    /// Local-force panels, if any.
+    pub panels: Option<PanelLayout>,
     /// Reference point for moments [m].
     pub structure_reference: DVec3,
     /// Contact law.
@@ -229,6 +238,17 @@ pub struct Model {
     pub modelled_thickness: f64,
     /// Layers in the level sheet [-]; 0 without level ice.
     pub layers: usize,
+}
+
+/// How the structure moves in the engine.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StructureMotion {
+    /// Fixed.
+    Fixed,
+    /// On springs, driven by the ice load.
+    Springs(Oscillator),
+    /// At a constant velocity [m/s].
+    Towed(DVec3),
 }
 
 /// Particles and bonds being assembled from the ice bodies.
@@ -515,7 +535,34 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         None => (ice_bond, ice_bond),
     };
 
-    let mesh = structure::structure_mesh(&s.structure)?;
+    let (mesh, leg_of_vertex) = structure::structure_mesh_with_legs(&s.structure)?;
+    let motion = match &s.structure.dynamics {
+        Dynamics::Fixed => StructureMotion::Fixed,
+        Dynamics::Springs {
+            mass,
+            stiffness,
+            damping,
+        } => StructureMotion::Springs(Oscillator {
+            mass: *mass,
+            stiffness: *stiffness,
+            damping: *damping,
+        }),
+        Dynamics::Towed { velocity } => StructureMotion::Towed(*velocity),
+    };
+    let panels = s.structure.panels.as_ref().map(|p| {
+        let axes: Vec<DVec3> = s
+            .structure
+            .legs
+            .iter()
+            .map(|o| s.structure.position + *o)
+            .collect();
+        let leg_of_triangle: Vec<u32> = mesh
+            .triangles
+            .iter()
+            .map(|t| leg_of_vertex[t[0] as usize])
+            .collect();
+        PanelLayout::new(p, &axes, &mesh, &leg_of_triangle)
+    });
     check_initial_overlap(&mesh, &asm.particles)?;
 
     // Stiffest spring on one particle over the lightest: the contact/bond Kn (a bond of
@@ -558,6 +605,9 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         bond_laws: vec![ice_bond, consolidated_bond, rubble_bond],
         anchors,
         mesh,
+        leg_of_vertex,
+        motion,
+        panels,
         structure_reference: s.structure.position,
         contact,
         water: WaterLaw {

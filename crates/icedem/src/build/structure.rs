@@ -159,19 +159,31 @@ pub fn revolve(profile: &[(f64, f64)], segments: u32, center: DVec3) -> Result<T
 /// waterline diameter, an angle outside (0, 90°), a cone too short to reach the waterline, or
 /// a cone whose reference point lies above the waterline.
 pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
-    if s.legs.len() <= 1 {
-        let offset = s.legs.first().copied().unwrap_or(DVec3::ZERO);
-        return leg_mesh(s, s.position + offset);
+    structure_mesh_with_legs(s).map(|(mesh, _)| mesh)
+}
+
+/// The structure's mesh and the leg (index into `s.legs`) of each of its vertices. Several
+/// legs make one mesh holding every leg's surface, vertex indices offset per leg.
+pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), MeshError> {
+    let offsets: Vec<DVec3> = if s.legs.is_empty() {
+        vec![DVec3::ZERO]
+    } else {
+        s.legs.clone()
+    };
+    if offsets.len() == 1 {
+        let mesh = leg_mesh(s, s.position + offsets[0])?;
+        let legs = vec![0; mesh.vertices.len()];
+        return Ok((mesh, legs));
     }
-    // Several legs: one mesh holding every leg's surface (vertex indices offset per leg).
-    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
-    for offset in &s.legs {
+    let (mut vertices, mut triangles, mut legs) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, offset) in offsets.iter().enumerate() {
         let leg = leg_mesh(s, s.position + *offset)?;
         let base = vertices.len() as u32;
         vertices.extend_from_slice(&leg.vertices);
+        legs.extend(std::iter::repeat_n(k as u32, leg.vertices.len()));
         triangles.extend(leg.triangles.iter().map(|t| t.map(|v| v + base)));
     }
-    TriMesh::new(vertices, triangles)
+    Ok((TriMesh::new(vertices, triangles)?, legs))
 }
 
 /// The mesh of one leg standing on `p` [m].
@@ -207,7 +219,12 @@ fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
             // Profile z values are absolute elevations, so the axis point sits at z = 0.
             revolve(&profile, s.segments, DVec3::new(p.x, p.y, 0.0))
         }
-        Shape::Mesh { path, scale, rotation, translation } => {
+        Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => {
             // The file's coordinates are placed by scale, rotation and translation, then
             // moved to the leg's position.
             let imported = super::mesh_io::load_shape(path, *scale, *rotation, *translation + p)

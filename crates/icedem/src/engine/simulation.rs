@@ -17,11 +17,13 @@
 
 use super::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
 use super::neighbors::pairs_within;
+use super::panels::PanelLayout;
 use crate::build::mesh::TriMesh;
-use crate::build::{Anchor, ContactLaw, Model};
+use crate::build::{Anchor, ContactLaw, Model, StructureMotion};
 use crate::physics::bond::{update_bond, BondConst, BondLaw, BondState, FailureMode};
 use crate::physics::contact::{contact_force, sphere_contact, Body, PairLoad};
 use crate::physics::integrate::advance;
+use crate::physics::structure_dynamics::StructureState;
 use crate::physics::water::{Floater, WaterLaw};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -203,6 +205,19 @@ pub struct Simulation {
     skin: f64,
 
     // Structure.
+    motion: StructureMotion,
+    /// Structure displacement from its built position [m].
+    pub structure_displacement: DVec3,
+    /// Structure velocity [m/s].
+    pub structure_velocity: DVec3,
+    /// Structure state (displacement, velocity, acceleration) for the springs model.
+    pub structure_state: StructureState,
+    panels: Option<PanelLayout>,
+    /// Force on each panel in the last step [N].
+    pub panel_forces: Vec<DVec3>,
+    /// Force on the structure outside every panel in the last step [N].
+    pub uncovered_force: DVec3,
+    leg_of_vertex: Vec<u32>,
     mesh: TriMesh,
     grid: MeshGrid,
     structure_reference: DVec3,
@@ -311,6 +326,17 @@ impl Simulation {
             reference: p.iter().map(|q| q.position).collect(),
             rebuild: true,
             skin: model.skin,
+            motion: model.motion.clone(),
+            structure_displacement: DVec3::ZERO,
+            structure_velocity: match &model.motion {
+                StructureMotion::Towed(v) => *v,
+                _ => DVec3::ZERO,
+            },
+            structure_state: StructureState::default(),
+            panel_forces: vec![DVec3::ZERO; model.panels.as_ref().map_or(0, |p| p.count())],
+            panels: model.panels.clone(),
+            uncovered_force: DVec3::ZERO,
+            leg_of_vertex: model.leg_of_vertex.clone(),
             mesh: model.mesh.clone(),
             grid,
             structure_reference: model.structure_reference,
@@ -448,6 +474,30 @@ impl Simulation {
         self.stage_times.bonds += t3 - t2;
         self.stage_times.integrate += t4 - t3;
         probe
+    }
+
+    /// The leg a mesh feature (face, edge or vertex id) belongs to.
+    fn leg_of_feature(&self, feature: u32) -> u32 {
+        let (t, e) = (
+            self.mesh.triangles.len() as u32,
+            self.mesh.edges.len() as u32,
+        );
+        let vertex = if feature < t {
+            self.mesh.triangles[feature as usize][0]
+        } else if feature < t + e {
+            self.mesh.edges[(feature - t) as usize][0]
+        } else {
+            feature - t - e
+        };
+        self.leg_of_vertex
+            .get(vertex as usize)
+            .copied()
+            .unwrap_or(0)
+    }
+
+    /// The panel layout, if the structure has panels.
+    pub fn panels(&self) -> Option<&PanelLayout> {
+        self.panels.as_ref()
     }
 
     fn body(&self, i: usize) -> Body {
@@ -599,7 +649,16 @@ impl Simulation {
             moment: DVec3,
             contacts: u32,
             max_move2: f64,
+            /// Force on each panel [N] (empty without panels).
+            panels: Vec<DVec3>,
+            /// Force on the structure outside every panel [N].
+            uncovered: DVec3,
         }
+        // The structure's displacement and velocity over this step; contacts are found in the
+        // mesh's own frame (the mesh only translates).
+        let (u_s, v_s) = (self.structure_displacement, self.structure_velocity);
+        let reference = self.structure_reference + u_s;
+        let n_panels = self.panels.as_ref().map_or(0, |p| p.count());
         let sums: Vec<ChunkSum> = position
             .par_chunks_mut(CHUNK)
             .zip(velocity.par_chunks_mut(CHUNK))
@@ -610,6 +669,8 @@ impl Simulation {
             .enumerate()
             .map(|(c, (((((x, v), vh), w), wh), hist))| {
                 let mut sum = ChunkSum {
+                    panels: vec![DVec3::ZERO; n_panels],
+                    uncovered: DVec3::ZERO,
                     force: DVec3::ZERO,
                     moment: DVec3::ZERO,
                     contacts: 0,
@@ -637,7 +698,7 @@ impl Simulation {
                     t += wl.torque;
 
                     // Structure contacts, each with its tangential history kept by feature.
-                    sphere_mesh_contacts(&this.mesh, &this.grid, x[k], r, &mut found);
+                    sphere_mesh_contacts(&this.mesh, &this.grid, x[k] - u_s, r, &mut found);
                     if !found.is_empty() || !hist[k].is_empty() {
                         let params = this.contact.wall(r, m);
                         let mut next = Vec::with_capacity(found.len());
@@ -646,8 +707,9 @@ impl Simulation {
                                 .iter()
                                 .find(|h| h.0 == mc.feature)
                                 .map_or(DVec3::ZERO, |h| h.1);
-                            let arm = mc.point - x[k];
-                            let v_rel = v[k] + w[k].cross(arm);
+                            let point = mc.point + u_s;
+                            let arm = point - x[k];
+                            let v_rel = v[k] + w[k].cross(arm) - v_s;
                             let fc = contact_force(
                                 &params,
                                 -mc.normal,
@@ -659,8 +721,19 @@ impl Simulation {
                             f += fc;
                             t += arm.cross(fc);
                             sum.force -= fc;
-                            sum.moment += (mc.point - this.structure_reference).cross(-fc);
+                            sum.moment += (point - reference).cross(-fc);
                             sum.contacts += 1;
+                            // Credit the contact to the panel holding its contact point.
+                            match &this.panels {
+                                Some(layout) => {
+                                    let leg = this.leg_of_feature(mc.feature);
+                                    match layout.panel_of(leg, mc.point) {
+                                        Some(p) => sum.panels[p as usize] -= fc,
+                                        None => sum.uncovered -= fc,
+                                    }
+                                }
+                                None => sum.uncovered -= fc,
+                            }
                             next.push((mc.feature, spring));
                         }
                         hist[k] = next;
@@ -726,11 +799,32 @@ impl Simulation {
             ..StepProbe::default()
         };
         let mut max_move2 = 0.0f64;
+        self.panel_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
+        self.uncovered_force = DVec3::ZERO;
         for s in &sums {
             probe.force += s.force;
             probe.moment += s.moment;
             probe.structure_contacts += s.contacts;
             max_move2 = max_move2.max(s.max_move2);
+            for (total, f) in self.panel_forces.iter_mut().zip(&s.panels) {
+                *total += *f;
+            }
+            self.uncovered_force += s.uncovered;
+        }
+        // The structure answers the ice load of this step.
+        match &self.motion {
+            StructureMotion::Fixed => {}
+            StructureMotion::Springs(osc) => {
+                osc.step(&mut self.structure_state, probe.force, dt);
+                self.structure_displacement = self.structure_state.displacement;
+                self.structure_velocity = self.structure_state.velocity;
+            }
+            StructureMotion::Towed(v) => {
+                self.structure_displacement += *v * dt;
+                self.structure_velocity = *v;
+                self.structure_state.displacement = self.structure_displacement;
+                self.structure_state.velocity = *v;
+            }
         }
         if max_move2 > 0.25 * self.skin * self.skin {
             self.rebuild = true;

@@ -262,11 +262,22 @@ fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
     let path = dir.join("structure.csv");
     let table = read_input(&path)?;
     let t = column(&table, "time_s", &path)?;
-    let colors = [RGBColor(220, 30, 30), RGBColor(30, 60, 220), RGBColor(20, 150, 40)];
-    let curves = |names: [&'static str; 3], labels: [&'static str; 3], scale: f64| -> Result<Vec<Curve>, OutputError> {
+    let colors = [
+        RGBColor(220, 30, 30),
+        RGBColor(30, 60, 220),
+        RGBColor(20, 150, 40),
+    ];
+    let curves = |names: [&'static str; 3],
+                  labels: [&'static str; 3],
+                  scale: f64|
+     -> Result<Vec<Curve>, OutputError> {
         let mut out = Vec::new();
         for k in 0..3 {
-            out.push(Curve { label: labels[k], color: colors[k], points: series(&t, &column(&table, names[k], &path)?, scale) });
+            out.push(Curve {
+                label: labels[k],
+                color: colors[k],
+                points: series(&t, &column(&table, names[k], &path)?, scale),
+            });
         }
         Ok(out)
     };
@@ -296,7 +307,10 @@ fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
 /// A missing, empty, truncated or malformed input, or one without data rows or a needed
 /// column, is an error naming that file; nothing is plotted then.
 pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    let mut figs: Vec<(Figure, &str)> = figures(dir)?.into_iter().zip(["ice_force.png", "broken_bonds.png"]).collect();
+    let mut figs: Vec<(Figure, &str)> = figures(dir)?
+        .into_iter()
+        .zip(["ice_force.png", "broken_bonds.png"])
+        .collect();
     // A compliant or towed structure also has its motion plotted.
     if dir.join("structure.csv").is_file() {
         let [d, a] = structure_figures(dir)?;
