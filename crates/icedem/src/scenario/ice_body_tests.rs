@@ -2,7 +2,7 @@
 // default filled in, every broken rule of theirs is reported at once at its line with its key
 // path, and their resolved TOML reads back to the same scenario.
 
-use super::templates::{find, TEMPLATES};
+use super::templates::{find, parse_template, TEMPLATES};
 use super::*;
 
 fn template(name: &str) -> &'static str {
@@ -38,7 +38,7 @@ fn errors(src: &str) -> Vec<Diagnostic> {
 }
 
 fn ok(src: &str) -> Scenario {
-    parse(src, "t.toml").unwrap_or_else(|e| panic!("{e}\n{src}"))
+    parse_template(src, "t.toml").unwrap_or_else(|e| panic!("{e}\n{src}"))
 }
 
 /// The diagnostic at `key`, or a panic listing them all.

@@ -26,16 +26,31 @@ use std::path::Path;
 use diagnostics::Locator;
 
 /// Reads and validates the scenario file at `path`.
+///
+/// A relative mesh file (`structure.file`) is taken from the scenario file's folder, made
+/// absolute, so the model (and its resolved TOML) names it wherever the program runs.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let source = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    parse(&source, &path.display().to_string())
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let dir = std::env::current_dir().map_or_else(|_| dir.to_path_buf(), |cwd| cwd.join(dir));
+    parse_in(&source, &path.display().to_string(), &dir)
 }
 
-/// Parses and validates scenario text; `file_name` is used in the diagnostics.
+/// Parses and validates scenario text; `file_name` is used in the diagnostics. A relative
+/// mesh file (`structure.file`) is taken from the current folder and kept as written.
 pub fn parse(source: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
+    parse_in(source, file_name, Path::new(""))
+}
+
+/// [`parse`], taking a relative mesh file from `base`.
+pub(crate) fn parse_in(
+    source: &str,
+    file_name: &str,
+    base: &Path,
+) -> Result<Scenario, ScenarioError> {
     let mut loc = Locator::new(file_name, source);
 
     // Stage 1: TOML syntax, every recoverable error.
@@ -73,7 +88,7 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
         toml::Value::Table(table).try_into::<raw::RawScenario>()
     });
     match raw {
-        Ok(raw) => match validate::validate(&raw, &loc) {
+        Ok(raw) => match validate::validate(&raw, &loc, base) {
             Ok(s) if diags.is_empty() => return Ok(s),
             Ok(_) => {}
             Err(more) => diags.extend(more),
@@ -115,5 +130,7 @@ fn remove(table: &mut toml::Table, path: &[String]) {
 
 #[cfg(test)]
 mod ice_body_tests;
+#[cfg(test)]
+mod structure_tests;
 #[cfg(test)]
 mod tests;

@@ -294,7 +294,8 @@ pub enum ConeDirection {
     UpwardDownward,
 }
 
-/// The structure, fixed in place. `kind` selects the shape.
+/// The structure: one shape repeated on each leg, fixed, on springs or towed. `kind` selects
+/// the shape; `legs`, `[structure.dynamics]` and `[structure.panels]` apply to every kind.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RawStructure {
@@ -314,6 +315,17 @@ pub enum RawStructure {
         /// must lie in 0..=2.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         friction: Option<f64>,
+        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
+        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
+        /// diameter are an error (not checked for meshes).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        legs: Option<Vec<[f64; 2]>>,
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        panels: Option<RawPanels>,
     },
     /// An ice-breaking cone on a cylindrical shaft.
     Cone {
@@ -349,7 +361,100 @@ pub enum RawStructure {
         /// must lie in 0..=2.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         friction: Option<f64>,
+        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
+        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
+        /// diameter are an error (not checked for meshes).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        legs: Option<Vec<[f64; 2]>>,
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        panels: Option<RawPanels>,
     },
+    /// A triangle mesh read from a file: STL (ASCII or binary), Wavefront OBJ, or the plain-text
+    /// node/triangle format (SPEC §5.3). The file's coordinates are scaled, then rotated, then
+    /// translated, and placed relative to `position` (and each leg's offset).
+    Mesh {
+        /// Reference point [x, y, z] [m]: the mesh's own coordinates are placed relative to it
+        /// (the file's origin lands here). Loads' moments are taken about it.
+        position: [f64; 3],
+        /// Path of the mesh file [-], relative to the scenario file's folder (or absolute). Its
+        /// extension must be .stl, .obj, .txt, .mesh or .dat (any case): .stl is STL, .obj is
+        /// Wavefront OBJ, the others the plain-text format. The file must exist; it is read
+        /// when the model is built.
+        file: String,
+        /// Uniform scale factor applied to the file's coordinates [-]. Default 1; must be > 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scale: Option<f64>,
+        /// Rotations of the scaled mesh about x, then y, then z (right-handed, about the
+        /// file's origin), [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
+        /// Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        translation: Option<[f64; 3]>,
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
+        /// must lie in 0..=2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<f64>,
+        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
+        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
+        /// diameter are an error (not checked for meshes).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        legs: Option<Vec<[f64; 2]>>,
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        panels: Option<RawPanels>,
+    },
+}
+
+/// How the structure moves (SPEC §1.2). Give EITHER `mass` with `stiffness` (and optionally
+/// `damping`): a rigid body on springs with three translational degrees of freedom,
+/// M·ẍ + C·ẋ + K·x = F_ice in each direction, a direction of zero stiffness held fixed; OR
+/// `velocity`: towed at a constant velocity. Not both.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawDynamics {
+    /// Structure mass M [kg]. With `stiffness`; must be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Spring stiffness, [kx, ky, kz] [N/m]. With `mass`; each ≥ 0 and at least one > 0 (a
+    /// direction of zero stiffness stays fixed). Natural frequency fn = √(k/M)/2π.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness: Option<[f64; 3]>,
+    /// Viscous damping, [cx, cy, cz] [N·s/m]. Only with `mass` and `stiffness`; default
+    /// [0, 0, 0], each ≥ 0. The damping ratio is ζ = c/(2·√(k·M)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<[f64; 3]>,
+    /// Prescribed constant velocity of a towed structure, [vx, vy, vz] [m/s]. Not with
+    /// `mass`, `stiffness` or `damping`; finite.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+}
+
+/// Local-force panels (SPEC §1.2) on each leg: `rows` rows of height `row_height` stacked up
+/// from `bottom`, each row divided around the leg's vertical axis into round(360/angle_deg)
+/// columns of central angle angle_deg, column 0 starting at +x and counting counter-clockwise
+/// seen from above. Every contact force on the structure is credited to the panel holding its
+/// contact point; pressure = panel normal force / panel area.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawPanels {
+    /// Height of one row of panels [m]. Must be > 0.
+    pub row_height: f64,
+    /// Number of rows [-]. Must lie in 1..=200.
+    pub rows: u32,
+    /// Elevation of the bottom of the lowest row [m]; finite.
+    pub bottom: f64,
+    /// Central angle of one panel [deg]. Must lie in 1..=360, and 360/angle_deg must be within
+    /// 0.01 of an integer: the number of columns is round(360/angle_deg).
+    pub angle_deg: f64,
 }
 
 /// Element (micro) parameters (SPEC §1.3).

@@ -143,16 +143,36 @@ fn type_text(schema: &Value) -> String {
     };
     match ty.as_str() {
         "array" => {
-            let n = s.get("minItems").and_then(Value::as_u64).unwrap_or(0);
+            let min = s.get("minItems").and_then(Value::as_u64);
+            let max = s.get("maxItems").and_then(Value::as_u64);
             let item = s.get("items").map(type_text).unwrap_or_default();
-            format!("array of {n} {item}s")
+            // "number" → "numbers", "array of 2 numbers" → "arrays of 2 numbers".
+            let items = match item.strip_prefix("array of ") {
+                Some(rest) => format!("arrays of {rest}"),
+                None => format!("{item}s"),
+            };
+            match (min, max) {
+                (Some(n), Some(m)) if n == m => format!("array of {n} {items}"),
+                _ => format!("array of {items}"),
+            }
         }
         "object" => "table".to_string(),
         other => other.to_string(),
     }
 }
 
-fn section(out: &mut String, header: &str, schema: &Value, path: &str) {
+/// Writes the section `header` and its subtables, once each: a subtable every structure kind
+/// shares (`[structure.dynamics]`) is listed under the first kind only.
+fn section(
+    out: &mut String,
+    header: &str,
+    schema: &Value,
+    path: &str,
+    seen: &mut std::collections::HashSet<String>,
+) {
+    if !seen.insert(header.to_string()) {
+        return;
+    }
     let s = resolve(schema);
     let _ = writeln!(out, "## `{header}`\n");
     let doc = description(s);
@@ -220,10 +240,10 @@ fn section(out: &mut String, header: &str, schema: &Value, path: &str) {
             let doc = description(sub);
             let _ = writeln!(out, "## `[{p}]`\n\n{doc}\n");
             for (tag, b) in branches {
-                section(out, &format!("[{p}] kind = \"{tag}\""), b, &p);
+                section(out, &format!("[{p}] kind = \"{tag}\""), b, &p, seen);
             }
         } else {
-            section(out, &format!("[{p}]"), v, &p);
+            section(out, &format!("[{p}]"), v, &p, seen);
         }
     }
 }
@@ -246,7 +266,13 @@ pub fn key_reference() -> String {
          surface is z = 0. `icedem new` writes a commented template; `icedem check` validates \
          a file and reports every error with its line, column, key, value, rule and unit.\n\n",
     );
-    section(&mut out, "top level", schema_value(), "");
+    section(
+        &mut out,
+        "top level",
+        schema_value(),
+        "",
+        &mut std::collections::HashSet::new(),
+    );
     out
 }
 

@@ -43,21 +43,37 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
     };
     let st = &s.structure;
     let position = st.position.to_array();
-    let structure = match st.shape {
-        // Interim: the raw format has no mesh keys yet, so no validated scenario holds one.
-        Shape::Mesh { .. } => RawStructure::Cylinder {
+    let legs = Some(st.legs.iter().map(|l| [l.x, l.y]).collect());
+    let dynamics = raw_dynamics(&st.dynamics);
+    let panels = st.panels.as_ref().map(raw_panels);
+    let structure = match &st.shape {
+        Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => RawStructure::Mesh {
             position,
-            radius: 0.0,
-            height: 0.0,
-            segments: None,
-            friction: None,
+            // As the model holds it: written by `parse`, or from the scenario's folder by
+            // `load` (the model keeps no other form).
+            file: path.to_string_lossy().into_owned(),
+            scale: Some(*scale),
+            rotation_deg: Some(rotation.to_array().map(degrees_exact)),
+            translation: Some(translation.to_array()),
+            friction: Some(st.friction),
+            legs,
+            dynamics,
+            panels,
         },
         Shape::Cylinder { radius, height } => RawStructure::Cylinder {
             position,
-            radius,
-            height,
+            radius: *radius,
+            height: *height,
             segments: Some(st.segments),
             friction: Some(st.friction),
+            legs,
+            dynamics,
+            panels,
         },
         Shape::Cone {
             direction,
@@ -68,14 +84,17 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             shaft_height,
         } => RawStructure::Cone {
             position,
-            direction,
-            waterline_diameter,
-            angle_deg: degrees_exact(angle),
-            cone_height,
-            shaft_diameter,
-            shaft_height: Some(shaft_height),
+            direction: *direction,
+            waterline_diameter: *waterline_diameter,
+            angle_deg: degrees_exact(*angle),
+            cone_height: *cone_height,
+            shaft_diameter: *shaft_diameter,
+            shaft_height: Some(*shaft_height),
             segments: Some(st.segments),
             friction: Some(st.friction),
+            legs,
+            dynamics,
+            panels,
         },
     };
     let e = &s.element;
@@ -125,6 +144,38 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             skin: Some(r.skin),
             seed: Some(r.seed),
         },
+    }
+}
+
+/// The dynamics table; a fixed structure writes none.
+fn raw_dynamics(d: &Dynamics) -> Option<RawDynamics> {
+    match d {
+        Dynamics::Fixed => None,
+        Dynamics::Springs {
+            mass,
+            stiffness,
+            damping,
+        } => Some(RawDynamics {
+            mass: Some(*mass),
+            stiffness: Some(stiffness.to_array()),
+            damping: Some(damping.to_array()),
+            velocity: None,
+        }),
+        Dynamics::Towed { velocity } => Some(RawDynamics {
+            mass: None,
+            stiffness: None,
+            damping: None,
+            velocity: Some(velocity.to_array()),
+        }),
+    }
+}
+
+fn raw_panels(p: &Panels) -> RawPanels {
+    RawPanels {
+        row_height: p.row_height,
+        rows: p.rows,
+        bottom: p.bottom,
+        angle_deg: degrees_exact(p.angle),
     }
 }
 

@@ -2,7 +2,7 @@
 // once, each located at file:line:column with key path, value as written, rule and unit;
 // nothing a file contains panics.
 
-use super::templates::{find, TEMPLATES};
+use super::templates::{find, parse_template, TEMPLATES};
 use super::*;
 
 fn cone() -> &'static str {
@@ -26,7 +26,7 @@ fn errors(src: &str) -> Vec<Diagnostic> {
 
 #[test]
 fn templates_parse_with_expected_values() {
-    assert_eq!(TEMPLATES.len(), 7);
+    assert_eq!(TEMPLATES.len(), 11);
     let names: Vec<&str> = TEMPLATES.iter().map(|t| t.name).collect();
     for n in [
         "level-cone",
@@ -36,11 +36,15 @@ fn templates_parse_with_expected_values() {
         "floes-rectangle",
         "ridge",
         "floes-waves",
+        "jacket",
+        "mesh",
+        "monopile-vibration",
+        "towed-cone",
     ] {
         assert!(find(n).is_some() && names.contains(&n), "{n}");
     }
     for t in TEMPLATES {
-        parse(t.source, t.name).unwrap_or_else(|e| panic!("{}: {e}", t.name));
+        parse_template(t.source, t.name).unwrap_or_else(|e| panic!("{}: {e}", t.name));
     }
     let s = parse(cone(), "level-cone.toml").unwrap();
     // β for S = 5 ‰, T = −10 °C by hand: 0.4925263 (SPEC §2.2 says 0.493).
@@ -284,19 +288,24 @@ fn resolved_toml_round_trips() {
         .map(|t| t.source)
         .chain([strengths.as_str(), minimal])
     {
-        let s = parse(t, "a.toml").unwrap_or_else(|e| panic!("{e}"));
+        let s = parse_template(t, "a.toml").unwrap_or_else(|e| panic!("{e}"));
         let text = resolved_toml(&s);
         let back = parse(&text, "resolved.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
         assert_eq!(s, back, "{text}");
-        // Every default is written out.
+        // Every default is written out (a mesh has no facet count of ours).
+        let mesh = matches!(s.structure.shape, Shape::Mesh { .. });
         for k in [
             "bond_damping_ratio",
             "structure_friction",
             "skin",
             "gravity",
             "segments",
+            "legs",
         ] {
-            assert!(text.contains(k), "{k} missing from\n{text}");
+            assert!(
+                text.contains(k) || (mesh && k == "segments"),
+                "{k} missing from\n{text}"
+            );
         }
         if s.ice.level.is_some() {
             assert!(text.contains("kb_kn"), "kb_kn missing from\n{text}");
@@ -347,7 +356,7 @@ fn garbage_and_truncations_never_panic() {
                 }
             }
             if let Ok(s) = String::from_utf8(bytes) {
-                if let Ok(sc) = parse(&s, "m.toml") {
+                if let Ok(sc) = parse_template(&s, "m.toml") {
                     let _ = resolved_toml(&sc);
                 }
             }

@@ -3,6 +3,7 @@
 //! properties, and collects every violation (not only the first) as a located diagnostic.
 
 use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
@@ -134,7 +135,14 @@ fn fmt_derived(x: f64) -> String {
 
 /// Validates `raw`, locating problems with `loc`. The errors may be empty when the only
 /// problems are values the structural stage already reported and dropped.
-pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario, Vec<Diagnostic>> {
+///
+/// A relative mesh `file` is taken from `base` (the scenario file's folder, or empty for the
+/// current folder).
+pub(crate) fn validate(
+    raw: &RawScenario,
+    loc: &Locator<'_>,
+    base: &Path,
+) -> Result<Scenario, Vec<Diagnostic>> {
     let mut c = Checker {
         loc,
         diags: Vec::new(),
@@ -152,7 +160,7 @@ pub(crate) fn validate(raw: &RawScenario, loc: &Locator<'_>) -> Result<Scenario,
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
     let water = water(&mut c, &raw.water.clone().unwrap_or_default());
     let ice = ice_section(&mut c, &raw.ice, water.as_ref().map(|w| w.density));
-    let structure = structure(&mut c, &raw.structure, element.as_ref().map(|e| e.1));
+    let structure = structure(&mut c, &raw.structure, element.as_ref().map(|e| e.1), base);
     let run = run(&mut c, &raw.run);
 
     // Bond strengths are reduced by β of the ice (SPEC 13).
@@ -1202,27 +1210,55 @@ fn segments(c: &mut Checker<'_, '_>, s: Option<u32>) -> u32 {
     n
 }
 
+/// Most legs a structure may have [-].
+pub const MAX_LEGS: usize = 64;
+
+/// Extensions a mesh file may have (compared without regard to case).
+pub const MESH_EXTENSIONS: [&str; 5] = ["stl", "obj", "txt", "mesh", "dat"];
+
+/// Largest distance of 360/angle_deg from an integer that panels accept [-].
+const PANEL_COLUMN_TOLERANCE: f64 = 0.01;
+
 fn structure(
     c: &mut Checker<'_, '_>,
     s: &RawStructure,
     default_friction: Option<f64>,
+    base: &Path,
 ) -> Option<Structure> {
-    let (position, segs, friction) = match s {
+    let (position, segs, friction, legs, dyn_raw, panels_raw) = match s {
         RawStructure::Cylinder {
             position,
-            segments: n,
+            segments,
             friction,
+            legs,
+            dynamics,
+            panels,
             ..
         }
         | RawStructure::Cone {
             position,
-            segments: n,
+            segments,
             friction,
+            legs,
+            dynamics,
+            panels,
             ..
-        } => (position, n, friction),
+        } => (position, Some(segments), friction, legs, dynamics, panels),
+        RawStructure::Mesh {
+            position,
+            friction,
+            legs,
+            dynamics,
+            panels,
+            ..
+        } => (position, None, friction, legs, dynamics, panels),
     };
     let position = c.vec3("structure.position", *position);
-    let segments = segments(c, *segs);
+    // A mesh has no facets of ours to count; the field keeps its default.
+    let segments = match segs {
+        Some(n) => segments(c, *n),
+        None => DEFAULT_SEGMENTS,
+    };
     let friction = match friction {
         Some(f) => c.finite("structure.friction", *f),
         None => {
@@ -1290,16 +1326,327 @@ fn structure(
                 shaft_height: hs,
             }
         }
+        RawStructure::Mesh {
+            file,
+            scale,
+            rotation_deg,
+            translation,
+            ..
+        } => {
+            let path = mesh_file(c, file, base);
+            let scale = c.or_default("structure.scale", *scale, 1.0);
+            c.positive("structure.scale", scale);
+            if rotation_deg.is_none() {
+                c.defaults
+                    .insert("structure.rotation_deg".into(), "[0, 0, 0]".into());
+            }
+            let rotation = c.vec3("structure.rotation_deg", rotation_deg.unwrap_or([0.0; 3]));
+            if translation.is_none() {
+                c.defaults
+                    .insert("structure.translation".into(), "[0, 0, 0]".into());
+            }
+            let translation = c.vec3("structure.translation", translation.unwrap_or([0.0; 3]));
+            Shape::Mesh {
+                path,
+                scale,
+                rotation: DVec3::new(
+                    rotation.x.to_radians(),
+                    rotation.y.to_radians(),
+                    rotation.z.to_radians(),
+                ),
+                translation,
+            }
+        }
     };
+    let widest = widest_diameter(c, &shape);
+    let legs = legs_of(c, legs.as_deref(), widest);
+    let dynamics = dynamics(c, dyn_raw.as_ref());
+    let panels = panels_raw.as_ref().map(|p| panels(c, p));
     Some(Structure {
         position,
         shape,
         segments,
         friction,
-        legs: vec![DVec3::ZERO],
-        dynamics: Dynamics::Fixed,
-        panels: None,
+        legs,
+        dynamics: dynamics?,
+        panels,
     })
+}
+
+/// The mesh file `file` (as written) taken from `base`; an error unless its extension is
+/// one we read and the file exists. The file itself is read when the model is built.
+fn mesh_file(c: &mut Checker<'_, '_>, file: &str, base: &Path) -> PathBuf {
+    let key = "structure.file";
+    let path = base.join(file);
+    let ext = Path::new(file)
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let known = ext.as_deref().is_some_and(|e| MESH_EXTENSIONS.contains(&e));
+    if !known {
+        let found = match &ext {
+            Some(e) => format!("found .{e}"),
+            None => "found none".to_string(),
+        };
+        c.err(
+            key,
+            format!(
+                "must end in .stl, .obj, .txt, .mesh or .dat ({found}): the extension selects the \
+                 mesh format (STL; Wavefront OBJ; the plain-text node/triangle format)"
+            ),
+        );
+        return path;
+    }
+    let from = if base.as_os_str().is_empty() {
+        "the current folder".to_string()
+    } else {
+        format!("the scenario file's folder {}", base.display())
+    };
+    match std::fs::metadata(&path) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => c.err(
+            key,
+            format!("must name a file: {} is a folder", path.display()),
+        ),
+        Err(e) => c.err(
+            key,
+            format!(
+                "names no readable file: {} ({e}; a relative path is taken from {from})",
+                path.display()
+            ),
+        ),
+    }
+    path
+}
+
+/// Widest diameter of one leg [m], when its dimensions passed their rules and it is built by
+/// us (not a mesh).
+fn widest_diameter(c: &Checker<'_, '_>, shape: &Shape) -> Option<f64> {
+    match *shape {
+        Shape::Cylinder { radius, .. } => c.ok(&["structure.radius"]).then_some(2.0 * radius),
+        Shape::Cone {
+            direction,
+            waterline_diameter: dw,
+            angle,
+            cone_height: hc,
+            shaft_diameter: ds,
+            ..
+        } => {
+            let keys = [
+                "structure.waterline_diameter",
+                "structure.angle_deg",
+                "structure.cone_height",
+                "structure.shaft_diameter",
+            ];
+            if !c.ok(&keys) {
+                return None;
+            }
+            match direction {
+                ConeDirection::UpwardDownward => Some(dw),
+                // A single cone passes the waterline at dw, narrows to ds over the reach
+                // (dw − ds)/2·tan α, and widens the other way for the rest of its height.
+                ConeDirection::Upward | ConeDirection::Downward => {
+                    let reach = 0.5 * (dw - ds) * angle.tan();
+                    Some(dw + 2.0 * (hc - reach).max(0.0) / angle.tan())
+                }
+            }
+        }
+        Shape::Mesh { .. } => None,
+    }
+}
+
+/// The legs' offsets [dx, dy, 0] [m]: one at the origin by default, at most [`MAX_LEGS`],
+/// finite, and (when `widest` is known) no two centres closer than the widest diameter.
+fn legs_of(c: &mut Checker<'_, '_>, legs: Option<&[[f64; 2]]>, widest: Option<f64>) -> Vec<DVec3> {
+    let key = "structure.legs";
+    let Some(legs) = legs else {
+        c.defaults.insert(key.into(), "[[0, 0]]".into());
+        return vec![DVec3::ZERO];
+    };
+    if legs.is_empty() {
+        c.err(key, "must hold at least one leg, [[dx, dy], …]");
+    } else if legs.len() > MAX_LEGS {
+        c.err(
+            key,
+            format!("must hold at most {MAX_LEGS} legs (found {})", legs.len()),
+        );
+    }
+    let mut finite = Vec::with_capacity(legs.len());
+    for (i, [dx, dy]) in legs.iter().enumerate() {
+        let x = c.finite(&format!("{key}[{i}][0]"), *dx);
+        let y = c.finite(&format!("{key}[{i}][1]"), *dy);
+        finite.push(x.is_finite() && y.is_finite());
+    }
+    if let (Some(w), true) = (widest, legs.len() <= MAX_LEGS) {
+        for j in 1..legs.len() {
+            let too_close = (0..j).find(|&i| {
+                finite[i] && finite[j] && {
+                    let [xi, yi] = legs[i];
+                    let [xj, yj] = legs[j];
+                    (xj - xi).hypot(yj - yi) < w * (1.0 - 1e-12)
+                }
+            });
+            if let Some(i) = too_close {
+                let [xi, yi] = legs[i];
+                let [xj, yj] = legs[j];
+                c.err(
+                    &format!("{key}[{j}]"),
+                    format!(
+                        "is {} m from structure.legs[{i}] = [{}, {}]: legs {i} and {j} must stand \
+                         at least the structure's widest diameter, {} m, apart (centre to centre)",
+                        fmt_derived((xj - xi).hypot(yj - yi)),
+                        fmt_num(xi),
+                        fmt_num(yi),
+                        fmt_derived(w)
+                    ),
+                );
+            }
+        }
+    }
+    legs.iter()
+        .map(|[dx, dy]| DVec3::new(*dx, *dy, 0.0))
+        .collect()
+}
+
+/// `[structure.dynamics]`: fixed when absent, springs (`mass`, `stiffness`, `damping`) or
+/// towed (`velocity`), not both.
+fn dynamics(c: &mut Checker<'_, '_>, d: Option<&RawDynamics>) -> Option<Dynamics> {
+    let Some(d) = d else {
+        return Some(Dynamics::Fixed);
+    };
+    let p = |k: &str| format!("structure.dynamics.{k}");
+    let springs: Vec<&str> = [
+        ("mass", d.mass.is_some()),
+        ("stiffness", d.stiffness.is_some()),
+        ("damping", d.damping.is_some()),
+    ]
+    .iter()
+    .filter(|(_, given)| *given)
+    .map(|(k, _)| *k)
+    .collect();
+    if let Some(v) = d.velocity {
+        let velocity = c.vec3(&p("velocity"), v);
+        if !springs.is_empty() {
+            let with: Vec<String> = springs.iter().map(|k| p(k)).collect();
+            c.err(
+                &p("velocity"),
+                format!(
+                    "cannot be given with {}: give `mass` and `stiffness` (a structure on \
+                     springs) or `velocity` (a towed structure), not both",
+                    with.join(" and ")
+                ),
+            );
+            return None;
+        }
+        return Some(Dynamics::Towed { velocity });
+    }
+    if springs.is_empty() {
+        // A key the structural stage dropped is reported there already.
+        if !["mass", "stiffness", "damping", "velocity"]
+            .iter()
+            .any(|k| c.in_file(&p(k)))
+        {
+            c.err_bare(
+                "structure.dynamics",
+                "needs `mass` and `stiffness` (a structure on springs) or `velocity` (a towed \
+                 structure); leave the table out for a fixed structure",
+            );
+        }
+        return None;
+    }
+    let mass = match d.mass {
+        Some(m) => {
+            c.finite(&p("mass"), m);
+            Some(c.positive(&p("mass"), m))
+        }
+        None => {
+            if !c.in_file(&p("mass")) {
+                c.err_bare(
+                    &p("mass"),
+                    "is missing: a structure on springs needs `mass` with `stiffness`",
+                );
+            }
+            None
+        }
+    };
+    let stiffness = match d.stiffness {
+        Some(k) => {
+            let k3 = c.vec3(&p("stiffness"), k);
+            let keys: Vec<String> = (0..3).map(|i| format!("{}[{i}]", p("stiffness"))).collect();
+            for (i, key) in keys.iter().enumerate() {
+                c.non_negative(key, k[i]);
+            }
+            let refs: Vec<&str> = keys.iter().map(String::as_str).collect();
+            if c.ok(&refs) && k3.max_element() <= 0.0 {
+                c.err(
+                    &p("stiffness"),
+                    "must have at least one component > 0 (a direction of zero stiffness is held \
+                     fixed); leave out [structure.dynamics] for a fixed structure",
+                );
+            }
+            Some(k3)
+        }
+        None => {
+            if !c.in_file(&p("stiffness")) {
+                c.err_bare(
+                    &p("stiffness"),
+                    "is missing: a structure on springs needs `stiffness` with `mass` (a \
+                     direction of zero stiffness is held fixed)",
+                );
+            }
+            None
+        }
+    };
+    if d.damping.is_none() {
+        c.defaults.insert(p("damping"), "[0, 0, 0]".into());
+    }
+    let raw_damping = d.damping.unwrap_or([0.0; 3]);
+    let damping = c.vec3(&p("damping"), raw_damping);
+    for (i, x) in raw_damping.iter().enumerate() {
+        c.non_negative(&format!("{}[{i}]", p("damping")), *x);
+    }
+    Some(Dynamics::Springs {
+        mass: mass?,
+        stiffness: stiffness?,
+        damping,
+    })
+}
+
+/// `[structure.panels]`: rows of panels, each of a central angle that divides 360°.
+fn panels(c: &mut Checker<'_, '_>, r: &RawPanels) -> Panels {
+    let p = |k: &str| format!("structure.panels.{k}");
+    let row_height = c.finite(&p("row_height"), r.row_height);
+    c.positive(&p("row_height"), row_height);
+    if !(1..=200).contains(&r.rows) {
+        c.err(&p("rows"), "must lie in 1..=200");
+    }
+    let bottom = c.finite(&p("bottom"), r.bottom);
+    let angle = c.finite(&p("angle_deg"), r.angle_deg);
+    c.range(&p("angle_deg"), angle, 1.0, 360.0);
+    if c.ok(&[&p("angle_deg")]) {
+        let n = 360.0 / angle;
+        if (n - n.round()).abs() > PANEL_COLUMN_TOLERANCE {
+            let (lo, hi) = (n.floor().max(1.0), n.ceil());
+            c.err(
+                &p("angle_deg"),
+                format!(
+                    "must divide 360 into a whole number of columns: 360/angle_deg = {} is not \
+                     within {PANEL_COLUMN_TOLERANCE} of an integer (the columns are \
+                     round(360/angle_deg)); {} gives {} columns, {} gives {}",
+                    fmt_derived(n),
+                    fmt_derived(360.0 / hi),
+                    fmt_num(hi),
+                    fmt_derived(360.0 / lo),
+                    fmt_num(lo)
+                ),
+            );
+        }
+    }
+    Panels {
+        row_height,
+        rows: r.rows,
+        bottom,
+        angle: angle.to_radians(),
+    }
 }
 
 /// Cone consistency (see the doc comments of `RawStructure::Cone`): a single cone narrows to
