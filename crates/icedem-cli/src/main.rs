@@ -24,7 +24,7 @@ enum Command {
     /// Write a commented template scenario.
     New {
         /// Template name: level-cone, level-cylinder, floes-polygon, floes-circle,
-        /// floes-rectangle, ridge, floes-waves.
+        /// floes-rectangle, ridge, floes-waves, jacket, mesh, monopile-vibration, towed-cone.
         template: String,
         /// Scenario file to write.
         #[arg(short, long)]
@@ -121,7 +121,9 @@ fn dispatch(command: Command) -> Result<()> {
             if output.exists() && !force {
                 bail!("{} exists; pass --force to overwrite it", output.display());
             }
-            icedem::output::write_atomic(&output, t.source.as_bytes())
+            // A template's relative mesh paths are made absolute so the copy works anywhere.
+            let source = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+            icedem::output::write_atomic(&output, source.as_bytes())
                 .with_context(|| format!("writing {}", output.display()))?;
             println!(
                 "wrote {} ({}): edit it, then `icedem check {}`",

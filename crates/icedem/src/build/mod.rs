@@ -383,7 +383,19 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     let (mut modelled_thickness, mut layers) = (0.0, 0);
 
     if let Some(ice) = &s.ice.level {
-        let lattice = level_ice::lattice(ice, draft_ratio);
+        // The far edges are those away from the structure: the leading edge faces the drift of
+        // the ice relative to the structure (a towed structure moves into ice at rest).
+        let relative = match &s.structure.dynamics {
+            Dynamics::Towed { velocity } => ice.velocity - *velocity,
+            _ => ice.velocity,
+        };
+        let lattice = level_ice::lattice(
+            &LevelIce {
+                velocity: relative,
+                ..ice.clone()
+            },
+            draft_ratio,
+        );
         modelled_thickness = lattice.thickness;
         layers = lattice.layers;
         let mut particles: Vec<ParticleInit> = lattice

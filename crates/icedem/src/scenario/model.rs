@@ -283,7 +283,7 @@ pub struct Panels {
 /// The structure (SPEC §1.2): one shape repeated on each leg.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Structure {
-    /// Reference point: loads' moments are about it, and the first leg stands on it [m].
+    /// Reference point: loads' moments are about it, and the legs stand at offsets from it [m].
     pub position: DVec3,
     /// Shape and dimensions of each leg.
     pub shape: Shape,
