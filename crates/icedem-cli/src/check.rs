@@ -72,7 +72,15 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     print_floes_ridge_wave(s)?;
     println!("structure");
     match &s.structure.shape {
-        Shape::Mesh { path, scale, .. } => println!("  mesh {} (scale {scale})", path.display()),
+        Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => {
+            println!("  mesh {} (scale {scale})", path.display());
+            print_mesh_warnings(path, *scale, *rotation, *translation);
+        }
         Shape::Cylinder { radius, height } => {
             println!("  vertical cylinder R = {radius} m, H = {height} m")
         }
@@ -325,4 +333,19 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Prints the importer's warnings about a mesh file (open surface, inconsistent or inward
+/// winding, normals that disagree with the winding) to standard error.
+pub fn print_mesh_warnings(
+    path: &Path,
+    scale: f64,
+    rotation: glam::DVec3,
+    translation: glam::DVec3,
+) {
+    if let Ok(imported) = icedem::build::mesh_io::load_shape(path, scale, rotation, translation) {
+        for w in &imported.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
 }

@@ -156,6 +156,15 @@ fn dispatch(command: Command) -> Result<()> {
                     bail!("--duration {d} must be > 0 [s]");
                 }
             }
+            if let icedem::scenario::Shape::Mesh {
+                path,
+                scale,
+                rotation,
+                translation,
+            } = &s.structure.shape
+            {
+                check::print_mesh_warnings(path, *scale, *rotation, *translation);
+            }
             let opts = RunOptions { threads, duration };
             let bar = if quiet {
                 ProgressBar::hidden()

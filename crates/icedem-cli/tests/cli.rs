@@ -280,3 +280,45 @@ fn schema_is_json() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v.to_string().contains("particle_diameter"));
 }
+
+#[test]
+fn mesh_files_get_warnings_and_located_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem/meshes/cylinder_r0.6_h5.stl"),
+    )
+    .unwrap();
+    // Drop the first facet (7 lines after `solid`): the surface is open.
+    let lines: Vec<&str> = stl.lines().collect();
+    let open: Vec<&str> = lines[..1].iter().chain(&lines[8..]).copied().collect();
+    std::fs::write(dir.path().join("open.stl"), open.join("\n") + "\n").unwrap();
+    // A misspelt keyword on line 5.
+    let mut broken: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    broken[4] = broken[4].replace("vertex", "vertx");
+    std::fs::write(dir.path().join("broken.stl"), broken.join("\n") + "\n").unwrap();
+    let scenario = |file: &str| {
+        template("mesh")
+            .lines()
+            .map(|l| {
+                if l.trim_start().starts_with("file =") {
+                    format!("file = \"{file}\"")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    std::fs::write(dir.path().join("open.toml"), scenario("open.stl")).unwrap();
+    std::fs::write(dir.path().join("broken.toml"), scenario("broken.stl")).unwrap();
+    let o = icedem(&["check", "open.toml"], dir.path());
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("warning:") && text(&o).contains("open"),
+        "{}",
+        text(&o)
+    );
+    let o = icedem(&["check", "broken.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("broken.stl:5"), "{}", text(&o));
+}
