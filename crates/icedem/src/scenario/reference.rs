@@ -20,17 +20,24 @@ pub fn json_schema() -> String {
     serde_json::to_string_pretty(schema_value()).unwrap_or_default()
 }
 
-/// Follows `$ref` and drops the `null` branch of optional values.
-pub(crate) fn resolve(mut schema: &Value) -> &Value {
-    let root = schema_value();
+/// Follows `$ref` and drops the `null` branch of optional values, in this program's schema.
+pub(crate) fn resolve(schema: &Value) -> &Value {
+    resolve_in(schema_value(), schema)
+}
+
+/// Follows `$ref` (into `root`'s `$defs`) and drops the `null` branch of optional values.
+pub(crate) fn resolve_in<'s>(root: &'s Value, mut schema: &'s Value) -> &'s Value {
     for _ in 0..16 {
         if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
-            if let Some(s) = root
+            match root
                 .get("$defs")
                 .and_then(|d| d.get(r.trim_start_matches("#/$defs/")))
             {
-                schema = s;
-                continue;
+                Some(s) => {
+                    schema = s;
+                    continue;
+                }
+                None => return schema,
             }
         }
         if let Some(any) = schema.get("anyOf").and_then(Value::as_array) {

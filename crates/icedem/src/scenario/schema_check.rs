@@ -123,34 +123,11 @@ pub(crate) fn suggest<'k>(key: &str, known: impl Iterator<Item = &'k str>) -> Op
 
 impl<'l, 'a> Walker<'l, 'a> {
     /// Follows `$ref` and drops the `null` branch of optional values.
-    fn resolve<'s>(&self, mut schema: &'s Value) -> &'s Value
+    fn resolve<'s>(&self, schema: &'s Value) -> &'s Value
     where
         'l: 's,
     {
-        for _ in 0..16 {
-            if let Some(r) = schema.get("$ref").and_then(Value::as_str) {
-                let name = r.trim_start_matches("#/$defs/");
-                match self.root.get("$defs").and_then(|d| d.get(name)) {
-                    Some(s) => {
-                        schema = s;
-                        continue;
-                    }
-                    None => return schema,
-                }
-            }
-            if let Some(any) = schema.get("anyOf").and_then(Value::as_array) {
-                let non_null: Vec<&Value> = any
-                    .iter()
-                    .filter(|b| b.get("type").and_then(Value::as_str) != Some("null"))
-                    .collect();
-                if non_null.len() == 1 && non_null.len() < any.len() {
-                    schema = non_null[0];
-                    continue;
-                }
-            }
-            break;
-        }
-        schema
+        super::reference::resolve_in(self.root, schema)
     }
 
     fn error(&mut self, offset: usize, path: &[String], value: Option<String>, rule: String) {

@@ -15,13 +15,6 @@ use crate::physics::ice_properties as ice;
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
 
-/// Damping ratio ζn [-] that gives restitution e in a head-on impact, SPEC (6).
-pub fn damping_ratio_for_restitution(e: f64) -> f64 {
-    // SPEC (6): ζn = −ln e / √(π² + ln² e)
-    let l = e.ln();
-    -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
-}
-
 struct Checker<'l, 'a> {
     loc: &'l Locator<'a>,
     diags: Vec<Diagnostic>,
@@ -252,7 +245,7 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     // A bad restitution is reported once, not again through the damping derived from it.
     let restitution_ok = c.ok(&[&p("restitution")]);
     let zeta_default = if restitution_ok {
-        damping_ratio_for_restitution(restitution)
+        crate::physics::contact::damping_ratio(restitution)
     } else {
         0.0
     };
