@@ -40,27 +40,10 @@ fn colormap(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// The span of the finite `values`, widened when (nearly) constant; (0, 1) without any.
-///
-/// Kept within ±`f64::MAX / 8`, as in the time-history plots: plotters panics on axes whose
-/// width overflows or underflows.
+/// The span of the finite `values`, widened when (nearly) constant; (0, 1) without any: the
+/// time-history plots' range without padding.
 fn value_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    const LIMIT: f64 = f64::MAX / 8.0;
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
-        return (0.0, 1.0);
-    }
-    let (lo, hi) = (lo.clamp(-LIMIT, LIMIT), hi.clamp(-LIMIT, LIMIT));
-    let span = hi - lo;
-    if span <= 1e-9 * lo.abs().max(hi.abs()) || span < 1e-200 {
-        let pad = (lo.abs() * 0.05).max(1.0);
-        return (lo - pad, hi + pad);
-    }
-    (lo, hi)
+    super::plots::padded_range(values, 0.0)
 }
 
 /// A logarithmic axis range [lo, hi] (both > 0) around the positive `values`, padded by a

@@ -59,7 +59,7 @@ struct Figure {
 ///
 /// The span is kept within ±`f64::MAX / 8` and at least a relative 1e-9 wide: plotters panics
 /// on axes whose width overflows or underflows, and a diverged run can write such values.
-fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
+pub(super) fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64) -> (f64, f64) {
     const LIMIT: f64 = f64::MAX / 8.0;
     let (lo, hi) = values
         .filter(|v| v.is_finite())
