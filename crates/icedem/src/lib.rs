@@ -25,3 +25,4 @@ pub mod output;
 pub mod physics;
 pub mod run;
 pub mod scenario;
+pub mod standards;
