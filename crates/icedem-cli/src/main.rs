@@ -2,6 +2,7 @@
 
 mod bench;
 mod check;
+mod standard;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -71,6 +72,9 @@ enum Command {
         /// Results folder written by `icedem run`.
         dir: PathBuf,
     },
+    /// Closed-form ice loads of the design standards (ISO 19906 crushing, Korzhavin,
+    /// Croasdale 2D, Ralston), every term shown.
+    Standard(standard::StandardArgs),
     /// Print the JSON Schema of the scenario file.
     Schema,
     /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
@@ -214,6 +218,7 @@ fn dispatch(command: Command) -> Result<()> {
             }
             Ok(())
         }
+        Command::Standard(args) => standard::run(&args),
         Command::Schema => {
             println!("{}", scenario::json_schema());
             Ok(())

@@ -322,3 +322,47 @@ fn mesh_files_get_warnings_and_located_errors() {
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("broken.stl:5"), "{}", text(&o));
 }
+
+#[test]
+fn standard_prints_terms_and_totals() {
+    let dir = tempfile::tempdir().unwrap();
+    // ISO 19906 crushing, h = 0.5 m, w = 10 m, C_R = 2.8 MPa: n = −0.5 + 0.5/5 = −0.4,
+    // p_G = 2.8e6·0.5^−0.4·20^−0.16 = 2.2877 MPa, F = p_G·h·w = 11.44 MN.
+    let o = icedem(
+        &[
+            "standard",
+            "iso-crushing",
+            "--h",
+            "0.5",
+            "--w",
+            "10",
+            "--cr",
+            "2.8e6",
+            "--json",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let total = v["total_N"].as_f64().unwrap();
+    assert!((total / 11.438662e6 - 1.0).abs() < 1e-6, "{total}");
+    assert!((v["terms"]["n"].as_f64().unwrap() + 0.4).abs() < 1e-12);
+    let o = icedem(
+        &[
+            "standard",
+            "korzhavin",
+            "--h=-1",
+            "--d",
+            "8",
+            "--sigma-c",
+            "2.5e6",
+            "--m",
+            "0.9",
+            "--k",
+            "0.5",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).contains("--h"), "{}", text(&o));
+}
