@@ -179,6 +179,8 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
 }
 
 #[cfg(test)]
+// Hand-computed values are written with all the digits the computation gave.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

@@ -43,6 +43,8 @@ pub fn iso_crushing(input: &IsoCrushingInput) -> Result<Breakdown, StandardError
 }
 
 #[cfg(test)]
+// Hand-computed values are written with all the digits the computation gave.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

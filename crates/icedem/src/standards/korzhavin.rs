@@ -41,6 +41,8 @@ pub fn korzhavin(input: &KorzhavinInput) -> Result<Breakdown, StandardError> {
 }
 
 #[cfg(test)]
+// Hand-computed values are written with all the digits the computation gave.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

@@ -196,6 +196,8 @@ pub fn elliptic_e(m: f64) -> f64 {
 }
 
 #[cfg(test)]
+// Hand-computed values are written with all the digits the computation gave.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
     use std::f64::consts::FRAC_PI_2;

@@ -116,6 +116,8 @@ pub fn ralston(input: &RalstonInput) -> Result<Breakdown, StandardError> {
 }
 
 #[cfg(test)]
+// Hand-computed values are written with all the digits the computation gave.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 
