@@ -14,7 +14,7 @@ use std::process::ExitCode;
 
 /// Sea ice against offshore structures, by the discrete element method.
 #[derive(Parser)]
-#[command(name = "icedem", version, about, long_about = None)]
+#[command(name = "icedem", version, about = "Sea ice loads on offshore structures by the discrete element method", long_about = None)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
