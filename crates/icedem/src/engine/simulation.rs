@@ -553,6 +553,14 @@ impl Simulation {
             .for_each(|(s, (load, spring))| {
                 let [a, b] = this.pairs[s];
                 let (a, b) = (a as usize, b as usize);
+                // Most candidate pairs are within the skin but not touching: skip the contact
+                // parameters (a logarithm and square roots) for them.
+                let reach = this.radius[a] + this.radius[b];
+                if (this.position[b] - this.position[a]).length_squared() >= reach * reach {
+                    *load = PairLoad::default();
+                    *spring = DVec3::ZERO;
+                    return;
+                }
                 let params = law.pair(
                     this.radius[a],
                     this.radius[b],
