@@ -685,6 +685,9 @@ impl Simulation {
                     max_move2: 0.0,
                 };
                 let mut found: Vec<MeshContact> = Vec::new();
+                // The next step's wall history is built here and swapped in, so a particle in
+                // contact reuses buffers instead of allocating each step.
+                let mut next: Vec<(u32, DVec3)> = Vec::new();
                 for k in 0..x.len() {
                     let i = c * CHUNK + k;
                     let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
@@ -709,7 +712,7 @@ impl Simulation {
                     sphere_mesh_contacts(&this.mesh, &this.grid, x[k] - u_s, r, &mut found);
                     if !found.is_empty() || !hist[k].is_empty() {
                         let params = this.contact.wall(r, m);
-                        let mut next = Vec::with_capacity(found.len());
+                        next.clear();
                         for mc in &found {
                             let mut spring = hist[k]
                                 .iter()
@@ -744,7 +747,7 @@ impl Simulation {
                             }
                             next.push((mc.feature, spring));
                         }
-                        hist[k] = next;
+                        std::mem::swap(&mut hist[k], &mut next);
                     }
 
                     // Far-edge boundary spring (horizontal only: the far field floats freely).

@@ -184,9 +184,7 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64) {
-        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
-    }
+    use crate::standards::assert_close as close;
 
     fn base() -> CroasdaleInput {
         CroasdaleInput {

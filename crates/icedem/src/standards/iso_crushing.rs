@@ -48,9 +48,7 @@ pub fn iso_crushing(input: &IsoCrushingInput) -> Result<Breakdown, StandardError
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64) {
-        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
-    }
+    use crate::standards::assert_close as close;
 
     #[test]
     fn thin_ice_by_hand() {

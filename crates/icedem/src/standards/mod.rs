@@ -195,6 +195,12 @@ pub fn elliptic_e(m: f64) -> f64 {
     agm_elliptic(m).1
 }
 
+/// Test helper shared by the methods' tests: `a` equals the hand value `b` to 1e-12 relative.
+#[cfg(test)]
+pub(crate) fn assert_close(a: f64, b: f64) {
+    assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+}
+
 #[cfg(test)]
 // Hand-computed values are written with all the digits the computation gave.
 #[allow(clippy::excessive_precision)]

@@ -121,9 +121,7 @@ pub fn ralston(input: &RalstonInput) -> Result<Breakdown, StandardError> {
 mod tests {
     use super::*;
 
-    fn close(a: f64, b: f64) {
-        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
-    }
+    use crate::standards::assert_close as close;
 
     fn base() -> RalstonInput {
         RalstonInput {
