@@ -2,22 +2,9 @@
 // default filled in, every broken rule of theirs is reported at once at its line with its key
 // path, and their resolved TOML reads back to the same scenario.
 
-use super::templates::{find, parse_template, TEMPLATES};
+use super::templates::TEMPLATES;
+use super::test_support::{at, edit, errors, line_of, ok, template};
 use super::*;
-
-fn template(name: &str) -> &'static str {
-    find(name)
-        .unwrap_or_else(|| panic!("no template {name}"))
-        .source
-}
-
-/// 1-based line of the first line of `src` that starts with `prefix` (after indentation).
-fn line_of(src: &str, prefix: &str) -> usize {
-    src.lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap_or_else(|| panic!("no line starting with {prefix:?}"))
-        + 1
-}
 
 /// 1-based line of the first line starting with `prefix` after the line starting with `after`.
 fn line_after(src: &str, after: &str, prefix: &str) -> usize {
@@ -28,30 +15,6 @@ fn line_after(src: &str, after: &str, prefix: &str) -> usize {
         .find(|(_, l)| l.trim_start().starts_with(prefix))
         .map(|(i, _)| i + 1)
         .unwrap_or_else(|| panic!("no {prefix:?} after {after:?}"))
-}
-
-fn errors(src: &str) -> Vec<Diagnostic> {
-    match parse(src, "t.toml") {
-        Ok(_) => panic!("expected errors in\n{src}"),
-        Err(e) => e.diagnostics().to_vec(),
-    }
-}
-
-fn ok(src: &str) -> Scenario {
-    parse_template(src, "t.toml").unwrap_or_else(|e| panic!("{e}\n{src}"))
-}
-
-/// The diagnostic at `key`, or a panic listing them all.
-fn at<'d>(d: &'d [Diagnostic], key: &str) -> &'d Diagnostic {
-    d.iter()
-        .find(|x| x.key_path == key)
-        .unwrap_or_else(|| panic!("no error at {key}: {d:#?}"))
-}
-
-/// Replaces `from` (which must occur exactly once) by `to`.
-fn edit(src: &str, from: &str, to: &str) -> String {
-    assert_eq!(src.matches(from).count(), 1, "{from:?} must occur once");
-    src.replacen(from, to, 1)
 }
 
 /// `src` without the table `[header]` (from its header to the next table or separator).

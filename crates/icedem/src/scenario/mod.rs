@@ -133,4 +133,6 @@ mod ice_body_tests;
 #[cfg(test)]
 mod structure_tests;
 #[cfg(test)]
+mod test_support;
+#[cfg(test)]
 mod tests;

@@ -9,45 +9,8 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::templates::{find, parse_template, test_base, MESH_TEMPLATE_FILE, TEMPLATES_DIR};
+use super::test_support::{at, edit, errors, line_of, ok, template};
 use super::*;
-
-fn template(name: &str) -> &'static str {
-    find(name)
-        .unwrap_or_else(|| panic!("no template {name}"))
-        .source
-}
-
-/// 1-based line of the first line of `src` that starts with `prefix` (after indentation).
-fn line_of(src: &str, prefix: &str) -> usize {
-    src.lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap_or_else(|| panic!("no line starting with {prefix:?}"))
-        + 1
-}
-
-fn ok(src: &str) -> Scenario {
-    parse_template(src, "t.toml").unwrap_or_else(|e| panic!("{e}\n{src}"))
-}
-
-fn errors(src: &str) -> Vec<Diagnostic> {
-    match parse_template(src, "t.toml") {
-        Ok(_) => panic!("expected errors in\n{src}"),
-        Err(e) => e.diagnostics().to_vec(),
-    }
-}
-
-/// The diagnostic at `key`, or a panic listing them all.
-fn at<'d>(d: &'d [Diagnostic], key: &str) -> &'d Diagnostic {
-    d.iter()
-        .find(|x| x.key_path == key)
-        .unwrap_or_else(|| panic!("no error at {key}: {d:#?}"))
-}
-
-/// Replaces `from` (which must occur exactly once) by `to`.
-fn edit(src: &str, from: &str, to: &str) -> String {
-    assert_eq!(src.matches(from).count(), 1, "{from:?} must occur once");
-    src.replacen(from, to, 1)
-}
 
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))

@@ -3,25 +3,11 @@
 // nothing a file contains panics.
 
 use super::templates::{find, parse_template, TEMPLATES};
+use super::test_support::{errors, line_of};
 use super::*;
 
 fn cone() -> &'static str {
     find("level-cone").unwrap().source
-}
-
-/// 1-based line of the first line of `src` that starts with `prefix` (after indentation).
-fn line_of(src: &str, prefix: &str) -> usize {
-    src.lines()
-        .position(|l| l.trim_start().starts_with(prefix))
-        .unwrap()
-        + 1
-}
-
-fn errors(src: &str) -> Vec<Diagnostic> {
-    match parse(src, "t.toml") {
-        Ok(_) => panic!("expected errors"),
-        Err(e) => e.diagnostics().to_vec(),
-    }
 }
 
 #[test]
