@@ -16,13 +16,18 @@
 //!   deterministic force sums, integration.
 //! - [`output`]: result files and plots.
 //! - [`run`]: a whole run, from a scenario to a results folder.
+//! - [`standards`]: closed-form design-standard loads (ISO 19906, Korzhavin, Croasdale, Ralston).
+//! - [`calibrate`]: virtual strength tests (three-point bending, uniaxial compression).
+//! - [`validation`]: the `icedem validate` suite and its report.
 
 #![allow(rustdoc::broken_intra_doc_links)] // unit brackets like `[m]` in docs are not links
 
 pub mod build;
+pub mod calibrate;
 pub mod engine;
 pub mod output;
 pub mod physics;
 pub mod run;
 pub mod scenario;
 pub mod standards;
+pub mod validation;

@@ -41,17 +41,108 @@ pub(super) fn ensure_font() -> bool {
 
 /// One curve of a plot.
 struct Curve {
-    label: &'static str,
+    label: String,
     color: RGBColor,
     points: Vec<(f64, f64)>,
+    /// Draw a marker at each point and no line (measured points against a reference line).
+    markers: bool,
 }
 
 /// What a plot shows, independent of where it is drawn.
 struct Figure {
-    title: &'static str,
-    x_label: &'static str,
-    y_label: &'static str,
+    title: String,
+    x_label: String,
+    y_label: String,
     curves: Vec<Curve>,
+}
+
+/// One series of a [`Chart`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// (x, y) points in plot units; non-finite points are left out.
+    pub points: Vec<(f64, f64)>,
+    /// Markers only (measurements) instead of a line (references, curves).
+    pub markers: bool,
+}
+
+impl Series {
+    /// A series drawn as a line.
+    pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            markers: false,
+        }
+    }
+
+    /// A series drawn as markers.
+    pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            markers: true,
+        }
+    }
+}
+
+/// A line/marker chart for reports (calibration curves, validation comparisons).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// Title above the plot.
+    pub title: String,
+    /// x-axis label, with its unit.
+    pub x_label: String,
+    /// y-axis label, with its unit.
+    pub y_label: String,
+    /// The series, coloured in order from a fixed palette.
+    pub series: Vec<Series>,
+}
+
+/// Colours of [`Chart`] series, in order (cycled).
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(220, 30, 30),
+    RGBColor(30, 60, 220),
+    RGBColor(20, 150, 40),
+    RGBColor(20, 20, 20),
+    RGBColor(200, 120, 0),
+    RGBColor(140, 40, 160),
+];
+
+/// Writes `chart` as a `WIDTH × HEIGHT` PNG at `path` (atomically; the folder must exist).
+pub fn write_chart(chart: &Chart, path: &Path) -> Result<(), OutputError> {
+    let fig = Figure {
+        title: chart.title.clone(),
+        x_label: chart.x_label.clone(),
+        y_label: chart.y_label.clone(),
+        curves: chart
+            .series
+            .iter()
+            .enumerate()
+            .map(|(k, s)| Curve {
+                label: s.label.clone(),
+                color: PALETTE[k % PALETTE.len()],
+                points: s.points.clone(),
+                markers: s.markers,
+            })
+            .collect(),
+    };
+    let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+    draw_into(&fig, &mut buf, path)?;
+    save_png(&buf, (WIDTH, HEIGHT), path)
+}
+
+/// Renders `fig` into `buf`, turning a panic inside plotters into a plot error for `path`.
+fn draw_into(fig: &Figure, buf: &mut [u8], path: &Path) -> Result<(), OutputError> {
+    // plotters is third-party code fed with numbers from a results file; should it still
+    // panic on some input, report that as a plot error instead of taking the program down.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| render(fig, buf)))
+        .unwrap_or_else(|_| Err("the plotting library failed on these values".into()))
+        .map_err(|message| OutputError::Plot {
+            path: path.to_path_buf(),
+            message,
+        })
 }
 
 /// The span of `values` (finite ones only), padded so curves do not sit on the frame and a
@@ -94,7 +185,7 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
     let (y0, y1) = padded_range(points().map(|p| p.1), 0.05);
 
     let mut chart = ChartBuilder::on(&root)
-        .caption(fig.title, ("sans-serif", 32))
+        .caption(&fig.title, ("sans-serif", 32))
         .margin(20)
         .x_label_area_size(60)
         .y_label_area_size(90)
@@ -102,8 +193,8 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc(fig.x_label)
-        .y_desc(fig.y_label)
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
         .label_style(("sans-serif", 18))
         .axis_desc_style(("sans-serif", 22))
         .draw()
@@ -117,13 +208,22 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
             .iter()
             .copied()
             .filter(|(x, y)| x.is_finite() && y.is_finite());
-        chart
-            .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(curve.label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-            });
+        let label = curve.label.clone();
+        if curve.markers {
+            chart
+                .draw_series(pts.map(|p| Circle::new(p, 6, color.filled())))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 12, y), 6, color.filled()));
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+                });
+        }
     }
     chart
         .configure_series_labels()
@@ -209,48 +309,54 @@ fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
     let t = column(&force, "time_s", &force_path)?;
     let kn = 1e-3; // N → kN
     let force_fig = Figure {
-        title: "Global ice force",
-        x_label: "Time [s]",
-        y_label: "Force [kN]",
+        title: "Global ice force".into(),
+        x_label: "Time [s]".into(),
+        y_label: "Force [kN]".into(),
         curves: vec![
             Curve {
-                label: "Fx",
+                label: "Fx".into(),
                 color: RGBColor(220, 30, 30),
                 points: series(&t, &column(&force, "fx_N", &force_path)?, kn),
+                markers: false,
             },
             Curve {
-                label: "Fy",
+                label: "Fy".into(),
                 color: RGBColor(30, 60, 220),
                 points: series(&t, &column(&force, "fy_N", &force_path)?, kn),
+                markers: false,
             },
             Curve {
-                label: "Fz",
+                label: "Fz".into(),
                 color: RGBColor(20, 150, 40),
                 points: series(&t, &column(&force, "fz_N", &force_path)?, kn),
+                markers: false,
             },
         ],
     };
 
     let t = column(&bonds, "time_s", &bonds_path)?;
     let bonds_fig = Figure {
-        title: "Broken bonds",
-        x_label: "Time [s]",
-        y_label: "Broken bonds [-]",
+        title: "Broken bonds".into(),
+        x_label: "Time [s]".into(),
+        y_label: "Broken bonds [-]".into(),
         curves: vec![
             Curve {
-                label: "total",
+                label: "total".into(),
                 color: RGBColor(20, 20, 20),
                 points: series(&t, &column(&bonds, "broken", &bonds_path)?, 1.0),
+                markers: false,
             },
             Curve {
-                label: "tension",
+                label: "tension".into(),
                 color: RGBColor(220, 30, 30),
                 points: series(&t, &column(&bonds, "broken_tension", &bonds_path)?, 1.0),
+                markers: false,
             },
             Curve {
-                label: "shear",
+                label: "shear".into(),
                 color: RGBColor(30, 60, 220),
                 points: series(&t, &column(&bonds, "broken_shear", &bonds_path)?, 1.0),
+                markers: false,
             },
         ],
     };
@@ -274,24 +380,25 @@ fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
         let mut out = Vec::new();
         for k in 0..3 {
             out.push(Curve {
-                label: labels[k],
+                label: labels[k].into(),
                 color: colors[k],
                 points: series(&t, &column(&table, names[k], &path)?, scale),
+                markers: false,
             });
         }
         Ok(out)
     };
     Ok([
         Figure {
-            title: "Structure displacement",
-            x_label: "Time [s]",
-            y_label: "Displacement [mm]",
+            title: "Structure displacement".into(),
+            x_label: "Time [s]".into(),
+            y_label: "Displacement [mm]".into(),
             curves: curves(["ux_m", "uy_m", "uz_m"], ["ux", "uy", "uz"], 1e3)?,
         },
         Figure {
-            title: "Structure acceleration",
-            x_label: "Time [s]",
-            y_label: "Acceleration [m/s²]",
+            title: "Structure acceleration".into(),
+            x_label: "Time [s]".into(),
+            y_label: "Acceleration [m/s²]".into(),
             curves: curves(["ax_m_s2", "ay_m_s2", "az_m_s2"], ["ax", "ay", "az"], 1.0)?,
         },
     ])
@@ -323,15 +430,7 @@ pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
     let mut written = Vec::with_capacity(figs.len());
     for (fig, name) in &figs {
         let path = out_dir.join(name);
-        // plotters is third-party code fed with numbers from a results file; should it still
-        // panic on some input, report that as a plot error instead of taking the program down.
-        let rendered =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| render(fig, &mut buf)))
-                .unwrap_or_else(|_| Err("the plotting library failed on these values".into()));
-        rendered.map_err(|message| OutputError::Plot {
-            path: path.clone(),
-            message,
-        })?;
+        draw_into(fig, &mut buf, &path)?;
         save_png(&buf, (WIDTH, HEIGHT), &path)?;
         written.push(path);
     }
@@ -473,18 +572,43 @@ mod tests {
             for ys in cases {
                 let points = xs.iter().copied().zip(ys.iter().copied()).collect();
                 let fig = Figure {
-                    title: "t",
-                    x_label: "x",
-                    y_label: "y",
+                    title: "t".into(),
+                    x_label: "x".into(),
+                    y_label: "y".into(),
                     curves: vec![Curve {
-                        label: "c",
+                        label: "c".into(),
                         color: RED,
                         points,
+                        markers: false,
                     }],
                 };
                 assert!(render(&fig, &mut buf).is_ok(), "x {xs:?} y {ys:?}");
             }
         }
+    }
+
+    #[test]
+    fn chart_with_lines_and_markers_is_a_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("chart.png");
+        let line: Vec<_> = (0..50)
+            .map(|i| (f64::from(i), f64::from(i).sqrt()))
+            .collect();
+        let dots: Vec<_> = (0..10).map(|i| (f64::from(5 * i), f64::from(i))).collect();
+        let chart = Chart {
+            title: "σ against h/d".into(),
+            x_label: "h/d [-]".into(),
+            y_label: "σ [MPa]".into(),
+            series: vec![
+                Series::line("reference", line),
+                Series::markers("DEM", dots),
+            ],
+        };
+        write_chart(&chart, &path).unwrap();
+        let bytes = fs::read(&path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(bytes.len() > 15_000, "{} bytes", bytes.len());
+        assert!(!dir.path().join("chart.tmp.png").exists());
     }
 
     fn expect_error(prepare: impl FnOnce(&Path), needles: &[&str]) {

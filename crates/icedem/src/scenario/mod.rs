@@ -9,6 +9,7 @@
 
 mod diagnostics;
 pub mod model;
+pub mod presets;
 pub mod raw;
 mod reference;
 mod resolve;

@@ -1,0 +1,1 @@
+//! DEM loads against the design standards (ISO 19906, Korzhavin, Croasdale, Ralston).

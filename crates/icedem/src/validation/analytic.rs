@@ -1,0 +1,1 @@
+//! Analytic validation cases: closed-form mechanics the code must reproduce.
