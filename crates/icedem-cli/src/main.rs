@@ -3,6 +3,7 @@
 mod bench;
 mod check;
 mod standard;
+mod validate;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -75,6 +76,9 @@ enum Command {
     /// Closed-form ice loads of the design standards (ISO 19906 crushing, Korzhavin,
     /// Croasdale 2D, Ralston), every term shown.
     Standard(standard::StandardArgs),
+    /// Run the validation suite: analytic cases, virtual strength tests and DEM loads against
+    /// the design standards; writes DIR/report.md and exits non-zero if an analytic case fails.
+    Validate(validate::ValidateArgs),
     /// Print the JSON Schema of the scenario file.
     Schema,
     /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
@@ -226,6 +230,7 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Standard(args) => standard::run(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Schema => {
             println!("{}", scenario::json_schema());
             Ok(())

@@ -1,2 +1,15 @@
 //! Strength validation cases: the virtual tests of [`crate::calibrate`] at the default
 //! micro-parameters.
+
+use std::path::Path;
+
+use super::{CaseError, Section, SuiteOptions};
+
+/// Runs this group's cases (stub until the group lands).
+pub fn all(
+    _opts: &SuiteOptions,
+    _dir: &Path,
+    _log: &mut dyn FnMut(&str),
+) -> Result<Vec<Section>, CaseError> {
+    Ok(Vec::new())
+}
