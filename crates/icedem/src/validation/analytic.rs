@@ -1,1 +1,0 @@
-//! Analytic validation cases: closed-form mechanics the code must reproduce.

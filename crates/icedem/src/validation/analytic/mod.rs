@@ -1,0 +1,77 @@
+//! Analytic validation cases: closed-form mechanics the code must reproduce, each run through
+//! the full engine ([`crate::engine::Simulation`] on a model from [`crate::build::build`]).
+//!
+//! - [`restitution`]: two spheres meeting head-on, and a sphere against the rigid structure,
+//!   rebound with the restitution e they were given.
+//! - [`draft`]: a level-ice floe settles to its hydrostatic draft ρi/ρw·h.
+//! - [`terminal`]: a submerged particle rises to the drag terminal velocity.
+//! - [`cantilever`]: a bonded beam deflects as Euler–Bernoulli predicts with its emergent
+//!   modulus.
+//! - [`sdof`]: the structure on springs rings at √(k/M)/(2π) with ζ = c/(2√(k·M)).
+//!
+//! [`signal`] holds the small series tools (zero crossings, peaks, logarithmic decrement).
+
+pub mod cantilever;
+pub mod draft;
+pub mod restitution;
+pub mod sdof;
+pub mod signal;
+pub mod terminal;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::{CaseError, Section, SuiteOptions};
+use crate::output::plots::{write_chart, Chart};
+use crate::output::OutputError;
+
+/// Runs every analytic case and returns one section per case, in report order; PNGs go to
+/// `dir/plots/`.
+pub fn all(
+    opts: &SuiteOptions,
+    dir: &Path,
+    log: &mut dyn FnMut(&str),
+) -> Result<Vec<Section>, CaseError> {
+    let plots = dir.join(PLOTS);
+    std::fs::create_dir_all(&plots).map_err(|source| {
+        CaseError::Output(OutputError::Io {
+            path: plots.clone(),
+            source,
+        })
+    })?;
+    type Case = fn(&SuiteOptions, &Path) -> Result<Section, CaseError>;
+    let cases: [(&str, Case); 5] = [
+        ("restitution", restitution::section),
+        ("draft", draft::section),
+        ("terminal velocity", terminal::section),
+        ("cantilever", cantilever::section),
+        ("structure SDOF", sdof::section),
+    ];
+    let mut sections = Vec::with_capacity(cases.len());
+    for (name, case) in cases {
+        let start = Instant::now();
+        let mut section = case(opts, dir)?;
+        section.wall_s = start.elapsed().as_secs_f64();
+        log(&format!("{name}: {:.1} s", section.wall_s));
+        sections.push(section);
+    }
+    Ok(sections)
+}
+
+/// Folder of the PNGs, relative to the report folder.
+const PLOTS: &str = "plots";
+
+/// Writes `chart` as `dir/plots/<name>` and returns its path relative to `dir`.
+fn plot(dir: &Path, name: &str, chart: &Chart) -> Result<PathBuf, CaseError> {
+    let relative = Path::new(PLOTS).join(name);
+    write_chart(chart, &dir.join(&relative))?;
+    Ok(relative)
+}
+
+/// A case that could not run.
+fn failed(case: &str, message: impl std::fmt::Display) -> CaseError {
+    CaseError::Failed {
+        case: case.to_string(),
+        message: message.to_string(),
+    }
+}
