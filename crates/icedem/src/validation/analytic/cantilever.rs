@@ -181,8 +181,8 @@ fn compare(beam: Beam, threads: usize) -> Result<Outcome, CaseError> {
     })
 }
 
-/// The case's report section: 41 × 2 × 2 particles of 0.1 m (and, in the full suite, a finer
-/// 61 × 3 × 3 beam of the same span and depth).
+/// The case's report section: 41 × 2 × 2 particles of 0.1 m (and, in the full suite, the
+/// finer 61 × 3 × 3 and 81 × 4 × 4 beams of the same span and depth).
 pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseError> {
     let mut beams = vec![Beam {
         columns: 41,
@@ -191,12 +191,15 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
         youngs_modulus: 1e8,
     }];
     if !opts.quick {
-        beams.push(Beam {
-            columns: 61,
-            cross: 3,
-            diameter: 0.2 / 3.0,
-            youngs_modulus: 1e8,
-        });
+        // Finer sections of the same span and depth: the lattice approaches a continuum.
+        for cross in [3, 4] {
+            beams.push(Beam {
+                columns: 20 * cross + 1,
+                cross,
+                diameter: 0.2 / cross as f64,
+                youngs_modulus: 1e8,
+            });
+        }
     }
     let mut checks = Vec::new();
     let mut series = Vec::new();
@@ -266,8 +269,11 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
          axial tension, E* = F·L/(A·δx), and is checked against the lattice estimate π/4·E \
          (±{mt} %). The bending tip deflection is compared with Euler–Bernoulli \
          δ = F·L³/(3·E*·I), I = b·h³/12, L from the clamped to the loaded column's centres \
-         (±{tol} %; a beam only 2–3 particles deep is not a continuum, and shear \
-         deformation adds to bending at L/h = 20).\n\n\
+         (±{tol} %). Shear deformation would add only ≈ 0.2 % at L/h = 20 in a \
+         continuum; the difference is the lattice's: a section only a few particles deep \
+         carries bending by discrete bond rows and by the bonds' own bending stiffness, so \
+         its flexural stiffness is not exactly E*·I (the full suite's finer sections of the \
+         same span and depth show the trend).\n\n\
          | beam | d [m] | L [m] | L/h | particles | Δt [s] | steps (axial + bending) | \
          E* [Pa] | tip [m] | F·L³/(3·E*·I) [m] |\n|---|---|---|---|---|---|---|---|---|---|\n{rows}",
         mt = MODULUS_TOLERANCE * 100.0,

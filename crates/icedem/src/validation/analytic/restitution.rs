@@ -183,11 +183,9 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
     let mut checks = Vec::new();
     let mut rows = String::new();
     let (mut pair_points, mut wall_points, mut singles) = (Vec::new(), Vec::new(), Vec::new());
-    let mut dt = 0.0;
     for e in RESTITUTIONS {
         let pair = over_phases(|phase| two_spheres(e, phase, opts.threads))?;
         let wall = over_phases(|phase| sphere_on_wall(e, phase, opts.threads))?;
-        dt = pair.3.dt;
         let _ = writeln!(
             rows,
             "| {e} | {:.3e} | {} | {:.5} | {:.5}–{:.5} | {} | {:.5} | {:.5}–{:.5} |",
@@ -216,15 +214,28 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
             });
         }
     }
+    let percent = |points: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        points
+            .iter()
+            .map(|&(e, m)| (e, (m / e - 1.0) * 100.0))
+            .collect()
+    };
+    let band = |sign: f64| {
+        vec![
+            (0.0, sign * TOLERANCE * 100.0),
+            (1.0, sign * TOLERANCE * 100.0),
+        ]
+    };
     let chart = Chart {
-        title: "Restitution through the engine".into(),
+        title: "Restitution through the engine: error against the given e".into(),
         x_label: "given restitution e [-]".into(),
-        y_label: "measured restitution [-]".into(),
+        y_label: "measured / given − 1 [%]".into(),
         series: vec![
-            Series::line("measured = given", vec![(0.0, 0.0), (1.0, 1.0)]),
-            Series::markers("two spheres, mean of the phases", pair_points),
-            Series::markers("sphere on the structure, mean", wall_points),
-            Series::markers("single impacts, lowest and highest", singles),
+            Series::line("band +1 %", band(1.0)),
+            Series::line("band −1 %", band(-1.0)),
+            Series::markers("single impacts, lowest and highest", percent(&singles)),
+            Series::markers("two spheres, mean of the phases", percent(&pair_points)),
+            Series::markers("sphere on the structure, mean", percent(&wall_points)),
         ],
     };
     let plots = vec![plot(dir, "restitution.png", &chart)?];
@@ -233,7 +244,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
          Kn = E·π·r/2 = {kn:.3e} N/m) approach head-on at {SPEED} m/s each, in vacuum (no \
          gravity, no water, no bonds). A second sphere falls at {SPEED} m/s onto the flat \
          top of a fixed cylinder (the structure: stiffness Kn = k, effective mass 2·m). The \
-         time step is the automatic Δt = Tbc/50 (Tbc of two spheres). The measured \
+         time step is the automatic Δt = Tbc/50 (Tbc of two spheres; it depends on e through ζn). The measured \
          restitution is −(relative normal velocity after)/(before), read one step after the \
          contact has ended; the reference is the e the contact law was given (its dashpot \
          ζn = −ln e/√(π² + ln² e), SPEC 6, makes a continuous linear spring–dashpot return \
@@ -243,7 +254,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
          step or not at all. Each e is therefore run with {PHASES} entry phases spread evenly \
          over one step ({APPROACH_STEPS} + j/{PHASES} steps of approach); the check is on \
          their mean, band ±{tol} % of e; the range of the single impacts is in the table \
-         (at e ≤ 0.3 single impacts are off by up to several per cent at Δt = {dt:.2e} s).\n\n\
+         (at e ≤ 0.3 single impacts are off by up to several per cent).\n\n\
          | e | Δt [s] | steps in contact (pair) | e mean (pair) | e range (pair) \
          | steps in contact (wall) | e mean (wall) | e range (wall) |\n\
          |---|---|---|---|---|---|---|---|\n{rows}",

@@ -220,8 +220,8 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
             y_label: format!("displacement {axis} [m]"),
             series: vec![
                 Series::line("engine", v.history.clone()),
-                Series::line("+x₀/√(1−ζ²)·exp(−ζωₙt)", envelope(1.0)),
-                Series::line("−x₀/√(1−ζ²)·exp(−ζωₙt)", envelope(-1.0)),
+                Series::line("+x₀/√(1−ζ²)·exp(−ζ·ωn·t)", envelope(1.0)),
+                Series::line("−x₀/√(1−ζ²)·exp(−ζ·ωn·t)", envelope(-1.0)),
             ],
         };
         plots.push(plot(dir, &format!("sdof_{axis}.png"), &chart)?);

@@ -176,7 +176,12 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
                 (t, r.terminal * (t / r.tau).tanh())
             })
             .collect();
-        series.push(Series::line(format!("engine, d = {d} m"), r.history));
+        // Markers, thinned to about 50: the closed-form line would hide an engine line.
+        let thin = (r.history.len() / 50).max(1);
+        series.push(Series::markers(
+            format!("engine, d = {d} m"),
+            r.history.iter().step_by(thin).copied().collect(),
+        ));
         series.push(Series::line(
             format!("v_t·tanh(t/τ), v_t = {:.4} m/s", r.terminal),
             closed,
