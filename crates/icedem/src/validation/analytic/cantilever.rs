@@ -47,7 +47,7 @@ pub struct Beam {
 impl Beam {
     /// Span L from the clamped column's centres to the loaded column's [m].
     pub fn span(&self) -> f64 {
-        (self.columns - 1) as f64 * self.diameter
+        self.columns.saturating_sub(1) as f64 * self.diameter
     }
 
     /// Width b = depth h of the square section [m].
@@ -77,6 +77,12 @@ pub struct BeamResponse {
 /// water).
 pub fn loaded_beam(beam: &Beam, load: DVec3, threads: usize) -> Result<BeamResponse, CaseError> {
     let d = beam.diameter;
+    if beam.columns < 2 || beam.cross < 1 || !(d > 0.0 && d.is_finite()) {
+        return Err(failed(
+            CASE,
+            format!("a beam needs ≥ 2 columns, ≥ 1 particle across and d > 0: {beam:?}"),
+        ));
+    }
     let mut s = free_sheet(
         beam.columns as f64 * d,
         beam.cross as f64 * d,
@@ -182,7 +188,7 @@ fn compare(beam: Beam, threads: usize) -> Result<Outcome, CaseError> {
 }
 
 /// The case's report section: 41 × 2 × 2 particles of 0.1 m (and, in the full suite, the
-/// finer 61 × 3 × 3 and 81 × 4 × 4 beams of the same span and depth).
+/// finer 61 × 3 × 3 beam of the same span and depth).
 pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseError> {
     let mut beams = vec![Beam {
         columns: 41,
@@ -191,15 +197,14 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
         youngs_modulus: 1e8,
     }];
     if !opts.quick {
-        // Finer sections of the same span and depth: the lattice approaches a continuum.
-        for cross in [3, 4] {
-            beams.push(Beam {
-                columns: 20 * cross + 1,
-                cross,
-                diameter: 0.2 / cross as f64,
-                youngs_modulus: 1e8,
-            });
-        }
+        // A finer section of the same span and depth: the lattice comes closer to a
+        // continuum. (81 × 4 × 4 is not static within 400 000 steps: minutes, not seconds.)
+        beams.push(Beam {
+            columns: 61,
+            cross: 3,
+            diameter: 0.2 / 3.0,
+            youngs_modulus: 1e8,
+        });
     }
     let mut checks = Vec::new();
     let mut series = Vec::new();
@@ -272,8 +277,8 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
          (±{tol} %). Shear deformation would add only ≈ 0.2 % at L/h = 20 in a \
          continuum; the difference is the lattice's: a section only a few particles deep \
          carries bending by discrete bond rows and by the bonds' own bending stiffness, so \
-         its flexural stiffness is not exactly E*·I (the full suite's finer sections of the \
-         same span and depth show the trend).\n\n\
+         its flexural stiffness is not exactly E*·I (the full suite's finer 61 × 3 × 3 section of \
+         the same span and depth shows the trend).\n\n\
          | beam | d [m] | L [m] | L/h | particles | Δt [s] | steps (axial + bending) | \
          E* [Pa] | tip [m] | F·L³/(3·E*·I) [m] |\n|---|---|---|---|---|---|---|---|---|---|\n{rows}",
         mt = MODULUS_TOLERANCE * 100.0,

@@ -75,3 +75,25 @@ fn failed(case: &str, message: impl std::fmt::Display) -> CaseError {
         message: message.to_string(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: the case functions answer bad inputs with an error, not a panic or NaN.
+    use super::*;
+
+    #[test]
+    fn bad_inputs_are_errors() {
+        assert!(restitution::two_spheres(0.0, 0.0, 1).is_err());
+        assert!(restitution::sphere_on_wall(1.5, 0.0, 1).is_err());
+        assert!(terminal::rise(0.0, 1).is_err());
+        assert!(terminal::rise(f64::NAN, 1).is_err());
+        let beam = cantilever::Beam {
+            columns: 1,
+            cross: 2,
+            diameter: 0.1,
+            youngs_modulus: 1e8,
+        };
+        assert!(cantilever::loaded_beam(&beam, glam::DVec3::X, 1).is_err());
+        assert!(sdof::free_vibration(0.0, 1).is_err());
+    }
+}

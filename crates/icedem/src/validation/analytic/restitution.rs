@@ -56,6 +56,9 @@ pub struct Impact {
 /// The one- or two-particle model of a bond-free sheet of `n` particles in vacuum (no
 /// gravity, no water) with restitution `e` against each other and the structure.
 fn model(s: &mut Scenario, e: f64) -> Result<Model, CaseError> {
+    if !(e > 0.0 && e <= 1.0) {
+        return Err(failed(CASE, format!("e = {e} must be in (0, 1]")));
+    }
     s.element.restitution = e;
     s.element.structure_restitution = e;
     let mut model = build(s).map_err(|err| failed(CASE, err))?;

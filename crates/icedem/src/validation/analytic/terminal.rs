@@ -63,6 +63,9 @@ pub struct Rise {
 
 /// A particle of diameter `d` [m] released at rest deep enough to stay submerged for 8·τ.
 pub fn rise(d: f64, threads: usize) -> Result<Rise, CaseError> {
+    if !(d > 0.0 && d.is_finite()) {
+        return Err(failed(CASE, format!("the diameter must be > 0: {d}")));
+    }
     let mut s = free_sheet(d, d, d, d);
     s.element.youngs_modulus = YOUNGS_MODULUS;
     let mut model = build(&s).map_err(|err| failed(CASE, err))?;
