@@ -396,6 +396,16 @@ impl Simulation {
         self.intact_bonds
     }
 
+    /// The particle pairs `[a, b]` (a < b) of the bonds still intact, in bond order: read-only,
+    /// for finding the pieces the ice broke into (connected components of intact bonds).
+    pub fn intact_bond_pairs(&self) -> impl Iterator<Item = [u32; 2]> + '_ {
+        self.bond_pair
+            .iter()
+            .zip(&self.bond_intact)
+            .filter(|(_, &intact)| intact)
+            .map(|(pair, _)| *pair)
+    }
+
     /// The structure mesh.
     pub fn mesh(&self) -> &TriMesh {
         &self.mesh

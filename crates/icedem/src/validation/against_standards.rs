@@ -1,1 +1,0 @@
-//! DEM loads against the design standards (ISO 19906, Korzhavin, Croasdale, Ralston).
