@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::cone::{ConeOutcome, PEAK_DROP, PEAK_THRESHOLD, POISSON, SMOOTHING_H};
+use super::cone::{ConeOutcome, MIN_GAP_H, PEAK_DROP, PEAK_THRESHOLD, POISSON};
 use super::{band_word, write_plot};
 use crate::output::plots::Series;
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
@@ -102,17 +102,16 @@ pub(crate) fn section(
     }
     let _ = writeln!(
         b,
-        "From the cone run (h = {h} m, V = {} m/s). (a) Failure peaks: the 5 ms means of Fx \
-         are smoothed by a centred moving average over {SMOOTHING_H} h of drift ({} rows, \
-         which removes single-particle impacts); peaks are its local maxima above {:.0} % of \
-         its largest value, two peaks counting apart only when the load drops below {:.0} % \
-         of the smaller between them; breaking length = mean peak period × V. (b) Pieces: connected components of the bonds intact at the end that no far-edge \
+        "From the cone run (h = {h} m, V = {} m/s). (a) Failure peaks: local maxima of the 5 ms \
+         means of Fx above {:.0} % of the largest, two peaks counting apart only when the load \
+         drops below {:.0} % of the smaller between them and they are at least {MIN_GAP_H} h \
+         of drift apart (the impacts of the pieces of one failure come within milliseconds of \
+         each other; a new flexural failure needs the ice to move on first); breaking length = mean peak period × V. (b) Pieces: connected components of the bonds intact at the end that no far-edge \
          anchor holds, of at least {min_particles} particles; the size of a piece is its \
          extent along the drift in the intact sheet (built positions plus one particle \
          diameter), so turning and sliding after the break do not change it; breaking length \
          = the median.\n",
         cone.speed,
-        cone.smoothing_rows,
         PEAK_THRESHOLD * 100.0,
         PEAK_DROP * 100.0
     );
@@ -175,12 +174,21 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("—".into(), |x| format!("{x:.digits$}"))
 }
 
-/// Failure peaks of a load history: interior local maxima of at least `threshold`, any two
-/// consecutive ones separated by a drop below `drop`·(the smaller of the two) between them;
-/// maxima not so separated merge into the larger. Returns their indices in time order.
-pub(crate) fn failure_peaks(f: &[f64], threshold: f64, drop: f64) -> Vec<usize> {
+/// Failure peaks of a load history `f` sampled at `time`: interior local maxima of at least
+/// `threshold`, two consecutive ones counting apart only when the load drops below
+/// `drop`·(the smaller of the two) between them and they are at least `min_gap` apart in
+/// time; maxima not so separated are one failure event, kept at its largest. Returns their
+/// indices in time order.
+pub(crate) fn failure_peaks(
+    time: &[f64],
+    f: &[f64],
+    threshold: f64,
+    drop: f64,
+    min_gap: f64,
+) -> Vec<usize> {
+    let n = f.len().min(time.len());
     let mut peaks: Vec<usize> = Vec::new();
-    for i in 1..f.len().saturating_sub(1) {
+    for i in 1..n.saturating_sub(1) {
         // A plateau counts once, at its first sample.
         if !(f[i] >= threshold && f[i] > f[i - 1] && f[i] >= f[i + 1]) {
             continue;
@@ -189,33 +197,15 @@ pub(crate) fn failure_peaks(f: &[f64], threshold: f64, drop: f64) -> Vec<usize> 
             None => peaks.push(i),
             Some(p) => {
                 let valley = f[p..=i].iter().cloned().fold(f64::INFINITY, f64::min);
-                if valley < drop * f[p].min(f[i]) {
+                if valley < drop * f[p].min(f[i]) && time[i] - time[p] >= min_gap {
                     peaks.push(i);
                 } else if f[i] > f[p] {
-                    // Not separated: one failure event, kept at its highest sample.
                     *peaks.last_mut().expect("non-empty") = i;
                 }
             }
         }
     }
     peaks
-}
-
-/// Centred moving average of `f` over `2·half + 1` samples (fewer at the ends, where the
-/// window is cut to the samples there are).
-pub(crate) fn moving_average(f: &[f64], half: usize) -> Vec<f64> {
-    let mut prefix = Vec::with_capacity(f.len() + 1);
-    prefix.push(0.0);
-    for &v in f {
-        prefix.push(prefix[prefix.len() - 1] + v);
-    }
-    (0..f.len())
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half + 1).min(f.len());
-            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
-        })
-        .collect()
 }
 
 /// Mean period between successive peaks [s] (`None` with fewer than two).
@@ -355,7 +345,7 @@ mod tests {
                 base + 0.02 * ((k % 4) as f64 - 1.5).signum()
             })
             .collect();
-        let peaks = failure_peaks(&f, 0.3, 0.5);
+        let peaks = failure_peaks(&time, &f, 0.3, 0.5, 0.0);
         assert_eq!(peaks.len(), 10, "{peaks:?}");
         // Peaks at the top of each tooth (sample 71 or 72 of the period, ripple included).
         for (j, &p) in peaks.iter().enumerate() {
@@ -377,11 +367,15 @@ mod tests {
             })
             .collect();
         let time: Vec<f64> = (0..50).map(|k| k as f64 * 0.01).collect();
-        let peaks = failure_peaks(&f, 1.0, 0.5);
+        let peaks = failure_peaks(&time, &f, 1.0, 0.5, 0.0);
         assert_eq!(peaks, vec![3, 10, 17, 24, 31, 38, 45]);
         assert!((mean_period(&time, &peaks).unwrap() - 0.07).abs() < 1e-12);
         // Without deep enough drops (valleys at 0.5 of 5 but drop factor 0.05) they merge.
-        assert_eq!(failure_peaks(&f, 1.0, 0.05).len(), 1);
+        assert_eq!(failure_peaks(&time, &f, 1.0, 0.05, 0.0).len(), 1);
+        // Peaks closer than the minimum gap are one event: every other tooth counts.
+        let far = failure_peaks(&time, &f, 1.0, 0.5, 0.1);
+        assert_eq!(far, vec![3, 17, 31, 45]);
+        assert!((mean_period(&time, &far).unwrap() - 0.14).abs() < 1e-12);
         assert_eq!(mean_period(&time, &[3]), None);
     }
 
@@ -409,22 +403,6 @@ mod tests {
             initial[i].x = x;
         }
         assert!((extent_x(&[3, 4, 5, 6], &initial, 0.5) - 1.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn moving_average_keeps_lines_and_smooths_spikes() {
-        let ramp: Vec<f64> = (0..20).map(|k| 2.0 * k as f64 + 1.0).collect();
-        let m = moving_average(&ramp, 3);
-        for i in 3..17 {
-            assert!((m[i] - ramp[i]).abs() < 1e-12, "{i}");
-        }
-        // Ends: the window is cut, e.g. sample 0 averages samples 0..=3.
-        assert!((m[0] - (1.0 + 3.0 + 5.0 + 7.0) / 4.0).abs() < 1e-12);
-        let mut spike = vec![0.0; 21];
-        spike[10] = 7.0;
-        let m = moving_average(&spike, 3);
-        assert!((m[10] - 1.0).abs() < 1e-12 && (m[7] - 1.0).abs() < 1e-12 && m[6] == 0.0);
-        assert_eq!(moving_average(&[], 3), Vec::<f64>::new());
     }
 
     #[test]

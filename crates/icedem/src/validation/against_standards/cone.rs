@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::breaking::{failure_peaks, moving_average};
+use super::breaking::failure_peaks;
 use super::dem::{load_stats, run_case, CaseRun};
 use super::{band_word, base_scenario, comparison, failed, fmt_kn, write_plot, COMPARISON_BAND};
 use crate::output::plots::Series;
@@ -25,11 +25,11 @@ const RUBBLE_POROSITY: f64 = 0.3;
 const RUBBLE_ANGLE_DEG: f64 = 45.0;
 /// Rubble friction angle φ for Croasdale [°].
 const RUBBLE_FRICTION_DEG: f64 = 45.0;
-/// The load is smoothed over this much drift, in ice thicknesses, before its failure peaks
-/// are sought [h]: it removes the impacts of single particles (a few ms) and keeps breaking
-/// cycles down to about one thickness of drift.
-pub(crate) const SMOOTHING_H: f64 = 0.5;
-/// Peaks count as flexural failures above this fraction of the largest smoothed load [-].
+/// Load peaks closer than this much drift, in ice thicknesses, are one failure event [h]:
+/// a flexural failure cannot recur before the ice has moved on by about its thickness, while
+/// the impacts of the broken pieces of one failure come within a few ms of each other.
+pub(crate) const MIN_GAP_H: f64 = 1.0;
+/// Peaks count as flexural failures above this fraction of the largest load [-].
 pub(crate) const PEAK_THRESHOLD: f64 = 0.25;
 /// ... and when the load drops below this fraction of the smaller neighbouring peak [-].
 pub(crate) const PEAK_DROP: f64 = 0.5;
@@ -79,10 +79,8 @@ pub(crate) struct ConeOutcome {
     pub lc: f64,
     /// Young's modulus used for l_c [Pa].
     pub youngs_modulus: f64,
-    /// Failure peaks of the smoothed load (indices into the run's history).
+    /// Failure peaks (indices into the run's history).
     pub peaks: Vec<usize>,
-    /// Output rows in the smoothing window [-].
-    pub smoothing_rows: usize,
 }
 
 struct ConeGeometry {
@@ -222,12 +220,14 @@ pub(crate) fn section(
         ));
     }
 
-    let interval = s.run.output_interval;
-    let half = ((0.5 * SMOOTHING_H * h / speed) / interval).round() as usize;
-    let smooth = moving_average(&run.fx, half);
-    let top = smooth.iter().cloned().fold(0.0, f64::max);
-    let peaks = failure_peaks(&smooth, PEAK_THRESHOLD * top, PEAK_DROP);
-    let plot = plot_history(dir, &run, &smooth, &peaks, &cro, &ral)?;
+    let peaks = failure_peaks(
+        &run.time,
+        &run.fx,
+        PEAK_THRESHOLD * stats.peak,
+        PEAK_DROP,
+        MIN_GAP_H * h / speed,
+    );
+    let plot = plot_history(dir, &run, &peaks, &cro, &ral)?;
     let lc = cro.term("Lc").unwrap_or(f64::NAN);
 
     let mut b = String::new();
@@ -341,7 +341,6 @@ pub(crate) fn section(
         lc,
         youngs_modulus: s.element.youngs_modulus,
         peaks,
-        smoothing_rows: 2 * half + 1,
     };
     Ok((section, outcome))
 }
@@ -349,7 +348,6 @@ pub(crate) fn section(
 fn plot_history(
     dir: &Path,
     run: &CaseRun,
-    smooth: &[f64],
     peaks: &[usize],
     cro: &Breakdown,
     ral: &Breakdown,
@@ -365,19 +363,11 @@ fn plot_history(
                 .map(|(&t, &f)| (t, f * kn))
                 .collect(),
         ),
-        Series::line(
-            format!("smoothed over {SMOOTHING_H} h of drift"),
-            run.time
-                .iter()
-                .zip(smooth)
-                .map(|(&t, &f)| (t, f * kn))
-                .collect(),
-        ),
         Series::markers(
-            "failure peaks (smoothed)",
+            "failure peaks",
             peaks
                 .iter()
-                .map(|&i| (run.time[i], smooth[i] * kn))
+                .map(|&i| (run.time[i], run.fx[i] * kn))
                 .collect(),
         ),
         Series::line(

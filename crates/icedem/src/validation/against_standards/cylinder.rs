@@ -68,6 +68,12 @@ struct Point {
     duration: f64,
     wall_s: f64,
     stats: LoadStats,
+    /// Mean from the first time the load reaches 10 % of its peak, full-width or not [N].
+    contact_mean: f64,
+    /// Indentation when the peak came [m].
+    peak_indentation: f64,
+    /// Bonds broken at the end / bonds at the start [-].
+    broken_fraction: f64,
     iso: f64,
     iso_arctic: f64,
     korzhavin: f64,
@@ -156,6 +162,18 @@ pub(crate) fn section(
             let stats = load_stats(&run.time, &run.fx, full_contact).ok_or_else(|| {
                 failed(TITLE, format!("{name}: the ice never loaded the cylinder"))
             })?;
+            let contact_mean = load_stats(&run.time, &run.fx, 0.0).map_or(f64::NAN, |c| c.mean);
+            // Indentation when the peak came: drift since first contact (at gap / V, the gap
+            // being one particle diameter).
+            let v = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
+            let t_peak = run
+                .time
+                .iter()
+                .zip(&run.fx)
+                .find(|(_, &f)| f >= stats.peak)
+                .map_or(f64::NAN, |(&t, _)| t);
+            let peak_indentation = v * t_peak - h / LAYERS;
+            let broken_fraction = run.broken as f64 / run.bonds.max(1) as f64;
             log(&format!(
                 "{name}: {} particles, {} steps, mean {:.1} kN, peak {:.1} kN, {:.1} s",
                 run.particles,
@@ -173,6 +191,9 @@ pub(crate) fn section(
                 duration: s.run.duration,
                 wall_s: run.wall_s,
                 stats,
+                contact_mean,
+                peak_indentation,
+                broken_fraction,
                 iso: iso(h, d, CR_TEMPERATE).map_err(|m| failed(TITLE, m))?,
                 iso_arctic: iso(h, d, CR_ARCTIC).map_err(|m| failed(TITLE, m))?,
                 korzhavin: korz(h, d, sigma_c).map_err(|m| failed(TITLE, m))?,
@@ -376,7 +397,9 @@ fn body(
          particle diameter d = h/{LAYERS} (two layers, as in the templates); sheet width 4·D; \
          leading edge one particle diameter from the cylinder. The mean is taken over the \
          output intervals (5 ms) from the later of full-width contact (indentation = D/2) and \
-         the first time the load reaches 10 % of its peak, for {} s of drift; the peak is the \
+         the first time the load reaches 10 % of its peak, for {} s of drift (the steady crushing \
+         load ISO and Korzhavin describe; the checks use it); the contact mean, from the first \
+         10 % of the peak on, includes the loading before full contact; the peak is the \
          largest 5 ms mean.\n",
         join(&plan.thickness),
         join(&plan.diameter),
@@ -398,15 +421,17 @@ fn body(
     );
     b.push_str(
         "| h [m] | D [m] | D/h | particles | Δt [s] | steps | duration [s] | mean from [s] | \
-         DEM mean [kN] | DEM peak [kN] | ISO C_R 1.8 [kN] | ISO C_R 2.8 [kN] | Korzhavin [kN] | \
-         mean/ISO | peak/ISO | mean/Korzh. | peak/Korzh. | wall [s] |\n",
+         DEM contact mean [kN] | DEM mean [kN] | DEM peak [kN] | ISO C_R 1.8 [kN] | ISO C_R 2.8 [kN] | Korzhavin [kN] | \
+         mean/ISO | peak/ISO | mean/Korzh. | peak/Korzh. | indentation at peak [m] | bonds broken [%] | wall [s] |\n",
     );
-    b.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    b.push_str(
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     for p in points {
         let _ = writeln!(
             b,
-            "| {} | {} | {:.2} | {} | {:.3e} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | \
-             {:.2} | {:.2} | {:.2} | {:.2} | {:.1} |",
+            "| {} | {} | {:.2} | {} | {:.3e} | {} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | \
+             {:.2} | {:.2} | {:.2} | {:.2} | {:.3} | {:.0} | {:.1} |",
             p.h,
             p.d,
             p.d / p.h,
@@ -415,6 +440,7 @@ fn body(
             p.steps,
             p.duration,
             p.stats.from,
+            fmt_kn(p.contact_mean),
             fmt_kn(p.stats.mean),
             fmt_kn(p.stats.peak),
             fmt_kn(p.iso),
@@ -424,6 +450,8 @@ fn body(
             p.stats.peak / p.iso,
             p.stats.mean / p.korzhavin,
             p.stats.peak / p.korzhavin,
+            p.peak_indentation,
+            100.0 * p.broken_fraction,
             p.wall_s
         );
     }
@@ -448,6 +476,22 @@ fn body(
         b.push_str(
             "No exponent fit: it needs at least three runs varying h and D/h (full suite).\n\n",
         );
+    }
+    let early = points
+        .iter()
+        .filter(|p| p.peak_indentation < 0.5 * p.d)
+        .count();
+    if early > 0 {
+        let _ = writeln!(
+            b,
+            "In {early} of {} runs the peak came before the contact spanned the diameter \
+             (indentation < D/2): the sheet carried the load until it failed over a large area \
+             at once (see the broken-bond fraction); the steady mean measures the load after \
+             that, once the contact spans D.\n",
+            points.len()
+        );
+    } else {
+        b.push_str("In every run the peak came after the contact spanned the diameter.\n\n");
     }
     let inside = checks.iter().filter(|c| c.passed()).count();
     let _ = writeln!(
