@@ -116,7 +116,7 @@ fn scenario(base: &Scenario, p: &Plan) -> Result<(Scenario, ConeGeometry), Strin
         .as_mut()
         .ok_or("the level-cone template has no level ice")?;
     let v = level.velocity.x;
-    if !(v > 0.0) {
+    if v.is_nan() || v <= 0.0 {
         return Err("the level-cone template's ice does not drift towards +x".into());
     }
     let d = p.thickness / LAYERS;

@@ -91,7 +91,7 @@ fn scenario(base: &Scenario, h: f64, d: f64, window: f64) -> Result<(Scenario, f
         .as_mut()
         .ok_or("the level-cylinder template has no level ice")?;
     let v = level.velocity.x;
-    if !(v > 0.0) {
+    if v.is_nan() || v <= 0.0 {
         return Err("the level-cylinder template's ice does not drift towards +x".into());
     }
     let dp = h / LAYERS;

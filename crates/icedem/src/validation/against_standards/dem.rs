@@ -122,7 +122,7 @@ pub(crate) struct LoadStats {
 /// positive load or rows in the window.
 pub(crate) fn load_stats(time: &[f64], f: &[f64], t_min: f64) -> Option<LoadStats> {
     let peak = f.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    if !(peak > 0.0) {
+    if peak.is_nan() || peak <= 0.0 {
         return None;
     }
     let first = time

@@ -43,7 +43,7 @@ pub(crate) fn power_law_fit(points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
     }
     let det = sxx * szz - sxz * sxz;
     // Relative to the spread of the data: h and D/h must not be (nearly) collinear.
-    if !(det.abs() > 1e-12 * (sxx * szz).max(f64::MIN_POSITIVE)) {
+    if det.is_nan() || det.abs() <= 1e-12 * (sxx * szz).max(f64::MIN_POSITIVE) {
         return None;
     }
     let a = (sxy * szz - szy * sxz) / det;

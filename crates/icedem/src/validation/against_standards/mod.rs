@@ -1,13 +1,13 @@
 //! DEM loads against the design standards, and breaking lengths on a cone.
 //!
-//! - [`cylinder`]: level ice crushing on a vertical cylinder over a sweep of h and D, against
-//!   ISO 19906 A.8.2.4.3 and Korzhavin, with power-law exponents fitted to both ([`fit`]).
-//! - [`cone`]: level ice on an upward 60° cone against Croasdale (ISO 19906 A.8.2.4.4) and
+//! - `cylinder`: level ice crushing on a vertical cylinder over a sweep of h and D, against
+//!   ISO 19906 A.8.2.4.3 and Korzhavin, with power-law exponents fitted to both (`fit`).
+//! - `cone`: level ice on an upward 60° cone against Croasdale (ISO 19906 A.8.2.4.4) and
 //!   Ralston (1977).
-//! - [`breaking`]: the breaking length on that cone, from the load-peak period × ice speed
+//! - `breaking`: the breaking length on that cone, from the load-peak period × ice speed
 //!   and from the broken pieces, in units of h and of the characteristic length.
 //!
-//! Each DEM run ([`dem`]) leaves `dir/cases/<name>/` with its resolved scenario and force
+//! Each DEM run (`dem`) leaves `dir/cases/<name>/` with its resolved scenario and force
 //! history. These compare a model with design formulas: every check is a
 //! [`Kind::Comparison`], reported, never an error.
 
