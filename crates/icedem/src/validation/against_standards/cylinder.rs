@@ -12,7 +12,7 @@ use super::{band_word, base_scenario, failed, fmt_kn, write_plot, COMPARISON_BAN
 use crate::output::plots::Series;
 use crate::scenario::{Scenario, Shape};
 use crate::standards::{iso_crushing, korzhavin, IsoCrushingInput, KorzhavinInput};
-use crate::validation::{Band, Check, Kind, Section, SuiteOptions};
+use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
 
 /// Particle layers through the thickness (h/d), as in the templates.
 const LAYERS: f64 = 2.0;
@@ -245,7 +245,10 @@ pub(crate) fn section(
                     unit: "-".into(),
                     measured: m,
                     reference: r,
-                    source: format!("least-squares fit of {std_name} over the same 9 (h, D)"),
+                    source: format!(
+                        "least-squares fit of {std_name} over the same {} (h, D)",
+                        points.len()
+                    ),
                     band: Band::Absolute(EXPONENT_BAND),
                     kind: Kind::Comparison,
                 });
@@ -271,8 +274,6 @@ pub(crate) fn section(
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
-
-use crate::validation::CaseError;
 
 fn plots(points: &[Point], sigma_c: f64, dir: &Path) -> Result<Vec<PathBuf>, CaseError> {
     let mut hs: Vec<f64> = points.iter().map(|p| p.h).collect();
@@ -456,7 +457,7 @@ fn body(
         );
     }
     b.push('\n');
-    if fits.iter().any(|(_, f)| f.is_some()) {
+    if points.len() >= 3 {
         b.push_str(
             "Power laws F = C·h^a·(D/h)^b fitted by least squares on ln F over the runs (the \
              standards fitted the same way at the same (h, D), so the exponents compare like \
@@ -464,8 +465,13 @@ fn body(
              | load | C [MN] | a (of h) | b (of D/h) |\n|---|---|---|---|\n",
         );
         for (name, f) in fits {
-            if let Some(f) = f {
-                let _ = writeln!(b, "| {name} | {:.3} | {:.3} | {:.3} |", f.c / 1e6, f.a, f.b);
+            match f {
+                Some(f) => {
+                    let _ = writeln!(b, "| {name} | {:.3} | {:.3} | {:.3} |", f.c / 1e6, f.a, f.b);
+                }
+                None => {
+                    let _ = writeln!(b, "| {name} | not fitted (a load ≤ 0) | | |");
+                }
             }
         }
         let _ = writeln!(
