@@ -1,6 +1,7 @@
 //! `icedem`: the command-line program (SPEC §4).
 
 mod bench;
+mod calibrate;
 mod check;
 mod standard;
 
@@ -75,6 +76,9 @@ enum Command {
     /// Closed-form ice loads of the design standards (ISO 19906 crushing, Korzhavin,
     /// Croasdale 2D, Ralston), every term shown.
     Standard(standard::StandardArgs),
+    /// Virtual three-point bending and uniaxial compression tests for the micro-parameters of
+    /// a scenario: σf, σc, E and σc/σf, with sweeps and a target flexural strength.
+    Calibrate(calibrate::CalibrateArgs),
     /// Print the JSON Schema of the scenario file.
     Schema,
     /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
@@ -226,6 +230,7 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Standard(args) => standard::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Schema => {
             println!("{}", scenario::json_schema());
             Ok(())

@@ -1,2 +1,139 @@
 //! Virtual strength tests on bonded specimens (SPEC §4 `calibrate`): a three-point bending
 //! beam and a uniaxial compression prism, built with given micro-parameters.
+//!
+//! The micro-parameters ([`Micro`]) are those of a scenario's level ice (particle diameter,
+//! packing, density) and its `[element]` section. The specimens are blocks of the same lattice
+//! the level-ice builder lays out, in vacuum (no water, no gravity), loaded by rigid bodies
+//! modelled as frictionless penalty contacts ([`rigid`]) with Cundall local damping for a
+//! quasi-static response.
+//!
+//! - [`specimen`]: a block of bonded lattice with the micro-parameters, optionally with a
+//!   seeded imperfection of the particle positions.
+//! - [`rigid`]: cylinders (supports, indenter) and planes (platens) as penalty contacts.
+//! - [`bending`]: the three-point bending beam, σf = 3FL/(2bh²).
+//! - [`compression`]: the uniaxial compression prism, σc and the emergent modulus.
+//! - [`sweep`]: sweeps over σb,max and h/d, and the bisection of `--target-flexural`.
+//! - [`output`]: the table, `calibration.csv` and the PNG curves.
+
+pub mod bending;
+pub mod compression;
+pub mod output;
+pub mod rigid;
+pub mod specimen;
+pub mod sweep;
+
+pub use bending::{bending, BendingResult, BendingSpec};
+pub use compression::{compression, CompressionResult, CompressionSpec};
+pub use sweep::{sweep, target_flexural, SweepPoint, SweepSpec, TargetResult};
+
+use crate::scenario::{Element, Packing, Scenario};
+
+/// Why a virtual test could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    /// The scenario has no level ice to take the particle size and packing from.
+    #[error("the scenario has no [ice.level]: calibrate takes the particle diameter and packing of the level ice")]
+    NoLevelIce,
+    /// A specimen or loading parameter is out of range.
+    #[error("{name} = {value} {rule}")]
+    BadParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule it breaks, with its unit.
+        rule: &'static str,
+    },
+    /// The specimen model could not be built.
+    #[error("specimen: {0}")]
+    Build(#[from] crate::build::BuildError),
+    /// The simulation could not start.
+    #[error("simulation: {0}")]
+    Engine(#[from] crate::engine::EngineError),
+    /// The bisection could not bracket the target.
+    #[error("{0}")]
+    Target(String),
+}
+
+/// Checks `value` > 0 and finite.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), CalibrateError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(CalibrateError::BadParameter {
+            name,
+            value,
+            rule: "must be a finite number > 0",
+        })
+    }
+}
+
+/// The micro-parameters of a bonded ice lattice: what a virtual test needs from a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Micro {
+    /// Particle diameter d [m].
+    pub particle_diameter: f64,
+    /// Lattice packing.
+    pub packing: Packing,
+    /// Ice density ρi [kg/m³] (sets the masses, hence the time step and natural periods).
+    pub density: f64,
+    /// Strength reduction factor β [-] (SPEC 14): bonds get σb = β·σb,max (SPEC 13).
+    pub beta: f64,
+    /// The element (micro) parameters: E, Ks/Kn, μ, e, σb,max, τb,max, λ, bond damping.
+    pub element: Element,
+    /// Time-step divisor of Tbc [-] (SPEC 7), the scenario's.
+    pub time_step_divisor: f64,
+}
+
+impl Micro {
+    /// The micro-parameters of a scenario's level ice and `[element]` section.
+    pub fn from_scenario(s: &Scenario) -> Result<Self, CalibrateError> {
+        let level = s.ice.level.as_ref().ok_or(CalibrateError::NoLevelIce)?;
+        Ok(Micro {
+            particle_diameter: level.particle_diameter,
+            packing: level.packing,
+            density: s.ice.density,
+            beta: s.ice.beta,
+            element: s.element.clone(),
+            time_step_divisor: s.run.time_step_divisor,
+        })
+    }
+
+    /// The defaults: the micro-parameters of the `level-cone` template.
+    pub fn defaults() -> Result<Self, CalibrateError> {
+        let t = crate::scenario::templates::find("level-cone").ok_or(CalibrateError::NoLevelIce)?;
+        let s = crate::scenario::parse(t.source, "level-cone.toml").map_err(|e| {
+            CalibrateError::Target(format!("the level-cone template does not parse: {e}"))
+        })?;
+        Self::from_scenario(&s)
+    }
+
+    /// The same micro-parameters with σb,max = `sigma_max` [Pa]: τb,max keeps the scenario's
+    /// ratio τb,max/σb,max, and the bond strengths are σb = β·σb,max, τb = β·τb,max (SPEC 13).
+    pub fn with_bond_strength_max(&self, sigma_max: f64) -> Self {
+        let mut m = self.clone();
+        let e = &mut m.element;
+        let ratio = e.bond_shear_strength_max / e.bond_tensile_strength_max;
+        e.bond_tensile_strength_max = sigma_max;
+        e.bond_shear_strength_max = ratio * sigma_max;
+        e.bond_tensile_strength = self.beta * sigma_max;
+        e.bond_shear_strength = self.beta * ratio * sigma_max;
+        m
+    }
+
+    /// Emergent Young's modulus of a cubic lattice [Pa] by the bond-stiffness estimate: the
+    /// axial stiffness E·πR̄²/(2r) of one bond per d² of face, E_lattice = (π/4)·λ²·E
+    /// (`tests/cantilever.rs` measures it). The reference for both packings (the hexagonal
+    /// lattice is stiffer: its inclined bonds add to the axial ones).
+    pub fn lattice_modulus(&self) -> f64 {
+        let l = self.element.bond_radius_multiplier;
+        std::f64::consts::FRAC_PI_4 * l * l * self.element.youngs_modulus
+    }
+
+    /// Shear modulus of a cubic lattice [Pa]: in pure shear γ each bond's ends move apart
+    /// sideways by γ·d/2 with no particle rotation, so τ = k̄s·A·(γ·d/2)/d² and
+    /// G = (Ks/Kn)·E_lattice/2.
+    pub fn lattice_shear_modulus(&self) -> f64 {
+        0.5 * self.element.stiffness_ratio * self.lattice_modulus()
+    }
+}

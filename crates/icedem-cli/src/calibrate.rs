@@ -1,0 +1,216 @@
+//! `icedem calibrate`: virtual three-point bending and uniaxial compression tests for the
+//! micro-parameters of a scenario (SPEC §4), with sweeps over σb,max and h/d and a search for
+//! the σb,max that gives a target flexural strength.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use icedem::calibrate::{
+    output, sweep, target_flexural, BendingSpec, CompressionSpec, Micro, SweepSpec,
+};
+
+/// Flags of `icedem calibrate`.
+#[derive(clap::Args)]
+pub struct CalibrateArgs {
+    /// Scenario file (TOML) whose level ice (particle diameter, packing, density, β) and
+    /// [element] section give the micro-parameters; the level-cone template's by default.
+    pub scenario: Option<PathBuf>,
+    /// Output folder: calibration.csv and plots/*.png.
+    #[arg(short, long, default_value = "calibration")]
+    pub output: PathBuf,
+    /// Thickness over particle diameter h/d of the specimens, comma-separated
+    /// (default 2,3,4,6; with --quick 2,3,4).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub thickness_ratio: Vec<f64>,
+    /// Maximum bond tensile strengths σb,max to sweep [Pa], comma-separated (default: the
+    /// scenario's). τb,max keeps the scenario's ratio τb,max/σb,max; bonds get β·σb,max.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub bond_strength: Vec<f64>,
+    /// Find the σb,max that gives this flexural strength [Pa] (within 2 %) on the beam of the
+    /// largest h/d, print it, and run the table at that σb,max.
+    #[arg(long, allow_negative_numbers = true)]
+    pub target_flexural: Option<f64>,
+    /// Smaller specimens (h/d ≤ 4) for a quick look.
+    #[arg(long)]
+    pub quick: bool,
+    /// Bending only: skip the compression prisms.
+    #[arg(long)]
+    pub bending_only: bool,
+    /// Worker threads of each simulation (default: all cores). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// No progress lines.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn check_positive(flag: &str, values: &[f64], unit: &str) -> Result<()> {
+    for &v in values {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("{flag} {v} must be > 0 {unit}");
+        }
+    }
+    Ok(())
+}
+
+/// Runs `icedem calibrate`.
+pub fn run(args: &CalibrateArgs) -> Result<()> {
+    let ratios = if args.thickness_ratio.is_empty() {
+        if args.quick {
+            vec![2.0, 3.0, 4.0]
+        } else {
+            vec![2.0, 3.0, 4.0, 6.0]
+        }
+    } else {
+        args.thickness_ratio.clone()
+    };
+    check_positive("--thickness-ratio", &ratios, "[-]")?;
+    if args.quick {
+        if let Some(r) = ratios.iter().find(|&&r| r > 4.0) {
+            bail!("--thickness-ratio {r} is above 4, the largest --quick allows [-]");
+        }
+    }
+    check_positive("--bond-strength", &args.bond_strength, "[Pa]")?;
+    if let Some(t) = args.target_flexural {
+        check_positive("--target-flexural", &[t], "[Pa]")?;
+    }
+    let micro = match &args.scenario {
+        Some(file) => {
+            let s = crate::load(file)?;
+            Micro::from_scenario(&s).with_context(|| format!("{}", file.display()))?
+        }
+        None => Micro::defaults()?,
+    };
+    let source = args
+        .scenario
+        .as_ref()
+        .map_or("the level-cone template".to_string(), |p| {
+            p.display().to_string()
+        });
+    let bending_spec = BendingSpec::default();
+    let compression_spec = CompressionSpec::default();
+    let quiet = args.quiet;
+    let mut log = |line: &str| {
+        if !quiet {
+            eprintln!("{line}");
+        }
+    };
+    print_setup(&micro, &source, &bending_spec, &compression_spec);
+
+    let mut strengths = args.bond_strength.clone();
+    let mut target_line = None;
+    if let Some(target) = args.target_flexural {
+        let largest = ratios.iter().cloned().fold(0.0, f64::max);
+        let t = target_flexural(
+            &micro,
+            target,
+            0.02,
+            &BendingSpec {
+                thickness_ratio: largest,
+                ..bending_spec
+            },
+            args.threads,
+            &mut log,
+        )?;
+        let line = format!(
+            "bond_tensile_strength_max = {:.3e}   # [Pa] gives σf = {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {largest}, {} beam tests",
+            t.bond_strength_max,
+            t.flexural_strength / 1e6,
+            target / 1e6,
+            t.error * 100.0,
+            t.evaluations.len()
+        );
+        println!("{line}");
+        target_line = Some(line);
+        if strengths.is_empty() {
+            strengths = vec![t.bond_strength_max];
+        }
+    }
+    let spec = SweepSpec {
+        bending: bending_spec,
+        compression: compression_spec,
+        thickness_ratios: ratios,
+        bond_strengths: strengths,
+        bending_only: args.bending_only,
+    };
+    let points = sweep(&micro, &spec, args.threads, &mut log)?;
+    println!();
+    print!("{}", output::table(&points));
+    for p in &points {
+        if !p.bending.failed {
+            println!(
+                "note: the beam of h/d = {} did not fail (σ > {:.3} MPa at the deflection limit)",
+                p.thickness_ratio,
+                p.bending.flexural_strength / 1e6
+            );
+        }
+    }
+    if let Some(line) = target_line {
+        println!("{line}");
+    }
+    write_outputs(&points, &args.output)
+}
+
+fn print_setup(m: &Micro, source: &str, b: &BendingSpec, c: &CompressionSpec) {
+    let e = &m.element;
+    println!("micro-parameters from {source}:");
+    println!(
+        "  d = {} m, {:?} packing, ρ = {} kg/m³, E = {:.3e} Pa, Ks/Kn = {}, μ = {}, λ = {}, bond damping {}",
+        m.particle_diameter,
+        m.packing,
+        m.density,
+        e.youngs_modulus,
+        e.stiffness_ratio,
+        e.friction,
+        e.bond_radius_multiplier,
+        e.bond_damping_ratio
+    );
+    println!(
+        "  σb,max = {:.3e} Pa, τb,max = {:.3e} Pa, β = {:.3}: σb = {:.3e} Pa, τb = {:.3e} Pa",
+        e.bond_tensile_strength_max,
+        e.bond_shear_strength_max,
+        m.beta,
+        e.bond_tensile_strength,
+        e.bond_shear_strength
+    );
+    println!(
+        "beam: L = {}·h, b = {}·h, overhang {}·d, frictionless supports and indenter of radius d; indenter speed: σb at the extreme fibre after {} lowest periods; local damping {}; no water, no gravity",
+        b.span_ratio, b.width_ratio, b.overhang, b.loading_periods, b.local_damping
+    );
+    println!(
+        "prism: h × h × {}·h, frictionless plane platens along x; strain 4·σb/E after {} axial periods; imperfection ±{}·d (seed {}), plane ends; stops at ε = {} %",
+        c.length_ratio,
+        c.loading_periods,
+        c.imperfection,
+        c.seed,
+        c.strain_limit * 100.0
+    );
+}
+
+fn write_outputs(points: &[icedem::calibrate::SweepPoint], dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    // Strain rates and sizes of every specimen, for the record.
+    println!();
+    for p in points {
+        let b = &p.bending;
+        print!(
+            "h/d = {}: beam {:.3} × {:.3} m, span {:.3} m, {} particles, ε̇ = {:.2e} 1/s",
+            p.thickness_ratio, b.thickness, b.width, b.span, b.particles, b.strain_rate
+        );
+        if let Some(c) = &p.compression {
+            print!(
+                "; prism {:.3} m long, {} particles, ε̇ = {:.2e} 1/s",
+                c.length, c.particles, c.strain_rate
+            );
+        }
+        println!();
+    }
+    let csv = dir.join("calibration.csv");
+    icedem::output::write_atomic(&csv, output::csv(points).as_bytes())
+        .with_context(|| format!("writing {}", csv.display()))?;
+    println!("wrote {}", csv.display());
+    for p in output::write_plots(points, dir)? {
+        println!("wrote {}", dir.join(p).display());
+    }
+    Ok(())
+}

@@ -1,0 +1,222 @@
+//! Uniaxial compression of a prism between two rigid platens: compressive strength σc = peak
+//! F/(b·h) and the emergent Young's modulus from the initial slope of stress against strain.
+//!
+//! Set-up: a prism h (z) × h (y) × `length_ratio`·h (x), loaded along x (in the plane of the
+//! sheet, as a structure loads a sheet) between two frictionless rigid planes, one fixed and
+//! one moving at a constant speed. No water, no gravity; Cundall local damping. The speed is
+//! chosen so that the strain 4·σb/E_lattice (about the compressive strength of sea ice over
+//! its modulus, σc ≈ 3–4·σf) is reached after `loading_periods` lowest axial periods of the
+//! prism (4·L/c of a bar pushed at one end, c = √(E_lattice/ρ)). Strain is measured between
+//! the particle columns at the two ends, so the platen contact compliance is left out.
+//!
+//! A perfect cubic lattice compressed along a lattice row has no Poisson effect: every bond
+//! along x is compressed and no bond is in tension or shear, so it never breaks. The default
+//! specimen therefore carries a small seeded imperfection of the particle positions
+//! ([`super::specimen::block`]); the result depends on it, and it is reported.
+
+use std::time::Instant;
+
+use super::bending::elastic_slope;
+use super::rigid::{Penalty, PlaneX};
+use super::specimen::{block, Specimen};
+use super::{positive, CalibrateError, Micro};
+use crate::engine::Simulation;
+
+/// Sizes and loading of a compression test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompressionSpec {
+    /// Cross-section side over particle diameter h/d [-] (rounded to whole layers).
+    pub thickness_ratio: f64,
+    /// Prism length (along the load) over its side [-].
+    pub length_ratio: f64,
+    /// Lowest axial periods of the prism until the strain 4·σb/E_lattice [-].
+    pub loading_periods: f64,
+    /// Cundall local damping α [-].
+    pub local_damping: f64,
+    /// Random offset of every particle centre, as a fraction of d [-] (0..=0.1).
+    pub imperfection: f64,
+    /// Seed of the imperfection [-].
+    pub seed: u64,
+    /// Strain at which the test stops if the prism has not failed [-].
+    pub strain_limit: f64,
+}
+
+impl Default for CompressionSpec {
+    fn default() -> Self {
+        CompressionSpec {
+            thickness_ratio: 4.0,
+            length_ratio: 2.0,
+            loading_periods: 10.0,
+            local_damping: 0.7,
+            imperfection: 0.05,
+            seed: 1,
+            strain_limit: 0.02,
+        }
+    }
+}
+
+/// What a compression test measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompressionResult {
+    /// Peak stress F/(b·h) [Pa]: the compressive strength when `failed`, otherwise only a
+    /// lower bound (the stress at the strain limit).
+    pub peak_stress: f64,
+    /// Strain at the peak stress [-].
+    pub strain_at_peak: f64,
+    /// Whether the prism failed (stress fell below 70 % of its peak after bonds broke) [-].
+    pub failed: bool,
+    /// Emergent Young's modulus: slope of stress against strain between 20 % and 60 % of the
+    /// peak stress [Pa].
+    pub modulus: f64,
+    /// Stress–strain curve: (strain [-], stress [Pa]).
+    pub curve: Vec<(f64, f64)>,
+    /// Modelled length L [m].
+    pub length: f64,
+    /// Modelled width b [m].
+    pub width: f64,
+    /// Modelled thickness h [m].
+    pub thickness: f64,
+    /// Platen speed v [m/s].
+    pub speed: f64,
+    /// Nominal strain rate v/L [1/s].
+    pub strain_rate: f64,
+    /// Lowest axial period of the prism (estimate) [s].
+    pub period: f64,
+    /// Particles [-].
+    pub particles: usize,
+    /// Bonds [-].
+    pub bonds: usize,
+    /// Steps run [-].
+    pub steps: u64,
+    /// Bonds broken in tension and in shear [-].
+    pub broken: [u64; 2],
+    /// Wall time [s].
+    pub wall_s: f64,
+}
+
+impl CompressionResult {
+    /// The compressive strength σc [Pa], if the prism failed.
+    pub fn strength(&self) -> Option<f64> {
+        self.failed.then_some(self.peak_stress)
+    }
+}
+
+/// Runs a uniaxial compression test of the micro-parameters `m` on `threads` threads.
+pub fn compression(
+    m: &Micro,
+    spec: &CompressionSpec,
+    threads: usize,
+) -> Result<CompressionResult, CalibrateError> {
+    positive("thickness ratio h/d", spec.thickness_ratio)?;
+    positive("length ratio", spec.length_ratio)?;
+    positive("loading periods", spec.loading_periods)?;
+    positive("strain limit", spec.strain_limit)?;
+    let start = Instant::now();
+    let d = m.particle_diameter;
+    let h = spec.thickness_ratio * d;
+    let Specimen {
+        model,
+        length,
+        width,
+        thickness,
+        lo,
+        hi,
+    } = block(m, spec.length_ratio * h, h, h, spec.imperfection, spec.seed)?;
+    let e_lattice = m.lattice_modulus();
+    let c = (e_lattice / m.density).sqrt();
+    let period = 4.0 * length / c;
+    let strain_ref = 4.0 * m.element.bond_tensile_strength / e_lattice;
+    let speed = strain_ref * length / (spec.loading_periods * period);
+
+    let r = 0.5 * d;
+    let mass = model.particles.first().map_or(0.0, |p| p.mass);
+    let law = Penalty::new(
+        m.element.youngs_modulus,
+        r,
+        mass,
+        m.element.structure_restitution,
+    );
+    let fixed = PlaneX {
+        x: lo.x - r,
+        side: 1.0,
+        velocity: 0.0,
+    };
+    let mut moving = PlaneX {
+        x: hi.x + r,
+        side: -1.0,
+        velocity: -speed,
+    };
+    let mut sim = Simulation::new(&model, threads)?;
+    sim.set_local_damping(spec.local_damping);
+    let n = sim.particle_count();
+    let ends: Vec<usize> = (0..n)
+        .filter(|&i| sim.position[i].x < lo.x + 1.5 * d || sim.position[i].x > hi.x - 1.5 * d)
+        .collect();
+    let first: Vec<usize> = (0..n)
+        .filter(|&i| sim.position[i].x < lo.x + 0.6 * d)
+        .collect();
+    let last: Vec<usize> = (0..n)
+        .filter(|&i| sim.position[i].x > hi.x - 0.6 * d)
+        .collect();
+    let mean_x = |sim: &Simulation, ids: &[usize]| {
+        ids.iter().map(|&i| sim.position[i].x).sum::<f64>() / ids.len().max(1) as f64
+    };
+    let gauge0 = mean_x(&sim, &last) - mean_x(&sim, &first);
+    let area = width * thickness;
+
+    let dt = sim.dt;
+    let steps_ref = (spec.loading_periods * period / dt).ceil() as u64;
+    let stride = (steps_ref / 400).max(1);
+    let max_steps = (spec.strain_limit / strain_ref * steps_ref as f64).ceil() as u64;
+    let mut curve = Vec::new();
+    let (mut peak, mut peak_k, mut failed) = (0.0f64, 0usize, false);
+    let mut steps = 0;
+    while steps < max_steps {
+        let (mut f_fixed, mut f_moving) = (0.0, 0.0);
+        for &i in &ends {
+            let (x, rr, v) = (sim.position[i], sim.radius[i], sim.velocity[i]);
+            let a = fixed.force(&law, x, rr, v);
+            let b = moving.force(&law, x, rr, v);
+            f_fixed += a.x;
+            f_moving -= b.x;
+            sim.set_external_force(i, a + b);
+        }
+        sim.step_once();
+        moving.advance(dt);
+        steps += 1;
+        if steps % stride == 0 {
+            // The mean of both platens' loads: equal when quasi-static.
+            let stress = 0.5 * (f_fixed + f_moving) / area;
+            let strain = 1.0 - (mean_x(&sim, &last) - mean_x(&sim, &first)) / gauge0;
+            curve.push((strain, stress));
+            if stress > peak {
+                peak = stress;
+                peak_k = curve.len() - 1;
+            }
+            let broken = sim.broken_by_mode[0] + sim.broken_by_mode[1];
+            if broken > 0 && stress < 0.7 * peak {
+                failed = true;
+                break;
+            }
+        }
+    }
+    let strain_at_peak = curve.get(peak_k).map_or(0.0, |p| p.0);
+    Ok(CompressionResult {
+        peak_stress: peak,
+        strain_at_peak,
+        failed,
+        modulus: elastic_slope(&curve, peak_k, peak, 0.2, 0.6),
+        curve,
+        length,
+        width,
+        thickness,
+        speed,
+        strain_rate: speed / length,
+        period,
+        particles: n,
+        bonds: sim.bond_count(),
+        steps,
+        broken: sim.broken_by_mode,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}

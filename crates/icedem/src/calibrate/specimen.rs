@@ -1,0 +1,112 @@
+//! A specimen: a rectangular block of the level-ice lattice with given micro-parameters, in
+//! vacuum (no water, no gravity: the virtual tests load it by rigid bodies only).
+
+use glam::DVec3;
+use rand::{Rng, SeedableRng};
+
+use super::{CalibrateError, Micro};
+use crate::build::{build, Model};
+use crate::scenario::presets::free_sheet;
+
+/// A built specimen and its modelled dimensions.
+#[derive(Debug, Clone)]
+pub struct Specimen {
+    /// The model (particles, bonds, laws, time step) with water and gravity removed.
+    pub model: Model,
+    /// Modelled length along x: particles per row × d [m].
+    pub length: f64,
+    /// Modelled width along y: represented volume / (length · thickness) [m].
+    pub width: f64,
+    /// Modelled thickness along z: layers × layer spacing [m].
+    pub thickness: f64,
+    /// Smallest corner of the particles' bounding box (centres) [m].
+    pub lo: DVec3,
+    /// Largest corner of the particles' bounding box (centres) [m].
+    pub hi: DVec3,
+}
+
+/// Builds a block `length` × `width` × `thickness` [m] (rounded to whole lattice rows by the
+/// level-ice builder) of the micro-parameters `m`, with each particle centre moved by a
+/// uniform random offset in [−a, a]³, a = `imperfection`·d (seeded by `seed`), except along x
+/// for the particles of the two end faces normal to x, which stay plane.
+///
+/// The bonds are found on the perfect lattice before the offsets, and bonds are incremental
+/// (they start unloaded in whatever geometry they are created), so the imperfect specimen is
+/// stress-free at the start. Offsets up to 0.1·d keep unbonded diagonal neighbours (√2·d
+/// apart) from touching.
+pub fn block(
+    m: &Micro,
+    length: f64,
+    width: f64,
+    thickness: f64,
+    imperfection: f64,
+    seed: u64,
+) -> Result<Specimen, CalibrateError> {
+    let d = m.particle_diameter;
+    super::positive("particle diameter", d)?;
+    if !(0.0..=0.1).contains(&imperfection) {
+        return Err(CalibrateError::BadParameter {
+            name: "imperfection",
+            value: imperfection,
+            rule: "must be within 0..=0.1 [fraction of the particle diameter]",
+        });
+    }
+    let mut s = free_sheet(length, width, thickness, d);
+    if let Some(level) = s.ice.level.as_mut() {
+        level.packing = m.packing;
+        level.position = [0.0, 0.0];
+        level.velocity = DVec3::ZERO;
+        level.kb_kn = 0.0;
+    }
+    s.ice.density = m.density;
+    s.ice.beta = m.beta;
+    s.element = m.element.clone();
+    s.run.time_step_divisor = m.time_step_divisor;
+    let mut model = build(&s)?;
+    // The specimen in vacuum: no gravity, no buoyancy, no drag, no added mass.
+    model.water.gravity = 0.0;
+    model.water.density = 0.0;
+    if imperfection > 0.0 {
+        let a = imperfection * d;
+        let (x_lo, x_hi) = model
+            .particles
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.position.x), hi.max(p.position.x))
+            });
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        for p in &mut model.particles {
+            let offset = DVec3::new(
+                rng.random_range(-a..=a),
+                rng.random_range(-a..=a),
+                rng.random_range(-a..=a),
+            );
+            // The end faces normal to x stay plane (as machined specimen ends): otherwise a
+            // platen would first touch the most protruding particle alone and crush it.
+            let end = p.position.x < x_lo + 0.25 * d || p.position.x > x_hi - 0.25 * d;
+            p.position += if end {
+                offset * DVec3::new(0.0, 1.0, 1.0)
+            } else {
+                offset
+            };
+        }
+    }
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in &model.particles {
+        lo = lo.min(p.position);
+        hi = hi.max(p.position);
+    }
+    let thickness = model.modelled_thickness;
+    let volume: f64 = model.particles.iter().map(|p| p.volume).sum();
+    // The builder lays round(length/d) particles of pitch d along x for both packings.
+    let length = (length / d).round().max(1.0) * d;
+    Ok(Specimen {
+        width: volume / (length * thickness),
+        length,
+        thickness,
+        lo,
+        hi,
+        model,
+    })
+}

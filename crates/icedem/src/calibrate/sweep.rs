@@ -1,0 +1,196 @@
+//! Sweeps over σb,max and h/d, and the search of `--target-flexural` for the σb,max that gives
+//! a flexural strength.
+
+use super::{bending, compression, BendingResult, BendingSpec, CalibrateError, CompressionResult};
+use super::{CompressionSpec, Micro};
+
+/// What a sweep runs: every σb,max × every h/d, one beam and one prism each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSpec {
+    /// Bending test sizes and loading (its `thickness_ratio` is replaced by the sweep's).
+    pub bending: BendingSpec,
+    /// Compression test sizes and loading (its `thickness_ratio` is replaced by the sweep's).
+    pub compression: CompressionSpec,
+    /// Thickness over particle diameter h/d of each specimen pair [-].
+    pub thickness_ratios: Vec<f64>,
+    /// Maximum bond tensile strengths σb,max to run [Pa]; empty: the micro-parameters' own.
+    pub bond_strengths: Vec<f64>,
+    /// Skip the compression tests (bending only) [-].
+    pub bending_only: bool,
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPoint {
+    /// σb,max of this point [Pa].
+    pub bond_strength_max: f64,
+    /// h/d of this point [-].
+    pub thickness_ratio: f64,
+    /// The beam.
+    pub bending: BendingResult,
+    /// The prism (absent when the sweep ran bending only).
+    pub compression: Option<CompressionResult>,
+}
+
+impl SweepPoint {
+    /// σc/σf [-], if the prism failed.
+    pub fn strength_ratio(&self) -> Option<f64> {
+        let c = self.compression.as_ref()?.strength()?;
+        Some(c / self.bending.flexural_strength)
+    }
+}
+
+/// Runs the sweep, calling `log` with one line per finished test.
+pub fn sweep(
+    m: &Micro,
+    spec: &SweepSpec,
+    threads: usize,
+    log: &mut dyn FnMut(&str),
+) -> Result<Vec<SweepPoint>, CalibrateError> {
+    let strengths = if spec.bond_strengths.is_empty() {
+        vec![m.element.bond_tensile_strength_max]
+    } else {
+        spec.bond_strengths.clone()
+    };
+    for &s in &strengths {
+        super::positive("bond strength σb,max", s)?;
+    }
+    for &r in &spec.thickness_ratios {
+        super::positive("thickness ratio h/d", r)?;
+    }
+    let mut points = Vec::new();
+    for &s in &strengths {
+        let micro = m.with_bond_strength_max(s);
+        for &ratio in &spec.thickness_ratios {
+            let b = bending(
+                &micro,
+                &BendingSpec {
+                    thickness_ratio: ratio,
+                    ..spec.bending
+                },
+                threads,
+            )?;
+            log(&format!(
+                "bending σb,max = {:.3} MPa, h/d = {ratio}: σf = {:.3} MPa ({} particles, {:.1} s)",
+                s / 1e6,
+                b.flexural_strength / 1e6,
+                b.particles,
+                b.wall_s
+            ));
+            let c = if spec.bending_only {
+                None
+            } else {
+                let c = compression(
+                    &micro,
+                    &CompressionSpec {
+                        thickness_ratio: ratio,
+                        ..spec.compression
+                    },
+                    threads,
+                )?;
+                log(&format!(
+                    "compression σb,max = {:.3} MPa, h/d = {ratio}: {} MPa, E = {:.3} GPa ({} particles, {:.1} s)",
+                    s / 1e6,
+                    match c.strength() {
+                        Some(sc) => format!("σc = {:.3}", sc / 1e6),
+                        None => format!("not failed, σ > {:.3}", c.peak_stress / 1e6),
+                    },
+                    c.modulus / 1e9,
+                    c.particles,
+                    c.wall_s
+                ));
+                Some(c)
+            };
+            points.push(SweepPoint {
+                bond_strength_max: s,
+                thickness_ratio: ratio,
+                bending: b,
+                compression: c,
+            });
+        }
+    }
+    Ok(points)
+}
+
+/// The outcome of a search for the σb,max that gives a target flexural strength.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetResult {
+    /// The σb,max found [Pa].
+    pub bond_strength_max: f64,
+    /// The flexural strength it gives [Pa].
+    pub flexural_strength: f64,
+    /// The target flexural strength [Pa].
+    pub target: f64,
+    /// |σf/target − 1| [-].
+    pub error: f64,
+    /// Every evaluation: (σb,max [Pa], σf [Pa]), in order.
+    pub evaluations: Vec<(f64, f64)>,
+    /// The beam test of the answer.
+    pub bending: BendingResult,
+}
+
+/// Finds σb,max such that the beam of `spec` gives σf = `target` [Pa] within `tolerance`
+/// (a fraction, e.g. 0.02).
+///
+/// σf is proportional to σb when the failure pattern does not change (the response is linear
+/// up to the first break and the strength criteria are homogeneous in the loads), so each
+/// step rescales σb,max by target/σf. Once the target is bracketed, a step that would leave
+/// the bracket bisects it instead, so the search converges even if σf is not proportional.
+pub fn target_flexural(
+    m: &Micro,
+    target: f64,
+    tolerance: f64,
+    spec: &BendingSpec,
+    threads: usize,
+    log: &mut dyn FnMut(&str),
+) -> Result<TargetResult, CalibrateError> {
+    super::positive("target flexural strength", target)?;
+    super::positive("tolerance", tolerance)?;
+    const MAX_EVALUATIONS: usize = 12;
+    let mut s = m.element.bond_tensile_strength_max;
+    let (mut below, mut above): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    let mut evaluations = Vec::new();
+    for _ in 0..MAX_EVALUATIONS {
+        let b = bending(&m.with_bond_strength_max(s), spec, threads)?;
+        let f = b.flexural_strength;
+        log(&format!(
+            "σb,max = {s:.4e} Pa: σf = {:.4} MPa (target {:.4} MPa)",
+            f / 1e6,
+            target / 1e6
+        ));
+        evaluations.push((s, f));
+        if !(f.is_finite() && f > 0.0 && b.failed) {
+            return Err(CalibrateError::Target(format!(
+                "the beam did not fail at σb,max = {s:.4e} Pa (peak σ = {:.4e} Pa): no flexural strength to scale",
+                f
+            )));
+        }
+        let error = (f / target - 1.0).abs();
+        if error <= tolerance {
+            return Ok(TargetResult {
+                bond_strength_max: s,
+                flexural_strength: f,
+                target,
+                error,
+                evaluations,
+                bending: b,
+            });
+        }
+        if f < target {
+            below = Some((s, f));
+        } else {
+            above = Some((s, f));
+        }
+        let mut next = s * target / f;
+        if let (Some((lo, _)), Some((hi, _))) = (below, above) {
+            if !(next > lo.min(hi) && next < lo.max(hi)) {
+                next = 0.5 * (lo + hi);
+            }
+        }
+        s = next;
+    }
+    Err(CalibrateError::Target(format!(
+        "no σb,max within {:.1} % of the target σf = {target:.4e} Pa after {MAX_EVALUATIONS} beam tests: {evaluations:?}",
+        tolerance * 100.0
+    )))
+}
