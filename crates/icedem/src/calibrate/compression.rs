@@ -63,6 +63,9 @@ pub struct CompressionResult {
     pub peak_stress: f64,
     /// Strain at the peak stress [-].
     pub strain_at_peak: f64,
+    /// Stress at the first bond break [Pa] (NaN if none broke): where the linear response
+    /// ends; the load may still rise a little while the broken columns jam.
+    pub first_break_stress: f64,
     /// Whether the prism failed (stress fell below 70 % of its peak after bonds broke) [-].
     pub failed: bool,
     /// Emergent Young's modulus: slope of stress against strain between 20 % and 60 % of the
@@ -170,6 +173,7 @@ pub fn compression(
     let max_steps = (spec.strain_limit / strain_ref * steps_ref as f64).ceil() as u64;
     let mut curve = Vec::new();
     let (mut peak, mut peak_k, mut failed) = (0.0f64, 0usize, false);
+    let mut first_break_stress = f64::NAN;
     let mut steps = 0;
     while steps < max_steps {
         let (mut f_fixed, mut f_moving) = (0.0, 0.0);
@@ -194,6 +198,9 @@ pub fn compression(
                 peak_k = curve.len() - 1;
             }
             let broken = sim.broken_by_mode[0] + sim.broken_by_mode[1];
+            if broken > 0 && first_break_stress.is_nan() {
+                first_break_stress = stress;
+            }
             if broken > 0 && stress < 0.7 * peak {
                 failed = true;
                 break;
@@ -204,6 +211,7 @@ pub fn compression(
     Ok(CompressionResult {
         peak_stress: peak,
         strain_at_peak,
+        first_break_stress,
         failed,
         modulus: elastic_slope(&curve, peak_k, peak, 0.2, 0.6),
         curve,

@@ -137,3 +137,6 @@ impl Micro {
         0.5 * self.element.stiffness_ratio * self.lattice_modulus()
     }
 }
+
+#[cfg(test)]
+mod tests;

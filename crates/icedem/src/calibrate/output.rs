@@ -8,7 +8,7 @@ use crate::output::{format_f64, OutputError};
 
 /// Header of `calibration.csv`: each column's name ends with its unit (`_Pa`, `_m`, `_s`,
 /// `_per_s`; `_-` is dimensionless; `compression_failed` is 1 or 0).
-pub const CSV_HEADER: [&str; 17] = [
+pub const CSV_HEADER: [&str; 18] = [
     "bond_tensile_strength_max_Pa",
     "thickness_ratio_-",
     "beam_thickness_m",
@@ -21,6 +21,7 @@ pub const CSV_HEADER: [&str; 17] = [
     "prism_length_m",
     "compression_failed_-",
     "compressive_strength_Pa",
+    "first_break_stress_Pa",
     "youngs_modulus_Pa",
     "strength_ratio_-",
     "compressive_strain_rate_per_s",
@@ -59,11 +60,12 @@ pub fn csv(points: &[SweepPoint]) -> String {
                 num(c.length),
                 (c.failed as u8).to_string(),
                 c.strength().map_or(String::new(), num),
+                num(c.first_break_stress),
                 num(c.modulus),
                 p.strength_ratio().map_or(String::new(), num),
                 num(c.strain_rate),
             ]),
-            None => row.extend(std::iter::repeat_n(String::new(), 6)),
+            None => row.extend(std::iter::repeat_n(String::new(), 7)),
         }
         row.push(num(b.wall_s));
         row.push(
