@@ -1,0 +1,133 @@
+//! Rule pinned: `icedem calibrate` prints the strength table, writes calibration.csv (a
+//! unit-bearing header, one row per specimen size) and the PNG curves, prints a pasteable
+//! σb,max for --target-flexural, and rejects bad flag values and ice without a level sheet
+//! with a clear error and a non-zero exit.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn icedem(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the icedem binary runs")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn quick_calibration_of_a_template_writes_table_csv_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(&["new", "level-cone", "-o", "s.toml"], dir.path());
+    assert!(o.status.success(), "{}", text(&o));
+    let o = icedem(
+        &[
+            "calibrate",
+            "s.toml",
+            "--quick",
+            "--thickness-ratio",
+            "2,3",
+            "--threads",
+            "1",
+            "-o",
+            "cal",
+        ],
+        dir.path(),
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    for key in ["σf [MPa]", "σc [MPa]", "E [GPa]", "σc/σf", "ε̇ ="] {
+        assert!(t.contains(key), "missing {key}:\n{t}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("cal/calibration.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[0].starts_with("bond_tensile_strength_max_Pa,thickness_ratio_-,"));
+    assert!(lines[0].contains("flexural_strength_Pa") && lines[0].contains("youngs_modulus_Pa"));
+    // The scenario's σb,max and the two sizes, in order.
+    assert!(
+        lines[1].starts_with("1200000,2,") && lines[2].starts_with("1200000,3,"),
+        "{csv}"
+    );
+    for png in [
+        "bending_sb1.2MPa_hd2.png",
+        "bending_sb1.2MPa_hd3.png",
+        "compression_sb1.2MPa_hd2.png",
+        "compression_sb1.2MPa_hd3.png",
+        "strength_vs_thickness.png",
+    ] {
+        let p = dir.path().join("cal/plots").join(png);
+        let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(bytes.starts_with(b"\x89PNG"), "{png}");
+    }
+}
+
+#[test]
+fn target_flexural_prints_a_pasteable_bond_strength() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(
+        &[
+            "calibrate",
+            "--quick",
+            "--thickness-ratio",
+            "2",
+            "--bending-only",
+            "--target-flexural",
+            "5e5",
+            "--threads",
+            "1",
+            "-o",
+            "cal",
+        ],
+        dir.path(),
+    );
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    let line = t
+        .lines()
+        .find(|l| l.starts_with("bond_tensile_strength_max = "))
+        .unwrap_or_else(|| panic!("no σb,max line:\n{t}"));
+    // `key = value   # comment`, a TOML line: a number before the comment.
+    let value: f64 = line["bond_tensile_strength_max = ".len()..]
+        .split('#')
+        .next()
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap_or_else(|e| panic!("{line}: {e}"));
+    assert!(value > 0.0);
+    assert!(line.contains("target 0.500 MPa"), "{line}");
+}
+
+#[test]
+fn bad_values_and_ice_without_a_level_sheet_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(&["calibrate", "--thickness-ratio", "2,-3"], dir.path());
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("--thickness-ratio -3 must be > 0"),
+        "{}",
+        text(&o)
+    );
+    let o = icedem(&["calibrate", "--target-flexural", "0"], dir.path());
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("--target-flexural 0 must be > 0"),
+        "{}",
+        text(&o)
+    );
+    let o = icedem(&["new", "floes-circle", "-o", "f.toml"], dir.path());
+    assert!(o.status.success(), "{}", text(&o));
+    let o = icedem(&["calibrate", "f.toml", "--quick"], dir.path());
+    assert!(!o.status.success());
+    assert!(text(&o).contains("no [ice.level]"), "{}", text(&o));
+    // Nothing was written for a rejected run.
+    assert!(!dir.path().join("calibration").exists());
+}
