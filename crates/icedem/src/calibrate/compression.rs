@@ -46,7 +46,8 @@ impl Default for CompressionSpec {
         CompressionSpec {
             thickness_ratio: 4.0,
             length_ratio: 2.0,
-            loading_periods: 10.0,
+            // 10 periods: σc within ~2–4 % of 20 or 40; 20: within 0.1 % of 40 at h/d = 6.
+            loading_periods: 20.0,
             local_damping: 0.7,
             imperfection: 0.05,
             seed: 1,

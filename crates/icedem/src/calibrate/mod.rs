@@ -14,6 +14,35 @@
 //! - [`compression`]: the uniaxial compression prism, σc and the emergent modulus.
 //! - [`sweep`]: sweeps over σb,max and h/d, and the bisection of `--target-flexural`.
 //! - [`output`]: the table, `calibration.csv` and the PNG curves.
+//!
+//! # Specimens and rates
+//!
+//! | test | size | supports / loading | rate |
+//! |---|---|---|---|
+//! | bending | h = (h/d)·d thick, b = h wide, span L = 6h, 1.5·d overhang each end | rigid cylinders of radius d below the ends and at mid-span above | indenter speed such that the extreme fibre would reach σb after 10 lowest periods T1 of the beam; ε̇ = 6hv/L² ≈ 1–4·10⁻³ 1/s at the defaults |
+//! | compression | h × h × 2h (long along x) | rigid planes normal to x, one moving | platen speed such that ε = 4·σb/E_lattice is reached after 20 axial periods 4L/c; ε̇ = v/L ≈ 1–7·10⁻² 1/s at the defaults |
+//!
+//! All rigid bodies are frictionless; no water, no gravity; Cundall local damping α = 0.7. The
+//! rates are "slow" against the specimen's own dynamics, which is what a quasi-static DEM test
+//! needs (the strain rate of a physical test does not enter a rate-independent bond model):
+//! halving the rate changes σf by 0.02 % (h/d = 2 and 4) and σc by 0.03 % at h/d = 6 (3 % at
+//! h/d = 4, where the peak follows a sudden collapse). Cost grows as (h/d)⁴ (particles ×
+//! steps): at the defaults one thread runs a beam of h/d = 2, 4, 6, 8 in about 1, 10, 60,
+//! 130 s, a prism in under 10 s.
+//!
+//! # What the lattice gives (defaults of the level-cone template, σb = 0.591 MPa)
+//!
+//! - Bending: σf = 0.459, 0.462, 0.463, 0.462, 0.465 MPa at h/d = 2, 3, 4, 6, 8 (σf ≈ 0.78·σb,
+//!   converged within about 1 %); σf is exactly proportional to σb (the response is linear
+//!   up to the first break and the failure criteria are homogeneous). The elastic slope is
+//!   0.96–0.99 of Timoshenko's with the lattice moduli (0.85–0.87 of Euler–Bernoulli: shear
+//!   matters at L/h = 6).
+//! - Compression: E = π/4·E within 0.5 %. A perfect cubic lattice compressed along a row has
+//!   no bond in tension or shear and does not fail (> 14 MPa at ε = 1.8 %); the default prism
+//!   carries a seeded ±0.05·d imperfection (plane ends) and fails at σc ≈ 6–8 MPa
+//!   (h/d ≥ 3), σc/σf ≈ 13–17. With ±0.02·d it fails only at h/d = 4 (11.5 MPa), with
+//!   ±0.01·d not at all. Rough ends (offsets along x on the loaded faces) crushed the most
+//!   protruding particle first at about 1 MPa, which is why the ends stay plane.
 
 pub mod bending;
 pub mod compression;

@@ -148,7 +148,8 @@ pub fn target_flexural(
     super::positive("tolerance", tolerance)?;
     const MAX_EVALUATIONS: usize = 12;
     let mut s = m.element.bond_tensile_strength_max;
-    let (mut below, mut above): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    // The latest σb,max below and above the target.
+    let (mut below, mut above): (Option<f64>, Option<f64>) = (None, None);
     let mut evaluations = Vec::new();
     for _ in 0..MAX_EVALUATIONS {
         let b = bending(&m.with_bond_strength_max(s), spec, threads)?;
@@ -177,12 +178,12 @@ pub fn target_flexural(
             });
         }
         if f < target {
-            below = Some((s, f));
+            below = Some(s);
         } else {
-            above = Some((s, f));
+            above = Some(s);
         }
         let mut next = s * target / f;
-        if let (Some((lo, _)), Some((hi, _))) = (below, above) {
+        if let (Some(lo), Some(hi)) = (below, above) {
             if !(next > lo.min(hi) && next < lo.max(hi)) {
                 next = 0.5 * (lo + hi);
             }

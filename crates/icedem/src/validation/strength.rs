@@ -361,6 +361,29 @@ fn compression_case(
         ));
         imperfect.push((a, c));
     }
+    // Rate: the probe prism at half the platen speed.
+    let probe = CompressionSpec {
+        thickness_ratio: probe_ratio,
+        ..spec
+    };
+    let (normal, slow) = (
+        compression(m, &probe, opts.threads).map_err(|e| failed(COMPRESSION, e))?,
+        compression(
+            m,
+            &CompressionSpec {
+                loading_periods: 2.0 * spec.loading_periods,
+                ..probe
+            },
+            opts.threads,
+        )
+        .map_err(|e| failed(COMPRESSION, e))?,
+    );
+    log(&format!(
+        "compression h/d = {probe_ratio} at half the rate: peak {:.3} MPa against {:.3} MPa ({:.1} s)",
+        slow.peak_stress / 1e6,
+        normal.peak_stress / 1e6,
+        slow.wall_s
+    ));
     let (r_big, big) = results
         .last()
         .ok_or_else(|| failed(COMPRESSION, "no prism ran"))?;
@@ -500,6 +523,15 @@ fn compression_case(
         band: Band::Relative(0.10),
         kind: Kind::Analytic,
     }];
+    checks.push(Check {
+        name: format!("σc at half the loading rate, h/d = {probe_ratio}"),
+        unit: "Pa".into(),
+        measured: slow.strength().unwrap_or(f64::NAN),
+        reference: normal.strength().unwrap_or(f64::NAN),
+        source: "quasi-static: σc independent of the rate (the peak follows a sudden collapse, so a few % of scatter)".into(),
+        band: Band::Relative(0.05),
+        kind: Kind::Comparison,
+    });
     // A prism that did not fail has no strength: its checks carry NaN, which fails the band
     // (reported, these are comparisons) instead of a made-up number.
     let sigma_c = big.strength().unwrap_or(f64::NAN);
