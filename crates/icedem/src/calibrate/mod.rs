@@ -19,16 +19,16 @@
 //!
 //! | test | size | supports / loading | rate |
 //! |---|---|---|---|
-//! | bending | h = (h/d)·d thick, b = h wide, span L = 6h, 1.5·d overhang each end | rigid cylinders of radius d below the ends and at mid-span above | indenter speed such that the extreme fibre would reach σb after 10 lowest periods T1 of the beam; ε̇ = 6hv/L² ≈ 1–4·10⁻³ 1/s at the defaults |
-//! | compression | h × h × 2h (long along x) | rigid planes normal to x, one moving | platen speed such that ε = 4·σb/E_lattice is reached after 20 axial periods 4L/c; ε̇ = v/L ≈ 1–7·10⁻² 1/s at the defaults |
+//! | bending | h = (h/d)·d thick, b = h wide, span L = 6h, 1.5·d overhang each end | rigid cylinders of radius d below the ends and at mid-span above | indenter speed such that the extreme fibre would reach σb after 10 lowest periods T1 of the beam; ε̇ = 6hv/L² ≈ 0.9–3.5·10⁻³ 1/s at the defaults (h/d = 8…2) |
+//! | compression | h × h × 2h (long along x) | rigid planes normal to x, one moving | platen speed such that ε = 4·σb/E_lattice is reached after 20 axial periods 4L/c; ε̇ = v/L ≈ 1.8–7·10⁻² 1/s at the defaults (h/d = 8…2) |
 //!
 //! All rigid bodies are frictionless; no water, no gravity; Cundall local damping α = 0.7. The
 //! rates are "slow" against the specimen's own dynamics, which is what a quasi-static DEM test
 //! needs (the strain rate of a physical test does not enter a rate-independent bond model):
-//! halving the rate changes σf by 0.02 % (h/d = 2 and 4) and σc by 0.03 % at h/d = 6 (3 % at
+//! halving the rate changes σf by 0.02 % (h/d = 2 and 4) and σc by 0.03 % at h/d = 6 (2.4 % at
 //! h/d = 4, where the peak follows a sudden collapse). Cost grows as (h/d)⁴ (particles ×
-//! steps): at the defaults one thread runs a beam of h/d = 2, 4, 6, 8 in about 1, 10, 60,
-//! 130 s, a prism in under 10 s.
+//! steps): at the defaults one thread runs a beam of h/d = 2, 4, 6, 8 in about 1, 9, 57,
+//! 124 s, a prism in 1, 2, 13, 29 s.
 //!
 //! # What the lattice gives (defaults of the level-cone template, σb = 0.591 MPa)
 //!
@@ -39,9 +39,11 @@
 //!   matters at L/h = 6).
 //! - Compression: E = π/4·E within 0.5 %. A perfect cubic lattice compressed along a row has
 //!   no bond in tension or shear and does not fail (> 14 MPa at ε = 1.8 %); the default prism
-//!   carries a seeded ±0.05·d imperfection (plane ends) and fails at σc ≈ 6–8 MPa
-//!   (h/d ≥ 3), σc/σf ≈ 13–17. With ±0.02·d it fails only at h/d = 4 (11.5 MPa), with
-//!   ±0.01·d not at all. Rough ends (offsets along x on the loaded faces) crushed the most
+//!   carries a seeded ±0.05·d imperfection (plane ends) and fails at σc = 6.5, 5.9, 7.6,
+//!   6.9 MPa at h/d = 3, 4, 6, 8 (first break at 4.2–5.6 MPa), σc/σf ≈ 13–16: σc scatters
+//!   with the realisation of the imperfection rather than converging smoothly. With ±0.02·d
+//!   the h/d = 4 prism fails at 11.5 MPa (the h/d = 8 one not before ε = 2 %), with ±0.01·d
+//!   neither does; ±0.1·d gives 6.8 MPa. Rough ends (offsets along x on the loaded faces) crushed the most
 //!   protruding particle first at about 1 MPa, which is why the ends stay plane.
 
 pub mod bending;
@@ -79,9 +81,12 @@ pub enum CalibrateError {
     /// The simulation could not start.
     #[error("simulation: {0}")]
     Engine(#[from] crate::engine::EngineError),
-    /// The bisection could not bracket the target.
+    /// The search for a target flexural strength did not converge.
     #[error("{0}")]
     Target(String),
+    /// The shipped template with the default micro-parameters did not parse.
+    #[error("the level-cone template: {0}")]
+    Template(String),
 }
 
 /// Checks `value` > 0 and finite.
@@ -130,10 +135,10 @@ impl Micro {
 
     /// The defaults: the micro-parameters of the `level-cone` template.
     pub fn defaults() -> Result<Self, CalibrateError> {
-        let t = crate::scenario::templates::find("level-cone").ok_or(CalibrateError::NoLevelIce)?;
-        let s = crate::scenario::parse(t.source, "level-cone.toml").map_err(|e| {
-            CalibrateError::Target(format!("the level-cone template does not parse: {e}"))
-        })?;
+        let t = crate::scenario::templates::find("level-cone")
+            .ok_or_else(|| CalibrateError::Template("not shipped".into()))?;
+        let s = crate::scenario::parse(t.source, "level-cone.toml")
+            .map_err(|e| CalibrateError::Template(e.to_string()))?;
         Self::from_scenario(&s)
     }
 

@@ -143,12 +143,18 @@ pub fn table(points: &[SweepPoint]) -> String {
     out
 }
 
-/// A file-name tag of a point, e.g. `sb1.2MPa_hd4`.
+/// A number with up to 4 decimals and no trailing zeros, for file names.
+fn short(x: f64) -> String {
+    let s = format!("{x:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// A file-name tag of a point, e.g. `sb1.2MPa_hd4` (σb,max in MPa to 4 decimals).
 fn tag(p: &SweepPoint) -> String {
     format!(
         "sb{}MPa_hd{}",
-        format_f64(p.bond_strength_max / 1e6),
-        format_f64(p.thickness_ratio)
+        short(p.bond_strength_max / 1e6),
+        short(p.thickness_ratio)
     )
 }
 
