@@ -36,6 +36,10 @@ pub struct CalibrateArgs {
     /// Bending only: skip the compression prisms.
     #[arg(long)]
     pub bending_only: bool,
+    /// Compression prisms per point, one per seed of the position imperfection; σc is their
+    /// mean (it scatters by about ±15 % between realisations).
+    #[arg(long, default_value_t = 3)]
+    pub realisations: u32,
     /// Worker threads of each simulation (default: all cores). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -71,6 +75,9 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
         }
     }
     check_positive("--bond-strength", &args.bond_strength, "[Pa]")?;
+    if args.realisations == 0 {
+        bail!("--realisations 0 must be ≥ 1 [-]");
+    }
     if let Some(t) = args.target_flexural {
         check_positive("--target-flexural", &[t], "[Pa]")?;
     }
@@ -132,6 +139,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
         thickness_ratios: ratios,
         bond_strengths: strengths,
         bending_only: args.bending_only,
+        realisations: args.realisations,
     };
     let points = sweep(&micro, &spec, args.threads, &mut log)?;
     println!();
@@ -178,7 +186,7 @@ fn print_setup(m: &Micro, source: &str, b: &BendingSpec, c: &CompressionSpec) {
         b.span_ratio, b.width_ratio, b.overhang, b.loading_periods, b.local_damping
     );
     println!(
-        "prism: h × h × {}·h, frictionless plane platens along x; strain 4·σb/E after {} axial periods; imperfection ±{}·d (seed {}), plane ends; stops at ε = {} %",
+        "prism: h × h × {}·h, frictionless plane platens along x; strain 4·σb/E after {} axial periods; imperfection ±{}·d (seeds {}…), plane ends; stops at ε = {} %",
         c.length_ratio,
         c.loading_periods,
         c.imperfection,
@@ -197,7 +205,7 @@ fn write_outputs(points: &[icedem::calibrate::SweepPoint], dir: &Path) -> Result
             "h/d = {}: beam {:.3} × {:.3} m, span {:.3} m, {} particles, ε̇ = {:.2e} 1/s",
             p.thickness_ratio, b.thickness, b.width, b.span, b.particles, b.strain_rate
         );
-        if let Some(c) = &p.compression {
+        if let Some(c) = p.compression.as_ref().and_then(|c| c.runs.first()) {
             print!(
                 "; prism {:.3} m long, {} particles, ε̇ = {:.2e} 1/s",
                 c.length, c.particles, c.strain_rate

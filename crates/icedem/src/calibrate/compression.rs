@@ -229,3 +229,95 @@ pub fn compression(
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
+
+/// Compression tests of one prism size repeated over several seeds of the imperfection: σc
+/// depends on the realisation (about ±15 % at h/d = 4–6), so its mean is the estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompressionSeries {
+    /// One test per seed, in seed order.
+    pub runs: Vec<CompressionResult>,
+}
+
+impl CompressionSeries {
+    /// Mean compressive strength σc [Pa], if every realisation failed.
+    pub fn strength(&self) -> Option<f64> {
+        let s: Option<Vec<f64>> = self.runs.iter().map(|r| r.strength()).collect();
+        let s = s?;
+        (!s.is_empty()).then(|| s.iter().sum::<f64>() / s.len() as f64)
+    }
+
+    /// Sample standard deviation of σc over the realisations [Pa] (NaN with fewer than two or
+    /// when one did not fail).
+    pub fn strength_sd(&self) -> f64 {
+        let (Some(mean), n) = (self.strength(), self.runs.len()) else {
+            return f64::NAN;
+        };
+        if n < 2 {
+            return f64::NAN;
+        }
+        let ss: f64 = self
+            .runs
+            .iter()
+            .map(|r| (r.peak_stress - mean).powi(2))
+            .sum();
+        (ss / (n - 1) as f64).sqrt()
+    }
+
+    /// Mean of a quantity over the realisations.
+    fn mean(&self, f: impl Fn(&CompressionResult) -> f64) -> f64 {
+        self.runs.iter().map(f).sum::<f64>() / self.runs.len().max(1) as f64
+    }
+
+    /// Mean emergent Young's modulus [Pa].
+    pub fn modulus(&self) -> f64 {
+        self.mean(|r| r.modulus)
+    }
+
+    /// Mean stress at the first bond break [Pa].
+    pub fn first_break_stress(&self) -> f64 {
+        self.mean(|r| r.first_break_stress)
+    }
+
+    /// The largest peak stress of a realisation that did not fail [Pa] (a lower bound of σc),
+    /// with its strain [-]; `None` if all failed.
+    pub fn not_reached(&self) -> Option<(f64, f64)> {
+        self.runs
+            .iter()
+            .filter(|r| !r.failed)
+            .map(|r| (r.peak_stress, r.strain_at_peak))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// Total wall time [s].
+    pub fn wall_s(&self) -> f64 {
+        self.runs.iter().map(|r| r.wall_s).sum()
+    }
+}
+
+/// Runs `realisations` compression tests with the seeds `spec.seed`, `spec.seed + 1`, …
+/// (one test when the prism has no imperfection: the seeds would not change it).
+pub fn compression_series(
+    m: &Micro,
+    spec: &CompressionSpec,
+    realisations: u32,
+    threads: usize,
+) -> Result<CompressionSeries, CalibrateError> {
+    let n = if spec.imperfection > 0.0 {
+        realisations.max(1)
+    } else {
+        1
+    };
+    let runs = (0..n as u64)
+        .map(|k| {
+            compression(
+                m,
+                &CompressionSpec {
+                    seed: spec.seed.wrapping_add(k),
+                    ..*spec
+                },
+                threads,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(CompressionSeries { runs })
+}

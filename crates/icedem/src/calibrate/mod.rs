@@ -54,7 +54,9 @@ pub mod specimen;
 pub mod sweep;
 
 pub use bending::{bending, BendingResult, BendingSpec};
-pub use compression::{compression, CompressionResult, CompressionSpec};
+pub use compression::{
+    compression, compression_series, CompressionResult, CompressionSeries, CompressionSpec,
+};
 pub use sweep::{sweep, target_flexural, SweepPoint, SweepSpec, TargetResult};
 
 use crate::scenario::{Element, Packing, Scenario};

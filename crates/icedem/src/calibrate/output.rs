@@ -7,8 +7,9 @@ use crate::output::plots::{write_chart, Chart, Series};
 use crate::output::{format_f64, OutputError};
 
 /// Header of `calibration.csv`: each column's name ends with its unit (`_Pa`, `_m`, `_s`,
-/// `_per_s`; `_-` is dimensionless; `compression_failed` is 1 or 0).
-pub const CSV_HEADER: [&str; 18] = [
+/// `_per_s`; `_-` is dimensionless; `compression_failed` is 1 when every realisation failed,
+/// else 0). The compression columns are means over the realisations.
+pub const CSV_HEADER: [&str; 20] = [
     "bond_tensile_strength_max_Pa",
     "thickness_ratio_-",
     "beam_thickness_m",
@@ -19,8 +20,10 @@ pub const CSV_HEADER: [&str; 18] = [
     "bending_modulus_Pa",
     "flexural_strain_rate_per_s",
     "prism_length_m",
+    "realisations_-",
     "compression_failed_-",
     "compressive_strength_Pa",
+    "compressive_strength_sd_Pa",
     "first_break_stress_Pa",
     "youngs_modulus_Pa",
     "strength_ratio_-",
@@ -57,21 +60,23 @@ pub fn csv(points: &[SweepPoint]) -> String {
         ];
         match &p.compression {
             Some(c) => row.extend([
-                num(c.length),
-                (c.failed as u8).to_string(),
+                num(c.runs.first().map_or(f64::NAN, |r| r.length)),
+                c.runs.len().to_string(),
+                (c.strength().is_some() as u8).to_string(),
                 c.strength().map_or(String::new(), num),
-                num(c.first_break_stress),
-                num(c.modulus),
+                num(c.strength_sd()),
+                num(c.first_break_stress()),
+                num(c.modulus()),
                 p.strength_ratio().map_or(String::new(), num),
-                num(c.strain_rate),
+                num(c.runs.first().map_or(f64::NAN, |r| r.strain_rate)),
             ]),
-            None => row.extend(std::iter::repeat_n(String::new(), 7)),
+            None => row.extend(std::iter::repeat_n(String::new(), 9)),
         }
         row.push(num(b.wall_s));
         row.push(
             p.compression
                 .as_ref()
-                .map_or(String::new(), |c| num(c.wall_s)),
+                .map_or(String::new(), |c| num(c.wall_s())),
         );
         out.push_str(&row.join(","));
         out.push('\n');
@@ -79,19 +84,27 @@ pub fn csv(points: &[SweepPoint]) -> String {
     out
 }
 
-/// σc as the table shows it: the value in MPa, or `> X (ε = Y %)` when the prism did not
-/// fail before the strain limit.
+/// σc as the table shows it: the mean in MPa (± the spread over the realisations), or
+/// `> X (not reached, ε = Y %)` when a prism did not fail before the strain limit.
 pub fn compressive_text(p: &SweepPoint) -> String {
-    match &p.compression {
-        None => "-".into(),
-        Some(c) => match c.strength() {
-            Some(s) => format!("{:.3}", s / 1e6),
-            None => format!(
-                "> {:.2} (not reached, ε = {:.2} %)",
-                c.peak_stress / 1e6,
-                c.strain_at_peak * 100.0
-            ),
-        },
+    let Some(c) = &p.compression else {
+        return "-".into();
+    };
+    match (c.strength(), c.not_reached()) {
+        (Some(s), _) => {
+            let sd = c.strength_sd();
+            if sd.is_finite() {
+                format!("{:.3} ± {:.2}", s / 1e6, sd / 1e6)
+            } else {
+                format!("{:.3}", s / 1e6)
+            }
+        }
+        (None, Some((bound, strain))) => format!(
+            "> {:.2} (not reached, ε = {:.2} %)",
+            bound / 1e6,
+            strain * 100.0
+        ),
+        (None, None) => "-".into(),
     }
 }
 
@@ -117,9 +130,9 @@ pub fn table(points: &[SweepPoint]) -> String {
                 format!("> {:.3} (not reached)", p.bending.flexural_strength / 1e6)
             },
             compressive_text(p),
-            c.map_or("-".into(), |c| format!("{:.3}", c.modulus / 1e9)),
+            c.map_or("-".into(), |c| format!("{:.3}", c.modulus() / 1e9)),
             p.strength_ratio().map_or("-".into(), |r| format!("{r:.2}")),
-            format!("{:.1}", p.bending.wall_s + c.map_or(0.0, |c| c.wall_s)),
+            format!("{:.1}", p.bending.wall_s + c.map_or(0.0, |c| c.wall_s())),
         ]);
     }
     let widths: Vec<usize> = (0..7)
@@ -212,10 +225,18 @@ pub fn write_plots(points: &[SweepPoint], dir: &Path) -> Result<Vec<PathBuf>, Ou
                     ),
                     x_label: "strain [%]".into(),
                     y_label: "stress [MPa]".into(),
-                    series: vec![Series::line(
-                        "DEM",
-                        c.curve.iter().map(|&(e, s)| (e * 100.0, s / 1e6)).collect(),
-                    )],
+                    series: c
+                        .runs
+                        .iter()
+                        .take(6)
+                        .enumerate()
+                        .map(|(k, r)| {
+                            Series::line(
+                                format!("DEM, imperfection seed {}", k + 1),
+                                r.curve.iter().map(|&(e, s)| (e * 100.0, s / 1e6)).collect(),
+                            )
+                        })
+                        .collect(),
                 },
                 &dir.join(&rel),
             )?;

@@ -1,8 +1,8 @@
 //! Sweeps over σb,max and h/d, and the search of `--target-flexural` for the σb,max that gives
 //! a flexural strength.
 
-use super::{bending, compression, BendingResult, BendingSpec, CalibrateError, CompressionResult};
-use super::{CompressionSpec, Micro};
+use super::{bending, compression_series, BendingResult, BendingSpec, CalibrateError};
+use super::{CompressionSeries, CompressionSpec, Micro};
 
 /// What a sweep runs: every σb,max × every h/d, one beam and one prism each.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,6 +17,8 @@ pub struct SweepSpec {
     pub bond_strengths: Vec<f64>,
     /// Skip the compression tests (bending only) [-].
     pub bending_only: bool,
+    /// Compression tests per point, one per seed of the imperfection [-].
+    pub realisations: u32,
 }
 
 /// One point of a sweep.
@@ -28,8 +30,8 @@ pub struct SweepPoint {
     pub thickness_ratio: f64,
     /// The beam.
     pub bending: BendingResult,
-    /// The prism (absent when the sweep ran bending only).
-    pub compression: Option<CompressionResult>,
+    /// The prisms, one per realisation (absent when the sweep ran bending only).
+    pub compression: Option<CompressionSeries>,
 }
 
 impl SweepPoint {
@@ -80,24 +82,27 @@ pub fn sweep(
             let c = if spec.bending_only {
                 None
             } else {
-                let c = compression(
+                let c = compression_series(
                     &micro,
                     &CompressionSpec {
                         thickness_ratio: ratio,
                         ..spec.compression
                     },
+                    spec.realisations,
                     threads,
                 )?;
                 log(&format!(
-                    "compression σb,max = {:.3} MPa, h/d = {ratio}: {} MPa, E = {:.3} GPa ({} particles, {:.1} s)",
+                    "compression σb,max = {:.3} MPa, h/d = {ratio}: {} MPa, E = {:.3} GPa ({} × {} particles, {:.1} s)",
                     s / 1e6,
-                    match c.strength() {
-                        Some(sc) => format!("σc = {:.3}", sc / 1e6),
-                        None => format!("not failed, σ > {:.3}", c.peak_stress / 1e6),
+                    match (c.strength(), c.not_reached()) {
+                        (Some(sc), _) => format!("σc = {:.3}", sc / 1e6),
+                        (None, Some((bound, _))) => format!("not failed, σ > {:.3}", bound / 1e6),
+                        (None, None) => "no result".to_string(),
                     },
-                    c.modulus / 1e9,
-                    c.particles,
-                    c.wall_s
+                    c.modulus() / 1e9,
+                    c.runs.len(),
+                    c.runs.first().map_or(0, |r| r.particles),
+                    c.wall_s()
                 ));
                 Some(c)
             };

@@ -151,9 +151,17 @@ fn csv_has_a_unit_header_and_a_row_per_point() {
         thickness_ratios: vec![2.0],
         bond_strengths: vec![0.6e6, 1.2e6],
         bending_only: false,
+        realisations: 2,
     };
     let points = sweep(&m, &spec, 1, &mut |_| {}).unwrap();
     assert_eq!(points.len(), 2);
+    // Two seeds of the imperfection: two different prisms, σc their mean.
+    let c = points[1].compression.as_ref().unwrap();
+    assert_eq!(c.runs.len(), 2);
+    assert_ne!(c.runs[0].peak_stress, c.runs[1].peak_stress);
+    if let Some(mean) = c.strength() {
+        assert!((mean - 0.5 * (c.runs[0].peak_stress + c.runs[1].peak_stress)).abs() < 1e-6 * mean);
+    }
     let text = output::csv(&points);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 3);

@@ -15,7 +15,8 @@ use std::time::Instant;
 use super::report::SuiteOptions;
 use super::{Band, CaseError, Check, Kind, Section};
 use crate::calibrate::{
-    bending, compression, BendingResult, BendingSpec, CompressionResult, CompressionSpec, Micro,
+    bending, compression, compression_series, BendingResult, BendingSpec, CompressionResult,
+    CompressionSeries, CompressionSpec, Micro,
 };
 use crate::output::plots::{write_chart, Chart, Series};
 
@@ -26,6 +27,10 @@ const COMPRESSION: &str = "Uniaxial compression";
 /// and σc ≈ 1–4 MPa at ε̇ ≈ 10⁻³ s⁻¹ (Timco & Weeks 2010, Cold Reg. Sci. Technol. 60,
 /// 107–129), so σc/σf ≈ 2–5.
 const RATIO_RANGE: (f64, f64) = (2.0, 5.0);
+
+/// Prisms per size in the full mode, one per seed of the imperfection (σc scatters by about
+/// ±15 % between realisations, so the check takes their mean); 2 in quick mode.
+const REALISATIONS: u32 = 3;
 
 fn failed(case: &str, e: impl std::fmt::Display) -> CaseError {
     CaseError::Failed {
@@ -314,22 +319,25 @@ fn compression_case(
 ) -> Result<Section, CaseError> {
     let start = Instant::now();
     let spec = CompressionSpec::default();
-    let mut results: Vec<(f64, CompressionResult)> = Vec::new();
+    let realisations = if opts.quick { 2 } else { REALISATIONS };
+    let mut results: Vec<(f64, CompressionSeries)> = Vec::new();
     for &r in ratios {
-        let c = compression(
+        let c = compression_series(
             m,
             &CompressionSpec {
                 thickness_ratio: r,
                 ..spec
             },
+            realisations,
             opts.threads,
         )
         .map_err(|e| failed(COMPRESSION, e))?;
         log(&format!(
-            "compression h/d = {r}: peak {:.3} MPa, failed {} ({:.1} s)",
-            c.peak_stress / 1e6,
-            c.failed,
-            c.wall_s
+            "compression h/d = {r}: σc = {:.3} ± {:.3} MPa over {} seeds ({:.1} s)",
+            c.strength().unwrap_or(f64::NAN) / 1e6,
+            c.strength_sd() / 1e6,
+            c.runs.len(),
+            c.wall_s()
         ));
         results.push((r, c));
     }
@@ -348,6 +356,8 @@ fn compression_case(
             &CompressionSpec {
                 thickness_ratio: probe_ratio,
                 imperfection: a,
+                // Quick mode: the perfect prism only to ε = 1 % (it does not fail anyway).
+                strain_limit: if opts.quick { 0.01 } else { spec.strain_limit },
                 ..spec
             },
             opts.threads,
@@ -361,14 +371,16 @@ fn compression_case(
         ));
         imperfect.push((a, c));
     }
-    // Rate: the probe prism at half the platen speed.
-    let probe = CompressionSpec {
-        thickness_ratio: probe_ratio,
-        ..spec
-    };
-    let (normal, slow) = (
-        compression(m, &probe, opts.threads).map_err(|e| failed(COMPRESSION, e))?,
-        compression(
+    // Rate (full mode): the probe prism at half the platen speed.
+    let rate = if opts.quick {
+        None
+    } else {
+        let probe = CompressionSpec {
+            thickness_ratio: probe_ratio,
+            ..spec
+        };
+        let normal = compression(m, &probe, opts.threads).map_err(|e| failed(COMPRESSION, e))?;
+        let slow = compression(
             m,
             &CompressionSpec {
                 loading_periods: 2.0 * spec.loading_periods,
@@ -376,14 +388,15 @@ fn compression_case(
             },
             opts.threads,
         )
-        .map_err(|e| failed(COMPRESSION, e))?,
-    );
-    log(&format!(
-        "compression h/d = {probe_ratio} at half the rate: peak {:.3} MPa against {:.3} MPa ({:.1} s)",
-        slow.peak_stress / 1e6,
-        normal.peak_stress / 1e6,
-        slow.wall_s
-    ));
+        .map_err(|e| failed(COMPRESSION, e))?;
+        log(&format!(
+            "compression h/d = {probe_ratio} at half the rate: peak {:.3} MPa against {:.3} MPa ({:.1} s)",
+            slow.peak_stress / 1e6,
+            normal.peak_stress / 1e6,
+            slow.wall_s
+        ));
+        Some((normal, slow))
+    };
     let (r_big, big) = results
         .last()
         .ok_or_else(|| failed(COMPRESSION, "no prism ran"))?;
@@ -404,7 +417,7 @@ fn compression_case(
          between two frictionless rigid plane platens (penalty stiffness E·π·r/2), one fixed and one moving; \
          no water, no gravity, local damping α = {}. The platen speed reaches the strain 4·σb/E_lattice after \
          {} lowest axial periods 4L/c. Strain is measured between the end columns of particles. \
-         Every particle centre carries a seeded random offset of up to ±{}·d (seed {}), except along x \
+         Every particle centre carries a seeded random offset of up to ±{}·d (seeds from {}), except along x \
          on the two end faces, which stay plane; the test stops at ε = {} % if the prism has not failed.\n",
         spec.length_ratio,
         spec.local_damping,
@@ -415,26 +428,40 @@ fn compression_case(
     );
     let _ = writeln!(
         body,
-        "| h/d | L [m] | particles | steps | ε̇ [1/s] | σc [MPa] | first break [MPa] | E [GPa] | E/(π/4·E) | σc/σf | bonds broken (tension, shear) | wall [s] |\n\
+        "Each size runs {realisations} prisms with the seeds {}…{}; σc is their mean ± the sample standard \
+         deviation, E and the first-break stress are means, particles, steps and the rate are per prism.\n",
+        spec.seed,
+        spec.seed + realisations as u64 - 1
+    );
+    let _ = writeln!(
+        body,
+        "| h/d | L [m] | particles | steps | ε̇ [1/s] | σc [MPa] | σc of each seed [MPa] | first break [MPa] | E [GPa] | E/(π/4·E) | σc/σf | wall [s] |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (r, c) in &results {
+        let Some(first) = c.runs.first() else {
+            continue;
+        };
+        let each: Vec<String> = c.runs.iter().map(&text).collect();
         let _ = writeln!(
             body,
-            "| {r} | {:.3} | {} | {} | {:.2e} | {} | {:.3} | {:.4} | {:.4} | {} | {}, {} | {:.1} |",
-            c.length,
-            c.particles,
-            c.steps,
-            c.strain_rate,
-            text(c),
-            c.first_break_stress / 1e6,
-            c.modulus / 1e9,
-            c.modulus / e_lattice,
+            "| {r} | {:.3} | {} | {} | {:.2e} | {} | {} | {:.3} | {:.4} | {:.4} | {} | {:.1} |",
+            first.length,
+            first.particles,
+            first.steps,
+            first.strain_rate,
+            c.strength().map_or("not reached".into(), |s| format!(
+                "{:.3} ± {:.2}",
+                s / 1e6,
+                c.strength_sd() / 1e6
+            )),
+            each.join(", "),
+            c.first_break_stress() / 1e6,
+            c.modulus() / 1e9,
+            c.modulus() / e_lattice,
             c.strength()
                 .map_or("-".into(), |s| format!("{:.2}", s / sigma_f)),
-            c.broken[0],
-            c.broken[1],
-            c.wall_s
+            c.wall_s()
         );
     }
     let _ = writeln!(
@@ -461,8 +488,8 @@ fn compression_case(
          ends) would instead crush the most protruding particle first at a fraction of that stress, which is \
          why the end faces are kept plane. The cubic lattice therefore overestimates σc/σf of sea ice: in \
          a structure simulation, crushing comes from local contact failure, not from this uniaxial strength. \
-         The σc of each h/d comes from its own random imperfection, so its scatter with h/d (rather than a \
-         smooth convergence) reflects the realisation; the modulus converges to π/4·E at every size."
+         σc scatters between realisations of the imperfection by about ±15 %, so the mean over seeds, not a \
+         single prism, is what converges with h/d; the modulus is π/4·E at every size."
     );
     let curves = chart(
         dir,
@@ -474,11 +501,15 @@ fn compression_case(
             series: results
                 .iter()
                 .take(6)
-                .map(|(r, c)| {
-                    Series::line(
-                        format!("h/d = {r}"),
-                        c.curve.iter().map(|&(e, s)| (e * 100.0, s / 1e6)).collect(),
-                    )
+                .filter_map(|(r, c)| {
+                    let run = c.runs.first()?;
+                    Some(Series::line(
+                        format!("h/d = {r}, seed {}", spec.seed),
+                        run.curve
+                            .iter()
+                            .map(|&(e, s)| (e * 100.0, s / 1e6))
+                            .collect(),
+                    ))
                 })
                 .collect(),
         },
@@ -492,7 +523,7 @@ fn compression_case(
             y_label: "σc [MPa], E [100 MPa]".into(),
             series: vec![
                 Series::markers(
-                    "DEM σc",
+                    "DEM σc (mean over seeds)",
                     results
                         .iter()
                         .filter_map(|(r, c)| Some((*r, c.strength()? / 1e6)))
@@ -500,7 +531,10 @@ fn compression_case(
                 ),
                 Series::markers(
                     "DEM E / 100 MPa",
-                    results.iter().map(|(r, c)| (*r, c.modulus / 1e8)).collect(),
+                    results
+                        .iter()
+                        .map(|(r, c)| (*r, c.modulus() / 1e8))
+                        .collect(),
                 ),
                 Series::line(
                     "π/4·E / 100 MPa",
@@ -517,26 +551,28 @@ fn compression_case(
     let mut checks = vec![Check {
         name: format!("prism modulus, h/d = {r_big}"),
         unit: "Pa".into(),
-        measured: big.modulus,
+        measured: big.modulus(),
         reference: e_lattice,
         source: "cubic lattice π/4·λ²·E".into(),
         band: Band::Relative(0.10),
         kind: Kind::Analytic,
     }];
-    checks.push(Check {
-        name: format!("σc at half the loading rate, h/d = {probe_ratio}"),
-        unit: "Pa".into(),
-        measured: slow.strength().unwrap_or(f64::NAN),
-        reference: normal.strength().unwrap_or(f64::NAN),
-        source: "quasi-static: σc independent of the rate (the peak follows a sudden collapse, so a few % of scatter)".into(),
-        band: Band::Relative(0.05),
-        kind: Kind::Comparison,
-    });
+    if let Some((normal, slow)) = &rate {
+        checks.push(Check {
+            name: format!("σc at half the loading rate, h/d = {probe_ratio}"),
+            unit: "Pa".into(),
+            measured: slow.strength().unwrap_or(f64::NAN),
+            reference: normal.strength().unwrap_or(f64::NAN),
+            source: "quasi-static: σc independent of the rate (the peak follows a sudden collapse, so a few % of scatter)".into(),
+            band: Band::Relative(0.05),
+            kind: Kind::Comparison,
+        });
+    }
     // A prism that did not fail has no strength: its checks carry NaN, which fails the band
     // (reported, these are comparisons) instead of a made-up number.
     let sigma_c = big.strength().unwrap_or(f64::NAN);
     checks.push(Check {
-        name: format!("compressive strength σc, h/d = {r_big}"),
+        name: format!("compressive strength σc (mean of {realisations} seeds), h/d = {r_big}"),
         unit: "Pa".into(),
         measured: sigma_c,
         reference: sigma_c_ice,
