@@ -39,12 +39,16 @@
 //!   matters at L/h = 6).
 //! - Compression: E = π/4·E within 0.5 %. A perfect cubic lattice compressed along a row has
 //!   no bond in tension or shear and does not fail (> 14 MPa at ε = 1.8 %); the default prism
-//!   carries a seeded ±0.05·d imperfection (plane ends) and fails at σc = 6.5, 5.9, 7.6,
-//!   6.9 MPa at h/d = 3, 4, 6, 8 (first break at 4.2–5.6 MPa), σc/σf ≈ 13–16: σc scatters
-//!   with the realisation of the imperfection rather than converging smoothly. With ±0.02·d
-//!   the h/d = 4 prism fails at 11.5 MPa (the h/d = 8 one not before ε = 2 %), with ±0.01·d
-//!   neither does; ±0.1·d gives 6.8 MPa. Rough ends (offsets along x on the loaded faces) crushed the most
-//!   protruding particle first at about 1 MPa, which is why the ends stay plane.
+//!   carries a seeded ±0.05·d imperfection (plane ends) and fails by shear and tension of
+//!   the inclined bonds. One prism's σc scatters by about ±15 % with the seed, so σc is the
+//!   mean over 3 seeds ([`compression_series`]): 6.55 ± 0.86, 6.83 ± 1.14, 6.50 ± 1.03,
+//!   6.29 ± 0.84 MPa at h/d = 3, 4, 6, 8 (10.8 at h/d = 2: too few particles), first break
+//!   at about 5.2 MPa, σc/σf ≈ 13.5–14.7 (sea ice: about 2–5; the scenario's own relations
+//!   give 8.3). σc is not proportional to σb (σb,max 0.6 MPa: σc = 4.7 MPa at h/d = 3): the
+//!   failure is geometrically non-linear. With ±0.02·d the h/d = 4 prism fails at 11.5 MPa,
+//!   with ±0.01·d not before ε = 2 %; ±0.1·d gives 6.8 MPa. Rough ends (offsets along x on
+//!   the loaded faces) crushed the most protruding particle first at about 1 MPa, which is
+//!   why the ends stay plane.
 
 pub mod bending;
 pub mod compression;
