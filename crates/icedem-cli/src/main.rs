@@ -1,6 +1,7 @@
 //! `icedem`: the command-line program (SPEC §4).
 
 mod bench;
+mod calibrate;
 mod check;
 mod standard;
 mod validate;
@@ -76,6 +77,9 @@ enum Command {
     /// Closed-form ice loads of the design standards (ISO 19906 crushing, Korzhavin,
     /// Croasdale 2D, Ralston), every term shown.
     Standard(standard::StandardArgs),
+    /// Virtual three-point bending and uniaxial compression tests for the micro-parameters of
+    /// a scenario: σf, σc, E and σc/σf, with sweeps and a target flexural strength.
+    Calibrate(calibrate::CalibrateArgs),
     /// Run the validation suite: analytic cases, virtual strength tests and DEM loads against
     /// the design standards; writes DIR/report.md and exits non-zero if an analytic case fails.
     Validate(validate::ValidateArgs),
@@ -230,6 +234,7 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Standard(args) => standard::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Schema => {
             println!("{}", scenario::json_schema());

@@ -1,2 +1,182 @@
 //! Virtual strength tests on bonded specimens (SPEC §4 `calibrate`): a three-point bending
 //! beam and a uniaxial compression prism, built with given micro-parameters.
+//!
+//! The micro-parameters ([`Micro`]) are those of a scenario's level ice (particle diameter,
+//! packing, density) and its `[element]` section. The specimens are blocks of the same lattice
+//! the level-ice builder lays out, in vacuum (no water, no gravity), loaded by rigid bodies
+//! modelled as frictionless penalty contacts ([`rigid`]) with Cundall local damping for a
+//! quasi-static response.
+//!
+//! - [`specimen`]: a block of bonded lattice with the micro-parameters, optionally with a
+//!   seeded imperfection of the particle positions.
+//! - [`rigid`]: cylinders (supports, indenter) and planes (platens) as penalty contacts.
+//! - [`bending`]: the three-point bending beam, σf = 3FL/(2bh²).
+//! - [`compression`]: the uniaxial compression prism, σc and the emergent modulus.
+//! - [`sweep`]: sweeps over σb,max and h/d, and the bisection of `--target-flexural`.
+//! - [`output`]: the table, `calibration.csv` and the PNG curves.
+//!
+//! # Specimens and rates
+//!
+//! | test | size | supports / loading | rate |
+//! |---|---|---|---|
+//! | bending | h = (h/d)·d thick, b = h wide, span L = 6h, 1.5·d overhang each end | rigid cylinders of radius d below the ends and at mid-span above | indenter speed such that the extreme fibre would reach σb after 10 lowest periods T1 of the beam; ε̇ = 6hv/L² ≈ 0.9–3.5·10⁻³ 1/s at the defaults (h/d = 8…2) |
+//! | compression | h × h × 2h (long along x) | rigid planes normal to x, one moving | platen speed such that ε = 4·σb/E_lattice is reached after 20 axial periods 4L/c; ε̇ = v/L ≈ 1.8–7·10⁻² 1/s at the defaults (h/d = 8…2) |
+//!
+//! All rigid bodies are frictionless; no water, no gravity; Cundall local damping α = 0.7. The
+//! rates are "slow" against the specimen's own dynamics, which is what a quasi-static DEM test
+//! needs (the strain rate of a physical test does not enter a rate-independent bond model):
+//! halving the rate changes σf by 0.02 % (h/d = 2 and 4) and σc by 0.03 % at h/d = 6 (2.4 % at
+//! h/d = 4, where the peak follows a sudden collapse). Cost grows as (h/d)⁴ (particles ×
+//! steps): at the defaults one thread runs a beam of h/d = 2, 4, 6, 8 in about 1, 9, 57,
+//! 124 s, a prism in 1, 2, 13, 29 s.
+//!
+//! # What the lattice gives (defaults of the level-cone template, σb = 0.591 MPa)
+//!
+//! - Bending: σf = 0.459, 0.462, 0.463, 0.462, 0.465 MPa at h/d = 2, 3, 4, 6, 8 (σf ≈ 0.78·σb,
+//!   converged within about 1 %); σf is exactly proportional to σb (the response is linear
+//!   up to the first break and the failure criteria are homogeneous). The elastic slope is
+//!   0.96–0.99 of Timoshenko's with the lattice moduli (0.85–0.87 of Euler–Bernoulli: shear
+//!   matters at L/h = 6).
+//! - Compression: E = π/4·E within 0.5 %. A perfect cubic lattice compressed along a row has
+//!   no bond in tension or shear and does not fail (> 14 MPa at ε = 1.8 %); the default prism
+//!   carries a seeded ±0.05·d imperfection (plane ends) and fails by shear and tension of
+//!   the inclined bonds. One prism's σc scatters by about ±15 % with the seed, so σc is the
+//!   mean over 3 seeds ([`compression_series`]): 6.55 ± 0.86, 6.83 ± 1.14, 6.50 ± 1.03,
+//!   6.29 ± 0.84 MPa at h/d = 3, 4, 6, 8 (10.8 at h/d = 2: too few particles), first break
+//!   at about 5.2 MPa, σc/σf ≈ 13.5–14.7 (sea ice: about 2–5; the scenario's own relations
+//!   give 8.3). σc is not proportional to σb (σb,max 0.6 MPa: σc = 4.7 MPa at h/d = 3): the
+//!   failure is geometrically non-linear. With ±0.02·d the h/d = 4 prism fails at 11.5 MPa,
+//!   with ±0.01·d not before ε = 2 %; ±0.1·d gives 6.8 MPa. Rough ends (offsets along x on
+//!   the loaded faces) crushed the most protruding particle first at about 1 MPa, which is
+//!   why the ends stay plane.
+
+pub mod bending;
+pub mod compression;
+pub mod output;
+pub mod rigid;
+pub mod specimen;
+pub mod sweep;
+
+pub use bending::{bending, BendingResult, BendingSpec};
+pub use compression::{
+    compression, compression_series, CompressionResult, CompressionSeries, CompressionSpec,
+};
+pub use sweep::{sweep, target_flexural, SweepPoint, SweepSpec, TargetResult};
+
+use crate::scenario::{Element, Packing, Scenario};
+
+/// Why a virtual test could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    /// The scenario has no level ice to take the particle size and packing from.
+    #[error("the scenario has no [ice.level]: calibrate takes the particle diameter and packing of the level ice")]
+    NoLevelIce,
+    /// A specimen or loading parameter is out of range.
+    #[error("{name} = {value} {rule}")]
+    BadParameter {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule it breaks, with its unit.
+        rule: &'static str,
+    },
+    /// The specimen model could not be built.
+    #[error("specimen: {0}")]
+    Build(#[from] crate::build::BuildError),
+    /// The simulation could not start.
+    #[error("simulation: {0}")]
+    Engine(#[from] crate::engine::EngineError),
+    /// The search for a target flexural strength did not converge.
+    #[error("{0}")]
+    Target(String),
+    /// The shipped template with the default micro-parameters did not parse.
+    #[error("the level-cone template: {0}")]
+    Template(String),
+}
+
+/// Checks `value` > 0 and finite.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), CalibrateError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(CalibrateError::BadParameter {
+            name,
+            value,
+            rule: "must be a finite number > 0",
+        })
+    }
+}
+
+/// The micro-parameters of a bonded ice lattice: what a virtual test needs from a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Micro {
+    /// Particle diameter d [m].
+    pub particle_diameter: f64,
+    /// Lattice packing.
+    pub packing: Packing,
+    /// Ice density ρi [kg/m³] (sets the masses, hence the time step and natural periods).
+    pub density: f64,
+    /// Strength reduction factor β [-] (SPEC 14): bonds get σb = β·σb,max (SPEC 13).
+    pub beta: f64,
+    /// The element (micro) parameters: E, Ks/Kn, μ, e, σb,max, τb,max, λ, bond damping.
+    pub element: Element,
+    /// Time-step divisor of Tbc [-] (SPEC 7), the scenario's.
+    pub time_step_divisor: f64,
+}
+
+impl Micro {
+    /// The micro-parameters of a scenario's level ice and `[element]` section.
+    pub fn from_scenario(s: &Scenario) -> Result<Self, CalibrateError> {
+        let level = s.ice.level.as_ref().ok_or(CalibrateError::NoLevelIce)?;
+        Ok(Micro {
+            particle_diameter: level.particle_diameter,
+            packing: level.packing,
+            density: s.ice.density,
+            beta: s.ice.beta,
+            element: s.element.clone(),
+            time_step_divisor: s.run.time_step_divisor,
+        })
+    }
+
+    /// The defaults: the micro-parameters of the `level-cone` template.
+    pub fn defaults() -> Result<Self, CalibrateError> {
+        let t = crate::scenario::templates::find("level-cone")
+            .ok_or_else(|| CalibrateError::Template("not shipped".into()))?;
+        let s = crate::scenario::parse(t.source, "level-cone.toml")
+            .map_err(|e| CalibrateError::Template(e.to_string()))?;
+        Self::from_scenario(&s)
+    }
+
+    /// The same micro-parameters with σb,max = `sigma_max` [Pa]: τb,max keeps the scenario's
+    /// ratio τb,max/σb,max, and the bond strengths are σb = β·σb,max, τb = β·τb,max (SPEC 13).
+    pub fn with_bond_strength_max(&self, sigma_max: f64) -> Self {
+        let mut m = self.clone();
+        let e = &mut m.element;
+        let ratio = e.bond_shear_strength_max / e.bond_tensile_strength_max;
+        e.bond_tensile_strength_max = sigma_max;
+        e.bond_shear_strength_max = ratio * sigma_max;
+        e.bond_tensile_strength = self.beta * sigma_max;
+        e.bond_shear_strength = self.beta * ratio * sigma_max;
+        m
+    }
+
+    /// Emergent Young's modulus of a cubic lattice [Pa] by the bond-stiffness estimate: the
+    /// axial stiffness E·πR̄²/(2r) of one bond per d² of face, E_lattice = (π/4)·λ²·E
+    /// (`tests/cantilever.rs` measures it). The reference for both packings (the hexagonal
+    /// lattice is stiffer: its inclined bonds add to the axial ones).
+    pub fn lattice_modulus(&self) -> f64 {
+        let l = self.element.bond_radius_multiplier;
+        std::f64::consts::FRAC_PI_4 * l * l * self.element.youngs_modulus
+    }
+
+    /// Shear modulus of a cubic lattice [Pa]: in pure shear γ each bond's ends move apart
+    /// sideways by γ·d/2 with no particle rotation, so τ = k̄s·A·(γ·d/2)/d² and
+    /// G = (Ks/Kn)·E_lattice/2.
+    pub fn lattice_shear_modulus(&self) -> f64 {
+        0.5 * self.element.stiffness_ratio * self.lattice_modulus()
+    }
+}
+
+#[cfg(test)]
+mod tests;
