@@ -28,6 +28,14 @@ pub enum Band {
     Relative(f64),
     /// |measured − reference| ≤ the given value (in the check's unit).
     Absolute(f64),
+    /// lo ≤ measured ≤ hi, whatever the reference (a range of field or laboratory values; the
+    /// reference is then a representative value inside it).
+    Range {
+        /// Lowest accepted value (in the check's unit).
+        lo: f64,
+        /// Highest accepted value (in the check's unit).
+        hi: f64,
+    },
     /// lo ≤ measured / reference ≤ hi.
     Ratio {
         /// Lowest accepted ratio [-].
@@ -46,6 +54,7 @@ impl Band {
         match *self {
             Band::Relative(f) => (measured / reference - 1.0).abs() <= f,
             Band::Absolute(a) => (measured - reference).abs() <= a,
+            Band::Range { lo, hi } => (lo..=hi).contains(&measured),
             Band::Ratio { lo, hi } => {
                 let r = measured / reference;
                 (lo..=hi).contains(&r)
@@ -58,6 +67,7 @@ impl Band {
         match *self {
             Band::Relative(f) => format!("±{} %", trim(f * 100.0)),
             Band::Absolute(a) => format!("±{}", trim(a)),
+            Band::Range { lo, hi } => format!("{}–{}", trim(lo), trim(hi)),
             Band::Ratio { lo, hi } => format!("{}–{} × reference", trim(lo), trim(hi)),
         }
     }

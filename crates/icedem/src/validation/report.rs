@@ -325,6 +325,10 @@ mod tests {
         assert!(!Band::Relative(0.5).contains(f64::NAN, 1.0));
         assert_eq!(Band::Relative(0.01).describe(), "±1 %");
         assert_eq!(r.describe(), "0.5–2 × reference");
+        let range = Band::Range { lo: 3.0, hi: 10.0 };
+        assert!(range.contains(3.0, 5.0) && range.contains(9.9, 5.0));
+        assert!(!range.contains(2.9, 5.0) && !range.contains(10.5, 5.0));
+        assert_eq!(range.describe(), "3–10");
     }
 
     #[test]

@@ -599,10 +599,7 @@ fn compression_case(
         source: format!(
             "first-year sea ice σc/σf ≈ {lo}–{hi} (Timco & Weeks 2010); reference: mid-range"
         ),
-        band: Band::Ratio {
-            lo: lo / mid,
-            hi: hi / mid,
-        },
+        band: Band::Range { lo, hi },
         kind: Kind::Comparison,
     });
     Ok(Section {

@@ -15,8 +15,8 @@ use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
 /// give about 3–10 ice thicknesses (STANDARDS.md; the JZ20-2 cone measurements of Yue, Bi
 /// and co-workers), and model tests on narrow cones report a few h too.
 const REFERENCE_H: f64 = 5.0;
-/// The band 3–10 h as a ratio to [`REFERENCE_H`].
-const BREAKING_BAND: Band = Band::Ratio { lo: 0.6, hi: 2.0 };
+/// The band 3–10 h around [`REFERENCE_H`].
+const BREAKING_BAND: Band = Band::Range { lo: 3.0, hi: 10.0 };
 
 const TITLE: &str = "Breaking length of level ice on the 60° cone";
 
@@ -140,8 +140,9 @@ pub(crate) fn section(
     let _ = writeln!(
         b,
         "l_c = (E·h³/(12·ρw·g·(1−ν²)))^¼ with E = {:.2} GPa (the element modulus; the sheet's \
-         emergent modulus may differ) and ν = {POISSON}. Accepted band: {} with the reference \
-         {REFERENCE_H} h, i.e. 3–10 h, the range of breaking lengths of level ice on cones in the field; for \
+         emergent modulus may differ) and ν = {POISSON}. Accepted band: {} h (the range of \
+         breaking lengths of level ice on cones in the field; the table's reference is its \
+         representative {REFERENCE_H} h); for \
          l_c there is no single reference (a 2D beam on an elastic foundation breaks at about \
          1.1·l_c from the edge, narrow 3D cones at a fraction of it), so Lb/l_c is reported \
          only.{}\n",

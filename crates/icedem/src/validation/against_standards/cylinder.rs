@@ -237,11 +237,13 @@ pub(crate) fn section(
         ("ISO 19906", fit_of(&|p| p.iso)),
         ("Korzhavin", fit_of(&|p| p.korzhavin)),
     ];
-    if let (Some(dem), Some(iso_fit), Some(korz_fit)) = (fits[0].1, fits[2].1, fits[3].1) {
+    // The checks use the peaks: after the sheet's first large failure the steady mean is a
+    // few kN of scattered contacts (table above), too small to carry a meaningful exponent.
+    if let (Some(dem), Some(iso_fit), Some(korz_fit)) = (fits[1].1, fits[2].1, fits[3].1) {
         for (std_name, s) in [("ISO 19906", iso_fit), ("Korzhavin", korz_fit)] {
             for (sym, m, r) in [("a (of h)", dem.a, s.a), ("b (of D/h)", dem.b, s.b)] {
                 checks.push(Check {
-                    name: format!("cylinder sweep: exponent {sym}, DEM mean vs {std_name}"),
+                    name: format!("cylinder sweep: exponent {sym}, DEM peak vs {std_name}"),
                     unit: "-".into(),
                     measured: m,
                     reference: r,
@@ -476,7 +478,10 @@ fn body(
         }
         let _ = writeln!(
             b,
-            "\nAccepted band for an exponent: ±{EXPONENT_BAND} of the standard's fitted value.\n"
+            "\nAccepted band for an exponent: ±{EXPONENT_BAND} of the standard's fitted value. The \
+             checks compare the exponents of the DEM peaks: the steady means are a few kN of \
+             scattered contacts after the sheet's first large failure, and their fit is listed \
+             for completeness only.\n"
         );
     } else {
         b.push_str(
