@@ -65,15 +65,24 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Markers only (measurements) instead of a line (references, curves).
     pub markers: bool,
+    /// RGB colour; `None` takes the next colour of the palette by position.
+    pub color: Option<[u8; 3]>,
 }
 
 impl Series {
+    /// The same series in the colour `rgb` (e.g. to pair a measurement with its reference).
+    pub fn colored(mut self, rgb: [u8; 3]) -> Self {
+        self.color = Some(rgb);
+        self
+    }
+
     /// A series drawn as a line.
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self {
             label: label.into(),
             points,
             markers: false,
+            color: None,
         }
     }
 
@@ -83,6 +92,7 @@ impl Series {
             label: label.into(),
             points,
             markers: true,
+            color: None,
         }
     }
 }
@@ -101,14 +111,27 @@ pub struct Chart {
 }
 
 /// Colours of [`Chart`] series, in order (cycled).
-const PALETTE: [RGBColor; 6] = [
-    RGBColor(220, 30, 30),
-    RGBColor(30, 60, 220),
-    RGBColor(20, 150, 40),
-    RGBColor(20, 20, 20),
-    RGBColor(200, 120, 0),
-    RGBColor(140, 40, 160),
+pub const PALETTE_RGB: [[u8; 3]; 6] = [
+    [220, 30, 30],
+    [30, 60, 220],
+    [20, 150, 40],
+    [20, 20, 20],
+    [200, 120, 0],
+    [140, 40, 160],
 ];
+
+/// [`PALETTE_RGB`] as plotters colours.
+const PALETTE: [RGBColor; 6] = {
+    let p = PALETTE_RGB;
+    [
+        RGBColor(p[0][0], p[0][1], p[0][2]),
+        RGBColor(p[1][0], p[1][1], p[1][2]),
+        RGBColor(p[2][0], p[2][1], p[2][2]),
+        RGBColor(p[3][0], p[3][1], p[3][2]),
+        RGBColor(p[4][0], p[4][1], p[4][2]),
+        RGBColor(p[5][0], p[5][1], p[5][2]),
+    ]
+};
 
 /// Writes `chart` as a `WIDTH × HEIGHT` PNG at `path` (atomically; the folder must exist).
 pub fn write_chart(chart: &Chart, path: &Path) -> Result<(), OutputError> {
@@ -122,7 +145,10 @@ pub fn write_chart(chart: &Chart, path: &Path) -> Result<(), OutputError> {
             .enumerate()
             .map(|(k, s)| Curve {
                 label: s.label.clone(),
-                color: PALETTE[k % PALETTE.len()],
+                color: s
+                    .color
+                    .map(|[r, g, b]| RGBColor(r, g, b))
+                    .unwrap_or(PALETTE[k % PALETTE.len()]),
                 points: s.points.clone(),
                 markers: s.markers,
             })

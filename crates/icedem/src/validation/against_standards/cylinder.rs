@@ -9,7 +9,7 @@ use std::time::Instant;
 use super::dem::{load_stats, run_case, LoadStats};
 use super::fit::{power_law_fit, PowerLaw};
 use super::{band_word, base_scenario, failed, fmt_kn, write_plot, COMPARISON_BAND};
-use crate::output::plots::Series;
+use crate::output::plots::{Series, PALETTE_RGB};
 use crate::scenario::{Scenario, Shape};
 use crate::standards::{iso_crushing, korzhavin, IsoCrushingInput, KorzhavinInput};
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
@@ -289,42 +289,56 @@ fn plots(points: &[Point], sigma_c: f64, dir: &Path) -> Result<Vec<PathBuf>, Cas
         (0..=24).map(|k| lo + (hi - lo) * k as f64 / 24.0).collect()
     };
     let kn = 1e-3;
-    // Against h: DEM mean per D (markers) and ISO per D (lines).
+    // Against h, per D: the DEM peaks and steady means (markers) and ISO (line), in one
+    // colour per D; against D, per h: the same with Korzhavin.
+    let colour = |k: usize| PALETTE_RGB[k % PALETTE_RGB.len()];
     let mut vs_h = Vec::new();
-    for &d in &ds {
-        let pts = points
-            .iter()
-            .filter(|p| p.d == d)
-            .map(|p| (p.h, p.stats.mean * kn))
-            .collect();
-        vs_h.push(Series::markers(format!("DEM mean, D = {d} m"), pts));
-    }
-    for &d in &ds {
+    for (k, &d) in ds.iter().enumerate() {
+        let of_d = || points.iter().filter(move |p| p.d == d);
+        vs_h.push(
+            Series::markers(
+                format!("DEM peak, D = {d} m"),
+                of_d().map(|p| (p.h, p.stats.peak * kn)).collect(),
+            )
+            .colored(colour(k)),
+        );
+        vs_h.push(
+            Series::markers(
+                format!("DEM steady mean, D = {d} m"),
+                of_d().map(|p| (p.h, p.stats.mean * kn)).collect(),
+            )
+            .colored(colour(k)),
+        );
         let line = span(&hs)
             .into_iter()
             .filter_map(|h| iso(h, d, CR_TEMPERATE).ok().map(|f| (h, f * kn)))
             .collect();
-        vs_h.push(Series::line(
-            format!("ISO 19906 (C_R 1.8 MPa), D = {d} m"),
-            line,
-        ));
+        vs_h.push(
+            Series::line(format!("ISO 19906 (C_R 1.8 MPa), D = {d} m"), line).colored(colour(k)),
+        );
     }
-    // Against D: DEM mean per h (markers) and Korzhavin per h (lines).
     let mut vs_d = Vec::new();
-    for &h in &hs {
-        let pts = points
-            .iter()
-            .filter(|p| p.h == h)
-            .map(|p| (p.d, p.stats.mean * kn))
-            .collect();
-        vs_d.push(Series::markers(format!("DEM mean, h = {h} m"), pts));
-    }
-    for &h in &hs {
+    for (k, &h) in hs.iter().enumerate() {
+        let of_h = || points.iter().filter(move |p| p.h == h);
+        vs_d.push(
+            Series::markers(
+                format!("DEM peak, h = {h} m"),
+                of_h().map(|p| (p.d, p.stats.peak * kn)).collect(),
+            )
+            .colored(colour(k)),
+        );
+        vs_d.push(
+            Series::markers(
+                format!("DEM steady mean, h = {h} m"),
+                of_h().map(|p| (p.d, p.stats.mean * kn)).collect(),
+            )
+            .colored(colour(k)),
+        );
         let line = span(&ds)
             .into_iter()
             .filter_map(|d| korz(h, d, sigma_c).ok().map(|f| (d, f * kn)))
             .collect();
-        vs_d.push(Series::line(format!("Korzhavin, h = {h} m"), line));
+        vs_d.push(Series::line(format!("Korzhavin, h = {h} m"), line).colored(colour(k)));
     }
     // Ratios against D/h with the accepted band.
     let ratio = |f: &dyn Fn(&Point) -> (f64, f64)| -> Vec<(f64, f64)> {
@@ -353,7 +367,7 @@ fn plots(points: &[Point], sigma_c: f64, dir: &Path) -> Result<Vec<PathBuf>, Cas
         write_plot(
             dir,
             "standards_cylinder_vs_h.png",
-            "Cylinder: DEM mean load and ISO 19906 against ice thickness",
+            "Cylinder: DEM peak and steady mean against ISO 19906, by thickness",
             "ice thickness h [m]",
             "Fx [kN]",
             vs_h,
@@ -361,7 +375,7 @@ fn plots(points: &[Point], sigma_c: f64, dir: &Path) -> Result<Vec<PathBuf>, Cas
         write_plot(
             dir,
             "standards_cylinder_vs_d.png",
-            "Cylinder: DEM mean load and Korzhavin against diameter",
+            "Cylinder: DEM peak and steady mean against Korzhavin, by diameter",
             "cylinder diameter D [m]",
             "Fx [kN]",
             vs_d,
