@@ -3,24 +3,9 @@
 //! σb,max for --target-flexural, and rejects bad flag values and ice without a level sheet
 //! with a clear error and a non-zero exit.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn icedem(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_icedem"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the icedem binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use common::{icedem, text};
 
 #[test]
 fn quick_calibration_of_a_template_writes_table_csv_and_plots() {

@@ -2,24 +2,10 @@
 //! scenarios get every error with its line and key path and exit 1, results do not depend on
 //! the thread count, and the results folder holds the promised files.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
+mod common;
 
-fn icedem(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_icedem"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the icedem binary runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use common::{icedem, text};
 
 fn template(name: &str) -> String {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))

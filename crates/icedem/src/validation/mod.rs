@@ -19,7 +19,10 @@ pub mod strength;
 
 pub use report::{run_suite, SuiteOptions, SuiteResult};
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use crate::output::plots::{write_chart, Chart};
+use crate::output::OutputError;
 
 /// The band inside which a measured value is accepted.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,6 +132,27 @@ pub struct Section {
     pub plots: Vec<PathBuf>,
     /// Wall time of the case [s].
     pub wall_s: f64,
+}
+
+/// Folder of the report's PNGs, relative to the report folder.
+const PLOTS: &str = "plots";
+
+/// Writes `chart` as `dir/plots/<name>` (creating the folder) and returns its path relative
+/// to `dir`, as a [`Section`] lists it.
+pub(crate) fn save_chart(dir: &Path, name: &str, chart: &Chart) -> Result<PathBuf, CaseError> {
+    let folder = dir.join(PLOTS);
+    std::fs::create_dir_all(&folder).map_err(|e| OutputError::io(&folder, e))?;
+    let relative = Path::new(PLOTS).join(name);
+    write_chart(chart, &dir.join(&relative))?;
+    Ok(relative)
+}
+
+/// A case that could not run, with the reason.
+pub(crate) fn failed(case: &str, message: impl std::fmt::Display) -> CaseError {
+    CaseError::Failed {
+        case: case.to_string(),
+        message: message.to_string(),
+    }
 }
 
 /// Why a case could not run (not a failed check: the case did not produce a result).

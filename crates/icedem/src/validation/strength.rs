@@ -9,16 +9,16 @@
 //! the full mode adds h/d = 3, 6 and 8 to show the convergence with the specimen size.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use super::report::SuiteOptions;
-use super::{Band, CaseError, Check, Kind, Section};
+use super::{failed, save_chart, Band, CaseError, Check, Kind, Section};
 use crate::calibrate::{
     bending, compression, compression_series, BendingResult, BendingSpec, CompressionResult,
     CompressionSeries, CompressionSpec, Micro,
 };
-use crate::output::plots::{write_chart, Chart, Series};
+use crate::output::plots::{Chart, Series};
 
 const BENDING: &str = "Three-point bending";
 const COMPRESSION: &str = "Uniaxial compression";
@@ -32,30 +32,12 @@ const RATIO_RANGE: (f64, f64) = (2.0, 5.0);
 /// ±15 % between realisations, so the check takes their mean); 2 in quick mode.
 const REALISATIONS: u32 = 3;
 
-fn failed(case: &str, e: impl std::fmt::Display) -> CaseError {
-    CaseError::Failed {
-        case: case.into(),
-        message: e.to_string(),
-    }
-}
-
-fn chart(dir: &Path, name: &str, chart: &Chart) -> Result<PathBuf, CaseError> {
-    let rel = PathBuf::from("plots").join(name);
-    write_chart(chart, &dir.join(&rel))?;
-    Ok(rel)
-}
-
 /// Runs the strength cases and writes their plots under `dir/plots/`.
 pub fn all(
     opts: &SuiteOptions,
     dir: &Path,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<Section>, CaseError> {
-    let plots = dir.join("plots");
-    std::fs::create_dir_all(&plots).map_err(|source| crate::output::OutputError::Io {
-        path: plots.clone(),
-        source,
-    })?;
     let m = Micro::defaults().map_err(|e| failed(BENDING, e))?;
     // The template's strengths: σf from the brine volume (Timco & O'Brien 1994), σc from
     // Timco & Frederking (1990) at the template's strain rate.
@@ -215,7 +197,7 @@ fn bending_case(
         })
         .collect();
     series.truncate(6);
-    let curves = chart(
+    let curves = save_chart(
         dir,
         "strength_bending.png",
         &Chart {
@@ -227,7 +209,7 @@ fn bending_case(
             series,
         },
     )?;
-    let convergence = chart(
+    let convergence = save_chart(
         dir,
         "strength_bending_convergence.png",
         &Chart {
@@ -491,7 +473,7 @@ fn compression_case(
          σc scatters between realisations of the imperfection by about ±15 %, so the mean over seeds, not a \
          single prism, is what converges with h/d; the modulus is π/4·E at every size."
     );
-    let curves = chart(
+    let curves = save_chart(
         dir,
         "strength_compression.png",
         &Chart {
@@ -514,7 +496,7 @@ fn compression_case(
                 .collect(),
         },
     )?;
-    let convergence = chart(
+    let convergence = save_chart(
         dir,
         "strength_compression_convergence.png",
         &Chart {

@@ -19,7 +19,7 @@ mod fit;
 
 use std::path::{Path, PathBuf};
 
-use crate::output::plots::{write_chart, Chart, Series};
+use crate::output::plots::{Chart, Series};
 use crate::scenario::Scenario;
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
 
@@ -35,8 +35,6 @@ pub fn all(
     dir: &Path,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<Section>, CaseError> {
-    let plots = dir.join("plots");
-    std::fs::create_dir_all(&plots).map_err(|e| crate::output::OutputError::io(&plots, e))?;
     let cylinder = cylinder::section(opts, dir, log)?;
     let (cone, outcome) = cone::section(opts, dir, log)?;
     let breaking = breaking::section(opts, &outcome, dir)?;
@@ -54,13 +52,7 @@ pub(crate) fn base_scenario(name: &str) -> Result<Scenario, CaseError> {
     crate::scenario::parse(t.source, &format!("{name} template")).map_err(|e| failed(name, e))
 }
 
-/// A case that could not run.
-pub(crate) fn failed(case: &str, message: impl std::fmt::Display) -> CaseError {
-    CaseError::Failed {
-        case: case.to_string(),
-        message: message.to_string(),
-    }
-}
+pub(crate) use crate::validation::failed;
 
 /// A force in kN with three significant digits.
 pub(crate) fn fmt_kn(f: f64) -> String {
@@ -119,15 +111,11 @@ pub(crate) fn write_plot(
     y_label: &str,
     series: Vec<Series>,
 ) -> Result<PathBuf, CaseError> {
-    let rel = PathBuf::from("plots").join(file);
-    write_chart(
-        &Chart {
-            title: title.into(),
-            x_label: x_label.into(),
-            y_label: y_label.into(),
-            series,
-        },
-        &dir.join(&rel),
-    )?;
-    Ok(rel)
+    let chart = Chart {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series,
+    };
+    crate::validation::save_chart(dir, file, &chart)
 }

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{failed, plot};
+use super::{failed, save_chart};
 use crate::build::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
@@ -263,7 +263,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
         y_label: "deflection [m]".into(),
         series,
     };
-    let plots = vec![plot(dir, "cantilever.png", &chart)?];
+    let plots = vec![save_chart(dir, "cantilever.png", &chart)?];
     let body = format!(
         "A square beam of bonded particles (cubic lattice, bonds of radius λ·r = r, element \
          modulus E = 1·10⁸ Pa, Ks/Kn = 0.5) in vacuum, clamped at \

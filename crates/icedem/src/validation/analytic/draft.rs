@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use super::{failed, plot};
+use super::{failed, save_chart};
 use crate::build::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
@@ -137,7 +137,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
         y_label: "bottom elevation [m]".into(),
         series,
     };
-    let plots = vec![plot(dir, "draft.png", &chart)?];
+    let plots = vec![save_chart(dir, "draft.png", &chart)?];
     let body = format!(
         "A level floe 1 m × 1 m, cubic lattice of d = {d} m particles (ρi = 900 kg/m³, \
          bonded, E = {e:.0e} Pa: the draft does not depend on E, and a soft lattice allows a \

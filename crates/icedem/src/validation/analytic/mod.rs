@@ -18,12 +18,10 @@ pub mod sdof;
 pub mod signal;
 pub mod terminal;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use super::{CaseError, Section, SuiteOptions};
-use crate::output::plots::{write_chart, Chart};
-use crate::output::OutputError;
 
 /// Runs every analytic case and returns one section per case, in report order; PNGs go to
 /// `dir/plots/`.
@@ -32,13 +30,6 @@ pub fn all(
     dir: &Path,
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<Section>, CaseError> {
-    let plots = dir.join(PLOTS);
-    std::fs::create_dir_all(&plots).map_err(|source| {
-        CaseError::Output(OutputError::Io {
-            path: plots.clone(),
-            source,
-        })
-    })?;
     type Case = fn(&SuiteOptions, &Path) -> Result<Section, CaseError>;
     let cases: [(&str, Case); 5] = [
         ("restitution", restitution::section),
@@ -58,23 +49,7 @@ pub fn all(
     Ok(sections)
 }
 
-/// Folder of the PNGs, relative to the report folder.
-const PLOTS: &str = "plots";
-
-/// Writes `chart` as `dir/plots/<name>` and returns its path relative to `dir`.
-fn plot(dir: &Path, name: &str, chart: &Chart) -> Result<PathBuf, CaseError> {
-    let relative = Path::new(PLOTS).join(name);
-    write_chart(chart, &dir.join(&relative))?;
-    Ok(relative)
-}
-
-/// A case that could not run.
-fn failed(case: &str, message: impl std::fmt::Display) -> CaseError {
-    CaseError::Failed {
-        case: case.to_string(),
-        message: message.to_string(),
-    }
-}
+pub(crate) use super::{failed, save_chart};
 
 #[cfg(test)]
 mod tests {

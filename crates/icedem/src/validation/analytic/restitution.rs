@@ -18,7 +18,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{failed, plot};
+use super::{failed, save_chart};
 use crate::build::{build, Model};
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
@@ -241,7 +241,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
             Series::markers("sphere on the structure, mean", percent(&wall_points)),
         ],
     };
-    let plots = vec![plot(dir, "restitution.png", &chart)?];
+    let plots = vec![save_chart(dir, "restitution.png", &chart)?];
     let body = format!(
         "Two free spheres of diameter d = {D} m (mass ρi·d³ = {m:.3} kg, E = 1 GPa, so \
          Kn = E·π·r/2 = {kn:.3e} N/m) approach head-on at {SPEED} m/s each, in vacuum (no \

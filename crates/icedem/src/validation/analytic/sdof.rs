@@ -12,7 +12,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{failed, plot, signal};
+use super::{failed, save_chart, signal};
 use crate::build::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
@@ -224,7 +224,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
                 Series::line("−x₀/√(1−ζ²)·exp(−ζ·ωn·t)", envelope(-1.0)),
             ],
         };
-        plots.push(plot(dir, &format!("sdof_{axis}.png"), &chart)?);
+        plots.push(save_chart(dir, &format!("sdof_{axis}.png"), &chart)?);
     }
     let body = format!(
         "The structure (the template's cone, far from the ice) on springs: M = {MASS:e} kg, \

@@ -14,7 +14,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{failed, plot};
+use super::{failed, save_chart};
 use crate::build::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
@@ -196,7 +196,7 @@ pub(super) fn section(opts: &SuiteOptions, dir: &Path) -> Result<Section, CaseEr
         y_label: "vertical velocity [m/s]".into(),
         series,
     };
-    let plots = vec![plot(dir, "terminal_velocity.png", &chart)?];
+    let plots = vec![save_chart(dir, "terminal_velocity.png", &chart)?];
     let body = format!(
         "One ice particle (ρi = 900 kg/m³) of a cubic lattice, diameter d, released at rest \
          fully submerged in still water (ρw = 1025 kg/m³, g = 9.80665 m/s², Cd = 1, \
