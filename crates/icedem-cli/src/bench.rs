@@ -28,6 +28,7 @@ fn case() -> Result<scenario::Scenario> {
         position: [-radius - 0.0005 - 20.0, -5.0],
         velocity: DVec3::new(1.0, 0.0, 0.0),
         kb_kn: 1.0,
+        ramp_time: 0.0,
     });
     s.structure.shape = Shape::Cylinder {
         radius,
@@ -81,7 +82,7 @@ pub fn run(steps: u64, threads: &[usize]) -> Result<()> {
             pct(st.contacts),
             pct(st.bonds),
             pct(st.integrate),
-            sim.broken_by_mode[0] + sim.broken_by_mode[1]
+            sim.broken_total()
         );
         // The same bits for any thread count (DESIGN.md): check it here too.
         match &first {

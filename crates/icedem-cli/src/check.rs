@@ -49,18 +49,30 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         e.bond_tensile_strength / 1e6,
         e.bond_shear_strength / 1e6
     );
+    match e.failure {
+        icedem::scenario::FailureModel::Seed => {
+            println!("  bond failure \"seed\": tension (SPEC 10) and shear (SPEC 11) only")
+        }
+        icedem::scenario::FailureModel::MohrCoulomb => println!(
+            "  bond failure \"mohr-coulomb\": tension σb, shear τb + tan({:.1}°)·σn (SPEC 11a), compression σcb = β·σcb,max = {:.3} MPa (SPEC 11b)",
+            e.bond_friction_angle.to_degrees(),
+            e.bond_compressive_strength / 1e6
+        ),
+    }
     if let Some(lvl) = &ice.level {
         println!(
-        "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {} m ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
+        "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
         lvl.length,
         lvl.width,
         lvl.thickness,
         model.layers,
-        match lvl.packing {
-            icedem::scenario::Packing::Cubic => "cubic",
-            icedem::scenario::Packing::Hexagonal => "hexagonal",
+        lvl.packing.name(),
+        model.level_diameter,
+        if (model.level_diameter - lvl.particle_diameter).abs() > 1e-12 * lvl.particle_diameter {
+            format!(" (given {} m, adjusted so whole layers fill h)", lvl.particle_diameter)
+        } else {
+            String::new()
         },
-        lvl.particle_diameter,
         model.modelled_thickness,
         ice.density / s.water.density * model.modelled_thickness,
         lvl.velocity.x,

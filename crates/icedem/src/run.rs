@@ -15,7 +15,6 @@ use crate::output::{
     write_atomic, write_mesh_vtp, write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame,
     PvdCollection, TimeSeriesWriter,
 };
-use crate::physics::bond::FailureMode;
 use crate::scenario::{resolved_toml, Scenario};
 use glam::DVec3;
 use std::io::Write;
@@ -30,12 +29,13 @@ pub const STRUCTURE_COLUMNS: [&str; 10] = [
     "time_s", "ux_m", "uy_m", "uz_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2",
 ];
 /// Header of `bonds.csv`.
-pub const BONDS_COLUMNS: [&str; 5] = [
+pub const BONDS_COLUMNS: [&str; 6] = [
     "time_s",
     "intact",
     "broken",
     "broken_tension",
     "broken_shear",
+    "broken_compression",
 ];
 
 /// Why a run failed.
@@ -140,6 +140,8 @@ pub struct Summary {
     pub broken_tension: u64,
     /// Bonds broken in shear [-].
     pub broken_shear: u64,
+    /// Bonds broken in compression [-].
+    pub broken_compression: u64,
     /// Animation frames written [-].
     pub frames: usize,
     /// Modelled ice thickness (layers × layer spacing) [m].
@@ -340,21 +342,19 @@ pub fn run(
             rows_fx.push(f.x);
             rows_fy_abs_max = rows_fy_abs_max.max(f.y.abs());
             rows_fz_max = rows_fz_max.max(f.z);
-            let [t, sh] = sim.broken_by_mode;
+            let [t, sh, c] = sim.broken_by_mode;
             bonds
                 .write_row(&[
                     sim.time,
                     sim.intact_bonds() as f64,
-                    (t + sh) as f64,
+                    (t + sh + c) as f64,
                     t as f64,
                     sh as f64,
+                    c as f64,
                 ])
                 .map_err(io_err(&path("bonds.csv")))?;
             for b in sim.take_breaks() {
-                let mode = match b.mode {
-                    FailureMode::Tension => "tension",
-                    FailureMode::Shear => "shear",
-                };
+                let mode = b.mode.name();
                 writeln!(
                     breaks,
                     "{},{},{},{},{},{},{}",
@@ -421,7 +421,7 @@ pub fn run(
     let mean_rows = rows_fx.iter().sum::<f64>() / rows;
     let var = rows_fx.iter().map(|f| (f - mean_rows).powi(2)).sum::<f64>() / rows;
     let memory = sim.memory_bytes();
-    let [bt, bs] = sim.broken_by_mode;
+    let [bt, bs, bc] = sim.broken_by_mode;
     let summary = Summary {
         title: s.title.clone(),
         particles: n,
@@ -442,9 +442,10 @@ pub fn run(
         peak_abs_fy_N: rows_fy_abs_max,
         peak_fz_N: rows_fz_max,
         mean_fz_N: sum_fz / steps.max(1) as f64,
-        broken_bonds: bt + bs,
+        broken_bonds: bt + bs + bc,
         broken_tension: bt,
         broken_shear: bs,
+        broken_compression: bc,
         frames: pvd.entries().len(),
         modelled_thickness_m: model.modelled_thickness,
         peak_displacement_m: peak_u.to_array(),

@@ -7,6 +7,7 @@
 //! `Pcg64` stream, no hash-map iteration, stable sorts).
 
 use crate::scenario::{FloeField, FloeShapes, Normal, Packing};
+use super::packing;
 use glam::DVec3;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -204,36 +205,7 @@ pub fn generate(field: &FloeField, seed: u64) -> Result<Vec<Floe>, FloeError> {
     }
 }
 
-/// How a floe of thickness h fills with layers: the diameter adjusted so that whole layers
-/// make up h exactly.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LayerFit {
-    /// Adjusted particle diameter d' [m].
-    pub diameter: f64,
-    /// Layer spacing: d' (cubic) or d'·√(2/3) (hexagonal) [m].
-    pub layer_spacing: f64,
-    /// Number of layers n [-] (at least 1).
-    pub layers: usize,
-}
-
-/// Fits whole layers into a thickness: n = max(1, round(h / s(d))) with s the layer spacing
-/// of diameter d, and d' chosen so that n·s(d') = h exactly.
-pub fn layer_fit(thickness: f64, particle_diameter: f64, packing: Packing) -> LayerFit {
-    // Layer spacing per unit diameter.
-    let ratio = match packing {
-        Packing::Cubic => 1.0,
-        Packing::Hexagonal => (2.0f64 / 3.0).sqrt(),
-    };
-    let n = (thickness / (particle_diameter * ratio)).round();
-    // NaN and negative ratios fall to one layer; `as` saturates, so no panic on huge ratios.
-    let layers = if n >= 1.0 { n as usize } else { 1 };
-    let layer_spacing = thickness / layers as f64;
-    LayerFit {
-        diameter: layer_spacing / ratio,
-        layer_spacing,
-        layers,
-    }
-}
+pub use super::packing::{layer_fit, LayerFit};
 
 /// The particles of one floe before they join a model.
 #[derive(Debug, Clone, PartialEq)]
@@ -242,6 +214,9 @@ pub struct FloeParticles {
     pub positions: Vec<DVec3>,
     /// Adjusted particle diameter d' [m] (see [`layer_fit`]).
     pub diameter: f64,
+    /// Particle radii [m]: d'/2, or for the irregular packing half the distance to the
+    /// nearest neighbour ([`packing::nearest_neighbour_radii`]).
+    pub radii: Vec<f64>,
     /// Volume each particle represents: d'³ (cubic) or d'³/√2 (hexagonal) [m³].
     pub cell_volume: f64,
     /// Layer spacing [m]; layers × layer spacing = the floe's thickness exactly.
@@ -252,7 +227,8 @@ pub struct FloeParticles {
 
 /// Fills a floe with a lattice of particles: cubic or hexagonal close packing as in a level
 /// sheet, with the diameter adjusted by [`layer_fit`] so the layers make up the floe's
-/// thickness exactly. A lattice point is kept when its centre lies inside the outline
+/// thickness exactly (the irregular packing is the hexagonal one perturbed by
+/// [`packing::perturb`] with `seed`). A lattice point is kept when its centre lies inside the outline
 /// (boundary inclusive to 1e-9·d'); the lattice is centred on the floe centre (aligned with
 /// a rectangle's sides, with round(side/d') points along each). Layer k is centred at
 /// z = −draft_ratio·h + (k + ½)·layer spacing, so the floe floats at its draft when
@@ -262,15 +238,19 @@ pub struct FloeParticles {
 /// (a single column), so it keeps its thickness and some mass. A floe with a non-positive
 /// or non-finite thickness or diameter gets no particles. The caller bounds the particle
 /// count (≈ area·h / cell volume) before filling huge floes.
-pub fn fill(f: &Floe, particle_diameter: f64, packing: Packing, draft_ratio: f64) -> FloeParticles {
+pub fn fill(
+    f: &Floe,
+    particle_diameter: f64,
+    packing: Packing,
+    draft_ratio: f64,
+    seed: u64,
+) -> FloeParticles {
     let fit = layer_fit(f.thickness, particle_diameter, packing);
     let d = fit.diameter;
-    let cell_volume = match packing {
-        Packing::Cubic => d * d * d,
-        Packing::Hexagonal => d * d * d / 2f64.sqrt(),
-    };
+    let cell_volume = packing::cell_volume(packing, d);
     let mut out = FloeParticles {
         positions: Vec::new(),
+        radii: Vec::new(),
         diameter: d,
         cell_volume,
         layer_spacing: fit.layer_spacing,
@@ -322,10 +302,8 @@ pub fn fill(f: &Floe, particle_diameter: f64, packing: Packing, draft_ratio: f64
             FloeOutline::Polygon(_) => inside_polygon(&local_polygon, [u, v], eps),
         }
     };
-    let (row, hexagonal) = match packing {
-        Packing::Cubic => (d, false),
-        Packing::Hexagonal => (d * 3f64.sqrt() / 2.0, true),
-    };
+    let row = d * packing::row_ratio(packing);
+    let hexagonal = packing != Packing::Cubic;
     if !(valid(hx) && valid(hy)) || (hx / d) * (hy / row) > 1e12 {
         // Degenerate or absurd outline: the single-column fallback below.
         return single_column(out, f, draft_ratio);
@@ -357,14 +335,9 @@ pub fn fill(f: &Floe, particle_diameter: f64, packing: Packing, draft_ratio: f64
             for i in ilo..=ihi {
                 let (mut u, mut v) = (ox + i as f64 * d, oy + j as f64 * row);
                 if hexagonal {
-                    if j.rem_euclid(2) == 1 {
-                        u += 0.5 * d;
-                    }
-                    if k % 2 == 1 {
-                        // Layer B sits over the centroids of layer A's triangles.
-                        u += 0.5 * d;
-                        v += d / (2.0 * 3f64.sqrt());
-                    }
+                    let (du, dv) = packing::hexagonal_offset(j, k);
+                    u += du * d;
+                    v += dv * d;
                 }
                 if inside(u, v) {
                     out.positions.push(DVec3::new(
@@ -378,6 +351,12 @@ pub fn fill(f: &Floe, particle_diameter: f64, packing: Packing, draft_ratio: f64
     }
     if out.positions.is_empty() {
         return single_column(out, f, draft_ratio);
+    }
+    if packing == Packing::Irregular {
+        packing::perturb(&mut out.positions, d, seed, false);
+        out.radii = packing::nearest_neighbour_radii(&out.positions, d);
+    } else {
+        out.radii = vec![0.5 * d; out.positions.len()];
     }
     out
 }
@@ -394,6 +373,7 @@ fn single_column(mut out: FloeParticles, f: &Floe, draft_ratio: f64) -> FloePart
             )
         })
         .collect();
+    out.radii = vec![0.5 * out.diameter; out.positions.len()];
     out
 }
 
@@ -1397,7 +1377,7 @@ mod tests {
         let mut particles: Vec<(usize, DVec3)> = Vec::new();
         let mut d = 0.0;
         for (i, fl) in floes.iter().enumerate() {
-            let p = fill(fl, f.particle_diameter, f.packing, 0.9);
+            let p = fill(fl, f.particle_diameter, f.packing, 0.9, 1);
             d = p.diameter;
             particles.extend(p.positions.into_iter().map(|x| (i, x)));
         }
@@ -1630,7 +1610,7 @@ mod tests {
                 thickness: 1.3,
                 center: [3.0, -7.0],
             };
-            let p = fill(&floe, 0.5, packing, 0.9);
+            let p = fill(&floe, 0.5, packing, 0.9, 1);
             // Cubic: 1.3/0.5 = 2.6 → 3 layers; hexagonal: 1.3/(0.5·0.8165) = 3.18 → 3.
             assert_eq!(p.layers, 3);
             assert!((p.layers as f64 * p.layer_spacing - 1.3).abs() < 1e-12);
@@ -1670,7 +1650,7 @@ mod tests {
             thickness: 1.0,
             center: [10.0, 20.0],
         };
-        let p = fill(&floe, 0.5, Packing::Cubic, 0.9);
+        let p = fill(&floe, 0.5, Packing::Cubic, 0.9, 1);
         assert_eq!(p.layers, 2);
         // round(6.1/0.5) · round(2.9/0.5) = 12 · 6 points per layer.
         assert_eq!(p.positions.len(), 2 * 12 * 6);
@@ -1689,7 +1669,7 @@ mod tests {
             thickness: 1.0,
             center: [0.05, 0.03],
         };
-        let p = fill(&floe, 0.5, Packing::Cubic, 0.9);
+        let p = fill(&floe, 0.5, Packing::Cubic, 0.9, 1);
         assert_eq!(p.positions.len(), p.layers);
         assert!(p.positions.iter().all(|q| q.x == 0.05 && q.y == 0.03));
     }
@@ -1715,7 +1695,7 @@ mod tests {
             let corners = corners(&rect);
             let poly = Floe { outline: FloeOutline::Polygon(corners.clone()), ..rect.clone() };
             for f in [&rect, &poly] {
-                let p = fill(f, 0.4, packing, 0.9);
+                let p = fill(f, 0.4, packing, 0.9, 1);
                 prop_assert!(!p.positions.is_empty());
                 prop_assert!((p.layers as f64 * p.layer_spacing - h).abs() < 1e-12);
                 let single = p.positions.len() == p.layers;

@@ -1,6 +1,10 @@
-//! A level ice sheet as a bonded lattice of spheres (SPEC §1.1): cubic or hexagonal close
-//! packing, placed at its floating draft, with the far-edge boundary springs of Kb/Kn.
+//! A level ice sheet as a bonded packing of spheres (SPEC §1.1, §2.2b): cubic, hexagonal close
+//! or irregular packing ([`super::packing`]), placed at its floating draft, with the far-edge
+//! boundary springs of Kb/Kn.
 
+use super::packing::{
+    cell_volume, hexagonal_offset, layer_fit, nearest_neighbour_radii, perturb, row_ratio,
+};
 use crate::scenario::{LevelIce, Packing};
 use glam::DVec3;
 
@@ -9,7 +13,11 @@ use glam::DVec3;
 pub struct Lattice {
     /// Particle centres [m].
     pub positions: Vec<DVec3>,
-    /// Particle diameter [m] (all equal).
+    /// Particle radii [m]: d'/2, or for the irregular packing half the distance to the
+    /// nearest neighbour ([`nearest_neighbour_radii`]).
+    pub radii: Vec<f64>,
+    /// Particle diameter d' [m] (all equal): the scenario's, adjusted so that whole layers
+    /// make up the thickness.
     pub diameter: f64,
     /// Volume each particle represents (its lattice cell) [m³].
     pub cell_volume: f64,
@@ -17,69 +25,99 @@ pub struct Lattice {
     pub layer_spacing: f64,
     /// Number of layers [-].
     pub layers: usize,
-    /// Modelled thickness = layers × layer spacing [m]: what mass and buoyancy see.
+    /// Modelled thickness = layers × layer spacing = the scenario's thickness [m]: what mass
+    /// and buoyancy see.
     pub thickness: f64,
     /// Indices of the particles tied to boundary anchors (far edges), ascending.
     pub far_edge: Vec<u32>,
 }
 
-/// Lays out a level ice sheet whose bottom sits at z = −`draft_ratio`·(modelled thickness)
-/// (its hydrostatic draft when `draft_ratio` = ρi/ρw).
-pub fn lattice(ice: &LevelIce, draft_ratio: f64) -> Lattice {
-    let d = ice.particle_diameter;
+/// Lays out a level ice sheet whose bottom sits at z = −`draft_ratio`·h (its hydrostatic
+/// draft when `draft_ratio` = ρi/ρw).
+///
+/// The sheet fills its declared box: whole layers make up the thickness h exactly (the
+/// diameter is adjusted by [`layer_fit`], as for floes), and every sphere lies inside
+/// length × width. Cubic rows hold round(length/d') particles (exact when length/d' is whole);
+/// hexagonal rows hold the particles whose spheres fit between the sheet's ends, so rows
+/// shifted by d'/2 hold one fewer where the length is a whole number of diameters. The
+/// irregular packing is the hexagonal one perturbed by [`perturb`] with `seed`.
+pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
+    let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
+    let d = fit.diameter;
     let (x0, y0) = (ice.position[0], ice.position[1]);
-    let count = |extent: f64, spacing: f64| ((extent / spacing).round() as usize).max(1);
+    let layer_spacing = fit.layer_spacing;
+    let layers = fit.layers;
+    let thickness = ice.thickness;
+    let z_bottom = -draft_ratio * thickness;
     let mut positions = Vec::new();
-    let (cell_volume, layer_spacing, layers, nx, ny, row_spacing);
     match ice.packing {
         Packing::Cubic => {
-            layer_spacing = d;
-            row_spacing = d;
-            cell_volume = d * d * d;
-            nx = count(ice.length, d);
-            ny = count(ice.width, d);
-            layers = count(ice.thickness, d);
-        }
-        Packing::Hexagonal => {
-            // Triangular layers of spacing d, stacked ABAB at d·√(2/3): every particle
-            // touches 6 in its layer and 3 in each neighbouring layer.
-            layer_spacing = d * (2.0f64 / 3.0).sqrt();
-            row_spacing = d * 3f64.sqrt() / 2.0;
-            cell_volume = d * d * d / 2f64.sqrt();
-            nx = count(ice.length, d);
-            ny = count(ice.width, row_spacing);
-            layers = count(ice.thickness, layer_spacing);
-        }
-    }
-    let thickness = layers as f64 * layer_spacing;
-    let z_bottom = -draft_ratio * thickness;
-    for k in 0..layers {
-        for j in 0..ny {
-            for i in 0..nx {
-                let (mut x, mut y) = (
-                    x0 + (i as f64 + 0.5) * d,
-                    y0 + 0.5 * d + j as f64 * row_spacing,
-                );
-                if ice.packing == Packing::Hexagonal {
-                    if j % 2 == 1 {
-                        x += 0.5 * d;
-                    }
-                    if k % 2 == 1 {
-                        // Layer B sits over the centroids of layer A's triangles.
-                        x += 0.5 * d;
-                        y += d / (2.0 * 3f64.sqrt());
+            let count = |extent: f64| ((extent / d).round() as usize).max(1);
+            let (nx, ny) = (count(ice.length), count(ice.width));
+            for k in 0..layers {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        positions.push(DVec3::new(
+                            x0 + (i as f64 + 0.5) * d,
+                            y0 + (j as f64 + 0.5) * d,
+                            z_bottom + (k as f64 + 0.5) * layer_spacing,
+                        ));
                     }
                 }
+            }
+        }
+        Packing::Hexagonal | Packing::Irregular => {
+            let row = d * row_ratio(ice.packing);
+            // Centres stay within d'/2 of the box (to rounding).
+            let eps = 1e-9 * d;
+            let (x_max, y_max) = (x0 + ice.length - 0.5 * d + eps, y0 + ice.width - 0.5 * d + eps);
+            for k in 0..layers {
                 let z = z_bottom + (k as f64 + 0.5) * layer_spacing;
-                positions.push(DVec3::new(x, y, z));
+                let mut j = 0i64;
+                loop {
+                    let (u, v) = hexagonal_offset(j, k);
+                    let y = y0 + 0.5 * d + j as f64 * row + v * d;
+                    if y > y_max {
+                        break;
+                    }
+                    let mut i = 0;
+                    loop {
+                        let x = x0 + (0.5 + u + i as f64) * d;
+                        if x > x_max {
+                            break;
+                        }
+                        positions.push(DVec3::new(x, y, z));
+                        i += 1;
+                    }
+                    j += 1;
+                }
+            }
+            if positions.is_empty() {
+                // A sheet narrower than one particle: one column at its centre.
+                positions = (0..layers)
+                    .map(|k| {
+                        DVec3::new(
+                            x0 + 0.5 * ice.length,
+                            y0 + 0.5 * ice.width,
+                            z_bottom + (k as f64 + 0.5) * layer_spacing,
+                        )
+                    })
+                    .collect();
             }
         }
     }
     let far_edge = far_edge(&positions, ice.velocity, d);
+    let radii = if ice.packing == Packing::Irregular {
+        perturb(&mut positions, d, seed, false);
+        nearest_neighbour_radii(&positions, d)
+    } else {
+        vec![0.5 * d; positions.len()]
+    };
     Lattice {
         positions,
+        radii,
         diameter: d,
-        cell_volume,
+        cell_volume: cell_volume(ice.packing, d),
         layer_spacing,
         layers,
         thickness,
@@ -143,12 +181,13 @@ mod tests {
             position: [-3.0, -0.5],
             velocity: DVec3::new(1.0, 0.0, 0.0),
             kb_kn: 1.0,
+            ramp_time: 0.0,
         }
     }
 
     #[test]
     fn cubic_sheet_has_expected_counts_and_draft() {
-        let l = lattice(&ice(Packing::Cubic), 0.9);
+        let l = lattice(&ice(Packing::Cubic), 0.9, 1);
         assert_eq!(l.positions.len(), 20 * 10 * 3);
         assert_eq!(l.layers, 3);
         let zmin = l
@@ -167,7 +206,7 @@ mod tests {
 
     #[test]
     fn far_edges_exclude_the_leading_edge() {
-        let l = lattice(&ice(Packing::Cubic), 0.9);
+        let l = lattice(&ice(Packing::Cubic), 0.9, 1);
         // Drift +x: leading edge is +x; tied: −x column and both y rows.
         let xmax = l
             .positions
@@ -189,18 +228,80 @@ mod tests {
 
     #[test]
     fn hexagonal_neighbours_are_one_diameter_apart() {
-        let l = lattice(&ice(Packing::Hexagonal), 0.9);
+        let l = lattice(&ice(Packing::Hexagonal), 0.9, 1);
+        let d = l.diameter;
         let p0 = l.positions[0];
         let mut touching = 0;
         for p in &l.positions[1..] {
             let dist = (*p - p0).length();
-            assert!(dist > 0.1 - 1e-9, "overlap at {dist}");
-            if dist < 0.1 + 1e-9 {
+            assert!(dist > d - 1e-9, "overlap at {dist}");
+            if dist < d + 1e-9 {
                 touching += 1;
             }
         }
         // A corner particle of layer A touches 2 in its layer and 1 above (at least).
         assert!(touching >= 3, "{touching}");
-        assert!((l.cell_volume - 1e-3 / 2f64.sqrt()).abs() < 1e-15);
+        assert!((l.cell_volume - d * d * d / 2f64.sqrt()).abs() < 1e-15);
+    }
+
+    /// Extent of the spheres: (min, max) per axis.
+    fn span(l: &Lattice) -> (DVec3, DVec3) {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for (p, r) in l.positions.iter().zip(&l.radii) {
+            lo = lo.min(*p - DVec3::splat(*r));
+            hi = hi.max(*p + DVec3::splat(*r));
+        }
+        (lo, hi)
+    }
+
+    #[test]
+    fn every_packing_fills_its_declared_box() {
+        // The level-cone sheet (6 × 4 m, h = 0.25 m, d = 0.125 m) in each packing.
+        for packing in [Packing::Cubic, Packing::Hexagonal, Packing::Irregular] {
+            let sheet = LevelIce {
+                length: 6.0,
+                width: 4.0,
+                thickness: 0.25,
+                particle_diameter: 0.125,
+                position: [-7.2, -2.0],
+                packing,
+                ..ice(packing)
+            };
+            let l = lattice(&sheet, 0.9, 1);
+            let d = l.diameter;
+            let (lo, hi) = span(&l);
+            let jitter = if packing == Packing::Irregular {
+                crate::build::packing::IRREGULAR_JITTER * d
+            } else {
+                1e-9
+            };
+            // Inside the box (to the jitter), and missing at most one diameter at the ends.
+            assert!(lo.x >= -7.2 - jitter && hi.x <= -1.2 + jitter, "{packing:?} x {lo} {hi}");
+            assert!(lo.y >= -2.0 - jitter && hi.y <= 2.0 + jitter, "{packing:?} y {lo} {hi}");
+            assert!(hi.x - lo.x > 6.0 - d && hi.y - lo.y > 4.0 - d, "{packing:?} {lo} {hi}");
+            // Whole layers make up h exactly: mass and buoyancy see 0.25 m.
+            assert!((l.thickness - 0.25).abs() < 1e-12);
+            assert!((l.layers as f64 * l.layer_spacing - 0.25).abs() < 1e-12);
+            // The represented volume is the box's to within the cells trimmed at the edges.
+            let volume = l.positions.len() as f64 * l.cell_volume;
+            assert!(
+                (volume / (6.0 * 4.0 * 0.25) - 1.0).abs() < 0.06,
+                "{packing:?}: volume {volume}"
+            );
+        }
+    }
+
+    #[test]
+    fn irregular_sheet_is_seeded_and_not_a_lattice() {
+        let a = lattice(&ice(Packing::Irregular), 0.9, 1);
+        let b = lattice(&ice(Packing::Irregular), 0.9, 1);
+        let c = lattice(&ice(Packing::Irregular), 0.9, 2);
+        let h = lattice(&ice(Packing::Hexagonal), 0.9, 1);
+        assert_eq!(a, b);
+        assert_ne!(a.positions, c.positions);
+        assert_eq!(a.positions.len(), h.positions.len());
+        assert!(a.radii.iter().any(|&r| r < 0.5 * a.diameter - 1e-6));
+        assert_eq!(a.far_edge, h.far_edge);
     }
 }

@@ -4,12 +4,13 @@ pub mod floes;
 pub mod level_ice;
 pub mod mesh;
 pub mod mesh_io;
+pub mod packing;
 pub mod ridge;
 pub mod structure;
 
 use crate::engine::neighbors::pairs_within;
 use crate::engine::panels::PanelLayout;
-use crate::physics::bond::BondLaw;
+use crate::physics::bond::{BondFailure, BondLaw};
 use crate::physics::contact::{particle_stiffness, ContactParams};
 use crate::physics::structure_dynamics::Oscillator;
 use crate::physics::timestep::auto_time_step;
@@ -137,8 +138,39 @@ pub struct Anchor {
     pub velocity: DVec3,
     /// Spring stiffness Kb = (Kb/Kn)·Kn [N/m].
     pub stiffness: f64,
-    /// Dashpot Cb = ζn·√(2·m·Kb) [N·s/m].
+    /// Dashpot Cb = √(m·Kb) [N·s/m]: the impedance of the boundary, so that a wave reaching
+    /// the far edge leaves the sheet instead of reflecting into it (a viscous absorbing
+    /// boundary, Lysmer & Kuhlemeyer 1969; for Kb = Kn it is the lattice's impedance √(m·Kn)).
     pub damping: f64,
+    /// Start-up time over which the anchor velocity grows linearly from 0 to `velocity` [s].
+    pub ramp_time: f64,
+}
+
+impl Anchor {
+    /// Anchor position at time `t` [s] [m]: origin + V·(t − T/2) after the ramp of T, and
+    /// origin + V·t²/(2T) during it.
+    pub fn position(&self, t: f64) -> DVec3 {
+        let travel = if t < self.ramp_time {
+            0.5 * t * t / self.ramp_time
+        } else {
+            t - 0.5 * self.ramp_time
+        };
+        self.origin + self.velocity * travel
+    }
+
+    /// Anchor velocity at time `t` [s] [m/s]: V·min(1, t/T).
+    pub fn velocity_at(&self, t: f64) -> DVec3 {
+        self.velocity * ramp_factor(t, self.ramp_time)
+    }
+}
+
+/// The start-up factor min(1, t/T) of a drift that ramps up over `ramp_time` T [s] [-].
+pub fn ramp_factor(t: f64, ramp_time: f64) -> f64 {
+    if t < ramp_time {
+        t / ramp_time
+    } else {
+        1.0
+    }
 }
 
 /// Contact parameters that do not depend on the pair.
@@ -238,6 +270,9 @@ pub struct Model {
     pub modelled_thickness: f64,
     /// Layers in the level sheet [-]; 0 without level ice.
     pub layers: usize,
+    /// Particle diameter of the level sheet as built (adjusted to fill its thickness with
+    /// whole layers, [`packing::layer_fit`]) [m]; 0 without level ice.
+    pub level_diameter: f64,
 }
 
 /// How the structure moves in the engine.
@@ -263,10 +298,16 @@ struct Assembly {
 impl Assembly {
     /// Adds a body. `class[i]` is particle i's bond class (a [`bond_material`] value); two
     /// particles are bonded when their centre distance is within (rA + rB)·(1 + gap) with
-    /// gap = [`LATTICE_GAP`] between sheet particles of one class and [`RUBBLE_GAP`]
-    /// otherwise, and the bond takes the larger class (rubble ties are weaker than
+    /// gap = `sheet_gap` (the packing's [`packing::bond_gap`]) between sheet particles of one
+    /// class and [`RUBBLE_GAP`] otherwise, and the bond takes the larger class (rubble ties are weaker than
     /// consolidated ice, which may differ from level ice).
-    fn add_body(&mut self, body: IceBody, particles: Vec<ParticleInit>, class: &[u8]) {
+    fn add_body(
+        &mut self,
+        body: IceBody,
+        particles: Vec<ParticleInit>,
+        class: &[u8],
+        sheet_gap: f64,
+    ) {
         let id = self.bodies.len() as u32;
         self.bodies.push(body);
         let first = self.particles.len() as u32;
@@ -278,12 +319,13 @@ impl Assembly {
         // vertically by up to d/2) they are a little apart.
         let gap = |a: usize, b: usize| {
             if class[a] == class[b] && class[a] != bond_material::RUBBLE {
-                LATTICE_GAP
+                sheet_gap
             } else {
                 RUBBLE_GAP
             }
         };
-        for [a, b] in pairs_within(&positions, &radii, 2.0 * r_max * RUBBLE_GAP, |a, b| {
+        let reach = 2.0 * r_max * RUBBLE_GAP.max(sheet_gap);
+        for [a, b] in pairs_within(&positions, &radii, reach, |a, b| {
             let (a, b) = (a as usize, b as usize);
             (positions[b] - positions[a]).length() <= (radii[a] + radii[b]) * (1.0 + gap(a, b))
         }) {
@@ -299,8 +341,6 @@ impl Assembly {
     }
 }
 
-/// Lattice neighbours touch: bonded when the centre distance is within 1e-6 of rA + rB.
-const LATTICE_GAP: f64 = 1e-6;
 /// Rubble sits on a jittered lattice with gaps (radius 0.45·d, jitter ≤ 0.05·d): face
 /// neighbours are within (rA + rB)·1.25, diagonal ones (√2·d) are not.
 const RUBBLE_GAP: f64 = 0.25;
@@ -373,14 +413,25 @@ fn ridge_particles(
     (particles, class)
 }
 
+/// The failure criteria of the scenario's model (SPEC §2.2b) with friction angle `phi` [rad]
+/// and the compressive strength σcb scaled by `scale` [-].
+pub fn bond_failure(e: &crate::scenario::Element, phi: f64, scale: f64) -> BondFailure {
+    match e.failure {
+        crate::scenario::FailureModel::Seed => BondFailure::Seed,
+        crate::scenario::FailureModel::MohrCoulomb => BondFailure::MohrCoulomb {
+            friction: phi.tan(),
+            compressive_strength: e.bond_compressive_strength * scale,
+        },
+    }
+}
+
 /// Builds the model of a scenario.
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     let e = &s.element;
     let draft_ratio = s.ice.density / s.water.density;
-    let zeta = crate::physics::contact::damping_ratio(e.restitution);
     let mut asm = Assembly::default();
     let mut anchors = Vec::new();
-    let (mut modelled_thickness, mut layers) = (0.0, 0);
+    let (mut modelled_thickness, mut layers, mut level_diameter) = (0.0, 0, 0.0);
 
     if let Some(ice) = &s.ice.level {
         // The far edges are those away from the structure: the leading edge faces the drift of
@@ -395,17 +446,20 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
                 ..ice.clone()
             },
             draft_ratio,
+            s.run.seed,
         );
         modelled_thickness = lattice.thickness;
         layers = lattice.layers;
+        level_diameter = lattice.diameter;
         let mut particles: Vec<ParticleInit> = lattice
             .positions
             .iter()
-            .map(|&p| {
+            .zip(&lattice.radii)
+            .map(|(&p, &r)| {
                 ice_particle(
                     p,
-                    ice.velocity,
-                    lattice.diameter,
+                    ice.velocity * ramp_factor(0.0, ice.ramp_time),
+                    2.0 * r,
                     lattice.cell_volume,
                     lattice.layer_spacing,
                     s.ice.density,
@@ -426,7 +480,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             kept.retain(|&i| !inside(&particles[i as usize].position));
             particles = kept.iter().map(|&i| particles[i as usize]).collect();
             class = vec![bond_material::ICE; particles.len()];
-            let (ridge_particles, ridge_class) = ridge_particles(&rp, ice.velocity, s.ice.density);
+            let (ridge_particles, ridge_class) = ridge_particles(&rp, ice.velocity * ramp_factor(0.0, ice.ramp_time), s.ice.density);
             particles.extend(ridge_particles);
             class.extend(ridge_class);
             name = "level ice with ridge".into();
@@ -448,7 +502,8 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
                     origin: lattice.positions[i as usize],
                     velocity: ice.velocity,
                     stiffness: kb,
-                    damping: zeta * (2.0 * mass * kb).sqrt(),
+                    damping: (mass * kb).sqrt(),
+                    ramp_time: ice.ramp_time,
                 })
                 .collect();
         }
@@ -459,6 +514,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             },
             particles,
             &class,
+            packing::bond_gap(ice.packing),
         );
     } else if let Some(r) = &s.ice.ridge {
         let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
@@ -470,19 +526,23 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             },
             particles,
             &class,
+            packing::LATTICE_GAP,
         );
     }
     if let Some(f) = &s.ice.floes {
         for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
-            let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio);
+            // Each floe its own stream of the run's seed (the irregular packing's offsets).
+            let seed = s.run.seed.wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio, seed);
             let particles: Vec<ParticleInit> = fp
                 .positions
                 .iter()
-                .map(|&p| {
+                .zip(&fp.radii)
+                .map(|(&p, &r)| {
                     ice_particle(
                         p,
                         f.velocity,
-                        fp.diameter,
+                        2.0 * r,
                         fp.cell_volume,
                         fp.layer_spacing,
                         s.ice.density,
@@ -497,6 +557,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
                 },
                 particles,
                 &class,
+                packing::bond_gap(f.packing),
             );
         }
     }
@@ -524,22 +585,27 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         tensile_strength: e.bond_tensile_strength,
         shear_strength: e.bond_shear_strength,
         damping_ratio: e.bond_damping_ratio,
+        failure: bond_failure(e, e.bond_friction_angle, 1.0),
     };
     let (consolidated_bond, rubble_bond) = match &s.ice.ridge {
         Some(r) => {
             // The consolidated layer is level ice of another strength: bonds scaled by the
             // ratio of compressive strengths. Rubble bonds carry the Mohr–Coulomb cohesion c
-            // in tension and shear.
+            // in tension and shear; with the "mohr-coulomb" failure model their shear
+            // strength grows with compression by the rubble's tan φ (SPEC 11a), and they
+            // crush no later than the sheet ice does.
             let scale = r.consolidated_compressive_strength / s.ice.compressive_strength;
             (
                 BondLaw {
                     tensile_strength: ice_bond.tensile_strength * scale,
                     shear_strength: ice_bond.shear_strength * scale,
+                    failure: bond_failure(e, e.bond_friction_angle, scale),
                     ..ice_bond
                 },
                 BondLaw {
                     tensile_strength: r.rubble_cohesion.max(1e-9),
                     shear_strength: r.rubble_cohesion.max(1e-9),
+                    failure: bond_failure(e, r.rubble_friction_angle, 1.0),
                     ..ice_bond
                 },
             )
@@ -641,6 +707,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
         skin: s.run.skin * 2.0 * r_max,
         modelled_thickness,
         layers,
+        level_diameter,
     })
 }
 

@@ -877,9 +877,10 @@ mod tests {
             position: [r.position[0] - 0.5 * d - 60.0 * d, r.position[1] - 4.0 * d],
             velocity: DVec3::ZERO,
             kb_kn: 0.0,
+            ramp_time: 0.0,
         };
         assert!(is_aligned_with(&r, &ice));
-        let sheet = level_ice::lattice(&ice, RATIO);
+        let sheet = level_ice::lattice(&ice, RATIO, 0);
         let p = layout(&r, RATIO, 0).unwrap();
         let replaced: Vec<DVec3> = sheet
             .positions

@@ -94,8 +94,8 @@ pub struct BendingResult {
     pub bonds: usize,
     /// Steps run [-].
     pub steps: u64,
-    /// Bonds broken in tension and in shear [-].
-    pub broken: [u64; 2],
+    /// Bonds broken by mode: tension, shear, compression [-].
+    pub broken: [u64; 3],
     /// Wall time [s].
     pub wall_s: f64,
 }
@@ -150,6 +150,7 @@ pub fn bending(
     let span_nominal = spec.span_ratio * h;
     let Specimen {
         model,
+        diameter,
         length,
         width,
         thickness,
@@ -163,6 +164,8 @@ pub fn bending(
         0.0,
         0,
     )?;
+    // From here on the diameter as built (adjusted so whole layers fill the thickness).
+    let d = diameter;
     let h = thickness;
     let b = width;
     let x_mid = lo.x + 0.5 * (length - d);
@@ -256,7 +259,7 @@ pub fn bending(
             peak_t = sim.time;
             peak_k = curve.len();
         }
-        let broken = sim.broken_by_mode[0] + sim.broken_by_mode[1];
+        let broken = sim.broken_total();
         if broken > 0 && load < 0.5 * peak && steps % stride == 0 {
             failed = true;
             break;

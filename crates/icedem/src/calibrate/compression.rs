@@ -16,6 +16,8 @@
 
 use std::time::Instant;
 
+use glam::DVec3;
+
 use super::bending::elastic_slope;
 use super::rigid::{Penalty, PlaneX};
 use super::specimen::{block, Specimen};
@@ -92,8 +94,8 @@ pub struct CompressionResult {
     pub bonds: usize,
     /// Steps run [-].
     pub steps: u64,
-    /// Bonds broken in tension and in shear [-].
-    pub broken: [u64; 2],
+    /// Bonds broken by mode: tension, shear, compression [-].
+    pub broken: [u64; 3],
     /// Wall time [s].
     pub wall_s: f64,
 }
@@ -120,12 +122,15 @@ pub fn compression(
     let h = spec.thickness_ratio * d;
     let Specimen {
         model,
+        diameter,
         length,
         width,
         thickness,
         lo,
         hi,
     } = block(m, spec.length_ratio * h, h, h, spec.imperfection, spec.seed)?;
+    // From here on the diameter as built (adjusted so whole layers fill the thickness).
+    let d = diameter;
     let e_lattice = m.lattice_modulus();
     let c = (e_lattice / m.density).sqrt();
     let period = 4.0 * length / c;
@@ -156,11 +161,29 @@ pub fn compression(
     let ends: Vec<usize> = (0..n)
         .filter(|&i| sim.position[i].x < lo.x + 1.5 * d || sim.position[i].x > hi.x - 1.5 * d)
         .collect();
+    // The platens conform to the specimen's ends (as capped ends): a particle within 0.75·d'
+    // of an end face meets the platen as if it lay on the face. Rows of a hexagonal or
+    // irregular packing start d'/2 apart along x, and a plane platen would otherwise load
+    // only every other row at first.
+    let face_offset: Vec<DVec3> = ends
+        .iter()
+        .map(|&i| {
+            let x = sim.position[i].x;
+            let dx = if x < lo.x + 0.75 * d {
+                x - lo.x
+            } else if x > hi.x - 0.75 * d {
+                x - hi.x
+            } else {
+                0.0
+            };
+            DVec3::new(dx, 0.0, 0.0)
+        })
+        .collect();
     let first: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].x < lo.x + 0.6 * d)
+        .filter(|&i| sim.position[i].x < lo.x + 0.75 * d)
         .collect();
     let last: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].x > hi.x - 0.6 * d)
+        .filter(|&i| sim.position[i].x > hi.x - 0.75 * d)
         .collect();
     let mean_x = |sim: &Simulation, ids: &[usize]| {
         ids.iter().map(|&i| sim.position[i].x).sum::<f64>() / ids.len().max(1) as f64
@@ -178,8 +201,8 @@ pub fn compression(
     let mut steps = 0;
     while steps < max_steps {
         let (mut f_fixed, mut f_moving) = (0.0, 0.0);
-        for &i in &ends {
-            let (x, rr, v) = (sim.position[i], sim.radius[i], sim.velocity[i]);
+        for (&i, &offset) in ends.iter().zip(&face_offset) {
+            let (x, rr, v) = (sim.position[i] - offset, sim.radius[i], sim.velocity[i]);
             let a = fixed.force(&law, x, rr, v);
             let b = moving.force(&law, x, rr, v);
             f_fixed += a.x;
@@ -198,7 +221,7 @@ pub fn compression(
                 peak = stress;
                 peak_k = curve.len() - 1;
             }
-            let broken = sim.broken_by_mode[0] + sim.broken_by_mode[1];
+            let broken = sim.broken_total();
             if broken > 0 && first_break_stress.is_nan() {
                 first_break_stress = stress;
             }

@@ -6,6 +6,7 @@ use rand::{Rng, SeedableRng};
 
 use super::{CalibrateError, Micro};
 use crate::build::{build, Model};
+use crate::scenario::Packing;
 use crate::scenario::presets::free_sheet;
 
 /// A built specimen and its modelled dimensions.
@@ -13,7 +14,11 @@ use crate::scenario::presets::free_sheet;
 pub struct Specimen {
     /// The model (particles, bonds, laws, time step) with water and gravity removed.
     pub model: Model,
-    /// Modelled length along x: particles per row × d [m].
+    /// Particle diameter d' as built [m]: the micro-parameters' d adjusted so that whole
+    /// layers fill the thickness ([`crate::build::packing::layer_fit`]).
+    pub diameter: f64,
+    /// Modelled length along x: span of the centres + d' (particles per row × d' for cubic)
+    /// [m].
     pub length: f64,
     /// Modelled width along y: represented volume / (length · thickness) [m].
     pub width: f64,
@@ -26,9 +31,12 @@ pub struct Specimen {
 }
 
 /// Builds a block `length` × `width` × `thickness` [m] (rounded to whole lattice rows by the
-/// level-ice builder) of the micro-parameters `m`, with each particle centre moved by a
-/// uniform random offset in [−a, a]³, a = `imperfection`·d (seeded by `seed`), except along x
-/// for the particles of the two end faces normal to x, which stay plane.
+/// level-ice builder) of the micro-parameters `m`. For the lattice packings (cubic,
+/// hexagonal), each particle centre is moved by a uniform random offset in [−a, a]³,
+/// a = `imperfection`·d' (seeded by `seed`), except along x for the particles of the two end
+/// faces normal to x, which stay plane (as machined specimen ends). The
+/// irregular packing is already perturbed by the builder (seeded by `seed` too) and gets no
+/// further offset: the specimen is the sheet's material.
 ///
 /// The bonds are found on the perfect lattice before the offsets, and bonds are incremental
 /// (they start unloaded in whatever geometry they are created), so the imperfect specimen is
@@ -62,18 +70,20 @@ pub fn block(
     s.ice.beta = m.beta;
     s.element = m.element.clone();
     s.run.time_step_divisor = m.time_step_divisor;
+    s.run.seed = seed;
     let mut model = build(&s)?;
+    let d = model.level_diameter;
     // The specimen in vacuum: no gravity, no buoyancy, no drag, no added mass.
     model.water.gravity = 0.0;
     model.water.density = 0.0;
-    if imperfection > 0.0 {
+    let (x_lo, x_hi) = model
+        .particles
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.position.x), hi.max(p.position.x))
+        });
+    if imperfection > 0.0 && m.packing != Packing::Irregular {
         let a = imperfection * d;
-        let (x_lo, x_hi) = model
-            .particles
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p.position.x), hi.max(p.position.x))
-            });
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         for p in &mut model.particles {
             let offset = DVec3::new(
@@ -99,9 +109,9 @@ pub fn block(
     }
     let thickness = model.modelled_thickness;
     let volume: f64 = model.particles.iter().map(|p| p.volume).sum();
-    // The builder lays round(length/d) particles of pitch d along x for both packings.
-    let length = (length / d).round().max(1.0) * d;
+    let length = hi.x - lo.x + d;
     Ok(Specimen {
+        diameter: d,
         width: volume / (length * thickness),
         length,
         thickness,

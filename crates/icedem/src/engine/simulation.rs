@@ -232,8 +232,8 @@ pub struct Simulation {
     pub time: f64,
     /// Steps taken [-].
     pub step: u64,
-    /// Breaks by tension and by shear so far [-].
-    pub broken_by_mode: [u64; 2],
+    /// Breaks so far by mode, indexed by [`FailureMode::index`] (tension, shear, compression) [-].
+    pub broken_by_mode: [u64; 3],
     /// Breaks not yet taken by [`Simulation::take_breaks`].
     breaks: Vec<BondBreak>,
     /// Wall time per stage.
@@ -346,7 +346,7 @@ impl Simulation {
             dt: model.dt,
             time: 0.0,
             step: 0,
-            broken_by_mode: [0, 0],
+            broken_by_mode: [0; 3],
             breaks: Vec::new(),
             stage_times: StageTimes::default(),
             pool,
@@ -389,6 +389,11 @@ impl Simulation {
     /// Number of bonds at the start [-].
     pub fn bond_count(&self) -> usize {
         self.bond_pair.len()
+    }
+
+    /// Bonds broken so far, all modes [-].
+    pub fn broken_total(&self) -> u64 {
+        self.broken_by_mode.iter().sum()
     }
 
     /// Number of intact bonds [-].
@@ -637,7 +642,7 @@ impl Simulation {
             self.intact_bonds -= 1;
             self.broken_bonds[i as usize] += 1;
             self.broken_bonds[j as usize] += 1;
-            self.broken_by_mode[(mode == FailureMode::Shear) as usize] += 1;
+            self.broken_by_mode[mode.index()] += 1;
             self.breaks.push(BondBreak {
                 time: self.time,
                 position: 0.5 * (self.position[i as usize] + self.position[j as usize]),
@@ -764,8 +769,8 @@ impl Simulation {
                     let a = this.anchor_of[i];
                     if a != u32::MAX {
                         let an = &this.anchors[a as usize];
-                        let mut d = x[k] - (an.origin + an.velocity * time);
-                        let mut dv = v[k] - an.velocity;
+                        let mut d = x[k] - an.position(time);
+                        let mut dv = v[k] - an.velocity_at(time);
                         d.z = 0.0;
                         dv.z = 0.0;
                         f += -an.stiffness * d - an.damping * dv;

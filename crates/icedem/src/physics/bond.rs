@@ -1,7 +1,20 @@
 //! Parallel bond (SPEC §2.2, seed §2.3.1b–c, eqs. 8–11): an elastic disc of radius
 //! R̄ = λ·min(rA, rB) glued between two particles that carries tension/compression, shear,
 //! bending and twist, integrated incrementally from the relative velocities, and breaks for
-//! good when its peak tensile or shear stress reaches the bond strength.
+//! good when its peak stress reaches the bond strength.
+//!
+//! Failure criteria ([`BondFailure`], SPEC §2.2 and §2.2b, `[element] failure`):
+//! - `Seed`: SPEC (10) tension σmax ≥ σb and (11) shear τmax ≥ τb, nothing else. Compression
+//!   never breaks a bond (the seed program's model).
+//! - `MohrCoulomb`: SPEC (10) tension as above; (11a) Mohr–Coulomb shear
+//!   τmax ≥ τb + tan φb·max(0, σn) with σn = F̄n/A the mean compressive stress on the disc
+//!   (compression strengthens the bond in shear, as friction does in a crack); (11b) a
+//!   compressive limit σmin = F̄n/A + |M̄s|·R̄/I ≥ σcb, the peak compressive stress on the
+//!   disc, which breaks the bond in mode `Compression` (local crushing).
+//!
+//! When several criteria are met in one step, the mode is the one with the largest ratio of
+//! stress to strength. The criteria are pure functions of the bond state
+//! ([`failure_check`]) so that the GPU backend can mirror them.
 //!
 //! Stiffness per unit disc area: k̄n = E/(rA + rB) [Pa/m] (normal) and k̄s = (Ks/Kn)·k̄n
 //! (shear). The disc's axial stiffness k̄n·A is then E·A/L with L the centre distance, and for
@@ -34,6 +47,22 @@ pub struct BondLaw {
     pub shear_strength: f64,
     /// Damping ratio ζb of the bond springs [-].
     pub damping_ratio: f64,
+    /// Which failure criteria apply.
+    pub failure: BondFailure,
+}
+
+/// The failure criteria of a bond (SPEC §2.2b). Plain data, so a GPU kernel can take it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BondFailure {
+    /// SPEC (10)–(11) only: tension and shear, compression never breaks a bond.
+    Seed,
+    /// SPEC (10), (11a), (11b): tension, Mohr–Coulomb shear and a compressive limit.
+    MohrCoulomb {
+        /// tan φb, the friction coefficient of the bond's shear strength [-].
+        friction: f64,
+        /// Compressive strength σcb of the disc [Pa].
+        compressive_strength: f64,
+    },
 }
 
 /// Accumulated elastic load carried by an intact bond, in the current bond frame.
@@ -54,8 +83,33 @@ pub struct BondState {
 pub enum FailureMode {
     /// σmax ≥ σb, SPEC (10).
     Tension,
-    /// τmax ≥ τb, SPEC (11).
+    /// τmax ≥ τb, SPEC (11), or the Mohr–Coulomb limit of SPEC (11a).
     Shear,
+    /// σmin ≥ σcb, SPEC (11b).
+    Compression,
+}
+
+impl FailureMode {
+    /// Every mode, in the order of the per-mode counters (`broken_by_mode`).
+    pub const ALL: [FailureMode; 3] = [
+        FailureMode::Tension,
+        FailureMode::Shear,
+        FailureMode::Compression,
+    ];
+
+    /// Index of the mode in the per-mode counters.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name written in `bond_breaks.csv` and used in column names (`broken_<name>`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FailureMode::Tension => "tension",
+            FailureMode::Shear => "shear",
+            FailureMode::Compression => "compression",
+        }
+    }
 }
 
 /// Geometry of a bond disc.
@@ -93,6 +147,49 @@ pub fn peak_stresses(disc: &BondDisc, s: &BondState) -> (f64, f64) {
     // SPEC (11): τmax = |F̄s|/A + |M̄n|·R̄/J
     let tau = s.shear_force.length() / disc.area + s.twist_moment.abs() * disc.radius / disc.polar;
     (sigma, tau)
+}
+
+/// Peak compressive stress of a bond σmin [Pa], SPEC (11b): the mean compressive stress plus
+/// the bending stress, positive in compression.
+pub fn peak_compressive_stress(disc: &BondDisc, s: &BondState) -> f64 {
+    // SPEC (11b): σmin = F̄n/A + |M̄s|·R̄/I
+    s.normal_force / disc.area + s.bending_moment.length() * disc.radius / disc.inertia
+}
+
+/// The failure mode of a bond in state `s`, or `None` while it holds: the criterion with the
+/// largest stress/strength ratio among those reached (ratio ≥ 1).
+#[inline]
+pub fn failure_check(law: &BondLaw, disc: &BondDisc, s: &BondState) -> Option<FailureMode> {
+    let (sigma, tau) = peak_stresses(disc, s);
+    // SPEC (10)
+    let tension = sigma / law.tensile_strength;
+    let (shear, compression) = match law.failure {
+        // SPEC (11)
+        BondFailure::Seed => (tau / law.shear_strength, 0.0),
+        BondFailure::MohrCoulomb {
+            friction,
+            compressive_strength,
+        } => {
+            // SPEC (11a): τb' = τb + tan φb·max(0, σn), σn = F̄n/A
+            let sigma_n = (s.normal_force / disc.area).max(0.0);
+            let shear = tau / (law.shear_strength + friction * sigma_n);
+            // SPEC (11b): σmin ≥ σcb
+            let compression = peak_compressive_stress(disc, s) / compressive_strength;
+            (shear, compression)
+        }
+    };
+    let worst = tension.max(shear).max(compression);
+    if !(worst >= 1.0) {
+        // NaN stresses never break a bond here; the engine's stability check reports them.
+        return None;
+    }
+    Some(if worst == tension {
+        FailureMode::Tension
+    } else if worst == shear {
+        FailureMode::Shear
+    } else {
+        FailureMode::Compression
+    })
 }
 
 /// Normal stiffness of the disc k̄n·A [N/m] between spheres of radii `ra`, `rb` [m].
@@ -194,15 +291,8 @@ pub fn update_bond(
     state.twist_moment -= k.ks * disc.polar * wn * dt;
     state.bending_moment -= k.kn * disc.inertia * wt * dt;
 
-    let (sigma, tau) = peak_stresses(disc, state);
-    let tension_ratio = sigma / law.tensile_strength;
-    let shear_ratio = tau / law.shear_strength;
-    if tension_ratio >= 1.0 || shear_ratio >= 1.0 {
-        return Err(if tension_ratio >= shear_ratio {
-            FailureMode::Tension
-        } else {
-            FailureMode::Shear
-        });
+    if let Some(mode) = failure_check(law, disc, state) {
+        return Err(mode);
     }
 
     // Load on B: F̄n pushes B away from A along +n when positive (compression).
@@ -233,6 +323,17 @@ mod tests {
             tensile_strength: 0.6e6,
             shear_strength: 1.2e6,
             damping_ratio: 0.0,
+            failure: BondFailure::Seed,
+        }
+    }
+
+    fn mohr_coulomb(friction: f64, compressive_strength: f64) -> BondLaw {
+        BondLaw {
+            failure: BondFailure::MohrCoulomb {
+                friction,
+                compressive_strength,
+            },
+            ..law()
         }
     }
 
@@ -255,11 +356,21 @@ mod tests {
     /// Drives particle B at a constant velocity/spin relative to a fixed A until the bond
     /// breaks; returns the largest elastic stresses seen before the break and the mode.
     fn drive(vb: DVec3, wb: DVec3) -> (f64, f64, BondState, FailureMode) {
-        let law = law();
+        drive_with(&law(), BondState::default(), vb, wb)
+    }
+
+    /// As [`drive`] with a given law and initial state.
+    fn drive_with(
+        law: &BondLaw,
+        initial: BondState,
+        vb: DVec3,
+        wb: DVec3,
+    ) -> (f64, f64, BondState, FailureMode) {
+        let law = *law;
         let k = BondConst::new(&law, R, R, 1.0, 1.0, 1.0, 1.0);
         let disc = BondDisc::new(1.0, R, R);
         let (a, b) = pair(vb, wb);
-        let mut s = BondState::default();
+        let mut s = initial;
         let dt = 1e-7;
         let (mut smax, mut tmax) = (0.0f64, 0.0f64);
         let mut last = s;
@@ -326,6 +437,102 @@ mod tests {
             assert!(update_bond(&law, &k, &mut s, &a, &b, 1e-6).is_ok());
         }
         assert!(s.normal_force > 0.0);
+    }
+
+    #[test]
+    fn mohr_coulomb_breaks_in_compression_at_its_compressive_strength() {
+        let law = mohr_coulomb(0.5, 3e6);
+        let (_, _, s, mode) = drive_with(
+            &law,
+            BondState::default(),
+            DVec3::new(-1e-3, 0.0, 0.0),
+            DVec3::ZERO,
+        );
+        assert_eq!(mode, FailureMode::Compression);
+        let disc = BondDisc::new(1.0, R, R);
+        let sigma_min = peak_compressive_stress(&disc, &s);
+        // SPEC (11b) in pure compression: σmin = F̄n/A reaches σcb.
+        assert!((sigma_min - 3e6).abs() / 3e6 < 0.01, "σmin at break {sigma_min}");
+        assert!((s.normal_force / disc.area - sigma_min).abs() < 1e-6 * sigma_min);
+    }
+
+    #[test]
+    fn mohr_coulomb_shear_strength_grows_with_compression() {
+        let disc = BondDisc::new(1.0, R, R);
+        for sigma_n in [0.0, 0.5e6, 1.0e6, 2.0e6] {
+            let law = mohr_coulomb(0.5, 3e6);
+            let pre = BondState {
+                normal_force: sigma_n * disc.area,
+                ..BondState::default()
+            };
+            let (_, tau, _, mode) = drive_with(&law, pre, DVec3::new(0.0, 1e-3, 0.0), DVec3::ZERO);
+            assert_eq!(mode, FailureMode::Shear);
+            // SPEC (11a): τb' = τb + tan φb·σn.
+            let expected = 1.2e6 + 0.5 * sigma_n;
+            assert!((tau - expected).abs() / expected < 0.01, "σn {sigma_n}: τ {tau}");
+        }
+    }
+
+    #[test]
+    fn mohr_coulomb_gives_no_shear_bonus_in_tension() {
+        let disc = BondDisc::new(1.0, R, R);
+        let law = mohr_coulomb(0.8, 3e6);
+        // A tensile pre-load of half σb: the shear strength stays τb.
+        let pre = BondState {
+            normal_force: -0.3e6 * disc.area,
+            ..BondState::default()
+        };
+        let (_, tau, _, mode) = drive_with(&law, pre, DVec3::new(0.0, 1e-3, 0.0), DVec3::ZERO);
+        assert_eq!(mode, FailureMode::Shear);
+        assert!((tau - 1.2e6).abs() / 1.2e6 < 0.01, "τ {tau}");
+    }
+
+    #[test]
+    fn mohr_coulomb_bending_breaks_in_tension_first_when_sigma_b_is_lower() {
+        // Pure bending loads one edge in tension and the other in compression equally:
+        // σb = 0.6 MPa < σcb = 3 MPa, so tension wins.
+        let law = mohr_coulomb(0.5, 3e6);
+        let (sigma, _, _, mode) = drive_with(
+            &law,
+            BondState::default(),
+            DVec3::ZERO,
+            DVec3::new(0.0, 1e-1, 0.0),
+        );
+        assert_eq!(mode, FailureMode::Tension);
+        assert!((sigma - 0.6e6).abs() / 0.6e6 < 0.01);
+        // With σcb below σb, the compressed edge fails first.
+        let weak = BondLaw {
+            tensile_strength: 5e6,
+            ..mohr_coulomb(0.5, 1e6)
+        };
+        let (_, _, s, mode) = drive_with(
+            &weak,
+            BondState::default(),
+            DVec3::ZERO,
+            DVec3::new(0.0, 1e-1, 0.0),
+        );
+        assert_eq!(mode, FailureMode::Compression);
+        let disc = BondDisc::new(1.0, R, R);
+        assert!((peak_compressive_stress(&disc, &s) - 1e6).abs() / 1e6 < 0.01);
+    }
+
+    #[test]
+    fn failure_check_names_the_largest_ratio_and_ignores_nan() {
+        let disc = BondDisc::new(1.0, R, R);
+        let law = mohr_coulomb(0.0, 3e6);
+        let s = BondState {
+            normal_force: -0.61e6 * disc.area,
+            shear_force: DVec3::new(0.0, 1.3e6 * disc.area, 0.0),
+            ..BondState::default()
+        };
+        // Tension 0.61/0.6 = 1.017, shear 1.3/1.2 = 1.083: shear.
+        assert_eq!(failure_check(&law, &disc, &s), Some(FailureMode::Shear));
+        let nan = BondState {
+            normal_force: f64::NAN,
+            ..BondState::default()
+        };
+        assert_eq!(failure_check(&law, &disc, &nan), None);
+        assert_eq!(failure_check(&law, &disc, &BondState::default()), None);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The validated scenario: every value checked, every default filled in, SI units, no
 //! `Option`s and no strings the physics has to interpret. Built by [`super::validate`].
 
-pub use super::raw::{ConeDirection, Packing};
+pub use super::raw::{ConeDirection, FailureModel, Packing};
 use glam::DVec3;
 
 /// A checked, defaulted scenario: what the builders and the engine take.
@@ -171,6 +171,8 @@ pub struct LevelIce {
     pub velocity: DVec3,
     /// Boundary stiffness ratio Kb/Kn [-].
     pub kb_kn: f64,
+    /// Start-up time over which the drift velocity grows from 0 to V [s].
+    pub ramp_time: f64,
 }
 
 /// Water and gravity (SPEC §2.3).
@@ -331,6 +333,14 @@ pub struct Element {
     pub bond_radius_multiplier: f64,
     /// Damping ratio of bond springs [-].
     pub bond_damping_ratio: f64,
+    /// Bond failure criteria (SPEC §2.2b).
+    pub failure: FailureModel,
+    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [rad] (SPEC 11a).
+    pub bond_friction_angle: f64,
+    /// σcb,max [Pa].
+    pub bond_compressive_strength_max: f64,
+    /// Bond compressive strength σcb = β·σcb,max [Pa] (SPEC 11b).
+    pub bond_compressive_strength: f64,
 }
 
 /// Run controls.

@@ -4,6 +4,7 @@
 use glam::DVec3;
 
 use super::model::*;
+use super::validate::{DEFAULT_BOND_FRICTION_ANGLE_DEG, DEFAULT_COMPRESSIVE_TO_TENSILE};
 
 /// A small level sheet drifting at `speed` [m/s] towards an upward 60° cone at the origin.
 pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed: f64) -> Scenario {
@@ -28,6 +29,7 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
                 position: [-1.0 - length, -0.5 * width],
                 velocity: DVec3::new(speed, 0.0, 0.0),
                 kb_kn: 1.0,
+                ramp_time: 0.0,
             }),
             floes: None,
             ridge: None,
@@ -69,6 +71,10 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             bond_shear_strength: 0.493 * 2.4e6,
             bond_radius_multiplier: 1.0,
             bond_damping_ratio: 0.36,
+            failure: FailureModel::MohrCoulomb,
+            bond_friction_angle: DEFAULT_BOND_FRICTION_ANGLE_DEG.to_radians(),
+            bond_compressive_strength_max: DEFAULT_COMPRESSIVE_TO_TENSILE * 1.2e6,
+            bond_compressive_strength: 0.493 * DEFAULT_COMPRESSIVE_TO_TENSILE * 1.2e6,
         },
         run: Run {
             duration: 1.0,

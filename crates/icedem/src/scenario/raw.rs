@@ -81,6 +81,41 @@ pub enum Packing {
     Cubic,
     /// Hexagonal close packing (ABAB layers): 12 bonded neighbours per interior particle.
     Hexagonal,
+    /// A seeded irregular dense packing: hexagonal close packing with every centre moved by a
+    /// random offset of up to 0.1·d (seeded by `run.seed`), bonded between neighbours whose
+    /// gap is at most 0.2·d; the bond directions are no longer a lattice's.
+    Irregular,
+}
+
+impl Packing {
+    /// The name used in the scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Packing::Cubic => "cubic",
+            Packing::Hexagonal => "hexagonal",
+            Packing::Irregular => "irregular",
+        }
+    }
+}
+
+impl FailureModel {
+    /// The name used in the scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            FailureModel::Seed => "seed",
+            FailureModel::MohrCoulomb => "mohr-coulomb",
+        }
+    }
+}
+
+/// The failure criteria of the bonds (SPEC §2.2b).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum FailureModel {
+    /// The seed program's bond, SPEC (10)–(11): tension and shear only.
+    Seed,
+    /// Tension (10), Mohr–Coulomb shear τb + tan φb·σn (11a) and a compressive limit σcb (11b).
+    MohrCoulomb,
 }
 
 /// A level ice sheet: a rectangular bonded plate floating at its hydrostatic draft.
@@ -109,6 +144,14 @@ pub struct RawLevelIce {
     /// Default 0; must lie in 0..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kb_kn: Option<f64>,
+    /// Start-up time [s]: the sheet starts at rest and its drift velocity (and that of its
+    /// anchors) grows linearly to V over this time. A sheet that meets a structure at full
+    /// speed sends an impact stress wave of about ρi·c·V through itself (c = √(E/ρi), 0.84 MPa
+    /// at V = 1 m/s and the default E), which breaks bonds far from the structure; a ramp of
+    /// many wave transit times L/c loads it gradually. Default 0 (no ramp); must lie in
+    /// 0..=duration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ramp_time: Option<f64>,
 }
 
 /// Shape of the floes of a field.
@@ -498,6 +541,19 @@ pub struct RawElement {
     /// in 1e3..=1e8.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond_shear_strength_max: Option<f64>,
+    /// Bond failure criteria (SPEC §2.2b): "mohr-coulomb" (tension, Mohr–Coulomb shear and a
+    /// compressive limit) or "seed" (tension and shear only, SPEC 10–11). Default
+    /// "mohr-coulomb".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<FailureModel>,
+    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a:
+    /// τb' = τb + tan φb·σn). Default 30; must lie in 0..=60. Used by "mohr-coulomb" only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_friction_angle_deg: Option<f64>,
+    /// Maximum bond compressive strength σcb,max [Pa] (SPEC 11b; σcb = β(νb)·σcb,max). Default
+    /// 10·σb,max; must lie in 1e3..=1e9. Used by "mohr-coulomb" only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_compressive_strength_max: Option<f64>,
     /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB). Default 1; must
     /// lie in 0.1..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -134,6 +134,9 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             bond_shear_strength_max: Some(e.bond_shear_strength_max),
             bond_radius_multiplier: Some(e.bond_radius_multiplier),
             bond_damping_ratio: Some(e.bond_damping_ratio),
+            failure: Some(e.failure),
+            bond_friction_angle_deg: Some(degrees_exact(e.bond_friction_angle)),
+            bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
         }),
         run: RawRun {
             duration: r.duration,
@@ -189,6 +192,7 @@ fn raw_level(l: &LevelIce) -> RawLevelIce {
         position: l.position,
         velocity: Some(l.velocity.to_array()),
         kb_kn: Some(l.kb_kn),
+        ramp_time: Some(l.ramp_time),
     }
 }
 

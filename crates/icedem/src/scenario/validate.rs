@@ -14,6 +14,10 @@ use crate::physics::ice_properties as ice;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
+pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
+/// Default σcb,max/σb,max [-] (SPEC 11b).
+pub const DEFAULT_COMPRESSIVE_TO_TENSILE: f64 = 10.0;
 
 struct Checker<'l, 'a> {
     loc: &'l Locator<'a>,
@@ -162,6 +166,7 @@ pub(crate) fn validate(
             // SPEC (13): σb = β·σb,max (and τb = β·τb,max)
             e.bond_tensile_strength = ice.beta * e.bond_tensile_strength_max;
             e.bond_shear_strength = ice.beta * e.bond_shear_strength_max;
+            e.bond_compressive_strength = ice.beta * e.bond_compressive_strength_max;
             Some(e)
         }
         _ => None,
@@ -240,6 +245,23 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         2.0 * sb,
     );
     c.range(&p("bond_shear_strength_max"), tb, 1e3, 1e8);
+    let failure = e.failure.unwrap_or(FailureModel::MohrCoulomb);
+    if e.failure.is_none() {
+        c.defaults
+            .insert(p("failure"), "\"mohr-coulomb\"".to_string());
+    }
+    let phi_b = c.or_default(
+        &p("bond_friction_angle_deg"),
+        e.bond_friction_angle_deg,
+        DEFAULT_BOND_FRICTION_ANGLE_DEG,
+    );
+    c.range(&p("bond_friction_angle_deg"), phi_b, 0.0, 60.0);
+    let scb = c.or_default(
+        &p("bond_compressive_strength_max"),
+        e.bond_compressive_strength_max,
+        DEFAULT_COMPRESSIVE_TO_TENSILE * sb,
+    );
+    c.range(&p("bond_compressive_strength_max"), scb, 1e3, 1e9);
     let lambda = c.or_default(&p("bond_radius_multiplier"), e.bond_radius_multiplier, 1.0);
     c.range(&p("bond_radius_multiplier"), lambda, 0.1, 1.0);
     // A bad restitution is reported once, not again through the damping derived from it.
@@ -269,6 +291,10 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
             bond_shear_strength: f64::NAN,
             bond_radius_multiplier: lambda,
             bond_damping_ratio: zeta,
+            failure,
+            bond_friction_angle: phi_b.to_radians(),
+            bond_compressive_strength_max: scb,
+            bond_compressive_strength: f64::NAN,
         },
         structure_friction,
     ))
@@ -730,6 +756,8 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     let velocity = c.vec3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]));
     let kb_kn = c.or_default(&p("kb_kn"), l.kb_kn, 0.0);
     c.range(&p("kb_kn"), kb_kn, 0.0, 1.0);
+    let ramp_time = c.or_default(&p("ramp_time"), l.ramp_time, 0.0);
+    c.range(&p("ramp_time"), ramp_time, 0.0, f64::MAX);
     Some(LevelIce {
         length,
         width,
@@ -739,6 +767,7 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
         position: l.position,
         velocity,
         kb_kn,
+        ramp_time,
     })
 }
 

@@ -86,11 +86,10 @@ pub(crate) fn run_case(
     }
     let wall_s = started.elapsed().as_secs_f64();
     writer.finish().map_err(|e| OutputError::io(&csv, e))?;
-    let [bt, bs] = sim.broken_by_mode;
     Ok(CaseRun {
         particles: sim.particle_count(),
         bonds: sim.bond_count(),
-        broken: bt + bs,
+        broken: sim.broken_total(),
         dt: model.dt,
         steps: model.steps,
         layers: model.layers,
