@@ -75,7 +75,7 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
         let bonds = std::fs::read_to_string(res.join("bonds.csv")).unwrap();
         assert_eq!(
             bonds.lines().next(),
-            Some("time_s,intact,broken,broken_tension,broken_shear")
+            Some("time_s,intact,broken,broken_tension,broken_shear,broken_compression")
         );
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(res.join("summary.json")).unwrap())

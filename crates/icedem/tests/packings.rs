@@ -40,7 +40,11 @@ fn hexagonal_and_irregular_share_the_close_packed_bond_graph() {
         .iter()
         .filter(|b| direction(&hex, b).dot(direction(&irr, b)) < (2f64.to_radians()).cos())
         .count();
-    assert!(turned > hex.bonds.len() / 2, "{turned} of {}", hex.bonds.len());
+    assert!(
+        turned > hex.bonds.len() / 2,
+        "{turned} of {}",
+        hex.bonds.len()
+    );
 }
 
 #[test]

@@ -6,8 +6,8 @@
 //! Everything is deterministic: the same field and seed give bit-identical floes (one
 //! `Pcg64` stream, no hash-map iteration, stable sorts).
 
-use crate::scenario::{FloeField, FloeShapes, Normal, Packing};
 use super::packing;
+use crate::scenario::{FloeField, FloeShapes, Normal, Packing};
 use glam::DVec3;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};

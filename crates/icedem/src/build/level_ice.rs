@@ -70,7 +70,10 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
             let row = d * row_ratio(ice.packing);
             // Centres stay within d'/2 of the box (to rounding).
             let eps = 1e-9 * d;
-            let (x_max, y_max) = (x0 + ice.length - 0.5 * d + eps, y0 + ice.width - 0.5 * d + eps);
+            let (x_max, y_max) = (
+                x0 + ice.length - 0.5 * d + eps,
+                y0 + ice.width - 0.5 * d + eps,
+            );
             for k in 0..layers {
                 let z = z_bottom + (k as f64 + 0.5) * layer_spacing;
                 let mut j = 0i64;
@@ -277,9 +280,18 @@ mod tests {
                 1e-9
             };
             // Inside the box (to the jitter), and missing at most one diameter at the ends.
-            assert!(lo.x >= -7.2 - jitter && hi.x <= -1.2 + jitter, "{packing:?} x {lo} {hi}");
-            assert!(lo.y >= -2.0 - jitter && hi.y <= 2.0 + jitter, "{packing:?} y {lo} {hi}");
-            assert!(hi.x - lo.x > 6.0 - d && hi.y - lo.y > 4.0 - d, "{packing:?} {lo} {hi}");
+            assert!(
+                lo.x >= -7.2 - jitter && hi.x <= -1.2 + jitter,
+                "{packing:?} x {lo} {hi}"
+            );
+            assert!(
+                lo.y >= -2.0 - jitter && hi.y <= 2.0 + jitter,
+                "{packing:?} y {lo} {hi}"
+            );
+            assert!(
+                hi.x - lo.x > 6.0 - d && hi.y - lo.y > 4.0 - d,
+                "{packing:?} {lo} {hi}"
+            );
             // Whole layers make up h exactly: mass and buoyancy see 0.25 m.
             assert!((l.thickness - 0.25).abs() < 1e-12);
             assert!((l.layers as f64 * l.layer_spacing - 0.25).abs() < 1e-12);

@@ -480,7 +480,11 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             kept.retain(|&i| !inside(&particles[i as usize].position));
             particles = kept.iter().map(|&i| particles[i as usize]).collect();
             class = vec![bond_material::ICE; particles.len()];
-            let (ridge_particles, ridge_class) = ridge_particles(&rp, ice.velocity * ramp_factor(0.0, ice.ramp_time), s.ice.density);
+            let (ridge_particles, ridge_class) = ridge_particles(
+                &rp,
+                ice.velocity * ramp_factor(0.0, ice.ramp_time),
+                s.ice.density,
+            );
             particles.extend(ridge_particles);
             class.extend(ridge_class);
             name = "level ice with ridge".into();
@@ -532,7 +536,10 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     if let Some(f) = &s.ice.floes {
         for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
             // Each floe its own stream of the run's seed (the irregular packing's offsets).
-            let seed = s.run.seed.wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let seed = s
+                .run
+                .seed
+                .wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
             let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio, seed);
             let particles: Vec<ParticleInit> = fp
                 .positions

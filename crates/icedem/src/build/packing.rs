@@ -191,7 +191,9 @@ mod tests {
 
     #[test]
     fn perturbation_is_seeded_and_bounded() {
-        let base: Vec<DVec3> = (0..500).map(|i| DVec3::new(i as f64 * 0.1, 0.0, 0.0)).collect();
+        let base: Vec<DVec3> = (0..500)
+            .map(|i| DVec3::new(i as f64 * 0.1, 0.0, 0.0))
+            .collect();
         let (mut a, mut b, mut c) = (base.clone(), base.clone(), base.clone());
         perturb(&mut a, 0.1, 7, false);
         perturb(&mut b, 0.1, 7, false);

@@ -6,8 +6,8 @@ use rand::{Rng, SeedableRng};
 
 use super::{CalibrateError, Micro};
 use crate::build::{build, Model};
-use crate::scenario::Packing;
 use crate::scenario::presets::free_sheet;
+use crate::scenario::Packing;
 
 /// A built specimen and its modelled dimensions.
 #[derive(Debug, Clone)]

@@ -189,7 +189,7 @@ pub struct Simulation {
     bond_pair: Vec<[u32; 2]>,
     bond_state: Vec<BondState>,
     bond_intact: Vec<bool>,
-    bond_class: Vec<u16>,
+    bond_class: Vec<u32>,
     bond_consts: Vec<BondClass>,
     bond_load: Vec<PairLoad>,
     bond_inc: Incidence,
@@ -256,7 +256,7 @@ impl Simulation {
             anchor_of[anchor.particle as usize] = a as u32;
         }
         // One set of bond constants per distinct (material, pair of particle kinds).
-        let mut classes: HashMap<[u64; 7], u16> = HashMap::new();
+        let mut classes: HashMap<[u64; 7], u32> = HashMap::new();
         let mut bond_consts = Vec::new();
         let bond_class = model
             .bonds
@@ -285,7 +285,7 @@ impl Simulation {
                             pb.inertia,
                         ),
                     });
-                    (bond_consts.len() - 1) as u16
+                    (bond_consts.len() - 1) as u32
                 })
             })
             .collect();

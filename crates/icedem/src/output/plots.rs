@@ -386,6 +386,16 @@ fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
             },
         ],
     };
+    // Results written before the compressive mode existed have no such column.
+    let mut bonds_fig = bonds_fig;
+    if let Some(c) = bonds.column("broken_compression") {
+        bonds_fig.curves.push(Curve {
+            label: "compression".into(),
+            color: RGBColor(20, 150, 60),
+            points: series(&t, &c, 1.0),
+            markers: false,
+        });
+    }
     Ok([force_fig, bonds_fig])
 }
 
@@ -431,7 +441,7 @@ fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
 }
 
 /// Plots a results folder: reads `dir/ice_force.csv` (`time_s,fx_N,fy_N,fz_N,…`) and
-/// `dir/bonds.csv` (`time_s,intact,broken,broken_tension,broken_shear`), writes
+/// `dir/bonds.csv` (`time_s,intact,broken,broken_tension,broken_shear[,broken_compression]`), writes
 /// `dir/plots/ice_force.png` (Fx, Fy, Fz [kN] against time [s]) and
 /// `dir/plots/broken_bonds.png` (broken bonds in total, by tension, by shear), and returns the
 /// paths written. With a `structure.csv` (a compliant or towed structure) it also writes
@@ -470,7 +480,8 @@ mod tests {
 
     fn write_inputs(dir: &Path) {
         let mut force = String::from("time_s,fx_N,fy_N,fz_N,mx_Nm,my_Nm,mz_Nm\n");
-        let mut bonds = String::from("time_s,intact,broken,broken_tension,broken_shear\n");
+        let mut bonds =
+            String::from("time_s,intact,broken,broken_tension,broken_shear,broken_compression\n");
         for i in 0..200 {
             let t = f64::from(i) * 0.01;
             let fx = 2e5 * (t * 7.0).sin().abs() + 1e4 * t;
@@ -481,10 +492,11 @@ mod tests {
             ));
             let tension = i / 3;
             let shear = i / 5;
+            let compression = i / 7;
             bonds.push_str(&format!(
-                "{t},{},{},{tension},{shear}\n",
-                1000 - tension - shear,
-                tension + shear
+                "{t},{},{},{tension},{shear},{compression}\n",
+                1000 - tension - shear - compression,
+                tension + shear + compression
             ));
         }
         fs::write(dir.join("ice_force.csv"), force).unwrap();

@@ -179,7 +179,7 @@ pub fn failure_check(law: &BondLaw, disc: &BondDisc, s: &BondState) -> Option<Fa
         }
     };
     let worst = tension.max(shear).max(compression);
-    if !(worst >= 1.0) {
+    if worst.is_nan() || worst < 1.0 {
         // NaN stresses never break a bond here; the engine's stability check reports them.
         return None;
     }
@@ -452,7 +452,10 @@ mod tests {
         let disc = BondDisc::new(1.0, R, R);
         let sigma_min = peak_compressive_stress(&disc, &s);
         // SPEC (11b) in pure compression: σmin = F̄n/A reaches σcb.
-        assert!((sigma_min - 3e6).abs() / 3e6 < 0.01, "σmin at break {sigma_min}");
+        assert!(
+            (sigma_min - 3e6).abs() / 3e6 < 0.01,
+            "σmin at break {sigma_min}"
+        );
         assert!((s.normal_force / disc.area - sigma_min).abs() < 1e-6 * sigma_min);
     }
 
@@ -469,7 +472,10 @@ mod tests {
             assert_eq!(mode, FailureMode::Shear);
             // SPEC (11a): τb' = τb + tan φb·σn.
             let expected = 1.2e6 + 0.5 * sigma_n;
-            assert!((tau - expected).abs() / expected < 0.01, "σn {sigma_n}: τ {tau}");
+            assert!(
+                (tau - expected).abs() / expected < 0.01,
+                "σn {sigma_n}: τ {tau}"
+            );
         }
     }
 
