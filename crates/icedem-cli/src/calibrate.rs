@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use icedem::calibrate::{
-    output, sweep, target_flexural, BendingSpec, CompressionSpec, Micro, SweepSpec,
+    output, sweep, target_compressive, target_flexural, BendingSpec, CompressionSpec, Micro,
+    SweepSpec,
 };
 
 /// Flags of `icedem calibrate`.
@@ -27,9 +28,16 @@ pub struct CalibrateArgs {
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub bond_strength: Vec<f64>,
     /// Find the σb,max that gives this flexural strength [Pa] (within 2 %) on the beam of the
-    /// largest h/d, print it, and run the table at that σb,max.
-    #[arg(long, allow_negative_numbers = true)]
-    pub target_flexural: Option<f64>,
+    /// largest h/d, print it, and run the table at that σb,max. Without a value: the
+    /// scenario's σf (from its brine volume, or as given).
+    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA")]
+    pub target_flexural: Option<Option<f64>>,
+    /// Find the bond compressive strength σcb,max that gives this compressive strength [Pa]
+    /// (the mean over --realisations prisms within 10 %) at the largest h/d, after the
+    /// flexural target if both are given, print it, and run the table with it. Without a
+    /// value: the scenario's σc. Needs element.failure = "mohr-coulomb".
+    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA")]
+    pub target_compressive: Option<Option<f64>>,
     /// Smaller specimens (h/d ≤ 4) for a quick look.
     #[arg(long)]
     pub quick: bool,
@@ -78,16 +86,30 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     if args.realisations == 0 {
         bail!("--realisations 0 must be ≥ 1 [-]");
     }
-    if let Some(t) = args.target_flexural {
-        check_positive("--target-flexural", &[t], "[Pa]")?;
-    }
-    let micro = match &args.scenario {
-        Some(file) => {
-            let s = crate::load(file)?;
-            Micro::from_scenario(&s).with_context(|| format!("{}", file.display()))?
+    for (flag, t) in [
+        ("--target-flexural", args.target_flexural),
+        ("--target-compressive", args.target_compressive),
+    ] {
+        if let Some(Some(t)) = t {
+            check_positive(flag, &[t], "[Pa]")?;
         }
-        None => Micro::defaults()?,
+    }
+    let scenario = match &args.scenario {
+        Some(file) => crate::load(file)?,
+        None => icedem::calibrate::default_scenario()?,
     };
+    let mut micro = Micro::from_scenario(&scenario).with_context(|| {
+        args.scenario
+            .as_ref()
+            .map_or("the level-cone template".into(), |f| f.display().to_string())
+    })?;
+    // A flag without a value targets the scenario's own strengths.
+    let flexural_goal = args
+        .target_flexural
+        .map(|t| t.unwrap_or(scenario.ice.flexural_strength));
+    let compressive_goal = args
+        .target_compressive
+        .map(|t| t.unwrap_or(scenario.ice.compressive_strength));
     let source = args
         .scenario
         .as_ref()
@@ -105,8 +127,8 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     print_setup(&micro, &source, &bending_spec, &compression_spec);
 
     let mut strengths = args.bond_strength.clone();
-    let mut target_line = None;
-    if let Some(target) = args.target_flexural {
+    let mut target_lines = Vec::new();
+    if let Some(target) = flexural_goal {
         let largest = ratios.iter().cloned().fold(0.0, f64::max);
         let t = target_flexural(
             &micro,
@@ -128,10 +150,39 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             t.evaluations.len()
         );
         println!("{line}");
-        target_line = Some(line);
+        target_lines.push(line);
         if strengths.is_empty() {
             strengths = vec![t.bond_strength_max];
         }
+        micro = micro.with_bond_strength_max(t.bond_strength_max);
+    }
+    if let Some(target) = compressive_goal {
+        let largest = ratios.iter().cloned().fold(0.0, f64::max);
+        let t = target_compressive(
+            &micro,
+            target,
+            0.10,
+            &CompressionSpec {
+                thickness_ratio: largest,
+                ..compression_spec
+            },
+            args.realisations,
+            args.threads,
+            &mut log,
+        )?;
+        let line = format!(
+            "bond_compressive_strength_max = {:.3e}   # [Pa] gives σc = {:.3} ± {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {largest}, {} prism series of {}",
+            t.compressive_strength_max,
+            t.compressive_strength / 1e6,
+            t.compressive_strength_sd / 1e6,
+            target / 1e6,
+            t.error * 100.0,
+            t.evaluations.len(),
+            args.realisations
+        );
+        println!("{line}");
+        target_lines.push(line);
+        micro = micro.with_compressive_strength_max(t.compressive_strength_max);
     }
     let spec = SweepSpec {
         bending: bending_spec,
@@ -153,8 +204,11 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             );
         }
     }
-    if let Some(line) = target_line {
-        println!("{line}");
+    if !target_lines.is_empty() {
+        println!("\nlines to paste into [element]:");
+        for line in &target_lines {
+            println!("{line}");
+        }
     }
     write_outputs(&points, &args.output)
 }
@@ -181,6 +235,17 @@ fn print_setup(m: &Micro, source: &str, b: &BendingSpec, c: &CompressionSpec) {
         e.bond_tensile_strength,
         e.bond_shear_strength
     );
+    match e.failure {
+        icedem::scenario::FailureModel::MohrCoulomb => println!(
+            "  failure \"mohr-coulomb\": φb = {:.1}°, σcb,max = {:.3e} Pa: σcb = {:.3e} Pa",
+            e.bond_friction_angle.to_degrees(),
+            e.bond_compressive_strength_max,
+            e.bond_compressive_strength
+        ),
+        icedem::scenario::FailureModel::Seed => {
+            println!("  failure \"seed\": tension and shear only")
+        }
+    }
     println!(
         "beam: L = {}·h, b = {}·h, overhang {}·d, frictionless supports and indenter of radius d; indenter speed: σb at the extreme fibre after {} lowest periods; local damping {}; no water, no gravity",
         b.span_ratio, b.width_ratio, b.overhang, b.loading_periods, b.local_damping

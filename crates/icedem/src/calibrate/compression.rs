@@ -318,14 +318,15 @@ impl CompressionSeries {
 }
 
 /// Runs `realisations` compression tests with the seeds `spec.seed`, `spec.seed + 1`, …
-/// (one test when the prism has no imperfection: the seeds would not change it).
+/// (one test when a lattice prism has no imperfection: the seeds would not change it; the
+/// irregular packing is a new realisation for every seed).
 pub fn compression_series(
     m: &Micro,
     spec: &CompressionSpec,
     realisations: u32,
     threads: usize,
 ) -> Result<CompressionSeries, CalibrateError> {
-    let n = if spec.imperfection > 0.0 {
+    let n = if spec.imperfection > 0.0 || m.packing == crate::scenario::Packing::Irregular {
         realisations.max(1)
     } else {
         1

@@ -61,7 +61,10 @@ pub use bending::{bending, BendingResult, BendingSpec};
 pub use compression::{
     compression, compression_series, CompressionResult, CompressionSeries, CompressionSpec,
 };
-pub use sweep::{sweep, target_flexural, SweepPoint, SweepSpec, TargetResult};
+pub use sweep::{
+    sweep, target_compressive, target_flexural, CompressiveTargetResult, SweepPoint, SweepSpec,
+    TargetResult,
+};
 
 use crate::scenario::{Element, Packing, Scenario};
 
@@ -108,6 +111,14 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), CalibrateEr
     }
 }
 
+/// The `level-cone` template: the scenario whose micro-parameters are the defaults.
+pub fn default_scenario() -> Result<Scenario, CalibrateError> {
+    let t = crate::scenario::templates::find("level-cone")
+        .ok_or_else(|| CalibrateError::Template("not shipped".into()))?;
+    crate::scenario::parse(t.source, "level-cone.toml")
+        .map_err(|e| CalibrateError::Template(e.to_string()))
+}
+
 /// The micro-parameters of a bonded ice lattice: what a virtual test needs from a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Micro {
@@ -141,11 +152,7 @@ impl Micro {
 
     /// The defaults: the micro-parameters of the `level-cone` template.
     pub fn defaults() -> Result<Self, CalibrateError> {
-        let t = crate::scenario::templates::find("level-cone")
-            .ok_or_else(|| CalibrateError::Template("not shipped".into()))?;
-        let s = crate::scenario::parse(t.source, "level-cone.toml")
-            .map_err(|e| CalibrateError::Template(e.to_string()))?;
-        Self::from_scenario(&s)
+        Self::from_scenario(&default_scenario()?)
     }
 
     /// The same micro-parameters with σb,max = `sigma_max` [Pa]: τb,max keeps the scenario's
@@ -158,6 +165,14 @@ impl Micro {
         e.bond_shear_strength_max = ratio * sigma_max;
         e.bond_tensile_strength = self.beta * sigma_max;
         e.bond_shear_strength = self.beta * ratio * sigma_max;
+        m
+    }
+
+    /// The same micro-parameters with σcb,max = `sigma_max` [Pa] and σcb = β·σcb,max (SPEC 11b).
+    pub fn with_compressive_strength_max(&self, sigma_max: f64) -> Self {
+        let mut m = self.clone();
+        m.element.bond_compressive_strength_max = sigma_max;
+        m.element.bond_compressive_strength = self.beta * sigma_max;
         m
     }
 

@@ -101,6 +101,16 @@ pub fn block(
             };
         }
     }
+    if imperfection > 0.0 && m.packing != Packing::Irregular {
+        // Moved neighbours may overlap; a bond that breaks would leave the overlap to the
+        // full contact stiffness at once (an explosive push). Radii of half the distance to
+        // the nearest neighbour keep every pair apart, as in the irregular packing.
+        let positions: Vec<DVec3> = model.particles.iter().map(|p| p.position).collect();
+        let radii = crate::build::packing::nearest_neighbour_radii(&positions, d);
+        for (p, r) in model.particles.iter_mut().zip(radii) {
+            p.radius = r;
+        }
+    }
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for p in &model.particles {

@@ -200,3 +200,114 @@ pub fn target_flexural(
         tolerance * 100.0
     )))
 }
+
+/// What the search of a target compressive strength found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompressiveTargetResult {
+    /// The σcb,max found [Pa].
+    pub compressive_strength_max: f64,
+    /// The compressive strength it gives: the mean over the realisations [Pa].
+    pub compressive_strength: f64,
+    /// The sample standard deviation of σc over the realisations [Pa].
+    pub compressive_strength_sd: f64,
+    /// The target compressive strength [Pa].
+    pub target: f64,
+    /// |σc/target − 1| [-].
+    pub error: f64,
+    /// Every evaluation: (σcb,max [Pa], mean σc [Pa]), in order.
+    pub evaluations: Vec<(f64, f64)>,
+}
+
+/// Finds σcb,max (SPEC 11b) such that the prisms of `spec` give a mean σc = `target` [Pa]
+/// within `tolerance` (a fraction, e.g. 0.1), over `realisations` seeds.
+///
+/// Only the "mohr-coulomb" failure model has a compressive limit to scale. σc is not
+/// proportional to σcb (part of the prism fails by tension and shear of inclined bonds,
+/// whose strengths stay), so each step is a secant step on σc(σcb,max) once two points are
+/// known (a proportional step before), kept inside the bracket by bisection. A step that would
+/// leave σc unchanged (the prism fails in tension or shear before any bond crushes) ends the
+/// search with an error that says so.
+pub fn target_compressive(
+    m: &Micro,
+    target: f64,
+    tolerance: f64,
+    spec: &CompressionSpec,
+    realisations: u32,
+    threads: usize,
+    log: &mut dyn FnMut(&str),
+) -> Result<CompressiveTargetResult, CalibrateError> {
+    super::positive("target compressive strength", target)?;
+    super::positive("tolerance", tolerance)?;
+    if m.element.failure != crate::scenario::FailureModel::MohrCoulomb {
+        return Err(CalibrateError::Target(
+            "a target compressive strength needs element.failure = \"mohr-coulomb\": the \"seed\" bonds have no compressive limit to calibrate".into(),
+        ));
+    }
+    const MAX_EVALUATIONS: usize = 10;
+    let mut s = m.element.bond_compressive_strength_max;
+    let (mut below, mut above): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    let mut evaluations: Vec<(f64, f64)> = Vec::new();
+    for _ in 0..MAX_EVALUATIONS {
+        let series = compression_series(
+            &m.with_compressive_strength_max(s),
+            spec,
+            realisations,
+            threads,
+        )?;
+        let Some(c) = series.strength() else {
+            return Err(CalibrateError::Target(format!(
+                "the prism did not fail at σcb,max = {s:.4e} Pa: no compressive strength to scale"
+            )));
+        };
+        log(&format!(
+            "σcb,max = {s:.4e} Pa: σc = {:.3} ± {:.3} MPa (target {:.3} MPa)",
+            c / 1e6,
+            series.strength_sd() / 1e6,
+            target / 1e6
+        ));
+        let error = (c / target - 1.0).abs();
+        if error <= tolerance {
+            evaluations.push((s, c));
+            return Ok(CompressiveTargetResult {
+                compressive_strength_max: s,
+                compressive_strength: c,
+                compressive_strength_sd: series.strength_sd(),
+                target,
+                error,
+                evaluations,
+            });
+        }
+        if let Some(&(s0, c0)) = evaluations.last() {
+            if c > target && c0 > target && s < s0 && (c - c0).abs() < 0.01 * c {
+                return Err(CalibrateError::Target(format!(
+                    "σc stays at {:.3} MPa (target {:.3} MPa) when σcb,max falls from {s0:.4e} to {s:.4e} Pa: the prism fails in tension or shear first; lower bond_tensile_strength_max or bond_shear_strength_max, or raise the target",
+                    c / 1e6,
+                    target / 1e6
+                )));
+            }
+        }
+        if c < target {
+            below = Some((s, c));
+        } else {
+            above = Some((s, c));
+        }
+        let mut next = match evaluations.last() {
+            Some(&(s0, c0)) if (c - c0).abs() > 1e-9 * c => s + (target - c) * (s - s0) / (c - c0),
+            _ => s * target / c,
+        };
+        evaluations.push((s, c));
+        if let (Some((lo, _)), Some((hi, _))) = (below, above) {
+            if !(next > lo.min(hi) && next < lo.max(hi)) {
+                next = 0.5 * (lo + hi);
+            }
+        }
+        if !(next.is_finite() && next > 0.0) {
+            next = 0.5 * s;
+        }
+        s = next;
+    }
+    Err(CalibrateError::Target(format!(
+        "no σcb,max within {:.0} % of the target σc = {target:.4e} Pa after {MAX_EVALUATIONS} prism series: {evaluations:?}",
+        tolerance * 100.0
+    )))
+}

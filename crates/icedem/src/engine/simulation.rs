@@ -524,6 +524,17 @@ impl Simulation {
         }
     }
 
+    /// A particle with its half-step velocities v(t − Δt/2), ω(t − Δt/2): the bond increments
+    /// ΔF̄ = −k̄·A·v·Δt then equal −k̄·A·(x(t) − x(t − Δt)), the central-difference update.
+    fn body_half(&self, i: usize) -> Body {
+        Body {
+            x: self.position[i],
+            v: self.velocity_half[i],
+            w: self.omega_half[i],
+            r: self.radius[i],
+        }
+    }
+
     fn rebuild_pairs(&mut self) {
         let bond_inc = &self.bond_inc;
         let bond_pair = &self.bond_pair;
@@ -619,8 +630,8 @@ impl Simulation {
                         &this.bond_laws[class.law as usize],
                         &class.konst,
                         state,
-                        &this.body(i as usize),
-                        &this.body(j as usize),
+                        &this.body_half(i as usize),
+                        &this.body_half(j as usize),
                         dt,
                     ) {
                         Ok(l) => *load = l,
