@@ -101,7 +101,9 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     let mut micro = Micro::from_scenario(&scenario).with_context(|| {
         args.scenario
             .as_ref()
-            .map_or("the level-cone template".into(), |f| f.display().to_string())
+            .map_or("the level-cone template".into(), |f| {
+                f.display().to_string()
+            })
     })?;
     // A flag without a value targets the scenario's own strengths.
     let flexural_goal = args

@@ -81,6 +81,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         lvl.kb_kn
     );
     }
+    print_lattice_strengths(s, threads);
     print_floes_ridge_wave(s)?;
     println!("structure");
     match &s.structure.shape {
@@ -204,6 +205,74 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         sim.particle_count() as f64 / per_step.max(1e-12)
     );
     Ok(())
+}
+
+/// The level sheet's σf and σc from the virtual tests of `icedem calibrate` at the sheet's
+/// own h/d, beside the targets the scenario's T and S (or strengths) give: a fast estimate
+/// (one beam and the prisms of the default series), not a cached table. Sheets thicker than
+/// four particle diameters would take minutes here and are left to `icedem calibrate`.
+fn print_lattice_strengths(s: &Scenario, threads: usize) {
+    use icedem::calibrate::{bending, compression_series, BendingSpec, CompressionSpec, Micro};
+    let Some(level) = &s.ice.level else { return };
+    let ratio = level.thickness / level.particle_diameter;
+    let targets = format!(
+        "targets σf = {:.3} MPa, σc = {:.3} MPa",
+        s.ice.flexural_strength / 1e6,
+        s.ice.compressive_strength / 1e6
+    );
+    if !(ratio <= 4.0 + 1e-9) {
+        println!("  lattice strengths: h/d = {ratio:.2} > 4, run `icedem calibrate` for them ({targets})");
+        return;
+    }
+    let started = Instant::now();
+    let result = Micro::from_scenario(s).and_then(|m| {
+        let b = bending(
+            &m,
+            &BendingSpec {
+                thickness_ratio: ratio,
+                ..BendingSpec::default()
+            },
+            threads,
+        )?;
+        let c = compression_series(
+            &m,
+            &CompressionSpec {
+                thickness_ratio: ratio,
+                ..CompressionSpec::default()
+            },
+            3,
+            threads,
+        )?;
+        Ok((b, c))
+    });
+    match result {
+        Ok((b, c)) => {
+            let f = if b.failed {
+                format!("σf = {:.3} MPa", b.flexural_strength / 1e6)
+            } else {
+                format!(
+                    "σf > {:.3} MPa (the beam did not fail)",
+                    b.flexural_strength / 1e6
+                )
+            };
+            let c = match (c.strength(), c.not_reached()) {
+                (Some(sc), _) if c.runs.len() > 1 => format!(
+                    "σc = {:.3} ± {:.3} MPa over {} prisms",
+                    sc / 1e6,
+                    c.strength_sd() / 1e6,
+                    c.runs.len()
+                ),
+                (Some(sc), _) => format!("σc = {:.3} MPa", sc / 1e6),
+                (None, Some((p, _))) => format!("σc > {:.3} MPa (the prism did not fail)", p / 1e6),
+                (None, None) => "σc not measured".to_string(),
+            };
+            println!(
+                "  lattice strengths (estimate: `icedem calibrate`'s virtual tests at the sheet's h/d = {ratio:.2}, {:.1} s): {f}, {c}; {targets}",
+                started.elapsed().as_secs_f64()
+            );
+        }
+        Err(e) => println!("  lattice strengths: not estimated ({e}); {targets}"),
+    }
 }
 
 fn human(s: f64) -> String {

@@ -164,6 +164,16 @@ impl Anchor {
     }
 }
 
+/// Time [s] for a sheet that ramps up to `velocity` V [m/s] over `ramp_time` T [s] to travel
+/// `distance` [m]: √(2·s·T/V) within the ramp, s/V + T/2 after it.
+pub fn travel_time(distance: f64, velocity: f64, ramp_time: f64) -> f64 {
+    if distance <= 0.5 * velocity * ramp_time {
+        (2.0 * distance * ramp_time / velocity).sqrt()
+    } else {
+        distance / velocity + 0.5 * ramp_time
+    }
+}
+
 /// The start-up factor min(1, t/T) of a drift that ramps up over `ramp_time` T [s] [-].
 pub fn ramp_factor(t: f64, ramp_time: f64) -> f64 {
     if t < ramp_time {
@@ -190,6 +200,8 @@ pub struct ContactLaw {
     pub structure_restitution: f64,
     /// Friction between two rubble particles, tan φ [-].
     pub rubble_friction: f64,
+    /// Rolling resistance coefficient μr of particle–particle contacts [-].
+    pub rolling_friction: f64,
 }
 
 impl ContactLaw {
@@ -214,6 +226,14 @@ impl ContactLaw {
             self.restitution,
             self.stiffness_ratio,
             friction,
+        )
+        // Solid spheres, I = 2/5·m·r², as the builder gives every particle.
+        .with_rolling(
+            self.rolling_friction,
+            ra,
+            rb,
+            0.4 * ma * ra * ra,
+            0.4 * mb * rb * rb,
         )
     }
 
@@ -584,6 +604,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             .ridge
             .as_ref()
             .map_or(e.friction, |r| r.rubble_friction_angle.tan()),
+        rolling_friction: e.rolling_friction,
     };
     let ice_bond = BondLaw {
         youngs_modulus: e.youngs_modulus,
@@ -741,5 +762,68 @@ fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(
             z: p.z,
         }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: a start-up ramp moves the anchors as ∫V·min(1, t/T) dt, continuous in
+    // position and velocity, and the travel time inverts that motion.
+    use super::*;
+
+    fn anchor(ramp_time: f64) -> Anchor {
+        Anchor {
+            particle: 0,
+            origin: DVec3::new(1.0, 2.0, 0.0),
+            velocity: DVec3::new(2.0, 0.0, 0.0),
+            stiffness: 1.0,
+            damping: 1.0,
+            ramp_time,
+        }
+    }
+
+    #[test]
+    fn ramped_anchor_accelerates_uniformly_then_drifts() {
+        let a = anchor(0.5);
+        assert_eq!(a.position(0.0), a.origin);
+        assert_eq!(a.velocity_at(0.0), DVec3::ZERO);
+        // Half-way through the ramp: v = V/2, travel V·t²/(2T).
+        assert!((a.velocity_at(0.25).x - 1.0).abs() < 1e-15);
+        assert!((a.position(0.25).x - (1.0 + 2.0 * 0.0625 / 1.0)).abs() < 1e-15);
+        // Continuous at the end of the ramp, then V·(t − T/2).
+        let eps = 1e-9;
+        assert!((a.position(0.5 - eps) - a.position(0.5 + eps)).length() < 1e-8);
+        assert!((a.position(2.0).x - (1.0 + 2.0 * 1.75)).abs() < 1e-12);
+        assert_eq!(a.velocity_at(2.0), a.velocity);
+        // No ramp: the plain drift.
+        let b = anchor(0.0);
+        assert_eq!(b.position(3.0), b.origin + 3.0 * b.velocity);
+        assert_eq!(b.velocity_at(0.0), b.velocity);
+    }
+
+    #[test]
+    fn travel_time_inverts_the_ramped_motion() {
+        let a = anchor(0.5);
+        for s in [0.01, 0.2, 0.5, 0.9, 3.0] {
+            let t = travel_time(s, 2.0, 0.5);
+            assert!(((a.position(t) - a.origin).x - s).abs() < 1e-12, "s = {s}");
+        }
+        assert!((travel_time(3.0, 2.0, 0.0) - 1.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_ramped_sheet_starts_at_rest() {
+        let t = crate::scenario::templates::find("level-cylinder").unwrap();
+        let s = crate::scenario::parse(t.source, "level-cylinder.toml").unwrap();
+        let level = s.ice.level.as_ref().unwrap();
+        assert!(level.ramp_time > 0.0);
+        let m = build(&s).unwrap();
+        assert!(m.particles.iter().all(|p| p.velocity == DVec3::ZERO));
+        assert!(!m.anchors.is_empty());
+        // The anchors absorb: their dashpot is the impedance √(m·Kb).
+        let a = &m.anchors[0];
+        let mass = m.particles[a.particle as usize].mass;
+        assert!((a.damping - (mass * a.stiffness).sqrt()).abs() < 1e-9 * a.damping);
+        assert_eq!(a.ramp_time, level.ramp_time);
     }
 }

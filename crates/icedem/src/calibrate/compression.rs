@@ -51,6 +51,7 @@ impl Default for CompressionSpec {
             // 10 periods: σc within ~2–4 % of 20 or 40; 20: within 0.1 % of 40 at h/d = 6.
             loading_periods: 20.0,
             local_damping: 0.7,
+            // Applied to the cubic lattice only (see `specimen::block`).
             imperfection: 0.05,
             seed: 1,
             strain_limit: 0.02,
@@ -326,7 +327,9 @@ pub fn compression_series(
     realisations: u32,
     threads: usize,
 ) -> Result<CompressionSeries, CalibrateError> {
-    let n = if spec.imperfection > 0.0 || m.packing == crate::scenario::Packing::Irregular {
+    let n = if (spec.imperfection > 0.0 && m.packing == crate::scenario::Packing::Cubic)
+        || m.packing == crate::scenario::Packing::Irregular
+    {
         realisations.max(1)
     } else {
         1

@@ -31,12 +31,17 @@ pub struct Specimen {
 }
 
 /// Builds a block `length` × `width` × `thickness` [m] (rounded to whole lattice rows by the
-/// level-ice builder) of the micro-parameters `m`. For the lattice packings (cubic,
-/// hexagonal), each particle centre is moved by a uniform random offset in [−a, a]³,
-/// a = `imperfection`·d' (seeded by `seed`), except along x for the particles of the two end
-/// faces normal to x, which stay plane (as machined specimen ends). The
-/// irregular packing is already perturbed by the builder (seeded by `seed` too) and gets no
-/// further offset: the specimen is the sheet's material.
+/// level-ice builder) of the micro-parameters `m`. For the cubic lattice, each particle
+/// centre is moved by a uniform random offset in [−a, a]³, a = `imperfection`·d' (seeded by
+/// `seed`), except along x for the particles of the two end faces normal to x, which stay
+/// plane (as machined specimen ends), and the radii become half the distance to the nearest
+/// neighbour so that no pair overlaps. A perfect cubic prism compressed along its rows has no
+/// bond in tension or shear, and once its bonds crush the columns of spheres still carry the
+/// load by contact: without an imperfection it never fails. The hexagonal lattice needs none
+/// (its inclined bonds fail in tension and shear; with an offset of ±0.05·d' its prism lost
+/// bonds from 0.15 MPa on and peaked at 0.9 MPa, a tenth of the perfect prism's 8.7 MPa,
+/// which is not the sheet's material), and the irregular packing is already perturbed by the
+/// builder (seeded by `seed` too): those specimens are the sheet's material.
 ///
 /// The bonds are found on the perfect lattice before the offsets, and bonds are incremental
 /// (they start unloaded in whatever geometry they are created), so the imperfect specimen is
@@ -59,6 +64,14 @@ pub fn block(
             rule: "must be within 0..=0.1 [fraction of the particle diameter]",
         });
     }
+    // Close-packed rows are d'·√3/2 apart and a row fits only where its spheres lie inside the
+    // block: at least three rows, so a thin specimen is not one row wide.
+    let width = if m.packing == Packing::Cubic {
+        width
+    } else {
+        let fit = crate::build::packing::layer_fit(thickness, d, m.packing);
+        width.max(fit.diameter * (1.0 + 3f64.sqrt()) * (1.0 + 1e-9))
+    };
     let mut s = free_sheet(length, width, thickness, d);
     if let Some(level) = s.ice.level.as_mut() {
         level.packing = m.packing;
@@ -82,7 +95,7 @@ pub fn block(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
             (lo.min(p.position.x), hi.max(p.position.x))
         });
-    if imperfection > 0.0 && m.packing != Packing::Irregular {
+    if imperfection > 0.0 && m.packing == Packing::Cubic {
         let a = imperfection * d;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         for p in &mut model.particles {
@@ -101,7 +114,7 @@ pub fn block(
             };
         }
     }
-    if imperfection > 0.0 && m.packing != Packing::Irregular {
+    if imperfection > 0.0 && m.packing == Packing::Cubic {
         // Moved neighbours may overlap; a bond that breaks would leave the overlap to the
         // full contact stiffness at once (an explosive push). Radii of half the distance to
         // the nearest neighbour keep every pair apart, as in the irregular packing.

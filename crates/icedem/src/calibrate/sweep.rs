@@ -278,9 +278,11 @@ pub fn target_compressive(
             });
         }
         if let Some(&(s0, c0)) = evaluations.last() {
-            if c > target && c0 > target && s < s0 && (c - c0).abs() < 0.01 * c {
+            // σcb,max moved by more than 10 % and σc by less than 1 %: the prism fails in
+            // tension or shear, and the compressive limit does not set its strength.
+            if (s / s0 - 1.0).abs() > 0.1 && (c / c0 - 1.0).abs() < 0.01 {
                 return Err(CalibrateError::Target(format!(
-                    "σc stays at {:.3} MPa (target {:.3} MPa) when σcb,max falls from {s0:.4e} to {s:.4e} Pa: the prism fails in tension or shear first; lower bond_tensile_strength_max or bond_shear_strength_max, or raise the target",
+                    "σc stays at {:.3} MPa (target {:.3} MPa) whether σcb,max is {s0:.4e} or {s:.4e} Pa: the prism fails in tension or shear of its inclined bonds before any bond crushes, so the compressive limit cannot set σc; change bond_tensile_strength_max, bond_shear_strength_max or the packing",
                     c / 1e6,
                     target / 1e6
                 )));

@@ -217,3 +217,48 @@ fn bad_parameters_are_errors() {
         Err(CalibrateError::BadParameter { .. })
     ));
 }
+
+#[test]
+fn target_compressive_needs_the_compressive_limit() {
+    let mut m = micro();
+    m.element.failure = crate::scenario::FailureModel::Seed;
+    let spec = CompressionSpec {
+        thickness_ratio: 2.0,
+        ..CompressionSpec::default()
+    };
+    let r = target_compressive(&m, 5e6, 0.1, &spec, 1, 1, &mut |_| {});
+    assert!(matches!(r, Err(CalibrateError::Target(ref s)) if s.contains("mohr-coulomb")));
+}
+
+#[test]
+fn hexagonal_prism_crushes_and_its_strength_follows_the_compressive_limit() {
+    // The hexagonal prism fails through its inclined bonds, and (unlike the cubic one, whose
+    // columns fail in tension first) a lower σcb gives a lower σc.
+    let mut m = micro();
+    m.packing = crate::scenario::Packing::Hexagonal;
+    let spec = CompressionSpec {
+        thickness_ratio: 2.0,
+        ..CompressionSpec::default()
+    };
+    let strong = compression(&m, &spec, 1).unwrap();
+    let weak = compression(
+        &m.with_compressive_strength_max(0.5 * m.element.bond_compressive_strength_max),
+        &spec,
+        1,
+    )
+    .unwrap();
+    eprintln!(
+        "hexagonal prism: σc = {:.3e} Pa (E = {:.3e} Pa, broken {:?}); half σcb: {:.3e} Pa",
+        strong.peak_stress, strong.modulus, strong.broken, weak.peak_stress
+    );
+    assert!(strong.failed && weak.failed);
+    assert!(weak.peak_stress < 0.9 * strong.peak_stress);
+    // Stiffer than the cubic lattice (its inclined bonds add), finite.
+    assert!(strong.modulus.is_finite() && strong.modulus > m.lattice_modulus());
+    // Three rows at least across the width (a thin specimen is not one row wide).
+    assert!(
+        strong.particles >= 3 * 2 * 2,
+        "{} particles",
+        strong.particles
+    );
+}

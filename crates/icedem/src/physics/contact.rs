@@ -69,6 +69,12 @@ pub struct ContactParams {
     pub cs: f64,
     /// Coulomb friction coefficient μ [-].
     pub friction: f64,
+    /// Rolling resistance arm μr·R* [m]: the largest rolling torque per unit normal force
+    /// (0: none).
+    pub rolling: f64,
+    /// Reduced moment of inertia of the pair I* = IA·IB/(IA + IB) [kg·m²], for the step limit
+    /// of the rolling torque.
+    pub rolling_inertia: f64,
 }
 
 impl ContactParams {
@@ -90,6 +96,18 @@ impl ContactParams {
             ks: stiffness_ratio * kn,
             cs: 0.0,
             friction,
+            rolling: 0.0,
+            rolling_inertia: 0.0,
+        }
+    }
+
+    /// The same contact with rolling resistance of coefficient `mu_r` [-] between spheres of
+    /// radii `ra`, `rb` [m] and moments of inertia `ia`, `ib` [kg·m²] (see [`rolling_torque`]).
+    pub fn with_rolling(self, mu_r: f64, ra: f64, rb: f64, ia: f64, ib: f64) -> Self {
+        ContactParams {
+            rolling: mu_r * ra * rb / (ra + rb),
+            rolling_inertia: ia * ib / (ia + ib),
+            ..self
         }
     }
 
@@ -153,6 +171,33 @@ pub fn contact_force(
     -fn_mag * n + fs
 }
 
+/// Rolling resistance torque on body A [N·m] (constant directional torque, model A of Ai,
+/// Chen, Rotter & Ooi 2011, "Assessment of rolling resistance models in discrete element
+/// simulations", Powder Technol. 206): Mr = −μr·R*·Fn·ω̂r with R* = rA·rB/(rA + rB), Fn the
+/// normal force and ωr = ωA − ωB less its component about the normal (twist is not rolling).
+/// Its size is capped at I*·|ωr|/Δt so that within one step it can stop the relative rolling
+/// but not reverse it (the torque of the plain model flips sign every step at rest). Body B
+/// receives the opposite torque. Broken ice is angular and interlocks; bare spheres roll past
+/// each other with almost no resistance, which lets crushed ice flow away too easily.
+pub fn rolling_torque(
+    p: &ContactParams,
+    n: DVec3,
+    normal_force: f64,
+    w_rel: DVec3,
+    dt: f64,
+) -> DVec3 {
+    if p.rolling <= 0.0 || normal_force <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let wr = w_rel - w_rel.dot(n) * n;
+    let speed = wr.length();
+    if speed == 0.0 {
+        return DVec3::ZERO;
+    }
+    let size = (p.rolling * normal_force).min(p.rolling_inertia * speed / dt);
+    -size / speed * wr
+}
+
 /// Load of a particle pair on both bodies: force on A (B gets the opposite) and torques on A
 /// and on B about their centres.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -200,10 +245,12 @@ pub fn sphere_contact(
     let va = a.v + a.w.cross(la * n);
     let vb = b.v + b.w.cross(-lb * n);
     let f = contact_force(p, n, overlap, va - vb, spring, dt);
+    // f = −Fn·n + Fs with n from A to B.
+    let roll = rolling_torque(p, n, -f.dot(n), a.w - b.w, dt);
     Some(PairLoad {
         force_a: f,
-        torque_a: (la * n).cross(f),
-        torque_b: (-lb * n).cross(-f),
+        torque_a: (la * n).cross(f) + roll,
+        torque_b: (-lb * n).cross(-f) - roll,
     })
 }
 
@@ -335,6 +382,8 @@ mod tests {
             ks: 5e6,
             cs: 0.0,
             friction: 10.0,
+            rolling: 0.0,
+            rolling_inertia: 0.0,
         };
         let mut s = DVec3::new(0.0, 1e-4, 0.0);
         // The normal turns from x to y: the spring is projected into the new plane with its
@@ -399,5 +448,56 @@ mod tests {
                 prop_assert!(ha.length_squared() + hb.length_squared() <= 2.0 * speed * speed * 1.001);
             }
         }
+    }
+
+    #[test]
+    fn rolling_torque_opposes_rolling_and_is_capped() {
+        let base = ContactParams::pair(1e7, 1e7, 0.5, 0.5, 0.5, 0.5, 0.3);
+        assert_eq!(base.rolling, 0.0);
+        let r = 0.05;
+        let i = 0.4 * 0.5 * r * r;
+        let p = base.with_rolling(0.2, r, r, i, i);
+        assert!((p.rolling - 0.2 * 0.025).abs() < 1e-15);
+        let n = DVec3::X;
+        // Rolling about z: the torque on A points along −z with μr·R*·Fn.
+        let m = rolling_torque(&p, n, 100.0, DVec3::new(0.0, 0.0, 5.0), 1e-6);
+        assert!((m - DVec3::new(0.0, 0.0, -0.2 * 0.025 * 100.0)).length() < 1e-12);
+        // Twist about the normal is not rolling.
+        assert_eq!(
+            rolling_torque(&p, n, 100.0, DVec3::new(3.0, 0.0, 0.0), 1e-6),
+            DVec3::ZERO
+        );
+        // No torque without compression or without the coefficient.
+        assert_eq!(rolling_torque(&p, n, -1.0, DVec3::Z, 1e-6), DVec3::ZERO);
+        assert_eq!(rolling_torque(&base, n, 100.0, DVec3::Z, 1e-6), DVec3::ZERO);
+        // A slow roll over a long step: the torque only stops it, I*·|ωr|/Δt.
+        let slow = rolling_torque(&p, n, 1e6, DVec3::new(0.0, 1e-3, 0.0), 1e-2);
+        assert!((slow.y + 0.5 * i * 1e-3 / 1e-2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rolling_resistance_keeps_angular_momentum_and_stops_a_rolling_pair() {
+        let r = 0.05;
+        let m = 0.5;
+        let i = 0.4 * m * r * r;
+        let p = ContactParams::pair(1e7, 1e7, m, m, 0.5, 0.5, 0.0).with_rolling(0.3, r, r, i, i);
+        let mut a = body(0.0, 0.0);
+        let mut b = body(0.0999, 0.0);
+        a.w = DVec3::new(0.0, 0.0, 20.0);
+        b.w = DVec3::new(0.0, 0.0, -20.0);
+        let mut s = DVec3::ZERO;
+        let l = sphere_contact(&p, &a, &b, &mut s, 1e-6).unwrap();
+        let total = a.x.cross(l.force_a) + b.x.cross(-l.force_a) + l.torque_a + l.torque_b;
+        assert!(total.length() < 1e-9, "{total}");
+        assert!(l.torque_a.z < 0.0 && l.torque_b.z > 0.0);
+        // Spin both down under a constant normal load: the relative roll stops, never reverses.
+        let dt = 1e-5;
+        for _ in 0..20_000 {
+            let roll = rolling_torque(&p, DVec3::X, 50.0, a.w - b.w, dt);
+            a.w += roll / i * dt;
+            b.w -= roll / i * dt;
+            assert!((a.w - b.w).z >= -1e-12);
+        }
+        assert!((a.w - b.w).length() < 1e-9, "{}", (a.w - b.w).length());
     }
 }

@@ -311,6 +311,8 @@ pub struct Element {
     pub stiffness_ratio: f64,
     /// Particle–particle friction μ [-].
     pub friction: f64,
+    /// Rolling resistance coefficient μr of particle–particle contacts [-].
+    pub rolling_friction: f64,
     /// Particle–particle restitution e [-].
     pub restitution: f64,
     /// Particle–structure restitution [-].

@@ -514,6 +514,12 @@ pub struct RawElement {
     /// Particle–particle friction coefficient μ [-]. Default 0.3; must lie in 0..=2.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<f64>,
+    /// Rolling resistance coefficient μr of particle–particle contacts [-]: a rolling torque
+    /// of up to μr·R*·Fn, R* = rA·rB/(rA + rB), against the relative rolling of the pair, so
+    /// that broken ice (angular, interlocking) does not roll away like bare spheres. Default
+    /// 0; must lie in 0..=1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
     /// Particle–particle restitution coefficient e [-]. Default 0.3; must lie in 0.01..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f64>,

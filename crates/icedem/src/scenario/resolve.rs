@@ -124,6 +124,7 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             youngs_modulus: Some(e.youngs_modulus),
             stiffness_ratio: Some(e.stiffness_ratio),
             friction: Some(e.friction),
+            rolling_friction: Some(e.rolling_friction),
             restitution: Some(e.restitution),
             structure_friction: Some(st.friction),
             structure_restitution: Some(e.structure_restitution),

@@ -200,6 +200,8 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     c.range(&p("stiffness_ratio"), stiffness_ratio, 0.1, 1.0);
     let friction = c.or_default(&p("friction"), e.friction, 0.3);
     c.range(&p("friction"), friction, 0.0, 2.0);
+    let rolling_friction = c.or_default(&p("rolling_friction"), e.rolling_friction, 0.0);
+    c.range(&p("rolling_friction"), rolling_friction, 0.0, 1.0);
     let restitution = c.or_default(&p("restitution"), e.restitution, 0.3);
     c.range(&p("restitution"), restitution, 0.01, 1.0);
     let structure_friction = c.or_default(&p("structure_friction"), e.structure_friction, 0.15);
@@ -280,6 +282,7 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
             youngs_modulus,
             stiffness_ratio,
             friction,
+            rolling_friction,
             restitution,
             structure_restitution,
             drag_coefficient,

@@ -98,8 +98,8 @@ fn scenario(base: &Scenario, h: f64, d: f64, window: f64) -> Result<(Scenario, f
     let r = 0.5 * d;
     let gap = dp;
     // A flat edge meeting a circle: the contact chord reaches the full diameter once the
-    // indentation equals the radius.
-    let full_contact = (gap + r) / v;
+    // indentation equals the radius; the template's start-up ramp delays the sheet.
+    let full_contact = crate::build::travel_time(gap + r, v, level.ramp_time);
     let duration = full_contact + window;
     // The ice still in front of the anchored back edge at the end: D plus a few h, so the
     // crushing zone stays clear of the boundary springs.
@@ -549,8 +549,11 @@ mod tests {
         assert_eq!(level.width, 4.0);
         // Leading edge one particle diameter from the cylinder face (R = 0.5).
         assert!((level.position[0] + level.length + 0.625).abs() < 1e-12);
-        assert!((full - 0.625).abs() < 1e-12);
-        assert!((s.run.duration - 1.225).abs() < 1e-12);
+        // 0.625 m at 1 m/s after a start-up ramp of T: 0.625 s + T/2.
+        let ramp = level.ramp_time;
+        assert!(ramp > 0.0);
+        assert!((full - 0.625 - 0.5 * ramp).abs() < 1e-12);
+        assert!((s.run.duration - 1.225 - 0.5 * ramp).abs() < 1e-12);
         assert!(matches!(s.structure.shape, Shape::Cylinder { radius, .. } if radius == 0.5));
         // The edited scenario builds.
         assert!(crate::build::build(&s).is_ok());
