@@ -220,7 +220,7 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
         s.ice.flexural_strength / 1e6,
         s.ice.compressive_strength / 1e6
     );
-    if !(ratio <= 4.0 + 1e-9) {
+    if ratio.is_nan() || ratio > 4.0 + 1e-9 {
         println!("  lattice strengths: h/d = {ratio:.2} > 4, run `icedem calibrate` for them ({targets})");
         return;
     }

@@ -245,7 +245,9 @@ pub fn target_compressive(
     }
     const MAX_EVALUATIONS: usize = 10;
     let mut s = m.element.bond_compressive_strength_max;
-    let (mut below, mut above): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    // The latest (σcb,max, σc) below and above the target.
+    let mut below: Option<(f64, f64)> = None;
+    let mut above: Option<(f64, f64)> = None;
     let mut evaluations: Vec<(f64, f64)> = Vec::new();
     for _ in 0..MAX_EVALUATIONS {
         let series = compression_series(

@@ -16,6 +16,7 @@ pub mod against_standards;
 pub mod analytic;
 pub mod report;
 pub mod strength;
+pub mod time_step;
 
 pub use report::{run_suite, SuiteOptions, SuiteResult};
 

@@ -1,5 +1,5 @@
 //! The suite driver and `report.md`: runs the case groups in order (analytic, strength,
-//! against standards), then writes the report, a machine-readable `checks.csv` and the plots.
+//! against standards, time step), then writes the report, a machine-readable `checks.csv` and the plots.
 //!
 //! A case group that cannot run (a build error, an unwritable plot) does not stop the others:
 //! its error goes into the report and makes the suite fail, like a failed analytic check.
@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::{against_standards, analytic, strength, CaseError, Check, Kind, Section};
+use super::{against_standards, analytic, strength, time_step, CaseError, Check, Kind, Section};
 use crate::output::{write_atomic, OutputError};
 
 /// What to run.
@@ -71,10 +71,11 @@ type Group = (
 );
 
 /// The groups in report order.
-const GROUPS: [Group; 3] = [
+const GROUPS: [Group; 4] = [
     ("analytic", analytic::all),
     ("strength", strength::all),
     ("against standards", against_standards::all),
+    ("time step", time_step::all),
 ];
 
 /// Runs the suite and writes `dir/report.md`, `dir/checks.csv` and `dir/plots/*.png`

@@ -35,7 +35,7 @@ pub(crate) const PEAK_THRESHOLD: f64 = 0.25;
 pub(crate) const PEAK_DROP: f64 = 0.5;
 
 /// Sizes of the cone run.
-struct Plan {
+pub(crate) struct Plan {
     /// Ice thickness h [m].
     thickness: f64,
     /// Sheet width [m].
@@ -46,7 +46,7 @@ struct Plan {
     back: f64,
 }
 
-fn plan(quick: bool) -> Plan {
+pub(crate) fn plan(quick: bool) -> Plan {
     if quick {
         Plan {
             thickness: 0.4,
@@ -83,13 +83,13 @@ pub(crate) struct ConeOutcome {
     pub peaks: Vec<usize>,
 }
 
-struct ConeGeometry {
+pub(crate) struct ConeGeometry {
     waterline: f64,
     shaft: f64,
     top_above_water: f64,
 }
 
-fn scenario(base: &Scenario, p: &Plan) -> Result<(Scenario, ConeGeometry), String> {
+pub(crate) fn scenario(base: &Scenario, p: &Plan) -> Result<(Scenario, ConeGeometry), String> {
     let mut s = base.clone();
     let draft = s.ice.density / s.water.density * p.thickness;
     let geometry = match &mut s.structure.shape {

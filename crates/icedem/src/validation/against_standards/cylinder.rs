@@ -83,7 +83,12 @@ struct Point {
 /// diameter `d`, a sheet 4·D wide whose leading edge starts one particle diameter from the
 /// cylinder, and a duration that covers the growth of the contact to the full diameter plus
 /// `window`. Returns the scenario and the time the contact spans the diameter [s].
-fn scenario(base: &Scenario, h: f64, d: f64, window: f64) -> Result<(Scenario, f64), String> {
+pub(crate) fn scenario(
+    base: &Scenario,
+    h: f64,
+    d: f64,
+    window: f64,
+) -> Result<(Scenario, f64), String> {
     let mut s = base.clone();
     let level = s
         .ice

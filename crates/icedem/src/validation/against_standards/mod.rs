@@ -12,9 +12,9 @@
 //! [`Kind::Comparison`], reported, never an error.
 
 mod breaking;
-mod cone;
-mod cylinder;
-mod dem;
+pub(crate) mod cone;
+pub(crate) mod cylinder;
+pub(crate) mod dem;
 mod fit;
 
 use std::path::{Path, PathBuf};
