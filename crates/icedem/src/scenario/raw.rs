@@ -148,8 +148,7 @@ pub struct RawLevelIce {
     /// anchors) grows linearly to V over this time. A sheet that meets a structure at full
     /// speed sends an impact stress wave of about ρi·c·V through itself (c = √(E/ρi), 0.84 MPa
     /// at V = 1 m/s and the default E), which breaks bonds far from the structure; a ramp of
-    /// many wave transit times L/c loads it gradually. Default 0 (no ramp); must lie in
-    /// 0..=duration.
+    /// many wave transit times L/c loads it gradually. Default 0 (no ramp); must be ≥ 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ramp_time: Option<f64>,
 }

@@ -36,9 +36,18 @@ fn templates_parse_with_expected_values() {
     // β for S = 5 ‰, T = −10 °C by hand: 0.4925263 (SPEC §2.2 says 0.493).
     assert!((s.ice.beta - 0.4925263).abs() < 1e-6);
     assert!((s.ice.brine_volume - 0.0272525).abs() < 1e-9);
-    // σb = β·σb,max = 0.4925263·1.2e6 = 591031.6 Pa; τb,max defaults to 2·σb,max.
-    assert!((s.element.bond_tensile_strength - 591_031.6).abs() < 1.0);
-    assert_eq!(s.element.bond_shear_strength_max, 2.4e6);
+    // σb = β·σb,max = 0.4925263·1.745e6 = 859458.4 Pa; τb,max defaults to 2·σb,max.
+    assert!((s.element.bond_tensile_strength - 859_458.4).abs() < 1.0);
+    assert_eq!(s.element.bond_shear_strength_max, 3.49e6);
+    // The failure model defaults (SPEC §2.2b): Mohr–Coulomb with φb = 30° and
+    // σcb,max = 10·σb,max, so σcb = 0.4925263·17.45e6 = 8594584 Pa.
+    assert_eq!(
+        s.element.failure,
+        crate::scenario::FailureModel::MohrCoulomb
+    );
+    assert!((s.element.bond_friction_angle - 30f64.to_radians()).abs() < 1e-15);
+    assert_eq!(s.element.bond_compressive_strength_max, 17.45e6);
+    assert!((s.element.bond_compressive_strength - 8_594_584.0).abs() < 1.0);
     // Structure friction defaults to element.structure_friction = 0.15.
     assert_eq!(s.structure.friction, 0.15);
     // Bond damping defaults to ζn(0.3): ln 0.3 = −1.2039728; √(9.8696044 + 1.4495505) =
@@ -384,4 +393,47 @@ proptest::proptest! {
             proptest::prop_assert!(back.is_ok());
         }
     }
+}
+
+#[test]
+fn failure_model_keys_are_checked_with_their_lines() {
+    use super::test_support::{at, edit, ok, template};
+    let src = template("level-cone");
+    // "seed" is accepted and keeps its name.
+    let s = ok(&edit(
+        src,
+        "failure = \"mohr-coulomb\"",
+        "failure = \"seed\"",
+    ));
+    assert_eq!(s.element.failure, FailureModel::Seed);
+    // An unknown model is a structural error naming the key.
+    let bad = edit(src, "failure = \"mohr-coulomb\"", "failure = \"crushing\"");
+    let d = errors(&bad);
+    assert!(d.iter().any(|x| x.key_path == "element.failure"), "{d:#?}");
+    // Out-of-range friction angle and compressive strength, both reported with their lines.
+    let bad = edit(
+        src,
+        "failure = \"mohr-coulomb\"",
+        "failure = \"mohr-coulomb\"\nbond_friction_angle_deg = 75.0\nbond_compressive_strength_max = -1.0",
+    );
+    let d = errors(&bad);
+    let phi = at(&d, "element.bond_friction_angle_deg");
+    assert!(phi.rule.contains("0..=60"), "{}", phi.rule);
+    assert_eq!(phi.line, line_of(&bad, "bond_friction_angle_deg"));
+    let scb = at(&d, "element.bond_compressive_strength_max");
+    assert_eq!(scb.line, line_of(&bad, "bond_compressive_strength_max"));
+    // A negative start-up time.
+    let bad = edit(
+        template("level-cylinder"),
+        "ramp_time = 0.2",
+        "ramp_time = -0.1",
+    );
+    let d = errors(&bad);
+    assert_eq!(
+        at(&d, "ice.level.ramp_time").line,
+        line_of(&bad, "ramp_time")
+    );
+    // The irregular packing parses.
+    let s = ok(&edit(src, "packing = \"cubic\"", "packing = \"irregular\""));
+    assert_eq!(s.ice.level.as_ref().unwrap().packing, Packing::Irregular);
 }

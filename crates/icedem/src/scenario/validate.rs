@@ -760,7 +760,7 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     let kb_kn = c.or_default(&p("kb_kn"), l.kb_kn, 0.0);
     c.range(&p("kb_kn"), kb_kn, 0.0, 1.0);
     let ramp_time = c.or_default(&p("ramp_time"), l.ramp_time, 0.0);
-    c.range(&p("ramp_time"), ramp_time, 0.0, f64::MAX);
+    c.non_negative(&p("ramp_time"), ramp_time);
     Some(LevelIce {
         length,
         width,
