@@ -10,9 +10,11 @@
 //! the particle columns at the two ends, so the platen contact compliance is left out.
 //!
 //! A perfect cubic lattice compressed along a lattice row has no Poisson effect: every bond
-//! along x is compressed and no bond is in tension or shear, so it never breaks. The default
-//! specimen therefore carries a small seeded imperfection of the particle positions
-//! ([`super::specimen::block`]); the result depends on it, and it is reported.
+//! along x is compressed and no bond is in tension or shear; "mohr-coulomb" bonds crush at
+//! π/4·σcb, but the columns of spheres then carry the load on by contact, so the prism never
+//! fails. The cubic specimen therefore carries a small seeded imperfection of the particle
+//! positions ([`super::specimen::block`]); the result depends on it, and it is reported. The
+//! hexagonal and irregular specimens are the sheet's own material.
 
 use std::time::Instant;
 

@@ -30,25 +30,13 @@
 //! steps): at the defaults one thread runs a beam of h/d = 2, 4, 6, 8 in about 1, 9, 57,
 //! 124 s, a prism in 1, 2, 13, 29 s.
 //!
-//! # What the lattice gives (defaults of the level-cone template, σb = 0.591 MPa)
+//! # What the lattice gives
 //!
-//! - Bending: σf = 0.459, 0.462, 0.463, 0.462, 0.465 MPa at h/d = 2, 3, 4, 6, 8 (σf ≈ 0.78·σb,
-//!   converged within about 1 %); σf is exactly proportional to σb (the response is linear
-//!   up to the first break and the failure criteria are homogeneous). The elastic slope is
-//!   0.96–0.99 of Timoshenko's with the lattice moduli (0.85–0.87 of Euler–Bernoulli: shear
-//!   matters at L/h = 6).
-//! - Compression: E = π/4·E within 0.5 %. A perfect cubic lattice compressed along a row has
-//!   no bond in tension or shear and does not fail (> 14 MPa at ε = 1.8 %); the default prism
-//!   carries a seeded ±0.05·d imperfection (plane ends) and fails by shear and tension of
-//!   the inclined bonds. One prism's σc scatters by about ±15 % with the seed, so σc is the
-//!   mean over 3 seeds ([`compression_series`]): 6.55 ± 0.86, 6.83 ± 1.14, 6.50 ± 1.03,
-//!   6.29 ± 0.84 MPa at h/d = 3, 4, 6, 8 (10.8 at h/d = 2: too few particles), first break
-//!   at about 5.2 MPa, σc/σf ≈ 13.5–14.7 (sea ice: about 2–5; the scenario's own relations
-//!   give 8.3). σc is not proportional to σb (σb,max 0.6 MPa: σc = 4.7 MPa at h/d = 3): the
-//!   failure is geometrically non-linear. With ±0.02·d the h/d = 4 prism fails at 11.5 MPa,
-//!   with ±0.01·d not before ε = 2 %; ±0.1·d gives 6.8 MPa. Rough ends (offsets along x on
-//!   the loaded faces) crushed the most protruding particle first at about 1 MPa, which is
-//!   why the ends stay plane.
+//! The measured figures for the cubic, hexagonal and irregular packings at the templates'
+//! micro-parameters are in `docs/calibration.md` (one place, so that they are rerun in one
+//! place). In short: cubic σf ≈ 0.78·σb, converged within 1 % from h/d = 2 and exactly
+//! proportional to σb; cubic σc (imperfect prism) is set by its inclined bonds and does not
+//! follow σcb; hexagonal σc follows σcb, its σf grows with h/d.
 
 pub mod bending;
 pub mod compression;

@@ -144,13 +144,13 @@ fn bending_case(
     );
     let _ = writeln!(
         body,
-        "| h/d | h [m] | L [m] | particles | steps | ε̇ [1/s] | T1 [s] | σf [MPa] | σf/σb | slope/Timoshenko | slope/Euler–Bernoulli | bonds broken (tension, shear) | wall [s] |\n\
+        "| h/d | h [m] | L [m] | particles | steps | ε̇ [1/s] | T1 [s] | σf [MPa] | σf/σb | slope/Timoshenko | slope/Euler–Bernoulli | bonds broken (tension, shear, compression) | wall [s] |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (r, b) in &results {
         let _ = writeln!(
             body,
-            "| {r} | {:.3} | {:.3} | {} | {} | {:.2e} | {:.3e} | {:.4} | {:.3} | {:.3} | {:.3} | {}, {} | {:.1} |",
+            "| {r} | {:.3} | {:.3} | {} | {} | {:.2e} | {:.3e} | {:.4} | {:.3} | {:.3} | {:.3} | {}, {}, {} | {:.1} |",
             b.thickness,
             b.span,
             b.particles,
@@ -163,6 +163,7 @@ fn bending_case(
             b.slope / b.slope_reference,
             b.broken[0],
             b.broken[1],
+            b.broken[2],
             b.wall_s
         );
     }
@@ -463,15 +464,15 @@ fn compression_case(
     let _ = writeln!(
         body,
         "\nA perfect cubic lattice compressed along a lattice row has no Poisson effect: the bonds along the \
-         load are compressed and no bond is in tension or shear, so nothing can break (the bond criteria of \
-         SPEC (10)–(11) have no compressive limit). Small imperfections incline the bonds; the prism then \
-         fails by shear and tension of the inclined bonds once the columns deflect sideways, at a stress that \
-         depends on the imperfection and is several times σf. Rough platen faces (offsets along x at the \
-         ends) would instead crush the most protruding particle first at a fraction of that stress, which is \
-         why the end faces are kept plane. The cubic lattice therefore overestimates σc/σf of sea ice: in \
-         a structure simulation, crushing comes from local contact failure, not from this uniaxial strength. \
-         σc scatters between realisations of the imperfection by about ±15 %, so the mean over seeds, not a \
-         single prism, is what converges with h/d; the modulus is π/4·E at every size."
+         load are compressed and no bond is in tension or shear. With \"mohr-coulomb\" bonds they crush at \
+         π/4·σcb, but the columns of spheres then carry the load on by contact, so the perfect prism does not \
+         fail either. Small imperfections (with the radii shrunk to the nearest-neighbour half distance, so \
+         that no pair overlaps) incline the bonds; the prism then fails by shear and tension of the inclined \
+         bonds once the columns deflect sideways, at a stress that depends on the imperfection and not on \
+         σcb. Rough platen faces (offsets along x at the ends) would instead crush the most protruding \
+         particle first, which is why the end faces are kept plane. σc scatters between realisations of the \
+         imperfection, so the mean over seeds, not a single prism, is what converges with h/d. The \
+         hexagonal lattice, whose σc does follow σcb, is documented in docs/calibration.md."
     );
     let curves = save_chart(
         dir,
@@ -530,10 +531,16 @@ fn compression_case(
         },
     )?;
     let (lo, hi) = RATIO_RANGE;
+    // The lattice modulus is a property of the perfect lattice (the imperfect prism's shrunk
+    // radii leave gaps and soften it), so the analytic check takes the perfect probe prism.
+    let perfect_modulus = imperfect
+        .iter()
+        .find(|(a, _)| *a == 0.0)
+        .map_or(f64::NAN, |(_, c)| c.modulus);
     let mut checks = vec![Check {
-        name: format!("prism modulus, h/d = {r_big}"),
+        name: format!("perfect prism modulus, h/d = {probe_ratio}"),
         unit: "Pa".into(),
-        measured: big.modulus(),
+        measured: perfect_modulus,
         reference: e_lattice,
         source: "cubic lattice π/4·λ²·E".into(),
         band: Band::Relative(0.10),
