@@ -36,16 +36,16 @@ fn quick_calibration_of_a_template_writes_table_csv_and_plots() {
     assert_eq!(lines.len(), 3, "{csv}");
     assert!(lines[0].starts_with("bond_tensile_strength_max_Pa,thickness_ratio_-,"));
     assert!(lines[0].contains("flexural_strength_Pa") && lines[0].contains("youngs_modulus_Pa"));
-    // The scenario's σb,max and the two sizes, in order.
+    // The scenario's σb,max (the template's calibrated 1.745 MPa) and the two sizes, in order.
     assert!(
-        lines[1].starts_with("1200000,2,") && lines[2].starts_with("1200000,3,"),
+        lines[1].starts_with("1745000,2,") && lines[2].starts_with("1745000,3,"),
         "{csv}"
     );
     for png in [
-        "bending_sb1.2MPa_hd2.png",
-        "bending_sb1.2MPa_hd3.png",
-        "compression_sb1.2MPa_hd2.png",
-        "compression_sb1.2MPa_hd3.png",
+        "bending_sb1.745MPa_hd2.png",
+        "bending_sb1.745MPa_hd3.png",
+        "compression_sb1.745MPa_hd2.png",
+        "compression_sb1.745MPa_hd3.png",
         "strength_vs_thickness.png",
     ] {
         let p = dir.path().join("cal/plots").join(png);
@@ -115,4 +115,31 @@ fn bad_values_and_ice_without_a_level_sheet_are_errors() {
     assert!(text(&o).contains("no [ice.level]"), "{}", text(&o));
     // Nothing was written for a rejected run.
     assert!(!dir.path().join("calibration").exists());
+}
+
+#[test]
+fn target_compressive_says_when_the_lattice_cannot_reach_it() {
+    // The cubic prism fails through its inclined bonds: raising σcb,max does not move σc, and
+    // the search stops with that diagnosis instead of running on.
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(
+        &[
+            "calibrate",
+            "--quick",
+            "--thickness-ratio",
+            "2",
+            "--target-compressive",
+            "5e6",
+            "--realisations",
+            "1",
+            "--threads",
+            "1",
+            "-o",
+            "cal",
+        ],
+        dir.path(),
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(t.contains("cannot set σc"), "{t}");
 }
