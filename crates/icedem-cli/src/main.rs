@@ -212,12 +212,13 @@ fn dispatch(command: Command) -> Result<()> {
                     summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.threads, summary.particle_steps_per_s
                 );
                 println!(
-                    "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear)",
+                    "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression)",
                     summary.peak_fx_N / 1e3,
                     summary.mean_fx_N / 1e3,
                     summary.broken_bonds,
                     summary.broken_tension,
-                    summary.broken_shear
+                    summary.broken_shear,
+                    summary.broken_compression
                 );
                 for p in plots {
                     println!("wrote {}", p.display());
