@@ -353,8 +353,7 @@ pub fn fill(
         return single_column(out, f, draft_ratio);
     }
     if packing == Packing::Irregular {
-        packing::perturb(&mut out.positions, d, seed, false);
-        out.radii = packing::nearest_neighbour_radii(&out.positions, d);
+        out.radii = packing::irregular(&mut out.positions, d, seed);
     } else {
         out.radii = vec![0.5 * d; out.positions.len()];
     }

@@ -2,9 +2,7 @@
 //! or irregular packing ([`super::packing`]), placed at its floating draft, with the far-edge
 //! boundary springs of Kb/Kn.
 
-use super::packing::{
-    cell_volume, hexagonal_offset, layer_fit, nearest_neighbour_radii, perturb, row_ratio,
-};
+use super::packing::{cell_volume, hexagonal_offset, irregular, layer_fit, row_ratio};
 use crate::scenario::{LevelIce, Packing};
 use glam::DVec3;
 
@@ -40,7 +38,7 @@ pub struct Lattice {
 /// length × width. Cubic rows hold round(length/d') particles (exact when length/d' is whole);
 /// hexagonal rows hold the particles whose spheres fit between the sheet's ends, so rows
 /// shifted by d'/2 hold one fewer where the length is a whole number of diameters. The
-/// irregular packing is the hexagonal one perturbed by [`perturb`] with `seed`.
+/// irregular packing is the hexagonal one perturbed by [`irregular`] with `seed`.
 pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
     let d = fit.diameter;
@@ -111,8 +109,7 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     }
     let far_edge = far_edge(&positions, ice.velocity, d);
     let radii = if ice.packing == Packing::Irregular {
-        perturb(&mut positions, d, seed, false);
-        nearest_neighbour_radii(&positions, d)
+        irregular(&mut positions, d, seed)
     } else {
         vec![0.5 * d; positions.len()]
     };

@@ -111,17 +111,17 @@ pub fn hexagonal_offset(j: i64, k: usize) -> (f64, f64) {
     (u.rem_euclid(1.0), v)
 }
 
+/// Turns a hexagonal close packing of diameter `d` [m] into the irregular packing: moves
+/// every centre by [`perturb`] and returns the radii of [`nearest_neighbour_radii`] [m].
+pub fn irregular(positions: &mut [DVec3], d: f64, seed: u64) -> Vec<f64> {
+    perturb(positions, d, seed);
+    nearest_neighbour_radii(positions, d)
+}
+
 /// Moves every position by a seeded random offset uniform in a ball of radius
-/// [`IRREGULAR_JITTER`]·`d`: the irregular packing. `keep_plane_x` holds the x coordinate of
-/// the particles within d/4 of the smallest or largest x (the loaded faces of a compression
-/// specimen stay plane, as machined ends).
-pub fn perturb(positions: &mut [DVec3], d: f64, seed: u64, keep_plane_x: bool) {
+/// [`IRREGULAR_JITTER`]·`d`.
+pub fn perturb(positions: &mut [DVec3], d: f64, seed: u64) {
     let a = IRREGULAR_JITTER * d;
-    let (x_lo, x_hi) = positions
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.x), hi.max(p.x))
-        });
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     for p in positions.iter_mut() {
         // Uniform in the unit ball by rejection from the cube (acceptance π/6).
@@ -135,12 +135,7 @@ pub fn perturb(positions: &mut [DVec3], d: f64, seed: u64, keep_plane_x: bool) {
                 break o * a;
             }
         };
-        let end = keep_plane_x && (p.x < x_lo + 0.25 * d || p.x > x_hi - 0.25 * d);
-        *p += if end {
-            offset * DVec3::new(0.0, 1.0, 1.0)
-        } else {
-            offset
-        };
+        *p += offset;
     }
 }
 
@@ -195,9 +190,9 @@ mod tests {
             .map(|i| DVec3::new(i as f64 * 0.1, 0.0, 0.0))
             .collect();
         let (mut a, mut b, mut c) = (base.clone(), base.clone(), base.clone());
-        perturb(&mut a, 0.1, 7, false);
-        perturb(&mut b, 0.1, 7, false);
-        perturb(&mut c, 0.1, 8, false);
+        perturb(&mut a, 0.1, 7);
+        perturb(&mut b, 0.1, 7);
+        perturb(&mut c, 0.1, 8);
         assert_eq!(a, b);
         assert_ne!(a, c);
         let largest = a
@@ -208,11 +203,6 @@ mod tests {
         assert!(largest <= IRREGULAR_JITTER * 0.1 + 1e-15);
         // Not a degenerate (tiny) perturbation either.
         assert!(largest > 0.8 * IRREGULAR_JITTER * 0.1);
-        let mut plane = base.clone();
-        perturb(&mut plane, 0.1, 7, true);
-        assert_eq!(plane[0].x, base[0].x);
-        assert_eq!(plane[499].x, base[499].x);
-        assert_ne!(plane[1].x, base[1].x);
     }
 
     #[test]
@@ -231,8 +221,7 @@ mod tests {
         let mut p: Vec<DVec3> = (0..6)
             .flat_map(|i| (0..6).map(move |j| DVec3::new(i as f64 * d, j as f64 * d, 0.0)))
             .collect();
-        perturb(&mut p, d, 3, false);
-        let r = nearest_neighbour_radii(&p, d);
+        let r = irregular(&mut p, d, 3);
         for i in 0..p.len() {
             assert!(r[i] <= 0.5 * d && r[i] >= 0.5 * d - IRREGULAR_JITTER * d - 1e-12);
             for j in 0..i {

@@ -89,13 +89,13 @@ pub fn block(
     // The specimen in vacuum: no gravity, no buoyancy, no drag, no added mass.
     model.water.gravity = 0.0;
     model.water.density = 0.0;
-    let (x_lo, x_hi) = model
-        .particles
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.position.x), hi.max(p.position.x))
-        });
     if imperfection > 0.0 && m.packing == Packing::Cubic {
+        let (x_lo, x_hi) = model
+            .particles
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.position.x), hi.max(p.position.x))
+            });
         let a = imperfection * d;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
         for p in &mut model.particles {
@@ -113,8 +113,6 @@ pub fn block(
                 offset
             };
         }
-    }
-    if imperfection > 0.0 && m.packing == Packing::Cubic {
         // Moved neighbours may overlap; a bond that breaks would leave the overlap to the
         // full contact stiffness at once (an explosive push). Radii of half the distance to
         // the nearest neighbour keep every pair apart, as in the irregular packing.

@@ -104,6 +104,11 @@ impl ContactParams {
     /// The same contact with rolling resistance of coefficient `mu_r` [-] between spheres of
     /// radii `ra`, `rb` [m] and moments of inertia `ia`, `ib` [kg·m²] (see [`rolling_torque`]).
     pub fn with_rolling(self, mu_r: f64, ra: f64, rb: f64, ia: f64, ib: f64) -> Self {
+        // Contact parameters are made per candidate pair every step: skip the divisions when
+        // there is no rolling resistance (the default).
+        if mu_r == 0.0 {
+            return self;
+        }
         ContactParams {
             rolling: mu_r * ra * rb / (ra + rb),
             rolling_inertia: ia * ib / (ia + ib),
