@@ -231,8 +231,15 @@ pub fn write_plots(points: &[SweepPoint], dir: &Path) -> Result<Vec<PathBuf>, Ou
                         .take(6)
                         .enumerate()
                         .map(|(k, r)| {
+                            // One prism: a lattice without imperfection. Several: seeds of the
+                            // cubic imperfection or of the irregular packing.
+                            let label = if c.runs.len() == 1 {
+                                "DEM".to_string()
+                            } else {
+                                format!("DEM, seed {}", k + 1)
+                            };
                             Series::line(
-                                format!("DEM, imperfection seed {}", k + 1),
+                                label,
                                 r.curve.iter().map(|&(e, s)| (e * 100.0, s / 1e6)).collect(),
                             )
                         })
