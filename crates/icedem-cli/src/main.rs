@@ -3,14 +3,13 @@
 mod bench;
 mod calibrate;
 mod check;
+mod run;
 mod standard;
 mod validate;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
-use icedem::run::{run, Progress, RunOptions};
 use icedem::scenario::{self, templates};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -52,13 +51,20 @@ enum Command {
         #[arg(short, long)]
         output: PathBuf,
     },
-    /// Run a scenario and write the results folder, plots included.
+    /// Run a scenario and write the results folder, plots included; Ctrl-C stops it with a
+    /// checkpoint, and `--resume DIR` continues it.
     Run {
-        /// Scenario file (TOML).
-        file: PathBuf,
-        /// Results folder.
+        /// Scenario file (TOML); optional with --resume (then it must be the run's scenario).
+        file: Option<PathBuf>,
+        /// Results folder (refused if it holds another run's files, unless --overwrite).
         #[arg(short, long)]
-        output: PathBuf,
+        output: Option<PathBuf>,
+        /// Continue the stopped or killed run in this results folder from its checkpoint.
+        #[arg(long, value_name = "DIR")]
+        resume: Option<PathBuf>,
+        /// Remove another run's files from the results folder before running.
+        #[arg(long)]
+        overwrite: bool,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -107,6 +113,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<run::Stopped>() => ExitCode::from(run::STOPPED_EXIT),
         Err(e) => {
             match e.downcast_ref::<scenario::ScenarioError>() {
                 // Already formatted as `error: …` lines with locations, one per mistake.
@@ -165,68 +172,23 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Run {
             file,
             output,
+            resume,
+            overwrite,
             threads,
             duration,
             quiet,
-        } => {
-            let s = load(&file)?;
-            if let Some(d) = duration {
-                if !(d.is_finite() && d > 0.0) {
-                    bail!("--duration {d} must be > 0 [s]");
-                }
-            }
-            if let icedem::scenario::Shape::Mesh {
-                path,
-                scale,
-                rotation,
-                translation,
-            } = &s.structure.shape
-            {
-                check::print_mesh_warnings(path, *scale, *rotation, *translation);
-            }
-            let opts = RunOptions { threads, duration };
-            let bar = if quiet {
-                ProgressBar::hidden()
-            } else {
-                ProgressBar::new(1)
-            };
-            bar.set_style(
-                ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
-                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
-            let duration_s = duration.unwrap_or(s.run.duration);
-            let summary = run(&s, &output, &opts, |p: &Progress| {
-                bar.set_length(p.steps);
-                bar.set_position(p.step);
-                let steps_per_s = p.step as f64 / p.elapsed_s.max(1e-9);
-                bar.set_message(format!(
-                    "{:.3}/{:.3} s  {:.0} steps/s  {:.2e} particle-steps/s",
-                    p.time, duration_s, steps_per_s, p.particle_steps_per_s
-                ));
-            })?;
-            bar.finish_and_clear();
-            let plots = icedem::output::plot_results(&output)?;
-            if !quiet {
-                println!(
-                    "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {} threads: {:.3e} particle-steps/s",
-                    summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.threads, summary.particle_steps_per_s
-                );
-                println!(
-                    "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression)",
-                    summary.peak_fx_N / 1e3,
-                    summary.mean_fx_N / 1e3,
-                    summary.broken_bonds,
-                    summary.broken_tension,
-                    summary.broken_shear,
-                    summary.broken_compression
-                );
-                for p in plots {
-                    println!("wrote {}", p.display());
-                }
-                println!("results in {}", output.display());
-            }
-            Ok(())
-        }
+        } => run::command(
+            run::RunArgs {
+                file,
+                output,
+                resume,
+                overwrite,
+                threads,
+                duration,
+                quiet,
+            },
+            load,
+        ),
         Command::Plot { dir } => {
             let written = icedem::output::plot_results(&dir)?;
             for p in written {

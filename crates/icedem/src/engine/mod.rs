@@ -6,4 +6,7 @@ pub mod neighbors;
 pub mod panels;
 pub mod simulation;
 
-pub use simulation::{BondBreak, EngineError, Simulation, StageTimes, StepProbe};
+pub use simulation::{
+    BondBreak, EngineError, EngineState, ForceBreakdown, Simulation, SnapshotError, StageTimes,
+    StepProbe,
+};

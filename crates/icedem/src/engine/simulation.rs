@@ -30,6 +30,11 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+mod diagnose;
+mod snapshot;
+pub use diagnose::ForceBreakdown;
+pub use snapshot::{EngineState, SnapshotError};
+
 /// Particles (or pairs) per parallel work item. Fixed, so reductions over chunks are added in
 /// the same order whatever the thread count.
 const CHUNK: usize = 2048;
@@ -113,7 +118,7 @@ pub enum EngineError {
 }
 
 /// A bond failure, as recorded in `bond_breaks.csv` and the summary.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BondBreak {
     /// Time of the break [s].
     pub time: f64,
@@ -435,12 +440,14 @@ impl Simulation {
         let wall: usize = self
             .wall_history
             .iter()
-            .map(|h| h.capacity() * size_of::<(u32, DVec3)>())
+            .map(|h| h.len() * size_of::<(u32, DVec3)>())
             .sum();
         let b = self.bond_pair.capacity();
         let per_bond =
             size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
-        let c = self.pairs.capacity();
+        // Lengths, not capacities, where they depend on the history of growth: a resumed run
+        // reports the same figure as an uninterrupted one.
+        let c = self.pairs.len();
         let per_pair = size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>();
         n * per_particle
             + wall
@@ -459,6 +466,25 @@ impl Simulation {
                 probe(self, &p);
             }
         });
+    }
+
+    /// Advances up to `n` steps, calling `probe` after each one, and stops early when `probe`
+    /// returns `false`. Returns the steps taken [-].
+    pub fn run_while(
+        &mut self,
+        n: u64,
+        mut probe: impl FnMut(&Simulation, &StepProbe) -> bool + Send,
+    ) -> u64 {
+        let pool = self.pool.clone();
+        pool.install(|| {
+            for k in 0..n {
+                let p = self.step_inner();
+                if !probe(self, &p) {
+                    return k + 1;
+                }
+            }
+            n
+        })
     }
 
     /// Threads this simulation runs on [-].

@@ -31,7 +31,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::atomic::PartialFile;
+use super::atomic::{PartialFile, StreamMark};
 use super::lines::{parse_f64, LineReader};
 use super::number::push_f64;
 use super::vtk::ParticleFrame;
@@ -101,7 +101,22 @@ impl AnimationWriter {
         })
     }
 
-    /// Appends one frame: the `ZONE` line, then one row per particle, `custom` last.
+    /// Reopens a file this writer streamed, to append frames after `mark` (a checkpoint's
+    /// record of it): see [`PartialFile::reopen`].
+    pub fn reopen(path: &Path, mark: StreamMark) -> io::Result<Self> {
+        Ok(Self {
+            file: PartialFile::reopen(path, mark)?,
+            line: String::with_capacity(512),
+        })
+    }
+
+    /// Syncs the file to the disk and returns where it stands (for a checkpoint).
+    pub fn sync(&mut self) -> io::Result<StreamMark> {
+        self.file.sync()
+    }
+
+    /// Appends one frame: the `ZONE` line, then one row per particle, `custom` last; the
+    /// frame is flushed, so the file is complete up to its last frame.
     ///
     /// Columns of unequal length are refused with `InvalidInput` before anything is written.
     pub fn write_frame(&mut self, frame: &ParticleFrame) -> io::Result<()> {
@@ -128,7 +143,7 @@ impl AnimationWriter {
             s.push('\n');
             self.file.write_all(s.as_bytes())?;
         }
-        Ok(())
+        self.file.flush()
     }
 
     /// Flushes the file and renames it to its final name.

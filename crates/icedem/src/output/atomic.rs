@@ -69,16 +69,31 @@ where
     result
 }
 
+/// Where a streamed file stood when it was last synced: its length and the CRC-32 of those
+/// bytes. A checkpoint stores one per streamed file, and [`PartialFile::reopen`] checks it, so a
+/// resumed run appends only to the very bytes its checkpoint saw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct StreamMark {
+    /// Bytes written [-].
+    pub len: u64,
+    /// CRC-32 (IEEE) of those bytes.
+    pub crc: u32,
+}
+
 /// A buffered file that grows under `<name>.partial` and takes its final name only in
 /// [`finish`](PartialFile::finish).
 ///
 /// Dropped without `finish` (a crash, an interrupted run, an error), the `.partial` file stays
-/// on disk: visibly incomplete, yet readable for a post-mortem.
+/// on disk: visibly incomplete, yet readable for a post-mortem. Writers flush it at every
+/// output row ([`flush`](Write::flush)), so it is complete up to its last line.
 #[derive(Debug)]
 pub struct PartialFile {
     writer: BufWriter<File>,
     partial: PathBuf,
     final_path: PathBuf,
+    /// Bytes accepted so far [-] and their running CRC.
+    len: u64,
+    crc: crc32fast::Hasher,
 }
 
 impl PartialFile {
@@ -100,6 +115,58 @@ impl PartialFile {
             writer: BufWriter::with_capacity(1 << 16, file),
             partial,
             final_path: final_path.to_path_buf(),
+            len: 0,
+            crc: crc32fast::Hasher::new(),
+        })
+    }
+
+    /// Reopens `<final_path>.partial` to append after `mark`: the file must hold at least
+    /// `mark.len` bytes whose CRC is `mark.crc` (else `InvalidData`, naming the file); anything
+    /// past them (written after the checkpoint) is cut off.
+    pub fn reopen(final_path: &Path, mark: StreamMark) -> io::Result<Self> {
+        use std::io::{Read, Seek};
+        check_file_name(final_path)?;
+        let partial = partial_path(final_path);
+        let mut file = fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&partial)?;
+        let on_disk = file.metadata()?.len();
+        let invalid = |why: String| {
+            io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!("{}: {why}", partial.display()),
+            )
+        };
+        if on_disk < mark.len {
+            return Err(invalid(format!(
+                "holds {on_disk} bytes, the checkpoint saw {}: the file was cut after the checkpoint",
+                mark.len
+            )));
+        }
+        let mut crc = crc32fast::Hasher::new();
+        let mut left = mark.len;
+        let mut buf = vec![0u8; 1 << 16];
+        while left > 0 {
+            let k = (left as usize).min(buf.len());
+            file.read_exact(&mut buf[..k])?;
+            crc.update(&buf[..k]);
+            left -= k as u64;
+        }
+        if crc.clone().finalize() != mark.crc {
+            return Err(invalid(
+                "its content differs from what the checkpoint saw: it is not this run's file"
+                    .into(),
+            ));
+        }
+        file.set_len(mark.len)?;
+        file.seek(io::SeekFrom::Start(mark.len))?;
+        Ok(Self {
+            writer: BufWriter::with_capacity(1 << 16, file),
+            partial,
+            final_path: final_path.to_path_buf(),
+            len: mark.len,
+            crc,
         })
     }
 
@@ -113,6 +180,22 @@ impl PartialFile {
         &self.partial
     }
 
+    /// Flushes and syncs the data to the disk and returns where the file stands: what a
+    /// checkpoint records.
+    pub fn sync(&mut self) -> io::Result<StreamMark> {
+        self.writer.flush()?;
+        self.writer.get_ref().sync_data()?;
+        Ok(self.mark())
+    }
+
+    /// Length and CRC of everything written so far (buffered bytes included).
+    pub fn mark(&self) -> StreamMark {
+        StreamMark {
+            len: self.len,
+            crc: self.crc.clone().finalize(),
+        }
+    }
+
     /// Flushes, syncs and renames `<name>.partial` to `<name>`.
     pub fn finish(self) -> io::Result<()> {
         let file = self.writer.into_inner().map_err(|e| e.into_error())?;
@@ -124,11 +207,17 @@ impl PartialFile {
 
 impl Write for PartialFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.writer.write(buf)
+        let n = self.writer.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
     }
 
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
-        self.writer.write_all(buf)
+        self.writer.write_all(buf)?;
+        self.crc.update(buf);
+        self.len += buf.len() as u64;
+        Ok(())
     }
 
     fn flush(&mut self) -> io::Result<()> {
@@ -184,6 +273,42 @@ mod tests {
         f.finish().unwrap();
         assert_eq!(fs::read(&path).unwrap(), b"a,b\n1,2\n");
         assert!(!partial_path(&path).exists());
+    }
+
+    #[test]
+    fn reopen_appends_after_the_mark_and_cuts_what_came_later() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ice_force.csv");
+        let mut f = PartialFile::create(&path).unwrap();
+        f.write_all(b"time_s\n0.1\n").unwrap();
+        let mark = f.sync().unwrap();
+        assert_eq!(mark.len, 11);
+        f.write_all(b"0.2\n").unwrap();
+        drop(f);
+        let mut g = PartialFile::reopen(&path, mark).unwrap();
+        g.write_all(b"0.2b\n").unwrap();
+        // A file written in one go gives the same mark as one reopened part way.
+        let mut whole = PartialFile::create(&dir.path().join("whole.csv")).unwrap();
+        whole.write_all(b"time_s\n0.1\n0.2b\n").unwrap();
+        assert_eq!(g.mark(), whole.mark());
+        g.finish().unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"time_s\n0.1\n0.2b\n");
+    }
+
+    #[test]
+    fn reopen_refuses_a_short_or_foreign_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bonds.csv");
+        let mut f = PartialFile::create(&path).unwrap();
+        f.write_all(b"time_s\n0.1\n").unwrap();
+        let mark = f.sync().unwrap();
+        drop(f);
+        fs::write(partial_path(&path), b"time_s\n").unwrap();
+        let e = PartialFile::reopen(&path, mark).unwrap_err();
+        assert!(e.to_string().contains("cut after the checkpoint"), "{e}");
+        fs::write(partial_path(&path), b"time_s\n0.9\n").unwrap();
+        let e = PartialFile::reopen(&path, mark).unwrap_err();
+        assert!(e.to_string().contains("not this run's file"), "{e}");
     }
 
     #[test]

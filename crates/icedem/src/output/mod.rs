@@ -31,7 +31,7 @@ pub mod vtk;
 use std::path::PathBuf;
 
 pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
-pub use atomic::{write_atomic, PartialFile};
+pub use atomic::{write_atomic, PartialFile, StreamMark};
 pub use number::format_f64;
 pub use plots::plot_results;
 pub use preview::{render_preview, PreviewInput};

@@ -7,7 +7,7 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use super::atomic::PartialFile;
+use super::atomic::{PartialFile, StreamMark};
 use super::lines::{parse_f64, LineReader};
 use super::number::push_f64;
 use super::OutputError;
@@ -53,7 +53,24 @@ impl TimeSeriesWriter {
         })
     }
 
-    /// Appends one row; `values` must have one number per column (else `InvalidInput`).
+    /// Reopens a file this writer streamed, to append after `mark` (a checkpoint's record of
+    /// it): see [`PartialFile::reopen`].
+    pub fn reopen(path: &Path, columns: usize, mark: StreamMark) -> io::Result<Self> {
+        Ok(Self {
+            file: PartialFile::reopen(path, mark)?,
+            columns,
+            line: String::with_capacity(256),
+        })
+    }
+
+    /// Syncs the file to the disk and returns where it stands (for a checkpoint).
+    pub fn sync(&mut self) -> io::Result<StreamMark> {
+        self.file.sync()
+    }
+
+    /// Appends one row and flushes it, so the `.partial` file is complete up to its last
+    /// line whenever the run stops; `values` must have one number per column (else
+    /// `InvalidInput`).
     pub fn write_row(&mut self, values: &[f64]) -> io::Result<()> {
         debug_assert_eq!(
             values.len(),
@@ -79,7 +96,8 @@ impl TimeSeriesWriter {
             push_f64(&mut self.line, v);
         }
         self.line.push('\n');
-        self.file.write_all(self.line.as_bytes())
+        self.file.write_all(self.line.as_bytes())?;
+        self.file.flush()
     }
 
     /// Flushes the file and renames it to its final name.

@@ -66,7 +66,7 @@ pub enum BondFailure {
 }
 
 /// Accumulated elastic load carried by an intact bond, in the current bond frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BondState {
     /// Normal force F̄n [N], positive in compression.
     pub normal_force: f64,
@@ -79,7 +79,7 @@ pub struct BondState {
 }
 
 /// How a bond failed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum FailureMode {
     /// σmax ≥ σb, SPEC (10).
     Tension,

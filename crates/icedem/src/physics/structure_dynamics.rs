@@ -28,7 +28,7 @@ pub struct Oscillator {
 }
 
 /// Motion of the structure's reference point relative to its rest position.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StructureState {
     /// Displacement x(t) from the rest position [m].
     pub displacement: DVec3,

@@ -358,6 +358,8 @@ pub struct Run {
     pub output_interval: f64,
     /// Interval between animation frames [s].
     pub frame_interval: f64,
+    /// Wall-clock time between checkpoints [s] (0: only when stopped).
+    pub checkpoint_interval: f64,
     /// Verlet skin as a fraction of the largest diameter [-].
     pub skin: f64,
     /// Random seed [-].

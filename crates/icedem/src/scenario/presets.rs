@@ -83,6 +83,7 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             time_step_divisor: 50.0,
             output_interval: 0.01,
             frame_interval: 0.1,
+            checkpoint_interval: super::validate::DEFAULT_CHECKPOINT_INTERVAL,
             skin: 0.2,
             seed: 1,
         },

@@ -592,6 +592,11 @@ pub struct RawRun {
     /// be > 0. 0 frames are written when it exceeds the duration, except the first.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame_interval: Option<f64>,
+    /// Wall-clock time between checkpoints of a run [s]: the whole state is saved to
+    /// `checkpoint.bin` in the results folder, so `icedem run --resume DIR` continues a killed
+    /// run from there. Default 600; must be ≥ 0 (0: a checkpoint only when the run is stopped).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_interval: Option<f64>,
     /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
     /// Default 0.2; must lie in 0.01..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -145,6 +145,7 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             time_step_divisor: Some(r.time_step_divisor),
             output_interval: Some(r.output_interval),
             frame_interval: Some(r.frame_interval),
+            checkpoint_interval: Some(r.checkpoint_interval),
             skin: Some(r.skin),
             seed: Some(r.seed),
         },

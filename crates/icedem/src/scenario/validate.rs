@@ -14,6 +14,13 @@ use crate::physics::ice_properties as ice;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Largest |x|, |y|, |z| of any position in a model [m]. Positions are f64: at 10⁵ m their
+/// spacing is about 1.5·10⁻¹¹ m, so contact overlaps of 10⁻⁵ m stay resolved; much farther
+/// out a lattice's bond lengths collapse in rounding.
+pub const DOMAIN_LIMIT: f64 = 1e5;
+/// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
+/// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
+pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
 /// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
 pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
@@ -1760,6 +1767,12 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
     }
     let frame_interval = c.or_default("run.frame_interval", r.frame_interval, 0.1);
     c.positive("run.frame_interval", frame_interval);
+    let checkpoint_interval = c.or_default(
+        "run.checkpoint_interval",
+        r.checkpoint_interval,
+        DEFAULT_CHECKPOINT_INTERVAL,
+    );
+    c.non_negative("run.checkpoint_interval", checkpoint_interval);
     let skin = c.or_default("run.skin", r.skin, 0.2);
     c.range("run.skin", skin, 0.01, 1.0);
     let seed = r.seed.unwrap_or(1);
@@ -1775,6 +1788,7 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
         time_step_divisor: divisor,
         output_interval,
         frame_interval,
+        checkpoint_interval,
         skin,
         seed,
     })

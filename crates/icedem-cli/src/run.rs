@@ -1,0 +1,152 @@
+//! `icedem run`: a fresh run into a results folder, or `--resume DIR` of a stopped one, with a
+//! progress bar and clean stops on SIGINT/SIGTERM (finish the step, checkpoint, flush, write
+//! `summary.json` with `"status": "stopped"`).
+
+use crate::check;
+use anyhow::{bail, Result};
+use icedem::run::{resume, run, Progress, RunOptions, RunStatus, Summary};
+use icedem::scenario::Scenario;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+/// Exit status of a run stopped by a signal (128 + SIGINT, as shells report it).
+pub const STOPPED_EXIT: u8 = 130;
+
+/// The run ended on a stop request; the message has been printed.
+#[derive(Debug)]
+pub struct Stopped;
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the run was stopped")
+    }
+}
+
+impl std::error::Error for Stopped {}
+
+/// What `icedem run` was asked.
+pub struct RunArgs {
+    /// Scenario file (required for a fresh run, optional with `resume`).
+    pub file: Option<PathBuf>,
+    /// Results folder of a fresh run.
+    pub output: Option<PathBuf>,
+    /// Results folder of a run to continue.
+    pub resume: Option<PathBuf>,
+    /// Remove another run's files from the folder first.
+    pub overwrite: bool,
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Simulated time [s] overriding run.duration.
+    pub duration: Option<f64>,
+    /// No progress bar or report.
+    pub quiet: bool,
+}
+
+/// A flag that SIGINT and SIGTERM set; a second signal ends the process at once.
+fn stop_flag() -> Result<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // Order matters: the conditional exit sees the flag as the first signal left it.
+        signal_hook::flag::register_conditional_shutdown(sig, STOPPED_EXIT as i32, flag.clone())?;
+        signal_hook::flag::register(sig, flag.clone())?;
+    }
+    Ok(flag)
+}
+
+/// Runs `icedem run`.
+pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Result<()> {
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            bail!("--duration {d} must be > 0 [s]");
+        }
+    }
+    let scenario = args.file.as_deref().map(&load).transpose()?;
+    if let Some(s) = &scenario {
+        if let icedem::scenario::Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } = &s.structure.shape
+        {
+            check::print_mesh_warnings(path, *scale, *rotation, *translation);
+        }
+    }
+    let opts = RunOptions {
+        threads: args.threads,
+        duration: args.duration,
+        overwrite: args.overwrite,
+        stop: Some(stop_flag()?),
+    };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let show = |p: &Progress| {
+        bar.set_length(p.steps);
+        bar.set_position(p.step);
+        bar.set_message(format!(
+            "{:.3} s  {:.2e} particle-steps/s",
+            p.time, p.particle_steps_per_s
+        ));
+    };
+    let (dir, summary) = match (&args.resume, &args.output, &scenario) {
+        (Some(dir), None, given) => {
+            if args.overwrite {
+                bail!("--overwrite starts a new run; it cannot be combined with --resume");
+            }
+            (dir.clone(), resume(dir, given.as_ref(), &opts, show))
+        }
+        (None, Some(dir), Some(s)) => (dir.clone(), run(s, dir, &opts, show)),
+        (None, Some(_), None) => bail!("a new run needs a scenario file: icedem run FILE -o DIR"),
+        (None, None, _) => {
+            bail!("give the results folder: icedem run FILE -o DIR (or --resume DIR)")
+        }
+        (Some(_), Some(_), _) => {
+            bail!("--resume DIR continues the run in DIR; it takes no -o/--output")
+        }
+    };
+    bar.finish_and_clear();
+    let summary = summary?;
+    report(&dir, &summary, args.quiet)
+}
+
+fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
+    if summary.status == RunStatus::Stopped {
+        eprintln!(
+            "stopped at t = {:.4} s (step {}): checkpoint written; the streamed files stay .partial; continue with: icedem run --resume {}",
+            summary.duration_s,
+            summary.steps,
+            dir.display()
+        );
+        return Err(Stopped.into());
+    }
+    let plots = icedem::output::plot_results(dir)?;
+    if !quiet {
+        println!(
+            "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {} threads: {:.3e} particle-steps/s",
+            summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.threads, summary.particle_steps_per_s
+        );
+        println!(
+            "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression)",
+            summary.peak_fx_N / 1e3,
+            summary.mean_fx_N / 1e3,
+            summary.broken_bonds,
+            summary.broken_tension,
+            summary.broken_shear,
+            summary.broken_compression
+        );
+        for p in plots {
+            println!("wrote {}", p.display());
+        }
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! Read-only figures for diagnosing a blow-up: the kinetic energy, the fastest particle, and
+//! the forces on one particle split by their origin.
+
+use super::{sum_slots, Simulation};
+use crate::physics::contact::contact_force;
+use crate::physics::water::Floater;
+use glam::DVec3;
+
+/// The forces on one particle in the last step, by origin [N].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceBreakdown {
+    /// Particle–particle contacts [N].
+    pub contact: DVec3,
+    /// Bonds [N].
+    pub bond: DVec3,
+    /// Gravity, buoyancy, drag and waves [N].
+    pub water: DVec3,
+    /// Structure contacts (normal and tangential, tangential history not counted) [N].
+    pub structure: DVec3,
+    /// Far-edge boundary spring [N].
+    pub boundary: DVec3,
+}
+
+impl ForceBreakdown {
+    /// The origins with their names, in a fixed order.
+    pub fn named(&self) -> [(&'static str, DVec3); 5] {
+        [
+            ("contact", self.contact),
+            ("bond", self.bond),
+            ("water", self.water),
+            ("structure", self.structure),
+            ("boundary", self.boundary),
+        ]
+    }
+}
+
+impl Simulation {
+    /// Translational kinetic energy Σ ½·m·v² [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        self.mass
+            .iter()
+            .zip(&self.velocity)
+            .map(|(m, v)| 0.5 * m * v.length_squared())
+            .sum()
+    }
+
+    /// Total particle mass [kg].
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// The first particle (lowest id) whose position, velocity or angular velocity is not
+    /// finite.
+    pub fn first_non_finite(&self) -> Option<usize> {
+        (0..self.position.len()).find(|&i| {
+            !(self.position[i].is_finite()
+                && self.velocity[i].is_finite()
+                && self.omega[i].is_finite())
+        })
+    }
+
+    /// The fastest particle and its speed [m/s] (the first of equals).
+    pub fn fastest(&self) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for (i, v) in self.velocity.iter().enumerate() {
+            let s = v.length();
+            if best.is_none_or(|(_, b)| s > b) {
+                best = Some((i, s));
+            }
+        }
+        best
+    }
+
+    /// The forces on particle `i` from the loads of the last step, by origin.
+    pub fn force_breakdown(&self, i: usize) -> ForceBreakdown {
+        let mut out = ForceBreakdown::default();
+        let mut t = DVec3::ZERO;
+        sum_slots(&self.pair_inc, &self.pair_load, i, &mut out.contact, &mut t);
+        sum_slots(&self.bond_inc, &self.bond_load, i, &mut out.bond, &mut t);
+        let floater = Floater {
+            position: self.position[i],
+            radius: self.radius[i],
+            volume: self.volume[i],
+            height: self.height[i],
+            mass: self.mass[i],
+        };
+        out.water = self
+            .water
+            .load(&floater, self.velocity[i], self.omega[i], self.time)
+            .force;
+        let u_s = self.structure_displacement;
+        let mut found = Vec::new();
+        if self.position[i].is_finite() {
+            super::sphere_mesh_contacts(
+                &self.mesh,
+                &self.grid,
+                self.position[i] - u_s,
+                self.radius[i],
+                &mut found,
+            );
+        }
+        let params = self.contact.wall(self.radius[i], self.mass[i]);
+        for mc in &found {
+            let arm = mc.point + u_s - self.position[i];
+            let v_rel = self.velocity[i] + self.omega[i].cross(arm) - self.structure_velocity;
+            let mut spring = DVec3::ZERO;
+            out.structure +=
+                contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, self.dt);
+        }
+        let a = self.anchor_of[i];
+        if a != u32::MAX {
+            let an = &self.anchors[a as usize];
+            let mut d = self.position[i] - an.position(self.time);
+            let mut dv = self.velocity[i] - an.velocity_at(self.time);
+            d.z = 0.0;
+            dv.z = 0.0;
+            out.boundary = -an.stiffness * d - an.damping * dv;
+        }
+        out
+    }
+}

@@ -1,0 +1,190 @@
+//! The whole mutable state of a [`Simulation`], for checkpoints (DESIGN.md "Checkpoints").
+//!
+//! A simulation is rebuilt from its scenario (the build is deterministic), then
+//! [`Simulation::restore_state`] puts back everything that stepping changes: positions,
+//! full- and half-step velocities, bond states and flags, contact pairs with their tangential
+//! springs and wall histories, the Verlet reference, the structure state, the step count and
+//! the time. Loads in the pair and bond slots are not saved: every step recomputes them
+//! before they are summed. Restored, the next step gives the same bits as it would have
+//! without the interruption.
+
+use super::{BondBreak, Incidence, Simulation};
+use crate::physics::bond::BondState;
+use crate::physics::contact::PairLoad;
+use crate::physics::structure_dynamics::StructureState;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The mutable state of a simulation; field names are those of [`Simulation`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EngineState {
+    /// Particle centres [m].
+    pub position: Vec<DVec3>,
+    /// Velocities v(t) [m/s].
+    pub velocity: Vec<DVec3>,
+    /// Half-step velocities v(t − Δt/2) [m/s].
+    pub velocity_half: Vec<DVec3>,
+    /// Angular velocities ω(t) [rad/s].
+    pub omega: Vec<DVec3>,
+    /// Half-step angular velocities ω(t − Δt/2) [rad/s].
+    pub omega_half: Vec<DVec3>,
+    /// Broken bonds per particle [-].
+    pub broken_bonds: Vec<u32>,
+    /// Per-particle flags (fixed, loaded).
+    pub flags: Vec<u8>,
+    /// External forces by particle [N].
+    pub external: Vec<(u32, DVec3)>,
+    /// Cundall local damping α [-].
+    pub local_damping: f64,
+    /// Wall contact histories: (mesh feature, tangential spring [m]) per particle.
+    pub wall_history: Vec<Vec<(u32, DVec3)>>,
+    /// Bond loads in the bond frame.
+    pub bond_state: Vec<BondState>,
+    /// Bond still intact, per bond.
+    pub bond_intact: Vec<bool>,
+    /// Contact candidate pairs, sorted.
+    pub pairs: Vec<[u32; 2]>,
+    /// Tangential spring per candidate pair [m].
+    pub pair_spring: Vec<DVec3>,
+    /// Positions at the last pair-list build [m].
+    pub reference: Vec<DVec3>,
+    /// The pair list is to be rebuilt before the next step.
+    pub rebuild: bool,
+    /// Structure displacement [m].
+    pub structure_displacement: DVec3,
+    /// Structure velocity [m/s].
+    pub structure_velocity: DVec3,
+    /// Structure state of the springs model.
+    pub structure_state: StructureState,
+    /// Time step Δt [s] (checked, not restored: it comes from the scenario).
+    pub dt: f64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken [-].
+    pub step: u64,
+    /// Breaks by mode [-].
+    pub broken_by_mode: [u64; 3],
+    /// Breaks not yet taken.
+    pub breaks: Vec<BondBreak>,
+}
+
+/// Why a state does not fit a simulation.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("the checkpoint does not fit this model: {0}")]
+pub struct SnapshotError(String);
+
+impl Simulation {
+    /// A copy of everything stepping changes.
+    pub fn save_state(&self) -> EngineState {
+        EngineState {
+            position: self.position.clone(),
+            velocity: self.velocity.clone(),
+            velocity_half: self.velocity_half.clone(),
+            omega: self.omega.clone(),
+            omega_half: self.omega_half.clone(),
+            broken_bonds: self.broken_bonds.clone(),
+            flags: self.flags.clone(),
+            external: self.external.clone(),
+            local_damping: self.local_damping,
+            wall_history: self.wall_history.clone(),
+            bond_state: self.bond_state.clone(),
+            bond_intact: self.bond_intact.clone(),
+            pairs: self.pairs.clone(),
+            pair_spring: self.pair_spring.clone(),
+            reference: self.reference.clone(),
+            rebuild: self.rebuild,
+            structure_displacement: self.structure_displacement,
+            structure_velocity: self.structure_velocity,
+            structure_state: self.structure_state,
+            dt: self.dt,
+            time: self.time,
+            step: self.step,
+            broken_by_mode: self.broken_by_mode,
+            breaks: self.breaks.clone(),
+        }
+    }
+
+    /// Puts a saved state back into a simulation of the same model; refuses a state of
+    /// another size, time step or with indices past the model.
+    pub fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError> {
+        let n = self.position.len();
+        let nb = self.bond_pair.len();
+        let per_particle = [
+            ("positions", s.position.len()),
+            ("velocities", s.velocity.len()),
+            ("half-step velocities", s.velocity_half.len()),
+            ("angular velocities", s.omega.len()),
+            ("half-step angular velocities", s.omega_half.len()),
+            ("broken-bond counts", s.broken_bonds.len()),
+            ("flags", s.flags.len()),
+            ("wall histories", s.wall_history.len()),
+            ("reference positions", s.reference.len()),
+        ];
+        for (what, len) in per_particle {
+            if len != n {
+                return Err(SnapshotError(format!(
+                    "{len} {what} for a model of {n} particles"
+                )));
+            }
+        }
+        if s.bond_state.len() != nb || s.bond_intact.len() != nb {
+            return Err(SnapshotError(format!(
+                "{} bond states for a model of {nb} bonds",
+                s.bond_state.len()
+            )));
+        }
+        if s.pairs.len() != s.pair_spring.len() {
+            return Err(SnapshotError(
+                "pair list and springs differ in length".into(),
+            ));
+        }
+        if s.dt.to_bits() != self.dt.to_bits() {
+            return Err(SnapshotError(format!(
+                "time step {} s, the model's is {} s",
+                s.dt, self.dt
+            )));
+        }
+        let in_range = |i: u32| (i as usize) < n;
+        if !s
+            .pairs
+            .iter()
+            .all(|p| in_range(p[0]) && in_range(p[1]) && p[0] < p[1])
+            || !s.external.iter().all(|e| in_range(e.0))
+            || !s
+                .breaks
+                .iter()
+                .all(|b| b.particles.iter().all(|&i| in_range(i)))
+        {
+            return Err(SnapshotError("a particle index past the model".into()));
+        }
+        let intact = s.bond_intact.iter().filter(|&&b| b).count();
+        self.intact_bonds = intact;
+        self.pair_inc = Incidence::new(n, &s.pairs);
+        self.pair_load = vec![PairLoad::default(); s.pairs.len()];
+        self.bond_load = vec![PairLoad::default(); nb];
+        self.position = s.position;
+        self.velocity = s.velocity;
+        self.velocity_half = s.velocity_half;
+        self.omega = s.omega;
+        self.omega_half = s.omega_half;
+        self.broken_bonds = s.broken_bonds;
+        self.flags = s.flags;
+        self.external = s.external;
+        self.local_damping = s.local_damping;
+        self.wall_history = s.wall_history;
+        self.bond_state = s.bond_state;
+        self.bond_intact = s.bond_intact;
+        self.pairs = s.pairs;
+        self.pair_spring = s.pair_spring;
+        self.reference = s.reference;
+        self.rebuild = s.rebuild;
+        self.structure_displacement = s.structure_displacement;
+        self.structure_velocity = s.structure_velocity;
+        self.structure_state = s.structure_state;
+        self.time = s.time;
+        self.step = s.step;
+        self.broken_by_mode = s.broken_by_mode;
+        self.breaks = s.breaks;
+        Ok(())
+    }
+}

@@ -1,0 +1,202 @@
+//! `checkpoint.bin`: the whole state of a run, so `icedem run --resume DIR` continues it with
+//! the same bits as an uninterrupted run (SPEC §8, DESIGN.md "Checkpoints").
+//!
+//! Layout (little-endian):
+//!
+//! | bytes | content |
+//! |-------|---------|
+//! | 8 | magic `ICEDEMCK` |
+//! | 4 | format version ([`FORMAT`]) |
+//! | 4 + n | program version (length, UTF-8) |
+//! | 8 | payload length |
+//! | 4 | CRC-32 (IEEE) of the payload |
+//! | … | payload: [`Checkpoint`] in postcard encoding |
+//!
+//! The program version sits outside the payload, so a checkpoint of another version is
+//! refused by name even when its payload layout differs. The file is written atomically
+//! (`.tmp`, sync, rename): a kill during the write leaves the previous checkpoint intact.
+//! postcard is a maintained serde format with a stable, documented wire format; the CRC is
+//! crc32fast's.
+
+use super::driver::Snapshot;
+use super::RunError;
+use crate::output::write_atomic;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::path::Path;
+
+/// First bytes of every checkpoint.
+pub const MAGIC: &[u8; 8] = b"ICEDEMCK";
+/// Version of the layout and payload; raised when either changes.
+pub const FORMAT: u32 = 1;
+/// The file name in the results folder.
+pub const FILE_NAME: &str = "checkpoint.bin";
+
+/// The payload of a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The resolved scenario (`scenario.resolved.toml`) the run was built from.
+    pub scenario: String,
+    /// The run's state.
+    pub snapshot: Snapshot,
+}
+
+/// Why a checkpoint could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The file is not a checkpoint.
+    #[error("{path}: not an IceDEM checkpoint (the file does not start with {magic:?})", magic = String::from_utf8_lossy(MAGIC))]
+    NotACheckpoint {
+        /// The file.
+        path: String,
+    },
+    /// Another layout version.
+    #[error("{path}: checkpoint format {found}, this program reads format {FORMAT}")]
+    Format {
+        /// The file.
+        path: String,
+        /// Its format version.
+        found: u32,
+    },
+    /// Written by another program version.
+    #[error("{path}: written by IceDEM {found}, this is IceDEM {this}; a run resumes only with the version that started it")]
+    Version {
+        /// The file.
+        path: String,
+        /// Its program version.
+        found: String,
+        /// This program's version.
+        this: String,
+    },
+    /// Shorter than its header says.
+    #[error("{path}: truncated ({got} bytes of payload, the header says {expected})")]
+    Truncated {
+        /// The file.
+        path: String,
+        /// Bytes present.
+        got: u64,
+        /// Bytes announced.
+        expected: u64,
+    },
+    /// The checksum does not match: the file was damaged.
+    #[error("{path}: checksum mismatch (stored {stored:08x}, computed {computed:08x}): the file is damaged")]
+    Checksum {
+        /// The file.
+        path: String,
+        /// Stored CRC.
+        stored: u32,
+        /// CRC of the payload read.
+        computed: u32,
+    },
+    /// The payload does not decode.
+    #[error("{path}: the state does not decode ({message})")]
+    Decode {
+        /// The file.
+        path: String,
+        /// postcard's message.
+        message: String,
+    },
+}
+
+/// Encodes one part of a checkpoint (a sink's state).
+pub(crate) fn encode_part<T: Serialize>(value: &T) -> Result<Vec<u8>, RunError> {
+    postcard::to_stdvec(value).map_err(|e| RunError::Checkpoint(format!("encoding: {e}")))
+}
+
+/// Decodes the part of a checkpoint that belongs to the sink `name`.
+pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Result<T, RunError> {
+    postcard::from_bytes(bytes)
+        .map_err(|e| RunError::Checkpoint(format!("the state of {name} does not decode: {e}")))
+}
+
+/// [`Checkpoint`] by reference: the same encoding, without copying the state.
+#[derive(Serialize)]
+struct CheckpointRef<'a> {
+    scenario: &'a str,
+    snapshot: &'a Snapshot,
+}
+
+/// The bytes of a checkpoint of `snapshot`, a run of the resolved `scenario`.
+pub fn encode(scenario: &str, snapshot: &Snapshot) -> Result<Vec<u8>, RunError> {
+    let payload = encode_part(&CheckpointRef { scenario, snapshot })?;
+    let version = env!("CARGO_PKG_VERSION").as_bytes();
+    let mut out = Vec::with_capacity(payload.len() + 64);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT.to_le_bytes());
+    out.extend_from_slice(&(version.len() as u32).to_le_bytes());
+    out.extend_from_slice(version);
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+/// Writes a checkpoint to `path` atomically.
+pub fn write(path: &Path, scenario: &str, snapshot: &Snapshot) -> Result<(), RunError> {
+    let bytes = encode(scenario, snapshot)?;
+    write_atomic(path, &bytes).map_err(super::sinks::io_err(path))
+}
+
+/// Reads and checks a checkpoint's bytes (`path` only names it in errors).
+pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
+    let name = path.display().to_string();
+    let mut at = 0usize;
+    let mut take = |n: usize| -> Option<&[u8]> {
+        let s = bytes.get(at..at.checked_add(n)?)?;
+        at += n;
+        Some(s)
+    };
+    let not_ckpt = || CheckpointError::NotACheckpoint { path: name.clone() };
+    if take(8) != Some(MAGIC.as_slice()) {
+        return Err(not_ckpt());
+    }
+    let u32_at = |s: Option<&[u8]>| s.and_then(|s| s.try_into().ok()).map(u32::from_le_bytes);
+    let format = u32_at(take(4)).ok_or_else(not_ckpt)?;
+    if format != FORMAT {
+        return Err(CheckpointError::Format {
+            path: name,
+            found: format,
+        });
+    }
+    let vlen = u32_at(take(4)).ok_or_else(not_ckpt)? as usize;
+    let version = take(vlen).ok_or_else(not_ckpt)?;
+    let version = String::from_utf8_lossy(version).into_owned();
+    if version != env!("CARGO_PKG_VERSION") {
+        return Err(CheckpointError::Version {
+            path: name,
+            found: version,
+            this: env!("CARGO_PKG_VERSION").into(),
+        });
+    }
+    let len = take(8)
+        .and_then(|s| s.try_into().ok())
+        .map(u64::from_le_bytes)
+        .ok_or_else(not_ckpt)?;
+    let stored = u32_at(take(4)).ok_or_else(not_ckpt)?;
+    let payload = &bytes[at..];
+    if (payload.len() as u64) < len {
+        return Err(CheckpointError::Truncated {
+            path: name,
+            got: payload.len() as u64,
+            expected: len,
+        });
+    }
+    let payload = &payload[..len as usize];
+    let computed = crc32fast::hash(payload);
+    if computed != stored {
+        return Err(CheckpointError::Checksum {
+            path: name,
+            stored,
+            computed,
+        });
+    }
+    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        path: name,
+        message: e.to_string(),
+    })
+}
+
+/// Reads the checkpoint at `path`.
+pub fn read(path: &Path) -> Result<Checkpoint, RunError> {
+    let bytes = std::fs::read(path).map_err(super::sinks::io_err(path))?;
+    Ok(decode(path, &bytes)?)
+}

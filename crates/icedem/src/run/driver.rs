@@ -1,0 +1,351 @@
+//! The run driver (DESIGN.md "One run driver, many sinks"): one loop advances the simulation
+//! to the next output row or frame, hands what the steps measured to every [`Sink`], checks
+//! the state for a blow-up, writes checkpoints and stops when asked.
+//!
+//! `icedem run` and the DEM cases of `icedem validate` drive their simulations through it;
+//! an output is a sink, and a new output is a new sink, not a change to the loop.
+
+use super::guard::Guard;
+use super::summary::Summary;
+use super::RunError;
+use crate::build::Model;
+use crate::engine::{BondBreak, EngineState, Simulation, StepProbe};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// When the driver writes rows and frames, in steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Schedule {
+    /// Steps in the whole run [-].
+    pub steps: u64,
+    /// Steps per output row [-].
+    pub steps_per_row: u64,
+    /// Steps per animation frame [-].
+    pub steps_per_frame: u64,
+}
+
+impl Schedule {
+    /// The schedule of a model with rows every `output_interval` [s] and frames every
+    /// `frame_interval` [s] (each at least one step).
+    pub fn new(model: &Model, output_interval: f64, frame_interval: f64) -> Self {
+        let per = |interval: f64| ((interval / model.dt).round() as u64).max(1);
+        Schedule {
+            steps: model.steps,
+            steps_per_row: per(output_interval),
+            steps_per_frame: per(frame_interval),
+        }
+    }
+}
+
+/// One output row: the means over the steps since the previous row.
+#[derive(Debug)]
+pub struct Row<'a> {
+    /// Simulated time at the end of the interval [s].
+    pub time: f64,
+    /// Mean ice force on the structure [N].
+    pub force: DVec3,
+    /// Mean moment of the ice force about the structure reference point [N·m].
+    pub moment: DVec3,
+    /// Mean force on each panel [N] (empty without panels).
+    pub panel_forces: &'a [DVec3],
+    /// Bond failures since the previous row, in the order they happened.
+    pub breaks: &'a [BondBreak],
+}
+
+/// An output of a run. Sinks know nothing of each other; the driver calls them in order.
+pub trait Sink: Send {
+    /// A stable name: it keys the sink's state in a checkpoint.
+    fn name(&self) -> &'static str;
+    /// After every step (for statistics over all steps); most sinks ignore it.
+    fn step(&mut self, _sim: &Simulation, _probe: &StepProbe) {}
+    /// At every output row. A streamed file is flushed here, so it is complete up to its
+    /// last line whenever the run stops.
+    fn row(&mut self, sim: &Simulation, row: &Row) -> Result<(), RunError>;
+    /// At every animation frame, and once at the start of a fresh run.
+    fn frame(&mut self, _sim: &Simulation) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// Syncs the sink's files and returns its state for a checkpoint.
+    fn save(&mut self) -> Result<Vec<u8>, RunError>;
+    /// Puts the sink's figures into the summary (finished, stopped or failed run).
+    fn report(&self, _sim: &Simulation, _summary: &mut Summary) {}
+    /// Finishes the run's files (they take their final names).
+    fn finish(self: Box<Self>, sim: &Simulation) -> Result<(), RunError>;
+}
+
+/// Sums of the current output interval.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RowSums {
+    force: DVec3,
+    moment: DVec3,
+    steps: u64,
+    panels: Vec<DVec3>,
+}
+
+/// The driver's own state in a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DriverState {
+    /// Sums of the interval in progress.
+    pub sums: RowSums,
+    /// The blow-up guard's reference figures.
+    pub guard: Guard,
+    /// Wall time of the stepping over every session of the run [s].
+    pub wall_s: f64,
+}
+
+/// Everything a checkpoint holds besides the scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    /// The engine's state.
+    pub engine: EngineState,
+    /// The driver's state.
+    pub driver: DriverState,
+    /// Each sink's state, by name, in sink order.
+    pub sinks: Vec<(String, Vec<u8>)>,
+}
+
+/// How a call of [`Driver::advance`] ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    /// Every step of the schedule is done.
+    Finished,
+    /// A stop was requested; the state after the last step taken is intact.
+    Stopped,
+    /// The state became unstable; the diagnosis says where and what to change.
+    Failed(String),
+}
+
+/// Progress of a run, reported a few times a second.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Steps done [-].
+    pub step: u64,
+    /// Steps in all [-].
+    pub steps: u64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Wall time of this session so far [s].
+    pub elapsed_s: f64,
+    /// Particle-steps per second in this session [1/s].
+    pub particle_steps_per_s: f64,
+}
+
+/// Writes a checkpoint of a snapshot.
+pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&Snapshot) -> Result<(), RunError>;
+
+/// What the driver does besides stepping: stop requests and periodic checkpoints.
+pub struct Control<'a> {
+    /// Set (by a signal handler) to stop after the current step.
+    pub stop: Option<&'a AtomicBool>,
+    /// Wall time between checkpoints (`None`: none periodically).
+    pub checkpoint_every: Option<Duration>,
+    /// Writes a checkpoint.
+    pub checkpoint: Option<CheckpointWriter<'a>>,
+}
+
+impl Control<'_> {
+    /// No stops, no checkpoints.
+    pub fn none() -> Self {
+        Control {
+            stop: None,
+            checkpoint_every: None,
+            checkpoint: None,
+        }
+    }
+}
+
+/// A simulation with its outputs.
+pub struct Driver {
+    /// The simulation.
+    pub sim: Simulation,
+    sinks: Vec<Box<dyn Sink>>,
+    schedule: Schedule,
+    state: DriverState,
+}
+
+impl Driver {
+    /// A driver of a simulation at step 0 (nothing written yet).
+    pub fn new(sim: Simulation, schedule: Schedule, sinks: Vec<Box<dyn Sink>>) -> Self {
+        let state = DriverState {
+            sums: RowSums {
+                panels: vec![DVec3::ZERO; sim.panel_forces.len()],
+                ..RowSums::default()
+            },
+            guard: Guard::new(&sim),
+            wall_s: 0.0,
+        };
+        Driver {
+            sim,
+            sinks,
+            schedule,
+            state,
+        }
+    }
+
+    /// A driver continuing from a checkpoint's driver state.
+    pub fn resumed(
+        sim: Simulation,
+        schedule: Schedule,
+        sinks: Vec<Box<dyn Sink>>,
+        state: DriverState,
+    ) -> Self {
+        Driver {
+            sim,
+            sinks,
+            schedule,
+            state,
+        }
+    }
+
+    /// The schedule.
+    pub fn schedule(&self) -> Schedule {
+        self.schedule
+    }
+
+    /// Wall time of the stepping over every session [s].
+    pub fn wall_s(&self) -> f64 {
+        self.state.wall_s
+    }
+
+    /// Writes the first frame of a fresh run.
+    pub fn start(&mut self) -> Result<(), RunError> {
+        for s in &mut self.sinks {
+            s.frame(&self.sim)?;
+        }
+        Ok(())
+    }
+
+    /// The state of the run now, for a checkpoint (syncs every sink's files).
+    pub fn snapshot(&mut self) -> Result<Snapshot, RunError> {
+        let mut sinks = Vec::with_capacity(self.sinks.len());
+        for s in &mut self.sinks {
+            sinks.push((s.name().to_string(), s.save()?));
+        }
+        Ok(Snapshot {
+            engine: self.sim.save_state(),
+            driver: self.state.clone(),
+            sinks,
+        })
+    }
+
+    /// Every sink's figures in `summary`.
+    pub fn report(&self, summary: &mut Summary) {
+        for s in &self.sinks {
+            s.report(&self.sim, summary);
+        }
+    }
+
+    /// Finishes every sink's files.
+    pub fn finish(self) -> Result<Simulation, RunError> {
+        for s in self.sinks {
+            s.finish(&self.sim)?;
+        }
+        Ok(self.sim)
+    }
+
+    /// Steps until the schedule is done, a stop is requested or the state blows up.
+    pub fn advance(
+        &mut self,
+        control: &mut Control,
+        mut progress: impl FnMut(&Progress),
+    ) -> Result<Ending, RunError> {
+        let Schedule {
+            steps,
+            steps_per_row,
+            steps_per_frame,
+        } = self.schedule;
+        let started = Instant::now();
+        let wall_before = self.state.wall_s;
+        let first_step = self.sim.step;
+        let n = self.sim.particle_count() as f64;
+        let mut last_report = Instant::now();
+        let mut last_checkpoint = Instant::now();
+        let stop = control.stop;
+        let stop_requested = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        while self.sim.step < steps {
+            let step = self.sim.step;
+            let block = (steps - step)
+                .min(steps_per_row - step % steps_per_row)
+                .min(steps_per_frame - step % steps_per_frame);
+            let (sums, sinks) = (&mut self.state.sums, &mut self.sinks);
+            self.sim.run_while(block, |sim, p| {
+                sums.force += p.force;
+                sums.moment += p.moment;
+                sums.steps += 1;
+                for (a, f) in sums.panels.iter_mut().zip(&sim.panel_forces) {
+                    *a += *f;
+                }
+                for s in sinks.iter_mut() {
+                    s.step(sim, p);
+                }
+                !stop_requested()
+            });
+            self.state.wall_s = wall_before + started.elapsed().as_secs_f64();
+            let step = self.sim.step;
+            if step % steps_per_row == 0 || step == steps {
+                self.emit_row()?;
+                if let Some(diagnosis) = self.state.guard.check(&self.sim) {
+                    return Ok(Ending::Failed(diagnosis));
+                }
+            }
+            if step % steps_per_frame == 0 {
+                for s in &mut self.sinks {
+                    s.frame(&self.sim)?;
+                }
+            }
+            if last_report.elapsed().as_secs_f64() > 0.2 || step == steps {
+                last_report = Instant::now();
+                let elapsed = started.elapsed().as_secs_f64();
+                progress(&Progress {
+                    step,
+                    steps,
+                    time: self.sim.time,
+                    elapsed_s: elapsed,
+                    particle_steps_per_s: (step - first_step) as f64 * n / elapsed.max(1e-9),
+                });
+            }
+            if stop_requested() {
+                if let Some(write) = control.checkpoint.as_mut() {
+                    let snapshot = self.snapshot()?;
+                    write(&snapshot)?;
+                }
+                return Ok(Ending::Stopped);
+            }
+            if let (Some(every), Some(write)) =
+                (control.checkpoint_every, control.checkpoint.as_mut())
+            {
+                if step < steps && last_checkpoint.elapsed() >= every {
+                    let snapshot = self.snapshot()?;
+                    write(&snapshot)?;
+                    last_checkpoint = Instant::now();
+                }
+            }
+        }
+        Ok(Ending::Finished)
+    }
+
+    /// Hands the row of the interval just ended to every sink and starts the next interval.
+    fn emit_row(&mut self) -> Result<(), RunError> {
+        let sums = &mut self.state.sums;
+        let k = sums.steps.max(1) as f64;
+        let panel_means: Vec<DVec3> = sums.panels.iter().map(|a| *a / k).collect();
+        let breaks = self.sim.take_breaks();
+        let row = Row {
+            time: self.sim.time,
+            force: sums.force / k,
+            moment: sums.moment / k,
+            panel_forces: &panel_means,
+            breaks: &breaks,
+        };
+        for s in &mut self.sinks {
+            s.row(&self.sim, &row)?;
+        }
+        sums.force = DVec3::ZERO;
+        sums.moment = DVec3::ZERO;
+        sums.steps = 0;
+        sums.panels.iter_mut().for_each(|a| *a = DVec3::ZERO);
+        Ok(())
+    }
+}

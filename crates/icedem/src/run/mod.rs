@@ -1,0 +1,338 @@
+//! A whole run: build the model, step it through the [driver](driver) with its output
+//! [sinks](sinks), and write the results folder; stop cleanly, checkpoint, resume.
+//!
+//! Files (README "Results"): `scenario.resolved.toml`, `ice_force.csv`, `bonds.csv`,
+//! `bond_breaks.csv`, `ANIMATION_3D.DAT`, `particles.pvd` + `frames/particles_NNNNNN.vtp`,
+//! `structure.vtp`, `checkpoint.bin` while the run is unfinished, and last `summary.json`.
+//! Streamed files grow as `<name>.partial`, flushed at every output row, and get their final
+//! name when the run completes; whole files are written atomically; so an interrupted run
+//! never leaves a half-written file under a final name. `summary.json` says whether the run
+//! `finished`, `stopped` (resumable) or `failed` (with the diagnosis).
+
+pub mod checkpoint;
+pub mod driver;
+pub mod folder;
+pub mod guard;
+pub mod sinks;
+pub mod summary;
+
+pub use driver::{Control, Driver, Ending, Progress, Row, Schedule, Sink, Snapshot};
+pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
+pub use summary::{RunStatus, Summary};
+
+use crate::build::{build, BuildError, Model, StructureMotion};
+use crate::engine::{EngineError, Simulation, SnapshotError};
+use crate::output::{write_atomic, write_mesh_vtp};
+use crate::scenario::{resolved_toml, Scenario};
+use checkpoint::CheckpointError;
+use sinks::io_err;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The model could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// The engine could not start.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// A result file could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("{0}")]
+    Plot(String),
+    /// The simulation blew up; the diagnosis names the particle, the force and what to change.
+    #[error("{0}")]
+    Unstable(String),
+    /// The results folder holds another run.
+    #[error("{} holds the results of another run ({found}); choose another folder, or add --overwrite to remove them first{}", dir.display(), if *resumable { ", or continue that run with `icedem run --resume <folder>`" } else { "" })]
+    FolderInUse {
+        /// The folder.
+        dir: PathBuf,
+        /// The run files found, comma-separated.
+        found: String,
+        /// The folder holds a checkpoint of an unfinished run.
+        resumable: bool,
+    },
+    /// A checkpoint could not be encoded or a part of it decoded.
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+    /// The checkpoint file cannot be used.
+    #[error(transparent)]
+    CheckpointFile(#[from] CheckpointError),
+    /// The checkpoint's state does not fit the model.
+    #[error(transparent)]
+    Snapshot(#[from] SnapshotError),
+    /// The run cannot be resumed.
+    #[error("cannot resume: {0}")]
+    Resume(String),
+}
+
+/// Options of a run beyond the scenario.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Overrides `run.duration` [s].
+    pub duration: Option<f64>,
+    /// Remove another run's files from the results folder first (else such a folder is
+    /// refused).
+    pub overwrite: bool,
+    /// Set (by a signal handler) to stop the run after the current step, with a checkpoint.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// Builds the model of a scenario with the run's duration override applied.
+pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Model), RunError> {
+    let mut s = scenario.clone();
+    if let Some(d) = opts.duration {
+        s.run.duration = d;
+        // Keep the resolved scenario valid (output_interval ≤ duration): a short trial run
+        // then writes one row at its end.
+        s.run.output_interval = s.run.output_interval.min(d);
+    }
+    let model = build(&s)?;
+    Ok((s, model))
+}
+
+/// The sinks of a run of `model` into `dir`; `saved` holds their checkpoint states when the
+/// run resumes.
+fn make_sinks(
+    dir: &Path,
+    model: &Model,
+    sim: &Simulation,
+    saved: Option<&[(String, Vec<u8>)]>,
+) -> Result<Vec<Box<dyn Sink>>, RunError> {
+    let get = |name: &str| -> Result<Option<&[u8]>, RunError> {
+        match saved {
+            None => Ok(None),
+            Some(list) => list
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, b)| Some(b.as_slice()))
+                .ok_or_else(|| {
+                    RunError::Resume(format!("the checkpoint lacks the state of {name}"))
+                }),
+        }
+    };
+    let mut sinks = vec![
+        summary::Statistics::sink(get("statistics")?)?,
+        sinks::Forces::sink(dir, get("ice_force")?)?,
+        sinks::Bonds::sink(dir, get("bonds")?)?,
+        sinks::Breaks::sink(dir, get("bond_breaks")?)?,
+    ];
+    // A moving structure gets its motion history; panels their pressure history.
+    if !matches!(model.motion, StructureMotion::Fixed) {
+        sinks.push(sinks::Structure::sink(dir, get("structure")?)?);
+    }
+    if sim.panels().is_some() {
+        if let Some(p) = sinks::Panels::sink(dir, sim, get("panels")?)? {
+            sinks.push(p);
+        }
+    }
+    sinks.push(sinks::Frames::sink(dir, sim, get("frames")?)?);
+    if let Some(list) = saved {
+        if let Some((extra, _)) = list
+            .iter()
+            .find(|(n, _)| !sinks.iter().any(|s| s.name() == n))
+        {
+            return Err(RunError::Resume(format!(
+                "the checkpoint holds a state of {extra}, an output this model does not have"
+            )));
+        }
+    }
+    Ok(sinks)
+}
+
+/// Runs a scenario and writes its results into `out_dir` (created if missing). A folder
+/// holding another run's files is refused unless `opts.overwrite`.
+///
+/// Returns the summary of a finished run, or of a stopped one (`status` stopped, with a
+/// checkpoint to resume from); an unstable run writes its summary with the diagnosis and
+/// returns [`RunError::Unstable`].
+pub fn run(
+    scenario: &Scenario,
+    out_dir: &Path,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let (s, model) = prepare(scenario, opts)?;
+    std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
+    folder::claim(out_dir, opts.overwrite)?;
+    let resolved = out_dir.join("scenario.resolved.toml");
+    write_atomic(&resolved, resolved_toml(&s).as_bytes()).map_err(io_err(&resolved))?;
+    let sim = Simulation::new(&model, opts.threads)?;
+    let mesh = sim.mesh();
+    let vtp = out_dir.join("structure.vtp");
+    write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
+    let sinks = make_sinks(out_dir, &model, &sim, None)?;
+    let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
+    let mut driver = Driver::new(sim, schedule, sinks);
+    driver.start()?;
+    drive(driver, &s, &model, out_dir, opts, progress)
+}
+
+/// Continues the stopped or killed run in `out_dir` from its checkpoint. With `given`, the
+/// scenario must be the one the run started with (after the same duration override).
+pub fn resume(
+    out_dir: &Path,
+    given: Option<&Scenario>,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    if folder::finished(out_dir) {
+        return Err(RunError::Resume(format!(
+            "the run in {} finished; there is nothing to resume",
+            out_dir.display()
+        )));
+    }
+    let path = out_dir.join(checkpoint::FILE_NAME);
+    if !path.is_file() {
+        return Err(RunError::Resume(format!(
+            "{} holds no {} (a run writes one every run.checkpoint_interval of wall time and when it is stopped)",
+            out_dir.display(),
+            checkpoint::FILE_NAME
+        )));
+    }
+    // A kill during a checkpoint write leaves its staging file; the checkpoint before it is
+    // the one to use.
+    let _ = std::fs::remove_file(crate::output::atomic::tmp_path(&path));
+    let c = checkpoint::read(&path)?;
+    let s = crate::scenario::parse(&c.scenario, "checkpoint.bin (its scenario)").map_err(|e| {
+        RunError::Resume(format!("the checkpoint's scenario does not validate: {e}"))
+    })?;
+    if let Some(given) = given {
+        let mut g = given.clone();
+        if let Some(d) = opts.duration {
+            g.run.duration = d;
+            g.run.output_interval = g.run.output_interval.min(d);
+        }
+        let text = resolved_toml(&g);
+        if text != c.scenario {
+            let line = text
+                .lines()
+                .zip(c.scenario.lines())
+                .position(|(a, b)| a != b)
+                .map_or_else(
+                    || text.lines().count().min(c.scenario.lines().count()) + 1,
+                    |k| k + 1,
+                );
+            return Err(RunError::Resume(format!(
+                "the scenario differs from the one the run started with (resolved, first difference at line {line}); resume without a scenario file, or start a new run"
+            )));
+        }
+    }
+    let model = build(&s)?;
+    let mut sim = Simulation::new(&model, opts.threads)?;
+    sim.restore_state(c.snapshot.engine)?;
+    let sinks = make_sinks(out_dir, &model, &sim, Some(&c.snapshot.sinks))?;
+    // The stopped run's summary describes a state that is about to change.
+    let summary_path = out_dir.join("summary.json");
+    match std::fs::remove_file(&summary_path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(io_err(&summary_path)(e)),
+    }
+    let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
+    let driver = Driver::resumed(sim, schedule, sinks, c.snapshot.driver);
+    drive(driver, &s, &model, out_dir, opts, progress)
+}
+
+/// The loop of a run, fresh or resumed, and its ending: files finished and summary written.
+fn drive(
+    mut driver: Driver,
+    s: &Scenario,
+    model: &Model,
+    dir: &Path,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let scenario_text = resolved_toml(s);
+    let ckpt = dir.join(checkpoint::FILE_NAME);
+    let mut write_ckpt = |snap: &Snapshot| -> Result<(), RunError> {
+        checkpoint::write(&ckpt, &scenario_text, snap)
+    };
+    let mut control = Control {
+        stop: opts.stop.as_deref(),
+        checkpoint_every: (s.run.checkpoint_interval > 0.0)
+            .then(|| Duration::from_secs_f64(s.run.checkpoint_interval)),
+        checkpoint: Some(&mut write_ckpt),
+    };
+    let ending = driver.advance(&mut control, progress);
+    let summary_path = dir.join("summary.json");
+    let write_summary = |summary: &Summary| -> Result<(), RunError> {
+        let json = serde_json::to_string_pretty(summary).unwrap_or_default();
+        write_atomic(&summary_path, json.as_bytes()).map_err(io_err(&summary_path))
+    };
+    match ending {
+        Err(e) => {
+            // Best effort: the folder says the run failed and why; the error itself matters
+            // more than a second one writing the summary.
+            let mut summary = summarize(&driver, s, model, RunStatus::Failed);
+            summary.diagnosis = Some(e.to_string());
+            let _ = write_summary(&summary);
+            Err(e)
+        }
+        Ok(Ending::Failed(diagnosis)) => {
+            let mut summary = summarize(&driver, s, model, RunStatus::Failed);
+            summary.diagnosis = Some(diagnosis.clone());
+            write_summary(&summary)?;
+            Err(RunError::Unstable(diagnosis))
+        }
+        Ok(Ending::Stopped) => {
+            let mut summary = summarize(&driver, s, model, RunStatus::Stopped);
+            summary.resume = Some(format!("icedem run --resume {}", dir.display()));
+            write_summary(&summary)?;
+            Ok(summary)
+        }
+        Ok(Ending::Finished) => {
+            let summary = summarize(&driver, s, model, RunStatus::Finished);
+            driver.finish()?;
+            write_summary(&summary)?;
+            match std::fs::remove_file(&ckpt) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(io_err(&ckpt)(e)),
+            }
+            Ok(summary)
+        }
+    }
+}
+
+/// The summary of the run as it stands.
+fn summarize(driver: &Driver, s: &Scenario, model: &Model, status: RunStatus) -> Summary {
+    let sim = &driver.sim;
+    let n = sim.particle_count();
+    let memory = sim.memory_bytes();
+    let wall = driver.wall_s();
+    let mut summary = Summary {
+        status,
+        title: s.title.clone(),
+        particles: n,
+        bonds: sim.bond_count(),
+        dt_s: model.dt,
+        auto_dt_s: model.auto_dt,
+        steps: sim.step,
+        duration_s: sim.time,
+        wall_time_s: wall,
+        particle_steps_per_s: sim.step as f64 * n as f64 / wall.max(1e-9),
+        threads: sim.threads(),
+        memory_bytes: memory,
+        bytes_per_particle: memory as f64 / n.max(1) as f64,
+        modelled_thickness_m: model.modelled_thickness,
+        ..Summary::default()
+    };
+    driver.report(&mut summary);
+    summary
+}

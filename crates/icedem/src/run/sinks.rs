@@ -1,0 +1,493 @@
+//! The result files of a run as [`Sink`]s: `ice_force.csv`, `bonds.csv`, `bond_breaks.csv`,
+//! `structure.csv`, `panels.csv` (+ panel plots), and the frames (`particles.pvd` +
+//! `frames/*.vtp`, `ANIMATION_3D.DAT`). Each is created for a fresh run or reopened from its
+//! checkpoint state, appending after the exact bytes the checkpoint saw.
+
+use super::checkpoint::{decode_part, encode_part};
+use super::driver::{Row, Sink};
+use super::summary::Summary;
+use super::RunError;
+use crate::engine::panels::pressure_area_curve;
+use crate::engine::Simulation;
+use crate::output::panel_plots::plot_panels;
+use crate::output::{
+    write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame, PvdCollection, StreamMark,
+    TimeSeriesWriter,
+};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Header of `ice_force.csv`.
+pub const ICE_FORCE_COLUMNS: [&str; 7] =
+    ["time_s", "fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"];
+/// Header of `structure.csv`.
+pub const STRUCTURE_COLUMNS: [&str; 10] = [
+    "time_s", "ux_m", "uy_m", "uz_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2",
+];
+/// Header of `bonds.csv`.
+pub const BONDS_COLUMNS: [&str; 6] = [
+    "time_s",
+    "intact",
+    "broken",
+    "broken_tension",
+    "broken_shear",
+    "broken_compression",
+];
+/// Header of `bond_breaks.csv`.
+pub const BREAKS_HEADER: &str = "time_s,x_m,y_m,z_m,mode,particle_a,particle_b";
+
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A CSV time history opened fresh or after a checkpoint's mark.
+fn series(
+    path: &Path,
+    columns: &[&str],
+    mark: Option<StreamMark>,
+) -> Result<TimeSeriesWriter, RunError> {
+    match mark {
+        None => TimeSeriesWriter::new(path, columns),
+        Some(m) => TimeSeriesWriter::reopen(path, columns.len(), m),
+    }
+    .map_err(io_err(path))
+}
+
+/// `ice_force.csv`: the mean ice force and moment of every output interval.
+pub struct Forces {
+    path: PathBuf,
+    w: TimeSeriesWriter,
+}
+
+impl Forces {
+    /// The sink writing `dir/ice_force.csv`.
+    pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join("ice_force.csv");
+        let mark = saved.map(|b| decode_part("ice_force", b)).transpose()?;
+        let w = series(&path, &ICE_FORCE_COLUMNS, mark)?;
+        Ok(Box::new(Forces { path, w }))
+    }
+}
+
+impl Sink for Forces {
+    fn name(&self) -> &'static str {
+        "ice_force"
+    }
+
+    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let (f, m) = (r.force, r.moment);
+        self.w
+            .write_row(&[r.time, f.x, f.y, f.z, m.x, m.y, m.z])
+            .map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        encode_part(&self.w.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// `bonds.csv`: intact and broken bonds by mode at every row.
+pub struct Bonds {
+    path: PathBuf,
+    w: TimeSeriesWriter,
+}
+
+impl Bonds {
+    /// The sink writing `dir/bonds.csv`.
+    pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join("bonds.csv");
+        let mark = saved.map(|b| decode_part("bonds", b)).transpose()?;
+        let w = series(&path, &BONDS_COLUMNS, mark)?;
+        Ok(Box::new(Bonds { path, w }))
+    }
+}
+
+impl Sink for Bonds {
+    fn name(&self) -> &'static str {
+        "bonds"
+    }
+
+    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let [t, sh, c] = sim.broken_by_mode;
+        self.w
+            .write_row(&[
+                r.time,
+                sim.intact_bonds() as f64,
+                (t + sh + c) as f64,
+                t as f64,
+                sh as f64,
+                c as f64,
+            ])
+            .map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        encode_part(&self.w.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn report(&self, sim: &Simulation, s: &mut Summary) {
+        let [t, sh, c] = sim.broken_by_mode;
+        s.broken_bonds = t + sh + c;
+        s.broken_tension = t;
+        s.broken_shear = sh;
+        s.broken_compression = c;
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// `bond_breaks.csv`: one line per bond failure, written at the row that follows it.
+pub struct Breaks {
+    path: PathBuf,
+    file: PartialFile,
+}
+
+impl Breaks {
+    /// The sink writing `dir/bond_breaks.csv`.
+    pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join("bond_breaks.csv");
+        let file = match saved {
+            Some(b) => PartialFile::reopen(&path, decode_part("bond_breaks", b)?),
+            None => PartialFile::create(&path).and_then(|mut f| {
+                writeln!(f, "{BREAKS_HEADER}")?;
+                f.flush()?;
+                Ok(f)
+            }),
+        }
+        .map_err(io_err(&path))?;
+        Ok(Box::new(Breaks { path, file }))
+    }
+}
+
+impl Sink for Breaks {
+    fn name(&self) -> &'static str {
+        "bond_breaks"
+    }
+
+    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let f = &mut self.file;
+        for b in r.breaks {
+            writeln!(
+                f,
+                "{},{},{},{},{},{},{}",
+                b.time,
+                b.position.x,
+                b.position.y,
+                b.position.z,
+                b.mode.name(),
+                b.particles[0],
+                b.particles[1]
+            )
+            .map_err(io_err(&self.path))?;
+        }
+        f.flush().map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        encode_part(&self.file.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        self.file.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// `structure.csv` of a moving structure, and its peak displacement and acceleration.
+pub struct Structure {
+    path: PathBuf,
+    w: TimeSeriesWriter,
+    state: StructureSums,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct StructureSums {
+    mark: StreamMark,
+    peak_u: DVec3,
+    peak_a: DVec3,
+}
+
+impl Structure {
+    /// The sink writing `dir/structure.csv`.
+    pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join("structure.csv");
+        let saved: Option<StructureSums> =
+            saved.map(|b| decode_part("structure", b)).transpose()?;
+        let w = series(&path, &STRUCTURE_COLUMNS, saved.as_ref().map(|s| s.mark))?;
+        let state = saved.unwrap_or(StructureSums {
+            mark: StreamMark { len: 0, crc: 0 },
+            peak_u: DVec3::ZERO,
+            peak_a: DVec3::ZERO,
+        });
+        Ok(Box::new(Structure { path, w, state }))
+    }
+}
+
+impl Sink for Structure {
+    fn name(&self) -> &'static str {
+        "structure"
+    }
+
+    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let (u, v, a) = (
+            sim.structure_displacement,
+            sim.structure_velocity,
+            sim.structure_state.acceleration,
+        );
+        self.state.peak_u = self.state.peak_u.max(u.abs());
+        self.state.peak_a = self.state.peak_a.max(a.abs());
+        self.w
+            .write_row(&[r.time, u.x, u.y, u.z, v.x, v.y, v.z, a.x, a.y, a.z])
+            .map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        self.state.mark = self.w.sync().map_err(io_err(&self.path))?;
+        encode_part(&self.state)
+    }
+
+    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+        s.peak_displacement_m = self.state.peak_u.to_array();
+        s.peak_acceleration_m_s2 = self.state.peak_a.to_array();
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// `panels.csv` (pressure of every panel at every row), the pressure–area curve and the
+/// panel plots.
+pub struct Panels {
+    dir: PathBuf,
+    path: PathBuf,
+    names: Vec<String>,
+    w: TimeSeriesWriter,
+    state: PanelSums,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct PanelSums {
+    mark: StreamMark,
+    /// Largest pressure of each panel [Pa].
+    peak: Vec<f64>,
+    /// Mean panel forces of every row [N], for the pressure–area curve.
+    rows: Vec<Vec<DVec3>>,
+}
+
+impl Panels {
+    /// The sink writing `dir/panels.csv`, or `None` when the structure has no panels.
+    pub fn sink(
+        dir: &Path,
+        sim: &Simulation,
+        saved: Option<&[u8]>,
+    ) -> Result<Option<Box<dyn Sink>>, RunError> {
+        let Some(layout) = sim.panels() else {
+            return Ok(None);
+        };
+        let names = layout.column_names();
+        let mut cols: Vec<&str> = vec!["time_s"];
+        cols.extend(names.iter().map(|c| c.as_str()));
+        let path = dir.join("panels.csv");
+        let saved: Option<PanelSums> = saved.map(|b| decode_part("panels", b)).transpose()?;
+        let w = series(&path, &cols, saved.as_ref().map(|s| s.mark))?;
+        let state = saved.unwrap_or(PanelSums {
+            mark: StreamMark { len: 0, crc: 0 },
+            peak: vec![f64::NEG_INFINITY; names.len()],
+            rows: Vec::new(),
+        });
+        Ok(Some(Box::new(Panels {
+            dir: dir.to_path_buf(),
+            path,
+            names,
+            w,
+            state,
+        })))
+    }
+}
+
+impl Sink for Panels {
+    fn name(&self) -> &'static str {
+        "panels"
+    }
+
+    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let Some(layout) = sim.panels() else {
+            return Ok(());
+        };
+        let pressures = layout.pressures(r.panel_forces);
+        for (peak, p) in self.state.peak.iter_mut().zip(&pressures) {
+            *peak = peak.max(*p);
+        }
+        let mut values = vec![r.time];
+        values.extend(pressures);
+        self.state.rows.push(r.panel_forces.to_vec());
+        self.w.write_row(&values).map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        self.state.mark = self.w.sync().map_err(io_err(&self.path))?;
+        encode_part(&self.state)
+    }
+
+    fn report(&self, sim: &Simulation, s: &mut Summary) {
+        if let Some(layout) = sim.panels() {
+            s.peak_panel_pressure_Pa = Some(
+                self.state
+                    .peak
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max),
+            );
+            s.pressure_area = pressure_area_curve(layout, &self.state.rows);
+        }
+    }
+
+    fn finish(self: Box<Self>, sim: &Simulation) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))?;
+        if let Some(layout) = sim.panels() {
+            let curve = pressure_area_curve(layout, &self.state.rows);
+            plot_panels(
+                &self.dir,
+                &self.names,
+                layout.rows(),
+                layout.columns(),
+                layout.legs(),
+                &self.state.peak,
+                &curve,
+            )
+            .map_err(|e| RunError::Plot(e.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+/// The frames: `frames/particles_NNNNNN.vtp` with `particles.pvd`, and `ANIMATION_3D.DAT`.
+pub struct Frames {
+    dir: PathBuf,
+    diameters: Vec<f64>,
+    ids: Vec<u32>,
+    pvd: PvdCollection,
+    animation: AnimationWriter,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct FramesState {
+    mark: StreamMark,
+    pvd: Vec<(f64, String)>,
+}
+
+/// The name of frame `k` in the results folder.
+pub fn frame_name(k: usize) -> String {
+    format!("frames/particles_{k:06}.vtp")
+}
+
+impl Frames {
+    /// The sink writing the frames of `sim` into `dir`. Resumed, it removes frame files
+    /// written after the checkpoint (they are written again) and rewrites the `.pvd`.
+    pub fn sink(
+        dir: &Path,
+        sim: &Simulation,
+        saved: Option<&[u8]>,
+    ) -> Result<Box<dyn Sink>, RunError> {
+        let frames = dir.join("frames");
+        std::fs::create_dir_all(&frames).map_err(io_err(&frames))?;
+        let dat = dir.join("ANIMATION_3D.DAT");
+        let (animation, pvd) = match saved {
+            None => {
+                let mesh = sim.mesh();
+                let a = AnimationWriter::create(&dat, &mesh.vertices, &mesh.triangles)
+                    .map_err(io_err(&dat))?;
+                (a, PvdCollection::new())
+            }
+            Some(b) => {
+                let st: FramesState = decode_part("frames", b)?;
+                let a = AnimationWriter::reopen(&dat, st.mark).map_err(io_err(&dat))?;
+                let mut pvd = PvdCollection::new();
+                for (t, name) in &st.pvd {
+                    pvd.push(*t, name);
+                }
+                let mut k = st.pvd.len();
+                loop {
+                    let stale = dir.join(frame_name(k));
+                    match std::fs::remove_file(&stale) {
+                        Ok(()) => k += 1,
+                        Err(e) if e.kind() == std::io::ErrorKind::NotFound => break,
+                        Err(e) => return Err(io_err(&stale)(e)),
+                    }
+                }
+                let path = dir.join("particles.pvd");
+                pvd.write(&path).map_err(io_err(&path))?;
+                (a, pvd)
+            }
+        };
+        Ok(Box::new(Frames {
+            dir: dir.to_path_buf(),
+            diameters: sim.radius.iter().map(|r| 2.0 * r).collect(),
+            ids: (0..sim.particle_count() as u32).collect(),
+            pvd,
+            animation,
+        }))
+    }
+}
+
+impl Sink for Frames {
+    fn name(&self) -> &'static str {
+        "frames"
+    }
+
+    fn row(&mut self, _sim: &Simulation, _r: &Row) -> Result<(), RunError> {
+        Ok(())
+    }
+
+    fn frame(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        // The per-particle "custom" colouring quantity: broken bonds of the particle.
+        let custom: Vec<f64> = sim.broken_bonds.iter().map(|&b| b as f64).collect();
+        let f = ParticleFrame {
+            time: sim.time,
+            ids: &self.ids,
+            positions: &sim.position,
+            velocities: &sim.velocity,
+            angular_velocities: &sim.omega,
+            diameters: &self.diameters,
+            broken_bonds: &sim.broken_bonds,
+            custom: &custom,
+        };
+        let name = frame_name(self.pvd.entries().len());
+        let path = self.dir.join(&name);
+        write_particles_vtp(&path, &f).map_err(io_err(&path))?;
+        self.pvd.push(sim.time, &name);
+        let pvd = self.dir.join("particles.pvd");
+        self.pvd.write(&pvd).map_err(io_err(&pvd))?;
+        let dat = self.dir.join("ANIMATION_3D.DAT");
+        self.animation.write_frame(&f).map_err(io_err(&dat))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        let dat = self.dir.join("ANIMATION_3D.DAT");
+        let mark = self.animation.sync().map_err(io_err(&dat))?;
+        encode_part(&FramesState {
+            mark,
+            pvd: self.pvd.entries().to_vec(),
+        })
+    }
+
+    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+        s.frames = self.pvd.entries().len();
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        let dat = self.dir.join("ANIMATION_3D.DAT");
+        self.animation.finish().map_err(io_err(&dat))
+    }
+}

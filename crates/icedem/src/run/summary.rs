@@ -1,0 +1,167 @@
+//! `summary.json` and the statistics sink that fills its force figures.
+
+use super::driver::{Row, Sink};
+use super::RunError;
+use crate::engine::{Simulation, StepProbe};
+use serde::{Deserialize, Serialize};
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// Every step was run; all files have their final names.
+    #[default]
+    Finished,
+    /// Stopped on request (a signal) after a checkpoint: `icedem run --resume DIR` continues.
+    Stopped,
+    /// Stopped by an error or an instability; `diagnosis` says which.
+    Failed,
+}
+
+/// The summary of a run (`summary.json`): written when the run finishes, stops or fails; its
+/// `status` says which.
+// Field names are the JSON keys, with the unit suffix of the CSV headers (`_N`).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Summary {
+    /// `finished`, `stopped` (resumable) or `failed`.
+    pub status: RunStatus,
+    /// How to continue a stopped run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resume: Option<String>,
+    /// Why a failed run failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diagnosis: Option<String>,
+    /// Scenario title.
+    pub title: String,
+    /// Particles [-].
+    pub particles: usize,
+    /// Bonds at the start [-].
+    pub bonds: usize,
+    /// Time step [s].
+    pub dt_s: f64,
+    /// Automatic time step Tbc/divisor [s].
+    pub auto_dt_s: f64,
+    /// Steps run [-] (all of them unless stopped or failed).
+    pub steps: u64,
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// Wall time of the stepping, over every session of a resumed run [s].
+    pub wall_time_s: f64,
+    /// Particle-steps per second [1/s].
+    pub particle_steps_per_s: f64,
+    /// Worker threads [-].
+    pub threads: usize,
+    /// State memory [bytes].
+    pub memory_bytes: usize,
+    /// State memory per particle, bonds included [bytes].
+    pub bytes_per_particle: f64,
+    /// Peak of Fx over the output rows (interval means) [N].
+    pub peak_fx_N: f64,
+    /// Peak of the instantaneous Fx over all steps [N].
+    pub peak_fx_instant_N: f64,
+    /// Mean Fx over the run [N].
+    pub mean_fx_N: f64,
+    /// Standard deviation of Fx over the output rows [N].
+    pub std_fx_N: f64,
+    /// Peak |Fy| over the output rows [N].
+    pub peak_abs_fy_N: f64,
+    /// Peak of Fz over the output rows [N].
+    pub peak_fz_N: f64,
+    /// Mean Fz over the run [N].
+    pub mean_fz_N: f64,
+    /// Bonds broken [-].
+    pub broken_bonds: u64,
+    /// Bonds broken in tension [-].
+    pub broken_tension: u64,
+    /// Bonds broken in shear [-].
+    pub broken_shear: u64,
+    /// Bonds broken in compression [-].
+    pub broken_compression: u64,
+    /// Animation frames written [-].
+    pub frames: usize,
+    /// Modelled ice thickness (layers × layer spacing) [m].
+    pub modelled_thickness_m: f64,
+    /// Largest |displacement| of the structure per direction [m] (0 when fixed).
+    pub peak_displacement_m: [f64; 3],
+    /// Largest |acceleration| of the structure per direction [m/s²].
+    pub peak_acceleration_m_s2: [f64; 3],
+    /// Largest panel pressure over the output rows [Pa] (absent without panels).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_panel_pressure_Pa: Option<f64>,
+    /// Pressure–area curve: (area [m²], peak pressure [Pa]) for 1, 2, 4 … merged panels.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pressure_area: Vec<(f64, f64)>,
+}
+
+/// Force statistics over the output rows and over every step.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Statistics {
+    rows_fx: Vec<f64>,
+    rows_fy_abs_max: f64,
+    rows_fz_max: Option<f64>,
+    sum_fx: f64,
+    sum_fz: f64,
+    steps: u64,
+    peak_instant: Option<f64>,
+}
+
+impl Statistics {
+    /// A sink with the state of a checkpoint (`None`: a fresh run).
+    pub fn sink(saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        Ok(Box::new(match saved {
+            Some(b) => super::checkpoint::decode_part::<Statistics>("statistics", b)?,
+            None => Statistics::default(),
+        }))
+    }
+}
+
+impl Sink for Statistics {
+    fn name(&self) -> &'static str {
+        "statistics"
+    }
+
+    fn step(&mut self, _sim: &Simulation, p: &StepProbe) {
+        self.sum_fx += p.force.x;
+        self.sum_fz += p.force.z;
+        self.steps += 1;
+        self.peak_instant = Some(self.peak_instant.map_or(p.force.x, |m| m.max(p.force.x)));
+    }
+
+    fn row(&mut self, _sim: &Simulation, row: &Row) -> Result<(), RunError> {
+        self.rows_fx.push(row.force.x);
+        self.rows_fy_abs_max = self.rows_fy_abs_max.max(row.force.y.abs());
+        self.rows_fz_max = Some(self.rows_fz_max.map_or(row.force.z, |m| m.max(row.force.z)));
+        Ok(())
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        super::checkpoint::encode_part(self)
+    }
+
+    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+        let rows = self.rows_fx.len().max(1) as f64;
+        let mean_rows = self.rows_fx.iter().sum::<f64>() / rows;
+        let var = self
+            .rows_fx
+            .iter()
+            .map(|f| (f - mean_rows).powi(2))
+            .sum::<f64>()
+            / rows;
+        s.peak_fx_N = self
+            .rows_fx
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
+        s.peak_fx_instant_N = self.peak_instant.unwrap_or(f64::NEG_INFINITY);
+        s.mean_fx_N = self.sum_fx / self.steps.max(1) as f64;
+        s.std_fx_N = var.sqrt();
+        s.peak_abs_fy_N = self.rows_fy_abs_max;
+        s.peak_fz_N = self.rows_fz_max.unwrap_or(f64::NEG_INFINITY);
+        s.mean_fz_N = self.sum_fz / self.steps.max(1) as f64;
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        Ok(())
+    }
+}
