@@ -89,7 +89,17 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
         ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let show = |p: &Progress| {
+    let resuming = args.resume.is_some();
+    let mut first = true;
+    let mut show = |p: &Progress| {
+        if first && resuming {
+            // Not bar.println: a bar drawn nowhere (no terminal) prints nothing.
+            eprintln!(
+                "resuming from t = {:.6} s (step {} of {})",
+                p.time, p.step, p.steps
+            );
+        }
+        first = false;
         bar.set_length(p.steps);
         bar.set_position(p.step);
         bar.set_message(format!(
@@ -102,9 +112,9 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
             if args.overwrite {
                 bail!("--overwrite starts a new run; it cannot be combined with --resume");
             }
-            (dir.clone(), resume(dir, given.as_ref(), &opts, show))
+            (dir.clone(), resume(dir, given.as_ref(), &opts, &mut show))
         }
-        (None, Some(dir), Some(s)) => (dir.clone(), run(s, dir, &opts, show)),
+        (None, Some(dir), Some(s)) => (dir.clone(), run(s, dir, &opts, &mut show)),
         (None, Some(_), None) => bail!("a new run needs a scenario file: icedem run FILE -o DIR"),
         (None, None, _) => {
             bail!("give the results folder: icedem run FILE -o DIR (or --resume DIR)")

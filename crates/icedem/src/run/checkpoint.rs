@@ -200,3 +200,89 @@ pub fn read(path: &Path) -> Result<Checkpoint, RunError> {
     let bytes = std::fs::read(path).map_err(super::sinks::io_err(path))?;
     Ok(decode(path, &bytes)?)
 }
+
+#[cfg(test)]
+mod tests {
+    // Rule: a checkpoint reads back to the same state, and any other file is refused with its reason.
+    use super::*;
+    use crate::engine::Simulation;
+    use crate::run::driver::{DriverState, Snapshot};
+    use crate::run::guard::Guard;
+
+    fn level_cone() -> crate::scenario::Scenario {
+        crate::calibrate::default_scenario().unwrap()
+    }
+
+    fn snapshot() -> (String, Snapshot) {
+        let s = level_cone();
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        sim.run(20, |_, _| {});
+        let guard = Guard::new(&sim);
+        let snap = Snapshot {
+            engine: sim.save_state(),
+            driver: DriverState {
+                sums: Default::default(),
+                guard,
+                wall_s: 1.5,
+            },
+            sinks: vec![("ice_force".into(), vec![1, 2, 3])],
+        };
+        (crate::scenario::resolved_toml(&s), snap)
+    }
+
+    #[test]
+    fn round_trip_and_refusals() {
+        let (scenario, snap) = snapshot();
+        let bytes = encode(&scenario, &snap).unwrap();
+        let p = Path::new("run/checkpoint.bin");
+        let back = decode(p, &bytes).unwrap();
+        assert_eq!(back.scenario, scenario);
+        assert!(back.snapshot == snap, "the state reads back bit for bit");
+
+        let e = decode(p, b"PK\x03\x04 a zip file").unwrap_err().to_string();
+        assert!(e.contains("not an IceDEM checkpoint"), "{e}");
+        let mut other = bytes.clone();
+        other[8] = 9;
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(
+            e.contains("checkpoint format 9, this program reads format 1"),
+            "{e}"
+        );
+        // The version string follows the 4-byte length at offset 12.
+        let mut other = bytes.clone();
+        other[16] = b'7';
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(
+            e.contains("written by IceDEM 7")
+                && e.contains("only with the version that started it"),
+            "{e}"
+        );
+        let e = decode(p, &bytes[..bytes.len() - 10])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("truncated"), "{e}");
+        let mut other = bytes.clone();
+        let mid = other.len() / 2;
+        other[mid] ^= 1;
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(e.contains("checksum mismatch"), "{e}");
+        assert!(decode(p, &bytes[..5]).is_err());
+    }
+
+    #[test]
+    fn a_state_of_another_model_is_refused() {
+        let (_, snap) = snapshot();
+        let mut s = level_cone();
+        if let Some(level) = s.ice.level.as_mut() {
+            level.length *= 0.5;
+        }
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        let e = sim.restore_state(snap.engine).unwrap_err().to_string();
+        assert!(
+            e.contains("does not fit this model") && e.contains("particles"),
+            "{e}"
+        );
+    }
+}

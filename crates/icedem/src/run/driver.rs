@@ -264,6 +264,14 @@ impl Driver {
         let mut last_checkpoint = Instant::now();
         let stop = control.stop;
         let stop_requested = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        // Where this session starts (step 0, or the step of the checkpoint resumed from).
+        progress(&Progress {
+            step: first_step,
+            steps,
+            time: self.sim.time,
+            elapsed_s: 0.0,
+            particle_steps_per_s: 0.0,
+        });
         while self.sim.step < steps {
             let step = self.sim.step;
             let block = (steps - step)

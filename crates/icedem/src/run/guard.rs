@@ -130,3 +130,84 @@ fn diagnosis(sim: &Simulation, i: usize, what: &str) -> String {
         list.join(", ")
     )
 }
+
+#[cfg(test)]
+mod tests {
+    // Rule: the guard passes a physical state and names the particle, place and force of a blow-up.
+    use super::*;
+    use glam::DVec3;
+
+    fn sim() -> Simulation {
+        let s = crate::calibrate::default_scenario().unwrap();
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        sim.run(10, |_, _| {});
+        sim
+    }
+
+    #[test]
+    fn a_physical_state_passes() {
+        let mut sim = sim();
+        let mut g = Guard::new(&sim);
+        sim.run(10, |_, _| {});
+        assert_eq!(g.check(&sim), None);
+    }
+
+    #[test]
+    fn a_fast_particle_is_named_with_its_forces_and_advice() {
+        let mut sim = sim();
+        let mut g = Guard::new(&sim);
+        sim.velocity[57] = DVec3::new(3.0e4, 0.0, 0.0);
+        let d = g.check(&sim).unwrap();
+        assert!(
+            d.contains("particle 57") && d.contains("moves at 3.000e4 m/s"),
+            "{d}"
+        );
+        // Set by hand, the speed has no force behind it but the drag it now meets.
+        assert!(
+            d.contains("the largest force on it is the water force"),
+            "{d}"
+        );
+        assert!(
+            d.contains("bond 6.") && d.contains("What to change: check the water"),
+            "{d}"
+        );
+    }
+
+    #[test]
+    fn a_non_finite_state_is_found_first() {
+        let mut sim = sim();
+        let mut g = Guard::new(&sim);
+        sim.velocity[900] = DVec3::new(5.0e3, 0.0, 0.0);
+        sim.position[12].z = f64::NAN;
+        let d = g.check(&sim).unwrap();
+        assert!(
+            d.contains("particle 12") && d.contains("no longer finite"),
+            "{d}"
+        );
+    }
+
+    #[test]
+    fn an_energy_jump_is_reported() {
+        let mut sim = sim();
+        let mut g = Guard::new(&sim);
+        // Every particle at 60 m/s: under the speed limit, but 3,600 times the energy floor.
+        for v in sim.velocity.iter_mut() {
+            *v = DVec3::new(0.0, 60.0, 0.0);
+        }
+        let d = g.check(&sim).unwrap();
+        assert!(d.contains("kinetic energy grew"), "{d}");
+    }
+
+    #[test]
+    fn leaving_the_domain_is_reported() {
+        let mut sim = sim();
+        let mut g = Guard::new(&sim);
+        sim.position[3].x = 2.0 * DOMAIN_LIMIT;
+        let d = g.check(&sim).unwrap();
+        assert!(
+            d.contains("particle 3") && d.contains("left the domain"),
+            "{d}"
+        );
+    }
+}

@@ -1,9 +1,10 @@
-//! One DEM run of a validation case: the scenario is built and stepped here (not through
-//! [`crate::run::run`], which keeps no bond state), the ice force is averaged over each output
-//! interval, and `dir/cases/<name>/` receives `scenario.resolved.toml` (to rerun the case with
-//! `icedem run`) and `ice_force.csv`.
+//! One DEM run of a validation case, through the run driver ([`crate::run::Driver`]) with one
+//! sink of its own: the ice force averaged over each output interval goes to memory (for the
+//! analysis) and to `dir/cases/<name>/ice_force.csv`, beside `scenario.resolved.toml` (to
+//! rerun the case with `icedem run`). The simulation stays available for the broken pieces.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::DVec3;
@@ -12,6 +13,7 @@ use super::failed;
 use crate::build::build;
 use crate::engine::Simulation;
 use crate::output::{write_atomic, OutputError, TimeSeriesWriter};
+use crate::run::{Control, Driver, Ending, Row, RunError, Schedule, Sink};
 use crate::scenario::{resolved_toml, Scenario};
 use crate::validation::CaseError;
 
@@ -57,35 +59,30 @@ pub(crate) fn run_case(
     write_atomic(&resolved, resolved_toml(s).as_bytes())
         .map_err(|e| OutputError::io(&resolved, e))?;
     let model = build(s).map_err(|e| failed(name, e))?;
-    let mut sim = Simulation::new(&model, threads).map_err(|e| failed(name, e))?;
+    let sim = Simulation::new(&model, threads).map_err(|e| failed(name, e))?;
     let csv = out.join("ice_force.csv");
-    let mut writer = TimeSeriesWriter::new(&csv, &["time_s", "fx_N", "fy_N", "fz_N"])
+    let writer = TimeSeriesWriter::new(&csv, &["time_s", "fx_N", "fy_N", "fz_N"])
         .map_err(|e| OutputError::io(&csv, e))?;
-
-    let steps_per_row = ((s.run.output_interval / model.dt).round() as u64).max(1);
-    let (mut time, mut fx) = (Vec::new(), Vec::new());
+    let series = Arc::new(Mutex::new(Series::default()));
+    let sink = CaseSink {
+        path: csv.clone(),
+        writer,
+        series: series.clone(),
+    };
+    let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
+    let mut driver = Driver::new(sim, schedule, vec![Box::new(sink)]);
     let started = Instant::now();
-    let mut done = 0;
-    while done < model.steps {
-        let block = steps_per_row.min(model.steps - done);
-        let mut sum = DVec3::ZERO;
-        sim.run(block, |_, p| sum += p.force);
-        done += block;
-        let f = sum / block as f64;
-        if !f.is_finite() || sim.position.iter().any(|p| !p.is_finite()) {
-            return Err(failed(
-                name,
-                format!("the simulation became unstable at t = {:.4} s", sim.time),
-            ));
-        }
-        writer
-            .write_row(&[sim.time, f.x, f.y, f.z])
-            .map_err(|e| OutputError::io(&csv, e))?;
-        time.push(sim.time);
-        fx.push(f.x);
+    let ending = driver
+        .advance(&mut Control::none(), |_| {})
+        .map_err(|e| failed(name, e))?;
+    if let Ending::Failed(diagnosis) = ending {
+        return Err(failed(name, diagnosis));
     }
     let wall_s = started.elapsed().as_secs_f64();
-    writer.finish().map_err(|e| OutputError::io(&csv, e))?;
+    let sim = driver.finish().map_err(|e| failed(name, e))?;
+    // The series come back through the slot shared with the sink (the driver owns its sinks).
+    let Series { time, fx } =
+        std::mem::take(&mut *series.lock().unwrap_or_else(|e| e.into_inner()));
     Ok(CaseRun {
         particles: sim.particle_count(),
         bonds: sim.bond_count(),
@@ -100,6 +97,52 @@ pub(crate) fn run_case(
         anchored: model.anchors.iter().map(|a| a.particle).collect(),
         wall_s,
     })
+}
+
+/// The force history of a case run.
+#[derive(Debug, Default)]
+struct Series {
+    time: Vec<f64>,
+    fx: Vec<f64>,
+}
+
+/// The one output of a case run: `ice_force.csv` (Fx, Fy, Fz) and the Fx series in memory.
+struct CaseSink {
+    path: PathBuf,
+    writer: TimeSeriesWriter,
+    series: Arc<Mutex<Series>>,
+}
+
+impl Sink for CaseSink {
+    fn name(&self) -> &'static str {
+        "case"
+    }
+
+    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+        let f = r.force;
+        self.writer
+            .write_row(&[r.time, f.x, f.y, f.z])
+            .map_err(|source| RunError::Io {
+                path: self.path.clone(),
+                source,
+            })?;
+        let mut s = self.series.lock().unwrap_or_else(|e| e.into_inner());
+        s.time.push(r.time);
+        s.fx.push(f.x);
+        Ok(())
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        // Validation cases are short and never checkpointed.
+        Ok(Vec::new())
+    }
+
+    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+        let path = self.path;
+        self.writer
+            .finish()
+            .map_err(|source| RunError::Io { path, source })
+    }
 }
 
 /// Mean and peak of a load history over its contact phase.
