@@ -18,6 +18,7 @@ use super::rigid::{Cylinder, Penalty};
 use super::specimen::{block, Specimen};
 use super::{positive, CalibrateError, Micro};
 use crate::engine::Simulation;
+use crate::run::{Control, Driver, Rig, Schedule};
 
 /// Sizes and loading of a bending test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,6 +128,83 @@ pub(crate) fn elastic_slope(
     sxy / sxx
 }
 
+/// The supports and the indenter of a bending test as a rig of the run driver: they load the
+/// beam before each step; every `stride` steps the load–deflection curve gets a point, and
+/// the test ends once bonds have broken and the load fell below half its peak.
+struct ThreePoint {
+    law: Penalty,
+    supports: [Cylinder; 2],
+    indenter: Cylinder,
+    /// Particles resting on the supports and under the indenter.
+    bottom: Vec<usize>,
+    top: Vec<usize>,
+    /// The mid-span column and the support columns (the deflection gauge), with their
+    /// initial mean heights [m].
+    mid_col: Vec<usize>,
+    sup_cols: Vec<usize>,
+    mid0: f64,
+    sup0: f64,
+    /// Time step [s].
+    dt: f64,
+    /// Steps between curve points [-].
+    stride: u64,
+    /// Indenter load of the step under way [N].
+    load: f64,
+    /// (deflection [m], load [N]).
+    curve: Vec<(f64, f64)>,
+    /// Peak load [N], its curve index and time [s].
+    peak: f64,
+    peak_k: usize,
+    peak_t: f64,
+    failed: bool,
+}
+
+fn mean_z(sim: &Simulation, ids: &[usize]) -> f64 {
+    ids.iter().map(|&i| sim.position[i].z).sum::<f64>() / ids.len().max(1) as f64
+}
+
+impl Rig for ThreePoint {
+    fn load(&mut self, sim: &mut Simulation) {
+        let mut load = 0.0;
+        for &i in &self.bottom {
+            let f = self
+                .supports
+                .iter()
+                .map(|s| s.force(&self.law, sim.position[i], sim.radius[i], sim.velocity[i]))
+                .sum::<DVec3>();
+            sim.set_external_force(i, f);
+        }
+        for &i in &self.top {
+            let f = self
+                .indenter
+                .force(&self.law, sim.position[i], sim.radius[i], sim.velocity[i]);
+            load -= f.z;
+            sim.set_external_force(i, f);
+        }
+        self.load = load;
+    }
+
+    fn after_step(&mut self, sim: &Simulation) -> bool {
+        self.indenter.advance(self.dt);
+        let sample = sim.step % self.stride == 0;
+        if sample {
+            let delta = (self.mid0 - mean_z(sim, &self.mid_col))
+                - (self.sup0 - mean_z(sim, &self.sup_cols));
+            self.curve.push((delta, self.load));
+        }
+        if self.load > self.peak {
+            self.peak = self.load;
+            self.peak_t = sim.time;
+            self.peak_k = self.curve.len();
+        }
+        if sim.broken_total() > 0 && self.load < 0.5 * self.peak && sample {
+            self.failed = true;
+            return false;
+        }
+        true
+    }
+}
+
 /// Runs a three-point bending test of the micro-parameters `m` on `threads` threads.
 pub fn bending(
     m: &Micro,
@@ -195,7 +273,7 @@ pub fn bending(
         radius,
         velocity: DVec3::ZERO,
     });
-    let mut indenter = Cylinder {
+    let indenter = Cylinder {
         axis: DVec3::new(x_mid, 0.0, hi.z + r + radius),
         radius,
         velocity: DVec3::new(0.0, 0.0, -speed),
@@ -220,9 +298,6 @@ pub fn bending(
     };
     let mid_col = column(x_mid);
     let sup_cols: Vec<usize> = supports.iter().flat_map(|s| column(s.axis.x)).collect();
-    let mean_z = |sim: &Simulation, ids: &[usize]| {
-        ids.iter().map(|&i| sim.position[i].z).sum::<f64>() / ids.len().max(1) as f64
-    };
     let (mid0, sup0) = (mean_z(&sim, &mid_col), mean_z(&sim, &sup_cols));
 
     let dt = sim.dt;
@@ -230,41 +305,45 @@ pub fn bending(
     let stride = (steps_ref / 400).max(1);
     // Give up past 20 × the reference deflection (σ ≈ 20·σb) without failure.
     let max_steps = 20 * steps_ref;
-    let mut curve = Vec::new();
-    let (mut peak, mut peak_k, mut peak_t, mut failed) = (0.0f64, 0usize, 0.0, false);
-    let mut steps = 0;
-    while steps < max_steps {
-        let mut load = 0.0;
-        for &i in &bottom {
-            let f = supports
-                .iter()
-                .map(|s| s.force(&law, sim.position[i], sim.radius[i], sim.velocity[i]))
-                .sum::<DVec3>();
-            sim.set_external_force(i, f);
-        }
-        for &i in &top {
-            let f = indenter.force(&law, sim.position[i], sim.radius[i], sim.velocity[i]);
-            load -= f.z;
-            sim.set_external_force(i, f);
-        }
-        sim.step_once();
-        indenter.advance(dt);
-        steps += 1;
-        if steps % stride == 0 {
-            let delta = (mid0 - mean_z(&sim, &mid_col)) - (sup0 - mean_z(&sim, &sup_cols));
-            curve.push((delta, load));
-        }
-        if load > peak {
-            peak = load;
-            peak_t = sim.time;
-            peak_k = curve.len();
-        }
-        let broken = sim.broken_total();
-        if broken > 0 && load < 0.5 * peak && steps % stride == 0 {
-            failed = true;
-            break;
-        }
-    }
+    let mut rig = ThreePoint {
+        law,
+        supports,
+        indenter,
+        bottom,
+        top,
+        mid_col,
+        sup_cols,
+        mid0,
+        sup0,
+        dt,
+        stride,
+        load: 0.0,
+        curve: Vec::new(),
+        peak: 0.0,
+        peak_k: 0,
+        peak_t: 0.0,
+        failed: false,
+    };
+    // The run driver steps it; the rig loads the beam and ends the test (no output files).
+    let schedule = Schedule {
+        steps: max_steps,
+        steps_per_row: max_steps.max(1),
+        steps_per_frame: u64::MAX,
+    };
+    let mut driver = Driver::new(sim, schedule, Vec::new());
+    driver
+        .advance(&mut Control::rig(&mut rig), |_| {})
+        .map_err(|e| CalibrateError::Run(e.to_string()))?;
+    let sim = driver.sim;
+    let steps = sim.step;
+    let ThreePoint {
+        curve,
+        peak,
+        peak_k,
+        peak_t,
+        failed,
+        ..
+    } = rig;
     let peak_k = peak_k.min(curve.len().saturating_sub(1));
     let deflection_at_peak = curve.get(peak_k).map_or(0.0, |p| p.0);
     let slope = elastic_slope(&curve, peak_k, peak, 0.3, 0.8);

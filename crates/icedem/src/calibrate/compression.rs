@@ -25,6 +25,7 @@ use super::rigid::{Penalty, PlaneX};
 use super::specimen::{block, Specimen};
 use super::{positive, CalibrateError, Micro};
 use crate::engine::Simulation;
+use crate::run::{Control, Driver, Rig, Schedule};
 
 /// Sizes and loading of a compression test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -153,7 +154,7 @@ pub fn compression(
         side: 1.0,
         velocity: 0.0,
     };
-    let mut moving = PlaneX {
+    let moving = PlaneX {
         x: hi.x + r,
         side: -1.0,
         velocity: -speed,
@@ -188,52 +189,52 @@ pub fn compression(
     let last: Vec<usize> = (0..n)
         .filter(|&i| sim.position[i].x > hi.x - 0.75 * d)
         .collect();
-    let mean_x = |sim: &Simulation, ids: &[usize]| {
-        ids.iter().map(|&i| sim.position[i].x).sum::<f64>() / ids.len().max(1) as f64
-    };
     let gauge0 = mean_x(&sim, &last) - mean_x(&sim, &first);
     let area = width * thickness;
 
     let dt = sim.dt;
     let steps_ref = (spec.loading_periods * period / dt).ceil() as u64;
-    let stride = (steps_ref / 400).max(1);
     let max_steps = (spec.strain_limit / strain_ref * steps_ref as f64).ceil() as u64;
-    let mut curve = Vec::new();
-    let (mut peak, mut peak_k, mut failed) = (0.0f64, 0usize, false);
-    let mut first_break_stress = f64::NAN;
-    let mut steps = 0;
-    while steps < max_steps {
-        let (mut f_fixed, mut f_moving) = (0.0, 0.0);
-        for (&i, &offset) in ends.iter().zip(&face_offset) {
-            let (x, rr, v) = (sim.position[i] - offset, sim.radius[i], sim.velocity[i]);
-            let a = fixed.force(&law, x, rr, v);
-            let b = moving.force(&law, x, rr, v);
-            f_fixed += a.x;
-            f_moving -= b.x;
-            sim.set_external_force(i, a + b);
-        }
-        sim.step_once();
-        moving.advance(dt);
-        steps += 1;
-        if steps % stride == 0 {
-            // The mean of both platens' loads: equal when quasi-static.
-            let stress = 0.5 * (f_fixed + f_moving) / area;
-            let strain = 1.0 - (mean_x(&sim, &last) - mean_x(&sim, &first)) / gauge0;
-            curve.push((strain, stress));
-            if stress > peak {
-                peak = stress;
-                peak_k = curve.len() - 1;
-            }
-            let broken = sim.broken_total();
-            if broken > 0 && first_break_stress.is_nan() {
-                first_break_stress = stress;
-            }
-            if broken > 0 && stress < 0.7 * peak {
-                failed = true;
-                break;
-            }
-        }
-    }
+    let mut rig = Platens {
+        law,
+        fixed,
+        moving,
+        ends,
+        face_offset,
+        first,
+        last,
+        gauge0,
+        area,
+        dt,
+        stride: (steps_ref / 400).max(1),
+        f_fixed: 0.0,
+        f_moving: 0.0,
+        curve: Vec::new(),
+        peak: 0.0,
+        peak_k: 0,
+        failed: false,
+        first_break_stress: f64::NAN,
+    };
+    // The run driver steps it; the rig loads the ends and ends the test (no output files).
+    let schedule = Schedule {
+        steps: max_steps,
+        steps_per_row: max_steps.max(1),
+        steps_per_frame: u64::MAX,
+    };
+    let mut driver = Driver::new(sim, schedule, Vec::new());
+    driver
+        .advance(&mut Control::rig(&mut rig), |_| {})
+        .map_err(|e| CalibrateError::Run(e.to_string()))?;
+    let sim = driver.sim;
+    let steps = sim.step;
+    let Platens {
+        curve,
+        peak,
+        peak_k,
+        failed,
+        first_break_stress,
+        ..
+    } = rig;
     let strain_at_peak = curve.get(peak_k).map_or(0.0, |p| p.0);
     Ok(CompressionResult {
         peak_stress: peak,
@@ -254,6 +255,84 @@ pub fn compression(
         broken: sim.broken_by_mode,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The two platens of a compression test as a rig of the run driver: they load the end
+/// particles before each step, and every `stride` steps the stress–strain curve gets a point
+/// and the test ends once bonds have broken and the stress fell below 0.7 × its peak.
+struct Platens {
+    law: Penalty,
+    fixed: PlaneX,
+    moving: PlaneX,
+    /// Particles near either end, with their offsets to the end faces [m].
+    ends: Vec<usize>,
+    face_offset: Vec<DVec3>,
+    /// Particles of the first and last column (the strain gauge).
+    first: Vec<usize>,
+    last: Vec<usize>,
+    /// Initial gauge length [m].
+    gauge0: f64,
+    /// Cross-section [m²].
+    area: f64,
+    /// Time step [s].
+    dt: f64,
+    /// Steps between curve points [-].
+    stride: u64,
+    /// Loads of the two platens in the step under way [N].
+    f_fixed: f64,
+    f_moving: f64,
+    /// (strain [-], stress [Pa]).
+    curve: Vec<(f64, f64)>,
+    /// Peak stress [Pa] and its curve index.
+    peak: f64,
+    peak_k: usize,
+    failed: bool,
+    /// Stress at the first bond break [Pa].
+    first_break_stress: f64,
+}
+
+fn mean_x(sim: &Simulation, ids: &[usize]) -> f64 {
+    ids.iter().map(|&i| sim.position[i].x).sum::<f64>() / ids.len().max(1) as f64
+}
+
+impl Rig for Platens {
+    fn load(&mut self, sim: &mut Simulation) {
+        let (mut f_fixed, mut f_moving) = (0.0, 0.0);
+        for (&i, &offset) in self.ends.iter().zip(&self.face_offset) {
+            let (x, rr, v) = (sim.position[i] - offset, sim.radius[i], sim.velocity[i]);
+            let a = self.fixed.force(&self.law, x, rr, v);
+            let b = self.moving.force(&self.law, x, rr, v);
+            f_fixed += a.x;
+            f_moving -= b.x;
+            sim.set_external_force(i, a + b);
+        }
+        self.f_fixed = f_fixed;
+        self.f_moving = f_moving;
+    }
+
+    fn after_step(&mut self, sim: &Simulation) -> bool {
+        self.moving.advance(self.dt);
+        if sim.step % self.stride != 0 {
+            return true;
+        }
+        // The mean of both platens' loads: equal when quasi-static.
+        let stress = 0.5 * (self.f_fixed + self.f_moving) / self.area;
+        let strain = 1.0 - (mean_x(sim, &self.last) - mean_x(sim, &self.first)) / self.gauge0;
+        self.curve.push((strain, stress));
+        if stress > self.peak {
+            self.peak = stress;
+            self.peak_k = self.curve.len() - 1;
+        }
+        let broken = sim.broken_total();
+        if broken > 0 && self.first_break_stress.is_nan() {
+            self.first_break_stress = stress;
+        }
+        if broken > 0 && stress < 0.7 * self.peak {
+            self.failed = true;
+            return false;
+        }
+        true
+    }
 }
 
 /// Compression tests of one prism size repeated over several seeds of the imperfection: σc

@@ -78,6 +78,9 @@ pub enum CalibrateError {
     /// The simulation could not start.
     #[error("simulation: {0}")]
     Engine(#[from] crate::engine::EngineError),
+    /// The virtual test's run stopped with an error.
+    #[error("virtual test: {0}")]
+    Run(String),
     /// The search for a target flexural strength did not converge.
     #[error("{0}")]
     Target(String),

@@ -109,7 +109,7 @@ pub struct Snapshot {
 /// How a call of [`Driver::advance`] ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Ending {
-    /// Every step of the schedule is done.
+    /// Every step of the schedule is done, or the rig ended the run.
     Finished,
     /// A stop was requested; the state after the last step taken is intact.
     Stopped,
@@ -132,6 +132,16 @@ pub struct Progress {
     pub particle_steps_per_s: f64,
 }
 
+/// A loading device acting on the simulation at every step: the platens of a virtual
+/// compression test, the supports and indenter of a bending test. It loads the particles
+/// before each step and ends the run when its test is over.
+pub trait Rig: Send {
+    /// Sets the loads of the coming step.
+    fn load(&mut self, sim: &mut Simulation);
+    /// After every step; `false` ends the run.
+    fn after_step(&mut self, sim: &Simulation) -> bool;
+}
+
 /// Writes a checkpoint of a snapshot.
 pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&Snapshot) -> Result<(), RunError>;
 
@@ -143,16 +153,40 @@ pub struct Control<'a> {
     pub checkpoint_every: Option<Duration>,
     /// Writes a checkpoint.
     pub checkpoint: Option<CheckpointWriter<'a>>,
+    /// A loading device that acts before every step (virtual tests).
+    pub rig: Option<&'a mut dyn Rig>,
 }
 
-impl Control<'_> {
+impl<'a> Control<'a> {
     /// No stops, no checkpoints.
     pub fn none() -> Self {
         Control {
             stop: None,
             checkpoint_every: None,
             checkpoint: None,
+            rig: None,
         }
+    }
+
+    /// Only a rig.
+    pub fn rig(rig: &'a mut dyn Rig) -> Self {
+        Control {
+            rig: Some(rig),
+            ..Control::none()
+        }
+    }
+}
+
+/// Adds one step's probe to the interval sums and hands it to the sinks.
+fn record(sums: &mut RowSums, sinks: &mut [Box<dyn Sink>], sim: &Simulation, p: &StepProbe) {
+    sums.force += p.force;
+    sums.moment += p.moment;
+    sums.steps += 1;
+    for (a, f) in sums.panels.iter_mut().zip(&sim.panel_forces) {
+        *a += *f;
+    }
+    for s in sinks.iter_mut() {
+        s.step(sim, p);
     }
 }
 
@@ -278,20 +312,35 @@ impl Driver {
                 .min(steps_per_row - step % steps_per_row)
                 .min(steps_per_frame - step % steps_per_frame);
             let (sums, sinks) = (&mut self.state.sums, &mut self.sinks);
-            self.sim.run_while(block, |sim, p| {
-                sums.force += p.force;
-                sums.moment += p.moment;
-                sums.steps += 1;
-                for (a, f) in sums.panels.iter_mut().zip(&sim.panel_forces) {
-                    *a += *f;
+            let mut rig_ended = false;
+            match control.rig.as_deref_mut() {
+                None => {
+                    self.sim.run_while(block, |sim, p| {
+                        record(sums, sinks, sim, p);
+                        !stop_requested()
+                    });
                 }
-                for s in sinks.iter_mut() {
-                    s.step(sim, p);
+                Some(rig) => {
+                    // A rig changes the loads between steps, so the steps go one by one.
+                    for _ in 0..block {
+                        rig.load(&mut self.sim);
+                        let p = self.sim.step_once();
+                        record(sums, sinks, &self.sim, &p);
+                        rig_ended = !rig.after_step(&self.sim);
+                        if rig_ended || stop_requested() {
+                            break;
+                        }
+                    }
                 }
-                !stop_requested()
-            });
+            }
             self.state.wall_s = wall_before + started.elapsed().as_secs_f64();
             let step = self.sim.step;
+            if rig_ended {
+                if self.state.sums.steps > 0 {
+                    self.emit_row()?;
+                }
+                return Ok(Ending::Finished);
+            }
             if step % steps_per_row == 0 || step == steps {
                 self.emit_row()?;
                 if let Some(diagnosis) = self.state.guard.check(&self.sim) {

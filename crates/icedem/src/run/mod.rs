@@ -16,7 +16,7 @@ pub mod guard;
 pub mod sinks;
 pub mod summary;
 
-pub use driver::{Control, Driver, Ending, Progress, Row, Schedule, Sink, Snapshot};
+pub use driver::{Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot};
 pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
 pub use summary::{RunStatus, Summary};
 
@@ -268,6 +268,7 @@ fn drive(
         checkpoint_every: (s.run.checkpoint_interval > 0.0)
             .then(|| Duration::from_secs_f64(s.run.checkpoint_interval)),
         checkpoint: Some(&mut write_ckpt),
+        rig: None,
     };
     let ending = driver.advance(&mut control, progress);
     let summary_path = dir.join("summary.json");
