@@ -203,10 +203,11 @@ fn a_folder_holds_one_run_and_resume_refuses_what_is_not_its_own() {
     let t = text(&icedem(&["run", "--resume", "r"], d));
     assert!(t.contains("finished; there is nothing to resume"), "{t}");
 
-    // A stopped run (SIGINT) refuses another scenario and a damaged checkpoint.
+    // A stopped run (SIGTERM stops as SIGINT does) refuses another scenario and a damaged
+    // checkpoint.
     let mut child = spawn_run(d, "s");
     std::thread::sleep(Duration::from_millis(1200));
-    signal(&child, "-INT");
+    signal(&child, "-TERM");
     if child.wait().unwrap().code() != Some(130) {
         return; // finished before the signal: nothing left to test here
     }

@@ -15,7 +15,9 @@
 //! - [`engine`]: the CPU backend: structure-of-arrays state, cell lists, two-pass
 //!   deterministic force sums, integration.
 //! - [`output`]: result files and plots.
-//! - [`run`]: a whole run, from a scenario to a results folder.
+//! - [`run`]: a whole run, from a scenario to a results folder: the one run driver with its
+//!   output sinks (also stepping `validate`'s DEM cases and `calibrate`'s virtual tests),
+//!   checkpoints and resume, clean stops, the blow-up guard.
 //! - [`standards`]: closed-form design-standard loads (ISO 19906, Korzhavin, Croasdale, Ralston).
 //! - [`calibrate`]: virtual strength tests (three-point bending, uniaxial compression).
 //! - [`validation`]: the `icedem validate` suite and its report.
