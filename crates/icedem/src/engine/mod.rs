@@ -7,6 +7,6 @@ pub mod panels;
 pub mod simulation;
 
 pub use simulation::{
-    BondBreak, EngineError, EngineState, ForceBreakdown, Simulation, SnapshotError, StageTimes,
-    StepProbe,
+    BondBreak, EngineError, EngineState, EngineStateRef, ForceBreakdown, Simulation, SnapshotError,
+    StageTimes, StepProbe,
 };

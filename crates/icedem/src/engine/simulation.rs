@@ -33,7 +33,7 @@ use std::time::{Duration, Instant};
 mod diagnose;
 mod snapshot;
 pub use diagnose::ForceBreakdown;
-pub use snapshot::{EngineState, SnapshotError};
+pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
 
 /// Particles (or pairs) per parallel work item. Fixed, so reductions over chunks are added in
 /// the same order whatever the thread count.

@@ -8,20 +8,22 @@
 //! | 8 | magic `ICEDEMCK` |
 //! | 4 | format version ([`FORMAT`]) |
 //! | 4 + n | program version (length, UTF-8) |
-//! | 8 | payload length |
-//! | 4 | CRC-32 (IEEE) of the payload |
 //! | … | payload: [`Checkpoint`] in postcard encoding |
+//! | 8 | trailer: payload length |
+//! | 4 | trailer: CRC-32 (IEEE) of the payload |
 //!
 //! The program version sits outside the payload, so a checkpoint of another version is
-//! refused by name even when its payload layout differs. The file is written atomically
-//! (`.tmp`, sync, rename): a kill during the write leaves the previous checkpoint intact.
+//! refused by name even when its payload layout differs. The payload is streamed from the
+//! running state (no copy of it in memory) and its length and CRC follow it. The file is
+//! written atomically (`.tmp`, sync, rename): a kill during the write leaves the previous
+//! checkpoint intact.
 //! postcard is a maintained serde format with a stable, documented wire format; the CRC is
 //! crc32fast's.
 
-use super::driver::Snapshot;
+use super::driver::{Snapshot, SnapshotRef};
 use super::RunError;
-use crate::output::write_atomic;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::io::Write;
 use std::path::Path;
 
 /// First bytes of every checkpoint.
@@ -67,8 +69,8 @@ pub enum CheckpointError {
         /// This program's version.
         this: String,
     },
-    /// Shorter than its header says.
-    #[error("{path}: truncated ({got} bytes of payload, the header says {expected})")]
+    /// The payload is not as long as its trailer says: the file was cut or damaged.
+    #[error("{path}: truncated or damaged ({got} bytes of payload, its trailer says {expected})")]
     Truncated {
         /// The file.
         path: String,
@@ -112,28 +114,56 @@ pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Resu
 #[derive(Serialize)]
 struct CheckpointRef<'a> {
     scenario: &'a str,
-    snapshot: &'a Snapshot,
+    snapshot: &'a SnapshotRef<'a>,
 }
 
-/// The bytes of a checkpoint of `snapshot`, a run of the resolved `scenario`.
-pub fn encode(scenario: &str, snapshot: &Snapshot) -> Result<Vec<u8>, RunError> {
-    let payload = encode_part(&CheckpointRef { scenario, snapshot })?;
+/// Passes bytes on and keeps their count and CRC.
+struct Counting<'w> {
+    inner: &'w mut dyn Write,
+    len: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl Write for Counting<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// Streams a checkpoint of `snapshot`, a run of the resolved `scenario`, into `w`.
+pub fn encode_into(
+    w: &mut dyn Write,
+    scenario: &str,
+    snapshot: &SnapshotRef,
+) -> std::io::Result<()> {
     let version = env!("CARGO_PKG_VERSION").as_bytes();
-    let mut out = Vec::with_capacity(payload.len() + 64);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT.to_le_bytes());
-    out.extend_from_slice(&(version.len() as u32).to_le_bytes());
-    out.extend_from_slice(version);
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    Ok(out)
+    w.write_all(MAGIC)?;
+    w.write_all(&FORMAT.to_le_bytes())?;
+    w.write_all(&(version.len() as u32).to_le_bytes())?;
+    w.write_all(version)?;
+    let mut c = Counting {
+        inner: w,
+        len: 0,
+        crc: crc32fast::Hasher::new(),
+    };
+    postcard::to_io(&CheckpointRef { scenario, snapshot }, &mut c)
+        .map_err(|e| std::io::Error::other(format!("encoding the checkpoint: {e}")))?;
+    let (len, crc) = (c.len, c.crc.finalize());
+    w.write_all(&len.to_le_bytes())?;
+    w.write_all(&crc.to_le_bytes())
 }
 
 /// Writes a checkpoint to `path` atomically.
-pub fn write(path: &Path, scenario: &str, snapshot: &Snapshot) -> Result<(), RunError> {
-    let bytes = encode(scenario, snapshot)?;
-    write_atomic(path, &bytes).map_err(super::sinks::io_err(path))
+pub fn write(path: &Path, scenario: &str, snapshot: &SnapshotRef) -> Result<(), RunError> {
+    crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, snapshot))
+        .map_err(super::sinks::io_err(path))
 }
 
 /// Reads and checks a checkpoint's bytes (`path` only names it in errors).
@@ -167,20 +197,24 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
             this: env!("CARGO_PKG_VERSION").into(),
         });
     }
-    let len = take(8)
-        .and_then(|s| s.try_into().ok())
-        .map(u64::from_le_bytes)
-        .ok_or_else(not_ckpt)?;
-    let stored = u32_at(take(4)).ok_or_else(not_ckpt)?;
-    let payload = &bytes[at..];
-    if (payload.len() as u64) < len {
+    let rest = &bytes[at..];
+    if rest.len() < 12 {
+        return Err(CheckpointError::Truncated {
+            path: name,
+            got: rest.len() as u64,
+            expected: 12,
+        });
+    }
+    let (payload, trailer) = rest.split_at(rest.len() - 12);
+    let len = u64::from_le_bytes(trailer[..8].try_into().unwrap_or_default());
+    let stored = u32::from_le_bytes(trailer[8..].try_into().unwrap_or_default());
+    if payload.len() as u64 != len {
         return Err(CheckpointError::Truncated {
             path: name,
             got: payload.len() as u64,
             expected: len,
         });
     }
-    let payload = &payload[..len as usize];
     let computed = crc32fast::hash(payload);
     if computed != stored {
         return Err(CheckpointError::Checksum {
@@ -213,28 +247,37 @@ mod tests {
         crate::calibrate::default_scenario().unwrap()
     }
 
-    fn snapshot() -> (String, Snapshot) {
+    /// A level-cone state 20 steps in, its owned copy, and its checkpoint bytes.
+    fn snapshot() -> (String, Snapshot, Vec<u8>) {
         let s = level_cone();
         let model = crate::build::build(&s).unwrap();
         let mut sim = Simulation::new(&model, 1).unwrap();
         sim.run(20, |_, _| {});
-        let guard = Guard::new(&sim);
+        let driver = DriverState {
+            sums: Default::default(),
+            guard: Guard::new(&sim),
+            wall_s: 1.5,
+        };
+        let sinks = vec![("ice_force".to_string(), vec![1u8, 2, 3])];
+        let scenario = crate::scenario::resolved_toml(&s);
+        let mut bytes = Vec::new();
+        let r = SnapshotRef {
+            engine: sim.state_ref(),
+            driver: &driver,
+            sinks: sinks.clone(),
+        };
+        encode_into(&mut bytes, &scenario, &r).unwrap();
         let snap = Snapshot {
             engine: sim.save_state(),
-            driver: DriverState {
-                sums: Default::default(),
-                guard,
-                wall_s: 1.5,
-            },
-            sinks: vec![("ice_force".into(), vec![1, 2, 3])],
+            driver,
+            sinks,
         };
-        (crate::scenario::resolved_toml(&s), snap)
+        (scenario, snap, bytes)
     }
 
     #[test]
     fn round_trip_and_refusals() {
-        let (scenario, snap) = snapshot();
-        let bytes = encode(&scenario, &snap).unwrap();
+        let (scenario, snap, bytes) = snapshot();
         let p = Path::new("run/checkpoint.bin");
         let back = decode(p, &bytes).unwrap();
         assert_eq!(back.scenario, scenario);
@@ -261,7 +304,7 @@ mod tests {
         let e = decode(p, &bytes[..bytes.len() - 10])
             .unwrap_err()
             .to_string();
-        assert!(e.contains("truncated"), "{e}");
+        assert!(e.contains("truncated or damaged"), "{e}");
         let mut other = bytes.clone();
         let mid = other.len() / 2;
         other[mid] ^= 1;
@@ -272,7 +315,7 @@ mod tests {
 
     #[test]
     fn a_state_of_another_model_is_refused() {
-        let (_, snap) = snapshot();
+        let (_, snap, _) = snapshot();
         let mut s = level_cone();
         if let Some(level) = s.ice.level.as_mut() {
             level.length *= 0.5;

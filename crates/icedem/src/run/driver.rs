@@ -9,7 +9,7 @@ use super::guard::Guard;
 use super::summary::Summary;
 use super::RunError;
 use crate::build::Model;
-use crate::engine::{BondBreak, EngineState, Simulation, StepProbe};
+use crate::engine::{BondBreak, EngineState, EngineStateRef, Simulation, StepProbe};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -95,7 +95,19 @@ pub struct DriverState {
     pub wall_s: f64,
 }
 
-/// Everything a checkpoint holds besides the scenario.
+/// [`Snapshot`] borrowing the engine's and the driver's state: what a checkpoint writes, in
+/// the same serialized form.
+#[derive(Debug, Serialize)]
+pub struct SnapshotRef<'a> {
+    /// The engine's state.
+    pub engine: EngineStateRef<'a>,
+    /// The driver's state.
+    pub driver: &'a DriverState,
+    /// Each sink's state, by name, in sink order.
+    pub sinks: Vec<(String, Vec<u8>)>,
+}
+
+/// Everything a checkpoint holds besides the scenario (as read back).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     /// The engine's state.
@@ -143,7 +155,7 @@ pub trait Rig: Send {
 }
 
 /// Writes a checkpoint of a snapshot.
-pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&Snapshot) -> Result<(), RunError>;
+pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&SnapshotRef) -> Result<(), RunError>;
 
 /// What the driver does besides stepping: stop requests and periodic checkpoints.
 pub struct Control<'a> {
@@ -252,14 +264,14 @@ impl Driver {
     }
 
     /// The state of the run now, for a checkpoint (syncs every sink's files).
-    pub fn snapshot(&mut self) -> Result<Snapshot, RunError> {
+    pub fn snapshot(&mut self) -> Result<SnapshotRef<'_>, RunError> {
         let mut sinks = Vec::with_capacity(self.sinks.len());
         for s in &mut self.sinks {
             sinks.push((s.name().to_string(), s.save()?));
         }
-        Ok(Snapshot {
-            engine: self.sim.save_state(),
-            driver: self.state.clone(),
+        Ok(SnapshotRef {
+            engine: self.sim.state_ref(),
+            driver: &self.state,
             sinks,
         })
     }

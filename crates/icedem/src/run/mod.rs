@@ -16,7 +16,9 @@ pub mod guard;
 pub mod sinks;
 pub mod summary;
 
-pub use driver::{Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot};
+pub use driver::{
+    Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot, SnapshotRef,
+};
 pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
 pub use summary::{RunStatus, Summary};
 
@@ -260,7 +262,7 @@ fn drive(
 ) -> Result<Summary, RunError> {
     let scenario_text = resolved_toml(s);
     let ckpt = dir.join(checkpoint::FILE_NAME);
-    let mut write_ckpt = |snap: &Snapshot| -> Result<(), RunError> {
+    let mut write_ckpt = |snap: &SnapshotRef| -> Result<(), RunError> {
         checkpoint::write(&ckpt, &scenario_text, snap)
     };
     let mut control = Control {

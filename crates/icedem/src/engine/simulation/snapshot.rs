@@ -15,7 +15,8 @@ use crate::physics::structure_dynamics::StructureState;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// The mutable state of a simulation; field names are those of [`Simulation`].
+/// The mutable state of a simulation; field names are those of [`Simulation`]. Its fields
+/// are in the order of [`EngineStateRef`], which serializes to the same bytes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EngineState {
     /// Particle centres [m].
@@ -68,12 +69,72 @@ pub struct EngineState {
     pub breaks: Vec<BondBreak>,
 }
 
+/// [`EngineState`] borrowed from a running simulation: the same serialized form, without a
+/// copy of the state (a checkpoint of 10⁷ particles would otherwise need gigabytes more).
+#[derive(Debug, Serialize)]
+pub struct EngineStateRef<'a> {
+    position: &'a [DVec3],
+    velocity: &'a [DVec3],
+    velocity_half: &'a [DVec3],
+    omega: &'a [DVec3],
+    omega_half: &'a [DVec3],
+    broken_bonds: &'a [u32],
+    flags: &'a [u8],
+    external: &'a [(u32, DVec3)],
+    local_damping: f64,
+    wall_history: &'a [Vec<(u32, DVec3)>],
+    bond_state: &'a [BondState],
+    bond_intact: &'a [bool],
+    pairs: &'a [[u32; 2]],
+    pair_spring: &'a [DVec3],
+    reference: &'a [DVec3],
+    rebuild: bool,
+    structure_displacement: DVec3,
+    structure_velocity: DVec3,
+    structure_state: StructureState,
+    dt: f64,
+    time: f64,
+    step: u64,
+    broken_by_mode: [u64; 3],
+    breaks: &'a [BondBreak],
+}
+
 /// Why a state does not fit a simulation.
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("the checkpoint does not fit this model: {0}")]
 pub struct SnapshotError(String);
 
 impl Simulation {
+    /// Everything stepping changes, borrowed (what a checkpoint writes).
+    pub fn state_ref(&self) -> EngineStateRef<'_> {
+        EngineStateRef {
+            position: &self.position,
+            velocity: &self.velocity,
+            velocity_half: &self.velocity_half,
+            omega: &self.omega,
+            omega_half: &self.omega_half,
+            broken_bonds: &self.broken_bonds,
+            flags: &self.flags,
+            external: &self.external,
+            local_damping: self.local_damping,
+            wall_history: &self.wall_history,
+            bond_state: &self.bond_state,
+            bond_intact: &self.bond_intact,
+            pairs: &self.pairs,
+            pair_spring: &self.pair_spring,
+            reference: &self.reference,
+            rebuild: self.rebuild,
+            structure_displacement: self.structure_displacement,
+            structure_velocity: self.structure_velocity,
+            structure_state: self.structure_state,
+            dt: self.dt,
+            time: self.time,
+            step: self.step,
+            broken_by_mode: self.broken_by_mode,
+            breaks: &self.breaks,
+        }
+    }
+
     /// A copy of everything stepping changes.
     pub fn save_state(&self) -> EngineState {
         EngineState {
