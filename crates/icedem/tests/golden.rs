@@ -1,0 +1,117 @@
+//! Rule pinned: the CPU engine's results do not change by accident. Small cuts of the
+//! templates (every structure kind and motion, bonds, contacts, water, waves, panels) are
+//! stepped and the bits of their final state and of every step's force are digested; the
+//! digests must equal `tests/golden/engine.txt`. A change of results re-mints the file
+//! (`ICEDEM_BLESS=1 cargo test -p icedem --test golden`) in a commit that says why.
+
+use icedem::build::build;
+use icedem::engine::Simulation;
+use icedem::scenario::{self, templates};
+use std::fmt::Write;
+
+/// The template `name` with its level sheet cut to 1.5 m × 1.5 m (front edge kept, centred on
+/// the first leg), drifting at full speed from the start, and moved towards the structure until it would overlap it, then 5 mm back, so the
+/// steps see contact.
+fn case(name: &str) -> scenario::Scenario {
+    let t = templates::find(name).expect("shipped template");
+    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+    let mut s = scenario::parse(&text, &format!("{name}.toml")).expect("template validates");
+    let Some(level) = s.ice.level.as_mut() else {
+        return s;
+    };
+    let front = level.position[0] + level.length;
+    // On the first leg's line (a jacket's legs stand either side of the sheet's centre).
+    let centre = s
+        .structure
+        .legs
+        .first()
+        .map_or(level.position[1] + 0.5 * level.width, |leg| {
+            leg.y + s.structure.position.y
+        });
+    // The drift at full speed from the first step.
+    level.ramp_time = 0.0;
+    level.length = level.length.min(1.5);
+    level.width = level.width.min(1.5);
+    level.position = [front - level.length, centre - 0.5 * level.width];
+    for _ in 0..200 {
+        let mut next = s.clone();
+        if let Some(l) = next.ice.level.as_mut() {
+            l.position[0] += 0.01;
+        }
+        if build(&next).is_err() {
+            if let Some(l) = s.ice.level.as_mut() {
+                l.position[0] -= 0.005;
+            }
+            break;
+        }
+        s = next;
+    }
+    s
+}
+
+/// Digest of a run: CRC-32 of the bits of every step's force and moment and of the final
+/// positions, velocities and angular velocities, with the counts beside it.
+fn digest(name: &str, steps: u64) -> String {
+    let s = case(name);
+    let model = build(&s).expect("builds");
+    let mut sim = Simulation::new(&model, 2).expect("starts");
+    let mut crc = crc32fast::Hasher::new();
+    let mut fx = 0.0;
+    sim.run(steps, |_, p| {
+        for v in [p.force, p.moment] {
+            for c in v.to_array() {
+                crc.update(&c.to_bits().to_le_bytes());
+            }
+        }
+        fx += p.force.x;
+    });
+    for field in [&sim.position, &sim.velocity, &sim.omega] {
+        for v in field.iter() {
+            for c in v.to_array() {
+                crc.update(&c.to_bits().to_le_bytes());
+            }
+        }
+    }
+    for c in sim.structure_displacement.to_array() {
+        crc.update(&c.to_bits().to_le_bytes());
+    }
+    let [t, sh, c] = sim.broken_by_mode;
+    format!(
+        "{name} particles={} bonds={} broken={t}/{sh}/{c} mean_fx={:.6e} crc={:08x}",
+        sim.particle_count(),
+        sim.bond_count(),
+        fx / steps as f64,
+        crc.finalize()
+    )
+}
+
+#[test]
+fn engine_results_equal_the_golden_digests() {
+    let mut fresh = String::new();
+    // (template, steps): the ridge (27,000 particles) and the floes (5,000) get fewer.
+    for (name, steps) in [
+        ("level-cone", 8000),
+        ("level-cylinder", 8000),
+        ("monopile-vibration", 8000),
+        ("towed-cone", 8000),
+        ("jacket", 8000),
+        ("mesh", 8000),
+        ("ridge", 200),
+        ("floes-waves", 500),
+    ] {
+        writeln!(fresh, "{}", digest(name, steps)).unwrap();
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/engine.txt");
+    if std::env::var_os("ICEDEM_BLESS").is_some() {
+        std::fs::write(path, &fresh).unwrap();
+        return;
+    }
+    let golden = std::fs::read_to_string(path).unwrap_or_default();
+    for (g, f) in golden.lines().zip(fresh.lines()) {
+        assert_eq!(
+            g, f,
+            "engine results changed (re-mint only in a commit saying why)"
+        );
+    }
+    assert_eq!(golden.lines().count(), fresh.lines().count());
+}
