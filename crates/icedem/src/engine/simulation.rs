@@ -1,39 +1,52 @@
 //! The CPU backend: one [`Simulation`] holds the state of a model in structure-of-arrays
 //! form and advances it step by step.
 //!
-//! One step (the stage names are the `bench` columns too):
-//! 1. `neighbors` — rebuild the contact pair list when a particle has moved half the skin
-//!    since the last build, or a bond broke (its pair becomes a contact).
-//! 2. `contacts` — pass 1a: every candidate pair evaluates its contact law once and writes
-//!    its load into the pair's slot.
-//! 3. `bonds` — pass 1b: every intact bond advances and writes its load into its slot.
-//! 4. `integrate` — pass 2: every particle sums its pair and bond slots in a fixed order,
-//!    adds `water` (gravity, buoyancy, drag, added mass), `structure` contacts and boundary
-//!    springs, and advances. The structure load is the sum over fixed chunks of particles,
-//!    added in chunk order.
+//! This file holds the state (the structure-of-arrays columns) and the order of the stages;
+//! each stage is a file of its own in `simulation/`, the CPU twin of a GPU kernel:
+//!
+//! 1. `contacts.rs` — `neighbors`: rebuild the candidate pair list when a particle has moved
+//!    half the skin since the last build, or a bond broke (its pair becomes a contact); and
+//!    pass 1a: every candidate pair evaluates its contact law once into the pair's slot.
+//! 2. `bonds.rs` — pass 1b: every intact bond advances and writes its load into its slot.
+//! 3. `integrate.rs` — pass 2: every particle sums its slots (`incidence.rs`) in a fixed
+//!    order, adds `water.rs` (gravity, buoyancy, drag, added mass, waves), `structure.rs`
+//!    (sphere–mesh contacts with fixed-capacity history slots, panels) and `boundary.rs`
+//!    (far-edge anchors, external loads), and advances; then the structure moves
+//!    (`structure.rs`). The structure load is the sum over fixed chunks of particles, added
+//!    in chunk order.
+//!
+//! `snapshot.rs` saves and restores the state for checkpoints; `diagnose.rs` reads it for
+//! the blow-up diagnosis. The stage names are the `bench` columns too.
 //!
 //! No atomics and no order that depends on scheduling, so any thread count gives the same
 //! bits (DESIGN.md "Deterministic forces without atomics").
 
-use super::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
-use super::neighbors::pairs_within;
+use super::mesh_grid::MeshGrid;
 use super::panels::PanelLayout;
 use crate::build::mesh::TriMesh;
 use crate::build::{Anchor, ContactLaw, Model, StructureMotion};
-use crate::physics::bond::{update_bond, BondConst, BondLaw, BondState, FailureMode};
-use crate::physics::contact::{contact_force, sphere_contact, Body, PairLoad};
-use crate::physics::integrate::advance;
+use crate::physics::bond::{BondConst, BondLaw, BondState, FailureMode};
+use crate::physics::contact::{Body, PairLoad};
 use crate::physics::structure_dynamics::StructureState;
-use crate::physics::water::{Floater, WaterLaw};
+use crate::physics::water::WaterLaw;
 use glam::DVec3;
-use rayon::prelude::*;
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
+mod bonds;
+mod boundary;
+mod contacts;
 mod diagnose;
+mod incidence;
+mod integrate;
 mod snapshot;
+mod structure;
+mod water;
+
 pub use diagnose::ForceBreakdown;
+use incidence::Incidence;
 pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
+use structure::{NO_FEATURE, WALL_SLOTS};
 
 /// Particles (or pairs) per parallel work item. Fixed, so reductions over chunks are added in
 /// the same order whatever the thread count.
@@ -43,60 +56,6 @@ const CHUNK: usize = 2048;
 const FIXED: u8 = 1;
 /// Flag: the particle carries an external force.
 const LOADED: u8 = 2;
-
-/// Incidence lists: for particle i, `entries[offsets[i]..offsets[i+1]]` are the slots of its
-/// pairs, each `slot << 1 | (1 if i is the pair's second particle)`, ascending.
-#[derive(Debug, Clone, Default)]
-struct Incidence {
-    offsets: Vec<u32>,
-    entries: Vec<u32>,
-}
-
-impl Incidence {
-    fn new(n: usize, pairs: &[[u32; 2]]) -> Self {
-        let mut offsets = vec![0u32; n + 1];
-        for p in pairs {
-            offsets[p[0] as usize + 1] += 1;
-            offsets[p[1] as usize + 1] += 1;
-        }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut entries = vec![0u32; 2 * pairs.len()];
-        for (s, p) in pairs.iter().enumerate() {
-            for (side, &i) in p.iter().enumerate() {
-                entries[fill[i as usize] as usize] = (s as u32) << 1 | side as u32;
-                fill[i as usize] += 1;
-            }
-        }
-        Incidence { offsets, entries }
-    }
-
-    #[inline]
-    fn of(&self, i: usize) -> &[u32] {
-        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
-    }
-
-    fn bytes(&self) -> usize {
-        4 * (self.offsets.capacity() + self.entries.capacity())
-    }
-}
-
-/// Adds the loads of particle i's slots to its force and torque, in slot order.
-#[inline]
-fn sum_slots(inc: &Incidence, loads: &[PairLoad], i: usize, f: &mut DVec3, t: &mut DVec3) {
-    for &e in inc.of(i) {
-        let l = &loads[(e >> 1) as usize];
-        if e & 1 == 0 {
-            *f += l.force_a;
-            *t += l.torque_a;
-        } else {
-            *f -= l.force_a;
-            *t += l.torque_b;
-        }
-    }
-}
 
 /// Bond constants shared by the bonds of one material between one pair of particle kinds.
 #[derive(Debug, Clone, Copy)]
@@ -188,7 +147,12 @@ pub struct Simulation {
     external: Vec<(u32, DVec3)>,
     /// Cundall local damping coefficient α [-] (0 for dynamics; ~0.7 for static tests).
     local_damping: f64,
-    wall_history: Vec<Vec<(u32, DVec3)>>,
+    /// Structure-contact history: [`WALL_SLOTS`] slots per particle, each the mesh feature
+    /// in contact ([`NO_FEATURE`] when empty) and its tangential spring [m].
+    wall_slot: Vec<u32>,
+    wall_spring: Vec<DVec3>,
+    /// Structure contacts that found no free history slot, over the run [-].
+    wall_slot_overflows: u64,
 
     // Bonds.
     bond_pair: Vec<[u32; 2]>,
@@ -315,7 +279,9 @@ impl Simulation {
             flags: vec![0; n],
             external: Vec::new(),
             local_damping: 0.0,
-            wall_history: vec![Vec::new(); n],
+            wall_slot: vec![NO_FEATURE; n * WALL_SLOTS],
+            wall_spring: vec![DVec3::ZERO; n * WALL_SLOTS],
+            wall_slot_overflows: 0,
             bond_pair: model.bonds.clone(),
             bond_state: vec![BondState::default(); model.bonds.len()],
             bond_intact: vec![true; model.bonds.len()],
@@ -432,29 +398,29 @@ impl Simulation {
         use std::mem::size_of;
         let n = self.position.capacity();
         // position, velocity, velocity_half, omega, omega_half, reference; radius, mass,
-        // inertia, volume, height; broken_bonds, anchor_of; the wall-history list header.
+        // inertia, volume, height; broken_bonds, anchor_of; the structure-contact slots.
         let per_particle = 6 * size_of::<DVec3>()
             + 5 * size_of::<f64>()
             + 2 * size_of::<u32>()
-            + size_of::<Vec<(u32, DVec3)>>();
-        let wall: usize = self
-            .wall_history
-            .iter()
-            .map(|h| h.len() * size_of::<(u32, DVec3)>())
-            .sum();
+            + WALL_SLOTS * (size_of::<u32>() + size_of::<DVec3>());
         let b = self.bond_pair.capacity();
         let per_bond =
             size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
-        // Lengths, not capacities, where they depend on the history of growth: a resumed run
-        // reports the same figure as an uninterrupted one.
+        // The pair list's length, not its capacity: its growth depends on the history, and a
+        // resumed run reports the same figure as an uninterrupted one.
         let c = self.pairs.len();
         let per_pair = size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>();
         n * per_particle
-            + wall
             + b * per_bond
             + c * per_pair
             + self.bond_inc.bytes()
             + self.pair_inc.bytes()
+    }
+
+    /// Structure contacts that found no free history slot so far [-] (0 in every case
+    /// measured: a sphere meets at most a few mesh features at once).
+    pub fn wall_slot_overflows(&self) -> u64 {
+        self.wall_slot_overflows
     }
 
     /// Advances `n` steps and calls `probe` after each one.
@@ -517,25 +483,6 @@ impl Simulation {
         probe
     }
 
-    /// The leg a mesh feature (face, edge or vertex id) belongs to.
-    fn leg_of_feature(&self, feature: u32) -> u32 {
-        let (t, e) = (
-            self.mesh.triangles.len() as u32,
-            self.mesh.edges.len() as u32,
-        );
-        let vertex = if feature < t {
-            self.mesh.triangles[feature as usize][0]
-        } else if feature < t + e {
-            self.mesh.edges[(feature - t) as usize][0]
-        } else {
-            feature - t - e
-        };
-        self.leg_of_vertex
-            .get(vertex as usize)
-            .copied()
-            .unwrap_or(0)
-    }
-
     /// The panel layout, if the structure has panels.
     pub fn panels(&self) -> Option<&PanelLayout> {
         self.panels.as_ref()
@@ -559,341 +506,5 @@ impl Simulation {
             w: self.omega_half[i],
             r: self.radius[i],
         }
-    }
-
-    fn rebuild_pairs(&mut self) {
-        let bond_inc = &self.bond_inc;
-        let bond_pair = &self.bond_pair;
-        let bond_intact = &self.bond_intact;
-        // Pairs held by an intact bond interact through the bond only (SPEC §2.2: contact
-        // takes over after the bond breaks).
-        let new_pairs = pairs_within(&self.position, &self.radius, self.skin, |i, j| {
-            !bond_inc.of(i as usize).iter().any(|&e| {
-                let b = (e >> 1) as usize;
-                bond_intact[b] && bond_pair[b][0] == i && bond_pair[b][1] == j
-            })
-        });
-        // Carry each surviving pair's tangential spring over (both lists are sorted).
-        let mut springs = vec![DVec3::ZERO; new_pairs.len()];
-        let mut k = 0;
-        for (s, p) in new_pairs.iter().enumerate() {
-            while k < self.pairs.len() && self.pairs[k] < *p {
-                k += 1;
-            }
-            if k < self.pairs.len() && self.pairs[k] == *p {
-                springs[s] = self.pair_spring[k];
-            }
-        }
-        self.pair_inc = Incidence::new(self.position.len(), &new_pairs);
-        self.pair_load = vec![PairLoad::default(); new_pairs.len()];
-        self.pairs = new_pairs;
-        self.pair_spring = springs;
-        self.reference.copy_from_slice(&self.position);
-        self.rebuild = false;
-    }
-
-    fn compute_contacts(&mut self) {
-        let (dt, law) = (self.dt, self.contact);
-        let mut loads = std::mem::take(&mut self.pair_load);
-        let mut springs = std::mem::take(&mut self.pair_spring);
-        let this = &*self;
-        loads
-            .par_iter_mut()
-            .zip(springs.par_iter_mut())
-            .enumerate()
-            .with_min_len(CHUNK)
-            .for_each(|(s, (load, spring))| {
-                let [a, b] = this.pairs[s];
-                let (a, b) = (a as usize, b as usize);
-                // Most candidate pairs are within the skin but not touching: skip the contact
-                // parameters (a logarithm and square roots) for them.
-                let reach = this.radius[a] + this.radius[b];
-                if (this.position[b] - this.position[a]).length_squared() >= reach * reach {
-                    *load = PairLoad::default();
-                    *spring = DVec3::ZERO;
-                    return;
-                }
-                let params = law.pair(
-                    this.radius[a],
-                    this.radius[b],
-                    this.mass[a],
-                    this.mass[b],
-                    this.material[a],
-                    this.material[b],
-                );
-                match sphere_contact(&params, &this.body(a), &this.body(b), spring, dt) {
-                    Some(l) => *load = l,
-                    None => {
-                        *load = PairLoad::default();
-                        *spring = DVec3::ZERO;
-                    }
-                }
-            });
-        self.pair_load = loads;
-        self.pair_spring = springs;
-    }
-
-    /// Pass 1b. Returns the bonds that broke this step, ascending.
-    fn compute_bonds(&mut self) -> Vec<(u32, FailureMode)> {
-        let dt = self.dt;
-        let mut loads = std::mem::take(&mut self.bond_load);
-        let mut states = std::mem::take(&mut self.bond_state);
-        let this = &*self;
-        let broken: Vec<Vec<(u32, FailureMode)>> = loads
-            .par_chunks_mut(CHUNK)
-            .zip(states.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, (loads, states))| {
-                let mut broken = Vec::new();
-                for (k, (load, state)) in loads.iter_mut().zip(states.iter_mut()).enumerate() {
-                    let b = c * CHUNK + k;
-                    if !this.bond_intact[b] {
-                        continue;
-                    }
-                    let [i, j] = this.bond_pair[b];
-                    let class = &this.bond_consts[this.bond_class[b] as usize];
-                    match update_bond(
-                        &this.bond_laws[class.law as usize],
-                        &class.konst,
-                        state,
-                        &this.body_half(i as usize),
-                        &this.body_half(j as usize),
-                        dt,
-                    ) {
-                        Ok(l) => *load = l,
-                        Err(mode) => {
-                            *load = PairLoad::default();
-                            broken.push((b as u32, mode));
-                        }
-                    }
-                }
-                broken
-            })
-            .collect();
-        self.bond_load = loads;
-        self.bond_state = states;
-        let broken = broken.concat();
-        for &(b, mode) in &broken {
-            let [i, j] = self.bond_pair[b as usize];
-            self.bond_intact[b as usize] = false;
-            self.intact_bonds -= 1;
-            self.broken_bonds[i as usize] += 1;
-            self.broken_bonds[j as usize] += 1;
-            self.broken_by_mode[mode.index()] += 1;
-            self.breaks.push(BondBreak {
-                time: self.time,
-                position: 0.5 * (self.position[i as usize] + self.position[j as usize]),
-                mode,
-                particles: [i, j],
-            });
-        }
-        if !broken.is_empty() {
-            self.rebuild = true;
-        }
-        broken
-    }
-
-    /// Pass 2: per-particle sums, water, structure, boundary springs and integration.
-    fn integrate(&mut self, broken: Vec<(u32, FailureMode)>) -> StepProbe {
-        let (dt, time) = (self.dt, self.time);
-        let n = self.position.len();
-        let mut position = std::mem::take(&mut self.position);
-        let mut velocity = std::mem::take(&mut self.velocity);
-        let mut velocity_half = std::mem::take(&mut self.velocity_half);
-        let mut omega = std::mem::take(&mut self.omega);
-        let mut omega_half = std::mem::take(&mut self.omega_half);
-        let mut history = std::mem::take(&mut self.wall_history);
-        let this = &*self;
-        struct ChunkSum {
-            force: DVec3,
-            moment: DVec3,
-            contacts: u32,
-            max_move2: f64,
-            /// Force on each panel [N] (empty without panels).
-            panels: Vec<DVec3>,
-            /// Force on the structure outside every panel [N].
-            uncovered: DVec3,
-        }
-        // The structure's displacement and velocity over this step; contacts are found in the
-        // mesh's own frame (the mesh only translates).
-        let (u_s, v_s) = (self.structure_displacement, self.structure_velocity);
-        let reference = self.structure_reference + u_s;
-        let n_panels = self.panels.as_ref().map_or(0, |p| p.count());
-        let sums: Vec<ChunkSum> = position
-            .par_chunks_mut(CHUNK)
-            .zip(velocity.par_chunks_mut(CHUNK))
-            .zip(velocity_half.par_chunks_mut(CHUNK))
-            .zip(omega.par_chunks_mut(CHUNK))
-            .zip(omega_half.par_chunks_mut(CHUNK))
-            .zip(history.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, (((((x, v), vh), w), wh), hist))| {
-                let mut sum = ChunkSum {
-                    panels: vec![DVec3::ZERO; n_panels],
-                    uncovered: DVec3::ZERO,
-                    force: DVec3::ZERO,
-                    moment: DVec3::ZERO,
-                    contacts: 0,
-                    max_move2: 0.0,
-                };
-                let mut found: Vec<MeshContact> = Vec::new();
-                // The next step's wall history is built here and swapped in, so a particle in
-                // contact reuses buffers instead of allocating each step.
-                let mut next: Vec<(u32, DVec3)> = Vec::new();
-                for k in 0..x.len() {
-                    let i = c * CHUNK + k;
-                    let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
-                    sum_slots(&this.pair_inc, &this.pair_load, i, &mut f, &mut t);
-                    sum_slots(&this.bond_inc, &this.bond_load, i, &mut f, &mut t);
-                    let r = this.radius[i];
-                    let m = this.mass[i];
-
-                    // Water and gravity.
-                    let floater = Floater {
-                        position: x[k],
-                        radius: r,
-                        volume: this.volume[i],
-                        height: this.height[i],
-                        mass: m,
-                    };
-                    let wl = this.water.load(&floater, v[k], w[k], time);
-                    f += wl.force;
-                    t += wl.torque;
-
-                    // Structure contacts, each with its tangential history kept by feature.
-                    sphere_mesh_contacts(&this.mesh, &this.grid, x[k] - u_s, r, &mut found);
-                    if !found.is_empty() || !hist[k].is_empty() {
-                        let params = this.contact.wall(r, m);
-                        next.clear();
-                        for mc in &found {
-                            let mut spring = hist[k]
-                                .iter()
-                                .find(|h| h.0 == mc.feature)
-                                .map_or(DVec3::ZERO, |h| h.1);
-                            let point = mc.point + u_s;
-                            let arm = point - x[k];
-                            let v_rel = v[k] + w[k].cross(arm) - v_s;
-                            let fc = contact_force(
-                                &params,
-                                -mc.normal,
-                                mc.overlap,
-                                v_rel,
-                                &mut spring,
-                                dt,
-                            );
-                            f += fc;
-                            t += arm.cross(fc);
-                            sum.force -= fc;
-                            sum.moment += (point - reference).cross(-fc);
-                            sum.contacts += 1;
-                            // Credit the contact to the panel holding its contact point.
-                            match &this.panels {
-                                Some(layout) => {
-                                    let leg = this.leg_of_feature(mc.feature);
-                                    match layout.panel_of(leg, mc.point) {
-                                        Some(p) => sum.panels[p as usize] -= fc,
-                                        None => sum.uncovered -= fc,
-                                    }
-                                }
-                                None => sum.uncovered -= fc,
-                            }
-                            next.push((mc.feature, spring));
-                        }
-                        std::mem::swap(&mut hist[k], &mut next);
-                    }
-
-                    // Far-edge boundary spring (horizontal only: the far field floats freely).
-                    let a = this.anchor_of[i];
-                    if a != u32::MAX {
-                        let an = &this.anchors[a as usize];
-                        let mut d = x[k] - an.position(time);
-                        let mut dv = v[k] - an.velocity_at(time);
-                        d.z = 0.0;
-                        dv.z = 0.0;
-                        f += -an.stiffness * d - an.damping * dv;
-                    }
-
-                    let flags = this.flags[i];
-                    if flags & LOADED != 0 {
-                        if let Ok(e) = this.external.binary_search_by_key(&(i as u32), |e| e.0) {
-                            f += this.external[e].1;
-                        }
-                    }
-                    if flags & FIXED != 0 {
-                        sum.max_move2 = sum
-                            .max_move2
-                            .max((x[k] - this.reference[i]).length_squared());
-                        continue;
-                    }
-                    if this.local_damping > 0.0 {
-                        let damp = |f: DVec3, v: DVec3| {
-                            f - this.local_damping
-                                * f.abs()
-                                * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO)
-                        };
-                        f = damp(f, vh[k]);
-                        t = damp(t, wh[k]);
-                    }
-                    advance(
-                        &mut x[k],
-                        &mut vh[k],
-                        &mut v[k],
-                        f / (m + wl.added_mass),
-                        dt,
-                    );
-                    let mut zero = DVec3::ZERO;
-                    advance(&mut zero, &mut wh[k], &mut w[k], t / this.inertia[i], dt);
-                    sum.max_move2 = sum
-                        .max_move2
-                        .max((x[k] - this.reference[i]).length_squared());
-                }
-                sum
-            })
-            .collect();
-        debug_assert_eq!(n, position.len());
-        self.position = position;
-        self.velocity = velocity;
-        self.velocity_half = velocity_half;
-        self.omega = omega;
-        self.omega_half = omega_half;
-        self.wall_history = history;
-        let mut probe = StepProbe {
-            breaks: broken.len() as u32,
-            ..StepProbe::default()
-        };
-        let mut max_move2 = 0.0f64;
-        self.panel_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
-        self.uncovered_force = DVec3::ZERO;
-        for s in &sums {
-            probe.force += s.force;
-            probe.moment += s.moment;
-            probe.structure_contacts += s.contacts;
-            max_move2 = max_move2.max(s.max_move2);
-            for (total, f) in self.panel_forces.iter_mut().zip(&s.panels) {
-                *total += *f;
-            }
-            self.uncovered_force += s.uncovered;
-        }
-        // The structure answers the ice load of this step.
-        match &self.motion {
-            StructureMotion::Fixed => {}
-            StructureMotion::Springs(osc) => {
-                osc.step(&mut self.structure_state, probe.force, dt);
-                self.structure_displacement = self.structure_state.displacement;
-                self.structure_velocity = self.structure_state.velocity;
-            }
-            StructureMotion::Towed(v) => {
-                self.structure_displacement += *v * dt;
-                self.structure_velocity = *v;
-                self.structure_state.displacement = self.structure_displacement;
-                self.structure_state.velocity = *v;
-            }
-        }
-        if max_move2 > 0.25 * self.skin * self.skin {
-            self.rebuild = true;
-        }
-        self.time += dt;
-        self.step += 1;
-        probe
     }
 }

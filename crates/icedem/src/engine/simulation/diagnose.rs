@@ -1,9 +1,9 @@
 //! Read-only figures for diagnosing a blow-up: the kinetic energy, the fastest particle, and
 //! the forces on one particle split by their origin.
 
-use super::{sum_slots, Simulation};
+use super::incidence::sum_slots;
+use super::Simulation;
 use crate::physics::contact::contact_force;
-use crate::physics::water::Floater;
 use glam::DVec3;
 
 /// The forces on one particle in the last step, by origin [N].
@@ -77,21 +77,12 @@ impl Simulation {
         let mut t = DVec3::ZERO;
         sum_slots(&self.pair_inc, &self.pair_load, i, &mut out.contact, &mut t);
         sum_slots(&self.bond_inc, &self.bond_load, i, &mut out.bond, &mut t);
-        let floater = Floater {
-            position: self.position[i],
-            radius: self.radius[i],
-            volume: self.volume[i],
-            height: self.height[i],
-            mass: self.mass[i],
-        };
-        out.water = self
-            .water
-            .load(&floater, self.velocity[i], self.omega[i], self.time)
-            .force;
+        let (x, v) = (self.position[i], self.velocity[i]);
+        out.water = self.water_on(i, x, v, self.omega[i], self.time).force;
         let u_s = self.structure_displacement;
         let mut found = Vec::new();
         if self.position[i].is_finite() {
-            super::sphere_mesh_contacts(
+            crate::engine::mesh_grid::sphere_mesh_contacts(
                 &self.mesh,
                 &self.grid,
                 self.position[i] - u_s,
@@ -107,14 +98,8 @@ impl Simulation {
             out.structure +=
                 contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, self.dt);
         }
-        let a = self.anchor_of[i];
-        if a != u32::MAX {
-            let an = &self.anchors[a as usize];
-            let mut d = self.position[i] - an.position(self.time);
-            let mut dv = self.velocity[i] - an.velocity_at(self.time);
-            d.z = 0.0;
-            dv.z = 0.0;
-            out.boundary = -an.stiffness * d - an.damping * dv;
+        if let Some(fa) = self.anchor_force(i, x, v, self.time) {
+            out.boundary = fa;
         }
         out
     }

@@ -8,7 +8,7 @@
 //! before they are summed. Restored, the next step gives the same bits as it would have
 //! without the interruption.
 
-use super::{BondBreak, Incidence, Simulation};
+use super::{BondBreak, Incidence, Simulation, WALL_SLOTS};
 use crate::physics::bond::BondState;
 use crate::physics::contact::PairLoad;
 use crate::physics::structure_dynamics::StructureState;
@@ -37,8 +37,12 @@ pub struct EngineState {
     pub external: Vec<(u32, DVec3)>,
     /// Cundall local damping α [-].
     pub local_damping: f64,
-    /// Wall contact histories: (mesh feature, tangential spring [m]) per particle.
-    pub wall_history: Vec<Vec<(u32, DVec3)>>,
+    /// Structure-contact history slots: mesh feature per slot.
+    pub wall_slot: Vec<u32>,
+    /// Tangential spring per slot [m].
+    pub wall_spring: Vec<DVec3>,
+    /// Contacts that found no free slot [-].
+    pub wall_slot_overflows: u64,
     /// Bond loads in the bond frame.
     pub bond_state: Vec<BondState>,
     /// Bond still intact, per bond.
@@ -82,7 +86,9 @@ pub struct EngineStateRef<'a> {
     flags: &'a [u8],
     external: &'a [(u32, DVec3)],
     local_damping: f64,
-    wall_history: &'a [Vec<(u32, DVec3)>],
+    wall_slot: &'a [u32],
+    wall_spring: &'a [DVec3],
+    wall_slot_overflows: u64,
     bond_state: &'a [BondState],
     bond_intact: &'a [bool],
     pairs: &'a [[u32; 2]],
@@ -117,7 +123,9 @@ impl Simulation {
             flags: &self.flags,
             external: &self.external,
             local_damping: self.local_damping,
-            wall_history: &self.wall_history,
+            wall_slot: &self.wall_slot,
+            wall_spring: &self.wall_spring,
+            wall_slot_overflows: self.wall_slot_overflows,
             bond_state: &self.bond_state,
             bond_intact: &self.bond_intact,
             pairs: &self.pairs,
@@ -147,7 +155,9 @@ impl Simulation {
             flags: self.flags.clone(),
             external: self.external.clone(),
             local_damping: self.local_damping,
-            wall_history: self.wall_history.clone(),
+            wall_slot: self.wall_slot.clone(),
+            wall_spring: self.wall_spring.clone(),
+            wall_slot_overflows: self.wall_slot_overflows,
             bond_state: self.bond_state.clone(),
             bond_intact: self.bond_intact.clone(),
             pairs: self.pairs.clone(),
@@ -178,7 +188,6 @@ impl Simulation {
             ("half-step angular velocities", s.omega_half.len()),
             ("broken-bond counts", s.broken_bonds.len()),
             ("flags", s.flags.len()),
-            ("wall histories", s.wall_history.len()),
             ("reference positions", s.reference.len()),
         ];
         for (what, len) in per_particle {
@@ -187,6 +196,12 @@ impl Simulation {
                     "{len} {what} for a model of {n} particles"
                 )));
             }
+        }
+        if s.wall_slot.len() != n * WALL_SLOTS || s.wall_spring.len() != n * WALL_SLOTS {
+            return Err(SnapshotError(format!(
+                "{} structure-contact slots for a model of {n} particles",
+                s.wall_slot.len()
+            )));
         }
         if s.bond_state.len() != nb || s.bond_intact.len() != nb {
             return Err(SnapshotError(format!(
@@ -232,7 +247,9 @@ impl Simulation {
         self.flags = s.flags;
         self.external = s.external;
         self.local_damping = s.local_damping;
-        self.wall_history = s.wall_history;
+        self.wall_slot = s.wall_slot;
+        self.wall_spring = s.wall_spring;
+        self.wall_slot_overflows = s.wall_slot_overflows;
         self.bond_state = s.bond_state;
         self.bond_intact = s.bond_intact;
         self.pairs = s.pairs;
