@@ -428,5 +428,8 @@ pub fn print_mesh_warnings(
         for w in &imported.warnings {
             eprintln!("warning: {w}");
         }
+        for n in &imported.notes {
+            eprintln!("note: {n}");
+        }
     }
 }

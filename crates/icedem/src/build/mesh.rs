@@ -79,6 +79,153 @@ pub struct TriMesh {
     pub triangle_edges: Vec<[u32; 3]>,
 }
 
+/// Point-in-solid test for a closed mesh: the parity of the crossings of a vertical ray
+/// (+z) with the triangles, so it holds for either winding. Triangles are binned by their
+/// footprint in a uniform x–y grid, so one query costs the triangles of one cell, not all.
+///
+/// A ray through an edge or a vertex would count a crossing twice or not at all; such a
+/// query is repeated from points shifted by 1e-9 of the mesh's size (far below any particle
+/// radius), which miss the edges.
+pub struct InsideTest<'m> {
+    mesh: &'m TriMesh,
+    lo: DVec3,
+    hi: DVec3,
+    /// Side of a grid cell [m].
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Triangles of cell `i` are `items[start[i]..start[i + 1]]`.
+    start: Vec<usize>,
+    items: Vec<u32>,
+    /// Diagonal of the bounding box [m].
+    size: f64,
+}
+
+/// Most grid cells along one side of [`InsideTest`]'s grid [-]: 1024² cells bound its memory.
+const INSIDE_GRID_MAX: usize = 1024;
+/// Relative tolerance below which a ray counts as passing through an edge [-].
+const INSIDE_TOLERANCE: f64 = 1e-12;
+/// Shifted retries of an ambiguous [`InsideTest`] query [-].
+const INSIDE_RETRIES: u32 = 6;
+
+fn cross2(a: DVec3, b: DVec3) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+impl<'m> InsideTest<'m> {
+    /// Bins the triangles of `mesh`, which should be watertight (otherwise it has no inside
+    /// and the answers mean nothing).
+    pub fn new(mesh: &'m TriMesh) -> InsideTest<'m> {
+        let (lo, hi) = mesh.bounds();
+        let size = (hi - lo).length().max(f64::MIN_POSITIVE);
+        let side = (mesh.triangles.len() as f64).sqrt().ceil() as usize;
+        let n = side.clamp(1, INSIDE_GRID_MAX);
+        let cell = ((hi.x - lo.x).max(hi.y - lo.y) / n as f64).max(size * 1e-12);
+        let nx = (((hi.x - lo.x) / cell).floor() as usize + 1).min(INSIDE_GRID_MAX);
+        let ny = (((hi.y - lo.y) / cell).floor() as usize + 1).min(INSIDE_GRID_MAX);
+        let index =
+            |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
+        let mut spans = Vec::with_capacity(mesh.triangles.len());
+        let mut counts = vec![0usize; nx * ny + 1];
+        for (t, _) in mesh.triangles.iter().enumerate() {
+            let [a, b, c] = mesh.triangle_vertices(t);
+            let (tl, th) = (a.min(b).min(c), a.max(b).max(c));
+            let (i0, i1) = (index(tl.x, lo.x, nx), index(th.x, lo.x, nx));
+            let (j0, j1) = (index(tl.y, lo.y, ny), index(th.y, lo.y, ny));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    counts[j * nx + i] += 1;
+                }
+            }
+            spans.push((i0, i1, j0, j1));
+        }
+        let mut start = vec![0usize; nx * ny + 1];
+        for k in 0..nx * ny {
+            start[k + 1] = start[k] + counts[k];
+        }
+        let mut fill = start.clone();
+        let mut items = vec![0u32; start[nx * ny]];
+        for (t, &(i0, i1, j0, j1)) in spans.iter().enumerate() {
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let k = j * nx + i;
+                    items[fill[k]] = t as u32;
+                    fill[k] += 1;
+                }
+            }
+        }
+        InsideTest {
+            mesh,
+            lo,
+            hi,
+            cell,
+            nx,
+            ny,
+            start,
+            items,
+            size,
+        }
+    }
+
+    /// True when `p` [m] lies inside the closed surface.
+    pub fn contains(&self, p: DVec3) -> bool {
+        if !(p.cmpge(self.lo).all() && p.cmple(self.hi).all()) {
+            return false;
+        }
+        for k in 0..=INSIDE_RETRIES {
+            let q = if k == 0 {
+                p
+            } else {
+                // An irrational turn per retry: no two shifts line up with the same edge.
+                let angle = 0.7 + 2.1 * f64::from(k);
+                let d = self.size * 1e-9 * f64::from(k);
+                p + DVec3::new(d * angle.cos(), d * angle.sin(), 0.0)
+            };
+            if let Some(odd) = self.crossings_odd(q) {
+                return odd;
+            }
+        }
+        // Every ray grazed an edge: p lies on the surface, which the contact test reports.
+        false
+    }
+
+    /// Whether the ray from `q` upward crosses the surface an odd number of times; `None`
+    /// when it passes through an edge or a vertex (ambiguous).
+    fn crossings_odd(&self, q: DVec3) -> Option<bool> {
+        let i = (((q.x - self.lo.x) / self.cell).floor().max(0.0) as usize).min(self.nx - 1);
+        let j = (((q.y - self.lo.y) / self.cell).floor().max(0.0) as usize).min(self.ny - 1);
+        let k = j * self.nx + i;
+        let eps = INSIDE_TOLERANCE * self.size * self.size;
+        let mut odd = false;
+        for &t in &self.items[self.start[k]..self.start[k + 1]] {
+            let [a, b, c] = self.mesh.triangle_vertices(t as usize);
+            let twice_area = cross2(b - a, c - a);
+            // A vertical triangle has no footprint: a vertical ray cannot cross it.
+            if twice_area.abs() <= eps {
+                continue;
+            }
+            let (ea, eb, ec) = (
+                cross2(c - b, q - b),
+                cross2(a - c, q - c),
+                cross2(b - a, q - a),
+            );
+            let outside = [ea, eb, ec].iter().any(|&e| e * twice_area.signum() < -eps);
+            if outside {
+                continue;
+            }
+            if [ea, eb, ec].iter().any(|&e| e.abs() <= eps) {
+                return None;
+            }
+            // Barycentric height of the triangle above q.
+            let z = (ea * a.z + eb * b.z + ec * c.z) / twice_area;
+            if z > q.z {
+                odd = !odd;
+            }
+        }
+        Some(odd)
+    }
+}
+
 /// Relative area below which a triangle counts as degenerate: |cross| ≤ this × (longest side)²,
 /// i.e. its smallest angle is below ~1e-12 rad, where the face normal is no longer meaningful.
 const DEGENERATE_RELATIVE_AREA: f64 = 1e-12;
@@ -273,6 +420,54 @@ mod tests {
         // Counter-clockwise seen from outside.
         let t = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         TriMesh::new(v, t).expect("valid tetrahedron")
+    }
+
+    /// Whether `p` lies inside the regular `n`-gon prism of circumradius `r` from z = 0 to
+    /// `h` that `revolve` builds (a vertex at angle 0), or `None` within `tol` of its surface.
+    fn in_prism(p: DVec3, r: f64, h: f64, n: u32, tol: f64) -> Option<bool> {
+        let apothem = r * (std::f64::consts::PI / f64::from(n)).cos();
+        let mut margin = f64::INFINITY;
+        for k in 0..n {
+            // Outward normal of side k, between the vertices at angles k·2π/n and (k+1)·2π/n.
+            let a = (f64::from(k) + 0.5) * std::f64::consts::TAU / f64::from(n);
+            margin = margin.min(apothem - (p.x * a.cos() + p.y * a.sin()));
+        }
+        margin = margin.min(p.z).min(h - p.z);
+        (margin.abs() > tol).then_some(margin > 0.0)
+    }
+
+    #[test]
+    fn inside_test_matches_the_prism_on_a_lattice_through_its_vertices() {
+        // A lattice aligned with the cap's centre and rim vertices sends many rays through
+        // edges and vertices: the shifted retries must still classify every point.
+        let (r, h, n) = (2.0, 4.0, 16);
+        let m =
+            crate::build::structure::revolve(&[(r, 0.0), (r, h)], n, DVec3::ZERO).expect("prism");
+        let flipped = TriMesh::new(
+            m.vertices.clone(),
+            m.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),
+        )
+        .expect("flipped prism");
+        let (test, test_flipped) = (InsideTest::new(&m), InsideTest::new(&flipped));
+        let (mut inside, mut checked) = (0, 0);
+        for i in -12..=12 {
+            for j in -12..=12 {
+                for k in -4..=20 {
+                    let p = DVec3::new(f64::from(i), f64::from(j), f64::from(k)) * 0.25;
+                    let Some(want) = in_prism(p, r, h, n, 1e-6) else {
+                        continue;
+                    };
+                    checked += 1;
+                    inside += usize::from(want);
+                    assert_eq!(test.contains(p), want, "{p}");
+                    assert_eq!(test_flipped.contains(p), want, "flipped, {p}");
+                }
+            }
+        }
+        assert!(inside > 1000 && checked > 10000, "{inside} of {checked}");
+        // The axis itself: every ray from it meets the cap's centre vertex.
+        assert!(test.contains(DVec3::new(0.0, 0.0, 1.0)));
+        assert!(!test.contains(DVec3::new(0.0, 0.0, 4.5)));
     }
 
     #[test]

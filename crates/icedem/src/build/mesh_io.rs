@@ -10,9 +10,11 @@
 //!
 //! Every error names the file and the line (text formats, counted from 1) or the triangle
 //! (binary STL, counted from 1). Problems that leave a usable mesh — an open surface,
-//! inconsistent or inward orientation, STL facet normals that disagree with the winding —
-//! are returned as warnings, not errors. The winding is kept as given: triangles are taken
-//! as counter-clockwise seen from outside, so `(v1 − v0) × (v2 − v0)` is the outward normal.
+//! inconsistent orientation, STL facet normals that disagree with the winding — are
+//! returned as warnings, not errors. The winding is kept as given: triangles are taken as
+//! counter-clockwise seen from outside, so `(v1 − v0) × (v2 − v0)` is the outward normal;
+//! the one exception is a closed, consistently wound surface that is inside out (enclosed
+//! volume < 0), which is turned outward by flipping every triangle, with a note.
 //!
 //! STL stores each facet's corners separately; corners with bit-identical coordinates
 //! (−0 counting as +0) become one vertex, numbered in order of first appearance, so the edge
@@ -60,6 +62,9 @@ pub struct Imported {
     /// Problems that do not stop the import (open surface, orientation, facet normals),
     /// each a full sentence naming the file.
     pub warnings: Vec<String>,
+    /// What the import changed on purpose (an inside-out closed surface turned outward),
+    /// each a full sentence naming the file.
+    pub notes: Vec<String>,
 }
 
 /// Where in a file an error lies.
@@ -1131,12 +1136,36 @@ fn finish(
             source,
         },
     })?;
+    let (mesh, notes) = orient_outward(mesh, name);
     warnings.extend(topology_warnings(&mesh, name));
     Ok(Imported {
         mesh,
         format,
         warnings,
+        notes,
     })
+}
+
+/// Turns a closed, consistently wound surface whose normals all point inward (signed volume
+/// < 0) outward by flipping every triangle: such a file is only wound the other way round
+/// (a convention of its exporter), and kept inward its contacts would pull the ice into the
+/// structure. Returns the mesh and a note saying so, or the mesh unchanged.
+fn orient_outward(mesh: TriMesh, name: &str) -> (TriMesh, Vec<String>) {
+    let volume = mesh.volume();
+    if !(mesh.is_consistently_oriented() && volume < 0.0) {
+        return (mesh, Vec::new());
+    }
+    let flipped = mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
+    match TriMesh::new(mesh.vertices.clone(), flipped) {
+        Ok(outward) => (
+            outward,
+            vec![format!(
+                "{name}: the normals pointed inward over the whole closed surface (enclosed volume {volume:.6e} m³ < 0): every triangle was flipped so that they point out of the structure"
+            )],
+        ),
+        // Cannot happen (same nodes and triangle areas), and the warning then still tells.
+        Err(_) => (mesh, Vec::new()),
+    }
 }
 
 /// Warnings about an open, non-manifold, inconsistently oriented or inside-out surface.
@@ -2029,7 +2058,11 @@ f 2 4 8 6
         let t: Vec<[u32; 3]> = CUBE_T.iter().map(|t| [t[0], t[2], t[1]]).collect();
         let text = plain(&TriMesh::new(cube().vertices, t).expect("valid"));
         let read = parse_plain(&text, "c.txt").expect("read");
-        assert_eq!(read.warnings, ["c.txt: the normals point inward (enclosed volume -1.000000e0 m³ < 0): flip the winding of every triangle (swap two of its nodes) so they point out of the structure"]);
+        // Consistently inside-out and closed: turned outward, with a note, not a warning.
+        assert!(read.warnings.is_empty(), "{:?}", read.warnings);
+        assert_eq!(read.notes, ["c.txt: the normals pointed inward over the whole closed surface (enclosed volume -1.000000e0 m³ < 0): every triangle was flipped so that they point out of the structure"]);
+        assert!((read.mesh.volume() - 1.0).abs() < 1e-12);
+        assert!(read.mesh.is_consistently_oriented());
     }
 
     #[test]

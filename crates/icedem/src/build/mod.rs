@@ -49,11 +49,33 @@ pub enum BuildError {
         /// Divisor of Tbc.
         divisor: f64,
     },
+    /// The structure's surface, as placed, reaches beyond the model's domain.
+    #[error("the structure as placed spans x = {lo_x:e}..{hi_x:e}, y = {lo_y:e}..{hi_y:e}, z = {lo_z:e}..{hi_z:e} m, beyond ±{limit:e} [m]: {reason}; reduce structure.scale or move structure.position / structure.translation")]
+    OutsideDomain {
+        /// Lowest corner of the structure's bounding box [m].
+        lo_x: f64,
+        /// [m]
+        lo_y: f64,
+        /// [m]
+        lo_z: f64,
+        /// Highest corner [m].
+        hi_x: f64,
+        /// [m]
+        hi_y: f64,
+        /// [m]
+        hi_z: f64,
+        /// The domain's half-width [m].
+        limit: f64,
+        /// Why the domain is limited.
+        reason: String,
+    },
     /// The ice overlaps the structure at the start.
-    #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice away from the structure")]
+    #[error("{count} ice particles start inside or touching the structure ({inside} of them inside its closed surface; first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice (ice.*.position) or the structure (structure.position) so that they start apart")]
     InitialOverlap {
-        /// Number of overlapping particles.
+        /// Number of particles inside or touching the structure.
         count: usize,
+        /// How many of them lie wholly inside the closed surface (0 for an open mesh).
+        inside: usize,
         /// First overlapping particle [m].
         x: f64,
         /// [m]
@@ -642,6 +664,7 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     };
 
     let (mesh, leg_of_vertex) = structure::structure_mesh_with_legs(&s.structure)?;
+    check_domain(&mesh)?;
     let motion = match &s.structure.dynamics {
         Dynamics::Fixed => StructureMotion::Fixed,
         Dynamics::Springs {
@@ -739,24 +762,52 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     })
 }
 
-/// Rejects a model whose ice starts in contact with the structure: the first step would
-/// fire those particles off with the full overlap force.
+/// Rejects a structure whose placed surface leaves the domain of
+/// [`crate::scenario::validate::DOMAIN_LIMIT`] (a mesh file's own coordinates are only known
+/// here, after scaling, rotation and translation).
+fn check_domain(mesh: &TriMesh) -> Result<(), BuildError> {
+    use crate::scenario::validate::{domain_reason, DOMAIN_LIMIT};
+    let (lo, hi) = mesh.bounds();
+    if lo.abs().max_element() <= DOMAIN_LIMIT && hi.abs().max_element() <= DOMAIN_LIMIT {
+        return Ok(());
+    }
+    Err(BuildError::OutsideDomain {
+        lo_x: lo.x,
+        lo_y: lo.y,
+        lo_z: lo.z,
+        hi_x: hi.x,
+        hi_y: hi.y,
+        hi_z: hi.z,
+        limit: DOMAIN_LIMIT,
+        reason: domain_reason(),
+    })
+}
+
+/// Rejects a model whose ice starts in contact with the structure or inside it: the first
+/// step would fire touching particles off with the full overlap force, and particles wholly
+/// inside a closed structure touch no triangle, so they would ride along inside it and the
+/// load would read zero. The inside test needs a closed surface; an open mesh has no
+/// inside, and only the touching test applies.
 fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(), BuildError> {
     let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
     let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r_max, r_max)?;
+    let solid = mesh.is_watertight().then(|| mesh::InsideTest::new(mesh));
     let mut out = Vec::new();
     let mut first = None;
-    let mut count = 0;
+    let (mut count, mut inside) = (0, 0);
     for p in particles {
         crate::engine::mesh_grid::sphere_mesh_contacts(mesh, &grid, p.position, p.radius, &mut out);
-        if !out.is_empty() {
+        let within = solid.as_ref().is_some_and(|t| t.contains(p.position));
+        if !out.is_empty() || within {
             count += 1;
+            inside += usize::from(within && out.is_empty());
             first.get_or_insert(p.position);
         }
     }
     match first {
         Some(p) => Err(BuildError::InitialOverlap {
             count,
+            inside,
             x: p.x,
             y: p.y,
             z: p.z,

@@ -19,6 +19,24 @@ pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
 pub const DEFAULT_COMPRESSIVE_TO_TENSILE: f64 = 10.0;
 
+/// Half-width of the model's domain [m]: every coordinate of the ice, the structure and its
+/// placed mesh must satisfy |x|, |y|, |z| ≤ this. At 1e5 m the spacing of f64 is about
+/// 1.5e-11 m, so contact overlaps of 1e-5 m and bond stretches stay resolved to six digits;
+/// far beyond it positions round to steps as large as the particles and a lattice collapses
+/// (at 1e12 m bonds break with no contact at all, at 1e308 m x overflows to inf).
+pub const DOMAIN_LIMIT: f64 = 1e5;
+
+/// Why coordinates are limited to [`DOMAIN_LIMIT`], for the messages that enforce it.
+pub fn domain_reason() -> String {
+    format!(
+        "the model's domain is |x|, |y|, |z| ≤ {} m: there f64 resolves {:.1e} m, fine for \
+         contact overlaps of 1e-5 m; far beyond it positions round to steps as large as the \
+         particles and the ice lattice collapses",
+        fmt_num(DOMAIN_LIMIT),
+        DOMAIN_LIMIT.next_up() - DOMAIN_LIMIT
+    )
+}
+
 struct Checker<'l, 'a> {
     loc: &'l Locator<'a>,
     diags: Vec<Diagnostic>,
@@ -104,6 +122,45 @@ impl Checker<'_, '_> {
             self.err(path, format!("must be ≥ {what}"));
         }
         v
+    }
+
+    /// A coordinate [m] inside the domain, |v| ≤ [`DOMAIN_LIMIT`].
+    fn in_domain(&mut self, path: &str, v: f64) {
+        if self.ok(&[path]) && v.abs() > DOMAIN_LIMIT {
+            self.err(
+                path,
+                format!(
+                    "must lie within ±{} [m] of the origin: {}",
+                    fmt_num(DOMAIN_LIMIT),
+                    domain_reason()
+                ),
+            );
+        }
+    }
+
+    /// The far end `start + extent` [m] of a body along `axis` inside the domain; the error
+    /// goes on the extent's key `path`, naming the start's key `start_path`.
+    fn reach_in_domain(
+        &mut self,
+        path: &str,
+        start_path: &str,
+        start: f64,
+        extent: f64,
+        axis: &str,
+    ) {
+        let end = start + extent;
+        if self.ok(&[path, start_path]) && end.abs() > DOMAIN_LIMIT {
+            self.err(
+                path,
+                format!(
+                    "with {start_path} = {} reaches {axis} = {}, beyond ±{} [m]: {}",
+                    fmt_num(start),
+                    fmt_num(end),
+                    fmt_num(DOMAIN_LIMIT),
+                    domain_reason()
+                ),
+            );
+        }
     }
 
     fn vec3(&mut self, path: &str, v: [f64; 3]) -> DVec3 {
@@ -755,7 +812,12 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     }
     for (i, x) in l.position.iter().enumerate() {
         c.finite(&format!("ice.level.position[{i}]"), *x);
+        c.in_domain(&format!("ice.level.position[{i}]"), *x);
     }
+    let [x0, y0] = l.position;
+    c.reach_in_domain(&p("length"), "ice.level.position[0]", x0, length, "x");
+    c.reach_in_domain(&p("width"), "ice.level.position[1]", y0, width, "y");
+    c.in_domain(&p("thickness"), thickness);
     let velocity = c.vec3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]));
     let kb_kn = c.or_default(&p("kb_kn"), l.kb_kn, 0.0);
     c.range(&p("kb_kn"), kb_kn, 0.0, 1.0);
@@ -854,7 +916,11 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
     c.positive(&p("width"), width);
     for (i, x) in f.position.iter().enumerate() {
         c.finite(&format!("ice.floes.position[{i}]"), *x);
+        c.in_domain(&format!("ice.floes.position[{i}]"), *x);
     }
+    let [x0, y0] = f.position;
+    c.reach_in_domain(&p("length"), "ice.floes.position[0]", x0, length, "x");
+    c.reach_in_domain(&p("width"), "ice.floes.position[1]", y0, width, "y");
     let d = c.finite(&p("particle_diameter"), f.particle_diameter);
     c.positive(&p("particle_diameter"), d);
     let conc = c.finite(&p("concentration"), f.concentration);
@@ -1034,7 +1100,15 @@ fn ridge(
     c.positive(&p("length"), length);
     for (i, x) in r.position.iter().enumerate() {
         c.finite(&format!("ice.ridge.position[{i}]"), *x);
+        c.in_domain(&format!("ice.ridge.position[{i}]"), *x);
     }
+    c.reach_in_domain(
+        &p("length"),
+        "ice.ridge.position[1]",
+        r.position[1],
+        length,
+        "y",
+    );
     let d = c.finite(&p("particle_diameter"), r.particle_diameter);
     c.positive(&p("particle_diameter"), d);
     let sail_height = c.finite(&p("sail_height"), r.sail_height);
@@ -1056,6 +1130,8 @@ fn ridge(
     }
     let keel_depth = c.finite(&p("keel_depth"), r.keel_depth);
     c.positive(&p("keel_depth"), keel_depth);
+    c.in_domain(&p("keel_depth"), keel_depth);
+    c.in_domain(&p("sail_height"), sail_height);
     if c.ok(&[&p("keel_depth"), &p("consolidated_thickness")]) && keel_depth <= hc {
         c.err(
             &p("keel_depth"),
@@ -1279,6 +1355,9 @@ fn structure(
         } => (position, None, friction, legs, dynamics, panels),
     };
     let position = c.vec3("structure.position", *position);
+    for i in 0..3 {
+        c.in_domain(&format!("structure.position[{i}]"), position[i]);
+    }
     // A mesh has no facets of ours to count; the field keeps its default.
     let segments = match segs {
         Some(n) => segments(c, *n),
@@ -1302,6 +1381,14 @@ fn structure(
             c.positive("structure.radius", radius);
             let height = c.finite("structure.height", *height);
             c.positive("structure.height", height);
+            c.reach_in_domain(
+                "structure.height",
+                "structure.position[2]",
+                position.z,
+                height,
+                "z",
+            );
+            c.in_domain("structure.radius", radius);
             Shape::Cylinder { radius, height }
         }
         RawStructure::Cone {
@@ -1315,6 +1402,7 @@ fn structure(
         } => {
             let dw = c.finite("structure.waterline_diameter", *waterline_diameter);
             c.positive("structure.waterline_diameter", dw);
+            c.in_domain("structure.waterline_diameter", dw);
             let a = c.finite("structure.angle_deg", *angle_deg);
             c.range("structure.angle_deg", a, 10.0, 85.0);
             let hc = c.finite("structure.cone_height", *cone_height);
@@ -1371,6 +1459,16 @@ fn structure(
                     .insert("structure.translation".into(), "[0, 0, 0]".into());
             }
             let translation = c.vec3("structure.translation", translation.unwrap_or([0.0; 3]));
+            // The placed mesh's own extent is checked when the file is read (build).
+            for i in 0..3 {
+                c.reach_in_domain(
+                    &format!("structure.translation[{i}]"),
+                    &format!("structure.position[{i}]"),
+                    position[i],
+                    translation[i],
+                    ["x", "y", "z"][i],
+                );
+            }
             Shape::Mesh {
                 path,
                 scale,
@@ -1385,6 +1483,17 @@ fn structure(
     };
     let widest = widest_diameter(c, &shape);
     let legs = legs_of(c, legs.as_deref(), widest);
+    for (i, leg) in legs.iter().enumerate() {
+        for (k, axis) in ["x", "y"].iter().enumerate() {
+            c.reach_in_domain(
+                &format!("structure.legs[{i}][{k}]"),
+                &format!("structure.position[{k}]"),
+                position[k],
+                leg[k],
+                axis,
+            );
+        }
+    }
     let dynamics = dynamics(c, dyn_raw.as_ref());
     let panels = panels_raw.as_ref().map(|p| panels(c, p));
     Some(Structure {
@@ -1645,6 +1754,7 @@ fn panels(c: &mut Checker<'_, '_>, r: &RawPanels) -> Panels {
         c.err(&p("rows"), "must lie in 1..=200");
     }
     let bottom = c.finite(&p("bottom"), r.bottom);
+    c.in_domain(&p("bottom"), bottom);
     let angle = c.finite(&p("angle_deg"), r.angle_deg);
     c.range(&p("angle_deg"), angle, 1.0, 360.0);
     if c.ok(&[&p("angle_deg")]) {

@@ -175,7 +175,24 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
         "-",
     );
     b.total = sum / f;
-    Ok(b)
+    b.checked(&[
+        ("--h", input.h),
+        ("--d", input.d),
+        ("--sigma-f", input.sigma_f),
+        ("--e", input.e),
+        ("--nu", input.nu),
+        ("--rho-w", input.rho_w),
+        ("--rho-i", input.rho_i),
+        ("--alpha-deg", input.alpha_deg),
+        ("--mu", input.mu),
+        ("--mu-i", input.mu_i),
+        ("--h-r", input.h_r),
+        ("--porosity", input.porosity),
+        ("--theta-deg", input.theta_deg),
+        ("--phi-deg", input.phi_deg),
+        ("--cohesion", input.cohesion),
+        ("--g", input.g),
+    ])
 }
 
 #[cfg(test)]

@@ -39,7 +39,7 @@ pub fn iso_crushing(input: &IsoCrushingInput) -> Result<Breakdown, StandardError
         "Pa",
     );
     b.total = p_g * h * w;
-    Ok(b)
+    b.checked(&[("--h", input.h), ("--w", input.w), ("--cr", input.cr)])
 }
 
 #[cfg(test)]

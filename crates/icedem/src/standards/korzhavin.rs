@@ -37,7 +37,13 @@ pub fn korzhavin(input: &KorzhavinInput) -> Result<Breakdown, StandardError> {
     b.push("m", "shape factor", m, "-");
     b.push("k", "contact factor", k, "-");
     b.total = i * m * k * sigma_c * d * h;
-    Ok(b)
+    b.checked(&[
+        ("--h", input.h),
+        ("--d", input.d),
+        ("--sigma-c", input.sigma_c),
+        ("--m", input.m),
+        ("--k", input.k),
+    ])
 }
 
 #[cfg(test)]

@@ -80,6 +80,47 @@ impl Breakdown {
         self.terms.iter().find(|t| t.key == key).map(|t| t.value)
     }
 
+    /// The breakdown, or an error when a term or the total is not finite: inputs that are
+    /// each valid can still overflow or underflow a formula (a thickness of 1e-308 m makes
+    /// 0·∞). The error names the input of most extreme magnitude among `inputs` (flag and
+    /// value) and lists the others.
+    pub(crate) fn checked(self, inputs: &[(&'static str, f64)]) -> Result<Self, StandardError> {
+        let bad = self
+            .terms
+            .iter()
+            .find(|t| !t.value.is_finite())
+            .map(|t| {
+                format!(
+                    "term {} ({}) = {} {}",
+                    t.key, t.description, t.value, t.unit
+                )
+            })
+            .or_else(|| (!self.total.is_finite()).then(|| format!("the total = {} N", self.total)));
+        let Some(bad) = bad else {
+            return Ok(self);
+        };
+        // Distance from 1 in decades; a zero is harmless and counts as 1.
+        let decades = |v: f64| if v == 0.0 { 0.0 } else { v.abs().log10().abs() };
+        let worst = inputs
+            .iter()
+            .copied()
+            .max_by(|a, b| decades(a.1).total_cmp(&decades(b.1)))
+            .unwrap_or(("the inputs", f64::NAN));
+        let all: Vec<String> = inputs
+            .iter()
+            .map(|(f, v)| format!("{f} {}", short(*v)))
+            .collect();
+        Err(err(
+            worst.0,
+            format!(
+                "{} gives {bad}, which is not finite: the inputs ({}) overflow or underflow the \
+                 formula; give values of physical size",
+                short(worst.1),
+                all.join(" ")
+            ),
+        ))
+    }
+
     /// `{"method": …, "terms": {key: value, …}, "total_N": …}`.
     pub fn to_json(&self) -> serde_json::Value {
         let mut terms = serde_json::Map::new();
@@ -102,6 +143,15 @@ pub struct StandardError {
     pub flag: &'static str,
     /// What is wrong, with the value.
     pub message: String,
+}
+
+/// A number as written on a command line: exponent form when very large or small.
+fn short(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 pub(crate) fn err(flag: &'static str, message: impl Into<String>) -> StandardError {

@@ -112,7 +112,17 @@ pub fn ralston(input: &RalstonInput) -> Result<Breakdown, StandardError> {
         "N",
     );
     b.total = h_b + h_r;
-    Ok(b)
+    b.checked(&[
+        ("--h", input.h),
+        ("--d", input.d),
+        ("--d-top", input.d_top),
+        ("--sigma-f", input.sigma_f),
+        ("--rho-i", input.rho_i),
+        ("--alpha-deg", input.alpha_deg),
+        ("--mu", input.mu),
+        ("--h-ride", input.h_ride),
+        ("--g", input.g),
+    ])
 }
 
 #[cfg(test)]
@@ -163,6 +173,21 @@ mod tests {
         close(b.term("f").unwrap(), 0.83820965890115351);
         close(b.term("H_R").unwrap(), 166840.35899129359);
         close(b.total, 635055.34299618846);
+    }
+
+    #[test]
+    fn extreme_inputs_that_make_a_term_non_finite_are_errors_naming_them() {
+        // Each input is valid on its own, but 1e-308 m of ice divides by ~0 in G.
+        let e = ralston(&RalstonInput {
+            h: 1e-308,
+            ..base()
+        })
+        .unwrap_err();
+        assert_eq!(e.flag, "--h");
+        assert!(e.message.contains("which is not finite"), "{e}");
+        assert!(e.message.contains("--h 1e-308 --d 10"), "{e}");
+        let e = ralston(&RalstonInput { d: 1e308, ..base() }).unwrap_err();
+        assert_eq!(e.flag, "--d", "{e}");
     }
 
     #[test]
