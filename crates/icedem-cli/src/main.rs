@@ -228,8 +228,11 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Plot { dir } => {
-            let written = icedem::output::plot_results(&dir)?;
-            for p in written {
+            let plotted = icedem::output::plot_results_noting(&dir)?;
+            for w in &plotted.warnings {
+                eprintln!("warning: {w}");
+            }
+            for p in plotted.written {
                 println!("wrote {}", p.display());
             }
             Ok(())

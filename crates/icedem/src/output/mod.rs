@@ -33,7 +33,7 @@ use std::path::PathBuf;
 pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
 pub use atomic::{write_atomic, PartialFile};
 pub use number::format_f64;
-pub use plots::plot_results;
+pub use plots::{plot_results, plot_results_noting, Plotted};
 pub use preview::{render_preview, PreviewInput};
 
 pub use timeseries::{read_csv, Table, TimeSeriesWriter};

@@ -13,8 +13,13 @@ use plotters::backend::RGBPixel;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
+use super::atomic::partial_path;
+use super::lines::parse_f64;
 use super::timeseries::{read_csv, Table};
 use super::OutputError;
+
+/// How many line numbers a warning about skipped rows lists before "…".
+const SKIPPED_LINES_SHOWN: usize = 5;
 
 /// Width of every plot [px].
 pub const WIDTH: u32 = 1200;
@@ -303,16 +308,114 @@ fn column(table: &Table, name: &str, path: &Path) -> Result<Vec<f64>, OutputErro
     })
 }
 
-/// Reads a CSV input of a plot and insists on at least one data row.
-fn read_input(path: &Path) -> Result<Table, OutputError> {
-    let table = read_csv(path)?;
+/// A plot input as read: the table, the file it came from, and what the reader noticed.
+struct Input {
+    table: Table,
+    path: PathBuf,
+}
+
+/// Reads the CSV input `name` of a plot from `dir`, or its `.partial` file (the stream of a
+/// run that was interrupted) when the final file is missing; rows holding NaN or inf are
+/// skipped with a warning naming their lines, and at least one data row must remain.
+fn read_input(dir: &Path, name: &str, warnings: &mut Vec<String>) -> Result<Input, OutputError> {
+    let path = dir.join(name);
+    let partial = partial_path(&path);
+    let mut table = if !path.exists() && partial.is_file() {
+        warnings.push(format!(
+            "{}: the run is unfinished (no {name}): plotting {} as far as it goes",
+            dir.display(),
+            partial.display()
+        ));
+        read_partial(&partial, warnings)?
+    } else {
+        read_csv(&path)?
+    };
+    let path = if path.exists() { path } else { partial };
+    // read_csv refuses blank lines and has no comments, so row i is on line i + 2.
+    let mut bad_lines = Vec::new();
+    let mut line = 1;
+    table.rows.retain(|row| {
+        line += 1;
+        let finite = row.iter().all(|v| v.is_finite());
+        if !finite {
+            bad_lines.push(line);
+        }
+        finite
+    });
+    if !bad_lines.is_empty() {
+        let mut shown: Vec<String> = bad_lines
+            .iter()
+            .take(SKIPPED_LINES_SHOWN)
+            .map(|l| l.to_string())
+            .collect();
+        if bad_lines.len() > SKIPPED_LINES_SHOWN {
+            shown.push("…".into());
+        }
+        warnings.push(format!(
+            "{}: skipped {} rows holding NaN or inf (lines {})",
+            path.display(),
+            bad_lines.len(),
+            shown.join(", ")
+        ));
+    }
     if table.rows.is_empty() {
+        let skipped = match bad_lines.len() {
+            0 => String::new(),
+            n => format!(" ({n} rows skipped for NaN or inf)"),
+        };
         return Err(OutputError::Content {
-            path: path.to_path_buf(),
-            message: "no data rows to plot".into(),
+            path,
+            message: format!("no data rows to plot{skipped}"),
         });
     }
-    Ok(table)
+    Ok(Input { table, path })
+}
+
+/// Reads a `.partial` CSV: like [`read_csv`], except that a last line without its newline
+/// (cut off when the run stopped) is skipped with a warning rather than refused.
+fn read_partial(path: &Path, warnings: &mut Vec<String>) -> Result<Table, OutputError> {
+    let bytes = fs::read(path).map_err(|e| OutputError::io(path, e))?;
+    let text = String::from_utf8_lossy(&bytes);
+    let parse = |line: usize, message: String| OutputError::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let complete = match text.rfind('\n') {
+        Some(end) => &text[..=end],
+        None => "",
+    };
+    let cut = text.len() - complete.len();
+    let mut lines = complete.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let Some((_, header)) = lines.next() else {
+        return Err(parse(1, "no complete header line yet".into()));
+    };
+    let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    let mut rows = Vec::new();
+    for (line, text) in lines {
+        let fields: Vec<&str> = text.split(',').collect();
+        if fields.len() != columns.len() {
+            return Err(parse(
+                line,
+                format!("{} fields, the header has {}", fields.len(), columns.len()),
+            ));
+        }
+        let row = fields
+            .iter()
+            .zip(&columns)
+            .map(|(f, name)| parse_f64(f, name))
+            .collect::<Result<Vec<f64>, String>>()
+            .map_err(|m| parse(line, m))?;
+        rows.push(row);
+    }
+    if cut > 0 {
+        warnings.push(format!(
+            "{}:{}: skipped the unfinished last line ({cut} bytes without a newline)",
+            path.display(),
+            rows.len() + 2
+        ));
+    }
+    Ok(Table { columns, rows })
 }
 
 /// Pairs `time` with each of `values` scaled by `scale`.
@@ -324,13 +427,17 @@ fn series(time: &[f64], values: &[f64], scale: f64) -> Vec<(f64, f64)> {
 }
 
 /// The two figures of a results folder, from `ice_force.csv` and `bonds.csv`.
-fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
-    let force_path = dir.join("ice_force.csv");
-    let bonds_path = dir.join("bonds.csv");
+fn figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], OutputError> {
     // Both inputs are read and checked before any plot is written, so a bad folder leaves
     // no half set of plots behind.
-    let force = read_input(&force_path)?;
-    let bonds = read_input(&bonds_path)?;
+    let Input {
+        table: force,
+        path: force_path,
+    } = read_input(dir, "ice_force.csv", warnings)?;
+    let Input {
+        table: bonds,
+        path: bonds_path,
+    } = read_input(dir, "bonds.csv", warnings)?;
 
     let t = column(&force, "time_s", &force_path)?;
     let kn = 1e-3; // N → kN
@@ -400,9 +507,8 @@ fn figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
 }
 
 /// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`.
-fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
-    let path = dir.join("structure.csv");
-    let table = read_input(&path)?;
+fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], OutputError> {
+    let Input { table, path } = read_input(dir, "structure.csv", warnings)?;
     let t = column(&table, "time_s", &path)?;
     let colors = [
         RGBColor(220, 30, 30),
@@ -450,13 +556,32 @@ fn structure_figures(dir: &Path) -> Result<[Figure; 2], OutputError> {
 /// A missing, empty, truncated or malformed input, or one without data rows or a needed
 /// column, is an error naming that file; nothing is plotted then.
 pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
-    let mut figs: Vec<(Figure, &str)> = figures(dir)?
+    plot_results_noting(dir).map(|p| p.written)
+}
+
+/// What [`plot_results_noting`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plotted {
+    /// The PNG files written.
+    pub written: Vec<PathBuf>,
+    /// What the reader noticed, each a sentence naming the file: an unfinished run read
+    /// from its `.partial` files, rows skipped for NaN or inf values (with their lines).
+    pub warnings: Vec<String>,
+}
+
+/// [`plot_results`], also for an unfinished run: a missing input is read from its
+/// `.partial` file (the run was interrupted), and rows holding NaN or inf are skipped; both
+/// are reported in [`Plotted::warnings`].
+pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
+    let mut warnings = Vec::new();
+    let mut figs: Vec<(Figure, &str)> = figures(dir, &mut warnings)?
         .into_iter()
         .zip(["ice_force.png", "broken_bonds.png"])
         .collect();
     // A compliant or towed structure also has its motion plotted.
-    if dir.join("structure.csv").is_file() {
-        let [d, a] = structure_figures(dir)?;
+    let structure = dir.join("structure.csv");
+    if structure.is_file() || partial_path(&structure).is_file() {
+        let [d, a] = structure_figures(dir, &mut warnings)?;
         figs.push((d, "structure_displacement.png"));
         figs.push((a, "structure_acceleration.png"));
     }
@@ -470,7 +595,7 @@ pub fn plot_results(dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         save_png(&buf, (WIDTH, HEIGHT), &path)?;
         written.push(path);
     }
-    Ok(written)
+    Ok(Plotted { written, warnings })
 }
 
 #[cfg(test)]
@@ -552,7 +677,7 @@ mod tests {
     fn rendered_figure_shows_each_curve_and_the_title() {
         let dir = tempfile::tempdir().unwrap();
         write_inputs(dir.path());
-        let [force, _] = figures(dir.path()).unwrap();
+        let [force, _] = figures(dir.path(), &mut Vec::new()).unwrap();
         let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
         render(&force, &mut buf).unwrap();
         let red = count(&buf, |r, g, b| r > 180 && g < 90 && b < 90);
@@ -585,7 +710,9 @@ mod tests {
     fn extreme_values_do_not_panic() {
         let dir = tempfile::tempdir().unwrap();
         write_inputs(dir.path());
-        let force = "time_s,fx_N,fy_N,fz_N\n0,1e308,-1.7e308,NaN\n1e-300,-1e308,inf,0\n";
+        // Rows with NaN or inf are skipped (and reported); the finite extremes are drawn.
+        let force = "time_s,fx_N,fy_N,fz_N\n0,1e308,-1.7e308,NaN\n1e-300,-1e308,inf,0\n\
+                     2e-300,1e308,-1.7e308,5e-324\n3e-300,-1e308,1.7e308,0\n";
         fs::write(dir.path().join("ice_force.csv"), force).unwrap();
         let bonds = "time_s,intact,broken,broken_tension,broken_shear\n\
                      -1.7e308,0,1.7e308,-1.7e308,0\n1.7e308,0,0,5e-324,-0\n";
@@ -593,6 +720,14 @@ mod tests {
         // A diverged run may hold anything; plotting it must end in a picture or an error.
         let result = plot_results(dir.path());
         assert!(result.is_ok(), "{result:?}");
+        // Nothing finite left: an error that says why, not an empty plot.
+        let force = "time_s,fx_N,fy_N,fz_N\n0,1e308,-1.7e308,NaN\n1e-300,-1e308,inf,0\n";
+        fs::write(dir.path().join("ice_force.csv"), force).unwrap();
+        let e = plot_results(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.ends_with("ice_force.csv: no data rows to plot (2 rows skipped for NaN or inf)"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -661,6 +796,61 @@ mod tests {
             !dir.path().join("plots/ice_force.png").exists(),
             "nothing is plotted from a bad folder"
         );
+    }
+
+    #[test]
+    fn non_finite_rows_are_skipped_with_their_lines() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        let path = dir.path().join("ice_force.csv");
+        let mut lines: Vec<String> = fs::read_to_string(&path)
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        // Data rows on lines 3, 10, 11, 12, 13, 14 and 15 (the header is line 1).
+        for line in [3, 10, 11, 12, 13, 14, 15] {
+            lines[line - 1] = format!("{},NaN,inf,0,0,0,0", line);
+        }
+        fs::write(&path, lines.join("\n") + "\n").unwrap();
+        let p = plot_results_noting(dir.path()).unwrap();
+        assert_eq!(p.written.len(), 2);
+        assert_eq!(
+            p.warnings,
+            [format!(
+                "{}: skipped 7 rows holding NaN or inf (lines 3, 10, 11, 12, 13, …)",
+                path.display()
+            )]
+        );
+    }
+
+    #[test]
+    fn an_interrupted_run_is_plotted_from_its_partial_files() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        let d = dir.path();
+        fs::rename(d.join("bonds.csv"), d.join("bonds.csv.partial")).unwrap();
+        let force = fs::read_to_string(d.join("ice_force.csv")).unwrap();
+        fs::remove_file(d.join("ice_force.csv")).unwrap();
+        // Cut mid-row, as a killed writer leaves it: 200 rows, the last one unfinished.
+        let cut = &force[..force.len() - 5];
+        fs::write(d.join("ice_force.csv.partial"), cut).unwrap();
+        let p = plot_results_noting(d).unwrap();
+        assert_eq!(p.written.len(), 2);
+        let w = p.warnings.join("\n");
+        assert!(
+            w.contains("the run is unfinished (no ice_force.csv)"),
+            "{w}"
+        );
+        assert!(w.contains("the run is unfinished (no bonds.csv)"), "{w}");
+        assert!(
+            w.contains("ice_force.csv.partial:201: skipped the unfinished last line"),
+            "{w}"
+        );
+        // Neither a final nor a partial file: the error names the final one.
+        fs::remove_file(d.join("bonds.csv.partial")).unwrap();
+        let e = plot_results_noting(d).unwrap_err().to_string();
+        assert!(e.contains("bonds.csv"), "{e}");
     }
 
     #[test]
