@@ -9,6 +9,7 @@ use icedem::calibrate::{
     output, sweep, target_compressive, target_flexural, BendingSpec, CompressionSpec, Micro,
     SweepSpec,
 };
+use icedem::scenario::validate::{BOND_COMPRESSIVE_STRENGTH_MAX_RANGE, BOND_STRENGTH_MAX_RANGE};
 
 /// Flags of `icedem calibrate`.
 #[derive(clap::Args)]
@@ -19,24 +20,25 @@ pub struct CalibrateArgs {
     /// Output folder: calibration.csv and plots/*.png.
     #[arg(short, long, default_value = "calibration")]
     pub output: PathBuf,
-    /// Thickness over particle diameter h/d of the specimens, comma-separated
-    /// (default 2,3,4,6; with --quick 2,3,4).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    /// Thickness over particle diameter h/d of the specimens, comma-separated, each in
+    /// 1..=12 (default 2,3,4,6; with --quick 2,3,4).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = crate::flags::within(MIN_THICKNESS_RATIO, MAX_THICKNESS_RATIO, "[-]"))]
     pub thickness_ratio: Vec<f64>,
-    /// Maximum bond tensile strengths σb,max to sweep [Pa], comma-separated (default: the
-    /// scenario's). τb,max keeps the scenario's ratio τb,max/σb,max; bonds get β·σb,max.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    /// Maximum bond tensile strengths σb,max to sweep [Pa], comma-separated, each in
+    /// 1e3..=1e8 as element.bond_tensile_strength_max (default: the scenario's). τb,max keeps
+    /// the scenario's ratio τb,max/σb,max; bonds get β·σb,max.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = crate::flags::within(BOND_STRENGTH_MAX_RANGE.0, BOND_STRENGTH_MAX_RANGE.1, "[Pa]"))]
     pub bond_strength: Vec<f64>,
     /// Find the σb,max that gives this flexural strength [Pa] (within 2 %) on the beam of the
     /// largest h/d, print it, and run the table at that σb,max. Without a value: the
-    /// scenario's σf (from its brine volume, or as given).
-    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA")]
+    /// scenario's σf (from its brine volume, or as given). In 1e3..=1e8.
+    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA", value_parser = crate::flags::within(BOND_STRENGTH_MAX_RANGE.0, BOND_STRENGTH_MAX_RANGE.1, "[Pa]"))]
     pub target_flexural: Option<Option<f64>>,
     /// Find the bond compressive strength σcb,max that gives this compressive strength [Pa]
     /// (the mean over --realisations prisms within 10 %) at the largest h/d, after the
     /// flexural target if both are given, print it, and run the table with it. Without a
-    /// value: the scenario's σc. Needs element.failure = "mohr-coulomb".
-    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA")]
+    /// value: the scenario's σc. Needs element.failure = "mohr-coulomb". In 1e3..=1e9.
+    #[arg(long, allow_negative_numbers = true, num_args = 0..=1, value_name = "PA", value_parser = crate::flags::within(BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.0, BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.1, "[Pa]"))]
     pub target_compressive: Option<Option<f64>>,
     /// Smaller specimens (h/d ≤ 4) for a quick look.
     #[arg(long)]
@@ -45,15 +47,30 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub bending_only: bool,
     /// Compression prisms per point, one per seed of the position imperfection; σc is their
-    /// mean (it scatters by about ±15 % between realisations).
-    #[arg(long, default_value_t = 3)]
+    /// mean (it scatters by about ±15 % between realisations). In 1..=100.
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = realisations)]
     pub realisations: u32,
-    /// Worker threads of each simulation (default: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads of each simulation (default: all cores), at most 1024. Results do not
+    /// depend on it.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = crate::flags::threads)]
     pub threads: usize,
     /// No progress lines.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// Thinnest specimen the flags accept, in particle diameters [-]: one layer has no bending.
+const MIN_THICKNESS_RATIO: f64 = 1.0;
+/// Thickest specimen the flags accept, in particle diameters [-]: the beam grows as (h/d)³.
+const MAX_THICKNESS_RATIO: f64 = 12.0;
+/// Most compression prisms per point [-].
+const MAX_REALISATIONS: u32 = 100;
+
+/// The value of `--realisations`: 1..=[`MAX_REALISATIONS`].
+fn realisations(s: &str) -> Result<u32, String> {
+    let n = crate::flags::count(u64::from(MAX_REALISATIONS))(s)?;
+    // count() has checked n ≤ MAX_REALISATIONS, which fits u32.
+    Ok(u32::try_from(n).unwrap_or(MAX_REALISATIONS))
 }
 
 fn check_positive(flag: &str, values: &[f64], unit: &str) -> Result<()> {
@@ -126,6 +143,9 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             eprintln!("{line}");
         }
     };
+    // Every input is checked; a folder we cannot write is found now, not after minutes of
+    // simulation.
+    crate::flags::writable_folder("--output", &args.output)?;
     print_setup(&micro, &source, &bending_spec, &compression_spec);
 
     let mut strengths = args.bond_strength.clone();

@@ -287,6 +287,8 @@ fn human(s: f64) -> String {
 
 /// `icedem preview`: top and side views of the built model.
 pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
+    // A format we cannot write is refused before the model is built.
+    icedem::output::plots::image_extension(output)?;
     let model = build(s)?;
     let positions: Vec<glam::DVec3> = model.particles.iter().map(|p| p.position).collect();
     let radii: Vec<f64> = model.particles.iter().map(|p| p.radius).collect();

@@ -3,6 +3,7 @@
 mod bench;
 mod calibrate;
 mod check;
+mod flags;
 mod standard;
 mod validate;
 
@@ -40,15 +41,15 @@ enum Command {
     Check {
         /// Scenario file (TOML).
         file: PathBuf,
-        /// Worker threads for the run-time estimate (default: all cores).
-        #[arg(long, default_value_t = 0)]
+        /// Worker threads for the run-time estimate (default: all cores), at most 1024.
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
         threads: usize,
     },
-    /// Draw a scenario's model (top and side views) to a PNG before running it.
+    /// Draw a scenario's model (top and side views) to an image before running it.
     Preview {
         /// Scenario file (TOML).
         file: PathBuf,
-        /// Image file to write (PNG).
+        /// Image file to write: PNG, JPEG or BMP by its extension (.png, .jpg, .jpeg, .bmp).
         #[arg(short, long)]
         output: PathBuf,
     },
@@ -59,11 +60,11 @@ enum Command {
         /// Results folder.
         #[arg(short, long)]
         output: PathBuf,
-        /// Worker threads (default: all cores). Results do not depend on it.
-        #[arg(long, default_value_t = 0)]
+        /// Worker threads (default: all cores), at most 1024. Results do not depend on it.
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
         threads: usize,
-        /// Simulated time [s], overriding run.duration.
-        #[arg(long)]
+        /// Simulated time [s], overriding run.duration. Must be > 0.
+        #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = flags::positive("[s]"))]
         duration: Option<f64>,
         /// No progress bar.
         #[arg(short, long)]
@@ -87,11 +88,11 @@ enum Command {
     Schema,
     /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
     Bench {
-        /// Steps per measurement.
-        #[arg(long, default_value_t = 2000)]
+        /// Steps per measurement, 1..=1e9.
+        #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = flags::count(flags::MAX_BENCH_STEPS))]
         steps: u64,
-        /// Thread counts to measure, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        /// Thread counts to measure, comma-separated, each 1..=1024.
+        #[arg(long, value_delimiter = ',', default_value = "1,2", allow_negative_numbers = true, value_parser = flags::bench_threads)]
         threads: Vec<usize>,
     },
 }
@@ -111,11 +112,26 @@ fn main() -> ExitCode {
             match e.downcast_ref::<scenario::ScenarioError>() {
                 // Already formatted as `error: …` lines with locations, one per mistake.
                 Some(diagnostics) => eprintln!("{diagnostics}"),
-                None => eprintln!("error: {e:#}"),
+                None => eprintln!("error: {}", chain(&e)),
             }
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, `: `-separated like `{e:#}`, leaving out a cause whose text
+/// the message already holds: several error types quote their cause and also return it as
+/// `source()`, and the user should read each cause once.
+fn chain(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let t = cause.to_string();
+        if !text.contains(&t) {
+            text.push_str(": ");
+            text.push_str(&t);
+        }
+    }
+    text
 }
 
 fn load(file: &std::path::Path) -> Result<scenario::Scenario> {

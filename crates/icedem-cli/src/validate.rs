@@ -16,8 +16,9 @@ pub struct ValidateArgs {
     /// Report folder: report.md, checks.csv, plots/ and the cases' results.
     #[arg(short, long, default_value = "validation")]
     pub output: PathBuf,
-    /// Worker threads of each simulation (default: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads of each simulation (default: all cores), at most 1024. Results do not
+    /// depend on it.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = crate::flags::threads)]
     pub threads: usize,
     /// Only the final verdict and the report's path.
     #[arg(short, long)]
@@ -26,6 +27,8 @@ pub struct ValidateArgs {
 
 /// Runs the suite; an error (non-zero exit) when an analytic check fails or a case cannot run.
 pub fn run(args: &ValidateArgs) -> Result<()> {
+    // A folder we cannot write is found now, not after minutes of simulation.
+    crate::flags::writable_folder("--output", &args.output)?;
     let opts = SuiteOptions {
         quick: args.quick,
         threads: args.threads,

@@ -97,14 +97,18 @@ fn bad_values_and_ice_without_a_level_sheet_are_errors() {
     let o = icedem(&["calibrate", "--thickness-ratio", "2,-3"], dir.path());
     assert!(!o.status.success());
     assert!(
-        text(&o).contains("--thickness-ratio -3 must be > 0"),
+        text(&o).contains(
+            "invalid value '-3' for '--thickness-ratio <THICKNESS_RATIO>': must lie in 1..=12 [-], got -3"
+        ),
         "{}",
         text(&o)
     );
     let o = icedem(&["calibrate", "--target-flexural", "0"], dir.path());
     assert!(!o.status.success());
     assert!(
-        text(&o).contains("--target-flexural 0 must be > 0"),
+        text(&o).contains(
+            "invalid value '0' for '--target-flexural [<PA>]': must lie in 1000..=1e8 [Pa], got 0"
+        ),
         "{}",
         text(&o)
     );

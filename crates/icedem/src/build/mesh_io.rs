@@ -94,13 +94,14 @@ impl fmt::Display for At {
 #[derive(Debug, Error)]
 pub enum MeshIoError {
     /// The file cannot be read.
-    #[error("{file}: cannot read the mesh file: {source}")]
+    // The cause is part of the message and not also a `source()`, so a printed error chain
+    // says it once.
+    #[error("{file}: cannot read the mesh file: {cause}")]
     Read {
         /// The file.
         file: String,
         /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The extension names no supported format.
     #[error("{file}: unknown mesh file extension {extension:?}: use .stl (ASCII or binary), .obj, or .txt / .mesh / .dat for the plain-text format (SPEC §5.3)")]
@@ -186,13 +187,12 @@ pub enum MeshIoError {
     },
     /// The mesh is otherwise invalid (too many features, or a bad placement in
     /// [`load_shape`]).
-    #[error("{file}: {source}")]
+    #[error("{file}: {cause}")]
     Mesh {
         /// The file.
         file: String,
-        /// The mesh error.
-        #[source]
-        source: MeshError,
+        /// The mesh error (part of the message, not a `source()`).
+        cause: MeshError,
     },
 }
 
@@ -229,9 +229,9 @@ pub fn read_mesh(path: &Path) -> Result<Imported, MeshIoError> {
             })
         }
     };
-    let bytes = std::fs::read(path).map_err(|source| MeshIoError::Read {
+    let bytes = std::fs::read(path).map_err(|cause| MeshIoError::Read {
         file: file.clone(),
-        source,
+        cause,
     })?;
     match kind {
         MeshFormat::StlAscii | MeshFormat::StlBinary => parse_stl(&bytes, &file),
@@ -253,10 +253,10 @@ pub fn load_shape(
     translation: DVec3,
 ) -> Result<Imported, MeshIoError> {
     let imported = read_mesh(path)?;
-    let mesh = transform(&imported.mesh, scale, rotation, translation).map_err(|source| {
+    let mesh = transform(&imported.mesh, scale, rotation, translation).map_err(|cause| {
         MeshIoError::Mesh {
             file: path.display().to_string(),
-            source,
+            cause,
         }
     })?;
     Ok(Imported { mesh, ..imported })
@@ -505,7 +505,7 @@ impl StlBuilder {
         if self.overflow {
             return Err(MeshIoError::Mesh {
                 file: name.to_string(),
-                source: MeshError::TooManyFeatures {
+                cause: MeshError::TooManyFeatures {
                     count: self.vertices.len(),
                 },
             });
@@ -868,7 +868,7 @@ fn coordinate(t: &str, name: &str, line: usize) -> Result<f64, MeshIoError> {
 fn index_u32(i: usize, name: &str) -> Result<u32, MeshIoError> {
     u32::try_from(i).map_err(|_| MeshIoError::Mesh {
         file: name.to_string(),
-        source: MeshError::TooManyFeatures { count: i },
+        cause: MeshError::TooManyFeatures { count: i },
     })
 }
 
@@ -1128,12 +1128,12 @@ fn finish(
             },
             None => MeshIoError::Mesh {
                 file: file(),
-                source: e,
+                cause: e,
             },
         },
-        source => MeshIoError::Mesh {
+        cause => MeshIoError::Mesh {
             file: file(),
-            source,
+            cause,
         },
     })?;
     let (mesh, notes) = orient_outward(mesh, name);

@@ -27,18 +27,20 @@ pub enum BuildError {
     /// The scenario has no ice body.
     #[error("the scenario has no ice: give ice.level, ice.floes or ice.ridge")]
     NoIce,
+    // The wrapped errors are part of the message and not also a `source()` (no `#[from]`),
+    // so a printed error chain says each cause once.
     /// The structure mesh is invalid.
     #[error("structure mesh: {0}")]
-    Mesh(#[from] MeshError),
+    Mesh(MeshError),
     /// The structure's contact grid could not be built.
     #[error("structure grid: {0}")]
-    Grid(#[from] crate::engine::mesh_grid::GridError),
+    Grid(crate::engine::mesh_grid::GridError),
     /// The floe field cannot be generated.
     #[error("ice.floes: {0}")]
-    Floes(#[from] floes::FloeError),
+    Floes(floes::FloeError),
     /// The ridge cannot be laid out.
     #[error("ice.ridge: {0}")]
-    Ridge(#[from] ridge::RidgeError),
+    Ridge(ridge::RidgeError),
     /// A fixed time step larger than the stable automatic one.
     #[error("run.time_step = {given} must not exceed the automatic step Tbc/{divisor} = {auto:.3e} [s]: a larger step is unstable")]
     TimeStepTooLarge {
@@ -83,6 +85,30 @@ pub enum BuildError {
         /// [m]
         z: f64,
     },
+}
+
+impl From<MeshError> for BuildError {
+    fn from(e: MeshError) -> Self {
+        BuildError::Mesh(e)
+    }
+}
+
+impl From<crate::engine::mesh_grid::GridError> for BuildError {
+    fn from(e: crate::engine::mesh_grid::GridError) -> Self {
+        BuildError::Grid(e)
+    }
+}
+
+impl From<floes::FloeError> for BuildError {
+    fn from(e: floes::FloeError) -> Self {
+        BuildError::Floes(e)
+    }
+}
+
+impl From<ridge::RidgeError> for BuildError {
+    fn from(e: ridge::RidgeError) -> Self {
+        BuildError::Ridge(e)
+    }
 }
 
 /// A particle as built: initial state and the properties the engine needs.

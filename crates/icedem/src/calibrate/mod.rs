@@ -73,17 +73,30 @@ pub enum CalibrateError {
         rule: &'static str,
     },
     /// The specimen model could not be built.
+    // Part of the message and not also a `source()`, so a printed chain says it once.
     #[error("specimen: {0}")]
-    Build(#[from] crate::build::BuildError),
+    Build(crate::build::BuildError),
     /// The simulation could not start.
     #[error("simulation: {0}")]
-    Engine(#[from] crate::engine::EngineError),
+    Engine(crate::engine::EngineError),
     /// The search for a target flexural strength did not converge.
     #[error("{0}")]
     Target(String),
     /// The shipped template with the default micro-parameters did not parse.
     #[error("the level-cone template: {0}")]
     Template(String),
+}
+
+impl From<crate::build::BuildError> for CalibrateError {
+    fn from(e: crate::build::BuildError) -> Self {
+        CalibrateError::Build(e)
+    }
+}
+
+impl From<crate::engine::EngineError> for CalibrateError {
+    fn from(e: crate::engine::EngineError) -> Self {
+        CalibrateError::Engine(e)
+    }
 }
 
 /// Checks `value` > 0 and finite.

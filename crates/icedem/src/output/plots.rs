@@ -268,17 +268,44 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Encodes an RGB buffer of `width × height` pixels as PNG at `path`, atomically.
+/// Image file extensions the encoder writes (lower case), each in its own format.
+pub const IMAGE_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "bmp"];
+
+/// The extension of image file `path` (as written), or an error when the encoder cannot
+/// write that format: the picture would otherwise be PNG bytes under another name.
+pub fn image_extension(path: &Path) -> Result<String, OutputError> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    if IMAGE_EXTENSIONS.contains(&ext.to_ascii_lowercase().as_str()) {
+        Ok(ext)
+    } else {
+        Err(OutputError::Plot {
+            path: path.to_path_buf(),
+            message: format!(
+                "cannot write an image with the extension {:?}: use .png, .jpg, .jpeg or .bmp \
+                 (the format follows the extension)",
+                ext
+            ),
+        })
+    }
+}
+
+/// Encodes an RGB buffer of `width × height` pixels at `path`, atomically, in the format of
+/// its extension (PNG, JPEG or BMP; see [`image_extension`]).
 pub(super) fn save_png(
     buf: &[u8],
     (width, height): (u32, u32),
     path: &Path,
 ) -> Result<(), OutputError> {
+    let ext = image_extension(path)?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = path.with_file_name(format!("{stem}.tmp.png"));
+    // The encoder picks the format from the extension, so the temporary keeps it.
+    let tmp = path.with_file_name(format!("{stem}.tmp.{ext}"));
     let plot_err = |message: String| OutputError::Plot {
         path: path.to_path_buf(),
         message,

@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 pub struct RawScenario {
     /// Scenario format version [-]. This program reads version 1.
     pub version: u32,
-    /// Free text shown in summaries and plot titles [-]. Default empty.
+    /// Free text shown in summaries and plot titles [-]. Default empty; at most 200
+    /// characters.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub title: Option<String>,
     /// Sea ice: physical properties and strengths, and the ice body.

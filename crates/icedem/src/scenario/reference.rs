@@ -273,6 +273,14 @@ pub fn key_reference() -> String {
          surface is z = 0. `icedem new` writes a commented template; `icedem check` validates \
          a file and reports every error with its line, column, key, value, rule and unit.\n\n",
     );
+    out.push_str(&format!(
+        "The model's domain: every coordinate of the ice bodies (their positions and far \
+         corners), of the structure (its position, legs and height) and of the structure's \
+         surface as placed (a mesh after scaling, rotation and translation) must satisfy \
+         |x|, |y|, |z| ≤ {} m: {}.\n\n",
+        super::validate::DOMAIN_LIMIT,
+        super::validate::domain_reason()
+    ));
     section(
         &mut out,
         "top level",

@@ -19,6 +19,15 @@ pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
 pub const DEFAULT_COMPRESSIVE_TO_TENSILE: f64 = 10.0;
 
+/// Range of the bonds' maximum tensile and shear strengths σb,max, τb,max [Pa].
+pub const BOND_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e8);
+/// Range of the bonds' maximum compressive strength σcb,max [Pa].
+pub const BOND_COMPRESSIVE_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e9);
+
+/// Longest scenario title [characters]: it heads `check`'s summary, the preview and the
+/// plots, where a longer one is unreadable (and a 50 MB one floods the terminal).
+pub const MAX_TITLE_CHARS: usize = 200;
+
 /// Half-width of the model's domain [m]: every coordinate of the ice, the structure and its
 /// placed mesh must satisfy |x|, |y|, |z| ≤ this. At 1e5 m the spacing of f64 is about
 /// 1.5e-11 m, so contact overlaps of 1e-5 m and bond stretches stay resolved to six digits;
@@ -29,11 +38,10 @@ pub const DOMAIN_LIMIT: f64 = 1e5;
 /// Why coordinates are limited to [`DOMAIN_LIMIT`], for the messages that enforce it.
 pub fn domain_reason() -> String {
     format!(
-        "the model's domain is |x|, |y|, |z| ≤ {} m: there f64 resolves {:.1e} m, fine for \
-         contact overlaps of 1e-5 m; far beyond it positions round to steps as large as the \
-         particles and the ice lattice collapses",
-        fmt_num(DOMAIN_LIMIT),
-        DOMAIN_LIMIT.next_up() - DOMAIN_LIMIT
+        "f64 resolves {:.1e} m at {} m, fine for contact overlaps of 1e-5 m; far beyond, \
+         positions round to steps as large as the particles and the ice lattice collapses",
+        DOMAIN_LIMIT.next_up() - DOMAIN_LIMIT,
+        fmt_num(DOMAIN_LIMIT)
     )
 }
 
@@ -130,9 +138,9 @@ impl Checker<'_, '_> {
             self.err(
                 path,
                 format!(
-                    "must lie within ±{} [m] of the origin: {}",
-                    fmt_num(DOMAIN_LIMIT),
-                    domain_reason()
+                    "is outside the model's domain ({}): it must lie within ±{}",
+                    domain_reason(),
+                    fmt_num(DOMAIN_LIMIT)
                 ),
             );
         }
@@ -153,11 +161,12 @@ impl Checker<'_, '_> {
             self.err(
                 path,
                 format!(
-                    "with {start_path} = {} reaches {axis} = {}, beyond ±{} [m]: {}",
+                    "with {start_path} = {} reaches {axis} = {}, outside the model's domain \
+                     ({}): it must end within ±{}",
                     fmt_num(start),
                     fmt_num(end),
-                    fmt_num(DOMAIN_LIMIT),
-                    domain_reason()
+                    domain_reason(),
+                    fmt_num(DOMAIN_LIMIT)
                 ),
             );
         }
@@ -211,6 +220,16 @@ pub(crate) fn validate(
         );
     }
 
+    if let Some(title) = &raw.title {
+        let n = title.chars().count();
+        if n > MAX_TITLE_CHARS {
+            // Not echoed: the value is the problem.
+            c.err_bare(
+                "title",
+                format!("has {n} characters; it must have at most {MAX_TITLE_CHARS}"),
+            );
+        }
+    }
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
     let water = water(&mut c, &raw.water.clone().unwrap_or_default());
     let ice = ice_section(&mut c, &raw.ice, water.as_ref().map(|w| w.density));
@@ -297,13 +316,14 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         e.bond_tensile_strength_max,
         1.2e6,
     );
-    c.range(&p("bond_tensile_strength_max"), sb, 1e3, 1e8);
+    let (lo, hi) = BOND_STRENGTH_MAX_RANGE;
+    c.range(&p("bond_tensile_strength_max"), sb, lo, hi);
     let tb = c.or_default(
         &p("bond_shear_strength_max"),
         e.bond_shear_strength_max,
         2.0 * sb,
     );
-    c.range(&p("bond_shear_strength_max"), tb, 1e3, 1e8);
+    c.range(&p("bond_shear_strength_max"), tb, lo, hi);
     let failure = e.failure.unwrap_or(FailureModel::MohrCoulomb);
     if e.failure.is_none() {
         c.defaults
@@ -320,7 +340,8 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         e.bond_compressive_strength_max,
         DEFAULT_COMPRESSIVE_TO_TENSILE * sb,
     );
-    c.range(&p("bond_compressive_strength_max"), scb, 1e3, 1e9);
+    let (lo, hi) = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE;
+    c.range(&p("bond_compressive_strength_max"), scb, lo, hi);
     let lambda = c.or_default(&p("bond_radius_multiplier"), e.bond_radius_multiplier, 1.0);
     c.range(&p("bond_radius_multiplier"), lambda, 0.1, 1.0);
     // A bad restitution is reported once, not again through the damping derived from it.
