@@ -111,8 +111,10 @@ fn main() -> ExitCode {
         Err(e) => {
             match e.downcast_ref::<scenario::ScenarioError>() {
                 // Already formatted as `error: …` lines with locations, one per mistake.
-                Some(diagnostics) => eprintln!("{diagnostics}"),
-                None => eprintln!("error: {}", chain(&e)),
+                Some(diagnostics @ scenario::ScenarioError::Invalid(_)) => {
+                    eprintln!("{diagnostics}")
+                }
+                _ => eprintln!("error: {}", chain(&e)),
             }
             ExitCode::FAILURE
         }

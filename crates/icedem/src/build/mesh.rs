@@ -47,6 +47,9 @@ pub enum MeshError {
     /// A surface-of-revolution profile or a structure's dimensions are inconsistent.
     #[error("invalid structure geometry: {0}")]
     InvalidGeometry(String),
+    /// A mesh file could not be imported: the importer's message, naming file and line.
+    #[error("{0}")]
+    Import(String),
 }
 
 /// What a global feature id refers to (see [`TriMesh::feature`]).

@@ -845,8 +845,59 @@ fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(
 #[cfg(test)]
 mod tests {
     // Rule pinned: a start-up ramp moves the anchors as ∫V·min(1, t/T) dt, continuous in
-    // position and velocity, and the travel time inverts that motion.
+    // position and velocity, and the travel time inverts that motion; ice that starts inside
+    // a closed structure (touching no triangle) is refused like ice that touches it; a
+    // structure placed beyond the domain is refused.
     use super::*;
+    use crate::scenario::templates::{find, parse_template};
+
+    fn built(template: &str, from: &str, to: &str) -> Result<Model, BuildError> {
+        let src = find(template).expect("template").source;
+        assert_eq!(src.matches(from).count(), 1, "{from}");
+        let s = parse_template(&src.replacen(from, to, 1), "t.toml").expect("valid scenario");
+        build(&s)
+    }
+
+    #[test]
+    fn ice_wholly_inside_a_closed_structure_is_an_error() {
+        // A cylinder of radius 50 m around the whole 6 m × 4 m sheet: no particle touches a
+        // triangle, every one is inside.
+        let model = built("level-cylinder", "radius = 0.5", "radius = 0.6").expect("builds");
+        let n = model.particles.len();
+        match built("level-cylinder", "radius = 0.5", "radius = 50.0") {
+            Err(BuildError::InitialOverlap { count, inside, .. }) => {
+                assert_eq!((count, inside), (n, n));
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+        // The shipped STL cylinder scaled ×100 (R = 60 m, 500 m tall) swallows the sheet too.
+        match built("mesh", "scale = 1.0", "scale = 100.0") {
+            Err(e @ BuildError::InitialOverlap { .. }) => {
+                let t = e.to_string();
+                assert!(t.contains("of them inside its closed surface"), "{t}");
+                assert!(
+                    t.contains("move the ice (ice.*.position) or the structure"),
+                    "{t}"
+                );
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+    }
+
+    #[test]
+    fn a_structure_placed_beyond_the_domain_is_an_error() {
+        match built("mesh", "scale = 1.0", "scale = 1e5") {
+            Err(e @ BuildError::OutsideDomain { .. }) => {
+                let t = e.to_string();
+                assert!(
+                    t.contains("z = -2.5e0..4.999975e5 m, beyond ±1e5 [m]"),
+                    "{t}"
+                );
+                assert!(t.contains("reduce structure.scale"), "{t}");
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+    }
 
     fn anchor(ramp_time: f64) -> Anchor {
         Anchor {

@@ -228,7 +228,7 @@ fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
             // The file's coordinates are placed by scale, rotation and translation, then
             // moved to the leg's position.
             let imported = super::mesh_io::load_shape(path, *scale, *rotation, *translation + p)
-                .map_err(|e| MeshError::InvalidGeometry(e.to_string()))?;
+                .map_err(|e| MeshError::Import(e.to_string()))?;
             Ok(imported.mesh)
         }
     }

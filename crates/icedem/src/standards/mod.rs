@@ -147,7 +147,7 @@ pub struct StandardError {
 
 /// A number as written on a command line: exponent form when very large or small.
 fn short(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+    if v != 0.0 && v.is_finite() && (v.abs() >= 1e5 || v.abs() < 1e-3) {
         format!("{v:e}")
     } else {
         format!("{v}")
