@@ -3,6 +3,8 @@
 pub mod floes;
 pub mod level_ice;
 pub mod mesh;
+#[cfg(test)]
+mod mesh_fuzz;
 pub mod mesh_io;
 pub mod packing;
 pub mod ridge;
