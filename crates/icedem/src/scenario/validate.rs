@@ -40,7 +40,8 @@ pub fn domain_reason() -> String {
     format!(
         "f64 resolves {:.1e} m at {} m, fine for contact overlaps of 1e-5 m; far beyond, \
          positions round to steps as large as the particles and the ice lattice collapses",
-        DOMAIN_LIMIT.next_up() - DOMAIN_LIMIT,
+        // The next f64 above the (positive) limit: its spacing there.
+        f64::from_bits(DOMAIN_LIMIT.to_bits() + 1) - DOMAIN_LIMIT,
         fmt_num(DOMAIN_LIMIT)
     )
 }
