@@ -14,6 +14,9 @@ use crate::physics::ice_properties as ice;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
+/// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
+pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
 /// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
 pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
@@ -29,7 +32,8 @@ pub const BOND_COMPRESSIVE_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e9);
 pub const MAX_TITLE_CHARS: usize = 200;
 
 /// Half-width of the model's domain [m]: every coordinate of the ice, the structure and its
-/// placed mesh must satisfy |x|, |y|, |z| ≤ this. At 1e5 m the spacing of f64 is about
+/// placed mesh must satisfy |x|, |y|, |z| ≤ this (checked here and when the mesh is placed),
+/// and a particle that leaves it stops the run (the blow-up guard). At 1e5 m the spacing of f64 is about
 /// 1.5e-11 m, so contact overlaps of 1e-5 m and bond stretches stay resolved to six digits;
 /// far beyond it positions round to steps as large as the particles and a lattice collapses
 /// (at 1e12 m bonds break with no contact at all, at 1e308 m x overflows to inf).
@@ -1892,6 +1896,12 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
     }
     let frame_interval = c.or_default("run.frame_interval", r.frame_interval, 0.1);
     c.positive("run.frame_interval", frame_interval);
+    let checkpoint_interval = c.or_default(
+        "run.checkpoint_interval",
+        r.checkpoint_interval,
+        DEFAULT_CHECKPOINT_INTERVAL,
+    );
+    c.non_negative("run.checkpoint_interval", checkpoint_interval);
     let skin = c.or_default("run.skin", r.skin, 0.2);
     c.range("run.skin", skin, 0.01, 1.0);
     let seed = r.seed.unwrap_or(1);
@@ -1907,6 +1917,7 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
         time_step_divisor: divisor,
         output_interval,
         frame_interval,
+        checkpoint_interval,
         skin,
         seed,
     })
