@@ -14,10 +14,6 @@ use crate::physics::ice_properties as ice;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
-/// Largest |x|, |y|, |z| of any position in a model [m]. Positions are f64: at 10⁵ m their
-/// spacing is about 1.5·10⁻¹¹ m, so contact overlaps of 10⁻⁵ m stay resolved; much farther
-/// out a lattice's bond lengths collapse in rounding.
-pub const DOMAIN_LIMIT: f64 = 1e5;
 /// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
 /// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
 pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
@@ -25,6 +21,34 @@ pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
 pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
 pub const DEFAULT_COMPRESSIVE_TO_TENSILE: f64 = 10.0;
+
+/// Range of the bonds' maximum tensile and shear strengths σb,max, τb,max [Pa].
+pub const BOND_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e8);
+/// Range of the bonds' maximum compressive strength σcb,max [Pa].
+pub const BOND_COMPRESSIVE_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e9);
+
+/// Longest scenario title [characters]: it heads `check`'s summary, the preview and the
+/// plots, where a longer one is unreadable (and a 50 MB one floods the terminal).
+pub const MAX_TITLE_CHARS: usize = 200;
+
+/// Half-width of the model's domain [m]: every coordinate of the ice, the structure and its
+/// placed mesh must satisfy |x|, |y|, |z| ≤ this (checked here and when the mesh is placed),
+/// and a particle that leaves it stops the run (the blow-up guard). At 1e5 m the spacing of f64 is about
+/// 1.5e-11 m, so contact overlaps of 1e-5 m and bond stretches stay resolved to six digits;
+/// far beyond it positions round to steps as large as the particles and a lattice collapses
+/// (at 1e12 m bonds break with no contact at all, at 1e308 m x overflows to inf).
+pub const DOMAIN_LIMIT: f64 = 1e5;
+
+/// Why coordinates are limited to [`DOMAIN_LIMIT`], for the messages that enforce it.
+pub fn domain_reason() -> String {
+    format!(
+        "f64 resolves {:.1e} m at {} m, fine for contact overlaps of 1e-5 m; far beyond, \
+         positions round to steps as large as the particles and the ice lattice collapses",
+        // The next f64 above the (positive) limit: its spacing there.
+        f64::from_bits(DOMAIN_LIMIT.to_bits() + 1) - DOMAIN_LIMIT,
+        fmt_num(DOMAIN_LIMIT)
+    )
+}
 
 struct Checker<'l, 'a> {
     loc: &'l Locator<'a>,
@@ -113,6 +137,46 @@ impl Checker<'_, '_> {
         v
     }
 
+    /// A coordinate [m] inside the domain, |v| ≤ [`DOMAIN_LIMIT`].
+    fn in_domain(&mut self, path: &str, v: f64) {
+        if self.ok(&[path]) && v.abs() > DOMAIN_LIMIT {
+            self.err(
+                path,
+                format!(
+                    "is outside the model's domain ({}): it must lie within ±{}",
+                    domain_reason(),
+                    fmt_num(DOMAIN_LIMIT)
+                ),
+            );
+        }
+    }
+
+    /// The far end `start + extent` [m] of a body along `axis` inside the domain; the error
+    /// goes on the extent's key `path`, naming the start's key `start_path`.
+    fn reach_in_domain(
+        &mut self,
+        path: &str,
+        start_path: &str,
+        start: f64,
+        extent: f64,
+        axis: &str,
+    ) {
+        let end = start + extent;
+        if self.ok(&[path, start_path]) && end.abs() > DOMAIN_LIMIT {
+            self.err(
+                path,
+                format!(
+                    "with {start_path} = {} reaches {axis} = {}, outside the model's domain \
+                     ({}): it must end within ±{}",
+                    fmt_num(start),
+                    fmt_num(end),
+                    domain_reason(),
+                    fmt_num(DOMAIN_LIMIT)
+                ),
+            );
+        }
+    }
+
     fn vec3(&mut self, path: &str, v: [f64; 3]) -> DVec3 {
         for (i, x) in v.iter().enumerate() {
             self.finite(&format!("{path}[{i}]"), *x);
@@ -161,6 +225,16 @@ pub(crate) fn validate(
         );
     }
 
+    if let Some(title) = &raw.title {
+        let n = title.chars().count();
+        if n > MAX_TITLE_CHARS {
+            // Not echoed: the value is the problem.
+            c.err_bare(
+                "title",
+                format!("has {n} characters; it must have at most {MAX_TITLE_CHARS}"),
+            );
+        }
+    }
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
     let water = water(&mut c, &raw.water.clone().unwrap_or_default());
     let ice = ice_section(&mut c, &raw.ice, water.as_ref().map(|w| w.density));
@@ -247,13 +321,14 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         e.bond_tensile_strength_max,
         1.2e6,
     );
-    c.range(&p("bond_tensile_strength_max"), sb, 1e3, 1e8);
+    let (lo, hi) = BOND_STRENGTH_MAX_RANGE;
+    c.range(&p("bond_tensile_strength_max"), sb, lo, hi);
     let tb = c.or_default(
         &p("bond_shear_strength_max"),
         e.bond_shear_strength_max,
         2.0 * sb,
     );
-    c.range(&p("bond_shear_strength_max"), tb, 1e3, 1e8);
+    c.range(&p("bond_shear_strength_max"), tb, lo, hi);
     let failure = e.failure.unwrap_or(FailureModel::MohrCoulomb);
     if e.failure.is_none() {
         c.defaults
@@ -270,7 +345,8 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         e.bond_compressive_strength_max,
         DEFAULT_COMPRESSIVE_TO_TENSILE * sb,
     );
-    c.range(&p("bond_compressive_strength_max"), scb, 1e3, 1e9);
+    let (lo, hi) = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE;
+    c.range(&p("bond_compressive_strength_max"), scb, lo, hi);
     let lambda = c.or_default(&p("bond_radius_multiplier"), e.bond_radius_multiplier, 1.0);
     c.range(&p("bond_radius_multiplier"), lambda, 0.1, 1.0);
     // A bad restitution is reported once, not again through the damping derived from it.
@@ -762,7 +838,12 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     }
     for (i, x) in l.position.iter().enumerate() {
         c.finite(&format!("ice.level.position[{i}]"), *x);
+        c.in_domain(&format!("ice.level.position[{i}]"), *x);
     }
+    let [x0, y0] = l.position;
+    c.reach_in_domain(&p("length"), "ice.level.position[0]", x0, length, "x");
+    c.reach_in_domain(&p("width"), "ice.level.position[1]", y0, width, "y");
+    c.in_domain(&p("thickness"), thickness);
     let velocity = c.vec3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]));
     let kb_kn = c.or_default(&p("kb_kn"), l.kb_kn, 0.0);
     c.range(&p("kb_kn"), kb_kn, 0.0, 1.0);
@@ -861,7 +942,11 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
     c.positive(&p("width"), width);
     for (i, x) in f.position.iter().enumerate() {
         c.finite(&format!("ice.floes.position[{i}]"), *x);
+        c.in_domain(&format!("ice.floes.position[{i}]"), *x);
     }
+    let [x0, y0] = f.position;
+    c.reach_in_domain(&p("length"), "ice.floes.position[0]", x0, length, "x");
+    c.reach_in_domain(&p("width"), "ice.floes.position[1]", y0, width, "y");
     let d = c.finite(&p("particle_diameter"), f.particle_diameter);
     c.positive(&p("particle_diameter"), d);
     let conc = c.finite(&p("concentration"), f.concentration);
@@ -1041,7 +1126,15 @@ fn ridge(
     c.positive(&p("length"), length);
     for (i, x) in r.position.iter().enumerate() {
         c.finite(&format!("ice.ridge.position[{i}]"), *x);
+        c.in_domain(&format!("ice.ridge.position[{i}]"), *x);
     }
+    c.reach_in_domain(
+        &p("length"),
+        "ice.ridge.position[1]",
+        r.position[1],
+        length,
+        "y",
+    );
     let d = c.finite(&p("particle_diameter"), r.particle_diameter);
     c.positive(&p("particle_diameter"), d);
     let sail_height = c.finite(&p("sail_height"), r.sail_height);
@@ -1063,6 +1156,8 @@ fn ridge(
     }
     let keel_depth = c.finite(&p("keel_depth"), r.keel_depth);
     c.positive(&p("keel_depth"), keel_depth);
+    c.in_domain(&p("keel_depth"), keel_depth);
+    c.in_domain(&p("sail_height"), sail_height);
     if c.ok(&[&p("keel_depth"), &p("consolidated_thickness")]) && keel_depth <= hc {
         c.err(
             &p("keel_depth"),
@@ -1286,6 +1381,9 @@ fn structure(
         } => (position, None, friction, legs, dynamics, panels),
     };
     let position = c.vec3("structure.position", *position);
+    for i in 0..3 {
+        c.in_domain(&format!("structure.position[{i}]"), position[i]);
+    }
     // A mesh has no facets of ours to count; the field keeps its default.
     let segments = match segs {
         Some(n) => segments(c, *n),
@@ -1309,6 +1407,14 @@ fn structure(
             c.positive("structure.radius", radius);
             let height = c.finite("structure.height", *height);
             c.positive("structure.height", height);
+            c.reach_in_domain(
+                "structure.height",
+                "structure.position[2]",
+                position.z,
+                height,
+                "z",
+            );
+            c.in_domain("structure.radius", radius);
             Shape::Cylinder { radius, height }
         }
         RawStructure::Cone {
@@ -1322,6 +1428,7 @@ fn structure(
         } => {
             let dw = c.finite("structure.waterline_diameter", *waterline_diameter);
             c.positive("structure.waterline_diameter", dw);
+            c.in_domain("structure.waterline_diameter", dw);
             let a = c.finite("structure.angle_deg", *angle_deg);
             c.range("structure.angle_deg", a, 10.0, 85.0);
             let hc = c.finite("structure.cone_height", *cone_height);
@@ -1378,6 +1485,16 @@ fn structure(
                     .insert("structure.translation".into(), "[0, 0, 0]".into());
             }
             let translation = c.vec3("structure.translation", translation.unwrap_or([0.0; 3]));
+            // The placed mesh's own extent is checked when the file is read (build).
+            for i in 0..3 {
+                c.reach_in_domain(
+                    &format!("structure.translation[{i}]"),
+                    &format!("structure.position[{i}]"),
+                    position[i],
+                    translation[i],
+                    ["x", "y", "z"][i],
+                );
+            }
             Shape::Mesh {
                 path,
                 scale,
@@ -1392,6 +1509,17 @@ fn structure(
     };
     let widest = widest_diameter(c, &shape);
     let legs = legs_of(c, legs.as_deref(), widest);
+    for (i, leg) in legs.iter().enumerate() {
+        for (k, axis) in ["x", "y"].iter().enumerate() {
+            c.reach_in_domain(
+                &format!("structure.legs[{i}][{k}]"),
+                &format!("structure.position[{k}]"),
+                position[k],
+                leg[k],
+                axis,
+            );
+        }
+    }
     let dynamics = dynamics(c, dyn_raw.as_ref());
     let panels = panels_raw.as_ref().map(|p| panels(c, p));
     Some(Structure {
@@ -1652,6 +1780,7 @@ fn panels(c: &mut Checker<'_, '_>, r: &RawPanels) -> Panels {
         c.err(&p("rows"), "must lie in 1..=200");
     }
     let bottom = c.finite(&p("bottom"), r.bottom);
+    c.in_domain(&p("bottom"), bottom);
     let angle = c.finite(&p("angle_deg"), r.angle_deg);
     c.range(&p("angle_deg"), angle, 1.0, 360.0);
     if c.ok(&[&p("angle_deg")]) {
