@@ -58,8 +58,9 @@ fn stop_flag() -> Result<Arc<AtomicBool>> {
 /// Runs `icedem run`.
 pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Result<()> {
     if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--duration {d} must be > 0 [s]");
+        let max = icedem::scenario::validate::MAX_DURATION;
+        if !(d.is_finite() && d > 0.0 && d <= max) {
+            bail!("--duration {d:e} must lie in 0..={max:e} [s]");
         }
     }
     let scenario = args.file.as_deref().map(&load).transpose()?;

@@ -397,3 +397,32 @@ fn plot_skips_non_finite_rows_and_reads_an_unfinished_run() {
     );
     assert!(d.join("plots/broken_bonds.png").is_file());
 }
+
+#[test]
+fn a_duration_of_years_of_computing_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    scenario(
+        d,
+        "long.toml",
+        "level-cone",
+        "duration = 3.0",
+        "duration = 1e308",
+    );
+    let t = stderr(&icedem(&["check", "long.toml"], d));
+    assert!(t.contains("run.duration = 1e308 must be ≤ 1e6"), "{t}");
+    scenario(
+        d,
+        "ok.toml",
+        "level-cone",
+        "duration = 3.0",
+        "duration = 3.0",
+    );
+    let o = icedem(&["run", "ok.toml", "-o", "r", "--duration", "1e300"], d);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("--duration 1e300 must lie in 0..=1e6 [s]"),
+        "{}",
+        text(&o)
+    );
+}

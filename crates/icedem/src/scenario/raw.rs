@@ -575,7 +575,7 @@ pub struct RawElement {
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRun {
-    /// Simulated time [s]. Must be > 0; `icedem run --duration` overrides it.
+    /// Simulated time [s]. Must be > 0 and ≤ 1e6; `icedem run --duration` overrides it.
     pub duration: f64,
     /// Fixed time step Δt [s]. Default: Tbc / `time_step_divisor` over the stiffest, lightest
     /// pair (SPEC 7). Must be > 0 and not above the automatic step.

@@ -14,6 +14,9 @@ use crate::physics::ice_properties as ice;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Longest simulated time a run may ask for [s] (11.6 days; ice–structure runs last
+/// seconds to hours).
+pub const MAX_DURATION: f64 = 1e6;
 /// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
 /// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
 pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
@@ -1872,6 +1875,15 @@ fn cone_geometry(
 fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
     let duration = c.finite("run.duration", r.duration);
     c.positive("run.duration", duration);
+    if c.ok(&["run.duration"]) && duration > MAX_DURATION {
+        c.err(
+            "run.duration",
+            format!(
+                "must be ≤ {}: at any time step that stays stable that is more than 10¹¹ steps, years of computing",
+                fmt_num(MAX_DURATION)
+            ),
+        );
+    }
     let time_step = r.time_step.map(|dt| {
         c.finite("run.time_step", dt);
         c.positive("run.time_step", dt)
