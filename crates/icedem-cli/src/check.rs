@@ -1,7 +1,8 @@
 //! `icedem check`: the model summary an engineer reads before running.
 
-use anyhow::Result;
-use icedem::build::build;
+use anyhow::{Context, Result};
+use icedem::build::{build, Estimate};
+use icedem::engine::memory::{format_bytes, format_count};
 use icedem::engine::Simulation;
 use icedem::scenario::{Scenario, Shape, StrengthSource};
 use std::path::Path;
@@ -10,7 +11,30 @@ use std::time::Instant;
 /// Steps timed for the run-time estimate.
 const SAMPLE_STEPS: u64 = 20;
 
+/// Refuses, naming the file, a scenario whose model the engine cannot index or this process
+/// cannot hold ([`icedem::build::Estimate::check`]), before anything is built; returns the
+/// estimate.
+pub fn fits(file: &Path, s: &Scenario) -> Result<Estimate> {
+    let estimate = icedem::build::estimate(s)?;
+    let limit = icedem::engine::memory::limit();
+    estimate
+        .check(limit)
+        .with_context(|| file.display().to_string())?;
+    Ok(estimate)
+}
+
 pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
+    // The estimate first: a model too large for this machine is reported before it is built.
+    let estimate = icedem::build::estimate(s)?;
+    println!(
+        "{}: estimate {} particles, {} bonds, {} of memory ({})",
+        file.display(),
+        format_count(estimate.particles),
+        format_count(estimate.bonds),
+        format_bytes(estimate.bytes),
+        icedem::engine::memory::limit()
+    );
+    fits(file, s)?;
     let model = build(s)?;
     let mut sim = Simulation::new(&model, threads)?;
     let ice = &s.ice;

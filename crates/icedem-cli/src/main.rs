@@ -20,6 +20,10 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Memory a model may use, e.g. 8G, 512M or 2GiB (default: the machine's free memory);
+    /// a larger model is refused before it is built.
+    #[arg(long, global = true, value_name = "BYTES", value_parser = icedem::engine::memory::parse_size)]
+    max_memory: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -105,6 +109,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    icedem::engine::memory::set_max_memory(cli.max_memory);
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -154,6 +159,7 @@ fn dispatch(command: Command) -> Result<()> {
         }
         Command::Preview { file, output } => {
             let s = load(&file)?;
+            check::fits(&file, &s)?;
             check::preview(&s, &output)?;
             println!("wrote {}", output.display());
             Ok(())
@@ -170,6 +176,7 @@ fn dispatch(command: Command) -> Result<()> {
             quiet,
         } => {
             let s = load(&file)?;
+            check::fits(&file, &s)?;
             if let Some(d) = duration {
                 if !(d.is_finite() && d > 0.0) {
                     bail!("--duration {d} must be > 0 [s]");

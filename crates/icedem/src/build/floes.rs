@@ -360,6 +360,29 @@ pub fn fill(
     out
 }
 
+/// Particles [`fill`] gives floe `f` [-], from its outline without laying them out: per
+/// layer at most area/cell + perimeter/d' + 1 lattice points of a convex outline (the area
+/// term counts the cells inside, the perimeter term the points on the cells cut by the edge),
+/// and at least the single column. In f64, so an absurd floe gives a huge figure (or
+/// infinity), never an overflow.
+pub fn count(f: &Floe, particle_diameter: f64, packing: Packing) -> f64 {
+    let fit = layer_fit(f.thickness, particle_diameter, packing);
+    let d = fit.diameter;
+    let perimeter = match &f.outline {
+        FloeOutline::Polygon(v) => (0..v.len())
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                (b[0] - a[0]).hypot(b[1] - a[1])
+            })
+            .sum(),
+        FloeOutline::Circle { radius } => TAU * radius,
+        FloeOutline::Rectangle { length, width, .. } => 2.0 * (length + width),
+    };
+    let cell = d * d * packing::row_ratio(packing);
+    let per_layer = floe_area(f) / cell + perimeter / d + 1.0;
+    per_layer * fit.layers as f64
+}
+
 /// One particle per layer at the floe centre: the fill of a floe smaller than its lattice.
 fn single_column(mut out: FloeParticles, f: &Floe, draft_ratio: f64) -> FloeParticles {
     let z_bottom = -draft_ratio * f.thickness;
@@ -1623,6 +1646,12 @@ mod tests {
             for q in &p.positions {
                 assert!((q.x - 3.0).hypot(q.y + 7.0) <= 25.0 + 1e-9);
             }
+            // The count without filling bounds the fill, by the edge cells at most.
+            let counted = count(&floe, 0.5, packing);
+            assert!(
+                counted >= n && counted < 1.06 * n,
+                "{packing:?}: {counted} vs {n}"
+            );
             let zmin = p
                 .positions
                 .iter()
@@ -1670,6 +1699,7 @@ mod tests {
         };
         let p = fill(&floe, 0.5, Packing::Cubic, 0.9, 1);
         assert_eq!(p.positions.len(), p.layers);
+        assert!(count(&floe, 0.5, Packing::Cubic) >= p.layers as f64);
         assert!(p.positions.iter().all(|q| q.x == 0.05 && q.y == 0.03));
     }
 
@@ -1696,6 +1726,7 @@ mod tests {
             for f in [&rect, &poly] {
                 let p = fill(f, 0.4, packing, 0.9, 1);
                 prop_assert!(!p.positions.is_empty());
+                prop_assert!(count(f, 0.4, packing) >= p.positions.len() as f64);
                 prop_assert!((p.layers as f64 * p.layer_spacing - h).abs() < 1e-12);
                 let single = p.positions.len() == p.layers;
                 for q in &p.positions {

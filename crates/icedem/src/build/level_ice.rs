@@ -125,6 +125,43 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     }
 }
 
+/// Particles [`lattice`] lays out for `ice` [-], counted from the geometry without laying
+/// them out: exact for the cubic packing, at most one row per layer and one particle per row
+/// above it for the hexagonal and irregular ones. In f64, so an absurd sheet gives a huge
+/// figure (or infinity), never an overflow.
+pub fn count(ice: &LevelIce) -> f64 {
+    let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
+    let d = fit.diameter;
+    let layers = fit.layers as f64;
+    let per_layer = match ice.packing {
+        Packing::Cubic => {
+            let count = |extent: f64| (extent / d).round().max(1.0);
+            count(ice.length) * count(ice.width)
+        }
+        Packing::Hexagonal | Packing::Irregular => {
+            // The loops of `lattice` keep centres up to d'/2 (+ rounding) inside the box; the
+            // unshifted rows and layers are the longest.
+            let eps = 1e-9;
+            let fits = |extent: f64, pitch: f64| {
+                let n = ((extent - d) / pitch + eps).floor() + 1.0;
+                if n >= 1.0 {
+                    n
+                } else {
+                    0.0
+                }
+            };
+            let n = fits(ice.width, d * row_ratio(ice.packing)) * fits(ice.length, d);
+            // A sheet narrower than one particle gets one column.
+            if n >= 1.0 {
+                n
+            } else {
+                1.0
+            }
+        }
+    };
+    per_layer * layers
+}
+
 /// The particles on the sheet's far edges: all edges but the leading one (the edge whose
 /// outward normal points most along the drift velocity). With no drift, all four.
 fn far_edge(positions: &[DVec3], velocity: DVec3, d: f64) -> Vec<u32> {
@@ -299,6 +336,45 @@ mod tests {
                 "{packing:?}: volume {volume}"
             );
         }
+    }
+
+    #[test]
+    fn count_matches_the_lattice_without_building_it() {
+        for packing in [Packing::Cubic, Packing::Hexagonal, Packing::Irregular] {
+            for (length, width, h, d) in [
+                (2.0, 1.0, 0.3, 0.1),
+                (6.0, 4.0, 0.25, 0.125),
+                (5.3, 2.71, 0.4, 0.13),
+                (0.05, 0.05, 0.2, 0.1),
+            ] {
+                let sheet = LevelIce {
+                    length,
+                    width,
+                    thickness: h,
+                    particle_diameter: d,
+                    ..ice(packing)
+                };
+                let built = lattice(&sheet, 0.9, 1).positions.len() as f64;
+                let counted = count(&sheet);
+                // Exact for cubic, at most one row and one particle per row high otherwise.
+                assert!(
+                    counted >= built,
+                    "{packing:?} {length}×{width}: {counted} < {built}"
+                );
+                let slack = if packing == Packing::Cubic { 0.0 } else { 0.08 };
+                assert!(
+                    counted <= built * (1.0 + slack),
+                    "{packing:?} {length}×{width}: {counted} ≫ {built}"
+                );
+            }
+        }
+        // Absurd sheets count to huge figures without building anything.
+        let huge = LevelIce {
+            length: 1e9,
+            particle_diameter: 1e-300,
+            ..ice(Packing::Hexagonal)
+        };
+        assert!(count(&huge) > 1e30);
     }
 
     #[test]

@@ -8,6 +8,7 @@ pub mod packing;
 pub mod ridge;
 pub mod structure;
 
+use crate::engine::memory::{self, format_bytes, format_count};
 use crate::engine::neighbors::pairs_within;
 use crate::engine::panels::PanelLayout;
 use crate::physics::bond::{BondFailure, BondLaw};
@@ -17,7 +18,7 @@ use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
 use crate::physics::wave::WaveKinematics;
 use crate::scenario::Dynamics;
-use crate::scenario::{LevelIce, Ridge, Scenario};
+use crate::scenario::{LevelIce, Packing, Ridge, Scenario};
 use glam::DVec3;
 use mesh::{MeshError, TriMesh};
 
@@ -48,6 +49,24 @@ pub enum BuildError {
         auto: f64,
         /// Divisor of Tbc.
         divisor: f64,
+    },
+    /// The model would hold more particles or bonds than the engine can index.
+    #[error("{part} gives {} particles and {} bonds, more than the engine can index ({} particles, {} bonds: u32 ids): use {}", format_count(estimate.particles), format_count(estimate.bonds), format_count(memory::MAX_PARTICLES), format_count(memory::MAX_BONDS), estimate.largest.advice)]
+    TooManyParticles {
+        /// The count.
+        estimate: Estimate,
+        /// The ice body's key and particle diameter, as `ice.level.particle_diameter = 0.1 [m]`.
+        part: String,
+    },
+    /// The model would need more memory than this process may use.
+    #[error("{part} gives {} particles and {} bonds, which need {} ({:.0} bytes per particle with its bonds), but {limit}: use {}, or set --max-memory", format_count(estimate.particles), format_count(estimate.bonds), format_bytes(estimate.bytes), estimate.bytes / estimate.particles.max(1.0), estimate.largest.advice)]
+    TooMuchMemory {
+        /// The count and its memory.
+        estimate: Estimate,
+        /// The ice body's key and particle diameter, as `ice.level.particle_diameter = 0.1 [m]`.
+        part: String,
+        /// The memory this process may use.
+        limit: memory::Limit,
     },
     /// The ice overlaps the structure at the start.
     #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice away from the structure")]
@@ -445,8 +464,155 @@ pub fn bond_failure(e: &crate::scenario::Element, phi: f64, scale: f64) -> BondF
     }
 }
 
-/// Builds the model of a scenario.
+/// What a scenario's model will hold, counted from its geometry before anything is
+/// allocated ([`estimate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Particles, an upper bound within a lattice row or so per layer [-].
+    pub particles: f64,
+    /// Bonds, an upper bound (every particle with the bonds of one inside its lattice) [-].
+    pub bonds: f64,
+    /// Memory of the model and its engine state, [`memory::model_bytes`] [bytes].
+    pub bytes: f64,
+    /// The ice body with the most particles: what to change when the model is too large.
+    pub largest: EstimatePart,
+}
+
+/// One ice body of an [`Estimate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatePart {
+    /// Its scenario key (`ice.level`, `ice.floes`, `ice.ridge`).
+    pub key: &'static str,
+    /// Its particles [-].
+    pub particles: f64,
+    /// Its particle diameter as given [m].
+    pub particle_diameter: f64,
+    /// What to change for fewer particles, in words naming the keys.
+    pub advice: &'static str,
+}
+
+impl Estimate {
+    /// The body's key and diameter for a message: `ice.level.particle_diameter = 0.1 [m]`.
+    fn part(&self) -> String {
+        format!(
+            "{}.particle_diameter = {} [m]",
+            self.largest.key,
+            memory::format_value(self.largest.particle_diameter)
+        )
+    }
+
+    /// Refuses a model the engine cannot index, or one that needs more memory than `limit`.
+    pub fn check(&self, limit: memory::Limit) -> Result<(), BuildError> {
+        // Negated comparisons, so a NaN count is refused too.
+        if !(self.particles <= memory::MAX_PARTICLES && self.bonds <= memory::MAX_BONDS) {
+            return Err(BuildError::TooManyParticles {
+                part: self.part(),
+                estimate: self.clone(),
+            });
+        }
+        if !(self.bytes <= limit.bytes) {
+            return Err(BuildError::TooMuchMemory {
+                part: self.part(),
+                estimate: self.clone(),
+                limit,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The particles of each ice body of a scenario, counted from the geometry (the floe field is
+/// generated: it is small, at most [`floes::MAX_FLOES`] outlines), and the floes themselves
+/// for the builder.
+fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError> {
+    let draft_ratio = s.ice.density / s.water.density;
+    let mut parts: Vec<(EstimatePart, f64)> = Vec::new();
+    if let Some(ice) = &s.ice.level {
+        let n = level_ice::count(ice);
+        parts.push((
+            EstimatePart {
+                key: "ice.level",
+                particles: n,
+                particle_diameter: ice.particle_diameter,
+                advice: "a larger ice.level.particle_diameter or a smaller sheet (ice.level.length, width, thickness)",
+            },
+            packing::bonds_per_particle(ice.packing),
+        ));
+    }
+    if let Some(r) = &s.ice.ridge {
+        // Embedded in level ice, the ridge replaces part of the sheet: counting both bounds it.
+        let r = match &s.ice.level {
+            Some(ice) => aligned_ridge(r, ice),
+            None => r.clone(),
+        };
+        let n = ridge::count(&r, draft_ratio)?;
+        parts.push((
+            EstimatePart {
+                key: "ice.ridge",
+                particles: n,
+                particle_diameter: r.particle_diameter,
+                advice: "a larger ice.ridge.particle_diameter or a smaller ridge (ice.ridge.length, keel_depth, sail_height)",
+            },
+            // The consolidated layer is cubic, rubble bonds its face neighbours only.
+            packing::bonds_per_particle(Packing::Cubic),
+        ));
+    }
+    let mut field = None;
+    if let Some(f) = &s.ice.floes {
+        let generated = floes::generate(f, s.run.seed)?;
+        let n = generated
+            .iter()
+            .map(|floe| floes::count(floe, f.particle_diameter, f.packing))
+            .sum();
+        parts.push((
+            EstimatePart {
+                key: "ice.floes",
+                particles: n,
+                particle_diameter: f.particle_diameter,
+                advice: "a larger ice.floes.particle_diameter, thinner floes or a smaller field (ice.floes.length, width, concentration)",
+            },
+            packing::bonds_per_particle(f.packing),
+        ));
+        field = Some(generated);
+    }
+    let Some(largest) = parts
+        .iter()
+        .map(|(p, _)| *p)
+        .max_by(|a, b| a.particles.total_cmp(&b.particles))
+    else {
+        return Err(BuildError::NoIce);
+    };
+    let particles: f64 = parts.iter().map(|(p, _)| p.particles).sum();
+    let bonds: f64 = parts.iter().map(|(p, per)| p.particles * per).sum();
+    Ok((
+        Estimate {
+            particles,
+            bonds,
+            bytes: memory::model_bytes(particles, bonds),
+            largest,
+        },
+        field,
+    ))
+}
+
+/// Counts the particles and bonds of a scenario's model and the memory they need, from the
+/// geometry, before anything is allocated. [`build`] refuses a model beyond
+/// [`Estimate::check`] with [`memory::limit`].
+pub fn estimate(s: &Scenario) -> Result<Estimate, BuildError> {
+    Ok(plan(s)?.0)
+}
+
+/// Builds the model of a scenario, after [`estimate`] has shown that it fits the engine's
+/// indices and this process's [`memory::limit`].
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
+    let (estimate, field) = plan(s)?;
+    estimate.check(memory::limit())?;
+    assemble(s, field)
+}
+
+/// Builds the model of a scenario whose size [`plan`] has checked; `field` is the floe field
+/// it generated.
+fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, BuildError> {
     let e = &s.element;
     let draft_ratio = s.ice.density / s.water.density;
     let mut asm = Assembly::default();
@@ -553,8 +719,8 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             packing::LATTICE_GAP,
         );
     }
-    if let Some(f) = &s.ice.floes {
-        for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
+    if let (Some(f), Some(field)) = (&s.ice.floes, &field) {
+        for (k, floe) in field.iter().enumerate() {
             // Each floe its own stream of the run's seed (the irregular packing's offsets).
             let seed = s
                 .run

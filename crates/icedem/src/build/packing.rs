@@ -60,6 +60,16 @@ pub fn cell_volume(packing: Packing, d: f64) -> f64 {
     d * d * d * row_ratio(packing) * layer_ratio(packing)
 }
 
+/// Bonds per particle of a large sheet in this packing: half its bonded neighbours, 3
+/// (cubic) or 6 (hexagonal; the irregular packing keeps the hexagonal bond graph) [-]. Edge
+/// particles have fewer, so it bounds the bond count from above.
+pub fn bonds_per_particle(packing: Packing) -> f64 {
+    match packing {
+        Packing::Cubic => 3.0,
+        Packing::Hexagonal | Packing::Irregular => 6.0,
+    }
+}
+
 /// The gap within which two particles of one sheet are bonded, as a fraction of rA + rB [-].
 pub fn bond_gap(packing: Packing) -> f64 {
     match packing {

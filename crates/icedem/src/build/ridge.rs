@@ -416,6 +416,26 @@ pub fn layout(r: &Ridge, draft_ratio: f64, seed: u64) -> Result<RidgeParticles, 
     Ok(p)
 }
 
+/// Particles [`layout`] gives ridge `r` [-], from its cross-section without laying them
+/// out: the consolidated layer's columns × layers × rows, and round((1 − φ)·V/d³) for sail and
+/// keel (the rubble keeps at most that many of its sites). The same geometry errors as
+/// [`layout`].
+pub fn count(r: &Ridge, draft_ratio: f64) -> Result<f64, RidgeError> {
+    let s = Section::new(r, draft_ratio)?;
+    let d = s.d;
+    let columns = 2.0 * ((s.width / d - 1.0) / 2.0).round().max(0.0) + 1.0;
+    let consolidated = columns * s.layers as f64 * s.ny as f64;
+    let rubble: f64 = [RidgePart::Keel, RidgePart::Sail]
+        .iter()
+        .map(|&part| {
+            ((1.0 - r.rubble_porosity) * s.volume(part) / (d * d * d))
+                .round()
+                .max(0.0)
+        })
+        .sum();
+    Ok(consolidated + rubble)
+}
+
 /// Porosity of one part [-]: 1 − Σ represented volume of its particles / its section volume
 /// (area × modelled length ny·d). NaN where the ridge is invalid or the part's section is
 /// empty (a sail of zero height).
@@ -708,6 +728,10 @@ mod tests {
         for r in cases {
             let p = layout(&r, RATIO, 1).unwrap();
             dimension_errors(&r, RATIO, &p).unwrap();
+            // The count without the layout bounds it, by rounding of the rubble at most.
+            let counted = count(&r, RATIO).unwrap();
+            let n = p.positions.len() as f64;
+            assert!(counted >= n && counted <= n + 2.0, "{counted} vs {n}");
         }
     }
 

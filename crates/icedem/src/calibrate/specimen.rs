@@ -84,6 +84,20 @@ pub fn block(
     s.element = m.element.clone();
     s.run.time_step_divisor = m.time_step_divisor;
     s.run.seed = seed;
+    // Counted before anything is built, so a huge h/d is refused with the flag to change
+    // rather than the sheet keys the specimen's scenario has internally.
+    let estimate = crate::build::estimate(&s)?;
+    let limit = crate::engine::memory::limit();
+    if let Err(e) = estimate.check(limit) {
+        return Err(CalibrateError::SpecimenTooLarge {
+            thickness_ratio: thickness / d,
+            length,
+            width,
+            thickness,
+            limit: matches!(e, crate::build::BuildError::TooMuchMemory { .. }).then_some(limit),
+            estimate,
+        });
+    }
     let mut model = build(&s)?;
     let d = model.level_diameter;
     // The specimen in vacuum: no gravity, no buoyancy, no drag, no added mass.

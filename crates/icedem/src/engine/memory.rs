@@ -1,0 +1,295 @@
+//! How much memory a model needs, and how much this process may use: the one place for the
+//! bytes per particle and per bond of a model and its CPU engine state, the hard caps on the
+//! counts the engine can index, and the memory limit (`--max-memory`, or the machine's free
+//! memory).
+//!
+//! [`crate::build::estimate`] counts particles and bonds from the scenario's geometry before
+//! anything is allocated; [`crate::build::build`] refuses a model whose [`model_bytes`]
+//! exceed [`limit`], so `check`, `preview`, `run` and `calibrate` stop with a figure instead of
+//! allocating until the machine kills the process.
+
+use crate::build::ParticleInit;
+use crate::physics::bond::BondState;
+use crate::physics::contact::PairLoad;
+use glam::DVec3;
+use std::mem::size_of;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Most particles a model may have [-]: ids are u32 in the engine and u32::MAX marks "none".
+pub const MAX_PARTICLES: f64 = (u32::MAX - 1) as f64;
+
+/// Most bonds a model may have [-]: the engine's incidence lists store a pair slot as
+/// `slot << 1 | side` in a u32.
+pub const MAX_BONDS: f64 = (u32::MAX >> 1) as f64;
+
+/// Contact pairs per particle the estimate allows for [-]. At the start only unbonded
+/// neighbours within the Verlet skin are candidates (floe edges, rubble); broken ice adds a
+/// contact per broken bond where it breaks, which in a run is a part of the sheet. One pair
+/// per particle covers a third of the particles in jammed rubble (coordination number 6,
+/// 3 pairs each) while the rest is still bonded; measured on the templates it is above what
+/// their models hold (see the tests).
+pub const CONTACT_PAIRS_PER_PARTICLE: f64 = 1.0;
+
+/// Engine state per particle [bytes]: position, velocity and angular velocity at the step and
+/// the half step, the Verlet reference (6 vectors); radius, mass, inertia, volume, height;
+/// body, broken-bond count and anchor index (u32); material and flags (u8); the header of the
+/// structure-contact history list; and one offset in each of the two incidence lists.
+pub const ENGINE_BYTES_PER_PARTICLE: usize = 6 * size_of::<DVec3>()
+    + 5 * size_of::<f64>()
+    + 3 * size_of::<u32>()
+    + 2 * size_of::<u8>()
+    + size_of::<Vec<(u32, DVec3)>>()
+    + 2 * size_of::<u32>();
+
+/// Engine state per bond [bytes]: the pair, its state (forces and moments), intact flag,
+/// class index, its load slot and its two entries in the incidence lists.
+pub const ENGINE_BYTES_PER_BOND: usize = size_of::<[u32; 2]>()
+    + size_of::<BondState>()
+    + size_of::<bool>()
+    + size_of::<u32>()
+    + size_of::<PairLoad>()
+    + 2 * size_of::<u32>();
+
+/// Engine state per contact pair [bytes]: the pair, its tangential spring, its load slot and
+/// its two incidence entries.
+pub const ENGINE_BYTES_PER_PAIR: usize =
+    size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>() + 2 * size_of::<u32>();
+
+/// A built model per particle [bytes] (kept while the engine runs).
+pub const MODEL_BYTES_PER_PARTICLE: usize = size_of::<ParticleInit>();
+
+/// A built model per bond [bytes]: the pair and its material.
+pub const MODEL_BYTES_PER_BOND: usize = size_of::<[u32; 2]>() + size_of::<u8>();
+
+/// Bytes per particle of a running model, its share of contacts included [bytes].
+pub fn bytes_per_particle() -> f64 {
+    (MODEL_BYTES_PER_PARTICLE + ENGINE_BYTES_PER_PARTICLE) as f64
+        + CONTACT_PAIRS_PER_PARTICLE * ENGINE_BYTES_PER_PAIR as f64
+}
+
+/// Bytes per bond of a running model [bytes].
+pub fn bytes_per_bond() -> f64 {
+    (MODEL_BYTES_PER_BOND + ENGINE_BYTES_PER_BOND) as f64
+}
+
+/// Memory of a model of `particles` particles and `bonds` bonds with its engine state
+/// [bytes] (f64, so absurd counts give a large finite figure or infinity, never an overflow).
+pub fn model_bytes(particles: f64, bonds: f64) -> f64 {
+    particles * bytes_per_particle() + bonds * bytes_per_bond()
+}
+
+/// Memory limit assumed where the free memory cannot be read (not Linux, no /proc) [bytes].
+pub const FALLBACK_LIMIT: u64 = 16_000_000_000;
+
+/// Where a memory limit comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitSource {
+    /// The user's `--max-memory`.
+    Flag,
+    /// The machine's free memory (MemAvailable of /proc/meminfo).
+    Available,
+    /// [`FALLBACK_LIMIT`]: the free memory is unknown.
+    Fallback,
+}
+
+/// The memory a model may use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limit {
+    /// The limit [bytes].
+    pub bytes: f64,
+    /// Where it comes from.
+    pub source: LimitSource,
+}
+
+impl std::fmt::Display for Limit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let b = format_bytes(self.bytes);
+        match self.source {
+            LimitSource::Flag => write!(f, "--max-memory allows {b}"),
+            LimitSource::Available => write!(f, "this machine has {b} free"),
+            LimitSource::Fallback => write!(
+                f,
+                "the free memory is unknown here and the default limit is {b}"
+            ),
+        }
+    }
+}
+
+/// `--max-memory` of this process [bytes]; 0 when not set. A property of the process (the
+/// user's flag on this machine), not of a scenario: `run`, `calibrate` and `validate` reach
+/// the builder through library calls that should not each carry it.
+static MAX_MEMORY: AtomicU64 = AtomicU64::new(0);
+
+/// Sets the memory limit of this process (`--max-memory`) [bytes]; `None` returns to the
+/// machine's free memory.
+pub fn set_max_memory(bytes: Option<u64>) {
+    MAX_MEMORY.store(bytes.unwrap_or(0), Ordering::Relaxed);
+}
+
+/// The memory a model may use now: `--max-memory` when set, else the machine's free memory,
+/// else [`FALLBACK_LIMIT`].
+pub fn limit() -> Limit {
+    match MAX_MEMORY.load(Ordering::Relaxed) {
+        0 => match available_bytes() {
+            Some(b) => Limit {
+                bytes: b as f64,
+                source: LimitSource::Available,
+            },
+            None => Limit {
+                bytes: FALLBACK_LIMIT as f64,
+                source: LimitSource::Fallback,
+            },
+        },
+        b => Limit {
+            bytes: b as f64,
+            source: LimitSource::Flag,
+        },
+    }
+}
+
+/// The machine's free memory: MemAvailable of /proc/meminfo (what can be allocated without
+/// swapping, page cache included) [bytes]; `None` where it cannot be read.
+pub fn available_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    parse_meminfo(&text)
+}
+
+/// MemAvailable from the text of /proc/meminfo (`MemAvailable:   3212345 kB`) [bytes].
+fn parse_meminfo(text: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let mut words = line.split_whitespace().skip(1);
+    let value: u64 = words.next()?.parse().ok()?;
+    match words.next() {
+        Some("kB") => value.checked_mul(1024),
+        None => Some(value),
+        Some(_) => None,
+    }
+}
+
+/// Parses a size in bytes with an optional suffix: `8G`, `512M`, `1.5T`, `4000000000`; k, M,
+/// G, T are powers of 1000 (also written kB, MB, GB, TB), Ki, Mi, Gi, Ti (or KiB…) powers of
+/// 1024. The error says what is wrong.
+pub fn parse_size(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == 'E' || c == '+'))
+        .unwrap_or(t.len());
+    let (number, suffix) = t.split_at(split);
+    let multiplier: f64 = match suffix.trim() {
+        "" | "B" => 1.0,
+        "k" | "K" | "kB" | "KB" => 1e3,
+        "M" | "MB" => 1e6,
+        "G" | "GB" => 1e9,
+        "T" | "TB" => 1e12,
+        "Ki" | "KiB" => 1024.0,
+        "Mi" | "MiB" => 1024.0 * 1024.0,
+        "Gi" | "GiB" => 1024.0 * 1024.0 * 1024.0,
+        "Ti" | "TiB" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        other => return Err(format!(
+            "`{text}`: unknown unit `{other}` (use a number of bytes with k, M, G or T, e.g. 8G)"
+        )),
+    };
+    let value: f64 = number.parse().map_err(|_| {
+        format!("`{text}` is not a size in bytes (use a number with k, M, G or T, e.g. 8G)")
+    })?;
+    let bytes = value * multiplier;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(format!(
+            "`{text}` must be at least 1 byte and finite [bytes]"
+        ));
+    }
+    Ok(bytes as u64)
+}
+
+/// A size for people: `7.1 GB`, `350 MB`, `12 kB` (powers of 1000, as [`parse_size`]).
+pub fn format_bytes(bytes: f64) -> String {
+    if !bytes.is_finite() {
+        return "more bytes than can be counted".to_string();
+    }
+    for (unit, scale) in [("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)] {
+        if bytes >= scale {
+            let v = bytes / scale;
+            return if v >= 1e4 {
+                format!("{v:.2e} {unit}")
+            } else if v >= 100.0 {
+                format!("{v:.0} {unit}")
+            } else {
+                format!("{v:.1} {unit}")
+            };
+        }
+    }
+    format!("{bytes:.0} bytes")
+}
+
+/// A value as written for ordinary figures (`0.125`, `300`), in e-notation where that is
+/// long (`1e-300`, `7.5e8`): for messages that quote an input.
+pub fn format_value(v: f64) -> String {
+    let short = format!("{v}");
+    if short.len() <= 12 {
+        short
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A count for people: `11.5 M`, `3,072` below a million, `8.0e15` beyond a trillion.
+pub fn format_count(n: f64) -> String {
+    if !n.is_finite() {
+        "more than can be counted".to_string()
+    } else if n >= 1e12 {
+        format!("{n:.1e}")
+    } else if n >= 1e9 {
+        format!("{:.1} G", n / 1e9)
+    } else if n >= 1e6 {
+        format!("{:.1} M", n / 1e6)
+    } else {
+        format!("{n:.0}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: sizes parse with their units and refuse nonsense, MemAvailable is read in
+    // bytes, and the per-particle figure is the sum of the model's and the engine's columns.
+    use super::*;
+
+    #[test]
+    fn sizes_parse_with_units() {
+        assert_eq!(parse_size("8G"), Ok(8_000_000_000));
+        assert_eq!(parse_size("8GB"), Ok(8_000_000_000));
+        assert_eq!(parse_size("512M"), Ok(512_000_000));
+        assert_eq!(parse_size("1.5T"), Ok(1_500_000_000_000));
+        assert_eq!(parse_size("2GiB"), Ok(2 * 1024 * 1024 * 1024));
+        assert_eq!(parse_size("4000"), Ok(4000));
+        assert_eq!(parse_size(" 1e9 "), Ok(1_000_000_000));
+        for bad in ["", "G", "8X", "-1G", "0", "1e300G", "nan", "8 potatoes"] {
+            assert!(parse_size(bad).is_err(), "{bad:?} parsed");
+        }
+    }
+
+    #[test]
+    fn meminfo_is_read_in_bytes() {
+        let text = "MemTotal:       16316412 kB\nMemFree:         1000000 kB\nMemAvailable:    3200000 kB\n";
+        assert_eq!(parse_meminfo(text), Some(3_200_000 * 1024));
+        assert_eq!(parse_meminfo("MemTotal: 5 kB\n"), None);
+        assert_eq!(parse_meminfo("MemAvailable: lots kB\n"), None);
+    }
+
+    #[test]
+    fn figures_add_up_and_print() {
+        assert!(
+            bytes_per_particle() > (MODEL_BYTES_PER_PARTICLE + ENGINE_BYTES_PER_PARTICLE) as f64
+        );
+        assert_eq!(model_bytes(2.0, 0.0), 2.0 * bytes_per_particle());
+        assert_eq!(format_bytes(7.1e9), "7.1 GB");
+        assert_eq!(format_bytes(350e6), "350 MB");
+        assert_eq!(format_bytes(512.0), "512 bytes");
+        assert_eq!(format_count(11.52e6), "11.5 M");
+        assert_eq!(format_count(3072.0), "3072");
+        assert_eq!(format_value(0.125), "0.125");
+        assert_eq!(format_value(1e-300), "1e-300");
+        assert_eq!(format_value(750000000.375), "7.50000000375e8");
+        assert_eq!(format_count(f64::INFINITY), "more than can be counted");
+        assert!(model_bytes(1e306, 1e306).is_infinite());
+    }
+}
