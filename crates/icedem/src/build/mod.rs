@@ -977,6 +977,86 @@ mod tests {
         assert!((travel_time(3.0, 2.0, 0.0) - 1.5).abs() < 1e-15);
     }
 
+    /// A template's text with its packing replaced (every `packing = "cubic"` line).
+    fn template(name: &str, packing: &str) -> Scenario {
+        let t = crate::scenario::templates::find(name).unwrap();
+        let src = t
+            .source
+            .replace("packing = \"cubic\"", &format!("packing = \"{packing}\""));
+        crate::scenario::templates::parse_template(&src, name).unwrap()
+    }
+
+    #[test]
+    fn the_estimate_bounds_the_built_model_and_its_engine() {
+        // Rule pinned: the estimate made before building is an upper bound on what is built
+        // and on the memory the model and its engine state hold after a few steps (contacts
+        // included), and not more than about twice that, so its refusals are honest.
+        use crate::engine::memory::{MODEL_BYTES_PER_BOND, MODEL_BYTES_PER_PARTICLE};
+        for (name, packing) in [
+            ("level-cylinder", "cubic"),
+            ("level-cone", "hexagonal"),
+            ("level-cone", "irregular"),
+            ("floes-circle", "cubic"),
+            ("floes-polygon", "hexagonal"),
+            ("ridge", "cubic"),
+        ] {
+            let s = template(name, packing);
+            let est = estimate(&s).unwrap();
+            let m = build(&s).unwrap();
+            let mut sim = crate::engine::Simulation::new(&m, 1).unwrap();
+            sim.run(5, |_, _| {});
+            let measured = sim.memory_bytes()
+                + m.particles.len() * MODEL_BYTES_PER_PARTICLE
+                + m.bonds.len() * MODEL_BYTES_PER_BOND;
+            let what = format!(
+                "{name} {packing}: {est:?}, built {} particles, {} bonds, {measured} bytes",
+                m.particles.len(),
+                m.bonds.len()
+            );
+            assert!(est.particles >= m.particles.len() as f64, "{what}");
+            // Floes of the templates are 16 particles across: the edge term of
+            // `floes::count` is a fifth of it.
+            assert!(est.particles <= 1.3 * m.particles.len() as f64, "{what}");
+            assert!(est.bonds >= m.bonds.len() as f64, "{what}");
+            assert!(est.bytes >= measured as f64, "{what}");
+            assert!(est.bytes <= 2.0 * measured as f64, "{what}");
+        }
+    }
+
+    #[test]
+    fn a_model_past_the_limits_is_refused_before_it_is_built() {
+        // Rule pinned: past the engine's u32 indices or the memory limit the estimate refuses
+        // with the figures and the key to change.
+        use crate::engine::memory::{Limit, LimitSource};
+        let mut s = template("level-cylinder", "cubic");
+        let level = s.ice.level.as_mut().unwrap();
+        level.length = 300.0;
+        level.width = 300.0;
+        let est = estimate(&s).unwrap();
+        // 2400 × 2400 columns of 2 layers.
+        assert_eq!(est.particles, 2400.0 * 2400.0 * 2.0);
+        let small = Limit {
+            bytes: 1e9,
+            source: LimitSource::Flag,
+        };
+        let e = est.check(small).unwrap_err().to_string();
+        assert!(
+            e.starts_with("ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need "),
+            "{e}"
+        );
+        assert!(e.ends_with("but --max-memory allows 1.0 GB: use a larger ice.level.particle_diameter or a smaller sheet (ice.level.length, width, thickness), or set --max-memory"), "{e}");
+        let ample = Limit {
+            bytes: 1e15,
+            source: LimitSource::Available,
+        };
+        assert!(est.check(ample).is_ok());
+        // Beyond u32 ids: refused whatever the memory.
+        s.ice.level.as_mut().unwrap().length = 1e9;
+        let e = estimate(&s).unwrap().check(ample).unwrap_err().to_string();
+        assert!(e.contains("more than the engine can index"), "{e}");
+        assert!(build(&s).is_err());
+    }
+
     #[test]
     fn a_ramped_sheet_starts_at_rest() {
         let t = crate::scenario::templates::find("level-cylinder").unwrap();

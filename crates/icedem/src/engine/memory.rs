@@ -185,9 +185,11 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
         "Mi" | "MiB" => 1024.0 * 1024.0,
         "Gi" | "GiB" => 1024.0 * 1024.0 * 1024.0,
         "Ti" | "TiB" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
-        other => return Err(format!(
+        other => {
+            return Err(format!(
             "`{text}`: unknown unit `{other}` (use a number of bytes with k, M, G or T, e.g. 8G)"
-        )),
+        ))
+        }
     };
     let value: f64 = number.parse().map_err(|_| {
         format!("`{text}` is not a size in bytes (use a number with k, M, G or T, e.g. 8G)")

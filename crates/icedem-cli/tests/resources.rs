@@ -1,0 +1,267 @@
+//! Rule pinned: a scenario whose model the engine cannot index, or this process cannot hold
+//! (the machine's free memory or `--max-memory`), is refused by `check`, `preview`, `run` and
+//! `calibrate` before anything is built, with the figures, the file, the key and what to
+//! change, and exit status 1 — never a panic, never an allocation until the process dies.
+
+use std::path::{Path, PathBuf};
+mod common;
+
+use common::{icedem, text};
+
+fn template(name: &str) -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../icedem/templates")
+        .join(format!("{name}.toml"));
+    std::fs::read_to_string(p).expect("template file")
+}
+
+/// The template with each `(line, replacement)` swapped in; every line must be there.
+fn edited(name: &str, edits: &[(&str, &str)]) -> String {
+    let mut src = template(name);
+    for (from, to) in edits {
+        assert!(src.contains(from), "{name} has no line `{from}`");
+        src = src.replacen(from, to, 1);
+    }
+    src
+}
+
+/// Writes `src` to `file` in `dir` and runs `icedem ARGS`, expecting a clean refusal; returns
+/// stdout + stderr.
+fn refused(dir: &Path, file: &str, src: &str, args: &[&str]) -> String {
+    std::fs::write(dir.join(file), src).unwrap();
+    let o = icedem(args, dir);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{args:?}:\n{t}");
+    assert!(!t.contains("panicked"), "{args:?}:\n{t}");
+    t
+}
+
+/// The stderr line that starts with `error:`.
+fn error_line(t: &str) -> &str {
+    t.lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error line in:\n{t}"))
+}
+
+const LEVEL_ADVICE: &str =
+    "use a larger ice.level.particle_diameter or a smaller sheet (ice.level.length, width, thickness)";
+
+#[test]
+fn absurd_level_sheets_are_refused_by_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &str, &str); 4] = [
+        (
+            "length = 6.0",
+            "length = 1e9",
+            "0.125 [m] gives 512.0 G particles and 1.5e12 bonds",
+        ),
+        (
+            "width = 4.0",
+            "width = 1e9",
+            "0.125 [m] gives 768.0 G particles and 2.3e12 bonds",
+        ),
+        (
+            "thickness = 0.25",
+            "thickness = 1e9",
+            "0.125 [m] gives 1.2e13 particles and 3.7e13 bonds",
+        ),
+        (
+            "particle_diameter = 0.125",
+            "particle_diameter = 1e-300",
+            "1e-300 [m] gives 2.4e60 particles and 7.2e60 bonds",
+        ),
+    ];
+    for (from, to, figures) in cases {
+        let src = edited("level-cylinder", &[(from, to)]);
+        let t = refused(dir.path(), "big.toml", &src, &["check", "big.toml"]);
+        assert_eq!(
+            error_line(&t),
+            format!("error: big.toml: ice.level.particle_diameter = {figures}, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {LEVEL_ADVICE}"),
+            "{to}"
+        );
+        // The estimate comes first, on stdout.
+        assert!(t.starts_with("big.toml: estimate "), "{t}");
+    }
+}
+
+#[test]
+fn a_kilometre_sheet_of_micrometre_particles_is_refused_by_check_and_preview() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = edited(
+        "level-cylinder",
+        &[
+            ("length = 6.0", "length = 1000.0"),
+            ("width = 4.0", "width = 1000.0"),
+            ("particle_diameter = 0.125", "particle_diameter = 1e-6"),
+        ],
+    );
+    let expected = format!("error: km.toml: ice.level.particle_diameter = 0.000001 [m] gives 2.5e23 particles and 7.5e23 bonds, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {LEVEL_ADVICE}");
+    for args in [
+        &["check", "km.toml"][..],
+        &["preview", "km.toml", "-o", "km.png"][..],
+    ] {
+        let t = refused(dir.path(), "km.toml", &src, args);
+        assert_eq!(error_line(&t), expected, "{args:?}");
+    }
+    assert!(!dir.path().join("km.png").exists());
+}
+
+#[test]
+fn absurd_floe_fields_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let advice = "use a larger ice.floes.particle_diameter, thinner floes or a smaller field (ice.floes.length, width, concentration)";
+    let cases: [(&str, &str, &str); 3] = [
+        (
+            "thickness_mean = 0.25",
+            "thickness_mean = 1e9",
+            "0.125 [m] gives 3.7e13 particles and 1.1e14 bonds",
+        ),
+        (
+            "particle_diameter = 0.125",
+            "particle_diameter = 1e-3",
+            "0.001 [m] gives 14.8 G particles and 44.3 G bonds",
+        ),
+        // Once a "capacity overflow" panic in the single-column fill.
+        (
+            "particle_diameter = 0.125",
+            "particle_diameter = 1e-30",
+            "1e-30 [m] gives 5.8e60 particles and 1.7e61 bonds",
+        ),
+    ];
+    for (from, to, figures) in cases {
+        let src = edited("floes-circle", &[(from, to)]);
+        let t = refused(dir.path(), "floes.toml", &src, &["check", "floes.toml"]);
+        assert_eq!(
+            error_line(&t),
+            format!("error: floes.toml: ice.floes.particle_diameter = {figures}, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {advice}"),
+            "{to}"
+        );
+    }
+}
+
+#[test]
+fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
+    // 300 m × 300 m of 0.125 m particles in 2 layers: 11.5 M particles.
+    let dir = tempfile::tempdir().unwrap();
+    let src = edited(
+        "level-cylinder",
+        &[
+            ("length = 6.0", "length = 300.0"),
+            ("width = 4.0", "width = 300.0"),
+        ],
+    );
+    // The byte figures follow the engine's layout (engine::memory); the rest is pinned.
+    let head = "error: sheet.toml: ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
+    let tail = format!(" bytes per particle with its bonds), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");
+    let pinned = |line: &str| line.starts_with(head) && line.ends_with(&tail);
+    let t = refused(
+        dir.path(),
+        "sheet.toml",
+        &src,
+        &["check", "sheet.toml", "--max-memory", "2G"],
+    );
+    assert!(
+        t.starts_with("sheet.toml: estimate 11.5 M particles, 34.6 M bonds, "),
+        "{t}"
+    );
+    assert!(
+        t.lines()
+            .next()
+            .unwrap()
+            .ends_with(" GB of memory (--max-memory allows 2.0 GB)"),
+        "{t}"
+    );
+    assert!(pinned(error_line(&t)), "{t}");
+    for args in [
+        &[
+            "preview",
+            "sheet.toml",
+            "-o",
+            "sheet.png",
+            "--max-memory",
+            "2G",
+        ][..],
+        &[
+            "run",
+            "sheet.toml",
+            "-o",
+            "res",
+            "--quiet",
+            "--max-memory",
+            "2G",
+        ][..],
+        &[
+            "--max-memory",
+            "2G",
+            "run",
+            "sheet.toml",
+            "-o",
+            "res",
+            "--quiet",
+        ][..],
+    ] {
+        let t = refused(dir.path(), "sheet.toml", &src, args);
+        assert!(pinned(error_line(&t)), "{args:?}:\n{t}");
+    }
+    assert!(!dir.path().join("res").exists());
+}
+
+#[test]
+fn a_bad_max_memory_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.toml"), template("level-cylinder")).unwrap();
+    let o = icedem(&["check", "a.toml", "--max-memory", "8X"], dir.path());
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("`8X`: unknown unit `X` (use a number of bytes with k, M, G or T, e.g. 8G)"),
+        "{t}"
+    );
+}
+
+#[test]
+fn calibrate_refuses_a_huge_specimen() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(
+        &[
+            "calibrate",
+            "--thickness-ratio",
+            "1e9",
+            "--quiet",
+            "-o",
+            "cal",
+        ],
+        dir.path(),
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert_eq!(
+        error_line(&t),
+        "error: the specimen of h/d = 1000000000 (7.50000000375e8 × 125000000 × 125000000 m) gives 6.0e27 particles and 1.8e28 bonds, more than the engine can index (u32 ids): use a smaller h/d (--thickness-ratio)"
+    );
+    // Past --max-memory: the figure and both ways out.
+    let o = icedem(
+        &[
+            "calibrate",
+            "--thickness-ratio",
+            "60",
+            "--bending-only",
+            "--quiet",
+            "-o",
+            "cal",
+            "--max-memory",
+            "100M",
+        ],
+        dir.path(),
+    );
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{t}");
+    assert!(
+        error_line(&t).starts_with("error: the specimen of h/d = 60 ("),
+        "{t}"
+    );
+    assert!(
+        error_line(&t).ends_with(", but --max-memory allows 100 MB: use a smaller h/d (--thickness-ratio), or set --max-memory"),
+        "{t}"
+    );
+}
