@@ -130,6 +130,8 @@ fn remove(table: &mut toml::Table, path: &[String]) {
 }
 
 #[cfg(test)]
+mod fuzz_tests;
+#[cfg(test)]
 mod ice_body_tests;
 #[cfg(test)]
 mod structure_tests;
