@@ -236,8 +236,8 @@ pub struct FloeParticles {
 ///
 /// A floe too small for any lattice point still gets one particle per layer at its centre
 /// (a single column), so it keeps its thickness and some mass. A floe with a non-positive
-/// or non-finite thickness or diameter gets no particles. The caller bounds the particle
-/// count (≈ area·h / cell volume) before filling huge floes.
+/// or non-finite thickness or diameter, or more layers than the engine can index, gets no
+/// particles. The caller bounds the particle count with [`count`] before filling huge floes.
 pub fn fill(
     f: &Floe,
     particle_diameter: f64,
@@ -258,6 +258,12 @@ pub fn fill(
     };
     let valid = |x: f64| x.is_finite() && x > 0.0;
     if !(valid(f.thickness) && valid(d) && f.center.iter().all(|c| c.is_finite())) {
+        return out;
+    }
+    // More layers than the engine can index (a diameter like 1e-30 m): no particles rather
+    // than a single column too long to allocate. The builder refuses such a floe before, by
+    // its [`count`].
+    if fit.layers as f64 > crate::engine::memory::MAX_PARTICLES {
         return out;
     }
     let [cx, cy] = f.center;
@@ -1688,6 +1694,19 @@ mod tests {
             let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
             assert!(u.abs() <= 3.05 + 1e-9 && v.abs() <= 1.45 + 1e-9);
         }
+    }
+
+    #[test]
+    fn a_floe_of_absurdly_many_layers_gets_no_particles_rather_than_a_panic() {
+        // Once "capacity overflow" in the single-column fill (particle_diameter = 1e-30 m).
+        let floe = Floe {
+            outline: FloeOutline::Circle { radius: 1.0 },
+            thickness: 0.25,
+            center: [0.0, 0.0],
+        };
+        let p = fill(&floe, 1e-30, Packing::Cubic, 0.9, 1);
+        assert!(p.positions.is_empty() && p.radii.is_empty());
+        assert!(count(&floe, 1e-30, Packing::Cubic) > 1e50);
     }
 
     #[test]

@@ -39,6 +39,9 @@ pub struct Lattice {
 /// hexagonal rows hold the particles whose spheres fit between the sheet's ends, so rows
 /// shifted by d'/2 hold one fewer where the length is a whole number of diameters. The
 /// irregular packing is the hexagonal one perturbed by [`irregular`] with `seed`.
+///
+/// Nothing here bounds the size: the caller counts the particles first with [`count`] (the
+/// builder does, see [`crate::build::estimate`]).
 pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
     let d = fit.diameter;

@@ -68,6 +68,16 @@ pub enum BuildError {
         /// The memory this process may use.
         limit: memory::Limit,
     },
+    /// An ice body so far from the origin that its coordinates cannot resolve its particles.
+    #[error("{key}.position = [{}, {}] [m] lies too far from the origin for particles of {} m: the ice must lie within {} particle diameters ({} m) of it, or coordinates cannot tell neighbouring particles apart; move the ice and the structure nearer the origin", memory::format_value(position[0]), memory::format_value(position[1]), memory::format_value(*diameter), memory::format_value(MAX_REACH_IN_DIAMETERS), memory::format_value(MAX_REACH_IN_DIAMETERS * diameter))]
+    TooFarOut {
+        /// The ice body's key (`ice.level`, `ice.floes`, `ice.ridge`).
+        key: &'static str,
+        /// Its position [m].
+        position: [f64; 2],
+        /// Its particle diameter [m].
+        diameter: f64,
+    },
     /// The ice overlaps the structure at the start.
     #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice away from the structure")]
     InitialOverlap {
@@ -521,6 +531,32 @@ impl Estimate {
     }
 }
 
+/// Farthest an ice body may reach from the origin, in its particle diameters [-]: f64
+/// coordinates there resolve 1e7·d·2⁻⁵² ≈ 2e-9·d, still well below the smallest contact
+/// overlaps that matter (1e-6·d). Beyond about 4.5e15·d neighbouring lattice sites round to
+/// one point and every particle bonds to every other.
+pub const MAX_REACH_IN_DIAMETERS: f64 = 1e7;
+
+/// Refuses an ice body at `position` [m] reaching `extent` [m] beyond it whose coordinates
+/// cannot resolve particles of `diameter` [m].
+fn within_reach(
+    key: &'static str,
+    position: [f64; 2],
+    extent: f64,
+    diameter: f64,
+) -> Result<(), BuildError> {
+    let reach = position[0].abs().max(position[1].abs()) + extent;
+    // Negated, so NaN is refused too.
+    if !(reach <= MAX_REACH_IN_DIAMETERS * diameter) {
+        return Err(BuildError::TooFarOut {
+            key,
+            position,
+            diameter,
+        });
+    }
+    Ok(())
+}
+
 /// The particles of each ice body of a scenario, counted from the geometry (the floe field is
 /// generated: it is small, at most [`floes::MAX_FLOES`] outlines), and the floes themselves
 /// for the builder.
@@ -528,6 +564,12 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
     let draft_ratio = s.ice.density / s.water.density;
     let mut parts: Vec<(EstimatePart, f64)> = Vec::new();
     if let Some(ice) = &s.ice.level {
+        within_reach(
+            "ice.level",
+            ice.position,
+            ice.length.max(ice.width),
+            ice.particle_diameter,
+        )?;
         let n = level_ice::count(ice);
         parts.push((
             EstimatePart {
@@ -545,6 +587,7 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
             Some(ice) => aligned_ridge(r, ice),
             None => r.clone(),
         };
+        within_reach("ice.ridge", r.position, r.length, r.particle_diameter)?;
         let n = ridge::count(&r, draft_ratio)?;
         parts.push((
             EstimatePart {
@@ -559,6 +602,12 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
     }
     let mut field = None;
     if let Some(f) = &s.ice.floes {
+        within_reach(
+            "ice.floes",
+            f.position,
+            f.length.max(f.width),
+            f.particle_diameter,
+        )?;
         let generated = floes::generate(f, s.run.seed)?;
         let n = generated
             .iter()

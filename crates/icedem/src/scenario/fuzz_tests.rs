@@ -232,6 +232,31 @@ fn source(input: &Input) -> String {
     text
 }
 
+/// The lines of an input's text that differ from its template's (as the mutator writes it),
+/// for a finding's report: `-removed` and `+added`, each cut to 200 characters.
+fn changes(input: &Input, text: &str) -> String {
+    let unmutated = source(&Input {
+        mutations: Vec::new(),
+        text_edit: None,
+        ..input.clone()
+    });
+    let cut = |l: &str| l.chars().take(200).collect::<String>();
+    let before: Vec<&str> = unmutated.lines().collect();
+    let after: Vec<&str> = text.lines().collect();
+    let mut out: Vec<String> = before
+        .iter()
+        .filter(|l| !after.contains(l))
+        .map(|l| format!("-{}", cut(l)))
+        .collect();
+    out.extend(
+        after
+            .iter()
+            .filter(|l| !before.contains(l))
+            .map(|l| format!("+{}", cut(l))),
+    );
+    out.join(" | ")
+}
+
 /// How one input ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Outcome {
@@ -353,11 +378,10 @@ fn mutated_templates_never_panic() {
             )),
         };
         if let Some(p) = problem {
-            let shown: String = text.chars().take(4000).collect();
             findings
                 .lock()
                 .unwrap()
-                .push(format!("{p}\n  {name} {input:?}\n{shown}"));
+                .push(format!("{p}\n  {name}: {}", changes(&input, &text)));
         }
         Ok(())
     });
@@ -369,6 +393,9 @@ fn mutated_templates_never_panic() {
         findings.len()
     );
     assert!(result.is_ok(), "{result:?}");
+    for f in &findings {
+        println!("finding: {f}");
+    }
     assert!(
         findings.is_empty(),
         "{} findings, the first:\n{}",
@@ -499,5 +526,30 @@ fn unmutated_templates_survive_the_round_trip_and_build() {
         let name = format!("{}.toml", t.name);
         let outcome = pipeline(&name, &source(&input));
         assert_eq!(outcome, Ok(Outcome::Built), "{}", t.name);
+    }
+}
+
+#[test]
+fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
+    // Found by the fuzz campaign: at y = 9.2e18 m the lattice rounds to a few points and
+    // every particle bonded to every other (193,024 bonds for 3,072 particles).
+    for (name, key) in [
+        ("level-cone", "ice.level.position"),
+        ("floes-waves", "ice.floes.position"),
+    ] {
+        let s = with(name, &[(key, "[-6.85, 9223372036854775807.0]")]);
+        let e = build::estimate(&s).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!("{key} = [-6.85, 9.223372036854776e18] [m] lies too far from the origin for particles of ")),
+            "{e}"
+        );
+        assert!(
+            e.contains("the ice must lie within 10000000 particle diameters"),
+            "{e}"
+        );
+        assert!(matches!(
+            build::build(&s),
+            Err(BuildError::TooFarOut { .. })
+        ));
     }
 }
