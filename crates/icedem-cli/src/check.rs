@@ -16,11 +16,17 @@ const SAMPLE_STEPS: u64 = 20;
 /// estimate.
 pub fn fits(file: &Path, s: &Scenario) -> Result<Estimate> {
     let estimate = icedem::build::estimate(s)?;
+    refuse_past_limits(file, &estimate)?;
+    Ok(estimate)
+}
+
+/// [`fits`] for an estimate at hand.
+fn refuse_past_limits(file: &Path, estimate: &Estimate) -> Result<()> {
     let limit = icedem::engine::memory::limit();
     estimate
         .check(limit)
         .with_context(|| file.display().to_string())?;
-    Ok(estimate)
+    Ok(())
 }
 
 pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
@@ -34,7 +40,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         format_bytes(estimate.bytes),
         icedem::engine::memory::limit()
     );
-    fits(file, s)?;
+    refuse_past_limits(file, &estimate)?;
     let model = build(s)?;
     let mut sim = Simulation::new(&model, threads)?;
     let ice = &s.ice;

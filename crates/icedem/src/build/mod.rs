@@ -513,14 +513,16 @@ impl Estimate {
 
     /// Refuses a model the engine cannot index, or one that needs more memory than `limit`.
     pub fn check(&self, limit: memory::Limit) -> Result<(), BuildError> {
-        // Negated comparisons, so a NaN count is refused too.
-        if !(self.particles <= memory::MAX_PARTICLES && self.bonds <= memory::MAX_BONDS) {
+        // `at_most` is false for NaN, so a NaN count is refused too.
+        if !(at_most(self.particles, memory::MAX_PARTICLES)
+            && at_most(self.bonds, memory::MAX_BONDS))
+        {
             return Err(BuildError::TooManyParticles {
                 part: self.part(),
                 estimate: self.clone(),
             });
         }
-        if !(self.bytes <= limit.bytes) {
+        if !at_most(self.bytes, limit.bytes) {
             return Err(BuildError::TooMuchMemory {
                 part: self.part(),
                 estimate: self.clone(),
@@ -529,6 +531,11 @@ impl Estimate {
         }
         Ok(())
     }
+}
+
+/// `value` ≤ `max`, false when either is NaN: a limit check that refuses NaN.
+pub fn at_most(value: f64, max: f64) -> bool {
+    value <= max
 }
 
 /// Farthest an ice body may reach from the origin, in its particle diameters [-]: f64
@@ -546,8 +553,7 @@ fn within_reach(
     diameter: f64,
 ) -> Result<(), BuildError> {
     let reach = position[0].abs().max(position[1].abs()) + extent;
-    // Negated, so NaN is refused too.
-    if !(reach <= MAX_REACH_IN_DIAMETERS * diameter) {
+    if !at_most(reach, MAX_REACH_IN_DIAMETERS * diameter) {
         return Err(BuildError::TooFarOut {
             key,
             position,
@@ -563,13 +569,15 @@ fn within_reach(
 fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError> {
     let draft_ratio = s.ice.density / s.water.density;
     let mut parts: Vec<(EstimatePart, f64)> = Vec::new();
+    // (key, position [m], extent [m], diameter [m]) of each body, for `within_reach`.
+    let mut reach = Vec::new();
     if let Some(ice) = &s.ice.level {
-        within_reach(
+        reach.push((
             "ice.level",
             ice.position,
             ice.length.max(ice.width),
             ice.particle_diameter,
-        )?;
+        ));
         let n = level_ice::count(ice);
         parts.push((
             EstimatePart {
@@ -587,7 +595,7 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
             Some(ice) => aligned_ridge(r, ice),
             None => r.clone(),
         };
-        within_reach("ice.ridge", r.position, r.length, r.particle_diameter)?;
+        reach.push(("ice.ridge", r.position, r.length, r.particle_diameter));
         let n = ridge::count(&r, draft_ratio)?;
         parts.push((
             EstimatePart {
@@ -602,12 +610,12 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
     }
     let mut field = None;
     if let Some(f) = &s.ice.floes {
-        within_reach(
+        reach.push((
             "ice.floes",
             f.position,
             f.length.max(f.width),
             f.particle_diameter,
-        )?;
+        ));
         let generated = floes::generate(f, s.run.seed)?;
         let n = generated
             .iter()
@@ -633,6 +641,13 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
     };
     let particles: f64 = parts.iter().map(|(p, _)| p.particles).sum();
     let bonds: f64 = parts.iter().map(|(p, per)| p.particles * per).sum();
+    // A body too large to count is refused by its count ([`Estimate::check`]), the more
+    // useful message: a sheet 1e9 m long is too far out too, but the fix is fewer particles.
+    if at_most(particles, memory::MAX_PARTICLES) {
+        for (key, position, extent, diameter) in reach {
+            within_reach(key, position, extent, diameter)?;
+        }
+    }
     Ok((
         Estimate {
             particles,

@@ -304,7 +304,7 @@ fn pipeline(name: &str, text: &str) -> Result<Outcome, String> {
     if est.check(limit).is_err() {
         return Ok(Outcome::TooLarge);
     }
-    if !(est.particles <= BUILD_LIMIT) {
+    if !build::at_most(est.particles, BUILD_LIMIT) {
         return Ok(Outcome::NotBuilt);
     }
     match build::build(&s) {
