@@ -15,9 +15,14 @@ const SAMPLE_STEPS: u64 = 20;
 /// cannot hold ([`icedem::build::Estimate::check`]), before anything is built; returns the
 /// estimate.
 pub fn fits(file: &Path, s: &Scenario) -> Result<Estimate> {
-    let estimate = icedem::build::estimate(s)?;
+    let estimate = estimate(file, s)?;
     refuse_past_limits(file, &estimate)?;
     Ok(estimate)
+}
+
+/// The scenario's [`icedem::build::estimate`]; an error names the file.
+fn estimate(file: &Path, s: &Scenario) -> Result<Estimate> {
+    icedem::build::estimate(s).with_context(|| file.display().to_string())
 }
 
 /// [`fits`] for an estimate at hand.
@@ -31,7 +36,7 @@ fn refuse_past_limits(file: &Path, estimate: &Estimate) -> Result<()> {
 
 pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     // The estimate first: a model too large for this machine is reported before it is built.
-    let estimate = icedem::build::estimate(s)?;
+    let estimate = estimate(file, s)?;
     println!(
         "{}: estimate {} particles, {} bonds, {} of memory ({})",
         file.display(),

@@ -265,3 +265,19 @@ fn calibrate_refuses_a_huge_specimen() {
         "{t}"
     );
 }
+
+#[test]
+fn ice_too_far_from_the_origin_is_refused() {
+    // Found by the fuzz harness: at y = 1e12 m neighbouring lattice sites round together and
+    // every particle bonded to every other.
+    let dir = tempfile::tempdir().unwrap();
+    let src = edited(
+        "level-cylinder",
+        &[("position = [-6.7, -2.0]", "position = [-6.7, 1e12]")],
+    );
+    let t = refused(dir.path(), "far.toml", &src, &["check", "far.toml"]);
+    assert_eq!(
+        error_line(&t),
+        "error: far.toml: ice.level.position = [-6.7, 1e12] [m] lies too far from the origin for particles of 0.125 m: the ice must lie within 10000000 particle diameters (1250000 m) of it, or coordinates cannot tell neighbouring particles apart; move the ice and the structure nearer the origin"
+    );
+}
