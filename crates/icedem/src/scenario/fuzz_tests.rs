@@ -351,6 +351,8 @@ fn mutated_templates_never_panic() {
     // all it found rather than the first.
     let counts = Mutex::new(std::collections::BTreeMap::<String, usize>::new());
     let findings = Mutex::new(Vec::<String>::new());
+    // The slowest case and what it changed: a hang in the making shows here first.
+    let slowest = Mutex::new((Duration::ZERO, String::new()));
     let started = Instant::now();
     let result = runner.run(&input(), |input| {
         let name = format!("{}.toml", TEMPLATES[input.template].name);
@@ -358,6 +360,12 @@ fn mutated_templates_never_panic() {
         let t0 = Instant::now();
         let outcome = catch_unwind(AssertUnwindSafe(|| pipeline(&name, &text)));
         let elapsed = t0.elapsed();
+        {
+            let mut slow = slowest.lock().unwrap();
+            if elapsed > slow.0 {
+                *slow = (elapsed, format!("{name}: {}", changes(&input, &text)));
+            }
+        }
         let label = match &outcome {
             Ok(Ok(o)) => format!("{o:?}"),
             Ok(Err(_)) => "rule broken".into(),
@@ -387,10 +395,12 @@ fn mutated_templates_never_panic() {
     });
     let counts = counts.into_inner().unwrap();
     let findings = findings.into_inner().unwrap();
+    let (slow, slow_input) = slowest.into_inner().unwrap();
     println!(
-        "fuzz: {cases} cases (seed {seed}) in {:.1?}: {counts:?}; {} findings",
+        "fuzz: {cases} cases (seed {seed}) in {:.1?}: {counts:?}; {} findings; slowest {slow:.1?}: {}",
         started.elapsed(),
-        findings.len()
+        findings.len(),
+        slow_input.chars().take(300).collect::<String>()
     );
     assert!(result.is_ok(), "{result:?}");
     for f in &findings {
