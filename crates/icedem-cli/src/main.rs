@@ -176,7 +176,6 @@ fn dispatch(command: Command) -> Result<()> {
             quiet,
         } => {
             let s = load(&file)?;
-            check::fits(&file, &s)?;
             if let Some(d) = duration {
                 if !(d.is_finite() && d > 0.0) {
                     bail!("--duration {d} must be > 0 [s]");

@@ -151,9 +151,16 @@ fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
         ],
     );
     // The byte figures follow the engine's layout (engine::memory); the rest is pinned.
-    let head = "error: sheet.toml: ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
+    // `run` refuses in the library's build (`icedem::build::build`), which knows no file name.
+    let head = "ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
     let tail = format!(" bytes per particle with its bonds), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");
-    let pinned = |line: &str| line.starts_with(head) && line.ends_with(&tail);
+    let pinned = |line: &str| {
+        let body = line
+            .strip_prefix("error: sheet.toml: ")
+            .or_else(|| line.strip_prefix("error: "))
+            .unwrap_or("");
+        body.starts_with(head) && body.ends_with(&tail)
+    };
     let t = refused(
         dir.path(),
         "sheet.toml",
