@@ -73,10 +73,17 @@ pub enum CalibrateError {
         rule: &'static str,
     },
     /// The specimen model could not be built.
-    // No `#[source]`: the message holds the cause already, and a chain printer (`{:#}`) would
-    // repeat it.
     #[error("specimen: {0}")]
-    Build(crate::build::BuildError),
+    Build(#[from] crate::build::BuildError),
+    /// The simulation could not start.
+    #[error("simulation: {0}")]
+    Engine(#[from] crate::engine::EngineError),
+    /// The search for a target flexural strength did not converge.
+    #[error("{0}")]
+    Target(String),
+    /// The shipped template with the default micro-parameters did not parse.
+    #[error("the level-cone template: {0}")]
+    Template(String),
     /// The specimen would have more particles than the engine can index, or need more memory
     /// than this process may use.
     #[error("the specimen of h/d = {} ({} × {} × {} m) gives {} particles and {} bonds, {}: use a smaller h/d (--thickness-ratio){}", crate::engine::memory::format_value(*thickness_ratio), crate::engine::memory::format_value(*length), crate::engine::memory::format_value(*width), crate::engine::memory::format_value(*thickness), crate::engine::memory::format_count(estimate.particles), crate::engine::memory::format_count(estimate.bonds), match limit { Some(l) => format!("which need {}, but {l}", crate::engine::memory::format_bytes(estimate.bytes)), None => "more than the engine can index (u32 ids)".to_string() }, if limit.is_some() { ", or set --max-memory" } else { "" })]
@@ -94,28 +101,6 @@ pub enum CalibrateError {
         /// The memory limit it exceeds; `None` when the counts exceed the engine's indices.
         limit: Option<crate::engine::memory::Limit>,
     },
-    /// The simulation could not start.
-    // No `#[source]`, as for `Build`.
-    #[error("simulation: {0}")]
-    Engine(crate::engine::EngineError),
-    /// The search for a target flexural strength did not converge.
-    #[error("{0}")]
-    Target(String),
-    /// The shipped template with the default micro-parameters did not parse.
-    #[error("the level-cone template: {0}")]
-    Template(String),
-}
-
-impl From<crate::build::BuildError> for CalibrateError {
-    fn from(e: crate::build::BuildError) -> Self {
-        CalibrateError::Build(e)
-    }
-}
-
-impl From<crate::engine::EngineError> for CalibrateError {
-    fn from(e: crate::engine::EngineError) -> Self {
-        CalibrateError::Engine(e)
-    }
 }
 
 /// Checks `value` > 0 and finite.
