@@ -49,39 +49,36 @@ const LEVEL_ADVICE: &str =
 #[test]
 fn absurd_level_sheets_are_refused_by_check() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, &str); 4] = [
-        (
-            "length = 6.0",
-            "length = 1e9",
-            "0.125 [m] gives 512.0 G particles and 1.5e12 bonds",
-        ),
-        (
-            "width = 4.0",
-            "width = 1e9",
-            "0.125 [m] gives 768.0 G particles and 2.3e12 bonds",
-        ),
+    // A sheet a billion metres long, wide or thick leaves the model's domain: the validator
+    // refuses it with the key and its line (its message is pinned in tests/inputs.rs).
+    for (from, to, key) in [
+        ("length = 6.0", "length = 1e9", "ice.level.length = 1e9 "),
+        ("width = 4.0", "width = 1e9", "ice.level.width = 1e9 "),
         (
             "thickness = 0.25",
             "thickness = 1e9",
-            "0.125 [m] gives 1.2e13 particles and 3.7e13 bonds",
+            "ice.level.thickness = 1e9 ",
         ),
-        (
-            "particle_diameter = 0.125",
-            "particle_diameter = 1e-300",
-            "1e-300 [m] gives 2.4e60 particles and 7.2e60 bonds",
-        ),
-    ];
-    for (from, to, figures) in cases {
+    ] {
         let src = edited("level-cylinder", &[(from, to)]);
         let t = refused(dir.path(), "big.toml", &src, &["check", "big.toml"]);
-        assert_eq!(
-            error_line(&t),
-            format!("error: big.toml: ice.level.particle_diameter = {figures}, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {LEVEL_ADVICE}"),
-            "{to}"
-        );
-        // The estimate comes first, on stdout.
-        assert!(t.starts_with("big.toml: estimate "), "{t}");
+        assert!(error_line(&t).starts_with(&format!("error: {key}")), "{t}");
+        assert!(t.contains("  --> big.toml:"), "{t}");
     }
+    // Particles of 1e-300 m: refused by the count, the estimate printed first.
+    let src = edited(
+        "level-cylinder",
+        &[("particle_diameter = 0.125", "particle_diameter = 1e-300")],
+    );
+    let t = refused(dir.path(), "big.toml", &src, &["check", "big.toml"]);
+    assert_eq!(
+        error_line(&t),
+        format!("error: big.toml: ice.level.particle_diameter = 1e-300 [m] gives 2.4e60 particles and 7.2e60 bonds, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {LEVEL_ADVICE}")
+    );
+    assert!(
+        t.starts_with("big.toml: estimate 2.4e60 particles, 7.2e60 bonds, "),
+        "{t}"
+    );
 }
 
 #[test]
@@ -229,6 +226,8 @@ fn a_bad_max_memory_is_a_usage_error() {
 #[test]
 fn calibrate_refuses_a_huge_specimen() {
     let dir = tempfile::tempdir().unwrap();
+    // h/d = 1e9 is a usage error now (the flag's range); the specimen's own count is the
+    // library's guard for other callers (see calibrate::specimen).
     let o = icedem(
         &[
             "calibrate",
@@ -241,50 +240,31 @@ fn calibrate_refuses_a_huge_specimen() {
         dir.path(),
     );
     let t = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{t}");
-    assert_eq!(
-        error_line(&t),
-        "error: the specimen of h/d = 1000000000 (7.50000000375e8 × 125000000 × 125000000 m) gives 6.0e27 particles and 1.8e28 bonds, more than the engine can index (u32 ids): use a smaller h/d (--thickness-ratio)"
-    );
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(t.contains("must lie in 1..=12 [-], got 1e9"), "{t}");
     // Past --max-memory: the figure and both ways out.
     let o = icedem(
         &[
             "calibrate",
             "--thickness-ratio",
-            "60",
+            "12",
             "--bending-only",
             "--quiet",
             "-o",
             "cal",
             "--max-memory",
-            "100M",
+            "1M",
         ],
         dir.path(),
     );
     let t = text(&o);
     assert_eq!(o.status.code(), Some(1), "{t}");
     assert!(
-        error_line(&t).starts_with("error: the specimen of h/d = 60 ("),
+        error_line(&t).starts_with("error: the specimen of h/d = 12 ("),
         "{t}"
     );
     assert!(
-        error_line(&t).ends_with(", but --max-memory allows 100 MB: use a smaller h/d (--thickness-ratio), or set --max-memory"),
+        error_line(&t).ends_with(", but --max-memory allows 1.0 MB: use a smaller h/d (--thickness-ratio), or set --max-memory"),
         "{t}"
-    );
-}
-
-#[test]
-fn ice_too_far_from_the_origin_is_refused() {
-    // Found by the fuzz harness: at y = 1e12 m neighbouring lattice sites round together and
-    // every particle bonded to every other.
-    let dir = tempfile::tempdir().unwrap();
-    let src = edited(
-        "level-cylinder",
-        &[("position = [-6.7, -2.0]", "position = [-6.7, 1e12]")],
-    );
-    let t = refused(dir.path(), "far.toml", &src, &["check", "far.toml"]);
-    assert_eq!(
-        error_line(&t),
-        "error: far.toml: ice.level.position = [-6.7, 1e12] [m] lies too far from the origin for particles of 0.125 m: the ice must lie within 10000000 particle diameters (1250000 m) of it, or coordinates cannot tell neighbouring particles apart; move the ice and the structure nearer the origin"
     );
 }

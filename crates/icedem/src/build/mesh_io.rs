@@ -10,9 +10,11 @@
 //!
 //! Every error names the file and the line (text formats, counted from 1) or the triangle
 //! (binary STL, counted from 1). Problems that leave a usable mesh — an open surface,
-//! inconsistent or inward orientation, STL facet normals that disagree with the winding —
-//! are returned as warnings, not errors. The winding is kept as given: triangles are taken
-//! as counter-clockwise seen from outside, so `(v1 − v0) × (v2 − v0)` is the outward normal.
+//! inconsistent orientation, STL facet normals that disagree with the winding — are
+//! returned as warnings, not errors. The winding is kept as given: triangles are taken as
+//! counter-clockwise seen from outside, so `(v1 − v0) × (v2 − v0)` is the outward normal;
+//! the one exception is a closed, consistently wound surface that is inside out (enclosed
+//! volume < 0), which is turned outward by flipping every triangle, with a note.
 //!
 //! STL stores each facet's corners separately; corners with bit-identical coordinates
 //! (−0 counting as +0) become one vertex, numbered in order of first appearance, so the edge
@@ -60,6 +62,9 @@ pub struct Imported {
     /// Problems that do not stop the import (open surface, orientation, facet normals),
     /// each a full sentence naming the file.
     pub warnings: Vec<String>,
+    /// What the import changed on purpose (an inside-out closed surface turned outward),
+    /// each a full sentence naming the file.
+    pub notes: Vec<String>,
 }
 
 /// Where in a file an error lies.
@@ -89,13 +94,14 @@ impl fmt::Display for At {
 #[derive(Debug, Error)]
 pub enum MeshIoError {
     /// The file cannot be read.
-    #[error("{file}: cannot read the mesh file: {source}")]
+    // The cause is part of the message and not also a `source()`, so a printed error chain
+    // says it once.
+    #[error("{file}: cannot read the mesh file: {cause}")]
     Read {
         /// The file.
         file: String,
         /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The extension names no supported format.
     #[error("{file}: unknown mesh file extension {extension:?}: use .stl (ASCII or binary), .obj, or .txt / .mesh / .dat for the plain-text format (SPEC §5.3)")]
@@ -181,13 +187,12 @@ pub enum MeshIoError {
     },
     /// The mesh is otherwise invalid (too many features, or a bad placement in
     /// [`load_shape`]).
-    #[error("{file}: {source}")]
+    #[error("{file}: {cause}")]
     Mesh {
         /// The file.
         file: String,
-        /// The mesh error.
-        #[source]
-        source: MeshError,
+        /// The mesh error (part of the message, not a `source()`).
+        cause: MeshError,
     },
 }
 
@@ -224,9 +229,9 @@ pub fn read_mesh(path: &Path) -> Result<Imported, MeshIoError> {
             })
         }
     };
-    let bytes = std::fs::read(path).map_err(|source| MeshIoError::Read {
+    let bytes = std::fs::read(path).map_err(|cause| MeshIoError::Read {
         file: file.clone(),
-        source,
+        cause,
     })?;
     match kind {
         MeshFormat::StlAscii | MeshFormat::StlBinary => parse_stl(&bytes, &file),
@@ -248,10 +253,10 @@ pub fn load_shape(
     translation: DVec3,
 ) -> Result<Imported, MeshIoError> {
     let imported = read_mesh(path)?;
-    let mesh = transform(&imported.mesh, scale, rotation, translation).map_err(|source| {
+    let mesh = transform(&imported.mesh, scale, rotation, translation).map_err(|cause| {
         MeshIoError::Mesh {
             file: path.display().to_string(),
-            source,
+            cause,
         }
     })?;
     Ok(Imported { mesh, ..imported })
@@ -500,7 +505,7 @@ impl StlBuilder {
         if self.overflow {
             return Err(MeshIoError::Mesh {
                 file: name.to_string(),
-                source: MeshError::TooManyFeatures {
+                cause: MeshError::TooManyFeatures {
                     count: self.vertices.len(),
                 },
             });
@@ -863,7 +868,7 @@ fn coordinate(t: &str, name: &str, line: usize) -> Result<f64, MeshIoError> {
 fn index_u32(i: usize, name: &str) -> Result<u32, MeshIoError> {
     u32::try_from(i).map_err(|_| MeshIoError::Mesh {
         file: name.to_string(),
-        source: MeshError::TooManyFeatures { count: i },
+        cause: MeshError::TooManyFeatures { count: i },
     })
 }
 
@@ -1123,20 +1128,44 @@ fn finish(
             },
             None => MeshIoError::Mesh {
                 file: file(),
-                source: e,
+                cause: e,
             },
         },
-        source => MeshIoError::Mesh {
+        cause => MeshIoError::Mesh {
             file: file(),
-            source,
+            cause,
         },
     })?;
+    let (mesh, notes) = orient_outward(mesh, name);
     warnings.extend(topology_warnings(&mesh, name));
     Ok(Imported {
         mesh,
         format,
         warnings,
+        notes,
     })
+}
+
+/// Turns a closed, consistently wound surface whose normals all point inward (signed volume
+/// < 0) outward by flipping every triangle: such a file is only wound the other way round
+/// (a convention of its exporter), and kept inward its contacts would pull the ice into the
+/// structure. Returns the mesh and a note saying so, or the mesh unchanged.
+fn orient_outward(mesh: TriMesh, name: &str) -> (TriMesh, Vec<String>) {
+    let volume = mesh.volume();
+    if !(mesh.is_consistently_oriented() && volume < 0.0) {
+        return (mesh, Vec::new());
+    }
+    let flipped = mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
+    match TriMesh::new(mesh.vertices.clone(), flipped) {
+        Ok(outward) => (
+            outward,
+            vec![format!(
+                "{name}: the normals pointed inward over the whole closed surface (enclosed volume {volume:.6e} m³ < 0): every triangle was flipped so that they point out of the structure"
+            )],
+        ),
+        // Cannot happen (same nodes and triangle areas), and the warning then still tells.
+        Err(_) => (mesh, Vec::new()),
+    }
 }
 
 /// Warnings about an open, non-manifold, inconsistently oriented or inside-out surface.
@@ -2029,7 +2058,11 @@ f 2 4 8 6
         let t: Vec<[u32; 3]> = CUBE_T.iter().map(|t| [t[0], t[2], t[1]]).collect();
         let text = plain(&TriMesh::new(cube().vertices, t).expect("valid"));
         let read = parse_plain(&text, "c.txt").expect("read");
-        assert_eq!(read.warnings, ["c.txt: the normals point inward (enclosed volume -1.000000e0 m³ < 0): flip the winding of every triangle (swap two of its nodes) so they point out of the structure"]);
+        // Consistently inside-out and closed: turned outward, with a note, not a warning.
+        assert!(read.warnings.is_empty(), "{:?}", read.warnings);
+        assert_eq!(read.notes, ["c.txt: the normals pointed inward over the whole closed surface (enclosed volume -1.000000e0 m³ < 0): every triangle was flipped so that they point out of the structure"]);
+        assert!((read.mesh.volume() - 1.0).abs() < 1e-12);
+        assert!(read.mesh.is_consistently_oriented());
     }
 
     #[test]

@@ -3,6 +3,8 @@
 pub mod floes;
 pub mod level_ice;
 pub mod mesh;
+#[cfg(test)]
+mod mesh_fuzz;
 pub mod mesh_io;
 pub mod packing;
 pub mod ridge;
@@ -28,18 +30,20 @@ pub enum BuildError {
     /// The scenario has no ice body.
     #[error("the scenario has no ice: give ice.level, ice.floes or ice.ridge")]
     NoIce,
+    // The wrapped errors are part of the message and not also a `source()` (no `#[from]`),
+    // so a printed error chain says each cause once.
     /// The structure mesh is invalid.
     #[error("structure mesh: {0}")]
-    Mesh(#[from] MeshError),
+    Mesh(MeshError),
     /// The structure's contact grid could not be built.
     #[error("structure grid: {0}")]
-    Grid(#[from] crate::engine::mesh_grid::GridError),
+    Grid(crate::engine::mesh_grid::GridError),
     /// The floe field cannot be generated.
     #[error("ice.floes: {0}")]
-    Floes(#[from] floes::FloeError),
+    Floes(floes::FloeError),
     /// The ridge cannot be laid out.
     #[error("ice.ridge: {0}")]
-    Ridge(#[from] ridge::RidgeError),
+    Ridge(ridge::RidgeError),
     /// A fixed time step larger than the stable automatic one.
     #[error("run.time_step = {given} must not exceed the automatic step Tbc/{divisor} = {auto:.3e} [s]: a larger step is unstable")]
     TimeStepTooLarge {
@@ -78,11 +82,33 @@ pub enum BuildError {
         /// Its particle diameter [m].
         diameter: f64,
     },
+    /// The structure's surface, as placed, reaches beyond the model's domain.
+    #[error("the structure as placed spans x = {lo_x:e}..{hi_x:e}, y = {lo_y:e}..{hi_y:e}, z = {lo_z:e}..{hi_z:e} m, beyond ±{limit:e} [m]: {reason}; reduce structure.scale or move structure.position / structure.translation")]
+    OutsideDomain {
+        /// Lowest corner of the structure's bounding box [m].
+        lo_x: f64,
+        /// [m]
+        lo_y: f64,
+        /// [m]
+        lo_z: f64,
+        /// Highest corner [m].
+        hi_x: f64,
+        /// [m]
+        hi_y: f64,
+        /// [m]
+        hi_z: f64,
+        /// The domain's half-width [m].
+        limit: f64,
+        /// Why the domain is limited.
+        reason: String,
+    },
     /// The ice overlaps the structure at the start.
-    #[error("{count} ice particles start inside or touching the structure (first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice away from the structure")]
+    #[error("{count} ice particles start inside or touching the structure ({inside} of them inside its closed surface; first at x = {x:.3}, y = {y:.3}, z = {z:.3} m): move the ice (ice.*.position) or the structure (structure.position) so that they start apart")]
     InitialOverlap {
-        /// Number of overlapping particles.
+        /// Number of particles inside or touching the structure.
         count: usize,
+        /// How many of them lie wholly inside the closed surface (0 for an open mesh).
+        inside: usize,
         /// First overlapping particle [m].
         x: f64,
         /// [m]
@@ -90,6 +116,30 @@ pub enum BuildError {
         /// [m]
         z: f64,
     },
+}
+
+impl From<MeshError> for BuildError {
+    fn from(e: MeshError) -> Self {
+        BuildError::Mesh(e)
+    }
+}
+
+impl From<crate::engine::mesh_grid::GridError> for BuildError {
+    fn from(e: crate::engine::mesh_grid::GridError) -> Self {
+        BuildError::Grid(e)
+    }
+}
+
+impl From<floes::FloeError> for BuildError {
+    fn from(e: floes::FloeError) -> Self {
+        BuildError::Floes(e)
+    }
+}
+
+impl From<ridge::RidgeError> for BuildError {
+    fn from(e: ridge::RidgeError) -> Self {
+        BuildError::Ridge(e)
+    }
 }
 
 /// A particle as built: initial state and the properties the engine needs.
@@ -872,6 +922,7 @@ fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, Buil
     };
 
     let (mesh, leg_of_vertex) = structure::structure_mesh_with_legs(&s.structure)?;
+    check_domain(&mesh)?;
     let motion = match &s.structure.dynamics {
         Dynamics::Fixed => StructureMotion::Fixed,
         Dynamics::Springs {
@@ -969,24 +1020,52 @@ fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, Buil
     })
 }
 
-/// Rejects a model whose ice starts in contact with the structure: the first step would
-/// fire those particles off with the full overlap force.
+/// Rejects a structure whose placed surface leaves the domain of
+/// [`crate::scenario::validate::DOMAIN_LIMIT`] (a mesh file's own coordinates are only known
+/// here, after scaling, rotation and translation).
+fn check_domain(mesh: &TriMesh) -> Result<(), BuildError> {
+    use crate::scenario::validate::{domain_reason, DOMAIN_LIMIT};
+    let (lo, hi) = mesh.bounds();
+    if lo.abs().max_element() <= DOMAIN_LIMIT && hi.abs().max_element() <= DOMAIN_LIMIT {
+        return Ok(());
+    }
+    Err(BuildError::OutsideDomain {
+        lo_x: lo.x,
+        lo_y: lo.y,
+        lo_z: lo.z,
+        hi_x: hi.x,
+        hi_y: hi.y,
+        hi_z: hi.z,
+        limit: DOMAIN_LIMIT,
+        reason: domain_reason(),
+    })
+}
+
+/// Rejects a model whose ice starts in contact with the structure or inside it: the first
+/// step would fire touching particles off with the full overlap force, and particles wholly
+/// inside a closed structure touch no triangle, so they would ride along inside it and the
+/// load would read zero. The inside test needs a closed surface; an open mesh has no
+/// inside, and only the touching test applies.
 fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(), BuildError> {
     let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
     let grid = crate::engine::mesh_grid::MeshGrid::new(mesh, 4.0 * r_max, r_max)?;
+    let solid = mesh.is_watertight().then(|| mesh::InsideTest::new(mesh));
     let mut out = Vec::new();
     let mut first = None;
-    let mut count = 0;
+    let (mut count, mut inside) = (0, 0);
     for p in particles {
         crate::engine::mesh_grid::sphere_mesh_contacts(mesh, &grid, p.position, p.radius, &mut out);
-        if !out.is_empty() {
+        let within = solid.as_ref().is_some_and(|t| t.contains(p.position));
+        if !out.is_empty() || within {
             count += 1;
+            inside += usize::from(within && out.is_empty());
             first.get_or_insert(p.position);
         }
     }
     match first {
         Some(p) => Err(BuildError::InitialOverlap {
             count,
+            inside,
             x: p.x,
             y: p.y,
             z: p.z,
@@ -998,8 +1077,59 @@ fn check_initial_overlap(mesh: &TriMesh, particles: &[ParticleInit]) -> Result<(
 #[cfg(test)]
 mod tests {
     // Rule pinned: a start-up ramp moves the anchors as ∫V·min(1, t/T) dt, continuous in
-    // position and velocity, and the travel time inverts that motion.
+    // position and velocity, and the travel time inverts that motion; ice that starts inside
+    // a closed structure (touching no triangle) is refused like ice that touches it; a
+    // structure placed beyond the domain is refused.
     use super::*;
+    use crate::scenario::templates::{find, parse_template};
+
+    fn built(template: &str, from: &str, to: &str) -> Result<Model, BuildError> {
+        let src = find(template).expect("template").source;
+        assert_eq!(src.matches(from).count(), 1, "{from}");
+        let s = parse_template(&src.replacen(from, to, 1), "t.toml").expect("valid scenario");
+        build(&s)
+    }
+
+    #[test]
+    fn ice_wholly_inside_a_closed_structure_is_an_error() {
+        // A cylinder of radius 50 m around the whole 6 m × 4 m sheet: no particle touches a
+        // triangle, every one is inside.
+        let model = built("level-cylinder", "radius = 0.5", "radius = 0.6").expect("builds");
+        let n = model.particles.len();
+        match built("level-cylinder", "radius = 0.5", "radius = 50.0") {
+            Err(BuildError::InitialOverlap { count, inside, .. }) => {
+                assert_eq!((count, inside), (n, n));
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+        // The shipped STL cylinder scaled ×100 (R = 60 m, 500 m tall) swallows the sheet too.
+        match built("mesh", "scale = 1.0", "scale = 100.0") {
+            Err(e @ BuildError::InitialOverlap { .. }) => {
+                let t = e.to_string();
+                assert!(t.contains("of them inside its closed surface"), "{t}");
+                assert!(
+                    t.contains("move the ice (ice.*.position) or the structure"),
+                    "{t}"
+                );
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+    }
+
+    #[test]
+    fn a_structure_placed_beyond_the_domain_is_an_error() {
+        match built("mesh", "scale = 1.0", "scale = 1e5") {
+            Err(e @ BuildError::OutsideDomain { .. }) => {
+                let t = e.to_string();
+                assert!(
+                    t.contains("z = -2.5e0..4.999975e5 m, beyond ±1e5 [m]"),
+                    "{t}"
+                );
+                assert!(t.contains("reduce structure.scale"), "{t}");
+            }
+            other => panic!("{:?}", other.map(|m| m.particles.len())),
+        }
+    }
 
     fn anchor(ramp_time: f64) -> Anchor {
         Anchor {

@@ -418,8 +418,8 @@ fn mutated_templates_never_panic() {
 // Regressions: inputs that once panicked or allocated until the process died, each refused
 // now before anything is built.
 
-/// The template `name` with `key` (a dotted path) set to the TOML value `value`.
-fn with(name: &str, edits: &[(&str, &str)]) -> super::Scenario {
+/// The template `name` with each dotted key set to its TOML value, as text.
+fn edited(name: &str, edits: &[(&str, &str)]) -> String {
     let t = super::templates::find(name).expect("template");
     let mut doc = toml::from_str::<Table>(t.source).expect("template parses");
     for (key, value) in edits {
@@ -431,7 +431,20 @@ fn with(name: &str, edits: &[(&str, &str)]) -> super::Scenario {
         let v: Table = toml::from_str(&format!("v = {value}")).expect("a TOML value");
         table.insert(parts[parts.len() - 1].to_string(), v["v"].clone());
     }
-    parse_template(&toml::to_string(&doc).expect("serialises"), name).expect("valid")
+    toml::to_string(&doc).expect("serialises")
+}
+
+/// [`edited`], parsed; the edits must be valid.
+fn with(name: &str, edits: &[(&str, &str)]) -> super::Scenario {
+    parse_template(&edited(name, edits), name).expect("valid")
+}
+
+/// The validator's diagnostics for [`edited`], which must be invalid.
+fn rejected(name: &str, edits: &[(&str, &str)]) -> Vec<super::Diagnostic> {
+    match parse_template(&edited(name, edits), name) {
+        Err(ScenarioError::Invalid(d)) => d,
+        other => panic!("{name} {edits:?} not rejected: {other:?}"),
+    }
 }
 
 /// The scenario is refused as too large for the engine's indices, by the estimate and by the
@@ -454,10 +467,22 @@ fn refused(s: &super::Scenario) -> String {
 #[test]
 fn level_ice_a_billion_metres_long_wide_or_thick_is_refused() {
     for key in ["length", "width", "thickness"] {
-        let e = refused(&with(
-            "level-cylinder",
-            &[(&format!("ice.level.{key}"), "1e9")],
-        ));
+        // The validator refuses it beyond the domain, with the key and its line ...
+        let path = format!("ice.level.{key}");
+        let diags = rejected("level-cylinder", &[(&path, "1e9")]);
+        assert!(
+            diags.iter().any(|d| d.key_path == path && d.line > 0),
+            "{diags:?}"
+        );
+        // ... and a scenario made in code, past the validator, is refused by its count.
+        let mut s = with("level-cylinder", &[]);
+        let level = s.ice.level.as_mut().unwrap();
+        match key {
+            "length" => level.length = 1e9,
+            "width" => level.width = 1e9,
+            _ => level.thickness = 1e9,
+        }
+        let e = refused(&s);
         assert!(
             e.starts_with("ice.level.particle_diameter = 0.125 [m] gives "),
             "{e}"
@@ -542,12 +567,26 @@ fn unmutated_templates_survive_the_round_trip_and_build() {
 #[test]
 fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
     // Found by the fuzz campaign: at y = 9.2e18 m the lattice rounds to a few points and
-    // every particle bonded to every other (193,024 bonds for 3,072 particles).
+    // every particle bonded to every other (193,024 bonds for 3,072 particles). The
+    // validator's domain limit refuses such a file now; a scenario made in code (or fine
+    // particles within the domain) meets the builder's own limit in particle diameters.
     for (name, key) in [
         ("level-cone", "ice.level.position"),
         ("floes-waves", "ice.floes.position"),
     ] {
-        let s = with(name, &[(key, "[-6.85, 9223372036854775807.0]")]);
+        let diags = rejected(name, &[(key, "[-6.85, 9223372036854775807.0]")]);
+        assert!(
+            diags.iter().any(|d| d.key_path.starts_with(key)),
+            "{diags:?}"
+        );
+        let mut s = with(name, &[]);
+        let far = [-6.85, 9.223372036854775807e18];
+        if let Some(l) = s.ice.level.as_mut() {
+            l.position = far;
+        }
+        if let Some(f) = s.ice.floes.as_mut() {
+            f.position = far;
+        }
         let e = build::estimate(&s).unwrap_err().to_string();
         assert!(
             e.starts_with(&format!("{key} = [-6.85, 9.223372036854776e18] [m] lies too far from the origin for particles of ")),
@@ -562,4 +601,23 @@ fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
             Err(BuildError::TooFarOut { .. })
         ));
     }
+}
+
+#[test]
+fn a_calibration_specimen_of_h_over_d_1e9_is_refused() {
+    // `icedem calibrate --thickness-ratio 1e9` once built a 6e27-particle beam; the flag has
+    // a range now, and the specimen builder refuses by its count for every other caller.
+    use crate::calibrate::{default_scenario, specimen::block, CalibrateError, Micro};
+    let m = Micro::from_scenario(&default_scenario().unwrap()).unwrap();
+    let h = 1e9 * m.particle_diameter;
+    let e = block(&m, 6.0 * h, h, h, 0.0, 1).unwrap_err();
+    assert!(
+        matches!(e, CalibrateError::SpecimenTooLarge { limit: None, .. }),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("the specimen of h/d = 1000000000 ("),
+        "{e}"
+    );
 }

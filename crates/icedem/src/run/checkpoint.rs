@@ -1,0 +1,331 @@
+//! `checkpoint.bin`: the whole state of a run, so `icedem run --resume DIR` continues it with
+//! the same bits as an uninterrupted run (SPEC §8, DESIGN.md "Checkpoints").
+//!
+//! Layout (little-endian):
+//!
+//! | bytes | content |
+//! |-------|---------|
+//! | 8 | magic `ICEDEMCK` |
+//! | 4 | format version ([`FORMAT`]) |
+//! | 4 + n | program version (length, UTF-8) |
+//! | … | payload: [`Checkpoint`] in postcard encoding |
+//! | 8 | trailer: payload length |
+//! | 4 | trailer: CRC-32 (IEEE) of the payload |
+//!
+//! The program version sits outside the payload, so a checkpoint of another version is
+//! refused by name even when its payload layout differs. The payload is streamed from the
+//! running state (no copy of it in memory) and its length and CRC follow it. The file is
+//! written atomically (`.tmp`, sync, rename): a kill during the write leaves the previous
+//! checkpoint intact.
+//! postcard is a maintained serde format with a stable, documented wire format; the CRC is
+//! crc32fast's.
+
+use super::driver::{Snapshot, SnapshotRef};
+use super::RunError;
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+
+/// First bytes of every checkpoint.
+pub const MAGIC: &[u8; 8] = b"ICEDEMCK";
+/// Version of the layout and payload; raised when either changes.
+pub const FORMAT: u32 = 1;
+/// The file name in the results folder.
+pub const FILE_NAME: &str = "checkpoint.bin";
+
+/// The payload of a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The resolved scenario (`scenario.resolved.toml`) the run was built from.
+    pub scenario: String,
+    /// The run's state.
+    pub snapshot: Snapshot,
+}
+
+/// Why a checkpoint could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// The file is not a checkpoint.
+    #[error("{path}: not an IceDEM checkpoint (the file does not start with {magic:?})", magic = String::from_utf8_lossy(MAGIC))]
+    NotACheckpoint {
+        /// The file.
+        path: String,
+    },
+    /// Another layout version.
+    #[error("{path}: checkpoint format {found}, this program reads format {FORMAT}")]
+    Format {
+        /// The file.
+        path: String,
+        /// Its format version.
+        found: u32,
+    },
+    /// Written by another program version.
+    #[error("{path}: written by IceDEM {found}, this is IceDEM {this}; a run resumes only with the version that started it")]
+    Version {
+        /// The file.
+        path: String,
+        /// Its program version.
+        found: String,
+        /// This program's version.
+        this: String,
+    },
+    /// The payload is not as long as its trailer says: the file was cut or damaged.
+    #[error("{path}: truncated or damaged ({got} bytes of payload, its trailer says {expected})")]
+    Truncated {
+        /// The file.
+        path: String,
+        /// Bytes present.
+        got: u64,
+        /// Bytes announced.
+        expected: u64,
+    },
+    /// The checksum does not match: the file was damaged.
+    #[error("{path}: checksum mismatch (stored {stored:08x}, computed {computed:08x}): the file is damaged")]
+    Checksum {
+        /// The file.
+        path: String,
+        /// Stored CRC.
+        stored: u32,
+        /// CRC of the payload read.
+        computed: u32,
+    },
+    /// The payload does not decode.
+    #[error("{path}: the state does not decode ({message})")]
+    Decode {
+        /// The file.
+        path: String,
+        /// postcard's message.
+        message: String,
+    },
+}
+
+/// Encodes one part of a checkpoint (a sink's state).
+pub(crate) fn encode_part<T: Serialize>(value: &T) -> Result<Vec<u8>, RunError> {
+    postcard::to_stdvec(value).map_err(|e| RunError::Checkpoint(format!("encoding: {e}")))
+}
+
+/// Decodes the part of a checkpoint that belongs to the sink `name`.
+pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Result<T, RunError> {
+    postcard::from_bytes(bytes)
+        .map_err(|e| RunError::Checkpoint(format!("the state of {name} does not decode: {e}")))
+}
+
+/// [`Checkpoint`] by reference: the same encoding, without copying the state.
+#[derive(Serialize)]
+struct CheckpointRef<'a> {
+    scenario: &'a str,
+    snapshot: &'a SnapshotRef<'a>,
+}
+
+/// Passes bytes on and keeps their count and CRC.
+struct Counting<'w> {
+    inner: &'w mut dyn Write,
+    len: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl Write for Counting<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// Streams a checkpoint of `snapshot`, a run of the resolved `scenario`, into `w`.
+pub fn encode_into(
+    w: &mut dyn Write,
+    scenario: &str,
+    snapshot: &SnapshotRef,
+) -> std::io::Result<()> {
+    let version = env!("CARGO_PKG_VERSION").as_bytes();
+    w.write_all(MAGIC)?;
+    w.write_all(&FORMAT.to_le_bytes())?;
+    w.write_all(&(version.len() as u32).to_le_bytes())?;
+    w.write_all(version)?;
+    let mut c = Counting {
+        inner: w,
+        len: 0,
+        crc: crc32fast::Hasher::new(),
+    };
+    postcard::to_io(&CheckpointRef { scenario, snapshot }, &mut c)
+        .map_err(|e| std::io::Error::other(format!("encoding the checkpoint: {e}")))?;
+    let (len, crc) = (c.len, c.crc.finalize());
+    w.write_all(&len.to_le_bytes())?;
+    w.write_all(&crc.to_le_bytes())
+}
+
+/// Writes a checkpoint to `path` atomically.
+pub fn write(path: &Path, scenario: &str, snapshot: &SnapshotRef) -> Result<(), RunError> {
+    crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, snapshot))
+        .map_err(super::sinks::io_err(path))
+}
+
+/// Reads and checks a checkpoint's bytes (`path` only names it in errors).
+pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
+    let name = path.display().to_string();
+    let mut at = 0usize;
+    let mut take = |n: usize| -> Option<&[u8]> {
+        let s = bytes.get(at..at.checked_add(n)?)?;
+        at += n;
+        Some(s)
+    };
+    let not_ckpt = || CheckpointError::NotACheckpoint { path: name.clone() };
+    if take(8) != Some(MAGIC.as_slice()) {
+        return Err(not_ckpt());
+    }
+    let u32_at = |s: Option<&[u8]>| s.and_then(|s| s.try_into().ok()).map(u32::from_le_bytes);
+    let format = u32_at(take(4)).ok_or_else(not_ckpt)?;
+    if format != FORMAT {
+        return Err(CheckpointError::Format {
+            path: name,
+            found: format,
+        });
+    }
+    let vlen = u32_at(take(4)).ok_or_else(not_ckpt)? as usize;
+    let version = take(vlen).ok_or_else(not_ckpt)?;
+    let version = String::from_utf8_lossy(version).into_owned();
+    if version != env!("CARGO_PKG_VERSION") {
+        return Err(CheckpointError::Version {
+            path: name,
+            found: version,
+            this: env!("CARGO_PKG_VERSION").into(),
+        });
+    }
+    let rest = &bytes[at..];
+    if rest.len() < 12 {
+        return Err(CheckpointError::Truncated {
+            path: name,
+            got: rest.len() as u64,
+            expected: 12,
+        });
+    }
+    let (payload, trailer) = rest.split_at(rest.len() - 12);
+    let len = u64::from_le_bytes(trailer[..8].try_into().unwrap_or_default());
+    let stored = u32::from_le_bytes(trailer[8..].try_into().unwrap_or_default());
+    if payload.len() as u64 != len {
+        return Err(CheckpointError::Truncated {
+            path: name,
+            got: payload.len() as u64,
+            expected: len,
+        });
+    }
+    let computed = crc32fast::hash(payload);
+    if computed != stored {
+        return Err(CheckpointError::Checksum {
+            path: name,
+            stored,
+            computed,
+        });
+    }
+    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        path: name,
+        message: e.to_string(),
+    })
+}
+
+/// Reads the checkpoint at `path`.
+pub fn read(path: &Path) -> Result<Checkpoint, RunError> {
+    let bytes = std::fs::read(path).map_err(super::sinks::io_err(path))?;
+    Ok(decode(path, &bytes)?)
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: a checkpoint reads back to the same state, and any other file is refused with its reason.
+    use super::*;
+    use crate::engine::Simulation;
+    use crate::run::driver::{DriverState, Snapshot};
+    use crate::run::guard::Guard;
+
+    fn level_cone() -> crate::scenario::Scenario {
+        crate::calibrate::default_scenario().unwrap()
+    }
+
+    /// A level-cone state 20 steps in, its owned copy, and its checkpoint bytes.
+    fn snapshot() -> (String, Snapshot, Vec<u8>) {
+        let s = level_cone();
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        sim.run(20, |_, _| {});
+        let driver = DriverState {
+            sums: Default::default(),
+            guard: Guard::new(&sim),
+            wall_s: 1.5,
+        };
+        let sinks = vec![("ice_force".to_string(), vec![1u8, 2, 3])];
+        let scenario = crate::scenario::resolved_toml(&s);
+        let mut bytes = Vec::new();
+        let r = SnapshotRef {
+            engine: sim.state_ref(),
+            driver: &driver,
+            sinks: sinks.clone(),
+        };
+        encode_into(&mut bytes, &scenario, &r).unwrap();
+        let snap = Snapshot {
+            engine: sim.save_state(),
+            driver,
+            sinks,
+        };
+        (scenario, snap, bytes)
+    }
+
+    #[test]
+    fn round_trip_and_refusals() {
+        let (scenario, snap, bytes) = snapshot();
+        let p = Path::new("run/checkpoint.bin");
+        let back = decode(p, &bytes).unwrap();
+        assert_eq!(back.scenario, scenario);
+        assert!(back.snapshot == snap, "the state reads back bit for bit");
+
+        let e = decode(p, b"PK\x03\x04 a zip file").unwrap_err().to_string();
+        assert!(e.contains("not an IceDEM checkpoint"), "{e}");
+        let mut other = bytes.clone();
+        other[8] = 9;
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(
+            e.contains("checkpoint format 9, this program reads format 1"),
+            "{e}"
+        );
+        // The version string follows the 4-byte length at offset 12.
+        let mut other = bytes.clone();
+        other[16] = b'7';
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(
+            e.contains("written by IceDEM 7")
+                && e.contains("only with the version that started it"),
+            "{e}"
+        );
+        let e = decode(p, &bytes[..bytes.len() - 10])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("truncated or damaged"), "{e}");
+        let mut other = bytes.clone();
+        let mid = other.len() / 2;
+        other[mid] ^= 1;
+        let e = decode(p, &other).unwrap_err().to_string();
+        assert!(e.contains("checksum mismatch"), "{e}");
+        assert!(decode(p, &bytes[..5]).is_err());
+    }
+
+    #[test]
+    fn a_state_of_another_model_is_refused() {
+        let (_, snap, _) = snapshot();
+        let mut s = level_cone();
+        if let Some(level) = s.ice.level.as_mut() {
+            level.length *= 0.5;
+        }
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        let e = sim.restore_state(snap.engine).unwrap_err().to_string();
+        assert!(
+            e.contains("does not fit this model") && e.contains("particles"),
+            "{e}"
+        );
+    }
+}
