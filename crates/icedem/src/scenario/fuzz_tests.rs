@@ -580,7 +580,7 @@ fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
             "{diags:?}"
         );
         let mut s = with(name, &[]);
-        let far = [-6.85, 9.223372036854775807e18];
+        let far = [-6.85, 9.223372036854776e18];
         if let Some(l) = s.ice.level.as_mut() {
             l.position = far;
         }
