@@ -5,7 +5,9 @@
 // when the estimate is small — a model within the estimate, or an error.
 //
 // Cases: PROPTEST_CASES (default [`DEFAULT_CASES`]); seed: FUZZ_SEED (default fixed, so a
-// failure reproduces). A longer campaign:
+// failure reproduces); FUZZ_VERBOSE prints each rejection's first diagnostic. A longer
+// campaign (about 7 ms a case in release on one core; it prints its outcome counts, its
+// findings with the lines they changed, and its slowest case):
 //     PROPTEST_CASES=5000 FUZZ_SEED=7 cargo test --release -p icedem --lib fuzz -- --nocapture
 
 use super::templates::{parse_template, TEMPLATES};
