@@ -1,6 +1,6 @@
 // Rule pinned: nothing a scenario file can contain makes the parser, the validator, the
 // estimate or the builder panic (SPEC §4): the shipped templates mutated key by key (numbers
-// at extremes, NaN and infinities, wrong types, deleted and unknown keys, huge strings,
+// at extremes or nudged, NaN and infinities, wrong types, deleted and unknown keys, huge strings,
 // truncated text) give either a scenario or located errors, an estimate or an error, and —
 // when the estimate is small — a model within the estimate, or an error.
 //
@@ -55,6 +55,10 @@ const EXTREMES: [f64; 20] = [
 ];
 /// Factors applied to a number in place.
 const SCALES: [f64; 8] = [1e-9, 1e-3, 0.1, 0.5, 2.0, 10.0, 1e3, 1e9];
+/// Moderate factors: most scaled values stay valid, so several of them together explore
+/// combinations the validator lets through (ice against the structure, jammed floe fields,
+/// time steps at the stability limit).
+const NUDGES: [f64; 6] = [0.3, 0.5, 0.8, 1.25, 2.0, 3.0];
 /// Integers a mutation writes.
 const INTEGERS: [i64; 8] = [0, -1, 1, 3, 1 << 32, 1 << 53, i64::MAX, i64::MIN];
 
@@ -149,6 +153,13 @@ fn mutate(doc: &mut Value, m: &Mutation) {
             _ => extreme,
         },
         2 => Value::Integer(INTEGERS[m.choice % INTEGERS.len()]),
+        8 => match &*v {
+            Value::Float(x) => Value::Float(*x * NUDGES[m.choice % NUDGES.len()]),
+            Value::Integer(i) => {
+                Value::Integer((*i as f64 * NUDGES[m.choice % NUDGES.len()]).round() as i64)
+            }
+            other => other.clone(),
+        },
         3 => Value::String(match m.choice % 7 {
             0 => String::new(),
             1 => "nan".into(),
@@ -193,7 +204,9 @@ struct Input {
 fn input() -> impl Strategy<Value = Input> {
     // Scaling keeps most values valid but extreme, so it gets the most weight: those inputs
     // reach the estimate and the builder; the other kinds mostly test the validator.
-    const KINDS: [u8; 16] = [1, 1, 1, 1, 1, 1, 0, 0, 0, 2, 3, 4, 5, 6, 7, 7];
+    const KINDS: [u8; 22] = [
+        1, 1, 1, 1, 1, 1, 0, 0, 0, 2, 3, 4, 5, 6, 7, 7, 8, 8, 8, 8, 8, 8,
+    ];
     let mutation = (
         any::<usize>(),
         proptest::sample::select(&KINDS[..]),
@@ -202,7 +215,7 @@ fn input() -> impl Strategy<Value = Input> {
         .prop_map(|(path, kind, choice)| Mutation { path, kind, choice });
     (
         0..TEMPLATES.len(),
-        proptest::collection::vec(mutation, 1..=2),
+        proptest::collection::vec(mutation, 1..=4),
         proptest::option::weighted(0.05, (any::<usize>(), any::<u8>())),
     )
         .prop_map(|(template, mutations, text_edit)| Input {
