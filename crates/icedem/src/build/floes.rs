@@ -236,8 +236,8 @@ pub struct FloeParticles {
 ///
 /// A floe too small for any lattice point still gets one particle per layer at its centre
 /// (a single column), so it keeps its thickness and some mass. A floe with a non-positive
-/// or non-finite thickness or diameter gets no particles. The caller bounds the particle
-/// count (≈ area·h / cell volume) before filling huge floes.
+/// or non-finite thickness or diameter, or more layers than the engine can index, gets no
+/// particles. The caller bounds the particle count with [`count`] before filling huge floes.
 pub fn fill(
     f: &Floe,
     particle_diameter: f64,
@@ -258,6 +258,12 @@ pub fn fill(
     };
     let valid = |x: f64| x.is_finite() && x > 0.0;
     if !(valid(f.thickness) && valid(d) && f.center.iter().all(|c| c.is_finite())) {
+        return out;
+    }
+    // More layers than the engine can index (a diameter like 1e-30 m): no particles rather
+    // than a single column too long to allocate. The builder refuses such a floe before, by
+    // its [`count`].
+    if fit.layers as f64 > crate::engine::memory::MAX_PARTICLES {
         return out;
     }
     let [cx, cy] = f.center;
@@ -358,6 +364,29 @@ pub fn fill(
         out.radii = vec![0.5 * d; out.positions.len()];
     }
     out
+}
+
+/// Particles [`fill`] gives floe `f` [-], from its outline without laying them out: per
+/// layer at most area/cell + perimeter/d' + 1 lattice points of a convex outline (the area
+/// term counts the cells inside, the perimeter term the points on the cells cut by the edge),
+/// and at least the single column. In f64, so an absurd floe gives a huge figure (or
+/// infinity), never an overflow.
+pub fn count(f: &Floe, particle_diameter: f64, packing: Packing) -> f64 {
+    let fit = layer_fit(f.thickness, particle_diameter, packing);
+    let d = fit.diameter;
+    let perimeter = match &f.outline {
+        FloeOutline::Polygon(v) => (0..v.len())
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                (b[0] - a[0]).hypot(b[1] - a[1])
+            })
+            .sum(),
+        FloeOutline::Circle { radius } => TAU * radius,
+        FloeOutline::Rectangle { length, width, .. } => 2.0 * (length + width),
+    };
+    let cell = d * d * packing::row_ratio(packing);
+    let per_layer = floe_area(f) / cell + perimeter / d + 1.0;
+    per_layer * fit.layers as f64
 }
 
 /// One particle per layer at the floe centre: the fill of a floe smaller than its lattice.
@@ -1623,6 +1652,12 @@ mod tests {
             for q in &p.positions {
                 assert!((q.x - 3.0).hypot(q.y + 7.0) <= 25.0 + 1e-9);
             }
+            // The count without filling bounds the fill, by the edge cells at most.
+            let counted = count(&floe, 0.5, packing);
+            assert!(
+                counted >= n && counted < 1.06 * n,
+                "{packing:?}: {counted} vs {n}"
+            );
             let zmin = p
                 .positions
                 .iter()
@@ -1662,6 +1697,19 @@ mod tests {
     }
 
     #[test]
+    fn a_floe_of_absurdly_many_layers_gets_no_particles_rather_than_a_panic() {
+        // Once "capacity overflow" in the single-column fill (particle_diameter = 1e-30 m).
+        let floe = Floe {
+            outline: FloeOutline::Circle { radius: 1.0 },
+            thickness: 0.25,
+            center: [0.0, 0.0],
+        };
+        let p = fill(&floe, 1e-30, Packing::Cubic, 0.9, 1);
+        assert!(p.positions.is_empty() && p.radii.is_empty());
+        assert!(count(&floe, 1e-30, Packing::Cubic) > 1e50);
+    }
+
+    #[test]
     fn a_floe_smaller_than_a_particle_gets_one_column() {
         let floe = Floe {
             outline: FloeOutline::Polygon(vec![[0.0, 0.0], [0.1, 0.0], [0.05, 0.08]]),
@@ -1670,6 +1718,7 @@ mod tests {
         };
         let p = fill(&floe, 0.5, Packing::Cubic, 0.9, 1);
         assert_eq!(p.positions.len(), p.layers);
+        assert!(count(&floe, 0.5, Packing::Cubic) >= p.layers as f64);
         assert!(p.positions.iter().all(|q| q.x == 0.05 && q.y == 0.03));
     }
 
@@ -1696,6 +1745,7 @@ mod tests {
             for f in [&rect, &poly] {
                 let p = fill(f, 0.4, packing, 0.9, 1);
                 prop_assert!(!p.positions.is_empty());
+                prop_assert!(count(f, 0.4, packing) >= p.positions.len() as f64);
                 prop_assert!((p.layers as f64 * p.layer_spacing - h).abs() < 1e-12);
                 let single = p.positions.len() == p.layers;
                 for q in &p.positions {

@@ -10,6 +10,7 @@ pub mod packing;
 pub mod ridge;
 pub mod structure;
 
+use crate::engine::memory::{self, format_bytes, format_count};
 use crate::engine::neighbors::pairs_within;
 use crate::engine::panels::PanelLayout;
 use crate::physics::bond::{BondFailure, BondLaw};
@@ -19,7 +20,7 @@ use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
 use crate::physics::wave::WaveKinematics;
 use crate::scenario::Dynamics;
-use crate::scenario::{LevelIce, Ridge, Scenario};
+use crate::scenario::{LevelIce, Packing, Ridge, Scenario};
 use glam::DVec3;
 use mesh::{MeshError, TriMesh};
 
@@ -52,6 +53,34 @@ pub enum BuildError {
         auto: f64,
         /// Divisor of Tbc.
         divisor: f64,
+    },
+    /// The model would hold more particles or bonds than the engine can index.
+    #[error("{part} gives {} particles and {} bonds, more than the engine can index ({} particles, {} bonds: u32 ids): use {}", format_count(estimate.particles), format_count(estimate.bonds), format_count(memory::MAX_PARTICLES), format_count(memory::MAX_BONDS), estimate.largest.advice)]
+    TooManyParticles {
+        /// The count.
+        estimate: Estimate,
+        /// The ice body's key and particle diameter, as `ice.level.particle_diameter = 0.1 [m]`.
+        part: String,
+    },
+    /// The model would need more memory than this process may use.
+    #[error("{part} gives {} particles and {} bonds, which need {} ({:.0} bytes per particle with its bonds), but {limit}: use {}, or set --max-memory", format_count(estimate.particles), format_count(estimate.bonds), format_bytes(estimate.bytes), estimate.bytes / estimate.particles.max(1.0), estimate.largest.advice)]
+    TooMuchMemory {
+        /// The count and its memory.
+        estimate: Estimate,
+        /// The ice body's key and particle diameter, as `ice.level.particle_diameter = 0.1 [m]`.
+        part: String,
+        /// The memory this process may use.
+        limit: memory::Limit,
+    },
+    /// An ice body so far from the origin that its coordinates cannot resolve its particles.
+    #[error("{key}.position = [{}, {}] [m] lies too far from the origin for particles of {} m: the ice must lie within {} particle diameters ({} m) of it, or coordinates cannot tell neighbouring particles apart; move the ice and the structure nearer the origin", memory::format_value(position[0]), memory::format_value(position[1]), memory::format_value(*diameter), memory::format_value(MAX_REACH_IN_DIAMETERS), memory::format_value(MAX_REACH_IN_DIAMETERS * diameter))]
+    TooFarOut {
+        /// The ice body's key (`ice.level`, `ice.floes`, `ice.ridge`).
+        key: &'static str,
+        /// Its position [m].
+        position: [f64; 2],
+        /// Its particle diameter [m].
+        diameter: f64,
     },
     /// The structure's surface, as placed, reaches beyond the model's domain.
     #[error("the structure as placed spans x = {lo_x:e}..{hi_x:e}, y = {lo_y:e}..{hi_y:e}, z = {lo_z:e}..{hi_z:e} m, beyond ±{limit:e} [m]: {reason}; reduce structure.scale or move structure.position / structure.translation")]
@@ -495,8 +524,209 @@ pub fn bond_failure(e: &crate::scenario::Element, phi: f64, scale: f64) -> BondF
     }
 }
 
-/// Builds the model of a scenario.
+/// What a scenario's model will hold, counted from its geometry before anything is
+/// allocated ([`estimate`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Particles, an upper bound within a lattice row or so per layer [-].
+    pub particles: f64,
+    /// Bonds, an upper bound (every particle with the bonds of one inside its lattice) [-].
+    pub bonds: f64,
+    /// Memory of the model and its engine state, [`memory::model_bytes`] [bytes].
+    pub bytes: f64,
+    /// The ice body with the most particles: what to change when the model is too large.
+    pub largest: EstimatePart,
+}
+
+/// One ice body of an [`Estimate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatePart {
+    /// Its scenario key (`ice.level`, `ice.floes`, `ice.ridge`).
+    pub key: &'static str,
+    /// Its particles [-].
+    pub particles: f64,
+    /// Its particle diameter as given [m].
+    pub particle_diameter: f64,
+    /// What to change for fewer particles, in words naming the keys.
+    pub advice: &'static str,
+}
+
+impl Estimate {
+    /// The body's key and diameter for a message: `ice.level.particle_diameter = 0.1 [m]`.
+    fn part(&self) -> String {
+        format!(
+            "{}.particle_diameter = {} [m]",
+            self.largest.key,
+            memory::format_value(self.largest.particle_diameter)
+        )
+    }
+
+    /// Refuses a model the engine cannot index, or one that needs more memory than `limit`.
+    pub fn check(&self, limit: memory::Limit) -> Result<(), BuildError> {
+        // `at_most` is false for NaN, so a NaN count is refused too.
+        if !(at_most(self.particles, memory::MAX_PARTICLES)
+            && at_most(self.bonds, memory::MAX_BONDS))
+        {
+            return Err(BuildError::TooManyParticles {
+                part: self.part(),
+                estimate: self.clone(),
+            });
+        }
+        if !at_most(self.bytes, limit.bytes) {
+            return Err(BuildError::TooMuchMemory {
+                part: self.part(),
+                estimate: self.clone(),
+                limit,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// `value` ≤ `max`, false when either is NaN: a limit check that refuses NaN.
+pub fn at_most(value: f64, max: f64) -> bool {
+    value <= max
+}
+
+/// Farthest an ice body may reach from the origin, in its particle diameters [-]: f64
+/// coordinates there resolve 1e7·d·2⁻⁵² ≈ 2e-9·d, still well below the smallest contact
+/// overlaps that matter (1e-6·d). Beyond about 4.5e15·d neighbouring lattice sites round to
+/// one point and every particle bonds to every other.
+pub const MAX_REACH_IN_DIAMETERS: f64 = 1e7;
+
+/// Refuses an ice body at `position` [m] reaching `extent` [m] beyond it whose coordinates
+/// cannot resolve particles of `diameter` [m].
+fn within_reach(
+    key: &'static str,
+    position: [f64; 2],
+    extent: f64,
+    diameter: f64,
+) -> Result<(), BuildError> {
+    let reach = position[0].abs().max(position[1].abs()) + extent;
+    if !at_most(reach, MAX_REACH_IN_DIAMETERS * diameter) {
+        return Err(BuildError::TooFarOut {
+            key,
+            position,
+            diameter,
+        });
+    }
+    Ok(())
+}
+
+/// The particles of each ice body of a scenario, counted from the geometry (the floe field is
+/// generated: it is small, at most [`floes::MAX_FLOES`] outlines), and the floes themselves
+/// for the builder.
+fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError> {
+    let draft_ratio = s.ice.density / s.water.density;
+    let mut parts: Vec<(EstimatePart, f64)> = Vec::new();
+    // (key, position [m], extent [m], diameter [m]) of each body, for `within_reach`.
+    let mut reach = Vec::new();
+    if let Some(ice) = &s.ice.level {
+        reach.push((
+            "ice.level",
+            ice.position,
+            ice.length.max(ice.width),
+            ice.particle_diameter,
+        ));
+        let n = level_ice::count(ice);
+        parts.push((
+            EstimatePart {
+                key: "ice.level",
+                particles: n,
+                particle_diameter: ice.particle_diameter,
+                advice: "a larger ice.level.particle_diameter or a smaller sheet (ice.level.length, width, thickness)",
+            },
+            packing::bonds_per_particle(ice.packing),
+        ));
+    }
+    if let Some(r) = &s.ice.ridge {
+        // Embedded in level ice, the ridge replaces part of the sheet: counting both bounds it.
+        let r = match &s.ice.level {
+            Some(ice) => aligned_ridge(r, ice),
+            None => r.clone(),
+        };
+        reach.push(("ice.ridge", r.position, r.length, r.particle_diameter));
+        let n = ridge::count(&r, draft_ratio)?;
+        parts.push((
+            EstimatePart {
+                key: "ice.ridge",
+                particles: n,
+                particle_diameter: r.particle_diameter,
+                advice: "a larger ice.ridge.particle_diameter or a smaller ridge (ice.ridge.length, keel_depth, sail_height)",
+            },
+            // The consolidated layer is cubic, rubble bonds its face neighbours only.
+            packing::bonds_per_particle(Packing::Cubic),
+        ));
+    }
+    let mut field = None;
+    if let Some(f) = &s.ice.floes {
+        reach.push((
+            "ice.floes",
+            f.position,
+            f.length.max(f.width),
+            f.particle_diameter,
+        ));
+        let generated = floes::generate(f, s.run.seed)?;
+        let n = generated
+            .iter()
+            .map(|floe| floes::count(floe, f.particle_diameter, f.packing))
+            .sum();
+        parts.push((
+            EstimatePart {
+                key: "ice.floes",
+                particles: n,
+                particle_diameter: f.particle_diameter,
+                advice: "a larger ice.floes.particle_diameter, thinner floes or a smaller field (ice.floes.length, width, concentration)",
+            },
+            packing::bonds_per_particle(f.packing),
+        ));
+        field = Some(generated);
+    }
+    let Some(largest) = parts
+        .iter()
+        .map(|(p, _)| *p)
+        .max_by(|a, b| a.particles.total_cmp(&b.particles))
+    else {
+        return Err(BuildError::NoIce);
+    };
+    let particles: f64 = parts.iter().map(|(p, _)| p.particles).sum();
+    let bonds: f64 = parts.iter().map(|(p, per)| p.particles * per).sum();
+    // A body too large to count is refused by its count ([`Estimate::check`]), the more
+    // useful message: a sheet 1e9 m long is too far out too, but the fix is fewer particles.
+    if at_most(particles, memory::MAX_PARTICLES) {
+        for (key, position, extent, diameter) in reach {
+            within_reach(key, position, extent, diameter)?;
+        }
+    }
+    Ok((
+        Estimate {
+            particles,
+            bonds,
+            bytes: memory::model_bytes(particles, bonds),
+            largest,
+        },
+        field,
+    ))
+}
+
+/// Counts the particles and bonds of a scenario's model and the memory they need, from the
+/// geometry, before anything is allocated. [`build`] refuses a model beyond
+/// [`Estimate::check`] with [`memory::limit`].
+pub fn estimate(s: &Scenario) -> Result<Estimate, BuildError> {
+    Ok(plan(s)?.0)
+}
+
+/// Builds the model of a scenario, after [`estimate`] has shown that it fits the engine's
+/// indices and this process's [`memory::limit`].
 pub fn build(s: &Scenario) -> Result<Model, BuildError> {
+    let (estimate, field) = plan(s)?;
+    estimate.check(memory::limit())?;
+    assemble(s, field)
+}
+
+/// Builds the model of a scenario whose size [`plan`] has checked; `field` is the floe field
+/// it generated.
+fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, BuildError> {
     let e = &s.element;
     let draft_ratio = s.ice.density / s.water.density;
     let mut asm = Assembly::default();
@@ -603,8 +833,8 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
             packing::LATTICE_GAP,
         );
     }
-    if let Some(f) = &s.ice.floes {
-        for (k, floe) in floes::generate(f, s.run.seed)?.iter().enumerate() {
+    if let (Some(f), Some(field)) = (&s.ice.floes, &field) {
+        for (k, floe) in field.iter().enumerate() {
             // Each floe its own stream of the run's seed (the irregular packing's offsets).
             let seed = s
                 .run
@@ -939,6 +1169,86 @@ mod tests {
             assert!(((a.position(t) - a.origin).x - s).abs() < 1e-12, "s = {s}");
         }
         assert!((travel_time(3.0, 2.0, 0.0) - 1.5).abs() < 1e-15);
+    }
+
+    /// A template's text with its packing replaced (every `packing = "cubic"` line).
+    fn template(name: &str, packing: &str) -> Scenario {
+        let t = crate::scenario::templates::find(name).unwrap();
+        let src = t
+            .source
+            .replace("packing = \"cubic\"", &format!("packing = \"{packing}\""));
+        crate::scenario::templates::parse_template(&src, name).unwrap()
+    }
+
+    #[test]
+    fn the_estimate_bounds_the_built_model_and_its_engine() {
+        // Rule pinned: the estimate made before building is an upper bound on what is built
+        // and on the memory the model and its engine state hold after a few steps (contacts
+        // included), and not more than about twice that, so its refusals are honest.
+        use crate::engine::memory::{MODEL_BYTES_PER_BOND, MODEL_BYTES_PER_PARTICLE};
+        for (name, packing) in [
+            ("level-cylinder", "cubic"),
+            ("level-cone", "hexagonal"),
+            ("level-cone", "irregular"),
+            ("floes-circle", "cubic"),
+            ("floes-polygon", "hexagonal"),
+            ("ridge", "cubic"),
+        ] {
+            let s = template(name, packing);
+            let est = estimate(&s).unwrap();
+            let m = build(&s).unwrap();
+            let mut sim = crate::engine::Simulation::new(&m, 1).unwrap();
+            sim.run(5, |_, _| {});
+            let measured = sim.memory_bytes()
+                + m.particles.len() * MODEL_BYTES_PER_PARTICLE
+                + m.bonds.len() * MODEL_BYTES_PER_BOND;
+            let what = format!(
+                "{name} {packing}: {est:?}, built {} particles, {} bonds, {measured} bytes",
+                m.particles.len(),
+                m.bonds.len()
+            );
+            assert!(est.particles >= m.particles.len() as f64, "{what}");
+            // Floes of the templates are 16 particles across: the edge term of
+            // `floes::count` is a fifth of it.
+            assert!(est.particles <= 1.3 * m.particles.len() as f64, "{what}");
+            assert!(est.bonds >= m.bonds.len() as f64, "{what}");
+            assert!(est.bytes >= measured as f64, "{what}");
+            assert!(est.bytes <= 2.0 * measured as f64, "{what}");
+        }
+    }
+
+    #[test]
+    fn a_model_past_the_limits_is_refused_before_it_is_built() {
+        // Rule pinned: past the engine's u32 indices or the memory limit the estimate refuses
+        // with the figures and the key to change.
+        use crate::engine::memory::{Limit, LimitSource};
+        let mut s = template("level-cylinder", "cubic");
+        let level = s.ice.level.as_mut().unwrap();
+        level.length = 300.0;
+        level.width = 300.0;
+        let est = estimate(&s).unwrap();
+        // 2400 × 2400 columns of 2 layers.
+        assert_eq!(est.particles, 2400.0 * 2400.0 * 2.0);
+        let small = Limit {
+            bytes: 1e9,
+            source: LimitSource::Flag,
+        };
+        let e = est.check(small).unwrap_err().to_string();
+        assert!(
+            e.starts_with("ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need "),
+            "{e}"
+        );
+        assert!(e.ends_with("but --max-memory allows 1.0 GB: use a larger ice.level.particle_diameter or a smaller sheet (ice.level.length, width, thickness), or set --max-memory"), "{e}");
+        let ample = Limit {
+            bytes: 1e15,
+            source: LimitSource::Available,
+        };
+        assert!(est.check(ample).is_ok());
+        // Beyond u32 ids: refused whatever the memory.
+        s.ice.level.as_mut().unwrap().length = 1e9;
+        let e = estimate(&s).unwrap().check(ample).unwrap_err().to_string();
+        assert!(e.contains("more than the engine can index"), "{e}");
+        assert!(build(&s).is_err());
     }
 
     #[test]

@@ -88,6 +88,23 @@ pub enum CalibrateError {
     /// The shipped template with the default micro-parameters did not parse.
     #[error("the level-cone template: {0}")]
     Template(String),
+    /// The specimen would have more particles than the engine can index, or need more memory
+    /// than this process may use.
+    #[error("the specimen of h/d = {} ({} × {} × {} m) gives {} particles and {} bonds, {}: use a smaller h/d (--thickness-ratio){}", crate::engine::memory::format_value(*thickness_ratio), crate::engine::memory::format_value(*length), crate::engine::memory::format_value(*width), crate::engine::memory::format_value(*thickness), crate::engine::memory::format_count(estimate.particles), crate::engine::memory::format_count(estimate.bonds), match limit { Some(l) => format!("which need {}, but {l}", crate::engine::memory::format_bytes(estimate.bytes)), None => "more than the engine can index (u32 ids)".to_string() }, if limit.is_some() { ", or set --max-memory" } else { "" })]
+    SpecimenTooLarge {
+        /// Thickness over particle diameter h/d [-].
+        thickness_ratio: f64,
+        /// Block length [m].
+        length: f64,
+        /// Block width [m].
+        width: f64,
+        /// Block thickness [m].
+        thickness: f64,
+        /// The count and its memory.
+        estimate: crate::build::Estimate,
+        /// The memory limit it exceeds; `None` when the counts exceed the engine's indices.
+        limit: Option<crate::engine::memory::Limit>,
+    },
 }
 
 impl From<crate::build::BuildError> for CalibrateError {

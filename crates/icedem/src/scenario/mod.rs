@@ -132,6 +132,8 @@ fn remove(table: &mut toml::Table, path: &[String]) {
 #[cfg(test)]
 mod domain_tests;
 #[cfg(test)]
+mod fuzz_tests;
+#[cfg(test)]
 mod ice_body_tests;
 #[cfg(test)]
 mod structure_tests;
