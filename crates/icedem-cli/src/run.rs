@@ -64,6 +64,11 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
         }
     }
     let scenario = args.file.as_deref().map(&load).transpose()?;
+    if let (Some(file), Some(s)) = (&args.file, &scenario) {
+        // The model's size against the memory limit, before anything is built; the error
+        // names the file.
+        check::fits(file, s)?;
+    }
     if let Some(s) = &scenario {
         if let icedem::scenario::Shape::Mesh {
             path,

@@ -8,6 +8,7 @@
 //! exceed [`limit`], so `check`, `preview`, `run` and `calibrate` stop with a figure instead of
 //! allocating until the machine kills the process.
 
+use super::simulation::WALL_SLOTS;
 use crate::build::ParticleInit;
 use crate::physics::bond::BondState;
 use crate::physics::contact::PairLoad;
@@ -32,13 +33,14 @@ pub const CONTACT_PAIRS_PER_PARTICLE: f64 = 1.0;
 
 /// Engine state per particle [bytes]: position, velocity and angular velocity at the step and
 /// the half step, the Verlet reference (6 vectors); radius, mass, inertia, volume, height;
-/// body, broken-bond count and anchor index (u32); material and flags (u8); the header of the
-/// structure-contact history list; and one offset in each of the two incidence lists.
+/// body, broken-bond count and anchor index (u32); material and flags (u8); the
+/// structure-contact history slots (a feature and a tangential spring each); and one offset
+/// in each of the two incidence lists.
 pub const ENGINE_BYTES_PER_PARTICLE: usize = 6 * size_of::<DVec3>()
     + 5 * size_of::<f64>()
     + 3 * size_of::<u32>()
     + 2 * size_of::<u8>()
-    + size_of::<Vec<(u32, DVec3)>>()
+    + WALL_SLOTS * (size_of::<u32>() + size_of::<DVec3>())
     + 2 * size_of::<u32>();
 
 /// Engine state per bond [bytes]: the pair, its state (forces and moments), intact flag,

@@ -46,7 +46,8 @@ mod water;
 pub use diagnose::ForceBreakdown;
 use incidence::Incidence;
 pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
-use structure::{NO_FEATURE, WALL_SLOTS};
+use structure::NO_FEATURE;
+pub(crate) use structure::WALL_SLOTS;
 
 /// Particles (or pairs) per parallel work item. Fixed, so reductions over chunks are added in
 /// the same order whatever the thread count.
@@ -393,28 +394,17 @@ impl Simulation {
         std::mem::take(&mut self.breaks)
     }
 
-    /// Memory held by the state [bytes].
+    /// Memory held by the state [bytes], by the per-particle, per-bond and per-pair figures
+    /// of [`crate::engine::memory`] (the same ones the estimate before the build uses). The
+    /// pair count is the list's length, not its capacity: its growth depends on the history,
+    /// and a resumed run reports the same figure as an uninterrupted one.
     pub fn memory_bytes(&self) -> usize {
-        use std::mem::size_of;
-        let n = self.position.capacity();
-        // position, velocity, velocity_half, omega, omega_half, reference; radius, mass,
-        // inertia, volume, height; broken_bonds, anchor_of; the structure-contact slots.
-        let per_particle = 6 * size_of::<DVec3>()
-            + 5 * size_of::<f64>()
-            + 2 * size_of::<u32>()
-            + WALL_SLOTS * (size_of::<u32>() + size_of::<DVec3>());
-        let b = self.bond_pair.capacity();
-        let per_bond =
-            size_of::<[u32; 2]>() + size_of::<BondState>() + 1 + 2 + size_of::<PairLoad>();
-        // The pair list's length, not its capacity: its growth depends on the history, and a
-        // resumed run reports the same figure as an uninterrupted one.
-        let c = self.pairs.len();
-        let per_pair = size_of::<[u32; 2]>() + size_of::<DVec3>() + size_of::<PairLoad>();
-        n * per_particle
-            + b * per_bond
-            + c * per_pair
-            + self.bond_inc.bytes()
-            + self.pair_inc.bytes()
+        use super::memory::{
+            ENGINE_BYTES_PER_BOND, ENGINE_BYTES_PER_PAIR, ENGINE_BYTES_PER_PARTICLE,
+        };
+        self.position.len() * ENGINE_BYTES_PER_PARTICLE
+            + self.bond_pair.len() * ENGINE_BYTES_PER_BOND
+            + self.pairs.len() * ENGINE_BYTES_PER_PAIR
     }
 
     /// Structure contacts that found no free history slot so far [-] (0 in every case

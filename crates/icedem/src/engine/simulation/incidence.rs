@@ -38,10 +38,6 @@ impl Incidence {
     pub(super) fn of(&self, i: usize) -> &[u32] {
         &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
-
-    pub(super) fn bytes(&self) -> usize {
-        4 * (self.offsets.capacity() + self.entries.capacity())
-    }
 }
 
 /// Adds the loads of particle i's slots to its force and torque, in slot order.
