@@ -232,6 +232,20 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         mem as f64 / 1048576.0,
         mem as f64 / sim.particle_count().max(1) as f64
     );
+    let ckpt = icedem::run::checkpoint::engine_bytes(&sim);
+    let every = if s.run.checkpoint_interval > 0.0 {
+        format!(
+            "every {} of wall time (run.checkpoint_interval) and",
+            human(s.run.checkpoint_interval)
+        )
+    } else {
+        "only".to_string()
+    };
+    println!(
+        "  checkpoint {} ({:.0} bytes per particle at the start) {every} when the run is stopped; `icedem run --resume DIR` continues from it",
+        format_bytes(ckpt as f64),
+        ckpt as f64 / sim.particle_count().max(1) as f64
+    );
     let est = per_step * model.steps as f64;
     println!(
         "  estimated wall time {} on {} threads ({:.2e} particle-steps/s measured over {SAMPLE_STEPS} steps)",

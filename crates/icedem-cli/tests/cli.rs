@@ -41,6 +41,7 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
             "Δt",
             "steps",
             "memory",
+            "checkpoint",
             "estimated wall time",
             "brine volume",
         ] {

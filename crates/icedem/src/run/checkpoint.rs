@@ -160,6 +160,22 @@ pub fn encode_into(
     w.write_all(&crc.to_le_bytes())
 }
 
+/// Bytes the engine's state of `sim` takes in a checkpoint now [bytes] (the header, the
+/// scenario and the outputs' states, a few kilobytes, aside). It grows with the contact
+/// pairs as the ice breaks.
+pub fn engine_bytes(sim: &crate::engine::Simulation) -> u64 {
+    let mut sink = std::io::sink();
+    let mut c = Counting {
+        inner: &mut sink,
+        len: 0,
+        crc: crc32fast::Hasher::new(),
+    };
+    match postcard::to_io(&sim.state_ref(), &mut c) {
+        Ok(_) => c.len,
+        Err(_) => 0,
+    }
+}
+
 /// Writes a checkpoint to `path` atomically.
 pub fn write(path: &Path, scenario: &str, snapshot: &SnapshotRef) -> Result<(), RunError> {
     crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, snapshot))
