@@ -118,6 +118,9 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
             if args.overwrite {
                 bail!("--overwrite starts a new run; it cannot be combined with --resume");
             }
+            if args.duration.is_some() && given.is_none() {
+                bail!("--duration cannot change a run being resumed: it continues to the duration it started with");
+            }
             (dir.clone(), resume(dir, given.as_ref(), &opts, &mut show))
         }
         (None, Some(dir), Some(s)) => (dir.clone(), run(s, dir, &opts, &mut show)),
