@@ -73,7 +73,7 @@ enum Command {
         /// Worker threads (default: all cores), at most 1024. Results do not depend on it.
         #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
         threads: usize,
-        /// Simulated time [s], overriding run.duration. Must be > 0.
+        /// Simulated time [s], overriding run.duration. Must be > 0 and ≤ 1e6.
         #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = flags::positive("[s]"))]
         duration: Option<f64>,
         /// No progress bar.
