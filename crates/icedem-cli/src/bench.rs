@@ -7,7 +7,6 @@
 use anyhow::Result;
 use glam::DVec3;
 use icedem::build::build;
-use icedem::engine::Simulation;
 use icedem::scenario::{self, Shape};
 use std::time::Instant;
 
@@ -62,33 +61,40 @@ pub fn run(steps: u64, threads: &[usize]) -> Result<()> {
     );
     let mut first: Option<Vec<DVec3>> = None;
     for &t in threads {
-        let mut sim = Simulation::new(&model, t)?;
+        let mut sim = icedem::engine::backend::cpu(&model, t)?;
         let t0 = Instant::now();
-        sim.run(steps, |_, _| {});
+        sim.advance_plain(steps);
         let wall = t0.elapsed().as_secs_f64();
         let n = sim.particle_count() as f64;
-        let st = sim.stage_times;
-        let total = (st.neighbors + st.contacts + st.bonds + st.integrate)
-            .as_secs_f64()
+        let stages = sim.stage_times();
+        let total = stages
+            .iter()
+            .map(|(_, d)| d.as_secs_f64())
+            .sum::<f64>()
             .max(1e-12);
-        let pct = |d: std::time::Duration| format!("{:.0}%", 100.0 * d.as_secs_f64() / total);
+        let pct: Vec<String> = stages
+            .iter()
+            .map(|(_, d)| format!("{:.0}%", 100.0 * d.as_secs_f64() / total))
+            .collect();
+        // The columns of the header, in the CPU backend's stage order.
+        let stage = |k: usize| pct.get(k).map_or("-", |s| s.as_str());
         println!(
             "{:>7} {:>10.2} {:>16.3e} {:>10.0} {:>9} {:>9} {:>9} {:>9} {:>8}",
             sim.threads(),
             wall,
             n * steps as f64 / wall,
             sim.memory_bytes() as f64 / n,
-            pct(st.neighbors),
-            pct(st.contacts),
-            pct(st.bonds),
-            pct(st.integrate),
+            stage(0),
+            stage(1),
+            stage(2),
+            stage(3),
             sim.broken_total()
         );
         // The same bits for any thread count (DESIGN.md): check it here too.
         match &first {
-            None => first = Some(sim.position.clone()),
+            None => first = Some(sim.positions().to_vec()),
             Some(p) => {
-                if *p != sim.position {
+                if p.as_slice() != sim.positions() {
                     anyhow::bail!("positions differ between thread counts: determinism is broken");
                 }
             }

@@ -3,7 +3,6 @@
 use anyhow::{Context, Result};
 use icedem::build::{build, Estimate};
 use icedem::engine::memory::{format_bytes, format_count};
-use icedem::engine::Simulation;
 use icedem::scenario::{Scenario, Shape, StrengthSource};
 use std::path::Path;
 use std::time::Instant;
@@ -47,7 +46,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     );
     refuse_past_limits(file, &estimate)?;
     let model = build(s)?;
-    let mut sim = Simulation::new(&model, threads)?;
+    let mut sim = icedem::engine::backend::cpu(&model, threads)?;
     let ice = &s.ice;
     println!("{}: ok", file.display());
     if !s.title.is_empty() {
@@ -224,7 +223,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     // Time a few steps of the real model for the estimate, and measure its memory after them
     // (the contact lists exist from the first step).
     let t0 = Instant::now();
-    sim.run(SAMPLE_STEPS, |_, _| {});
+    sim.advance_plain(SAMPLE_STEPS);
     let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
     let mem = sim.memory_bytes();
     println!(
@@ -232,7 +231,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         mem as f64 / 1048576.0,
         mem as f64 / sim.particle_count().max(1) as f64
     );
-    let ckpt = icedem::run::checkpoint::engine_bytes(&sim);
+    let ckpt = icedem::run::checkpoint::engine_bytes(sim.as_mut());
     let every = if s.run.checkpoint_interval > 0.0 {
         format!(
             "every {} of wall time (run.checkpoint_interval) and",

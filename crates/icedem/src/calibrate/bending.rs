@@ -17,6 +17,7 @@ use glam::DVec3;
 use super::rigid::{Cylinder, Penalty};
 use super::specimen::{block, Specimen};
 use super::{positive, CalibrateError, Micro};
+use crate::engine::backend::Backend;
 use crate::engine::Simulation;
 use crate::run::{Control, Driver, Rig, Schedule};
 
@@ -159,34 +160,44 @@ struct ThreePoint {
     failed: bool,
 }
 
-fn mean_z(sim: &Simulation, ids: &[usize]) -> f64 {
-    ids.iter().map(|&i| sim.position[i].z).sum::<f64>() / ids.len().max(1) as f64
+fn mean_z(sim: &dyn Backend, ids: &[usize]) -> f64 {
+    ids.iter().map(|&i| sim.positions()[i].z).sum::<f64>() / ids.len().max(1) as f64
 }
 
 impl Rig for ThreePoint {
-    fn load(&mut self, sim: &mut Simulation) {
+    fn load(&mut self, sim: &mut dyn Backend) {
         let mut load = 0.0;
         for &i in &self.bottom {
             let f = self
                 .supports
                 .iter()
-                .map(|s| s.force(&self.law, sim.position[i], sim.radius[i], sim.velocity[i]))
+                .map(|s| {
+                    s.force(
+                        &self.law,
+                        sim.positions()[i],
+                        sim.radii()[i],
+                        sim.velocities()[i],
+                    )
+                })
                 .sum::<DVec3>();
             sim.set_external_force(i, f);
         }
         for &i in &self.top {
-            let f = self
-                .indenter
-                .force(&self.law, sim.position[i], sim.radius[i], sim.velocity[i]);
+            let f = self.indenter.force(
+                &self.law,
+                sim.positions()[i],
+                sim.radii()[i],
+                sim.velocities()[i],
+            );
             load -= f.z;
             sim.set_external_force(i, f);
         }
         self.load = load;
     }
 
-    fn after_step(&mut self, sim: &Simulation) -> bool {
+    fn after_step(&mut self, sim: &dyn Backend) -> bool {
         self.indenter.advance(self.dt);
-        let sample = sim.step % self.stride == 0;
+        let sample = sim.step() % self.stride == 0;
         if sample {
             let delta = (self.mid0 - mean_z(sim, &self.mid_col))
                 - (self.sup0 - mean_z(sim, &self.sup_cols));
@@ -194,7 +205,7 @@ impl Rig for ThreePoint {
         }
         if self.load > self.peak {
             self.peak = self.load;
-            self.peak_t = sim.time;
+            self.peak_t = sim.time();
             self.peak_k = self.curve.len();
         }
         if sim.broken_total() > 0 && self.load < 0.5 * self.peak && sample {
@@ -330,12 +341,12 @@ pub fn bending(
         steps_per_row: max_steps.max(1),
         steps_per_frame: u64::MAX,
     };
-    let mut driver = Driver::new(sim, schedule, Vec::new());
+    let mut driver = Driver::new(Box::new(sim), schedule, Vec::new());
     driver
         .advance(&mut Control::rig(&mut rig), |_| {})
         .map_err(|e| CalibrateError::Run(e.to_string()))?;
-    let sim = driver.sim;
-    let steps = sim.step;
+    let sim = driver.backend();
+    let steps = sim.step();
     let ThreePoint {
         curve,
         peak,
@@ -371,7 +382,7 @@ pub fn bending(
         particles: n,
         bonds: sim.bond_count(),
         steps,
-        broken: sim.broken_by_mode,
+        broken: sim.broken_by_mode(),
         wall_s: start.elapsed().as_secs_f64(),
     })
 }

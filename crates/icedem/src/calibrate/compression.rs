@@ -24,6 +24,7 @@ use super::bending::elastic_slope;
 use super::rigid::{Penalty, PlaneX};
 use super::specimen::{block, Specimen};
 use super::{positive, CalibrateError, Micro};
+use crate::engine::backend::Backend;
 use crate::engine::Simulation;
 use crate::run::{Control, Driver, Rig, Schedule};
 
@@ -221,12 +222,12 @@ pub fn compression(
         steps_per_row: max_steps.max(1),
         steps_per_frame: u64::MAX,
     };
-    let mut driver = Driver::new(sim, schedule, Vec::new());
+    let mut driver = Driver::new(Box::new(sim), schedule, Vec::new());
     driver
         .advance(&mut Control::rig(&mut rig), |_| {})
         .map_err(|e| CalibrateError::Run(e.to_string()))?;
-    let sim = driver.sim;
-    let steps = sim.step;
+    let sim = driver.backend();
+    let steps = sim.step();
     let Platens {
         curve,
         peak,
@@ -252,7 +253,7 @@ pub fn compression(
         particles: n,
         bonds: sim.bond_count(),
         steps,
-        broken: sim.broken_by_mode,
+        broken: sim.broken_by_mode(),
         wall_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -291,15 +292,19 @@ struct Platens {
     first_break_stress: f64,
 }
 
-fn mean_x(sim: &Simulation, ids: &[usize]) -> f64 {
-    ids.iter().map(|&i| sim.position[i].x).sum::<f64>() / ids.len().max(1) as f64
+fn mean_x(sim: &dyn Backend, ids: &[usize]) -> f64 {
+    ids.iter().map(|&i| sim.positions()[i].x).sum::<f64>() / ids.len().max(1) as f64
 }
 
 impl Rig for Platens {
-    fn load(&mut self, sim: &mut Simulation) {
+    fn load(&mut self, sim: &mut dyn Backend) {
         let (mut f_fixed, mut f_moving) = (0.0, 0.0);
         for (&i, &offset) in self.ends.iter().zip(&self.face_offset) {
-            let (x, rr, v) = (sim.position[i] - offset, sim.radius[i], sim.velocity[i]);
+            let (x, rr, v) = (
+                sim.positions()[i] - offset,
+                sim.radii()[i],
+                sim.velocities()[i],
+            );
             let a = self.fixed.force(&self.law, x, rr, v);
             let b = self.moving.force(&self.law, x, rr, v);
             f_fixed += a.x;
@@ -310,9 +315,9 @@ impl Rig for Platens {
         self.f_moving = f_moving;
     }
 
-    fn after_step(&mut self, sim: &Simulation) -> bool {
+    fn after_step(&mut self, sim: &dyn Backend) -> bool {
         self.moving.advance(self.dt);
-        if sim.step % self.stride != 0 {
+        if sim.step() % self.stride != 0 {
             return true;
         }
         // The mean of both platens' loads: equal when quasi-static.

@@ -1,6 +1,7 @@
 //! The CPU backend: structure-of-arrays state, neighbour search, deterministic force sums and
 //! time integration.
 
+pub mod backend;
 pub mod memory;
 pub mod mesh_grid;
 pub mod neighbors;

@@ -20,7 +20,7 @@
 //! postcard is a maintained serde format with a stable, documented wire format; the CRC is
 //! crc32fast's.
 
-use super::driver::{Snapshot, SnapshotRef};
+use super::driver::{CheckpointParts, Snapshot};
 use super::RunError;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::io::Write;
@@ -110,13 +110,6 @@ pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Resu
         .map_err(|e| RunError::Checkpoint(format!("the state of {name} does not decode: {e}")))
 }
 
-/// [`Checkpoint`] by reference: the same encoding, without copying the state.
-#[derive(Serialize)]
-struct CheckpointRef<'a> {
-    scenario: &'a str,
-    snapshot: &'a SnapshotRef<'a>,
-}
-
 /// Passes bytes on and keeps their count and CRC.
 struct Counting<'w> {
     inner: &'w mut dyn Write,
@@ -137,11 +130,13 @@ impl Write for Counting<'_> {
     }
 }
 
-/// Streams a checkpoint of `snapshot`, a run of the resolved `scenario`, into `w`.
+/// Streams a checkpoint of `parts`, a run of the resolved `scenario`, into `w`. A postcard
+/// struct is its fields one after the other, so writing the scenario, the backend's state,
+/// the driver's and the sinks' in turn gives the encoding of [`Checkpoint`].
 pub fn encode_into(
     w: &mut dyn Write,
     scenario: &str,
-    snapshot: &SnapshotRef,
+    parts: &mut CheckpointParts,
 ) -> std::io::Result<()> {
     let version = env!("CARGO_PKG_VERSION").as_bytes();
     w.write_all(MAGIC)?;
@@ -153,8 +148,12 @@ pub fn encode_into(
         len: 0,
         crc: crc32fast::Hasher::new(),
     };
-    postcard::to_io(&CheckpointRef { scenario, snapshot }, &mut c)
-        .map_err(|e| std::io::Error::other(format!("encoding the checkpoint: {e}")))?;
+    let encode =
+        |e: postcard::Error| std::io::Error::other(format!("encoding the checkpoint: {e}"));
+    postcard::to_io(scenario, &mut c).map_err(encode)?;
+    parts.backend.write_state(&mut c)?;
+    postcard::to_io(parts.driver, &mut c).map_err(encode)?;
+    postcard::to_io(&parts.sinks, &mut c).map_err(encode)?;
     let (len, crc) = (c.len, c.crc.finalize());
     w.write_all(&len.to_le_bytes())?;
     w.write_all(&crc.to_le_bytes())
@@ -163,22 +162,22 @@ pub fn encode_into(
 /// Bytes the engine's state of `sim` takes in a checkpoint now [bytes] (the header, the
 /// scenario and the outputs' states, a few kilobytes, aside). It grows with the contact
 /// pairs as the ice breaks.
-pub fn engine_bytes(sim: &crate::engine::Simulation) -> u64 {
+pub fn engine_bytes(backend: &mut dyn crate::engine::backend::Backend) -> u64 {
     let mut sink = std::io::sink();
     let mut c = Counting {
         inner: &mut sink,
         len: 0,
         crc: crc32fast::Hasher::new(),
     };
-    match postcard::to_io(&sim.state_ref(), &mut c) {
-        Ok(_) => c.len,
+    match backend.write_state(&mut c) {
+        Ok(()) => c.len,
         Err(_) => 0,
     }
 }
 
 /// Writes a checkpoint to `path` atomically.
-pub fn write(path: &Path, scenario: &str, snapshot: &SnapshotRef) -> Result<(), RunError> {
-    crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, snapshot))
+pub fn write(path: &Path, scenario: &str, parts: &mut CheckpointParts) -> Result<(), RunError> {
+    crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, parts))
         .map_err(super::sinks::io_err(path))
 }
 
@@ -256,7 +255,7 @@ mod tests {
     // Rule: a checkpoint reads back to the same state, and any other file is refused with its reason.
     use super::*;
     use crate::engine::Simulation;
-    use crate::run::driver::{DriverState, Snapshot};
+    use crate::run::driver::{CheckpointParts, DriverState, Snapshot};
     use crate::run::guard::Guard;
 
     fn level_cone() -> crate::scenario::Scenario {
@@ -271,18 +270,19 @@ mod tests {
         sim.run(20, |_, _| {});
         let driver = DriverState {
             sums: Default::default(),
+            run: Default::default(),
             guard: Guard::new(&sim),
             wall_s: 1.5,
         };
         let sinks = vec![("ice_force".to_string(), vec![1u8, 2, 3])];
         let scenario = crate::scenario::resolved_toml(&s);
         let mut bytes = Vec::new();
-        let r = SnapshotRef {
-            engine: sim.state_ref(),
+        let mut parts = CheckpointParts {
+            backend: &mut sim,
             driver: &driver,
             sinks: sinks.clone(),
         };
-        encode_into(&mut bytes, &scenario, &r).unwrap();
+        encode_into(&mut bytes, &scenario, &mut parts).unwrap();
         let snap = Snapshot {
             engine: sim.save_state(),
             driver,

@@ -9,7 +9,8 @@ use super::guard::Guard;
 use super::summary::Summary;
 use super::RunError;
 use crate::build::Model;
-use crate::engine::{BondBreak, EngineState, EngineStateRef, Simulation, StepProbe};
+use crate::engine::backend::{Backend, RowSums, RunSums};
+use crate::engine::{BondBreak, EngineState};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -58,30 +59,19 @@ pub struct Row<'a> {
 pub trait Sink: Send {
     /// A stable name: it keys the sink's state in a checkpoint.
     fn name(&self) -> &'static str;
-    /// After every step (for statistics over all steps); most sinks ignore it.
-    fn step(&mut self, _sim: &Simulation, _probe: &StepProbe) {}
     /// At every output row. A streamed file is flushed here, so it is complete up to its
     /// last line whenever the run stops.
-    fn row(&mut self, sim: &Simulation, row: &Row) -> Result<(), RunError>;
+    fn row(&mut self, b: &dyn Backend, row: &Row) -> Result<(), RunError>;
     /// At every animation frame, and once at the start of a fresh run.
-    fn frame(&mut self, _sim: &Simulation) -> Result<(), RunError> {
+    fn frame(&mut self, _b: &dyn Backend) -> Result<(), RunError> {
         Ok(())
     }
     /// Syncs the sink's files and returns its state for a checkpoint.
     fn save(&mut self) -> Result<Vec<u8>, RunError>;
     /// Puts the sink's figures into the summary (finished, stopped or failed run).
-    fn report(&self, _sim: &Simulation, _summary: &mut Summary) {}
+    fn report(&self, _b: &dyn Backend, _summary: &mut Summary) {}
     /// Finishes the run's files (they take their final names).
-    fn finish(self: Box<Self>, sim: &Simulation) -> Result<(), RunError>;
-}
-
-/// Sums of the current output interval.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct RowSums {
-    force: DVec3,
-    moment: DVec3,
-    steps: u64,
-    panels: Vec<DVec3>,
+    fn finish(self: Box<Self>, b: &dyn Backend) -> Result<(), RunError>;
 }
 
 /// The driver's own state in a checkpoint.
@@ -89,18 +79,19 @@ pub struct RowSums {
 pub struct DriverState {
     /// Sums of the interval in progress.
     pub sums: RowSums,
+    /// Sums over every step so far.
+    pub run: RunSums,
     /// The blow-up guard's reference figures.
     pub guard: Guard,
     /// Wall time of the stepping over every session of the run [s].
     pub wall_s: f64,
 }
 
-/// [`Snapshot`] borrowing the engine's and the driver's state: what a checkpoint writes, in
-/// the same serialized form.
-#[derive(Debug, Serialize)]
-pub struct SnapshotRef<'a> {
-    /// The engine's state.
-    pub engine: EngineStateRef<'a>,
+/// What a checkpoint writes: the backend (which writes its own state), the driver's state
+/// and each sink's; read back, the same bytes give a [`Snapshot`].
+pub struct CheckpointParts<'a> {
+    /// The backend.
+    pub backend: &'a mut dyn Backend,
     /// The driver's state.
     pub driver: &'a DriverState,
     /// Each sink's state, by name, in sink order.
@@ -149,13 +140,13 @@ pub struct Progress {
 /// before each step and ends the run when its test is over.
 pub trait Rig: Send {
     /// Sets the loads of the coming step.
-    fn load(&mut self, sim: &mut Simulation);
+    fn load(&mut self, b: &mut dyn Backend);
     /// After every step; `false` ends the run.
-    fn after_step(&mut self, sim: &Simulation) -> bool;
+    fn after_step(&mut self, b: &dyn Backend) -> bool;
 }
 
 /// Writes a checkpoint of a snapshot.
-pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&SnapshotRef) -> Result<(), RunError>;
+pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&mut CheckpointParts) -> Result<(), RunError>;
 
 /// What the driver does besides stepping: stop requests and periodic checkpoints.
 pub struct Control<'a> {
@@ -189,41 +180,26 @@ impl<'a> Control<'a> {
     }
 }
 
-/// Adds one step's probe to the interval sums and hands it to the sinks.
-fn record(sums: &mut RowSums, sinks: &mut [Box<dyn Sink>], sim: &Simulation, p: &StepProbe) {
-    sums.force += p.force;
-    sums.moment += p.moment;
-    sums.steps += 1;
-    for (a, f) in sums.panels.iter_mut().zip(&sim.panel_forces) {
-        *a += *f;
-    }
-    for s in sinks.iter_mut() {
-        s.step(sim, p);
-    }
-}
-
-/// A simulation with its outputs.
+/// A backend with its outputs.
 pub struct Driver {
-    /// The simulation.
-    pub sim: Simulation,
+    backend: Box<dyn Backend>,
     sinks: Vec<Box<dyn Sink>>,
     schedule: Schedule,
     state: DriverState,
 }
 
 impl Driver {
-    /// A driver of a simulation at step 0 (nothing written yet).
-    pub fn new(sim: Simulation, schedule: Schedule, sinks: Vec<Box<dyn Sink>>) -> Self {
+    /// A driver of a backend at step 0 (nothing written yet).
+    pub fn new(backend: Box<dyn Backend>, schedule: Schedule, sinks: Vec<Box<dyn Sink>>) -> Self {
+        let panels = backend.panels().map_or(0, |p| p.count());
         let state = DriverState {
-            sums: RowSums {
-                panels: vec![DVec3::ZERO; sim.panel_forces.len()],
-                ..RowSums::default()
-            },
-            guard: Guard::new(&sim),
+            sums: RowSums::new(panels),
+            run: RunSums::default(),
+            guard: Guard::new(backend.as_ref()),
             wall_s: 0.0,
         };
         Driver {
-            sim,
+            backend,
             sinks,
             schedule,
             state,
@@ -232,17 +208,27 @@ impl Driver {
 
     /// A driver continuing from a checkpoint's driver state.
     pub fn resumed(
-        sim: Simulation,
+        backend: Box<dyn Backend>,
         schedule: Schedule,
         sinks: Vec<Box<dyn Sink>>,
         state: DriverState,
     ) -> Self {
         Driver {
-            sim,
+            backend,
             sinks,
             schedule,
             state,
         }
+    }
+
+    /// The backend.
+    pub fn backend(&self) -> &dyn Backend {
+        self.backend.as_ref()
+    }
+
+    /// The driver's sums over every step so far.
+    pub fn run_sums(&self) -> &RunSums {
+        &self.state.run
     }
 
     /// The schedule.
@@ -258,19 +244,19 @@ impl Driver {
     /// Writes the first frame of a fresh run.
     pub fn start(&mut self) -> Result<(), RunError> {
         for s in &mut self.sinks {
-            s.frame(&self.sim)?;
+            s.frame(self.backend.as_ref())?;
         }
         Ok(())
     }
 
-    /// The state of the run now, for a checkpoint (syncs every sink's files).
-    pub fn snapshot(&mut self) -> Result<SnapshotRef<'_>, RunError> {
+    /// Writes a checkpoint of the run now through `write` (syncs every sink's files first).
+    fn checkpoint(&mut self, write: &mut CheckpointWriter) -> Result<(), RunError> {
         let mut sinks = Vec::with_capacity(self.sinks.len());
         for s in &mut self.sinks {
             sinks.push((s.name().to_string(), s.save()?));
         }
-        Ok(SnapshotRef {
-            engine: self.sim.state_ref(),
+        write(&mut CheckpointParts {
+            backend: self.backend.as_mut(),
             driver: &self.state,
             sinks,
         })
@@ -279,16 +265,16 @@ impl Driver {
     /// Every sink's figures in `summary`.
     pub fn report(&self, summary: &mut Summary) {
         for s in &self.sinks {
-            s.report(&self.sim, summary);
+            s.report(self.backend.as_ref(), summary);
         }
     }
 
-    /// Finishes every sink's files.
-    pub fn finish(self) -> Result<Simulation, RunError> {
+    /// Finishes every sink's files and gives the backend back.
+    pub fn finish(self) -> Result<Box<dyn Backend>, RunError> {
         for s in self.sinks {
-            s.finish(&self.sim)?;
+            s.finish(self.backend.as_ref())?;
         }
-        Ok(self.sim)
+        Ok(self.backend)
     }
 
     /// Steps until the schedule is done, a stop is requested or the state blows up.
@@ -304,41 +290,37 @@ impl Driver {
         } = self.schedule;
         let started = Instant::now();
         let wall_before = self.state.wall_s;
-        let first_step = self.sim.step;
-        let n = self.sim.particle_count() as f64;
+        let first_step = self.backend.step();
+        let n = self.backend.particle_count() as f64;
         let mut last_report = Instant::now();
         let mut last_checkpoint = Instant::now();
         let stop = control.stop;
-        let stop_requested = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let stop_requested = move || stop.is_some_and(|s| s.load(Ordering::Relaxed));
         // Where this session starts (step 0, or the step of the checkpoint resumed from).
         progress(&Progress {
             step: first_step,
             steps,
-            time: self.sim.time,
+            time: self.backend.time(),
             elapsed_s: 0.0,
             particle_steps_per_s: 0.0,
         });
-        while self.sim.step < steps {
-            let step = self.sim.step;
+        while self.backend.step() < steps {
+            let step = self.backend.step();
             let block = (steps - step)
                 .min(steps_per_row - step % steps_per_row)
                 .min(steps_per_frame - step % steps_per_frame);
-            let (sums, sinks) = (&mut self.state.sums, &mut self.sinks);
+            let (row, run) = (&mut self.state.sums, &mut self.state.run);
             let mut rig_ended = false;
             match control.rig.as_deref_mut() {
                 None => {
-                    self.sim.run_while(block, |sim, p| {
-                        record(sums, sinks, sim, p);
-                        !stop_requested()
-                    });
+                    self.backend.advance(block, row, run, &stop_requested);
                 }
                 Some(rig) => {
                     // A rig changes the loads between steps, so the steps go one by one.
                     for _ in 0..block {
-                        rig.load(&mut self.sim);
-                        let p = self.sim.step_once();
-                        record(sums, sinks, &self.sim, &p);
-                        rig_ended = !rig.after_step(&self.sim);
+                        rig.load(self.backend.as_mut());
+                        self.backend.advance(1, row, run, &|| false);
+                        rig_ended = !rig.after_step(self.backend.as_ref());
                         if rig_ended || stop_requested() {
                             break;
                         }
@@ -346,7 +328,7 @@ impl Driver {
                 }
             }
             self.state.wall_s = wall_before + started.elapsed().as_secs_f64();
-            let step = self.sim.step;
+            let step = self.backend.step();
             if rig_ended {
                 if self.state.sums.steps > 0 {
                     self.emit_row()?;
@@ -355,13 +337,13 @@ impl Driver {
             }
             if step % steps_per_row == 0 || step == steps {
                 self.emit_row()?;
-                if let Some(diagnosis) = self.state.guard.check(&self.sim) {
+                if let Some(diagnosis) = self.state.guard.check(self.backend.as_ref()) {
                     return Ok(Ending::Failed(diagnosis));
                 }
             }
             if step % steps_per_frame == 0 {
                 for s in &mut self.sinks {
-                    s.frame(&self.sim)?;
+                    s.frame(self.backend.as_ref())?;
                 }
             }
             if last_report.elapsed().as_secs_f64() > 0.2 || step == steps {
@@ -370,15 +352,14 @@ impl Driver {
                 progress(&Progress {
                     step,
                     steps,
-                    time: self.sim.time,
+                    time: self.backend.time(),
                     elapsed_s: elapsed,
                     particle_steps_per_s: (step - first_step) as f64 * n / elapsed.max(1e-9),
                 });
             }
             if stop_requested() {
                 if let Some(write) = control.checkpoint.as_mut() {
-                    let snapshot = self.snapshot()?;
-                    write(&snapshot)?;
+                    self.checkpoint(write)?;
                 }
                 return Ok(Ending::Stopped);
             }
@@ -386,8 +367,7 @@ impl Driver {
                 (control.checkpoint_every, control.checkpoint.as_mut())
             {
                 if step < steps && last_checkpoint.elapsed() >= every {
-                    let snapshot = self.snapshot()?;
-                    write(&snapshot)?;
+                    self.checkpoint(write)?;
                     last_checkpoint = Instant::now();
                 }
             }
@@ -400,16 +380,16 @@ impl Driver {
         let sums = &mut self.state.sums;
         let k = sums.steps.max(1) as f64;
         let panel_means: Vec<DVec3> = sums.panels.iter().map(|a| *a / k).collect();
-        let breaks = self.sim.take_breaks();
+        let breaks = self.backend.take_breaks();
         let row = Row {
-            time: self.sim.time,
+            time: self.backend.time(),
             force: sums.force / k,
             moment: sums.moment / k,
             panel_forces: &panel_means,
             breaks: &breaks,
         };
         for s in &mut self.sinks {
-            s.row(&self.sim, &row)?;
+            s.row(self.backend.as_ref(), &row)?;
         }
         sums.force = DVec3::ZERO;
         sums.moment = DVec3::ZERO;

@@ -3,7 +3,7 @@
 //! domain, no jump of the kinetic energy by orders of magnitude — and, when it is not, which
 //! particle went first, where, which force drove it and what to change.
 
-use crate::engine::Simulation;
+use crate::engine::backend::Backend;
 use crate::scenario::validate::DOMAIN_LIMIT;
 use serde::{Deserialize, Serialize};
 
@@ -28,7 +28,7 @@ pub struct Guard {
 impl Guard {
     /// A guard for a simulation at its start: the speed limit is [`MAX_PLAUSIBLE_SPEED`], or
     /// ten times the fastest initial speed where that is larger.
-    pub fn new(sim: &Simulation) -> Self {
+    pub fn new(sim: &dyn Backend) -> Self {
         let v0 = sim.fastest().map_or(0.0, |(_, v)| v);
         Guard {
             speed_limit: MAX_PLAUSIBLE_SPEED.max(10.0 * v0),
@@ -38,7 +38,7 @@ impl Guard {
     }
 
     /// `None` while the state is physical; else the diagnosis.
-    pub fn check(&mut self, sim: &Simulation) -> Option<String> {
+    pub fn check(&mut self, sim: &dyn Backend) -> Option<String> {
         if let Some(i) = sim.first_non_finite() {
             return Some(diagnosis(sim, i, "its state is no longer finite"));
         }
@@ -52,7 +52,7 @@ impl Guard {
             }
         }
         if let Some(i) = sim
-            .position
+            .positions()
             .iter()
             .position(|x| x.abs().max_element() > DOMAIN_LIMIT)
         {
@@ -74,9 +74,9 @@ impl Guard {
 }
 
 /// The diagnosis of particle `i`: where it is, the forces on it and what to change.
-fn diagnosis(sim: &Simulation, i: usize, what: &str) -> String {
-    let x = sim.position[i];
-    let v = sim.velocity[i];
+fn diagnosis(sim: &dyn Backend, i: usize, what: &str) -> String {
+    let x = sim.positions()[i];
+    let v = sim.velocities()[i];
     let forces = sim.force_breakdown(i).named();
     // The largest force; a non-finite one counts as the largest.
     let size = |f: glam::DVec3| {
@@ -104,23 +104,23 @@ fn diagnosis(sim: &Simulation, i: usize, what: &str) -> String {
     let advice = match kind {
         "bond" | "contact" => format!(
             "reduce run.time_step (now {:.3e} s) or raise run.time_step_divisor, or lower the element stiffness (element.youngs_modulus); check that no particles overlap at the start",
-            sim.dt
+            sim.dt()
         ),
         "structure" => format!(
             "reduce run.time_step (now {:.3e} s), or check that the ice does not start inside or against the structure",
-            sim.dt
+            sim.dt()
         ),
         "water" => format!(
             "check the water and wave parameters (drag, added mass, wave height) and run.time_step (now {:.3e} s)",
-            sim.dt
+            sim.dt()
         ),
         _ => "check the far-edge boundary of the ice (its springs and ramp_time)".to_string(),
     };
     format!(
         "the simulation became unstable at t = {:.6} s (step {}): particle {i} (ice body {}) — {what}. It is at ({:.4e}, {:.4e}, {:.4e}) m with velocity ({:.3e}, {:.3e}, {:.3e}) m/s; the largest force on it is the {kind} force ({}). What to change: {advice}",
-        sim.time,
-        sim.step,
-        sim.body[i],
+        sim.time(),
+        sim.step(),
+        sim.bodies()[i],
         x.x,
         x.y,
         x.z,
@@ -135,6 +135,7 @@ fn diagnosis(sim: &Simulation, i: usize, what: &str) -> String {
 mod tests {
     // Rule: the guard passes a physical state and names the particle, place and force of a blow-up.
     use super::*;
+    use crate::engine::Simulation;
     use glam::DVec3;
 
     fn sim() -> Simulation {

@@ -17,13 +17,14 @@ pub mod sinks;
 pub mod summary;
 
 pub use driver::{
-    Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot, SnapshotRef,
+    CheckpointParts, Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot,
 };
 pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
 pub use summary::{RunStatus, Summary};
 
 use crate::build::{build, BuildError, Model, StructureMotion};
-use crate::engine::{EngineError, Simulation, SnapshotError};
+use crate::engine::backend::{self, Backend};
+use crate::engine::{EngineError, SnapshotError};
 use crate::output::{write_atomic, write_mesh_vtp};
 use crate::scenario::{resolved_toml, Scenario};
 use checkpoint::CheckpointError;
@@ -113,7 +114,7 @@ pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Mode
 fn make_sinks(
     dir: &Path,
     model: &Model,
-    sim: &Simulation,
+    sim: &dyn Backend,
     saved: Option<&[(String, Vec<u8>)]>,
 ) -> Result<Vec<Box<dyn Sink>>, RunError> {
     let get = |name: &str| -> Result<Option<&[u8]>, RunError> {
@@ -174,11 +175,11 @@ pub fn run(
     folder::claim(out_dir, opts.overwrite)?;
     let resolved = out_dir.join("scenario.resolved.toml");
     write_atomic(&resolved, resolved_toml(&s).as_bytes()).map_err(io_err(&resolved))?;
-    let sim = Simulation::new(&model, opts.threads)?;
+    let sim = backend::cpu(&model, opts.threads)?;
     let mesh = sim.mesh();
     let vtp = out_dir.join("structure.vtp");
     write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
-    let sinks = make_sinks(out_dir, &model, &sim, None)?;
+    let sinks = make_sinks(out_dir, &model, sim.as_ref(), None)?;
     let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
     let mut driver = Driver::new(sim, schedule, sinks);
     driver.start()?;
@@ -236,9 +237,9 @@ pub fn resume(
         }
     }
     let model = build(&s)?;
-    let mut sim = Simulation::new(&model, opts.threads)?;
+    let mut sim = backend::cpu(&model, opts.threads)?;
     sim.restore_state(c.snapshot.engine)?;
-    let sinks = make_sinks(out_dir, &model, &sim, Some(&c.snapshot.sinks))?;
+    let sinks = make_sinks(out_dir, &model, sim.as_ref(), Some(&c.snapshot.sinks))?;
     // The stopped run's summary describes a state that is about to change.
     let summary_path = out_dir.join("summary.json");
     match std::fs::remove_file(&summary_path) {
@@ -262,8 +263,8 @@ fn drive(
 ) -> Result<Summary, RunError> {
     let scenario_text = resolved_toml(s);
     let ckpt = dir.join(checkpoint::FILE_NAME);
-    let mut write_ckpt = |snap: &SnapshotRef| -> Result<(), RunError> {
-        checkpoint::write(&ckpt, &scenario_text, snap)
+    let mut write_ckpt = |parts: &mut CheckpointParts| -> Result<(), RunError> {
+        checkpoint::write(&ckpt, &scenario_text, parts)
     };
     let mut control = Control {
         stop: opts.stop.as_deref(),
@@ -315,10 +316,11 @@ fn drive(
 
 /// The summary of the run as it stands.
 fn summarize(driver: &Driver, s: &Scenario, model: &Model, status: RunStatus) -> Summary {
-    let sim = &driver.sim;
+    let sim = driver.backend();
     let n = sim.particle_count();
     let memory = sim.memory_bytes();
     let wall = driver.wall_s();
+    let run = driver.run_sums();
     let mut summary = Summary {
         status,
         title: s.title.clone(),
@@ -326,11 +328,14 @@ fn summarize(driver: &Driver, s: &Scenario, model: &Model, status: RunStatus) ->
         bonds: sim.bond_count(),
         dt_s: model.dt,
         auto_dt_s: model.auto_dt,
-        steps: sim.step,
-        duration_s: sim.time,
+        steps: sim.step(),
+        duration_s: sim.time(),
         wall_time_s: wall,
-        particle_steps_per_s: sim.step as f64 * n as f64 / wall.max(1e-9),
+        particle_steps_per_s: sim.step() as f64 * n as f64 / wall.max(1e-9),
         threads: sim.threads(),
+        peak_fx_instant_N: run.peak_fx.unwrap_or(f64::NEG_INFINITY),
+        mean_fx_N: run.sum_fx / run.steps.max(1) as f64,
+        mean_fz_N: run.sum_fz / run.steps.max(1) as f64,
         memory_bytes: memory,
         bytes_per_particle: memory as f64 / n.max(1) as f64,
         modelled_thickness_m: model.modelled_thickness,

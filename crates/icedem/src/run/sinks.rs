@@ -7,8 +7,8 @@ use super::checkpoint::{decode_part, encode_part};
 use super::driver::{Row, Sink};
 use super::summary::Summary;
 use super::RunError;
+use crate::engine::backend::Backend;
 use crate::engine::panels::pressure_area_curve;
-use crate::engine::Simulation;
 use crate::output::panel_plots::plot_panels;
 use crate::output::{
     write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame, PvdCollection, StreamMark,
@@ -79,7 +79,7 @@ impl Sink for Forces {
         "ice_force"
     }
 
-    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+    fn row(&mut self, _b: &dyn Backend, r: &Row) -> Result<(), RunError> {
         let (f, m) = (r.force, r.moment);
         self.w
             .write_row(&[r.time, f.x, f.y, f.z, m.x, m.y, m.z])
@@ -90,7 +90,7 @@ impl Sink for Forces {
         encode_part(&self.w.sync().map_err(io_err(&self.path))?)
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         self.w.finish().map_err(io_err(&self.path))
     }
 }
@@ -116,12 +116,12 @@ impl Sink for Bonds {
         "bonds"
     }
 
-    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
-        let [t, sh, c] = sim.broken_by_mode;
+    fn row(&mut self, b: &dyn Backend, r: &Row) -> Result<(), RunError> {
+        let [t, sh, c] = b.broken_by_mode();
         self.w
             .write_row(&[
                 r.time,
-                sim.intact_bonds() as f64,
+                b.intact_bonds() as f64,
                 (t + sh + c) as f64,
                 t as f64,
                 sh as f64,
@@ -134,15 +134,15 @@ impl Sink for Bonds {
         encode_part(&self.w.sync().map_err(io_err(&self.path))?)
     }
 
-    fn report(&self, sim: &Simulation, s: &mut Summary) {
-        let [t, sh, c] = sim.broken_by_mode;
+    fn report(&self, b: &dyn Backend, s: &mut Summary) {
+        let [t, sh, c] = b.broken_by_mode();
         s.broken_bonds = t + sh + c;
         s.broken_tension = t;
         s.broken_shear = sh;
         s.broken_compression = c;
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         self.w.finish().map_err(io_err(&self.path))
     }
 }
@@ -175,7 +175,7 @@ impl Sink for Breaks {
         "bond_breaks"
     }
 
-    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+    fn row(&mut self, _b: &dyn Backend, r: &Row) -> Result<(), RunError> {
         let f = &mut self.file;
         for b in r.breaks {
             writeln!(
@@ -198,7 +198,7 @@ impl Sink for Breaks {
         encode_part(&self.file.sync().map_err(io_err(&self.path))?)
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         self.file.finish().map_err(io_err(&self.path))
     }
 }
@@ -238,11 +238,11 @@ impl Sink for Structure {
         "structure"
     }
 
-    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
+    fn row(&mut self, b: &dyn Backend, r: &Row) -> Result<(), RunError> {
         let (u, v, a) = (
-            sim.structure_displacement,
-            sim.structure_velocity,
-            sim.structure_state.acceleration,
+            b.structure_displacement(),
+            b.structure_velocity(),
+            b.structure_acceleration(),
         );
         self.state.peak_u = self.state.peak_u.max(u.abs());
         self.state.peak_a = self.state.peak_a.max(a.abs());
@@ -256,12 +256,12 @@ impl Sink for Structure {
         encode_part(&self.state)
     }
 
-    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+    fn report(&self, _b: &dyn Backend, s: &mut Summary) {
         s.peak_displacement_m = self.state.peak_u.to_array();
         s.peak_acceleration_m_s2 = self.state.peak_a.to_array();
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         self.w.finish().map_err(io_err(&self.path))
     }
 }
@@ -289,10 +289,10 @@ impl Panels {
     /// The sink writing `dir/panels.csv`, or `None` when the structure has no panels.
     pub fn sink(
         dir: &Path,
-        sim: &Simulation,
+        b: &dyn Backend,
         saved: Option<&[u8]>,
     ) -> Result<Option<Box<dyn Sink>>, RunError> {
-        let Some(layout) = sim.panels() else {
+        let Some(layout) = b.panels() else {
             return Ok(None);
         };
         let names = layout.column_names();
@@ -321,8 +321,8 @@ impl Sink for Panels {
         "panels"
     }
 
-    fn row(&mut self, sim: &Simulation, r: &Row) -> Result<(), RunError> {
-        let Some(layout) = sim.panels() else {
+    fn row(&mut self, b: &dyn Backend, r: &Row) -> Result<(), RunError> {
+        let Some(layout) = b.panels() else {
             return Ok(());
         };
         let pressures = layout.pressures(r.panel_forces);
@@ -340,8 +340,8 @@ impl Sink for Panels {
         encode_part(&self.state)
     }
 
-    fn report(&self, sim: &Simulation, s: &mut Summary) {
-        if let Some(layout) = sim.panels() {
+    fn report(&self, b: &dyn Backend, s: &mut Summary) {
+        if let Some(layout) = b.panels() {
             s.peak_panel_pressure_Pa = Some(
                 self.state
                     .peak
@@ -353,9 +353,9 @@ impl Sink for Panels {
         }
     }
 
-    fn finish(self: Box<Self>, sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, b: &dyn Backend) -> Result<(), RunError> {
         self.w.finish().map_err(io_err(&self.path))?;
-        if let Some(layout) = sim.panels() {
+        if let Some(layout) = b.panels() {
             let curve = pressure_area_curve(layout, &self.state.rows);
             plot_panels(
                 &self.dir,
@@ -397,7 +397,7 @@ impl Frames {
     /// written after the checkpoint (they are written again) and rewrites the `.pvd`.
     pub fn sink(
         dir: &Path,
-        sim: &Simulation,
+        b: &dyn Backend,
         saved: Option<&[u8]>,
     ) -> Result<Box<dyn Sink>, RunError> {
         let frames = dir.join("frames");
@@ -405,13 +405,13 @@ impl Frames {
         let dat = dir.join("ANIMATION_3D.DAT");
         let (animation, pvd) = match saved {
             None => {
-                let mesh = sim.mesh();
+                let mesh = b.mesh();
                 let a = AnimationWriter::create(&dat, &mesh.vertices, &mesh.triangles)
                     .map_err(io_err(&dat))?;
                 (a, PvdCollection::new())
             }
-            Some(b) => {
-                let st: FramesState = decode_part("frames", b)?;
+            Some(bytes) => {
+                let st: FramesState = decode_part("frames", bytes)?;
                 let a = AnimationWriter::reopen(&dat, st.mark).map_err(io_err(&dat))?;
                 let mut pvd = PvdCollection::new();
                 for (t, name) in &st.pvd {
@@ -433,8 +433,8 @@ impl Frames {
         };
         Ok(Box::new(Frames {
             dir: dir.to_path_buf(),
-            diameters: sim.radius.iter().map(|r| 2.0 * r).collect(),
-            ids: (0..sim.particle_count() as u32).collect(),
+            diameters: b.radii().iter().map(|r| 2.0 * r).collect(),
+            ids: (0..b.particle_count() as u32).collect(),
             pvd,
             animation,
         }))
@@ -446,27 +446,27 @@ impl Sink for Frames {
         "frames"
     }
 
-    fn row(&mut self, _sim: &Simulation, _r: &Row) -> Result<(), RunError> {
+    fn row(&mut self, _b: &dyn Backend, _r: &Row) -> Result<(), RunError> {
         Ok(())
     }
 
-    fn frame(&mut self, sim: &Simulation) -> Result<(), RunError> {
+    fn frame(&mut self, b: &dyn Backend) -> Result<(), RunError> {
         // The per-particle "custom" colouring quantity: broken bonds of the particle.
-        let custom: Vec<f64> = sim.broken_bonds.iter().map(|&b| b as f64).collect();
+        let custom: Vec<f64> = b.broken_bonds().iter().map(|&k| k as f64).collect();
         let f = ParticleFrame {
-            time: sim.time,
+            time: b.time(),
             ids: &self.ids,
-            positions: &sim.position,
-            velocities: &sim.velocity,
-            angular_velocities: &sim.omega,
+            positions: b.positions(),
+            velocities: b.velocities(),
+            angular_velocities: b.angular_velocities(),
             diameters: &self.diameters,
-            broken_bonds: &sim.broken_bonds,
+            broken_bonds: b.broken_bonds(),
             custom: &custom,
         };
         let name = frame_name(self.pvd.entries().len());
         let path = self.dir.join(&name);
         write_particles_vtp(&path, &f).map_err(io_err(&path))?;
-        self.pvd.push(sim.time, &name);
+        self.pvd.push(b.time(), &name);
         let pvd = self.dir.join("particles.pvd");
         self.pvd.write(&pvd).map_err(io_err(&pvd))?;
         let dat = self.dir.join("ANIMATION_3D.DAT");
@@ -482,11 +482,11 @@ impl Sink for Frames {
         })
     }
 
-    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+    fn report(&self, _b: &dyn Backend, s: &mut Summary) {
         s.frames = self.pvd.entries().len();
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         let dat = self.dir.join("ANIMATION_3D.DAT");
         self.animation.finish().map_err(io_err(&dat))
     }

@@ -2,7 +2,7 @@
 
 use super::driver::{Row, Sink};
 use super::RunError;
-use crate::engine::{Simulation, StepProbe};
+use crate::engine::backend::Backend;
 use serde::{Deserialize, Serialize};
 
 /// How a run ended.
@@ -94,16 +94,13 @@ pub struct Summary {
     pub pressure_area: Vec<(f64, f64)>,
 }
 
-/// Force statistics over the output rows and over every step.
+/// Force statistics over the output rows (those over every step come from the driver's
+/// [`crate::engine::backend::RunSums`]).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Statistics {
     rows_fx: Vec<f64>,
     rows_fy_abs_max: f64,
     rows_fz_max: Option<f64>,
-    sum_fx: f64,
-    sum_fz: f64,
-    steps: u64,
-    peak_instant: Option<f64>,
 }
 
 impl Statistics {
@@ -121,14 +118,7 @@ impl Sink for Statistics {
         "statistics"
     }
 
-    fn step(&mut self, _sim: &Simulation, p: &StepProbe) {
-        self.sum_fx += p.force.x;
-        self.sum_fz += p.force.z;
-        self.steps += 1;
-        self.peak_instant = Some(self.peak_instant.map_or(p.force.x, |m| m.max(p.force.x)));
-    }
-
-    fn row(&mut self, _sim: &Simulation, row: &Row) -> Result<(), RunError> {
+    fn row(&mut self, _b: &dyn Backend, row: &Row) -> Result<(), RunError> {
         self.rows_fx.push(row.force.x);
         self.rows_fy_abs_max = self.rows_fy_abs_max.max(row.force.y.abs());
         self.rows_fz_max = Some(self.rows_fz_max.map_or(row.force.z, |m| m.max(row.force.z)));
@@ -139,7 +129,7 @@ impl Sink for Statistics {
         super::checkpoint::encode_part(self)
     }
 
-    fn report(&self, _sim: &Simulation, s: &mut Summary) {
+    fn report(&self, _b: &dyn Backend, s: &mut Summary) {
         let rows = self.rows_fx.len().max(1) as f64;
         let mean_rows = self.rows_fx.iter().sum::<f64>() / rows;
         let var = self
@@ -153,15 +143,12 @@ impl Sink for Statistics {
             .iter()
             .cloned()
             .fold(f64::NEG_INFINITY, f64::max);
-        s.peak_fx_instant_N = self.peak_instant.unwrap_or(f64::NEG_INFINITY);
-        s.mean_fx_N = self.sum_fx / self.steps.max(1) as f64;
         s.std_fx_N = var.sqrt();
         s.peak_abs_fy_N = self.rows_fy_abs_max;
         s.peak_fz_N = self.rows_fz_max.unwrap_or(f64::NEG_INFINITY);
-        s.mean_fz_N = self.sum_fz / self.steps.max(1) as f64;
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         Ok(())
     }
 }

@@ -11,7 +11,7 @@ use glam::DVec3;
 
 use super::failed;
 use crate::build::build;
-use crate::engine::Simulation;
+use crate::engine::backend::{self, Backend};
 use crate::output::{write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{Control, Driver, Ending, Row, RunError, Schedule, Sink};
 use crate::scenario::{resolved_toml, Scenario};
@@ -59,7 +59,7 @@ pub(crate) fn run_case(
     write_atomic(&resolved, resolved_toml(s).as_bytes())
         .map_err(|e| OutputError::io(&resolved, e))?;
     let model = build(s).map_err(|e| failed(name, e))?;
-    let sim = Simulation::new(&model, threads).map_err(|e| failed(name, e))?;
+    let sim = backend::cpu(&model, threads).map_err(|e| failed(name, e))?;
     let csv = out.join("ice_force.csv");
     let writer = TimeSeriesWriter::new(&csv, &["time_s", "fx_N", "fy_N", "fz_N"])
         .map_err(|e| OutputError::io(&csv, e))?;
@@ -93,7 +93,7 @@ pub(crate) fn run_case(
         time,
         fx,
         initial: model.particles.iter().map(|p| p.position).collect(),
-        intact: sim.intact_bond_pairs().collect(),
+        intact: sim.intact_bond_pairs(),
         anchored: model.anchors.iter().map(|a| a.particle).collect(),
         wall_s,
     })
@@ -118,7 +118,7 @@ impl Sink for CaseSink {
         "case"
     }
 
-    fn row(&mut self, _sim: &Simulation, r: &Row) -> Result<(), RunError> {
+    fn row(&mut self, _b: &dyn Backend, r: &Row) -> Result<(), RunError> {
         let f = r.force;
         self.writer
             .write_row(&[r.time, f.x, f.y, f.z])
@@ -137,7 +137,7 @@ impl Sink for CaseSink {
         Ok(Vec::new())
     }
 
-    fn finish(self: Box<Self>, _sim: &Simulation) -> Result<(), RunError> {
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         let path = self.path;
         self.writer
             .finish()

@@ -1,0 +1,296 @@
+//! The backend interface (DESIGN.md "Backends behind one trait"): load a model, advance n
+//! steps while keeping the sums the outputs need, read the fields an output needs, save and
+//! restore the state. The run driver, the virtual tests, `check`'s estimate and `bench` drive
+//! a `dyn Backend`; the CPU engine ([`Simulation`]) is the reference implementation.
+//!
+//! A backend on a device keeps the sums on the device and reads fields back only when an
+//! output asks for them (at output rows and frames), so the interface hands sums, not a
+//! callback per step.
+
+use super::panels::PanelLayout;
+use super::simulation::{
+    BondBreak, EngineError, EngineState, ForceBreakdown, Simulation, SnapshotError, StepProbe,
+};
+use crate::build::mesh::TriMesh;
+use crate::build::Model;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Sums over the steps of the current output interval, added in step order (the driver
+/// resets them at every row).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RowSums {
+    /// Σ ice force on the structure [N].
+    pub force: DVec3,
+    /// Σ its moment [N·m].
+    pub moment: DVec3,
+    /// Σ force on each panel [N] (one per panel).
+    pub panels: Vec<DVec3>,
+    /// Steps summed [-].
+    pub steps: u64,
+}
+
+/// Sums over every step of the run, for the summary.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunSums {
+    /// Σ Fx [N].
+    pub sum_fx: f64,
+    /// Σ Fz [N].
+    pub sum_fz: f64,
+    /// Largest Fx of any step [N].
+    pub peak_fx: Option<f64>,
+    /// Steps summed [-].
+    pub steps: u64,
+}
+
+impl RowSums {
+    /// Empty sums for `panels` panels.
+    pub fn new(panels: usize) -> Self {
+        RowSums {
+            panels: vec![DVec3::ZERO; panels],
+            ..RowSums::default()
+        }
+    }
+}
+
+/// Adds one step's probe to both sums.
+#[inline]
+pub fn add_step(row: &mut RowSums, run: &mut RunSums, p: &StepProbe, panel_forces: &[DVec3]) {
+    row.force += p.force;
+    row.moment += p.moment;
+    row.steps += 1;
+    for (a, f) in row.panels.iter_mut().zip(panel_forces) {
+        *a += *f;
+    }
+    run.sum_fx += p.force.x;
+    run.sum_fz += p.force.z;
+    run.steps += 1;
+    run.peak_fx = Some(run.peak_fx.map_or(p.force.x, |m| m.max(p.force.x)));
+}
+
+/// A simulation engine behind the run driver.
+pub trait Backend: Send {
+    /// The backend's name (`cpu`).
+    fn name(&self) -> &'static str;
+    /// Worker threads [-].
+    fn threads(&self) -> usize;
+    /// Advances up to `n` steps, adding each step to `row` and `run`; stops early when
+    /// `stop()` turns true after a step. Returns the steps taken [-].
+    fn advance(
+        &mut self,
+        n: u64,
+        row: &mut RowSums,
+        run: &mut RunSums,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> u64;
+
+    /// Advances `n` steps, keeping no sums (`check`'s sample, `bench`).
+    fn advance_plain(&mut self, n: u64) {
+        let panels = self.panels().map_or(0, |p| p.count());
+        self.advance(
+            n,
+            &mut RowSums::new(panels),
+            &mut RunSums::default(),
+            &|| false,
+        );
+    }
+    /// Wall time spent per stage so far, by stage name (the `bench` columns).
+    fn stage_times(&self) -> Vec<(&'static str, std::time::Duration)>;
+
+    /// Particles [-].
+    fn particle_count(&self) -> usize;
+    /// Bonds at the start [-].
+    fn bond_count(&self) -> usize;
+    /// Intact bonds [-].
+    fn intact_bonds(&self) -> usize;
+    /// The particle pairs of the intact bonds.
+    fn intact_bond_pairs(&self) -> Vec<[u32; 2]>;
+    /// Breaks so far by mode (tension, shear, compression) [-].
+    fn broken_by_mode(&self) -> [u64; 3];
+    /// Breaks so far [-].
+    fn broken_total(&self) -> u64 {
+        self.broken_by_mode().iter().sum()
+    }
+    /// Bond failures since the last call.
+    fn take_breaks(&mut self) -> Vec<BondBreak>;
+    /// Simulated time [s].
+    fn time(&self) -> f64;
+    /// Steps taken [-].
+    fn step(&self) -> u64;
+    /// Time step [s].
+    fn dt(&self) -> f64;
+
+    /// Particle centres [m].
+    fn positions(&self) -> &[DVec3];
+    /// Velocities [m/s].
+    fn velocities(&self) -> &[DVec3];
+    /// Angular velocities [rad/s].
+    fn angular_velocities(&self) -> &[DVec3];
+    /// Radii [m].
+    fn radii(&self) -> &[f64];
+    /// Broken bonds per particle [-].
+    fn broken_bonds(&self) -> &[u32];
+    /// Ice body per particle [-].
+    fn bodies(&self) -> &[u32];
+
+    /// The structure mesh.
+    fn mesh(&self) -> &TriMesh;
+    /// The panel layout, if any.
+    fn panels(&self) -> Option<&PanelLayout>;
+    /// Structure displacement [m].
+    fn structure_displacement(&self) -> DVec3;
+    /// Structure velocity [m/s].
+    fn structure_velocity(&self) -> DVec3;
+    /// Structure acceleration [m/s²].
+    fn structure_acceleration(&self) -> DVec3;
+
+    /// State memory [bytes].
+    fn memory_bytes(&self) -> usize;
+    /// Kinetic energy [J].
+    fn kinetic_energy(&self) -> f64;
+    /// Total particle mass [kg].
+    fn total_mass(&self) -> f64;
+    /// The fastest particle and its speed [m/s].
+    fn fastest(&self) -> Option<(usize, f64)>;
+    /// The first particle with a non-finite state.
+    fn first_non_finite(&self) -> Option<usize>;
+    /// The forces on particle `i` by origin [N].
+    fn force_breakdown(&self, i: usize) -> ForceBreakdown;
+
+    /// Applies a constant external force [N] to particle `i` (virtual tests).
+    fn set_external_force(&mut self, i: usize, force: DVec3);
+    /// Cundall local damping α [-] (virtual tests).
+    fn set_local_damping(&mut self, alpha: f64);
+
+    /// Writes the state in the checkpoint encoding of [`EngineState`].
+    fn write_state(&mut self, w: &mut dyn std::io::Write) -> std::io::Result<()>;
+    /// Puts a saved state back.
+    fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError>;
+}
+
+/// The CPU backend of `model` on `threads` threads (0: all cores).
+pub fn cpu(model: &Model, threads: usize) -> Result<Box<dyn Backend>, EngineError> {
+    Ok(Box::new(Simulation::new(model, threads)?))
+}
+
+impl Backend for Simulation {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+    fn threads(&self) -> usize {
+        Simulation::threads(self)
+    }
+    fn advance(
+        &mut self,
+        n: u64,
+        row: &mut RowSums,
+        run: &mut RunSums,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> u64 {
+        self.run_while(n, |sim, p| {
+            add_step(row, run, p, &sim.panel_forces);
+            !stop()
+        })
+    }
+    fn stage_times(&self) -> Vec<(&'static str, std::time::Duration)> {
+        let t = &self.stage_times;
+        vec![
+            ("neighbors", t.neighbors),
+            ("contacts", t.contacts),
+            ("bonds", t.bonds),
+            ("integrate", t.integrate),
+        ]
+    }
+    fn particle_count(&self) -> usize {
+        Simulation::particle_count(self)
+    }
+    fn bond_count(&self) -> usize {
+        Simulation::bond_count(self)
+    }
+    fn intact_bonds(&self) -> usize {
+        Simulation::intact_bonds(self)
+    }
+    fn intact_bond_pairs(&self) -> Vec<[u32; 2]> {
+        Simulation::intact_bond_pairs(self).collect()
+    }
+    fn broken_by_mode(&self) -> [u64; 3] {
+        self.broken_by_mode
+    }
+    fn take_breaks(&mut self) -> Vec<BondBreak> {
+        Simulation::take_breaks(self)
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn step(&self) -> u64 {
+        self.step
+    }
+    fn dt(&self) -> f64 {
+        self.dt
+    }
+    fn positions(&self) -> &[DVec3] {
+        &self.position
+    }
+    fn velocities(&self) -> &[DVec3] {
+        &self.velocity
+    }
+    fn angular_velocities(&self) -> &[DVec3] {
+        &self.omega
+    }
+    fn radii(&self) -> &[f64] {
+        &self.radius
+    }
+    fn broken_bonds(&self) -> &[u32] {
+        &self.broken_bonds
+    }
+    fn bodies(&self) -> &[u32] {
+        &self.body
+    }
+    fn mesh(&self) -> &TriMesh {
+        Simulation::mesh(self)
+    }
+    fn panels(&self) -> Option<&PanelLayout> {
+        Simulation::panels(self)
+    }
+    fn structure_displacement(&self) -> DVec3 {
+        self.structure_displacement
+    }
+    fn structure_velocity(&self) -> DVec3 {
+        self.structure_velocity
+    }
+    fn structure_acceleration(&self) -> DVec3 {
+        self.structure_state.acceleration
+    }
+    fn memory_bytes(&self) -> usize {
+        Simulation::memory_bytes(self)
+    }
+    fn kinetic_energy(&self) -> f64 {
+        Simulation::kinetic_energy(self)
+    }
+    fn total_mass(&self) -> f64 {
+        Simulation::total_mass(self)
+    }
+    fn fastest(&self) -> Option<(usize, f64)> {
+        Simulation::fastest(self)
+    }
+    fn first_non_finite(&self) -> Option<usize> {
+        Simulation::first_non_finite(self)
+    }
+    fn force_breakdown(&self, i: usize) -> ForceBreakdown {
+        Simulation::force_breakdown(self, i)
+    }
+    fn set_external_force(&mut self, i: usize, force: DVec3) {
+        Simulation::set_external_force(self, i, force)
+    }
+    fn set_local_damping(&mut self, alpha: f64) {
+        Simulation::set_local_damping(self, alpha)
+    }
+    fn write_state(&mut self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        postcard::to_io(&self.state_ref(), w)
+            .map(|_| ())
+            .map_err(|e| std::io::Error::other(format!("encoding the engine state: {e}")))
+    }
+    fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError> {
+        Simulation::restore_state(self, s)
+    }
+}
