@@ -5,14 +5,15 @@
 //!
 //! ```text
 //! scenario.toml ──parse──▶ scenario::raw ──validate──▶ scenario::Scenario ──build──▶ build::Model
-//! build::Model ──▶ engine::Simulation ──step…──▶ probes ──▶ output (CSV, JSON, DAT, VTK, PNG)
+//! build::Model ──▶ engine::Backend (CPU: Simulation) ──step…──▶ sums, fields ──▶ run sinks ──▶ output (CSV, JSON, DAT, VTK, PNG)
 //! ```
 //!
 //! - [`scenario`]: the TOML file, its schema, validation with located errors.
 //! - [`build`]: particles, bonds and structure meshes from a scenario.
 //! - [`physics`]: the laws (contact, parallel bond, water, sphere–triangle, ice properties),
 //!   pure functions with their unit tests.
-//! - [`engine`]: the CPU backend: structure-of-arrays state, cell lists, two-pass
+//! - [`engine`]: the backend interface and the CPU backend: structure-of-arrays state, one
+//!   file per stage of a step, cell lists, two-pass
 //!   deterministic force sums, integration.
 //! - [`output`]: result files and plots.
 //! - [`run`]: a whole run, from a scenario to a results folder: the one run driver with its
