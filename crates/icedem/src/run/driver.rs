@@ -145,7 +145,7 @@ pub trait Rig: Send {
     fn after_step(&mut self, b: &dyn Backend) -> bool;
 }
 
-/// Writes a checkpoint of a snapshot.
+/// Writes a checkpoint of the run's parts.
 pub type CheckpointWriter<'a> = &'a mut dyn FnMut(&mut CheckpointParts) -> Result<(), RunError>;
 
 /// What the driver does besides stepping: stop requests and periodic checkpoints.
