@@ -29,6 +29,23 @@ fn scenario() -> String {
         )
 }
 
+/// The towed-cone template cut the same way: a moving structure with panels, in contact
+/// within the first steps (structure.csv, panels.csv and the panel plots resume too).
+fn towed() -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem/templates/towed-cone.toml");
+    std::fs::read_to_string(p)
+        .unwrap()
+        .replace("length = 6.0", "length = 1.5")
+        .replace("width = 4.0", "width = 1.5")
+        .replace("position = [-7.45, -2.0]", "position = [-2.40, -0.75]")
+        .replace("output_interval = 0.005", "output_interval = 0.002")
+        .replace("frame_interval = 0.1", "frame_interval = 0.01")
+        .replace(
+            "duration = 3.0",
+            "duration = 0.12\ncheckpoint_interval = 1e-6",
+        )
+}
+
 /// Every file of a results folder (relative path → bytes), summary.json without its
 /// wall-time lines.
 fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
@@ -175,6 +192,41 @@ fn stopped_or_killed_runs_resume_to_the_same_bytes() {
         eprintln!(
             "SIGKILL after {ms} ms (inside a checkpoint write: {in_write}): resumed from step {from:?}"
         );
+        same(&contents(&d.join(&out)), &reference, &out);
+    }
+}
+
+#[test]
+fn a_towed_structure_with_panels_resumes_to_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), towed()).unwrap();
+    let o = icedem(&["run", "s.toml", "-o", "ref", "--quiet"], d);
+    assert!(o.status.success(), "{}", text(&o));
+    let reference = contents(&d.join("ref"));
+    for f in [
+        "structure.csv",
+        "panels.csv",
+        "plots/panel_peak_pressure.png",
+    ] {
+        assert!(
+            reference.iter().any(|(n, _)| n == f),
+            "the reference lacks {f}"
+        );
+    }
+    let summary = std::fs::read_to_string(d.join("ref/summary.json")).unwrap();
+    assert!(
+        !summary.contains("\"broken_bonds\": 0,"),
+        "no contact: {summary}"
+    );
+    for (k, (sig, ms)) in [("-INT", 1200u64), ("-KILL", 1800)].into_iter().enumerate() {
+        let out = format!("t{k}");
+        let mut child = spawn_run(d, &out);
+        std::thread::sleep(Duration::from_millis(ms));
+        signal(&child, sig);
+        let _ = child.wait();
+        let from = finish(d, &out);
+        eprintln!("towed cone, {sig} after {ms} ms: resumed from step {from:?}");
         same(&contents(&d.join(&out)), &reference, &out);
     }
 }
