@@ -58,28 +58,7 @@ enum Command {
     },
     /// Run a scenario and write the results folder, plots included; Ctrl-C stops it with a
     /// checkpoint, and `--resume DIR` continues it.
-    Run {
-        /// Scenario file (TOML); optional with --resume (then it must be the run's scenario).
-        file: Option<PathBuf>,
-        /// Results folder (refused if it holds another run's files, unless --overwrite).
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        /// Continue the stopped or killed run in this results folder from its checkpoint.
-        #[arg(long, value_name = "DIR")]
-        resume: Option<PathBuf>,
-        /// Remove another run's files from the results folder before running.
-        #[arg(long)]
-        overwrite: bool,
-        /// Worker threads (default: all cores), at most 1024. Results do not depend on it.
-        #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
-        threads: usize,
-        /// Simulated time [s], overriding run.duration. Must be > 0 and ≤ 1e6.
-        #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = flags::positive("[s]"))]
-        duration: Option<f64>,
-        /// No progress bar.
-        #[arg(short, long)]
-        quiet: bool,
-    },
+    Run(run::RunArgs),
     /// Plot a results folder: PNGs of ice force and broken bonds in DIR/plots/.
     Plot {
         /// Results folder written by `icedem run`.
@@ -193,26 +172,7 @@ fn dispatch(command: Command) -> Result<()> {
             let s = load(&file)?;
             check::print(&file, &s, threads)
         }
-        Command::Run {
-            file,
-            output,
-            resume,
-            overwrite,
-            threads,
-            duration,
-            quiet,
-        } => run::command(
-            run::RunArgs {
-                file,
-                output,
-                resume,
-                overwrite,
-                threads,
-                duration,
-                quiet,
-            },
-            load,
-        ),
+        Command::Run(args) => run::command(args, load),
         Command::Plot { dir } => {
             let plotted = icedem::output::plot_results_noting(&dir)?;
             for w in &plotted.warnings {

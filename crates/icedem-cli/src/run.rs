@@ -2,7 +2,7 @@
 //! progress bar and clean stops on SIGINT/SIGTERM (finish the step, checkpoint, flush, write
 //! `summary.json` with `"status": "stopped"`).
 
-use crate::check;
+use crate::{check, flags};
 use anyhow::{bail, Result};
 use icedem::run::{resume, run, Progress, RunOptions, RunStatus, Summary};
 use icedem::scenario::Scenario;
@@ -27,20 +27,27 @@ impl std::fmt::Display for Stopped {
 impl std::error::Error for Stopped {}
 
 /// What `icedem run` was asked.
+#[derive(clap::Args)]
 pub struct RunArgs {
-    /// Scenario file (required for a fresh run, optional with `resume`).
+    /// Scenario file (TOML); optional with --resume (then it must be the run's scenario).
     pub file: Option<PathBuf>,
-    /// Results folder of a fresh run.
+    /// Results folder (refused if it holds another run's files, unless --overwrite).
+    #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Results folder of a run to continue.
+    /// Continue the stopped or killed run in this results folder from its checkpoint.
+    #[arg(long, value_name = "DIR")]
     pub resume: Option<PathBuf>,
-    /// Remove another run's files from the folder first.
+    /// Remove another run's files from the results folder before running.
+    #[arg(long)]
     pub overwrite: bool,
-    /// Worker threads (0: all cores).
+    /// Worker threads (default: all cores), at most 1024. Results do not depend on it.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
     pub threads: usize,
-    /// Simulated time [s] overriding run.duration.
+    /// Simulated time [s], overriding run.duration. Must be > 0 and ≤ 1e6.
+    #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = flags::positive("[s]"))]
     pub duration: Option<f64>,
-    /// No progress bar or report.
+    /// No progress bar.
+    #[arg(short, long)]
     pub quiet: bool,
 }
 

@@ -16,10 +16,10 @@ use glam::DVec3;
 
 use super::rigid::{Cylinder, Penalty};
 use super::specimen::{block, Specimen};
-use super::{positive, CalibrateError, Micro};
+use super::{positive, run_test, CalibrateError, Micro};
 use crate::engine::backend::Backend;
 use crate::engine::Simulation;
-use crate::run::{Control, Driver, Rig, Schedule};
+use crate::run::Rig;
 
 /// Sizes and loading of a bending test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -335,17 +335,8 @@ pub fn bending(
         peak_t: 0.0,
         failed: false,
     };
-    // The run driver steps it; the rig loads the beam and ends the test (no output files).
-    let schedule = Schedule {
-        steps: max_steps,
-        steps_per_row: max_steps.max(1),
-        steps_per_frame: u64::MAX,
-    };
-    let mut driver = Driver::new(Box::new(sim), schedule, Vec::new());
-    driver
-        .advance(&mut Control::rig(&mut rig), |_| {})
-        .map_err(|e| CalibrateError::Run(e.to_string()))?;
-    let sim = driver.backend();
+    // The run driver steps it; the rig loads the beam and ends the test.
+    let sim = run_test(sim, max_steps, &mut rig)?;
     let steps = sim.step();
     let ThreePoint {
         curve,

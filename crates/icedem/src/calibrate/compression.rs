@@ -23,10 +23,10 @@ use glam::DVec3;
 use super::bending::elastic_slope;
 use super::rigid::{Penalty, PlaneX};
 use super::specimen::{block, Specimen};
-use super::{positive, CalibrateError, Micro};
+use super::{positive, run_test, CalibrateError, Micro};
 use crate::engine::backend::Backend;
 use crate::engine::Simulation;
-use crate::run::{Control, Driver, Rig, Schedule};
+use crate::run::Rig;
 
 /// Sizes and loading of a compression test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,17 +216,8 @@ pub fn compression(
         failed: false,
         first_break_stress: f64::NAN,
     };
-    // The run driver steps it; the rig loads the ends and ends the test (no output files).
-    let schedule = Schedule {
-        steps: max_steps,
-        steps_per_row: max_steps.max(1),
-        steps_per_frame: u64::MAX,
-    };
-    let mut driver = Driver::new(Box::new(sim), schedule, Vec::new());
-    driver
-        .advance(&mut Control::rig(&mut rig), |_| {})
-        .map_err(|e| CalibrateError::Run(e.to_string()))?;
-    let sim = driver.backend();
+    // The run driver steps it; the rig loads the ends and ends the test.
+    let sim = run_test(sim, max_steps, &mut rig)?;
     let steps = sim.step();
     let Platens {
         curve,

@@ -119,6 +119,28 @@ impl From<crate::engine::EngineError> for CalibrateError {
     }
 }
 
+/// Steps a specimen through the run driver under `rig` until the rig ends the test or
+/// `max_steps` [-] have passed (no output files); returns the backend as the test left it.
+pub(crate) fn run_test(
+    sim: crate::engine::Simulation,
+    max_steps: u64,
+    rig: &mut dyn crate::run::Rig,
+) -> Result<Box<dyn crate::engine::backend::Backend>, CalibrateError> {
+    use crate::run::{Control, Driver, Schedule};
+    let schedule = Schedule {
+        steps: max_steps,
+        steps_per_row: max_steps.max(1),
+        steps_per_frame: u64::MAX,
+    };
+    let mut driver = Driver::new(Box::new(sim), schedule, Vec::new());
+    driver
+        .advance(&mut Control::rig(rig), |_| {})
+        .map_err(|e| CalibrateError::Run(e.to_string()))?;
+    driver
+        .finish()
+        .map_err(|e| CalibrateError::Run(e.to_string()))
+}
+
 /// Checks `value` > 0 and finite.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), CalibrateError> {
     if value.is_finite() && value > 0.0 {

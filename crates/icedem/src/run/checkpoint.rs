@@ -283,8 +283,14 @@ mod tests {
             sinks: sinks.clone(),
         };
         encode_into(&mut bytes, &scenario, &mut parts).unwrap();
+        // The engine's part as its own encoding reads it back; it must be the state itself.
+        let engine: crate::engine::EngineState =
+            postcard::from_bytes(&postcard::to_stdvec(&sim.state_ref()).unwrap()).unwrap();
+        assert_eq!(engine.step, 20);
+        assert!(engine.position == sim.position && engine.velocity == sim.velocity);
+        assert_eq!(engine.time.to_bits(), sim.time.to_bits());
         let snap = Snapshot {
-            engine: sim.save_state(),
+            engine,
             driver,
             sinks,
         };

@@ -7,22 +7,47 @@ use super::checkpoint::FILE_NAME as CHECKPOINT;
 use super::RunError;
 use std::path::Path;
 
+/// `scenario.resolved.toml`: the scenario with every default filled in.
+pub const RESOLVED: &str = "scenario.resolved.toml";
+/// `ice_force.csv`.
+pub const ICE_FORCE: &str = "ice_force.csv";
+/// `bonds.csv`.
+pub const BONDS: &str = "bonds.csv";
+/// `bond_breaks.csv`.
+pub const BREAKS: &str = "bond_breaks.csv";
+/// `structure.csv` (a moving structure).
+pub const STRUCTURE_CSV: &str = "structure.csv";
+/// `panels.csv` (a structure with panels).
+pub const PANELS: &str = "panels.csv";
+/// `ANIMATION_3D.DAT`.
+pub const DAT: &str = "ANIMATION_3D.DAT";
+/// `particles.pvd`.
+pub const PVD: &str = "particles.pvd";
+/// `structure.vtp`.
+pub const STRUCTURE_VTP: &str = "structure.vtp";
+/// `summary.json`.
+pub const SUMMARY: &str = "summary.json";
+/// `frames/`: the ParaView frames.
+pub const FRAMES: &str = "frames";
+/// `plots/`.
+pub const PLOTS: &str = "plots";
+
 /// Every file a run writes at the top of its folder (plus `.partial` and `.tmp` forms).
 pub const RUN_FILES: [&str; 11] = [
-    "scenario.resolved.toml",
-    "ice_force.csv",
-    "bonds.csv",
-    "bond_breaks.csv",
-    "structure.csv",
-    "panels.csv",
-    "ANIMATION_3D.DAT",
-    "particles.pvd",
-    "structure.vtp",
-    "summary.json",
+    RESOLVED,
+    ICE_FORCE,
+    BONDS,
+    BREAKS,
+    STRUCTURE_CSV,
+    PANELS,
+    DAT,
+    PVD,
+    STRUCTURE_VTP,
+    SUMMARY,
     CHECKPOINT,
 ];
 /// The subfolders a run writes (frames, plots); removed whole on overwrite.
-pub const RUN_FOLDERS: [&str; 2] = ["frames", "plots"];
+pub const RUN_FOLDERS: [&str; 2] = [FRAMES, PLOTS];
 
 /// The run files and folders present in `dir` (an absent folder holds none).
 pub fn run_entries(dir: &Path) -> Vec<String> {
@@ -75,7 +100,7 @@ pub fn claim(dir: &Path, overwrite: bool) -> Result<(), RunError> {
 
 /// Whether `dir/summary.json` says the run finished.
 pub fn finished(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join("summary.json"))
+    std::fs::read_to_string(dir.join(SUMMARY))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .is_some_and(|v| v.get("status").and_then(|s| s.as_str()) == Some("finished"))

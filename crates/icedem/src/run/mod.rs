@@ -173,11 +173,11 @@ pub fn run(
     let (s, model) = prepare(scenario, opts)?;
     std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
     folder::claim(out_dir, opts.overwrite)?;
-    let resolved = out_dir.join("scenario.resolved.toml");
+    let resolved = out_dir.join(folder::RESOLVED);
     write_atomic(&resolved, resolved_toml(&s).as_bytes()).map_err(io_err(&resolved))?;
     let sim = backend::cpu(&model, opts.threads)?;
     let mesh = sim.mesh();
-    let vtp = out_dir.join("structure.vtp");
+    let vtp = out_dir.join(folder::STRUCTURE_VTP);
     write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
     let sinks = make_sinks(out_dir, &model, sim.as_ref(), None)?;
     let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
@@ -241,7 +241,7 @@ pub fn resume(
     sim.restore_state(c.snapshot.engine)?;
     let sinks = make_sinks(out_dir, &model, sim.as_ref(), Some(&c.snapshot.sinks))?;
     // The stopped run's summary describes a state that is about to change.
-    let summary_path = out_dir.join("summary.json");
+    let summary_path = out_dir.join(folder::SUMMARY);
     match std::fs::remove_file(&summary_path) {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -274,7 +274,7 @@ fn drive(
         rig: None,
     };
     let ending = driver.advance(&mut control, progress);
-    let summary_path = dir.join("summary.json");
+    let summary_path = dir.join(folder::SUMMARY);
     let write_summary = |summary: &Summary| -> Result<(), RunError> {
         let json = serde_json::to_string_pretty(summary).unwrap_or_default();
         write_atomic(&summary_path, json.as_bytes()).map_err(io_err(&summary_path))

@@ -5,6 +5,7 @@
 
 use super::checkpoint::{decode_part, encode_part};
 use super::driver::{Row, Sink};
+use super::folder::{BONDS, BREAKS, DAT, FRAMES, ICE_FORCE, PANELS, PVD, STRUCTURE_CSV};
 use super::summary::Summary;
 use super::RunError;
 use crate::engine::backend::Backend;
@@ -67,7 +68,7 @@ pub struct Forces {
 impl Forces {
     /// The sink writing `dir/ice_force.csv`.
     pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
-        let path = dir.join("ice_force.csv");
+        let path = dir.join(ICE_FORCE);
         let mark = saved.map(|b| decode_part("ice_force", b)).transpose()?;
         let w = series(&path, &ICE_FORCE_COLUMNS, mark)?;
         Ok(Box::new(Forces { path, w }))
@@ -104,7 +105,7 @@ pub struct Bonds {
 impl Bonds {
     /// The sink writing `dir/bonds.csv`.
     pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
-        let path = dir.join("bonds.csv");
+        let path = dir.join(BONDS);
         let mark = saved.map(|b| decode_part("bonds", b)).transpose()?;
         let w = series(&path, &BONDS_COLUMNS, mark)?;
         Ok(Box::new(Bonds { path, w }))
@@ -156,7 +157,7 @@ pub struct Breaks {
 impl Breaks {
     /// The sink writing `dir/bond_breaks.csv`.
     pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
-        let path = dir.join("bond_breaks.csv");
+        let path = dir.join(BREAKS);
         let file = match saved {
             Some(b) => PartialFile::reopen(&path, decode_part("bond_breaks", b)?),
             None => PartialFile::create(&path).and_then(|mut f| {
@@ -220,7 +221,7 @@ struct StructureSums {
 impl Structure {
     /// The sink writing `dir/structure.csv`.
     pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
-        let path = dir.join("structure.csv");
+        let path = dir.join(STRUCTURE_CSV);
         let saved: Option<StructureSums> =
             saved.map(|b| decode_part("structure", b)).transpose()?;
         let w = series(&path, &STRUCTURE_COLUMNS, saved.as_ref().map(|s| s.mark))?;
@@ -298,7 +299,7 @@ impl Panels {
         let names = layout.column_names();
         let mut cols: Vec<&str> = vec!["time_s"];
         cols.extend(names.iter().map(|c| c.as_str()));
-        let path = dir.join("panels.csv");
+        let path = dir.join(PANELS);
         let saved: Option<PanelSums> = saved.map(|b| decode_part("panels", b)).transpose()?;
         let w = series(&path, &cols, saved.as_ref().map(|s| s.mark))?;
         let state = saved.unwrap_or(PanelSums {
@@ -389,7 +390,7 @@ struct FramesState {
 
 /// The name of frame `k` in the results folder.
 pub fn frame_name(k: usize) -> String {
-    format!("frames/particles_{k:06}.vtp")
+    format!("{FRAMES}/particles_{k:06}.vtp")
 }
 
 impl Frames {
@@ -400,9 +401,9 @@ impl Frames {
         b: &dyn Backend,
         saved: Option<&[u8]>,
     ) -> Result<Box<dyn Sink>, RunError> {
-        let frames = dir.join("frames");
+        let frames = dir.join(FRAMES);
         std::fs::create_dir_all(&frames).map_err(io_err(&frames))?;
-        let dat = dir.join("ANIMATION_3D.DAT");
+        let dat = dir.join(DAT);
         let (animation, pvd) = match saved {
             None => {
                 let mesh = b.mesh();
@@ -426,7 +427,7 @@ impl Frames {
                         Err(e) => return Err(io_err(&stale)(e)),
                     }
                 }
-                let path = dir.join("particles.pvd");
+                let path = dir.join(PVD);
                 pvd.write(&path).map_err(io_err(&path))?;
                 (a, pvd)
             }
@@ -467,14 +468,14 @@ impl Sink for Frames {
         let path = self.dir.join(&name);
         write_particles_vtp(&path, &f).map_err(io_err(&path))?;
         self.pvd.push(b.time(), &name);
-        let pvd = self.dir.join("particles.pvd");
+        let pvd = self.dir.join(PVD);
         self.pvd.write(&pvd).map_err(io_err(&pvd))?;
-        let dat = self.dir.join("ANIMATION_3D.DAT");
+        let dat = self.dir.join(DAT);
         self.animation.write_frame(&f).map_err(io_err(&dat))
     }
 
     fn save(&mut self) -> Result<Vec<u8>, RunError> {
-        let dat = self.dir.join("ANIMATION_3D.DAT");
+        let dat = self.dir.join(DAT);
         let mark = self.animation.sync().map_err(io_err(&dat))?;
         encode_part(&FramesState {
             mark,
@@ -487,7 +488,7 @@ impl Sink for Frames {
     }
 
     fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
-        let dat = self.dir.join("ANIMATION_3D.DAT");
+        let dat = self.dir.join(DAT);
         self.animation.finish().map_err(io_err(&dat))
     }
 }

@@ -143,38 +143,6 @@ impl Simulation {
         }
     }
 
-    /// A copy of everything stepping changes.
-    pub fn save_state(&self) -> EngineState {
-        EngineState {
-            position: self.position.clone(),
-            velocity: self.velocity.clone(),
-            velocity_half: self.velocity_half.clone(),
-            omega: self.omega.clone(),
-            omega_half: self.omega_half.clone(),
-            broken_bonds: self.broken_bonds.clone(),
-            flags: self.flags.clone(),
-            external: self.external.clone(),
-            local_damping: self.local_damping,
-            wall_slot: self.wall_slot.clone(),
-            wall_spring: self.wall_spring.clone(),
-            wall_slot_overflows: self.wall_slot_overflows,
-            bond_state: self.bond_state.clone(),
-            bond_intact: self.bond_intact.clone(),
-            pairs: self.pairs.clone(),
-            pair_spring: self.pair_spring.clone(),
-            reference: self.reference.clone(),
-            rebuild: self.rebuild,
-            structure_displacement: self.structure_displacement,
-            structure_velocity: self.structure_velocity,
-            structure_state: self.structure_state,
-            dt: self.dt,
-            time: self.time,
-            step: self.step,
-            broken_by_mode: self.broken_by_mode,
-            breaks: self.breaks.clone(),
-        }
-    }
-
     /// Puts a saved state back into a simulation of the same model; refuses a state of
     /// another size, time step or with indices past the model.
     pub fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError> {
