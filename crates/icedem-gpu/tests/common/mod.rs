@@ -1,0 +1,70 @@
+//! Shared by the parity tests: opening the GPU, seeded random vectors, tolerances.
+#![allow(dead_code)]
+
+use glam::DVec3;
+use icedem_gpu::Gpu;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+/// The GPU, or `None` with a note on stderr when the machine has none.
+///
+/// CI installs lavapipe, and `ICEDEM_REQUIRE_GPU=1` (set by `.ci/run`) turns a missing
+/// adapter into a failure, so the parity tests cannot pass there by skipping.
+pub fn gpu() -> Option<Gpu> {
+    // Never fall back to OpenGL silently (DESIGN.md).
+    match Gpu::open_backends(wgpu::Backends::VULKAN) {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("ICEDEM_REQUIRE_GPU").is_none() => {
+            eprintln!("skipped: {e}");
+            None
+        }
+        Err(e) => panic!("ICEDEM_REQUIRE_GPU is set but: {e}"),
+    }
+}
+
+/// A seeded generator.
+pub fn rng(seed: u64) -> Pcg64 {
+    Pcg64::seed_from_u64(seed)
+}
+
+/// A vector with components uniform in [−s, s].
+pub fn vec(r: &mut Pcg64, s: f64) -> DVec3 {
+    DVec3::new(
+        r.random_range(-s..=s),
+        r.random_range(-s..=s),
+        r.random_range(-s..=s),
+    )
+}
+
+/// A unit vector, uniform on the sphere.
+pub fn unit(r: &mut Pcg64) -> DVec3 {
+    loop {
+        let v = vec(r, 1.0);
+        let l = v.length();
+        if l > 0.1 && l <= 1.0 {
+            return v / l;
+        }
+    }
+}
+
+/// `[x, y, z, w]` of a vector, in f32.
+pub fn v4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+/// The vector of `[x, y, z, _]`.
+pub fn dv(v: [f32; 4]) -> DVec3 {
+    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+}
+
+/// The kernel source: the position scheme, the laws named, then the test kernel.
+pub fn source(laws: &[&str], kernel: &str) -> String {
+    let mut s = String::from(icedem_gpu::POSITION_WGSL);
+    for l in laws {
+        s.push('\n');
+        s.push_str(l);
+    }
+    s.push('\n');
+    s.push_str(kernel);
+    s
+}
