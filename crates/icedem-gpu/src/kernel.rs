@@ -95,6 +95,79 @@ impl Kernel {
         }
     }
 
+    /// Compiles `entry` of `source` (the prelude is prepended) with the layout the shader
+    /// declares: bind its buffers with [`Kernel::bind_at`] by binding number. A stage keeps
+    /// its kernels in one file with distinct binding numbers, so each entry point binds only
+    /// the buffers it uses.
+    pub fn auto(gpu: &Gpu, label: &str, source: &str, entry: &str) -> Kernel {
+        let full = format!("{COMMON_WGSL}\n{source}");
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(full.into()),
+            });
+        let pipeline = gpu
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        let layout = pipeline.get_bind_group_layout(0);
+        Kernel {
+            pipeline,
+            layout,
+            label: format!("{label}::{entry}"),
+        }
+    }
+
+    /// Binds `(binding, buffer)` pairs.
+    pub fn bind_at(&self, gpu: &Gpu, buffers: &[(u32, &wgpu::Buffer)]) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: *i,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(&self.label),
+            layout: &self.layout,
+            entries: &entries,
+        })
+    }
+
+    /// Records a dispatch of exactly one workgroup (a one-thread bookkeeping kernel).
+    pub fn dispatch_one(&self, pass: &mut wgpu::ComputePass<'_>, group: &wgpu::BindGroup) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(1, 1, 1);
+    }
+
+    /// Records a dispatch of `groups` workgroups of the kernel's own size, on a 2D grid.
+    pub fn dispatch_groups(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        group: &wgpu::BindGroup,
+        groups: u32,
+    ) {
+        if groups == 0 {
+            return;
+        }
+        let (x, y) = if groups <= MAX_GROUPS {
+            (groups, 1)
+        } else {
+            (MAX_GROUPS, groups.div_ceil(MAX_GROUPS))
+        };
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
     /// Binds `buffers` in binding order.
     pub fn bind(&self, gpu: &Gpu, buffers: &[&wgpu::Buffer]) -> wgpu::BindGroup {
         let entries: Vec<wgpu::BindGroupEntry> = buffers

@@ -15,6 +15,8 @@ pub mod device;
 pub mod kernel;
 pub mod physics;
 pub mod position;
+pub mod stages;
+pub mod state;
 
 pub use device::{Gpu, GpuError};
 

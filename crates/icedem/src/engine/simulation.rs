@@ -45,6 +45,7 @@ mod water;
 
 pub use diagnose::ForceBreakdown;
 use incidence::Incidence;
+pub use incidence::incidence_lists;
 pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
 use structure::NO_FEATURE;
 pub(crate) use structure::WALL_SLOTS;

@@ -40,6 +40,14 @@ impl Incidence {
     }
 }
 
+/// The incidence lists of `pairs` over `n` particles as (offsets, entries): for particle i,
+/// `entries[offsets[i]..offsets[i + 1]]` are `slot << 1 | side`, ascending (the GPU backend
+/// uploads the bond lists in this form).
+pub fn incidence_lists(n: usize, pairs: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
+    let inc = Incidence::new(n, pairs);
+    (inc.offsets, inc.entries)
+}
+
 /// Adds the loads of particle i's slots to its force and torque, in slot order.
 #[inline]
 pub(super) fn sum_slots(

@@ -1,0 +1,6 @@
+//! The stages of a step on the GPU, one file per stage with its WGSL beside it, the same
+//! stems and vocabulary as the CPU's `icedem/src/engine/simulation/` (`neighbors`, `contacts`,
+//! `bonds`, `integrate`, `structure`), plus the prefix sum they build lists with.
+
+pub mod neighbors;
+pub mod scan;

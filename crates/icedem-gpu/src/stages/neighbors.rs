@@ -1,0 +1,253 @@
+//! Stage `neighbors` on the GPU (`neighbors.wgsl`, whose header explains the algorithm): the
+//! candidate pair list, built by a counting sort into a hashed grid, compact (CSR by the
+//! first particle) with reverse lists for the second, rebuilt when the GPU finds it stale.
+//!
+//! The grid cell is m position cells wide, m = ⌈(2·r_max + skin)/L⌉. A particle's bin is
+//! then ⌊cell/m⌋ in integers: its position is cell·L + offset with 0 ≤ offset < L, and
+//! adding less than one position cell to an integer never crosses a multiple of m. So the
+//! binning is exact wherever the particle is, like the position scheme itself.
+
+use super::scan::{Scan, ScanKernels};
+use crate::device::{Gpu, GpuError};
+use crate::kernel::{self, Kernel};
+use crate::state::{status, DeviceState};
+use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source (after the position scheme).
+pub const WGSL: &str = include_str!("neighbors.wgsl");
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct NeighborParams {
+    n: u32,
+    table_mask: u32,
+    m: i32,
+    capacity: u32,
+    l: f32,
+    skin: f32,
+    pad: [u32; 2],
+}
+const _: () = assert!(std::mem::size_of::<NeighborParams>() == 32);
+
+/// The pair list and the kernels that build it.
+pub struct Neighbors {
+    /// Pair list capacity [-].
+    pub capacity: u32,
+    /// First pair of each particle (n + 1 entries), `u32`.
+    pub pair_start: wgpu::Buffer,
+    /// Second particle of each pair, `u32`.
+    pub pair_j: wgpu::Buffer,
+    /// Tangential spring of each pair [m], `vec4<f32>`.
+    pub pair_spring: wgpu::Buffer,
+    /// First reverse entry of each particle (n + 1 entries), `u32`.
+    pub rev_start: wgpu::Buffer,
+    /// Pair slots where the particle is the second one, ascending, `u32`.
+    pub rev_slot: wgpu::Buffer,
+    n: u32,
+    table: u32,
+    scan: ScanKernels,
+    scans: [Scan; 3],
+    kernels: Vec<(Kernel, wgpu::BindGroup, Items)>,
+    _held: Vec<wgpu::Buffer>,
+}
+
+/// How many items a kernel runs over.
+#[derive(Clone, Copy)]
+enum Items {
+    Particles,
+    Buckets,
+    One,
+}
+
+/// Pair list capacity for `n` particles: room for every particle to touch six others that
+/// hold no bond with it (broken ice in a dense heap), at least 1,024.
+pub fn initial_capacity(n: u32) -> u32 {
+    (6 * n).max(1024)
+}
+
+impl Neighbors {
+    /// The stage for the particles of `s`, holding `capacity` pairs.
+    pub fn new(gpu: &Gpu, s: &DeviceState, r_max: f64, capacity: u32) -> Result<Self, GpuError> {
+        let n = s.n;
+        let table = (2 * n).max(1024).next_power_of_two();
+        let m = ((2.0 * r_max + s.skin) / s.l).ceil().max(1.0) as i32;
+        let params = kernel::uniform(
+            gpu,
+            "neighbor params",
+            &NeighborParams {
+                n,
+                table_mask: table - 1,
+                m,
+                capacity,
+                l: s.l as f32,
+                skin: s.skin as f32,
+                pad: [0; 2],
+            },
+        );
+        let nu = n as usize;
+        let cap = capacity as usize;
+        let tb = table as usize;
+        let particle_bucket = kernel::zeroed::<u32>(gpu, "particle_bucket", nu)?;
+        let bucket_count = kernel::zeroed::<u32>(gpu, "bucket_count", tb)?;
+        let bucket_fill = kernel::zeroed::<u32>(gpu, "bucket_fill", tb)?;
+        let bucket_start = kernel::zeroed::<u32>(gpu, "bucket_start", tb + 1)?;
+        let bucket_particles = kernel::zeroed::<u32>(gpu, "bucket_particles", nu)?;
+        let pair_count = kernel::zeroed::<u32>(gpu, "pair_count", nu)?;
+        let pair_start = kernel::zeroed::<u32>(gpu, "pair_start", nu + 1)?;
+        let pair_j = kernel::zeroed::<u32>(gpu, "pair_j", cap)?;
+        let pair_spring = kernel::zeroed::<[f32; 4]>(gpu, "pair_spring", cap)?;
+        let old_start = kernel::zeroed::<u32>(gpu, "old_start", nu + 1)?;
+        let old_j = kernel::zeroed::<u32>(gpu, "old_j", cap)?;
+        let old_spring = kernel::zeroed::<[f32; 4]>(gpu, "old_spring", cap)?;
+        let rev_count = kernel::zeroed::<u32>(gpu, "rev_count", nu)?;
+        let rev_start = kernel::zeroed::<u32>(gpu, "rev_start", nu + 1)?;
+        let rev_fill = kernel::zeroed::<u32>(gpu, "rev_fill", nu)?;
+        let rev_slot = kernel::zeroed::<u32>(gpu, "rev_slot", cap)?;
+
+        let source = format!("{}\n{WGSL}", crate::POSITION_WGSL);
+        let buffers: [(u32, &wgpu::Buffer); 24] = [
+            (0, &params),
+            (1, &s.cell),
+            (2, &s.offset),
+            (3, &s.status),
+            (4, &particle_bucket),
+            (5, &bucket_count),
+            (6, &bucket_fill),
+            (7, &bucket_start),
+            (8, &bucket_particles),
+            (9, &s.bond_inc_offsets),
+            (10, &s.bond_inc),
+            (11, &s.bond_intact),
+            (12, &pair_count),
+            (13, &pair_start),
+            (14, &pair_j),
+            (15, &pair_spring),
+            (16, &old_start),
+            (17, &old_j),
+            (18, &old_spring),
+            (19, &rev_count),
+            (20, &rev_start),
+            (21, &rev_fill),
+            (22, &rev_slot),
+            (23, &s.moved),
+        ];
+        let make = |entry: &str, uses: &[u32], items: Items| {
+            let k = Kernel::auto(gpu, "neighbors", &source, entry);
+            let bound: Vec<(u32, &wgpu::Buffer)> = buffers
+                .iter()
+                .filter(|(b, _)| uses.contains(b))
+                .cloned()
+                .collect();
+            let g = k.bind_at(gpu, &bound);
+            (k, g, items)
+        };
+        let kernels = vec![
+            make(
+                "save_old",
+                &[0, 3, 5, 6, 13, 14, 15, 16, 17, 18, 19, 21],
+                Items::Buckets,
+            ),
+            make("bin", &[0, 1, 3, 4, 5], Items::Particles),
+            // scan: bucket counts → bucket starts
+            make("scatter", &[0, 3, 4, 6, 7, 8], Items::Particles),
+            make("sort_buckets", &[0, 3, 7, 8], Items::Buckets),
+            make(
+                "count_pairs",
+                &[0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 14],
+                Items::Particles,
+            ),
+            // scan: pair counts → pair starts
+            make(
+                "write_pairs",
+                &[0, 1, 2, 3, 7, 8, 9, 10, 11, 13, 14, 19, 23],
+                Items::Particles,
+            ),
+            make(
+                "carry_springs",
+                &[0, 3, 13, 14, 15, 16, 17, 18],
+                Items::Particles,
+            ),
+            // scan: reverse counts → reverse starts
+            make("scatter_rev", &[0, 3, 13, 14, 20, 21, 22], Items::Particles),
+            make("sort_rev", &[0, 3, 13, 20, 22], Items::Particles),
+            make("finish_build", &[3], Items::One),
+        ];
+        let scan = ScanKernels::new(gpu);
+        let scans = [
+            Scan::new(gpu, &scan, &bucket_count, &bucket_start, table, &s.status)?,
+            Scan::new(gpu, &scan, &pair_count, &pair_start, n, &s.status)?,
+            Scan::new(gpu, &scan, &rev_count, &rev_start, n, &s.status)?,
+        ];
+        Ok(Neighbors {
+            capacity,
+            pair_start,
+            pair_j,
+            pair_spring,
+            rev_start,
+            rev_slot,
+            n,
+            table,
+            scan,
+            scans,
+            kernels,
+            _held: vec![
+                params,
+                particle_bucket,
+                bucket_count,
+                bucket_fill,
+                bucket_start,
+                bucket_particles,
+                pair_count,
+                old_start,
+                old_j,
+                old_spring,
+                rev_count,
+                rev_fill,
+            ],
+        })
+    }
+
+    /// Records the build; every kernel returns at once unless the status asks for one.
+    pub fn record(&self, pass: &mut wgpu::ComputePass<'_>) {
+        let run = |pass: &mut wgpu::ComputePass<'_>, k: usize| {
+            let (kernel, group, items) = &self.kernels[k];
+            match items {
+                Items::Particles => kernel.dispatch(pass, group, self.n),
+                Items::Buckets => kernel.dispatch(pass, group, self.table),
+                Items::One => kernel.dispatch_one(pass, group),
+            }
+        };
+        run(pass, 0); // save_old
+        run(pass, 1); // bin
+        self.scans[0].record(&self.scan, pass);
+        run(pass, 2); // scatter
+        run(pass, 3); // sort_buckets
+        run(pass, 4); // count_pairs
+        self.scans[1].record(&self.scan, pass);
+        run(pass, 5); // write_pairs
+        run(pass, 6); // carry_springs
+        self.scans[2].record(&self.scan, pass);
+        run(pass, 7); // scatter_rev
+        run(pass, 8); // sort_rev
+        run(pass, 9); // finish_build
+    }
+
+    /// The pairs (i, j), i < j, in list order (tests and diagnostics).
+    pub fn pairs(&self, gpu: &Gpu) -> Result<Vec<[u32; 2]>, GpuError> {
+        let start = kernel::read::<u32>(gpu, &self.pair_start, self.n as usize + 1)?;
+        let total = start[self.n as usize] as usize;
+        let j = kernel::read::<u32>(gpu, &self.pair_j, total.min(self.capacity as usize))?;
+        let mut out = Vec::with_capacity(total);
+        for i in 0..self.n as usize {
+            for k in start[i] as usize..start[i + 1] as usize {
+                out.push([i as u32, j[k]]);
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Reads the status words.
+pub fn read_status(gpu: &Gpu, s: &DeviceState) -> Result<Vec<u32>, GpuError> {
+    kernel::read::<u32>(gpu, &s.status, status::WORDS)
+}
