@@ -6,6 +6,10 @@
 //! the adapter as wgpu documents; the tests set `WGPU_BACKEND=vulkan` so that they never fall
 //! back to OpenGL silently.
 
+/// Storage buffers the widest kernel (the integration pass) binds [-]. Vulkan drivers offer
+/// 32 (lavapipe) to millions (NVIDIA); WebGPU's default is 8.
+pub const STORAGE_BUFFERS_NEEDED: u32 = 24;
+
 /// Why no GPU could be used. Every message names what is missing and the fallback.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -38,6 +42,19 @@ pub enum GpuError {
         limit: u64,
         /// Adapter name.
         adapter: String,
+    },
+    /// The adapter offers fewer storage buffers per kernel than the integration pass binds.
+    #[error(
+        "the GPU {adapter} offers {offered} storage buffers per shader stage, the GPU backend \
+         needs {needed}; run on the CPU with --backend cpu"
+    )]
+    Limit {
+        /// Adapter name.
+        adapter: String,
+        /// Buffers offered [-].
+        offered: u32,
+        /// Buffers needed [-].
+        needed: u32,
     },
     /// Reading results back failed.
     #[error("reading GPU results back failed: {0}")]
@@ -85,6 +102,13 @@ impl Gpu {
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let offered = adapter.limits();
+        if offered.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS_NEEDED {
+            return Err(GpuError::Limit {
+                adapter: info.name.clone(),
+                offered: offered.max_storage_buffers_per_shader_stage,
+                needed: STORAGE_BUFFERS_NEEDED,
+            });
+        }
         // The defaults, with the largest storage bindings and buffers the adapter offers
         // (the default 128 MiB binding holds 8 million vec4<f32>).
         let limits = wgpu::Limits {
@@ -92,7 +116,7 @@ impl Gpu {
             max_buffer_size: offered.max_buffer_size,
             max_storage_buffers_per_shader_stage: offered
                 .max_storage_buffers_per_shader_stage
-                .min(16),
+                .min(1024),
             ..wgpu::Limits::default()
         };
         let (device, queue) = adapter

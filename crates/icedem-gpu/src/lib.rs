@@ -12,6 +12,7 @@
 //! the `Backend` implementation come next; until then the CLI offers no GPU backend.
 
 pub mod device;
+pub mod engine;
 pub mod kernel;
 pub mod physics;
 pub mod position;

@@ -22,6 +22,10 @@ pub mod status {
     pub const PAIRS: usize = 3;
     /// Builds so far [-].
     pub const REBUILDS: usize = 4;
+    /// Bond breaks logged so far [-].
+    pub const BREAKS: usize = 5;
+    /// Steps taken (the clock) [-].
+    pub const STEP: usize = 6;
     /// Words [-].
     pub const WORDS: usize = 16;
 }
@@ -42,9 +46,30 @@ pub struct DeviceState {
     pub offset: wgpu::Buffer,
     /// Displacement since the last pair-list build [m], `vec4<f32>`.
     pub moved: wgpu::Buffer,
+    /// Velocity at the current step [m/s], `vec4<f32>`, w: mass [kg].
+    pub velocity: wgpu::Buffer,
+    /// Half-step velocity v(t − Δt/2) [m/s], `vec4<f32>`, w: volume [m³].
+    pub velocity_half: wgpu::Buffer,
+    /// Angular velocity at the current step [rad/s], `vec4<f32>`, w: moment of inertia [kg·m²].
+    pub omega: wgpu::Buffer,
+    /// Half-step angular velocity [rad/s], `vec4<f32>`, w: prism height [m].
+    pub omega_half: wgpu::Buffer,
+    /// (material, flags, anchor or u32::MAX, broken bonds) per particle, `vec4<u32>`.
+    pub info: wgpu::Buffer,
+    /// The two particles of each bond, `vec2<u32>`.
+    pub bond_pair: wgpu::Buffer,
+    /// Bond class of each bond (index into the classes), `u32`.
+    pub bond_class: wgpu::Buffer,
+    /// Bond state: (F̄s [N], F̄n [N]) and (M̄s [N·m], M̄n [N·m]), two `vec4<f32>` per bond.
+    pub bond_state: wgpu::Buffer,
+    /// Bond load slots (force on A, torque on A, torque on B), three `vec4<f32>` per bond.
+    pub bond_load: wgpu::Buffer,
+    /// The step a bond broke at and its mode (0 while intact), `vec2<u32>`.
+    pub bond_broken: wgpu::Buffer,
     /// Bond incidence: for particle i, entries `bond_inc_offsets[i]..[i + 1]` of `bond_inc`.
     pub bond_inc_offsets: wgpu::Buffer,
-    /// (other particle, bond) per incidence entry, `vec2<u32>`.
+    /// (other particle, bond << 1 | side) per incidence entry, `vec2<u32>`; side 1 when the
+    /// particle is the bond's second.
     pub bond_inc: wgpu::Buffer,
     /// 1 while a bond is intact, `u32`.
     pub bond_intact: wgpu::Buffer,
@@ -53,8 +78,8 @@ pub struct DeviceState {
 }
 
 impl DeviceState {
-    /// Uploads `model`.
-    pub fn new(gpu: &Gpu, model: &Model) -> Result<DeviceState, GpuError> {
+    /// Uploads `model`, whose bonds have the classes `bond_class` (see [`crate::engine`]).
+    pub fn new(gpu: &Gpu, model: &Model, bond_class: &[u32]) -> Result<DeviceState, GpuError> {
         let p = &model.particles;
         let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
         let l = position::cell_size(2.0 * r_max);
@@ -72,9 +97,31 @@ impl DeviceState {
             .map(|&e| {
                 let b = (e >> 1) as usize;
                 let side = (e & 1) as usize;
-                [model.bonds[b][1 - side], b as u32]
+                [model.bonds[b][1 - side], e]
             })
             .collect();
+        let v4 = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+        let anchor_of = {
+            let mut a = vec![u32::MAX; p.len()];
+            for (k, an) in model.anchors.iter().enumerate() {
+                a[an.particle as usize] = k as u32;
+            }
+            a
+        };
+        let info: Vec<[u32; 4]> = p
+            .iter()
+            .zip(&anchor_of)
+            .map(|(q, &a)| [q.material as u32, 0, a, 0])
+            .collect();
+        let velocity: Vec<[f32; 4]> = p.iter().map(|q| v4(q.velocity, q.mass)).collect();
+        let velocity_half: Vec<[f32; 4]> = p.iter().map(|q| v4(q.velocity, q.volume)).collect();
+        let omega: Vec<[f32; 4]> = p
+            .iter()
+            .map(|q| [0.0, 0.0, 0.0, q.inertia as f32])
+            .collect();
+        let omega_half: Vec<[f32; 4]> =
+            p.iter().map(|q| [0.0, 0.0, 0.0, q.height as f32]).collect();
+        let nb = model.bonds.len();
         let mut words = vec![0u32; status::WORDS];
         words[status::REBUILD] = 1;
         Ok(DeviceState {
@@ -85,6 +132,16 @@ impl DeviceState {
             cell: kernel::storage(gpu, "cell", &cells)?,
             offset: kernel::storage(gpu, "offset", &offsets)?,
             moved: kernel::zeroed::<[f32; 4]>(gpu, "moved", p.len())?,
+            velocity: kernel::storage(gpu, "velocity", &velocity)?,
+            velocity_half: kernel::storage(gpu, "velocity_half", &velocity_half)?,
+            omega: kernel::storage(gpu, "omega", &omega)?,
+            omega_half: kernel::storage(gpu, "omega_half", &omega_half)?,
+            info: kernel::storage(gpu, "info", &info)?,
+            bond_pair: kernel::storage(gpu, "bond_pair", &model.bonds)?,
+            bond_class: kernel::storage(gpu, "bond_class", bond_class)?,
+            bond_state: kernel::zeroed::<[f32; 4]>(gpu, "bond_state", 2 * nb)?,
+            bond_load: kernel::zeroed::<[f32; 4]>(gpu, "bond_load", 3 * nb)?,
+            bond_broken: kernel::zeroed::<[u32; 2]>(gpu, "bond_broken", nb)?,
             bond_inc_offsets: kernel::storage(gpu, "bond_inc_offsets", &inc_offsets)?,
             bond_inc: kernel::storage(gpu, "bond_inc", &bond_inc)?,
             bond_intact: kernel::storage(gpu, "bond_intact", &vec![1u32; model.bonds.len()])?,

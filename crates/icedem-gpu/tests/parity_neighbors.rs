@@ -46,7 +46,7 @@ fn cpu_pairs(m: &Model) -> HashSet<[u32; 2]> {
 }
 
 fn gpu_pairs(gpu: &icedem_gpu::Gpu, m: &Model) -> Vec<[u32; 2]> {
-    let s = DeviceState::new(gpu, m).unwrap();
+    let s = DeviceState::new(gpu, m, &vec![0; m.bonds.len()]).unwrap();
     let r_max = m.particles.iter().map(|p| p.radius).fold(0.0, f64::max);
     let nb = Neighbors::new(gpu, &s, r_max, initial_capacity(s.n)).unwrap();
     let mut enc = gpu.device.create_command_encoder(&Default::default());

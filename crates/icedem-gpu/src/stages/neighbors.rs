@@ -39,6 +39,8 @@ pub struct Neighbors {
     pub pair_j: wgpu::Buffer,
     /// Tangential spring of each pair [m], `vec4<f32>`.
     pub pair_spring: wgpu::Buffer,
+    /// Contact load slots (force on A, torque on A, torque on B), three `vec4<f32>` per pair.
+    pub pair_load: wgpu::Buffer,
     /// First reverse entry of each particle (n + 1 entries), `u32`.
     pub rev_start: wgpu::Buffer,
     /// Pair slots where the particle is the second one, ascending, `u32`.
@@ -96,6 +98,7 @@ impl Neighbors {
         let pair_start = kernel::zeroed::<u32>(gpu, "pair_start", nu + 1)?;
         let pair_j = kernel::zeroed::<u32>(gpu, "pair_j", cap)?;
         let pair_spring = kernel::zeroed::<[f32; 4]>(gpu, "pair_spring", cap)?;
+        let pair_load = kernel::zeroed::<[f32; 4]>(gpu, "pair_load", 3 * cap)?;
         let old_start = kernel::zeroed::<u32>(gpu, "old_start", nu + 1)?;
         let old_j = kernel::zeroed::<u32>(gpu, "old_j", cap)?;
         let old_spring = kernel::zeroed::<[f32; 4]>(gpu, "old_spring", cap)?;
@@ -171,6 +174,7 @@ impl Neighbors {
             make("scatter_rev", &[0, 3, 13, 14, 20, 21, 22], Items::Particles),
             make("sort_rev", &[0, 3, 13, 20, 22], Items::Particles),
             make("finish_build", &[3], Items::One),
+            make("decide", &[0, 3], Items::One),
         ];
         let scan = ScanKernels::new(gpu);
         let scans = [
@@ -183,6 +187,7 @@ impl Neighbors {
             pair_start,
             pair_j,
             pair_spring,
+            pair_load,
             rev_start,
             rev_slot,
             n,
@@ -205,6 +210,12 @@ impl Neighbors {
                 rev_fill,
             ],
         })
+    }
+
+    /// Records the start-of-step decision: a rebuild when a particle has moved half the skin.
+    pub fn record_decide(&self, pass: &mut wgpu::ComputePass<'_>) {
+        let (kernel, group, _) = &self.kernels[10];
+        kernel.dispatch_one(pass, group);
     }
 
     /// Records the build; every kernel returns at once unless the status asks for one.

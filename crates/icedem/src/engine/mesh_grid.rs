@@ -235,9 +235,46 @@ impl MeshGrid {
         self.margin
     }
 
+    /// The grid's arrays, read-only, for a backend that keeps its own copy (the GPU backend
+    /// uploads them as they are, so both search the same cells).
+    pub fn arrays(&self) -> MeshGridArrays<'_> {
+        MeshGridArrays {
+            origin: self.origin,
+            dims: self.dims,
+            cell_start: &self.cell_start,
+            cell_items: &self.cell_items,
+            edge_tri_start: &self.edge_tri_start,
+            edge_tris: &self.edge_tris,
+            vertex_edge_start: &self.vertex_edge_start,
+            vertex_edges: &self.vertex_edges,
+        }
+    }
+
     fn matches(&self, mesh: &TriMesh) -> bool {
         self.counts == [mesh.triangles.len(), mesh.edges.len(), mesh.vertices.len()]
     }
+}
+
+/// The arrays of a [`MeshGrid`], borrowed ([`MeshGrid::arrays`]). Cell (x, y, z) is number
+/// x + dims[0]·(y + dims[1]·z); each list is CSR: entries `start[k]..start[k + 1]`.
+#[derive(Debug, Clone, Copy)]
+pub struct MeshGridArrays<'a> {
+    /// Corner of cell (0, 0, 0) [m].
+    pub origin: DVec3,
+    /// Cells along x, y, z.
+    pub dims: [usize; 3],
+    /// Offsets into `cell_items`, one per cell plus one.
+    pub cell_start: &'a [u32],
+    /// Triangle ids, ascending within each cell.
+    pub cell_items: &'a [u32],
+    /// Offsets into `edge_tris`, one per edge plus one.
+    pub edge_tri_start: &'a [u32],
+    /// Triangles of each edge.
+    pub edge_tris: &'a [u32],
+    /// Offsets into `vertex_edges`, one per vertex plus one.
+    pub vertex_edge_start: &'a [u32],
+    /// Edges at each vertex.
+    pub vertex_edges: &'a [u32],
 }
 
 /// Cells along each axis for a grid of `extent` with cells of `size`.

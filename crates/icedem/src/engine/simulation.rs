@@ -212,6 +212,48 @@ pub struct Simulation {
     pool: std::sync::Arc<rayon::ThreadPool>,
 }
 
+/// The bond classes of a model: for each bond its class, and for each class the bond law
+/// (index into `model.bond_laws`) and the constants. One class per distinct (material, pair
+/// of particle radii, masses and inertias): monodisperse ice has one per material, so the
+/// hot loop does no square roots. The GPU backend uploads the same classes.
+pub fn bond_classes(model: &Model) -> (Vec<u32>, Vec<(u8, BondConst)>) {
+    let p = &model.particles;
+    let mut classes: HashMap<[u64; 7], u32> = HashMap::new();
+    let mut bond_consts: Vec<(u8, BondConst)> = Vec::new();
+    let bond_class = model
+        .bonds
+        .iter()
+        .zip(&model.bond_material)
+        .map(|(&[a, b], &material)| {
+            let (pa, pb) = (&p[a as usize], &p[b as usize]);
+            let mut key = [0u64; 7];
+            key[..6].copy_from_slice(
+                &[
+                    pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
+                ]
+                .map(f64::to_bits),
+            );
+            key[6] = material as u64;
+            *classes.entry(key).or_insert_with(|| {
+                bond_consts.push((
+                    material,
+                    BondConst::new(
+                        &model.bond_laws[material as usize],
+                        pa.radius,
+                        pb.radius,
+                        pa.mass,
+                        pb.mass,
+                        pa.inertia,
+                        pb.inertia,
+                    ),
+                ));
+                (bond_consts.len() - 1) as u32
+            })
+        })
+        .collect();
+    (bond_class, bond_consts)
+}
+
 impl Simulation {
     /// Loads a model into a simulation that runs on `threads` threads (0: all cores).
     pub fn new(model: &Model, threads: usize) -> Result<Self, EngineError> {
@@ -226,39 +268,10 @@ impl Simulation {
         for (a, anchor) in model.anchors.iter().enumerate() {
             anchor_of[anchor.particle as usize] = a as u32;
         }
-        // One set of bond constants per distinct (material, pair of particle kinds).
-        let mut classes: HashMap<[u64; 7], u32> = HashMap::new();
-        let mut bond_consts = Vec::new();
-        let bond_class = model
-            .bonds
-            .iter()
-            .zip(&model.bond_material)
-            .map(|(&[a, b], &material)| {
-                let (pa, pb) = (&p[a as usize], &p[b as usize]);
-                let mut key = [0u64; 7];
-                key[..6].copy_from_slice(
-                    &[
-                        pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
-                    ]
-                    .map(f64::to_bits),
-                );
-                key[6] = material as u64;
-                *classes.entry(key).or_insert_with(|| {
-                    bond_consts.push(BondClass {
-                        law: material,
-                        konst: BondConst::new(
-                            &model.bond_laws[material as usize],
-                            pa.radius,
-                            pb.radius,
-                            pa.mass,
-                            pb.mass,
-                            pa.inertia,
-                            pb.inertia,
-                        ),
-                    });
-                    (bond_consts.len() - 1) as u32
-                })
-            })
+        let (bond_class, bond_consts) = bond_classes(model);
+        let bond_consts = bond_consts
+            .into_iter()
+            .map(|(law, konst)| BondClass { law, konst })
             .collect();
         let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
         let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max)?;

@@ -1,0 +1,469 @@
+//! The GPU engine: a model on the device and the stages of a step recorded in order
+//! (`neighbors` → `contacts` → `bonds` → `structure` → `integrate`), many steps per
+//! submission, with nothing read back between steps. The host reads the step's structure
+//! force log, the break log and the status at the end of each batch, and the particle
+//! fields only when an output asks for them.
+//!
+//! Sums of the output rows are made on the host in f64 from the per-step force log, in step
+//! order, by the same `add_step` the CPU uses.
+
+use crate::device::{Gpu, GpuError};
+use crate::kernel::{self, Kernel};
+use crate::physics::bond::{failure_mode, GpuBondConst, GpuBondLaw};
+use crate::physics::water::GpuWaterLaw;
+use crate::position;
+use crate::stages::neighbors::{initial_capacity, Neighbors};
+use crate::state::{status, DeviceState};
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use icedem::build::Model;
+use icedem::engine::{bond_classes, BondBreak};
+
+/// Steps recorded per submission at most [-]. The host reads the logs after each batch, so
+/// this bounds the logs and how late a stop request is seen.
+pub const BATCH: u32 = 64;
+
+const CONTACTS_WGSL: &str = include_str!("stages/contacts.wgsl");
+const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
+const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct ContactLawGpu {
+    youngs_modulus: f32,
+    stiffness_ratio: f32,
+    friction: f32,
+    zeta: f32,
+    rubble_friction: f32,
+    rolling_friction: f32,
+    dt: f32,
+    l: f32,
+    n: u32,
+    pad: [u32; 3],
+}
+const _: () = assert!(std::mem::size_of::<ContactLawGpu>() == 48);
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct BondsParams {
+    bonds: u32,
+    log_capacity: u32,
+    dt: f32,
+    l: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct BondClassGpu {
+    law: u32,
+    pad: [u32; 3],
+    konst: GpuBondConst,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct IntegrateParams {
+    n: u32,
+    base_step: u32,
+    dt: f32,
+    l: f32,
+    local_damping: f32,
+    pad: [f32; 3],
+}
+const _: () = assert!(std::mem::size_of::<IntegrateParams>() == 32);
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct AnchorGpu {
+    origin_cell: [i32; 4],
+    origin_offset: [f32; 4],
+    velocity: [f32; 4],
+    ramp: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable, Debug)]
+struct BreakEntry {
+    what: [u32; 4],
+    cell: [i32; 4],
+    offset: [f32; 4],
+}
+
+/// A model on the GPU.
+pub struct GpuEngine {
+    /// The device.
+    pub gpu: Gpu,
+    /// The state columns.
+    pub state: DeviceState,
+    neighbors: Neighbors,
+    contacts: (Kernel, wgpu::BindGroup),
+    bonds: (Kernel, wgpu::BindGroup),
+    integrate: (Kernel, wgpu::BindGroup),
+    end_step: (Kernel, wgpu::BindGroup),
+    integrate_params: wgpu::Buffer,
+    water_law: wgpu::Buffer,
+    break_log: wgpu::Buffer,
+    log_capacity: u32,
+    water: icedem::physics::water::WaterLaw,
+    local_damping: f64,
+    /// Time step Δt [s].
+    pub dt: f64,
+    /// Steps taken [-].
+    pub step: u64,
+    /// Breaks read so far [-].
+    breaks_read: u32,
+    bond_pair: Vec<[u32; 2]>,
+    /// Intact flags of the bonds, as the host last read them.
+    pub bond_intact: Vec<bool>,
+    /// Broken bonds per particle [-].
+    pub broken_bonds: Vec<u32>,
+    /// Breaks by mode (tension, shear, compression) [-].
+    pub broken_by_mode: [u64; 3],
+    /// Breaks not yet taken.
+    pub breaks: Vec<BondBreak>,
+    held: Vec<wgpu::Buffer>,
+}
+
+/// Why the GPU engine stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuEngineError {
+    /// The device failed.
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    /// The pair list outgrew its capacity.
+    #[error("the contact pair list outgrew its {0} pairs on the GPU")]
+    PairOverflow(u32),
+    /// The break log outgrew its capacity.
+    #[error("more than {0} bonds broke within {BATCH} steps on the GPU")]
+    BreakOverflow(u32),
+}
+
+impl GpuEngine {
+    /// Loads `model` onto `gpu`.
+    pub fn new(gpu: Gpu, model: &Model) -> Result<GpuEngine, GpuEngineError> {
+        let (class_of, classes) = bond_classes(model);
+        let state = DeviceState::new(&gpu, model, &class_of)?;
+        let p = &model.particles;
+        let n = p.len() as u32;
+        let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
+        let neighbors = Neighbors::new(&gpu, &state, r_max, initial_capacity(n))?;
+        let l = state.l;
+        let src = |stage: &str| -> String {
+            [
+                crate::POSITION_WGSL,
+                crate::physics::contact::WGSL,
+                crate::physics::bond::WGSL,
+                crate::physics::wave::WGSL,
+                crate::physics::water::WGSL,
+                crate::physics::integrate::WGSL,
+                stage,
+            ]
+            .join("\n")
+        };
+        let c = &model.contact;
+        let contact_law = kernel::uniform(
+            &gpu,
+            "contact law",
+            &ContactLawGpu {
+                youngs_modulus: c.youngs_modulus as f32,
+                stiffness_ratio: c.stiffness_ratio as f32,
+                friction: c.friction as f32,
+                zeta: icedem::physics::contact::damping_ratio(c.restitution) as f32,
+                rubble_friction: c.rubble_friction as f32,
+                rolling_friction: c.rolling_friction as f32,
+                dt: model.dt as f32,
+                l: l as f32,
+                n,
+                pad: [0; 3],
+            },
+        );
+        let k = Kernel::auto(&gpu, "contacts", &src(CONTACTS_WGSL), "compute_contacts");
+        let g = k.bind_at(
+            &gpu,
+            &[
+                (0, &contact_law),
+                (1, &state.cell),
+                (2, &state.offset),
+                (3, &state.velocity),
+                (4, &state.omega),
+                (5, &state.info),
+                (6, &neighbors.pair_start),
+                (7, &neighbors.pair_j),
+                (8, &neighbors.pair_spring),
+                (9, &neighbors.pair_load),
+            ],
+        );
+        let contacts = (k, g);
+
+        let log_capacity = (model.bonds.len() as u32).clamp(1, 1 << 20);
+        let break_log = kernel::zeroed::<BreakEntry>(&gpu, "break log", log_capacity as usize)?;
+        let bonds_params = kernel::uniform(
+            &gpu,
+            "bonds params",
+            &BondsParams {
+                bonds: model.bonds.len() as u32,
+                log_capacity,
+                dt: model.dt as f32,
+                l: l as f32,
+            },
+        );
+        let class_buf: Vec<BondClassGpu> = classes
+            .iter()
+            .map(|(law, konst)| BondClassGpu {
+                law: *law as u32,
+                pad: [0; 3],
+                konst: konst.into(),
+            })
+            .collect();
+        let laws: Vec<GpuBondLaw> = model.bond_laws.iter().map(|l| l.into()).collect();
+        let class_buf = kernel::storage(&gpu, "bond classes", &class_buf)?;
+        let laws = kernel::storage(&gpu, "bond laws", &laws)?;
+        let k = Kernel::auto(&gpu, "bonds", &src(BONDS_WGSL), "compute_bonds");
+        let g = k.bind_at(
+            &gpu,
+            &[
+                (0, &bonds_params),
+                (1, &state.cell),
+                (2, &state.offset),
+                (3, &state.velocity_half),
+                (4, &state.omega_half),
+                (5, &state.bond_pair),
+                (6, &state.bond_class),
+                (7, &class_buf),
+                (8, &laws),
+                (9, &state.bond_intact),
+                (10, &state.bond_state),
+                (11, &state.bond_load),
+                (12, &state.status),
+                (13, &break_log),
+            ],
+        );
+        let bonds = (k, g);
+
+        let anchors: Vec<AnchorGpu> = model
+            .anchors
+            .iter()
+            .map(|a| {
+                let (cell, mut offset) = position::split(a.origin, l);
+                offset[3] = a.stiffness as f32;
+                AnchorGpu {
+                    origin_cell: cell,
+                    origin_offset: offset,
+                    velocity: [
+                        a.velocity.x as f32,
+                        a.velocity.y as f32,
+                        a.velocity.z as f32,
+                        a.damping as f32,
+                    ],
+                    ramp: [a.ramp_time as f32, 0.0, 0.0, 0.0],
+                }
+            })
+            .collect();
+        let anchors = kernel::storage(&gpu, "anchors", &anchors)?;
+        let wall_load = kernel::zeroed::<[f32; 4]>(&gpu, "wall load", 2 * n as usize)?;
+        let integrate_params = kernel::uniform(
+            &gpu,
+            "integrate params",
+            &IntegrateParams {
+                n,
+                base_step: 0,
+                dt: model.dt as f32,
+                l: l as f32,
+                local_damping: 0.0,
+                pad: [0.0; 3],
+            },
+        );
+        let water_law = kernel::uniform(&gpu, "water", &GpuWaterLaw::at(&model.water, 0.0));
+        let source = src(INTEGRATE_WGSL);
+        let k = Kernel::auto(&gpu, "integrate", &source, "integrate");
+        let g = k.bind_at(
+            &gpu,
+            &[
+                (0, &integrate_params),
+                (1, &water_law),
+                (2, &state.cell),
+                (3, &state.offset),
+                (4, &state.velocity),
+                (5, &state.velocity_half),
+                (6, &state.omega),
+                (7, &state.omega_half),
+                (8, &state.info),
+                (9, &state.moved),
+                (10, &neighbors.pair_start),
+                (11, &neighbors.pair_load),
+                (12, &neighbors.rev_start),
+                (13, &neighbors.rev_slot),
+                (14, &state.bond_inc_offsets),
+                (15, &state.bond_inc),
+                (16, &state.bond_load),
+                (17, &anchors),
+                (18, &wall_load),
+                (19, &state.status),
+            ],
+        );
+        let integrate = (k, g);
+        let k = Kernel::auto(&gpu, "integrate", &source, "end_step");
+        let g = k.bind_at(&gpu, &[(19, &state.status)]);
+        let end_step = (k, g);
+        Ok(GpuEngine {
+            state,
+            neighbors,
+            contacts,
+            bonds,
+            integrate,
+            end_step,
+            integrate_params,
+            water_law,
+            break_log,
+            log_capacity,
+            water: model.water,
+            local_damping: 0.0,
+            dt: model.dt,
+            step: 0,
+            breaks_read: 0,
+            bond_pair: model.bonds.clone(),
+            bond_intact: vec![true; model.bonds.len()],
+            broken_bonds: vec![0; p.len()],
+            broken_by_mode: [0; 3],
+            breaks: Vec::new(),
+            held: vec![
+                contact_law,
+                bonds_params,
+                class_buf,
+                laws,
+                anchors,
+                wall_load,
+            ],
+            gpu,
+        })
+    }
+
+    /// Advances `steps` steps (in batches of at most [`BATCH`]), calling `after_batch` with
+    /// the steps of each batch; stops early when it returns false.
+    pub fn advance(
+        &mut self,
+        steps: u64,
+        mut after_batch: impl FnMut(&mut Self, u32) -> bool,
+    ) -> Result<u64, GpuEngineError> {
+        let mut done = 0;
+        while done < steps {
+            let batch = (steps - done).min(BATCH as u64) as u32;
+            self.run_batch(batch)?;
+            done += batch as u64;
+            if !after_batch(self, batch) {
+                break;
+            }
+        }
+        Ok(done)
+    }
+
+    fn run_batch(&mut self, batch: u32) -> Result<(), GpuEngineError> {
+        let g = &self.gpu;
+        g.queue.write_buffer(
+            &self.integrate_params,
+            0,
+            bytemuck::bytes_of(&IntegrateParams {
+                n: self.state.n,
+                base_step: self.step as u32,
+                dt: self.dt as f32,
+                l: self.state.l as f32,
+                local_damping: self.local_damping as f32,
+                pad: [0.0; 3],
+            }),
+        );
+        g.queue.write_buffer(
+            &self.water_law,
+            0,
+            bytemuck::bytes_of(&GpuWaterLaw::at(&self.water, self.step as f64 * self.dt)),
+        );
+        let mut enc = g.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("steps"),
+                timestamp_writes: None,
+            });
+            for _ in 0..batch {
+                self.neighbors.record_decide(&mut pass);
+                self.neighbors.record(&mut pass);
+                self.contacts
+                    .0
+                    .dispatch(&mut pass, &self.contacts.1, self.state.n);
+                self.bonds
+                    .0
+                    .dispatch(&mut pass, &self.bonds.1, self.state.bonds);
+                self.integrate
+                    .0
+                    .dispatch(&mut pass, &self.integrate.1, self.state.n);
+                self.end_step.0.dispatch_one(&mut pass, &self.end_step.1);
+            }
+        }
+        g.queue.submit([enc.finish()]);
+        let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
+        if words[status::OVERFLOW] != 0 {
+            return Err(GpuEngineError::PairOverflow(self.neighbors.capacity));
+        }
+        let logged = words[status::BREAKS];
+        if logged > self.log_capacity {
+            return Err(GpuEngineError::BreakOverflow(self.log_capacity));
+        }
+        if logged > self.breaks_read {
+            self.read_breaks(logged)?;
+        }
+        self.step += batch as u64;
+        Ok(())
+    }
+
+    /// Takes the new entries of the break log, in the CPU's order (step, then bond).
+    fn read_breaks(&mut self, logged: u32) -> Result<(), GpuEngineError> {
+        let all = kernel::read::<BreakEntry>(&self.gpu, &self.break_log, logged as usize)?;
+        let mut new: Vec<BreakEntry> = all[self.breaks_read as usize..].to_vec();
+        new.sort_by_key(|e| (e.what[1], e.what[0]));
+        for e in new {
+            let b = e.what[0] as usize;
+            let Some(mode) = failure_mode(e.what[2]) else {
+                continue;
+            };
+            let [i, j] = self.bond_pair[b];
+            self.bond_intact[b] = false;
+            self.broken_bonds[i as usize] += 1;
+            self.broken_bonds[j as usize] += 1;
+            self.broken_by_mode[mode.index()] += 1;
+            self.breaks.push(BondBreak {
+                time: e.what[1] as f64 * self.dt,
+                position: position::join(e.cell, e.offset, self.state.l),
+                mode,
+                particles: [i, j],
+            });
+        }
+        self.breaks_read = logged;
+        Ok(())
+    }
+
+    /// Particle centres [m] (read back).
+    pub fn positions(&self) -> Result<Vec<DVec3>, GpuError> {
+        let c = kernel::read::<[i32; 4]>(&self.gpu, &self.state.cell, self.state.n as usize)?;
+        let o = kernel::read::<[f32; 4]>(&self.gpu, &self.state.offset, self.state.n as usize)?;
+        Ok(c.iter()
+            .zip(&o)
+            .map(|(c, o)| position::join(*c, *o, self.state.l))
+            .collect())
+    }
+
+    /// A vec4 column's xyz (velocities, spins) read back.
+    pub fn read_vectors(&self, column: &wgpu::Buffer) -> Result<Vec<DVec3>, GpuError> {
+        let v = kernel::read::<[f32; 4]>(&self.gpu, column, self.state.n as usize)?;
+        Ok(v.iter()
+            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+            .collect())
+    }
+
+    /// The status words.
+    pub fn status(&self) -> Result<Vec<u32>, GpuError> {
+        kernel::read::<u32>(&self.gpu, &self.state.status, status::WORDS)
+    }
+
+    /// Buffers held for the bind groups [-] (kept alive with the engine).
+    pub fn held_buffers(&self) -> usize {
+        self.held.len()
+    }
+}

@@ -1,0 +1,83 @@
+// Stage `bonds` (pass 1b): every intact bond advances its parallel-bond law (bond.wgsl,
+// SPEC §2.2, §2.2b) from the half-step velocities into its slot; the GPU twin of
+// icedem/src/engine/simulation/bonds.rs. A failure clears the bond, asks for a pair-list
+// rebuild (its pair becomes a contact) and is appended to the break log; the log's order
+// depends on thread timing, so the host sorts each step's breaks by bond (the CPU's order).
+
+// A bond class (BondClass): the law's index and the constants.
+struct BondClass {
+    law: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+    konst: BondConst,
+}
+
+struct BondsParams {
+    // Bonds [-].
+    bonds: u32,
+    // Break log capacity [-].
+    log_capacity: u32,
+    // Time step Δt [s].
+    dt: f32,
+    // Position cell L [m].
+    l: f32,
+}
+
+// A break as the host reads it: (bond, step, mode code, 0), and the midpoint of the pair as
+// particle A's cell and the offset from its corner [m].
+struct BreakEntry {
+    what: vec4<u32>,
+    cell: vec4<i32>,
+    offset: vec4<f32>,
+}
+
+const STATUS_REBUILD: u32 = 0u;
+// status[] words counting the breaks logged and the steps taken (state.rs's status module).
+const STATUS_BREAKS: u32 = 5u;
+const STATUS_STEP: u32 = 6u;
+
+@group(0) @binding(0) var<uniform> bp: BondsParams;
+@group(0) @binding(1) var<storage, read> cell: array<vec4<i32>>;
+@group(0) @binding(2) var<storage, read> offset: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> velocity_half: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> omega_half: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> bond_pair: array<vec2<u32>>;
+@group(0) @binding(6) var<storage, read> bond_class: array<u32>;
+@group(0) @binding(7) var<storage, read> classes: array<BondClass>;
+@group(0) @binding(8) var<storage, read> laws: array<BondLaw>;
+@group(0) @binding(9) var<storage, read_write> bond_intact: array<u32>;
+@group(0) @binding(10) var<storage, read_write> bond_state: array<BondState>;
+@group(0) @binding(11) var<storage, read_write> bond_load: array<vec4<f32>>;
+@group(0) @binding(12) var<storage, read_write> status: array<atomic<u32>>;
+@group(0) @binding(13) var<storage, read_write> break_log: array<BreakEntry>;
+
+@compute @workgroup_size(WORKGROUP)
+fn compute_bonds(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let b = item(gid, groups);
+    if b >= bp.bonds || bond_intact[b] == 0u {
+        return;
+    }
+    let pair = bond_pair[b];
+    let i = pair.x;
+    let j = pair.y;
+    let bc = classes[bond_class[b]];
+    let oi = offset[i];
+    let oj = offset[j];
+    let d = relative(cell[i].xyz, oi.xyz, cell[j].xyz, oj.xyz, bp.l);
+    var state = bond_state[b];
+    var load = PairLoad(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    let mode = update_bond(laws[bc.law], bc.konst, &state, d, oi.w, oj.w, velocity_half[i].xyz, velocity_half[j].xyz, omega_half[i].xyz, omega_half[j].xyz, bp.dt, &load);
+    bond_state[b] = state;
+    bond_load[3u * b] = vec4<f32>(load.force_a, 0.0);
+    bond_load[3u * b + 1u] = vec4<f32>(load.torque_a, 0.0);
+    bond_load[3u * b + 2u] = vec4<f32>(load.torque_b, 0.0);
+    if mode != BOND_HOLDS {
+        bond_intact[b] = 0u;
+        atomicStore(&status[STATUS_REBUILD], 1u);
+        let k = atomicAdd(&status[STATUS_BREAKS], 1u);
+        if k < bp.log_capacity {
+            break_log[k] = BreakEntry(vec4<u32>(b, atomicLoad(&status[STATUS_STEP]), mode, 0u), cell[i], vec4<f32>(oi.xyz + 0.5 * d, 0.0));
+        }
+    }
+}

@@ -1,0 +1,103 @@
+// Stage `contacts` (pass 1a): every candidate pair evaluates its contact law once into the
+// pair's slot; the GPU twin of icedem/src/engine/simulation/contacts.rs's compute_contacts,
+// with the pair parameters of ContactLaw::pair (icedem/src/build/mod.rs). One item per
+// particle i, over its pairs (i, j), j > i.
+
+// ContactLaw: the parameters that do not depend on the pair.
+struct ContactLaw {
+    // Elastic modulus E [Pa].
+    youngs_modulus: f32,
+    // Ks/Kn [-].
+    stiffness_ratio: f32,
+    // Particle–particle friction μ [-].
+    friction: f32,
+    // ζn of the particle–particle restitution, SPEC (6) [-].
+    zeta: f32,
+    // Friction between two rubble particles, tan φ [-].
+    rubble_friction: f32,
+    // Rolling resistance μr [-].
+    rolling_friction: f32,
+    // Time step Δt [s].
+    dt: f32,
+    // Position cell L [m].
+    l: f32,
+    // Particles [-].
+    n: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> law: ContactLaw;
+@group(0) @binding(1) var<storage, read> cell: array<vec4<i32>>;
+@group(0) @binding(2) var<storage, read> offset: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> velocity: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> omega: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> info: array<vec4<u32>>;
+@group(0) @binding(6) var<storage, read> pair_start: array<u32>;
+@group(0) @binding(7) var<storage, read> pair_j: array<u32>;
+@group(0) @binding(8) var<storage, read_write> pair_spring: array<vec4<f32>>;
+@group(0) @binding(9) var<storage, read_write> pair_load: array<vec4<f32>>;
+
+// Per-particle normal stiffness k = E·π·r/2 [N/m] (particle_stiffness).
+fn particle_stiffness(youngs_modulus: f32, radius: f32) -> f32 {
+    return 0.5 * 3.14159265358979 * youngs_modulus * radius;
+}
+
+// ContactLaw::pair: SPEC (4) Kn = 2·kA·kB/(kA + kB), (5) M = 2·mA·mB/(mA + mB),
+// Cn = ζn·√(2·M·Kn); rubble on rubble slides with tan φ; rolling with I = 2/5·m·r².
+fn pair_params(ra: f32, rb: f32, ma: f32, mb: f32, qa: u32, qb: u32) -> ContactParams {
+    let ka = particle_stiffness(law.youngs_modulus, ra);
+    let kb = particle_stiffness(law.youngs_modulus, rb);
+    let kn = 2.0 * ka * kb / (ka + kb);
+    let m = 2.0 * ma * mb / (ma + mb);
+    var p: ContactParams;
+    p.kn = kn;
+    p.cn = law.zeta * sqrt(2.0 * m * kn);
+    p.ks = law.stiffness_ratio * kn;
+    p.cs = 0.0;
+    // Material 1 is rubble (build::Material).
+    p.friction = select(law.friction, law.rubble_friction, qa == 1u && qb == 1u);
+    p.rolling = 0.0;
+    p.rolling_inertia = 0.0;
+    if law.rolling_friction != 0.0 {
+        let ia = 0.4 * ma * ra * ra;
+        let ib = 0.4 * mb * rb * rb;
+        p.rolling = law.rolling_friction * ra * rb / (ra + rb);
+        p.rolling_inertia = ia * ib / (ia + ib);
+    }
+    return p;
+}
+
+@compute @workgroup_size(WORKGROUP)
+fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if i >= law.n {
+        return;
+    }
+    let ci = cell[i].xyz;
+    let oi = offset[i];
+    let vi = velocity[i];
+    let wi = omega[i].xyz;
+    for (var k = pair_start[i]; k < pair_start[i + 1u]; k = k + 1u) {
+        let j = pair_j[k];
+        let oj = offset[j];
+        let d = relative(ci, oi.xyz, cell[j].xyz, oj.xyz, law.l);
+        let reach = oi.w + oj.w;
+        var load = PairLoad(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+        var spring = vec3<f32>(0.0);
+        // Most candidates are within the skin but not touching: no parameters for them.
+        if dot(d, d) < reach * reach {
+            let vj = velocity[j];
+            let p = pair_params(oi.w, oj.w, vi.w, vj.w, info[i].x, info[j].x);
+            spring = pair_spring[k].xyz;
+            if !sphere_contact(p, d, oi.w, oj.w, vi.xyz, vj.xyz, wi, omega[j].xyz, &spring, law.dt, &load) {
+                spring = vec3<f32>(0.0);
+            }
+        }
+        pair_spring[k] = vec4<f32>(spring, 0.0);
+        pair_load[3u * k] = vec4<f32>(load.force_a, 0.0);
+        pair_load[3u * k + 1u] = vec4<f32>(load.torque_a, 0.0);
+        pair_load[3u * k + 2u] = vec4<f32>(load.torque_b, 0.0);
+    }
+}

@@ -1,0 +1,164 @@
+// Stage `integrate` (pass 2): every particle sums its pair and bond slots in a fixed order
+// (its pairs as the first particle, then as the second, then its bonds, each ascending), adds
+// gravity and the water (water.wgsl), the structure contacts (the `structure` stage's
+// per-particle force), its far-edge anchor, and advances (integrate.wgsl); the GPU twin of
+// icedem/src/engine/simulation/integrate.rs with boundary.rs's anchor_force. No float
+// atomics: the largest move since the last pair-list build goes to the status as f32 bits
+// through an integer atomicMax, which is exact.
+
+struct IntegrateParams {
+    // Particles [-].
+    n: u32,
+    // Steps before this batch [-] (the water law's t0 is its time).
+    base_step: u32,
+    // Time step Δt [s].
+    dt: f32,
+    // Position cell L [m].
+    l: f32,
+    // Cundall local damping α [-] (0 for dynamics).
+    local_damping: f32,
+    pad0: f32,
+    pad1: f32,
+    pad2: f32,
+}
+
+// A far-edge anchor (build::Anchor): its origin as a cell and offset [m] (w: stiffness
+// [N/m]), its drift velocity [m/s] (w: damping [N·s/m]) and the ramp time T [s] (x).
+struct Anchor {
+    origin_cell: vec4<i32>,
+    origin_offset: vec4<f32>,
+    velocity: vec4<f32>,
+    ramp: vec4<f32>,
+}
+
+const STATUS_MAX_MOVE2: u32 = 1u;
+// status[] word holding the steps taken (the clock; end_step advances it).
+const STATUS_STEP: u32 = 6u;
+const FIXED: u32 = 1u;
+
+@group(0) @binding(0) var<uniform> ip: IntegrateParams;
+@group(0) @binding(1) var<uniform> water: WaterLaw;
+@group(0) @binding(2) var<storage, read_write> cell: array<vec4<i32>>;
+@group(0) @binding(3) var<storage, read_write> offset: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read_write> velocity: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read_write> velocity_half: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> omega: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> omega_half: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read> info: array<vec4<u32>>;
+@group(0) @binding(9) var<storage, read_write> moved: array<vec4<f32>>;
+@group(0) @binding(10) var<storage, read> pair_start: array<u32>;
+@group(0) @binding(11) var<storage, read> pair_load: array<vec4<f32>>;
+@group(0) @binding(12) var<storage, read> rev_start: array<u32>;
+@group(0) @binding(13) var<storage, read> rev_slot: array<u32>;
+@group(0) @binding(14) var<storage, read> bond_inc_offsets: array<u32>;
+@group(0) @binding(15) var<storage, read> bond_inc: array<vec2<u32>>;
+@group(0) @binding(16) var<storage, read> bond_load: array<vec4<f32>>;
+@group(0) @binding(17) var<storage, read> anchors: array<Anchor>;
+// Force and torque of the structure contacts on each particle [N], [N·m] (two per particle).
+@group(0) @binding(18) var<storage, read> wall_load: array<vec4<f32>>;
+@group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
+
+// Anchor position travelled since t = 0 [m/s · s]: V·t²/(2T) during the ramp, V·(t − T/2)
+// after it (Anchor::position), and the velocity factor min(1, t/T) (Anchor::velocity_at).
+fn anchor_travel(t: f32, ramp_time: f32) -> vec2<f32> {
+    if t < ramp_time {
+        return vec2<f32>(0.5 * t * t / ramp_time, t / ramp_time);
+    }
+    return vec2<f32>(t - 0.5 * ramp_time, 1.0);
+}
+
+@compute @workgroup_size(WORKGROUP)
+fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if i >= ip.n {
+        return;
+    }
+    var f = vec3<f32>(0.0);
+    var t = vec3<f32>(0.0);
+    for (var k = pair_start[i]; k < pair_start[i + 1u]; k = k + 1u) {
+        f = f + pair_load[3u * k].xyz;
+        t = t + pair_load[3u * k + 1u].xyz;
+    }
+    for (var q = rev_start[i]; q < rev_start[i + 1u]; q = q + 1u) {
+        let k = rev_slot[q];
+        f = f - pair_load[3u * k].xyz;
+        t = t + pair_load[3u * k + 2u].xyz;
+    }
+    for (var q = bond_inc_offsets[i]; q < bond_inc_offsets[i + 1u]; q = q + 1u) {
+        let e = bond_inc[q].y;
+        let b = e >> 1u;
+        if (e & 1u) == 0u {
+            f = f + bond_load[3u * b].xyz;
+            t = t + bond_load[3u * b + 1u].xyz;
+        } else {
+            f = f - bond_load[3u * b].xyz;
+            t = t + bond_load[3u * b + 2u].xyz;
+        }
+    }
+    var c = cell[i].xyz;
+    var o = offset[i];
+    let vw = velocity[i];
+    let vhw = velocity_half[i];
+    let ww = omega[i];
+    let whw = omega_half[i];
+    var v = vw.xyz;
+    var vh = vhw.xyz;
+    var w = ww.xyz;
+    var wh = whw.xyz;
+    let step = atomicLoad(&status[STATUS_STEP]);
+    let t_batch = f32(step - ip.base_step) * ip.dt;
+    let time = f32(step) * ip.dt;
+
+    var p: Floater;
+    p.position = water_position(c, o.xyz, ip.l);
+    p.radius = o.w;
+    p.volume = vhw.w;
+    p.height = whw.w;
+    p.mass = vw.w;
+    let wl = water_load(water, p, v, w, t_batch);
+    f = f + wl.force;
+    t = t + wl.torque;
+    f = f + wall_load[2u * i].xyz;
+    t = t + wall_load[2u * i + 1u].xyz;
+    let inf = info[i];
+    if inf.z != 0xffffffffu {
+        let an = anchors[inf.z];
+        let tr = anchor_travel(time, an.ramp.x);
+        var d = relative(an.origin_cell.xyz, an.origin_offset.xyz, c, o.xyz, ip.l) - an.velocity.xyz * tr.x;
+        var dv = v - an.velocity.xyz * tr.y;
+        d.z = 0.0;
+        dv.z = 0.0;
+        f = f - an.origin_offset.w * d - an.velocity.w * dv;
+    }
+    if (inf.y & FIXED) == 0u {
+        if ip.local_damping > 0.0 {
+            f = local_damping(f, vh, ip.local_damping);
+            t = local_damping(t, wh, ip.local_damping);
+        }
+        var x = o.xyz;
+        let x0 = x;
+        let c0 = c;
+        advance(&c, &x, &vh, &v, f / (p.mass + wl.added_mass), ip.dt, ip.l);
+        advance_velocity(&wh, &w, t / ww.w, ip.dt);
+        // The move of this step, exact from the cells and offsets.
+        let dx = relative(c0, x0, c, x, ip.l);
+        let m = moved[i].xyz + dx;
+        moved[i] = vec4<f32>(m, 0.0);
+        atomicMax(&status[STATUS_MAX_MOVE2], bitcast<u32>(dot(m, m)));
+        cell[i] = vec4<i32>(c, 0);
+        offset[i] = vec4<f32>(x, o.w);
+        velocity[i] = vec4<f32>(v, vw.w);
+        velocity_half[i] = vec4<f32>(vh, vhw.w);
+        omega[i] = vec4<f32>(w, ww.w);
+        omega_half[i] = vec4<f32>(wh, whw.w);
+    } else {
+        let m = moved[i].xyz;
+        atomicMax(&status[STATUS_MAX_MOVE2], bitcast<u32>(dot(m, m)));
+    }
+}
+
+// End of a step: the clock advances (one item).
+@compute @workgroup_size(1)
+fn end_step() {
+    atomicAdd(&status[STATUS_STEP], 1u);
+}

@@ -1,0 +1,82 @@
+//! Rule pinned: a bonded sheet drifting on the water under its anchors, stepped by the GPU
+//! engine, follows the CPU engine within stated tolerances (positions, velocities, intact
+//! bonds), and the same GPU run twice gives the same bits.
+
+mod common;
+
+use common::*;
+use glam::DVec3;
+use icedem::build::{build, Model};
+use icedem::engine::Simulation;
+use icedem::scenario::{self, templates};
+use icedem_gpu::engine::GpuEngine;
+
+/// The level-cone template's sheet cut to 2 m × 1.5 m and moved 10 m back from the cone, so
+/// that it meets nothing in the steps run.
+fn sheet() -> Model {
+    let t = templates::find("level-cone").expect("shipped template");
+    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+    let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
+    let level = s.ice.level.as_mut().expect("level ice");
+    level.length = 2.0;
+    level.width = 1.5;
+    level.position[0] -= 10.0;
+    build(&s).expect("builds")
+}
+
+fn run_gpu(m: &Model, steps: u64) -> (Vec<DVec3>, Vec<DVec3>, usize) {
+    let gpu = gpu().expect("checked by the caller");
+    let mut e = GpuEngine::new(gpu, m).unwrap();
+    e.advance(steps, |_, _| true).unwrap();
+    let x = e.positions().unwrap();
+    let v = e.read_vectors(&e.state.velocity).unwrap();
+    let intact = e.bond_intact.iter().filter(|&&b| b).count();
+    (x, v, intact)
+}
+
+#[test]
+fn gpu_sheet_follows_the_cpu() {
+    if gpu().is_none() {
+        return;
+    }
+    let m = sheet();
+    let steps = 2000;
+    let mut cpu = Simulation::new(&m, 1).unwrap();
+    cpu.run(steps, |_, _| {});
+    let (x, v, intact) = run_gpu(&m, steps);
+    let dx = x
+        .iter()
+        .zip(&cpu.position)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    let dv = v
+        .iter()
+        .zip(&cpu.velocity)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    let vmax = cpu.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+    eprintln!(
+        "{} particles, {steps} steps: |Δx| ≤ {dx:.2e} m, |Δv| ≤ {dv:.2e} m/s (v up to {vmax:.3} m/s), intact {intact} / CPU {}",
+        m.particles.len(),
+        cpu.intact_bonds()
+    );
+    assert_eq!(intact, cpu.intact_bonds());
+    // Tolerances: f32 forces in a stiff lattice (the bonds' vibration period is a few dozen
+    // steps) drift from the f64 run at the level of the sheet's vibration as it settles on
+    // the water. Measured on lavapipe: |Δx| ≤ 5.4·10⁻⁶ m and |Δv| ≤ 1.2·10⁻³ m/s at 1 m/s after
+    // 2,000 steps; the bounds are twice that.
+    assert!(dx < 1e-5, "positions differ by {dx} m");
+    assert!(dv < 2.5e-3 * vmax.max(0.01), "velocities differ by {dv} m/s");
+}
+
+#[test]
+fn gpu_run_twice_gives_the_same_bits() {
+    if gpu().is_none() {
+        return;
+    }
+    let m = sheet();
+    let a = run_gpu(&m, 300);
+    let b = run_gpu(&m, 300);
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1);
+}
