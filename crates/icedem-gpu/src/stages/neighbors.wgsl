@@ -151,7 +151,7 @@ fn sort_buckets(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
 fn bonded(i: u32, j: u32) -> bool {
     for (var k = bond_inc_offsets[i]; k < bond_inc_offsets[i + 1u]; k = k + 1u) {
         let e = bond_inc[k];
-        if e.x == j && bond_intact[e.y] != 0u {
+        if e.x == j && bond_intact[e.y >> 1u] != 0u {
             return true;
         }
     }
