@@ -13,11 +13,18 @@ use crate::physics::bond::{failure_mode, GpuBondConst, GpuBondLaw};
 use crate::physics::water::GpuWaterLaw;
 use crate::position;
 use crate::stages::neighbors::{initial_capacity, Neighbors};
+use crate::stages::structure::{
+    GpuMesh, GpuPose, GpuStructurePart, ParticleColumns, StructureStage,
+};
 use crate::state::{status, DeviceState};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use icedem::build::Model;
+use icedem::engine::mesh_grid::MeshGrid;
 use icedem::engine::{bond_classes, BondBreak};
+use icedem::engine::{EngineState, SnapshotError, StepProbe};
+use icedem::physics::bond::BondState;
+use std::time::{Duration, Instant};
 
 /// Steps recorded per submission at most [-]. The host reads the logs after each batch, so
 /// this bounds the logs and how late a stop request is seen.
@@ -100,6 +107,11 @@ pub struct GpuEngine {
     bonds: (Kernel, wgpu::BindGroup),
     integrate: (Kernel, wgpu::BindGroup),
     end_step: (Kernel, wgpu::BindGroup),
+    log_step: (Kernel, wgpu::BindGroup),
+    structure: StructureStage,
+    force_log: wgpu::Buffer,
+    probes: Vec<StepProbe>,
+    wall: Duration,
     integrate_params: wgpu::Buffer,
     water_law: wgpu::Buffer,
     break_log: wgpu::Buffer,
@@ -133,6 +145,9 @@ pub enum GpuEngineError {
     /// The pair list outgrew its capacity.
     #[error("the contact pair list outgrew its {0} pairs on the GPU")]
     PairOverflow(u32),
+    /// The model does not fit the GPU engine.
+    #[error("{0}")]
+    Model(String),
     /// The break log outgrew its capacity.
     #[error("more than {0} bonds broke within {BATCH} steps on the GPU")]
     BreakOverflow(u32),
@@ -260,7 +275,27 @@ impl GpuEngine {
             })
             .collect();
         let anchors = kernel::storage(&gpu, "anchors", &anchors)?;
-        let wall_load = kernel::zeroed::<[f32; 4]>(&gpu, "wall load", 2 * n as usize)?;
+        // The structure's contact grid as the CPU engine builds it (Simulation::new).
+        let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max)
+            .map_err(|e| GpuEngineError::Model(format!("structure grid: {e}")))?;
+        let mesh = GpuMesh::new(&gpu, &model.mesh, &grid, l)?;
+        let structure = StructureStage::new(
+            &gpu,
+            mesh,
+            ParticleColumns {
+                cell: &state.cell,
+                offset: &state.offset,
+                velocity: &state.velocity,
+                omega: &state.omega,
+            },
+            n,
+            &model.contact,
+            model.dt,
+            l,
+            GpuPose::new(DVec3::ZERO, DVec3::ZERO, model.structure_reference, l),
+        )?;
+        let wall_load = &structure.load;
+        let force_log = kernel::zeroed::<GpuStructurePart>(&gpu, "force log", BATCH as usize)?;
         let integrate_params = kernel::uniform(
             &gpu,
             "integrate params",
@@ -297,7 +332,7 @@ impl GpuEngine {
                 (15, &state.bond_inc),
                 (16, &state.bond_load),
                 (17, &anchors),
-                (18, &wall_load),
+                (18, wall_load),
                 (19, &state.status),
             ],
         );
@@ -305,6 +340,17 @@ impl GpuEngine {
         let k = Kernel::auto(&gpu, "integrate", &source, "end_step");
         let g = k.bind_at(&gpu, &[(19, &state.status)]);
         let end_step = (k, g);
+        let k = Kernel::auto(&gpu, "integrate", &source, "log_step");
+        let g = k.bind_at(
+            &gpu,
+            &[
+                (0, &integrate_params),
+                (19, &state.status),
+                (20, &structure.total),
+                (21, &force_log),
+            ],
+        );
+        let log_step = (k, g);
         Ok(GpuEngine {
             state,
             neighbors,
@@ -312,6 +358,11 @@ impl GpuEngine {
             bonds,
             integrate,
             end_step,
+            log_step,
+            structure,
+            force_log,
+            probes: Vec::new(),
+            wall: Duration::ZERO,
             integrate_params,
             water_law,
             break_log,
@@ -326,14 +377,7 @@ impl GpuEngine {
             broken_bonds: vec![0; p.len()],
             broken_by_mode: [0; 3],
             breaks: Vec::new(),
-            held: vec![
-                contact_law,
-                bonds_params,
-                class_buf,
-                laws,
-                anchors,
-                wall_load,
-            ],
+            held: vec![contact_law, bonds_params, class_buf, laws, anchors],
             gpu,
         })
     }
@@ -358,6 +402,7 @@ impl GpuEngine {
     }
 
     fn run_batch(&mut self, batch: u32) -> Result<(), GpuEngineError> {
+        let t0 = Instant::now();
         let g = &self.gpu;
         g.queue.write_buffer(
             &self.integrate_params,
@@ -391,14 +436,24 @@ impl GpuEngine {
                 self.bonds
                     .0
                     .dispatch(&mut pass, &self.bonds.1, self.state.bonds);
+                self.structure.record(&mut pass);
                 self.integrate
                     .0
                     .dispatch(&mut pass, &self.integrate.1, self.state.n);
+                self.log_step.0.dispatch_one(&mut pass, &self.log_step.1);
                 self.end_step.0.dispatch_one(&mut pass, &self.end_step.1);
             }
         }
         g.queue.submit([enc.finish()]);
+        let log = kernel::read::<GpuStructurePart>(g, &self.force_log, batch as usize)?;
         let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
+        let v3 = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+        self.probes.extend(log.iter().map(|p| StepProbe {
+            force: v3(p.force),
+            moment: v3(p.moment),
+            structure_contacts: p.count[0],
+            breaks: 0,
+        }));
         if words[status::OVERFLOW] != 0 {
             return Err(GpuEngineError::PairOverflow(self.neighbors.capacity));
         }
@@ -410,7 +465,272 @@ impl GpuEngine {
             self.read_breaks(logged)?;
         }
         self.step += batch as u64;
+        self.wall += t0.elapsed();
         Ok(())
+    }
+
+    /// The steps' probes since the last call, in step order.
+    pub fn take_probes(&mut self) -> Vec<StepProbe> {
+        std::mem::take(&mut self.probes)
+    }
+
+    /// Wall time of the stepping (one column: the stages of a batch run as one submission).
+    pub fn stage_times(&self) -> Vec<(&'static str, Duration)> {
+        vec![("gpu", self.wall)]
+    }
+
+    /// Cundall local damping α [-].
+    pub fn set_local_damping(&mut self, alpha: f64) {
+        self.local_damping = alpha;
+    }
+
+    /// Bytes held on the device [bytes].
+    pub fn device_bytes(&self) -> u64 {
+        let s = &self.state;
+        let nb = &self.neighbors;
+        let st = &self.structure;
+        [
+            &s.cell,
+            &s.offset,
+            &s.moved,
+            &s.velocity,
+            &s.velocity_half,
+            &s.omega,
+            &s.omega_half,
+            &s.info,
+            &s.bond_inc_offsets,
+            &s.bond_inc,
+            &s.bond_intact,
+            &s.bond_pair,
+            &s.bond_class,
+            &s.bond_state,
+            &s.bond_load,
+            &s.status,
+            &nb.pair_start,
+            &nb.pair_j,
+            &nb.pair_spring,
+            &nb.pair_load,
+            &nb.rev_start,
+            &nb.rev_slot,
+            &st.wall_slot,
+            &st.wall_spring,
+            &st.load,
+            &st.part,
+            &st.chunk,
+            &self.break_log,
+            &self.force_log,
+        ]
+        .iter()
+        .map(|b| b.size())
+        .sum::<u64>()
+            + nb.private_bytes()
+            + self.held.iter().map(|b| b.size()).sum::<u64>()
+    }
+
+    /// The state as the CPU engine holds it ([`EngineState`]): positions join exactly, the
+    /// f32 columns widen exactly.
+    pub fn engine_state(&self) -> Result<EngineState, GpuEngineError> {
+        let g = &self.gpu;
+        let n = self.state.n as usize;
+        let position = self.positions()?;
+        let velocity = self.read_vectors(&self.state.velocity)?;
+        let velocity_half = self.read_vectors(&self.state.velocity_half)?;
+        let omega = self.read_vectors(&self.state.omega)?;
+        let omega_half = self.read_vectors(&self.state.omega_half)?;
+        let moved = self.read_vectors(&self.state.moved)?;
+        let bond_state: Vec<BondState> = kernel::read::<crate::physics::bond::GpuBondState>(
+            g,
+            &self.state.bond_state,
+            self.bond_pair.len(),
+        )?
+        .iter()
+        .map(BondState::from)
+        .collect();
+        let slots = kernel::read::<[u32; 4]>(g, &self.structure.wall_slot, n)?;
+        let springs = self.read_column(&self.structure.wall_spring, 4 * n)?;
+        let mut pairs: Vec<([u32; 2], DVec3)> = self
+            .neighbors
+            .pairs(g)?
+            .into_iter()
+            .zip(self.read_column(
+                &self.neighbors.pair_spring,
+                self.neighbors.capacity as usize,
+            )?)
+            .collect();
+        pairs.sort_by_key(|p| p.0);
+        let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
+        let part = kernel::read::<GpuStructurePart>(g, &self.structure.total, 1)?;
+        Ok(EngineState {
+            reference: position.iter().zip(&moved).map(|(x, m)| *x - *m).collect(),
+            position,
+            velocity,
+            velocity_half,
+            omega,
+            omega_half,
+            broken_bonds: self.broken_bonds.clone(),
+            flags: vec![0; n],
+            external: Vec::new(),
+            local_damping: self.local_damping,
+            wall_slot: slots.iter().flatten().copied().collect(),
+            wall_spring: springs,
+            wall_slot_overflows: part.first().map_or(0, |p| p.count[1] as u64),
+            bond_state,
+            bond_intact: self.bond_intact.clone(),
+            pair_spring: pairs.iter().map(|p| p.1).collect(),
+            pairs: pairs.into_iter().map(|p| p.0).collect(),
+            rebuild: words[status::REBUILD] != 0,
+            structure_displacement: DVec3::ZERO,
+            structure_velocity: DVec3::ZERO,
+            structure_state: Default::default(),
+            dt: self.dt,
+            time: self.step as f64 * self.dt,
+            step: self.step,
+            broken_by_mode: self.broken_by_mode,
+            breaks: self.breaks.clone(),
+        })
+    }
+
+    /// Puts a saved state ([`EngineState`]) on the device. The pair list is rebuilt at the
+    /// next step, with the saved pairs' tangential springs carried over.
+    pub fn restore_state(&mut self, s: &EngineState) -> Result<(), SnapshotError> {
+        let n = self.state.n as usize;
+        let nb = self.bond_pair.len();
+        let fits = s.position.len() == n
+            && s.velocity.len() == n
+            && s.velocity_half.len() == n
+            && s.omega.len() == n
+            && s.omega_half.len() == n
+            && s.broken_bonds.len() == n
+            && s.wall_slot.len() == 4 * n
+            && s.wall_spring.len() == 4 * n
+            && s.bond_state.len() == nb
+            && s.bond_intact.len() == nb
+            && s.pairs.len() == s.pair_spring.len()
+            && s.reference.len() == n
+            && s.pairs
+                .iter()
+                .all(|p| (p[0] as usize) < n && (p[1] as usize) < n && p[0] < p[1])
+            && s.step < u32::MAX as u64
+            && s.dt == self.dt;
+        if !fits {
+            return Err(SnapshotError::new(format!(
+                "its arrays do not match {n} particles and {nb} bonds, or its time step differs"
+            )));
+        }
+        if s.pairs.len() > self.neighbors.capacity as usize {
+            return Err(SnapshotError::new(format!(
+                "its {} contact pairs exceed the GPU pair list's {}",
+                s.pairs.len(),
+                self.neighbors.capacity
+            )));
+        }
+        let g = &self.gpu;
+        let l = self.state.l;
+        let mut cell = Vec::with_capacity(n);
+        let mut offset = Vec::with_capacity(n);
+        let old = kernel::read::<[f32; 4]>(g, &self.state.offset, n)
+            .map_err(|e| SnapshotError::new(e.to_string()))?;
+        for (x, o) in s.position.iter().zip(&old) {
+            let (c, mut off) = position::split(*x, l);
+            off[3] = o[3];
+            cell.push(c);
+            offset.push(off);
+        }
+        g.queue
+            .write_buffer(&self.state.cell, 0, bytemuck::cast_slice(&cell));
+        g.queue
+            .write_buffer(&self.state.offset, 0, bytemuck::cast_slice(&offset));
+        let keep_w = |buf: &wgpu::Buffer, v: &[DVec3]| -> Result<(), SnapshotError> {
+            let old = kernel::read::<[f32; 4]>(g, buf, n)
+                .map_err(|e| SnapshotError::new(e.to_string()))?;
+            let new: Vec<[f32; 4]> = v
+                .iter()
+                .zip(&old)
+                .map(|(v, o)| [v.x as f32, v.y as f32, v.z as f32, o[3]])
+                .collect();
+            g.queue.write_buffer(buf, 0, bytemuck::cast_slice(&new));
+            Ok(())
+        };
+        keep_w(&self.state.velocity, &s.velocity)?;
+        keep_w(&self.state.velocity_half, &s.velocity_half)?;
+        keep_w(&self.state.omega, &s.omega)?;
+        keep_w(&self.state.omega_half, &s.omega_half)?;
+        let moved: Vec<[f32; 4]> = s
+            .position
+            .iter()
+            .zip(&s.reference)
+            .map(|(x, r)| {
+                let m = *x - *r;
+                [m.x as f32, m.y as f32, m.z as f32, 0.0]
+            })
+            .collect();
+        g.queue
+            .write_buffer(&self.state.moved, 0, bytemuck::cast_slice(&moved));
+        let bs: Vec<crate::physics::bond::GpuBondState> =
+            s.bond_state.iter().map(|b| b.into()).collect();
+        g.queue
+            .write_buffer(&self.state.bond_state, 0, bytemuck::cast_slice(&bs));
+        let intact: Vec<u32> = s.bond_intact.iter().map(|&b| b as u32).collect();
+        g.queue
+            .write_buffer(&self.state.bond_intact, 0, bytemuck::cast_slice(&intact));
+        let slots: Vec<u32> = s.wall_slot.clone();
+        g.queue
+            .write_buffer(&self.structure.wall_slot, 0, bytemuck::cast_slice(&slots));
+        let springs: Vec<[f32; 4]> = s
+            .wall_spring
+            .iter()
+            .map(|v| [v.x as f32, v.y as f32, v.z as f32, 0.0])
+            .collect();
+        g.queue.write_buffer(
+            &self.structure.wall_spring,
+            0,
+            bytemuck::cast_slice(&springs),
+        );
+        // The saved pairs as the current list (CSR by the first particle); the rebuild at the
+        // next step keeps the springs of those still in reach.
+        let mut start = vec![0u32; n + 1];
+        for p in &s.pairs {
+            start[p[0] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let j: Vec<u32> = s.pairs.iter().map(|p| p[1]).collect();
+        let sp: Vec<[f32; 4]> = s
+            .pair_spring
+            .iter()
+            .map(|v| [v.x as f32, v.y as f32, v.z as f32, 0.0])
+            .collect();
+        g.queue
+            .write_buffer(&self.neighbors.pair_start, 0, bytemuck::cast_slice(&start));
+        if !j.is_empty() {
+            g.queue
+                .write_buffer(&self.neighbors.pair_j, 0, bytemuck::cast_slice(&j));
+            g.queue
+                .write_buffer(&self.neighbors.pair_spring, 0, bytemuck::cast_slice(&sp));
+        }
+        let mut words = vec![0u32; status::WORDS];
+        words[status::REBUILD] = 1;
+        words[status::STEP] = s.step as u32;
+        g.queue
+            .write_buffer(&self.state.status, 0, bytemuck::cast_slice(&words));
+        self.breaks_read = 0;
+        self.step = s.step;
+        self.local_damping = s.local_damping;
+        self.bond_intact = s.bond_intact.clone();
+        self.broken_bonds = s.broken_bonds.clone();
+        self.broken_by_mode = s.broken_by_mode;
+        self.breaks = s.breaks.clone();
+        self.probes.clear();
+        Ok(())
+    }
+
+    /// The xyz of the first `count` vec4 of a column.
+    fn read_column(&self, column: &wgpu::Buffer, count: usize) -> Result<Vec<DVec3>, GpuError> {
+        let v = kernel::read::<[f32; 4]>(&self.gpu, column, count)?;
+        Ok(v.iter()
+            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+            .collect())
     }
 
     /// Takes the new entries of the break log, in the CPU's order (step, then bond).

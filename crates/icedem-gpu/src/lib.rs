@@ -11,6 +11,7 @@
 //! lavapipe in CI). The stepping pipeline (neighbour search, two-pass sums, integration) and
 //! the `Backend` implementation come next; until then the CLI offers no GPU backend.
 
+pub mod backend;
 pub mod device;
 pub mod engine;
 pub mod kernel;

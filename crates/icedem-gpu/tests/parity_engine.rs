@@ -66,7 +66,10 @@ fn gpu_sheet_follows_the_cpu() {
     // the water. Measured on lavapipe: |Δx| ≤ 5.4·10⁻⁶ m and |Δv| ≤ 1.2·10⁻³ m/s at 1 m/s after
     // 2,000 steps; the bounds are twice that.
     assert!(dx < 1e-5, "positions differ by {dx} m");
-    assert!(dv < 2.5e-3 * vmax.max(0.01), "velocities differ by {dv} m/s");
+    assert!(
+        dv < 2.5e-3 * vmax.max(0.01),
+        "velocities differ by {dv} m/s"
+    );
 }
 
 #[test]

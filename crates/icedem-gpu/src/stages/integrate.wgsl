@@ -162,3 +162,16 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
 fn end_step() {
     atomicAdd(&status[STATUS_STEP], 1u);
 }
+
+// The structure force log: this step's load on the structure (the `structure` stage's total)
+// into the batch's row of the log, which the host sums in f64 (one item).
+@group(0) @binding(20) var<storage, read> structure_total: array<vec4<f32>>;
+@group(0) @binding(21) var<storage, read_write> force_log: array<vec4<f32>>;
+
+@compute @workgroup_size(1)
+fn log_step() {
+    let k = atomicLoad(&status[STATUS_STEP]) - ip.base_step;
+    force_log[3u * k] = structure_total[0];
+    force_log[3u * k + 1u] = structure_total[1];
+    force_log[3u * k + 2u] = structure_total[2];
+}

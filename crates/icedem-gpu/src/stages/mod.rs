@@ -4,3 +4,4 @@
 
 pub mod neighbors;
 pub mod scan;
+pub mod structure;

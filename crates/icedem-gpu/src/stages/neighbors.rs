@@ -243,6 +243,11 @@ impl Neighbors {
         run(pass, 9); // finish_build
     }
 
+    /// Bytes of the buffers only this stage uses [bytes].
+    pub fn private_bytes(&self) -> u64 {
+        self._held.iter().map(|b| b.size()).sum()
+    }
+
     /// The pairs (i, j), i < j, in list order (tests and diagnostics).
     pub fn pairs(&self, gpu: &Gpu) -> Result<Vec<[u32; 2]>, GpuError> {
         let start = kernel::read::<u32>(gpu, &self.pair_start, self.n as usize + 1)?;
@@ -250,8 +255,8 @@ impl Neighbors {
         let j = kernel::read::<u32>(gpu, &self.pair_j, total.min(self.capacity as usize))?;
         let mut out = Vec::with_capacity(total);
         for i in 0..self.n as usize {
-            for k in start[i] as usize..start[i + 1] as usize {
-                out.push([i as u32, j[k]]);
+            for &jk in &j[start[i] as usize..start[i + 1] as usize] {
+                out.push([i as u32, jk]);
             }
         }
         Ok(out)

@@ -68,3 +68,37 @@ pub fn source(laws: &[&str], kernel: &str) -> String {
     s.push_str(kernel);
     s
 }
+
+/// The spacing of f32 numbers at |x| [unit of x]: 2^(⌊log₂|x|⌋ − 23), the smallest normal's
+/// for |x| below it. Half of it bounds the rounding of one f32 operation with result x.
+pub fn ulp32(x: f64) -> f64 {
+    let x = x.abs().max(f32::MIN_POSITIVE as f64);
+    2f64.powi(x.log2().floor() as i32 - 23)
+}
+
+/// Runs the entry point `main` of the test kernel `kernel` (after the position scheme and
+/// `laws`) over `inputs`: the inputs at binding 0, one `O` per input at binding 1 (returned),
+/// the uniform `globals` at binding 2.
+pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
+    gpu: &Gpu,
+    label: &str,
+    laws: &[&str],
+    kernel: &str,
+    inputs: &[I],
+    globals: &G,
+) -> Vec<O> {
+    use icedem_gpu::kernel::{self, Access, Kernel};
+    let k = Kernel::new(
+        gpu,
+        label,
+        &source(laws, kernel),
+        "main",
+        &[Access::Read, Access::ReadWrite, Access::Uniform],
+    );
+    let input = kernel::storage(gpu, label, inputs).unwrap();
+    let output = kernel::zeroed::<O>(gpu, label, inputs.len()).unwrap();
+    let u = kernel::uniform(gpu, label, globals);
+    let group = k.bind(gpu, &[&input, &output, &u]);
+    k.run(gpu, &group, inputs.len() as u32);
+    kernel::read::<O>(gpu, &output, inputs.len()).unwrap()
+}

@@ -74,6 +74,16 @@ pub trait Backend: Send {
     fn name(&self) -> &'static str;
     /// Worker threads [-].
     fn threads(&self) -> usize;
+    /// What the backend runs on, for the terminal and the summary: `CPU, 2 threads`,
+    /// `GPU: NVIDIA H100 (Vulkan)`.
+    fn device(&self) -> String {
+        format!("CPU, {} threads", self.threads())
+    }
+    /// Why the backend can step no further (a device error), once [`Backend::advance`]
+    /// returned fewer steps than asked for that reason; `None` while it can go on.
+    fn failure(&self) -> Option<String> {
+        None
+    }
     /// Advances up to `n` steps, adding each step to `row` and `run`; stops early when
     /// `stop()` turns true after a step. Returns the steps taken [-].
     fn advance(
@@ -167,6 +177,10 @@ pub trait Backend: Send {
     /// Puts a saved state back.
     fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError>;
 }
+
+/// Makes the backend of a model on a number of threads (0: all cores); the CLI passes the
+/// GPU backend's maker this way (the GPU crate builds on this one, not the reverse).
+pub type BackendMaker = fn(&Model, usize) -> Result<Box<dyn Backend>, String>;
 
 /// The CPU backend of `model` on `threads` threads (0: all cores).
 pub fn cpu(model: &Model, threads: usize) -> Result<Box<dyn Backend>, EngineError> {

@@ -328,6 +328,9 @@ impl Driver {
                 }
             }
             self.state.wall_s = wall_before + started.elapsed().as_secs_f64();
+            if let Some(why) = self.backend.failure() {
+                return Err(RunError::Backend(why));
+            }
             let step = self.backend.step();
             if rig_ended {
                 if self.state.sums.steps > 0 {

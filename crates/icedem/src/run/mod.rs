@@ -58,6 +58,9 @@ pub enum RunError {
     /// The simulation blew up; the diagnosis names the particle, the force and what to change.
     #[error("{0}")]
     Unstable(String),
+    /// The backend could not start or could not go on (no usable GPU, a device error).
+    #[error("{0}")]
+    Backend(String),
     /// The results folder holds another run.
     #[error("{} holds the results of another run ({found}); choose another folder, or add --overwrite to remove them first{}", dir.display(), if *resumable { ", or continue that run with `icedem run --resume <folder>`" } else { "" })]
     FolderInUse {
@@ -94,6 +97,16 @@ pub struct RunOptions {
     pub overwrite: bool,
     /// Set (by a signal handler) to stop the run after the current step, with a checkpoint.
     pub stop: Option<Arc<AtomicBool>>,
+    /// The backend to run on; `None`: the CPU backend.
+    pub backend: Option<backend::BackendMaker>,
+}
+
+/// The backend `opts` asks for, loaded with `model`.
+fn make_backend(model: &Model, opts: &RunOptions) -> Result<Box<dyn Backend>, RunError> {
+    match opts.backend {
+        None => Ok(backend::cpu(model, opts.threads)?),
+        Some(make) => make(model, opts.threads).map_err(RunError::Backend),
+    }
 }
 
 /// Builds the model of a scenario with the run's duration override applied.
@@ -175,7 +188,7 @@ pub fn run(
     folder::claim(out_dir, opts.overwrite)?;
     let resolved = out_dir.join(folder::RESOLVED);
     write_atomic(&resolved, resolved_toml(&s).as_bytes()).map_err(io_err(&resolved))?;
-    let sim = backend::cpu(&model, opts.threads)?;
+    let sim = make_backend(&model, opts)?;
     let mesh = sim.mesh();
     let vtp = out_dir.join(folder::STRUCTURE_VTP);
     write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
@@ -237,7 +250,7 @@ pub fn resume(
         }
     }
     let model = build(&s)?;
-    let mut sim = backend::cpu(&model, opts.threads)?;
+    let mut sim = make_backend(&model, opts)?;
     sim.restore_state(c.snapshot.engine)?;
     let sinks = make_sinks(out_dir, &model, sim.as_ref(), Some(&c.snapshot.sinks))?;
     // The stopped run's summary describes a state that is about to change.
@@ -333,6 +346,7 @@ fn summarize(driver: &Driver, s: &Scenario, model: &Model, status: RunStatus) ->
         wall_time_s: wall,
         particle_steps_per_s: sim.step() as f64 * n as f64 / wall.max(1e-9),
         threads: sim.threads(),
+        device: sim.device(),
         peak_fx_instant_N: run.peak_fx.unwrap_or(f64::NEG_INFINITY),
         mean_fx_N: run.sum_fx / run.steps.max(1) as f64,
         mean_fz_N: run.sum_fz / run.steps.max(1) as f64,

@@ -52,6 +52,8 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
     /// Worker threads [-].
     pub threads: usize,
+    /// What the run stepped on: `CPU, 2 threads` or `GPU: <adapter> (<API>)`.
+    pub device: String,
     /// State memory [bytes].
     pub memory_bytes: usize,
     /// State memory per particle, bonds included [bytes].

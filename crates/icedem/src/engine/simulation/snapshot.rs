@@ -110,6 +110,13 @@ pub struct EngineStateRef<'a> {
 #[error("the checkpoint does not fit this model: {0}")]
 pub struct SnapshotError(String);
 
+impl SnapshotError {
+    /// A state that does not fit, and why (another backend's restore).
+    pub fn new(why: impl Into<String>) -> Self {
+        SnapshotError(why.into())
+    }
+}
+
 impl Simulation {
     /// Everything stepping changes, borrowed (what a checkpoint writes).
     pub fn state_ref(&self) -> EngineStateRef<'_> {

@@ -1,0 +1,488 @@
+//! Stage `structure` on the GPU (`structure.wgsl`, whose header explains how the CPU's
+//! sort-and-dedupe of raw contacts becomes a decision each candidate triangle takes alone):
+//! sphere–mesh contacts with [`WALL_SLOTS`] history slots per particle, their load on the
+//! particles, and each particle's share of the load on the structure, summed in a fixed
+//! order (chunks of [`CHUNK`] particles, then the chunks) without float atomics. The twin of
+//! `icedem/src/engine/mesh_grid.rs` and `icedem/src/engine/simulation/structure.rs`; panels
+//! are not done here. The structure's pose (displacement and velocity) comes from the host
+//! each step ([`StructureStage::set_pose`]).
+//!
+//! # Precision
+//!
+//! Every vector of the query is formed relative to the sphere centre c = x − u_s. The
+//! centre is moved into the mesh's frame in position cells (x's cell and offset minus u_s's,
+//! [`GpuPose`]), and each vertex, stored as a position cell and an f32 offset
+//! ([`GpuVertex`]), is taken relative to c by `position.wgsl`'s `relative` (the exact integer
+//! difference of the cells plus the difference of two offsets below L). A vector of length D
+//! then carries one f32 rounding, 2⁻²⁴·D, wherever the structure is and however far it has
+//! been towed. The vectors the query combines are as long as the triangle is large (its
+//! closest point is built from a corner up to one triangle away), so the overlap, the contact
+//! point and the normal are in error by a few times 2⁻²⁴·(triangle size): ~10⁻⁷ m for the
+//! level cone's 1.7 m facets, 1 % of the 10⁻⁵ m overlap the engine must resolve and 10⁻⁵
+//! of a 10 mm one. Vertices in f32 relative to one reference for the whole mesh would add
+//! 2⁻²⁴·(mesh size) on top (as much again for a lone cone, ten times more for a 30 m
+//! jacket), hence the cells, at 32 bytes per vertex.
+//!
+//! The same round-off tilts the direction to the centre by ~2⁻²⁴·(triangle size)/(r − δ),
+//! 2·10⁻⁶ for those facets and 0.0625 m spheres; the CPU's local-closest-point tolerance (a
+//! 10⁻⁹ cosine) is below that, so the GPU's `LOCAL_MIN_TOL` is 10⁻⁵ (ties on flat edges keep
+//! their contact for triangles up to ~5 m at that radius). Contacts whose decision lies
+//! within that band, or within f32 round-off of a region boundary or of touching, may be
+//! decided differently than on the CPU; the parity test leaves them out.
+
+use crate::device::{Gpu, GpuError};
+use crate::kernel::{self, Kernel};
+use crate::position;
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use icedem::build::mesh::TriMesh;
+use icedem::build::ContactLaw;
+use icedem::engine::mesh_grid::MeshGrid;
+use icedem::physics::contact::damping_ratio;
+
+/// The WGSL source of the stage (after position.wgsl, contact.wgsl and triangle.wgsl:
+/// [`source`]).
+pub const WGSL: &str = include_str!("structure.wgsl");
+
+/// Structure contacts whose tangential history a particle keeps [-] (the CPU's
+/// `WALL_SLOTS`, `simulation/structure.rs`; kept equal by the parity test).
+pub const WALL_SLOTS: usize = 4;
+/// An empty history slot (the CPU's `NO_FEATURE`).
+pub const NO_FEATURE: u32 = u32::MAX;
+/// Particles per partial sum of the structure load [-] (the CPU's `CHUNK`, `simulation.rs`).
+pub const CHUNK: usize = 2048;
+
+/// The full source of the stage's kernels: the position scheme, the contact law, the
+/// triangle geometry and the stage.
+pub fn source() -> String {
+    [
+        crate::POSITION_WGSL,
+        crate::physics::contact::WGSL,
+        crate::physics::triangle::WGSL,
+        WGSL,
+    ]
+    .join("\n")
+}
+
+/// `MeshTriangle` of `structure.wgsl` (48 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuTriangle {
+    /// Vertex ids, counter-clockwise seen from outside (w unused).
+    pub v: [u32; 4],
+    /// Edge ids of the sides v0v1, v1v2, v2v0 (w unused).
+    pub e: [u32; 4],
+    /// Unit outward normal [-] (w unused).
+    pub normal: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuTriangle>() == 48);
+
+/// `MeshVertex` of `structure.wgsl`: a vertex as a position cell and an offset [m] (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuVertex {
+    /// Position cell (w unused).
+    pub cell: [i32; 4],
+    /// Offset in the cell [m] (w unused).
+    pub offset: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuVertex>() == 32);
+
+/// `MeshHeader` of `structure.wgsl`: the grid and where its lists lie in the index buffer
+/// (96 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuMeshHeader {
+    /// Corner of grid cell (0, 0, 0): position cell.
+    pub origin_cell: [i32; 4],
+    /// Corner of grid cell (0, 0, 0): offset [m].
+    pub origin_offset: [f32; 4],
+    /// Grid cells along x, y, z [-] (w unused).
+    pub dims: [u32; 4],
+    /// Edge length of a grid cell [m].
+    pub cell_size: f32,
+    /// Triangles T [-].
+    pub triangles: u32,
+    /// Edges E [-].
+    pub edges: u32,
+    /// Vertices V [-].
+    pub vertices: u32,
+    /// Start of `cell_start` (cells + 1 entries) in the index [-].
+    pub cell_start_at: u32,
+    /// Start of `cell_items` [-].
+    pub cell_items_at: u32,
+    /// Start of `edge_tri_start` (E + 1 entries) [-].
+    pub edge_tri_start_at: u32,
+    /// Start of `edge_tris` [-].
+    pub edge_tris_at: u32,
+    /// Start of `vertex_edge_start` (V + 1 entries) [-].
+    pub vertex_edge_start_at: u32,
+    /// Start of `vertex_edges` [-].
+    pub vertex_edges_at: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
+}
+const _: () = assert!(std::mem::size_of::<GpuMeshHeader>() == 96);
+
+/// `StructurePose` of `structure.wgsl`: the structure's pose over a step (80 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuPose {
+    /// Displacement u_s: position cell (w unused).
+    pub displacement_cell: [i32; 4],
+    /// Displacement u_s: offset [m] (w unused).
+    pub displacement_offset: [f32; 4],
+    /// Velocity v_s [m/s] (w unused).
+    pub velocity: [f32; 4],
+    /// Moment reference at rest: position cell (w unused).
+    pub reference_cell: [i32; 4],
+    /// Moment reference at rest: offset [m] (w unused).
+    pub reference_offset: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuPose>() == 80);
+
+impl GpuPose {
+    /// The pose of a structure displaced by `displacement` [m], moving at `velocity` [m/s],
+    /// whose moments are taken about `reference` [m] at rest (the model's
+    /// `structure_reference`; it moves with the structure), in position cells of `l` [m].
+    pub fn new(displacement: DVec3, velocity: DVec3, reference: DVec3, l: f64) -> GpuPose {
+        let (displacement_cell, displacement_offset) = position::split(displacement, l);
+        let (reference_cell, reference_offset) = position::split(reference, l);
+        GpuPose {
+            displacement_cell,
+            displacement_offset,
+            velocity: [velocity.x as f32, velocity.y as f32, velocity.z as f32, 0.0],
+            reference_cell,
+            reference_offset,
+        }
+    }
+}
+
+/// `WallLaw` of `structure.wgsl`: the particle–structure part of a [`ContactLaw`]
+/// (16 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuWallLaw {
+    /// Elastic modulus E [Pa].
+    pub youngs_modulus: f32,
+    /// ζn of the particle–structure restitution, SPEC (6) [-].
+    pub zeta: f32,
+    /// Ks/Kn [-].
+    pub stiffness_ratio: f32,
+    /// Particle–structure friction μ [-].
+    pub friction: f32,
+}
+const _: () = assert!(std::mem::size_of::<GpuWallLaw>() == 16);
+
+impl From<&ContactLaw> for GpuWallLaw {
+    fn from(c: &ContactLaw) -> Self {
+        GpuWallLaw {
+            youngs_modulus: c.youngs_modulus as f32,
+            zeta: damping_ratio(c.structure_restitution) as f32,
+            stiffness_ratio: c.stiffness_ratio as f32,
+            friction: c.structure_friction as f32,
+        }
+    }
+}
+
+/// `StructureParams` of `structure.wgsl`, the stage's uniform (208 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuStructureParams {
+    /// The mesh and its grid.
+    pub mesh: GpuMeshHeader,
+    /// The structure's pose.
+    pub pose: GpuPose,
+    /// The contact law.
+    pub law: GpuWallLaw,
+    /// Time step Δt [s].
+    pub dt: f32,
+    /// Position cell L [m].
+    pub l: f32,
+    /// Particles [-].
+    pub n: u32,
+    /// Padding to 16 bytes.
+    pub pad: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 208);
+
+/// `StructureLoad` of `structure.wgsl`: the structure's load on one particle (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuStructureLoad {
+    /// Force [N] (w unused).
+    pub force: [f32; 4],
+    /// Torque [N·m] (w unused).
+    pub torque: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuStructureLoad>() == 32);
+
+/// `StructurePart` of `structure.wgsl`: one particle's (or chunk's, or the whole step's)
+/// share of the load on the structure (48 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuStructurePart {
+    /// Ice force on the structure [N] (w unused).
+    pub force: [f32; 4],
+    /// Its moment about the reference point [N·m] (w unused).
+    pub moment: [f32; 4],
+    /// (contacts, contacts that found no history slot, 0, 0) [-].
+    pub count: [u32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuStructurePart>() == 48);
+
+/// A [`TriMesh`] and its [`MeshGrid`] on the device, in the mesh's own frame.
+pub struct GpuMesh {
+    /// [`GpuTriangle`] per triangle.
+    pub triangles: wgpu::Buffer,
+    /// `(lo, hi, 0, 0)` vertex ids per edge, `vec4<u32>`.
+    pub edges: wgpu::Buffer,
+    /// [`GpuVertex`] per vertex.
+    pub vertices: wgpu::Buffer,
+    /// The grid's and the adjacency's CSR lists, one `u32` buffer ([`GpuMeshHeader`] says
+    /// where each starts).
+    pub index: wgpu::Buffer,
+    /// The header the kernels read from the uniform.
+    pub header: GpuMeshHeader,
+}
+
+impl GpuMesh {
+    /// Uploads `mesh` and `grid` (built for that mesh, e.g. as `Simulation::new` builds it)
+    /// with positions in cells of `l` [m] (the particles' [`position::cell_size`]).
+    ///
+    /// # Panics
+    ///
+    /// If `grid` was built for a mesh of other sizes, or the lists exceed 2³² entries.
+    pub fn new(gpu: &Gpu, mesh: &TriMesh, grid: &MeshGrid, l: f64) -> Result<GpuMesh, GpuError> {
+        let a = grid.arrays();
+        let (nt, ne, nv) = (mesh.triangles.len(), mesh.edges.len(), mesh.vertices.len());
+        assert!(
+            a.edge_tri_start.len() == ne + 1
+                && a.vertex_edge_start.len() == nv + 1
+                && a.edge_tris.len() == 3 * nt,
+            "the mesh grid was built for another mesh"
+        );
+        let triangles: Vec<GpuTriangle> = (0..nt)
+            .map(|t| {
+                let [v0, v1, v2] = mesh.triangles[t];
+                let [e0, e1, e2] = mesh.triangle_edges[t];
+                let n = mesh.normals[t];
+                GpuTriangle {
+                    v: [v0, v1, v2, 0],
+                    e: [e0, e1, e2, 0],
+                    normal: [n.x as f32, n.y as f32, n.z as f32, 0.0],
+                }
+            })
+            .collect();
+        let edges: Vec<[u32; 4]> = mesh.edges.iter().map(|&[lo, hi]| [lo, hi, 0, 0]).collect();
+        let vertices: Vec<GpuVertex> = mesh
+            .vertices
+            .iter()
+            .map(|&p| {
+                let (cell, offset) = position::split(p, l);
+                GpuVertex { cell, offset }
+            })
+            .collect();
+        let lists = [
+            a.cell_start,
+            a.cell_items,
+            a.edge_tri_start,
+            a.edge_tris,
+            a.vertex_edge_start,
+            a.vertex_edges,
+        ];
+        let mut at = [0u32; 6];
+        let mut index = Vec::with_capacity(lists.iter().map(|s| s.len()).sum());
+        for (k, list) in lists.iter().enumerate() {
+            at[k] = u32::try_from(index.len()).expect("mesh lists past 2³² entries");
+            index.extend_from_slice(list);
+        }
+        u32::try_from(index.len()).expect("mesh lists past 2³² entries");
+        let (origin_cell, origin_offset) = position::split(a.origin, l);
+        let header = GpuMeshHeader {
+            origin_cell,
+            origin_offset,
+            dims: [a.dims[0] as u32, a.dims[1] as u32, a.dims[2] as u32, 0],
+            cell_size: grid.cell_size() as f32,
+            triangles: nt as u32,
+            edges: ne as u32,
+            vertices: nv as u32,
+            cell_start_at: at[0],
+            cell_items_at: at[1],
+            edge_tri_start_at: at[2],
+            edge_tris_at: at[3],
+            vertex_edge_start_at: at[4],
+            vertex_edges_at: at[5],
+            pad: [0; 2],
+        };
+        Ok(GpuMesh {
+            triangles: kernel::storage(gpu, "mesh triangles", &triangles)?,
+            edges: kernel::storage(gpu, "mesh edges", &edges)?,
+            vertices: kernel::storage(gpu, "mesh vertices", &vertices)?,
+            index: kernel::storage(gpu, "mesh index", &index)?,
+            header,
+        })
+    }
+}
+
+/// The particle columns the stage reads (those of [`crate::state::DeviceState`]).
+#[derive(Clone, Copy)]
+pub struct ParticleColumns<'a> {
+    /// Position cells, `vec4<i32>`.
+    pub cell: &'a wgpu::Buffer,
+    /// Offsets [m], `vec4<f32>`, w: radius [m].
+    pub offset: &'a wgpu::Buffer,
+    /// Velocities v(t) [m/s], `vec4<f32>`, w: mass [kg].
+    pub velocity: &'a wgpu::Buffer,
+    /// Angular velocities ω(t) [rad/s], `vec4<f32>`.
+    pub omega: &'a wgpu::Buffer,
+}
+
+/// The stage: the mesh, the history slots, the per-particle outputs and the sums.
+pub struct StructureStage {
+    /// The mesh on the device.
+    pub mesh: GpuMesh,
+    /// The uniform ([`GpuStructureParams`]).
+    pub params_buffer: wgpu::Buffer,
+    /// The uniform's contents as last written.
+    pub params: GpuStructureParams,
+    /// The [`WALL_SLOTS`] features of each particle's history, `vec4<u32>` ([`NO_FEATURE`]:
+    /// empty).
+    pub wall_slot: wgpu::Buffer,
+    /// The tangential spring of each slot [m], `vec4<f32>`, [`WALL_SLOTS`] per particle.
+    pub wall_spring: wgpu::Buffer,
+    /// [`GpuStructureLoad`] per particle: the structure's load on it this step.
+    pub load: wgpu::Buffer,
+    /// [`GpuStructurePart`] per particle: its share of the load on the structure.
+    pub part: wgpu::Buffer,
+    /// [`GpuStructurePart`] per chunk of [`CHUNK`] particles.
+    pub chunk: wgpu::Buffer,
+    /// [`GpuStructurePart`]: the load on the structure this step.
+    pub total: wgpu::Buffer,
+    contacts: (Kernel, wgpu::BindGroup),
+    chunks: (Kernel, wgpu::BindGroup),
+    sum: (Kernel, wgpu::BindGroup),
+}
+
+impl StructureStage {
+    /// The stage for `n` particles in `columns` (positions in cells of `l` [m]) against
+    /// `mesh`, with the particle–structure part of `law`, time step `dt` [s] and the pose
+    /// `pose`; the history slots start empty.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        gpu: &Gpu,
+        mesh: GpuMesh,
+        columns: ParticleColumns<'_>,
+        n: u32,
+        law: &ContactLaw,
+        dt: f64,
+        l: f64,
+        pose: GpuPose,
+    ) -> Result<StructureStage, GpuError> {
+        let params = GpuStructureParams {
+            mesh: mesh.header,
+            pose,
+            law: law.into(),
+            dt: dt as f32,
+            l: l as f32,
+            n,
+            pad: 0,
+        };
+        let n = n as usize;
+        let slots = vec![[NO_FEATURE; WALL_SLOTS]; n];
+        let chunks = n.div_ceil(CHUNK);
+        let params_buffer = kernel::uniform(gpu, "structure params", &params);
+        let wall_slot = kernel::storage(gpu, "wall_slot", &slots)?;
+        let wall_spring = kernel::zeroed::<[f32; 4]>(gpu, "wall_spring", n * WALL_SLOTS)?;
+        let load = kernel::zeroed::<GpuStructureLoad>(gpu, "structure_load", n)?;
+        let part = kernel::zeroed::<GpuStructurePart>(gpu, "structure_part", n)?;
+        let chunk = kernel::zeroed::<GpuStructurePart>(gpu, "structure_chunk", chunks)?;
+        let total = kernel::zeroed::<GpuStructurePart>(gpu, "structure_total", 1)?;
+        let src = source();
+        let k = Kernel::auto(gpu, "structure", &src, "compute_structure");
+        let g = k.bind_at(
+            gpu,
+            &[
+                (0, &params_buffer),
+                (1, &mesh.triangles),
+                (2, &mesh.edges),
+                (3, &mesh.vertices),
+                (4, &mesh.index),
+                (5, columns.cell),
+                (6, columns.offset),
+                (7, columns.velocity),
+                (8, columns.omega),
+                (9, &wall_slot),
+                (10, &wall_spring),
+                (11, &load),
+                (12, &part),
+            ],
+        );
+        let contacts = (k, g);
+        let k = Kernel::auto(gpu, "structure", &src, "sum_structure_chunks");
+        let g = k.bind_at(gpu, &[(0, &params_buffer), (12, &part), (13, &chunk)]);
+        let chunks = (k, g);
+        let k = Kernel::auto(gpu, "structure", &src, "sum_structure_total");
+        let g = k.bind_at(gpu, &[(0, &params_buffer), (13, &chunk), (14, &total)]);
+        let sum = (k, g);
+        Ok(StructureStage {
+            mesh,
+            params_buffer,
+            params,
+            wall_slot,
+            wall_spring,
+            load,
+            part,
+            chunk,
+            total,
+            contacts,
+            chunks,
+            sum,
+        })
+    }
+
+    /// Sets the structure's pose for the coming step.
+    pub fn set_pose(&mut self, gpu: &Gpu, pose: GpuPose) {
+        self.params.pose = pose;
+        gpu.queue
+            .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+    }
+
+    /// Records the stage: the contacts of every particle, then the sums.
+    pub fn record(&self, pass: &mut wgpu::ComputePass<'_>) {
+        let n = self.params.n;
+        self.contacts.0.dispatch(pass, &self.contacts.1, n);
+        self.chunks
+            .0
+            .dispatch(pass, &self.chunks.1, n.div_ceil(CHUNK as u32));
+        self.sum.0.dispatch_one(pass, &self.sum.1);
+    }
+
+    /// Runs the stage now (tests, one-off passes).
+    pub fn run(&self, gpu: &Gpu) {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("structure"),
+                timestamp_writes: None,
+            });
+            self.record(&mut pass);
+        }
+        gpu.queue.submit([encoder.finish()]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: the host's constants are the WGSL's.
+    use super::*;
+
+    #[test]
+    fn constants_match_the_wgsl() {
+        assert!(WGSL.contains(&format!("const WALL_SLOTS: u32 = {WALL_SLOTS}u;")));
+        assert!(WGSL.contains("const NO_FEATURE: u32 = 0xffffffffu;"));
+        assert!(WGSL.contains(&format!("const STRUCTURE_CHUNK: u32 = {CHUNK}u;")));
+    }
+}

@@ -1,0 +1,531 @@
+// Stage `structure`: sphere–mesh contacts (SPEC §2.4) with their tangential history in
+// WALL_SLOTS fixed slots per particle, and the reactions on the structure; the GPU twin of
+// icedem/src/engine/mesh_grid.rs (the triangles listed per grid cell, sphere_mesh_contacts
+// and its de-duplication rules) and icedem/src/engine/simulation/structure.rs
+// (structure_contacts, the structure's pose, the sums), the same names, in f32. Panels are
+// not done here. Needs position.wgsl, contact.wgsl and triangle.wgsl before it
+// (structure.rs's `source`).
+//
+// The mesh is found in its own frame, which only translates: the sphere centre c = x − u_s
+// is formed in position cells and offsets, and every vector of the query is relative to c
+// (a vertex, stored as a cell and an offset, minus c by position.wgsl's relative()), so its
+// error is 2⁻²⁴ of its length wherever the structure is (structure.rs, "Precision").
+//
+// The CPU collects the raw contact of every candidate triangle, sorts them by feature and
+// then applies its rules. A thread has no room for a list of unknown length (a sphere on
+// the apex of a 48-triangle cap fan sees dozens of raw contacts), so here each candidate
+// triangle decides alone whether its contact survives, from the triangles around its
+// feature (the edge's, or those of the vertex's edges):
+// 1. one contact per feature: an edge or vertex contact is emitted by the lowest-id triangle
+//    of the feature whose closest point lies on it (all give the same point: it comes from
+//    the edge's (lo, hi) or the vertex);
+// 2. an edge contact is dropped if a triangle of the edge has a face contact;
+// 3. a vertex contact is dropped if a triangle at the vertex has a face contact, or an edge
+//    at the vertex has a kept edge contact (one that has a raw contact and passes 2 and 4);
+// 4. an edge or vertex contact is kept only if its point is a local closest point of the
+//    surface (edge_is_local_min, vertex_is_local_min).
+// A triangle with a raw contact is within one radius of c and the grid's margin is at least
+// the radius, so it is listed in c's cell: the triangles consulted are those the CPU sees.
+// The contacts come in triangle order, not feature order; the slots keep the WALL_SLOTS
+// lowest feature ids in ascending order, which are the CPU's first WALL_SLOTS of its sorted
+// list, and the others count as overflows as there.
+
+// Structure contacts whose tangential history a particle keeps [-] (structure.rs).
+const WALL_SLOTS: u32 = 4u;
+// An empty history slot.
+const NO_FEATURE: u32 = 0xffffffffu;
+// Cosine tolerance of the local-closest-point test [-]. The CPU's 1e-9 is below f32
+// round-off: the direction to the centre is in error by ~2⁻²⁴·(triangle size)/(r − δ),
+// 2·10⁻⁶ for the level cone's 1.7 m facets and 0.0625 m spheres, so a tie on a flat
+// (coplanar) edge would lose its contact to round-off (structure.rs, "Precision").
+const LOCAL_MIN_TOL: f32 = 1e-5;
+// Particles per partial sum, the CPU's CHUNK (simulation.rs), so the sums group alike [-].
+const STRUCTURE_CHUNK: u32 = 2048u;
+const STRUCTURE_PI: f32 = 3.14159265358979;
+
+// Triangle t: its vertices, its edges (v0v1, v1v2, v2v0) and its unit outward normal [-].
+struct MeshTriangle {
+    v: vec4<u32>,
+    e: vec4<u32>,
+    normal: vec4<f32>,
+}
+
+// A mesh vertex as a position cell and an offset in it [m] (position.wgsl).
+struct MeshVertex {
+    cell: vec4<i32>,
+    offset: vec4<f32>,
+}
+
+// The grid (MeshGrid) and where its lists lie in mesh_index.
+struct MeshHeader {
+    // Corner of cell (0, 0, 0) as a position cell and offset [m].
+    origin_cell: vec4<i32>,
+    origin_offset: vec4<f32>,
+    // Cells along x, y, z [-] (w unused).
+    dims: vec4<u32>,
+    // Edge length of a grid cell [m].
+    cell_size: f32,
+    // Triangles T, edges E, vertices V of the mesh [-] (feature ids: faces 0..T, edges
+    // T..T+E, vertices T+E..T+E+V).
+    triangles: u32,
+    edges: u32,
+    vertices: u32,
+    // Starts of the CSR lists in mesh_index [-]: cell_start (cells + 1), cell_items,
+    // edge_tri_start (E + 1), edge_tris, vertex_edge_start (V + 1), vertex_edges.
+    cell_start_at: u32,
+    cell_items_at: u32,
+    edge_tri_start_at: u32,
+    edge_tris_at: u32,
+    vertex_edge_start_at: u32,
+    vertex_edges_at: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+// The structure's pose over the step (StructurePose).
+struct StructurePose {
+    // Displacement u_s as a position cell and offset [m].
+    displacement_cell: vec4<i32>,
+    displacement_offset: vec4<f32>,
+    // Velocity v_s [m/s].
+    velocity: vec4<f32>,
+    // Reference point of the moments at rest as a position cell and offset [m]; it moves
+    // with the structure (reference + u_s).
+    reference_cell: vec4<i32>,
+    reference_offset: vec4<f32>,
+}
+
+// The particle–structure part of ContactLaw (ContactLaw::wall).
+struct WallLaw {
+    // Elastic modulus E [Pa].
+    youngs_modulus: f32,
+    // ζn of the particle–structure restitution, SPEC (6) [-].
+    zeta: f32,
+    // Ks/Kn [-].
+    stiffness_ratio: f32,
+    // Particle–structure friction μ [-].
+    friction: f32,
+}
+
+struct StructureParams {
+    mesh: MeshHeader,
+    pose: StructurePose,
+    law: WallLaw,
+    // Time step Δt [s].
+    dt: f32,
+    // Position cell L [m].
+    l: f32,
+    // Particles [-].
+    n: u32,
+    pad: u32,
+}
+
+// The structure's load on one particle: force [N] and torque [N·m] (w unused).
+struct StructureLoad {
+    force: vec4<f32>,
+    torque: vec4<f32>,
+}
+
+// One particle's share of StructureSum: ice force on the structure [N], its moment about the
+// reference point [N·m], and (contacts, overflows, 0, 0) [-].
+struct StructurePart {
+    force: vec4<f32>,
+    moment: vec4<f32>,
+    count: vec4<u32>,
+}
+
+// One sphere–structure contact (MeshContact), its point relative to the sphere centre [m].
+struct MeshContact {
+    feature: u32,
+    point: vec3<f32>,
+    normal: vec3<f32>,
+    overlap: f32,
+}
+
+// A position as a cell and an offset [m].
+struct Place {
+    cell: vec3<i32>,
+    offset: vec3<f32>,
+}
+
+@group(0) @binding(0) var<uniform> sp: StructureParams;
+@group(0) @binding(1) var<storage, read> mesh_triangles: array<MeshTriangle>;
+// (lo, hi, 0, 0) vertex ids of each edge, lo < hi.
+@group(0) @binding(2) var<storage, read> mesh_edges: array<vec4<u32>>;
+@group(0) @binding(3) var<storage, read> mesh_vertices: array<MeshVertex>;
+// The grid's and the adjacency's CSR lists (MeshHeader says where each starts).
+@group(0) @binding(4) var<storage, read> mesh_index: array<u32>;
+@group(0) @binding(5) var<storage, read> cell: array<vec4<i32>>;
+// w: radius [m].
+@group(0) @binding(6) var<storage, read> offset: array<vec4<f32>>;
+// w: mass [kg].
+@group(0) @binding(7) var<storage, read> velocity: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read> omega: array<vec4<f32>>;
+// The WALL_SLOTS features of each particle's history (NO_FEATURE: empty).
+@group(0) @binding(9) var<storage, read_write> wall_slot: array<vec4<u32>>;
+// The tangential spring of each slot [m], WALL_SLOTS per particle.
+@group(0) @binding(10) var<storage, read_write> wall_spring: array<vec4<f32>>;
+@group(0) @binding(11) var<storage, read_write> structure_load: array<StructureLoad>;
+@group(0) @binding(12) var<storage, read_write> structure_part: array<StructurePart>;
+// Sums over chunks of STRUCTURE_CHUNK particles, then over the chunks.
+@group(0) @binding(13) var<storage, read_write> structure_chunk: array<StructurePart>;
+@group(0) @binding(14) var<storage, read_write> structure_total: array<StructurePart>;
+
+// Vertex v relative to the centre c [m].
+fn vertex_from(c: Place, v: u32) -> vec3<f32> {
+    let q = mesh_vertices[v];
+    return relative(c.cell, c.offset, q.cell.xyz, q.offset.xyz, sp.l);
+}
+
+// Vertex b relative to vertex a [m].
+fn vertex_sep(a: u32, b: u32) -> vec3<f32> {
+    let qa = mesh_vertices[a];
+    let qb = mesh_vertices[b];
+    return relative(qa.cell.xyz, qa.offset.xyz, qb.cell.xyz, qb.offset.xyz, sp.l);
+}
+
+// The particle centre x [m] in the mesh's frame, x − u_s, as a cell and an offset.
+fn mesh_frame(cell_x: vec3<i32>, offset_x: vec3<f32>) -> Place {
+    var c = cell_x - sp.pose.displacement_cell.xyz;
+    var o = offset_x - sp.pose.displacement_offset.xyz;
+    carry(&c, &o, sp.l);
+    return Place(c, o);
+}
+
+// The grid cell holding c (MeshGrid::candidates), or NO_FEATURE outside the grid.
+fn grid_cell_of(c: Place) -> u32 {
+    let rel = relative(sp.mesh.origin_cell.xyz, sp.mesh.origin_offset.xyz, c.cell, c.offset, sp.l) / sp.mesh.cell_size;
+    let r = floor(rel);
+    // Written so that a NaN is outside.
+    if !(all(r >= vec3<f32>(0.0)) && all(r < vec3<f32>(sp.mesh.dims.xyz))) {
+        return NO_FEATURE;
+    }
+    let idx = vec3<u32>(r);
+    return idx.x + sp.mesh.dims.x * (idx.y + sp.mesh.dims.y * idx.z);
+}
+
+// The closest point of triangle t to the centre c, relative to c [m], and its feature code.
+fn triangle_closest(c: Place, t: u32) -> ClosestPoint {
+    let tri = mesh_triangles[t];
+    return closest_point_on_triangle(vec3<f32>(0.0), vertex_from(c, tri.v.x), vertex_from(c, tri.v.y), vertex_from(c, tri.v.z));
+}
+
+// Signed distance of the centre c along triangle t's outward normal, s = (c − a)·n [m].
+fn face_distance(c: Place, t: u32) -> f32 {
+    let tri = mesh_triangles[t];
+    return dot(-vertex_from(c, tri.v.x), tri.normal.xyz);
+}
+
+// Whether an edge or vertex point at distance d [m] is in contact with a sphere of radius r
+// [m]; below 1e-12·r the direction to the centre is round-off.
+fn in_reach(d: f32, r: f32) -> bool {
+    return d < r && d > 1e-12 * r;
+}
+
+// The closest point of edge e to the centre c, relative to c [m], from the edge's (lo, hi)
+// vertices, so every triangle of the edge gives the same bits.
+fn edge_point(c: Place, e: u32) -> vec3<f32> {
+    let ed = mesh_edges[e];
+    let lo = vertex_from(c, ed.x);
+    let s = vertex_sep(ed.x, ed.y);
+    let f = clamp(dot(-lo, s) / dot(s, s), 0.0, 1.0);
+    return lo + f * s;
+}
+
+// What the triangles of edge e say: whether one has a face contact with the sphere (c, r);
+// the lowest id whose closest point lies on e; the lowest whose closest point is vertex v
+// (NO_FEATURE: none).
+struct AroundEdge {
+    face: bool,
+    on_edge: u32,
+    on_vertex: u32,
+}
+
+fn around_edge(c: Place, r: f32, e: u32, v: u32) -> AroundEdge {
+    var out = AroundEdge(false, NO_FEATURE, NO_FEATURE);
+    let at = sp.mesh.edge_tri_start_at + e;
+    for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
+        let t = mesh_index[sp.mesh.edge_tris_at + k];
+        let tri = mesh_triangles[t];
+        let cp = triangle_closest(c, t);
+        if cp.feature == FEATURE_FACE {
+            let s = face_distance(c, t);
+            if s > -r && s < r {
+                out.face = true;
+            }
+        } else if cp.feature < FEATURE_VERTEX {
+            if tri.e[cp.feature - FEATURE_EDGE] == e {
+                out.on_edge = min(out.on_edge, t);
+            }
+        } else if tri.v[cp.feature - FEATURE_VERTEX] == v {
+            out.on_vertex = min(out.on_vertex, t);
+        }
+    }
+    return out;
+}
+
+// Whether the closest point on edge e is a local minimum of the distance over the surface:
+// the direction n to the centre leans into none of the edge's triangles
+// (edge_is_local_min).
+fn edge_is_local_min(e: u32, n: vec3<f32>) -> bool {
+    let ed = mesh_edges[e];
+    let i = ed.x;
+    let j = ed.y;
+    let s = normalize(vertex_sep(i, j));
+    let at = sp.mesh.edge_tri_start_at + e;
+    for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
+        let tri = mesh_triangles[mesh_index[sp.mesh.edge_tris_at + k]];
+        var third = NO_FEATURE;
+        if tri.v.x != i && tri.v.x != j {
+            third = tri.v.x;
+        } else if tri.v.y != i && tri.v.y != j {
+            third = tri.v.y;
+        } else if tri.v.z != i && tri.v.z != j {
+            third = tri.v.z;
+        }
+        if third == NO_FEATURE {
+            continue;
+        }
+        let to_third = vertex_sep(i, third);
+        // In-plane direction perpendicular to the edge, pointing into the triangle.
+        let inward = normalize(to_third - s * dot(to_third, s));
+        if dot(n, inward) > LOCAL_MIN_TOL {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Whether vertex v is a local minimum of the distance over the surface: the direction n to
+// the centre leans along none of its edges (vertex_is_local_min).
+fn vertex_is_local_min(v: u32, n: vec3<f32>) -> bool {
+    let at = sp.mesh.vertex_edge_start_at + v;
+    for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
+        let ed = mesh_edges[mesh_index[sp.mesh.vertex_edges_at + k]];
+        let other = select(ed.x, ed.y, ed.x == v);
+        if dot(n, normalize(vertex_sep(v, other))) > LOCAL_MIN_TOL {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Whether edge e has a contact that the rules keep (a raw contact, rules 2 and 4).
+fn edge_kept(c: Place, r: f32, e: u32) -> bool {
+    let a = around_edge(c, r, e, NO_FEATURE);
+    if a.face || a.on_edge == NO_FEATURE {
+        return false;
+    }
+    let q = edge_point(c, e);
+    let d = length(q);
+    return in_reach(d, r) && edge_is_local_min(e, -q / d);
+}
+
+// The contact of candidate triangle t with the sphere (c, r), if it is the one that emits a
+// contact the rules keep (triangle_contact, then dedupe as in the header).
+fn triangle_contact(c: Place, r: f32, t: u32, out: ptr<function, MeshContact>) -> bool {
+    let tri = mesh_triangles[t];
+    let cp = triangle_closest(c, t);
+    if cp.feature == FEATURE_FACE {
+        let s = face_distance(c, t);
+        if s > -r && s < r {
+            // The point is the centre's projection on the face, −s·n from it: the CPU's
+            // a + v·ab + w·ac, whose f32 error grows with the triangle's aspect ratio (the
+            // level cone's facets are 12 times longer than wide), a lever error of the torque.
+            *out = MeshContact(t, -s * tri.normal.xyz, tri.normal.xyz, r - s);
+            return true;
+        }
+        return false;
+    }
+    if cp.feature < FEATURE_VERTEX {
+        let e = tri.e[cp.feature - FEATURE_EDGE];
+        let q = edge_point(c, e);
+        let d = length(q);
+        if !in_reach(d, r) {
+            return false;
+        }
+        let a = around_edge(c, r, e, NO_FEATURE);
+        let n = -q / d;
+        if a.on_edge != t || a.face || !edge_is_local_min(e, n) {
+            return false;
+        }
+        *out = MeshContact(sp.mesh.triangles + e, q, n, r - d);
+        return true;
+    }
+    let v = tri.v[cp.feature - FEATURE_VERTEX];
+    let q = vertex_from(c, v);
+    let d = length(q);
+    if !in_reach(d, r) {
+        return false;
+    }
+    // Every triangle at v lies on two of v's edges.
+    let at = sp.mesh.vertex_edge_start_at + v;
+    let first = mesh_index[at];
+    let end = mesh_index[at + 1u];
+    var emitter = NO_FEATURE;
+    for (var k = first; k < end; k = k + 1u) {
+        let a = around_edge(c, r, mesh_index[sp.mesh.vertex_edges_at + k], v);
+        if a.face {
+            return false;
+        }
+        emitter = min(emitter, a.on_vertex);
+    }
+    if emitter != t {
+        return false;
+    }
+    for (var k = first; k < end; k = k + 1u) {
+        if edge_kept(c, r, mesh_index[sp.mesh.vertex_edges_at + k]) {
+            return false;
+        }
+    }
+    let n = -q / d;
+    if !vertex_is_local_min(v, n) {
+        return false;
+    }
+    *out = MeshContact(sp.mesh.triangles + sp.mesh.edges + v, q, n, r - d);
+    return true;
+}
+
+// Contact parameters of a particle of radius r [m] and mass m [kg] with the structure
+// (ContactLaw::wall, ContactParams::wall): k = E·π·r/2, SPEC (4) Kn = 2·k·k/(k + k), SPEC (5)
+// M = 2·m against infinite mass, Cn = ζn·√(2·M·Kn).
+fn wall_params(r: f32, m: f32) -> ContactParams {
+    let k = 0.5 * STRUCTURE_PI * sp.law.youngs_modulus * r;
+    let kn = 2.0 * k * k / (k + k);
+    var p: ContactParams;
+    p.kn = kn;
+    p.cn = sp.law.zeta * sqrt(2.0 * (2.0 * m) * kn);
+    p.ks = sp.law.stiffness_ratio * kn;
+    p.cs = 0.0;
+    p.friction = sp.law.friction;
+    p.rolling = 0.0;
+    p.rolling_inertia = 0.0;
+    p.pad = 0.0;
+    return p;
+}
+
+// The structure contacts of particle i at cell_x + offset_x [m], radius r [m], mass m [kg],
+// velocity v [m/s] and angular velocity w [rad/s] (Simulation::structure_contacts): returns
+// their force and torque on the particle, updates the particle's WALL_SLOTS history slots
+// (wall_slot, wall_spring) for the next step, and writes its share of the reactions to
+// structure_part[i].
+fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
+    var f = vec3<f32>(0.0);
+    var t = vec3<f32>(0.0);
+    var part = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    let c = mesh_frame(cell_x, offset_x);
+    let grid_cell = select(NO_FEATURE, grid_cell_of(c), r > 0.0);
+    let slots = wall_slot[i];
+    if grid_cell == NO_FEATURE && slots.x == NO_FEATURE {
+        structure_part[i] = part;
+        return StructureLoad(vec4<f32>(0.0), vec4<f32>(0.0));
+    }
+    var springs: array<vec3<f32>, 4>;
+    for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
+        springs[k] = wall_spring[WALL_SLOTS * i + k].xyz;
+    }
+    var next_slots = array<u32, 4>(NO_FEATURE, NO_FEATURE, NO_FEATURE, NO_FEATURE);
+    var next_springs = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    var used = 0u;
+    if grid_cell != NO_FEATURE {
+        let params = wall_params(r, m);
+        // Centre − moment reference [m] (both in the mesh frame).
+        let from_reference = relative(sp.pose.reference_cell.xyz, sp.pose.reference_offset.xyz, c.cell, c.offset, sp.l);
+        let at = sp.mesh.cell_start_at + grid_cell;
+        for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
+            var mc: MeshContact;
+            if !triangle_contact(c, r, mesh_index[sp.mesh.cell_items_at + k], &mc) {
+                continue;
+            }
+            var spring = vec3<f32>(0.0);
+            for (var s = 0u; s < WALL_SLOTS; s = s + 1u) {
+                if slots[s] == mc.feature {
+                    spring = springs[s];
+                    break;
+                }
+            }
+            // Contact point − centre [m].
+            let arm = mc.point;
+            let v_rel = v + cross(w, arm) - sp.pose.velocity.xyz;
+            let fc = contact_force(params, -mc.normal, mc.overlap, v_rel, &spring, sp.dt);
+            f = f + fc;
+            t = t + cross(arm, fc);
+            part.force = part.force - vec4<f32>(fc, 0.0);
+            part.moment = part.moment + vec4<f32>(cross(from_reference + arm, -fc), 0.0);
+            part.count.x = part.count.x + 1u;
+            // Keep the WALL_SLOTS lowest features, ascending; the rest overflow.
+            var pos = used;
+            if used < WALL_SLOTS {
+                used = used + 1u;
+            } else {
+                part.count.y = part.count.y + 1u;
+                if mc.feature > next_slots[WALL_SLOTS - 1u] {
+                    continue;
+                }
+                pos = WALL_SLOTS - 1u;
+            }
+            while pos > 0u && next_slots[pos - 1u] > mc.feature {
+                next_slots[pos] = next_slots[pos - 1u];
+                next_springs[pos] = next_springs[pos - 1u];
+                pos = pos - 1u;
+            }
+            next_slots[pos] = mc.feature;
+            next_springs[pos] = spring;
+        }
+    }
+    if used > 0u || slots.x != NO_FEATURE {
+        wall_slot[i] = vec4<u32>(next_slots[0], next_slots[1], next_slots[2], next_slots[3]);
+        for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
+            wall_spring[WALL_SLOTS * i + k] = vec4<f32>(next_springs[k], 0.0);
+        }
+    }
+    structure_part[i] = part;
+    return StructureLoad(vec4<f32>(f, 0.0), vec4<f32>(t, 0.0));
+}
+
+// The stage as its own pass: one item per particle, its structure load to structure_load.
+@compute @workgroup_size(WORKGROUP)
+fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if i >= sp.n {
+        return;
+    }
+    let o = offset[i];
+    let vi = velocity[i];
+    structure_load[i] = structure_contacts(i, cell[i].xyz, o.xyz, o.w, vi.w, vi.xyz, omega[i].xyz);
+}
+
+// The particles' shares summed per chunk of STRUCTURE_CHUNK in particle order, one item per
+// chunk (integrate.rs's chunk sums).
+@compute @workgroup_size(WORKGROUP)
+fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let chunk = item(gid, groups);
+    let start = chunk * STRUCTURE_CHUNK;
+    if start >= sp.n {
+        return;
+    }
+    let end = min(start + STRUCTURE_CHUNK, sp.n);
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    for (var i = start; i < end; i = i + 1u) {
+        let p = structure_part[i];
+        sum.force = sum.force + p.force;
+        sum.moment = sum.moment + p.moment;
+        sum.count = sum.count + p.count;
+    }
+    structure_chunk[chunk] = sum;
+}
+
+// The chunk sums added in chunk order: the ice load on the structure this step
+// (StepProbe's force, moment, structure_contacts; and this step's overflows).
+@compute @workgroup_size(1)
+fn sum_structure_total() {
+    let chunks = (sp.n + STRUCTURE_CHUNK - 1u) / STRUCTURE_CHUNK;
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    for (var k = 0u; k < chunks; k = k + 1u) {
+        let p = structure_chunk[k];
+        sum.force = sum.force + p.force;
+        sum.moment = sum.moment + p.moment;
+        sum.count = sum.count + p.count;
+    }
+    structure_total[0] = sum;
+}
