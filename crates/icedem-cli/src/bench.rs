@@ -1,30 +1,57 @@
-//! `icedem bench`: a fixed bonded plate pushed by a rigid cylinder, timed per thread count.
+//! `icedem bench`: a fixed bonded plate pushed by a rigid cylinder, timed per backend, thread
+//! count and plate size.
 //!
 //! The case (issue 2): 200 × 100 × 2 spheres of 0.1 m on a cubic lattice (99,400 bonds),
 //! density 900 kg/m³, drifting at 1 m/s into a fixed vertical cylinder placed 0.5 mm from its
 //! leading edge, so the contacts and breaking start within the first hundred steps.
+//! `--particles N` scales the plate (twice as long as wide, two layers) to about N spheres.
 
+use crate::backend::BackendArg;
+use crate::flags;
 use anyhow::Result;
 use glam::DVec3;
 use icedem::build::build;
 use icedem::scenario::{self, Shape};
 use std::time::Instant;
 
-fn case() -> Result<scenario::Scenario> {
+/// What `icedem bench` was asked.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Steps per measurement, 1..=1e9.
+    #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = flags::count(flags::MAX_BENCH_STEPS))]
+    pub steps: u64,
+    /// Thread counts to measure (CPU backend), comma-separated, each 1..=1024.
+    #[arg(long, value_delimiter = ',', default_value = "1,2", allow_negative_numbers = true, value_parser = flags::bench_threads)]
+    pub threads: Vec<usize>,
+    /// Plate sizes to measure [particles], comma-separated (e.g. 1e5,1e6,4e6); default the
+    /// 40,000-particle plate.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = flags::bench_particles)]
+    pub particles: Vec<usize>,
+    /// The engine: cpu or gpu (auto picks as `run --backend auto` does).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: BackendArg,
+}
+
+/// The plate of about `particles` spheres (None: 200 × 100 × 2).
+fn case(particles: Option<usize>) -> Result<scenario::Scenario> {
     let src = scenario::templates::find("level-cylinder")
         .map(|t| t.source)
         .unwrap_or_default();
     let mut s =
         scenario::parse(src, "level-cylinder template").map_err(|e| anyhow::anyhow!("{e}"))?;
     let radius = 1.0;
+    let d = 0.1;
+    // Two layers, length = 2 × width: N = 2·(L/d)·(W/d) = 4·(W/d)².
+    let width = particles.map_or(10.0, |n| (d * (n as f64 / 4.0).sqrt()).round().max(1.0));
+    let length = 2.0 * width;
     s.ice.density = 900.0;
     s.ice.level = Some(scenario::LevelIce {
-        length: 20.0,
-        width: 10.0,
+        length,
+        width,
         thickness: 0.2,
-        particle_diameter: 0.1,
+        particle_diameter: d,
         packing: scenario::Packing::Cubic,
-        position: [-radius - 0.0005 - 20.0, -5.0],
+        position: [-radius - 0.0005 - length, -0.5 * width],
         velocity: DVec3::new(1.0, 0.0, 0.0),
         kb_kn: 1.0,
         ramp_time: 0.0,
@@ -37,65 +64,79 @@ fn case() -> Result<scenario::Scenario> {
     Ok(s)
 }
 
-pub fn run(steps: u64, threads: &[usize]) -> Result<()> {
-    let s = case()?;
-    let model = build(&s)?;
-    println!(
-        "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps",
-        model.particles.len(),
-        model.bonds.len(),
-        model.dt,
-        steps
-    );
-    println!(
-        "{:>7} {:>10} {:>16} {:>10} {:>9} {:>9} {:>9} {:>9} {:>8}",
-        "threads",
-        "wall_s",
-        "particle-steps/s",
-        "bytes/part",
-        "neighbors",
-        "contacts",
-        "bonds",
-        "integrate",
-        "broken"
-    );
-    let mut first: Option<Vec<DVec3>> = None;
-    for &t in threads {
-        let mut sim = icedem::engine::backend::cpu(&model, t)?;
-        let t0 = Instant::now();
-        sim.advance_plain(steps);
-        let wall = t0.elapsed().as_secs_f64();
-        let n = sim.particle_count() as f64;
-        let stages = sim.stage_times();
-        let total = stages
-            .iter()
-            .map(|(_, d)| d.as_secs_f64())
-            .sum::<f64>()
-            .max(1e-12);
-        let pct: Vec<String> = stages
-            .iter()
-            .map(|(_, d)| format!("{:.0}%", 100.0 * d.as_secs_f64() / total))
-            .collect();
-        // The columns of the header, in the CPU backend's stage order.
-        let stage = |k: usize| pct.get(k).map_or("-", |s| s.as_str());
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let sizes: Vec<Option<usize>> = if args.particles.is_empty() {
+        vec![None]
+    } else {
+        args.particles.iter().map(|&n| Some(n)).collect()
+    };
+    let steps = args.steps;
+    for size in sizes {
+        let s = case(size)?;
+        let model = build(&s)?;
         println!(
-            "{:>7} {:>10.2} {:>16.3e} {:>10.0} {:>9} {:>9} {:>9} {:>9} {:>8}",
-            sim.threads(),
-            wall,
-            n * steps as f64 / wall,
-            sim.memory_bytes() as f64 / n,
-            stage(0),
-            stage(1),
-            stage(2),
-            stage(3),
-            sim.broken_total()
+            "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps, backend {:?}",
+            model.particles.len(),
+            model.bonds.len(),
+            model.dt,
+            steps,
+            args.backend
         );
-        // The same bits for any thread count (DESIGN.md): check it here too.
-        match &first {
-            None => first = Some(sim.positions().to_vec()),
-            Some(p) => {
-                if p.as_slice() != sim.positions() {
-                    anyhow::bail!("positions differ between thread counts: determinism is broken");
+        // The GPU backend is one device: one measurement, no thread counts.
+        let threads: Vec<usize> = if args.backend == BackendArg::Cpu {
+            args.threads.clone()
+        } else {
+            vec![0]
+        };
+        let mut first: Option<Vec<DVec3>> = None;
+        let mut header = false;
+        for &t in &threads {
+            let mut sim = args.backend.make(&model, t)?;
+            let t0 = Instant::now();
+            sim.advance_plain(steps);
+            if let Some(why) = sim.failure() {
+                anyhow::bail!("{why}");
+            }
+            let wall = t0.elapsed().as_secs_f64();
+            let n = sim.particle_count() as f64;
+            let stages = sim.stage_times();
+            if !header {
+                println!("device: {}", sim.device());
+                print!(
+                    "{:>7} {:>10} {:>16} {:>10}",
+                    "threads", "wall_s", "particle-steps/s", "bytes/part"
+                );
+                for (name, _) in &stages {
+                    print!(" {name:>9}");
+                }
+                println!(" {:>8}", "broken");
+                header = true;
+            }
+            let total = stages
+                .iter()
+                .map(|(_, d)| d.as_secs_f64())
+                .sum::<f64>()
+                .max(1e-12);
+            print!(
+                "{:>7} {:>10.2} {:>16.3e} {:>10.0}",
+                sim.threads(),
+                wall,
+                n * steps as f64 / wall,
+                sim.memory_bytes() as f64 / n,
+            );
+            for (_, d) in &stages {
+                print!(" {:>8.0}%", 100.0 * d.as_secs_f64() / total);
+            }
+            println!(" {:>8}", sim.broken_total());
+            // The same bits for any thread count (DESIGN.md): check it here too.
+            match &first {
+                None => first = Some(sim.positions().to_vec()),
+                Some(p) => {
+                    if p.as_slice() != sim.positions() {
+                        anyhow::bail!(
+                            "positions differ between thread counts: determinism is broken"
+                        );
+                    }
                 }
             }
         }

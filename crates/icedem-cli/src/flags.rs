@@ -12,6 +12,22 @@ pub const MAX_THREADS: usize = 1024;
 /// Most steps `icedem bench` measures per thread count [-] (1e9 takes days).
 pub const MAX_BENCH_STEPS: u64 = 1_000_000_000;
 
+/// Most particles of a bench plate [-] (10⁸ spheres need tens of GB).
+pub const MAX_BENCH_PARTICLES: f64 = 1e8;
+
+/// A particle count of a bench plate, in plain or exponent form (`1e6`), 1,000..=1e8.
+pub fn bench_particles(s: &str) -> Result<usize, String> {
+    let v = number(s)?;
+    if v.is_finite() && v.fract() == 0.0 && (1e3..=MAX_BENCH_PARTICLES).contains(&v) {
+        Ok(v as usize)
+    } else {
+        Err(format!(
+            "must be a whole number in 1e3..={}, got {s}",
+            show(MAX_BENCH_PARTICLES)
+        ))
+    }
+}
+
 /// Largest magnitude a design-standard input may have [-] in its SI unit: no ice load
 /// input comes near it (E ≈ 1e10 Pa), and the formulas square and cube their inputs.
 pub const MAX_STANDARD_INPUT: f64 = 1e15;

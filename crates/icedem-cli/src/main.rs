@@ -1,5 +1,6 @@
 //! `icedem`: the command-line program (SPEC §4).
 
+mod backend;
 mod bench;
 mod calibrate;
 mod check;
@@ -75,15 +76,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Print the JSON Schema of the scenario file.
     Schema,
-    /// Benchmark the CPU backend on a fixed bonded plate (particle-steps/s, bytes/particle).
-    Bench {
-        /// Steps per measurement, 1..=1e9.
-        #[arg(long, default_value_t = 2000, allow_negative_numbers = true, value_parser = flags::count(flags::MAX_BENCH_STEPS))]
-        steps: u64,
-        /// Thread counts to measure, comma-separated, each 1..=1024.
-        #[arg(long, value_delimiter = ',', default_value = "1,2", allow_negative_numbers = true, value_parser = flags::bench_threads)]
-        threads: Vec<usize>,
-    },
+    /// Benchmark a backend on a fixed bonded plate (particle-steps/s, bytes/particle, time per stage).
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -190,6 +184,6 @@ fn dispatch(command: Command) -> Result<()> {
             println!("{}", scenario::json_schema());
             Ok(())
         }
-        Command::Bench { steps, threads } => bench::run(steps, &threads),
+        Command::Bench(args) => bench::run(&args),
     }
 }

@@ -49,6 +49,10 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
+    /// The engine: cpu, gpu, or auto (a hardware GPU when one can run the model, else the
+    /// CPU). The GPU backend does not yet model panels or moving structures.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: crate::backend::BackendArg,
 }
 
 /// A flag that SIGINT and SIGTERM set; a second signal ends the process at once.
@@ -92,6 +96,7 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
         duration: args.duration,
         overwrite: args.overwrite,
         stop: Some(stop_flag()?),
+        backend: args.backend.maker(),
     };
     let bar = if args.quiet {
         ProgressBar::hidden()
@@ -157,8 +162,8 @@ fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
     let plots = icedem::output::plot_results(dir)?;
     if !quiet {
         println!(
-            "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {} threads: {:.3e} particle-steps/s",
-            summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.threads, summary.particle_steps_per_s
+            "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {}: {:.3e} particle-steps/s",
+            summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.device, summary.particle_steps_per_s
         );
         println!(
             "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression)",

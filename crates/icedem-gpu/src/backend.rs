@@ -145,6 +145,9 @@ impl Backend for GpuBackend {
     fn stage_times(&self) -> Vec<(&'static str, std::time::Duration)> {
         self.engine.stage_times()
     }
+    fn set_profiling(&mut self, on: bool) {
+        self.engine.profile = on;
+    }
     fn particle_count(&self) -> usize {
         self.radii.len()
     }

@@ -26,6 +26,9 @@ use icedem::engine::{EngineState, SnapshotError, StepProbe};
 use icedem::physics::bond::BondState;
 use std::time::{Duration, Instant};
 
+/// The stages of a step, in order (the `bench` columns; DESIGN.md's vocabulary).
+pub const STAGES: [&str; 5] = ["neighbors", "contacts", "bonds", "structure", "integrate"];
+
 /// Steps recorded per submission at most [-]. The host reads the logs after each batch, so
 /// this bounds the logs and how late a stop request is seen.
 pub const BATCH: u32 = 64;
@@ -112,6 +115,9 @@ pub struct GpuEngine {
     force_log: wgpu::Buffer,
     probes: Vec<StepProbe>,
     wall: Duration,
+    /// Profile the stages: each in its own submission, waited for (slow; `bench`).
+    pub profile: bool,
+    stage_wall: [Duration; 5],
     integrate_params: wgpu::Buffer,
     water_law: wgpu::Buffer,
     break_log: wgpu::Buffer,
@@ -363,6 +369,8 @@ impl GpuEngine {
             force_log,
             probes: Vec::new(),
             wall: Duration::ZERO,
+            profile: false,
+            stage_wall: [Duration::ZERO; 5],
             integrate_params,
             water_law,
             break_log,
@@ -421,30 +429,24 @@ impl GpuEngine {
             0,
             bytemuck::bytes_of(&GpuWaterLaw::at(&self.water, self.step as f64 * self.dt)),
         );
-        let mut enc = g.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("steps"),
-                timestamp_writes: None,
-            });
-            for _ in 0..batch {
-                self.neighbors.record_decide(&mut pass);
-                self.neighbors.record(&mut pass);
-                self.contacts
-                    .0
-                    .dispatch(&mut pass, &self.contacts.1, self.state.n);
-                self.bonds
-                    .0
-                    .dispatch(&mut pass, &self.bonds.1, self.state.bonds);
-                self.structure.record(&mut pass);
-                self.integrate
-                    .0
-                    .dispatch(&mut pass, &self.integrate.1, self.state.n);
-                self.log_step.0.dispatch_one(&mut pass, &self.log_step.1);
-                self.end_step.0.dispatch_one(&mut pass, &self.end_step.1);
+        if self.profile {
+            self.profile_batch(batch)?;
+        } else {
+            let mut enc = g.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("steps"),
+                    timestamp_writes: None,
+                });
+                for _ in 0..batch {
+                    for stage in 0..STAGES.len() {
+                        self.record_stage(stage, &mut pass);
+                    }
+                }
             }
+            g.queue.submit([enc.finish()]);
         }
-        g.queue.submit([enc.finish()]);
+        let g = &self.gpu;
         let log = kernel::read::<GpuStructurePart>(g, &self.force_log, batch as usize)?;
         let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
         let v3 = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
@@ -469,14 +471,59 @@ impl GpuEngine {
         Ok(())
     }
 
+    /// Records stage `stage` (an index into [`STAGES`]) of one step.
+    fn record_stage(&self, stage: usize, pass: &mut wgpu::ComputePass<'_>) {
+        let n = self.state.n;
+        match stage {
+            0 => {
+                self.neighbors.record_decide(pass);
+                self.neighbors.record(pass);
+            }
+            1 => self.contacts.0.dispatch(pass, &self.contacts.1, n),
+            2 => self.bonds.0.dispatch(pass, &self.bonds.1, self.state.bonds),
+            3 => self.structure.record(pass),
+            _ => {
+                self.integrate.0.dispatch(pass, &self.integrate.1, n);
+                self.log_step.0.dispatch_one(pass, &self.log_step.1);
+                self.end_step.0.dispatch_one(pass, &self.end_step.1);
+            }
+        }
+    }
+
+    /// A batch with every stage in its own submission, each waited for and timed.
+    fn profile_batch(&mut self, batch: u32) -> Result<(), GpuError> {
+        for _ in 0..batch {
+            for stage in 0..STAGES.len() {
+                let t0 = Instant::now();
+                let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+                {
+                    let mut pass = enc.begin_compute_pass(&Default::default());
+                    self.record_stage(stage, &mut pass);
+                }
+                self.gpu.queue.submit([enc.finish()]);
+                self.gpu
+                    .device
+                    .poll(wgpu::PollType::wait_indefinitely())
+                    .map_err(|e| GpuError::Readback(e.to_string()))?;
+                self.stage_wall[stage] += t0.elapsed();
+            }
+        }
+        Ok(())
+    }
+
     /// The steps' probes since the last call, in step order.
     pub fn take_probes(&mut self) -> Vec<StepProbe> {
         std::mem::take(&mut self.probes)
     }
 
-    /// Wall time of the stepping (one column: the stages of a batch run as one submission).
+    /// Wall time per stage of the profiled steps ([`GpuEngine::profile`]); without
+    /// profiling, the stages of a batch run as one submission and only their sum is known
+    /// (one column, `gpu`).
     pub fn stage_times(&self) -> Vec<(&'static str, Duration)> {
-        vec![("gpu", self.wall)]
+        if self.stage_wall.iter().all(|d| d.is_zero()) {
+            return vec![("gpu", self.wall)];
+        }
+        STAGES.iter().copied().zip(self.stage_wall).collect()
     }
 
     /// Cundall local damping α [-].

@@ -104,6 +104,9 @@ pub trait Backend: Send {
             &|| false,
         );
     }
+    /// Times each stage on its own from now on where the backend cannot otherwise
+    /// (a device that runs a whole batch as one submission); slower. `bench` uses it.
+    fn set_profiling(&mut self, _on: bool) {}
     /// Wall time spent per stage so far, by stage name (the `bench` columns).
     fn stage_times(&self) -> Vec<(&'static str, std::time::Duration)>;
 

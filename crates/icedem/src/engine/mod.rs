@@ -9,6 +9,6 @@ pub mod panels;
 pub mod simulation;
 
 pub use simulation::{
-    bond_classes, incidence_lists, BondBreak, EngineError, EngineState, EngineStateRef, ForceBreakdown, Simulation, SnapshotError,
-    StageTimes, StepProbe,
+    bond_classes, incidence_lists, BondBreak, EngineError, EngineState, EngineStateRef,
+    ForceBreakdown, Simulation, SnapshotError, StageTimes, StepProbe,
 };

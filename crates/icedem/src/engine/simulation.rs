@@ -44,8 +44,8 @@ mod structure;
 mod water;
 
 pub use diagnose::ForceBreakdown;
-use incidence::Incidence;
 pub use incidence::incidence_lists;
+use incidence::Incidence;
 pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
 use structure::NO_FEATURE;
 pub(crate) use structure::WALL_SLOTS;
