@@ -108,9 +108,15 @@ fn level_cone_on_the_gpu_follows_the_cpu() {
     assert!((gm - cm).abs() < 0.05 * cm.abs(), "mean Fx {gm} vs {cm}");
     let (gp, cp) = (peak(&gpu.fx), peak(&cpu.fx));
     assert!((gp - cp).abs() < 0.05 * cp, "peak Fx {gp} vs {cp}");
-    let (bg, bc) = (gpu.broken.iter().sum::<u64>(), cpu.broken.iter().sum::<u64>());
+    let (bg, bc) = (
+        gpu.broken.iter().sum::<u64>(),
+        cpu.broken.iter().sum::<u64>(),
+    );
     assert!(bc > 50, "the case must break bonds: {bc}");
-    assert!(bg.abs_diff(bc) as f64 <= 0.15 * bc as f64, "broken {bg} vs {bc}");
+    assert!(
+        bg.abs_diff(bc) as f64 <= 0.15 * bc as f64,
+        "broken {bg} vs {bc}"
+    );
 }
 
 #[test]

@@ -17,18 +17,22 @@
 //! then carries one f32 rounding, 2⁻²⁴·D, wherever the structure is and however far it has
 //! been towed. The vectors the query combines are as long as the triangle is large (its
 //! closest point is built from a corner up to one triangle away), so the overlap, the contact
-//! point and the normal are in error by a few times 2⁻²⁴·(triangle size): ~10⁻⁷ m for the
-//! level cone's 1.7 m facets, 1 % of the 10⁻⁵ m overlap the engine must resolve and 10⁻⁵
-//! of a 10 mm one. Vertices in f32 relative to one reference for the whole mesh would add
-//! 2⁻²⁴·(mesh size) on top (as much again for a lone cone, ten times more for a 30 m
-//! jacket), hence the cells, at 32 bytes per vertex.
+//! point and the normal are in error by a few times 2⁻²⁴·(triangle size): at most
+//! 8·2⁻²⁴·D = 4.8·10⁻⁷ m for the level cone, whose longest triangle side D is 1 m (the bound
+//! the parity test holds it to), 5 % of the 10⁻⁵ m overlap the engine must resolve and
+//! 5·10⁻⁵ of a 10 mm one. Vertices in f32 relative to one reference for the whole mesh would
+//! add 2⁻²⁴·(mesh size) on top (as much again for a lone cone, ten times more for a 30 m
+//! jacket), hence the cells, at 32 bytes per vertex. A face contact's point is taken as the
+//! centre's projection on the face (−s·n from the centre), not as the CPU's corner plus
+//! barycentric sides, whose f32 error grows with the triangle's aspect ratio (25 for the
+//! cone's shaft facets) and showed as a torque error.
 //!
-//! The same round-off tilts the direction to the centre by ~2⁻²⁴·(triangle size)/(r − δ),
-//! 2·10⁻⁶ for those facets and 0.0625 m spheres; the CPU's local-closest-point tolerance (a
-//! 10⁻⁹ cosine) is below that, so the GPU's `LOCAL_MIN_TOL` is 10⁻⁵ (ties on flat edges keep
-//! their contact for triangles up to ~5 m at that radius). Contacts whose decision lies
-//! within that band, or within f32 round-off of a region boundary or of touching, may be
-//! decided differently than on the CPU; the parity test leaves them out.
+//! The same round-off tilts the direction to the centre by ~2⁻²⁴·(triangle size)/(r − δ):
+//! typically 10⁻⁶, at most ~8·10⁻⁶ for the level cone and 0.0625 m spheres. The CPU's
+//! local-closest-point tolerance (a 10⁻⁹ cosine) is below that, so the GPU's
+//! `LOCAL_MIN_TOL` is 10⁻⁵, and ties on flat (coplanar) edges keep their contact. Contacts
+//! whose decision lies within that band, or within f32 round-off of a region boundary or of
+//! touching, may be decided differently than on the CPU; the parity test leaves them out.
 
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};

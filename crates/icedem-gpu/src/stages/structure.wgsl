@@ -36,8 +36,9 @@ const WALL_SLOTS: u32 = 4u;
 const NO_FEATURE: u32 = 0xffffffffu;
 // Cosine tolerance of the local-closest-point test [-]. The CPU's 1e-9 is below f32
 // round-off: the direction to the centre is in error by ~2⁻²⁴·(triangle size)/(r − δ),
-// 2·10⁻⁶ for the level cone's 1.7 m facets and 0.0625 m spheres, so a tie on a flat
-// (coplanar) edge would lose its contact to round-off (structure.rs, "Precision").
+// typically 10⁻⁶ (at most ~8·10⁻⁶) for the level cone's triangles and 0.0625 m spheres, so
+// a tie on a flat (coplanar) edge would lose its contact to round-off (structure.rs,
+// "Precision").
 const LOCAL_MIN_TOL: f32 = 1e-5;
 // Particles per partial sum, the CPU's CHUNK (simulation.rs), so the sums group alike [-].
 const STRUCTURE_CHUNK: u32 = 2048u;
@@ -331,7 +332,8 @@ fn triangle_contact(c: Place, r: f32, t: u32, out: ptr<function, MeshContact>) -
         if s > -r && s < r {
             // The point is the centre's projection on the face, −s·n from it: the CPU's
             // a + v·ab + w·ac, whose f32 error grows with the triangle's aspect ratio (the
-            // level cone's facets are 12 times longer than wide), a lever error of the torque.
+            // level cone's shaft facets are 25 times taller than wide), a lever error of the
+            // torque.
             *out = MeshContact(t, -s * tri.normal.xyz, tri.normal.xyz, r - s);
             return true;
         }
@@ -384,6 +386,32 @@ fn triangle_contact(c: Place, r: f32, t: u32, out: ptr<function, MeshContact>) -
     }
     *out = MeshContact(sp.mesh.triangles + sp.mesh.edges + v, q, n, r - d);
     return true;
+}
+
+// Files a contact (its feature and tangential spring [m]) into the next step's slots, of
+// which `used` are filled: they keep the WALL_SLOTS lowest features in ascending order, the
+// CPU's first WALL_SLOTS of its sorted contacts. Returns whether a contact, this one or the
+// one it displaced, found no slot.
+fn keep_in_slots(slots: ptr<function, array<u32, 4>>, springs: ptr<function, array<vec3<f32>, 4>>, used: ptr<function, u32>, feature: u32, spring: vec3<f32>) -> bool {
+    var pos = *used;
+    var overflow = false;
+    if *used < WALL_SLOTS {
+        *used = *used + 1u;
+    } else {
+        overflow = true;
+        if feature > (*slots)[WALL_SLOTS - 1u] {
+            return true;
+        }
+        pos = WALL_SLOTS - 1u;
+    }
+    while pos > 0u && (*slots)[pos - 1u] > feature {
+        (*slots)[pos] = (*slots)[pos - 1u];
+        (*springs)[pos] = (*springs)[pos - 1u];
+        pos = pos - 1u;
+    }
+    (*slots)[pos] = feature;
+    (*springs)[pos] = spring;
+    return overflow;
 }
 
 // Contact parameters of a particle of radius r [m] and mass m [kg] with the structure
@@ -453,24 +481,9 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             part.force = part.force - vec4<f32>(fc, 0.0);
             part.moment = part.moment + vec4<f32>(cross(from_reference + arm, -fc), 0.0);
             part.count.x = part.count.x + 1u;
-            // Keep the WALL_SLOTS lowest features, ascending; the rest overflow.
-            var pos = used;
-            if used < WALL_SLOTS {
-                used = used + 1u;
-            } else {
+            if keep_in_slots(&next_slots, &next_springs, &used, mc.feature, spring) {
                 part.count.y = part.count.y + 1u;
-                if mc.feature > next_slots[WALL_SLOTS - 1u] {
-                    continue;
-                }
-                pos = WALL_SLOTS - 1u;
             }
-            while pos > 0u && next_slots[pos - 1u] > mc.feature {
-                next_slots[pos] = next_slots[pos - 1u];
-                next_springs[pos] = next_springs[pos - 1u];
-                pos = pos - 1u;
-            }
-            next_slots[pos] = mc.feature;
-            next_springs[pos] = spring;
         }
     }
     if used > 0u || slots.x != NO_FEATURE {
