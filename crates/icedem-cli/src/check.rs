@@ -252,7 +252,103 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         sim.threads(),
         sim.particle_count() as f64 / per_step.max(1e-12)
     );
+    // The CPU engine's memory is given back before the GPU's copy of the model is made.
+    drop(sim);
+    print_gpu_estimate(&model);
     Ok(())
+}
+
+/// Steps the GPU backend takes before its sample is timed: the first submission compiles the
+/// kernels and allocates the contact lists, which a run pays once.
+const GPU_WARMUP_STEPS: u64 = 2;
+
+/// The GPU backend's estimate beside the CPU's: one line of wall time and one of device
+/// memory, or one line saying why the GPU cannot run this model here. A GPU that is missing,
+/// refuses the model or fails while stepping (even by panicking inside the driver layer) is a
+/// line of output, never a failure of `check`.
+fn print_gpu_estimate(model: &icedem::build::Model) {
+    if let Some(why) = icedem_gpu::backend::unsupported(model) {
+        println!("  GPU: not available for this model ({why})");
+        return;
+    }
+    match catch_panic(|| gpu_sample(model)) {
+        Ok(Ok(g)) => {
+            let est = g.per_step * model.steps as f64;
+            println!(
+                "  GPU: estimated wall time {} on {} ({:.2e} particle-steps/s over {SAMPLE_STEPS} steps, timed after {GPU_WARMUP_STEPS} warm-up steps that compile the kernels){}",
+                human(est),
+                g.device.strip_prefix("GPU: ").unwrap_or(&g.device),
+                g.particles as f64 / g.per_step.max(1e-12),
+                if g.software {
+                    " (a software driver: a hardware GPU is many times faster)"
+                } else {
+                    ""
+                }
+            );
+            println!(
+                "  GPU: device memory {:.1} MiB ({:.0} bytes per particle, bonds included)",
+                g.memory as f64 / 1048576.0,
+                g.memory as f64 / g.particles.max(1) as f64
+            );
+        }
+        Ok(Err(e)) => println!("  GPU: not available ({e})"),
+        Err(panic) => println!("  GPU: not available (the GPU backend failed: {panic})"),
+    }
+}
+
+/// What [`gpu_sample`] measured.
+struct GpuSample {
+    device: String,
+    software: bool,
+    /// Wall time per step [s].
+    per_step: f64,
+    particles: usize,
+    /// Device memory [bytes].
+    memory: usize,
+}
+
+/// Loads the model on the GPU backend, takes the warm-up steps, then times [`SAMPLE_STEPS`].
+fn gpu_sample(model: &icedem::build::Model) -> Result<GpuSample, String> {
+    use icedem::engine::backend::Backend;
+    // The backend `--backend gpu` makes (`icedem_gpu::backend::make`), held by its own type
+    // for the adapter's kind.
+    let mut gpu = icedem_gpu::backend::GpuBackend::new(model)?;
+    let software = gpu.engine().gpu.is_software();
+    gpu.set_profiling(false);
+    gpu.advance_plain(GPU_WARMUP_STEPS);
+    if let Some(why) = gpu.failure() {
+        return Err(why);
+    }
+    let t0 = Instant::now();
+    gpu.advance_plain(SAMPLE_STEPS);
+    let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
+    if let Some(why) = gpu.failure() {
+        return Err(why);
+    }
+    Ok(GpuSample {
+        device: gpu.device(),
+        software,
+        per_step,
+        particles: gpu.particle_count(),
+        memory: gpu.memory_bytes(),
+    })
+}
+
+/// Runs `f`, turning a panic into its message (printed by the caller, not by the panic hook).
+fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(hook);
+    result.map_err(|payload| {
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic without a message".to_string());
+        // wgpu's messages run over several lines; one line here.
+        msg.split_whitespace().collect::<Vec<_>>().join(" ")
+    })
 }
 
 /// The level sheet's σf and σc from the virtual tests of `icedem calibrate` at the sheet's

@@ -29,6 +29,10 @@ use std::time::{Duration, Instant};
 /// The stages of a step, in order (the `bench` columns; DESIGN.md's vocabulary).
 pub const STAGES: [&str; 5] = ["neighbors", "contacts", "bonds", "structure", "integrate"];
 
+/// Break log entries per batch at most [-]; a batch with more breaks is read from the
+/// bonds' break codes instead.
+const LOG_CAPACITY: u32 = 1 << 16;
+
 /// Steps recorded per submission at most [-]. The host reads the logs after each batch, so
 /// this bounds the logs and how late a stop request is seen.
 pub const BATCH: u32 = 64;
@@ -128,8 +132,6 @@ pub struct GpuEngine {
     pub dt: f64,
     /// Steps taken [-].
     pub step: u64,
-    /// Breaks read so far [-].
-    breaks_read: u32,
     bond_pair: Vec<[u32; 2]>,
     /// Intact flags of the bonds, as the host last read them.
     pub bond_intact: Vec<bool>,
@@ -140,6 +142,11 @@ pub struct GpuEngine {
     /// Breaks not yet taken.
     pub breaks: Vec<BondBreak>,
     held: Vec<wgpu::Buffer>,
+    contact_law: wgpu::Buffer,
+    anchors: wgpu::Buffer,
+    r_max: f64,
+    /// Pair-list enlargements so far [-].
+    pub enlargements: u32,
 }
 
 /// Why the GPU engine stopped.
@@ -148,26 +155,37 @@ pub enum GpuEngineError {
     /// The device failed.
     #[error(transparent)]
     Gpu(#[from] GpuError),
-    /// The pair list outgrew its capacity.
-    #[error("the contact pair list outgrew its {0} pairs on the GPU")]
-    PairOverflow(u32),
     /// The model does not fit the GPU engine.
     #[error("{0}")]
     Model(String),
-    /// The break log outgrew its capacity.
-    #[error("more than {0} bonds broke within {BATCH} steps on the GPU")]
-    BreakOverflow(u32),
+    /// The model needs more steps than the break codes can count.
+    #[error("{0} steps exceed the GPU backend's 2^30")]
+    TooManySteps(u64),
 }
 
 impl GpuEngine {
     /// Loads `model` onto `gpu`.
     pub fn new(gpu: Gpu, model: &Model) -> Result<GpuEngine, GpuEngineError> {
+        let capacity = initial_capacity(model.particles.len() as u32);
+        Self::with_pair_capacity(gpu, model, capacity)
+    }
+
+    /// Loads `model` onto `gpu` with room for `capacity` contact pairs to start with (it
+    /// grows as needed; tests start it small to exercise that).
+    pub fn with_pair_capacity(
+        gpu: Gpu,
+        model: &Model,
+        capacity: u32,
+    ) -> Result<GpuEngine, GpuEngineError> {
+        if model.steps >= 1 << 30 {
+            return Err(GpuEngineError::TooManySteps(model.steps));
+        }
         let (class_of, classes) = bond_classes(model);
         let state = DeviceState::new(&gpu, model, &class_of)?;
         let p = &model.particles;
         let n = p.len() as u32;
         let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
-        let neighbors = Neighbors::new(&gpu, &state, r_max, initial_capacity(n))?;
+        let neighbors = Neighbors::new(&gpu, &state, r_max, capacity.max(1))?;
         let l = state.l;
         let src = |stage: &str| -> String {
             [
@@ -199,24 +217,10 @@ impl GpuEngine {
             },
         );
         let k = Kernel::auto(&gpu, "contacts", &src(CONTACTS_WGSL), "compute_contacts");
-        let g = k.bind_at(
-            &gpu,
-            &[
-                (0, &contact_law),
-                (1, &state.cell),
-                (2, &state.offset),
-                (3, &state.velocity),
-                (4, &state.omega),
-                (5, &state.info),
-                (6, &neighbors.pair_start),
-                (7, &neighbors.pair_j),
-                (8, &neighbors.pair_spring),
-                (9, &neighbors.pair_load),
-            ],
-        );
+        let g = contacts_group(&gpu, &k, &contact_law, &state, &neighbors);
         let contacts = (k, g);
 
-        let log_capacity = (model.bonds.len() as u32).clamp(1, 1 << 20);
+        let log_capacity = (model.bonds.len() as u32).clamp(1, LOG_CAPACITY);
         let break_log = kernel::zeroed::<BreakEntry>(&gpu, "break log", log_capacity as usize)?;
         let bonds_params = kernel::uniform(
             &gpu,
@@ -252,7 +256,7 @@ impl GpuEngine {
                 (6, &state.bond_class),
                 (7, &class_buf),
                 (8, &laws),
-                (9, &state.bond_intact),
+                (9, &state.bond_broken),
                 (10, &state.bond_state),
                 (11, &state.bond_load),
                 (12, &state.status),
@@ -293,6 +297,7 @@ impl GpuEngine {
                 offset: &state.offset,
                 velocity: &state.velocity,
                 omega: &state.omega,
+                status: &state.status,
             },
             n,
             &model.contact,
@@ -317,30 +322,12 @@ impl GpuEngine {
         let water_law = kernel::uniform(&gpu, "water", &GpuWaterLaw::at(&model.water, 0.0));
         let source = src(INTEGRATE_WGSL);
         let k = Kernel::auto(&gpu, "integrate", &source, "integrate");
-        let g = k.bind_at(
+        let g = integrate_group(
             &gpu,
-            &[
-                (0, &integrate_params),
-                (1, &water_law),
-                (2, &state.cell),
-                (3, &state.offset),
-                (4, &state.velocity),
-                (5, &state.velocity_half),
-                (6, &state.omega),
-                (7, &state.omega_half),
-                (8, &state.info),
-                (9, &state.moved),
-                (10, &neighbors.pair_start),
-                (11, &neighbors.pair_load),
-                (12, &neighbors.rev_start),
-                (13, &neighbors.rev_slot),
-                (14, &state.bond_inc_offsets),
-                (15, &state.bond_inc),
-                (16, &state.bond_load),
-                (17, &anchors),
-                (18, wall_load),
-                (19, &state.status),
-            ],
+            &k,
+            [&integrate_params, &water_law, &anchors, wall_load],
+            &state,
+            &neighbors,
         );
         let integrate = (k, g);
         let k = Kernel::auto(&gpu, "integrate", &source, "end_step");
@@ -379,13 +366,16 @@ impl GpuEngine {
             local_damping: 0.0,
             dt: model.dt,
             step: 0,
-            breaks_read: 0,
             bond_pair: model.bonds.clone(),
             bond_intact: vec![true; model.bonds.len()],
             broken_bonds: vec![0; p.len()],
             broken_by_mode: [0; 3],
             breaks: Vec::new(),
-            held: vec![contact_law, bonds_params, class_buf, laws, anchors],
+            held: vec![bonds_params, class_buf, laws],
+            contact_law,
+            anchors,
+            r_max,
+            enlargements: 0,
             gpu,
         })
     }
@@ -409,8 +399,23 @@ impl GpuEngine {
         Ok(done)
     }
 
+    /// Takes `batch` steps: submissions of the steps left until all are done (a submission
+    /// stops short when the pair list must be enlarged).
     fn run_batch(&mut self, batch: u32) -> Result<(), GpuEngineError> {
         let t0 = Instant::now();
+        let mut left = batch;
+        while left > 0 {
+            left -= self.submit_steps(left)?;
+        }
+        self.wall += t0.elapsed();
+        Ok(())
+    }
+
+    /// Records and submits `steps` steps, then reads the logs and the status. Returns the
+    /// steps taken: all of them, or those before a pair-list build that overflowed the list;
+    /// then the list is enlarged and the last good one put back, so the step is taken
+    /// again from the state it stopped at (every stage waited, unchanged).
+    fn submit_steps(&mut self, steps: u32) -> Result<u32, GpuEngineError> {
         let g = &self.gpu;
         g.queue.write_buffer(
             &self.integrate_params,
@@ -430,7 +435,7 @@ impl GpuEngine {
             bytemuck::bytes_of(&GpuWaterLaw::at(&self.water, self.step as f64 * self.dt)),
         );
         if self.profile {
-            self.profile_batch(batch)?;
+            self.profile_batch(steps)?;
         } else {
             let mut enc = g.device.create_command_encoder(&Default::default());
             {
@@ -438,7 +443,7 @@ impl GpuEngine {
                     label: Some("steps"),
                     timestamp_writes: None,
                 });
-                for _ in 0..batch {
+                for _ in 0..steps {
                     for stage in 0..STAGES.len() {
                         self.record_stage(stage, &mut pass);
                     }
@@ -447,8 +452,9 @@ impl GpuEngine {
             g.queue.submit([enc.finish()]);
         }
         let g = &self.gpu;
-        let log = kernel::read::<GpuStructurePart>(g, &self.force_log, batch as usize)?;
         let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
+        let done = (words[status::STEP] as u64 - self.step) as u32;
+        let log = kernel::read::<GpuStructurePart>(g, &self.force_log, done as usize)?;
         let v3 = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
         self.probes.extend(log.iter().map(|p| StepProbe {
             force: v3(p.force),
@@ -456,19 +462,121 @@ impl GpuEngine {
             structure_contacts: p.count[0],
             breaks: 0,
         }));
-        if words[status::OVERFLOW] != 0 {
-            return Err(GpuEngineError::PairOverflow(self.neighbors.capacity));
-        }
         let logged = words[status::BREAKS];
         if logged > self.log_capacity {
-            return Err(GpuEngineError::BreakOverflow(self.log_capacity));
-        }
-        if logged > self.breaks_read {
+            self.scan_breaks()?;
+        } else if logged > 0 {
             self.read_breaks(logged)?;
         }
-        self.step += batch as u64;
-        self.wall += t0.elapsed();
+        // The log starts again empty with the next submission.
+        self.write_word(status::BREAKS, 0);
+        self.step += done as u64;
+        let pairs = words[status::PAIRS];
+        if words[status::OVERFLOW] != 0 {
+            self.enlarge(pairs, true)?;
+        } else if pairs > self.neighbors.capacity / 2 {
+            // Room for the list to double before the next read of the status.
+            self.enlarge(pairs, false)?;
+        }
+        Ok(done)
+    }
+
+    /// Sets one status word.
+    fn write_word(&self, word: usize, value: u32) {
+        self.gpu.queue.write_buffer(
+            &self.state.status,
+            (word * 4) as u64,
+            bytemuck::bytes_of(&value),
+        );
+    }
+
+    /// Replaces the pair list by one of four times `pairs` entries (at least twice the
+    /// present capacity), holding the last good list: the one saved at the start of the
+    /// build that overflowed (`overflowed`), else the current one; the next step rebuilds
+    /// from it, carrying the springs over.
+    fn enlarge(&mut self, pairs: u32, overflowed: bool) -> Result<(), GpuError> {
+        let old = &self.neighbors;
+        let capacity = pairs.saturating_mul(4).max(old.capacity.saturating_mul(2));
+        let new = Neighbors::new(&self.gpu, &self.state, self.r_max, capacity)?;
+        let n = self.state.n as u64;
+        let cap = old.capacity as u64;
+        let (start, j, spring) = if overflowed {
+            (&old.old_start, &old.old_j, &old.old_spring)
+        } else {
+            (&old.pair_start, &old.pair_j, &old.pair_spring)
+        };
+        let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(start, 0, &new.pair_start, 0, 4 * (n + 1));
+        enc.copy_buffer_to_buffer(j, 0, &new.pair_j, 0, 4 * cap);
+        enc.copy_buffer_to_buffer(spring, 0, &new.pair_spring, 0, 16 * cap);
+        self.gpu.queue.submit([enc.finish()]);
+        self.neighbors = new;
+        self.contacts.1 = contacts_group(
+            &self.gpu,
+            &self.contacts.0,
+            &self.contact_law,
+            &self.state,
+            &self.neighbors,
+        );
+        self.integrate.1 = integrate_group(
+            &self.gpu,
+            &self.integrate.0,
+            [
+                &self.integrate_params,
+                &self.water_law,
+                &self.anchors,
+                &self.structure.load,
+            ],
+            &self.state,
+            &self.neighbors,
+        );
+        self.write_word(status::OVERFLOW, 0);
+        self.write_word(status::REBUILD, 1);
+        self.enlargements += 1;
         Ok(())
+    }
+
+    /// The breaks of a submission whose log overflowed, from the bonds' break codes (step
+    /// and mode exact; the position is the pair's midpoint at the end of the submission,
+    /// at most [`BATCH`] steps later).
+    fn scan_breaks(&mut self) -> Result<(), GpuEngineError> {
+        let codes = kernel::read::<u32>(&self.gpu, &self.state.bond_broken, self.bond_pair.len())?;
+        let x = self.positions()?;
+        let mut new: Vec<(u32, usize, u32)> = codes
+            .iter()
+            .enumerate()
+            .filter(|(b, &c)| c != 0 && self.bond_intact[*b])
+            .map(|(b, &c)| (c >> 2, b, c & 3))
+            .collect();
+        new.sort();
+        for (step, b, code) in new {
+            let Some(mode) = failure_mode(code) else {
+                continue;
+            };
+            let [i, j] = self.bond_pair[b];
+            self.record_break(b, step, mode, 0.5 * (x[i as usize] + x[j as usize]));
+        }
+        Ok(())
+    }
+
+    fn record_break(
+        &mut self,
+        b: usize,
+        step: u32,
+        mode: icedem::physics::bond::FailureMode,
+        at: DVec3,
+    ) {
+        let [i, j] = self.bond_pair[b];
+        self.bond_intact[b] = false;
+        self.broken_bonds[i as usize] += 1;
+        self.broken_bonds[j as usize] += 1;
+        self.broken_by_mode[mode.index()] += 1;
+        self.breaks.push(BondBreak {
+            time: step as f64 * self.dt,
+            position: at,
+            mode,
+            particles: [i, j],
+        });
     }
 
     /// Records stage `stage` (an index into [`STAGES`]) of one step.
@@ -547,7 +655,7 @@ impl GpuEngine {
             &s.info,
             &s.bond_inc_offsets,
             &s.bond_inc,
-            &s.bond_intact,
+            &s.bond_broken,
             &s.bond_pair,
             &s.bond_class,
             &s.bond_state,
@@ -717,9 +825,15 @@ impl GpuEngine {
             s.bond_state.iter().map(|b| b.into()).collect();
         g.queue
             .write_buffer(&self.state.bond_state, 0, bytemuck::cast_slice(&bs));
-        let intact: Vec<u32> = s.bond_intact.iter().map(|&b| b as u32).collect();
+        // Bonds broken before the checkpoint: any non-zero code (their step and mode are in
+        // the breaks already recorded).
+        let intact: Vec<u32> = s
+            .bond_intact
+            .iter()
+            .map(|&b| if b { 0 } else { u32::MAX })
+            .collect();
         g.queue
-            .write_buffer(&self.state.bond_intact, 0, bytemuck::cast_slice(&intact));
+            .write_buffer(&self.state.bond_broken, 0, bytemuck::cast_slice(&intact));
         let slots: Vec<u32> = s.wall_slot.clone();
         g.queue
             .write_buffer(&self.structure.wall_slot, 0, bytemuck::cast_slice(&slots));
@@ -761,7 +875,6 @@ impl GpuEngine {
         words[status::STEP] = s.step as u32;
         g.queue
             .write_buffer(&self.state.status, 0, bytemuck::cast_slice(&words));
-        self.breaks_read = 0;
         self.step = s.step;
         self.local_damping = s.local_damping;
         self.bond_intact = s.bond_intact.clone();
@@ -780,29 +893,17 @@ impl GpuEngine {
             .collect())
     }
 
-    /// Takes the new entries of the break log, in the CPU's order (step, then bond).
+    /// Takes the `logged` entries of the break log, in the CPU's order (step, then bond).
     fn read_breaks(&mut self, logged: u32) -> Result<(), GpuEngineError> {
-        let all = kernel::read::<BreakEntry>(&self.gpu, &self.break_log, logged as usize)?;
-        let mut new: Vec<BreakEntry> = all[self.breaks_read as usize..].to_vec();
+        let mut new = kernel::read::<BreakEntry>(&self.gpu, &self.break_log, logged as usize)?;
         new.sort_by_key(|e| (e.what[1], e.what[0]));
         for e in new {
-            let b = e.what[0] as usize;
             let Some(mode) = failure_mode(e.what[2]) else {
                 continue;
             };
-            let [i, j] = self.bond_pair[b];
-            self.bond_intact[b] = false;
-            self.broken_bonds[i as usize] += 1;
-            self.broken_bonds[j as usize] += 1;
-            self.broken_by_mode[mode.index()] += 1;
-            self.breaks.push(BondBreak {
-                time: e.what[1] as f64 * self.dt,
-                position: position::join(e.cell, e.offset, self.state.l),
-                mode,
-                particles: [i, j],
-            });
+            let at = position::join(e.cell, e.offset, self.state.l);
+            self.record_break(e.what[0] as usize, e.what[1], mode, at);
         }
-        self.breaks_read = logged;
         Ok(())
     }
 
@@ -829,8 +930,75 @@ impl GpuEngine {
         kernel::read::<u32>(&self.gpu, &self.state.status, status::WORDS)
     }
 
+    /// Pair list capacity [-].
+    pub fn pair_capacity(&self) -> u32 {
+        self.neighbors.capacity
+    }
+
     /// Buffers held for the bind groups [-] (kept alive with the engine).
     pub fn held_buffers(&self) -> usize {
         self.held.len()
     }
+}
+
+/// The contacts kernel's buffers (the pair list's change when it is enlarged).
+fn contacts_group(
+    gpu: &Gpu,
+    k: &Kernel,
+    law: &wgpu::Buffer,
+    state: &DeviceState,
+    nb: &Neighbors,
+) -> wgpu::BindGroup {
+    k.bind_at(
+        gpu,
+        &[
+            (0, law),
+            (1, &state.cell),
+            (2, &state.offset),
+            (3, &state.velocity),
+            (4, &state.omega),
+            (5, &state.info),
+            (6, &nb.pair_start),
+            (7, &nb.pair_j),
+            (8, &nb.pair_spring),
+            (9, &nb.pair_load),
+            (10, &state.status),
+        ],
+    )
+}
+
+/// The integration kernel's buffers: `[params, water, anchors, structure load]`, the state
+/// and the pair list.
+fn integrate_group(
+    gpu: &Gpu,
+    k: &Kernel,
+    [params, water, anchors, wall_load]: [&wgpu::Buffer; 4],
+    state: &DeviceState,
+    nb: &Neighbors,
+) -> wgpu::BindGroup {
+    k.bind_at(
+        gpu,
+        &[
+            (0, params),
+            (1, water),
+            (2, &state.cell),
+            (3, &state.offset),
+            (4, &state.velocity),
+            (5, &state.velocity_half),
+            (6, &state.omega),
+            (7, &state.omega_half),
+            (8, &state.info),
+            (9, &state.moved),
+            (10, &nb.pair_start),
+            (11, &nb.pair_load),
+            (12, &nb.rev_start),
+            (13, &nb.rev_slot),
+            (14, &state.bond_inc_offsets),
+            (15, &state.bond_inc),
+            (16, &state.bond_load),
+            (17, anchors),
+            (18, wall_load),
+            (19, &state.status),
+        ],
+    )
 }

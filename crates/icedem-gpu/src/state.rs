@@ -64,15 +64,15 @@ pub struct DeviceState {
     pub bond_state: wgpu::Buffer,
     /// Bond load slots (force on A, torque on A, torque on B), three `vec4<f32>` per bond.
     pub bond_load: wgpu::Buffer,
-    /// The step a bond broke at and its mode (0 while intact), `vec2<u32>`.
-    pub bond_broken: wgpu::Buffer,
+
     /// Bond incidence: for particle i, entries `bond_inc_offsets[i]..[i + 1]` of `bond_inc`.
     pub bond_inc_offsets: wgpu::Buffer,
     /// (other particle, bond << 1 | side) per incidence entry, `vec2<u32>`; side 1 when the
     /// particle is the bond's second.
     pub bond_inc: wgpu::Buffer,
-    /// 1 while a bond is intact, `u32`.
-    pub bond_intact: wgpu::Buffer,
+    /// 0 while a bond is intact, else the step it broke at << 2 | its failure code
+    /// (`physics::bond::failure_code`), `u32`.
+    pub bond_broken: wgpu::Buffer,
     /// The status words ([`status`]).
     pub status: wgpu::Buffer,
 }
@@ -141,10 +141,10 @@ impl DeviceState {
             bond_class: kernel::storage(gpu, "bond_class", bond_class)?,
             bond_state: kernel::zeroed::<[f32; 4]>(gpu, "bond_state", 2 * nb)?,
             bond_load: kernel::zeroed::<[f32; 4]>(gpu, "bond_load", 3 * nb)?,
-            bond_broken: kernel::zeroed::<[u32; 2]>(gpu, "bond_broken", nb)?,
+
             bond_inc_offsets: kernel::storage(gpu, "bond_inc_offsets", &inc_offsets)?,
             bond_inc: kernel::storage(gpu, "bond_inc", &bond_inc)?,
-            bond_intact: kernel::storage(gpu, "bond_intact", &vec![1u32; model.bonds.len()])?,
+            bond_broken: kernel::zeroed::<u32>(gpu, "bond_broken", model.bonds.len())?,
             status: kernel::storage(gpu, "status", &words)?,
         })
     }

@@ -120,6 +120,36 @@ fn level_cone_on_the_gpu_follows_the_cpu() {
 }
 
 #[test]
+fn a_pair_list_that_must_grow_gives_the_bits_of_one_large_enough() {
+    if gpu().is_none() {
+        return;
+    }
+    let m = case();
+    let steps = 4000;
+    let run = |capacity: u32| {
+        let mut e = GpuEngine::with_pair_capacity(gpu().unwrap(), &m, capacity).unwrap();
+        e.advance(steps, |_, _| true).unwrap();
+        let fx: Vec<f64> = e.take_probes().iter().map(|p| p.force.x).collect();
+        (
+            fx,
+            e.positions().unwrap(),
+            e.enlargements,
+            e.pair_capacity(),
+        )
+    };
+    // A list of 4 pairs overflows once the sheet breaks against the cone (hundreds of
+    // unbonded pairs), and grows several times; the steps are taken again from where they
+    // stopped.
+    let small = run(4);
+    let large = run(100_000);
+    eprintln!("enlarged {} times to {} pairs", small.2, small.3);
+    assert!(small.2 >= 2, "enlarged {} times", small.2);
+    assert_eq!(large.2, 0);
+    assert_eq!(small.0, large.0);
+    assert_eq!(small.1, large.1);
+}
+
+#[test]
 fn level_cone_on_the_gpu_twice_gives_the_same_bits() {
     if gpu().is_none() {
         return;

@@ -10,7 +10,7 @@ use glam::DVec3;
 use icedem::build::{build, Model};
 use icedem::engine::neighbors::pairs_within;
 use icedem::scenario::{self, templates};
-use icedem_gpu::stages::neighbors::{initial_capacity, read_status, Neighbors};
+use icedem_gpu::stages::neighbors::{read_status, Neighbors};
 use icedem_gpu::state::{status, DeviceState};
 use rand::Rng;
 use std::collections::HashSet;
@@ -48,7 +48,7 @@ fn cpu_pairs(m: &Model) -> HashSet<[u32; 2]> {
 fn gpu_pairs(gpu: &icedem_gpu::Gpu, m: &Model) -> Vec<[u32; 2]> {
     let s = DeviceState::new(gpu, m, &vec![0; m.bonds.len()]).unwrap();
     let r_max = m.particles.iter().map(|p| p.radius).fold(0.0, f64::max);
-    let nb = Neighbors::new(gpu, &s, r_max, initial_capacity(s.n)).unwrap();
+    let nb = Neighbors::new(gpu, &s, r_max, 8 * s.n).unwrap();
     let mut enc = gpu.device.create_command_encoder(&Default::default());
     {
         let mut pass = enc.begin_compute_pass(&Default::default());

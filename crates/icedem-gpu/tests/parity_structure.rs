@@ -648,6 +648,8 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
         omega: kernel::storage(&gpu, "omega", &h.omega).unwrap(),
     };
     let gpu_mesh = GpuMesh::new(&gpu, &mesh, &grid, l).unwrap();
+    // The engine's status words, all clear (the stage runs).
+    let status = kernel::zeroed::<u32>(&gpu, "status", 16).unwrap();
     let reference = model.structure_reference;
     let mut stage = StructureStage::new(
         &gpu,
@@ -657,6 +659,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
             offset: &cols.offset,
             velocity: &cols.velocity,
             omega: &cols.omega,
+            status: &status,
         },
         n as u32,
         &law,

@@ -1,8 +1,10 @@
 // Stage `bonds` (pass 1b): every intact bond advances its parallel-bond law (bond.wgsl,
 // SPEC §2.2, §2.2b) from the half-step velocities into its slot; the GPU twin of
-// icedem/src/engine/simulation/bonds.rs. A failure clears the bond, asks for a pair-list
-// rebuild (its pair becomes a contact) and is appended to the break log; the log's order
-// depends on thread timing, so the host sorts each step's breaks by bond (the CPU's order).
+// icedem/src/engine/simulation/bonds.rs. A failure marks the bond broken (bond_broken = the
+// step << 2 | the mode), asks for a pair-list rebuild (its pair becomes a contact) and is
+// appended to the break log with its position; the log's order depends on thread timing,
+// so the host sorts each step's breaks by bond (the CPU's order). A batch whose breaks
+// overflow the log is read from bond_broken instead (engine.rs).
 
 // A bond class (BondClass): the law's index and the constants.
 struct BondClass {
@@ -33,6 +35,7 @@ struct BreakEntry {
 }
 
 const STATUS_REBUILD: u32 = 0u;
+const STATUS_OVERFLOW: u32 = 2u;
 // status[] words counting the breaks logged and the steps taken (state.rs's status module).
 const STATUS_BREAKS: u32 = 5u;
 const STATUS_STEP: u32 = 6u;
@@ -46,7 +49,7 @@ const STATUS_STEP: u32 = 6u;
 @group(0) @binding(6) var<storage, read> bond_class: array<u32>;
 @group(0) @binding(7) var<storage, read> classes: array<BondClass>;
 @group(0) @binding(8) var<storage, read> laws: array<BondLaw>;
-@group(0) @binding(9) var<storage, read_write> bond_intact: array<u32>;
+@group(0) @binding(9) var<storage, read_write> bond_broken: array<u32>;
 @group(0) @binding(10) var<storage, read_write> bond_state: array<BondState>;
 @group(0) @binding(11) var<storage, read_write> bond_load: array<vec4<f32>>;
 @group(0) @binding(12) var<storage, read_write> status: array<atomic<u32>>;
@@ -55,7 +58,7 @@ const STATUS_STEP: u32 = 6u;
 @compute @workgroup_size(WORKGROUP)
 fn compute_bonds(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let b = item(gid, groups);
-    if b >= bp.bonds || bond_intact[b] == 0u {
+    if b >= bp.bonds || bond_broken[b] != 0u || atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
         return;
     }
     let pair = bond_pair[b];
@@ -73,11 +76,12 @@ fn compute_bonds(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     bond_load[3u * b + 1u] = vec4<f32>(load.torque_a, 0.0);
     bond_load[3u * b + 2u] = vec4<f32>(load.torque_b, 0.0);
     if mode != BOND_HOLDS {
-        bond_intact[b] = 0u;
+        let step = atomicLoad(&status[STATUS_STEP]);
+        bond_broken[b] = (step << 2u) | mode;
         atomicStore(&status[STATUS_REBUILD], 1u);
         let k = atomicAdd(&status[STATUS_BREAKS], 1u);
         if k < bp.log_capacity {
-            break_log[k] = BreakEntry(vec4<u32>(b, atomicLoad(&status[STATUS_STEP]), mode, 0u), cell[i], vec4<f32>(oi.xyz + 0.5 * d, 0.0));
+            break_log[k] = BreakEntry(vec4<u32>(b, step, mode, 0u), cell[i], vec4<f32>(oi.xyz + 0.5 * d, 0.0));
         }
     }
 }

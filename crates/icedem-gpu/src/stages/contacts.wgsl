@@ -38,6 +38,8 @@ struct ContactLaw {
 @group(0) @binding(7) var<storage, read> pair_j: array<u32>;
 @group(0) @binding(8) var<storage, read_write> pair_spring: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read_write> pair_load: array<vec4<f32>>;
+// The status words (state.rs); word 2 is set while the pair list is being enlarged.
+@group(0) @binding(10) var<storage, read> status: array<u32>;
 
 // Per-particle normal stiffness k = E·π·r/2 [N/m] (particle_stiffness).
 fn particle_stiffness(youngs_modulus: f32, radius: f32) -> f32 {
@@ -72,7 +74,7 @@ fn pair_params(ra: f32, rb: f32, ma: f32, mb: f32, qa: u32, qb: u32) -> ContactP
 @compute @workgroup_size(WORKGROUP)
 fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
-    if i >= law.n {
+    if i >= law.n || status[2] != 0u {
         return;
     }
     let ci = cell[i].xyz;

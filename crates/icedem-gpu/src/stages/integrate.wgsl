@@ -32,6 +32,8 @@ struct Anchor {
 }
 
 const STATUS_MAX_MOVE2: u32 = 1u;
+// status[] word set while the pair list is being enlarged: the step waits (neighbors.wgsl).
+const STATUS_OVERFLOW: u32 = 2u;
 // status[] word holding the steps taken (the clock; end_step advances it).
 const STATUS_STEP: u32 = 6u;
 const FIXED: u32 = 1u;
@@ -70,7 +72,7 @@ fn anchor_travel(t: f32, ramp_time: f32) -> vec2<f32> {
 @compute @workgroup_size(WORKGROUP)
 fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
-    if i >= ip.n {
+    if i >= ip.n || atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
         return;
     }
     var f = vec3<f32>(0.0);
@@ -160,6 +162,9 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
 // End of a step: the clock advances (one item).
 @compute @workgroup_size(1)
 fn end_step() {
+    if atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
+        return;
+    }
     atomicAdd(&status[STATUS_STEP], 1u);
 }
 
@@ -170,6 +175,9 @@ fn end_step() {
 
 @compute @workgroup_size(1)
 fn log_step() {
+    if atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
+        return;
+    }
     let k = atomicLoad(&status[STATUS_STEP]) - ip.base_step;
     force_log[3u * k] = structure_total[0];
     force_log[3u * k + 1u] = structure_total[1];

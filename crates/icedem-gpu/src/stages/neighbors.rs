@@ -45,6 +45,13 @@ pub struct Neighbors {
     pub rev_start: wgpu::Buffer,
     /// Pair slots where the particle is the second one, ascending, `u32`.
     pub rev_slot: wgpu::Buffer,
+    /// The list before the last build (n + 1 starts, second particles, springs), from which
+    /// the build carries the springs over.
+    pub old_start: wgpu::Buffer,
+    /// See `old_start`.
+    pub old_j: wgpu::Buffer,
+    /// See `old_start`.
+    pub old_spring: wgpu::Buffer,
     n: u32,
     table: u32,
     scan: ScanKernels,
@@ -61,10 +68,12 @@ enum Items {
     One,
 }
 
-/// Pair list capacity for `n` particles: room for every particle to touch six others that
-/// hold no bond with it (broken ice in a dense heap), at least 1,024.
+/// Pair list capacity for `n` particles to start with: one pair per particle, at least
+/// 1,024. The engine enlarges the list when a build finds it more than half full (or full:
+/// then the step is taken again with the larger list), so intact ice, which has almost no
+/// unbonded pairs, does not pay for the rubble it may become.
 pub fn initial_capacity(n: u32) -> u32 {
-    (6 * n).max(1024)
+    n.max(1024)
 }
 
 impl Neighbors {
@@ -120,7 +129,7 @@ impl Neighbors {
             (8, &bucket_particles),
             (9, &s.bond_inc_offsets),
             (10, &s.bond_inc),
-            (11, &s.bond_intact),
+            (11, &s.bond_broken),
             (12, &pair_count),
             (13, &pair_start),
             (14, &pair_j),
@@ -190,6 +199,9 @@ impl Neighbors {
             pair_load,
             rev_start,
             rev_slot,
+            old_start,
+            old_j,
+            old_spring,
             n,
             table,
             scan,
@@ -203,9 +215,6 @@ impl Neighbors {
                 bucket_start,
                 bucket_particles,
                 pair_count,
-                old_start,
-                old_j,
-                old_spring,
                 rev_count,
                 rev_fill,
             ],

@@ -12,7 +12,9 @@
 // integration pass sums each particle's pair loads in a fixed order without float atomics.
 //
 // Every kernel here returns at once unless status.rebuild is set: the decision is taken on
-// the GPU, so a step needs no read-back.
+// the GPU, so a step needs no read-back. A build that finds more pairs than the list holds
+// sets status.overflow; every stage then returns at once until the host has enlarged the
+// list and put the last good one back, and the step is taken again (engine.rs).
 
 struct NeighborParams {
     // Particles [-].
@@ -62,7 +64,8 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(8) var<storage, read_write> bucket_particles: array<u32>;
 @group(0) @binding(9) var<storage, read> bond_inc_offsets: array<u32>;
 @group(0) @binding(10) var<storage, read> bond_inc: array<vec2<u32>>;
-@group(0) @binding(11) var<storage, read> bond_intact: array<u32>;
+// 0 while a bond is intact, else the step it broke at << 2 | its mode (bonds.wgsl).
+@group(0) @binding(11) var<storage, read> bond_broken: array<u32>;
 @group(0) @binding(12) var<storage, read_write> pair_count: array<u32>;
 @group(0) @binding(13) var<storage, read> pair_start: array<u32>;
 @group(0) @binding(14) var<storage, read_write> pair_j: array<u32>;
@@ -76,8 +79,10 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(22) var<storage, read_write> rev_slot: array<u32>;
 @group(0) @binding(23) var<storage, read_write> moved: array<vec4<f32>>;
 
+// A build is asked for, and no build of this batch has overflowed the list (then every
+// stage waits, unchanged, for the host to enlarge it: engine.rs).
 fn rebuilding() -> bool {
-    return atomicLoad(&status[STATUS_REBUILD]) != 0u;
+    return atomicLoad(&status[STATUS_REBUILD]) != 0u && atomicLoad(&status[STATUS_OVERFLOW]) == 0u;
 }
 
 // Keeps the last list (for carrying the tangential springs over) and clears the counters.
@@ -151,7 +156,7 @@ fn sort_buckets(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
 fn bonded(i: u32, j: u32) -> bool {
     for (var k = bond_inc_offsets[i]; k < bond_inc_offsets[i + 1u]; k = k + 1u) {
         let e = bond_inc[k];
-        if e.x == j && bond_intact[e.y >> 1u] != 0u {
+        if e.x == j && bond_broken[e.y >> 1u] == 0u {
             return true;
         }
     }
@@ -302,6 +307,9 @@ fn finish_build() {
 // non-negative floats order like their bits, so an integer atomicMax finds it exactly).
 @compute @workgroup_size(1)
 fn decide() {
+    if atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
+        return;
+    }
     let moved2 = bitcast<f32>(atomicLoad(&status[STATUS_MAX_MOVE2]));
     if moved2 > 0.25 * np.skin * np.skin {
         atomicStore(&status[STATUS_REBUILD], 1u);

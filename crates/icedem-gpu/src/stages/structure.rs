@@ -340,6 +340,9 @@ pub struct ParticleColumns<'a> {
     pub velocity: &'a wgpu::Buffer,
     /// Angular velocities ω(t) [rad/s], `vec4<f32>`.
     pub omega: &'a wgpu::Buffer,
+    /// The engine's status words (`state::status`): the stage waits while word
+    /// `status::OVERFLOW` is set.
+    pub status: &'a wgpu::Buffer,
 }
 
 /// The stage: the mesh, the history slots, the per-particle outputs and the sums.
@@ -420,6 +423,7 @@ impl StructureStage {
                 (10, &wall_spring),
                 (11, &load),
                 (12, &part),
+                (15, columns.status),
             ],
         );
         let contacts = (k, g);

@@ -171,6 +171,9 @@ struct Place {
 // Sums over chunks of STRUCTURE_CHUNK particles, then over the chunks.
 @group(0) @binding(13) var<storage, read_write> structure_chunk: array<StructurePart>;
 @group(0) @binding(14) var<storage, read_write> structure_total: array<StructurePart>;
+// The engine's status words (state.rs); word 2 is set while the pair list is being enlarged,
+// and the step waits, its history slots unchanged.
+@group(0) @binding(15) var<storage, read> engine_status: array<u32>;
 
 // Vertex v relative to the centre c [m].
 fn vertex_from(c: Place, v: u32) -> vec3<f32> {
@@ -500,7 +503,7 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
 @compute @workgroup_size(WORKGROUP)
 fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
-    if i >= sp.n {
+    if i >= sp.n || engine_status[2] != 0u {
         return;
     }
     let o = offset[i];

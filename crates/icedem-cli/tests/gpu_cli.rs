@@ -1,0 +1,216 @@
+//! Rule pinned: the GPU backend from the command line. `check` prints the GPU's estimate
+//! beside the CPU's (or one line saying why the GPU is not available, never a failure);
+//! `run --backend gpu` refuses a model the GPU does not model (panels, a moving structure)
+//! with an error naming `--backend cpu` and leaves no results claiming to be complete, and
+//! runs a model it does model to a finished summary naming the GPU; `bench --backend gpu`
+//! measures particle-steps/s.
+//!
+//! The tests that step on the GPU return early, with a note on stderr, where no GPU adapter
+//! opens (on this machine: lavapipe, with `WGPU_BACKEND=vulkan` and `XDG_RUNTIME_DIR` set),
+//! unless `ICEDEM_REQUIRE_GPU` is set (CI sets it), where they fail instead.
+
+use std::fs;
+use std::path::Path;
+mod common;
+
+use common::{icedem, text};
+
+/// Whether the GPU tests must run (CI).
+fn gpu_required() -> bool {
+    std::env::var_os("ICEDEM_REQUIRE_GPU").is_some()
+}
+
+/// Whether a GPU adapter opens here, as the binary opens one (same environment); with
+/// `ICEDEM_REQUIRE_GPU` a missing one fails the test.
+fn gpu_available(test: &str) -> bool {
+    match icedem_gpu::Gpu::open() {
+        Ok(_) => true,
+        Err(e) => {
+            assert!(
+                !gpu_required(),
+                "ICEDEM_REQUIRE_GPU is set but no GPU adapter opens: {e}"
+            );
+            eprintln!("note: {test} skipped: no GPU adapter ({e})");
+            false
+        }
+    }
+}
+
+/// Writes the template `name` as `dir/name.toml`; returns the file name.
+fn new_template(dir: &Path, name: &str) -> String {
+    let file = format!("{name}.toml");
+    let o = icedem(&["new", name, "-o", &file], dir);
+    assert!(o.status.success(), "{}", text(&o));
+    file
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let s = fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&s).expect("summary.json is JSON")
+}
+
+#[test]
+fn check_prints_the_cpu_and_the_gpu_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = new_template(d, "level-cylinder");
+    let o = icedem(&["check", &file], d);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let lines: Vec<&str> = out.lines().collect();
+    let cpu = lines
+        .iter()
+        .position(|l| l.starts_with("  estimated wall time ") && l.contains(" threads ("))
+        .unwrap_or_else(|| panic!("no CPU estimate:\n{out}"));
+    assert!(
+        lines[cpu].ends_with("particle-steps/s measured over 20 steps)"),
+        "{}",
+        lines[cpu]
+    );
+    // The GPU's line comes right after the CPU's.
+    let gpu = lines.get(cpu + 1).copied().unwrap_or_default();
+    if gpu.starts_with("  GPU: estimated wall time ") {
+        assert!(
+            gpu.contains(
+                " particle-steps/s over 20 steps, timed after 2 warm-up steps that compile the kernels)"
+            ),
+            "{gpu}"
+        );
+        let mem = lines.get(cpu + 2).copied().unwrap_or_default();
+        assert!(
+            mem.starts_with("  GPU: device memory ")
+                && mem.ends_with(" bytes per particle, bonds included)"),
+            "{mem}"
+        );
+        let per_particle: f64 = mem
+            .rsplit_once('(')
+            .and_then(|(_, r)| r.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no bytes per particle in {mem}"));
+        assert!(per_particle > 0.0, "{mem}");
+        if gpu.contains("llvmpipe") {
+            assert!(
+                gpu.ends_with(" (a software driver: a hardware GPU is many times faster)"),
+                "{gpu}"
+            );
+        }
+    } else {
+        assert!(
+            !gpu_required(),
+            "ICEDEM_REQUIRE_GPU is set but the GPU estimate was not measured:\n{out}"
+        );
+        // The level-cylinder model is one the GPU backend models: only the device can be
+        // missing.
+        assert!(
+            gpu.starts_with("  GPU: not available (") && gpu.ends_with(')'),
+            "no GPU estimate line after the CPU's:\n{out}"
+        );
+        eprintln!("note: the GPU estimate was not measured here: {gpu}");
+    }
+    assert!(!out.contains("panicked"), "{}", text(&o));
+}
+
+/// The towed cone (towed, with panels) and the jacket (panels) are models the GPU backend
+/// does not model; the level cone (fixed, no panels) is one it does, so it is not used here.
+#[test]
+fn gpu_refuses_panels_and_moving_structures_naming_the_cpu_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = new_template(d, "towed-cone");
+    let o = icedem(&["check", &file], d);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        out.contains("\n  GPU: not available for this model (structure panels)\n"),
+        "{out}"
+    );
+    for (name, file) in [("towed-cone", file), ("jacket", new_template(d, "jacket"))] {
+        let res = format!("res-{name}");
+        let o = icedem(
+            &["run", &file, "-o", &res, "--backend", "gpu", "--quiet"],
+            d,
+        );
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(!o.status.success(), "{name}: {}", text(&o));
+        assert_eq!(o.status.code(), Some(1), "{name}: {}", text(&o));
+        assert!(err.contains("--backend cpu"), "{name}: {err}");
+        assert!(err.starts_with("error: "), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        // Nothing left claims to be a finished run.
+        let res = d.join(&res);
+        if res.join("summary.json").exists() {
+            let s = summary(&res);
+            assert_ne!(s["status"], "finished", "{name}: {s}");
+        }
+        assert!(!res.join("ice_force.csv").exists(), "{name}");
+    }
+}
+
+#[test]
+fn a_short_gpu_run_finishes_and_names_the_gpu() {
+    if !gpu_available("a_short_gpu_run_finishes_and_names_the_gpu") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = new_template(d, "level-cylinder");
+    let o = icedem(
+        &[
+            "run",
+            &file,
+            "-o",
+            "res",
+            "--backend",
+            "gpu",
+            "--duration",
+            "0.002",
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&d.join("res"));
+    assert_eq!(s["status"], "finished", "{s}");
+    let device = s["device"].as_str().unwrap_or_default();
+    assert!(device.starts_with("GPU:"), "{s}");
+    assert!(s["steps"].as_u64().unwrap_or(0) > 0, "{s}");
+}
+
+#[test]
+fn gpu_bench_measures_particle_steps_per_second() {
+    if !gpu_available("gpu_bench_measures_particle_steps_per_second") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(
+        &[
+            "bench",
+            "--backend",
+            "gpu",
+            "--steps",
+            "5",
+            "--particles",
+            "1e4",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(out.contains("\ndevice: GPU: "), "{out}");
+    let lines: Vec<&str> = out.lines().collect();
+    let header = lines
+        .iter()
+        .position(|l| l.contains("particle-steps/s"))
+        .unwrap_or_else(|| panic!("no particle-steps/s column:\n{out}"));
+    let col = lines[header]
+        .split_whitespace()
+        .position(|c| c == "particle-steps/s")
+        .unwrap();
+    let row = lines.get(header + 1).copied().unwrap_or_default();
+    let rate: f64 = row
+        .split_whitespace()
+        .nth(col)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no rate in {row:?}:\n{out}"));
+    assert!(rate.is_finite() && rate > 0.0, "{row}");
+}
