@@ -64,6 +64,9 @@ fn case(particles: Option<usize>) -> Result<scenario::Scenario> {
     Ok(s)
 }
 
+/// Steps a GPU bench times stage by stage after the timed run [-].
+const PROFILED_STEPS: u64 = 20;
+
 pub fn run(args: &BenchArgs) -> Result<()> {
     let sizes: Vec<Option<usize>> = if args.particles.is_empty() {
         vec![None]
@@ -99,6 +102,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             }
             let wall = t0.elapsed().as_secs_f64();
             let n = sim.particle_count() as f64;
+            let memory = sim.memory_bytes();
+            if args.backend != BackendArg::Cpu {
+                // A device runs a batch of steps as one submission; the split by stage comes
+                // from further steps with each stage submitted and waited for on its own.
+                sim.set_profiling(true);
+                sim.advance_plain(steps.min(PROFILED_STEPS));
+            }
             let stages = sim.stage_times();
             if !header {
                 println!("device: {}", sim.device());
@@ -122,7 +132,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 sim.threads(),
                 wall,
                 n * steps as f64 / wall,
-                sim.memory_bytes() as f64 / n,
+                memory as f64 / n,
             );
             for (_, d) in &stages {
                 print!(" {:>8.0}%", 100.0 * d.as_secs_f64() / total);

@@ -71,6 +71,9 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The limits the device was opened with.
     pub limits: wgpu::Limits,
+    /// The first device error not yet reported (out of memory, a lost device): wgpu would
+    /// panic on it by default; the engine turns it into an error at its next check.
+    errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -133,12 +136,32 @@ impl Gpu {
                 adapter: info.name.clone(),
                 reason: e.to_string(),
             })?;
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let sink = errors.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut first) = sink.lock() {
+                first.get_or_insert_with(|| e.to_string());
+            }
+        }));
         Ok(Gpu {
             device,
             queue,
             info,
             limits,
+            errors,
         })
+    }
+
+    /// The first device error since the last check (out of memory, a lost device), if any.
+    pub fn check(&self) -> Result<(), GpuError> {
+        let first = self.errors.lock().ok().and_then(|mut e| e.take());
+        match first {
+            None => Ok(()),
+            Some(e) => Err(GpuError::Device {
+                adapter: self.info.name.clone(),
+                reason: e,
+            }),
+        }
     }
 
     /// One line naming the device: `NVIDIA H100 (Vulkan, driver 550.54)`.

@@ -378,6 +378,11 @@ impl GpuEngine {
             enlargements: 0,
             gpu,
         })
+        .and_then(|e: GpuEngine| {
+            // Out of memory while the model was uploaded, a shader the driver refused.
+            e.gpu.check()?;
+            Ok(e)
+        })
     }
 
     /// Advances `steps` steps (in batches of at most [`BATCH`]), calling `after_batch` with
@@ -453,6 +458,7 @@ impl GpuEngine {
         }
         let g = &self.gpu;
         let words = kernel::read::<u32>(g, &self.state.status, status::WORDS)?;
+        g.check()?;
         let done = (words[status::STEP] as u64 - self.step) as u32;
         let log = kernel::read::<GpuStructurePart>(g, &self.force_log, done as usize)?;
         let v3 = |v: [f32; 4]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
