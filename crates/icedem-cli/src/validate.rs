@@ -20,6 +20,10 @@ pub struct ValidateArgs {
     /// depend on it.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = crate::flags::threads)]
     pub threads: usize,
+    /// The engine of the DEM cases against the standards and the time-step study: cpu, gpu
+    /// or auto (the analytic cases and the strength tests run on the CPU).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: crate::backend::BackendArg,
     /// Only the final verdict and the report's path.
     #[arg(short, long)]
     pub quiet: bool,
@@ -32,6 +36,7 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
     let opts = SuiteOptions {
         quick: args.quick,
         threads: args.threads,
+        backend: args.backend.maker(),
     };
     let quiet = args.quiet;
     let mut log = |line: &str| {

@@ -13,6 +13,7 @@ fn quick_analytic_cases_pass() {
     let opts = SuiteOptions {
         quick: true,
         threads: 2,
+        backend: None,
     };
     let start = Instant::now();
     let sections = analytic::all(&opts, dir.path(), &mut |line| eprintln!("{line}")).unwrap();

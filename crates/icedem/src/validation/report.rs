@@ -12,12 +12,15 @@ use super::{against_standards, analytic, strength, time_step, CaseError, Check, 
 use crate::output::{write_atomic, OutputError};
 
 /// What to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy)]
 pub struct SuiteOptions {
     /// The reduced set (a few minutes on 2 cores) instead of the full one.
     pub quick: bool,
     /// Worker threads of each simulation (0: all cores).
     pub threads: usize,
+    /// The backend of the DEM cases against the standards and the time-step study (`None`:
+    /// the CPU). The analytic cases and the virtual strength tests step the CPU engine.
+    pub backend: Option<crate::engine::backend::BackendMaker>,
 }
 
 /// The outcome of a suite.
@@ -198,10 +201,10 @@ pub fn report_markdown(opts: &SuiteOptions, r: &SuiteResult) -> String {
         "IceDEM {} · `icedem validate{}` · {} · suite wall time {:.1} s\n",
         env!("CARGO_PKG_VERSION"),
         if opts.quick { " --quick" } else { "" },
-        if opts.threads == 0 {
-            "all cores".to_string()
-        } else {
-            format!("{} thread(s)", opts.threads)
+        match (opts.backend.is_some(), opts.threads) {
+            (true, _) => "DEM cases on the GPU backend".to_string(),
+            (false, 0) => "all cores".to_string(),
+            (false, t) => format!("{t} thread(s)"),
         },
         r.wall_s
     );
@@ -337,6 +340,7 @@ mod tests {
         let opts = SuiteOptions {
             quick: true,
             threads: 1,
+            backend: None,
         };
         let ok = result(vec![
             check(Kind::Analytic, 1.005),

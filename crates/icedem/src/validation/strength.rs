@@ -612,6 +612,7 @@ mod tests {
         let opts = SuiteOptions {
             quick: true,
             threads: 1,
+            backend: None,
         };
         let t = Instant::now();
         let sections = all(&opts, dir.path(), &mut |l| eprintln!("{l}")).unwrap();

@@ -82,13 +82,13 @@ pub fn all(
             &s,
             &format!("time_step_cylinder_{divisor}"),
             dir,
-            opts.threads,
+            opts,
         )?;
         let cyl_stats = load_stats(&run.time, &run.fx, full_contact)
             .ok_or_else(|| failed(TITLE, "the ice never loaded the cylinder"))?;
         let mut s = cone_s.clone();
         s.run.time_step_divisor = divisor;
-        let cone_run = run_case(&s, &format!("time_step_cone_{divisor}"), dir, opts.threads)?;
+        let cone_run = run_case(&s, &format!("time_step_cone_{divisor}"), dir, opts)?;
         let cone_stats = load_stats(&cone_run.time, &cone_run.fx, 0.0)
             .ok_or_else(|| failed(TITLE, "the ice never loaded the cone"))?;
         log(&format!(

@@ -151,7 +151,7 @@ pub(crate) fn section(
     let h = plan.thickness;
     let speed = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
     let name = format!("cone_h{h}");
-    let run = run_case(&s, &name, dir, opts.threads)?;
+    let run = run_case(&s, &name, dir, opts)?;
     let stats = load_stats(&run.time, &run.fx, 0.0)
         .ok_or_else(|| failed(TITLE, "the ice never loaded the cone"))?;
     log(&format!(

@@ -163,7 +163,7 @@ pub(crate) fn section(
             let (s, full_contact) =
                 scenario(&base, h, d, plan.window).map_err(|m| failed(TITLE, m))?;
             let name = format!("cylinder_h{h}_D{d}");
-            let run = run_case(&s, &name, dir, opts.threads)?;
+            let run = run_case(&s, &name, dir, opts)?;
             let stats = load_stats(&run.time, &run.fx, full_contact).ok_or_else(|| {
                 failed(TITLE, format!("{name}: the ice never loaded the cylinder"))
             })?;

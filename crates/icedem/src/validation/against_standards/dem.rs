@@ -15,6 +15,7 @@ use crate::engine::backend::{self, Backend};
 use crate::output::{write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{Control, Driver, Ending, Row, RunError, Schedule, Sink};
 use crate::scenario::{resolved_toml, Scenario};
+use crate::validation::SuiteOptions;
 use crate::validation::CaseError;
 
 /// What a finished run leaves for the analysis.
@@ -46,12 +47,13 @@ pub(crate) struct CaseRun {
     pub wall_s: f64,
 }
 
-/// Builds and runs `s` for its duration on `threads` threads, writing `dir/cases/<name>/`.
+/// Builds and runs `s` for its duration on the backend and threads of `opts`, writing
+/// `dir/cases/<name>/`.
 pub(crate) fn run_case(
     s: &Scenario,
     name: &str,
     dir: &Path,
-    threads: usize,
+    opts: &SuiteOptions,
 ) -> Result<CaseRun, CaseError> {
     let out = dir.join("cases").join(name);
     std::fs::create_dir_all(&out).map_err(|e| OutputError::io(&out, e))?;
@@ -59,7 +61,10 @@ pub(crate) fn run_case(
     write_atomic(&resolved, resolved_toml(s).as_bytes())
         .map_err(|e| OutputError::io(&resolved, e))?;
     let model = build(s).map_err(|e| failed(name, e))?;
-    let sim = backend::cpu(&model, threads).map_err(|e| failed(name, e))?;
+    let sim = match opts.backend {
+        None => backend::cpu(&model, opts.threads).map_err(|e| failed(name, e))?,
+        Some(make) => make(&model, opts.threads).map_err(|e| failed(name, e))?,
+    };
     let csv = out.join("ice_force.csv");
     let writer = TimeSeriesWriter::new(&csv, &["time_s", "fx_N", "fy_N", "fz_N"])
         .map_err(|e| OutputError::io(&csv, e))?;
