@@ -50,7 +50,7 @@ pub struct RunArgs {
     #[arg(short, long)]
     pub quiet: bool,
     /// The engine: cpu, gpu, or auto (a hardware GPU when one can run the model, else the
-    /// CPU). The GPU backend does not yet model panels or moving structures.
+    /// CPU). The GPU backend does not yet model structure panels.
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: crate::backend::BackendArg,
 }

@@ -38,9 +38,6 @@ pub fn unsupported(model: &Model) -> Option<String> {
     if model.panels.is_some() {
         return Some("structure panels".into());
     }
-    if !matches!(model.motion, icedem::build::StructureMotion::Fixed) {
-        return Some("a moving structure (towed or on springs)".into());
-    }
     None
 }
 
@@ -215,13 +212,13 @@ impl Backend for GpuBackend {
         None
     }
     fn structure_displacement(&self) -> DVec3 {
-        DVec3::ZERO
+        self.engine.structure_state.displacement
     }
     fn structure_velocity(&self) -> DVec3 {
-        DVec3::ZERO
+        self.engine.structure_state.velocity
     }
     fn structure_acceleration(&self) -> DVec3 {
-        DVec3::ZERO
+        self.engine.structure_state.acceleration
     }
     fn memory_bytes(&self) -> usize {
         self.engine.device_bytes() as usize

@@ -19,7 +19,7 @@ use crate::stages::structure::{
 use crate::state::{status, DeviceState};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use icedem::build::Model;
+use icedem::build::{Model, StructureMotion};
 use icedem::engine::mesh_grid::MeshGrid;
 use icedem::engine::{bond_classes, BondBreak};
 use icedem::engine::{EngineState, SnapshotError, StepProbe};
@@ -40,6 +40,27 @@ pub const BATCH: u32 = 64;
 const CONTACTS_WGSL: &str = include_str!("stages/contacts.wgsl");
 const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
 const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
+const MOTION_WGSL: &str = include_str!("stages/motion.wgsl");
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct MotionParams {
+    mode: u32,
+    pad: u32,
+    dt: f32,
+    l: f32,
+    towed: [f32; 4],
+    stiffness: [f32; 4],
+    damping: [f32; 4],
+    free: [f32; 4],
+    reference_cell: [i32; 4],
+    reference_offset: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<MotionParams>() == 112);
+
+/// The structure's motion state on the device (StructureState in f32): displacement,
+/// velocity, half-step velocity, acceleration, each a `vec4<f32>`.
+type MotionState = [[f32; 4]; 4];
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
@@ -116,6 +137,12 @@ pub struct GpuEngine {
     end_step: (Kernel, wgpu::BindGroup),
     log_step: (Kernel, wgpu::BindGroup),
     structure: StructureStage,
+    motion: (Kernel, wgpu::BindGroup),
+    motion_state: wgpu::Buffer,
+    moving: bool,
+    /// The structure's state after the last submission (displacement, velocity, half-step
+    /// velocity, acceleration) [m], [m/s], [m/s²].
+    pub structure_state: icedem::physics::structure_dynamics::StructureState,
     force_log: wgpu::Buffer,
     probes: Vec<StepProbe>,
     wall: Duration,
@@ -145,6 +172,7 @@ pub struct GpuEngine {
     contact_law: wgpu::Buffer,
     anchors: wgpu::Buffer,
     r_max: f64,
+    structure_reference: DVec3,
     /// Pair-list enlargements so far [-].
     pub enlargements: u32,
 }
@@ -303,8 +331,64 @@ impl GpuEngine {
             &model.contact,
             model.dt,
             l,
-            GpuPose::new(DVec3::ZERO, DVec3::ZERO, model.structure_reference, l),
+            GpuPose::new(
+                DVec3::ZERO,
+                towed_velocity(&model.motion),
+                model.structure_reference,
+                l,
+            ),
         )?;
+        let (mode, towed, stiffness, damping, free, mass) = match &model.motion {
+            StructureMotion::Fixed => (0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
+            StructureMotion::Springs(o) => (
+                1,
+                DVec3::ZERO,
+                o.stiffness,
+                o.damping,
+                DVec3::from(o.free_directions().map(|f| if f { 1.0 } else { 0.0 })),
+                o.mass,
+            ),
+            StructureMotion::Towed(v) => (2, *v, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
+        };
+        let f4 = |v: DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+        let (reference_cell, reference_offset) = position::split(model.structure_reference, l);
+        let motion_params = kernel::uniform(
+            &gpu,
+            "motion params",
+            &MotionParams {
+                mode,
+                pad: 0,
+                dt: model.dt as f32,
+                l: l as f32,
+                towed: f4(towed, 0.0),
+                stiffness: f4(stiffness, mass),
+                damping: f4(damping, 0.0),
+                free: f4(free, 0.0),
+                reference_cell,
+                reference_offset,
+            },
+        );
+        let mut initial: MotionState = [[0.0; 4]; 4];
+        initial[1] = f4(towed, 0.0);
+        let motion_state = kernel::storage(&gpu, "motion state", &[initial])?;
+        let motion_src = [
+            crate::POSITION_WGSL,
+            crate::physics::integrate::WGSL,
+            MOTION_WGSL,
+        ]
+        .join("\n");
+        let k = Kernel::auto(&gpu, "motion", &motion_src, "move_structure");
+        let g = k.bind_at(
+            &gpu,
+            &[
+                (0, &motion_params),
+                (1, &structure.total),
+                (2, &structure.pose),
+                (3, &motion_state),
+                (4, &state.status),
+            ],
+        );
+        let motion = (k, g);
         let wall_load = &structure.load;
         let force_log = kernel::zeroed::<GpuStructurePart>(&gpu, "force log", BATCH as usize)?;
         let integrate_params = kernel::uniform(
@@ -353,6 +437,13 @@ impl GpuEngine {
             end_step,
             log_step,
             structure,
+            motion,
+            motion_state,
+            moving: mode != 0,
+            structure_state: icedem::physics::structure_dynamics::StructureState {
+                velocity: towed,
+                ..Default::default()
+            },
             force_log,
             probes: Vec::new(),
             wall: Duration::ZERO,
@@ -371,10 +462,11 @@ impl GpuEngine {
             broken_bonds: vec![0; p.len()],
             broken_by_mode: [0; 3],
             breaks: Vec::new(),
-            held: vec![bonds_params, class_buf, laws],
+            held: vec![bonds_params, class_buf, laws, motion_params],
             contact_law,
             anchors,
             r_max,
+            structure_reference: model.structure_reference,
             enlargements: 0,
             gpu,
         })
@@ -468,6 +560,16 @@ impl GpuEngine {
             structure_contacts: p.count[0],
             breaks: 0,
         }));
+        if self.moving {
+            let m = kernel::read::<MotionState>(g, &self.motion_state, 1)?;
+            let m = m[0];
+            self.structure_state = icedem::physics::structure_dynamics::StructureState {
+                displacement: v3(m[0]),
+                velocity: v3(m[1]),
+                velocity_half: v3(m[2]),
+                acceleration: v3(m[3]),
+            };
+        }
         let logged = words[status::BREAKS];
         if logged > self.log_capacity {
             self.scan_breaks()?;
@@ -599,6 +701,9 @@ impl GpuEngine {
             _ => {
                 self.integrate.0.dispatch(pass, &self.integrate.1, n);
                 self.log_step.0.dispatch_one(pass, &self.log_step.1);
+                if self.moving {
+                    self.motion.0.dispatch_one(pass, &self.motion.1);
+                }
                 self.end_step.0.dispatch_one(pass, &self.end_step.1);
             }
         }
@@ -740,9 +845,9 @@ impl GpuEngine {
             pair_spring: pairs.iter().map(|p| p.1).collect(),
             pairs: pairs.into_iter().map(|p| p.0).collect(),
             rebuild: words[status::REBUILD] != 0,
-            structure_displacement: DVec3::ZERO,
-            structure_velocity: DVec3::ZERO,
-            structure_state: Default::default(),
+            structure_displacement: self.structure_state.displacement,
+            structure_velocity: self.structure_state.velocity,
+            structure_state: self.structure_state,
             dt: self.dt,
             time: self.step as f64 * self.dt,
             step: self.step,
@@ -876,6 +981,31 @@ impl GpuEngine {
             g.queue
                 .write_buffer(&self.neighbors.pair_spring, 0, bytemuck::cast_slice(&sp));
         }
+        if self.moving {
+            let f4 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+            let st = &s.structure_state;
+            let m: MotionState = [
+                f4(s.structure_displacement),
+                f4(s.structure_velocity),
+                f4(st.velocity_half),
+                f4(st.acceleration),
+            ];
+            g.queue
+                .write_buffer(&self.motion_state, 0, bytemuck::cast_slice(&[m]));
+            let pose = GpuPose::new(
+                s.structure_displacement,
+                s.structure_velocity,
+                self.structure_reference,
+                l,
+            );
+            g.queue
+                .write_buffer(&self.structure.pose, 0, bytemuck::bytes_of(&pose));
+            self.structure_state = icedem::physics::structure_dynamics::StructureState {
+                displacement: s.structure_displacement,
+                velocity: s.structure_velocity,
+                ..*st
+            };
+        }
         let mut words = vec![0u32; status::WORDS];
         words[status::REBUILD] = 1;
         words[status::STEP] = s.step as u32;
@@ -1007,4 +1137,12 @@ fn integrate_group(
             (19, &state.status),
         ],
     )
+}
+
+/// The structure's velocity from the start: the towing velocity, else 0 [m/s].
+fn towed_velocity(motion: &StructureMotion) -> DVec3 {
+    match motion {
+        StructureMotion::Towed(v) => *v,
+        _ => DVec3::ZERO,
+    }
 }

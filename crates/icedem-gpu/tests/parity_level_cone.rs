@@ -161,3 +161,83 @@ fn level_cone_on_the_gpu_twice_gives_the_same_bits() {
     assert_eq!(a.positions, b.positions);
     assert_eq!(a.broken, b.broken);
 }
+
+/// The structure's displacement at the end of every 64-step batch, and Fx per step, on the
+/// GPU and the CPU, for `m` with its structure moving as `motion`.
+fn moving(motion: icedem::build::StructureMotion, steps: u64) -> [(Vec<DVec3>, Vec<f64>); 2] {
+    let mut m = case();
+    m.motion = motion;
+    let mut e = GpuEngine::new(gpu().unwrap(), &m).unwrap();
+    let mut gpu_u = Vec::new();
+    e.advance(steps, |e, _| {
+        gpu_u.push(e.structure_state.displacement);
+        true
+    })
+    .unwrap();
+    let gpu_fx = e.take_probes().iter().map(|p| p.force.x).collect();
+    let mut sim = Simulation::new(&m, 1).unwrap();
+    let mut cpu_u = Vec::new();
+    let mut cpu_fx = Vec::new();
+    sim.run(steps, |s, p| {
+        cpu_fx.push(p.force.x);
+        if s.step % icedem_gpu::engine::BATCH as u64 == 0 {
+            cpu_u.push(s.structure_state.displacement);
+        }
+    });
+    [(gpu_u, gpu_fx), (cpu_u, cpu_fx)]
+}
+
+#[test]
+fn a_towed_and_a_sprung_structure_move_as_on_the_cpu() {
+    if gpu().is_none() {
+        return;
+    }
+    // Towed into the ice at 0.3 m/s: the displacement is v·t on both.
+    let v = DVec3::new(-0.3, 0.0, 0.0);
+    let [(gu, gf), (cu, cf)] = moving(icedem::build::StructureMotion::Towed(v), 4480);
+    let du = gu
+        .iter()
+        .zip(&cu)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    let first = |v: &[f64]| v.iter().position(|&f| f > 0.0).unwrap();
+    eprintln!(
+        "towed: max |Δu| {du:.2e} m, first contact at step {} (CPU {})",
+        first(&gf),
+        first(&cf)
+    );
+    // f32 offsets accumulate v·Δt with a rounding of ≤ 2⁻²⁵·L per step (L = 0.125 m), as
+    // particle positions do: 1.7·10⁻⁵ m over the 4,480 steps (measured: 9·10⁻⁶ m, of 6 mm).
+    let bound = 4480.0 * 0.125 * 2f64.powi(-25);
+    assert!(
+        du < bound,
+        "towed displacement differs by {du} m (bound {bound} m)"
+    );
+    assert!(first(&gf).abs_diff(first(&cf)) <= 2);
+
+    // On springs, 5 Hz, 5 % damping, 20 t: the ice load deflects it by millimetres.
+    let mass = 2e4;
+    let k = mass * (2.0 * std::f64::consts::PI * 5.0f64).powi(2);
+    let c = 2.0 * 0.05 * (k * mass).sqrt();
+    let osc = icedem::physics::structure_dynamics::Oscillator {
+        mass,
+        stiffness: DVec3::new(k, k, 0.0),
+        damping: DVec3::new(c, c, 0.0),
+    };
+    let [(gu, _), (cu, _)] = moving(icedem::build::StructureMotion::Springs(osc), 6016);
+    let peak = cu.iter().map(|u| u.length()).fold(0.0, f64::max);
+    let du = gu
+        .iter()
+        .zip(&cu)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    eprintln!("springs: peak |u| {peak:.3e} m, max |Δu| {du:.2e} m");
+    assert!(peak > 1e-4, "the ice must deflect the structure: {peak} m");
+    // The load histories agree to a few per cent after the first breaks (the fracture
+    // tolerance of level_cone_on_the_gpu_follows_the_cpu); the deflection follows them.
+    assert!(du < 0.05 * peak, "deflection differs by {du} m of {peak} m");
+    assert!(
+        gu.iter().all(|u| u.z == 0.0),
+        "z has no spring: it stays fixed"
+    );
+}

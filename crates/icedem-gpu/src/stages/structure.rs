@@ -4,8 +4,9 @@
 //! particles, and each particle's share of the load on the structure, summed in a fixed
 //! order (chunks of [`CHUNK`] particles, then the chunks) without float atomics. The twin of
 //! `icedem/src/engine/mesh_grid.rs` and `icedem/src/engine/simulation/structure.rs`; panels
-//! are not done here. The structure's pose (displacement and velocity) comes from the host
-//! each step ([`StructureStage::set_pose`]).
+//! are not done here. The structure's pose (displacement and velocity) is a storage buffer
+//! ([`StructureStage::pose`]): the engine's `motion` stage moves it after every step, on the
+//! device; tests set it with [`StructureStage::set_pose`].
 //!
 //! # Precision
 //!
@@ -189,14 +190,12 @@ impl From<&ContactLaw> for GpuWallLaw {
     }
 }
 
-/// `StructureParams` of `structure.wgsl`, the stage's uniform (208 bytes).
+/// `StructureParams` of `structure.wgsl`, the stage's uniform (128 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructureParams {
     /// The mesh and its grid.
     pub mesh: GpuMeshHeader,
-    /// The structure's pose.
-    pub pose: GpuPose,
     /// The contact law.
     pub law: GpuWallLaw,
     /// Time step Δt [s].
@@ -208,7 +207,7 @@ pub struct GpuStructureParams {
     /// Padding to 16 bytes.
     pub pad: u32,
 }
-const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 208);
+const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 128);
 
 /// `StructureLoad` of `structure.wgsl`: the structure's load on one particle (32 bytes).
 #[repr(C)]
@@ -366,6 +365,8 @@ pub struct StructureStage {
     pub chunk: wgpu::Buffer,
     /// [`GpuStructurePart`]: the load on the structure this step.
     pub total: wgpu::Buffer,
+    /// [`GpuPose`]: the structure's pose over the coming step.
+    pub pose: wgpu::Buffer,
     contacts: (Kernel, wgpu::BindGroup),
     chunks: (Kernel, wgpu::BindGroup),
     sum: (Kernel, wgpu::BindGroup),
@@ -388,7 +389,6 @@ impl StructureStage {
     ) -> Result<StructureStage, GpuError> {
         let params = GpuStructureParams {
             mesh: mesh.header,
-            pose,
             law: law.into(),
             dt: dt as f32,
             l: l as f32,
@@ -399,6 +399,7 @@ impl StructureStage {
         let slots = vec![[NO_FEATURE; WALL_SLOTS]; n];
         let chunks = n.div_ceil(CHUNK);
         let params_buffer = kernel::uniform(gpu, "structure params", &params);
+        let pose = kernel::storage(gpu, "structure pose", &[pose])?;
         let wall_slot = kernel::storage(gpu, "wall_slot", &slots)?;
         let wall_spring = kernel::zeroed::<[f32; 4]>(gpu, "wall_spring", n * WALL_SLOTS)?;
         let load = kernel::zeroed::<GpuStructureLoad>(gpu, "structure_load", n)?;
@@ -424,6 +425,7 @@ impl StructureStage {
                 (11, &load),
                 (12, &part),
                 (15, columns.status),
+                (16, &pose),
             ],
         );
         let contacts = (k, g);
@@ -443,6 +445,7 @@ impl StructureStage {
             part,
             chunk,
             total,
+            pose,
             contacts,
             chunks,
             sum,
@@ -451,9 +454,8 @@ impl StructureStage {
 
     /// Sets the structure's pose for the coming step.
     pub fn set_pose(&mut self, gpu: &Gpu, pose: GpuPose) {
-        self.params.pose = pose;
         gpu.queue
-            .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+            .write_buffer(&self.pose, 0, bytemuck::bytes_of(&pose));
     }
 
     /// Records the stage: the contacts of every particle, then the sums.

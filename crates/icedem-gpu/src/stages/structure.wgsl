@@ -110,7 +110,6 @@ struct WallLaw {
 
 struct StructureParams {
     mesh: MeshHeader,
-    pose: StructurePose,
     law: WallLaw,
     // Time step Δt [s].
     dt: f32,
@@ -174,6 +173,8 @@ struct Place {
 // The engine's status words (state.rs); word 2 is set while the pair list is being enlarged,
 // and the step waits, its history slots unchanged.
 @group(0) @binding(15) var<storage, read> engine_status: array<u32>;
+// The structure's pose over the coming step (motion.wgsl moves it after each step).
+@group(0) @binding(16) var<storage, read> structure_pose: array<StructurePose>;
 
 // Vertex v relative to the centre c [m].
 fn vertex_from(c: Place, v: u32) -> vec3<f32> {
@@ -190,8 +191,8 @@ fn vertex_sep(a: u32, b: u32) -> vec3<f32> {
 
 // The particle centre x [m] in the mesh's frame, x − u_s, as a cell and an offset.
 fn mesh_frame(cell_x: vec3<i32>, offset_x: vec3<f32>) -> Place {
-    var c = cell_x - sp.pose.displacement_cell.xyz;
-    var o = offset_x - sp.pose.displacement_offset.xyz;
+    var c = cell_x - structure_pose[0].displacement_cell.xyz;
+    var o = offset_x - structure_pose[0].displacement_offset.xyz;
     carry(&c, &o, sp.l);
     return Place(c, o);
 }
@@ -461,7 +462,7 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     if grid_cell != NO_FEATURE {
         let params = wall_params(r, m);
         // Centre − moment reference [m] (both in the mesh frame).
-        let from_reference = relative(sp.pose.reference_cell.xyz, sp.pose.reference_offset.xyz, c.cell, c.offset, sp.l);
+        let from_reference = relative(structure_pose[0].reference_cell.xyz, structure_pose[0].reference_offset.xyz, c.cell, c.offset, sp.l);
         let at = sp.mesh.cell_start_at + grid_cell;
         for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
             var mc: MeshContact;
@@ -477,7 +478,7 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             }
             // Contact point − centre [m].
             let arm = mc.point;
-            let v_rel = v + cross(w, arm) - sp.pose.velocity.xyz;
+            let v_rel = v + cross(w, arm) - structure_pose[0].velocity.xyz;
             let fc = contact_force(params, -mc.normal, mc.overlap, v_rel, &spring, sp.dt);
             f = f + fc;
             t = t + cross(arm, fc);

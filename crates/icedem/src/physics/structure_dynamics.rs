@@ -53,6 +53,12 @@ impl Oscillator {
         )
     }
 
+    /// Which directions are free, as bools (x, y, z): the GPU backend uploads them.
+    pub fn free_directions(&self) -> [bool; 3] {
+        let f = self.free();
+        [f.x, f.y, f.z]
+    }
+
     /// Undamped angular natural frequency ωₙ = √(k/M) per direction [rad/s], 0 where fixed.
     fn angular_frequency(&self) -> DVec3 {
         let w = (self.stiffness / self.mass).map(f64::sqrt);

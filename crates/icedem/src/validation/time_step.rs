@@ -78,12 +78,7 @@ pub fn all(
         .map_err(|e| failed(TITLE, e))?;
         let mut s = cyl.clone();
         s.run.time_step_divisor = divisor;
-        let run = run_case(
-            &s,
-            &format!("time_step_cylinder_{divisor}"),
-            dir,
-            opts,
-        )?;
+        let run = run_case(&s, &format!("time_step_cylinder_{divisor}"), dir, opts)?;
         let cyl_stats = load_stats(&run.time, &run.fx, full_contact)
             .ok_or_else(|| failed(TITLE, "the ice never loaded the cylinder"))?;
         let mut s = cone_s.clone();

@@ -15,8 +15,8 @@ use crate::engine::backend::{self, Backend};
 use crate::output::{write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{Control, Driver, Ending, Row, RunError, Schedule, Sink};
 use crate::scenario::{resolved_toml, Scenario};
-use crate::validation::SuiteOptions;
 use crate::validation::CaseError;
+use crate::validation::SuiteOptions;
 
 /// What a finished run leaves for the analysis.
 #[derive(Debug, Clone)]
