@@ -271,8 +271,10 @@ fn print_gpu_estimate(model: &icedem::build::Model) {
         println!("  GPU: not available for this model ({why})");
         return;
     }
-    match catch_panic(|| gpu_sample(model)) {
-        Ok(Ok(g)) => {
+    // Device errors (wgpu's validation and out-of-memory errors) come back as errors: the
+    // GPU crate installs a handler for them instead of wgpu's default panic.
+    match gpu_sample(model) {
+        Ok(g) => {
             let est = g.per_step * model.steps as f64;
             println!(
                 "  GPU: estimated wall time {} on {} ({:.2e} particle-steps/s over {SAMPLE_STEPS} steps, timed after {GPU_WARMUP_STEPS} warm-up steps that compile the kernels){}",
@@ -291,8 +293,7 @@ fn print_gpu_estimate(model: &icedem::build::Model) {
                 g.memory as f64 / g.particles.max(1) as f64
             );
         }
-        Ok(Err(e)) => println!("  GPU: not available ({e})"),
-        Err(panic) => println!("  GPU: not available (the GPU backend failed: {panic})"),
+        Err(e) => println!("  GPU: not available ({e})"),
     }
 }
 
@@ -331,23 +332,6 @@ fn gpu_sample(model: &icedem::build::Model) -> Result<GpuSample, String> {
         per_step,
         particles: gpu.particle_count(),
         memory: gpu.memory_bytes(),
-    })
-}
-
-/// Runs `f`, turning a panic into its message (printed by the caller, not by the panic hook).
-fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    std::panic::set_hook(hook);
-    result.map_err(|payload| {
-        let msg = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "a panic without a message".to_string());
-        // wgpu's messages run over several lines; one line here.
-        msg.split_whitespace().collect::<Vec<_>>().join(" ")
     })
 }
 

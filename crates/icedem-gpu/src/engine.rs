@@ -1070,11 +1070,6 @@ impl GpuEngine {
     pub fn pair_capacity(&self) -> u32 {
         self.neighbors.capacity
     }
-
-    /// Buffers held for the bind groups [-] (kept alive with the engine).
-    pub fn held_buffers(&self) -> usize {
-        self.held.len()
-    }
 }
 
 /// The contacts kernel's buffers (the pair list's change when it is enlarged).

@@ -2,9 +2,9 @@
 // WALL_SLOTS fixed slots per particle, and the reactions on the structure; the GPU twin of
 // icedem/src/engine/mesh_grid.rs (the triangles listed per grid cell, sphere_mesh_contacts
 // and its de-duplication rules) and icedem/src/engine/simulation/structure.rs
-// (structure_contacts, the structure's pose, the sums), the same names, in f32. Panels are
-// not done here. Needs position.wgsl, contact.wgsl and triangle.wgsl before it
-// (structure.rs's `source`).
+// (structure_contacts, the structure's pose, the sums, the panel of each contact:
+// icedem/src/engine/panels.rs's PanelLayout::panel_of), the same names, in f32. Needs
+// position.wgsl, contact.wgsl and triangle.wgsl before it (structure.rs's `source`).
 //
 // The mesh is found in its own frame, which only translates: the sphere centre c = x − u_s
 // is formed in position cells and offsets, and every vector of the query is relative to c
@@ -29,6 +29,13 @@
 // The contacts come in triangle order, not feature order; the slots keep the WALL_SLOTS
 // lowest feature ids in ascending order, which are the CPU's first WALL_SLOTS of its sorted
 // list, and the others count as overflows as there.
+//
+// Panels (when sp.panels.on is 1): each contact's force on the structure is credited to the
+// panel holding its point (panel_of, the CPU's PanelLayout::panel_of with the boundaries
+// settled on cell-and-offset planes, structure.rs "Panels"), or to UNCOVERED = the panel
+// count. A particle keeps PANEL_SLOTS (panel, summed force) entries, in the order its
+// contacts first reach a panel; a contact whose panel finds no entry is counted in its
+// StructurePart's count.z and credited nowhere. panels.wgsl sums the entries per panel.
 
 // Structure contacts whose tangential history a particle keeps [-] (structure.rs).
 const WALL_SLOTS: u32 = 4u;
@@ -43,6 +50,12 @@ const LOCAL_MIN_TOL: f32 = 1e-5;
 // Particles per partial sum, the CPU's CHUNK (simulation.rs), so the sums group alike [-].
 const STRUCTURE_CHUNK: u32 = 2048u;
 const STRUCTURE_PI: f32 = 3.14159265358979;
+// (panel, force) entries a particle keeps [-] (structure.rs).
+const PANEL_SLOTS: u32 = 2u;
+// An empty panel entry.
+const NO_PANEL: u32 = 0xffffffffu;
+// 2π in f32 [rad] (rounds up, as 2π does in f64 in the CPU's angle_of).
+const PANEL_TAU: f32 = 6.28318530717959;
 
 // Triangle t: its vertices, its edges (v0v1, v1v2, v2v0) and its unit outward normal [-].
 struct MeshTriangle {
@@ -108,6 +121,25 @@ struct WallLaw {
     friction: f32,
 }
 
+// The panel layout (PanelLayout) and where its tables lie in panel_place: the legs' axes
+// at 0..legs, the row bottoms row_bottom(0..=rows + 1) at legs.., the column boundary
+// directions (cos c·w, sin c·w) for c = 0..=columns (the last = the first) after them.
+struct PanelParams {
+    // Panels P [-]; UNCOVERED = P.
+    count: u32,
+    // Legs, rows per leg and columns per leg [-].
+    legs: u32,
+    rows: u32,
+    columns: u32,
+    // Height of one row h [m].
+    row_height: f32,
+    // Central angle of one column w [rad].
+    angle: f32,
+    // 1 when the stage credits contacts to panels, 0 without panels (no cost) [-].
+    on: u32,
+    pad: u32,
+}
+
 struct StructureParams {
     mesh: MeshHeader,
     law: WallLaw,
@@ -118,6 +150,7 @@ struct StructureParams {
     // Particles [-].
     n: u32,
     pad: u32,
+    panels: PanelParams,
 }
 
 // The structure's load on one particle: force [N] and torque [N·m] (w unused).
@@ -127,11 +160,25 @@ struct StructureLoad {
 }
 
 // One particle's share of StructureSum: ice force on the structure [N], its moment about the
-// reference point [N·m], and (contacts, overflows, 0, 0) [-].
+// reference point [N·m], and (contacts, slot overflows, panel overflows, 0) [-].
 struct StructurePart {
     force: vec4<f32>,
     moment: vec4<f32>,
     count: vec4<u32>,
+}
+
+// One panel entry of a particle: the force on the structure [N] credited to panel `panel`
+// (UNCOVERED: outside every panel; NO_PANEL: empty).
+struct PanelEntry {
+    force: vec3<f32>,
+    panel: u32,
+}
+
+// A point of the panel tables: a position cell and an offset [m] (an axis, a row bottom), or
+// a boundary direction in offset.xy [-].
+struct PanelPlace {
+    cell: vec4<i32>,
+    offset: vec4<f32>,
 }
 
 // One sphere–structure contact (MeshContact), its point relative to the sphere centre [m].
@@ -175,6 +222,12 @@ struct Place {
 @group(0) @binding(15) var<storage, read> engine_status: array<u32>;
 // The structure's pose over the coming step (motion.wgsl moves it after each step).
 @group(0) @binding(16) var<storage, read> structure_pose: array<StructurePose>;
+// The panel tables (PanelParams says what lies where).
+@group(0) @binding(17) var<storage, read> panel_place: array<PanelPlace>;
+// The leg of each mesh vertex (the model's leg_of_vertex, 0 past its end).
+@group(0) @binding(18) var<storage, read> leg_of_vertex: array<u32>;
+// PANEL_SLOTS entries per particle, written when it has contacts (panels.wgsl reads them).
+@group(0) @binding(19) var<storage, read_write> structure_panel: array<PanelEntry>;
 
 // Vertex v relative to the centre c [m].
 fn vertex_from(c: Place, v: u32) -> vec3<f32> {
@@ -418,6 +471,110 @@ fn keep_in_slots(slots: ptr<function, array<u32, 4>>, springs: ptr<function, arr
     return overflow;
 }
 
+// The leg a mesh feature (face, edge or vertex id) belongs to (Simulation::leg_of_feature):
+// the leg of the face's first vertex, of the edge's lower vertex, or of the vertex.
+fn leg_of_feature(feature: u32) -> u32 {
+    let t = sp.mesh.triangles;
+    let e = sp.mesh.edges;
+    var v: u32;
+    if feature < t {
+        v = mesh_triangles[feature].v.x;
+    } else if feature < t + e {
+        v = mesh_edges[feature - t].x;
+    } else {
+        v = feature - t - e;
+    }
+    return leg_of_vertex[v];
+}
+
+// Height of the point c + q (q relative to the centre c [m]) above row boundary k, the k-th
+// row bottom [m]: the exact difference of the cells, then the offsets.
+fn above_row_bottom(k: u32, c: Place, qz: f32) -> f32 {
+    let b = panel_place[sp.panels.legs + k];
+    return f32(c.cell.z - b.cell.z) * sp.l + (c.offset.z - b.offset.z) + qz;
+}
+
+// Whether the horizontal direction d [m] from the axis lies at or past the column boundary k
+// (angle k·w), i.e. left of that ray or on it (valid for columns ≥ 2, w ≤ π).
+fn past_boundary(k: u32, d: vec2<f32>) -> bool {
+    let b = panel_place[sp.panels.legs + sp.panels.rows + 2u + k].offset.xy;
+    return b.x * d.y - b.y * d.x >= 0.0;
+}
+
+// The panel of leg `leg` holding the contact point c + q (q relative to the centre c, in the
+// mesh's frame) [m], or UNCOVERED (PanelLayout::panel_of). The row comes from z as there, a
+// guess from the division settled with the row bottoms themselves; the column from the
+// angle about the leg's axis, a guess from atan2 (whose precision WGSL leaves loose) settled
+// with the boundary directions, so a decision is as good as the point: 2⁻²⁴ of the
+// distances to the planes, which are formed in cells and offsets (the axis may lie 1 km
+// from the origin).
+fn panel_of(leg: u32, c: Place, q: vec3<f32>) -> u32 {
+    let pp = sp.panels;
+    if leg >= pp.legs || pp.rows == 0u {
+        return pp.count;
+    }
+    let guess = floor(above_row_bottom(0u, c, q.z) / pp.row_height);
+    // Written so that a NaN is outside.
+    if !(guess >= -1.0 && guess <= f32(pp.rows)) {
+        return pp.count;
+    }
+    var row = i32(guess);
+    if row >= 0 && above_row_bottom(u32(row), c, q.z) < 0.0 {
+        row = row - 1;
+    }
+    if row < 0 {
+        if above_row_bottom(0u, c, q.z) >= 0.0 {
+            row = 0;
+        } else {
+            return pp.count;
+        }
+    }
+    if above_row_bottom(u32(row) + 1u, c, q.z) >= 0.0 {
+        row = row + 1;
+    }
+    if u32(row) >= pp.rows {
+        return pp.count;
+    }
+    var column = 0u;
+    if pp.columns > 1u {
+        let axis = panel_place[leg];
+        let from_axis = relative(axis.cell.xyz, axis.offset.xyz, c.cell, c.offset, sp.l).xy;
+        let d = from_axis + q.xy;
+        // A point on the axis, to the rounding of d, is in column 0 as on the CPU.
+        let scale = 8.0 * 5.96e-8 * (length(from_axis) + length(q.xy));
+        if dot(d, d) > scale * scale {
+            var theta = atan2(d.y, d.x);
+            if theta < 0.0 {
+                theta = theta + PANEL_TAU;
+            }
+            column = min(u32(max(floor(theta / pp.angle), 0.0)), pp.columns - 1u);
+            if !past_boundary(column, d) {
+                column = select(column - 1u, pp.columns - 1u, column == 0u);
+            } else if past_boundary(column + 1u, d) {
+                column = select(column + 1u, 0u, column + 1u == pp.columns);
+            }
+        }
+    }
+    return (leg * pp.rows + u32(row)) * pp.columns + column;
+}
+
+// Credits the force on the structure f [N] of a contact in panel p to a particle's entries
+// (the first with p, else the first empty one); false when none is left (an overflow).
+fn credit_panel(ids: ptr<function, array<u32, 2>>, forces: ptr<function, array<vec3<f32>, 2>>, p: u32, f: vec3<f32>) -> bool {
+    for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
+        if (*ids)[s] == p {
+            (*forces)[s] = (*forces)[s] + f;
+            return true;
+        }
+        if (*ids)[s] == NO_PANEL {
+            (*ids)[s] = p;
+            (*forces)[s] = f;
+            return true;
+        }
+    }
+    return false;
+}
+
 // Contact parameters of a particle of radius r [m] and mass m [kg] with the structure
 // (ContactLaw::wall, ContactParams::wall): k = E·π·r/2, SPEC (4) Kn = 2·k·k/(k + k), SPEC (5)
 // M = 2·m against infinite mass, Cn = ζn·√(2·M·Kn).
@@ -440,7 +597,8 @@ fn wall_params(r: f32, m: f32) -> ContactParams {
 // velocity v [m/s] and angular velocity w [rad/s] (Simulation::structure_contacts): returns
 // their force and torque on the particle, updates the particle's WALL_SLOTS history slots
 // (wall_slot, wall_spring) for the next step, and writes its share of the reactions to
-// structure_part[i].
+// structure_part[i] and, with panels, its panel entries to structure_panel (count.z: the
+// contacts that found no panel entry).
 fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
     var f = vec3<f32>(0.0);
     var t = vec3<f32>(0.0);
@@ -459,6 +617,8 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     var next_slots = array<u32, 4>(NO_FEATURE, NO_FEATURE, NO_FEATURE, NO_FEATURE);
     var next_springs = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
     var used = 0u;
+    var panel_ids = array<u32, 2>(NO_PANEL, NO_PANEL);
+    var panel_forces = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
     if grid_cell != NO_FEATURE {
         let params = wall_params(r, m);
         // Centre − moment reference [m] (both in the mesh frame).
@@ -488,6 +648,17 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             if keep_in_slots(&next_slots, &next_springs, &used, mc.feature, spring) {
                 part.count.y = part.count.y + 1u;
             }
+            if sp.panels.on != 0u {
+                let p = panel_of(leg_of_feature(mc.feature), c, mc.point);
+                if !credit_panel(&panel_ids, &panel_forces, p, -fc) {
+                    part.count.z = part.count.z + 1u;
+                }
+            }
+        }
+    }
+    if sp.panels.on != 0u {
+        for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
+            structure_panel[PANEL_SLOTS * i + s] = PanelEntry(panel_forces[s], panel_ids[s]);
         }
     }
     if used > 0u || slots.x != NO_FEATURE {

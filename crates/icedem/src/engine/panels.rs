@@ -186,8 +186,9 @@ impl PanelLayout {
         }
     }
 
-    /// Elevation of the bottom of `row` [m] (row = rows gives the top of the last row).
-    fn row_bottom(&self, row: usize) -> f64 {
+    /// Elevation of the bottom of `row` [m] (row = rows gives the top of the last row): the
+    /// boundaries [`PanelLayout::panel_of`] settles a row with.
+    pub fn row_bottom(&self, row: usize) -> f64 {
         self.bottom + row as f64 * self.row_height
     }
 
@@ -262,6 +263,21 @@ impl PanelLayout {
     /// Central angle of one column w = 2π / columns [rad].
     pub fn column_angle(&self) -> f64 {
         self.angle
+    }
+
+    /// Each leg's vertical axis point (x, y) [m], in leg order.
+    pub fn axes(&self) -> &[DVec2] {
+        &self.axes
+    }
+
+    /// Height of one row h [m] (1 when the layout has no rows).
+    pub fn row_height(&self) -> f64 {
+        self.row_height
+    }
+
+    /// Elevation of the bottom of row 0 [m] (0 when the layout has no rows).
+    pub fn bottom(&self) -> f64 {
+        self.bottom
     }
 
     /// The panel index of (`leg`, `row`, `column`), if all three exist.
