@@ -65,9 +65,14 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
                 bytes = t
                     .lines()
                     .filter(|l| {
-                        !["wall_time_s", "particle_steps_per_s", "\"threads\""]
-                            .iter()
-                            .any(|k| l.contains(k))
+                        ![
+                            "wall_time_s",
+                            "particle_steps_per_s",
+                            "\"threads\"",
+                            "\"device\"",
+                        ]
+                        .iter()
+                        .any(|k| l.contains(k))
                     })
                     .collect::<Vec<_>>()
                     .join("\n")
