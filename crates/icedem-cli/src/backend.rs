@@ -36,21 +36,18 @@ impl BackendArg {
 /// `auto`: a hardware GPU that can run the model, else the CPU; either way one line on stderr
 /// says which and why.
 fn auto(model: &Model, threads: usize) -> Result<Box<dyn Backend>, String> {
-    let why_not = match icedem_gpu::backend::unsupported(model) {
-        Some(what) => format!("the GPU backend does not model {what} yet"),
-        None => match icedem_gpu::Gpu::open() {
-            Err(e) => e.to_string(),
-            Ok(g) if g.is_software() => format!(
-                "the only GPU adapter is a software one ({}), slower than the CPU engine",
-                g.describe()
-            ),
-            Ok(_) => match icedem_gpu::backend::make(model, threads) {
-                Ok(b) => {
-                    eprintln!("backend auto: {}", b.device());
-                    return Ok(b);
-                }
-                Err(e) => e,
-            },
+    let why_not = match icedem_gpu::Gpu::open() {
+        Err(e) => e.to_string(),
+        Ok(g) if g.is_software() => format!(
+            "the only GPU adapter is a software one ({}), slower than the CPU engine",
+            g.describe()
+        ),
+        Ok(_) => match icedem_gpu::backend::make(model, threads) {
+            Ok(b) => {
+                eprintln!("backend auto: {}", b.device());
+                return Ok(b);
+            }
+            Err(e) => e,
         },
     };
     let b = backend::cpu(model, threads).map_err(|e| e.to_string())?;

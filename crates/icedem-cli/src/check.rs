@@ -264,13 +264,9 @@ const GPU_WARMUP_STEPS: u64 = 2;
 
 /// The GPU backend's estimate beside the CPU's: one line of wall time and one of device
 /// memory, or one line saying why the GPU cannot run this model here. A GPU that is missing,
-/// refuses the model or fails while stepping (even by panicking inside the driver layer) is a
+/// refuses the model (a buffer past the device's limits) or fails while stepping is a
 /// line of output, never a failure of `check`.
 fn print_gpu_estimate(model: &icedem::build::Model) {
-    if let Some(why) = icedem_gpu::backend::unsupported(model) {
-        println!("  GPU: not available for this model ({why})");
-        return;
-    }
     // Device errors (wgpu's validation and out-of-memory errors) come back as errors: the
     // GPU crate installs a handler for them instead of wgpu's default panic.
     match gpu_sample(model) {

@@ -49,8 +49,7 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
-    /// The engine: cpu, gpu, or auto (a hardware GPU when one can run the model, else the
-    /// CPU). The GPU backend does not yet model structure panels.
+    /// The engine: cpu, gpu, or auto (a hardware GPU when one is usable, else the CPU).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: crate::backend::BackendArg,
 }

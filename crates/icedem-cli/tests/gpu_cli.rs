@@ -1,8 +1,8 @@
 //! Rule pinned: the GPU backend from the command line. `check` prints the GPU's estimate
 //! beside the CPU's (or one line saying why the GPU is not available, never a failure);
-//! `run --backend gpu` refuses a model the GPU does not model (panels, a moving structure)
-//! with an error naming `--backend cpu` and leaves no results claiming to be complete, and
-//! runs a model it does model to a finished summary naming the GPU; `bench --backend gpu`
+//! `run --backend gpu` without a usable GPU fails with an error naming `--backend cpu` and
+//! leaves no results claiming to be complete; a GPU run finishes with a summary naming the
+//! GPU, and a towed cone with panels writes the CPU run's files; `bench --backend gpu`
 //! measures particle-steps/s.
 //!
 //! The tests that step on the GPU return early, with a note on stderr, where no GPU adapter
@@ -110,40 +110,89 @@ fn check_prints_the_cpu_and_the_gpu_estimate() {
     assert!(!out.contains("panicked"), "{}", text(&o));
 }
 
-/// The towed cone (towed, with panels) and the jacket (panels) are models the GPU backend
-/// does not model; the level cone (fixed, no panels) is one it does, so it is not used here.
+/// Without a usable Vulkan driver (the loader pointed at no driver), `run --backend gpu`
+/// fails with an error naming `--backend cpu`, and leaves nothing that claims to be a run.
 #[test]
-fn gpu_refuses_panels_and_moving_structures_naming_the_cpu_backend() {
+fn without_a_gpu_run_fails_naming_the_cpu_backend() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = new_template(d, "level-cylinder");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(["run", &file, "-o", "res", "--backend", "gpu", "--quiet"])
+        .current_dir(d)
+        .env("VK_ICD_FILENAMES", d.join("no-such-driver.json"))
+        .env("WGPU_BACKEND", "vulkan")
+        .output()
+        .expect("the icedem binary runs");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(err.contains("--backend cpu"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let res = d.join("res");
+    if res.join("summary.json").exists() {
+        assert_ne!(summary(&res)["status"], "finished");
+    }
+    assert!(!res.join("ice_force.csv").exists());
+}
+
+/// The towed cone (towed, with panels) on the GPU writes the files of the CPU run, with the
+/// same columns, and the structure's displacement of the CPU run (towing is v·t).
+#[test]
+fn a_towed_cone_with_panels_on_the_gpu_writes_the_cpu_files() {
+    if !gpu_available("a_towed_cone_with_panels_on_the_gpu_writes_the_cpu_files") {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let file = new_template(d, "towed-cone");
-    let o = icedem(&["check", &file], d);
-    assert!(o.status.success(), "{}", text(&o));
-    let out = String::from_utf8_lossy(&o.stdout).into_owned();
-    assert!(
-        out.contains("\n  GPU: not available for this model (structure panels)\n"),
-        "{out}"
-    );
-    for (name, file) in [("towed-cone", file), ("jacket", new_template(d, "jacket"))] {
-        let res = format!("res-{name}");
+    for backend in ["cpu", "gpu"] {
         let o = icedem(
-            &["run", &file, "-o", &res, "--backend", "gpu", "--quiet"],
+            &[
+                "run",
+                &file,
+                "-o",
+                backend,
+                "--backend",
+                backend,
+                "--duration",
+                "0.002",
+                "--quiet",
+            ],
             d,
         );
-        let err = String::from_utf8_lossy(&o.stderr).into_owned();
-        assert!(!o.status.success(), "{name}: {}", text(&o));
-        assert_eq!(o.status.code(), Some(1), "{name}: {}", text(&o));
-        assert!(err.contains("--backend cpu"), "{name}: {err}");
-        assert!(err.starts_with("error: "), "{name}: {err}");
-        assert!(!err.contains("panicked"), "{name}: {err}");
-        // Nothing left claims to be a finished run.
-        let res = d.join(&res);
-        if res.join("summary.json").exists() {
-            let s = summary(&res);
-            assert_ne!(s["status"], "finished", "{name}: {s}");
-        }
-        assert!(!res.join("ice_force.csv").exists(), "{name}");
+        assert!(o.status.success(), "{backend}: {}", text(&o));
     }
+    let files = |b: &str| {
+        let mut v: Vec<String> = fs::read_dir(d.join(b))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(files("cpu"), files("gpu"));
+    for csv in ["panels.csv", "structure.csv"] {
+        let head = |b: &str| {
+            fs::read_to_string(d.join(b).join(csv))
+                .unwrap()
+                .lines()
+                .next()
+                .unwrap_or_default()
+                .to_string()
+        };
+        assert_eq!(head("cpu"), head("gpu"), "{csv}");
+    }
+    let last_ux = |b: &str| -> f64 {
+        let t = fs::read_to_string(d.join(b).join("structure.csv")).unwrap();
+        let last = t.lines().last().unwrap_or_default().to_string();
+        last.split(',')
+            .nth(1)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let (c, g) = (last_ux("cpu"), last_ux("gpu"));
+    assert!(c != 0.0 && (c - g).abs() < 1e-6, "ux: CPU {c} m, GPU {g} m");
 }
 
 #[test]

@@ -33,25 +33,19 @@ pub struct GpuBackend {
     device: String,
 }
 
-/// Why a model cannot run on the GPU backend (yet), or no GPU is usable.
-pub fn unsupported(model: &Model) -> Option<String> {
-    if model.panels.is_some() {
-        return Some("structure panels".into());
-    }
-    None
-}
-
 impl GpuBackend {
     /// Opens a GPU and loads `model` onto it.
     pub fn new(model: &Model) -> Result<GpuBackend, String> {
-        if let Some(what) = unsupported(model) {
-            return Err(format!(
-                "the GPU backend does not model {what} yet; run it with --backend cpu"
-            ));
-        }
         let gpu = Gpu::open().map_err(|e| e.to_string())?;
         let device = format!("GPU: {}", gpu.describe());
-        let engine = GpuEngine::new(gpu, model).map_err(|e| e.to_string())?;
+        let engine = GpuEngine::new(gpu, model).map_err(|e| {
+            let e = e.to_string();
+            if e.contains("--backend cpu") {
+                e
+            } else {
+                format!("{e}; run it with --backend cpu")
+            }
+        })?;
         Ok(GpuBackend {
             engine,
             radii: model.particles.iter().map(|p| p.radius).collect(),
@@ -126,8 +120,9 @@ impl Backend for GpuBackend {
             return 0;
         }
         let result = self.engine.advance(n, |e, _| {
-            for p in e.take_probes() {
-                add_step(row, run, &p, &[]);
+            let panels = e.take_panel_forces();
+            for (k, p) in e.take_probes().iter().enumerate() {
+                add_step(row, run, p, panels.get(k).map_or(&[], |v| v.as_slice()));
             }
             !stop()
         });
@@ -209,7 +204,7 @@ impl Backend for GpuBackend {
         &self.model.mesh
     }
     fn panels(&self) -> Option<&PanelLayout> {
-        None
+        self.model.panels.as_ref()
     }
     fn structure_displacement(&self) -> DVec3 {
         self.engine.structure_state.displacement

@@ -13,8 +13,9 @@ use crate::physics::bond::{failure_mode, GpuBondConst, GpuBondLaw};
 use crate::physics::water::GpuWaterLaw;
 use crate::position;
 use crate::stages::neighbors::{initial_capacity, Neighbors};
+use crate::stages::panels::PanelStage;
 use crate::stages::structure::{
-    GpuMesh, GpuPose, GpuStructurePart, ParticleColumns, StructureStage,
+    GpuMesh, GpuPose, GpuStructurePart, ParticleColumns, StructurePanels, StructureStage,
 };
 use crate::state::{status, DeviceState};
 use bytemuck::{Pod, Zeroable};
@@ -137,6 +138,9 @@ pub struct GpuEngine {
     end_step: (Kernel, wgpu::BindGroup),
     log_step: (Kernel, wgpu::BindGroup),
     structure: StructureStage,
+    panels: Option<PanelStage>,
+    /// Force on each panel in each step of the last submission [N] (taken with the probes).
+    panel_log: Vec<Vec<DVec3>>,
     motion: (Kernel, wgpu::BindGroup),
     motion_state: wgpu::Buffer,
     moving: bool,
@@ -337,7 +341,12 @@ impl GpuEngine {
                 model.structure_reference,
                 l,
             ),
+            model.panels.as_ref().map(|layout| StructurePanels {
+                layout,
+                leg_of_vertex: &model.leg_of_vertex,
+            }),
         )?;
+        let panels = PanelStage::new(&gpu, &structure, &state.status, BATCH)?;
         let (mode, towed, stiffness, damping, free, mass) = match &model.motion {
             StructureMotion::Fixed => (0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
             StructureMotion::Springs(o) => (
@@ -437,6 +446,8 @@ impl GpuEngine {
             end_step,
             log_step,
             structure,
+            panels,
+            panel_log: Vec::new(),
             motion,
             motion_state,
             moving: mode != 0,
@@ -531,6 +542,10 @@ impl GpuEngine {
             0,
             bytemuck::bytes_of(&GpuWaterLaw::at(&self.water, self.step as f64 * self.dt)),
         );
+        if let Some(p) = &mut self.panels {
+            p.set_base_step(&self.gpu, self.step as u32);
+        }
+        let g = &self.gpu;
         if self.profile {
             self.profile_batch(steps)?;
         } else {
@@ -569,6 +584,10 @@ impl GpuEngine {
                 velocity_half: v3(m[2]),
                 acceleration: v3(m[3]),
             };
+        }
+        if let Some(p) = &self.panels {
+            self.panel_log
+                .extend(p.read_log(g, done)?.into_iter().map(|f| f.panels));
         }
         let logged = words[status::BREAKS];
         if logged > self.log_capacity {
@@ -697,10 +716,18 @@ impl GpuEngine {
             }
             1 => self.contacts.0.dispatch(pass, &self.contacts.1, n),
             2 => self.bonds.0.dispatch(pass, &self.bonds.1, self.state.bonds),
-            3 => self.structure.record(pass),
+            3 => {
+                self.structure.record(pass);
+                if let Some(p) = &self.panels {
+                    p.record(pass);
+                }
+            }
             _ => {
                 self.integrate.0.dispatch(pass, &self.integrate.1, n);
                 self.log_step.0.dispatch_one(pass, &self.log_step.1);
+                if let Some(p) = &self.panels {
+                    p.record_log(pass);
+                }
                 if self.moving {
                     self.motion.0.dispatch_one(pass, &self.motion.1);
                 }
@@ -733,6 +760,12 @@ impl GpuEngine {
     /// The steps' probes since the last call, in step order.
     pub fn take_probes(&mut self) -> Vec<StepProbe> {
         std::mem::take(&mut self.probes)
+    }
+
+    /// The steps' panel forces since the last call, in step order (empty without panels):
+    /// one vector of forces on the panels [N] per step, beside [`GpuEngine::take_probes`].
+    pub fn take_panel_forces(&mut self) -> Vec<Vec<DVec3>> {
+        std::mem::take(&mut self.panel_log)
     }
 
     /// Wall time per stage of the profiled steps ([`GpuEngine::profile`]); without
@@ -790,6 +823,7 @@ impl GpuEngine {
         .map(|b| b.size())
         .sum::<u64>()
             + nb.private_bytes()
+            + self.panels.as_ref().map_or(0, |p| p.device_bytes())
             + self.held.iter().map(|b| b.size()).sum::<u64>()
     }
 
@@ -1018,6 +1052,7 @@ impl GpuEngine {
         self.broken_by_mode = s.broken_by_mode;
         self.breaks = s.breaks.clone();
         self.probes.clear();
+        self.panel_log.clear();
         Ok(())
     }
 

@@ -158,11 +158,7 @@ impl Kernel {
         if groups == 0 {
             return;
         }
-        let (x, y) = if groups <= MAX_GROUPS {
-            (groups, 1)
-        } else {
-            (MAX_GROUPS, groups.div_ceil(MAX_GROUPS))
-        };
+        let (x, y) = groups_grid(groups);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, group, &[]);
         pass.dispatch_workgroups(x, y, 1);
@@ -196,6 +192,20 @@ impl Kernel {
         pass.dispatch_workgroups(x, y, 1);
     }
 
+    /// Records a dispatch whose workgroup counts the GPU wrote into `args` at byte `offset`
+    /// (three u32: x, y, z; zeros dispatch nothing).
+    pub fn dispatch_indirect(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        group: &wgpu::BindGroup,
+        args: &wgpu::Buffer,
+        offset: u64,
+    ) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups_indirect(args, offset);
+    }
+
     /// Runs `items` work items now and waits for them (tests, one-off passes).
     pub fn run(&self, gpu: &Gpu, group: &wgpu::BindGroup, items: u32) {
         let mut encoder = gpu
@@ -214,12 +224,29 @@ impl Kernel {
 
 /// The workgroup grid (x, y) for `items` work items: x·y·WORKGROUP ≥ items, x ≤ 65,535.
 pub fn grid(items: u32) -> (u32, u32) {
-    let groups = items.div_ceil(WORKGROUP);
+    groups_grid(items.div_ceil(WORKGROUP))
+}
+
+/// The grid (x, y) of `groups` workgroups: x·y ≥ groups, x ≤ 65,535.
+pub fn groups_grid(groups: u32) -> (u32, u32) {
     if groups <= MAX_GROUPS {
         (groups.max(1), 1)
     } else {
         (MAX_GROUPS, groups.div_ceil(MAX_GROUPS))
     }
+}
+
+/// A storage buffer that kernels write dispatch arguments into and dispatches read them
+/// from (`count` sets of x, y, z).
+pub fn indirect_args(gpu: &Gpu, label: &str, count: usize) -> wgpu::Buffer {
+    gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (12 * count).max(16) as u64,
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::INDIRECT
+            | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
 }
 
 /// A storage buffer holding `data` (at least 16 bytes: WebGPU has no empty bindings).

@@ -52,6 +52,7 @@ fn gpu_pairs(gpu: &icedem_gpu::Gpu, m: &Model) -> Vec<[u32; 2]> {
     let mut enc = gpu.device.create_command_encoder(&Default::default());
     {
         let mut pass = enc.begin_compute_pass(&Default::default());
+        nb.record_decide(&mut pass);
         nb.record(&mut pass);
     }
     gpu.queue.submit([enc.finish()]);

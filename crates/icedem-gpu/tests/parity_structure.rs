@@ -666,6 +666,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
         dt,
         l,
         GpuPose::new(shift, sim.structure_velocity, reference, l),
+        None,
     )
     .unwrap();
 

@@ -25,7 +25,8 @@ struct NeighborParams {
     capacity: u32,
     l: f32,
     skin: f32,
-    pad: [u32; 2],
+    dispatches: u32,
+    pad: u32,
 }
 const _: () = assert!(std::mem::size_of::<NeighborParams>() == 32);
 
@@ -53,19 +54,20 @@ pub struct Neighbors {
     /// See `old_start`.
     pub old_spring: wgpu::Buffer,
     n: u32,
-    table: u32,
     scan: ScanKernels,
     scans: [Scan; 3],
-    kernels: Vec<(Kernel, wgpu::BindGroup, Items)>,
+    kernels: Vec<(Kernel, wgpu::BindGroup)>,
+    /// The build's dispatches in order, each with its slot in `build_args`.
+    plan: Vec<Step>,
+    build_args: wgpu::Buffer,
     _held: Vec<wgpu::Buffer>,
 }
 
-/// How many items a kernel runs over.
+/// One dispatch of a build: a kernel of this stage, or one pass of a prefix sum.
 #[derive(Clone, Copy)]
-enum Items {
-    Particles,
-    Buckets,
-    One,
+enum Step {
+    Kernel(usize),
+    Scan(usize, (usize, bool, u32)),
 }
 
 /// Pair list capacity for `n` particles to start with: one pair per particle, at least
@@ -82,6 +84,64 @@ impl Neighbors {
         let n = s.n;
         let table = (2 * n).max(1024).next_power_of_two();
         let m = ((2.0 * r_max + s.skin) / s.l).ceil().max(1.0) as i32;
+        // The scans' sizes fix their dispatch counts; the uniform needs the total first.
+        let scan = ScanKernels::new(gpu);
+        let gate = &s.status;
+        let nu_ = n as usize;
+        let bucket_count = kernel::zeroed::<u32>(gpu, "bucket_count", table as usize)?;
+        let bucket_start = kernel::zeroed::<u32>(gpu, "bucket_start", table as usize + 1)?;
+        let pair_count = kernel::zeroed::<u32>(gpu, "pair_count", nu_)?;
+        let pair_start = kernel::zeroed::<u32>(gpu, "pair_start", nu_ + 1)?;
+        let rev_count = kernel::zeroed::<u32>(gpu, "rev_count", nu_)?;
+        let rev_start = kernel::zeroed::<u32>(gpu, "rev_start", nu_ + 1)?;
+        let scans = [
+            Scan::new(gpu, &scan, &bucket_count, &bucket_start, table, gate)?,
+            Scan::new(gpu, &scan, &pair_count, &pair_start, n, gate)?,
+            Scan::new(gpu, &scan, &rev_count, &rev_start, n, gate)?,
+        ];
+        let groups = |items: u32| items.div_ceil(kernel::WORKGROUP);
+        let (pg, bg) = (groups(n), groups(table));
+        // save_old, bin, scan, scatter, sort_buckets, count_pairs, scan, write_pairs,
+        // carry_springs, scan, scatter_rev, sort_rev, finish_build.
+        let mut plan: Vec<(Step, u32)> = vec![(Step::Kernel(0), bg), (Step::Kernel(1), pg)];
+        plan.extend(
+            scans[0]
+                .dispatches()
+                .into_iter()
+                .map(|d| (Step::Scan(0, d), d.2)),
+        );
+        plan.extend([
+            (Step::Kernel(2), pg),
+            (Step::Kernel(3), bg),
+            (Step::Kernel(4), pg),
+        ]);
+        plan.extend(
+            scans[1]
+                .dispatches()
+                .into_iter()
+                .map(|d| (Step::Scan(1, d), d.2)),
+        );
+        plan.extend([(Step::Kernel(5), pg), (Step::Kernel(6), pg)]);
+        plan.extend(
+            scans[2]
+                .dispatches()
+                .into_iter()
+                .map(|d| (Step::Scan(2, d), d.2)),
+        );
+        plan.extend([
+            (Step::Kernel(7), pg),
+            (Step::Kernel(8), pg),
+            (Step::Kernel(9), 1),
+        ]);
+        let full: Vec<[u32; 4]> = plan
+            .iter()
+            .map(|&(_, g)| {
+                let (x, y) = kernel::groups_grid(g);
+                [x, y, 1, 0]
+            })
+            .collect();
+        let full_args = kernel::storage(gpu, "build dispatch sizes", &full)?;
+        let build_args = kernel::indirect_args(gpu, "build dispatch args", plan.len());
         let params = kernel::uniform(
             gpu,
             "neighbor params",
@@ -92,32 +152,27 @@ impl Neighbors {
                 capacity,
                 l: s.l as f32,
                 skin: s.skin as f32,
-                pad: [0; 2],
+                dispatches: plan.len() as u32,
+                pad: 0,
             },
         );
         let nu = n as usize;
         let cap = capacity as usize;
         let tb = table as usize;
         let particle_bucket = kernel::zeroed::<u32>(gpu, "particle_bucket", nu)?;
-        let bucket_count = kernel::zeroed::<u32>(gpu, "bucket_count", tb)?;
         let bucket_fill = kernel::zeroed::<u32>(gpu, "bucket_fill", tb)?;
-        let bucket_start = kernel::zeroed::<u32>(gpu, "bucket_start", tb + 1)?;
         let bucket_particles = kernel::zeroed::<u32>(gpu, "bucket_particles", nu)?;
-        let pair_count = kernel::zeroed::<u32>(gpu, "pair_count", nu)?;
-        let pair_start = kernel::zeroed::<u32>(gpu, "pair_start", nu + 1)?;
         let pair_j = kernel::zeroed::<u32>(gpu, "pair_j", cap)?;
         let pair_spring = kernel::zeroed::<[f32; 4]>(gpu, "pair_spring", cap)?;
         let pair_load = kernel::zeroed::<[f32; 4]>(gpu, "pair_load", 3 * cap)?;
         let old_start = kernel::zeroed::<u32>(gpu, "old_start", nu + 1)?;
         let old_j = kernel::zeroed::<u32>(gpu, "old_j", cap)?;
         let old_spring = kernel::zeroed::<[f32; 4]>(gpu, "old_spring", cap)?;
-        let rev_count = kernel::zeroed::<u32>(gpu, "rev_count", nu)?;
-        let rev_start = kernel::zeroed::<u32>(gpu, "rev_start", nu + 1)?;
         let rev_fill = kernel::zeroed::<u32>(gpu, "rev_fill", nu)?;
         let rev_slot = kernel::zeroed::<u32>(gpu, "rev_slot", cap)?;
 
         let source = format!("{}\n{WGSL}", crate::POSITION_WGSL);
-        let buffers: [(u32, &wgpu::Buffer); 24] = [
+        let buffers: [(u32, &wgpu::Buffer); 26] = [
             (0, &params),
             (1, &s.cell),
             (2, &s.offset),
@@ -142,8 +197,10 @@ impl Neighbors {
             (21, &rev_fill),
             (22, &rev_slot),
             (23, &s.moved),
+            (24, &full_args),
+            (25, &build_args),
         ];
-        let make = |entry: &str, uses: &[u32], items: Items| {
+        let make = |entry: &str, uses: &[u32]| {
             let k = Kernel::auto(gpu, "neighbors", &source, entry);
             let bound: Vec<(u32, &wgpu::Buffer)> = buffers
                 .iter()
@@ -151,45 +208,26 @@ impl Neighbors {
                 .cloned()
                 .collect();
             let g = k.bind_at(gpu, &bound);
-            (k, g, items)
+            (k, g)
         };
         let kernels = vec![
-            make(
-                "save_old",
-                &[0, 3, 5, 6, 13, 14, 15, 16, 17, 18, 19, 21],
-                Items::Buckets,
-            ),
-            make("bin", &[0, 1, 3, 4, 5], Items::Particles),
+            make("save_old", &[0, 3, 5, 6, 13, 14, 15, 16, 17, 18, 19, 21]),
+            make("bin", &[0, 1, 3, 4, 5]),
             // scan: bucket counts → bucket starts
-            make("scatter", &[0, 3, 4, 6, 7, 8], Items::Particles),
-            make("sort_buckets", &[0, 3, 7, 8], Items::Buckets),
-            make(
-                "count_pairs",
-                &[0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 14],
-                Items::Particles,
-            ),
+            make("scatter", &[0, 3, 4, 6, 7, 8]),
+            make("sort_buckets", &[0, 3, 7, 8]),
+            make("count_pairs", &[0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 14]),
             // scan: pair counts → pair starts
             make(
                 "write_pairs",
                 &[0, 1, 2, 3, 7, 8, 9, 10, 11, 13, 14, 19, 23],
-                Items::Particles,
             ),
-            make(
-                "carry_springs",
-                &[0, 3, 13, 14, 15, 16, 17, 18],
-                Items::Particles,
-            ),
+            make("carry_springs", &[0, 3, 13, 14, 15, 16, 17, 18]),
             // scan: reverse counts → reverse starts
-            make("scatter_rev", &[0, 3, 13, 14, 20, 21, 22], Items::Particles),
-            make("sort_rev", &[0, 3, 13, 20, 22], Items::Particles),
-            make("finish_build", &[3], Items::One),
-            make("decide", &[0, 3], Items::One),
-        ];
-        let scan = ScanKernels::new(gpu);
-        let scans = [
-            Scan::new(gpu, &scan, &bucket_count, &bucket_start, table, &s.status)?,
-            Scan::new(gpu, &scan, &pair_count, &pair_start, n, &s.status)?,
-            Scan::new(gpu, &scan, &rev_count, &rev_start, n, &s.status)?,
+            make("scatter_rev", &[0, 3, 13, 14, 20, 21, 22]),
+            make("sort_rev", &[0, 3, 13, 20, 22]),
+            make("finish_build", &[3]),
+            make("decide", &[0, 3, 24, 25]),
         ];
         Ok(Neighbors {
             capacity,
@@ -203,10 +241,11 @@ impl Neighbors {
             old_j,
             old_spring,
             n,
-            table,
             scan,
             scans,
             kernels,
+            plan: plan.into_iter().map(|(step, _)| step).collect(),
+            build_args,
             _held: vec![
                 params,
                 particle_bucket,
@@ -217,39 +256,32 @@ impl Neighbors {
                 pair_count,
                 rev_count,
                 rev_fill,
+                full_args,
             ],
         })
     }
 
     /// Records the start-of-step decision: a rebuild when a particle has moved half the skin.
     pub fn record_decide(&self, pass: &mut wgpu::ComputePass<'_>) {
-        let (kernel, group, _) = &self.kernels[10];
+        let (kernel, group) = &self.kernels[10];
         kernel.dispatch_one(pass, group);
     }
 
-    /// Records the build; every kernel returns at once unless the status asks for one.
+    /// Records the build: every dispatch reads its workgroups from the arguments `decide`
+    /// wrote (none when no build is due). Record [`Neighbors::record_decide`] before it.
     pub fn record(&self, pass: &mut wgpu::ComputePass<'_>) {
-        let run = |pass: &mut wgpu::ComputePass<'_>, k: usize| {
-            let (kernel, group, items) = &self.kernels[k];
-            match items {
-                Items::Particles => kernel.dispatch(pass, group, self.n),
-                Items::Buckets => kernel.dispatch(pass, group, self.table),
-                Items::One => kernel.dispatch_one(pass, group),
+        for (k, step) in self.plan.iter().enumerate() {
+            let offset = 12 * k as u64;
+            match *step {
+                Step::Kernel(i) => {
+                    let (kernel, group) = &self.kernels[i];
+                    kernel.dispatch_indirect(pass, group, &self.build_args, offset);
+                }
+                Step::Scan(i, d) => {
+                    self.scans[i].record_indirect(&self.scan, pass, d, &self.build_args, offset)
+                }
             }
-        };
-        run(pass, 0); // save_old
-        run(pass, 1); // bin
-        self.scans[0].record(&self.scan, pass);
-        run(pass, 2); // scatter
-        run(pass, 3); // sort_buckets
-        run(pass, 4); // count_pairs
-        self.scans[1].record(&self.scan, pass);
-        run(pass, 5); // write_pairs
-        run(pass, 6); // carry_springs
-        self.scans[2].record(&self.scan, pass);
-        run(pass, 7); // scatter_rev
-        run(pass, 8); // sort_rev
-        run(pass, 9); // finish_build
+        }
     }
 
     /// Bytes of the buffers only this stage uses [bytes].

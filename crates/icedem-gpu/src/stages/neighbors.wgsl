@@ -29,7 +29,8 @@ struct NeighborParams {
     l: f32,
     // Verlet skin [m].
     skin: f32,
-    pad0: u32,
+    // Dispatches of a build [-] (the entries of full_args).
+    dispatches: u32,
     pad1: u32,
 }
 
@@ -78,6 +79,10 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(21) var<storage, read_write> rev_fill: array<atomic<u32>>;
 @group(0) @binding(22) var<storage, read_write> rev_slot: array<u32>;
 @group(0) @binding(23) var<storage, read_write> moved: array<vec4<f32>>;
+// The workgroups (x, y, z, 0) of each dispatch of a build, and the arguments the build's
+// indirect dispatches read: those, or zeros when no build is due (decide writes them).
+@group(0) @binding(24) var<storage, read> full_args: array<vec4<u32>>;
+@group(0) @binding(25) var<storage, read_write> build_args: array<u32>;
 
 // A build is asked for, and no build of this batch has overflowed the list (then every
 // stage waits, unchanged, for the host to enlarge it: engine.rs).
@@ -305,14 +310,23 @@ fn finish_build() {
 // Start of a step: rebuild when a particle has moved half the skin since the last build
 // (the integration pass left the largest squared move in STATUS_MAX_MOVE2, as f32 bits:
 // non-negative floats order like their bits, so an integer atomicMax finds it exactly).
+// It also writes the build's dispatch arguments: its workgroups when a build is due, else
+// none, so a step without a build launches no work for it.
 @compute @workgroup_size(1)
 fn decide() {
-    if atomicLoad(&status[STATUS_OVERFLOW]) != 0u {
-        return;
+    var build = false;
+    if atomicLoad(&status[STATUS_OVERFLOW]) == 0u {
+        let moved2 = bitcast<f32>(atomicLoad(&status[STATUS_MAX_MOVE2]));
+        if moved2 > 0.25 * np.skin * np.skin {
+            atomicStore(&status[STATUS_REBUILD], 1u);
+        }
+        atomicStore(&status[STATUS_MAX_MOVE2], 0u);
+        build = atomicLoad(&status[STATUS_REBUILD]) != 0u;
     }
-    let moved2 = bitcast<f32>(atomicLoad(&status[STATUS_MAX_MOVE2]));
-    if moved2 > 0.25 * np.skin * np.skin {
-        atomicStore(&status[STATUS_REBUILD], 1u);
+    for (var k = 0u; k < np.dispatches; k = k + 1u) {
+        let a = select(vec4<u32>(0u), full_args[k], build);
+        build_args[3u * k] = a.x;
+        build_args[3u * k + 1u] = a.y;
+        build_args[3u * k + 2u] = a.z;
     }
-    atomicStore(&status[STATUS_MAX_MOVE2], 0u);
 }

@@ -108,6 +108,37 @@ impl Scan {
         Ok(Scan { levels })
     }
 
+    /// The scan's dispatches in order: (level, whether it is the add pass, workgroups).
+    pub fn dispatches(&self) -> Vec<(usize, bool, u32)> {
+        let mut out: Vec<(usize, bool, u32)> = (0..self.levels.len())
+            .map(|i| (i, false, self.levels[i].blocks))
+            .collect();
+        for (i, l) in self.levels.iter().enumerate().rev() {
+            if l.add.is_some() {
+                out.push((i, true, l.blocks));
+            }
+        }
+        out
+    }
+
+    /// Records one of [`Scan::dispatches`] with its workgroup counts read from `args` at
+    /// byte `offset`.
+    pub fn record_indirect(
+        &self,
+        k: &ScanKernels,
+        pass: &mut wgpu::ComputePass<'_>,
+        (level, add, _): (usize, bool, u32),
+        args: &wgpu::Buffer,
+        offset: u64,
+    ) {
+        let l = &self.levels[level];
+        match (&l.add, add) {
+            (Some(g), true) => k.add_offsets.dispatch_indirect(pass, g, args, offset),
+            (_, false) => k.scan_blocks.dispatch_indirect(pass, &l.scan, args, offset),
+            (None, true) => {}
+        }
+    }
+
     /// Records the scan.
     pub fn record(&self, k: &ScanKernels, pass: &mut wgpu::ComputePass<'_>) {
         for l in &self.levels {

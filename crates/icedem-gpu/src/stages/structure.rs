@@ -3,10 +3,11 @@
 //! sphere–mesh contacts with [`WALL_SLOTS`] history slots per particle, their load on the
 //! particles, and each particle's share of the load on the structure, summed in a fixed
 //! order (chunks of [`CHUNK`] particles, then the chunks) without float atomics. The twin of
-//! `icedem/src/engine/mesh_grid.rs` and `icedem/src/engine/simulation/structure.rs`; panels
-//! are not done here. The structure's pose (displacement and velocity) is a storage buffer
-//! ([`StructureStage::pose`]): the engine's `motion` stage moves it after every step, on the
-//! device; tests set it with [`StructureStage::set_pose`].
+//! `icedem/src/engine/mesh_grid.rs` and `icedem/src/engine/simulation/structure.rs`, with the
+//! panel of each contact (`icedem/src/engine/panels.rs`, "Panels" below; the per-panel sums
+//! are [`crate::stages::panels`]). The structure's pose (displacement and velocity) is a
+//! storage buffer ([`StructureStage::pose`]): the engine's `motion` stage moves it after
+//! every step, on the device; tests set it with [`StructureStage::set_pose`].
 //!
 //! # Precision
 //!
@@ -34,6 +35,29 @@
 //! `LOCAL_MIN_TOL` is 10⁻⁵, and ties on flat (coplanar) edges keep their contact. Contacts
 //! whose decision lies within that band, or within f32 round-off of a region boundary or of
 //! touching, may be decided differently than on the CPU; the parity test leaves them out.
+//!
+//! # Panels
+//!
+//! Built with a [`PanelLayout`] ([`StructurePanels`]), the stage credits each contact's
+//! force on the structure −fc to `panel_of(leg_of_feature(feature), point)` as the CPU does
+//! (point in the mesh's frame), or to [`GpuPanelParams::uncovered`] (= the panel count)
+//! outside every panel, into [`PANEL_SLOTS`] (panel, summed force) entries per particle
+//! ([`StructureStage::panel_entry`], [`GpuPanelEntry`]), in the order its contacts first
+//! reach a panel. A contact whose panel finds no entry (a third distinct panel) is credited
+//! nowhere and counted in its [`GpuStructurePart`]'s `count[2]`, so the step's total in
+//! [`StructureStage::total`] (and the engine's force log) carries the step's panel overflows.
+//! Without panels a flag in the uniform skips all of it.
+//!
+//! The row and the column are decided on planes formed like every other vector here: the
+//! point's height above a row bottom is the exact difference of their cells plus the
+//! offsets plus the contact point's offset from the centre (at most r), and its horizontal
+//! offset from the leg's axis likewise, so a decision is off only for points within f32
+//! round-off (~2⁻²⁴ of those distances, plus the contact point's own error above) of a
+//! boundary, wherever the structure is. A guess (the division by h, or atan2, whose WGSL
+//! precision is loose) is settled against the boundaries themselves: the row bottoms
+//! `row_bottom(k)` (the CPU's settling) and the boundary directions (cos k·w, sin k·w),
+//! both from f64, in [`StructureStage::panel_place`]. A point within rounding of a leg's
+//! axis is in column 0 as on the CPU.
 
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};
@@ -43,6 +67,7 @@ use glam::DVec3;
 use icedem::build::mesh::TriMesh;
 use icedem::build::ContactLaw;
 use icedem::engine::mesh_grid::MeshGrid;
+use icedem::engine::panels::PanelLayout;
 use icedem::physics::contact::damping_ratio;
 
 /// The WGSL source of the stage (after position.wgsl, contact.wgsl and triangle.wgsl:
@@ -56,6 +81,11 @@ pub const WALL_SLOTS: usize = 4;
 pub const NO_FEATURE: u32 = u32::MAX;
 /// Particles per partial sum of the structure load [-] (the CPU's `CHUNK`, `simulation.rs`).
 pub const CHUNK: usize = 2048;
+/// (panel, force) entries a particle keeps per step [-]: a sphere's contacts fall in one
+/// panel, or two across a boundary; a third distinct panel is an overflow.
+pub const PANEL_SLOTS: usize = 2;
+/// An empty panel entry.
+pub const NO_PANEL: u32 = u32::MAX;
 
 /// The full source of the stage's kernels: the position scheme, the contact law, the
 /// triangle geometry and the stage.
@@ -190,7 +220,38 @@ impl From<&ContactLaw> for GpuWallLaw {
     }
 }
 
-/// `StructureParams` of `structure.wgsl`, the stage's uniform (128 bytes).
+/// `PanelParams` of `structure.wgsl`: the panel layout, and where its tables lie in
+/// [`StructureStage::panel_place`] (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuPanelParams {
+    /// Panels P [-] (all legs); the uncovered force is credited to id P.
+    pub count: u32,
+    /// Legs [-]: their axes are entries 0..legs of the table.
+    pub legs: u32,
+    /// Rows per leg [-]: the row bottoms `row_bottom(0..=rows + 1)` follow the axes.
+    pub rows: u32,
+    /// Columns per leg [-]: the boundary directions of angles 0, w, …, columns·w follow.
+    pub columns: u32,
+    /// Height of one row h [m].
+    pub row_height: f32,
+    /// Central angle of one column w [rad].
+    pub angle: f32,
+    /// 1 when the stage credits contacts to panels, 0 without panels [-].
+    pub on: u32,
+    /// Padding to 16 bytes.
+    pub pad: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuPanelParams>() == 32);
+
+impl GpuPanelParams {
+    /// The id the force outside every panel is credited to (the panel count) [-].
+    pub fn uncovered(&self) -> u32 {
+        self.count
+    }
+}
+
+/// `StructureParams` of `structure.wgsl`, the stage's uniform (160 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructureParams {
@@ -206,8 +267,80 @@ pub struct GpuStructureParams {
     pub n: u32,
     /// Padding to 16 bytes.
     pub pad: u32,
+    /// The panels (`on` = 0 without).
+    pub panels: GpuPanelParams,
 }
-const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 128);
+const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 160);
+
+/// `PanelEntry` of `structure.wgsl`: force on the structure [N] credited to `panel` by one
+/// particle this step (16 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuPanelEntry {
+    /// Force on the structure [N].
+    pub force: [f32; 3],
+    /// Panel id, [`GpuPanelParams::uncovered`] outside every panel, [`NO_PANEL`]: empty.
+    pub panel: u32,
+}
+const _: () = assert!(std::mem::size_of::<GpuPanelEntry>() == 16);
+
+/// `PanelPlace` of `structure.wgsl`: an axis or a row bottom as a position cell and an
+/// offset [m], or a boundary direction [-] in `offset[0..2]` (32 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuPanelPlace {
+    /// Position cell (w unused).
+    pub cell: [i32; 4],
+    /// Offset in the cell [m], or the direction (cos, sin) [-] (z, w unused).
+    pub offset: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuPanelPlace>() == 32);
+
+/// The panels of a structure for [`StructureStage::new`]: the layout and the leg of each
+/// mesh vertex (the model's `leg_of_vertex`; a vertex past its end is on leg 0, as on the
+/// CPU).
+#[derive(Clone, Copy)]
+pub struct StructurePanels<'a> {
+    /// The layout (the model's `panels`).
+    pub layout: &'a PanelLayout,
+    /// The leg of each mesh vertex (the model's `leg_of_vertex`).
+    pub leg_of_vertex: &'a [u32],
+}
+
+/// The parameters of `layout` and its tables in cells of `l` [m] (the contents of
+/// [`StructureStage::panel_place`], see [`GpuPanelParams`]).
+pub fn panel_tables(layout: &PanelLayout, l: f64) -> (GpuPanelParams, Vec<GpuPanelPlace>) {
+    let place = |p: DVec3| {
+        let (cell, offset) = position::split(p, l);
+        GpuPanelPlace { cell, offset }
+    };
+    let (rows, columns) = (layout.rows(), layout.columns());
+    let mut table: Vec<GpuPanelPlace> = layout
+        .axes()
+        .iter()
+        .map(|a| place(DVec3::new(a.x, a.y, 0.0)))
+        .collect();
+    table.extend((0..rows + 2).map(|k| place(DVec3::new(0.0, 0.0, layout.row_bottom(k)))));
+    table.extend((0..=columns).map(|k| {
+        // The last boundary is the first (2π is column 0's start).
+        let theta = (k % columns) as f64 * layout.column_angle();
+        GpuPanelPlace {
+            cell: [0; 4],
+            offset: [theta.cos() as f32, theta.sin() as f32, 0.0, 0.0],
+        }
+    }));
+    let params = GpuPanelParams {
+        count: layout.count() as u32,
+        legs: layout.legs() as u32,
+        rows: rows as u32,
+        columns: columns as u32,
+        row_height: layout.row_height() as f32,
+        angle: layout.column_angle() as f32,
+        on: 1,
+        pad: 0,
+    };
+    (params, table)
+}
 
 /// `StructureLoad` of `structure.wgsl`: the structure's load on one particle (32 bytes).
 #[repr(C)]
@@ -367,6 +500,13 @@ pub struct StructureStage {
     pub total: wgpu::Buffer,
     /// [`GpuPose`]: the structure's pose over the coming step.
     pub pose: wgpu::Buffer,
+    /// [`PANEL_SLOTS`] [`GpuPanelEntry`] per particle, written for particles with contacts
+    /// when the stage has panels (see [`crate::stages::panels`]); 16 bytes without.
+    pub panel_entry: wgpu::Buffer,
+    /// [`GpuPanelPlace`] tables of the panel layout ([`GpuPanelParams`]).
+    pub panel_place: wgpu::Buffer,
+    /// The leg of each mesh vertex, `u32`.
+    pub leg_of_vertex: wgpu::Buffer,
     contacts: (Kernel, wgpu::BindGroup),
     chunks: (Kernel, wgpu::BindGroup),
     sum: (Kernel, wgpu::BindGroup),
@@ -374,8 +514,9 @@ pub struct StructureStage {
 
 impl StructureStage {
     /// The stage for `n` particles in `columns` (positions in cells of `l` [m]) against
-    /// `mesh`, with the particle–structure part of `law`, time step `dt` [s] and the pose
-    /// `pose`; the history slots start empty.
+    /// `mesh`, with the particle–structure part of `law`, time step `dt` [s], the pose
+    /// `pose` and, if given, `panels` (each contact credited to its panel, module docs); the
+    /// history slots start empty.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         gpu: &Gpu,
@@ -386,7 +527,23 @@ impl StructureStage {
         dt: f64,
         l: f64,
         pose: GpuPose,
+        panels: Option<StructurePanels<'_>>,
     ) -> Result<StructureStage, GpuError> {
+        let (panel_params, table, legs) = match panels {
+            Some(p) => {
+                let (params, table) = panel_tables(p.layout, l);
+                let legs: Vec<u32> = (0..mesh.header.vertices as usize)
+                    .map(|v| p.leg_of_vertex.get(v).copied().unwrap_or(0))
+                    .collect();
+                (params, table, legs)
+            }
+            // One element each: a binding holds at least one (32 bytes for a place).
+            None => (
+                GpuPanelParams::zeroed(),
+                vec![GpuPanelPlace::zeroed()],
+                vec![0],
+            ),
+        };
         let params = GpuStructureParams {
             mesh: mesh.header,
             law: law.into(),
@@ -394,6 +551,7 @@ impl StructureStage {
             l: l as f32,
             n,
             pad: 0,
+            panels: panel_params,
         };
         let n = n as usize;
         let slots = vec![[NO_FEATURE; WALL_SLOTS]; n];
@@ -406,6 +564,14 @@ impl StructureStage {
         let part = kernel::zeroed::<GpuStructurePart>(gpu, "structure_part", n)?;
         let chunk = kernel::zeroed::<GpuStructurePart>(gpu, "structure_chunk", chunks)?;
         let total = kernel::zeroed::<GpuStructurePart>(gpu, "structure_total", 1)?;
+        let entries = if panel_params.on != 0 {
+            n * PANEL_SLOTS
+        } else {
+            0
+        };
+        let panel_entry = kernel::zeroed::<GpuPanelEntry>(gpu, "structure_panel", entries)?;
+        let panel_place = kernel::storage(gpu, "panel_place", &table)?;
+        let leg_of_vertex = kernel::storage(gpu, "leg_of_vertex", &legs)?;
         let src = source();
         let k = Kernel::auto(gpu, "structure", &src, "compute_structure");
         let g = k.bind_at(
@@ -426,6 +592,9 @@ impl StructureStage {
                 (12, &part),
                 (15, columns.status),
                 (16, &pose),
+                (17, &panel_place),
+                (18, &leg_of_vertex),
+                (19, &panel_entry),
             ],
         );
         let contacts = (k, g);
@@ -446,6 +615,9 @@ impl StructureStage {
             chunk,
             total,
             pose,
+            panel_entry,
+            panel_place,
+            leg_of_vertex,
             contacts,
             chunks,
             sum,
@@ -494,5 +666,7 @@ mod tests {
         assert!(WGSL.contains(&format!("const WALL_SLOTS: u32 = {WALL_SLOTS}u;")));
         assert!(WGSL.contains("const NO_FEATURE: u32 = 0xffffffffu;"));
         assert!(WGSL.contains(&format!("const STRUCTURE_CHUNK: u32 = {CHUNK}u;")));
+        assert!(WGSL.contains(&format!("const PANEL_SLOTS: u32 = {PANEL_SLOTS}u;")));
+        assert!(WGSL.contains("const NO_PANEL: u32 = 0xffffffffu;"));
     }
 }

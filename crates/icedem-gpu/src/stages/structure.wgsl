@@ -540,7 +540,8 @@ fn panel_of(leg: u32, c: Place, q: vec3<f32>) -> u32 {
         let axis = panel_place[leg];
         let from_axis = relative(axis.cell.xyz, axis.offset.xyz, c.cell, c.offset, sp.l).xy;
         let d = from_axis + q.xy;
-        // A point on the axis, to the rounding of d, is in column 0 as on the CPU.
+        // A point on the axis, to the rounding of d (a few roundings of 2⁻²⁴ = 5.96e-8 of
+        // its terms), is in column 0 as on the CPU.
         let scale = 8.0 * 5.96e-8 * (length(from_axis) + length(q.xy));
         if dot(d, d) > scale * scale {
             var theta = atan2(d.y, d.x);
