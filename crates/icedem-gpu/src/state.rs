@@ -62,7 +62,7 @@ pub struct DeviceState {
     pub bond_class: wgpu::Buffer,
     /// Bond state: (F̄s [N], F̄n [N]) and (M̄s [N·m], M̄n [N·m]), two `vec4<f32>` per bond.
     pub bond_state: wgpu::Buffer,
-    /// Bond load slots (force on A, torque on A, torque on B), three `vec4<f32>` per bond.
+    /// Bond load slots (force on A, torque on A, torque on B), nine `f32` per bond.
     pub bond_load: wgpu::Buffer,
 
     /// Bond incidence: for particle i, entries `bond_inc_offsets[i]..[i + 1]` of `bond_inc`.
@@ -140,7 +140,7 @@ impl DeviceState {
             bond_pair: kernel::storage(gpu, "bond_pair", &model.bonds)?,
             bond_class: kernel::storage(gpu, "bond_class", bond_class)?,
             bond_state: kernel::zeroed::<[f32; 4]>(gpu, "bond_state", 2 * nb)?,
-            bond_load: kernel::zeroed::<[f32; 4]>(gpu, "bond_load", 3 * nb)?,
+            bond_load: kernel::zeroed::<f32>(gpu, "bond_load", 9 * nb)?,
 
             bond_inc_offsets: kernel::storage(gpu, "bond_inc_offsets", &inc_offsets)?,
             bond_inc: kernel::storage(gpu, "bond_inc", &bond_inc)?,

@@ -51,7 +51,8 @@ const STATUS_STEP: u32 = 6u;
 @group(0) @binding(8) var<storage, read> laws: array<BondLaw>;
 @group(0) @binding(9) var<storage, read_write> bond_broken: array<u32>;
 @group(0) @binding(10) var<storage, read_write> bond_state: array<BondState>;
-@group(0) @binding(11) var<storage, read_write> bond_load: array<vec4<f32>>;
+// Load slots: force on A, torque on A, torque on B, nine floats per bond (packed: 36 bytes).
+@group(0) @binding(11) var<storage, read_write> bond_load: array<f32>;
 @group(0) @binding(12) var<storage, read_write> status: array<atomic<u32>>;
 @group(0) @binding(13) var<storage, read_write> break_log: array<BreakEntry>;
 
@@ -72,9 +73,16 @@ fn compute_bonds(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     var load = PairLoad(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
     let mode = update_bond(laws[bc.law], bc.konst, &state, d, oi.w, oj.w, velocity_half[i].xyz, velocity_half[j].xyz, omega_half[i].xyz, omega_half[j].xyz, bp.dt, &load);
     bond_state[b] = state;
-    bond_load[3u * b] = vec4<f32>(load.force_a, 0.0);
-    bond_load[3u * b + 1u] = vec4<f32>(load.torque_a, 0.0);
-    bond_load[3u * b + 2u] = vec4<f32>(load.torque_b, 0.0);
+    let o = 9u * b;
+    bond_load[o] = load.force_a.x;
+    bond_load[o + 1u] = load.force_a.y;
+    bond_load[o + 2u] = load.force_a.z;
+    bond_load[o + 3u] = load.torque_a.x;
+    bond_load[o + 4u] = load.torque_a.y;
+    bond_load[o + 5u] = load.torque_a.z;
+    bond_load[o + 6u] = load.torque_b.x;
+    bond_load[o + 7u] = load.torque_b.y;
+    bond_load[o + 8u] = load.torque_b.z;
     if mode != BOND_HOLDS {
         let step = atomicLoad(&status[STATUS_STEP]);
         bond_broken[b] = (step << 2u) | mode;

@@ -37,7 +37,8 @@ struct ContactLaw {
 @group(0) @binding(6) var<storage, read> pair_start: array<u32>;
 @group(0) @binding(7) var<storage, read> pair_j: array<u32>;
 @group(0) @binding(8) var<storage, read_write> pair_spring: array<vec4<f32>>;
-@group(0) @binding(9) var<storage, read_write> pair_load: array<vec4<f32>>;
+// Load slots: force on A, torque on A, torque on B, nine floats per pair (packed: 36 bytes).
+@group(0) @binding(9) var<storage, read_write> pair_load: array<f32>;
 // The status words (state.rs); word 2 is set while the pair list is being enlarged.
 @group(0) @binding(10) var<storage, read> status: array<u32>;
 
@@ -98,8 +99,15 @@ fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_
             }
         }
         pair_spring[k] = vec4<f32>(spring, 0.0);
-        pair_load[3u * k] = vec4<f32>(load.force_a, 0.0);
-        pair_load[3u * k + 1u] = vec4<f32>(load.torque_a, 0.0);
-        pair_load[3u * k + 2u] = vec4<f32>(load.torque_b, 0.0);
+        let o = 9u * k;
+        pair_load[o] = load.force_a.x;
+        pair_load[o + 1u] = load.force_a.y;
+        pair_load[o + 2u] = load.force_a.z;
+        pair_load[o + 3u] = load.torque_a.x;
+        pair_load[o + 4u] = load.torque_a.y;
+        pair_load[o + 5u] = load.torque_a.z;
+        pair_load[o + 6u] = load.torque_b.x;
+        pair_load[o + 7u] = load.torque_b.y;
+        pair_load[o + 8u] = load.torque_b.z;
     }
 }

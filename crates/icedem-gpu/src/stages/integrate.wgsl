@@ -49,16 +49,29 @@ const FIXED: u32 = 1u;
 @group(0) @binding(8) var<storage, read> info: array<vec4<u32>>;
 @group(0) @binding(9) var<storage, read_write> moved: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read> pair_start: array<u32>;
-@group(0) @binding(11) var<storage, read> pair_load: array<vec4<f32>>;
+// Pair and bond load slots, nine floats each (contacts.wgsl, bonds.wgsl).
+@group(0) @binding(11) var<storage, read> pair_load: array<f32>;
 @group(0) @binding(12) var<storage, read> rev_start: array<u32>;
 @group(0) @binding(13) var<storage, read> rev_slot: array<u32>;
 @group(0) @binding(14) var<storage, read> bond_inc_offsets: array<u32>;
 @group(0) @binding(15) var<storage, read> bond_inc: array<vec2<u32>>;
-@group(0) @binding(16) var<storage, read> bond_load: array<vec4<f32>>;
+@group(0) @binding(16) var<storage, read> bond_load: array<f32>;
 @group(0) @binding(17) var<storage, read> anchors: array<Anchor>;
 // Force and torque of the structure contacts on each particle [N], [N·m] (two per particle).
 @group(0) @binding(18) var<storage, read> wall_load: array<vec4<f32>>;
 @group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
+
+// Part `part` (0: force on A, 1: torque on A, 2: torque on B) of pair slot k's load.
+fn pair_part(k: u32, part: u32) -> vec3<f32> {
+    let o = 9u * k + 3u * part;
+    return vec3<f32>(pair_load[o], pair_load[o + 1u], pair_load[o + 2u]);
+}
+
+// The same of bond b's load.
+fn bond_part(b: u32, part: u32) -> vec3<f32> {
+    let o = 9u * b + 3u * part;
+    return vec3<f32>(bond_load[o], bond_load[o + 1u], bond_load[o + 2u]);
+}
 
 // Anchor position travelled since t = 0 [m/s · s]: V·t²/(2T) during the ramp, V·(t − T/2)
 // after it (Anchor::position), and the velocity factor min(1, t/T) (Anchor::velocity_at).
@@ -78,23 +91,23 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     var f = vec3<f32>(0.0);
     var t = vec3<f32>(0.0);
     for (var k = pair_start[i]; k < pair_start[i + 1u]; k = k + 1u) {
-        f = f + pair_load[3u * k].xyz;
-        t = t + pair_load[3u * k + 1u].xyz;
+        f = f + pair_part(k, 0u);
+        t = t + pair_part(k, 1u);
     }
     for (var q = rev_start[i]; q < rev_start[i + 1u]; q = q + 1u) {
         let k = rev_slot[q];
-        f = f - pair_load[3u * k].xyz;
-        t = t + pair_load[3u * k + 2u].xyz;
+        f = f - pair_part(k, 0u);
+        t = t + pair_part(k, 2u);
     }
     for (var q = bond_inc_offsets[i]; q < bond_inc_offsets[i + 1u]; q = q + 1u) {
         let e = bond_inc[q].y;
         let b = e >> 1u;
         if (e & 1u) == 0u {
-            f = f + bond_load[3u * b].xyz;
-            t = t + bond_load[3u * b + 1u].xyz;
+            f = f + bond_part(b, 0u);
+            t = t + bond_part(b, 1u);
         } else {
-            f = f - bond_load[3u * b].xyz;
-            t = t + bond_load[3u * b + 2u].xyz;
+            f = f - bond_part(b, 0u);
+            t = t + bond_part(b, 2u);
         }
     }
     var c = cell[i].xyz;

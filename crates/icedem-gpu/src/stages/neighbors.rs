@@ -40,7 +40,7 @@ pub struct Neighbors {
     pub pair_j: wgpu::Buffer,
     /// Tangential spring of each pair [m], `vec4<f32>`.
     pub pair_spring: wgpu::Buffer,
-    /// Contact load slots (force on A, torque on A, torque on B), three `vec4<f32>` per pair.
+    /// Contact load slots (force on A, torque on A, torque on B), nine `f32` per pair.
     pub pair_load: wgpu::Buffer,
     /// First reverse entry of each particle (n + 1 entries), `u32`.
     pub rev_start: wgpu::Buffer,
@@ -82,7 +82,9 @@ impl Neighbors {
     /// The stage for the particles of `s`, holding `capacity` pairs.
     pub fn new(gpu: &Gpu, s: &DeviceState, r_max: f64, capacity: u32) -> Result<Self, GpuError> {
         let n = s.n;
-        let table = (2 * n).max(1024).next_power_of_two();
+        // About one bucket per particle: a bucket holds the few particles of a cell (and
+        // those of the cells that hash alike), all of which are distance-checked anyway.
+        let table = n.max(1024).next_power_of_two();
         let m = ((2.0 * r_max + s.skin) / s.l).ceil().max(1.0) as i32;
         // The scans' sizes fix their dispatch counts; the uniform needs the total first.
         let scan = ScanKernels::new(gpu);
@@ -164,7 +166,7 @@ impl Neighbors {
         let bucket_particles = kernel::zeroed::<u32>(gpu, "bucket_particles", nu)?;
         let pair_j = kernel::zeroed::<u32>(gpu, "pair_j", cap)?;
         let pair_spring = kernel::zeroed::<[f32; 4]>(gpu, "pair_spring", cap)?;
-        let pair_load = kernel::zeroed::<[f32; 4]>(gpu, "pair_load", 3 * cap)?;
+        let pair_load = kernel::zeroed::<f32>(gpu, "pair_load", 9 * cap)?;
         let old_start = kernel::zeroed::<u32>(gpu, "old_start", nu + 1)?;
         let old_j = kernel::zeroed::<u32>(gpu, "old_j", cap)?;
         let old_spring = kernel::zeroed::<[f32; 4]>(gpu, "old_spring", cap)?;
