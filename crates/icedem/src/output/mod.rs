@@ -4,7 +4,7 @@
 //!
 //! - whole files (VTK frames, the `.pvd` collection, PNG plots) are written to `<name>.tmp`
 //!   and renamed over the final name ([`write_atomic`]);
-//! - streamed files (CSV time series, `ANIMATION_3D.DAT`) grow under `<name>.partial` and are
+//! - streamed files (CSV time series, `ANIMATION_3D.DAT`, `frames.bin`) grow under `<name>.partial` and are
 //!   renamed when the run finishes them ([`PartialFile`]), so an interrupted run visibly
 //!   leaves a `.partial` file behind.
 //!
@@ -15,11 +15,13 @@
 //! - [`timeseries`]: CSV time histories and their reader.
 //! - [`vtk`]: ParaView files (VTK XML PolyData with raw appended data, `.pvd` collections).
 //! - [`animation`]: the seed program's `ANIMATION_3D.DAT` text format (SPEC §5.2).
+//! - [`frame_store`]: `frames.bin` + `frames.idx`, compact binary frames a player streams.
 //! - [`plots`]: PNG plots of the force and bond time histories.
 //! - [`preview`]: a PNG picture of a model before it runs (top and side view).
 
 pub mod animation;
 pub mod atomic;
+pub mod frame_store;
 mod lines;
 mod number;
 pub mod panel_plots;
@@ -32,6 +34,7 @@ use std::path::PathBuf;
 
 pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
 pub use atomic::{write_atomic, PartialFile, StreamMark};
+pub use frame_store::{FrameStore, FrameStoreMark, FrameStoreWriter};
 pub use number::format_f64;
 pub use plots::{plot_results, plot_results_noting, Plotted};
 pub use preview::{render_preview, PreviewInput};

@@ -21,6 +21,10 @@ pub const STRUCTURE_CSV: &str = "structure.csv";
 pub const PANELS: &str = "panels.csv";
 /// `ANIMATION_3D.DAT`.
 pub const DAT: &str = "ANIMATION_3D.DAT";
+/// `frames.bin`: the binary frames ([`crate::output::frame_store`]).
+pub const FRAME_STORE: &str = crate::output::frame_store::FILE_NAME;
+/// `frames.idx`: their index.
+pub const FRAME_INDEX: &str = crate::output::frame_store::INDEX_FILE_NAME;
 /// `particles.pvd`.
 pub const PVD: &str = "particles.pvd";
 /// `structure.vtp`.
@@ -33,7 +37,7 @@ pub const FRAMES: &str = "frames";
 pub const PLOTS: &str = "plots";
 
 /// Every file a run writes at the top of its folder (plus `.partial` and `.tmp` forms).
-pub const RUN_FILES: [&str; 11] = [
+pub const RUN_FILES: [&str; 13] = [
     RESOLVED,
     ICE_FORCE,
     BONDS,
@@ -41,6 +45,8 @@ pub const RUN_FILES: [&str; 11] = [
     STRUCTURE_CSV,
     PANELS,
     DAT,
+    FRAME_STORE,
+    FRAME_INDEX,
     PVD,
     STRUCTURE_VTP,
     SUMMARY,
@@ -120,11 +126,12 @@ mod tests {
         assert!(claim(d, false).is_ok(), "a user's own file is not a run");
         std::fs::write(d.join("panels.csv"), "old").unwrap();
         std::fs::write(d.join("ice_force.csv.partial"), "old").unwrap();
+        std::fs::write(d.join("frames.idx.partial"), "old").unwrap();
         std::fs::create_dir_all(d.join("frames")).unwrap();
         std::fs::write(d.join("frames/particles_000009.vtp"), "old").unwrap();
         let e = claim(d, false).unwrap_err().to_string();
         assert!(
-            e.contains("frames, ice_force.csv.partial, panels.csv"),
+            e.contains("frames, frames.idx.partial, ice_force.csv.partial, panels.csv"),
             "{e}"
         );
         assert!(e.contains("--overwrite"), "{e}");

@@ -3,7 +3,8 @@
 //!
 //! Files (README "Results"): `scenario.resolved.toml`, `ice_force.csv`, `bonds.csv`,
 //! `bond_breaks.csv`, `ANIMATION_3D.DAT`, `particles.pvd` + `frames/particles_NNNNNN.vtp`,
-//! `structure.vtp`, `checkpoint.bin` while the run is unfinished, and last `summary.json`.
+//! `frames.bin` + `frames.idx` ([binary frames](crate::output::frame_store)), `structure.vtp`,
+//! `checkpoint.bin` while the run is unfinished, and last `summary.json`.
 //! Streamed files grow as `<name>.partial`, flushed at every output row, and get their final
 //! name when the run completes; whole files are written atomically; so an interrupted run
 //! never leaves a half-written file under a final name. `summary.json` says whether the run
@@ -12,6 +13,7 @@
 pub mod checkpoint;
 pub mod driver;
 pub mod folder;
+pub mod frame_store;
 pub mod guard;
 pub mod sinks;
 pub mod summary;
@@ -158,6 +160,11 @@ fn make_sinks(
         }
     }
     sinks.push(sinks::Frames::sink(dir, sim, get("frames")?)?);
+    sinks.push(frame_store::FrameStoreSink::sink(
+        dir,
+        sim,
+        get("frame_store")?,
+    )?);
     if let Some(list) = saved {
         if let Some((extra, _)) = list
             .iter()

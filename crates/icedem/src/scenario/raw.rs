@@ -589,8 +589,8 @@ pub struct RawRun {
     /// the interval. Default 0.01; must lie in Δt..=duration.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output_interval: Option<f64>,
-    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView) [s]. Default 0.1; must
-    /// be > 0. 0 frames are written when it exceeds the duration, except the first.
+    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView, frames.bin) [s]. Default
+    /// 0.1; must be > 0. 0 frames are written when it exceeds the duration, except the first.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame_interval: Option<f64>,
     /// Wall-clock time between checkpoints of a run [s]: the whole state is saved to
