@@ -1088,17 +1088,9 @@ impl GpuEngine {
             .collect())
     }
 
-    /// A vec4 column's xyz (velocities, spins) read back.
+    /// A per-particle vec4 column's xyz (velocities, spins) read back.
     pub fn read_vectors(&self, column: &wgpu::Buffer) -> Result<Vec<DVec3>, GpuError> {
-        let v = kernel::read::<[f32; 4]>(&self.gpu, column, self.state.n as usize)?;
-        Ok(v.iter()
-            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
-            .collect())
-    }
-
-    /// The status words.
-    pub fn status(&self) -> Result<Vec<u32>, GpuError> {
-        kernel::read::<u32>(&self.gpu, &self.state.status, status::WORDS)
+        self.read_column(column, self.state.n as usize)
     }
 
     /// Pair list capacity [-].

@@ -5,34 +5,11 @@
 mod common;
 
 use common::*;
-use icedem::build::{build, Model};
+use icedem::build::Model;
 use icedem::engine::{EngineState, Simulation};
-use icedem::scenario::{self, templates};
 use icedem_gpu::engine::GpuEngine;
 
-/// The level-cone sheet of parity_level_cone.rs, 1.5 m × 1.5 m, 5 mm from the cone.
-fn case() -> Model {
-    let t = templates::find("level-cone").expect("shipped template");
-    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
-    let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
-    let level = s.ice.level.as_mut().expect("level ice");
-    let front = level.position[0] + level.length;
-    let centre = level.position[1] + 0.5 * level.width;
-    level.ramp_time = 0.0;
-    level.length = 1.5;
-    level.width = 1.5;
-    level.position = [front - 1.5, centre - 0.75];
-    for _ in 0..400 {
-        let mut next = s.clone();
-        next.ice.level.as_mut().unwrap().position[0] += 0.01;
-        if build(&next).is_err() {
-            s.ice.level.as_mut().unwrap().position[0] -= 0.005;
-            break;
-        }
-        s = next;
-    }
-    build(&s).expect("builds")
-}
+use common::level_cone_case as case;
 
 fn resumed(m: &Model, state: &EngineState, steps: u64) -> (Vec<f64>, EngineState) {
     let mut e = GpuEngine::new(gpu().unwrap(), m).unwrap();

@@ -6,35 +6,11 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use icedem::build::{build, Model};
+use icedem::build::Model;
 use icedem::engine::Simulation;
-use icedem::scenario::{self, templates};
 use icedem_gpu::engine::GpuEngine;
 
-/// The level-cone template's sheet cut to 1.5 m × 1.5 m in front of the cone, drifting at
-/// full speed from the start, 5 mm from touching it (as the CPU golden test cuts it).
-fn case() -> Model {
-    let t = templates::find("level-cone").expect("shipped template");
-    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
-    let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
-    let level = s.ice.level.as_mut().expect("level ice");
-    let front = level.position[0] + level.length;
-    let centre = level.position[1] + 0.5 * level.width;
-    level.ramp_time = 0.0;
-    level.length = 1.5;
-    level.width = 1.5;
-    level.position = [front - 1.5, centre - 0.75];
-    for _ in 0..400 {
-        let mut next = s.clone();
-        next.ice.level.as_mut().unwrap().position[0] += 0.01;
-        if build(&next).is_err() {
-            s.ice.level.as_mut().unwrap().position[0] -= 0.005;
-            break;
-        }
-        s = next;
-    }
-    build(&s).expect("builds")
-}
+use common::level_cone_case as case;
 
 struct History {
     fx: Vec<f64>,

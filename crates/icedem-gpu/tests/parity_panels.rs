@@ -60,8 +60,6 @@ use std::collections::BTreeMap;
 const R: f64 = 0.0625;
 /// f32 unit round-off, 2⁻²⁴ [-].
 const U: f64 = 1.0 / 16_777_216.0;
-/// How far a centre is moved to probe whether its CPU contacts are a near tie [m].
-const TIE_PROBE: f64 = 2e-6;
 /// How far a contact point is moved to probe whether it lies at a panel boundary [m]: ten
 /// times the GPU's error in deciding it.
 const BOUNDARY_PROBE: f64 = 2e-6;
@@ -529,39 +527,6 @@ fn candidates(layout: &PanelLayout, s: &Share) -> Vec<u32> {
         });
     }
     c
-}
-
-/// The features the CPU finds for a sphere at `c` in the mesh frame.
-fn features(
-    mesh: &TriMesh,
-    grid: &MeshGrid,
-    c: DVec3,
-    r: f64,
-    found: &mut Vec<MeshContact>,
-) -> Vec<u32> {
-    sphere_mesh_contacts(mesh, grid, c, r, found);
-    found.iter().map(|k| k.feature).collect()
-}
-
-/// Whether the CPU's contacts of a sphere at `c` change when it moves by [`TIE_PROBE`].
-fn near_tie(
-    mesh: &TriMesh,
-    grid: &MeshGrid,
-    c: DVec3,
-    r: f64,
-    found: &mut Vec<MeshContact>,
-) -> bool {
-    let base = features(mesh, grid, c, r, found);
-    [
-        DVec3::X,
-        DVec3::Y,
-        DVec3::Z,
-        -DVec3::X,
-        -DVec3::Y,
-        -DVec3::Z,
-    ]
-    .iter()
-    .any(|d| features(mesh, grid, c + TIE_PROBE * *d, r, found) != base)
 }
 
 /// Per panel id: (summed force [N], shares) of `shares` credited by `choice` [-].

@@ -84,3 +84,13 @@ fn sphere_contact(p: ContactParams, d: vec3<f32>, ra: f32, rb: f32, va0: vec3<f3
     (*load).torque_b = cross(-lb * n, -f) - roll;
     return true;
 }
+
+// A pair load as the nine floats of its slot in a load buffer (force on A, torque on A,
+// torque on B): the stages store loads packed, 36 bytes a slot.
+fn load_floats(l: PairLoad) -> array<f32, 9> {
+    return array<f32, 9>(
+        l.force_a.x, l.force_a.y, l.force_a.z,
+        l.torque_a.x, l.torque_a.y, l.torque_a.z,
+        l.torque_b.x, l.torque_b.y, l.torque_b.z,
+    );
+}

@@ -73,16 +73,10 @@ fn compute_bonds(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     var load = PairLoad(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
     let mode = update_bond(laws[bc.law], bc.konst, &state, d, oi.w, oj.w, velocity_half[i].xyz, velocity_half[j].xyz, omega_half[i].xyz, omega_half[j].xyz, bp.dt, &load);
     bond_state[b] = state;
-    let o = 9u * b;
-    bond_load[o] = load.force_a.x;
-    bond_load[o + 1u] = load.force_a.y;
-    bond_load[o + 2u] = load.force_a.z;
-    bond_load[o + 3u] = load.torque_a.x;
-    bond_load[o + 4u] = load.torque_a.y;
-    bond_load[o + 5u] = load.torque_a.z;
-    bond_load[o + 6u] = load.torque_b.x;
-    bond_load[o + 7u] = load.torque_b.y;
-    bond_load[o + 8u] = load.torque_b.z;
+    let packed = load_floats(load);
+    for (var q = 0u; q < 9u; q = q + 1u) {
+        bond_load[9u * b + q] = packed[q];
+    }
     if mode != BOND_HOLDS {
         let step = atomicLoad(&status[STATUS_STEP]);
         bond_broken[b] = (step << 2u) | mode;

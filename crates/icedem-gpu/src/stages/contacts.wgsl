@@ -99,15 +99,9 @@ fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_
             }
         }
         pair_spring[k] = vec4<f32>(spring, 0.0);
-        let o = 9u * k;
-        pair_load[o] = load.force_a.x;
-        pair_load[o + 1u] = load.force_a.y;
-        pair_load[o + 2u] = load.force_a.z;
-        pair_load[o + 3u] = load.torque_a.x;
-        pair_load[o + 4u] = load.torque_a.y;
-        pair_load[o + 5u] = load.torque_a.z;
-        pair_load[o + 6u] = load.torque_b.x;
-        pair_load[o + 7u] = load.torque_b.y;
-        pair_load[o + 8u] = load.torque_b.z;
+        let packed = load_floats(load);
+        for (var q = 0u; q < 9u; q = q + 1u) {
+            pair_load[9u * k + q] = packed[q];
+        }
     }
 }

@@ -102,3 +102,66 @@ pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
     k.run(gpu, &group, inputs.len() as u32);
     kernel::read::<O>(gpu, &output, inputs.len()).unwrap()
 }
+
+/// The level-cone template's sheet cut to 1.5 m × 1.5 m in front of the cone, drifting at
+/// full speed from the start, 5 mm from touching it (as the CPU golden test cuts it).
+pub fn level_cone_case() -> icedem::build::Model {
+    use icedem::build::build;
+    use icedem::scenario::{self, templates};
+    let t = templates::find("level-cone").expect("shipped template");
+    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+    let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
+    let level = s.ice.level.as_mut().expect("level ice");
+    let front = level.position[0] + level.length;
+    let centre = level.position[1] + 0.5 * level.width;
+    level.ramp_time = 0.0;
+    level.length = 1.5;
+    level.width = 1.5;
+    level.position = [front - 1.5, centre - 0.75];
+    for _ in 0..400 {
+        let mut next = s.clone();
+        next.ice.level.as_mut().unwrap().position[0] += 0.01;
+        if build(&next).is_err() {
+            s.ice.level.as_mut().unwrap().position[0] -= 0.005;
+            break;
+        }
+        s = next;
+    }
+    build(&s).expect("builds")
+}
+
+/// How far a centre is moved to probe whether its CPU contacts are a near tie [m].
+pub const TIE_PROBE: f64 = 2e-6;
+
+/// The features the CPU finds for a sphere at `c` in the mesh frame.
+pub fn features(
+    mesh: &icedem::build::mesh::TriMesh,
+    grid: &icedem::engine::mesh_grid::MeshGrid,
+    c: DVec3,
+    r: f64,
+    found: &mut Vec<icedem::engine::mesh_grid::MeshContact>,
+) -> Vec<u32> {
+    icedem::engine::mesh_grid::sphere_mesh_contacts(mesh, grid, c, r, found);
+    found.iter().map(|k| k.feature).collect()
+}
+
+/// Whether the CPU's contacts of a sphere at `c` change when it moves by [`TIE_PROBE`].
+pub fn near_tie(
+    mesh: &icedem::build::mesh::TriMesh,
+    grid: &icedem::engine::mesh_grid::MeshGrid,
+    c: DVec3,
+    r: f64,
+    found: &mut Vec<icedem::engine::mesh_grid::MeshContact>,
+) -> bool {
+    let base = features(mesh, grid, c, r, found);
+    [
+        DVec3::X,
+        DVec3::Y,
+        DVec3::Z,
+        -DVec3::X,
+        -DVec3::Y,
+        -DVec3::Z,
+    ]
+    .iter()
+    .any(|d| features(mesh, grid, c + TIE_PROBE * *d, r, found) != base)
+}
