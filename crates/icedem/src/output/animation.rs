@@ -197,6 +197,17 @@ pub struct AnimationFrame {
 /// range, a file that ends before its declared nodes, triangles or particles (a truncated
 /// last frame), or a last line without its line end.
 pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
+    read(path, true)
+}
+
+/// Reads only the structure block at the top of an `ANIMATION_3D.DAT` file (what a player
+/// needs before it streams the frames from elsewhere): the returned [`Animation`] has no
+/// frames. The header is checked as [`read_animation`] checks it.
+pub fn read_animation_structure(path: &Path) -> Result<Animation, OutputError> {
+    read(path, false)
+}
+
+fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
     let mut r = LineReader::open(path)?;
 
     // Header: magic, columns, optional comments, STRUCTURE.
@@ -263,7 +274,7 @@ pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
 
     // Frames.
     let mut frames = Vec::new();
-    while r.advance()? {
+    while with_frames && r.advance()? {
         let (time, n) = parse_zone_line(r.text()).map_err(|m| r.error(m))?;
         let zone_line = r.line();
         let cap = n.min(MAX_PREALLOC);

@@ -32,7 +32,9 @@ pub mod vtk;
 
 use std::path::PathBuf;
 
-pub use animation::{read_animation, Animation, AnimationFrame, AnimationWriter};
+pub use animation::{
+    read_animation, read_animation_structure, Animation, AnimationFrame, AnimationWriter,
+};
 pub use atomic::{write_atomic, PartialFile, StreamMark};
 pub use frame_store::{FrameStore, FrameStoreMark, FrameStoreWriter};
 pub use number::format_f64;

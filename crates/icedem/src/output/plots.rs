@@ -30,7 +30,7 @@ pub const HEIGHT: u32 = 700;
 const FAMILIES: [&str; 3] = ["sans-serif", "serif", "monospace"];
 
 /// Registers the embedded font once per process; `false` if the font bytes were rejected.
-pub(super) fn ensure_font() -> bool {
+pub fn ensure_font() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| {
         FAMILIES.iter().all(|family| {
@@ -45,20 +45,29 @@ pub(super) fn ensure_font() -> bool {
 }
 
 /// One curve of a plot.
-struct Curve {
-    label: String,
-    color: RGBColor,
-    points: Vec<(f64, f64)>,
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Legend text.
+    pub label: String,
+    /// Line colour.
+    pub color: RGBColor,
+    /// (x, y) points in the figure's units.
+    pub points: Vec<(f64, f64)>,
     /// Draw a marker at each point and no line (measured points against a reference line).
-    markers: bool,
+    pub markers: bool,
 }
 
-/// What a plot shows, independent of where it is drawn.
-struct Figure {
-    title: String,
-    x_label: String,
-    y_label: String,
-    curves: Vec<Curve>,
+/// What a plot shows, independent of where it is drawn (a PNG here, the viewer's panels).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Title above the plot.
+    pub title: String,
+    /// x-axis label with its unit.
+    pub x_label: String,
+    /// y-axis label with its unit.
+    pub y_label: String,
+    /// The curves.
+    pub curves: Vec<Curve>,
 }
 
 /// One series of a [`Chart`].
@@ -445,6 +454,20 @@ fn read_partial(path: &Path, warnings: &mut Vec<String>) -> Result<Table, Output
     Ok(Table { columns, rows })
 }
 
+/// The time-history figures of a results folder, in the order ice force, broken bonds and,
+/// with a `structure.csv` (a compliant or towed structure), structure displacement and
+/// acceleration; and what the reader noticed (see [`plot_results_noting`]). Read as
+/// [`plot_results_noting`] reads them, for the PNG plots and the viewer alike.
+pub fn result_figures(dir: &Path) -> Result<(Vec<Figure>, Vec<String>), OutputError> {
+    let mut warnings = Vec::new();
+    let mut figs: Vec<Figure> = figures(dir, &mut warnings)?.into();
+    let structure = dir.join("structure.csv");
+    if structure.is_file() || partial_path(&structure).is_file() {
+        figs.extend(structure_figures(dir, &mut warnings)?);
+    }
+    Ok((figs, warnings))
+}
+
 /// Pairs `time` with each of `values` scaled by `scale`.
 fn series(time: &[f64], values: &[f64], scale: f64) -> Vec<(f64, f64)> {
     time.iter()
@@ -600,18 +623,14 @@ pub struct Plotted {
 /// `.partial` file (the run was interrupted), and rows holding NaN or inf are skipped; both
 /// are reported in [`Plotted::warnings`].
 pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
-    let mut warnings = Vec::new();
-    let mut figs: Vec<(Figure, &str)> = figures(dir, &mut warnings)?
-        .into_iter()
-        .zip(["ice_force.png", "broken_bonds.png"])
-        .collect();
-    // A compliant or towed structure also has its motion plotted.
-    let structure = dir.join("structure.csv");
-    if structure.is_file() || partial_path(&structure).is_file() {
-        let [d, a] = structure_figures(dir, &mut warnings)?;
-        figs.push((d, "structure_displacement.png"));
-        figs.push((a, "structure_acceleration.png"));
-    }
+    let (figures, warnings) = result_figures(dir)?;
+    let names = [
+        "ice_force.png",
+        "broken_bonds.png",
+        "structure_displacement.png",
+        "structure_acceleration.png",
+    ];
+    let figs: Vec<(Figure, &str)> = figures.into_iter().zip(names).collect();
     let out_dir = dir.join("plots");
     fs::create_dir_all(&out_dir).map_err(|e| OutputError::io(&out_dir, e))?;
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];

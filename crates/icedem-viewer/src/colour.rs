@@ -1,0 +1,325 @@
+//! Particle colouring: what a colour stands for ([`ColorBy`]), the colour maps, and the range
+//! a colour bar shows.
+//!
+//! The maps are sampled polynomial fits published with them (viridis and turbo, as in
+//! matplotlib), so no table of 256 entries is copied here; `rainbow` is the seed program's
+//! blue → red bar (its manual: "the redder, the larger").
+
+use icedem::output::frame_store::Frame;
+
+/// The per-particle quantity that gives a particle its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ColorBy {
+    /// |v| [m/s].
+    #[default]
+    Speed,
+    /// Diameter [m].
+    Diameter,
+    /// One colour for every particle.
+    Constant,
+    /// The ice body id [-] (floe, sheet, ridge part).
+    Body,
+    /// The height z of the centre [m].
+    Height,
+    /// Broken bonds of the particle [-] (the seed's `custom` column).
+    BrokenBonds,
+    /// |ω| [rad/s].
+    Spin,
+}
+
+impl ColorBy {
+    /// Every choice, in menu order.
+    pub const ALL: [ColorBy; 7] = [
+        ColorBy::Speed,
+        ColorBy::Diameter,
+        ColorBy::Constant,
+        ColorBy::Body,
+        ColorBy::Height,
+        ColorBy::BrokenBonds,
+        ColorBy::Spin,
+    ];
+
+    /// The name used on the command line and in menus.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColorBy::Speed => "speed",
+            ColorBy::Diameter => "diameter",
+            ColorBy::Constant => "constant",
+            ColorBy::Body => "body",
+            ColorBy::Height => "height",
+            ColorBy::BrokenBonds => "broken-bonds",
+            ColorBy::Spin => "spin",
+        }
+    }
+
+    /// The colour bar's title, with the unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            ColorBy::Speed => "speed [m/s]",
+            ColorBy::Diameter => "diameter [m]",
+            ColorBy::Constant => "",
+            ColorBy::Body => "ice body [-]",
+            ColorBy::Height => "height z [m]",
+            ColorBy::BrokenBonds => "broken bonds [-]",
+            ColorBy::Spin => "angular speed [rad/s]",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|c| c.name()).collect();
+                format!(
+                    "unknown colouring `{s}`: choose one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+
+    /// The quantity of every particle of `frame` (`None` for [`ColorBy::Constant`]).
+    pub fn values(self, frame: &Frame) -> Option<Vec<f32>> {
+        let norm = |v: &[f32; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        Some(match self {
+            ColorBy::Speed => frame.velocities.iter().map(norm).collect(),
+            ColorBy::Spin => frame.angular_velocities.iter().map(norm).collect(),
+            ColorBy::Diameter => frame.diameters.clone(),
+            ColorBy::Constant => return None,
+            ColorBy::Body => frame.bodies.iter().map(|&b| b as f32).collect(),
+            ColorBy::BrokenBonds => frame.broken_bonds.iter().map(|&b| b as f32).collect(),
+            ColorBy::Height => (0..frame.len())
+                .map(|i| frame.position(i).z as f32)
+                .collect(),
+        })
+    }
+}
+
+/// A colour map: t in [0, 1] → sRGB.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ColorMap {
+    /// Perceptually uniform dark blue → yellow.
+    Viridis,
+    /// Improved rainbow, dark blue → red.
+    #[default]
+    Turbo,
+    /// The seed program's bar: blue → cyan → green → yellow → red.
+    Rainbow,
+    /// Light grey → black.
+    Greys,
+}
+
+impl ColorMap {
+    /// Every map, in menu order.
+    pub const ALL: [ColorMap; 4] = [
+        ColorMap::Turbo,
+        ColorMap::Viridis,
+        ColorMap::Rainbow,
+        ColorMap::Greys,
+    ];
+
+    /// The name used on the command line and in menus.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColorMap::Viridis => "viridis",
+            ColorMap::Turbo => "turbo",
+            ColorMap::Rainbow => "rainbow",
+            ColorMap::Greys => "greys",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|c| c.name()).collect();
+                format!(
+                    "unknown colour map `{s}`: choose one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+
+    /// The colour at `t` (clamped to [0, 1]; NaN gives the bottom colour).
+    pub fn at(self, t: f32) -> [u8; 3] {
+        let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } as f64;
+        let rgb = match self {
+            ColorMap::Viridis => viridis(t),
+            ColorMap::Turbo => turbo(t),
+            ColorMap::Rainbow => rainbow(t),
+            ColorMap::Greys => {
+                let g = 0.9 - 0.85 * t;
+                [g, g, g]
+            }
+        };
+        rgb.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+    }
+
+    /// `n` ≥ 2 colours from bottom to top, for a colour bar or a lookup table.
+    pub fn table(self, n: usize) -> Vec<[u8; 3]> {
+        let n = n.max(2);
+        (0..n).map(|k| self.at(k as f32 / (n - 1) as f32)).collect()
+    }
+}
+
+/// Turbo, the polynomial approximation by A. Mikhailov (Google, 2019).
+fn turbo(t: f64) -> [f64; 3] {
+    let r = [
+        0.13572138,
+        4.61539260,
+        -42.66032258,
+        132.13108234,
+        -152.94239396,
+        59.28637943,
+    ];
+    let g = [
+        0.09140261,
+        2.19418839,
+        4.84296658,
+        -14.18503333,
+        4.27729857,
+        2.82956604,
+    ];
+    let b = [
+        0.10667330,
+        12.64194608,
+        -60.58204836,
+        110.36276771,
+        -89.90310912,
+        27.34824973,
+    ];
+    [poly(&r, t), poly(&g, t), poly(&b, t)]
+}
+
+/// Viridis, the polynomial fit by M. Holt (shadertoy WlfXRN, CC0).
+fn viridis(t: f64) -> [f64; 3] {
+    let c = [
+        [0.2777273272234177, 0.005407344544966578, 0.3340998053353061],
+        [0.1050930431085774, 1.404613529898575, 1.384590162594685],
+        [-0.3308618287255563, 0.214847559468213, 0.09509516302823659],
+        [-4.634230498983486, -5.799100973351585, -19.33244095627987],
+        [6.228269936347081, 14.17993336680509, 56.69055260068105],
+        [4.776384997670288, -13.74514537774601, -65.35303263337234],
+        [-5.435455855934631, 4.645852612178535, 26.3124352495832],
+    ];
+    let ch = |k: usize| poly(&c.map(|row| row[k]), t);
+    [ch(0), ch(1), ch(2)]
+}
+
+/// Blue → cyan → green → yellow → red, piecewise linear in four equal parts.
+fn rainbow(t: f64) -> [f64; 3] {
+    let s = t * 4.0;
+    match s {
+        s if s < 1.0 => [0.0, s, 1.0],
+        s if s < 2.0 => [0.0, 1.0, 2.0 - s],
+        s if s < 3.0 => [s - 2.0, 1.0, 0.0],
+        s => [1.0, (4.0 - s).max(0.0), 0.0],
+    }
+}
+
+/// Σ c_k t^k by Horner's rule.
+fn poly(c: &[f64], t: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &ck| acc * t + ck)
+}
+
+/// The range a colour bar spans [unit of the quantity].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Value at the bottom colour.
+    pub min: f32,
+    /// Value at the top colour.
+    pub max: f32,
+}
+
+impl Range {
+    /// The smallest and largest finite value (0..1 when there is none); a range of one value
+    /// is widened by ±0.5 so that value sits mid-bar.
+    pub fn of(values: &[f32]) -> Range {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for &v in values.iter().filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if lo > hi {
+            return Range { min: 0.0, max: 1.0 };
+        }
+        if lo == hi {
+            return Range {
+                min: lo - 0.5,
+                max: hi + 0.5,
+            };
+        }
+        Range { min: lo, max: hi }
+    }
+
+    /// Where `v` lies in the range, 0 at `min`, 1 at `max` (not clamped).
+    pub fn fraction(&self, v: f32) -> f32 {
+        let span = self.max - self.min;
+        if span > 0.0 {
+            (v - self.min) / span
+        } else {
+            0.5
+        }
+    }
+}
+
+/// Packs sRGB and an alpha into the renderer's `Unorm8x4` colour.
+pub fn pack(rgb: [u8; 3], alpha: u8) -> u32 {
+    u32::from_le_bytes([rgb[0], rgb[1], rgb[2], alpha])
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: maps run from their documented bottom to top colours and ranges map ends to ends.
+    use super::*;
+
+    #[test]
+    fn maps_have_their_documented_ends() {
+        // Turbo: dark blue-violet at 0, dark red at 1 (Mikhailov's table: #30123b, #7a0403).
+        let lo = ColorMap::Turbo.at(0.0);
+        let hi = ColorMap::Turbo.at(1.0);
+        assert!(lo[2] > lo[0] && lo[0] < 60, "{lo:?}");
+        assert!(hi[0] > 100 && hi[1] < 30 && hi[2] < 30, "{hi:?}");
+        // Viridis: #440154 at 0, #fde725 at 1, within the fit's error.
+        let close = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= 6);
+        assert!(close(ColorMap::Viridis.at(0.0), [0x44, 0x01, 0x54]));
+        assert!(close(ColorMap::Viridis.at(1.0), [0xfd, 0xe7, 0x25]));
+        assert_eq!(ColorMap::Rainbow.at(0.0), [0, 0, 255]);
+        assert_eq!(ColorMap::Rainbow.at(0.5), [0, 255, 0]);
+        assert_eq!(ColorMap::Rainbow.at(1.0), [255, 0, 0]);
+        // Out of range and NaN clamp instead of wrapping.
+        assert_eq!(ColorMap::Rainbow.at(7.0), [255, 0, 0]);
+        assert_eq!(ColorMap::Rainbow.at(f32::NAN), [0, 0, 255]);
+    }
+
+    #[test]
+    fn ranges_cover_finite_values_only() {
+        let r = Range::of(&[3.0, f32::NAN, -1.0, f32::INFINITY, 2.0]);
+        assert_eq!(
+            r,
+            Range {
+                min: -1.0,
+                max: 3.0
+            }
+        );
+        assert_eq!(r.fraction(-1.0), 0.0);
+        assert_eq!(r.fraction(3.0), 1.0);
+        assert_eq!(Range::of(&[2.0, 2.0]), Range { min: 1.5, max: 2.5 });
+        assert_eq!(Range::of(&[]), Range { min: 0.0, max: 1.0 });
+    }
+
+    #[test]
+    fn names_round_trip_and_unknown_names_list_the_choices() {
+        for c in ColorBy::ALL {
+            assert_eq!(ColorBy::parse(c.name()), Ok(c));
+        }
+        for m in ColorMap::ALL {
+            assert_eq!(ColorMap::parse(m.name()), Ok(m));
+        }
+        let e = ColorBy::parse("colour").unwrap_err();
+        assert!(e.contains("speed") && e.contains("broken-bonds"), "{e}");
+    }
+}

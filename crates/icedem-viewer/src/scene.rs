@@ -1,0 +1,208 @@
+//! From a frame to what the renderer draws: the scene origin (positions become f32 relative
+//! to it), each particle's sphere and colour, the bond-break markers, the structure and the
+//! water plane. The window and the headless commands build their pictures through here.
+
+use glam::{DVec3, Vec3};
+use icedem::output::frame_store::Frame;
+
+use crate::camera::{Camera, View};
+use crate::colour::{pack, ColorBy, ColorMap, Range};
+use crate::render::{Renderer, Sphere, Style};
+use crate::source::{Break, Results};
+
+/// How particles are coloured and what else is shown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Look {
+    /// The quantity that gives a particle its colour.
+    pub color_by: ColorBy,
+    /// The colour map.
+    pub map: ColorMap,
+    /// A fixed colour-bar range, or `None` for the frame's own range.
+    pub range: Option<Range>,
+    /// The colour of every particle under [`ColorBy::Constant`], sRGB.
+    pub constant: [u8; 3],
+    /// Background, structure, water, lighting.
+    pub style: Style,
+    /// Show the bond breaks so far as markers.
+    pub breaks: bool,
+}
+
+impl Default for Look {
+    fn default() -> Self {
+        Look {
+            color_by: ColorBy::Speed,
+            map: ColorMap::Turbo,
+            range: None,
+            constant: [230, 235, 245],
+            style: Style::default(),
+            breaks: false,
+        }
+    }
+}
+
+/// Break marker colours by mode (1 tension, 2 shear, 3 compression), sRGB.
+pub const BREAK_COLORS: [[u8; 3]; 4] = [[90, 90, 90], [220, 30, 30], [30, 60, 220], [20, 150, 60]];
+
+/// The fixed frame of reference of one results folder.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scene {
+    /// World point at the scene's zero [m].
+    pub origin: DVec3,
+    /// Lower corner of the first frame's particles and the structure, scene coordinates [m].
+    pub lo: Vec3,
+    /// Upper corner [m].
+    pub hi: Vec3,
+    /// Median particle diameter of the first frame [m].
+    pub diameter: f32,
+}
+
+impl Scene {
+    /// The scene of `results`, set from its first frame `first`.
+    pub fn new(results: &Results, first: &Frame) -> Scene {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        let mut grow = |p: DVec3, r: f64| {
+            if p.is_finite() {
+                lo = lo.min(p - r);
+                hi = hi.max(p + r);
+            }
+        };
+        for i in 0..first.len() {
+            grow(first.position(i), first.diameters[i] as f64 * 0.5);
+        }
+        for v in &results.vertices {
+            grow(*v, 0.0);
+        }
+        if lo.x > hi.x {
+            lo = DVec3::splat(-1.0);
+            hi = DVec3::splat(1.0);
+        }
+        let origin = (lo + hi) * 0.5;
+        let mut d: Vec<f32> = first
+            .diameters
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .collect();
+        d.sort_by(f32::total_cmp);
+        Scene {
+            origin,
+            lo: (lo - origin).as_vec3(),
+            hi: (hi - origin).as_vec3(),
+            diameter: d.get(d.len() / 2).copied().unwrap_or(0.1),
+        }
+    }
+
+    /// A world point in scene coordinates [m].
+    pub fn local(&self, p: DVec3) -> Vec3 {
+        (p - self.origin).as_vec3()
+    }
+
+    /// A camera that shows the whole scene from `view`.
+    pub fn camera(&self, view: View) -> Camera {
+        Camera::framing(self.lo, self.hi, view)
+    }
+
+    /// The colouring values of `frame` under `look` and the colour-bar range they use.
+    pub fn range(frame: &Frame, look: &Look) -> (Option<Vec<f32>>, Range) {
+        let values = look.color_by.values(frame);
+        let range = match (&values, look.range) {
+            (_, Some(r)) => r,
+            (Some(v), None) => Range::of(v),
+            (None, None) => Range { min: 0.0, max: 1.0 },
+        };
+        (values, range)
+    }
+
+    /// One sphere per particle of `frame`, coloured by `look`; returns the range used.
+    pub fn spheres(&self, frame: &Frame, look: &Look, out: &mut Vec<Sphere>) -> Range {
+        let (values, range) = Self::range(frame, look);
+        let table = look.map.table(256);
+        let shift = self.local(frame.origin);
+        out.clear();
+        out.reserve(frame.len());
+        for i in 0..frame.len() {
+            let [x, y, z] = frame.positions[i];
+            let rgb = match &values {
+                Some(v) => {
+                    let t = range.fraction(v[i]);
+                    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+                    table[(t * 255.0).round() as usize]
+                }
+                None => look.constant,
+            };
+            out.push(Sphere {
+                centre: (shift + Vec3::new(x, y, z)).to_array(),
+                radius: frame.diameters[i] * 0.5,
+                color: pack(rgb, 255),
+            });
+        }
+        range
+    }
+
+    /// Markers for `breaks`, a third of the median diameter across, coloured by mode.
+    pub fn markers(&self, breaks: &[Break], out: &mut Vec<Sphere>) {
+        out.clear();
+        out.extend(breaks.iter().map(|b| Sphere {
+            centre: self.local(b.position).to_array(),
+            radius: self.diameter / 6.0,
+            color: pack(BREAK_COLORS[(b.mode as usize).min(3)], 255),
+        }));
+    }
+
+    /// Hands the structure (at rest) and the water plane to `renderer`. The water spans the
+    /// scene's box and a margin of a quarter of its size, at the still-water level z = 0.
+    pub fn upload_static(&self, results: &Results, renderer: &mut Renderer) {
+        let verts: Vec<Vec3> = results.vertices.iter().map(|v| self.local(*v)).collect();
+        renderer.set_structure(&verts, &results.triangles);
+        let margin = (self.hi - self.lo) * 0.25;
+        let z = self.local(DVec3::ZERO).z;
+        renderer.set_water(
+            [self.lo.x - margin.x, self.lo.y - margin.y],
+            [self.hi.x + margin.x, self.hi.y + margin.y],
+            z,
+        );
+    }
+}
+
+/// Everything the renderer needs for one frame, rebuilt when the frame or the look changes.
+pub struct Staged {
+    /// The particles' spheres.
+    pub spheres: Vec<Sphere>,
+    /// The break markers.
+    pub markers: Vec<Sphere>,
+    /// The colour-bar range of the frame.
+    pub range: Range,
+}
+
+impl Staged {
+    /// Builds the spheres and markers of `frame` and uploads them to `renderer`.
+    pub fn stage(
+        scene: &Scene,
+        results: &Results,
+        frame: &Frame,
+        look: &Look,
+        renderer: &mut Renderer,
+        into: Option<Staged>,
+    ) -> Staged {
+        let mut s = into.unwrap_or(Staged {
+            spheres: Vec::new(),
+            markers: Vec::new(),
+            range: Range { min: 0.0, max: 1.0 },
+        });
+        s.range = scene.spheres(frame, look, &mut s.spheres);
+        if look.breaks {
+            scene.markers(results.breaks_until(frame.time), &mut s.markers);
+        } else {
+            s.markers.clear();
+        }
+        renderer.set_particles(&s.spheres);
+        renderer.set_markers(&s.markers);
+        s
+    }
+}
+
+/// The structure's offset in a frame, in scene units (it moves rigidly with its displacement).
+pub fn structure_offset(frame: &Frame) -> Vec3 {
+    frame.structure_displacement.as_vec3()
+}

@@ -1,0 +1,349 @@
+//! What the player plays: a results folder (its binary frame store, the structure mesh from
+//! the head of its `ANIMATION_3D.DAT`, the time histories, the bond breaks), or an
+//! `ANIMATION_3D.DAT` file on its own.
+//!
+//! A folder's frames are streamed: the store's header and index are in memory, one frame at
+//! a time is read ([`Results::read_frame`]). A DAT file is text with no index, so it is read
+//! whole (about 240 bytes per particle per frame); the frame store is the format for big
+//! runs. A folder still being written is followed: [`Results::refresh`] reopens the store's
+//! index when it has grown.
+
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use glam::DVec3;
+use icedem::output::frame_store::Frame;
+use icedem::output::plots::{result_figures, Figure};
+use icedem::output::{
+    read_animation, read_animation_structure, read_csv, Animation, FrameStore, OutputError,
+};
+use icedem::run::folder;
+
+/// Why a results folder or file cannot be played.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// A file is missing, damaged or of another format.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The path holds neither a results folder nor a DAT file.
+    #[error("{path}: {why}")]
+    NotResults {
+        /// The path given.
+        path: PathBuf,
+        /// What is missing, in words.
+        why: String,
+    },
+    /// A frame number past the end.
+    #[error("frame {frame} does not exist: there are {count} frames")]
+    NoFrame {
+        /// The frame asked for.
+        frame: usize,
+        /// Frames available.
+        count: usize,
+    },
+}
+
+/// One bond break: where and when, and its mode (`bond_breaks.csv`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Break {
+    /// Time of the break [s].
+    pub time: f64,
+    /// The bond's midpoint at the break [m].
+    pub position: DVec3,
+    /// 1 tension, 2 shear, 3 compression (`bond_breaks.csv`'s `mode`).
+    pub mode: u8,
+}
+
+enum Frames {
+    Store(FrameStore),
+    Dat(Animation),
+}
+
+/// A results folder or DAT file opened for playing.
+pub struct Results {
+    path: PathBuf,
+    frames: Frames,
+    /// The structure's nodes at rest [m].
+    pub vertices: Vec<DVec3>,
+    /// The structure's triangles (0-based node indices).
+    pub triangles: Vec<[u32; 3]>,
+    /// Time histories (ice force, broken bonds, structure motion), as `icedem plot` draws them.
+    pub figures: Vec<Figure>,
+    /// Bond breaks in time order (empty for a DAT file on its own).
+    pub breaks: Vec<Break>,
+    /// What the readers noticed (an unfinished run, a skipped last frame), for the user.
+    pub warnings: Vec<String>,
+    /// When the frame index was last read, to notice that it grew.
+    index_stamp: Option<(u64, SystemTime)>,
+}
+
+impl Results {
+    /// Opens a results folder or an `ANIMATION_3D.DAT` file.
+    pub fn open(path: &Path) -> Result<Results, SourceError> {
+        if path.is_dir() {
+            Self::open_folder(path)
+        } else if path.is_file() {
+            Self::open_dat(path)
+        } else {
+            Err(SourceError::NotResults {
+                path: path.to_path_buf(),
+                why: "no such file or folder".into(),
+            })
+        }
+    }
+
+    fn open_folder(dir: &Path) -> Result<Results, SourceError> {
+        let has_store = dir.join(folder::FRAME_STORE).is_file()
+            || icedem::output::atomic::partial_path(&dir.join(folder::FRAME_STORE)).is_file();
+        if !has_store {
+            return Err(SourceError::NotResults {
+                path: dir.to_path_buf(),
+                why: format!(
+                    "no {} here: not a results folder of `icedem run` (or one written before \
+                     the frame store existed; open its {} instead)",
+                    folder::FRAME_STORE,
+                    folder::DAT
+                ),
+            });
+        }
+        let store = FrameStore::open_in(dir)?;
+        let mut warnings: Vec<String> = store.warnings().to_vec();
+        let (vertices, triangles) = match find_file(dir, folder::DAT) {
+            Some(dat) => {
+                let a = read_animation_structure(&dat)?;
+                (a.vertices, a.triangles)
+            }
+            None => {
+                warnings.push(format!(
+                    "{}: no {} to take the structure's mesh from; the structure is not drawn",
+                    dir.display(),
+                    folder::DAT
+                ));
+                (Vec::new(), Vec::new())
+            }
+        };
+        let figures = match result_figures(dir) {
+            Ok((f, w)) => {
+                warnings.extend(w);
+                f
+            }
+            Err(e) => {
+                warnings.push(format!("no time histories: {e}"));
+                Vec::new()
+            }
+        };
+        let breaks = match find_file(dir, folder::BREAKS) {
+            Some(p) => read_breaks(&p).unwrap_or_else(|e| {
+                warnings.push(format!("bond breaks not shown: {e}"));
+                Vec::new()
+            }),
+            None => Vec::new(),
+        };
+        let mut r = Results {
+            path: dir.to_path_buf(),
+            frames: Frames::Store(store),
+            vertices,
+            triangles,
+            figures,
+            breaks,
+            warnings,
+            index_stamp: None,
+        };
+        r.index_stamp = r.index_stamp_now();
+        Ok(r)
+    }
+
+    fn open_dat(path: &Path) -> Result<Results, SourceError> {
+        let a = read_animation(path)?;
+        Ok(Results {
+            path: path.to_path_buf(),
+            vertices: a.vertices.clone(),
+            triangles: a.triangles.clone(),
+            frames: Frames::Dat(a),
+            figures: Vec::new(),
+            breaks: Vec::new(),
+            warnings: Vec::new(),
+            index_stamp: None,
+        })
+    }
+
+    /// The folder or file opened.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Whether this is a results folder (with time histories) rather than a DAT file.
+    pub fn is_folder(&self) -> bool {
+        matches!(self.frames, Frames::Store(_))
+    }
+
+    /// Frames available now.
+    pub fn frame_count(&self) -> usize {
+        match &self.frames {
+            Frames::Store(s) => s.frame_count(),
+            Frames::Dat(a) => a.frames.len(),
+        }
+    }
+
+    /// Particles per frame (of the first frame for a DAT file).
+    pub fn particle_count(&self) -> u64 {
+        match &self.frames {
+            Frames::Store(s) => s.particle_count(),
+            Frames::Dat(a) => a.frames.first().map_or(0, |f| f.ids.len() as u64),
+        }
+    }
+
+    /// Time of frame `k` [s].
+    pub fn time(&self, k: usize) -> Option<f64> {
+        match &self.frames {
+            Frames::Store(s) => s.time(k),
+            Frames::Dat(a) => a.frames.get(k).map(|f| f.time),
+        }
+    }
+
+    /// The last frame at or before `time` (the first frame for earlier times).
+    pub fn frame_at(&self, time: f64) -> Option<usize> {
+        match &self.frames {
+            Frames::Store(s) => s.frame_at(time),
+            Frames::Dat(a) => {
+                if a.frames.is_empty() {
+                    return None;
+                }
+                let k = a.frames.partition_point(|f| f.time <= time);
+                Some(k.saturating_sub(1))
+            }
+        }
+    }
+
+    /// Reads frame `k` into `frame`.
+    pub fn read_frame(&mut self, k: usize, frame: &mut Frame) -> Result<(), SourceError> {
+        let count = self.frame_count();
+        if k >= count {
+            return Err(SourceError::NoFrame { frame: k, count });
+        }
+        match &mut self.frames {
+            Frames::Store(s) => s.read_frame_into(k, frame)?,
+            Frames::Dat(a) => dat_frame(&a.frames[k], frame),
+        }
+        Ok(())
+    }
+
+    /// Breaks up to `time` [s].
+    pub fn breaks_until(&self, time: f64) -> &[Break] {
+        let n = self.breaks.partition_point(|b| b.time <= time);
+        &self.breaks[..n]
+    }
+
+    fn index_stamp_now(&self) -> Option<(u64, SystemTime)> {
+        let Frames::Store(s) = &self.frames else {
+            return None;
+        };
+        let m = std::fs::metadata(s.index_path()).ok()?;
+        Some((m.len(), m.modified().ok()?))
+    }
+
+    /// For a folder still being written: reopens the frame store and the time histories when
+    /// the index has changed (grown, or renamed at the end of the run). Returns whether
+    /// anything new was read. A store that fails to reopen keeps the frames already open.
+    pub fn refresh(&mut self) -> bool {
+        let Frames::Store(_) = &self.frames else {
+            return false;
+        };
+        let done = self.path.join(folder::FRAME_INDEX).is_file();
+        let stamp = self.index_stamp_now();
+        let renamed = done
+            && matches!(&self.frames, Frames::Store(s) if !s.index_path().ends_with(folder::FRAME_INDEX));
+        if stamp == self.index_stamp && !renamed {
+            return false;
+        }
+        let Ok(store) = FrameStore::open_in(&self.path) else {
+            return false;
+        };
+        let grew = store.frame_count() != self.frame_count() || renamed;
+        self.frames = Frames::Store(store);
+        self.index_stamp = self.index_stamp_now();
+        if let Ok((f, _)) = result_figures(&self.path) {
+            self.figures = f;
+        }
+        if let Some(p) = find_file(&self.path, folder::BREAKS) {
+            if let Ok(b) = read_breaks(&p) {
+                self.breaks = b;
+            }
+        }
+        grew
+    }
+}
+
+/// `dir/name`, else its `.partial` file of an unfinished run.
+fn find_file(dir: &Path, name: &str) -> Option<PathBuf> {
+    let done = dir.join(name);
+    if done.is_file() {
+        return Some(done);
+    }
+    let partial = icedem::output::atomic::partial_path(&done);
+    partial.is_file().then_some(partial)
+}
+
+/// Reads `bond_breaks.csv` (`time_s,x_m,y_m,z_m,mode,particle_a,particle_b`), sorted by time.
+fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
+    let table = read_csv(path)?;
+    let col = |name: &str| {
+        table.column(name).ok_or_else(|| SourceError::NotResults {
+            path: path.to_path_buf(),
+            why: format!("no `{name}` column"),
+        })
+    };
+    let (t, x, y, z, mode) = (
+        col("time_s")?,
+        col("x_m")?,
+        col("y_m")?,
+        col("z_m")?,
+        col("mode")?,
+    );
+    let mut out: Vec<Break> = (0..t.len())
+        .map(|i| Break {
+            time: t[i],
+            position: DVec3::new(x[i], y[i], z[i]),
+            mode: mode[i].clamp(0.0, 255.0) as u8,
+        })
+        .collect();
+    out.sort_by(|a, b| a.time.total_cmp(&b.time));
+    Ok(out)
+}
+
+/// A DAT frame in the frame store's layout: positions against the centre of their box, the
+/// DAT's custom column (broken bonds of the particle in files of this program) as damage.
+fn dat_frame(a: &icedem::output::AnimationFrame, f: &mut Frame) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in a.positions.iter().filter(|p| p.is_finite()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let origin = if lo.x <= hi.x {
+        (lo + hi) * 0.5
+    } else {
+        DVec3::ZERO
+    };
+    let v3 = |v: &DVec3| [v.x as f32, v.y as f32, v.z as f32];
+    f.time = a.time;
+    f.step = 0;
+    f.structure_displacement = DVec3::ZERO;
+    f.origin = origin;
+    f.positions = a.positions.iter().map(|p| v3(&(*p - origin))).collect();
+    f.velocities = a.velocities.iter().map(v3).collect();
+    f.angular_velocities = a.angular_velocities.iter().map(v3).collect();
+    f.diameters = a.diameters.iter().map(|&d| d as f32).collect();
+    f.bodies = vec![0; a.positions.len()];
+    f.broken_bonds = a
+        .custom
+        .iter()
+        .map(|&c| {
+            if c.is_finite() {
+                c.clamp(0.0, u32::MAX as f64) as u32
+            } else {
+                0
+            }
+        })
+        .collect();
+}

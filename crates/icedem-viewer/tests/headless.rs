@@ -1,0 +1,141 @@
+//! Rule: a headless picture shows the structure in its colour where it is, the fastest
+//! particle in the top colour of the map, and the structure through see-through water.
+mod common;
+
+use common::*;
+use icedem_viewer::camera::View;
+use icedem_viewer::colour::ColorMap;
+use icedem_viewer::headless::{Painter, Picture};
+use icedem_viewer::render::view_projection;
+use icedem_viewer::source::Results;
+
+const W: u32 = 480;
+const H: u32 = 320;
+
+/// The pixel (column, row) where the world point `p` lands in `picture`.
+fn pixel(painter: &Painter, picture: &Picture, p: glam::DVec3) -> (usize, usize) {
+    let cam = picture.camera(&painter.scene);
+    let clip = view_projection(&cam, W, H) * painter.scene.local(p).extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    let x = ((ndc.x + 1.0) * 0.5 * W as f32) as usize;
+    let y = ((1.0 - ndc.y) * 0.5 * H as f32) as usize;
+    (x, y)
+}
+
+fn at(rgb: &[u8], (x, y): (usize, usize)) -> [u8; 3] {
+    let i = (y * W as usize + x) * 3;
+    [rgb[i], rgb[i + 1], rgb[i + 2]]
+}
+
+fn near(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= tol)
+}
+
+fn painter(dir: &std::path::Path, picture: &Picture) -> Option<Painter> {
+    device()?;
+    write_folder(dir);
+    Some(Painter::new(Results::open(dir).unwrap(), picture).unwrap())
+}
+
+fn top_view() -> Picture {
+    let mut p = Picture {
+        width: W,
+        height: H,
+        view: View::Top,
+        orthographic: true,
+        color_bar: false,
+        ..Picture::default()
+    };
+    p.look.style.lighting = false;
+    p.look.style.water[3] = 0;
+    p.look.map = ColorMap::Turbo;
+    p
+}
+
+#[test]
+fn structure_and_fastest_particle_have_their_colours() {
+    let dir = tempfile::tempdir().unwrap();
+    let picture = top_view();
+    let Some(mut p) = painter(dir.path(), &picture) else {
+        return;
+    };
+    let (rgb, range) = p.draw(0, &picture).unwrap();
+    assert_eq!((range.min, range.max), (0.0, 3.0));
+    let s = picture.look.style.structure;
+    let plate = at(&rgb, pixel(&p, &picture, PLATE_CENTRE));
+    assert!(
+        near(plate, [s[0], s[1], s[2]], 1),
+        "structure pixel {plate:?}, its colour {s:?}"
+    );
+    let fastest = at(&rgb, pixel(&p, &picture, particle(3)));
+    let top = ColorMap::Turbo.at(1.0);
+    assert!(
+        near(fastest, top, 2),
+        "fastest particle {fastest:?}, top of the map {top:?}"
+    );
+    let slowest = at(&rgb, pixel(&p, &picture, particle(0)));
+    assert!(
+        near(slowest, ColorMap::Turbo.at(0.0), 2),
+        "slowest {slowest:?}"
+    );
+    // Between the particles lies the background.
+    let gap = at(&rgb, pixel(&p, &picture, (particle(1) + particle(2)) * 0.5));
+    assert_eq!(gap, picture.look.style.background);
+}
+
+#[test]
+fn see_through_water_shows_the_structure_under_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut picture = top_view();
+    let Some(mut p) = painter(dir.path(), &picture) else {
+        return;
+    };
+    let s = picture.look.style.structure;
+    let s = [s[0], s[1], s[2]];
+    picture.look.style.water = [20, 60, 200, 255];
+    let (rgb, _) = p.draw(0, &picture).unwrap();
+    let where_ = pixel(&p, &picture, PLATE_CENTRE);
+    assert!(
+        near(at(&rgb, where_), [20, 60, 200], 1),
+        "opaque water hides the plate: {:?}",
+        at(&rgb, where_)
+    );
+    picture.look.style.water[3] = 128;
+    let (rgb, _) = p.draw(0, &picture).unwrap();
+    let mixed = at(&rgb, where_);
+    for c in 0..3 {
+        let (lo, hi) = (s[c].min([20, 60, 200][c]), s[c].max([20, 60, 200][c]));
+        assert!(
+            mixed[c] > lo && mixed[c] < hi,
+            "channel {c}: {mixed:?} not between {s:?} and the water"
+        );
+    }
+    // The particles float above the water (z = 0.1 > 0): the water does not tint them.
+    let fastest = at(&rgb, pixel(&p, &picture, particle(3)));
+    assert!(near(fastest, ColorMap::Turbo.at(1.0), 2), "{fastest:?}");
+}
+
+#[test]
+fn a_picture_has_its_colour_bar_and_saves_by_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut picture = top_view();
+    picture.color_bar = true;
+    let Some(mut p) = painter(dir.path(), &picture) else {
+        return;
+    };
+    let (rgb, _) = p.draw(2, &picture).unwrap();
+    // The bar is in the right quarter: it holds the map's top and bottom colours.
+    let right = |c: [u8; 3]| {
+        (0..H as usize)
+            .any(|y| (3 * W as usize / 4..W as usize).any(|x| near(at(&rgb, (x, y)), c, 3)))
+    };
+    assert!(right(ColorMap::Turbo.at(1.0)) && right(ColorMap::Turbo.at(0.0)));
+    for ext in ["png", "jpg", "bmp"] {
+        let out = dir.path().join(format!("pic.{ext}"));
+        icedem_viewer::headless::save_image(&rgb, (W, H), &out).unwrap();
+        let img = image::open(&out).unwrap();
+        assert_eq!((img.width(), img.height()), (W, H), "{ext}");
+    }
+    let bad = icedem_viewer::headless::save_image(&rgb, (W, H), &dir.path().join("pic.tiff"));
+    assert!(bad.unwrap_err().to_string().contains(".png, .jpg"));
+}
