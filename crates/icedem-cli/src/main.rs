@@ -8,6 +8,7 @@ mod flags;
 mod run;
 mod standard;
 mod validate;
+mod view;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
@@ -78,6 +79,16 @@ enum Command {
     Schema,
     /// Benchmark a backend on a fixed bonded plate (particle-steps/s, bytes/particle, time per stage).
     Bench(bench::BenchArgs),
+    /// Play a results folder (or an ANIMATION_3D.DAT file) in a 3D window: playback, camera,
+    /// colours, time histories, pictures and video; a folder still being written is followed.
+    View {
+        /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
+        path: PathBuf,
+    },
+    /// Draw one frame of a results folder to a picture without a window.
+    Render(view::RenderArgs),
+    /// Draw the frames of a results folder to a video (MP4 through ffmpeg, else PNGs).
+    Video(view::VideoArgs),
 }
 
 fn main() -> ExitCode {
@@ -185,5 +196,8 @@ fn dispatch(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Bench(args) => bench::run(&args),
+        Command::View { path } => view::view(&path),
+        Command::Render(args) => view::render(&args),
+        Command::Video(args) => view::video(&args),
     }
 }

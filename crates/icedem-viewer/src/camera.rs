@@ -80,8 +80,9 @@ impl Camera {
         let fov_y = 35f32.to_radians();
         Camera {
             target: (lo + hi) * 0.5,
-            // The bounding sphere fits the narrower half-angle with a 10 % margin.
-            distance: 1.1 * radius / (fov_y * 0.5).sin(),
+            // The bounding sphere fits the vertical field of view; a box is smaller than its
+            // sphere seen from most sides, so 0.8 of that distance still shows it whole.
+            distance: 0.8 * radius / (fov_y * 0.5).sin(),
             yaw,
             pitch,
             fov_y,

@@ -1,9 +1,9 @@
 //! Particle colouring: what a colour stands for ([`ColorBy`]), the colour maps, and the range
 //! a colour bar shows.
 //!
-//! The maps are sampled polynomial fits published with them (viridis and turbo, as in
-//! matplotlib), so no table of 256 entries is copied here; `rainbow` is the seed program's
-//! blue → red bar (its manual: "the redder, the larger").
+//! Turbo, viridis and greys come from the `colorous` crate (the d3-scale-chromatic maps);
+//! `rainbow` is the seed program's blue → red bar (its manual: "the redder, the larger"),
+//! which no crate holds in that form.
 
 use icedem::output::frame_store::Frame;
 
@@ -146,16 +146,13 @@ impl ColorMap {
     /// The colour at `t` (clamped to [0, 1]; NaN gives the bottom colour).
     pub fn at(self, t: f32) -> [u8; 3] {
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) } as f64;
-        let rgb = match self {
-            ColorMap::Viridis => viridis(t),
-            ColorMap::Turbo => turbo(t),
-            ColorMap::Rainbow => rainbow(t),
-            ColorMap::Greys => {
-                let g = 0.9 - 0.85 * t;
-                [g, g, g]
-            }
+        let c = match self {
+            ColorMap::Viridis => colorous::VIRIDIS.eval_continuous(t),
+            ColorMap::Turbo => colorous::TURBO.eval_continuous(t),
+            ColorMap::Greys => colorous::GREYS.eval_continuous(0.1 + 0.85 * t),
+            ColorMap::Rainbow => return rainbow(t).map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8),
         };
-        rgb.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+        [c.r, c.g, c.b]
     }
 
     /// `n` ≥ 2 colours from bottom to top, for a colour bar or a lookup table.
@@ -163,50 +160,6 @@ impl ColorMap {
         let n = n.max(2);
         (0..n).map(|k| self.at(k as f32 / (n - 1) as f32)).collect()
     }
-}
-
-/// Turbo, the polynomial approximation by A. Mikhailov (Google, 2019).
-fn turbo(t: f64) -> [f64; 3] {
-    let r = [
-        0.13572138,
-        4.61539260,
-        -42.66032258,
-        132.13108234,
-        -152.94239396,
-        59.28637943,
-    ];
-    let g = [
-        0.09140261,
-        2.19418839,
-        4.84296658,
-        -14.18503333,
-        4.27729857,
-        2.82956604,
-    ];
-    let b = [
-        0.10667330,
-        12.64194608,
-        -60.58204836,
-        110.36276771,
-        -89.90310912,
-        27.34824973,
-    ];
-    [poly(&r, t), poly(&g, t), poly(&b, t)]
-}
-
-/// Viridis, the polynomial fit by M. Holt (shadertoy WlfXRN, CC0).
-fn viridis(t: f64) -> [f64; 3] {
-    let c = [
-        [0.2777273272234177, 0.005407344544966578, 0.3340998053353061],
-        [0.1050930431085774, 1.404613529898575, 1.384590162594685],
-        [-0.3308618287255563, 0.214847559468213, 0.09509516302823659],
-        [-4.634230498983486, -5.799100973351585, -19.33244095627987],
-        [6.228269936347081, 14.17993336680509, 56.69055260068105],
-        [4.776384997670288, -13.74514537774601, -65.35303263337234],
-        [-5.435455855934631, 4.645852612178535, 26.3124352495832],
-    ];
-    let ch = |k: usize| poly(&c.map(|row| row[k]), t);
-    [ch(0), ch(1), ch(2)]
 }
 
 /// Blue → cyan → green → yellow → red, piecewise linear in four equal parts.
@@ -218,11 +171,6 @@ fn rainbow(t: f64) -> [f64; 3] {
         s if s < 3.0 => [s - 2.0, 1.0, 0.0],
         s => [1.0, (4.0 - s).max(0.0), 0.0],
     }
-}
-
-/// Σ c_k t^k by Horner's rule.
-fn poly(c: &[f64], t: f64) -> f64 {
-    c.iter().rev().fold(0.0, |acc, &ck| acc * t + ck)
 }
 
 /// The range a colour bar spans [unit of the quantity].
@@ -278,12 +226,12 @@ mod tests {
 
     #[test]
     fn maps_have_their_documented_ends() {
-        // Turbo: dark blue-violet at 0, dark red at 1 (Mikhailov's table: #30123b, #7a0403).
+        // Turbo (d3's polynomial form): near black at 0, dark red at 1.
         let lo = ColorMap::Turbo.at(0.0);
         let hi = ColorMap::Turbo.at(1.0);
-        assert!(lo[2] > lo[0] && lo[0] < 60, "{lo:?}");
+        assert!(lo.iter().all(|&c| c < 40), "{lo:?}");
         assert!(hi[0] > 100 && hi[1] < 30 && hi[2] < 30, "{hi:?}");
-        // Viridis: #440154 at 0, #fde725 at 1, within the fit's error.
+        // Viridis: #440154 at 0, #fde725 at 1.
         let close = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= 6);
         assert!(close(ColorMap::Viridis.at(0.0), [0x44, 0x01, 0x54]));
         assert!(close(ColorMap::Viridis.at(1.0), [0xfd, 0xe7, 0x25]));

@@ -79,6 +79,8 @@ pub struct Picture {
     pub zoom: f32,
     /// Draw the colour bar.
     pub color_bar: bool,
+    /// A camera to use instead of `view`, `orthographic` and `zoom` (the window's own).
+    pub camera: Option<Camera>,
 }
 
 impl Default for Picture {
@@ -91,6 +93,7 @@ impl Default for Picture {
             orthographic: false,
             zoom: 1.0,
             color_bar: true,
+            camera: None,
         }
     }
 }
@@ -98,6 +101,9 @@ impl Default for Picture {
 impl Picture {
     /// The camera of this picture in `scene`.
     pub fn camera(&self, scene: &Scene) -> Camera {
+        if let Some(c) = self.camera {
+            return c;
+        }
         let mut c = scene.camera(self.view);
         c.orthographic = self.orthographic;
         c.zoom(self.zoom);

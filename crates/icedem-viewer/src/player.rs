@@ -1,1 +1,660 @@
-//! placeholder
+//! `icedem view`: the 3D player of a results folder (the seed's post-processor): play,
+//! pause, reset, step, speed, loop and a time slider; a camera to rotate, pan and zoom; the
+//! colouring of the particles with its colour bar; structure, water and background colours;
+//! the time histories beside the view, with a cursor at the frame shown (click a curve to
+//! go to that time); a picture of the view and a video of the run.
+//!
+//! The 3D view is the shared renderer ([`crate::render`]) drawing into its own target, shown
+//! as an egui image: the window and `icedem render` draw the same pixels.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui::{Color32, RichText};
+use icedem::output::frame_store::Frame;
+
+use crate::camera::{Camera, View};
+use crate::colour::{ColorBy, ColorMap, Range};
+use crate::headless::{self, Picture, RenderError, VideoOutput};
+use crate::render::{Renderer, Target};
+use crate::scene::{structure_offset, Look, Scene, Staged};
+use crate::source::Results;
+
+/// How often a folder still being written is checked for new frames.
+const REFRESH: Duration = Duration::from_secs(1);
+
+/// A video being written in the background.
+struct VideoJob {
+    done: Arc<AtomicUsize>,
+    total: usize,
+    handle: std::thread::JoinHandle<Result<VideoOutput, RenderError>>,
+}
+
+/// The player's state.
+pub struct Player {
+    results: Results,
+    scene: Scene,
+    render_state: egui_wgpu::RenderState,
+    renderer: Renderer,
+    target: Target,
+    texture: egui::TextureId,
+    frame: Frame,
+    /// The frame shown.
+    k: usize,
+    /// The frame held in `frame`.
+    loaded: Option<usize>,
+    staged: Option<Staged>,
+    /// The picture must be redrawn.
+    dirty: bool,
+    restage: bool,
+    /// Colours and style.
+    pub look: Look,
+    fixed_range: bool,
+    range: Range,
+    camera: Camera,
+    playing: bool,
+    looping: bool,
+    /// Playback rate [frames per second].
+    fps: f32,
+    clock: f32,
+    auto_rotate: bool,
+    curves: Vec<bool>,
+    picture_path: String,
+    picture_size: [u32; 2],
+    video_path: String,
+    video_fps: f64,
+    video: Option<VideoJob>,
+    message: String,
+    last_refresh: Instant,
+}
+
+impl Player {
+    /// A player of `results` on the window's wgpu device.
+    pub fn new(cc: &eframe::CreationContext<'_>, mut results: Results) -> Result<Player, String> {
+        let rs = cc
+            .wgpu_render_state
+            .clone()
+            .ok_or("the window has no wgpu renderer (eframe must run with wgpu)")?;
+        let mut frame = Frame::default();
+        if results.frame_count() > 0 {
+            results.read_frame(0, &mut frame).map_err(|e| e.to_string())?;
+        }
+        let scene = Scene::new(&results, &frame);
+        let mut renderer = Renderer::new(&rs.device, &rs.queue);
+        scene.upload_static(&results, &mut renderer);
+        let target = Target::new(&rs.device, 640, 480);
+        let texture = rs.renderer.write().register_native_texture(
+            &rs.device,
+            target.view(),
+            wgpu::FilterMode::Linear,
+        );
+        let curves = vec![true; results.figures.len()];
+        let dir = if results.is_folder() {
+            results.path().to_path_buf()
+        } else {
+            results.path().parent().map(Path::to_path_buf).unwrap_or_default()
+        };
+        let message = results.warnings.join("\n");
+        Ok(Player {
+            camera: scene.camera(View::Iso),
+            scene,
+            render_state: rs,
+            renderer,
+            target,
+            texture,
+            loaded: results.frame_count().gt(&0).then_some(0),
+            frame,
+            results,
+            k: 0,
+            staged: None,
+            dirty: true,
+            restage: true,
+            look: Look::default(),
+            fixed_range: false,
+            range: Range { min: 0.0, max: 1.0 },
+            playing: false,
+            looping: true,
+            fps: 10.0,
+            clock: 0.0,
+            auto_rotate: false,
+            curves,
+            picture_path: dir.join("picture.png").display().to_string(),
+            picture_size: [1920, 1080],
+            video_path: dir.join("run.mp4").display().to_string(),
+            video_fps: 25.0,
+            video: None,
+            message,
+            last_refresh: Instant::now(),
+        })
+    }
+
+    /// The frame shown.
+    pub fn frame_index(&self) -> usize {
+        self.k
+    }
+
+    /// Frames available.
+    pub fn frame_count(&self) -> usize {
+        self.results.frame_count()
+    }
+
+    /// Whether playback runs.
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Shows frame `k` (clamped to the frames there are).
+    pub fn go_to(&mut self, k: usize) {
+        let k = k.min(self.frame_count().saturating_sub(1));
+        if k != self.k {
+            self.k = k;
+            self.dirty = true;
+        }
+    }
+
+    /// The time of the frame shown [s].
+    pub fn time(&self) -> f64 {
+        self.results.time(self.k).unwrap_or(0.0)
+    }
+
+    fn advance(&mut self, dt: f32) {
+        if !self.playing || self.frame_count() < 2 {
+            return;
+        }
+        self.clock += dt * self.fps;
+        while self.clock >= 1.0 {
+            self.clock -= 1.0;
+            if self.k + 1 < self.frame_count() {
+                self.go_to(self.k + 1);
+            } else if self.looping {
+                self.go_to(0);
+            } else {
+                self.playing = false;
+                self.clock = 0.0;
+                break;
+            }
+        }
+    }
+
+    fn look_now(&self) -> Look {
+        let mut look = self.look;
+        look.range = self.fixed_range.then_some(self.range);
+        look
+    }
+
+    /// Loads and stages the frame shown, and draws it when anything changed.
+    fn draw(&mut self, size: [u32; 2]) {
+        if self.target.size() != (size[0], size[1]) {
+            self.target = Target::new(&self.render_state.device, size[0], size[1]);
+            self.render_state
+                .renderer
+                .write()
+                .update_egui_texture_from_wgpu_texture(
+                    &self.render_state.device,
+                    self.target.view(),
+                    wgpu::FilterMode::Linear,
+                    self.texture,
+                );
+            self.dirty = true;
+        }
+        if self.frame_count() > 0 && self.loaded != Some(self.k) {
+            match self.results.read_frame(self.k, &mut self.frame) {
+                Ok(()) => {
+                    self.loaded = Some(self.k);
+                    self.restage = true;
+                }
+                Err(e) => {
+                    self.message = e.to_string();
+                    self.playing = false;
+                }
+            }
+        }
+        if self.restage {
+            let look = self.look_now();
+            let staged = Staged::stage(
+                &self.scene,
+                &self.results,
+                &self.frame,
+                &look,
+                &mut self.renderer,
+                self.staged.take(),
+            );
+            if !self.fixed_range {
+                self.range = staged.range;
+            }
+            self.staged = Some(staged);
+            self.restage = false;
+            self.dirty = true;
+        }
+        if self.dirty {
+            self.renderer.render(
+                &self.target,
+                &self.camera,
+                &self.look.style,
+                structure_offset(&self.frame),
+            );
+            self.dirty = false;
+        }
+    }
+
+    fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let n = self.frame_count();
+            if ui.button(if self.playing { "⏸ Pause" } else { "▶ Play" }).clicked() {
+                self.playing = !self.playing;
+                if self.playing && self.k + 1 >= n && !self.looping {
+                    self.go_to(0);
+                }
+            }
+            if ui.button("⏮ Reset").on_hover_text("Back to the first frame").clicked() {
+                self.playing = false;
+                self.go_to(0);
+            }
+            if ui.button("◀ Step").on_hover_text("One frame back").clicked() {
+                self.playing = false;
+                self.go_to(self.k.saturating_sub(1));
+            }
+            if ui.button("Step ▶").on_hover_text("One frame forward").clicked() {
+                self.playing = false;
+                self.go_to(self.k + 1);
+            }
+            ui.add(
+                egui::Slider::new(&mut self.fps, 1.0..=60.0)
+                    .logarithmic(true)
+                    .text("frames/s"),
+            );
+            ui.checkbox(&mut self.looping, "Loop");
+            ui.separator();
+            if ui.toggle_value(&mut self.auto_rotate, "⟳ Auto-rotate").changed() {
+                self.dirty = true;
+            }
+            ui.separator();
+            for (i, fig) in self.results.figures.iter().enumerate() {
+                if let Some(on) = self.curves.get_mut(i) {
+                    ui.toggle_value(on, fig.title.as_str());
+                }
+            }
+        });
+    }
+
+    fn timeline(&mut self, ui: &mut egui::Ui) {
+        let n = self.frame_count();
+        ui.horizontal(|ui| {
+            let mut k = self.k;
+            let width = (ui.available_width() - 260.0).max(100.0);
+            ui.spacing_mut().slider_width = width;
+            if ui
+                .add_enabled(n > 1, egui::Slider::new(&mut k, 0..=n.saturating_sub(1)).show_value(false))
+                .changed()
+            {
+                self.go_to(k);
+            }
+            ui.label(format!("t = {:.3} s   frame {} of {}", self.time(), self.k + 1, n));
+        });
+    }
+
+    fn controls(&mut self, ui: &mut egui::Ui) {
+        let before = self.look_now();
+        let camera_before = self.camera;
+        ui.heading("Particles");
+        egui::ComboBox::from_label("Colour by")
+            .selected_text(self.look.color_by.name())
+            .show_ui(ui, |ui| {
+                for c in ColorBy::ALL {
+                    ui.selectable_value(&mut self.look.color_by, c, c.name());
+                }
+            });
+        if self.look.color_by == ColorBy::Constant {
+            ui.horizontal(|ui| {
+                ui.color_edit_button_srgb(&mut self.look.constant);
+                ui.label("Particle colour");
+            });
+        } else {
+            egui::ComboBox::from_label("Colour map")
+                .selected_text(self.look.map.name())
+                .show_ui(ui, |ui| {
+                    for m in ColorMap::ALL {
+                        ui.selectable_value(&mut self.look.map, m, m.name());
+                    }
+                });
+            ui.checkbox(&mut self.fixed_range, "Fixed range");
+            ui.add_enabled_ui(self.fixed_range, |ui| {
+                ui.horizontal(|ui| {
+                    ui.add(egui::DragValue::new(&mut self.range.min).speed(0.01).prefix("min "));
+                    ui.add(egui::DragValue::new(&mut self.range.max).speed(0.01).prefix("max "));
+                });
+            });
+        }
+        ui.checkbox(&mut self.look.breaks, "Bond breaks as points")
+            .on_hover_text("Where bonds broke so far: red tension, blue shear, green compression");
+        ui.separator();
+        ui.heading("Colours");
+        ui.horizontal(|ui| {
+            ui.color_edit_button_srgb(&mut self.look.style.background);
+            ui.label("Background");
+        });
+        ui.horizontal(|ui| {
+            ui.color_edit_button_srgba_unmultiplied(&mut self.look.style.structure);
+            ui.label("Structure (colour, opacity)");
+        });
+        ui.horizontal(|ui| {
+            ui.color_edit_button_srgba_unmultiplied(&mut self.look.style.water);
+            ui.label("Water (colour, opacity)");
+        });
+        let mut water = self.look.style.water[3] > 0;
+        if ui.checkbox(&mut water, "Water plane").changed() {
+            self.look.style.water[3] = if water { 90 } else { 0 };
+        }
+        ui.checkbox(&mut self.look.style.lighting, "Lighting")
+            .on_hover_text("Off: every particle shows exactly its colour-bar colour");
+        ui.separator();
+        ui.heading("Camera");
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut self.camera.orthographic, false, "Perspective");
+            ui.selectable_value(&mut self.camera.orthographic, true, "Orthographic");
+        });
+        ui.horizontal(|ui| {
+            for v in View::ALL {
+                if ui.button(v.name()).on_hover_text("View along this axis").clicked() {
+                    self.camera.set_view(v);
+                }
+            }
+            if ui.button("Reset").on_hover_text("Show the whole scene").clicked() {
+                let ortho = self.camera.orthographic;
+                self.camera = self.scene.camera(View::Iso);
+                self.camera.orthographic = ortho;
+            }
+        });
+        ui.label(RichText::new("Drag: rotate · right-drag or Shift+drag: pan · wheel: zoom").small());
+        ui.separator();
+        self.save_controls(ui);
+        if self.look_now() != before {
+            self.restage = true;
+        }
+        if self.camera != camera_before {
+            self.dirty = true;
+        }
+        if !self.message.is_empty() {
+            ui.separator();
+            ui.label(RichText::new(&self.message).color(Color32::from_rgb(180, 90, 0)));
+        }
+    }
+
+    fn picture(&self) -> Picture {
+        Picture {
+            width: self.picture_size[0],
+            height: self.picture_size[1],
+            look: self.look_now(),
+            view: View::Iso,
+            orthographic: self.camera.orthographic,
+            zoom: 1.0,
+            color_bar: true,
+            camera: Some(self.camera),
+        }
+    }
+
+    fn save_controls(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Picture and video");
+        ui.horizontal(|ui| {
+            ui.label("File");
+            ui.text_edit_singleline(&mut self.picture_path);
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut self.picture_size[0]).range(16..=8192).suffix(" px"));
+            ui.label("×");
+            ui.add(egui::DragValue::new(&mut self.picture_size[1]).range(16..=8192).suffix(" px"));
+            if ui.button("📷 Save picture").on_hover_text("PNG, JPEG or BMP by the extension").clicked() {
+                self.message = match self.save_picture(Path::new(&self.picture_path.clone())) {
+                    Ok(()) => format!("wrote {}", self.picture_path),
+                    Err(e) => e.to_string(),
+                };
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("File");
+            ui.text_edit_singleline(&mut self.video_path);
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::DragValue::new(&mut self.video_fps).range(1.0..=120.0).suffix(" fps"));
+            let busy = self.video.is_some();
+            if ui
+                .add_enabled(!busy, egui::Button::new("🎞 Export video"))
+                .on_hover_text("MP4 through ffmpeg when installed, numbered PNGs otherwise")
+                .clicked()
+            {
+                self.start_video();
+            }
+        });
+        if let Some(job) = &self.video {
+            let done = job.done.load(Ordering::Relaxed);
+            ui.add(egui::ProgressBar::new(done as f32 / job.total.max(1) as f32).text(format!("{done} of {} frames", job.total)));
+        }
+    }
+
+    /// Draws the view at the picture size with its colour bar and saves it.
+    pub fn save_picture(&mut self, path: &Path) -> Result<(), RenderError> {
+        headless::image_format(path).map_err(RenderError::Option)?;
+        let p = self.picture();
+        let target = Target::new(&self.render_state.device, p.width, p.height);
+        self.renderer.render(&target, &self.camera, &self.look.style, structure_offset(&self.frame));
+        let rgba = target
+            .read(&self.render_state.device, &self.render_state.queue)
+            .map_err(RenderError::Draw)?;
+        let mut rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|q| [q[0], q[1], q[2]]).collect();
+        if self.look.color_by != ColorBy::Constant {
+            headless::draw_color_bar(&mut rgb, (p.width, p.height), self.look.map, self.range, self.look.color_by.label(), self.time())
+                .map_err(RenderError::Draw)?;
+        }
+        headless::save_image(&rgb, (p.width, p.height), path)
+    }
+
+    fn start_video(&mut self) {
+        let picture = self.picture();
+        let source = self.results.path().to_path_buf();
+        let out = PathBuf::from(&self.video_path);
+        let fps = self.video_fps;
+        let total = self.frame_count();
+        let done = Arc::new(AtomicUsize::new(0));
+        let counter = done.clone();
+        let handle = std::thread::spawn(move || {
+            let results = Results::open(&source)?;
+            headless::render_video(results, &picture, &out, fps, (f64::NEG_INFINITY, f64::INFINITY), headless::ffmpeg_available(), |d, _| {
+                counter.store(d, Ordering::Relaxed)
+            })
+        });
+        self.video = Some(VideoJob { done, total, handle });
+    }
+
+    fn poll_video(&mut self) {
+        if self.video.as_ref().is_some_and(|j| j.handle.is_finished()) {
+            if let Some(job) = self.video.take() {
+                self.message = match job.handle.join() {
+                    Ok(Ok(VideoOutput::Mp4(p))) => format!("wrote {}", p.display()),
+                    Ok(Ok(VideoOutput::Pngs(d))) => format!(
+                        "ffmpeg not found: wrote numbered PNG frames into {}",
+                        d.display()
+                    ),
+                    Ok(Err(e)) => e.to_string(),
+                    Err(_) => "the video export stopped unexpectedly".into(),
+                };
+            }
+        }
+    }
+
+    fn plots(&mut self, ui: &mut egui::Ui) {
+        let shown: Vec<usize> = (0..self.results.figures.len()).filter(|&i| self.curves[i]).collect();
+        if shown.is_empty() {
+            ui.label("No time histories in this folder.");
+            return;
+        }
+        let h = (ui.available_height() / shown.len() as f32 - 8.0).max(80.0);
+        let t = self.time();
+        let mut jump = None;
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            for &i in &shown {
+                let fig = &self.results.figures[i];
+                ui.label(RichText::new(&fig.title).strong());
+                let r = egui_plot::Plot::new(("figure", i))
+                    .height(h - 20.0)
+                    .legend(egui_plot::Legend::default())
+                    .x_axis_label(fig.x_label.clone())
+                    .y_axis_label(fig.y_label.clone())
+                    .allow_drag(false)
+                    .show(ui, |p| {
+                        for c in &fig.curves {
+                            let pts: Vec<[f64; 2]> = c.points.iter().map(|&(x, y)| [x, y]).collect();
+                            p.line(
+                                egui_plot::Line::new(c.label.clone(), pts)
+                                    .color(Color32::from_rgb(c.color.0, c.color.1, c.color.2)),
+                            );
+                        }
+                        p.vline(egui_plot::VLine::new("now", t).color(Color32::from_gray(60)));
+                        p.pointer_coordinate()
+                    });
+                if r.response.clicked() {
+                    if let Some(at) = r.inner {
+                        jump = Some(at.x);
+                    }
+                }
+            }
+        });
+        if let Some(time) = jump {
+            if let Some(k) = self.results.frame_at(time) {
+                self.playing = false;
+                self.go_to(k);
+            }
+        }
+    }
+
+    fn view3d(&mut self, ui: &mut egui::Ui) {
+        let avail = ui.available_size();
+        let ppp = ui.ctx().pixels_per_point();
+        let px = [((avail.x * ppp) as u32).max(16), ((avail.y * ppp) as u32).max(16)];
+        if self.auto_rotate {
+            let dt = ui.input(|i| i.stable_dt).min(0.1);
+            self.camera.orbit(0.4 * dt, 0.0);
+            self.dirty = true;
+        }
+        self.draw(px);
+        let img = egui::Image::new((self.texture, avail)).sense(egui::Sense::click_and_drag());
+        let r = ui.add(img);
+        let camera_before = self.camera;
+        if r.dragged() {
+            let d = r.drag_delta();
+            let pan = r.dragged_by(egui::PointerButton::Secondary)
+                || r.dragged_by(egui::PointerButton::Middle)
+                || ui.input(|i| i.modifiers.shift);
+            if pan {
+                self.camera.pan(d.x / avail.y, d.y / avail.y);
+            } else {
+                self.camera.orbit(d.x * 0.01, d.y * 0.01);
+            }
+        }
+        if r.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.zoom((-scroll * 0.002).exp());
+            }
+        }
+        if self.camera != camera_before {
+            self.dirty = true;
+        }
+        if self.look.color_by != ColorBy::Constant {
+            color_bar(ui, r.rect, self.look.map, self.range, self.look.color_by.label());
+        }
+        if self.frame_count() == 0 {
+            ui.painter().text(r.rect.center(), egui::Align2::CENTER_CENTER, "no frames yet", egui::FontId::proportional(20.0), Color32::GRAY);
+        }
+    }
+}
+
+/// The colour bar, drawn over the right edge of the 3D view, with its title and range.
+fn color_bar(ui: &egui::Ui, rect: egui::Rect, map: ColorMap, range: Range, title: &str) {
+    let painter = ui.painter_at(rect);
+    let h = (rect.height() * 0.5).max(60.0);
+    let bar = egui::Rect::from_min_size(
+        egui::pos2(rect.right() - 90.0, rect.center().y - h * 0.5),
+        egui::vec2(18.0, h),
+    );
+    let n = 64;
+    let table = map.table(n);
+    let mut mesh = egui::Mesh::default();
+    for (k, c) in table.iter().enumerate() {
+        let y = bar.bottom() - bar.height() * k as f32 / (n - 1) as f32;
+        let col = Color32::from_rgb(c[0], c[1], c[2]);
+        mesh.colored_vertex(egui::pos2(bar.left(), y), col);
+        mesh.colored_vertex(egui::pos2(bar.right(), y), col);
+        if k > 0 {
+            let i = (2 * k) as u32;
+            mesh.add_triangle(i - 2, i - 1, i);
+            mesh.add_triangle(i - 1, i + 1, i);
+        }
+    }
+    painter.add(mesh);
+    painter.rect_stroke(bar, 0.0, egui::Stroke::new(1.0, Color32::BLACK), egui::StrokeKind::Outside);
+    let font = egui::FontId::proportional(13.0);
+    let text = Color32::BLACK;
+    let label = |pos: egui::Pos2, s: String, align| {
+        painter.text(pos, align, s, font.clone(), text);
+    };
+    label(egui::pos2(bar.right() + 4.0, bar.top()), headless::format_value(range.max), egui::Align2::LEFT_CENTER);
+    label(egui::pos2(bar.right() + 4.0, bar.center().y), headless::format_value(0.5 * (range.min + range.max)), egui::Align2::LEFT_CENTER);
+    label(egui::pos2(bar.right() + 4.0, bar.bottom()), headless::format_value(range.min), egui::Align2::LEFT_CENTER);
+    label(egui::pos2(bar.center().x, bar.top() - 12.0), title.to_string(), egui::Align2::CENTER_BOTTOM);
+}
+
+impl eframe::App for Player {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let dt = ui.input(|i| i.stable_dt).min(0.25);
+        self.advance(dt);
+        self.poll_video();
+        if self.last_refresh.elapsed() >= REFRESH {
+            self.last_refresh = Instant::now();
+            if self.results.refresh() {
+                self.curves.resize(self.results.figures.len(), true);
+            }
+        }
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("timeline").show(ui, |ui| self.timeline(ui));
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(270.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
+            });
+        if self.results.is_folder() {
+            egui::Panel::right("curves")
+                .resizable(true)
+                .default_size(420.0)
+                .show(ui, |ui| self.plots(ui));
+        }
+        egui::CentralPanel::default_margins().show(ui, |ui| self.view3d(ui));
+        if self.playing || self.auto_rotate || self.video.is_some() {
+            ui.ctx().request_repaint();
+        } else {
+            ui.ctx().request_repaint_after(REFRESH);
+        }
+    }
+}
+
+/// Opens the window on `path` (a results folder or an `ANIMATION_3D.DAT`) and returns when
+/// it is closed. The results are opened first, so a bad path is an error before any window.
+pub fn run(path: &Path) -> Result<(), String> {
+    let results = Results::open(path).map_err(|e| e.to_string())?;
+    let title = format!("IceDEM — {}", path.display());
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1500.0, 900.0])
+            .with_title(title.clone()),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        &title,
+        options,
+        Box::new(move |cc| Ok(Box::new(Player::new(cc, results)?))),
+    )
+    .map_err(|e| format!("the window could not be opened: {e}"))
+}

@@ -15,7 +15,7 @@ use glam::DVec3;
 use icedem::output::frame_store::Frame;
 use icedem::output::plots::{result_figures, Figure};
 use icedem::output::{
-    read_animation, read_animation_structure, read_csv, Animation, FrameStore, OutputError,
+    read_animation, read_animation_structure, Animation, FrameStore, OutputError,
 };
 use icedem::run::folder;
 
@@ -284,29 +284,64 @@ fn find_file(dir: &Path, name: &str) -> Option<PathBuf> {
     partial.is_file().then_some(partial)
 }
 
-/// Reads `bond_breaks.csv` (`time_s,x_m,y_m,z_m,mode,particle_a,particle_b`), sorted by time.
+/// Reads `bond_breaks.csv` (`time_s,x_m,y_m,z_m,mode,particle_a,particle_b`, the mode by
+/// name: tension, shear, compression), sorted by time. The last line of an unfinished run's
+/// `.partial` file may be cut short; it is left out.
 fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
-    let table = read_csv(path)?;
-    let col = |name: &str| {
-        table.column(name).ok_or_else(|| SourceError::NotResults {
+    use std::io::BufRead;
+    let bad = |line: usize, why: String| {
+        SourceError::Output(OutputError::Parse {
             path: path.to_path_buf(),
-            why: format!("no `{name}` column"),
+            line,
+            message: why,
         })
     };
-    let (t, x, y, z, mode) = (
-        col("time_s")?,
-        col("x_m")?,
-        col("y_m")?,
-        col("z_m")?,
-        col("mode")?,
-    );
-    let mut out: Vec<Break> = (0..t.len())
-        .map(|i| Break {
-            time: t[i],
-            position: DVec3::new(x[i], y[i], z[i]),
-            mode: mode[i].clamp(0.0, 255.0) as u8,
-        })
-        .collect();
+    let file = std::fs::File::open(path).map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?;
+    let mut lines = std::io::BufReader::new(file).lines();
+    let header = match lines.next() {
+        Some(h) => h.map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?,
+        None => return Ok(Vec::new()),
+    };
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    let want = ["time_s", "x_m", "y_m", "z_m", "mode"];
+    let mut at = [0usize; 5];
+    for (slot, name) in at.iter_mut().zip(want) {
+        *slot = cols
+            .iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| bad(1, format!("header: no `{name}` column")))?;
+    }
+    let mut out = Vec::new();
+    let mut rows: Vec<String> = Vec::new();
+    for l in lines {
+        rows.push(l.map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?);
+    }
+    let last = rows.len();
+    for (i, row) in rows.iter().enumerate() {
+        let f: Vec<&str> = row.split(',').map(str::trim).collect();
+        if f.len() != cols.len() {
+            if i + 1 == last {
+                break; // an unfinished last line
+            }
+            return Err(bad(i + 2, format!("{} fields, the header has {}", f.len(), cols.len())));
+        }
+        let num = |k: usize| {
+            f[at[k]]
+                .parse::<f64>()
+                .map_err(|_| bad(i + 2, format!("{}: `{}` is not a number", want[k], f[at[k]])))
+        };
+        let mode = match f[at[4]] {
+            "tension" => 1,
+            "shear" => 2,
+            "compression" => 3,
+            m => return Err(bad(i + 2, format!("mode: `{m}` is not tension, shear or compression"))),
+        };
+        out.push(Break {
+            time: num(0)?,
+            position: DVec3::new(num(1)?, num(2)?, num(3)?),
+            mode,
+        });
+    }
     out.sort_by(|a, b| a.time.total_cmp(&b.time));
     Ok(out)
 }

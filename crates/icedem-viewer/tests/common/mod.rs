@@ -90,7 +90,7 @@ pub fn write_folder(dir: &Path) {
     std::fs::write(dir.join("bonds.csv"), bonds).unwrap();
     std::fs::write(
         dir.join("bond_breaks.csv"),
-        "time_s,x_m,y_m,z_m,mode,particle_a,particle_b\n0.05,-2.5,0,0.1,1,0,1\n0.25,-1.5,0,0.1,2,1,2\n",
+        "time_s,x_m,y_m,z_m,mode,particle_a,particle_b\n0.05,-2.5,0,0.1,tension,0,1\n0.25,-1.5,0,0.1,shear,1,2\n",
     )
     .unwrap();
 }

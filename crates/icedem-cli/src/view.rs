@@ -1,0 +1,230 @@
+//! `icedem view`, `icedem render` and `icedem video`: the player window and its headless
+//! pictures and videos (crate `icedem-viewer`).
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use icedem_viewer::camera::View;
+use icedem_viewer::colour::{ColorBy, ColorMap, Range};
+use icedem_viewer::headless::{self, Picture, VideoOutput};
+use icedem_viewer::source::Results;
+
+/// How a picture looks: shared by `render` and `video`.
+#[derive(Args, Debug, Clone)]
+pub struct LookArgs {
+    /// Colour particles by: speed, diameter, constant, body, height, broken-bonds, spin.
+    #[arg(long, default_value = "speed", value_parser = ColorBy::parse)]
+    color_by: ColorBy,
+    /// Colour map: turbo, viridis, rainbow, greys.
+    #[arg(long, default_value = "turbo", value_parser = ColorMap::parse)]
+    map: ColorMap,
+    /// Fixed colour-bar range MIN,MAX in the unit of --color-by (default: each frame's range).
+    #[arg(long, value_name = "MIN,MAX", value_parser = parse_range, allow_hyphen_values = true)]
+    range: Option<Range>,
+    /// Camera: iso, x (along +x), y (along +y), top.
+    #[arg(long, default_value = "iso", value_parser = View::parse)]
+    camera: View,
+    /// Orthographic projection instead of perspective.
+    #[arg(long)]
+    ortho: bool,
+    /// Zoom factor: 2 shows half the width of the default framing.
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    zoom: f32,
+    /// Picture size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    size: (u32, u32),
+    /// Background colour, #rrggbb.
+    #[arg(long, value_parser = parse_rgb)]
+    background: Option<[u8; 3]>,
+    /// Structure colour and opacity, #rrggbbaa or #rrggbb (opaque).
+    #[arg(long, value_parser = parse_rgba)]
+    structure_color: Option<[u8; 4]>,
+    /// Water colour and opacity, #rrggbbaa or #rrggbb; an opacity of 00 hides the water.
+    #[arg(long, value_parser = parse_rgba)]
+    water_color: Option<[u8; 4]>,
+    /// Hide the water plane.
+    #[arg(long)]
+    no_water: bool,
+    /// Show the bond breaks so far as points (red tension, blue shear, green compression).
+    #[arg(long)]
+    breaks: bool,
+    /// No lighting: every particle shows exactly its colour-bar colour.
+    #[arg(long)]
+    flat: bool,
+    /// Leave out the colour bar.
+    #[arg(long)]
+    no_color_bar: bool,
+}
+
+impl LookArgs {
+    fn picture(&self) -> Picture {
+        let mut p = Picture {
+            width: self.size.0,
+            height: self.size.1,
+            view: self.camera,
+            orthographic: self.ortho,
+            zoom: 1.0 / self.zoom,
+            color_bar: !self.no_color_bar,
+            ..Picture::default()
+        };
+        p.look.color_by = self.color_by;
+        p.look.map = self.map;
+        p.look.range = self.range;
+        p.look.breaks = self.breaks;
+        p.look.style.lighting = !self.flat;
+        if let Some(b) = self.background {
+            p.look.style.background = b;
+        }
+        if let Some(s) = self.structure_color {
+            p.look.style.structure = s;
+        }
+        if let Some(w) = self.water_color {
+            p.look.style.water = w;
+        }
+        if self.no_water {
+            p.look.style.water[3] = 0;
+        }
+        p
+    }
+}
+
+/// `icedem render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
+    path: PathBuf,
+    /// Time of the frame [s]: the last frame at or before it (default: the last frame).
+    #[arg(long, allow_hyphen_values = true)]
+    time: Option<f64>,
+    /// Picture to write: PNG, JPEG or BMP by its extension.
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    look: LookArgs,
+}
+
+/// `icedem video`.
+#[derive(Args, Debug)]
+pub struct VideoArgs {
+    /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
+    path: PathBuf,
+    /// Video to write (MP4 through ffmpeg; without ffmpeg, numbered PNGs in <name>_frames/).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Video frames per second; each stored frame is one video frame.
+    #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
+    fps: f64,
+    /// First time to include [s].
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<f64>,
+    /// Last time to include [s].
+    #[arg(long, allow_hyphen_values = true)]
+    to: Option<f64>,
+    /// Write numbered PNGs even when ffmpeg is installed.
+    #[arg(long)]
+    png: bool,
+    #[command(flatten)]
+    look: LookArgs,
+}
+
+fn open(path: &std::path::Path) -> Result<Results> {
+    let r = Results::open(path)?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(r)
+}
+
+/// `icedem view PATH`.
+pub fn view(path: &std::path::Path) -> Result<()> {
+    icedem_viewer::player::run(path).map_err(anyhow::Error::msg)
+}
+
+/// `icedem render`.
+pub fn render(a: &RenderArgs) -> Result<()> {
+    let results = open(&a.path)?;
+    let time = a.time.unwrap_or(f64::INFINITY);
+    let t = headless::render_picture(results, time, &a.look.picture(), &a.output)?;
+    println!("wrote {} (frame at t = {t} s)", a.output.display());
+    Ok(())
+}
+
+/// `icedem video`.
+pub fn video(a: &VideoArgs) -> Result<()> {
+    let results = open(&a.path)?;
+    let from = a.from.unwrap_or(f64::NEG_INFINITY);
+    let to = a.to.unwrap_or(f64::INFINITY);
+    if from > to {
+        bail!("--from {from} is after --to {to}");
+    }
+    let ffmpeg = !a.png && headless::ffmpeg_available();
+    if !ffmpeg && !a.png {
+        eprintln!("warning: ffmpeg not found: writing numbered PNG frames instead of {}", a.output.display());
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    let out = headless::render_video(results, &a.look.picture(), &a.output, a.fps, (from, to), ffmpeg, |d, t| {
+        bar.set_length(t as u64);
+        bar.set_position(d as u64);
+    })?;
+    bar.finish_and_clear();
+    match out {
+        VideoOutput::Mp4(p) => println!("wrote {}", p.display()),
+        VideoOutput::Pngs(d) => println!("wrote numbered PNG frames into {}", d.display()),
+    }
+    Ok(())
+}
+
+fn parse_range(s: &str) -> Result<Range, String> {
+    let (a, b) = s.split_once(',').ok_or("expected MIN,MAX, e.g. 0,2.5")?;
+    let num = |t: &str| t.trim().parse::<f32>().map_err(|_| format!("`{t}` is not a number"));
+    let (min, max) = (num(a)?, num(b)?);
+    if !(min.is_finite() && max.is_finite() && min < max) {
+        return Err(format!("MIN must be below MAX, both finite, got {s}"));
+    }
+    Ok(Range { min, max })
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WIDTHxHEIGHT, e.g. 1920x1080")?;
+    let px = |t: &str| match t.trim().parse::<u32>() {
+        Ok(v) if (16..=8192).contains(&v) => Ok(v),
+        _ => Err(format!("`{t}` must be a whole number of pixels in 16..=8192")),
+    };
+    Ok((px(w)?, px(h)?))
+}
+
+fn hex(s: &str, n: usize) -> Option<Vec<u8>> {
+    let s = s.strip_prefix('#').unwrap_or(s);
+    if s.len() != 2 * n || !s.is_ascii() {
+        return None;
+    }
+    (0..n).map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).ok()).collect()
+}
+
+fn parse_rgb(s: &str) -> Result<[u8; 3], String> {
+    let v = hex(s, 3).ok_or_else(|| format!("`{s}` is not a colour #rrggbb"))?;
+    Ok([v[0], v[1], v[2]])
+}
+
+fn parse_rgba(s: &str) -> Result<[u8; 4], String> {
+    if let Some(v) = hex(s, 4) {
+        return Ok([v[0], v[1], v[2], v[3]]);
+    }
+    let [r, g, b] = parse_rgb(s).map_err(|_| format!("`{s}` is not a colour #rrggbbaa or #rrggbb"))?;
+    Ok([r, g, b, 255])
+}
+
+fn positive(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("must be > 0, got {s}")),
+    }
+}
+
+fn positive_f64(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1000.0 => Ok(v),
+        _ => Err(format!("must be in (0, 1000] [frames/s], got {s}")),
+    }
+}
