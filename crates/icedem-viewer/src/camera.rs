@@ -80,9 +80,9 @@ impl Camera {
         let fov_y = 35f32.to_radians();
         Camera {
             target: (lo + hi) * 0.5,
-            // The bounding sphere fits the vertical field of view; a box is smaller than its
-            // sphere seen from most sides, so 0.8 of that distance still shows it whole.
-            distance: 0.8 * radius / (fov_y * 0.5).sin(),
+            // The bounding sphere fits the field of view, with 5 % to spare for the near
+            // side's perspective.
+            distance: 1.05 * radius / (fov_y * 0.5).sin(),
             yaw,
             pitch,
             fov_y,
@@ -120,7 +120,7 @@ impl Camera {
         let view = self.view();
         let right = view.row(0).truncate();
         let up = view.row(1).truncate();
-        let h = self.visible_height();
+        let h = self.visible_height(1.0);
         self.target += (-right * dx + up * dy) * h;
     }
 
@@ -129,9 +129,11 @@ impl Camera {
         self.distance = (self.distance * factor).clamp(1e-3, 1e7);
     }
 
-    /// The height of the visible region at the target's distance [m].
-    pub fn visible_height(&self) -> f32 {
-        2.0 * self.distance * (self.fov_y * 0.5).tan()
+    /// The height of the visible region at the target's distance [m], for a viewport of
+    /// `aspect` = width / height: the field of view spans the narrower side, so a tall
+    /// viewport shows as much width as a square one.
+    pub fn visible_height(&self, aspect: f32) -> f32 {
+        2.0 * self.distance * (self.fov_y * 0.5).tan() / aspect.min(1.0)
     }
 
     /// World → view (right-handed, the camera looks down −z of view space).
@@ -143,12 +145,13 @@ impl Camera {
     pub fn projection(&self, aspect: f32) -> Mat4 {
         let near = (self.distance * 1e-3).max(1e-4);
         let far = self.distance * 100.0 + 1e3;
+        let h = self.visible_height(aspect) * 0.5;
         if self.orthographic {
-            let h = self.visible_height() * 0.5;
             let w = h * aspect;
             Mat4::orthographic_rh(-w, w, -h, h, near, far)
         } else {
-            Mat4::perspective_rh(self.fov_y, aspect, near, far)
+            let fov_y = 2.0 * (h / self.distance).atan();
+            Mat4::perspective_rh(fov_y, aspect, near, far)
         }
     }
 }
@@ -170,23 +173,25 @@ mod tests {
             for ortho in [false, true] {
                 let mut c = Camera::framing(lo, hi, view);
                 c.orthographic = ortho;
-                let centre = to_ndc(&c, c.target, 1.5);
-                assert!(
-                    centre.x.abs() < 1e-4 && centre.y.abs() < 1e-4,
-                    "{view:?} {centre}"
-                );
-                for k in 0..8 {
-                    let p = Vec3::new(
-                        if k & 1 == 0 { lo.x } else { hi.x },
-                        if k & 2 == 0 { lo.y } else { hi.y },
-                        if k & 4 == 0 { lo.z } else { hi.z },
-                    );
-                    let q = to_ndc(&c, p, 1.5);
+                for aspect in [1.5, 0.6] {
+                    let centre = to_ndc(&c, c.target, aspect);
                     assert!(
-                        q.x.abs() < 1.0 && q.y.abs() < 1.0,
-                        "{view:?} ortho {ortho}: {p} at {q}"
+                        centre.x.abs() < 1e-4 && centre.y.abs() < 1e-4,
+                        "{view:?} {centre}"
                     );
-                    assert!((0.0..1.0).contains(&q.z), "{view:?}: depth {}", q.z);
+                    for k in 0..8 {
+                        let p = Vec3::new(
+                            if k & 1 == 0 { lo.x } else { hi.x },
+                            if k & 2 == 0 { lo.y } else { hi.y },
+                            if k & 4 == 0 { lo.z } else { hi.z },
+                        );
+                        let q = to_ndc(&c, p, aspect);
+                        assert!(
+                            q.x.abs() < 1.0 && q.y.abs() < 1.0,
+                            "{view:?} ortho {ortho} aspect {aspect}: {p} at {q}"
+                        );
+                        assert!((0.0..1.0).contains(&q.z), "{view:?}: depth {}", q.z);
+                    }
                 }
             }
         }

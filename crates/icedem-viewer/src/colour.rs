@@ -150,7 +150,9 @@ impl ColorMap {
             ColorMap::Viridis => colorous::VIRIDIS.eval_continuous(t),
             ColorMap::Turbo => colorous::TURBO.eval_continuous(t),
             ColorMap::Greys => colorous::GREYS.eval_continuous(0.1 + 0.85 * t),
-            ColorMap::Rainbow => return rainbow(t).map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8),
+            ColorMap::Rainbow => {
+                return rainbow(t).map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+            }
         };
         [c.r, c.g, c.b]
     }

@@ -99,6 +99,15 @@ impl Default for Picture {
 }
 
 impl Picture {
+    /// Pixels kept at the right for the colour bar (0 without one).
+    pub fn bar_room(&self) -> u32 {
+        if self.color_bar && self.look.color_by != ColorBy::Constant {
+            bar_width(self.height)
+        } else {
+            0
+        }
+    }
+
     /// The camera of this picture in `scene`.
     pub fn camera(&self, scene: &Scene) -> Camera {
         if let Some(c) = self.camera {
@@ -174,6 +183,7 @@ impl Painter {
             &camera,
             &picture.look.style,
             structure_offset(&self.frame),
+            picture.bar_room(),
         );
         let rgba = self
             .target
@@ -218,10 +228,10 @@ pub fn draw_color_bar(
         return Err("the embedded font could not be loaded".into());
     }
     let area = BitMapBackend::with_buffer(rgb, (w, h)).into_drawing_area();
-    let s = (h as f64 / 720.0).max(0.5);
+    let s = scale(h);
     let bar_w = (22.0 * s) as i32;
     let bar_h = (h as f64 * 0.55) as i32;
-    let x0 = w as i32 - bar_w - (110.0 * s) as i32;
+    let x0 = w as i32 - bar_width(h) as i32 + (40.0 * s) as i32;
     let y0 = (h as i32 - bar_h) / 2;
     let font = ("sans-serif", (18.0 * s) as u32).into_font().color(&BLACK);
     let table = map.table(bar_h.max(2) as usize);
@@ -264,6 +274,16 @@ pub fn draw_color_bar(
     ))
     .map_err(|e| e.to_string())?;
     area.present().map_err(|e| e.to_string())
+}
+
+/// Text scale of a picture `h` pixels high (1 at 720 pixels).
+fn scale(h: u32) -> f64 {
+    (h as f64 / 720.0).max(0.5)
+}
+
+/// Width of the strip the colour bar and its labels take at the right of a picture [pixels].
+pub fn bar_width(h: u32) -> u32 {
+    (180.0 * scale(h)) as u32
 }
 
 /// A colour-bar number: 3 significant digits, scientific outside 10⁻³..10⁴.

@@ -22,6 +22,9 @@ use crate::render::{Renderer, Target};
 use crate::scene::{structure_offset, Look, Scene, Staged};
 use crate::source::Results;
 
+/// Width of the colour-bar strip at the right of the 3D view [pixels].
+const BAR_ROOM: u32 = 120;
+
 /// How often a folder still being written is checked for new frames.
 const REFRESH: Duration = Duration::from_secs(1);
 
@@ -49,8 +52,7 @@ pub struct Player {
     /// The picture must be redrawn.
     dirty: bool,
     restage: bool,
-    /// Colours and style.
-    pub look: Look,
+    look: Look,
     fixed_range: bool,
     range: Range,
     camera: Camera,
@@ -68,6 +70,8 @@ pub struct Player {
     video: Option<VideoJob>,
     message: String,
     last_refresh: Instant,
+    /// Physical pixels per egui point.
+    ppp: f32,
 }
 
 impl Player {
@@ -79,7 +83,9 @@ impl Player {
             .ok_or("the window has no wgpu renderer (eframe must run with wgpu)")?;
         let mut frame = Frame::default();
         if results.frame_count() > 0 {
-            results.read_frame(0, &mut frame).map_err(|e| e.to_string())?;
+            results
+                .read_frame(0, &mut frame)
+                .map_err(|e| e.to_string())?;
         }
         let scene = Scene::new(&results, &frame);
         let mut renderer = Renderer::new(&rs.device, &rs.queue);
@@ -87,14 +93,18 @@ impl Player {
         let target = Target::new(&rs.device, 640, 480);
         let texture = rs.renderer.write().register_native_texture(
             &rs.device,
-            target.view(),
+            target.egui_view(),
             wgpu::FilterMode::Linear,
         );
         let curves = vec![true; results.figures.len()];
         let dir = if results.is_folder() {
             results.path().to_path_buf()
         } else {
-            results.path().parent().map(Path::to_path_buf).unwrap_or_default()
+            results
+                .path()
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default()
         };
         let message = results.warnings.join("\n");
         Ok(Player {
@@ -127,7 +137,14 @@ impl Player {
             video: None,
             message,
             last_refresh: Instant::now(),
+            ppp: 1.0,
         })
+    }
+
+    /// Changes the colours and style (as the controls do).
+    pub fn set_look(&mut self, look: Look) {
+        self.look = look;
+        self.restage = true;
     }
 
     /// The frame shown.
@@ -193,7 +210,7 @@ impl Player {
                 .write()
                 .update_egui_texture_from_wgpu_texture(
                     &self.render_state.device,
-                    self.target.view(),
+                    self.target.egui_view(),
                     wgpu::FilterMode::Linear,
                     self.texture,
                 );
@@ -234,6 +251,7 @@ impl Player {
                 &self.camera,
                 &self.look.style,
                 structure_offset(&self.frame),
+                self.bar_room(),
             );
             self.dirty = false;
         }
@@ -242,21 +260,36 @@ impl Player {
     fn toolbar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let n = self.frame_count();
-            if ui.button(if self.playing { "⏸ Pause" } else { "▶ Play" }).clicked() {
+            if ui
+                .button(if self.playing { "Pause" } else { "Play" })
+                .clicked()
+            {
                 self.playing = !self.playing;
                 if self.playing && self.k + 1 >= n && !self.looping {
                     self.go_to(0);
                 }
             }
-            if ui.button("⏮ Reset").on_hover_text("Back to the first frame").clicked() {
+            if ui
+                .button("Reset")
+                .on_hover_text("Back to the first frame")
+                .clicked()
+            {
                 self.playing = false;
                 self.go_to(0);
             }
-            if ui.button("◀ Step").on_hover_text("One frame back").clicked() {
+            if ui
+                .button("< Step")
+                .on_hover_text("One frame back")
+                .clicked()
+            {
                 self.playing = false;
                 self.go_to(self.k.saturating_sub(1));
             }
-            if ui.button("Step ▶").on_hover_text("One frame forward").clicked() {
+            if ui
+                .button("Step >")
+                .on_hover_text("One frame forward")
+                .clicked()
+            {
                 self.playing = false;
                 self.go_to(self.k + 1);
             }
@@ -267,7 +300,10 @@ impl Player {
             );
             ui.checkbox(&mut self.looping, "Loop");
             ui.separator();
-            if ui.toggle_value(&mut self.auto_rotate, "⟳ Auto-rotate").changed() {
+            if ui
+                .toggle_value(&mut self.auto_rotate, "Auto-rotate")
+                .changed()
+            {
                 self.dirty = true;
             }
             ui.separator();
@@ -283,15 +319,25 @@ impl Player {
         let n = self.frame_count();
         ui.horizontal(|ui| {
             let mut k = self.k;
+            let l = ui.label("Time");
             let width = (ui.available_width() - 260.0).max(100.0);
             ui.spacing_mut().slider_width = width;
             if ui
-                .add_enabled(n > 1, egui::Slider::new(&mut k, 0..=n.saturating_sub(1)).show_value(false))
+                .add_enabled(
+                    n > 1,
+                    egui::Slider::new(&mut k, 0..=n.saturating_sub(1)).show_value(false),
+                )
+                .labelled_by(l.id)
                 .changed()
             {
                 self.go_to(k);
             }
-            ui.label(format!("t = {:.3} s   frame {} of {}", self.time(), self.k + 1, n));
+            ui.label(format!(
+                "t = {:.3} s   frame {} of {}",
+                self.time(),
+                self.k + 1,
+                n
+            ));
         });
     }
 
@@ -322,8 +368,16 @@ impl Player {
             ui.checkbox(&mut self.fixed_range, "Fixed range");
             ui.add_enabled_ui(self.fixed_range, |ui| {
                 ui.horizontal(|ui| {
-                    ui.add(egui::DragValue::new(&mut self.range.min).speed(0.01).prefix("min "));
-                    ui.add(egui::DragValue::new(&mut self.range.max).speed(0.01).prefix("max "));
+                    ui.add(
+                        egui::DragValue::new(&mut self.range.min)
+                            .speed(0.01)
+                            .prefix("min "),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut self.range.max)
+                            .speed(0.01)
+                            .prefix("max "),
+                    );
                 });
             });
         }
@@ -357,17 +411,27 @@ impl Player {
         });
         ui.horizontal(|ui| {
             for v in View::ALL {
-                if ui.button(v.name()).on_hover_text("View along this axis").clicked() {
+                if ui
+                    .button(v.name())
+                    .on_hover_text("View along this axis")
+                    .clicked()
+                {
                     self.camera.set_view(v);
                 }
             }
-            if ui.button("Reset").on_hover_text("Show the whole scene").clicked() {
+            if ui
+                .button("Fit")
+                .on_hover_text("Show the whole scene")
+                .clicked()
+            {
                 let ortho = self.camera.orthographic;
                 self.camera = self.scene.camera(View::Iso);
                 self.camera.orthographic = ortho;
             }
         });
-        ui.label(RichText::new("Drag: rotate · right-drag or Shift+drag: pan · wheel: zoom").small());
+        ui.label(
+            RichText::new("Drag: rotate · right-drag or Shift+drag: pan · wheel: zoom").small(),
+        );
         ui.separator();
         self.save_controls(ui);
         if self.look_now() != before {
@@ -379,6 +443,15 @@ impl Player {
         if !self.message.is_empty() {
             ui.separator();
             ui.label(RichText::new(&self.message).color(Color32::from_rgb(180, 90, 0)));
+        }
+    }
+
+    /// Pixels of the view kept at the right for the colour bar.
+    fn bar_room(&self) -> u32 {
+        if self.look.color_by == ColorBy::Constant {
+            0
+        } else {
+            (BAR_ROOM as f32 * self.ppp) as u32
         }
     }
 
@@ -398,14 +471,27 @@ impl Player {
     fn save_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Picture and video");
         ui.horizontal(|ui| {
-            ui.label("File");
-            ui.text_edit_singleline(&mut self.picture_path);
+            let l = ui.label("Picture");
+            ui.text_edit_singleline(&mut self.picture_path)
+                .labelled_by(l.id);
         });
         ui.horizontal(|ui| {
-            ui.add(egui::DragValue::new(&mut self.picture_size[0]).range(16..=8192).suffix(" px"));
+            ui.add(
+                egui::DragValue::new(&mut self.picture_size[0])
+                    .range(16..=8192)
+                    .suffix(" px"),
+            );
             ui.label("×");
-            ui.add(egui::DragValue::new(&mut self.picture_size[1]).range(16..=8192).suffix(" px"));
-            if ui.button("📷 Save picture").on_hover_text("PNG, JPEG or BMP by the extension").clicked() {
+            ui.add(
+                egui::DragValue::new(&mut self.picture_size[1])
+                    .range(16..=8192)
+                    .suffix(" px"),
+            );
+            if ui
+                .button("Save picture")
+                .on_hover_text("PNG, JPEG or BMP by the extension")
+                .clicked()
+            {
                 self.message = match self.save_picture(Path::new(&self.picture_path.clone())) {
                     Ok(()) => format!("wrote {}", self.picture_path),
                     Err(e) => e.to_string(),
@@ -413,14 +499,19 @@ impl Player {
             }
         });
         ui.horizontal(|ui| {
-            ui.label("File");
-            ui.text_edit_singleline(&mut self.video_path);
+            let l = ui.label("Video");
+            ui.text_edit_singleline(&mut self.video_path)
+                .labelled_by(l.id);
         });
         ui.horizontal(|ui| {
-            ui.add(egui::DragValue::new(&mut self.video_fps).range(1.0..=120.0).suffix(" fps"));
+            ui.add(
+                egui::DragValue::new(&mut self.video_fps)
+                    .range(1.0..=120.0)
+                    .suffix(" fps"),
+            );
             let busy = self.video.is_some();
             if ui
-                .add_enabled(!busy, egui::Button::new("🎞 Export video"))
+                .add_enabled(!busy, egui::Button::new("Export video"))
                 .on_hover_text("MP4 through ffmpeg when installed, numbered PNGs otherwise")
                 .clicked()
             {
@@ -429,7 +520,10 @@ impl Player {
         });
         if let Some(job) = &self.video {
             let done = job.done.load(Ordering::Relaxed);
-            ui.add(egui::ProgressBar::new(done as f32 / job.total.max(1) as f32).text(format!("{done} of {} frames", job.total)));
+            ui.add(
+                egui::ProgressBar::new(done as f32 / job.total.max(1) as f32)
+                    .text(format!("{done} of {} frames", job.total)),
+            );
         }
     }
 
@@ -438,14 +532,30 @@ impl Player {
         headless::image_format(path).map_err(RenderError::Option)?;
         let p = self.picture();
         let target = Target::new(&self.render_state.device, p.width, p.height);
-        self.renderer.render(&target, &self.camera, &self.look.style, structure_offset(&self.frame));
+        self.renderer.render(
+            &target,
+            &self.camera,
+            &self.look.style,
+            structure_offset(&self.frame),
+            p.bar_room(),
+        );
         let rgba = target
             .read(&self.render_state.device, &self.render_state.queue)
             .map_err(RenderError::Draw)?;
-        let mut rgb: Vec<u8> = rgba.chunks_exact(4).flat_map(|q| [q[0], q[1], q[2]]).collect();
+        let mut rgb: Vec<u8> = rgba
+            .chunks_exact(4)
+            .flat_map(|q| [q[0], q[1], q[2]])
+            .collect();
         if self.look.color_by != ColorBy::Constant {
-            headless::draw_color_bar(&mut rgb, (p.width, p.height), self.look.map, self.range, self.look.color_by.label(), self.time())
-                .map_err(RenderError::Draw)?;
+            headless::draw_color_bar(
+                &mut rgb,
+                (p.width, p.height),
+                self.look.map,
+                self.range,
+                self.look.color_by.label(),
+                self.time(),
+            )
+            .map_err(RenderError::Draw)?;
         }
         headless::save_image(&rgb, (p.width, p.height), path)
     }
@@ -460,11 +570,21 @@ impl Player {
         let counter = done.clone();
         let handle = std::thread::spawn(move || {
             let results = Results::open(&source)?;
-            headless::render_video(results, &picture, &out, fps, (f64::NEG_INFINITY, f64::INFINITY), headless::ffmpeg_available(), |d, _| {
-                counter.store(d, Ordering::Relaxed)
-            })
+            headless::render_video(
+                results,
+                &picture,
+                &out,
+                fps,
+                (f64::NEG_INFINITY, f64::INFINITY),
+                headless::ffmpeg_available(),
+                |d, _| counter.store(d, Ordering::Relaxed),
+            )
         });
-        self.video = Some(VideoJob { done, total, handle });
+        self.video = Some(VideoJob {
+            done,
+            total,
+            handle,
+        });
     }
 
     fn poll_video(&mut self) {
@@ -484,7 +604,9 @@ impl Player {
     }
 
     fn plots(&mut self, ui: &mut egui::Ui) {
-        let shown: Vec<usize> = (0..self.results.figures.len()).filter(|&i| self.curves[i]).collect();
+        let shown: Vec<usize> = (0..self.results.figures.len())
+            .filter(|&i| self.curves[i])
+            .collect();
         if shown.is_empty() {
             ui.label("No time histories in this folder.");
             return;
@@ -504,13 +626,14 @@ impl Player {
                     .allow_drag(false)
                     .show(ui, |p| {
                         for c in &fig.curves {
-                            let pts: Vec<[f64; 2]> = c.points.iter().map(|&(x, y)| [x, y]).collect();
+                            let pts: Vec<[f64; 2]> =
+                                c.points.iter().map(|&(x, y)| [x, y]).collect();
                             p.line(
                                 egui_plot::Line::new(c.label.clone(), pts)
                                     .color(Color32::from_rgb(c.color.0, c.color.1, c.color.2)),
                             );
                         }
-                        p.vline(egui_plot::VLine::new("now", t).color(Color32::from_gray(60)));
+                        p.vline(egui_plot::VLine::new("", t).color(Color32::from_gray(60)));
                         p.pointer_coordinate()
                     });
                 if r.response.clicked() {
@@ -531,7 +654,14 @@ impl Player {
     fn view3d(&mut self, ui: &mut egui::Ui) {
         let avail = ui.available_size();
         let ppp = ui.ctx().pixels_per_point();
-        let px = [((avail.x * ppp) as u32).max(16), ((avail.y * ppp) as u32).max(16)];
+        if ppp != self.ppp {
+            self.ppp = ppp;
+            self.dirty = true;
+        }
+        let px = [
+            ((avail.x * ppp) as u32).max(16),
+            ((avail.y * ppp) as u32).max(16),
+        ];
         if self.auto_rotate {
             let dt = ui.input(|i| i.stable_dt).min(0.1);
             self.camera.orbit(0.4 * dt, 0.0);
@@ -562,10 +692,22 @@ impl Player {
             self.dirty = true;
         }
         if self.look.color_by != ColorBy::Constant {
-            color_bar(ui, r.rect, self.look.map, self.range, self.look.color_by.label());
+            color_bar(
+                ui,
+                r.rect,
+                self.look.map,
+                self.range,
+                self.look.color_by.label(),
+            );
         }
         if self.frame_count() == 0 {
-            ui.painter().text(r.rect.center(), egui::Align2::CENTER_CENTER, "no frames yet", egui::FontId::proportional(20.0), Color32::GRAY);
+            ui.painter().text(
+                r.rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "no frames yet",
+                egui::FontId::proportional(20.0),
+                Color32::GRAY,
+            );
         }
     }
 }
@@ -575,7 +717,10 @@ fn color_bar(ui: &egui::Ui, rect: egui::Rect, map: ColorMap, range: Range, title
     let painter = ui.painter_at(rect);
     let h = (rect.height() * 0.5).max(60.0);
     let bar = egui::Rect::from_min_size(
-        egui::pos2(rect.right() - 90.0, rect.center().y - h * 0.5),
+        egui::pos2(
+            rect.right() - BAR_ROOM as f32 + 30.0,
+            rect.center().y - h * 0.5,
+        ),
         egui::vec2(18.0, h),
     );
     let n = 64;
@@ -593,16 +738,37 @@ fn color_bar(ui: &egui::Ui, rect: egui::Rect, map: ColorMap, range: Range, title
         }
     }
     painter.add(mesh);
-    painter.rect_stroke(bar, 0.0, egui::Stroke::new(1.0, Color32::BLACK), egui::StrokeKind::Outside);
+    painter.rect_stroke(
+        bar,
+        0.0,
+        egui::Stroke::new(1.0, Color32::BLACK),
+        egui::StrokeKind::Outside,
+    );
     let font = egui::FontId::proportional(13.0);
     let text = Color32::BLACK;
     let label = |pos: egui::Pos2, s: String, align| {
         painter.text(pos, align, s, font.clone(), text);
     };
-    label(egui::pos2(bar.right() + 4.0, bar.top()), headless::format_value(range.max), egui::Align2::LEFT_CENTER);
-    label(egui::pos2(bar.right() + 4.0, bar.center().y), headless::format_value(0.5 * (range.min + range.max)), egui::Align2::LEFT_CENTER);
-    label(egui::pos2(bar.right() + 4.0, bar.bottom()), headless::format_value(range.min), egui::Align2::LEFT_CENTER);
-    label(egui::pos2(bar.center().x, bar.top() - 12.0), title.to_string(), egui::Align2::CENTER_BOTTOM);
+    label(
+        egui::pos2(bar.right() + 4.0, bar.top()),
+        headless::format_value(range.max),
+        egui::Align2::LEFT_CENTER,
+    );
+    label(
+        egui::pos2(bar.right() + 4.0, bar.center().y),
+        headless::format_value(0.5 * (range.min + range.max)),
+        egui::Align2::LEFT_CENTER,
+    );
+    label(
+        egui::pos2(bar.right() + 4.0, bar.bottom()),
+        headless::format_value(range.min),
+        egui::Align2::LEFT_CENTER,
+    );
+    label(
+        egui::pos2(bar.center().x, bar.top() - 12.0),
+        title.to_string(),
+        egui::Align2::CENTER_BOTTOM,
+    );
 }
 
 impl eframe::App for Player {

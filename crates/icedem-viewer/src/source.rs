@@ -296,10 +296,16 @@ fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
             message: why,
         })
     };
-    let file = std::fs::File::open(path).map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?;
+    let file = std::fs::File::open(path).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     let mut lines = std::io::BufReader::new(file).lines();
     let header = match lines.next() {
-        Some(h) => h.map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?,
+        Some(h) => h.map_err(|e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?,
         None => return Ok(Vec::new()),
     };
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
@@ -314,7 +320,10 @@ fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
     let mut out = Vec::new();
     let mut rows: Vec<String> = Vec::new();
     for l in lines {
-        rows.push(l.map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?);
+        rows.push(l.map_err(|e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?);
     }
     let last = rows.len();
     for (i, row) in rows.iter().enumerate() {
@@ -323,18 +332,29 @@ fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
             if i + 1 == last {
                 break; // an unfinished last line
             }
-            return Err(bad(i + 2, format!("{} fields, the header has {}", f.len(), cols.len())));
+            return Err(bad(
+                i + 2,
+                format!("{} fields, the header has {}", f.len(), cols.len()),
+            ));
         }
         let num = |k: usize| {
-            f[at[k]]
-                .parse::<f64>()
-                .map_err(|_| bad(i + 2, format!("{}: `{}` is not a number", want[k], f[at[k]])))
+            f[at[k]].parse::<f64>().map_err(|_| {
+                bad(
+                    i + 2,
+                    format!("{}: `{}` is not a number", want[k], f[at[k]]),
+                )
+            })
         };
         let mode = match f[at[4]] {
             "tension" => 1,
             "shear" => 2,
             "compression" => 3,
-            m => return Err(bad(i + 2, format!("mode: `{m}` is not tension, shear or compression"))),
+            m => {
+                return Err(bad(
+                    i + 2,
+                    format!("mode: `{m}` is not tension, shear or compression"),
+                ))
+            }
         };
         out.push(Break {
             time: num(0)?,

@@ -15,9 +15,11 @@ const H: u32 = 320;
 /// The pixel (column, row) where the world point `p` lands in `picture`.
 fn pixel(painter: &Painter, picture: &Picture, p: glam::DVec3) -> (usize, usize) {
     let cam = picture.camera(&painter.scene);
-    let clip = view_projection(&cam, W, H) * painter.scene.local(p).extend(1.0);
+    // The scene takes the picture less the colour bar's strip at the right.
+    let sw = W - picture.bar_room();
+    let clip = view_projection(&cam, sw, H) * painter.scene.local(p).extend(1.0);
     let ndc = clip.truncate() / clip.w;
-    let x = ((ndc.x + 1.0) * 0.5 * W as f32) as usize;
+    let x = ((ndc.x + 1.0) * 0.5 * sw as f32) as usize;
     let y = ((1.0 - ndc.y) * 0.5 * H as f32) as usize;
     (x, y)
 }

@@ -101,6 +101,10 @@ fn linear_rgba(c: [u8; 4]) -> [f32; 4] {
 pub struct Target {
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
+    /// The same texels seen as plain `Rgba8Unorm`: egui samples its textures as sRGB-encoded
+    /// values, so it must get the bytes undecoded (through the sRGB view they would be
+    /// linearised twice and look too dark).
+    gamma_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
     size: (u32, u32),
 }
@@ -123,7 +127,7 @@ impl Target {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            view_formats: &[wgpu::TextureFormat::Rgba8Unorm],
         });
         let depth = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("scene depth"),
@@ -137,6 +141,10 @@ impl Target {
         });
         Target {
             color_view: color.create_view(&Default::default()),
+            gamma_view: color.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(wgpu::TextureFormat::Rgba8Unorm),
+                ..Default::default()
+            }),
             depth_view: depth.create_view(&Default::default()),
             color,
             size: (size.width, size.height),
@@ -148,9 +156,9 @@ impl Target {
         self.size
     }
 
-    /// The colour texture's view (what the window hands to egui).
-    pub fn view(&self) -> &wgpu::TextureView {
-        &self.color_view
+    /// The colour texture as egui must sample it (sRGB-encoded bytes, undecoded).
+    pub fn egui_view(&self) -> &wgpu::TextureView {
+        &self.gamma_view
     }
 
     /// Reads the picture back: sRGB bytes, 4 per pixel, rows top to bottom.
@@ -462,9 +470,18 @@ impl Renderer {
     }
 
     /// Draws the scene into `target` as `camera` sees it; the structure is moved by
-    /// `structure_offset` [m].
-    pub fn render(&self, target: &Target, camera: &Camera, style: &Style, structure_offset: Vec3) {
+    /// `structure_offset` [m]. The rightmost `reserve_right` pixels get only the background
+    /// (room for a colour bar beside the scene instead of over it).
+    pub fn render(
+        &self,
+        target: &Target,
+        camera: &Camera,
+        style: &Style,
+        structure_offset: Vec3,
+        reserve_right: u32,
+    ) {
         let (w, h) = target.size;
+        let w = w.saturating_sub(reserve_right).max(1);
         let aspect = w as f32 / h as f32;
         let view = camera.view();
         let light = Vec3::new(-0.25, 0.35, 1.0).normalize();
@@ -526,6 +543,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            pass.set_viewport(0.0, 0.0, w as f32, h as f32, 0.0, 1.0);
             pass.set_bind_group(0, &self.camera_bind, &[]);
             if self.particles.len > 0 {
                 pass.set_pipeline(&self.spheres);
@@ -599,6 +617,8 @@ fn flat(vertices: &[Vec3], triangles: &[[u32; 3]]) -> Vec<MeshVertex> {
 
 /// The projection × view matrix `camera` uses for a `width` × `height` picture (for
 /// picking and for tests that find where a point lands).
+///
+/// `width` is the scene's part of the picture (less any room kept for a colour bar).
 pub fn view_projection(camera: &Camera, width: u32, height: u32) -> Mat4 {
     camera.projection(width.max(1) as f32 / height.max(1) as f32) * camera.view()
 }
