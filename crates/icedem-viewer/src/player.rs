@@ -63,6 +63,8 @@ pub struct Player {
     clock: f32,
     auto_rotate: bool,
     curves: Vec<bool>,
+    /// The panel whose pressure is plotted (a column of `panels.csv` after the time).
+    panel: usize,
     picture_path: String,
     picture_size: [u32; 2],
     video_path: String,
@@ -96,6 +98,9 @@ impl Player {
             target.egui_view(),
             wgpu::FilterMode::Linear,
         );
+        // Light, as the seed's post-processor and the PNG plots are: the plots' curve colours
+        // (a black total among them) are chosen for a white background.
+        cc.egui_ctx.set_theme(egui::Theme::Light);
         let curves = vec![true; results.figures.len()];
         let dir = if results.is_folder() {
             results.path().to_path_buf()
@@ -130,6 +135,7 @@ impl Player {
             clock: 0.0,
             auto_rotate: false,
             curves,
+            panel: 0,
             picture_path: dir.join("picture.png").display().to_string(),
             picture_size: [1920, 1080],
             video_path: dir.join("run.mp4").display().to_string(),
@@ -607,11 +613,18 @@ impl Player {
         let shown: Vec<usize> = (0..self.results.figures.len())
             .filter(|&i| self.curves[i])
             .collect();
-        if shown.is_empty() {
+        let panel_columns: Vec<String> = self
+            .results
+            .panels
+            .as_ref()
+            .map(|t| t.columns.iter().skip(1).cloned().collect())
+            .unwrap_or_default();
+        if shown.is_empty() && panel_columns.is_empty() {
             ui.label("No time histories in this folder.");
             return;
         }
-        let h = (ui.available_height() / shown.len() as f32 - 8.0).max(80.0);
+        let n_plots = shown.len() + usize::from(!panel_columns.is_empty());
+        let h = (ui.available_height() / n_plots as f32 - 8.0).max(80.0);
         let t = self.time();
         let mut jump = None;
         egui::ScrollArea::vertical().show(ui, |ui| {
@@ -643,6 +656,44 @@ impl Player {
                 }
             }
         });
+        if !panel_columns.is_empty() {
+            let pick = self.panel.min(panel_columns.len() - 1);
+            egui::ComboBox::from_label("Panel pressure")
+                .selected_text(panel_columns[pick].as_str())
+                .show_ui(ui, |ui| {
+                    for (i, c) in panel_columns.iter().enumerate() {
+                        ui.selectable_value(&mut self.panel, i, c.as_str());
+                    }
+                });
+            if let Some(table) = &self.results.panels {
+                let col = |k: usize| {
+                    table
+                        .rows
+                        .iter()
+                        .map(move |r| r.get(k).copied().unwrap_or(f64::NAN))
+                };
+                let pts: Vec<[f64; 2]> = col(0)
+                    .zip(col(pick + 1))
+                    .map(|(t, p)| [t, p * 1e-3])
+                    .collect();
+                let r = egui_plot::Plot::new("panel")
+                    .height(h - 30.0)
+                    .x_axis_label("Time [s]")
+                    .y_axis_label("Pressure [kPa]")
+                    .allow_drag(false)
+                    .show(ui, |p| {
+                        p.line(
+                            egui_plot::Line::new(panel_columns[pick].clone(), pts)
+                                .color(Color32::from_rgb(120, 40, 160)),
+                        );
+                        p.vline(egui_plot::VLine::new("", t).color(Color32::from_gray(60)));
+                        p.pointer_coordinate()
+                    });
+                if r.response.clicked() {
+                    jump = r.inner.map(|at| at.x);
+                }
+            }
+        }
         if let Some(time) = jump {
             if let Some(k) = self.results.frame_at(time) {
                 self.playing = false;
@@ -793,7 +844,7 @@ impl eframe::App for Player {
         if self.results.is_folder() {
             egui::Panel::right("curves")
                 .resizable(true)
-                .default_size(420.0)
+                .default_size(480.0)
                 .show(ui, |ui| self.plots(ui));
         }
         egui::CentralPanel::default_margins().show(ui, |ui| self.view3d(ui));

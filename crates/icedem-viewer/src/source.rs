@@ -15,7 +15,7 @@ use glam::DVec3;
 use icedem::output::frame_store::Frame;
 use icedem::output::plots::{result_figures, Figure};
 use icedem::output::{
-    read_animation, read_animation_structure, Animation, FrameStore, OutputError,
+    read_animation, read_animation_structure, read_csv, Animation, FrameStore, OutputError, Table,
 };
 use icedem::run::folder;
 
@@ -71,6 +71,8 @@ pub struct Results {
     pub figures: Vec<Figure>,
     /// Bond breaks in time order (empty for a DAT file on its own).
     pub breaks: Vec<Break>,
+    /// Panel pressures (`panels.csv`: `time_s`, then one column per panel [Pa]), if any.
+    pub panels: Option<Table>,
     /// What the readers noticed (an unfinished run, a skipped last frame), for the user.
     pub warnings: Vec<String>,
     /// When the frame index was last read, to notice that it grew.
@@ -139,6 +141,12 @@ impl Results {
             }),
             None => Vec::new(),
         };
+        let panels = match find_file(dir, folder::PANELS) {
+            Some(p) => read_csv(&p)
+                .map_err(|e| warnings.push(format!("panel pressures not shown: {e}")))
+                .ok(),
+            None => None,
+        };
         let mut r = Results {
             path: dir.to_path_buf(),
             frames: Frames::Store(store),
@@ -146,6 +154,7 @@ impl Results {
             triangles,
             figures,
             breaks,
+            panels,
             warnings,
             index_stamp: None,
         };
@@ -162,6 +171,7 @@ impl Results {
             frames: Frames::Dat(a),
             figures: Vec::new(),
             breaks: Vec::new(),
+            panels: None,
             warnings: Vec::new(),
             index_stamp: None,
         })
