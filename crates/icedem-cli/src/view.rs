@@ -160,13 +160,24 @@ pub fn video(a: &VideoArgs) -> Result<()> {
     }
     let ffmpeg = !a.png && headless::ffmpeg_available();
     if !ffmpeg && !a.png {
-        eprintln!("warning: ffmpeg not found: writing numbered PNG frames instead of {}", a.output.display());
+        eprintln!(
+            "warning: ffmpeg not found: writing numbered PNG frames instead of {}",
+            a.output.display()
+        );
     }
     let bar = indicatif::ProgressBar::new(0);
-    let out = headless::render_video(results, &a.look.picture(), &a.output, a.fps, (from, to), ffmpeg, |d, t| {
-        bar.set_length(t as u64);
-        bar.set_position(d as u64);
-    })?;
+    let out = headless::render_video(
+        results,
+        &a.look.picture(),
+        &a.output,
+        a.fps,
+        (from, to),
+        ffmpeg,
+        |d, t| {
+            bar.set_length(t as u64);
+            bar.set_position(d as u64);
+        },
+    )?;
     bar.finish_and_clear();
     match out {
         VideoOutput::Mp4(p) => println!("wrote {}", p.display()),
@@ -177,7 +188,11 @@ pub fn video(a: &VideoArgs) -> Result<()> {
 
 fn parse_range(s: &str) -> Result<Range, String> {
     let (a, b) = s.split_once(',').ok_or("expected MIN,MAX, e.g. 0,2.5")?;
-    let num = |t: &str| t.trim().parse::<f32>().map_err(|_| format!("`{t}` is not a number"));
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f32>()
+            .map_err(|_| format!("`{t}` is not a number"))
+    };
     let (min, max) = (num(a)?, num(b)?);
     if !(min.is_finite() && max.is_finite() && min < max) {
         return Err(format!("MIN must be below MAX, both finite, got {s}"));
@@ -186,10 +201,14 @@ fn parse_range(s: &str) -> Result<Range, String> {
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or("expected WIDTHxHEIGHT, e.g. 1920x1080")?;
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("expected WIDTHxHEIGHT, e.g. 1920x1080")?;
     let px = |t: &str| match t.trim().parse::<u32>() {
         Ok(v) if (16..=8192).contains(&v) => Ok(v),
-        _ => Err(format!("`{t}` must be a whole number of pixels in 16..=8192")),
+        _ => Err(format!(
+            "`{t}` must be a whole number of pixels in 16..=8192"
+        )),
     };
     Ok((px(w)?, px(h)?))
 }
@@ -199,7 +218,9 @@ fn hex(s: &str, n: usize) -> Option<Vec<u8>> {
     if s.len() != 2 * n || !s.is_ascii() {
         return None;
     }
-    (0..n).map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).ok()).collect()
+    (0..n)
+        .map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).ok())
+        .collect()
 }
 
 fn parse_rgb(s: &str) -> Result<[u8; 3], String> {
@@ -211,7 +232,8 @@ fn parse_rgba(s: &str) -> Result<[u8; 4], String> {
     if let Some(v) = hex(s, 4) {
         return Ok([v[0], v[1], v[2], v[3]]);
     }
-    let [r, g, b] = parse_rgb(s).map_err(|_| format!("`{s}` is not a colour #rrggbbaa or #rrggbb"))?;
+    let [r, g, b] =
+        parse_rgb(s).map_err(|_| format!("`{s}` is not a colour #rrggbbaa or #rrggbb"))?;
     Ok([r, g, b, 255])
 }
 
