@@ -30,6 +30,11 @@ pub struct BenchArgs {
     /// The engine: cpu or gpu (auto picks as `run --backend auto` does).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: BackendArg,
+    /// Benchmark the viewer's renderer instead of an engine: frames/s drawing and playing
+    /// --particles (default 1e5,1e6) at 1280×720, and the time from opening a 1 GB results
+    /// folder to its first frame drawn.
+    #[arg(long)]
+    pub viewer: bool,
 }
 
 /// The plate of about `particles` spheres (None: 200 × 100 × 2).
@@ -68,6 +73,9 @@ fn case(particles: Option<usize>) -> Result<scenario::Scenario> {
 const PROFILED_STEPS: u64 = 20;
 
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.viewer {
+        return viewer(args);
+    }
     let sizes: Vec<Option<usize>> = if args.particles.is_empty() {
         vec![None]
     } else {
@@ -151,5 +159,41 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// `icedem bench --viewer`.
+fn viewer(args: &BenchArgs) -> Result<()> {
+    use icedem_viewer::bench;
+    let (_, _, adapter) = icedem_viewer::headless::device()?;
+    println!("viewer renderer on {adapter}, 1280×720 pixels");
+    let sizes = if args.particles.is_empty() {
+        vec![100_000, 1_000_000]
+    } else {
+        args.particles.clone()
+    };
+    let frames = 20;
+    println!(
+        "{:>12} {:>14} {:>14}",
+        "particles", "draw [fps]", "play [fps]"
+    );
+    for n in sizes {
+        let r = bench::measure(n, (1280, 720), frames)?;
+        println!(
+            "{:>12} {:>14.2} {:>14.2}",
+            r.particles, r.draw_fps, r.play_fps
+        );
+    }
+    let o = bench::opening(1 << 30, 1_000_000, (1280, 720))?;
+    println!(
+        "opening a {:.2} GB results folder ({} frames of {} particles): device {:.3} s, \
+         open {:.3} s, first frame drawn {:.3} s later",
+        o.bytes as f64 / 1e9,
+        o.frames,
+        o.particles,
+        o.device_s,
+        o.open_s,
+        o.first_frame_s
+    );
     Ok(())
 }

@@ -8,8 +8,10 @@
 //! - [`render`]: the wgpu pipelines that draw it into an offscreen target, with
 //!   [`camera`] and [`colour`] maps;
 //! - [`headless`]: pictures and videos without a window (`icedem render`, `icedem video`);
-//! - [`player`]: the window (`icedem view`), eframe/egui around the same renderer.
+//! - [`player`]: the window (`icedem view`), eframe/egui around the same renderer;
+//! - [`bench`]: frames per second and time to the first frame (`icedem bench --viewer`).
 
+pub mod bench;
 pub mod camera;
 pub mod colour;
 pub mod headless;
