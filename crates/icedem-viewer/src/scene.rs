@@ -4,6 +4,7 @@
 
 use glam::{DVec3, Vec3};
 use icedem::output::frame_store::Frame;
+use icedem::physics::water::surface;
 
 use crate::camera::{Camera, View};
 use crate::colour::{pack, ColorBy, ColorMap, Range};
@@ -150,18 +151,38 @@ impl Scene {
         }));
     }
 
-    /// Hands the structure (at rest) and the water plane to `renderer`. The water spans the
-    /// scene's box and a margin of a quarter of its size, at the still-water level z = 0.
+    /// Hands the structure (at rest) and the water at time 0 to `renderer`.
     pub fn upload_static(&self, results: &Results, renderer: &mut Renderer) {
         let verts: Vec<Vec3> = results.vertices.iter().map(|v| self.local(*v)).collect();
         renderer.set_structure(&verts, &results.triangles);
+        self.upload_water(results, 0.0, renderer);
+    }
+
+    /// The water at time `t` [s] over the scene's box and a quarter of its size around it:
+    /// the still-water level z = 0, or the wave's surface η(x, y, t) as the engine computes
+    /// it (a grid of at most 160 × 160 cells, 12 per wave length where that fits).
+    pub fn upload_water(&self, results: &Results, t: f64, renderer: &mut Renderer) {
         let margin = (self.hi - self.lo) * 0.25;
-        let z = self.local(DVec3::ZERO).z;
-        renderer.set_water(
-            [self.lo.x - margin.x, self.lo.y - margin.y],
-            [self.hi.x + margin.x, self.hi.y + margin.y],
-            z,
-        );
+        let lo = [self.lo.x - margin.x, self.lo.y - margin.y];
+        let hi = [self.hi.x + margin.x, self.hi.y + margin.y];
+        let z0 = self.local(DVec3::ZERO).z;
+        let Some((wave, ramp)) = &results.wave else {
+            renderer.set_water(lo, hi, 2, 2, &[z0; 4]);
+            return;
+        };
+        let cell = (std::f64::consts::TAU / wave.k / 12.0) as f32;
+        let cells = |span: f32| ((span / cell).ceil() as usize).clamp(1, 160);
+        let (nx, ny) = (cells(hi[0] - lo[0]) + 1, cells(hi[1] - lo[1]) + 1);
+        let mut z = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let x = lo[0] + (hi[0] - lo[0]) * i as f32 / (nx - 1) as f32;
+                let y = lo[1] + (hi[1] - lo[1]) * j as f32 / (ny - 1) as f32;
+                let w = self.origin + DVec3::new(x as f64, y as f64, 0.0);
+                z.push(z0 + surface(wave, *ramp, w.x, w.y, t) as f32);
+            }
+        }
+        renderer.set_water(lo, hi, nx, ny, &z);
     }
 }
 
@@ -198,6 +219,9 @@ impl Staged {
         }
         renderer.set_particles(&s.spheres);
         renderer.set_markers(&s.markers);
+        if results.wave.is_some() {
+            scene.upload_water(results, frame.time, renderer);
+        }
         s
     }
 }

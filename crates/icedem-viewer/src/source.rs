@@ -17,6 +17,7 @@ use icedem::output::plots::{result_figures, Figure};
 use icedem::output::{
     read_animation, read_animation_structure, read_csv, Animation, FrameStore, OutputError, Table,
 };
+use icedem::physics::wave::WaveKinematics;
 use icedem::run::folder;
 
 /// Why a results folder or file cannot be played.
@@ -73,6 +74,9 @@ pub struct Results {
     pub breaks: Vec<Break>,
     /// Panel pressures (`panels.csv`: `time_s`, then one column per panel [Pa]), if any.
     pub panels: Option<Table>,
+    /// The scenario's regular wave and its start-up ramp [s], if it has one (from
+    /// `scenario.resolved.toml`): the water is drawn as its surface.
+    pub wave: Option<(WaveKinematics, f64)>,
     /// What the readers noticed (an unfinished run, a skipped last frame), for the user.
     pub warnings: Vec<String>,
     /// When the frame index was last read, to notice that it grew.
@@ -147,6 +151,16 @@ impl Results {
                 .ok(),
             None => None,
         };
+        let wave = match find_file(dir, folder::RESOLVED) {
+            Some(p) => match icedem::scenario::load(&p) {
+                Ok(s) => icedem::build::wave(&s),
+                Err(e) => {
+                    warnings.push(format!("the water is drawn still: {e}"));
+                    None
+                }
+            },
+            None => None,
+        };
         let mut r = Results {
             path: dir.to_path_buf(),
             frames: Frames::Store(store),
@@ -155,6 +169,7 @@ impl Results {
             figures,
             breaks,
             panels,
+            wave,
             warnings,
             index_stamp: None,
         };
@@ -172,6 +187,7 @@ impl Results {
             figures: Vec::new(),
             breaks: Vec::new(),
             panels: None,
+            wave: None,
             warnings: Vec::new(),
             index_stamp: None,
         })

@@ -455,15 +455,33 @@ impl Renderer {
             .upload(&self.device, &self.queue, &verts);
     }
 
-    /// The still-water plane z = `z` over `lo..hi` in x and y, scene coordinates [m].
-    pub fn set_water(&mut self, lo: [f32; 2], hi: [f32; 2], z: f32) {
-        let v = [
-            Vec3::new(lo[0], lo[1], z),
-            Vec3::new(hi[0], lo[1], z),
-            Vec3::new(hi[0], hi[1], z),
-            Vec3::new(lo[0], hi[1], z),
-        ];
-        let verts = flat(&v, &[[0, 1, 2], [0, 2, 3]]);
+    /// The water surface over `lo..hi` in x and y as a grid of `nx` × `ny` ≥ 2 × 2 nodes with
+    /// heights `z` (row by row, x fastest), scene coordinates [m]. A still plane is the
+    /// 2 × 2 grid. A grid whose heights do not match its size is ignored.
+    pub fn set_water(&mut self, lo: [f32; 2], hi: [f32; 2], nx: usize, ny: usize, z: &[f32]) {
+        if nx < 2 || ny < 2 || z.len() != nx * ny {
+            return;
+        }
+        let node = |i: usize, j: usize| {
+            Vec3::new(
+                lo[0] + (hi[0] - lo[0]) * i as f32 / (nx - 1) as f32,
+                lo[1] + (hi[1] - lo[1]) * j as f32 / (ny - 1) as f32,
+                z[j * nx + i],
+            )
+        };
+        let v: Vec<Vec3> = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| node(i, j)))
+            .collect();
+        let mut tris = Vec::with_capacity(2 * (nx - 1) * (ny - 1));
+        for j in 0..ny - 1 {
+            for i in 0..nx - 1 {
+                let a = (j * nx + i) as u32;
+                let (b, c, d) = (a + 1, a + 1 + nx as u32, a + nx as u32);
+                tris.push([a, b, c]);
+                tris.push([a, c, d]);
+            }
+        }
+        let verts = flat(&v, &tris);
         self.water
             .vertices
             .upload(&self.device, &self.queue, &verts);

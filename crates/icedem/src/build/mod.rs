@@ -709,6 +709,17 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
     ))
 }
 
+/// The regular wave of a scenario, if any, and its start-up ramp [s] (one period): what the
+/// engine's water runs (also what the viewer draws as the surface).
+pub fn wave(s: &Scenario) -> Option<(WaveKinematics, f64)> {
+    s.water.wave.map(|w| {
+        (
+            WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity),
+            w.period,
+        )
+    })
+}
+
 /// Counts the particles and bonds of a scenario's model and the memory they need, from the
 /// geometry, before anything is allocated. [`build`] refuses a model beyond
 /// [`Estimate::check`] with [`memory::limit`].
@@ -1005,10 +1016,8 @@ fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, Buil
             added_mass_coefficient: e.added_mass_coefficient,
             rotational_drag_coefficient: e.rotational_drag_coefficient,
             buoyancy: Buoyancy::Prism,
-            wave: s.water.wave.map(|w| {
-                WaveKinematics::new(w.length, w.height, w.depth, w.direction, s.water.gravity)
-            }),
-            wave_ramp: s.water.wave.map_or(0.0, |w| w.period),
+            wave: wave(s).map(|(w, _)| w),
+            wave_ramp: wave(s).map_or(0.0, |(_, ramp)| ramp),
         },
         dt,
         auto_dt,

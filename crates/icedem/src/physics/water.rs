@@ -59,6 +59,13 @@ pub fn ramp(t: f64, duration: f64) -> f64 {
     }
 }
 
+/// The water surface η(x, y, t) [m] of a wave that starts up over `ramp_time` [s]: the
+/// ramped elevation the buoyancy of [`WaterLaw::load`] reaches to, and the surface a viewer
+/// draws.
+pub fn surface(wave: &WaveKinematics, ramp_time: f64, x: f64, y: f64, t: f64) -> f64 {
+    ramp(t, ramp_time) * wave.elevation(x, y, t)
+}
+
 /// A particle as the water sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Floater {
@@ -122,7 +129,7 @@ impl WaterLaw {
                 let x = p.position;
                 let f = ramp(t, self.wave_ramp);
                 (
-                    f * wave.elevation(x.x, x.y, t),
+                    surface(wave, self.wave_ramp, x.x, x.y, t),
                     f * wave.velocity(x, t),
                     f * wave.acceleration(x, t),
                 )
