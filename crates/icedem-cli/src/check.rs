@@ -458,7 +458,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     )
 }
 
-/// The derived quantities of floe fields, ridges and waves an engineer checks.
+/// The derived quantities of floe fields, brash fields, ridges and waves an engineer checks.
 fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
     use icedem::build::{floes, ridge};
     let draft_ratio = s.ice.density / s.water.density;
@@ -490,6 +490,42 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         );
         println!(
             "  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m"
+        );
+    }
+    if let Some(b) = &s.ice.brash {
+        let pieces = icedem::build::brash::generate(b, draft_ratio, s.run.seed)?;
+        let st = icedem::build::brash::stats(&pieces, b);
+        println!(
+            "  brash field {} × {} m: {} pieces in {} columns ({} single particles, the others bonded clusters), concentration {:.3} (target {})",
+            b.length,
+            b.width,
+            st.pieces,
+            st.columns,
+            st.single,
+            st.concentration,
+            b.concentration
+        );
+        println!(
+            "  piece size mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m); thickness mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m)",
+            st.size_mean,
+            st.size_std,
+            b.size.mean,
+            b.size.variance.sqrt(),
+            b.size.min,
+            b.size.max,
+            st.thickness_mean,
+            st.thickness_std,
+            b.thickness.mean,
+            b.thickness.variance.sqrt(),
+            b.thickness.min,
+            b.thickness.max
+        );
+        println!(
+            "  brash layer thickness {:.3} m ({} pieces deep; target {} m), porosity {:.3} (water share of field area × layer thickness)",
+            st.layer_thickness,
+            icedem::build::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
+            b.layer_thickness,
+            st.porosity
         );
     }
     if let Some(r) = &s.ice.ridge {

@@ -15,7 +15,7 @@ fn template(name: &str) -> String {
 }
 
 /// Every template `icedem new` offers.
-const TEMPLATES: [&str; 7] = [
+const TEMPLATES: [&str; 8] = [
     "level-cone",
     "level-cylinder",
     "floes-polygon",
@@ -23,6 +23,7 @@ const TEMPLATES: [&str; 7] = [
     "floes-rectangle",
     "ridge",
     "floes-waves",
+    "brash-channel",
 ];
 
 #[test]

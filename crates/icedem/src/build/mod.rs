@@ -1,5 +1,6 @@
 //! Builders: turn a validated scenario into particles, bonds and structure meshes.
 
+pub mod brash;
 pub mod floes;
 pub mod level_ice;
 pub mod mesh;
@@ -28,7 +29,7 @@ use mesh::{MeshError, TriMesh};
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
     /// The scenario has no ice body.
-    #[error("the scenario has no ice: give ice.level, ice.floes or ice.ridge")]
+    #[error("the scenario has no ice: give ice.level, ice.floes, ice.ridge or ice.brash")]
     NoIce,
     // The wrapped errors are part of the message and not also a `source()` (no `#[from]`),
     // so a printed error chain says each cause once.
@@ -44,6 +45,9 @@ pub enum BuildError {
     /// The ridge cannot be laid out.
     #[error("ice.ridge: {0}")]
     Ridge(ridge::RidgeError),
+    /// The brash field cannot be generated.
+    #[error("ice.brash: {0}")]
+    Brash(brash::BrashError),
     /// A fixed time step larger than the stable automatic one.
     #[error("run.time_step = {given} must not exceed the automatic step Tbc/{divisor} = {auto:.3e} [s]: a larger step is unstable")]
     TimeStepTooLarge {
@@ -136,6 +140,12 @@ impl From<floes::FloeError> for BuildError {
     }
 }
 
+impl From<brash::BrashError> for BuildError {
+    fn from(e: brash::BrashError) -> Self {
+        BuildError::Brash(e)
+    }
+}
+
 impl From<ridge::RidgeError> for BuildError {
     fn from(e: ridge::RidgeError) -> Self {
         BuildError::Ridge(e)
@@ -184,6 +194,8 @@ pub enum BodyKind {
     Floe,
     /// A ridge's sail and keel rubble.
     Rubble,
+    /// One piece of a brash field.
+    Brash,
 }
 
 /// One ice body of a model.
@@ -613,10 +625,17 @@ fn within_reach(
     Ok(())
 }
 
-/// The particles of each ice body of a scenario, counted from the geometry (the floe field is
-/// generated: it is small, at most [`floes::MAX_FLOES`] outlines), and the floes themselves
-/// for the builder.
-fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError> {
+/// The generated ice bodies [`plan`] hands to the builder.
+#[derive(Default)]
+struct Fields {
+    floes: Option<Vec<floes::Floe>>,
+    brash: Option<Vec<brash::Piece>>,
+}
+
+/// The particles of each ice body of a scenario, counted from the geometry (the floe field
+/// and the brash field are generated: they are small, at most [`floes::MAX_FLOES`] outlines
+/// and [`brash::MAX_PIECES`] pieces), and the floes and pieces themselves for the builder.
+fn plan(s: &Scenario) -> Result<(Estimate, Fields), BuildError> {
     let draft_ratio = s.ice.density / s.water.density;
     let mut parts: Vec<(EstimatePart, f64)> = Vec::new();
     // (key, position [m], extent [m], diameter [m]) of each body, for `within_reach`.
@@ -658,7 +677,31 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
             packing::bonds_per_particle(Packing::Cubic),
         ));
     }
-    let mut field = None;
+    let mut field = Fields::default();
+    if let Some(b) = &s.ice.brash {
+        reach.push((
+            "ice.brash",
+            b.position,
+            b.length.max(b.width),
+            b.size.min / f64::from(b.max_particles_across),
+        ));
+        let pieces = brash::generate(b, draft_ratio, s.run.seed)?;
+        let smallest = pieces
+            .iter()
+            .map(brash::Piece::particle_diameter)
+            .fold(f64::INFINITY, f64::min);
+        parts.push((
+            EstimatePart {
+                key: "ice.brash",
+                particles: brash::count(&pieces),
+                particle_diameter: smallest,
+                advice: "larger pieces (ice.brash.size_mean), a smaller ice.brash.max_particles_across or a smaller field (ice.brash.length, width, concentration, layer_thickness)",
+            },
+            // A cluster is a square grid bonded to its face neighbours.
+            packing::bonds_per_particle(Packing::Cubic),
+        ));
+        field.brash = Some(pieces);
+    }
     if let Some(f) = &s.ice.floes {
         reach.push((
             "ice.floes",
@@ -680,7 +723,7 @@ fn plan(s: &Scenario) -> Result<(Estimate, Option<Vec<floes::Floe>>), BuildError
             },
             packing::bonds_per_particle(f.packing),
         ));
-        field = Some(generated);
+        field.floes = Some(generated);
     }
     let Some(largest) = parts
         .iter()
@@ -724,9 +767,9 @@ pub fn build(s: &Scenario) -> Result<Model, BuildError> {
     assemble(s, field)
 }
 
-/// Builds the model of a scenario whose size [`plan`] has checked; `field` is the floe field
-/// it generated.
-fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, BuildError> {
+/// Builds the model of a scenario whose size [`plan`] has checked; `fields` are the floe and
+/// brash fields it generated.
+fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
     let e = &s.element;
     let draft_ratio = s.ice.density / s.water.density;
     let mut asm = Assembly::default();
@@ -833,7 +876,35 @@ fn assemble(s: &Scenario, field: Option<Vec<floes::Floe>>) -> Result<Model, Buil
             packing::LATTICE_GAP,
         );
     }
-    if let (Some(f), Some(field)) = (&s.ice.floes, &field) {
+    if let (Some(b), Some(pieces)) = (&s.ice.brash, &fields.brash) {
+        for (k, piece) in pieces.iter().enumerate() {
+            let d = piece.particle_diameter();
+            let particles: Vec<ParticleInit> = brash::piece_particles(piece)
+                .into_iter()
+                .map(|p| {
+                    ice_particle(
+                        p,
+                        b.velocity,
+                        d,
+                        d * d * piece.thickness,
+                        piece.thickness,
+                        s.ice.density,
+                    )
+                })
+                .collect();
+            let class = vec![bond_material::ICE; particles.len()];
+            asm.add_body(
+                IceBody {
+                    name: format!("brash piece {}", k + 1),
+                    kind: BodyKind::Brash,
+                },
+                particles,
+                &class,
+                packing::bond_gap(Packing::Cubic),
+            );
+        }
+    }
+    if let (Some(f), Some(field)) = (&s.ice.floes, &fields.floes) {
         for (k, floe) in field.iter().enumerate() {
             // Each floe its own stream of the run's seed (the irregular packing's offsets).
             let seed = s

@@ -130,6 +130,8 @@ fn remove(table: &mut toml::Table, path: &[String]) {
 }
 
 #[cfg(test)]
+mod brash_tests;
+#[cfg(test)]
 mod domain_tests;
 #[cfg(test)]
 mod fuzz_tests;

@@ -57,6 +57,45 @@ pub struct Ice {
     pub floes: Option<FloeField>,
     /// A first-year ridge, if any (embedded in the level ice when both are given).
     pub ridge: Option<Ridge>,
+    /// A brash ice field, if any.
+    pub brash: Option<BrashField>,
+}
+
+/// A normal distribution truncated to its limits: draws outside [min, max] are drawn again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounded {
+    /// Mean of the normal [unit of the quantity].
+    pub mean: f64,
+    /// Variance of the normal [unit²].
+    pub variance: f64,
+    /// Smallest value drawn [unit of the quantity].
+    pub min: f64,
+    /// Largest value drawn [unit of the quantity].
+    pub max: f64,
+}
+
+/// A brash ice field (SPEC §1.1): loose square pieces over an L × W rectangle, one particle
+/// or a small bonded cluster each, possibly several pieces deep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrashField {
+    /// Field length along x [m].
+    pub length: f64,
+    /// Field width along y [m].
+    pub width: f64,
+    /// Corner of the field with the smallest x and y [m].
+    pub position: [f64; 2],
+    /// Drift velocity of every piece [m/s].
+    pub velocity: DVec3,
+    /// Target surface concentration: covered area / field area [-].
+    pub concentration: f64,
+    /// Piece size (side of the square seen from above) [m].
+    pub size: Bounded,
+    /// Piece thickness [m].
+    pub thickness: Bounded,
+    /// Target thickness of the brash layer [m].
+    pub layer_thickness: f64,
+    /// Most particles across one piece [-].
+    pub max_particles_across: u32,
 }
 
 /// A normal distribution as engineers quote it: mean and variance.

@@ -33,6 +33,7 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             }),
             floes: None,
             ridge: None,
+            brash: None,
         },
         water: Water {
             density: 1025.0,

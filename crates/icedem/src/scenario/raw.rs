@@ -61,9 +61,9 @@ pub struct RawIce {
     /// lie in 1e-8..=1e-1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strain_rate: Option<f64>,
-    /// A level ice sheet. Give at least one of `level`, `floes` and `ridge`; `floes` stands
-    /// alone (a field of floes is its own scenario), a `ridge` with `level` is embedded in the
-    /// sheet.
+    /// A level ice sheet. Give at least one of `level`, `floes`, `ridge` and `brash`; `floes`
+    /// and `brash` stand alone (a field of floes or of brash is its own scenario), a `ridge`
+    /// with `level` is embedded in the sheet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub level: Option<RawLevelIce>,
     /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
@@ -72,6 +72,69 @@ pub struct RawIce {
     /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ridge: Option<RawRidge>,
+    /// A field of brash ice: loose pieces (single particles or small bonded clusters) over a
+    /// rectangle, possibly several pieces deep. Not with `level`, `floes` or `ridge`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brash: Option<RawBrash>,
+}
+
+/// A brash ice field (SPEC §1.1): loose square pieces over a rectangle, each piece one
+/// particle or a small bonded cluster of n × n particles, n = min(max_particles_across,
+/// ⌈size/thickness⌉), bonded with the scenario's bond model. Piece size and thickness are
+/// drawn from normal distributions truncated to their limits (resampled, so no probability
+/// piles up at a limit). Pieces are placed without overlap until the surface concentration
+/// is met; where the layer is several pieces deep, pieces are stacked in columns under the
+/// surface pieces, and every column floats at its hydrostatic draft.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawBrash {
+    /// Length of the field along x [m]. Must be > 0 and > size_max.
+    pub length: f64,
+    /// Width of the field along y [m]. Must be > 0 and > size_max.
+    pub width: f64,
+    /// Corner of the field with the smallest x and y, [x, y] [m].
+    pub position: [f64; 2],
+    /// Drift velocity of every piece, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Surface concentration C: the area covered by ice seen from above over the field's
+    /// area [-]. Must lie in 0 < C ≤ 0.9.
+    pub concentration: f64,
+    /// Mean piece size [m]: the side of the square piece seen from above. Must be > 0 and
+    /// lie in size_min..=size_max.
+    pub size_mean: f64,
+    /// Variance of the piece size [m²]. Must be ≥ 0.
+    pub size_variance: f64,
+    /// Smallest piece size [m]. Default size_mean − 3·√size_variance; must be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_min: Option<f64>,
+    /// Largest piece size [m]. Default size_mean + 3·√size_variance; must be < min(length,
+    /// width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_max: Option<f64>,
+    /// Mean piece thickness [m]. Must be > 0 and lie in thickness_min..=thickness_max.
+    pub thickness_mean: f64,
+    /// Variance of the piece thickness [m²]. Must be ≥ 0.
+    pub thickness_variance: f64,
+    /// Smallest piece thickness [m]. Default thickness_mean − 3·√thickness_variance; must
+    /// be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_min: Option<f64>,
+    /// Largest piece thickness [m]. Default thickness_mean + 3·√thickness_variance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_max: Option<f64>,
+    /// Thickness of the brash layer [m]: each column of the field holds
+    /// max(1, round(layer_thickness/thickness_mean)) pieces stacked one under the other (a
+    /// brash channel behind an icebreaker is several pieces deep). Default thickness_mean
+    /// (one piece deep); must be > 0 and give at most 6 pieces per column (deeper, the top
+    /// piece of a column would be lifted out of the water by the buoyancy of those under it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer_thickness: Option<f64>,
+    /// Most particles across one piece, n_max [-]: a piece is n × n particles with
+    /// n = min(n_max, ⌈size/thickness⌉), so its particles are about as wide as it is thick.
+    /// Default 3; must lie in 1..=4 (1: every piece a single particle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_particles_across: Option<u32>,
 }
 
 /// Lattice packing of the particles in a level ice sheet.

@@ -112,6 +112,7 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             level: i.level.as_ref().map(raw_level),
             floes: i.floes.as_ref().map(raw_floes),
             ridge: i.ridge.as_ref().map(raw_ridge),
+            brash: i.brash.as_ref().map(raw_brash),
         },
         water: Some(RawWater {
             density: Some(s.water.density),
@@ -195,6 +196,26 @@ fn raw_level(l: &LevelIce) -> RawLevelIce {
         velocity: Some(l.velocity.to_array()),
         kb_kn: Some(l.kb_kn),
         ramp_time: Some(l.ramp_time),
+    }
+}
+
+fn raw_brash(b: &BrashField) -> RawBrash {
+    RawBrash {
+        length: b.length,
+        width: b.width,
+        position: b.position,
+        velocity: Some(b.velocity.to_array()),
+        concentration: b.concentration,
+        size_mean: b.size.mean,
+        size_variance: b.size.variance,
+        size_min: Some(b.size.min),
+        size_max: Some(b.size.max),
+        thickness_mean: b.thickness.mean,
+        thickness_variance: b.thickness.variance,
+        thickness_min: Some(b.thickness.min),
+        thickness_max: Some(b.thickness.max),
+        layer_thickness: Some(b.layer_thickness),
+        max_particles_across: Some(b.max_particles_across),
     }
 }
 

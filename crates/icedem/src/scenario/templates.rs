@@ -64,6 +64,11 @@ pub const TEMPLATES: &[Template] = &[
         source: include_str!("../../templates/monopile-vibration.toml"),
     },
     Template {
+        name: "brash-channel",
+        description: "An upward cone towed at 1 m/s through a brash channel (80 % concentration, 0.6 m pieces, two pieces deep) at rest",
+        source: include_str!("../../templates/brash-channel.toml"),
+    },
+    Template {
         name: "towed-cone",
         description: "An upward cone towed at 1 m/s through level ice (0.25 m) at rest",
         source: include_str!("../../templates/towed-cone.toml"),

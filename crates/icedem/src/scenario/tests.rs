@@ -12,7 +12,7 @@ fn cone() -> &'static str {
 
 #[test]
 fn templates_parse_with_expected_values() {
-    assert_eq!(TEMPLATES.len(), 11);
+    assert_eq!(TEMPLATES.len(), 12);
     let names: Vec<&str> = TEMPLATES.iter().map(|t| t.name).collect();
     for n in [
         "level-cone",
@@ -26,6 +26,7 @@ fn templates_parse_with_expected_values() {
         "mesh",
         "monopile-vibration",
         "towed-cone",
+        "brash-channel",
     ] {
         assert!(find(n).is_some() && names.contains(&n), "{n}");
     }

@@ -12,6 +12,8 @@ use super::model::*;
 use super::raw::*;
 use crate::physics::ice_properties as ice;
 
+mod brash;
+
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
 /// Longest simulated time a run may ask for [s] (11.6 days; ice–structure runs last
@@ -618,7 +620,7 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) 
         .map(|rw| density / rw);
     let body = ice_body(c, i, compressive, draft_ratio);
     let (brine_volume, flexural_strength, compressive_strength, source) = derived?;
-    let (level, floes, ridge) = body?;
+    let (level, floes, ridge, brash) = body?;
     Some(Ice {
         density,
         temperature_c: i
@@ -636,6 +638,7 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) 
         level,
         floes,
         ridge,
+        brash,
     })
 }
 
@@ -652,7 +655,12 @@ fn section_result<T>(x: Option<Option<T>>, ok: &mut bool) -> Option<T> {
     }
 }
 
-type Body = (Option<LevelIce>, Option<FloeField>, Option<Ridge>);
+type Body = (
+    Option<LevelIce>,
+    Option<FloeField>,
+    Option<Ridge>,
+    Option<BrashField>,
+);
 
 /// The ice body: level ice, a floe field, a ridge (alone or embedded in the level ice).
 /// `compressive` is the ice's compressive strength when it could be derived.
@@ -669,14 +677,30 @@ fn ice_body(
     let has_level = present(c, "ice.level", i.level.is_some());
     let has_floes = present(c, "ice.floes", i.floes.is_some());
     let has_ridge = present(c, "ice.ridge", i.ridge.is_some());
-    if !(has_level || has_floes || has_ridge) {
+    let has_brash = present(c, "ice.brash", i.brash.is_some());
+    if !(has_level || has_floes || has_ridge || has_brash) {
         c.err_bare(
             "ice",
-            "needs an ice body: at least one of [ice.level], [ice.floes] and [ice.ridge]",
+            "needs an ice body: at least one of [ice.level], [ice.floes], [ice.ridge] and \
+             [ice.brash]",
         );
         return None;
     }
     let mut ok = true;
+    if has_brash && (has_level || has_floes || has_ridge) {
+        let other = if has_level {
+            "[ice.level]"
+        } else if has_floes {
+            "[ice.floes]"
+        } else {
+            "[ice.ridge]"
+        };
+        c.err_bare(
+            "ice.brash",
+            format!("cannot be combined with {other}: a brash field is its own scenario"),
+        );
+        ok = false;
+    }
     if has_floes && (has_level || has_ridge) {
         let other = if has_level {
             "[ice.level]"
@@ -701,7 +725,9 @@ fn ice_body(
     let level = section_result(level, &mut ok);
     let floes = section_result(floes, &mut ok);
     let ridge = section_result(ridge, &mut ok);
-    ok.then_some((level, floes, ridge))
+    let brash = i.brash.as_ref().map(|b| brash::brash(c, b));
+    let brash = section_result(brash, &mut ok);
+    ok.then_some((level, floes, ridge, brash))
 }
 
 type Derived = (f64, f64, f64, StrengthSource);

@@ -1,0 +1,181 @@
+//! Validation of `[ice.brash]`: the field's rectangle, concentration, the truncated size and
+//! thickness distributions and the layer thickness.
+
+use super::{fmt_num, Checker};
+use crate::build::brash::{
+    pieces_deep, DEFAULT_MAX_PARTICLES_ACROSS, MAX_CONCENTRATION, MAX_PARTICLES_ACROSS,
+    MAX_PIECES_DEEP, TRUNCATION_STDS,
+};
+use crate::scenario::model::{Bounded, BrashField};
+use crate::scenario::raw::RawBrash;
+
+fn p(k: &str) -> String {
+    format!("ice.brash.{k}")
+}
+
+/// A truncated normal of `[ice.brash]`: `name` is `size` or `thickness`; its limits default
+/// to mean ∓ [`TRUNCATION_STDS`]·σ. `None` when a rule is broken (with an error).
+fn bounded(
+    c: &mut Checker<'_, '_>,
+    name: &str,
+    mean: f64,
+    variance: f64,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> Option<Bounded> {
+    let (km, kv, klo, khi) = (
+        p(&format!("{name}_mean")),
+        p(&format!("{name}_variance")),
+        p(&format!("{name}_min")),
+        p(&format!("{name}_max")),
+    );
+    let mean = c.finite(&km, mean);
+    c.positive(&km, mean);
+    let variance = c.finite(&kv, variance);
+    c.non_negative(&kv, variance);
+    if !c.ok(&[&km, &kv]) {
+        return None;
+    }
+    let std = variance.sqrt();
+    let lo = c.or_default(&klo, min, mean - TRUNCATION_STDS * std);
+    let hi = c.or_default(&khi, max, mean + TRUNCATION_STDS * std);
+    if c.ok(&[&klo]) && (lo.is_nan() || lo <= 0.0) {
+        c.err(
+            &klo,
+            format!(
+                "must be > 0 (a piece of no {name}); by default it is {name}_mean − \
+                 {TRUNCATION_STDS}·√{name}_variance: give it"
+            ),
+        );
+    }
+    if c.ok(&[&klo]) && lo > mean {
+        c.err(&klo, format!("must be ≤ {km} = {}", fmt_num(mean)));
+    }
+    if c.ok(&[&khi]) && (hi.is_nan() || hi < mean) {
+        c.err(&khi, format!("must be ≥ {km} = {}", fmt_num(mean)));
+    }
+    c.ok(&[&klo, &khi]).then_some(Bounded {
+        mean,
+        variance,
+        min: lo,
+        max: hi,
+    })
+}
+
+/// The checked brash field, or `None` with the errors.
+pub(super) fn brash(c: &mut Checker<'_, '_>, b: &RawBrash) -> Option<BrashField> {
+    let length = c.finite(&p("length"), b.length);
+    c.positive(&p("length"), length);
+    let width = c.finite(&p("width"), b.width);
+    c.positive(&p("width"), width);
+    for (i, x) in b.position.iter().enumerate() {
+        let k = format!("ice.brash.position[{i}]");
+        c.finite(&k, *x);
+        c.in_domain(&k, *x);
+    }
+    let [x0, y0] = b.position;
+    c.reach_in_domain(&p("length"), "ice.brash.position[0]", x0, length, "x");
+    c.reach_in_domain(&p("width"), "ice.brash.position[1]", y0, width, "y");
+    let velocity = c.vec3(&p("velocity"), b.velocity.unwrap_or([0.0; 3]));
+    let conc = c.finite(&p("concentration"), b.concentration);
+    if c.ok(&[&p("concentration")]) && !(conc > 0.0 && conc <= MAX_CONCENTRATION) {
+        c.err(
+            &p("concentration"),
+            format!(
+                "must lie in 0 < C ≤ {MAX_CONCENTRATION}: denser, the pieces cannot be laid \
+                 without overlap"
+            ),
+        );
+    }
+    let size = bounded(
+        c,
+        "size",
+        b.size_mean,
+        b.size_variance,
+        b.size_min,
+        b.size_max,
+    );
+    let thickness = bounded(
+        c,
+        "thickness",
+        b.thickness_mean,
+        b.thickness_variance,
+        b.thickness_min,
+        b.thickness_max,
+    );
+    if let Some(size) = &size {
+        let smaller = length.min(width);
+        if c.ok(&[&p("length"), &p("width"), &p("size_max")]) && size.max >= smaller {
+            c.err(
+                &p("size_max"),
+                format!(
+                    "must be < min(ice.brash.length, ice.brash.width) = {}: every piece must \
+                     fit in the field",
+                    fmt_num(smaller)
+                ),
+            );
+        }
+    }
+    let layer = match (b.layer_thickness, &thickness) {
+        (Some(h), _) => c.finite(&p("layer_thickness"), h),
+        (None, Some(t)) => c.or_default(&p("layer_thickness"), None, t.mean),
+        (None, None) => f64::NAN,
+    };
+    if b.layer_thickness.is_some() {
+        c.positive(&p("layer_thickness"), layer);
+    }
+    if let Some(t) = &thickness {
+        if c.ok(&[&p("layer_thickness")]) && layer > 0.0 {
+            let deep = pieces_deep(layer, t.mean);
+            if deep > MAX_PIECES_DEEP {
+                c.err(
+                    &p("layer_thickness"),
+                    format!(
+                        "gives {deep} pieces per column (round(layer_thickness / \
+                         thickness_mean = {})); at most {MAX_PIECES_DEEP}: deeper, the top \
+                         piece of a column is lifted out of the water by the pieces under it",
+                        fmt_num(t.mean)
+                    ),
+                );
+            }
+        }
+    }
+    let across = b
+        .max_particles_across
+        .unwrap_or(DEFAULT_MAX_PARTICLES_ACROSS);
+    if !(1..=MAX_PARTICLES_ACROSS).contains(&across) {
+        c.err(
+            &p("max_particles_across"),
+            format!("must lie in 1..={MAX_PARTICLES_ACROSS}"),
+        );
+    }
+    let keys = [
+        "length",
+        "width",
+        "position[0]",
+        "position[1]",
+        "concentration",
+        "layer_thickness",
+        "max_particles_across",
+        "velocity[0]",
+        "velocity[1]",
+        "velocity[2]",
+        "size_max",
+    ];
+    let keys: Vec<String> = keys.iter().map(|k| p(k)).collect();
+    let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+    if !c.ok(&keys) {
+        return None;
+    }
+    Some(BrashField {
+        length,
+        width,
+        position: b.position,
+        velocity,
+        concentration: conc,
+        size: size?,
+        thickness: thickness?,
+        layer_thickness: layer,
+        max_particles_across: across,
+    })
+}
