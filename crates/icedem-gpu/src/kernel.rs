@@ -254,9 +254,12 @@ pub fn storage<T: Pod>(gpu: &Gpu, label: &str, data: &[T]) -> Result<wgpu::Buffe
     let bytes: &[u8] = bytemuck::cast_slice(data);
     check_size(gpu, label, bytes.len() as u64)?;
     let mut padded;
-    let contents = if bytes.len() < 16 {
+    // An empty array still binds one element (a model without anchors, say): the binding's
+    // minimum size is its element's size.
+    let least = std::mem::size_of::<T>().max(16);
+    let contents = if bytes.len() < least {
         padded = bytes.to_vec();
-        padded.resize(16, 0);
+        padded.resize(least, 0);
         &padded[..]
     } else {
         bytes
@@ -274,7 +277,8 @@ pub fn storage<T: Pod>(gpu: &Gpu, label: &str, data: &[T]) -> Result<wgpu::Buffe
 
 /// A zeroed storage buffer of `count` elements of `T`.
 pub fn zeroed<T: Pod>(gpu: &Gpu, label: &str, count: usize) -> Result<wgpu::Buffer, GpuError> {
-    let size = ((count * std::mem::size_of::<T>()) as u64).max(16);
+    let size =
+        ((count * std::mem::size_of::<T>()) as u64).max(std::mem::size_of::<T>().max(16) as u64);
     check_size(gpu, label, size)?;
     Ok(gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),

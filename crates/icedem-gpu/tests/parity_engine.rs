@@ -83,3 +83,41 @@ fn gpu_run_twice_gives_the_same_bits() {
     assert_eq!(a.0, b.0);
     assert_eq!(a.1, b.1);
 }
+
+/// The brash-channel template cut to a 3 m × 2 m field: a model without anchors (whose GPU
+/// buffer is empty) of separate bonded clusters.
+fn brash() -> Model {
+    let t = templates::find("brash-channel").expect("shipped template");
+    let mut s = scenario::parse(t.source, "brash-channel.toml").expect("template validates");
+    let b = s.ice.brash.as_mut().expect("brash");
+    b.length = 3.0;
+    b.width = 2.0;
+    b.position = [-8.0, -1.0];
+    build(&s).expect("builds")
+}
+
+#[test]
+fn gpu_brash_field_without_anchors_follows_the_cpu() {
+    // Rule pinned too: a model with no anchors loads on the GPU (an empty array still binds
+    // one element's size).
+    if gpu().is_none() {
+        return;
+    }
+    let m = brash();
+    assert!(m.anchors.is_empty());
+    let steps = 2000;
+    let mut cpu = Simulation::new(&m, 1).unwrap();
+    cpu.run(steps, |_, _| {});
+    let (x, _, intact) = run_gpu(&m, steps);
+    let dx = x
+        .iter()
+        .zip(&cpu.position)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{} particles, {steps} steps: |Δx| ≤ {dx:.2e} m",
+        m.particles.len()
+    );
+    assert_eq!(intact, cpu.intact_bonds());
+    assert!(dx < 1e-5, "positions differ by {dx} m");
+}
