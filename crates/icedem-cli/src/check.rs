@@ -142,6 +142,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
                 angle.to_degrees()
             )
         }
+        Shape::Composite { parts } => print_parts(parts)?,
     }
     let mesh = sim.mesh();
     println!(
@@ -456,6 +457,61 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
         m,
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
     )
+}
+
+/// The parts of a composite structure, with their triangle counts, and a warning for each
+/// pair of parts that intersect.
+fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
+    use icedem::build::structure::{part_mesh, parts_overlap, Overlap};
+    println!(
+        "  composite structure of {} parts, moving as one:",
+        parts.len()
+    );
+    let mut meshes = Vec::with_capacity(parts.len());
+    for p in parts {
+        let mesh = part_mesh(p)?;
+        let what = match &p.shape {
+            Shape::Cylinder { radius, height } => {
+                format!("cylinder R = {radius} m, H = {height} m")
+            }
+            Shape::Cone {
+                direction,
+                waterline_diameter,
+                angle,
+                ..
+            } => format!(
+                "{direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                angle.to_degrees()
+            ),
+            Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
+            Shape::Composite { .. } => "composite".into(),
+        };
+        println!(
+            "    {}: {what} at [{}, {}, {}] m, {} triangles",
+            p.name,
+            p.position.x,
+            p.position.y,
+            p.position.z,
+            mesh.triangles.len()
+        );
+        meshes.push(mesh);
+    }
+    for i in 0..meshes.len() {
+        for j in i + 1..meshes.len() {
+            match parts_overlap(&meshes[i], &meshes[j]) {
+                Some(Overlap::Intersect) => eprintln!(
+                    "warning: structure parts {} and {} intersect (a vertex of one lies inside the other)",
+                    parts[i].name, parts[j].name
+                ),
+                Some(Overlap::BoxesOverlap) => eprintln!(
+                    "warning: structure parts {} and {} may intersect (their bounding boxes overlap and one is an open surface)",
+                    parts[i].name, parts[j].name
+                ),
+                None => {}
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The derived quantities of floe fields, brash fields, ridges and waves an engineer checks.

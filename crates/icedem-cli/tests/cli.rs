@@ -15,7 +15,7 @@ fn template(name: &str) -> String {
 }
 
 /// Every template `icedem new` offers.
-const TEMPLATES: [&str; 8] = [
+const TEMPLATES: [&str; 9] = [
     "level-cone",
     "level-cylinder",
     "floes-polygon",
@@ -24,6 +24,7 @@ const TEMPLATES: [&str; 8] = [
     "ridge",
     "floes-waves",
     "brash-channel",
+    "jack-up",
 ];
 
 #[test]
@@ -57,6 +58,7 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
         let res = dir.path().join(&out);
         for f in [
             "ice_force.csv",
+            "ice_force_parts.csv",
             "bonds.csv",
             "bond_breaks.csv",
             "summary.json",
@@ -74,6 +76,52 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
             csv.lines().next(),
             Some("time_s,fx_N,fy_N,fz_N,mx_Nm,my_Nm,mz_Nm")
         );
+        // One fx, fy, fz triple per part: the composite's parts by name, else the one
+        // structure; the parts' loads add up to the total of ice_force.csv.
+        let parts = std::fs::read_to_string(res.join("ice_force_parts.csv")).unwrap();
+        let header = parts.lines().next().unwrap_or_default();
+        if name == "jack-up" {
+            let names = ["leg1", "leg2", "leg3", "hull"];
+            let want: Vec<String> = std::iter::once("time_s".to_string())
+                .chain(
+                    names
+                        .iter()
+                        .flat_map(|n| ["fx_N", "fy_N", "fz_N"].map(|c| format!("{n}_{c}"))),
+                )
+                .collect();
+            assert_eq!(header, want.join(","));
+            assert!(res.join("plots/ice_force_parts.png").is_file());
+            assert!(t.contains("composite structure of 4 parts"), "{t}");
+            assert!(t.contains("leg1 and hull intersect"), "{t}");
+        } else {
+            assert_eq!(
+                header,
+                "time_s,structure_fx_N,structure_fy_N,structure_fz_N"
+            );
+            assert!(!res.join("plots/ice_force_parts.png").exists());
+        }
+        let total: Vec<f64> = csv
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let by_part: Vec<f64> = parts
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        for axis in 0..3 {
+            let sum: f64 = by_part[1 + axis..].iter().step_by(3).sum();
+            let want = total[1 + axis];
+            assert!(
+                (sum - want).abs() <= 1e-9 * want.abs().max(1.0),
+                "{name}: parts {sum} vs total {want}"
+            );
+        }
         let bonds = std::fs::read_to_string(res.join("bonds.csv")).unwrap();
         assert_eq!(
             bonds.lines().next(),

@@ -122,7 +122,10 @@ impl Backend for GpuBackend {
         let result = self.engine.advance(n, |e, _| {
             let panels = e.take_panel_forces();
             for (k, p) in e.take_probes().iter().enumerate() {
-                add_step(row, run, p, panels.get(k).map_or(&[], |v| v.as_slice()));
+                // One part (a composite of several is refused at load): its load is the
+                // total.
+                let panel = panels.get(k).map_or(&[][..], |v| v.as_slice());
+                add_step(row, run, p, panel, &[p.force]);
             }
             !stop()
         });
@@ -205,6 +208,9 @@ impl Backend for GpuBackend {
     }
     fn panels(&self) -> Option<&PanelLayout> {
         self.model.panels.as_ref()
+    }
+    fn part_names(&self) -> &[String] {
+        &self.model.part_names
     }
     fn structure_displacement(&self) -> DVec3 {
         self.engine.structure_state.displacement

@@ -193,6 +193,10 @@ pub enum GpuEngineError {
     /// The model needs more steps than the break codes can count.
     #[error("{0} steps exceed the GPU backend's 2^30")]
     TooManySteps(u64),
+    /// A composite structure of several parts: the GPU sums the structure load over all
+    /// triangles at once and has no per-part loads.
+    #[error("the structure is a composite of {} parts ({}): the GPU backend computes the total ice load only, not the loads per part that ice_force_parts.csv reports; run it with --backend cpu", .0.len(), .0.join(", "))]
+    SeveralParts(Vec<String>),
 }
 
 impl GpuEngine {
@@ -211,6 +215,9 @@ impl GpuEngine {
     ) -> Result<GpuEngine, GpuEngineError> {
         if model.steps >= 1 << 30 {
             return Err(GpuEngineError::TooManySteps(model.steps));
+        }
+        if model.part_names.len() > 1 {
+            return Err(GpuEngineError::SeveralParts(model.part_names.clone()));
         }
         let (class_of, classes) = bond_classes(model);
         let state = DeviceState::new(&gpu, model, &class_of)?;

@@ -121,3 +121,47 @@ fn gpu_brash_field_without_anchors_follows_the_cpu() {
     assert_eq!(intact, cpu.intact_bonds());
     assert!(dx < 1e-5, "positions differ by {dx} m");
 }
+
+#[test]
+fn gpu_refuses_a_composite_of_several_parts_and_runs_one_of_one() {
+    // Rule pinned too: per-part loads exist on the CPU only, so a composite of several parts
+    // is refused at load time with the way out (--backend cpu), never run with wrong part
+    // loads; a composite of one part loads and follows the CPU.
+    if gpu().is_none() {
+        return;
+    }
+    let t = templates::find("jack-up").expect("shipped template");
+    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+    let s = scenario::parse(&text, "jack-up.toml").expect("template validates");
+    let m = build(&s).expect("builds");
+    let e = GpuEngine::new(gpu().unwrap(), &m)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("composite of 4 parts (leg1, leg2, leg3, hull)")
+            && e.ends_with("run it with --backend cpu"),
+        "{e}"
+    );
+    // The jack-up with only its first leg: one part.
+    let element = text.find("# Element (micro)").expect("element section");
+    let element = text[..element].rfind("# ---").expect("its separator");
+    let one = text.split("\n# Leg 2").next().unwrap().to_string() + "\n" + &text[element..];
+    let mut s = scenario::parse(&one, "one-leg.toml").expect("one part validates");
+    let level = s.ice.level.as_mut().unwrap();
+    level.length = 2.0;
+    level.width = 1.5;
+    level.position = [-8.0, -2.25];
+    let m = build(&s).expect("builds");
+    assert_eq!(m.part_names, ["leg1"]);
+    let steps = 500;
+    let mut cpu = Simulation::new(&m, 1).unwrap();
+    cpu.run(steps, |_, _| {});
+    let (x, _, _) = run_gpu(&m, steps);
+    let dx = x
+        .iter()
+        .zip(&cpu.position)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max);
+    assert!(dx < 1e-5, "positions differ by {dx} m");
+}

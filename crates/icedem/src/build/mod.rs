@@ -357,8 +357,13 @@ pub struct Model {
     pub anchors: Vec<Anchor>,
     /// The structure surface.
     pub mesh: TriMesh,
-    /// The leg each mesh vertex belongs to.
+    /// The leg each mesh vertex belongs to (a composite's part: its panels stand on it).
     pub leg_of_vertex: Vec<u32>,
+    /// Names of the parts whose loads are reported one by one (`ice_force_parts.csv`): a
+    /// composite's parts, or one part, `structure`, for a single shape on any legs.
+    pub part_names: Vec<String>,
+    /// The part (index into `part_names`) each mesh vertex belongs to.
+    pub part_of_vertex: Vec<u32>,
     /// How the structure moves.
     pub motion: StructureMotion,
     /// Local-force panels, if any.
@@ -451,6 +456,9 @@ impl Assembly {
         );
     }
 }
+
+/// The one part of a structure that is not a composite, in `ice_force_parts.csv` [-].
+pub const SINGLE_PART_NAME: &str = "structure";
 
 /// Rubble sits on a jittered lattice with gaps (radius 0.45·d, jitter ≤ 0.05·d): face
 /// neighbours are within (rA + rB)·1.25, diagonal ones (√2·d) are not.
@@ -1007,13 +1015,29 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         }),
         Dynamics::Towed { velocity } => StructureMotion::Towed(*velocity),
     };
+    let (part_names, part_of_vertex) = match &s.structure.shape {
+        crate::scenario::Shape::Composite { parts } => (
+            parts.iter().map(|p| p.name.clone()).collect(),
+            leg_of_vertex.clone(),
+        ),
+        _ => (
+            vec![SINGLE_PART_NAME.to_string()],
+            vec![0; mesh.vertices.len()],
+        ),
+    };
     let panels = s.structure.panels.as_ref().map(|p| {
-        let axes: Vec<DVec3> = s
-            .structure
-            .legs
-            .iter()
-            .map(|o| s.structure.position + *o)
-            .collect();
+        // Panels stand around each leg's vertical axis, or each part's.
+        let axes: Vec<DVec3> = match &s.structure.shape {
+            crate::scenario::Shape::Composite { parts } => {
+                parts.iter().map(|p| p.position).collect()
+            }
+            _ => s
+                .structure
+                .legs
+                .iter()
+                .map(|o| s.structure.position + *o)
+                .collect(),
+        };
         let leg_of_triangle: Vec<u32> = mesh
             .triangles
             .iter()
@@ -1064,6 +1088,8 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         anchors,
         mesh,
         leg_of_vertex,
+        part_names,
+        part_of_vertex,
         motion,
         panels,
         structure_reference: s.structure.position,

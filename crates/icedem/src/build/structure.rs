@@ -26,7 +26,7 @@
 //! exactly, and every cone requires `position.z ≤ 0` (its waterline must exist).
 
 use super::mesh::{MeshError, TriMesh};
-use crate::scenario::model::{ConeDirection, Shape, Structure};
+use crate::scenario::model::{ConeDirection, Part, Shape, Structure};
 use glam::DVec3;
 
 /// Most vertices a surface of revolution may have; guards memory against absurd segment counts.
@@ -165,6 +165,10 @@ pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
 /// The structure's mesh and the leg (index into `s.legs`) of each of its vertices. Several
 /// legs make one mesh holding every leg's surface, vertex indices offset per leg.
 pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), MeshError> {
+    if let Shape::Composite { parts } = &s.shape {
+        let meshes = parts.iter().map(part_mesh).collect::<Result<Vec<_>, _>>()?;
+        return joined(&meshes);
+    }
     let offsets: Vec<DVec3> = if s.legs.is_empty() {
         vec![DVec3::ZERO]
     } else {
@@ -184,6 +188,70 @@ pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), Me
         triangles.extend(leg.triangles.iter().map(|t| t.map(|v| v + base)));
     }
     Ok((TriMesh::new(vertices, triangles)?, legs))
+}
+
+/// Several meshes as one, and the index of the mesh each vertex came from.
+fn joined(meshes: &[TriMesh]) -> Result<(TriMesh, Vec<u32>), MeshError> {
+    if let [one] = meshes {
+        return Ok((one.clone(), vec![0; one.vertices.len()]));
+    }
+    let (mut vertices, mut triangles, mut owner) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, m) in meshes.iter().enumerate() {
+        let base = vertices.len() as u32;
+        vertices.extend_from_slice(&m.vertices);
+        owner.extend(std::iter::repeat_n(k as u32, m.vertices.len()));
+        triangles.extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    Ok((TriMesh::new(vertices, triangles)?, owner))
+}
+
+/// The mesh of one part of a composite structure: its shape built on its position, then
+/// turned about it (no turn leaves the built mesh's bits as they are).
+pub fn part_mesh(part: &Part) -> Result<TriMesh, MeshError> {
+    let single = Structure {
+        position: part.position,
+        shape: part.shape.clone(),
+        segments: part.segments,
+        friction: 0.0,
+        legs: vec![DVec3::ZERO],
+        dynamics: crate::scenario::Dynamics::Fixed,
+        panels: None,
+    };
+    let mesh = leg_mesh(&single, part.position)?;
+    if part.rotation == DVec3::ZERO {
+        return Ok(mesh);
+    }
+    let centred = TriMesh::new(
+        mesh.vertices.iter().map(|v| *v - part.position).collect(),
+        mesh.triangles.clone(),
+    )?;
+    super::mesh_io::transform(&centred, 1.0, part.rotation, part.position)
+}
+
+/// How two parts of a composite structure meet.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlap {
+    /// A vertex of one lies inside the other's closed surface: the parts intersect.
+    Intersect,
+    /// Their bounding boxes overlap and one is an open surface, whose inside is unknown.
+    BoxesOverlap,
+}
+
+/// Whether two part meshes intersect (see [`Overlap`]); `None` when they are apart.
+pub fn parts_overlap(a: &TriMesh, b: &TriMesh) -> Option<Overlap> {
+    let ((alo, ahi), (blo, bhi)) = (a.bounds(), b.bounds());
+    if alo.cmpgt(bhi).any() || blo.cmpgt(ahi).any() {
+        return None;
+    }
+    let inside = |m: &TriMesh, other: &TriMesh| {
+        let test = super::mesh::InsideTest::new(other);
+        m.vertices.iter().any(|&v| test.contains(v))
+    };
+    if a.is_watertight() && b.is_watertight() {
+        (inside(a, b) || inside(b, a)).then_some(Overlap::Intersect)
+    } else {
+        Some(Overlap::BoxesOverlap)
+    }
 }
 
 /// The mesh of one leg standing on `p` [m].
@@ -230,6 +298,10 @@ fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
             let imported = super::mesh_io::load_shape(path, *scale, *rotation, *translation + p)
                 .map_err(|e| MeshError::Import(e.to_string()))?;
             Ok(imported.mesh)
+        }
+        Shape::Composite { parts } => {
+            let meshes = parts.iter().map(part_mesh).collect::<Result<Vec<_>, _>>()?;
+            Ok(joined(&meshes)?.0)
         }
     }
 }

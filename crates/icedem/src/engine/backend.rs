@@ -26,6 +26,8 @@ pub struct RowSums {
     pub moment: DVec3,
     /// Σ force on each panel [N] (one per panel).
     pub panels: Vec<DVec3>,
+    /// Σ force on each part of the structure [N] (one per part).
+    pub parts: Vec<DVec3>,
     /// Steps summed [-].
     pub steps: u64,
 }
@@ -44,22 +46,32 @@ pub struct RunSums {
 }
 
 impl RowSums {
-    /// Empty sums for `panels` panels.
-    pub fn new(panels: usize) -> Self {
+    /// Empty sums for `panels` panels and `parts` parts.
+    pub fn new(panels: usize, parts: usize) -> Self {
         RowSums {
             panels: vec![DVec3::ZERO; panels],
+            parts: vec![DVec3::ZERO; parts],
             ..RowSums::default()
         }
     }
 }
 
-/// Adds one step's probe to both sums.
+/// Adds one step's probe, with its force on each panel and on each part [N], to both sums.
 #[inline]
-pub fn add_step(row: &mut RowSums, run: &mut RunSums, p: &StepProbe, panel_forces: &[DVec3]) {
+pub fn add_step(
+    row: &mut RowSums,
+    run: &mut RunSums,
+    p: &StepProbe,
+    panel_forces: &[DVec3],
+    part_forces: &[DVec3],
+) {
     row.force += p.force;
     row.moment += p.moment;
     row.steps += 1;
     for (a, f) in row.panels.iter_mut().zip(panel_forces) {
+        *a += *f;
+    }
+    for (a, f) in row.parts.iter_mut().zip(part_forces) {
         *a += *f;
     }
     run.sum_fx += p.force.x;
@@ -97,9 +109,10 @@ pub trait Backend: Send {
     /// Advances `n` steps, keeping no sums (`check`'s sample, `bench`).
     fn advance_plain(&mut self, n: u64) {
         let panels = self.panels().map_or(0, |p| p.count());
+        let parts = self.part_names().len();
         self.advance(
             n,
-            &mut RowSums::new(panels),
+            &mut RowSums::new(panels, parts),
             &mut RunSums::default(),
             &|| false,
         );
@@ -150,6 +163,8 @@ pub trait Backend: Send {
     fn mesh(&self) -> &TriMesh;
     /// The panel layout, if any.
     fn panels(&self) -> Option<&PanelLayout>;
+    /// Names of the structure's parts, whose loads the row sums keep one by one.
+    fn part_names(&self) -> &[String];
     /// Structure displacement [m].
     fn structure_displacement(&self) -> DVec3;
     /// Structure velocity [m/s].
@@ -205,7 +220,7 @@ impl Backend for Simulation {
         stop: &(dyn Fn() -> bool + Sync),
     ) -> u64 {
         self.run_while(n, |sim, p| {
-            add_step(row, run, p, &sim.panel_forces);
+            add_step(row, run, p, &sim.panel_forces, &sim.part_forces);
             !stop()
         })
     }
@@ -268,6 +283,9 @@ impl Backend for Simulation {
     }
     fn panels(&self) -> Option<&PanelLayout> {
         Simulation::panels(self)
+    }
+    fn part_names(&self) -> &[String] {
+        Simulation::part_names(self)
     }
     fn structure_displacement(&self) -> DVec3 {
         self.structure_displacement

@@ -189,6 +189,11 @@ pub struct Simulation {
     /// Force on the structure outside every panel in the last step [N].
     pub uncovered_force: DVec3,
     leg_of_vertex: Vec<u32>,
+    part_of_vertex: Vec<u32>,
+    part_names: Vec<String>,
+    /// Ice force on each part of the structure in the last step [N] (they add up to the
+    /// step's force).
+    pub part_forces: Vec<DVec3>,
     mesh: TriMesh,
     grid: MeshGrid,
     structure_reference: DVec3,
@@ -323,6 +328,9 @@ impl Simulation {
             panels: model.panels.clone(),
             uncovered_force: DVec3::ZERO,
             leg_of_vertex: model.leg_of_vertex.clone(),
+            part_of_vertex: model.part_of_vertex.clone(),
+            part_names: model.part_names.clone(),
+            part_forces: vec![DVec3::ZERO; model.part_names.len().max(1)],
             mesh: model.mesh.clone(),
             grid,
             structure_reference: model.structure_reference,
@@ -485,6 +493,11 @@ impl Simulation {
         self.stage_times.bonds += t3 - t2;
         self.stage_times.integrate += t4 - t3;
         probe
+    }
+
+    /// Names of the structure's parts (one, `structure`, unless it is a composite).
+    pub fn part_names(&self) -> &[String] {
+        &self.part_names
     }
 
     /// The panel layout, if the structure has panels.

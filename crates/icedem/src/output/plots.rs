@@ -533,6 +533,65 @@ fn figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], Output
     Ok([force_fig, bonds_fig])
 }
 
+/// The horizontal ice force Fx [kN] in total (from `ice_force.csv`) and on each part of a
+/// composite structure (`ice_force_parts.csv`, columns `<part>_fx_N`); `None` for a
+/// structure of one part.
+fn parts_figure(dir: &Path, warnings: &mut Vec<String>) -> Result<Option<Figure>, OutputError> {
+    let parts_csv = dir.join("ice_force_parts.csv");
+    if !(parts_csv.is_file() || partial_path(&parts_csv).is_file()) {
+        return Ok(None);
+    }
+    let Input { table, path } = read_input(dir, "ice_force_parts.csv", warnings)?;
+    let names: Vec<String> = table
+        .columns
+        .iter()
+        .filter_map(|c| c.strip_suffix("_fx_N").map(str::to_string))
+        .collect();
+    if names.len() < 2 {
+        return Ok(None);
+    }
+    let Input {
+        table: force,
+        path: force_path,
+    } = read_input(dir, "ice_force.csv", warnings)?;
+    let kn = 1e-3;
+    let mut curves = vec![Curve {
+        label: "Fx total".into(),
+        color: RGBColor(20, 20, 20),
+        points: series(
+            &column(&force, "time_s", &force_path)?,
+            &column(&force, "fx_N", &force_path)?,
+            kn,
+        ),
+        markers: false,
+    }];
+    let t = column(&table, "time_s", &path)?;
+    for (k, name) in names.iter().enumerate() {
+        curves.push(Curve {
+            label: format!("Fx {name}"),
+            color: PART_COLORS[k % PART_COLORS.len()],
+            points: series(&t, &column(&table, &format!("{name}_fx_N"), &path)?, kn),
+            markers: false,
+        });
+    }
+    Ok(Some(Figure {
+        title: "Ice force Fx, total and per part".into(),
+        x_label: "Time [s]".into(),
+        y_label: "Force [kN]".into(),
+        curves,
+    }))
+}
+
+/// Colours of the parts' curves, cycling.
+const PART_COLORS: [RGBColor; 6] = [
+    RGBColor(220, 30, 30),
+    RGBColor(30, 60, 220),
+    RGBColor(20, 150, 40),
+    RGBColor(230, 140, 0),
+    RGBColor(140, 40, 170),
+    RGBColor(0, 150, 160),
+];
+
 /// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`.
 fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], OutputError> {
     let Input { table, path } = read_input(dir, "structure.csv", warnings)?;
@@ -605,6 +664,10 @@ pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
         .into_iter()
         .zip(["ice_force.png", "broken_bonds.png"])
         .collect();
+    // A composite structure has its parts' loads plotted beside the total.
+    if let Some(parts) = parts_figure(dir, &mut warnings)? {
+        figs.push((parts, "ice_force_parts.png"));
+    }
     // A compliant or towed structure also has its motion plotted.
     let structure = dir.join("structure.csv");
     if structure.is_file() || partial_path(&structure).is_file() {

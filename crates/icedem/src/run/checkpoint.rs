@@ -29,7 +29,7 @@ use std::path::Path;
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"ICEDEMCK";
 /// Version of the layout and payload; raised when either changes.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 /// The file name in the results folder.
 pub const FILE_NAME: &str = "checkpoint.bin";
 
@@ -311,7 +311,9 @@ mod tests {
         other[8] = 9;
         let e = decode(p, &other).unwrap_err().to_string();
         assert!(
-            e.contains("checkpoint format 9, this program reads format 1"),
+            e.contains(&format!(
+                "checkpoint format 9, this program reads format {FORMAT}"
+            )),
             "{e}"
         );
         // The version string follows the 4-byte length at offset 12.

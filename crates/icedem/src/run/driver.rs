@@ -51,6 +51,8 @@ pub struct Row<'a> {
     pub moment: DVec3,
     /// Mean force on each panel [N] (empty without panels).
     pub panel_forces: &'a [DVec3],
+    /// Mean force on each part of the structure [N] (they add up to `force`).
+    pub part_forces: &'a [DVec3],
     /// Bond failures since the previous row, in the order they happened.
     pub breaks: &'a [BondBreak],
 }
@@ -192,8 +194,9 @@ impl Driver {
     /// A driver of a backend at step 0 (nothing written yet).
     pub fn new(backend: Box<dyn Backend>, schedule: Schedule, sinks: Vec<Box<dyn Sink>>) -> Self {
         let panels = backend.panels().map_or(0, |p| p.count());
+        let parts = backend.part_names().len();
         let state = DriverState {
-            sums: RowSums::new(panels),
+            sums: RowSums::new(panels, parts),
             run: RunSums::default(),
             guard: Guard::new(backend.as_ref()),
             wall_s: 0.0,
@@ -383,12 +386,14 @@ impl Driver {
         let sums = &mut self.state.sums;
         let k = sums.steps.max(1) as f64;
         let panel_means: Vec<DVec3> = sums.panels.iter().map(|a| *a / k).collect();
+        let part_means: Vec<DVec3> = sums.parts.iter().map(|a| *a / k).collect();
         let breaks = self.backend.take_breaks();
         let row = Row {
             time: self.backend.time(),
             force: sums.force / k,
             moment: sums.moment / k,
             panel_forces: &panel_means,
+            part_forces: &part_means,
             breaks: &breaks,
         };
         for s in &mut self.sinks {
@@ -398,6 +403,7 @@ impl Driver {
         sums.moment = DVec3::ZERO;
         sums.steps = 0;
         sums.panels.iter_mut().for_each(|a| *a = DVec3::ZERO);
+        sums.parts.iter_mut().for_each(|a| *a = DVec3::ZERO);
         Ok(())
     }
 }

@@ -11,6 +11,8 @@ use std::path::Path;
 pub const RESOLVED: &str = "scenario.resolved.toml";
 /// `ice_force.csv`.
 pub const ICE_FORCE: &str = "ice_force.csv";
+/// `ice_force_parts.csv`: the ice force on each part of the structure.
+pub const ICE_FORCE_PARTS: &str = "ice_force_parts.csv";
 /// `bonds.csv`.
 pub const BONDS: &str = "bonds.csv";
 /// `bond_breaks.csv`.
@@ -37,9 +39,10 @@ pub const FRAMES: &str = "frames";
 pub const PLOTS: &str = "plots";
 
 /// Every file a run writes at the top of its folder (plus `.partial` and `.tmp` forms).
-pub const RUN_FILES: [&str; 13] = [
+pub const RUN_FILES: [&str; 14] = [
     RESOLVED,
     ICE_FORCE,
+    ICE_FORCE_PARTS,
     BONDS,
     BREAKS,
     STRUCTURE_CSV,

@@ -147,6 +147,7 @@ fn make_sinks(
     let mut sinks = vec![
         summary::Statistics::sink(get("statistics")?)?,
         sinks::Forces::sink(dir, get("ice_force")?)?,
+        sinks::PartForces::sink(dir, sim.part_names(), get("ice_force_parts")?)?,
         sinks::Bonds::sink(dir, get("bonds")?)?,
         sinks::Breaks::sink(dir, get("bond_breaks")?)?,
     ];

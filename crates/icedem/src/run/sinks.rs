@@ -5,7 +5,9 @@
 
 use super::checkpoint::{decode_part, encode_part};
 use super::driver::{Row, Sink};
-use super::folder::{BONDS, BREAKS, DAT, FRAMES, ICE_FORCE, PANELS, PVD, STRUCTURE_CSV};
+use super::folder::{
+    BONDS, BREAKS, DAT, FRAMES, ICE_FORCE, ICE_FORCE_PARTS, PANELS, PVD, STRUCTURE_CSV,
+};
 use super::summary::Summary;
 use super::RunError;
 use crate::engine::backend::Backend;
@@ -85,6 +87,66 @@ impl Sink for Forces {
         self.w
             .write_row(&[r.time, f.x, f.y, f.z, m.x, m.y, m.z])
             .map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        encode_part(&self.w.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// The header of `ice_force_parts.csv` for parts named `names`: `time_s`, then
+/// `<name>_fx_N,<name>_fy_N,<name>_fz_N` for each part in order.
+pub fn part_columns(names: &[String]) -> Vec<String> {
+    let mut columns = vec!["time_s".to_string()];
+    for n in names {
+        for c in ["fx_N", "fy_N", "fz_N"] {
+            columns.push(format!("{n}_{c}"));
+        }
+    }
+    columns
+}
+
+/// `ice_force_parts.csv`: the mean ice force on each part of the structure over every output
+/// interval (the parts' forces add up to `ice_force.csv`'s).
+pub struct PartForces {
+    path: PathBuf,
+    w: TimeSeriesWriter,
+}
+
+impl PartForces {
+    /// The sink writing `dir/ice_force_parts.csv` for the parts `names`.
+    pub fn sink(
+        dir: &Path,
+        names: &[String],
+        saved: Option<&[u8]>,
+    ) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join(ICE_FORCE_PARTS);
+        let mark = saved
+            .map(|b| decode_part("ice_force_parts", b))
+            .transpose()?;
+        let columns = part_columns(names);
+        let columns: Vec<&str> = columns.iter().map(String::as_str).collect();
+        let w = series(&path, &columns, mark)?;
+        Ok(Box::new(PartForces { path, w }))
+    }
+}
+
+impl Sink for PartForces {
+    fn name(&self) -> &'static str {
+        "ice_force_parts"
+    }
+
+    fn row(&mut self, _b: &dyn Backend, r: &Row) -> Result<(), RunError> {
+        let mut values = Vec::with_capacity(1 + 3 * r.part_forces.len());
+        values.push(r.time);
+        for f in r.part_forces {
+            values.extend([f.x, f.y, f.z]);
+        }
+        self.w.write_row(&values).map_err(io_err(&self.path))
     }
 
     fn save(&mut self) -> Result<Vec<u8>, RunError> {

@@ -146,10 +146,20 @@ impl<'a> Locator<'a> {
         }
     }
 
-    /// The unit of a key path; array items (`a.b[1]`) take their array's.
+    /// The unit of a key path; array items (`a.b[1]`) take their array's, and the keys of
+    /// an array of tables (`structure.parts[0].radius`) their key's in every item.
     pub(crate) fn unit(&self, path: &str) -> Option<String> {
-        let base = path.split('[').next().unwrap_or(path);
-        self.units.get(base).cloned()
+        let mut base = String::with_capacity(path.len());
+        let mut depth = 0;
+        for ch in path.chars() {
+            match ch {
+                '[' => depth += 1,
+                ']' => depth -= 1,
+                _ if depth == 0 => base.push(ch),
+                _ => {}
+            }
+        }
+        self.units.get(&base).cloned()
     }
 
     /// The value of `path` as written, shortened to one line.

@@ -33,7 +33,7 @@ fn without_table(src: &str, header: &str) -> String {
 /// Radius of the structure's widest point [m].
 fn widest_radius(s: &Scenario) -> f64 {
     match s.structure.shape {
-        Shape::Mesh { .. } => f64::NAN,
+        Shape::Mesh { .. } | Shape::Composite { .. } => f64::NAN,
         Shape::Cylinder { radius, .. } => radius,
         Shape::Cone {
             waterline_diameter,

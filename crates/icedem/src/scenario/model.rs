@@ -282,6 +282,32 @@ pub enum Shape {
         /// Translation applied last, relative to the leg's position [m].
         translation: DVec3,
     },
+    /// Several parts moving together as one rigid structure (SPEC §1.2); `legs` is then one
+    /// leg at the reference point.
+    Composite {
+        /// The parts, in the order of the file.
+        parts: Vec<Part>,
+    },
+}
+
+/// Default rotation of a composite's cylinder or cone part, [rx, ry, rz] [deg]: upright.
+pub const DEFAULT_PART_ROTATION: [f64; 3] = [0.0; 3];
+
+/// One part of a composite structure: a shape built on its position, then turned about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Name in outputs and messages [-].
+    pub name: String,
+    /// Where the shape stands (a cylinder's base centre, a cone's lowest shaft point, a
+    /// mesh's origin) [m].
+    pub position: DVec3,
+    /// Rotations about x, then y, then z through `position` [rad] (zero for a mesh, whose
+    /// own rotation is in its shape).
+    pub rotation: DVec3,
+    /// The shape (not a composite).
+    pub shape: Shape,
+    /// Facets around the circumference of a built shape [-].
+    pub segments: u32,
 }
 
 /// How the structure moves (SPEC §1.2).

@@ -400,8 +400,9 @@ pub enum ConeDirection {
     UpwardDownward,
 }
 
-/// The structure: one shape repeated on each leg, fixed, on springs or towed. `kind` selects
-/// the shape; `legs`, `[structure.dynamics]` and `[structure.panels]` apply to every kind.
+/// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
+/// or towed. `kind` selects the shape; `legs` applies to the single shapes,
+/// `[structure.dynamics]` and `[structure.panels]` to every kind.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RawStructure {
@@ -517,6 +518,112 @@ pub enum RawStructure {
         /// Local-force panels on each leg (the `structure.panels` table). Default: none.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
+    },
+    /// A composite structure (SPEC §1.2): several parts, the `[[structure.parts]]` tables,
+    /// each a cylinder, a cone or a mesh with its own position and orientation, moving
+    /// together as one rigid structure with one set of dynamics (the seed's jack-up: a hull
+    /// mesh on cone-fitted legs). Loads are given per part (`ice_force_parts.csv`) and in
+    /// total; panels are laid on every part, around its own vertical axis.
+    Composite {
+        /// Reference point [x, y, z] [m]: loads' moments are taken about it. The parts stand
+        /// at their own (absolute) positions.
+        position: [f64; 3],
+        /// The parts [-]: 1 to 16 `[[structure.parts]]` tables, each with a `kind` of
+        /// "cylinder", "cone" or "mesh" and that kind's keys.
+        parts: Vec<RawPart>,
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
+        /// must lie in 0..=2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<f64>,
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each part (the `structure.panels` table). Default: none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        panels: Option<RawPanels>,
+    },
+}
+
+/// One part of a composite structure (`[[structure.parts]]`): a cylinder or cone built on its
+/// `position` and then turned by `rotation_deg` about it, or a mesh placed as a mesh
+/// structure is. Every part moves with the structure.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawPart {
+    /// A cylinder standing on its position (before the rotation).
+    Cylinder {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The centre of the cylinder's base, [x, y, z] [m].
+        position: [f64; 3],
+        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
+        /// [0, 0, 0] (standing upright); finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// Cylinder radius R [m]. Must be > 0.
+        radius: f64,
+        /// Cylinder height H [m], upward from the base. Must be > 0.
+        height: f64,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+    },
+    /// An ice-breaking cone on a shaft, its geometry as for `[structure] kind = "cone"` with
+    /// `position` the centre of the shaft at its lowest point (before the rotation).
+    Cone {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The centre of the shaft at its lowest point, [x, y, z] [m]. Its z must be at or
+        /// below the cone's lowest point.
+        position: [f64; 3],
+        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
+        /// [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// "upward", "downward" or "upward-downward".
+        direction: ConeDirection,
+        /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
+        /// diameter). Must be > 0.
+        waterline_diameter: f64,
+        /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
+        angle_deg: f64,
+        /// Height of the conical part [m] (of each part for upward-downward). Must be > 0;
+        /// the rules of `[structure] kind = "cone"` apply.
+        cone_height: f64,
+        /// Diameter of the shaft (neck) [m]. Must be > 0 and smaller than the waterline
+        /// diameter.
+        shaft_diameter: f64,
+        /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shaft_height: Option<f64>,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+    },
+    /// A triangle mesh from a file, placed as for `[structure] kind = "mesh"`: scaled, rotated,
+    /// translated, relative to `position`.
+    Mesh {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The point the file's origin lands on, [x, y, z] [m].
+        position: [f64; 3],
+        /// Path of the mesh file [-], relative to the scenario file's folder (or absolute):
+        /// .stl, .obj, .txt, .mesh or .dat; it must exist.
+        file: String,
+        /// Uniform scale factor applied to the file's coordinates [-]. Default 1; must be > 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scale: Option<f64>,
+        /// Rotations of the scaled mesh about x, then y, then z (about the file's origin),
+        /// [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
+        /// Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        translation: Option<[f64; 3]>,
     },
 }
 

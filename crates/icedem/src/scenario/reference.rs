@@ -119,6 +119,10 @@ pub(crate) fn units() -> HashMap<String, String> {
                 out.insert(p.clone(), u);
             }
             walk(v, &p, out);
+            // The keys of an array of tables (`structure.parts.radius`).
+            if let Some(items) = resolve(v).get("items") {
+                walk(items, &p, out);
+            }
         }
     }
     let mut out = HashMap::new();
@@ -166,6 +170,16 @@ fn type_text(schema: &Value) -> String {
         "object" => "table".to_string(),
         other => other.to_string(),
     }
+}
+
+/// The item schema of an array of tables (`[[structure.parts]]`), if `schema` is one.
+fn table_items(schema: &Value) -> Option<&Value> {
+    let s = resolve(schema);
+    if s.get("type").and_then(Value::as_str) != Some("array") {
+        return None;
+    }
+    let items = s.get("items")?;
+    is_table(items).then_some(items)
 }
 
 /// Writes the section `header` and its subtables, once each: a subtable every structure kind
@@ -221,8 +235,11 @@ fn section(
         } else {
             d
         };
+        let items = table_items(v);
         let ty = if is_table(v) {
             "table".to_string()
+        } else if items.is_some() {
+            "array of tables".to_string()
         } else {
             type_text(v)
         };
@@ -232,25 +249,33 @@ fn section(
             d.replace('|', "\\|")
         );
         if is_table(v) {
-            subtables.push((k.clone(), v));
+            subtables.push((k.clone(), v, false));
+        } else if let Some(items) = items {
+            subtables.push((k.clone(), items, true));
         }
     }
     let _ = writeln!(out);
-    for (k, v) in subtables {
+    for (k, v, array) in subtables {
         let p = if path.is_empty() {
             k
         } else {
             format!("{path}.{k}")
         };
         let sub = resolve(v);
+        // An array of tables is written `[[p]]`, once per item.
+        let header = if array {
+            format!("[[{p}]]")
+        } else {
+            format!("[{p}]")
+        };
         if let Some(branches) = tag_branches(sub) {
             let doc = description(sub);
-            let _ = writeln!(out, "## `[{p}]`\n\n{doc}\n");
+            let _ = writeln!(out, "## `{header}`\n\n{doc}\n");
             for (tag, b) in branches {
-                section(out, &format!("[{p}] kind = \"{tag}\""), b, &p, seen);
+                section(out, &format!("{header} kind = \"{tag}\""), b, &p, seen);
             }
         } else {
-            section(out, &format!("[{p}]"), v, &p, seen);
+            section(out, &header, v, &p, seen);
         }
     }
 }

@@ -47,6 +47,13 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
     let dynamics = raw_dynamics(&st.dynamics);
     let panels = st.panels.as_ref().map(raw_panels);
     let structure = match &st.shape {
+        Shape::Composite { parts } => RawStructure::Composite {
+            position,
+            parts: parts.iter().map(raw_part).collect(),
+            friction: Some(st.friction),
+            dynamics,
+            panels,
+        },
         Shape::Mesh {
             path,
             scale,
@@ -196,6 +203,64 @@ fn raw_level(l: &LevelIce) -> RawLevelIce {
         velocity: Some(l.velocity.to_array()),
         kb_kn: Some(l.kb_kn),
         ramp_time: Some(l.ramp_time),
+    }
+}
+
+fn raw_part(p: &Part) -> RawPart {
+    let name = p.name.clone();
+    let position = p.position.to_array();
+    let rotation_deg = Some(p.rotation.to_array().map(degrees_exact));
+    match &p.shape {
+        Shape::Cylinder { radius, height } => RawPart::Cylinder {
+            name,
+            position,
+            rotation_deg,
+            radius: *radius,
+            height: *height,
+            segments: Some(p.segments),
+        },
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            cone_height,
+            shaft_diameter,
+            shaft_height,
+        } => RawPart::Cone {
+            name,
+            position,
+            rotation_deg,
+            direction: *direction,
+            waterline_diameter: *waterline_diameter,
+            angle_deg: degrees_exact(*angle),
+            cone_height: *cone_height,
+            shaft_diameter: *shaft_diameter,
+            shaft_height: Some(*shaft_height),
+            segments: Some(p.segments),
+        },
+        Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => RawPart::Mesh {
+            name,
+            position,
+            file: path.to_string_lossy().into_owned(),
+            scale: Some(*scale),
+            rotation_deg: Some(rotation.to_array().map(degrees_exact)),
+            translation: Some(translation.to_array()),
+        },
+        // Validation never nests composites; written as an empty mesh name it would be
+        // refused on reading, never silently accepted.
+        Shape::Composite { .. } => RawPart::Mesh {
+            name,
+            position,
+            file: String::new(),
+            scale: None,
+            rotation_deg: None,
+            translation: None,
+        },
     }
 }
 

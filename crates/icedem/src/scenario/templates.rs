@@ -64,6 +64,11 @@ pub const TEMPLATES: &[Template] = &[
         source: include_str!("../../templates/monopile-vibration.toml"),
     },
     Template {
+        name: "jack-up",
+        description: "Level ice (0.25 m) drifting at 1 m/s onto a jack-up: a hull mesh on three legs with upward-downward cones (a composite structure, loads per part)",
+        source: include_str!("../../templates/jack-up.toml"),
+    },
+    Template {
         name: "brash-channel",
         description: "An upward cone towed at 1 m/s through a brash channel (80 % concentration, 0.6 m pieces, two pieces deep) at rest",
         source: include_str!("../../templates/brash-channel.toml"),

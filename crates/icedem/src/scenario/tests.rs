@@ -12,7 +12,7 @@ fn cone() -> &'static str {
 
 #[test]
 fn templates_parse_with_expected_values() {
-    assert_eq!(TEMPLATES.len(), 12);
+    assert_eq!(TEMPLATES.len(), 13);
     let names: Vec<&str> = TEMPLATES.iter().map(|t| t.name).collect();
     for n in [
         "level-cone",
@@ -27,6 +27,7 @@ fn templates_parse_with_expected_values() {
         "monopile-vibration",
         "towed-cone",
         "brash-channel",
+        "jack-up",
     ] {
         assert!(find(n).is_some() && names.contains(&n), "{n}");
     }

@@ -13,6 +13,7 @@ use super::raw::*;
 use crate::physics::ice_properties as ice;
 
 mod brash;
+mod composite;
 
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
@@ -1354,14 +1355,13 @@ fn embedded(
     }
 }
 
-fn segments(c: &mut Checker<'_, '_>, s: Option<u32>) -> u32 {
+fn segments(c: &mut Checker<'_, '_>, key: &str, s: Option<u32>) -> u32 {
     let n = s.unwrap_or(DEFAULT_SEGMENTS);
     if s.is_none() {
-        c.defaults
-            .insert("structure.segments".into(), n.to_string());
+        c.defaults.insert(key.into(), n.to_string());
     }
     if !(8..=1024).contains(&n) {
-        c.err("structure.segments", "must lie in 8..=1024");
+        c.err(key, "must lie in 8..=1024");
     }
     n
 }
@@ -1408,6 +1408,13 @@ fn structure(
             panels,
             ..
         } => (position, None, friction, legs, dynamics, panels),
+        RawStructure::Composite {
+            position,
+            friction,
+            dynamics,
+            panels,
+            ..
+        } => (position, None, friction, &None, dynamics, panels),
     };
     let position = c.vec3("structure.position", *position);
     for i in 0..3 {
@@ -1415,7 +1422,7 @@ fn structure(
     }
     // A mesh has no facets of ours to count; the field keeps its default.
     let segments = match segs {
-        Some(n) => segments(c, *n),
+        Some(n) => segments(c, "structure.segments", *n),
         None => DEFAULT_SEGMENTS,
     };
     let friction = match friction {
@@ -1431,110 +1438,8 @@ fn structure(
     };
     c.range("structure.friction", friction, 0.0, 2.0);
     let shape = match s {
-        RawStructure::Cylinder { radius, height, .. } => {
-            let radius = c.finite("structure.radius", *radius);
-            c.positive("structure.radius", radius);
-            let height = c.finite("structure.height", *height);
-            c.positive("structure.height", height);
-            c.reach_in_domain(
-                "structure.height",
-                "structure.position[2]",
-                position.z,
-                height,
-                "z",
-            );
-            c.in_domain("structure.radius", radius);
-            Shape::Cylinder { radius, height }
-        }
-        RawStructure::Cone {
-            direction,
-            waterline_diameter,
-            angle_deg,
-            cone_height,
-            shaft_diameter,
-            shaft_height,
-            ..
-        } => {
-            let dw = c.finite("structure.waterline_diameter", *waterline_diameter);
-            c.positive("structure.waterline_diameter", dw);
-            c.in_domain("structure.waterline_diameter", dw);
-            let a = c.finite("structure.angle_deg", *angle_deg);
-            c.range("structure.angle_deg", a, 10.0, 85.0);
-            let hc = c.finite("structure.cone_height", *cone_height);
-            c.positive("structure.cone_height", hc);
-            let ds = c.finite("structure.shaft_diameter", *shaft_diameter);
-            c.positive("structure.shaft_diameter", ds);
-            let hs = c.or_default("structure.shaft_height", *shaft_height, 2.0);
-            c.non_negative("structure.shaft_height", hs);
-            let all = [
-                "structure.waterline_diameter",
-                "structure.angle_deg",
-                "structure.cone_height",
-                "structure.shaft_diameter",
-                "structure.position[2]",
-            ];
-            if c.ok(&all[..2]) && c.ok(&["structure.shaft_diameter"]) && ds >= dw {
-                c.err(
-                    "structure.shaft_diameter",
-                    format!(
-                        "must be smaller than structure.waterline_diameter = {}",
-                        fmt_num(dw)
-                    ),
-                );
-            }
-            if c.ok(&all) {
-                cone_geometry(c, *direction, dw, a.to_radians(), hc, ds, position.z);
-            }
-            Shape::Cone {
-                direction: *direction,
-                waterline_diameter: dw,
-                angle: a.to_radians(),
-                cone_height: hc,
-                shaft_diameter: ds,
-                shaft_height: hs,
-            }
-        }
-        RawStructure::Mesh {
-            file,
-            scale,
-            rotation_deg,
-            translation,
-            ..
-        } => {
-            let path = mesh_file(c, file, base);
-            let scale = c.or_default("structure.scale", *scale, 1.0);
-            c.positive("structure.scale", scale);
-            if rotation_deg.is_none() {
-                c.defaults
-                    .insert("structure.rotation_deg".into(), "[0, 0, 0]".into());
-            }
-            let rotation = c.vec3("structure.rotation_deg", rotation_deg.unwrap_or([0.0; 3]));
-            if translation.is_none() {
-                c.defaults
-                    .insert("structure.translation".into(), "[0, 0, 0]".into());
-            }
-            let translation = c.vec3("structure.translation", translation.unwrap_or([0.0; 3]));
-            // The placed mesh's own extent is checked when the file is read (build).
-            for i in 0..3 {
-                c.reach_in_domain(
-                    &format!("structure.translation[{i}]"),
-                    &format!("structure.position[{i}]"),
-                    position[i],
-                    translation[i],
-                    ["x", "y", "z"][i],
-                );
-            }
-            Shape::Mesh {
-                path,
-                scale,
-                rotation: DVec3::new(
-                    rotation.x.to_radians(),
-                    rotation.y.to_radians(),
-                    rotation.z.to_radians(),
-                ),
-                translation,
-            }
-        }
+        RawStructure::Composite { parts, .. } => composite::parts(c, parts, base),
+        _ => shape(c, "structure", s, position, base),
     };
     let widest = widest_diameter(c, &shape);
     let legs = legs_of(c, legs.as_deref(), widest);
@@ -1562,10 +1467,123 @@ fn structure(
     })
 }
 
+/// The shape of a plain structure (`pre` = "structure") or of a composite's part
+/// (`pre` = "structure.parts[i]"), placed at `position` [m]; its keys are named under `pre`.
+fn shape(
+    c: &mut Checker<'_, '_>,
+    pre: &str,
+    s: &RawStructure,
+    position: DVec3,
+    base: &Path,
+) -> Shape {
+    let k = |x: &str| format!("{pre}.{x}");
+    match s {
+        RawStructure::Composite { parts, .. } => composite::parts(c, parts, base),
+        RawStructure::Cylinder { radius, height, .. } => {
+            let radius = c.finite(&k("radius"), *radius);
+            c.positive(&k("radius"), radius);
+            let height = c.finite(&k("height"), *height);
+            c.positive(&k("height"), height);
+            c.reach_in_domain(&k("height"), &k("position[2]"), position.z, height, "z");
+            c.in_domain(&k("radius"), radius);
+            Shape::Cylinder { radius, height }
+        }
+        RawStructure::Cone {
+            direction,
+            waterline_diameter,
+            angle_deg,
+            cone_height,
+            shaft_diameter,
+            shaft_height,
+            ..
+        } => {
+            let dw = c.finite(&k("waterline_diameter"), *waterline_diameter);
+            c.positive(&k("waterline_diameter"), dw);
+            c.in_domain(&k("waterline_diameter"), dw);
+            let a = c.finite(&k("angle_deg"), *angle_deg);
+            c.range(&k("angle_deg"), a, 10.0, 85.0);
+            let hc = c.finite(&k("cone_height"), *cone_height);
+            c.positive(&k("cone_height"), hc);
+            let ds = c.finite(&k("shaft_diameter"), *shaft_diameter);
+            c.positive(&k("shaft_diameter"), ds);
+            let hs = c.or_default(&k("shaft_height"), *shaft_height, 2.0);
+            c.non_negative(&k("shaft_height"), hs);
+            let all: Vec<String> = [
+                "waterline_diameter",
+                "angle_deg",
+                "cone_height",
+                "shaft_diameter",
+                "position[2]",
+            ]
+            .map(k)
+            .to_vec();
+            let all: Vec<&str> = all.iter().map(String::as_str).collect();
+            if c.ok(&all[..2]) && c.ok(&[&k("shaft_diameter")]) && ds >= dw {
+                c.err(
+                    &k("shaft_diameter"),
+                    format!(
+                        "must be smaller than {pre}.waterline_diameter = {}",
+                        fmt_num(dw)
+                    ),
+                );
+            }
+            if c.ok(&all) {
+                cone_geometry(c, pre, *direction, dw, a.to_radians(), hc, ds, position.z);
+            }
+            Shape::Cone {
+                direction: *direction,
+                waterline_diameter: dw,
+                angle: a.to_radians(),
+                cone_height: hc,
+                shaft_diameter: ds,
+                shaft_height: hs,
+            }
+        }
+        RawStructure::Mesh {
+            file,
+            scale,
+            rotation_deg,
+            translation,
+            ..
+        } => {
+            let path = mesh_file(c, &k("file"), file, base);
+            let scale = c.or_default(&k("scale"), *scale, 1.0);
+            c.positive(&k("scale"), scale);
+            if rotation_deg.is_none() {
+                c.defaults.insert(k("rotation_deg"), "[0, 0, 0]".into());
+            }
+            let rotation = c.vec3(&k("rotation_deg"), rotation_deg.unwrap_or([0.0; 3]));
+            if translation.is_none() {
+                c.defaults.insert(k("translation"), "[0, 0, 0]".into());
+            }
+            let translation = c.vec3(&k("translation"), translation.unwrap_or([0.0; 3]));
+            // The placed mesh's own extent is checked when the file is read (build).
+            for i in 0..3 {
+                c.reach_in_domain(
+                    &format!("{pre}.translation[{i}]"),
+                    &format!("{pre}.position[{i}]"),
+                    position[i],
+                    translation[i],
+                    ["x", "y", "z"][i],
+                );
+            }
+            Shape::Mesh {
+                path,
+                scale,
+                rotation: DVec3::new(
+                    rotation.x.to_radians(),
+                    rotation.y.to_radians(),
+                    rotation.z.to_radians(),
+                ),
+                translation,
+            }
+        }
+    }
+}
+
 /// The mesh file `file` (as written) taken from `base`; an error unless its extension is
 /// one we read and the file exists. The file itself is read when the model is built.
-fn mesh_file(c: &mut Checker<'_, '_>, file: &str, base: &Path) -> PathBuf {
-    let key = "structure.file";
+fn mesh_file(c: &mut Checker<'_, '_>, key: &str, file: &str, base: &Path) -> PathBuf {
     let path = base.join(file);
     let ext = Path::new(file)
         .extension()
@@ -1639,7 +1657,7 @@ fn widest_diameter(c: &Checker<'_, '_>, shape: &Shape) -> Option<f64> {
                 }
             }
         }
-        Shape::Mesh { .. } => None,
+        Shape::Mesh { .. } | Shape::Composite { .. } => None,
     }
 }
 
@@ -1842,8 +1860,10 @@ fn panels(c: &mut Checker<'_, '_>, r: &RawPanels) -> Panels {
 /// Cone consistency (see the doc comments of `RawStructure::Cone`): a single cone narrows to
 /// the shaft diameter, so the waterline must lie on it; an upward-downward cone's narrow ends
 /// must be no narrower than the shaft; the shaft reaches down to the cone's lowest point.
+#[allow(clippy::too_many_arguments)]
 fn cone_geometry(
     c: &mut Checker<'_, '_>,
+    pre: &str,
     direction: ConeDirection,
     dw: f64,
     angle: f64,
@@ -1857,7 +1877,7 @@ fn cone_geometry(
         ConeDirection::Upward | ConeDirection::Downward => {
             if hc < reach {
                 c.err(
-                    "structure.cone_height",
+                    &format!("{pre}.cone_height"),
                     format!(
                         "must be ≥ (waterline_diameter − shaft_diameter)/2·tan(angle) = {} so \
                          that the cone reaches the waterline",
@@ -1875,7 +1895,7 @@ fn cone_geometry(
         ConeDirection::UpwardDownward => {
             if hc > reach {
                 c.err(
-                    "structure.cone_height",
+                    &format!("{pre}.cone_height"),
                     format!(
                         "must be ≤ (waterline_diameter − shaft_diameter)/2·tan(angle) = {}: each \
                          cone must not narrow below the shaft diameter",
@@ -1889,7 +1909,7 @@ fn cone_geometry(
     };
     if z_ref > lowest + 1e-12 {
         c.err(
-            "structure.position[2]",
+            &format!("{pre}.position[2]"),
             format!(
                 "must be ≤ {} (the cone's lowest point): the shaft starts at the reference point",
                 fmt_num(lowest)

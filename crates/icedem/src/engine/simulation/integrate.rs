@@ -34,6 +34,7 @@ impl Simulation {
         let this = &*self;
         let pose = self.structure_pose();
         let n_panels = self.panels.as_ref().map_or(0, |p| p.count());
+        let n_parts = self.part_forces.len();
         let sums: Vec<ChunkSum> = position
             .par_chunks_mut(CHUNK)
             .zip(velocity.par_chunks_mut(CHUNK))
@@ -45,7 +46,7 @@ impl Simulation {
             .enumerate()
             .map(|(c, ((((((x, v), vh), w), wh), slots), springs))| {
                 let mut sum = ChunkSum {
-                    structure: StructureSum::new(n_panels),
+                    structure: StructureSum::new(n_panels, n_parts),
                     max_move2: 0.0,
                 };
                 let mut found: Vec<MeshContact> = Vec::new();
@@ -121,6 +122,7 @@ impl Simulation {
         let mut max_move2 = 0.0f64;
         self.panel_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
         self.uncovered_force = DVec3::ZERO;
+        self.part_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
         for s in &sums {
             let st = &s.structure;
             probe.force += st.force;
@@ -131,6 +133,9 @@ impl Simulation {
                 *total += *f;
             }
             self.uncovered_force += st.uncovered;
+            for (total, f) in self.part_forces.iter_mut().zip(&st.parts) {
+                *total += *f;
+            }
             self.wall_slot_overflows += st.overflows;
         }
         self.move_structure(&probe);

@@ -28,18 +28,21 @@ pub(super) struct StructureSum {
     pub panels: Vec<DVec3>,
     /// Force on the structure outside every panel [N].
     pub uncovered: DVec3,
+    /// Force on each part [N].
+    pub parts: Vec<DVec3>,
     /// Contacts that found no free history slot [-].
     pub overflows: u64,
 }
 
 impl StructureSum {
-    pub(super) fn new(n_panels: usize) -> Self {
+    pub(super) fn new(n_panels: usize, n_parts: usize) -> Self {
         StructureSum {
             force: DVec3::ZERO,
             moment: DVec3::ZERO,
             contacts: 0,
             panels: vec![DVec3::ZERO; n_panels],
             uncovered: DVec3::ZERO,
+            parts: vec![DVec3::ZERO; n_parts],
             overflows: 0,
         }
     }
@@ -66,23 +69,36 @@ impl Simulation {
         }
     }
 
-    /// The leg a mesh feature (face, edge or vertex id) belongs to.
-    pub(super) fn leg_of_feature(&self, feature: u32) -> u32 {
+    /// The first vertex of a mesh feature (face, edge or vertex id).
+    fn vertex_of_feature(&self, feature: u32) -> u32 {
         let (t, e) = (
             self.mesh.triangles.len() as u32,
             self.mesh.edges.len() as u32,
         );
-        let vertex = if feature < t {
+        if feature < t {
             self.mesh.triangles[feature as usize][0]
         } else if feature < t + e {
             self.mesh.edges[(feature - t) as usize][0]
         } else {
             feature - t - e
-        };
+        }
+    }
+
+    /// The leg a mesh feature (face, edge or vertex id) belongs to.
+    pub(super) fn leg_of_feature(&self, feature: u32) -> u32 {
+        let vertex = self.vertex_of_feature(feature);
         self.leg_of_vertex
             .get(vertex as usize)
             .copied()
             .unwrap_or(0)
+    }
+
+    /// The part a mesh feature belongs to.
+    fn part_of_feature(&self, feature: u32) -> usize {
+        let vertex = self.vertex_of_feature(feature);
+        self.part_of_vertex
+            .get(vertex as usize)
+            .map_or(0, |&p| p as usize)
     }
 
     /// The structure contacts of particle `i` at `x` [m] with velocity `v` [m/s] and angular
@@ -125,6 +141,9 @@ impl Simulation {
             sum.force -= fc;
             sum.moment += (point - pose.reference).cross(-fc);
             sum.contacts += 1;
+            if let Some(part) = sum.parts.get_mut(self.part_of_feature(mc.feature)) {
+                *part -= fc;
+            }
             // Credit the contact to the panel holding its contact point.
             match &self.panels {
                 Some(layout) => {
