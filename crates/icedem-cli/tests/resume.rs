@@ -46,6 +46,27 @@ fn towed() -> String {
         )
 }
 
+/// The jack-up template cut the same way: a composite of four parts, the sheet 5 cm from the
+/// two upstream legs (ice_force_parts.csv and its plot resume too).
+fn jack_up() -> String {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem");
+    std::fs::read_to_string(dir.join("templates/jack-up.toml"))
+        .unwrap()
+        .replace(
+            "file = \"../meshes/",
+            &format!("file = \"{}/meshes/", dir.display()),
+        )
+        .replace("length = 5.0", "length = 1.5")
+        .replace("width = 6.0", "width = 4.0")
+        .replace("position = [-7.35, -3.0]", "position = [-3.65, -2.0]")
+        .replace("output_interval = 0.005", "output_interval = 0.002")
+        .replace("frame_interval = 0.1", "frame_interval = 0.01")
+        .replace(
+            "duration = 2.0",
+            "duration = 0.12\ncheckpoint_interval = 1e-6",
+        )
+}
+
 /// Every file of a results folder (relative path → bytes), summary.json without its
 /// wall-time lines.
 fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
@@ -232,6 +253,46 @@ fn a_towed_structure_with_panels_resumes_to_the_same_bytes() {
         let _ = child.wait();
         let from = finish(d, &out);
         eprintln!("towed cone, {sig} after {ms} ms: resumed from step {from:?}");
+        same(&contents(&d.join(&out)), &reference, &out);
+    }
+}
+
+#[test]
+fn a_composite_structure_resumes_to_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), jack_up()).unwrap();
+    let o = icedem(&["run", "s.toml", "-o", "ref", "--quiet"], d);
+    assert!(o.status.success(), "{}", text(&o));
+    let reference = contents(&d.join("ref"));
+    for f in ["ice_force_parts.csv", "plots/ice_force_parts.png"] {
+        assert!(
+            reference.iter().any(|(n, _)| n == f),
+            "the reference lacks {f}"
+        );
+    }
+    let parts = std::fs::read_to_string(d.join("ref/ice_force_parts.csv")).unwrap();
+    // Rows where leg1 and leg2 both carry load (their fx columns): the sheet meets both
+    // upstream legs at about 0.064 s.
+    let both = parts
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .filter(|r| r[1] > 0.0 && r[4] > 0.0)
+        .count();
+    assert!(both > 0, "no contact on both legs: {parts}");
+    for (k, (sig, ms)) in [("-INT", 1200u64), ("-KILL", 1800)].into_iter().enumerate() {
+        let out = format!("t{k}");
+        let mut child = spawn_run(d, &out);
+        std::thread::sleep(Duration::from_millis(ms));
+        signal(&child, sig);
+        let _ = child.wait();
+        let from = finish(d, &out);
+        eprintln!("jack-up, {sig} after {ms} ms: resumed from step {from:?}");
         same(&contents(&d.join(&out)), &reference, &out);
     }
 }
