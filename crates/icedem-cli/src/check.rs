@@ -142,6 +142,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
                 angle.to_degrees()
             )
         }
+        Shape::Composite { parts } => print_parts(parts)?,
     }
     let mesh = sim.mesh();
     println!(
@@ -458,7 +459,62 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
     )
 }
 
-/// The derived quantities of floe fields, ridges and waves an engineer checks.
+/// The parts of a composite structure, with their triangle counts, and a warning for each
+/// pair of parts that intersect.
+fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
+    use icedem::build::structure::{part_mesh, parts_overlap, Overlap};
+    println!(
+        "  composite structure of {} parts, moving as one:",
+        parts.len()
+    );
+    let mut meshes = Vec::with_capacity(parts.len());
+    for p in parts {
+        let mesh = part_mesh(p)?;
+        let what = match &p.shape {
+            Shape::Cylinder { radius, height } => {
+                format!("cylinder R = {radius} m, H = {height} m")
+            }
+            Shape::Cone {
+                direction,
+                waterline_diameter,
+                angle,
+                ..
+            } => format!(
+                "{direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                angle.to_degrees()
+            ),
+            Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
+            Shape::Composite { .. } => "composite".into(),
+        };
+        println!(
+            "    {}: {what} at [{}, {}, {}] m, {} triangles",
+            p.name,
+            p.position.x,
+            p.position.y,
+            p.position.z,
+            mesh.triangles.len()
+        );
+        meshes.push(mesh);
+    }
+    for i in 0..meshes.len() {
+        for j in i + 1..meshes.len() {
+            match parts_overlap(&meshes[i], &meshes[j]) {
+                Some(Overlap::Intersect) => eprintln!(
+                    "warning: structure parts {} and {} intersect (a vertex of one lies inside the other)",
+                    parts[i].name, parts[j].name
+                ),
+                Some(Overlap::BoxesOverlap) => eprintln!(
+                    "warning: structure parts {} and {} may intersect (their bounding boxes overlap and one is an open surface)",
+                    parts[i].name, parts[j].name
+                ),
+                None => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The derived quantities of floe fields, brash fields, ridges and waves an engineer checks.
 fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
     use icedem::build::{floes, ridge};
     let draft_ratio = s.ice.density / s.water.density;
@@ -490,6 +546,42 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         );
         println!(
             "  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m"
+        );
+    }
+    if let Some(b) = &s.ice.brash {
+        let pieces = icedem::build::brash::generate(b, draft_ratio, s.run.seed)?;
+        let st = icedem::build::brash::stats(&pieces, b);
+        println!(
+            "  brash field {} × {} m: {} pieces in {} columns ({} single particles, the others bonded clusters), concentration {:.3} (target {})",
+            b.length,
+            b.width,
+            st.pieces,
+            st.columns,
+            st.single,
+            st.concentration,
+            b.concentration
+        );
+        println!(
+            "  piece size mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m); thickness mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m)",
+            st.size_mean,
+            st.size_std,
+            b.size.mean,
+            b.size.variance.sqrt(),
+            b.size.min,
+            b.size.max,
+            st.thickness_mean,
+            st.thickness_std,
+            b.thickness.mean,
+            b.thickness.variance.sqrt(),
+            b.thickness.min,
+            b.thickness.max
+        );
+        println!(
+            "  brash layer thickness {:.3} m ({} pieces deep; target {} m), porosity {:.3} (water share of field area × layer thickness)",
+            st.layer_thickness,
+            icedem::build::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
+            b.layer_thickness,
+            st.porosity
         );
     }
     if let Some(r) = &s.ice.ridge {

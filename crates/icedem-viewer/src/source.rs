@@ -131,7 +131,7 @@ impl Results {
         let figures = match result_figures(dir) {
             Ok((f, w)) => {
                 warnings.extend(w);
-                f
+                f.into_iter().map(|(f, _)| f).collect()
             }
             Err(e) => {
                 warnings.push(format!("no time histories: {e}"));
@@ -289,7 +289,7 @@ impl Results {
         self.frames = Frames::Store(store);
         self.index_stamp = self.index_stamp_now();
         if let Ok((f, _)) = result_figures(&self.path) {
-            self.figures = f;
+            self.figures = f.into_iter().map(|(f, _)| f).collect();
         }
         if let Some(p) = find_file(&self.path, folder::BREAKS) {
             if let Ok(b) = read_breaks(&p) {

@@ -454,16 +454,29 @@ fn read_partial(path: &Path, warnings: &mut Vec<String>) -> Result<Table, Output
     Ok(Table { columns, rows })
 }
 
-/// The time-history figures of a results folder, in the order ice force, broken bonds and,
-/// with a `structure.csv` (a compliant or towed structure), structure displacement and
-/// acceleration; and what the reader noticed (see [`plot_results_noting`]). Read as
-/// [`plot_results_noting`] reads them, for the PNG plots and the viewer alike.
-pub fn result_figures(dir: &Path) -> Result<(Vec<Figure>, Vec<String>), OutputError> {
+/// The time-history figures of a results folder with the PNG file name each is drawn to, in
+/// the order ice force, broken bonds, with an `ice_force_parts.csv` (a composite structure)
+/// the parts' loads beside the total, and with a `structure.csv` (a compliant or towed
+/// structure) structure displacement and acceleration; and what the reader noticed (see
+/// [`plot_results_noting`]). Read as [`plot_results_noting`] reads them, for the PNG plots and
+/// the viewer alike.
+#[allow(clippy::type_complexity)]
+pub fn result_figures(
+    dir: &Path,
+) -> Result<(Vec<(Figure, &'static str)>, Vec<String>), OutputError> {
     let mut warnings = Vec::new();
-    let mut figs: Vec<Figure> = figures(dir, &mut warnings)?.into();
+    let mut figs: Vec<(Figure, &'static str)> = figures(dir, &mut warnings)?
+        .into_iter()
+        .zip(["ice_force.png", "broken_bonds.png"])
+        .collect();
+    if let Some(parts) = parts_figure(dir, &mut warnings)? {
+        figs.push((parts, "ice_force_parts.png"));
+    }
     let structure = dir.join("structure.csv");
     if structure.is_file() || partial_path(&structure).is_file() {
-        figs.extend(structure_figures(dir, &mut warnings)?);
+        let [d, a] = structure_figures(dir, &mut warnings)?;
+        figs.push((d, "structure_displacement.png"));
+        figs.push((a, "structure_acceleration.png"));
     }
     Ok((figs, warnings))
 }
@@ -556,6 +569,65 @@ fn figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], Output
     Ok([force_fig, bonds_fig])
 }
 
+/// The horizontal ice force Fx [kN] in total (from `ice_force.csv`) and on each part of a
+/// composite structure (`ice_force_parts.csv`, columns `<part>_fx_N`); `None` for a
+/// structure of one part.
+fn parts_figure(dir: &Path, warnings: &mut Vec<String>) -> Result<Option<Figure>, OutputError> {
+    let parts_csv = dir.join("ice_force_parts.csv");
+    if !(parts_csv.is_file() || partial_path(&parts_csv).is_file()) {
+        return Ok(None);
+    }
+    let Input { table, path } = read_input(dir, "ice_force_parts.csv", warnings)?;
+    let names: Vec<String> = table
+        .columns
+        .iter()
+        .filter_map(|c| c.strip_suffix("_fx_N").map(str::to_string))
+        .collect();
+    if names.len() < 2 {
+        return Ok(None);
+    }
+    let Input {
+        table: force,
+        path: force_path,
+    } = read_input(dir, "ice_force.csv", warnings)?;
+    let kn = 1e-3;
+    let mut curves = vec![Curve {
+        label: "Fx total".into(),
+        color: RGBColor(20, 20, 20),
+        points: series(
+            &column(&force, "time_s", &force_path)?,
+            &column(&force, "fx_N", &force_path)?,
+            kn,
+        ),
+        markers: false,
+    }];
+    let t = column(&table, "time_s", &path)?;
+    for (k, name) in names.iter().enumerate() {
+        curves.push(Curve {
+            label: format!("Fx {name}"),
+            color: PART_COLORS[k % PART_COLORS.len()],
+            points: series(&t, &column(&table, &format!("{name}_fx_N"), &path)?, kn),
+            markers: false,
+        });
+    }
+    Ok(Some(Figure {
+        title: "Ice force Fx, total and per part".into(),
+        x_label: "Time [s]".into(),
+        y_label: "Force [kN]".into(),
+        curves,
+    }))
+}
+
+/// Colours of the parts' curves, cycling.
+const PART_COLORS: [RGBColor; 6] = [
+    RGBColor(220, 30, 30),
+    RGBColor(30, 60, 220),
+    RGBColor(20, 150, 40),
+    RGBColor(230, 140, 0),
+    RGBColor(140, 40, 170),
+    RGBColor(0, 150, 160),
+];
+
 /// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`.
 fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], OutputError> {
     let Input { table, path } = read_input(dir, "structure.csv", warnings)?;
@@ -623,14 +695,7 @@ pub struct Plotted {
 /// `.partial` file (the run was interrupted), and rows holding NaN or inf are skipped; both
 /// are reported in [`Plotted::warnings`].
 pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
-    let (figures, warnings) = result_figures(dir)?;
-    let names = [
-        "ice_force.png",
-        "broken_bonds.png",
-        "structure_displacement.png",
-        "structure_acceleration.png",
-    ];
-    let figs: Vec<(Figure, &str)> = figures.into_iter().zip(names).collect();
+    let (figs, warnings) = result_figures(dir)?;
     let out_dir = dir.join("plots");
     fs::create_dir_all(&out_dir).map_err(|e| OutputError::io(&out_dir, e))?;
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];

@@ -57,6 +57,45 @@ pub struct Ice {
     pub floes: Option<FloeField>,
     /// A first-year ridge, if any (embedded in the level ice when both are given).
     pub ridge: Option<Ridge>,
+    /// A brash ice field, if any.
+    pub brash: Option<BrashField>,
+}
+
+/// A normal distribution truncated to its limits: draws outside [min, max] are drawn again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounded {
+    /// Mean of the normal [unit of the quantity].
+    pub mean: f64,
+    /// Variance of the normal [unit²].
+    pub variance: f64,
+    /// Smallest value drawn [unit of the quantity].
+    pub min: f64,
+    /// Largest value drawn [unit of the quantity].
+    pub max: f64,
+}
+
+/// A brash ice field (SPEC §1.1): loose square pieces over an L × W rectangle, one particle
+/// or a small bonded cluster each, possibly several pieces deep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrashField {
+    /// Field length along x [m].
+    pub length: f64,
+    /// Field width along y [m].
+    pub width: f64,
+    /// Corner of the field with the smallest x and y [m].
+    pub position: [f64; 2],
+    /// Drift velocity of every piece [m/s].
+    pub velocity: DVec3,
+    /// Target surface concentration: covered area / field area [-].
+    pub concentration: f64,
+    /// Piece size (side of the square seen from above) [m].
+    pub size: Bounded,
+    /// Piece thickness [m].
+    pub thickness: Bounded,
+    /// Target thickness of the brash layer [m].
+    pub layer_thickness: f64,
+    /// Most particles across one piece [-].
+    pub max_particles_across: u32,
 }
 
 /// A normal distribution as engineers quote it: mean and variance.
@@ -243,6 +282,32 @@ pub enum Shape {
         /// Translation applied last, relative to the leg's position [m].
         translation: DVec3,
     },
+    /// Several parts moving together as one rigid structure (SPEC §1.2); `legs` is then one
+    /// leg at the reference point.
+    Composite {
+        /// The parts, in the order of the file.
+        parts: Vec<Part>,
+    },
+}
+
+/// Default rotation of a composite's cylinder or cone part, [rx, ry, rz] [deg]: upright.
+pub const DEFAULT_PART_ROTATION: [f64; 3] = [0.0; 3];
+
+/// One part of a composite structure: a shape built on its position, then turned about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// Name in outputs and messages [-].
+    pub name: String,
+    /// Where the shape stands (a cylinder's base centre, a cone's lowest shaft point, a
+    /// mesh's origin) [m].
+    pub position: DVec3,
+    /// Rotations about x, then y, then z through `position` [rad] (zero for a mesh, whose
+    /// own rotation is in its shape).
+    pub rotation: DVec3,
+    /// The shape (not a composite).
+    pub shape: Shape,
+    /// Facets around the circumference of a built shape [-].
+    pub segments: u32,
 }
 
 /// How the structure moves (SPEC §1.2).

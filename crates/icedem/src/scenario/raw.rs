@@ -61,9 +61,9 @@ pub struct RawIce {
     /// lie in 1e-8..=1e-1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub strain_rate: Option<f64>,
-    /// A level ice sheet. Give at least one of `level`, `floes` and `ridge`; `floes` stands
-    /// alone (a field of floes is its own scenario), a `ridge` with `level` is embedded in the
-    /// sheet.
+    /// A level ice sheet. Give at least one of `level`, `floes`, `ridge` and `brash`; `floes`
+    /// and `brash` stand alone (a field of floes or of brash is its own scenario), a `ridge`
+    /// with `level` is embedded in the sheet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub level: Option<RawLevelIce>,
     /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
@@ -72,6 +72,69 @@ pub struct RawIce {
     /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ridge: Option<RawRidge>,
+    /// A field of brash ice: loose pieces (single particles or small bonded clusters) over a
+    /// rectangle, possibly several pieces deep. Not with `level`, `floes` or `ridge`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brash: Option<RawBrash>,
+}
+
+/// A brash ice field (SPEC §1.1): loose square pieces over a rectangle, each piece one
+/// particle or a small bonded cluster of n × n particles, n = min(max_particles_across,
+/// ⌈size/thickness⌉), bonded with the scenario's bond model. Piece size and thickness are
+/// drawn from normal distributions truncated to their limits (resampled, so no probability
+/// piles up at a limit). Pieces are placed without overlap until the surface concentration
+/// is met; where the layer is several pieces deep, pieces are stacked in columns under the
+/// surface pieces, and every column floats at its hydrostatic draft.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RawBrash {
+    /// Length of the field along x [m]. Must be > 0 and > size_max.
+    pub length: f64,
+    /// Width of the field along y [m]. Must be > 0 and > size_max.
+    pub width: f64,
+    /// Corner of the field with the smallest x and y, [x, y] [m].
+    pub position: [f64; 2],
+    /// Drift velocity of every piece, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Surface concentration C: the area covered by ice seen from above over the field's
+    /// area [-]. Must lie in 0 < C ≤ 0.9.
+    pub concentration: f64,
+    /// Mean piece size [m]: the side of the square piece seen from above. Must be > 0 and
+    /// lie in size_min..=size_max.
+    pub size_mean: f64,
+    /// Variance of the piece size [m²]. Must be ≥ 0.
+    pub size_variance: f64,
+    /// Smallest piece size [m]. Default size_mean − 3·√size_variance; must be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_min: Option<f64>,
+    /// Largest piece size [m]. Default size_mean + 3·√size_variance; must be < min(length,
+    /// width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size_max: Option<f64>,
+    /// Mean piece thickness [m]. Must be > 0 and lie in thickness_min..=thickness_max.
+    pub thickness_mean: f64,
+    /// Variance of the piece thickness [m²]. Must be ≥ 0.
+    pub thickness_variance: f64,
+    /// Smallest piece thickness [m]. Default thickness_mean − 3·√thickness_variance; must
+    /// be > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_min: Option<f64>,
+    /// Largest piece thickness [m]. Default thickness_mean + 3·√thickness_variance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thickness_max: Option<f64>,
+    /// Thickness of the brash layer [m]: each column of the field holds
+    /// max(1, round(layer_thickness/thickness_mean)) pieces stacked one under the other (a
+    /// brash channel behind an icebreaker is several pieces deep). Default thickness_mean
+    /// (one piece deep); must be > 0 and give at most 6 pieces per column (deeper, the top
+    /// piece of a column would be lifted out of the water by the buoyancy of those under it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer_thickness: Option<f64>,
+    /// Most particles across one piece, n_max [-]: a piece is n × n particles with
+    /// n = min(n_max, ⌈size/thickness⌉), so its particles are about as wide as it is thick.
+    /// Default 3; must lie in 1..=4 (1: every piece a single particle).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_particles_across: Option<u32>,
 }
 
 /// Lattice packing of the particles in a level ice sheet.
@@ -337,8 +400,9 @@ pub enum ConeDirection {
     UpwardDownward,
 }
 
-/// The structure: one shape repeated on each leg, fixed, on springs or towed. `kind` selects
-/// the shape; `legs`, `[structure.dynamics]` and `[structure.panels]` apply to every kind.
+/// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
+/// or towed. `kind` selects the shape; `legs` applies to the single shapes,
+/// `[structure.dynamics]` and `[structure.panels]` to every kind.
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RawStructure {
@@ -454,6 +518,112 @@ pub enum RawStructure {
         /// Local-force panels on each leg (the `structure.panels` table). Default: none.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
+    },
+    /// A composite structure (SPEC §1.2): several parts, the `[[structure.parts]]` tables,
+    /// each a cylinder, a cone or a mesh with its own position and orientation, moving
+    /// together as one rigid structure with one set of dynamics (the seed's jack-up: a hull
+    /// mesh on cone-fitted legs). Loads are given per part (`ice_force_parts.csv`) and in
+    /// total; panels are laid on every part, around its own vertical axis.
+    Composite {
+        /// Reference point [x, y, z] [m]: loads' moments are taken about it. The parts stand
+        /// at their own (absolute) positions.
+        position: [f64; 3],
+        /// The parts [-]: 1 to 16 `[[structure.parts]]` tables, each with a `kind` of
+        /// "cylinder", "cone" or "mesh" and that kind's keys.
+        parts: Vec<RawPart>,
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
+        /// must lie in 0..=2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        friction: Option<f64>,
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each part (the `structure.panels` table). Default: none.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        panels: Option<RawPanels>,
+    },
+}
+
+/// One part of a composite structure (`[[structure.parts]]`): a cylinder or cone built on its
+/// `position` and then turned by `rotation_deg` about it, or a mesh placed as a mesh
+/// structure is. Every part moves with the structure.
+#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawPart {
+    /// A cylinder standing on its position (before the rotation).
+    Cylinder {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The centre of the cylinder's base, [x, y, z] [m].
+        position: [f64; 3],
+        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
+        /// [0, 0, 0] (standing upright); finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// Cylinder radius R [m]. Must be > 0.
+        radius: f64,
+        /// Cylinder height H [m], upward from the base. Must be > 0.
+        height: f64,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+    },
+    /// An ice-breaking cone on a shaft, its geometry as for `[structure] kind = "cone"` with
+    /// `position` the centre of the shaft at its lowest point (before the rotation).
+    Cone {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The centre of the shaft at its lowest point, [x, y, z] [m]. Its z must be at or
+        /// below the cone's lowest point.
+        position: [f64; 3],
+        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
+        /// [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// "upward", "downward" or "upward-downward".
+        direction: ConeDirection,
+        /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
+        /// diameter). Must be > 0.
+        waterline_diameter: f64,
+        /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
+        angle_deg: f64,
+        /// Height of the conical part [m] (of each part for upward-downward). Must be > 0;
+        /// the rules of `[structure] kind = "cone"` apply.
+        cone_height: f64,
+        /// Diameter of the shaft (neck) [m]. Must be > 0 and smaller than the waterline
+        /// diameter.
+        shaft_diameter: f64,
+        /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shaft_height: Option<f64>,
+        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        segments: Option<u32>,
+    },
+    /// A triangle mesh from a file, placed as for `[structure] kind = "mesh"`: scaled, rotated,
+    /// translated, relative to `position`.
+    Mesh {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+        /// The point the file's origin lands on, [x, y, z] [m].
+        position: [f64; 3],
+        /// Path of the mesh file [-], relative to the scenario file's folder (or absolute):
+        /// .stl, .obj, .txt, .mesh or .dat; it must exist.
+        file: String,
+        /// Uniform scale factor applied to the file's coordinates [-]. Default 1; must be > 0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scale: Option<f64>,
+        /// Rotations of the scaled mesh about x, then y, then z (about the file's origin),
+        /// [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation_deg: Option<[f64; 3]>,
+        /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
+        /// Default [0, 0, 0]; finite.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        translation: Option<[f64; 3]>,
     },
 }
 
