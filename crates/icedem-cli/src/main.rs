@@ -85,6 +85,12 @@ enum Command {
         /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
         path: PathBuf,
     },
+    /// Build a scenario in a window (tabs for sea ice, water, structure, element and run,
+    /// checked as it is typed), preview the model in 3D, run it and play the results.
+    Gui {
+        /// Scenario file to edit (a new one is started from the first template).
+        file: Option<PathBuf>,
+    },
     /// Draw one frame of a results folder to a picture without a window.
     Render(view::RenderArgs),
     /// Draw the frames of a results folder to a video (MP4 through ffmpeg, else PNGs).
@@ -197,6 +203,7 @@ fn dispatch(command: Command) -> Result<()> {
         }
         Command::Bench(args) => bench::run(&args),
         Command::View { path } => view::view(&path),
+        Command::Gui { file } => view::gui(file.as_deref()),
         Command::Render(args) => view::render(&args),
         Command::Video(args) => view::video(&args),
     }

@@ -13,7 +13,9 @@ use icedem_viewer::source::Results;
 /// How a picture looks: shared by `render` and `video`.
 #[derive(Args, Debug, Clone)]
 pub struct LookArgs {
-    /// Colour particles by: speed, diameter, constant, body, height, broken-bonds, spin.
+    /// Colour particles by: speed, diameter, constant, body, height, broken-bonds, spin, or a
+    /// component of a column: x, y (position), vx, vy, vz (velocity), wx, wy, wz (angular
+    /// velocity).
     #[arg(long, default_value = "speed", value_parser = ColorBy::parse)]
     color_by: ColorBy,
     /// Colour map: turbo, viridis, rainbow, greys.
@@ -134,6 +136,13 @@ fn open(path: &std::path::Path) -> Result<Results> {
         eprintln!("warning: {w}");
     }
     Ok(r)
+}
+
+/// `icedem gui [FILE]`: the editor offers the CPU engine and the GPU backend.
+pub fn gui(file: Option<&std::path::Path>) -> Result<()> {
+    let backends: Vec<icedem_viewer::editor::BackendChoice> =
+        vec![("cpu", None), ("gpu", Some(icedem_gpu::backend::make))];
+    icedem_viewer::editor::run(file, backends).map_err(anyhow::Error::msg)
 }
 
 /// `icedem view PATH`.

@@ -25,11 +25,34 @@ pub enum ColorBy {
     BrokenBonds,
     /// |ω| [rad/s].
     Spin,
+    /// A component of a vector column: position x or y (z is [`ColorBy::Height`]) [m],
+    /// velocity [m/s] or angular velocity [rad/s] along x, y or z; with the columns above,
+    /// every per-particle column of a frame.
+    Component(Column, Axis),
+}
+
+/// A vector column of a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Column {
+    /// Position [m].
+    Position,
+    /// Velocity [m/s].
+    Velocity,
+    /// Angular velocity [rad/s].
+    AngularVelocity,
+}
+
+/// A Cartesian axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
 }
 
 impl ColorBy {
     /// Every choice, in menu order.
-    pub const ALL: [ColorBy; 7] = [
+    pub const ALL: [ColorBy; 15] = [
         ColorBy::Speed,
         ColorBy::Diameter,
         ColorBy::Constant,
@@ -37,6 +60,14 @@ impl ColorBy {
         ColorBy::Height,
         ColorBy::BrokenBonds,
         ColorBy::Spin,
+        ColorBy::Component(Column::Position, Axis::X),
+        ColorBy::Component(Column::Position, Axis::Y),
+        ColorBy::Component(Column::Velocity, Axis::X),
+        ColorBy::Component(Column::Velocity, Axis::Y),
+        ColorBy::Component(Column::Velocity, Axis::Z),
+        ColorBy::Component(Column::AngularVelocity, Axis::X),
+        ColorBy::Component(Column::AngularVelocity, Axis::Y),
+        ColorBy::Component(Column::AngularVelocity, Axis::Z),
     ];
 
     /// The name used on the command line and in menus.
@@ -49,6 +80,17 @@ impl ColorBy {
             ColorBy::Height => "height",
             ColorBy::BrokenBonds => "broken-bonds",
             ColorBy::Spin => "spin",
+            ColorBy::Component(c, a) => match (c, a) {
+                (Column::Position, Axis::X) => "x",
+                (Column::Position, Axis::Y) => "y",
+                (Column::Position, Axis::Z) => "z",
+                (Column::Velocity, Axis::X) => "vx",
+                (Column::Velocity, Axis::Y) => "vy",
+                (Column::Velocity, Axis::Z) => "vz",
+                (Column::AngularVelocity, Axis::X) => "wx",
+                (Column::AngularVelocity, Axis::Y) => "wy",
+                (Column::AngularVelocity, Axis::Z) => "wz",
+            },
         }
     }
 
@@ -62,6 +104,17 @@ impl ColorBy {
             ColorBy::Height => "height z [m]",
             ColorBy::BrokenBonds => "broken bonds [-]",
             ColorBy::Spin => "angular speed [rad/s]",
+            ColorBy::Component(c, a) => match (c, a) {
+                (Column::Position, Axis::X) => "x [m]",
+                (Column::Position, Axis::Y) => "y [m]",
+                (Column::Position, Axis::Z) => "height z [m]",
+                (Column::Velocity, Axis::X) => "velocity vx [m/s]",
+                (Column::Velocity, Axis::Y) => "velocity vy [m/s]",
+                (Column::Velocity, Axis::Z) => "velocity vz [m/s]",
+                (Column::AngularVelocity, Axis::X) => "angular velocity ωx [rad/s]",
+                (Column::AngularVelocity, Axis::Y) => "angular velocity ωy [rad/s]",
+                (Column::AngularVelocity, Axis::Z) => "angular velocity ωz [rad/s]",
+            },
         }
     }
 
@@ -92,6 +145,18 @@ impl ColorBy {
             ColorBy::Height => (0..frame.len())
                 .map(|i| frame.position(i).z as f32)
                 .collect(),
+            ColorBy::Component(c, a) => {
+                let k = a as usize;
+                match c {
+                    Column::Position => (0..frame.len())
+                        .map(|i| frame.position(i)[k] as f32)
+                        .collect(),
+                    Column::Velocity => frame.velocities.iter().map(|v| v[k]).collect(),
+                    Column::AngularVelocity => {
+                        frame.angular_velocities.iter().map(|v| v[k]).collect()
+                    }
+                }
+            }
         })
     }
 }
@@ -271,5 +336,31 @@ mod tests {
         }
         let e = ColorBy::parse("colour").unwrap_err();
         assert!(e.contains("speed") && e.contains("broken-bonds"), "{e}");
+    }
+
+    #[test]
+    fn components_pick_their_column_and_axis() {
+        let frame = Frame {
+            time: 0.0,
+            step: 0,
+            structure_displacement: glam::DVec3::ZERO,
+            origin: glam::DVec3::new(100.0, 200.0, 0.0),
+            positions: vec![[1.0, 2.0, 3.0], [-1.0, -2.0, -3.0]],
+            velocities: vec![[0.5, -0.25, 4.0], [0.0, 1.0, 0.0]],
+            angular_velocities: vec![[7.0, 8.0, 9.0], [-7.0, -8.0, -9.0]],
+            diameters: vec![0.1, 0.2],
+            bodies: vec![0, 1],
+            broken_bonds: vec![0, 2],
+        };
+        let v = |name: &str| ColorBy::parse(name).unwrap().values(&frame).unwrap();
+        assert_eq!(v("x"), [101.0, 99.0]);
+        assert_eq!(v("y"), [202.0, 198.0]);
+        assert_eq!(v("height"), [3.0, -3.0]);
+        assert_eq!(v("vx"), [0.5, 0.0]);
+        assert_eq!(v("vy"), [-0.25, 1.0]);
+        assert_eq!(v("vz"), [4.0, 0.0]);
+        assert_eq!(v("wx"), [7.0, -7.0]);
+        assert_eq!(v("wz"), [9.0, -9.0]);
+        assert_eq!(ColorBy::parse("vz").unwrap().label(), "velocity vz [m/s]");
     }
 }

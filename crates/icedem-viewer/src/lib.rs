@@ -14,6 +14,7 @@
 pub mod bench;
 pub mod camera;
 pub mod colour;
+pub mod editor;
 pub mod headless;
 pub mod player;
 pub mod render;

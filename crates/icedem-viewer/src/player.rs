@@ -78,11 +78,20 @@ pub struct Player {
 
 impl Player {
     /// A player of `results` on the window's wgpu device.
-    pub fn new(cc: &eframe::CreationContext<'_>, mut results: Results) -> Result<Player, String> {
+    pub fn new(cc: &eframe::CreationContext<'_>, results: Results) -> Result<Player, String> {
         let rs = cc
             .wgpu_render_state
             .clone()
             .ok_or("the window has no wgpu renderer (eframe must run with wgpu)")?;
+        // Light, as the seed's post-processor and the PNG plots are: the plots' curve colours
+        // (a black total among them) are chosen for a white background.
+        cc.egui_ctx.set_theme(egui::Theme::Light);
+        Player::on(rs, results)
+    }
+
+    /// A player of `results` drawing with `rs` (the window's wgpu state), to be shown inside
+    /// another window's panel ([`Player::show`]): the editor's preview and results.
+    pub fn on(rs: egui_wgpu::RenderState, mut results: Results) -> Result<Player, String> {
         let mut frame = Frame::default();
         if results.frame_count() > 0 {
             results
@@ -98,9 +107,6 @@ impl Player {
             target.egui_view(),
             wgpu::FilterMode::Linear,
         );
-        // Light, as the seed's post-processor and the PNG plots are: the plots' curve colours
-        // (a black total among them) are chosen for a white background.
-        cc.egui_ctx.set_theme(egui::Theme::Light);
         let curves = vec![true; results.figures.len()];
         let dir = if results.is_folder() {
             results.path().to_path_buf()
@@ -351,11 +357,16 @@ impl Player {
         let before = self.look_now();
         let camera_before = self.camera;
         ui.heading("Particles");
+        // The menu shows each quantity with its unit (the colour bar's title).
+        let shown = |c: ColorBy| match c {
+            ColorBy::Constant => "one colour",
+            c => c.label(),
+        };
         egui::ComboBox::from_label("Colour by")
-            .selected_text(self.look.color_by.name())
+            .selected_text(shown(self.look.color_by))
             .show_ui(ui, |ui| {
                 for c in ColorBy::ALL {
-                    ui.selectable_value(&mut self.look.color_by, c, c.name());
+                    ui.selectable_value(&mut self.look.color_by, c, shown(c));
                 }
             });
         if self.look.color_by == ColorBy::Constant {
@@ -493,6 +504,14 @@ impl Player {
                     .range(16..=8192)
                     .suffix(" px"),
             );
+            if ui
+                .button("Window size")
+                .on_hover_text("The size of the 3D view as it is on screen")
+                .clicked()
+            {
+                let (w, h) = self.target.size();
+                self.picture_size = [w, h];
+            }
             if ui
                 .button("Save picture")
                 .on_hover_text("PNG, JPEG or BMP by the extension")
@@ -824,6 +843,13 @@ fn color_bar(ui: &egui::Ui, rect: egui::Rect, map: ColorMap, range: Range, title
 
 impl eframe::App for Player {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}
+
+impl Player {
+    /// The player's panels and 3D view in `ui`.
+    pub fn show(&mut self, ui: &mut egui::Ui) {
         let dt = ui.input(|i| i.stable_dt).min(0.25);
         self.advance(dt);
         self.poll_video();
@@ -833,16 +859,16 @@ impl eframe::App for Player {
                 self.curves.resize(self.results.figures.len(), true);
             }
         }
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
-        egui::Panel::bottom("timeline").show(ui, |ui| self.timeline(ui));
-        egui::Panel::left("controls")
+        egui::Panel::top("player_toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("player_timeline").show(ui, |ui| self.timeline(ui));
+        egui::Panel::left("player_controls")
             .resizable(true)
             .default_size(270.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
             });
         if self.results.is_folder() {
-            egui::Panel::right("curves")
+            egui::Panel::right("player_curves")
                 .resizable(true)
                 .default_size(480.0)
                 .show(ui, |ui| self.plots(ui));

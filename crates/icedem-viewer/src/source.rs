@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use glam::DVec3;
-use icedem::output::frame_store::Frame;
+use icedem::build::Model;
+use icedem::output::frame_store::{Frame, FrameRef};
 use icedem::output::plots::{result_figures, Figure};
 use icedem::output::{
     read_animation, read_animation_structure, read_csv, Animation, FrameStore, OutputError, Table,
@@ -58,6 +59,8 @@ pub struct Break {
 enum Frames {
     Store(FrameStore),
     Dat(Animation),
+    /// A built model before it runs: one frame at t = 0.
+    Model(Frame),
 }
 
 /// A results folder or DAT file opened for playing.
@@ -193,6 +196,51 @@ impl Results {
         })
     }
 
+    /// The built model of a scenario as one frame at t = 0 (its particles at their start, the
+    /// structure mesh at rest, the scenario's wave): the editor's preview. `path` is the
+    /// scenario file, for messages.
+    pub fn of_model(model: &Model, wave: Option<(WaveKinematics, f64)>, path: &Path) -> Results {
+        let p = &model.particles;
+        let d3 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32];
+        let positions: Vec<DVec3> = p.iter().map(|q| q.position).collect();
+        let origin = FrameRef {
+            time: 0.0,
+            step: 0,
+            structure_displacement: DVec3::ZERO,
+            positions: &positions,
+            velocities: &[],
+            angular_velocities: &[],
+            diameters: &[],
+            bodies: &[],
+            broken_bonds: &[],
+        }
+        .origin();
+        let frame = Frame {
+            time: 0.0,
+            step: 0,
+            structure_displacement: DVec3::ZERO,
+            origin,
+            positions: positions.iter().map(|&x| d3(x - origin)).collect(),
+            velocities: p.iter().map(|q| d3(q.velocity)).collect(),
+            angular_velocities: vec![[0.0; 3]; p.len()],
+            diameters: p.iter().map(|q| (2.0 * q.radius) as f32).collect(),
+            bodies: p.iter().map(|q| q.body).collect(),
+            broken_bonds: vec![0; p.len()],
+        };
+        Results {
+            path: path.to_path_buf(),
+            vertices: model.mesh.vertices.clone(),
+            triangles: model.mesh.triangles.clone(),
+            frames: Frames::Model(frame),
+            figures: Vec::new(),
+            breaks: Vec::new(),
+            panels: None,
+            wave,
+            warnings: Vec::new(),
+            index_stamp: None,
+        }
+    }
+
     /// The folder or file opened.
     pub fn path(&self) -> &Path {
         &self.path
@@ -208,6 +256,7 @@ impl Results {
         match &self.frames {
             Frames::Store(s) => s.frame_count(),
             Frames::Dat(a) => a.frames.len(),
+            Frames::Model(_) => 1,
         }
     }
 
@@ -216,6 +265,7 @@ impl Results {
         match &self.frames {
             Frames::Store(s) => s.particle_count(),
             Frames::Dat(a) => a.frames.first().map_or(0, |f| f.ids.len() as u64),
+            Frames::Model(f) => f.len() as u64,
         }
     }
 
@@ -224,6 +274,7 @@ impl Results {
         match &self.frames {
             Frames::Store(s) => s.time(k),
             Frames::Dat(a) => a.frames.get(k).map(|f| f.time),
+            Frames::Model(f) => (k == 0).then_some(f.time),
         }
     }
 
@@ -238,6 +289,7 @@ impl Results {
                 let k = a.frames.partition_point(|f| f.time <= time);
                 Some(k.saturating_sub(1))
             }
+            Frames::Model(_) => Some(0),
         }
     }
 
@@ -250,6 +302,7 @@ impl Results {
         match &mut self.frames {
             Frames::Store(s) => s.read_frame_into(k, frame)?,
             Frames::Dat(a) => dat_frame(&a.frames[k], frame),
+            Frames::Model(f) => frame.clone_from(f),
         }
         Ok(())
     }

@@ -19,7 +19,7 @@ pub mod validate;
 
 pub use diagnostics::{Diagnostic, ScenarioError};
 pub use model::*;
-pub use reference::{json_schema, key_reference};
+pub use reference::{json_schema, key_doc, key_reference, table_keys, KeyDoc, KeyKind};
 pub use resolve::{resolved_toml, to_raw};
 
 use std::path::Path;
@@ -46,12 +46,9 @@ pub fn parse(source: &str, file_name: &str) -> Result<Scenario, ScenarioError> {
     parse_in(source, file_name, Path::new(""))
 }
 
-/// [`parse`], taking a relative mesh file from `base`.
-pub(crate) fn parse_in(
-    source: &str,
-    file_name: &str,
-    base: &Path,
-) -> Result<Scenario, ScenarioError> {
+/// [`parse`], taking a relative mesh file from `base` (a scenario edited in a window, whose
+/// file lives in `base`).
+pub fn parse_in(source: &str, file_name: &str, base: &Path) -> Result<Scenario, ScenarioError> {
     let mut loc = Locator::new(file_name, source);
 
     // Stage 1: TOML syntax, every recoverable error.

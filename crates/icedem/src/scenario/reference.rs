@@ -130,6 +130,156 @@ pub(crate) fn units() -> HashMap<String, String> {
     out
 }
 
+/// The properties of a table's schema, the variant `kinds` selects (or, with `seg`, the
+/// first variant holding `seg`) where the table has variants; arrays of tables give their
+/// items' table.
+fn table_schema<'s>(
+    schema: &'s Value,
+    table: &str,
+    seg: Option<&str>,
+    kinds: &[(&str, &str)],
+) -> Option<&'s Value> {
+    let mut s = resolve(schema);
+    if let Some(items) = table_items(s) {
+        s = resolve(items);
+    }
+    if let Some(branches) = tag_branches(s) {
+        let tag = kinds.iter().find(|(t, _)| *t == table).map(|(_, k)| *k);
+        s = branches
+            .iter()
+            .find(|(t, b)| match (tag, seg) {
+                (Some(k), _) => t == k,
+                (None, Some(seg)) => b.get("properties").and_then(|p| p.get(seg)).is_some(),
+                (None, None) => true,
+            })
+            .map(|(_, b)| *b)?;
+    }
+    Some(s)
+}
+
+/// The schema of the key `path` and whether its table requires it.
+fn node<'s>(path: &str, kinds: &[(&str, &str)]) -> Option<(&'s Value, bool)> {
+    let mut schema = schema_value();
+    let mut table = String::new();
+    let mut required = false;
+    for seg in path.split('.') {
+        let s = table_schema(schema, &table, Some(seg), kinds)?;
+        required = s
+            .get("required")
+            .and_then(Value::as_array)
+            .is_some_and(|r| r.iter().any(|k| k == seg));
+        schema = s.get("properties")?.get(seg)?;
+        if !table.is_empty() {
+            table.push('.');
+        }
+        table.push_str(seg);
+    }
+    Some((schema, required))
+}
+
+/// The keys of the table `path` (`ice.ridge`; `""` for the top level), in the schema's
+/// order, for the variant `kinds` selects ([`key_doc`]). Empty for a path that is no table.
+pub fn table_keys(path: &str, kinds: &[(&str, &str)]) -> Vec<String> {
+    let schema = if path.is_empty() {
+        Some(schema_value())
+    } else {
+        node(path, kinds).map(|(s, _)| s)
+    };
+    schema
+        .and_then(|s| table_schema(s, path, None, kinds))
+        .and_then(|s| s.get("properties"))
+        .and_then(Value::as_object)
+        .map(|p| p.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+/// What the file format says about one key, for forms that edit scenario files (the
+/// `icedem gui` window): the same doc comments as the schema and the key reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyDoc {
+    /// The key's doc text on one line.
+    pub description: String,
+    /// Its unit (`m`, `Pa`, `-`), if the doc names one.
+    pub unit: Option<String>,
+    /// The kind of value it takes.
+    pub kind: KeyKind,
+    /// Whether the table it belongs to requires it.
+    pub required: bool,
+}
+
+/// The kind of value of a key ([`KeyDoc::kind`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum KeyKind {
+    /// A real number.
+    Number,
+    /// A whole number.
+    Integer,
+    /// Free text.
+    Text,
+    /// `true` or `false`.
+    Bool,
+    /// One of the listed strings, with each one's doc text.
+    Choice(Vec<(String, String)>),
+    /// A fixed-length array of numbers (`[x, y]`, `[vx, vy, vz]`).
+    Vector(usize),
+    /// A table, an array of tables or a list of vectors.
+    Other,
+}
+
+/// The [`KeyDoc`] of the dotted key `path` (`ice.level.thickness`). Where a table has
+/// variants selected by its `kind` (the structure), `kinds` gives the selected tag for the
+/// table's path (`("structure", "cone")`); without it the first variant holding the key is
+/// taken. `None` for a key the format does not have.
+pub fn key_doc(path: &str, kinds: &[(&str, &str)]) -> Option<KeyDoc> {
+    let (schema, required) = node(path, kinds)?;
+    let doc = description(schema);
+    let s = resolve(schema);
+    let types: Vec<&str> = match s.get("type") {
+        Some(Value::String(t)) => vec![t.as_str()],
+        Some(Value::Array(a)) => a.iter().filter_map(Value::as_str).collect(),
+        _ => Vec::new(),
+    };
+    let kind = if let Some(c) = s
+        .get("oneOf")
+        .and_then(Value::as_array)
+        .filter(|c| c.iter().all(|b| b.get("const").is_some()))
+    {
+        KeyKind::Choice(
+            c.iter()
+                .filter_map(|b| Some((b.get("const")?.as_str()?.to_string(), description(b))))
+                .collect(),
+        )
+    } else if let Some(k) = s.get("const").and_then(Value::as_str) {
+        KeyKind::Choice(vec![(k.to_string(), String::new())])
+    } else if types.contains(&"number") {
+        KeyKind::Number
+    } else if types.contains(&"integer") {
+        KeyKind::Integer
+    } else if types.contains(&"boolean") {
+        KeyKind::Bool
+    } else if types.contains(&"string") {
+        KeyKind::Text
+    } else if types.contains(&"array")
+        && resolve(s.get("items").unwrap_or(&Value::Null))
+            .get("type")
+            .and_then(Value::as_str)
+            == Some("number")
+    {
+        match (s.get("minItems"), s.get("maxItems")) {
+            (Some(a), Some(b)) if a == b => KeyKind::Vector(a.as_u64().unwrap_or(0) as usize),
+            _ => KeyKind::Other,
+        }
+    } else {
+        KeyKind::Other
+    };
+    Some(KeyDoc {
+        unit: unit_of(&doc),
+        description: doc,
+        kind,
+        required,
+    })
+}
+
 fn type_text(schema: &Value) -> String {
     let s = resolve(schema);
     if let Some(b) = s.get("oneOf").and_then(Value::as_array) {
@@ -321,6 +471,43 @@ mod tests {
     // Rule pinned: docs/scenario-reference.md equals key_reference(), and the schema and
     // reference carry the doc comments' units and every key.
     use super::*;
+
+    #[test]
+    fn key_docs_give_unit_kind_and_choices() {
+        let d = key_doc("ice.level.thickness", &[]).unwrap();
+        assert_eq!(d.unit.as_deref(), Some("m"));
+        assert_eq!(d.kind, KeyKind::Number);
+        assert!(d.required);
+        let d = key_doc("ice.level.velocity", &[]).unwrap();
+        assert_eq!((d.kind, d.required), (KeyKind::Vector(3), false));
+        let KeyKind::Choice(c) = key_doc("ice.level.packing", &[]).unwrap().kind else {
+            panic!("packing is a choice");
+        };
+        assert!(c.iter().any(|(n, _)| n == "hexagonal"));
+        assert_eq!(key_doc("run.seed", &[]).unwrap().kind, KeyKind::Integer);
+        // The structure's keys follow its kind.
+        let cone = [("structure", "cone")];
+        assert_eq!(
+            key_doc("structure.angle_deg", &cone)
+                .unwrap()
+                .unit
+                .as_deref(),
+            Some("deg")
+        );
+        assert!(key_doc("structure.angle_deg", &[("structure", "cylinder")]).is_none());
+        assert!(key_doc("structure.dynamics.mass", &cone).is_some());
+        assert!(key_doc("structure.parts.name", &[("structure", "composite")]).is_some());
+        assert!(key_doc("ice.level.nonsense", &[]).is_none());
+        let keys = table_keys("structure", &[("structure", "cone")]);
+        assert!(keys.iter().any(|k| k == "waterline_diameter"), "{keys:?}");
+        assert!(!keys.iter().any(|k| k == "radius"), "{keys:?}");
+        let keys = table_keys("ice.level", &[]);
+        assert!(
+            keys.iter().any(|k| k == "kb_kn") && keys.len() >= 8,
+            "{keys:?}"
+        );
+        assert!(table_keys("ice.level.thickness", &[]).is_empty());
+    }
 
     #[test]
     fn unit_extraction() {
