@@ -184,12 +184,13 @@ pub struct Form<'a> {
 
 /// A field's label, left-aligned in the label column.
 pub fn label(ui: &mut egui::Ui, text: &str) -> egui::Response {
-    ui.allocate_ui_with_layout(
-        egui::vec2(LABEL_WIDTH, 18.0),
-        egui::Layout::left_to_right(egui::Align::Center),
-        |ui| ui.add(egui::Label::new(text).truncate()),
-    )
-    .inner
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(LABEL_WIDTH, 18.0), egui::Sense::hover());
+    let mut cell = ui.new_child(
+        egui::UiBuilder::new()
+            .max_rect(rect)
+            .layout(egui::Layout::left_to_right(egui::Align::Center)),
+    );
+    cell.add(egui::Label::new(text).truncate())
 }
 
 /// The label of a key: the name its doc comment opens with (`Ice thickness h [m]. …` →
@@ -231,8 +232,15 @@ pub fn words(key: &str) -> String {
 /// The default a doc text states (`Default 0; must …` → `0`), for the hint of an empty
 /// field.
 fn default_of(doc: &str) -> Option<String> {
-    let i = doc.find("Default ").or_else(|| doc.find("default "))?;
-    let rest = &doc[i + 8..];
+    let (i, n) = [
+        ("Defaults to ", 12),
+        ("defaults to ", 12),
+        ("Default ", 8),
+        ("default ", 8),
+    ]
+    .into_iter()
+    .find_map(|(p, n)| doc.find(p).map(|i| (i, n)))?;
+    let rest = &doc[i + n..];
     let end = if rest.starts_with('[') {
         rest.find(']').map_or(rest.len(), |e| e + 1)
     } else {
@@ -448,6 +456,10 @@ mod tests {
                 "Short side over long side [-]. Rectangle only; default 0.5, must lie in 0.1..=1."
             ),
             Some("0.5".into())
+        );
+        assert_eq!(
+            default_of("Friction [-]. Defaults to element.structure_friction; must lie in 0..=2."),
+            Some("element.structure_friction".into())
         );
         assert_eq!(
             default_of("Drift velocity [m/s]. Default [0, 0, 0]."),
