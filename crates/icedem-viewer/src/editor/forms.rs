@@ -235,6 +235,7 @@ fn default_of(doc: &str) -> Option<String> {
     let (i, n) = [
         ("Defaults to ", 12),
         ("defaults to ", 12),
+        ("Default: ", 9),
         ("Default ", 8),
         ("default ", 8),
     ]
@@ -395,7 +396,15 @@ impl Form<'_> {
                     self.doc.value_text(key).unwrap_or_default()
                 };
                 let mut text = self.buffers.get(key).cloned().unwrap_or(current);
-                let hint = default_of(&doc.description).unwrap_or_default();
+                // An optional key without a stated default (a fixed Δt, a friction that
+                // defaults to another key) says so, so an empty box does not look missing.
+                let hint = default_of(&doc.description).unwrap_or_else(|| {
+                    if doc.required {
+                        String::new()
+                    } else {
+                        "optional".into()
+                    }
+                });
                 let width = if is_text {
                     NUMBER_WIDTH * 3.0
                 } else {
