@@ -146,6 +146,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 print!(" {:>8.0}%", 100.0 * d.as_secs_f64() / total);
             }
             println!(" {:>8}", sim.broken_total());
+            let parts = sim.memory_parts();
+            if !parts.is_empty() {
+                let split: Vec<String> = parts
+                    .iter()
+                    .map(|(what, b)| format!("{what} {:.0}", *b as f64 / n))
+                    .collect();
+                println!("        bytes/part on the device: {}", split.join(", "));
+            }
             // The same bits for any thread count (DESIGN.md): check it here too.
             match &first {
                 None => first = Some(sim.positions().to_vec()),

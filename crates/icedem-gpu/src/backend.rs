@@ -224,6 +224,13 @@ impl Backend for GpuBackend {
     fn memory_bytes(&self) -> usize {
         self.engine.device_bytes() as usize
     }
+    fn memory_parts(&self) -> Vec<(&'static str, usize)> {
+        self.engine
+            .memory_parts()
+            .into_iter()
+            .map(|(what, b)| (what, b as usize))
+            .collect()
+    }
     fn kinetic_energy(&self) -> f64 {
         self.mass
             .iter()

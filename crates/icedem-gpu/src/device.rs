@@ -77,6 +77,15 @@ pub struct Gpu {
 }
 
 impl Gpu {
+    /// The bytes of every buffer alive on the device, as wgpu's driver layer counts its
+    /// allocations (alignment included) [bytes]; `None` where the backend does not count.
+    /// Waits for the device first, so that buffers already dropped are freed.
+    pub fn buffer_bytes(&self) -> Option<u64> {
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+        let b = self.device.get_internal_counters().hal.buffer_memory.read();
+        (b > 0).then_some(b as u64)
+    }
+
     /// Opens the first high-performance adapter the environment allows.
     pub fn open() -> Result<Gpu, GpuError> {
         pollster::block_on(Self::open_async(None))

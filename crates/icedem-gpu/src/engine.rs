@@ -790,48 +790,95 @@ impl GpuEngine {
         self.local_damping = alpha;
     }
 
-    /// Bytes held on the device [bytes].
+    /// Bytes held on the device [bytes]: the driver's count of every buffer when the backend
+    /// keeps one ([`Gpu::buffer_bytes`]), else the sum of [`GpuEngine::memory_parts`].
     pub fn device_bytes(&self) -> u64 {
+        self.memory_parts().iter().map(|p| p.1).sum()
+    }
+
+    /// Where the device's bytes go [bytes]: the particle columns, the bonds (their columns
+    /// and the incidence), the structure contacts (history slots, loads, panel entries, the
+    /// mesh), the pair list (what grows with its capacity: second particles, springs, loads,
+    /// reverse slots, the copy a build carries the springs over from) and the rest (the
+    /// neighbour grid, the per-particle starts and counts, scans, logs, uniforms), the last
+    /// as the driver's total less the others where the driver counts.
+    pub fn memory_parts(&self) -> Vec<(&'static str, u64)> {
         let s = &self.state;
         let nb = &self.neighbors;
         let st = &self.structure;
-        [
-            &s.cell,
-            &s.offset,
-            &s.moved,
-            &s.velocity,
-            &s.velocity_half,
-            &s.omega,
-            &s.omega_half,
-            &s.info,
-            &s.bond_inc_offsets,
-            &s.bond_inc,
-            &s.bond_broken,
-            &s.bond_pair,
-            &s.bond_class,
-            &s.bond_state,
-            &s.bond_load,
-            &s.status,
-            &nb.pair_start,
-            &nb.pair_j,
-            &nb.pair_spring,
-            &nb.pair_load,
-            &nb.rev_start,
-            &nb.rev_slot,
-            &st.wall_slot,
-            &st.wall_spring,
-            &st.load,
-            &st.part,
-            &st.chunk,
-            &self.break_log,
-            &self.force_log,
-        ]
-        .iter()
-        .map(|b| b.size())
-        .sum::<u64>()
-            + nb.private_bytes()
-            + self.panels.as_ref().map_or(0, |p| p.device_bytes())
-            + self.held.iter().map(|b| b.size()).sum::<u64>()
+        let sum = |buffers: &[&wgpu::Buffer]| buffers.iter().map(|b| b.size()).sum::<u64>();
+        let mut parts = vec![
+            (
+                "particles",
+                sum(&[
+                    &s.cell,
+                    &s.offset,
+                    &s.moved,
+                    &s.velocity,
+                    &s.velocity_half,
+                    &s.omega,
+                    &s.omega_half,
+                    &s.info,
+                ]),
+            ),
+            (
+                "bonds",
+                sum(&[
+                    &s.bond_pair,
+                    &s.bond_class,
+                    &s.bond_state,
+                    &s.bond_load,
+                    &s.bond_broken,
+                    &s.bond_inc_offsets,
+                    &s.bond_inc,
+                ]),
+            ),
+            (
+                "structure",
+                sum(&[
+                    &st.wall_slot,
+                    &st.wall_spring,
+                    &st.load,
+                    &st.chunk,
+                    &st.total,
+                    &st.panel_entry,
+                    &st.panel_place,
+                    &st.leg_of_vertex,
+                    &st.mesh.triangles,
+                    &st.mesh.edges,
+                    &st.mesh.vertices,
+                    &st.mesh.index,
+                ]) + self.panels.as_ref().map_or(0, |p| p.device_bytes()),
+            ),
+            (
+                "pairs",
+                sum(&[
+                    &nb.pair_j,
+                    &nb.pair_spring,
+                    &nb.pair_load,
+                    &nb.rev_slot,
+                    &nb.old_j,
+                    &nb.old_spring,
+                ]),
+            ),
+        ];
+        let listed: u64 = parts.iter().map(|p| p.1).sum();
+        let rest = match self.gpu.buffer_bytes() {
+            Some(total) => total.saturating_sub(listed),
+            None => {
+                sum(&[
+                    &s.status,
+                    &nb.pair_start,
+                    &nb.rev_start,
+                    &nb.old_start,
+                    &self.break_log,
+                    &self.force_log,
+                ]) + nb.private_bytes()
+                    + self.held.iter().map(|b| b.size()).sum::<u64>()
+            }
+        };
+        parts.push(("other", rest));
+        parts
     }
 
     /// The state as the CPU engine holds it ([`EngineState`]): positions join exactly, the
@@ -854,7 +901,10 @@ impl GpuEngine {
         .map(BondState::from)
         .collect();
         let slots = kernel::read::<[u32; 4]>(g, &self.structure.wall_slot, n)?;
-        let springs = self.read_column(&self.structure.wall_spring, 4 * n)?;
+        let springs: Vec<DVec3> = kernel::read::<[f32; 3]>(g, &self.structure.wall_spring, 4 * n)?
+            .iter()
+            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+            .collect();
         let mut pairs: Vec<([u32; 2], DVec3)> = self
             .neighbors
             .pairs(g)?
@@ -989,10 +1039,10 @@ impl GpuEngine {
         let slots: Vec<u32> = s.wall_slot.clone();
         g.queue
             .write_buffer(&self.structure.wall_slot, 0, bytemuck::cast_slice(&slots));
-        let springs: Vec<[f32; 4]> = s
+        let springs: Vec<[f32; 3]> = s
             .wall_spring
             .iter()
-            .map(|v| [v.x as f32, v.y as f32, v.z as f32, 0.0])
+            .map(|v| [v.x as f32, v.y as f32, v.z as f32])
             .collect();
         g.queue.write_buffer(
             &self.structure.wall_spring,

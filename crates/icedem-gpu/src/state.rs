@@ -54,7 +54,8 @@ pub struct DeviceState {
     pub omega: wgpu::Buffer,
     /// Half-step angular velocity [rad/s], `vec4<f32>`, w: prism height [m].
     pub omega_half: wgpu::Buffer,
-    /// (material, flags, anchor or u32::MAX, broken bonds) per particle, `vec4<u32>`.
+    /// (material | flags << 8, anchor or u32::MAX) per particle, `vec2<u32>` (the material
+    /// is a `u8`; no flag is set on the GPU, whose runs have no virtual-test supports).
     pub info: wgpu::Buffer,
     /// The two particles of each bond, `vec2<u32>`.
     pub bond_pair: wgpu::Buffer,
@@ -67,8 +68,8 @@ pub struct DeviceState {
 
     /// Bond incidence: for particle i, entries `bond_inc_offsets[i]..[i + 1]` of `bond_inc`.
     pub bond_inc_offsets: wgpu::Buffer,
-    /// (other particle, bond << 1 | side) per incidence entry, `vec2<u32>`; side 1 when the
-    /// particle is the bond's second.
+    /// bond << 1 | side per incidence entry, `u32`; side 1 when the particle is the bond's
+    /// second (the other particle is then `bond_pair[bond][1 - side]`).
     pub bond_inc: wgpu::Buffer,
     /// 0 while a bond is intact, else the step it broke at << 2 | its failure code
     /// (`physics::bond::failure_code`), `u32`.
@@ -92,14 +93,6 @@ impl DeviceState {
             })
             .unzip();
         let (inc_offsets, inc) = incidence_lists(p.len(), &model.bonds);
-        let bond_inc: Vec<[u32; 2]> = inc
-            .iter()
-            .map(|&e| {
-                let b = (e >> 1) as usize;
-                let side = (e & 1) as usize;
-                [model.bonds[b][1 - side], e]
-            })
-            .collect();
         let v4 = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
         let anchor_of = {
             let mut a = vec![u32::MAX; p.len()];
@@ -108,10 +101,10 @@ impl DeviceState {
             }
             a
         };
-        let info: Vec<[u32; 4]> = p
+        let info: Vec<[u32; 2]> = p
             .iter()
             .zip(&anchor_of)
-            .map(|(q, &a)| [q.material as u32, 0, a, 0])
+            .map(|(q, &a)| [q.material as u8 as u32, a])
             .collect();
         let velocity: Vec<[f32; 4]> = p.iter().map(|q| v4(q.velocity, q.mass)).collect();
         let velocity_half: Vec<[f32; 4]> = p.iter().map(|q| v4(q.velocity, q.volume)).collect();
@@ -143,7 +136,7 @@ impl DeviceState {
             bond_load: kernel::zeroed::<f32>(gpu, "bond_load", 9 * nb)?,
 
             bond_inc_offsets: kernel::storage(gpu, "bond_inc_offsets", &inc_offsets)?,
-            bond_inc: kernel::storage(gpu, "bond_inc", &bond_inc)?,
+            bond_inc: kernel::storage(gpu, "bond_inc", &inc)?,
             bond_broken: kernel::zeroed::<u32>(gpu, "bond_broken", model.bonds.len())?,
             status: kernel::storage(gpu, "status", &words)?,
         })

@@ -49,9 +49,9 @@ use icedem_gpu::kernel::{self, Kernel};
 use icedem_gpu::position;
 use icedem_gpu::stages::panels::PanelStage;
 use icedem_gpu::stages::structure::{
-    panel_tables, GpuMesh, GpuPanelEntry, GpuPose, GpuStructureParams, GpuStructurePart,
-    ParticleColumns, StructurePanels, StructureStage, NO_FEATURE, NO_PANEL, PANEL_SLOTS,
-    WALL_SLOTS,
+    panel_tables, GpuMesh, GpuPanelEntry, GpuPose, GpuStructureLoad, GpuStructureParams,
+    GpuStructurePart, ParticleColumns, StructurePanels, StructureStage, NO_FEATURE, NO_PANEL,
+    PANEL_SLOTS, WALL_SLOTS,
 };
 use rand::Rng;
 use std::collections::BTreeMap;
@@ -746,7 +746,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
         );
         stage.run(&gpu);
         panels.run(&gpu);
-        let parts = kernel::read::<GpuStructurePart>(&gpu, &stage.part, n).unwrap();
+        let loads = kernel::read::<GpuStructureLoad>(&gpu, &stage.load, n).unwrap();
         let entries =
             kernel::read::<GpuPanelEntry>(&gpu, &stage.panel_entry, PANEL_SLOTS * n).unwrap();
         let sums = kernel::read::<[f32; 4]>(&gpu, &panels.force, p_count + 1).unwrap();
@@ -786,13 +786,13 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
         let mut reference_sums = vec![DVec3::ZERO; p_count + 1];
         let mut tol_cpu = vec![0.0f64; p_count + 1];
         for i in 0..n {
-            let (c, gp) = (&cpu[i], &parts[i]);
-            let gpu_map = if gp.count[0] > 0 {
+            let (c, g) = (&cpu[i], &loads[i]);
+            let gpu_map = if g.contacts > 0 {
                 gpu_by_panel(&entries[PANEL_SLOTS * i..PANEL_SLOTS * (i + 1)])
             } else {
                 BTreeMap::new()
             };
-            stats.overflows += gp.count[2];
+            stats.overflows += g.overflows >> 16;
             let p = law.wall(radius[i], mass[i]);
             let tol_f = (p.kn + p.ks) * eps_x + 1e-5 * c.abs_force;
             let cands: Vec<Vec<u32>> = c.shares.iter().map(|s| candidates(layout, s)).collect();
@@ -817,7 +817,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
                 continue;
             }
             assert_eq!(
-                gp.count[0] as usize,
+                g.contacts as usize,
                 c.shares.len(),
                 "step {step}, particle {i}: contacts"
             );
@@ -847,7 +847,11 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
                         None => dropped += *m as u32,
                     }
                 }
-                assert_eq!(gp.count[2], dropped, "step {step}, particle {i}: overflows");
+                assert_eq!(
+                    (g.overflows >> 16),
+                    dropped,
+                    "step {step}, particle {i}: overflows"
+                );
                 stats.compared += 1;
                 stats.overflow_checked += 1;
                 continue;
@@ -863,7 +867,11 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
                     c.shares
                 );
             };
-            assert_eq!(gp.count[2], 0, "step {step}, particle {i}: overflow");
+            assert_eq!(
+                (g.overflows >> 16),
+                0,
+                "step {step}, particle {i}: overflow"
+            );
             stats.compared += 1;
             stats.two_panels += (gpu_map.len() == 2) as usize;
             for (k, s) in cands.iter().enumerate() {
@@ -881,8 +889,8 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
 
         // The stage's sums against the GPU's own entries added in f64, and against the CPU.
         let mut own = vec![(DVec3::ZERO, 0usize, 0.0f64); p_count + 1];
-        for (i, part) in parts.iter().enumerate() {
-            if part.count[0] == 0 {
+        for (i, g) in loads.iter().enumerate() {
+            if g.contacts == 0 {
                 continue;
             }
             for (&j, f) in &gpu_by_panel(&entries[PANEL_SLOTS * i..PANEL_SLOTS * (i + 1)]) {

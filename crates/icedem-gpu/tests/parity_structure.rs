@@ -697,9 +697,8 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
         );
         stage.run(&gpu);
         let loads = kernel::read::<GpuStructureLoad>(&gpu, &stage.load, n).unwrap();
-        let parts = kernel::read::<GpuStructurePart>(&gpu, &stage.part, n).unwrap();
         let g_slots = kernel::read::<[u32; 4]>(&gpu, &stage.wall_slot, n).unwrap();
-        let g_springs = kernel::read::<[f32; 4]>(&gpu, &stage.wall_spring, n * WALL_SLOTS).unwrap();
+        let g_springs = kernel::read::<[f32; 3]>(&gpu, &stage.wall_spring, n * WALL_SLOTS).unwrap();
         let total = kernel::read::<GpuStructurePart>(&gpu, &stage.total, 1).unwrap()[0];
 
         // The engine's step: the mirror's sums are its StepProbe, its overflows the
@@ -730,10 +729,24 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
             probe.moment
         );
 
+        // A particle's share of the load on the structure, as sum_structure_chunks forms it
+        // from its load (Newton's third law): −f, and −(c − ref) × f − t about the reference
+        // (in f64 here, from the GPU's f32 load). Against the mirror's per-contact sums
+        // Σ (p_k − ref) × (−f_k) below, this pins that identity too.
+        let shares: Vec<(DVec3, DVec3)> = loads
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let from_reference = sim.position[i] - pose.displacement - reference;
+                let f = dv3(g.force);
+                (-f, -from_reference.cross(f) - dv3(g.torque))
+            })
+            .collect();
+
         // GPU against the mirror, particle by particle.
         let mut worst = Worst::default();
         for i in 0..n {
-            let (c, g, gp) = (&cpu[i], &loads[i], &parts[i]);
+            let (c, g, share) = (&cpu[i], &loads[i], &shares[i]);
             if tainted[i] {
                 stats.left_out += (c.contacts > 0) as usize;
                 // Both histories empty: the two sides agree again from the next step on.
@@ -747,7 +760,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
                 g_slots[i], slots[i]
             );
             assert_eq!(
-                [gp.count[0], gp.count[1]],
+                [g.contacts, g.overflows & 0xffff],
                 [c.contacts, c.overflows],
                 "step {step}, particle {i}: contacts"
             );
@@ -756,16 +769,10 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
             let tol_t = radius[i] * tol_f + c.abs_force * eps_x;
             let tol_m = lever * tol_f + c.abs_force * (eps_x + 8.0 * U * lever);
             for (what, gpu_v, cpu_v, tol, w) in [
-                ("force", dv(g.force), c.f, tol_f, &mut worst.force),
-                ("torque", dv(g.torque), c.t, tol_t, &mut worst.torque),
-                (
-                    "reaction",
-                    dv(gp.force),
-                    c.force,
-                    tol_f,
-                    &mut worst.reaction,
-                ),
-                ("moment", dv(gp.moment), c.moment, tol_m, &mut worst.moment),
+                ("force", dv3(g.force), c.f, tol_f, &mut worst.force),
+                ("torque", dv3(g.torque), c.t, tol_t, &mut worst.torque),
+                ("reaction", share.0, c.force, tol_f, &mut worst.reaction),
+                ("moment", share.1, c.moment, tol_m, &mut worst.moment),
             ] {
                 let err = (gpu_v - cpu_v).length();
                 *w = w.max(err / tol);
@@ -776,7 +783,7 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
                 );
             }
             for k in 0..WALL_SLOTS {
-                let (gs, cs) = (dv(g_springs[WALL_SLOTS * i + k]), springs[i][k]);
+                let (gs, cs) = (dv3(g_springs[WALL_SLOTS * i + k]), springs[i][k]);
                 let tol = eps_x + 1e-5 * cs.length();
                 let err = (gs - cs).length();
                 worst.spring = worst.spring.max(err / tol);
@@ -800,24 +807,32 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
             }
         }
         // The GPU's sums of its shares (f32, chunks then total) against the same shares
-        // summed in f64: n additions of numbers up to Σ|share| each.
-        let (mut gf, mut gm, mut gc, mut gabs) = (DVec3::ZERO, DVec3::ZERO, 0u32, 0.0);
-        for gp in &parts {
-            gf += dv(gp.force);
-            gm += dv(gp.moment);
-            gc += gp.count[0];
-            gabs += dv(gp.force).length();
+        // formed and summed in f64: n additions of numbers up to Σ|share| each, and for the
+        // moment the f32 rounding of each share's −(c − ref) × f − t: f and t are sums of
+        // contact forces that may cancel (a sphere pressed from all sides), so their
+        // rounding is that of Σ|f_k|, and the share's 6 ulp of (|c − ref| + r)·Σ|f_k|.
+        let (mut gf, mut gm, mut gc) = (DVec3::ZERO, DVec3::ZERO, 0u32);
+        let (mut abs_f, mut abs_m, mut formed) = (0.0, 0.0, 0.0);
+        for (i, (g, share)) in loads.iter().zip(&shares).enumerate() {
+            gf += share.0;
+            gm += share.1;
+            gc += g.contacts;
+            abs_f += share.0.length();
+            abs_m += share.1.length();
+            let from_reference = sim.position[i] - pose.displacement - reference;
+            formed += (from_reference.length() + radius[i]) * cpu[i].abs_force;
         }
         assert_eq!(total.count[0], gc, "step {step}: total contacts");
-        let tol = 2.0 * U * n as f64 * gabs;
+        let tol_f = 2.0 * U * n as f64 * abs_f;
+        let tol_m = 2.0 * U * n as f64 * abs_m + 6.0 * U * formed;
         assert!(
-            (dv(total.force) - gf).length() <= tol,
+            (dv(total.force) - gf).length() <= tol_f,
             "step {step}: total force GPU {:?}, its shares {gf}",
             total.force
         );
         assert!(
-            (dv(total.moment) - gm).length() <= lever * tol,
-            "step {step}: total moment GPU {:?}, its shares {gm}",
+            (dv(total.moment) - gm).length() <= tol_m,
+            "step {step}: total moment GPU {:?}, its shares {gm} (tolerance {tol_m:.3e})",
             total.moment
         );
         if step == 0 {

@@ -33,7 +33,8 @@ struct ContactLaw {
 @group(0) @binding(2) var<storage, read> offset: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> velocity: array<vec4<f32>>;
 @group(0) @binding(4) var<storage, read> omega: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read> info: array<vec4<u32>>;
+// (material | flags << 8, anchor) per particle (state.rs).
+@group(0) @binding(5) var<storage, read> info: array<vec2<u32>>;
 @group(0) @binding(6) var<storage, read> pair_start: array<u32>;
 @group(0) @binding(7) var<storage, read> pair_j: array<u32>;
 @group(0) @binding(8) var<storage, read_write> pair_spring: array<vec4<f32>>;
@@ -92,7 +93,7 @@ fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_
         // Most candidates are within the skin but not touching: no parameters for them.
         if dot(d, d) < reach * reach {
             let vj = velocity[j];
-            let p = pair_params(oi.w, oj.w, vi.w, vj.w, info[i].x, info[j].x);
+            let p = pair_params(oi.w, oj.w, vi.w, vj.w, info[i].x & 0xffu, info[j].x & 0xffu);
             spring = pair_spring[k].xyz;
             if !sphere_contact(p, d, oi.w, oj.w, vi.xyz, vj.xyz, wi, omega[j].xyz, &spring, law.dt, &load) {
                 spring = vec3<f32>(0.0);

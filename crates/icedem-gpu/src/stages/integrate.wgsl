@@ -46,7 +46,8 @@ const FIXED: u32 = 1u;
 @group(0) @binding(5) var<storage, read_write> velocity_half: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> omega: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> omega_half: array<vec4<f32>>;
-@group(0) @binding(8) var<storage, read> info: array<vec4<u32>>;
+// (material | flags << 8, anchor or 0xffffffff) per particle (state.rs).
+@group(0) @binding(8) var<storage, read> info: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read_write> moved: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read> pair_start: array<u32>;
 // Pair and bond load slots, nine floats each (contacts.wgsl, bonds.wgsl).
@@ -54,7 +55,7 @@ const FIXED: u32 = 1u;
 @group(0) @binding(12) var<storage, read> rev_start: array<u32>;
 @group(0) @binding(13) var<storage, read> rev_slot: array<u32>;
 @group(0) @binding(14) var<storage, read> bond_inc_offsets: array<u32>;
-@group(0) @binding(15) var<storage, read> bond_inc: array<vec2<u32>>;
+@group(0) @binding(15) var<storage, read> bond_inc: array<u32>;
 @group(0) @binding(16) var<storage, read> bond_load: array<f32>;
 @group(0) @binding(17) var<storage, read> anchors: array<Anchor>;
 // Force and torque of the structure contacts on each particle [N], [N·m] (two per particle).
@@ -100,7 +101,7 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         t = t + pair_part(k, 2u);
     }
     for (var q = bond_inc_offsets[i]; q < bond_inc_offsets[i + 1u]; q = q + 1u) {
-        let e = bond_inc[q].y;
+        let e = bond_inc[q];
         let b = e >> 1u;
         if (e & 1u) == 0u {
             f = f + bond_part(b, 0u);
@@ -136,8 +137,8 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     f = f + wall_load[2u * i].xyz;
     t = t + wall_load[2u * i + 1u].xyz;
     let inf = info[i];
-    if inf.z != 0xffffffffu {
-        let an = anchors[inf.z];
+    if inf.y != 0xffffffffu {
+        let an = anchors[inf.y];
         let tr = anchor_travel(time, an.ramp.x);
         var d = relative(an.origin_cell.xyz, an.origin_offset.xyz, c, o.xyz, ip.l) - an.velocity.xyz * tr.x;
         var dv = v - an.velocity.xyz * tr.y;
@@ -145,7 +146,7 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         dv.z = 0.0;
         f = f - an.origin_offset.w * d - an.velocity.w * dv;
     }
-    if (inf.y & FIXED) == 0u {
+    if ((inf.x >> 8u) & FIXED) == 0u {
         if ip.local_damping > 0.0 {
             f = local_damping(f, vh, ip.local_damping);
             t = local_damping(t, wh, ip.local_damping);

@@ -70,12 +70,15 @@ enum Step {
     Scan(usize, (usize, bool, u32)),
 }
 
-/// Pair list capacity for `n` particles to start with: one pair per particle, at least
-/// 1,024. The engine enlarges the list when a build finds it more than half full (or full:
-/// then the step is taken again with the larger list), so intact ice, which has almost no
-/// unbonded pairs, does not pay for the rubble it may become.
+/// Pair list capacity for `n` particles to start with: one pair per eight particles, at
+/// least 1,024. A pair costs 80 bytes (second particle, spring, nine load floats, reverse
+/// slot, and the copy a build carries the springs over from). The engine enlarges the list
+/// to four times the pairs found when a build finds it more than half full (or full: then
+/// the step is taken again with the larger list), so intact ice, which has no unbonded pairs
+/// (the bench plate: none), does not pay for the rubble it may become, and rubble pays for
+/// its pairs from its first build on.
 pub fn initial_capacity(n: u32) -> u32 {
-    n.max(1024)
+    (n / 8).max(1024)
 }
 
 impl Neighbors {
@@ -160,9 +163,6 @@ impl Neighbors {
         );
         let nu = n as usize;
         let cap = capacity as usize;
-        let tb = table as usize;
-        let particle_bucket = kernel::zeroed::<u32>(gpu, "particle_bucket", nu)?;
-        let bucket_fill = kernel::zeroed::<u32>(gpu, "bucket_fill", tb)?;
         let bucket_particles = kernel::zeroed::<u32>(gpu, "bucket_particles", nu)?;
         let pair_j = kernel::zeroed::<u32>(gpu, "pair_j", cap)?;
         let pair_spring = kernel::zeroed::<[f32; 4]>(gpu, "pair_spring", cap)?;
@@ -170,23 +170,21 @@ impl Neighbors {
         let old_start = kernel::zeroed::<u32>(gpu, "old_start", nu + 1)?;
         let old_j = kernel::zeroed::<u32>(gpu, "old_j", cap)?;
         let old_spring = kernel::zeroed::<[f32; 4]>(gpu, "old_spring", cap)?;
-        let rev_fill = kernel::zeroed::<u32>(gpu, "rev_fill", nu)?;
         let rev_slot = kernel::zeroed::<u32>(gpu, "rev_slot", cap)?;
 
         let source = format!("{}\n{WGSL}", crate::POSITION_WGSL);
-        let buffers: [(u32, &wgpu::Buffer); 26] = [
+        let buffers: [(u32, &wgpu::Buffer); 24] = [
             (0, &params),
             (1, &s.cell),
             (2, &s.offset),
             (3, &s.status),
-            (4, &particle_bucket),
             (5, &bucket_count),
-            (6, &bucket_fill),
             (7, &bucket_start),
             (8, &bucket_particles),
             (9, &s.bond_inc_offsets),
             (10, &s.bond_inc),
             (11, &s.bond_broken),
+            (26, &s.bond_pair),
             (12, &pair_count),
             (13, &pair_start),
             (14, &pair_j),
@@ -196,7 +194,6 @@ impl Neighbors {
             (18, &old_spring),
             (19, &rev_count),
             (20, &rev_start),
-            (21, &rev_fill),
             (22, &rev_slot),
             (23, &s.moved),
             (24, &full_args),
@@ -213,20 +210,20 @@ impl Neighbors {
             (k, g)
         };
         let kernels = vec![
-            make("save_old", &[0, 3, 5, 6, 13, 14, 15, 16, 17, 18, 19, 21]),
-            make("bin", &[0, 1, 3, 4, 5]),
+            make("save_old", &[0, 3, 5, 13, 14, 15, 16, 17, 18, 19]),
+            make("bin", &[0, 1, 3, 5]),
             // scan: bucket counts → bucket starts
-            make("scatter", &[0, 3, 4, 6, 7, 8]),
+            make("scatter", &[0, 1, 3, 5, 7, 8]),
             make("sort_buckets", &[0, 3, 7, 8]),
-            make("count_pairs", &[0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 14]),
+            make("count_pairs", &[0, 1, 2, 3, 7, 8, 9, 10, 11, 12, 14, 26]),
             // scan: pair counts → pair starts
             make(
                 "write_pairs",
-                &[0, 1, 2, 3, 7, 8, 9, 10, 11, 13, 14, 19, 23],
+                &[0, 1, 2, 3, 7, 8, 9, 10, 11, 13, 14, 19, 23, 26],
             ),
             make("carry_springs", &[0, 3, 13, 14, 15, 16, 17, 18]),
             // scan: reverse counts → reverse starts
-            make("scatter_rev", &[0, 3, 13, 14, 20, 21, 22]),
+            make("scatter_rev", &[0, 3, 13, 14, 19, 20, 22]),
             make("sort_rev", &[0, 3, 13, 20, 22]),
             make("finish_build", &[3]),
             make("decide", &[0, 3, 24, 25]),
@@ -250,14 +247,11 @@ impl Neighbors {
             build_args,
             _held: vec![
                 params,
-                particle_bucket,
                 bucket_count,
-                bucket_fill,
                 bucket_start,
                 bucket_particles,
                 pair_count,
                 rev_count,
-                rev_fill,
                 full_args,
             ],
         })

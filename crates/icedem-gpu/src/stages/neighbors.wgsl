@@ -4,8 +4,10 @@
 //
 // Particles are binned into a hashed grid of cells of m position cells each (neighbors.rs
 // explains why the bin of a particle is then exact integer arithmetic), bucketed by a
-// counting sort (integer atomics for the counts, then each bucket sorted by particle index,
-// so the lists do not depend on thread timing), and each particle i lists the particles
+// counting sort (integer atomics for the counts; each particle then takes a place by
+// counting its bucket's count back down to zero, ready for the next build; then each bucket
+// is sorted by particle index, so the lists do not depend on thread timing), and each
+// particle i lists the particles
 // j > i within reach in the 27 cells around its own: |xi − xj| < ri + rj + skin, not held
 // by an intact bond. The lists are compact (CSR by i, from a prefix sum of the counts), and
 // the reverse lists (pairs where i is the second particle) are built the same way, so the
@@ -58,13 +60,11 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(1) var<storage, read> cell: array<vec4<i32>>;
 @group(0) @binding(2) var<storage, read> offset: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> status: array<atomic<u32>>;
-@group(0) @binding(4) var<storage, read_write> particle_bucket: array<u32>;
 @group(0) @binding(5) var<storage, read_write> bucket_count: array<atomic<u32>>;
-@group(0) @binding(6) var<storage, read_write> bucket_fill: array<atomic<u32>>;
 @group(0) @binding(7) var<storage, read> bucket_start: array<u32>;
 @group(0) @binding(8) var<storage, read_write> bucket_particles: array<u32>;
 @group(0) @binding(9) var<storage, read> bond_inc_offsets: array<u32>;
-@group(0) @binding(10) var<storage, read> bond_inc: array<vec2<u32>>;
+@group(0) @binding(10) var<storage, read> bond_inc: array<u32>;
 // 0 while a bond is intact, else the step it broke at << 2 | its mode (bonds.wgsl).
 @group(0) @binding(11) var<storage, read> bond_broken: array<u32>;
 @group(0) @binding(12) var<storage, read_write> pair_count: array<u32>;
@@ -76,13 +76,14 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(18) var<storage, read_write> old_spring: array<vec4<f32>>;
 @group(0) @binding(19) var<storage, read_write> rev_count: array<atomic<u32>>;
 @group(0) @binding(20) var<storage, read> rev_start: array<u32>;
-@group(0) @binding(21) var<storage, read_write> rev_fill: array<atomic<u32>>;
 @group(0) @binding(22) var<storage, read_write> rev_slot: array<u32>;
 @group(0) @binding(23) var<storage, read_write> moved: array<vec4<f32>>;
 // The workgroups (x, y, z, 0) of each dispatch of a build, and the arguments the build's
 // indirect dispatches read: those, or zeros when no build is due (decide writes them).
 @group(0) @binding(24) var<storage, read> full_args: array<vec4<u32>>;
 @group(0) @binding(25) var<storage, read_write> build_args: array<u32>;
+// The two particles of each bond (state.rs).
+@group(0) @binding(26) var<storage, read> bond_pair: array<vec2<u32>>;
 
 // A build is asked for, and no build of this batch has overflowed the list (then every
 // stage waits, unchanged, for the host to enlarge it: engine.rs).
@@ -99,13 +100,11 @@ fn save_old(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgrou
         return;
     }
     atomicStore(&bucket_count[b], 0u);
-    atomicStore(&bucket_fill[b], 0u);
     if b <= np.n {
         old_start[b] = pair_start[b];
     }
     if b < np.n {
         atomicStore(&rev_count[b], 0u);
-        atomicStore(&rev_fill[b], 0u);
         for (var k = pair_start[b]; k < pair_start[b + 1u]; k = k + 1u) {
             old_j[k] = pair_j[k];
             old_spring[k] = pair_spring[k];
@@ -121,19 +120,20 @@ fn bin(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     let b = bucket_of(grid_cell(cell[i].xyz, np.m), np.table_mask);
-    particle_bucket[i] = b;
     atomicAdd(&bucket_count[b], 1u);
 }
 
-// Each particle into its bucket (in arrival order; sort_buckets fixes the order).
+// Each particle into its bucket, at the place its bucket's count down gives (in arrival
+// order; sort_buckets fixes the order). The bucket is found again from the cell, which
+// costs less than a column of buckets.
 @compute @workgroup_size(WORKGROUP)
 fn scatter(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
     if i >= np.n || !rebuilding() {
         return;
     }
-    let b = particle_bucket[i];
-    let k = atomicAdd(&bucket_fill[b], 1u);
+    let b = bucket_of(grid_cell(cell[i].xyz, np.m), np.table_mask);
+    let k = atomicSub(&bucket_count[b], 1u) - 1u;
     bucket_particles[bucket_start[b] + k] = i;
 }
 
@@ -161,7 +161,8 @@ fn sort_buckets(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
 fn bonded(i: u32, j: u32) -> bool {
     for (var k = bond_inc_offsets[i]; k < bond_inc_offsets[i + 1u]; k = k + 1u) {
         let e = bond_inc[k];
-        if e.x == j && bond_broken[e.y >> 1u] == 0u {
+        let b = e >> 1u;
+        if bond_pair[b][1u - (e & 1u)] == j && bond_broken[b] == 0u {
             return true;
         }
     }
@@ -274,7 +275,8 @@ fn scatter_rev(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     }
     for (var k = pair_start[i]; k < pair_start[i + 1u]; k = k + 1u) {
         let j = pair_j[k];
-        let q = atomicAdd(&rev_fill[j], 1u);
+        // Counted back down (the scan has read the counts; sort_rev fixes the order).
+        let q = atomicSub(&rev_count[j], 1u) - 1u;
         rev_slot[rev_start[j] + q] = k;
     }
 }

@@ -139,7 +139,7 @@ impl PanelStage {
             gpu,
             &[
                 (0, &params_buffer),
-                (1, &structure.part),
+                (1, &structure.load),
                 (2, &structure.panel_entry),
                 (3, &entry_count),
             ],

@@ -28,11 +28,12 @@ struct PanelStageParams {
     base_step: u32,
 }
 
-// The StructurePart of structure.wgsl (only count.x, the contacts, is read here).
-struct StructurePart {
-    force: vec4<f32>,
-    moment: vec4<f32>,
-    count: vec4<u32>,
+// The StructureLoad of structure.wgsl (only the contacts are read here).
+struct StructureLoad {
+    force: vec3<f32>,
+    contacts: u32,
+    torque: vec3<f32>,
+    overflows: u32,
 }
 
 // The PanelEntry of structure.wgsl: force on the structure [N] credited to `panel`.
@@ -42,7 +43,7 @@ struct PanelEntry {
 }
 
 @group(0) @binding(0) var<uniform> pp: PanelStageParams;
-@group(0) @binding(1) var<storage, read> structure_part: array<StructurePart>;
+@group(0) @binding(1) var<storage, read> structure_load: array<StructureLoad>;
 // PANEL_SLOTS entries per particle (NO_PANEL: empty), valid where it has contacts.
 @group(0) @binding(2) var<storage, read> structure_panel: array<PanelEntry>;
 // Entries of each particle [-].
@@ -65,7 +66,7 @@ fn count_panel_entries(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(n
         return;
     }
     var count = 0u;
-    if structure_part[i].count.x > 0u {
+    if structure_load[i].contacts > 0u {
         for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
             if structure_panel[PANEL_SLOTS * i + s].panel != NO_PANEL {
                 count = count + 1u;

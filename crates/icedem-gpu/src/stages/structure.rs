@@ -44,7 +44,8 @@
 //! outside every panel, into [`PANEL_SLOTS`] (panel, summed force) entries per particle
 //! ([`StructureStage::panel_entry`], [`GpuPanelEntry`]), in the order its contacts first
 //! reach a panel. A contact whose panel finds no entry (a third distinct panel) is credited
-//! nowhere and counted in its [`GpuStructurePart`]'s `count[2]`, so the step's total in
+//! nowhere and counted in the high half of its [`GpuStructureLoad`]'s `overflows`, so the
+//! step's total (`count[2]` of the [`GpuStructurePart`]) in
 //! [`StructureStage::total`] (and the engine's force log) carries the step's panel overflows.
 //! Without panels a flag in the uniform skips all of it.
 //!
@@ -342,14 +343,21 @@ pub fn panel_tables(layout: &PanelLayout, l: f64) -> (GpuPanelParams, Vec<GpuPan
     (params, table)
 }
 
-/// `StructureLoad` of `structure.wgsl`: the structure's load on one particle (32 bytes).
+/// `StructureLoad` of `structure.wgsl`: the structure's load on one particle and its
+/// contacts (32 bytes). The particle's share of the load on the structure is minus this
+/// (`sum_structure_chunks`), so it is not stored.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructureLoad {
-    /// Force [N] (w unused).
-    pub force: [f32; 4],
-    /// Torque [N·m] (w unused).
-    pub torque: [f32; 4],
+    /// Force [N].
+    pub force: [f32; 3],
+    /// Structure contacts [-].
+    pub contacts: u32,
+    /// Torque [N·m].
+    pub torque: [f32; 3],
+    /// Contacts that found no history slot (low 16 bits) and no panel entry (high 16 bits),
+    /// each at most 0xffff [-].
+    pub overflows: u32,
 }
 const _: () = assert!(std::mem::size_of::<GpuStructureLoad>() == 32);
 
@@ -488,12 +496,10 @@ pub struct StructureStage {
     /// The [`WALL_SLOTS`] features of each particle's history, `vec4<u32>` ([`NO_FEATURE`]:
     /// empty).
     pub wall_slot: wgpu::Buffer,
-    /// The tangential spring of each slot [m], `vec4<f32>`, [`WALL_SLOTS`] per particle.
+    /// The tangential spring of each slot [m], three `f32`, [`WALL_SLOTS`] per particle.
     pub wall_spring: wgpu::Buffer,
     /// [`GpuStructureLoad`] per particle: the structure's load on it this step.
     pub load: wgpu::Buffer,
-    /// [`GpuStructurePart`] per particle: its share of the load on the structure.
-    pub part: wgpu::Buffer,
     /// [`GpuStructurePart`] per chunk of [`CHUNK`] particles.
     pub chunk: wgpu::Buffer,
     /// [`GpuStructurePart`]: the load on the structure this step.
@@ -559,9 +565,8 @@ impl StructureStage {
         let params_buffer = kernel::uniform(gpu, "structure params", &params);
         let pose = kernel::storage(gpu, "structure pose", &[pose])?;
         let wall_slot = kernel::storage(gpu, "wall_slot", &slots)?;
-        let wall_spring = kernel::zeroed::<[f32; 4]>(gpu, "wall_spring", n * WALL_SLOTS)?;
+        let wall_spring = kernel::zeroed::<[f32; 3]>(gpu, "wall_spring", n * WALL_SLOTS)?;
         let load = kernel::zeroed::<GpuStructureLoad>(gpu, "structure_load", n)?;
-        let part = kernel::zeroed::<GpuStructurePart>(gpu, "structure_part", n)?;
         let chunk = kernel::zeroed::<GpuStructurePart>(gpu, "structure_chunk", chunks)?;
         let total = kernel::zeroed::<GpuStructurePart>(gpu, "structure_total", 1)?;
         let entries = if panel_params.on != 0 {
@@ -589,7 +594,6 @@ impl StructureStage {
                 (9, &wall_slot),
                 (10, &wall_spring),
                 (11, &load),
-                (12, &part),
                 (15, columns.status),
                 (16, &pose),
                 (17, &panel_place),
@@ -599,7 +603,17 @@ impl StructureStage {
         );
         let contacts = (k, g);
         let k = Kernel::auto(gpu, "structure", &src, "sum_structure_chunks");
-        let g = k.bind_at(gpu, &[(0, &params_buffer), (12, &part), (13, &chunk)]);
+        let g = k.bind_at(
+            gpu,
+            &[
+                (0, &params_buffer),
+                (5, columns.cell),
+                (6, columns.offset),
+                (11, &load),
+                (13, &chunk),
+                (16, &pose),
+            ],
+        );
         let chunks = (k, g);
         let k = Kernel::auto(gpu, "structure", &src, "sum_structure_total");
         let g = k.bind_at(gpu, &[(0, &params_buffer), (13, &chunk), (14, &total)]);
@@ -611,7 +625,6 @@ impl StructureStage {
             wall_slot,
             wall_spring,
             load,
-            part,
             chunk,
             total,
             pose,

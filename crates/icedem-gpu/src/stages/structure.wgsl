@@ -153,14 +153,20 @@ struct StructureParams {
     panels: PanelParams,
 }
 
-// The structure's load on one particle: force [N] and torque [N·m] (w unused).
+// The structure's load on one particle: force [N], torque [N·m], its contacts and the
+// overflows among them (slot overflows | panel overflows << 16, each at most 0xffff) [-].
+// The load on the structure follows from it by Newton's third law (sum_structure_chunks),
+// so no share per particle is stored (16 fewer bytes than two vec4 and a StructurePart).
 struct StructureLoad {
-    force: vec4<f32>,
-    torque: vec4<f32>,
+    force: vec3<f32>,
+    contacts: u32,
+    torque: vec3<f32>,
+    overflows: u32,
 }
 
-// One particle's share of StructureSum: ice force on the structure [N], its moment about the
-// reference point [N·m], and (contacts, slot overflows, panel overflows, 0) [-].
+// A chunk's (or the whole step's) share of StructureSum: ice force on the structure [N],
+// its moment about the reference point [N·m], and (contacts, slot overflows, panel
+// overflows, 0) [-].
 struct StructurePart {
     force: vec4<f32>,
     moment: vec4<f32>,
@@ -210,10 +216,10 @@ struct Place {
 @group(0) @binding(8) var<storage, read> omega: array<vec4<f32>>;
 // The WALL_SLOTS features of each particle's history (NO_FEATURE: empty).
 @group(0) @binding(9) var<storage, read_write> wall_slot: array<vec4<u32>>;
-// The tangential spring of each slot [m], WALL_SLOTS per particle.
-@group(0) @binding(10) var<storage, read_write> wall_spring: array<vec4<f32>>;
+// The tangential spring of each slot [m], three floats per slot, WALL_SLOTS per particle
+// (12 floats: 16 bytes fewer than a vec4 per slot).
+@group(0) @binding(10) var<storage, read_write> wall_spring: array<f32>;
 @group(0) @binding(11) var<storage, read_write> structure_load: array<StructureLoad>;
-@group(0) @binding(12) var<storage, read_write> structure_part: array<StructurePart>;
 // Sums over chunks of STRUCTURE_CHUNK particles, then over the chunks.
 @group(0) @binding(13) var<storage, read_write> structure_chunk: array<StructurePart>;
 @group(0) @binding(14) var<storage, read_write> structure_total: array<StructurePart>;
@@ -596,24 +602,25 @@ fn wall_params(r: f32, m: f32) -> ContactParams {
 
 // The structure contacts of particle i at cell_x + offset_x [m], radius r [m], mass m [kg],
 // velocity v [m/s] and angular velocity w [rad/s] (Simulation::structure_contacts): returns
-// their force and torque on the particle, updates the particle's WALL_SLOTS history slots
-// (wall_slot, wall_spring) for the next step, and writes its share of the reactions to
-// structure_part[i] and, with panels, its panel entries to structure_panel (count.z: the
-// contacts that found no panel entry).
+// their force and torque on the particle with the counts, updates the particle's WALL_SLOTS
+// history slots (wall_slot, wall_spring) for the next step and, with panels, writes its
+// panel entries to structure_panel (a contact that found no panel entry counts as a panel
+// overflow).
 fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
     var f = vec3<f32>(0.0);
     var t = vec3<f32>(0.0);
-    var part = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    // Contacts, slot overflows, panel overflows [-].
+    var count = vec3<u32>(0u);
     let c = mesh_frame(cell_x, offset_x);
     let grid_cell = select(NO_FEATURE, grid_cell_of(c), r > 0.0);
     let slots = wall_slot[i];
     if grid_cell == NO_FEATURE && slots.x == NO_FEATURE {
-        structure_part[i] = part;
-        return StructureLoad(vec4<f32>(0.0), vec4<f32>(0.0));
+        return StructureLoad(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u);
     }
     var springs: array<vec3<f32>, 4>;
     for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
-        springs[k] = wall_spring[WALL_SLOTS * i + k].xyz;
+        let at = 3u * (WALL_SLOTS * i + k);
+        springs[k] = vec3<f32>(wall_spring[at], wall_spring[at + 1u], wall_spring[at + 2u]);
     }
     var next_slots = array<u32, 4>(NO_FEATURE, NO_FEATURE, NO_FEATURE, NO_FEATURE);
     var next_springs = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
@@ -622,8 +629,6 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     var panel_forces = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
     if grid_cell != NO_FEATURE {
         let params = wall_params(r, m);
-        // Centre − moment reference [m] (both in the mesh frame).
-        let from_reference = relative(structure_pose[0].reference_cell.xyz, structure_pose[0].reference_offset.xyz, c.cell, c.offset, sp.l);
         let at = sp.mesh.cell_start_at + grid_cell;
         for (var k = mesh_index[at]; k < mesh_index[at + 1u]; k = k + 1u) {
             var mc: MeshContact;
@@ -643,16 +648,14 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             let fc = contact_force(params, -mc.normal, mc.overlap, v_rel, &spring, sp.dt);
             f = f + fc;
             t = t + cross(arm, fc);
-            part.force = part.force - vec4<f32>(fc, 0.0);
-            part.moment = part.moment + vec4<f32>(cross(from_reference + arm, -fc), 0.0);
-            part.count.x = part.count.x + 1u;
+            count.x = count.x + 1u;
             if keep_in_slots(&next_slots, &next_springs, &used, mc.feature, spring) {
-                part.count.y = part.count.y + 1u;
+                count.y = count.y + 1u;
             }
             if sp.panels.on != 0u {
                 let p = panel_of(leg_of_feature(mc.feature), c, mc.point);
                 if !credit_panel(&panel_ids, &panel_forces, p, -fc) {
-                    part.count.z = part.count.z + 1u;
+                    count.z = count.z + 1u;
                 }
             }
         }
@@ -665,11 +668,14 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     if used > 0u || slots.x != NO_FEATURE {
         wall_slot[i] = vec4<u32>(next_slots[0], next_slots[1], next_slots[2], next_slots[3]);
         for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
-            wall_spring[WALL_SLOTS * i + k] = vec4<f32>(next_springs[k], 0.0);
+            let at = 3u * (WALL_SLOTS * i + k);
+            wall_spring[at] = next_springs[k].x;
+            wall_spring[at + 1u] = next_springs[k].y;
+            wall_spring[at + 2u] = next_springs[k].z;
         }
     }
-    structure_part[i] = part;
-    return StructureLoad(vec4<f32>(f, 0.0), vec4<f32>(t, 0.0));
+    let overflows = min(count.y, 0xffffu) | (min(count.z, 0xffffu) << 16u);
+    return StructureLoad(f, count.x, t, overflows);
 }
 
 // The stage as its own pass: one item per particle, its structure load to structure_load.
@@ -685,7 +691,10 @@ fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
 }
 
 // The particles' shares summed per chunk of STRUCTURE_CHUNK in particle order, one item per
-// chunk (integrate.rs's chunk sums).
+// chunk (integrate.rs's chunk sums). A particle's share is minus its structure load: the
+// force −f [N] and, about the reference point, the moment
+// Σ (p_k − ref) × (−f_k) = −(c − ref) × f − t [N·m] of its contacts at points p_k, with
+// Σ f_k = f and Σ (p_k − c) × f_k = t (structure_contacts), c the centre in the mesh frame.
 @compute @workgroup_size(WORKGROUP)
 fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let chunk = item(gid, groups);
@@ -696,10 +705,16 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
     let end = min(start + STRUCTURE_CHUNK, sp.n);
     var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
     for (var i = start; i < end; i = i + 1u) {
-        let p = structure_part[i];
-        sum.force = sum.force + p.force;
-        sum.moment = sum.moment + p.moment;
-        sum.count = sum.count + p.count;
+        let p = structure_load[i];
+        if p.contacts == 0u {
+            continue;
+        }
+        let c = mesh_frame(cell[i].xyz, offset[i].xyz);
+        // Centre − moment reference [m] (both in the mesh frame).
+        let from_reference = relative(structure_pose[0].reference_cell.xyz, structure_pose[0].reference_offset.xyz, c.cell, c.offset, sp.l);
+        sum.force = sum.force - vec4<f32>(p.force, 0.0);
+        sum.moment = sum.moment - vec4<f32>(cross(from_reference, p.force) + p.torque, 0.0);
+        sum.count = sum.count + vec4<u32>(p.contacts, p.overflows & 0xffffu, p.overflows >> 16u, 0u);
     }
     structure_chunk[chunk] = sum;
 }

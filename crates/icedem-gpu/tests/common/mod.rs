@@ -57,6 +57,11 @@ pub fn dv(v: [f32; 4]) -> DVec3 {
     DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
+/// A `[f32; 3]` as a DVec3.
+pub fn dv3(v: [f32; 3]) -> DVec3 {
+    DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
+}
+
 /// The kernel source: the position scheme, the laws named, then the test kernel.
 pub fn source(laws: &[&str], kernel: &str) -> String {
     let mut s = String::from(icedem_gpu::POSITION_WGSL);

@@ -174,6 +174,11 @@ pub trait Backend: Send {
 
     /// State memory [bytes].
     fn memory_bytes(&self) -> usize;
+    /// Where the state memory goes, by part [bytes] (a device's buffers; empty where the
+    /// backend gives no split).
+    fn memory_parts(&self) -> Vec<(&'static str, usize)> {
+        Vec::new()
+    }
     /// Kinetic energy [J].
     fn kinetic_energy(&self) -> f64;
     /// Total particle mass [kg].
