@@ -15,7 +15,8 @@ use crate::position;
 use crate::stages::neighbors::{initial_capacity, Neighbors};
 use crate::stages::panels::PanelStage;
 use crate::stages::structure::{
-    GpuMesh, GpuPose, GpuStructurePart, ParticleColumns, StructurePanels, StructureStage,
+    near_structure_count, Entries, GpuMesh, GpuPose, GpuStructurePart, ParticleColumns,
+    StructurePanels, StructureStage, NO_FEATURE, WALL_SLOTS,
 };
 use crate::state::{status, DeviceState};
 use bytemuck::{Pod, Zeroable};
@@ -137,7 +138,8 @@ pub struct GpuEngine {
     integrate: (Kernel, wgpu::BindGroup),
     end_step: (Kernel, wgpu::BindGroup),
     log_step: (Kernel, wgpu::BindGroup),
-    structure: StructureStage,
+    /// The structure stage (its entry list).
+    pub structure: StructureStage,
     panels: Option<PanelStage>,
     /// Force on each panel in each step of the last submission [N] (taken with the probes).
     panel_log: Vec<Vec<DVec3>>,
@@ -179,6 +181,8 @@ pub struct GpuEngine {
     structure_reference: DVec3,
     /// Pair-list enlargements so far [-].
     pub enlargements: u32,
+    /// Enlargements of the structure's entry list so far [-].
+    pub entry_enlargements: u32,
 }
 
 /// Why the GPU engine stopped.
@@ -212,6 +216,18 @@ impl GpuEngine {
         gpu: Gpu,
         model: &Model,
         capacity: u32,
+    ) -> Result<GpuEngine, GpuEngineError> {
+        Self::with_capacities(gpu, model, capacity, None)
+    }
+
+    /// Loads `model` onto `gpu` with room for `capacity` contact pairs and `entries`
+    /// structure-contact entries to start with (both grow as needed; `None`: twice the
+    /// particles near the structure at the start, at least 1,024).
+    pub fn with_capacities(
+        gpu: Gpu,
+        model: &Model,
+        capacity: u32,
+        entries: Option<u32>,
     ) -> Result<GpuEngine, GpuEngineError> {
         if model.steps >= 1 << 30 {
             return Err(GpuEngineError::TooManySteps(model.steps));
@@ -328,6 +344,10 @@ impl GpuEngine {
         let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max)
             .map_err(|e| GpuEngineError::Model(format!("structure grid: {e}")))?;
         let mesh = GpuMesh::new(&gpu, &model.mesh, &grid, l)?;
+        let entries = entries.unwrap_or_else(|| {
+            let near = near_structure_count(&grid, p.iter().map(|q| q.position), model.skin);
+            (2 * near as u32).max(1024)
+        });
         let structure = StructureStage::new(
             &gpu,
             mesh,
@@ -340,14 +360,14 @@ impl GpuEngine {
             },
             n,
             &model.contact,
-            model.dt,
-            l,
+            (model.dt, l, model.skin),
             GpuPose::new(
                 DVec3::ZERO,
                 towed_velocity(&model.motion),
                 model.structure_reference,
                 l,
             ),
+            Entries::Room(entries),
             model.panels.as_ref().map(|layout| StructurePanels {
                 layout,
                 leg_of_vertex: &model.leg_of_vertex,
@@ -405,7 +425,6 @@ impl GpuEngine {
             ],
         );
         let motion = (k, g);
-        let wall_load = &structure.load;
         let force_log = kernel::zeroed::<GpuStructurePart>(&gpu, "force log", BATCH as usize)?;
         let integrate_params = kernel::uniform(
             &gpu,
@@ -425,7 +444,8 @@ impl GpuEngine {
         let g = integrate_group(
             &gpu,
             &k,
-            [&integrate_params, &water_law, &anchors, wall_load],
+            [&integrate_params, &water_law, &anchors],
+            &structure,
             &state,
             &neighbors,
         );
@@ -486,6 +506,7 @@ impl GpuEngine {
             r_max,
             structure_reference: model.structure_reference,
             enlargements: 0,
+            entry_enlargements: 0,
             gpu,
         })
         .and_then(|e: GpuEngine| {
@@ -607,7 +628,11 @@ impl GpuEngine {
         self.step += done as u64;
         let pairs = words[status::PAIRS];
         if words[status::OVERFLOW] != 0 {
-            self.enlarge(pairs, true)?;
+            // The pair list's build, or the structure's entry list's after it, overflowed.
+            match self.structure.overflowed(&self.gpu)? {
+                Some(needed) => self.enlarge_entries(needed)?,
+                None => self.enlarge(pairs, true)?,
+            }
         } else if pairs > self.neighbors.capacity / 2 {
             // Room for the list to double before the next read of the status.
             self.enlarge(pairs, false)?;
@@ -655,18 +680,41 @@ impl GpuEngine {
         self.integrate.1 = integrate_group(
             &self.gpu,
             &self.integrate.0,
-            [
-                &self.integrate_params,
-                &self.water_law,
-                &self.anchors,
-                &self.structure.load,
-            ],
+            [&self.integrate_params, &self.water_law, &self.anchors],
+            &self.structure,
             &self.state,
             &self.neighbors,
         );
         self.write_word(status::OVERFLOW, 0);
         self.write_word(status::REBUILD, 1);
         self.enlargements += 1;
+        Ok(())
+    }
+
+    /// Replaces the structure's entry list by one of twice the `needed` entries (at least
+    /// twice the present capacity), holding the one saved at the start of the build that
+    /// overflowed; the next step builds it again.
+    fn enlarge_entries(&mut self, needed: u32) -> Result<(), GpuError> {
+        self.structure.enlarge(&self.gpu, needed)?;
+        self.rebind_entries()?;
+        self.write_word(status::OVERFLOW, 0);
+        self.entry_enlargements += 1;
+        Ok(())
+    }
+
+    /// Binds the kernels that read the structure's entry list again (after it was replaced).
+    fn rebind_entries(&mut self) -> Result<(), GpuError> {
+        self.integrate.1 = integrate_group(
+            &self.gpu,
+            &self.integrate.0,
+            [&self.integrate_params, &self.water_law, &self.anchors],
+            &self.structure,
+            &self.state,
+            &self.neighbors,
+        );
+        if self.panels.is_some() {
+            self.panels = PanelStage::new(&self.gpu, &self.structure, &self.state.status, BATCH)?;
+        }
         Ok(())
     }
 
@@ -720,6 +768,7 @@ impl GpuEngine {
             0 => {
                 self.neighbors.record_decide(pass);
                 self.neighbors.record(pass);
+                self.structure.record_build(pass);
             }
             1 => self.contacts.0.dispatch(pass, &self.contacts.1, n),
             2 => self.bonds.0.dispatch(pass, &self.bonds.1, self.state.bonds),
@@ -797,8 +846,8 @@ impl GpuEngine {
     }
 
     /// Where the device's bytes go [bytes]: the particle columns, the bonds (their columns
-    /// and the incidence), the structure contacts (history slots, loads, panel entries, the
-    /// mesh), the pair list (what grows with its capacity: second particles, springs, loads,
+    /// and the incidence), the structure contacts (the entry of each particle, the entries'
+    /// history slots, loads and panel entries, the mesh), the pair list (what grows with its capacity: second particles, springs, loads,
     /// reverse slots, the copy a build carries the springs over from) and the rest (the
     /// neighbour grid, the per-particle starts and counts, scans, logs, uniforms), the last
     /// as the driver's total less the others where the driver counts.
@@ -835,20 +884,7 @@ impl GpuEngine {
             ),
             (
                 "structure",
-                sum(&[
-                    &st.wall_slot,
-                    &st.wall_spring,
-                    &st.load,
-                    &st.chunk,
-                    &st.total,
-                    &st.panel_entry,
-                    &st.panel_place,
-                    &st.leg_of_vertex,
-                    &st.mesh.triangles,
-                    &st.mesh.edges,
-                    &st.mesh.vertices,
-                    &st.mesh.index,
-                ]) + self.panels.as_ref().map_or(0, |p| p.device_bytes()),
+                sum(&st.buffers()) + self.panels.as_ref().map_or(0, |p| p.device_bytes()),
             ),
             (
                 "pairs",
@@ -900,11 +936,18 @@ impl GpuEngine {
         .iter()
         .map(BondState::from)
         .collect();
-        let slots = kernel::read::<[u32; 4]>(g, &self.structure.wall_slot, n)?;
-        let springs: Vec<DVec3> = kernel::read::<[f32; 3]>(g, &self.structure.wall_spring, 4 * n)?
-            .iter()
-            .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64))
-            .collect();
+        // The entries' history, per particle (empty for a particle without an entry).
+        let (particles, entry_slots, entry_springs) = self.structure.entries(g)?;
+        let mut slots = vec![[NO_FEATURE; WALL_SLOTS]; n];
+        let mut springs = vec![DVec3::ZERO; WALL_SLOTS * n];
+        for (e, &i) in particles.iter().enumerate() {
+            let i = i as usize;
+            slots[i] = entry_slots[e];
+            for k in 0..WALL_SLOTS {
+                let v = entry_springs[WALL_SLOTS * e + k];
+                springs[WALL_SLOTS * i + k] = DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+            }
+        }
         let mut pairs: Vec<([u32; 2], DVec3)> = self
             .neighbors
             .pairs(g)?
@@ -958,8 +1001,8 @@ impl GpuEngine {
             && s.omega.len() == n
             && s.omega_half.len() == n
             && s.broken_bonds.len() == n
-            && s.wall_slot.len() == 4 * n
-            && s.wall_spring.len() == 4 * n
+            && s.wall_slot.len() == WALL_SLOTS * n
+            && s.wall_spring.len() == WALL_SLOTS * n
             && s.bond_state.len() == nb
             && s.bond_intact.len() == nb
             && s.pairs.len() == s.pair_spring.len()
@@ -1036,19 +1079,32 @@ impl GpuEngine {
             .collect();
         g.queue
             .write_buffer(&self.state.bond_broken, 0, bytemuck::cast_slice(&intact));
-        let slots: Vec<u32> = s.wall_slot.clone();
-        g.queue
-            .write_buffer(&self.structure.wall_slot, 0, bytemuck::cast_slice(&slots));
-        let springs: Vec<[f32; 3]> = s
-            .wall_spring
-            .iter()
-            .map(|v| [v.x as f32, v.y as f32, v.z as f32])
-            .collect();
-        g.queue.write_buffer(
-            &self.structure.wall_spring,
-            0,
-            bytemuck::cast_slice(&springs),
-        );
+        // Entries for the particles with history; the first step builds the list again.
+        let mut particles = Vec::new();
+        let mut slots: Vec<[u32; 4]> = Vec::new();
+        let mut springs: Vec<[f32; 3]> = Vec::new();
+        for i in 0..n {
+            let sl: [u32; 4] = std::array::from_fn(|k| s.wall_slot[WALL_SLOTS * i + k]);
+            if sl.iter().all(|&f| f == NO_FEATURE) {
+                continue;
+            }
+            particles.push(i as u32);
+            slots.push(sl);
+            springs.extend(
+                s.wall_spring[WALL_SLOTS * i..WALL_SLOTS * (i + 1)]
+                    .iter()
+                    .map(|v| [v.x as f32, v.y as f32, v.z as f32]),
+            );
+        }
+        if self
+            .structure
+            .set_entries(&self.gpu, &particles, &slots, &springs)
+            .map_err(|e| SnapshotError::new(e.to_string()))?
+        {
+            self.rebind_entries()
+                .map_err(|e| SnapshotError::new(e.to_string()))?;
+        }
+        let g = &self.gpu;
         // The saved pairs as the current list (CSR by the first particle); the rebuild at the
         // next step keeps the springs of those still in reach.
         let mut start = vec![0u32; n + 1];
@@ -1182,12 +1238,13 @@ fn contacts_group(
     )
 }
 
-/// The integration kernel's buffers: `[params, water, anchors, structure load]`, the state
-/// and the pair list.
+/// The integration kernel's buffers: `[params, water, anchors]`, the structure stage's
+/// loads and entries, the state and the pair list.
 fn integrate_group(
     gpu: &Gpu,
     k: &Kernel,
-    [params, water, anchors, wall_load]: [&wgpu::Buffer; 4],
+    [params, water, anchors]: [&wgpu::Buffer; 3],
+    structure: &StructureStage,
     state: &DeviceState,
     nb: &Neighbors,
 ) -> wgpu::BindGroup {
@@ -1212,8 +1269,9 @@ fn integrate_group(
             (15, &state.bond_inc),
             (16, &state.bond_load),
             (17, anchors),
-            (18, wall_load),
+            (18, structure.load()),
             (19, &state.status),
+            (22, &structure.wall_entry),
         ],
     )
 }

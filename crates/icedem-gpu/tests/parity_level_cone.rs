@@ -126,6 +126,53 @@ fn a_pair_list_that_must_grow_gives_the_bits_of_one_large_enough() {
 }
 
 #[test]
+fn an_entry_list_that_must_grow_gives_the_bits_of_one_large_enough() {
+    if gpu().is_none() {
+        return;
+    }
+    let m = case();
+    // The sheet meets the cone at step ~1,924 (below).
+    let steps = 2500;
+    let run = |entries: u32| {
+        let mut e = GpuEngine::with_capacities(gpu().unwrap(), &m, 100_000, Some(entries)).unwrap();
+        e.advance(steps, |_, _| true).unwrap();
+        let fx: Vec<f64> = e.take_probes().iter().map(|p| p.force.x).collect();
+        let state = e.engine_state().unwrap();
+        let in_use = e.structure.entries_in_use(&e.gpu).unwrap();
+        (
+            fx,
+            e.positions().unwrap(),
+            e.entry_enlargements,
+            state.wall_slot,
+            in_use,
+        )
+    };
+    // Four entries hold far fewer than the particles near the cone: the first build
+    // overflows, the list grows and the step is taken again from where it stopped. 1,024
+    // hold all 288 particles.
+    let small = run(4);
+    let large = run(1024);
+    eprintln!(
+        "entry list enlarged {} times; {} of {} particles hold entries at the end",
+        small.2,
+        small.4,
+        m.particles.len()
+    );
+    assert!(small.2 >= 1, "enlarged {} times", small.2);
+    // The sheet's far end is left out: the list is not every particle.
+    assert!(small.4 > 0 && (small.4 as usize) < m.particles.len());
+    assert_eq!(large.2, 0);
+    assert!(
+        small.0.iter().any(|&f| f != 0.0),
+        "the sheet never met the cone"
+    );
+    assert_eq!(small.0, large.0);
+    assert_eq!(small.1, large.1);
+    assert_eq!(small.3, large.3);
+    assert_eq!(small.4, large.4);
+}
+
+#[test]
 fn level_cone_on_the_gpu_twice_gives_the_same_bits() {
     if gpu().is_none() {
         return;

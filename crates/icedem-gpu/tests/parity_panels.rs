@@ -49,7 +49,7 @@ use icedem_gpu::kernel::{self, Kernel};
 use icedem_gpu::position;
 use icedem_gpu::stages::panels::PanelStage;
 use icedem_gpu::stages::structure::{
-    panel_tables, GpuMesh, GpuPanelEntry, GpuPose, GpuStructureLoad, GpuStructureParams,
+    panel_tables, Entries, GpuMesh, GpuPanelEntry, GpuPose, GpuStructureLoad, GpuStructureParams,
     GpuStructurePart, ParticleColumns, StructurePanels, StructureStage, NO_FEATURE, NO_PANEL,
     PANEL_SLOTS, WALL_SLOTS,
 };
@@ -659,9 +659,9 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
         },
         n as u32,
         &law,
-        dt,
-        l,
+        (dt, l, model.skin),
         GpuPose::new(shift, sim.structure_velocity, reference, l),
+        Entries::All,
         Some(StructurePanels {
             layout,
             leg_of_vertex: &model.leg_of_vertex,
@@ -746,12 +746,12 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<(S
         );
         stage.run(&gpu);
         panels.run(&gpu);
-        let loads = kernel::read::<GpuStructureLoad>(&gpu, &stage.load, n).unwrap();
+        let loads = kernel::read::<GpuStructureLoad>(&gpu, stage.load(), n).unwrap();
         let entries =
-            kernel::read::<GpuPanelEntry>(&gpu, &stage.panel_entry, PANEL_SLOTS * n).unwrap();
+            kernel::read::<GpuPanelEntry>(&gpu, stage.panel_entry(), PANEL_SLOTS * n).unwrap();
         let sums = kernel::read::<[f32; 4]>(&gpu, &panels.force, p_count + 1).unwrap();
         let total = kernel::read::<GpuStructurePart>(&gpu, &stage.total, 1).unwrap()[0];
-        let g_slots = kernel::read::<[u32; 4]>(&gpu, &stage.wall_slot, n).unwrap();
+        let g_slots = kernel::read::<[u32; 4]>(&gpu, stage.wall_slot(), n).unwrap();
         let read = panels.read(&gpu).unwrap();
         assert_eq!(read.panels.len(), p_count);
         assert_eq!(read.uncovered, dv(sums[p_count]));

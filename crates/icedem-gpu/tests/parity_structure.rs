@@ -44,7 +44,7 @@ use icedem_gpu::kernel::{self, Access, Kernel};
 use icedem_gpu::physics::triangle::{feature_code, WGSL as TRIANGLE_WGSL};
 use icedem_gpu::position;
 use icedem_gpu::stages::structure::{
-    GpuMesh, GpuPose, GpuStructureLoad, GpuStructurePart, ParticleColumns, StructureStage,
+    Entries, GpuMesh, GpuPose, GpuStructureLoad, GpuStructurePart, ParticleColumns, StructureStage,
     NO_FEATURE, WALL_SLOTS,
 };
 use rand::Rng;
@@ -628,9 +628,9 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
         },
         n as u32,
         &law,
-        dt,
-        l,
+        (dt, l, model.skin),
         GpuPose::new(shift, sim.structure_velocity, reference, l),
+        Entries::All,
         None,
     )
     .unwrap();
@@ -696,9 +696,10 @@ fn run_beside_the_engine(model: &Model, steps: usize, shift: DVec3) -> Option<St
             GpuPose::new(pose.displacement, pose.velocity, reference, l),
         );
         stage.run(&gpu);
-        let loads = kernel::read::<GpuStructureLoad>(&gpu, &stage.load, n).unwrap();
-        let g_slots = kernel::read::<[u32; 4]>(&gpu, &stage.wall_slot, n).unwrap();
-        let g_springs = kernel::read::<[f32; 3]>(&gpu, &stage.wall_spring, n * WALL_SLOTS).unwrap();
+        let loads = kernel::read::<GpuStructureLoad>(&gpu, stage.load(), n).unwrap();
+        let g_slots = kernel::read::<[u32; 4]>(&gpu, stage.wall_slot(), n).unwrap();
+        let g_springs =
+            kernel::read::<[f32; 3]>(&gpu, stage.wall_spring(), n * WALL_SLOTS).unwrap();
         let total = kernel::read::<GpuStructurePart>(&gpu, &stage.total, 1).unwrap()[0];
 
         // The engine's step: the mirror's sums are its StepProbe, its overflows the

@@ -58,8 +58,11 @@ const FIXED: u32 = 1u;
 @group(0) @binding(15) var<storage, read> bond_inc: array<u32>;
 @group(0) @binding(16) var<storage, read> bond_load: array<f32>;
 @group(0) @binding(17) var<storage, read> anchors: array<Anchor>;
-// Force and torque of the structure contacts on each particle [N], [N·m] (two per particle).
+// Force and torque of the structure contacts on each entry's particle [N], [N·m] (two vec4
+// per entry: the structure stage's StructureLoad, counts in the w lanes).
 @group(0) @binding(18) var<storage, read> wall_load: array<vec4<f32>>;
+// The structure stage's entry of each particle (0xffffffff: none, no structure load).
+@group(0) @binding(22) var<storage, read> wall_entry: array<u32>;
 @group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
 
 // Part `part` (0: force on A, 1: torque on A, 2: torque on B) of pair slot k's load.
@@ -134,8 +137,11 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     let wl = water_load(water, p, v, w, t_batch);
     f = f + wl.force;
     t = t + wl.torque;
-    f = f + wall_load[2u * i].xyz;
-    t = t + wall_load[2u * i + 1u].xyz;
+    let e = wall_entry[i];
+    if e != 0xffffffffu {
+        f = f + wall_load[2u * e].xyz;
+        t = t + wall_load[2u * e + 1u].xyz;
+    }
     let inf = info[i];
     if inf.y != 0xffffffffu {
         let an = anchors[inf.y];

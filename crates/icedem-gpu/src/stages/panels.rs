@@ -117,13 +117,15 @@ impl PanelStage {
         if sp.panels.on == 0 {
             return Ok(None);
         }
+        // One item per entry of the structure stage (in particle order).
+        let entries = structure.capacity();
         let params = GpuPanelStageParams {
-            n: sp.n,
+            n: entries,
             panels: sp.panels.count,
             log_steps,
             base_step: 0,
         };
-        let n = sp.n as usize;
+        let n = entries as usize;
         let sums = sp.panels.count as usize + 1;
         let params_buffer = kernel::uniform(gpu, "panel params", &params);
         let entry_count = kernel::zeroed::<u32>(gpu, "panel_entry_count", n)?;
@@ -133,14 +135,21 @@ impl PanelStage {
         let log = kernel::zeroed::<[f32; 4]>(gpu, "panel_log", log_steps as usize * sums)?;
         let gate = kernel::storage(gpu, "panel scan gate", &[1u32, 0, 0, 0])?;
         let scan_kernels = ScanKernels::new(gpu);
-        let scan = Scan::new(gpu, &scan_kernels, &entry_count, &entry_start, sp.n, &gate)?;
+        let scan = Scan::new(
+            gpu,
+            &scan_kernels,
+            &entry_count,
+            &entry_start,
+            entries,
+            &gate,
+        )?;
         let k = Kernel::auto(gpu, "panels", WGSL, "count_panel_entries");
         let g = k.bind_at(
             gpu,
             &[
                 (0, &params_buffer),
-                (1, &structure.load),
-                (2, &structure.panel_entry),
+                (1, structure.load()),
+                (2, structure.panel_entry()),
                 (3, &entry_count),
             ],
         );
@@ -150,7 +159,7 @@ impl PanelStage {
             gpu,
             &[
                 (0, &params_buffer),
-                (2, &structure.panel_entry),
+                (2, structure.panel_entry()),
                 (3, &entry_count),
                 (4, &entry_start),
                 (5, &list),

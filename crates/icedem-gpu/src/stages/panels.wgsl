@@ -18,7 +18,7 @@ const STATUS_OVERFLOW: u32 = 2u;
 const STATUS_STEP: u32 = 6u;
 
 struct PanelStageParams {
-    // Particles [-].
+    // Entries of the structure stage (particles with history, in particle order) [-].
     n: u32,
     // Panels P [-]; the sums have P + 1 entries, the last the uncovered force.
     panels: u32,

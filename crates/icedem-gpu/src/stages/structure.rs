@@ -1,8 +1,19 @@
 //! Stage `structure` on the GPU (`structure.wgsl`, whose header explains how the CPU's
 //! sort-and-dedupe of raw contacts becomes a decision each candidate triangle takes alone):
-//! sphere–mesh contacts with [`WALL_SLOTS`] history slots per particle, their load on the
-//! particles, and each particle's share of the load on the structure, summed in a fixed
-//! order (chunks of [`CHUNK`] particles, then the chunks) without float atomics. The twin of
+//! sphere–mesh contacts with [`WALL_SLOTS`] history slots, their load on the particles, and
+//! each particle's share of the load on the structure (minus its load, with the moment that
+//! follows), summed in a fixed order (chunks of [`CHUNK`] entries, then the chunks) without
+//! float atomics.
+//!
+//! Only the particles that may touch the structure before the next build hold an entry
+//! (history slots, a load, panel entries): a compact list in particle order, built on the
+//! device with the pair list and when the structure has moved half the skin
+//! ([`StructureStage::record_build`]; `structure.wgsl`'s header gives the margin and why it
+//! loses no contact). A particle away from the structure costs 8 bytes (its entry and the
+//! build's flag) instead of 96, and no work in the stage. The list starts at twice the
+//! particles near the structure and grows as the pair list does: a build that overflows it
+//! makes the step wait, and the engine enlarges it and takes the step again (the same bits
+//! as a list large enough from the start: `parity_level_cone`). The twin of
 //! `icedem/src/engine/mesh_grid.rs` and `icedem/src/engine/simulation/structure.rs`, with the
 //! panel of each contact (`icedem/src/engine/panels.rs`, "Panels" below; the per-panel sums
 //! are [`crate::stages::panels`]). The structure's pose (displacement and velocity) is a
@@ -63,6 +74,7 @@
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};
 use crate::position;
+use crate::stages::scan::{Scan, ScanKernels};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use icedem::build::mesh::TriMesh;
@@ -252,7 +264,7 @@ impl GpuPanelParams {
     }
 }
 
-/// `StructureParams` of `structure.wgsl`, the stage's uniform (160 bytes).
+/// `StructureParams` of `structure.wgsl`, the stage's uniform (176 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructureParams {
@@ -266,12 +278,18 @@ pub struct GpuStructureParams {
     pub l: f32,
     /// Particles [-].
     pub n: u32,
-    /// Padding to 16 bytes.
-    pub pad: u32,
+    /// Entries the list holds at most [-].
+    pub capacity: u32,
     /// The panels (`on` = 0 without).
     pub panels: GpuPanelParams,
+    /// Verlet skin [m].
+    pub skin: f32,
+    /// Dispatches of an entry build [-].
+    pub dispatches: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
 }
-const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 160);
+const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 176);
 
 /// `PanelEntry` of `structure.wgsl`: force on the structure [N] credited to `panel` by one
 /// particle this step (16 bytes).
@@ -485,7 +503,114 @@ pub struct ParticleColumns<'a> {
     pub status: &'a wgpu::Buffer,
 }
 
-/// The stage: the mesh, the history slots, the per-particle outputs and the sums.
+/// `WallMeta` of `structure.wgsl`: the entry list's bookkeeping (64 bytes).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GpuWallMeta {
+    /// 1 while a step builds the list [-].
+    pub building: u32,
+    /// Entries in use [-].
+    pub count: u32,
+    /// Entries in use before the step's build [-].
+    pub old_count: u32,
+    /// 1: build at the next step whatever has moved [-].
+    pub force: u32,
+    /// Pair-list builds at the last entry build [-].
+    pub seen_rebuilds: u32,
+    /// Entries the last build wanted, when they did not fit [-].
+    pub needed: u32,
+    /// Padding.
+    pub pad: [u32; 2],
+    /// The structure's displacement at the last build: position cell.
+    pub build_cell: [i32; 4],
+    /// The structure's displacement at the last build: offset [m].
+    pub build_offset: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuWallMeta>() == 64);
+
+/// A particle without an entry (`NO_ENTRY` of `structure.wgsl`).
+pub const NO_ENTRY: u32 = u32::MAX;
+
+/// Which particles hold entries (history slots and a load) when the stage starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Entries {
+    /// Every particle, entry i for particle i, and no build ever runs (tests that drive the
+    /// stage alone with [`StructureStage::run`]).
+    All,
+    /// None yet, with room for this many: the engine's builds fill them
+    /// ([`StructureStage::record_build`]).
+    Room(u32),
+}
+
+/// The entry list's buffers, sized by its capacity.
+struct Pool {
+    capacity: u32,
+    entry_particle: wgpu::Buffer,
+    wall_slot: wgpu::Buffer,
+    wall_spring: wgpu::Buffer,
+    load: wgpu::Buffer,
+    old_particle: wgpu::Buffer,
+    old_slot: wgpu::Buffer,
+    old_spring: wgpu::Buffer,
+    chunk: wgpu::Buffer,
+    panel_entry: wgpu::Buffer,
+}
+
+impl Pool {
+    fn new(gpu: &Gpu, capacity: u32, panels: bool) -> Result<Pool, GpuError> {
+        let c = capacity as usize;
+        Ok(Pool {
+            capacity,
+            entry_particle: kernel::zeroed::<u32>(gpu, "entry_particle", c)?,
+            wall_slot: kernel::storage(gpu, "wall_slot", &vec![[NO_FEATURE; WALL_SLOTS]; c])?,
+            wall_spring: kernel::zeroed::<[f32; 3]>(gpu, "wall_spring", c * WALL_SLOTS)?,
+            load: kernel::zeroed::<GpuStructureLoad>(gpu, "structure_load", c)?,
+            old_particle: kernel::zeroed::<u32>(gpu, "old_particle", c)?,
+            old_slot: kernel::zeroed::<[u32; 4]>(gpu, "old_slot", c)?,
+            old_spring: kernel::zeroed::<[f32; 3]>(gpu, "old_spring", c * WALL_SLOTS)?,
+            chunk: kernel::zeroed::<GpuStructurePart>(gpu, "structure_chunk", c.div_ceil(CHUNK))?,
+            panel_entry: kernel::zeroed::<GpuPanelEntry>(
+                gpu,
+                "structure_panel",
+                if panels { c * PANEL_SLOTS } else { 0 },
+            )?,
+        })
+    }
+}
+
+/// The stage's kernels, compiled once (an enlarged list binds them again).
+struct StructureKernels {
+    contacts: Kernel,
+    chunks: Kernel,
+    sum: Kernel,
+    decide: Kernel,
+    save: Kernel,
+    flag: Kernel,
+    assign: Kernel,
+    scan: ScanKernels,
+}
+
+/// The bind groups of the kernels (in the order of [`StructureKernels`]).
+struct StructureGroups {
+    contacts: wgpu::BindGroup,
+    chunks: wgpu::BindGroup,
+    sum: wgpu::BindGroup,
+    decide: wgpu::BindGroup,
+    save: wgpu::BindGroup,
+    flag: wgpu::BindGroup,
+    assign: wgpu::BindGroup,
+}
+
+/// One dispatch of an entry build: a kernel (save, flag, assign), or a pass of the scan.
+#[derive(Clone, Copy)]
+enum BuildStep {
+    Save,
+    Flag,
+    Scan((usize, bool, u32)),
+    Assign,
+}
+
+/// The stage: the mesh, the entry list (history slots, loads) and the sums.
 pub struct StructureStage {
     /// The mesh on the device.
     pub mesh: GpuMesh,
@@ -493,36 +618,34 @@ pub struct StructureStage {
     pub params_buffer: wgpu::Buffer,
     /// The uniform's contents as last written.
     pub params: GpuStructureParams,
-    /// The [`WALL_SLOTS`] features of each particle's history, `vec4<u32>` ([`NO_FEATURE`]:
-    /// empty).
-    pub wall_slot: wgpu::Buffer,
-    /// The tangential spring of each slot [m], three `f32`, [`WALL_SLOTS`] per particle.
-    pub wall_spring: wgpu::Buffer,
-    /// [`GpuStructureLoad`] per particle: the structure's load on it this step.
-    pub load: wgpu::Buffer,
-    /// [`GpuStructurePart`] per chunk of [`CHUNK`] particles.
-    pub chunk: wgpu::Buffer,
+    /// The list's bookkeeping ([`GpuWallMeta`]).
+    pub meta: wgpu::Buffer,
+    /// The entry of each particle ([`NO_ENTRY`]: none), `u32`, n + 1 words.
+    pub wall_entry: wgpu::Buffer,
+    wall_keep: wgpu::Buffer,
+    pool: Pool,
     /// [`GpuStructurePart`]: the load on the structure this step.
     pub total: wgpu::Buffer,
     /// [`GpuPose`]: the structure's pose over the coming step.
     pub pose: wgpu::Buffer,
-    /// [`PANEL_SLOTS`] [`GpuPanelEntry`] per particle, written for particles with contacts
-    /// when the stage has panels (see [`crate::stages::panels`]); 16 bytes without.
-    pub panel_entry: wgpu::Buffer,
     /// [`GpuPanelPlace`] tables of the panel layout ([`GpuPanelParams`]).
     pub panel_place: wgpu::Buffer,
     /// The leg of each mesh vertex, `u32`.
     pub leg_of_vertex: wgpu::Buffer,
-    contacts: (Kernel, wgpu::BindGroup),
-    chunks: (Kernel, wgpu::BindGroup),
-    sum: (Kernel, wgpu::BindGroup),
+    columns: [wgpu::Buffer; 5],
+    kernels: StructureKernels,
+    groups: StructureGroups,
+    scan: Scan,
+    plan: Vec<BuildStep>,
+    full_args: wgpu::Buffer,
+    build_args: wgpu::Buffer,
 }
 
 impl StructureStage {
-    /// The stage for `n` particles in `columns` (positions in cells of `l` [m]) against
-    /// `mesh`, with the particle–structure part of `law`, time step `dt` [s], the pose
-    /// `pose` and, if given, `panels` (each contact credited to its panel, module docs); the
-    /// history slots start empty.
+    /// The stage for `n` particles in `columns` (positions in cells of `l` [m], Verlet skin
+    /// `skin` [m]) against `mesh`, with the particle–structure part of `law`, time step `dt`
+    /// [s], the pose `pose`, `entries` to start with and, if given, `panels` (each contact
+    /// credited to its panel, module docs); the history slots start empty.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         gpu: &Gpu,
@@ -530,9 +653,9 @@ impl StructureStage {
         columns: ParticleColumns<'_>,
         n: u32,
         law: &ContactLaw,
-        dt: f64,
-        l: f64,
+        (dt, l, skin): (f64, f64, f64),
         pose: GpuPose,
+        entries: Entries,
         panels: Option<StructurePanels<'_>>,
     ) -> Result<StructureStage, GpuError> {
         let (panel_params, table, legs) = match panels {
@@ -550,91 +673,312 @@ impl StructureStage {
                 vec![0],
             ),
         };
+        let capacity = match entries {
+            Entries::All => n,
+            Entries::Room(c) => c,
+        }
+        .max(1);
+        let pool = Pool::new(gpu, capacity, panel_params.on != 0)?;
+        let nu = n as usize;
+        let (entry, count) = match entries {
+            Entries::All => {
+                let ids: Vec<u32> = (0..n).collect();
+                gpu.queue
+                    .write_buffer(&pool.entry_particle, 0, bytemuck::cast_slice(&ids));
+                let mut entry = ids;
+                entry.push(n);
+                (entry, n)
+            }
+            Entries::Room(_) => (vec![NO_ENTRY; nu + 1], 0),
+        };
+        let wall_entry = kernel::storage(gpu, "wall_entry", &entry)?;
+        let wall_keep = kernel::zeroed::<u32>(gpu, "wall_keep", nu)?;
+        let meta = kernel::storage(
+            gpu,
+            "wall meta",
+            &[GpuWallMeta {
+                count,
+                force: (entries != Entries::All) as u32,
+                ..GpuWallMeta::zeroed()
+            }],
+        )?;
+        let scan_kernels = ScanKernels::new(gpu);
+        let scan = Scan::new(gpu, &scan_kernels, &wall_keep, &wall_entry, n, &meta)?;
+        let mut plan = vec![BuildStep::Save, BuildStep::Flag];
+        plan.extend(scan.dispatches().into_iter().map(BuildStep::Scan));
+        plan.push(BuildStep::Assign);
         let params = GpuStructureParams {
             mesh: mesh.header,
             law: law.into(),
             dt: dt as f32,
             l: l as f32,
             n,
-            pad: 0,
+            capacity,
             panels: panel_params,
+            skin: skin as f32,
+            dispatches: plan.len() as u32,
+            pad: [0; 2],
         };
-        let n = n as usize;
-        let slots = vec![[NO_FEATURE; WALL_SLOTS]; n];
-        let chunks = n.div_ceil(CHUNK);
         let params_buffer = kernel::uniform(gpu, "structure params", &params);
+        let full_args = kernel::storage(gpu, "wall build sizes", &full_args(&plan, n, capacity))?;
+        let build_args = kernel::indirect_args(gpu, "wall build args", plan.len());
         let pose = kernel::storage(gpu, "structure pose", &[pose])?;
-        let wall_slot = kernel::storage(gpu, "wall_slot", &slots)?;
-        let wall_spring = kernel::zeroed::<[f32; 3]>(gpu, "wall_spring", n * WALL_SLOTS)?;
-        let load = kernel::zeroed::<GpuStructureLoad>(gpu, "structure_load", n)?;
-        let chunk = kernel::zeroed::<GpuStructurePart>(gpu, "structure_chunk", chunks)?;
         let total = kernel::zeroed::<GpuStructurePart>(gpu, "structure_total", 1)?;
-        let entries = if panel_params.on != 0 {
-            n * PANEL_SLOTS
-        } else {
-            0
-        };
-        let panel_entry = kernel::zeroed::<GpuPanelEntry>(gpu, "structure_panel", entries)?;
         let panel_place = kernel::storage(gpu, "panel_place", &table)?;
         let leg_of_vertex = kernel::storage(gpu, "leg_of_vertex", &legs)?;
         let src = source();
-        let k = Kernel::auto(gpu, "structure", &src, "compute_structure");
-        let g = k.bind_at(
-            gpu,
-            &[
-                (0, &params_buffer),
-                (1, &mesh.triangles),
-                (2, &mesh.edges),
-                (3, &mesh.vertices),
-                (4, &mesh.index),
-                (5, columns.cell),
-                (6, columns.offset),
-                (7, columns.velocity),
-                (8, columns.omega),
-                (9, &wall_slot),
-                (10, &wall_spring),
-                (11, &load),
-                (15, columns.status),
-                (16, &pose),
-                (17, &panel_place),
-                (18, &leg_of_vertex),
-                (19, &panel_entry),
-            ],
-        );
-        let contacts = (k, g);
-        let k = Kernel::auto(gpu, "structure", &src, "sum_structure_chunks");
-        let g = k.bind_at(
-            gpu,
-            &[
-                (0, &params_buffer),
-                (5, columns.cell),
-                (6, columns.offset),
-                (11, &load),
-                (13, &chunk),
-                (16, &pose),
-            ],
-        );
-        let chunks = (k, g);
-        let k = Kernel::auto(gpu, "structure", &src, "sum_structure_total");
-        let g = k.bind_at(gpu, &[(0, &params_buffer), (13, &chunk), (14, &total)]);
-        let sum = (k, g);
-        Ok(StructureStage {
+        let k = |entry: &str| Kernel::auto(gpu, "structure", &src, entry);
+        let kernels = StructureKernels {
+            contacts: k("compute_structure"),
+            chunks: k("sum_structure_chunks"),
+            sum: k("sum_structure_total"),
+            decide: k("decide_wall"),
+            save: k("save_wall"),
+            flag: k("flag_wall"),
+            assign: k("assign_wall"),
+            scan: scan_kernels,
+        };
+        let columns = [
+            columns.cell.clone(),
+            columns.offset.clone(),
+            columns.velocity.clone(),
+            columns.omega.clone(),
+            columns.status.clone(),
+        ];
+        let mut stage = StructureStage {
             mesh,
             params_buffer,
             params,
-            wall_slot,
-            wall_spring,
-            load,
-            chunk,
+            meta,
+            wall_entry,
+            wall_keep,
+            pool,
             total,
             pose,
-            panel_entry,
             panel_place,
             leg_of_vertex,
-            contacts,
-            chunks,
-            sum,
-        })
+            columns,
+            groups: empty_groups(gpu),
+            kernels,
+            scan,
+            plan,
+            full_args,
+            build_args,
+        };
+        stage.groups = stage.bind(gpu);
+        Ok(stage)
+    }
+
+    fn bind(&self, gpu: &Gpu) -> StructureGroups {
+        let [cell, offset, velocity, omega, status] = &self.columns;
+        let (m, p, k) = (&self.mesh, &self.pool, &self.kernels);
+        let buffers: [(u32, &wgpu::Buffer); 29] = [
+            (0, &self.params_buffer),
+            (1, &m.triangles),
+            (2, &m.edges),
+            (3, &m.vertices),
+            (4, &m.index),
+            (5, cell),
+            (6, offset),
+            (7, velocity),
+            (8, omega),
+            (9, &p.wall_slot),
+            (10, &p.wall_spring),
+            (11, &p.load),
+            (13, &p.chunk),
+            (14, &self.total),
+            (15, status),
+            (16, &self.pose),
+            (17, &self.panel_place),
+            (18, &self.leg_of_vertex),
+            (19, &p.panel_entry),
+            (20, status),
+            (21, &self.meta),
+            (22, &self.wall_entry),
+            (23, &self.wall_keep),
+            (24, &p.entry_particle),
+            (25, &p.old_particle),
+            (26, &p.old_slot),
+            (27, &p.old_spring),
+            (28, &self.full_args),
+            (29, &self.build_args),
+        ];
+        let group = |kernel: &Kernel, uses: &[u32]| {
+            let bound: Vec<(u32, &wgpu::Buffer)> = buffers
+                .iter()
+                .filter(|(b, _)| uses.contains(b))
+                .cloned()
+                .collect();
+            kernel.bind_at(gpu, &bound)
+        };
+        StructureGroups {
+            contacts: group(
+                &k.contacts,
+                &[
+                    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17, 18, 19, 21, 24,
+                ],
+            ),
+            chunks: group(&k.chunks, &[0, 5, 6, 11, 13, 16, 24]),
+            sum: group(&k.sum, &[0, 13, 14]),
+            decide: group(&k.decide, &[0, 16, 20, 21, 28, 29]),
+            save: group(&k.save, &[9, 10, 21, 24, 25, 26, 27]),
+            flag: group(&k.flag, &[0, 5, 6, 16, 21, 22, 23, 26]),
+            assign: group(&k.assign, &[0, 9, 10, 20, 21, 22, 23, 24, 25, 26, 27]),
+        }
+    }
+
+    /// Entries the list holds at most [-].
+    pub fn capacity(&self) -> u32 {
+        self.pool.capacity
+    }
+
+    /// [`GpuStructureLoad`] per entry: the structure's load on its particle this step.
+    pub fn load(&self) -> &wgpu::Buffer {
+        &self.pool.load
+    }
+
+    /// The [`WALL_SLOTS`] features of each entry's history, `vec4<u32>` ([`NO_FEATURE`]:
+    /// empty).
+    pub fn wall_slot(&self) -> &wgpu::Buffer {
+        &self.pool.wall_slot
+    }
+
+    /// The tangential spring of each slot [m], three `f32`, [`WALL_SLOTS`] per entry.
+    pub fn wall_spring(&self) -> &wgpu::Buffer {
+        &self.pool.wall_spring
+    }
+
+    /// The particle of each entry, `u32`, ascending.
+    pub fn entry_particle(&self) -> &wgpu::Buffer {
+        &self.pool.entry_particle
+    }
+
+    /// [`PANEL_SLOTS`] [`GpuPanelEntry`] per entry, written for entries with contacts when
+    /// the stage has panels (see [`crate::stages::panels`]); 16 bytes without.
+    pub fn panel_entry(&self) -> &wgpu::Buffer {
+        &self.pool.panel_entry
+    }
+
+    /// The buffers of the stage, for the engine's memory count.
+    pub fn buffers(&self) -> Vec<&wgpu::Buffer> {
+        let p = &self.pool;
+        let m = &self.mesh;
+        vec![
+            &self.meta,
+            &self.wall_entry,
+            &self.wall_keep,
+            &p.entry_particle,
+            &p.wall_slot,
+            &p.wall_spring,
+            &p.load,
+            &p.old_particle,
+            &p.old_slot,
+            &p.old_spring,
+            &p.chunk,
+            &p.panel_entry,
+            &self.total,
+            &self.pose,
+            &self.panel_place,
+            &self.leg_of_vertex,
+            &m.triangles,
+            &m.edges,
+            &m.vertices,
+            &m.index,
+        ]
+    }
+
+    /// Puts entries on the list: `particles` (ascending) with their slots and springs (one
+    /// entry each), the others none; the next step builds the list again from them. The
+    /// list is enlarged first when they do not fit (returns whether it was).
+    pub fn set_entries(
+        &mut self,
+        gpu: &Gpu,
+        particles: &[u32],
+        slots: &[[u32; 4]],
+        springs: &[[f32; 3]],
+    ) -> Result<bool, GpuError> {
+        let k = particles.len() as u32;
+        let grow = k > self.pool.capacity;
+        if grow {
+            self.resize(gpu, k.saturating_mul(2))?;
+        }
+        let n = self.params.n as usize;
+        let mut entry = vec![NO_ENTRY; n + 1];
+        for (e, &i) in particles.iter().enumerate() {
+            entry[i as usize] = e as u32;
+        }
+        entry[n] = k;
+        let q = &gpu.queue;
+        q.write_buffer(&self.wall_entry, 0, bytemuck::cast_slice(&entry));
+        if k > 0 {
+            q.write_buffer(
+                &self.pool.entry_particle,
+                0,
+                bytemuck::cast_slice(particles),
+            );
+            q.write_buffer(&self.pool.wall_slot, 0, bytemuck::cast_slice(slots));
+            q.write_buffer(&self.pool.wall_spring, 0, bytemuck::cast_slice(springs));
+        }
+        let meta = GpuWallMeta {
+            count: k,
+            force: 1,
+            ..GpuWallMeta::zeroed()
+        };
+        q.write_buffer(&self.meta, 0, bytemuck::bytes_of(&meta));
+        Ok(grow)
+    }
+
+    /// The entries in use: each one's particle, slots and springs (checkpoints, the host's
+    /// enlargement).
+    #[allow(clippy::type_complexity)]
+    pub fn entries(&self, gpu: &Gpu) -> Result<(Vec<u32>, Vec<[u32; 4]>, Vec<[f32; 3]>), GpuError> {
+        let meta = kernel::read::<GpuWallMeta>(gpu, &self.meta, 1)?[0];
+        let k = meta.count.min(self.pool.capacity) as usize;
+        Ok((
+            kernel::read::<u32>(gpu, &self.pool.entry_particle, k)?,
+            kernel::read::<[u32; 4]>(gpu, &self.pool.wall_slot, k)?,
+            kernel::read::<[f32; 3]>(gpu, &self.pool.wall_spring, WALL_SLOTS * k)?,
+        ))
+    }
+
+    /// Entries in use [-].
+    pub fn entries_in_use(&self, gpu: &Gpu) -> Result<u32, GpuError> {
+        Ok(kernel::read::<GpuWallMeta>(gpu, &self.meta, 1)?[0].count)
+    }
+
+    /// The entries a build that overflowed the list wanted, else `None`.
+    pub fn overflowed(&self, gpu: &Gpu) -> Result<Option<u32>, GpuError> {
+        let meta = kernel::read::<GpuWallMeta>(gpu, &self.meta, 1)?[0];
+        Ok((meta.needed > self.pool.capacity).then_some(meta.needed))
+    }
+
+    /// After a build that overflowed: a list of room for twice the entries it wanted,
+    /// holding the list saved at the start of that build, built again at the next step.
+    pub fn enlarge(&mut self, gpu: &Gpu, needed: u32) -> Result<(), GpuError> {
+        let meta = kernel::read::<GpuWallMeta>(gpu, &self.meta, 1)?[0];
+        let k = meta.old_count as usize;
+        let particles = kernel::read::<u32>(gpu, &self.pool.old_particle, k)?;
+        let slots = kernel::read::<[u32; 4]>(gpu, &self.pool.old_slot, k)?;
+        let springs = kernel::read::<[f32; 3]>(gpu, &self.pool.old_spring, WALL_SLOTS * k)?;
+        let capacity = needed
+            .saturating_mul(2)
+            .max(self.pool.capacity.saturating_mul(2));
+        self.resize(gpu, capacity)?;
+        self.set_entries(gpu, &particles, &slots, &springs)?;
+        Ok(())
+    }
+
+    /// New, empty list buffers of `capacity` entries, bound to the kernels.
+    fn resize(&mut self, gpu: &Gpu, capacity: u32) -> Result<(), GpuError> {
+        self.pool = Pool::new(gpu, capacity, self.params.panels.on != 0)?;
+        self.params.capacity = capacity;
+        gpu.queue
+            .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+        let full = full_args(&self.plan, self.params.n, capacity);
+        gpu.queue
+            .write_buffer(&self.full_args, 0, bytemuck::cast_slice(&full));
+        self.groups = self.bind(gpu);
+        Ok(())
     }
 
     /// Sets the structure's pose for the coming step.
@@ -643,14 +987,30 @@ impl StructureStage {
             .write_buffer(&self.pose, 0, bytemuck::bytes_of(&pose));
     }
 
-    /// Records the stage: the contacts of every particle, then the sums.
+    /// Records the entry list's build, for the start of a step after the pair list's: the
+    /// decision, then the build's dispatches with the counts it wrote (none without a build).
+    pub fn record_build(&self, pass: &mut wgpu::ComputePass<'_>) {
+        let (k, g) = (&self.kernels, &self.groups);
+        k.decide.dispatch_one(pass, &g.decide);
+        for (at, step) in self.plan.iter().enumerate() {
+            let offset = 12 * at as u64;
+            let args = &self.build_args;
+            match *step {
+                BuildStep::Save => k.save.dispatch_indirect(pass, &g.save, args, offset),
+                BuildStep::Flag => k.flag.dispatch_indirect(pass, &g.flag, args, offset),
+                BuildStep::Scan(d) => self.scan.record_indirect(&k.scan, pass, d, args, offset),
+                BuildStep::Assign => k.assign.dispatch_indirect(pass, &g.assign, args, offset),
+            }
+        }
+    }
+
+    /// Records the stage: the contacts of every entry, then the sums.
     pub fn record(&self, pass: &mut wgpu::ComputePass<'_>) {
-        let n = self.params.n;
-        self.contacts.0.dispatch(pass, &self.contacts.1, n);
-        self.chunks
-            .0
-            .dispatch(pass, &self.chunks.1, n.div_ceil(CHUNK as u32));
-        self.sum.0.dispatch_one(pass, &self.sum.1);
+        let c = self.pool.capacity;
+        let (k, g) = (&self.kernels, &self.groups);
+        k.contacts.dispatch(pass, &g.contacts, c);
+        k.chunks.dispatch(pass, &g.chunks, c.div_ceil(CHUNK as u32));
+        k.sum.dispatch_one(pass, &g.sum);
     }
 
     /// Runs the stage now (tests, one-off passes).
@@ -666,6 +1026,67 @@ impl StructureStage {
             self.record(&mut pass);
         }
         gpu.queue.submit([encoder.finish()]);
+    }
+}
+
+/// Particles at `positions` [m] whose centre lies within 2·`skin` [m] of `grid`'s box, the
+/// structure at rest: those the first entry build keeps (`near_structure` of
+/// `structure.wgsl`, in f64), to size the list.
+pub fn near_structure_count(
+    grid: &MeshGrid,
+    positions: impl Iterator<Item = DVec3>,
+    skin: f64,
+) -> usize {
+    let a = grid.arrays();
+    let m = DVec3::splat(2.0 * skin);
+    let lo = a.origin - m;
+    let size = DVec3::new(a.dims[0] as f64, a.dims[1] as f64, a.dims[2] as f64) * grid.cell_size();
+    let hi = a.origin + size + m;
+    positions
+        .filter(|x| x.cmpge(lo).all() && x.cmplt(hi).all())
+        .count()
+}
+
+/// The workgroup grids of an entry build's dispatches for `n` particles and `capacity`
+/// entries.
+fn full_args(plan: &[BuildStep], n: u32, capacity: u32) -> Vec<[u32; 4]> {
+    let groups = |items: u32| items.div_ceil(kernel::WORKGROUP);
+    plan.iter()
+        .map(|step| {
+            let g = match *step {
+                BuildStep::Save => groups(capacity),
+                BuildStep::Flag | BuildStep::Assign => groups(n),
+                BuildStep::Scan(d) => d.2,
+            };
+            let (x, y) = kernel::groups_grid(g);
+            [x, y, 1, 0]
+        })
+        .collect()
+}
+
+/// Placeholder groups for the moment between making the stage and binding it.
+fn empty_groups(gpu: &Gpu) -> StructureGroups {
+    let layout = gpu
+        .device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[],
+        });
+    let g = || {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &layout,
+            entries: &[],
+        })
+    };
+    StructureGroups {
+        contacts: g(),
+        chunks: g(),
+        sum: g(),
+        decide: g(),
+        save: g(),
+        flag: g(),
+        assign: g(),
     }
 }
 

@@ -1,5 +1,5 @@
 // Stage `structure`: sphere–mesh contacts (SPEC §2.4) with their tangential history in
-// WALL_SLOTS fixed slots per particle, and the reactions on the structure; the GPU twin of
+// WALL_SLOTS fixed slots, and the reactions on the structure; the GPU twin of
 // icedem/src/engine/mesh_grid.rs (the triangles listed per grid cell, sphere_mesh_contacts
 // and its de-duplication rules) and icedem/src/engine/simulation/structure.rs
 // (structure_contacts, the structure's pose, the sums, the panel of each contact:
@@ -30,6 +30,21 @@
 // lowest feature ids in ascending order, which are the CPU's first WALL_SLOTS of its sorted
 // list, and the others count as overflows as there.
 //
+// Entries: only the particles that may touch the structure before the next build hold
+// history slots and a load, in a compact list of entries in particle order (entry_particle;
+// wall_entry maps a particle to its entry or NO_ENTRY). The list is built again when the pair
+// list is (status word REBUILDS moved on) or when the structure has moved skin/2 since the
+// last build, and keeps every particle whose centre c (in the mesh frame) lies within 2·skin
+// of the grid's box, or whose history is not empty. Between builds a particle moves less
+// than skin (less than skin/2 since the last pair build, which was at most skin/2 before
+// this build) and the structure less than skin/2, so c moves less than 1.5·skin: a particle
+// left out stays outside the box, where it has no contact (the grid's margin holds every
+// triangle within a radius of the points inside it), exactly as if it had been in. The
+// build (decide_wall, save_wall, flag_wall, a scan, assign_wall) runs right after the pair
+// list's, before any force; one that needs more entries than the list holds sets the
+// engine's overflow word, so every stage waits, and the host enlarges the list from the
+// saved copy (engine.rs) and the step is taken again.
+//
 // Panels (when sp.panels.on is 1): each contact's force on the structure is credited to the
 // panel holding its point (panel_of, the CPU's PanelLayout::panel_of with the boundaries
 // settled on cell-and-offset planes, structure.rs "Panels"), or to UNCOVERED = the panel
@@ -41,6 +56,11 @@
 const WALL_SLOTS: u32 = 4u;
 // An empty history slot.
 const NO_FEATURE: u32 = 0xffffffffu;
+// A particle without an entry.
+const NO_ENTRY: u32 = 0xffffffffu;
+// The engine's status words (state.rs).
+const STATUS_OVERFLOW: u32 = 2u;
+const STATUS_REBUILDS: u32 = 4u;
 // Cosine tolerance of the local-closest-point test [-]. The CPU's 1e-9 is below f32
 // round-off: the direction to the centre is in error by ~2⁻²⁴·(triangle size)/(r − δ),
 // typically 10⁻⁶ (at most ~8·10⁻⁶) for the level cone's triangles and 0.0625 m spheres, so
@@ -149,8 +169,36 @@ struct StructureParams {
     l: f32,
     // Particles [-].
     n: u32,
-    pad: u32,
+    // Entries the list holds at most [-].
+    capacity: u32,
     panels: PanelParams,
+    // Verlet skin [m].
+    skin: f32,
+    // Dispatches of an entry build (the entries of wall_full_args) [-].
+    dispatches: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+// The entry list's bookkeeping (StructureStage::meta).
+struct WallMeta {
+    // 1 while this step builds the list (the gate of its scan) [-].
+    building: u32,
+    // Entries in use [-].
+    count: u32,
+    // Entries in use before this step's build [-].
+    old_count: u32,
+    // 1: build at the next step whatever has moved (the host sets it) [-].
+    force: u32,
+    // Pair-list builds at the last entry build (status word REBUILDS) [-].
+    seen_rebuilds: u32,
+    // Entries the last build wanted, when they did not fit [-].
+    needed: u32,
+    pad0: u32,
+    pad1: u32,
+    // The structure's displacement at the last build: position cell and offset [m].
+    build_cell: vec4<i32>,
+    build_offset: vec4<f32>,
 }
 
 // The structure's load on one particle: force [N], torque [N·m], its contacts and the
@@ -234,6 +282,23 @@ struct Place {
 @group(0) @binding(18) var<storage, read> leg_of_vertex: array<u32>;
 // PANEL_SLOTS entries per particle, written when it has contacts (panels.wgsl reads them).
 @group(0) @binding(19) var<storage, read_write> structure_panel: array<PanelEntry>;
+// The status words again, for the entry build (which writes the overflow word).
+@group(0) @binding(20) var<storage, read_write> engine_status_rw: array<atomic<u32>>;
+@group(0) @binding(21) var<storage, read_write> wall_meta: WallMeta;
+// The entry of each particle (NO_ENTRY: none), n + 1 words (the build's scan leaves its
+// total in the last).
+@group(0) @binding(22) var<storage, read_write> wall_entry: array<u32>;
+// 1 for each particle the build keeps [-].
+@group(0) @binding(23) var<storage, read_write> wall_keep: array<u32>;
+// The particle of each entry, ascending.
+@group(0) @binding(24) var<storage, read_write> entry_particle: array<u32>;
+// The list before this step's build: particles, slots, springs.
+@group(0) @binding(25) var<storage, read_write> old_particle: array<u32>;
+@group(0) @binding(26) var<storage, read_write> old_slot: array<vec4<u32>>;
+@group(0) @binding(27) var<storage, read_write> old_spring: array<f32>;
+// The build's workgroup counts, and where decide_wall writes them (or zeros).
+@group(0) @binding(28) var<storage, read> wall_full_args: array<vec4<u32>>;
+@group(0) @binding(29) var<storage, read_write> wall_build_args: array<u32>;
 
 // Vertex v relative to the centre c [m].
 fn vertex_from(c: Place, v: u32) -> vec3<f32> {
@@ -606,20 +671,20 @@ fn wall_params(r: f32, m: f32) -> ContactParams {
 // history slots (wall_slot, wall_spring) for the next step and, with panels, writes its
 // panel entries to structure_panel (a contact that found no panel entry counts as a panel
 // overflow).
-fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
+fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
     var f = vec3<f32>(0.0);
     var t = vec3<f32>(0.0);
     // Contacts, slot overflows, panel overflows [-].
     var count = vec3<u32>(0u);
     let c = mesh_frame(cell_x, offset_x);
     let grid_cell = select(NO_FEATURE, grid_cell_of(c), r > 0.0);
-    let slots = wall_slot[i];
+    let slots = wall_slot[e];
     if grid_cell == NO_FEATURE && slots.x == NO_FEATURE {
         return StructureLoad(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u);
     }
     var springs: array<vec3<f32>, 4>;
     for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
-        let at = 3u * (WALL_SLOTS * i + k);
+        let at = 3u * (WALL_SLOTS * e + k);
         springs[k] = vec3<f32>(wall_spring[at], wall_spring[at + 1u], wall_spring[at + 2u]);
     }
     var next_slots = array<u32, 4>(NO_FEATURE, NO_FEATURE, NO_FEATURE, NO_FEATURE);
@@ -662,13 +727,13 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     }
     if sp.panels.on != 0u {
         for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
-            structure_panel[PANEL_SLOTS * i + s] = PanelEntry(panel_forces[s], panel_ids[s]);
+            structure_panel[PANEL_SLOTS * e + s] = PanelEntry(panel_forces[s], panel_ids[s]);
         }
     }
     if used > 0u || slots.x != NO_FEATURE {
-        wall_slot[i] = vec4<u32>(next_slots[0], next_slots[1], next_slots[2], next_slots[3]);
+        wall_slot[e] = vec4<u32>(next_slots[0], next_slots[1], next_slots[2], next_slots[3]);
         for (var k = 0u; k < WALL_SLOTS; k = k + 1u) {
-            let at = 3u * (WALL_SLOTS * i + k);
+            let at = 3u * (WALL_SLOTS * e + k);
             wall_spring[at] = next_springs[k].x;
             wall_spring[at + 1u] = next_springs[k].y;
             wall_spring[at + 2u] = next_springs[k].z;
@@ -678,20 +743,145 @@ fn structure_contacts(i: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     return StructureLoad(f, count.x, t, overflows);
 }
 
-// The stage as its own pass: one item per particle, its structure load to structure_load.
+// The stage as its own pass: one item per entry, its particle's structure load to
+// structure_load (zero past the entries in use, and no panel entries there).
 @compute @workgroup_size(WORKGROUP)
 fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = item(gid, groups);
-    if i >= sp.n || engine_status[2] != 0u {
+    let e = item(gid, groups);
+    if e >= sp.capacity || engine_status[STATUS_OVERFLOW] != 0u {
         return;
     }
+    if e >= wall_meta.count {
+        structure_load[e] = StructureLoad(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u);
+        if sp.panels.on != 0u {
+            for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
+                structure_panel[PANEL_SLOTS * e + s] = PanelEntry(vec3<f32>(0.0), NO_PANEL);
+            }
+        }
+        return;
+    }
+    let i = entry_particle[e];
     let o = offset[i];
     let vi = velocity[i];
-    structure_load[i] = structure_contacts(i, cell[i].xyz, o.xyz, o.w, vi.w, vi.xyz, omega[i].xyz);
+    structure_load[e] = structure_contacts(e, cell[i].xyz, o.xyz, o.w, vi.w, vi.xyz, omega[i].xyz);
 }
 
-// The particles' shares summed per chunk of STRUCTURE_CHUNK in particle order, one item per
-// chunk (integrate.rs's chunk sums). A particle's share is minus its structure load: the
+// Start of a step, after the pair list's build: whether the entry list is built this step
+// (the pair list was, the structure has moved skin/2 since the last build, or the host
+// asks), and the build's workgroup counts (zeros: no build work is launched).
+@compute @workgroup_size(1)
+fn decide_wall() {
+    var build = false;
+    if atomicLoad(&engine_status_rw[STATUS_OVERFLOW]) == 0u {
+        let rebuilds = atomicLoad(&engine_status_rw[STATUS_REBUILDS]);
+        let u = structure_pose[0];
+        let d = relative(wall_meta.build_cell.xyz, wall_meta.build_offset.xyz, u.displacement_cell.xyz, u.displacement_offset.xyz, sp.l);
+        let half = 0.5 * sp.skin;
+        build = wall_meta.force != 0u || rebuilds != wall_meta.seen_rebuilds || !(dot(d, d) < half * half);
+        if build {
+            wall_meta.force = 0u;
+            wall_meta.seen_rebuilds = rebuilds;
+            wall_meta.build_cell = u.displacement_cell;
+            wall_meta.build_offset = u.displacement_offset;
+            wall_meta.old_count = wall_meta.count;
+        }
+    }
+    wall_meta.building = select(0u, 1u, build);
+    for (var k = 0u; k < sp.dispatches; k = k + 1u) {
+        let a = select(vec4<u32>(0u), wall_full_args[k], build);
+        wall_build_args[3u * k] = a.x;
+        wall_build_args[3u * k + 1u] = a.y;
+        wall_build_args[3u * k + 2u] = a.z;
+    }
+}
+
+// The list as it was, one item per entry in use (assign_wall carries the history over from
+// it, and the host enlarges the list from it).
+@compute @workgroup_size(WORKGROUP)
+fn save_wall(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let e = item(gid, groups);
+    if e >= wall_meta.old_count || wall_meta.building == 0u {
+        return;
+    }
+    old_particle[e] = entry_particle[e];
+    old_slot[e] = wall_slot[e];
+    for (var k = 0u; k < 3u * WALL_SLOTS; k = k + 1u) {
+        old_spring[3u * WALL_SLOTS * e + k] = wall_spring[3u * WALL_SLOTS * e + k];
+    }
+}
+
+// Whether particle i's centre, in the mesh frame, lies within 2·skin of the grid's box
+// (module header: the margin the moves between builds need). NaN is outside.
+fn near_structure(i: u32) -> bool {
+    let o = offset[i];
+    if !(o.w > 0.0) {
+        return false;
+    }
+    let c = mesh_frame(cell[i].xyz, o.xyz);
+    let rel = relative(sp.mesh.origin_cell.xyz, sp.mesh.origin_offset.xyz, c.cell, c.offset, sp.l);
+    let size = vec3<f32>(sp.mesh.dims.xyz) * sp.mesh.cell_size;
+    let m = vec3<f32>(2.0 * sp.skin);
+    return all(rel >= -m) && all(rel < size + m);
+}
+
+// One item per particle: 1 if the build keeps it (near the structure, or with history).
+@compute @workgroup_size(WORKGROUP)
+fn flag_wall(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if i >= sp.n || wall_meta.building == 0u {
+        return;
+    }
+    let e = wall_entry[i];
+    let history = e < wall_meta.old_count && old_slot[e].x != NO_FEATURE;
+    wall_keep[i] = select(0u, 1u, history || near_structure(i));
+}
+
+// One item per particle, after the scan of wall_keep into wall_entry: each kept particle
+// takes its entry with its history from the saved list (found by bisection: both lists
+// are in particle order), the others none. A list too short for them sets the overflow
+// word and changes nothing (the host enlarges it).
+@compute @workgroup_size(WORKGROUP)
+fn assign_wall(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = item(gid, groups);
+    if i >= sp.n || wall_meta.building == 0u {
+        return;
+    }
+    let total = wall_entry[sp.n];
+    if total > sp.capacity {
+        if i == 0u {
+            wall_meta.needed = total;
+            atomicStore(&engine_status_rw[STATUS_OVERFLOW], 1u);
+        }
+        return;
+    }
+    if i == 0u {
+        wall_meta.count = total;
+    }
+    if wall_keep[i] == 0u {
+        wall_entry[i] = NO_ENTRY;
+        return;
+    }
+    let e = wall_entry[i];
+    entry_particle[e] = i;
+    var lo = 0u;
+    var hi = wall_meta.old_count;
+    while lo < hi {
+        let mid = (lo + hi) / 2u;
+        if old_particle[mid] < i {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
+        }
+    }
+    let found = lo < wall_meta.old_count && old_particle[lo] == i;
+    wall_slot[e] = select(vec4<u32>(NO_FEATURE), old_slot[lo], found);
+    for (var k = 0u; k < 3u * WALL_SLOTS; k = k + 1u) {
+        wall_spring[3u * WALL_SLOTS * e + k] = select(0.0, old_spring[3u * WALL_SLOTS * lo + k], found);
+    }
+}
+
+// The particles' shares summed per chunk of STRUCTURE_CHUNK entries in entry (= particle)
+// order, one item per chunk. A particle's share is minus its structure load: the
 // force −f [N] and, about the reference point, the moment
 // Σ (p_k − ref) × (−f_k) = −(c − ref) × f − t [N·m] of its contacts at points p_k, with
 // Σ f_k = f and Σ (p_k − c) × f_k = t (structure_contacts), c the centre in the mesh frame.
@@ -699,16 +889,17 @@ fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
 fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let chunk = item(gid, groups);
     let start = chunk * STRUCTURE_CHUNK;
-    if start >= sp.n {
+    if start >= sp.capacity {
         return;
     }
-    let end = min(start + STRUCTURE_CHUNK, sp.n);
+    let end = min(start + STRUCTURE_CHUNK, sp.capacity);
     var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
-    for (var i = start; i < end; i = i + 1u) {
-        let p = structure_load[i];
+    for (var e = start; e < end; e = e + 1u) {
+        let p = structure_load[e];
         if p.contacts == 0u {
             continue;
         }
+        let i = entry_particle[e];
         let c = mesh_frame(cell[i].xyz, offset[i].xyz);
         // Centre − moment reference [m] (both in the mesh frame).
         let from_reference = relative(structure_pose[0].reference_cell.xyz, structure_pose[0].reference_offset.xyz, c.cell, c.offset, sp.l);
@@ -723,7 +914,7 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
 // (StepProbe's force, moment, structure_contacts; and this step's overflows).
 @compute @workgroup_size(1)
 fn sum_structure_total() {
-    let chunks = (sp.n + STRUCTURE_CHUNK - 1u) / STRUCTURE_CHUNK;
+    let chunks = (sp.capacity + STRUCTURE_CHUNK - 1u) / STRUCTURE_CHUNK;
     var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
     for (var k = 0u; k < chunks; k = k + 1u) {
         let p = structure_chunk[k];
