@@ -81,88 +81,101 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     } else {
         args.particles.iter().map(|&n| Some(n)).collect()
     };
-    let steps = args.steps;
+    // A size that fails (a model larger than a device buffer, say) is reported and the
+    // others still run; the command fails at the end.
+    let mut failed = 0;
     for size in sizes {
-        let s = case(size)?;
-        let model = build(&s)?;
-        println!(
-            "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps, backend {:?}",
-            model.particles.len(),
-            model.bonds.len(),
-            model.dt,
-            steps,
-            args.backend
-        );
-        // The GPU backend is one device: one measurement, no thread counts.
-        let threads: Vec<usize> = if args.backend == BackendArg::Cpu {
-            args.threads.clone()
-        } else {
-            vec![0]
-        };
-        let mut first: Option<Vec<DVec3>> = None;
-        let mut header = false;
-        for &t in &threads {
-            let mut sim = args.backend.make(&model, t)?;
-            let t0 = Instant::now();
-            sim.advance_plain(steps);
-            if let Some(why) = sim.failure() {
-                anyhow::bail!("{why}");
-            }
-            let wall = t0.elapsed().as_secs_f64();
-            let n = sim.particle_count() as f64;
-            let memory = sim.memory_bytes();
-            if args.backend != BackendArg::Cpu {
-                // A device runs a batch of steps as one submission; the split by stage comes
-                // from further steps with each stage submitted and waited for on its own.
-                sim.set_profiling(true);
-                sim.advance_plain(steps.min(PROFILED_STEPS));
-            }
-            let stages = sim.stage_times();
-            if !header {
-                println!("device: {}", sim.device());
-                print!(
-                    "{:>7} {:>10} {:>16} {:>10}",
-                    "threads", "wall_s", "particle-steps/s", "bytes/part"
-                );
-                for (name, _) in &stages {
-                    print!(" {name:>9}");
-                }
-                println!(" {:>8}", "broken");
-                header = true;
-            }
-            let total = stages
-                .iter()
-                .map(|(_, d)| d.as_secs_f64())
-                .sum::<f64>()
-                .max(1e-12);
+        if let Err(e) = bench_size(args, size) {
+            eprintln!("error: {e:#}");
+            failed += 1;
+        }
+    }
+    if failed > 0 {
+        anyhow::bail!("{failed} of the sizes could not be benched");
+    }
+    Ok(())
+}
+
+/// One size of the bench: the plate of about `size` particles (the default plate without).
+fn bench_size(args: &BenchArgs, size: Option<usize>) -> Result<()> {
+    let steps = args.steps;
+    let s = case(size)?;
+    let model = build(&s)?;
+    println!(
+        "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps, backend {:?}",
+        model.particles.len(),
+        model.bonds.len(),
+        model.dt,
+        steps,
+        args.backend
+    );
+    // The GPU backend is one device: one measurement, no thread counts.
+    let threads: Vec<usize> = if args.backend == BackendArg::Cpu {
+        args.threads.clone()
+    } else {
+        vec![0]
+    };
+    let mut first: Option<Vec<DVec3>> = None;
+    let mut header = false;
+    for &t in &threads {
+        let mut sim = args.backend.make(&model, t)?;
+        let t0 = Instant::now();
+        sim.advance_plain(steps);
+        if let Some(why) = sim.failure() {
+            anyhow::bail!("{why}");
+        }
+        let wall = t0.elapsed().as_secs_f64();
+        let n = sim.particle_count() as f64;
+        let memory = sim.memory_bytes();
+        if args.backend != BackendArg::Cpu {
+            // A device runs a batch of steps as one submission; the split by stage comes
+            // from further steps with each stage submitted and waited for on its own.
+            sim.set_profiling(true);
+            sim.advance_plain(steps.min(PROFILED_STEPS));
+        }
+        let stages = sim.stage_times();
+        if !header {
+            println!("device: {}", sim.device());
             print!(
-                "{:>7} {:>10.2} {:>16.3e} {:>10.0}",
-                sim.threads(),
-                wall,
-                n * steps as f64 / wall,
-                memory as f64 / n,
+                "{:>7} {:>10} {:>16} {:>10}",
+                "threads", "wall_s", "particle-steps/s", "bytes/part"
             );
-            for (_, d) in &stages {
-                print!(" {:>8.0}%", 100.0 * d.as_secs_f64() / total);
+            for (name, _) in &stages {
+                print!(" {name:>9}");
             }
-            println!(" {:>8}", sim.broken_total());
-            let parts = sim.memory_parts();
-            if !parts.is_empty() {
-                let split: Vec<String> = parts
-                    .iter()
-                    .map(|(what, b)| format!("{what} {:.0}", *b as f64 / n))
-                    .collect();
-                println!("        bytes/part on the device: {}", split.join(", "));
-            }
-            // The same bits for any thread count (DESIGN.md): check it here too.
-            match &first {
-                None => first = Some(sim.positions().to_vec()),
-                Some(p) => {
-                    if p.as_slice() != sim.positions() {
-                        anyhow::bail!(
-                            "positions differ between thread counts: determinism is broken"
-                        );
-                    }
+            println!(" {:>8}", "broken");
+            header = true;
+        }
+        let total = stages
+            .iter()
+            .map(|(_, d)| d.as_secs_f64())
+            .sum::<f64>()
+            .max(1e-12);
+        print!(
+            "{:>7} {:>10.2} {:>16.3e} {:>10.0}",
+            sim.threads(),
+            wall,
+            n * steps as f64 / wall,
+            memory as f64 / n,
+        );
+        for (_, d) in &stages {
+            print!(" {:>8.0}%", 100.0 * d.as_secs_f64() / total);
+        }
+        println!(" {:>8}", sim.broken_total());
+        let parts = sim.memory_parts();
+        if !parts.is_empty() {
+            let split: Vec<String> = parts
+                .iter()
+                .map(|(what, b)| format!("{what} {:.0}", *b as f64 / n))
+                .collect();
+            println!("        bytes/part on the device: {}", split.join(", "));
+        }
+        // The same bits for any thread count (DESIGN.md): check it here too.
+        match &first {
+            None => first = Some(sim.positions().to_vec()),
+            Some(p) => {
+                if p.as_slice() != sim.positions() {
+                    anyhow::bail!("positions differ between thread counts: determinism is broken");
                 }
             }
         }

@@ -262,4 +262,39 @@ fn gpu_bench_measures_particle_steps_per_second() {
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no rate in {row:?}:\n{out}"));
     assert!(rate.is_finite() && rate > 0.0, "{row}");
+    // The device's bytes per particle, and their split by part, which adds up to them (each
+    // part rounded to a byte).
+    let bytes_col = lines[header]
+        .split_whitespace()
+        .position(|c| c == "bytes/part")
+        .unwrap();
+    let bytes: f64 = row
+        .split_whitespace()
+        .nth(bytes_col)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no bytes/part in {row:?}:\n{out}"));
+    let split = lines
+        .iter()
+        .find_map(|l| l.trim().strip_prefix("bytes/part on the device: "))
+        .unwrap_or_else(|| panic!("no split of the device memory:\n{out}"));
+    let parts: Vec<(&str, f64)> = split
+        .split(", ")
+        .map(|p| {
+            let (what, b) = p.rsplit_once(' ').unwrap();
+            (what, b.parse().unwrap())
+        })
+        .collect();
+    let names: Vec<&str> = parts.iter().map(|p| p.0).collect();
+    assert_eq!(
+        names,
+        ["particles", "bonds", "structure", "pairs", "other"],
+        "{split}"
+    );
+    let sum: f64 = parts.iter().map(|p| p.1).sum();
+    assert!(
+        (sum - bytes).abs() <= parts.len() as f64,
+        "parts {sum} vs {bytes}: {split}"
+    );
+    // The particle columns alone: 7 vec4 and the two-word info.
+    assert!(parts[0].1 >= 120.0 && bytes > parts[0].1, "{split}");
 }

@@ -633,8 +633,9 @@ impl GpuEngine {
                 Some(needed) => self.enlarge_entries(needed)?,
                 None => self.enlarge(pairs, true)?,
             }
-        } else if pairs > self.neighbors.capacity / 2 {
-            // Room for the list to double before the next read of the status.
+        } else if pairs > self.neighbors.capacity / 4 * 3 {
+            // Room for a third more pairs before the next read of the status; past that, the
+            // build that overflows is taken again with a larger list.
             self.enlarge(pairs, false)?;
         }
         Ok(done)
@@ -649,13 +650,16 @@ impl GpuEngine {
         );
     }
 
-    /// Replaces the pair list by one of four times `pairs` entries (at least twice the
-    /// present capacity), holding the last good list: the one saved at the start of the
+    /// Replaces the pair list by one of twice `pairs` entries (at least 1.5 times the
+    /// present capacity; a list half full holds rubble's pairs at 160 bytes each), holding
+    /// the last good list: the one saved at the start of the
     /// build that overflowed (`overflowed`), else the current one; the next step rebuilds
     /// from it, carrying the springs over.
     fn enlarge(&mut self, pairs: u32, overflowed: bool) -> Result<(), GpuError> {
         let old = &self.neighbors;
-        let capacity = pairs.saturating_mul(4).max(old.capacity.saturating_mul(2));
+        let capacity = pairs
+            .saturating_mul(2)
+            .max(old.capacity.saturating_add(old.capacity / 2));
         let new = Neighbors::new(&self.gpu, &self.state, self.r_max, capacity)?;
         let n = self.state.n as u64;
         let cap = old.capacity as u64;

@@ -73,8 +73,8 @@ enum Step {
 /// Pair list capacity for `n` particles to start with: one pair per eight particles, at
 /// least 1,024. A pair costs 80 bytes (second particle, spring, nine load floats, reverse
 /// slot, and the copy a build carries the springs over from). The engine enlarges the list
-/// to four times the pairs found when a build finds it more than half full (or full: then
-/// the step is taken again with the larger list), so intact ice, which has no unbonded pairs
+/// to twice the pairs found when a build finds it more than three quarters full (or full:
+/// then the step is taken again with the larger list), so intact ice, which has no unbonded pairs
 /// (the bench plate: none), does not pay for the rubble it may become, and rubble pays for
 /// its pairs from its first build on.
 pub fn initial_capacity(n: u32) -> u32 {

@@ -4,7 +4,8 @@
 //! (`icedem/src/engine/simulation/structure.rs`, summed in `integrate.rs` into
 //! `Simulation::panel_forces` and `uncovered_force`).
 //!
-//! The structure stage leaves [`PANEL_SLOTS`] (panel, force) entries per particle
+//! The structure stage leaves [`PANEL_SLOTS`] (panel, force) entries per structure entry (the
+//! particles near the structure, in particle order)
 //! ([`StructureStage::panel_entry`]); this stage counts them, scans the counts
 //! ([`crate::stages::scan`]), compacts them in particle order and sums, for each panel id
 //! (the panels, then the uncovered id = the panel count), the compact entries naming it in

@@ -1,7 +1,8 @@
 // Stage `panels`: the force on each structure panel and the uncovered force this step,
 // summed in a fixed order without float atomics (panels.rs); the GPU twin of the panel sums
 // of icedem/src/engine/simulation/structure.rs and integrate.rs (StructureSum::panels,
-// uncovered). Reads the PANEL_SLOTS entries per particle that structure.wgsl leaves:
+// uncovered). Reads the PANEL_SLOTS entries per structure entry (a particle near the
+// structure, in particle order) that structure.wgsl leaves:
 // 1. count_panel_entries: the entries of each particle (0 for one without contacts);
 // 2. scan.wgsl: their exclusive prefix sum, the start of each particle's entries;
 // 3. compact_panel_entries: the entries in particle order, then slot order;
@@ -44,7 +45,7 @@ struct PanelEntry {
 
 @group(0) @binding(0) var<uniform> pp: PanelStageParams;
 @group(0) @binding(1) var<storage, read> structure_load: array<StructureLoad>;
-// PANEL_SLOTS entries per particle (NO_PANEL: empty), valid where it has contacts.
+// PANEL_SLOTS entries per structure entry (NO_PANEL: empty), valid where it has contacts.
 @group(0) @binding(2) var<storage, read> structure_panel: array<PanelEntry>;
 // Entries of each particle [-].
 @group(0) @binding(3) var<storage, read_write> panel_entry_count: array<u32>;
@@ -58,7 +59,7 @@ struct PanelEntry {
 // panel_force of each step of the batch, log_steps rows of P + 1 [N].
 @group(0) @binding(8) var<storage, read_write> panel_log: array<vec4<f32>>;
 
-// One item per particle: how many entries it has.
+// One item per structure entry: how many panel entries it has.
 @compute @workgroup_size(WORKGROUP)
 fn count_panel_entries(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);
@@ -76,7 +77,7 @@ fn count_panel_entries(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(n
     panel_entry_count[i] = count;
 }
 
-// One item per particle: its entries to the compact list, at its start.
+// One item per structure entry: its panel entries to the compact list, at its start.
 @compute @workgroup_size(WORKGROUP)
 fn compact_panel_entries(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = item(gid, groups);

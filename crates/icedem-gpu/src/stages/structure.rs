@@ -52,7 +52,7 @@
 //! Built with a [`PanelLayout`] ([`StructurePanels`]), the stage credits each contact's
 //! force on the structure −fc to `panel_of(leg_of_feature(feature), point)` as the CPU does
 //! (point in the mesh's frame), or to [`GpuPanelParams::uncovered`] (= the panel count)
-//! outside every panel, into [`PANEL_SLOTS`] (panel, summed force) entries per particle
+//! outside every panel, into [`PANEL_SLOTS`] (panel, summed force) entries per structure-contact entry
 //! ([`StructureStage::panel_entry`], [`GpuPanelEntry`]), in the order its contacts first
 //! reach a panel. A contact whose panel finds no entry (a third distinct panel) is credited
 //! nowhere and counted in the high half of its [`GpuStructureLoad`]'s `overflows`, so the

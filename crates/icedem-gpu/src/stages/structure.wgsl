@@ -204,7 +204,7 @@ struct WallMeta {
 // The structure's load on one particle: force [N], torque [N·m], its contacts and the
 // overflows among them (slot overflows | panel overflows << 16, each at most 0xffff) [-].
 // The load on the structure follows from it by Newton's third law (sum_structure_chunks),
-// so no share per particle is stored (16 fewer bytes than two vec4 and a StructurePart).
+// so no share per particle is stored.
 struct StructureLoad {
     force: vec3<f32>,
     contacts: u32,
@@ -264,7 +264,7 @@ struct Place {
 @group(0) @binding(8) var<storage, read> omega: array<vec4<f32>>;
 // The WALL_SLOTS features of each particle's history (NO_FEATURE: empty).
 @group(0) @binding(9) var<storage, read_write> wall_slot: array<vec4<u32>>;
-// The tangential spring of each slot [m], three floats per slot, WALL_SLOTS per particle
+// The tangential spring of each slot [m], three floats per slot, WALL_SLOTS per entry
 // (12 floats: 16 bytes fewer than a vec4 per slot).
 @group(0) @binding(10) var<storage, read_write> wall_spring: array<f32>;
 @group(0) @binding(11) var<storage, read_write> structure_load: array<StructureLoad>;
@@ -280,7 +280,8 @@ struct Place {
 @group(0) @binding(17) var<storage, read> panel_place: array<PanelPlace>;
 // The leg of each mesh vertex (the model's leg_of_vertex, 0 past its end).
 @group(0) @binding(18) var<storage, read> leg_of_vertex: array<u32>;
-// PANEL_SLOTS entries per particle, written when it has contacts (panels.wgsl reads them).
+// PANEL_SLOTS entries per entry, written when its particle has contacts (panels.wgsl reads
+// them).
 @group(0) @binding(19) var<storage, read_write> structure_panel: array<PanelEntry>;
 // The status words again, for the entry build (which writes the overflow word).
 @group(0) @binding(20) var<storage, read_write> engine_status_rw: array<atomic<u32>>;
