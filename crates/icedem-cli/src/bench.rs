@@ -170,6 +170,15 @@ fn bench_size(args: &BenchArgs, size: Option<usize>) -> Result<()> {
                 .collect();
             println!("        bytes/part on the device: {}", split.join(", "));
         }
+        if let Some(bytes) = sim.traffic_per_step() {
+            // The rate of the timed run, before the profiled steps.
+            let rate = n * steps as f64 / wall;
+            let per = bytes as f64 / n;
+            println!(
+                "        device traffic: at least {per:.0} B per particle-step, so at least {:.2} GB/s achieved",
+                per * rate / 1e9
+            );
+        }
         // The same bits for any thread count (DESIGN.md): check it here too.
         match &first {
             None => first = Some(sim.positions().to_vec()),

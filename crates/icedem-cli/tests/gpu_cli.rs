@@ -297,4 +297,13 @@ fn gpu_bench_measures_particle_steps_per_second() {
     );
     // The particle columns alone: 7 vec4 and the two-word info.
     assert!(parts[0].1 >= 120.0 && bytes > parts[0].1, "{split}");
+    // The traffic's lower bound: at least the integration's read and write of the seven
+    // vec4 columns, 224 B per particle-step.
+    let traffic: f64 = lines
+        .iter()
+        .find_map(|l| l.trim().strip_prefix("device traffic: at least "))
+        .and_then(|t| t.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no device traffic:\n{out}"));
+    assert!(traffic >= 224.0 && traffic.is_finite(), "{traffic}");
 }

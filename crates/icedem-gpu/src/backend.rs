@@ -224,6 +224,9 @@ impl Backend for GpuBackend {
     fn memory_bytes(&self) -> usize {
         self.engine.device_bytes() as usize
     }
+    fn traffic_per_step(&self) -> Option<u64> {
+        self.engine.traffic_per_step().ok()
+    }
     fn memory_parts(&self) -> Vec<(&'static str, usize)> {
         self.engine
             .memory_parts()

@@ -1214,6 +1214,70 @@ impl GpuEngine {
     pub fn pair_capacity(&self) -> u32 {
         self.neighbors.capacity
     }
+
+    /// The bytes a step between pair-list builds must move at least [bytes]: every element
+    /// of every buffer a kernel reads or writes, once per kernel (twice where it reads and
+    /// writes), as if caches gave perfect reuse within a kernel and none between kernels;
+    /// the pair list and the structure's entries count for the parts in use. A lower bound of
+    /// the memory traffic, for the achieved bandwidth the bench reports (the rate times
+    /// this).
+    pub fn traffic_per_step(&self) -> Result<u64, GpuError> {
+        let s = &self.state;
+        let nb = &self.neighbors;
+        let st = &self.structure;
+        let size = |b: &wgpu::Buffer| b.size();
+        let words = kernel::read::<u32>(&self.gpu, &s.status, status::WORDS)?;
+        let pairs = words[status::PAIRS].min(nb.capacity) as u64;
+        let entries = st.entries_in_use(&self.gpu)?.min(st.capacity()) as u64;
+        // The used part of a buffer sized by the pair list's or the entry list's capacity.
+        let of_pairs = |b: &wgpu::Buffer| b.size() * pairs / nb.capacity.max(1) as u64;
+        let of_entries = |b: &wgpu::Buffer| b.size() * entries / st.capacity().max(1) as u64;
+        let n = s.n.max(1) as u64;
+        // One particle's row of the four columns the structure reads.
+        let row = (size(&s.cell) + size(&s.offset) + size(&s.velocity) + size(&s.omega)) / n;
+        let contacts = size(&s.cell)
+            + size(&s.offset)
+            + size(&s.velocity)
+            + size(&s.omega)
+            + size(&s.info)
+            + size(&nb.pair_start)
+            + of_pairs(&nb.pair_j)
+            + 2 * of_pairs(&nb.pair_spring)
+            + of_pairs(&nb.pair_load);
+        let bonds = size(&s.cell)
+            + size(&s.offset)
+            + size(&s.velocity_half)
+            + size(&s.omega_half)
+            + size(&s.bond_pair)
+            + size(&s.bond_class)
+            + size(&s.bond_broken)
+            + 2 * size(&s.bond_state)
+            + size(&s.bond_load);
+        let structure = entries * row
+            + of_entries(st.entry_particle())
+            + 2 * of_entries(st.wall_slot())
+            + 2 * of_entries(st.wall_spring())
+            + of_entries(st.load());
+        let integrate = 2
+            * (size(&s.cell)
+                + size(&s.offset)
+                + size(&s.velocity)
+                + size(&s.velocity_half)
+                + size(&s.omega)
+                + size(&s.omega_half)
+                + size(&s.moved))
+            + size(&s.info)
+            + size(&nb.pair_start)
+            + size(&nb.rev_start)
+            + size(&s.bond_inc_offsets)
+            + size(&s.bond_inc)
+            + size(&s.bond_load)
+            + size(&st.wall_entry)
+            + of_pairs(&nb.pair_load)
+            + of_pairs(&nb.rev_slot)
+            + of_entries(st.load());
+        Ok(contacts + bonds + structure + integrate)
+    }
 }
 
 /// The contacts kernel's buffers (the pair list's change when it is enlarged).

@@ -174,6 +174,11 @@ pub trait Backend: Send {
 
     /// State memory [bytes].
     fn memory_bytes(&self) -> usize;
+    /// The bytes a step must move at least, where the backend can say (a device: see
+    /// `icedem_gpu::GpuEngine::traffic_per_step`) [bytes].
+    fn traffic_per_step(&self) -> Option<u64> {
+        None
+    }
     /// Where the state memory goes, by part [bytes] (a device's buffers; empty where the
     /// backend gives no split).
     fn memory_parts(&self) -> Vec<(&'static str, usize)> {
