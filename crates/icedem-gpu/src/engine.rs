@@ -681,14 +681,7 @@ impl GpuEngine {
             &self.state,
             &self.neighbors,
         );
-        self.integrate.1 = integrate_group(
-            &self.gpu,
-            &self.integrate.0,
-            [&self.integrate_params, &self.water_law, &self.anchors],
-            &self.structure,
-            &self.state,
-            &self.neighbors,
-        );
+        self.rebind_integrate();
         self.write_word(status::OVERFLOW, 0);
         self.write_word(status::REBUILD, 1);
         self.enlargements += 1;
@@ -706,8 +699,9 @@ impl GpuEngine {
         Ok(())
     }
 
-    /// Binds the kernels that read the structure's entry list again (after it was replaced).
-    fn rebind_entries(&mut self) -> Result<(), GpuError> {
+    /// Binds the integration kernel again (after the pair list or the entry list was
+    /// replaced).
+    fn rebind_integrate(&mut self) {
         self.integrate.1 = integrate_group(
             &self.gpu,
             &self.integrate.0,
@@ -716,6 +710,11 @@ impl GpuEngine {
             &self.state,
             &self.neighbors,
         );
+    }
+
+    /// Binds the kernels that read the structure's entry list again (after it was replaced).
+    fn rebind_entries(&mut self) -> Result<(), GpuError> {
+        self.rebind_integrate();
         if self.panels.is_some() {
             self.panels = PanelStage::new(&self.gpu, &self.structure, &self.state.status, BATCH)?;
         }

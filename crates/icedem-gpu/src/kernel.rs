@@ -141,6 +141,22 @@ impl Kernel {
         })
     }
 
+    /// Binds the entries of a stage's binding table `buffers` whose binding is in `uses`
+    /// (a kernel's auto layout holds only the bindings its entry point uses).
+    pub fn bind_used(
+        &self,
+        gpu: &Gpu,
+        buffers: &[(u32, &wgpu::Buffer)],
+        uses: &[u32],
+    ) -> wgpu::BindGroup {
+        let bound: Vec<(u32, &wgpu::Buffer)> = buffers
+            .iter()
+            .filter(|(b, _)| uses.contains(b))
+            .cloned()
+            .collect();
+        self.bind_at(gpu, &bound)
+    }
+
     /// Records a dispatch of exactly one workgroup (a one-thread bookkeeping kernel).
     pub fn dispatch_one(&self, pass: &mut wgpu::ComputePass<'_>, group: &wgpu::BindGroup) {
         pass.set_pipeline(&self.pipeline);

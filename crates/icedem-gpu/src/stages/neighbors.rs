@@ -201,12 +201,7 @@ impl Neighbors {
         ];
         let make = |entry: &str, uses: &[u32]| {
             let k = Kernel::auto(gpu, "neighbors", &source, entry);
-            let bound: Vec<(u32, &wgpu::Buffer)> = buffers
-                .iter()
-                .filter(|(b, _)| uses.contains(b))
-                .cloned()
-                .collect();
-            let g = k.bind_at(gpu, &bound);
+            let g = k.bind_used(gpu, &buffers, uses);
             (k, g)
         };
         let kernels = vec![

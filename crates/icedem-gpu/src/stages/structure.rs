@@ -803,14 +803,7 @@ impl StructureStage {
             (28, &self.full_args),
             (29, &self.build_args),
         ];
-        let group = |kernel: &Kernel, uses: &[u32]| {
-            let bound: Vec<(u32, &wgpu::Buffer)> = buffers
-                .iter()
-                .filter(|(b, _)| uses.contains(b))
-                .cloned()
-                .collect();
-            kernel.bind_at(gpu, &bound)
-        };
+        let group = |kernel: &Kernel, uses: &[u32]| kernel.bind_used(gpu, &buffers, uses);
         StructureGroups {
             contacts: group(
                 &k.contacts,
