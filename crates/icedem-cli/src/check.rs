@@ -93,6 +93,23 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             e.bond_compressive_strength / 1e6
         ),
     }
+    match (&e.crushing, &model.crushing) {
+        (Some(k), Some(m)) => println!(
+            "  crushing at the structure (SPEC §2.4b): pc = {:.3} MPa ({}){}, particles removed below {:.0} % of their volume",
+            m.law.pressure / 1e6,
+            if k.pressure.is_some() { "given" } else { "the ice's σc" },
+            if m.law.exponent != 0.0 {
+                format!(
+                    " at 1 m², pc = p0·(A_nom/1 m²)^{} over A_nom = {:.3} m × the width in contact",
+                    m.law.exponent, m.thickness
+                )
+            } else {
+                String::new()
+            },
+            100.0 * m.law.removal_fraction
+        ),
+        _ => println!("  crushing at the structure: off (elastic contact; [element] crushing = true turns it on, SPEC §2.4b)"),
+    }
     if let Some(lvl) = &ice.level {
         println!(
         "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
@@ -380,6 +397,7 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
                     b.flexural_strength / 1e6
                 )
             };
+            let c_strength = c.strength();
             let c = match (c.strength(), c.not_reached()) {
                 (Some(sc), _) if c.runs.len() > 1 => format!(
                     "σc = {:.3} ± {:.3} MPa over {} prisms",
@@ -395,6 +413,18 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
                 "  lattice strengths (estimate: `icedem calibrate`'s virtual tests at the sheet's h/d = {ratio:.2}, {:.1} s): {f}, {c}; {targets}",
                 started.elapsed().as_secs_f64()
             );
+            // SPEC §2.4b: the edge crushes only where the sheet behind it is stronger in
+            // compression than pc; a weaker lattice spalls ahead of the face instead.
+            if let (Some(k), Some(sc)) = (&s.element.crushing, c_strength) {
+                let pc = k.pressure.unwrap_or(s.ice.compressive_strength);
+                if pc > sc {
+                    println!(
+                        "  warning: the crushing pressure pc = {:.3} MPa exceeds the lattice's σc = {:.3} MPa from the virtual test: the sheet will fail in compression ahead of the structure instead of crushing at it; raise element.bond_compressive_strength_max (`icedem calibrate --target-compressive`) or lower element.crushing_pressure",
+                        pc / 1e6,
+                        sc / 1e6
+                    );
+                }
+            }
         }
         Err(e) => println!("  lattice strengths: not estimated ({e}); {targets}"),
     }

@@ -165,14 +165,26 @@ fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
             summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.device, summary.particle_steps_per_s
         );
         println!(
-            "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression)",
+            "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression, {} crushing)",
             summary.peak_fx_N / 1e3,
             summary.mean_fx_N / 1e3,
             summary.broken_bonds,
             summary.broken_tension,
             summary.broken_shear,
-            summary.broken_compression
+            summary.broken_compression,
+            summary.broken_crushing
         );
+        if let (Some(v), Some(removed), Some(fx)) = (
+            summary.crushed_volume_m3,
+            summary.removed_particles,
+            summary.mean_crushing_fx_N,
+        ) {
+            println!(
+                "crushing: {v:.4e} m³ of ice crushed at the structure, {removed} particles removed; contacts at the crushing limit carried a mean Fx of {:.1} kN ({:.0} % of the mean)",
+                fx / 1e3,
+                if summary.mean_fx_N != 0.0 { 100.0 * fx / summary.mean_fx_N } else { 0.0 }
+            );
+        }
         for p in plots {
             println!("wrote {}", p.display());
         }

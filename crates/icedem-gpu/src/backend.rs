@@ -161,8 +161,12 @@ impl Backend for GpuBackend {
             .map(|(p, _)| *p)
             .collect()
     }
-    fn broken_by_mode(&self) -> [u64; 3] {
+    fn broken_by_mode(&self) -> [u64; icedem::physics::bond::MODES] {
         self.engine.broken_by_mode
+    }
+    fn crushing(&self) -> icedem::engine::backend::CrushingTotals {
+        // The GPU engine refuses models with the crushing contact.
+        icedem::engine::backend::CrushingTotals::default()
     }
     fn take_breaks(&mut self) -> Vec<BondBreak> {
         std::mem::take(&mut self.engine.breaks)

@@ -26,6 +26,7 @@ use icedem::engine::mesh_grid::MeshGrid;
 use icedem::engine::{bond_classes, BondBreak};
 use icedem::engine::{EngineState, SnapshotError, StepProbe};
 use icedem::physics::bond::BondState;
+use icedem::physics::bond::MODES;
 use std::time::{Duration, Instant};
 
 /// The stages of a step, in order (the `bench` columns; DESIGN.md's vocabulary).
@@ -170,8 +171,8 @@ pub struct GpuEngine {
     pub bond_intact: Vec<bool>,
     /// Broken bonds per particle [-].
     pub broken_bonds: Vec<u32>,
-    /// Breaks by mode (tension, shear, compression) [-].
-    pub broken_by_mode: [u64; 3],
+    /// Breaks by mode (tension, shear, compression, crushing) [-].
+    pub broken_by_mode: [u64; MODES],
     /// Breaks not yet taken.
     pub breaks: Vec<BondBreak>,
     held: Vec<wgpu::Buffer>,
@@ -201,6 +202,9 @@ pub enum GpuEngineError {
     /// triangles at once and has no per-part loads.
     #[error("the structure is a composite of {} parts ({}): the GPU backend computes the total ice load only, not the loads per part that ice_force_parts.csv reports; run it with --backend cpu", .0.len(), .0.join(", "))]
     SeveralParts(Vec<String>),
+    /// The crushing contact at the structure (SPEC §2.4b) has no WGSL twin yet.
+    #[error("the scenario turns on the crushing contact at the structure ([element] crushing = true): in this version only the CPU backend computes it; run it with --backend cpu, or set crushing = false")]
+    Crushing,
 }
 
 impl GpuEngine {
@@ -234,6 +238,9 @@ impl GpuEngine {
         }
         if model.part_names.len() > 1 {
             return Err(GpuEngineError::SeveralParts(model.part_names.clone()));
+        }
+        if model.crushing.is_some() {
+            return Err(GpuEngineError::Crushing);
         }
         let (class_of, classes) = bond_classes(model);
         let state = DeviceState::new(&gpu, model, &class_of)?;
@@ -498,7 +505,7 @@ impl GpuEngine {
             bond_pair: model.bonds.clone(),
             bond_intact: vec![true; model.bonds.len()],
             broken_bonds: vec![0; p.len()],
-            broken_by_mode: [0; 3],
+            broken_by_mode: [0; MODES],
             breaks: Vec::new(),
             held: vec![bonds_params, class_buf, laws, motion_params],
             contact_law,
@@ -602,6 +609,9 @@ impl GpuEngine {
             moment: v3(p.moment),
             structure_contacts: p.count[0],
             breaks: 0,
+            // No crushing contact on the GPU (refused at load).
+            crushing_force: DVec3::ZERO,
+            crushing_contacts: 0,
         }));
         if self.moving {
             let m = kernel::read::<MotionState>(g, &self.motion_state, 1)?;
@@ -990,6 +1000,11 @@ impl GpuEngine {
             step: self.step,
             broken_by_mode: self.broken_by_mode,
             breaks: self.breaks.clone(),
+            crushed: Vec::new(),
+            crushing_pressure: f64::INFINITY,
+            crushed_volume: 0.0,
+            removed_volume: 0.0,
+            removed_particles: 0,
         })
     }
 

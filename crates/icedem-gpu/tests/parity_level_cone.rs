@@ -14,7 +14,7 @@ use common::level_cone_case as case;
 
 struct History {
     fx: Vec<f64>,
-    broken: [u64; 3],
+    broken: [u64; icedem::physics::bond::MODES],
     positions: Vec<DVec3>,
 }
 

@@ -1,7 +1,9 @@
 //! Rule pinned: the CPU engine's results do not change by accident. Small cuts of the
 //! templates (every structure kind and motion, bonds, contacts, water, waves, panels) are
 //! stepped and the bits of their final state and of every step's force are digested; the
-//! digests must equal `tests/golden/engine.txt`. A change of results re-mints the file
+//! digests must equal `tests/golden/engine.txt` with the crushing contact off (SPEC §2.4b;
+//! the elastic contact's bits from before it existed) and `tests/golden/engine_crushing.txt`
+//! with it on (the default). A change of results re-mints the files
 //! (`ICEDEM_BLESS=1 cargo test -p icedem --test golden`) in a commit that says why.
 
 use icedem::build::build;
@@ -51,8 +53,11 @@ fn case(name: &str) -> scenario::Scenario {
 
 /// Digest of a run: CRC-32 of the bits of every step's force and moment and of the final
 /// positions, velocities and angular velocities, with the counts beside it.
-fn digest(name: &str, steps: u64) -> String {
-    let s = case(name);
+fn digest(name: &str, steps: u64, crushing: bool) -> String {
+    let mut s = case(name);
+    if !crushing {
+        s.element.crushing = None;
+    }
     let model = build(&s).expect("builds");
     let mut sim = Simulation::new(&model, 2).expect("starts");
     let mut crc = crc32fast::Hasher::new();
@@ -75,9 +80,19 @@ fn digest(name: &str, steps: u64) -> String {
     for c in sim.structure_displacement.to_array() {
         crc.update(&c.to_bits().to_le_bytes());
     }
-    let [t, sh, c] = sim.broken_by_mode;
+    let [t, sh, c, cr] = sim.broken_by_mode;
+    // Without crushing the line is the one minted before the crushing contact existed.
+    let crushed = if crushing {
+        format!(
+            " crushing={}/{}/{:.6e}",
+            cr, sim.removed_particles, sim.crushed_volume
+        )
+    } else {
+        assert_eq!(cr, 0);
+        String::new()
+    };
     format!(
-        "{name} particles={} bonds={} broken={t}/{sh}/{c} mean_fx={:.6e} crc={:08x}",
+        "{name} particles={} bonds={} broken={t}/{sh}/{c} mean_fx={:.6e} crc={:08x}{crushed}",
         sim.particle_count(),
         sim.bond_count(),
         fx / steps as f64,
@@ -87,6 +102,15 @@ fn digest(name: &str, steps: u64) -> String {
 
 #[test]
 fn engine_results_equal_the_golden_digests() {
+    check_golden(false, "engine.txt");
+}
+
+#[test]
+fn engine_results_with_crushing_equal_the_golden_digests() {
+    check_golden(true, "engine_crushing.txt");
+}
+
+fn check_golden(crushing: bool, file: &str) {
     let mut fresh = String::new();
     // (template, steps): the ridge (27,000 particles) and the floes (5,000) get fewer.
     for (name, steps) in [
@@ -99,14 +123,14 @@ fn engine_results_equal_the_golden_digests() {
         ("ridge", 200),
         ("floes-waves", 500),
     ] {
-        writeln!(fresh, "{}", digest(name, steps)).unwrap();
+        writeln!(fresh, "{}", digest(name, steps, crushing)).unwrap();
     }
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/engine.txt");
+    let path = format!("{}/tests/golden/{file}", env!("CARGO_MANIFEST_DIR"));
     if std::env::var_os("ICEDEM_BLESS").is_some() {
-        std::fs::write(path, &fresh).unwrap();
+        std::fs::write(&path, &fresh).unwrap();
         return;
     }
-    let golden = std::fs::read_to_string(path).unwrap_or_default();
+    let golden = std::fs::read_to_string(&path).unwrap_or_default();
     for (g, f) in golden.lines().zip(fresh.lines()) {
         assert_eq!(
             g, f,

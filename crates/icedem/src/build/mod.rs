@@ -16,6 +16,7 @@ use crate::engine::neighbors::pairs_within;
 use crate::engine::panels::PanelLayout;
 use crate::physics::bond::{BondFailure, BondLaw};
 use crate::physics::contact::{particle_stiffness, ContactParams};
+use crate::physics::crushing::CrushingLaw;
 use crate::physics::structure_dynamics::Oscillator;
 use crate::physics::timestep::auto_time_step;
 use crate::physics::water::{Buoyancy, WaterLaw};
@@ -382,6 +383,8 @@ pub struct Model {
     pub steps: u64,
     /// Verlet skin [m].
     pub skin: f64,
+    /// The crushing contact at the structure, if on.
+    pub crushing: Option<Crushing>,
     /// Modelled level-ice thickness (layers × layer spacing) [m]; 0 without level ice.
     pub modelled_thickness: f64,
     /// Layers in the level sheet [-]; 0 without level ice.
@@ -389,6 +392,15 @@ pub struct Model {
     /// Particle diameter of the level sheet as built (adjusted to fill its thickness with
     /// whole layers, [`packing::layer_fit`]) [m]; 0 without level ice.
     pub level_diameter: f64,
+}
+
+/// The crushing contact of a model (SPEC §2.4b).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crushing {
+    /// Crushing pressure, pressure–area exponent and removal fraction.
+    pub law: CrushingLaw,
+    /// Ice thickness h of the nominal contact area A_nom = h × width [m].
+    pub thickness: f64,
 }
 
 /// How the structure moves in the engine.
@@ -1120,6 +1132,16 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         auto_dt,
         steps,
         skin: s.run.skin * 2.0 * r_max,
+        crushing: e.crushing.map(|k| Crushing {
+            law: k.law(s.ice.compressive_strength),
+            // A_nom = h × width: the level sheet's modelled thickness, or for floes, rubble
+            // and brash alone the largest particle diameter.
+            thickness: if modelled_thickness > 0.0 {
+                modelled_thickness
+            } else {
+                2.0 * r_max
+            },
+        }),
         modelled_thickness,
         layers,
         level_diameter,

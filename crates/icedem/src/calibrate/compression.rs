@@ -100,7 +100,7 @@ pub struct CompressionResult {
     /// Steps run [-].
     pub steps: u64,
     /// Bonds broken by mode: tension, shear, compression [-].
-    pub broken: [u64; 3],
+    pub broken: [u64; crate::physics::bond::MODES],
     /// Wall time [s].
     pub wall_s: f64,
 }

@@ -13,6 +13,7 @@ use super::simulation::{
 };
 use crate::build::mesh::TriMesh;
 use crate::build::Model;
+use crate::physics::bond::MODES;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -28,6 +29,10 @@ pub struct RowSums {
     pub panels: Vec<DVec3>,
     /// Σ force on each part of the structure [N] (one per part).
     pub parts: Vec<DVec3>,
+    /// Σ ice force carried by contacts held at the crushing limit [N] (SPEC §2.4b).
+    pub crushing_force: DVec3,
+    /// Σ contacts held at the crushing limit [-].
+    pub crushing_contacts: u64,
     /// Steps summed [-].
     pub steps: u64,
 }
@@ -41,6 +46,8 @@ pub struct RunSums {
     pub sum_fz: f64,
     /// Largest Fx of any step [N].
     pub peak_fx: Option<f64>,
+    /// Σ Fx carried by contacts held at the crushing limit [N].
+    pub sum_crushing_fx: f64,
     /// Steps summed [-].
     pub steps: u64,
 }
@@ -67,6 +74,8 @@ pub fn add_step(
 ) {
     row.force += p.force;
     row.moment += p.moment;
+    row.crushing_force += p.crushing_force;
+    row.crushing_contacts += p.crushing_contacts as u64;
     row.steps += 1;
     for (a, f) in row.panels.iter_mut().zip(panel_forces) {
         *a += *f;
@@ -76,8 +85,20 @@ pub fn add_step(
     }
     run.sum_fx += p.force.x;
     run.sum_fz += p.force.z;
+    run.sum_crushing_fx += p.crushing_force.x;
     run.steps += 1;
     run.peak_fx = Some(run.peak_fx.map_or(p.force.x, |m| m.max(p.force.x)));
+}
+
+/// What crushing at the structure removed so far (SPEC §2.4b).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CrushingTotals {
+    /// Sphere volume the wall crushed away [m³] (the crushing work is pc times this).
+    pub volume: f64,
+    /// Sphere volume removed particles took with them [m³].
+    pub removed_volume: f64,
+    /// Particles removed [-].
+    pub removed: u64,
 }
 
 /// A simulation engine behind the run driver.
@@ -131,8 +152,10 @@ pub trait Backend: Send {
     fn intact_bonds(&self) -> usize;
     /// The particle pairs of the intact bonds.
     fn intact_bond_pairs(&self) -> Vec<[u32; 2]>;
-    /// Breaks so far by mode (tension, shear, compression) [-].
-    fn broken_by_mode(&self) -> [u64; 3];
+    /// Breaks so far by mode (tension, shear, compression, crushing) [-].
+    fn broken_by_mode(&self) -> [u64; MODES];
+    /// What crushing at the structure removed so far (SPEC §2.4b).
+    fn crushing(&self) -> CrushingTotals;
     /// Breaks so far [-].
     fn broken_total(&self) -> u64 {
         self.broken_by_mode().iter().sum()
@@ -255,8 +278,15 @@ impl Backend for Simulation {
     fn intact_bond_pairs(&self) -> Vec<[u32; 2]> {
         Simulation::intact_bond_pairs(self).collect()
     }
-    fn broken_by_mode(&self) -> [u64; 3] {
+    fn broken_by_mode(&self) -> [u64; MODES] {
         self.broken_by_mode
+    }
+    fn crushing(&self) -> CrushingTotals {
+        CrushingTotals {
+            volume: self.crushed_volume,
+            removed_volume: self.removed_volume,
+            removed: self.removed_particles,
+        }
     }
     fn take_breaks(&mut self) -> Vec<BondBreak> {
         Simulation::take_breaks(self)

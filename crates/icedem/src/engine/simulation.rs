@@ -24,8 +24,8 @@
 use super::mesh_grid::MeshGrid;
 use super::panels::PanelLayout;
 use crate::build::mesh::TriMesh;
-use crate::build::{Anchor, ContactLaw, Model, StructureMotion};
-use crate::physics::bond::{BondConst, BondLaw, BondState, FailureMode};
+use crate::build::{Anchor, ContactLaw, Crushing, Model, StructureMotion};
+use crate::physics::bond::{BondConst, BondLaw, BondState, FailureMode, MODES};
 use crate::physics::contact::{Body, PairLoad};
 use crate::physics::structure_dynamics::StructureState;
 use crate::physics::water::WaterLaw;
@@ -46,7 +46,7 @@ mod water;
 pub use diagnose::ForceBreakdown;
 pub use incidence::incidence_lists;
 use incidence::Incidence;
-pub use snapshot::{EngineState, EngineStateRef, SnapshotError};
+pub use snapshot::{CrushedParticle, EngineState, EngineStateRef, SnapshotError};
 use structure::NO_FEATURE;
 pub(crate) use structure::WALL_SLOTS;
 
@@ -58,6 +58,9 @@ const CHUNK: usize = 2048;
 const FIXED: u8 = 1;
 /// Flag: the particle carries an external force.
 const LOADED: u8 = 2;
+/// Flag: the particle was crushed away at the structure (SPEC §2.4b): it is held still with
+/// radius 0, takes part in no contact, and its bonds break in mode `crushing`.
+const REMOVED: u8 = 4;
 
 /// Bond constants shared by the bonds of one material between one pair of particle kinds.
 #[derive(Debug, Clone, Copy)]
@@ -102,6 +105,10 @@ pub struct StepProbe {
     pub structure_contacts: u32,
     /// Bonds that broke this step [-].
     pub breaks: u32,
+    /// Ice force on the structure carried by contacts held at the crushing limit [N].
+    pub crushing_force: DVec3,
+    /// Contacts held at the crushing limit [-].
+    pub crushing_contacts: u32,
 }
 
 /// Time spent per stage, for `bench`.
@@ -155,6 +162,21 @@ pub struct Simulation {
     wall_spring: Vec<DVec3>,
     /// Structure contacts that found no free history slot, over the run [-].
     wall_slot_overflows: u64,
+    /// The crushing contact (SPEC §2.4b), if on.
+    crushing: Option<Crushing>,
+    /// Crushing pressure pc for the coming step [Pa] (constant unless a pressure–area law
+    /// makes it follow the width in contact of the last step); infinite without crushing.
+    crushing_pressure: f64,
+    /// Smallest width of the nominal contact area A_nom = h × width: one particle diameter [m].
+    crushing_min_width: f64,
+    /// Remaining fraction of each particle's initial volume [-] (1 until crushed).
+    remaining: Vec<f64>,
+    /// Sphere volume the wall crushed away so far [m³] (its work is pc times this).
+    pub crushed_volume: f64,
+    /// Sphere volume removed particles still had when they left [m³].
+    pub removed_volume: f64,
+    /// Particles removed by crushing so far [-].
+    pub removed_particles: u64,
 
     // Bonds.
     bond_pair: Vec<[u32; 2]>,
@@ -209,7 +231,7 @@ pub struct Simulation {
     /// Steps taken [-].
     pub step: u64,
     /// Breaks so far by mode, indexed by [`FailureMode::index`] (tension, shear, compression) [-].
-    pub broken_by_mode: [u64; 3],
+    pub broken_by_mode: [u64; MODES],
     /// Breaks not yet taken by [`Simulation::take_breaks`].
     breaks: Vec<BondBreak>,
     /// Wall time per stage.
@@ -302,6 +324,15 @@ impl Simulation {
             wall_slot: vec![NO_FEATURE; n * WALL_SLOTS],
             wall_spring: vec![DVec3::ZERO; n * WALL_SLOTS],
             wall_slot_overflows: 0,
+            crushing: model.crushing,
+            crushing_pressure: model
+                .crushing
+                .map_or(f64::INFINITY, |k| k.law.pressure(k.thickness * 2.0 * r_max)),
+            crushing_min_width: 2.0 * r_max,
+            remaining: vec![1.0; n],
+            crushed_volume: 0.0,
+            removed_volume: 0.0,
+            removed_particles: 0,
             bond_pair: model.bonds.clone(),
             bond_state: vec![BondState::default(); model.bonds.len()],
             bond_intact: vec![true; model.bonds.len()],
@@ -340,7 +371,7 @@ impl Simulation {
             dt: model.dt,
             time: 0.0,
             step: 0,
-            broken_by_mode: [0; 3],
+            broken_by_mode: [0; MODES],
             breaks: Vec::new(),
             stage_times: StageTimes::default(),
             pool,
@@ -463,6 +494,22 @@ impl Simulation {
             }
             n
         })
+    }
+
+    /// Whether particle `i` was crushed away at the structure (SPEC §2.4b).
+    pub fn is_removed(&self, i: usize) -> bool {
+        self.flags[i] & REMOVED != 0
+    }
+
+    /// Remaining fraction of each particle's initial volume [-] (1 until crushed, 0 once
+    /// removed).
+    pub fn remaining_volume(&self) -> &[f64] {
+        &self.remaining
+    }
+
+    /// Crushing pressure pc of the coming step [Pa]; `None` without the crushing contact.
+    pub fn crushing_pressure(&self) -> Option<f64> {
+        self.crushing.map(|_| self.crushing_pressure)
     }
 
     /// Threads this simulation runs on [-].

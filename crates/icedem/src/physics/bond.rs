@@ -87,14 +87,20 @@ pub enum FailureMode {
     Shear,
     /// σmin ≥ σcb, SPEC (11b).
     Compression,
+    /// One of its particles was crushed away at the structure, SPEC §2.4b.
+    Crushing,
 }
+
+/// Failure modes, the length of the per-mode counters [-].
+pub const MODES: usize = 4;
 
 impl FailureMode {
     /// Every mode, in the order of the per-mode counters (`broken_by_mode`).
-    pub const ALL: [FailureMode; 3] = [
+    pub const ALL: [FailureMode; MODES] = [
         FailureMode::Tension,
         FailureMode::Shear,
         FailureMode::Compression,
+        FailureMode::Crushing,
     ];
 
     /// Index of the mode in the per-mode counters.
@@ -108,6 +114,7 @@ impl FailureMode {
             FailureMode::Tension => "tension",
             FailureMode::Shear => "shear",
             FailureMode::Compression => "compression",
+            FailureMode::Crushing => "crushing",
         }
     }
 }

@@ -149,8 +149,25 @@ pub fn contact_force(
     spring: &mut DVec3,
     dt: f64,
 ) -> DVec3 {
+    contact_force_capped(p, n, overlap, v_rel, spring, dt, f64::INFINITY).0
+}
+
+/// [`contact_force`] with the normal force held at most `cap` [N] (SPEC §2.4b: the crushing
+/// limit pc·A of [`super::crushing`]): Fn = min(Kn·xn + Cn·ẋn, cap), friction capped by
+/// μ·Fn of the held force. Returns the force on A and whether the cap acted.
+pub fn contact_force_capped(
+    p: &ContactParams,
+    n: DVec3,
+    overlap: f64,
+    v_rel: DVec3,
+    spring: &mut DVec3,
+    dt: f64,
+    cap: f64,
+) -> (DVec3, bool) {
     let vn = v_rel.dot(n); // > 0 while approaching
-    let fn_mag = p.kn * overlap + p.cn * vn;
+    let elastic = p.kn * overlap + p.cn * vn;
+    let capped = elastic > cap;
+    let fn_mag = if capped { cap } else { elastic };
     let vt = v_rel - vn * n;
     // Rotate the stored spring into the current tangent plane, keeping its length, so that it
     // follows the contact frame as the pair rolls (SPEC §2.1: "rotated with the contact plane").
@@ -162,10 +179,10 @@ pub fn contact_force(
     }
     s += vt * dt;
     let mut fs = -p.ks * s - p.cs * vt;
-    let cap = p.friction * fn_mag.max(0.0);
+    let slip = p.friction * fn_mag.max(0.0);
     let fs_len = fs.length();
-    if fs_len > cap {
-        fs *= if fs_len > 0.0 { cap / fs_len } else { 0.0 };
+    if fs_len > slip {
+        fs *= if fs_len > 0.0 { slip / fs_len } else { 0.0 };
         s = if p.ks > 0.0 {
             -(fs + p.cs * vt) / p.ks
         } else {
@@ -173,7 +190,7 @@ pub fn contact_force(
         };
     }
     *spring = s;
-    -fn_mag * n + fs
+    (-fn_mag * n + fs, capped)
 }
 
 /// Rolling resistance torque on body A [N·m] (constant directional torque, model A of Ai,

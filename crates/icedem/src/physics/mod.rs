@@ -2,6 +2,7 @@
 
 pub mod bond;
 pub mod contact;
+pub mod crushing;
 pub mod ice_properties;
 pub mod integrate;
 pub mod structure_dynamics;

@@ -29,7 +29,7 @@ use std::path::Path;
 /// First bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"ICEDEMCK";
 /// Version of the layout and payload; raised when either changes.
-pub const FORMAT: u32 = 2;
+pub const FORMAT: u32 = 3;
 /// The file name in the results folder.
 pub const FILE_NAME: &str = "checkpoint.bin";
 

@@ -55,6 +55,10 @@ pub struct Row<'a> {
     pub part_forces: &'a [DVec3],
     /// Bond failures since the previous row, in the order they happened.
     pub breaks: &'a [BondBreak],
+    /// Mean ice force carried by contacts held at the crushing limit [N].
+    pub crushing_force: DVec3,
+    /// Mean number of contacts held at the crushing limit [-].
+    pub crushing_contacts: f64,
 }
 
 /// An output of a run. Sinks know nothing of each other; the driver calls them in order.
@@ -395,12 +399,16 @@ impl Driver {
             panel_forces: &panel_means,
             part_forces: &part_means,
             breaks: &breaks,
+            crushing_force: sums.crushing_force / k,
+            crushing_contacts: sums.crushing_contacts as f64 / k,
         };
         for s in &mut self.sinks {
             s.row(self.backend.as_ref(), &row)?;
         }
         sums.force = DVec3::ZERO;
         sums.moment = DVec3::ZERO;
+        sums.crushing_force = DVec3::ZERO;
+        sums.crushing_contacts = 0;
         sums.steps = 0;
         sums.panels.iter_mut().for_each(|a| *a = DVec3::ZERO);
         sums.parts.iter_mut().for_each(|a| *a = DVec3::ZERO);

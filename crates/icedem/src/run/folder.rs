@@ -17,6 +17,8 @@ pub const ICE_FORCE_PARTS: &str = "ice_force_parts.csv";
 pub const BONDS: &str = "bonds.csv";
 /// `bond_breaks.csv`.
 pub const BREAKS: &str = "bond_breaks.csv";
+/// `crushing.csv` (the crushing contact at the structure, SPEC §2.4b).
+pub const CRUSHING: &str = "crushing.csv";
 /// `structure.csv` (a moving structure).
 pub const STRUCTURE_CSV: &str = "structure.csv";
 /// `panels.csv` (a structure with panels).
@@ -39,12 +41,13 @@ pub const FRAMES: &str = "frames";
 pub const PLOTS: &str = "plots";
 
 /// Every file a run writes at the top of its folder (plus `.partial` and `.tmp` forms).
-pub const RUN_FILES: [&str; 14] = [
+pub const RUN_FILES: [&str; 15] = [
     RESOLVED,
     ICE_FORCE,
     ICE_FORCE_PARTS,
     BONDS,
     BREAKS,
+    CRUSHING,
     STRUCTURE_CSV,
     PANELS,
     DAT,

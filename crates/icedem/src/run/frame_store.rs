@@ -56,6 +56,11 @@ impl Sink for FrameStoreSink {
     }
 
     fn frame(&mut self, b: &dyn Backend) -> Result<(), RunError> {
+        // Crushing shrinks particles and removes some (diameter 0: the player draws nothing
+        // there, SPEC §2.4b); the frames are of fixed size, so every particle keeps its slot.
+        for (d, r) in self.diameters.iter_mut().zip(b.radii()) {
+            *d = 2.0 * r;
+        }
         let f = FrameRef {
             time: b.time(),
             step: b.step(),

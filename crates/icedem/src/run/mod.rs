@@ -151,6 +151,9 @@ fn make_sinks(
         sinks::Bonds::sink(dir, get("bonds")?)?,
         sinks::Breaks::sink(dir, get("bond_breaks")?)?,
     ];
+    if model.crushing.is_some() {
+        sinks.push(sinks::Crushing::sink(dir, get("crushing")?)?);
+    }
     // A moving structure gets its motion history; panels their pressure history.
     if !matches!(model.motion, StructureMotion::Fixed) {
         sinks.push(sinks::Structure::sink(dir, get("structure")?)?);
@@ -361,6 +364,9 @@ fn summarize(driver: &Driver, s: &Scenario, model: &Model, status: RunStatus) ->
         memory_bytes: memory,
         bytes_per_particle: memory as f64 / n.max(1) as f64,
         modelled_thickness_m: model.modelled_thickness,
+        mean_crushing_fx_N: model
+            .crushing
+            .map(|_| run.sum_crushing_fx / run.steps.max(1) as f64),
         ..Summary::default()
     };
     driver.report(&mut summary);

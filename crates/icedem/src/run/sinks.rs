@@ -6,7 +6,7 @@
 use super::checkpoint::{decode_part, encode_part};
 use super::driver::{Row, Sink};
 use super::folder::{
-    BONDS, BREAKS, DAT, FRAMES, ICE_FORCE, ICE_FORCE_PARTS, PANELS, PVD, STRUCTURE_CSV,
+    BONDS, BREAKS, CRUSHING, DAT, FRAMES, ICE_FORCE, ICE_FORCE_PARTS, PANELS, PVD, STRUCTURE_CSV,
 };
 use super::summary::Summary;
 use super::RunError;
@@ -30,13 +30,25 @@ pub const STRUCTURE_COLUMNS: [&str; 10] = [
     "time_s", "ux_m", "uy_m", "uz_m", "vx_m_s", "vy_m_s", "vz_m_s", "ax_m_s2", "ay_m_s2", "az_m_s2",
 ];
 /// Header of `bonds.csv`.
-pub const BONDS_COLUMNS: [&str; 6] = [
+pub const BONDS_COLUMNS: [&str; 7] = [
     "time_s",
     "intact",
     "broken",
     "broken_tension",
     "broken_shear",
     "broken_compression",
+    "broken_crushing",
+];
+/// Header of `crushing.csv`.
+pub const CRUSHING_COLUMNS: [&str; 8] = [
+    "time_s",
+    "crushed_volume_m3",
+    "removed_volume_m3",
+    "removed_particles",
+    "crushing_contacts",
+    "crushing_fx_N",
+    "crushing_fy_N",
+    "crushing_fz_N",
 ];
 /// Header of `bond_breaks.csv`.
 pub const BREAKS_HEADER: &str = "time_s,x_m,y_m,z_m,mode,particle_a,particle_b";
@@ -180,15 +192,16 @@ impl Sink for Bonds {
     }
 
     fn row(&mut self, b: &dyn Backend, r: &Row) -> Result<(), RunError> {
-        let [t, sh, c] = b.broken_by_mode();
+        let [t, sh, c, cr] = b.broken_by_mode();
         self.w
             .write_row(&[
                 r.time,
                 b.intact_bonds() as f64,
-                (t + sh + c) as f64,
+                (t + sh + c + cr) as f64,
                 t as f64,
                 sh as f64,
                 c as f64,
+                cr as f64,
             ])
             .map_err(io_err(&self.path))
     }
@@ -198,11 +211,67 @@ impl Sink for Bonds {
     }
 
     fn report(&self, b: &dyn Backend, s: &mut Summary) {
-        let [t, sh, c] = b.broken_by_mode();
-        s.broken_bonds = t + sh + c;
+        let [t, sh, c, cr] = b.broken_by_mode();
+        s.broken_bonds = t + sh + c + cr;
         s.broken_tension = t;
         s.broken_shear = sh;
         s.broken_compression = c;
+        s.broken_crushing = cr;
+    }
+
+    fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
+        self.w.finish().map_err(io_err(&self.path))
+    }
+}
+
+/// `crushing.csv`: what the crushing contact at the structure did (SPEC §2.4b): the volume
+/// the wall crushed away, the volume removed particles took with them and their number so
+/// far, and over each interval the mean number of
+/// contacts held at the limit and the mean ice force they carried.
+pub struct Crushing {
+    path: PathBuf,
+    w: TimeSeriesWriter,
+}
+
+impl Crushing {
+    /// The sink writing `dir/crushing.csv`.
+    pub fn sink(dir: &Path, saved: Option<&[u8]>) -> Result<Box<dyn Sink>, RunError> {
+        let path = dir.join(CRUSHING);
+        let mark = saved.map(|b| decode_part("crushing", b)).transpose()?;
+        let w = series(&path, &CRUSHING_COLUMNS, mark)?;
+        Ok(Box::new(Crushing { path, w }))
+    }
+}
+
+impl Sink for Crushing {
+    fn name(&self) -> &'static str {
+        "crushing"
+    }
+
+    fn row(&mut self, b: &dyn Backend, r: &Row) -> Result<(), RunError> {
+        let c = b.crushing();
+        self.w
+            .write_row(&[
+                r.time,
+                c.volume,
+                c.removed_volume,
+                c.removed as f64,
+                r.crushing_contacts,
+                r.crushing_force.x,
+                r.crushing_force.y,
+                r.crushing_force.z,
+            ])
+            .map_err(io_err(&self.path))
+    }
+
+    fn save(&mut self) -> Result<Vec<u8>, RunError> {
+        encode_part(&self.w.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn report(&self, b: &dyn Backend, s: &mut Summary) {
+        let c = b.crushing();
+        s.crushed_volume_m3 = Some(c.volume);
+        s.removed_particles = Some(c.removed);
     }
 
     fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
@@ -435,6 +504,52 @@ impl Sink for Panels {
     }
 }
 
+/// The particles of a frame left after crushing removed some (SPEC §2.4b).
+struct KeptParticles {
+    ids: Vec<u32>,
+    positions: Vec<DVec3>,
+    velocities: Vec<DVec3>,
+    angular_velocities: Vec<DVec3>,
+    diameters: Vec<f64>,
+    broken_bonds: Vec<u32>,
+    custom: Vec<f64>,
+}
+
+impl KeptParticles {
+    /// The particles of `b` whose diameter is not 0, or `None` when none was removed.
+    fn of(b: &dyn Backend, ids: &[u32], diameters: &[f64], custom: &[f64]) -> Option<Self> {
+        if !diameters.contains(&0.0) {
+            return None;
+        }
+        let keep: Vec<usize> = (0..diameters.len())
+            .filter(|&i| diameters[i] > 0.0)
+            .collect();
+        let pick = |v: &[DVec3]| keep.iter().map(|&i| v[i]).collect::<Vec<_>>();
+        Some(KeptParticles {
+            ids: keep.iter().map(|&i| ids[i]).collect(),
+            positions: pick(b.positions()),
+            velocities: pick(b.velocities()),
+            angular_velocities: pick(b.angular_velocities()),
+            diameters: keep.iter().map(|&i| diameters[i]).collect(),
+            broken_bonds: keep.iter().map(|&i| b.broken_bonds()[i]).collect(),
+            custom: keep.iter().map(|&i| custom[i]).collect(),
+        })
+    }
+
+    fn frame(&self, time: f64) -> ParticleFrame<'_> {
+        ParticleFrame {
+            time,
+            ids: &self.ids,
+            positions: &self.positions,
+            velocities: &self.velocities,
+            angular_velocities: &self.angular_velocities,
+            diameters: &self.diameters,
+            broken_bonds: &self.broken_bonds,
+            custom: &self.custom,
+        }
+    }
+}
+
 /// The frames: `frames/particles_NNNNNN.vtp` with `particles.pvd`, and `ANIMATION_3D.DAT`.
 pub struct Frames {
     dir: PathBuf,
@@ -516,7 +631,15 @@ impl Sink for Frames {
     fn frame(&mut self, b: &dyn Backend) -> Result<(), RunError> {
         // The per-particle "custom" colouring quantity: broken bonds of the particle.
         let custom: Vec<f64> = b.broken_bonds().iter().map(|&k| k as f64).collect();
-        let f = ParticleFrame {
+        // Crushing at the structure shrinks particles and removes some (radius 0, SPEC
+        // §2.4b): the frame holds the current diameters and leaves removed particles out, each
+        // kept one keeping its id.
+        let radii = b.radii();
+        for (d, r) in self.diameters.iter_mut().zip(radii) {
+            *d = 2.0 * r;
+        }
+        let kept = KeptParticles::of(b, &self.ids, &self.diameters, &custom);
+        let full = ParticleFrame {
             time: b.time(),
             ids: &self.ids,
             positions: b.positions(),
@@ -525,6 +648,10 @@ impl Sink for Frames {
             diameters: &self.diameters,
             broken_bonds: b.broken_bonds(),
             custom: &custom,
+        };
+        let f = match &kept {
+            Some(k) => k.frame(b.time()),
+            None => full,
         };
         let name = frame_name(self.pvd.entries().len());
         let path = self.dir.join(&name);

@@ -80,6 +80,19 @@ pub struct Summary {
     pub broken_shear: u64,
     /// Bonds broken in compression [-].
     pub broken_compression: u64,
+    /// Bonds ended by crushing at the structure (a particle removed) [-].
+    pub broken_crushing: u64,
+    /// Sphere volume crushed away at the structure [m³] (absent without the crushing
+    /// contact).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crushed_volume_m3: Option<f64>,
+    /// Particles removed by crushing [-] (absent without the crushing contact).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub removed_particles: Option<u64>,
+    /// Mean Fx carried by contacts held at the crushing limit [N] (absent without the
+    /// crushing contact).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_crushing_fx_N: Option<f64>,
     /// Animation frames written [-].
     pub frames: usize,
     /// Modelled ice thickness (layers × layer spacing) [m].

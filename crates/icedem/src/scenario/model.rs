@@ -408,6 +408,30 @@ pub struct Element {
     pub bond_compressive_strength_max: f64,
     /// Bond compressive strength σcb = β·σcb,max [Pa] (SPEC 11b).
     pub bond_compressive_strength: f64,
+    /// The crushing contact at the structure (SPEC §2.4b), if on.
+    pub crushing: Option<Crushing>,
+}
+
+/// The crushing contact at the structure as the scenario gives it (SPEC §2.4b).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crushing {
+    /// Crushing pressure pc, or p0 of the pressure–area law [Pa]; `None`: the ice's σc.
+    pub pressure: Option<f64>,
+    /// Exponent n of pc = p0·(A_nom/1 m²)^n [-].
+    pub pressure_area_exponent: f64,
+    /// Remaining volume fraction below which a crushed particle is removed [-].
+    pub removal_fraction: f64,
+}
+
+impl Crushing {
+    /// The crushing law for ice of compressive strength `sigma_c` [Pa].
+    pub fn law(&self, sigma_c: f64) -> crate::physics::crushing::CrushingLaw {
+        crate::physics::crushing::CrushingLaw {
+            pressure: self.pressure.unwrap_or(sigma_c),
+            exponent: self.pressure_area_exponent,
+            removal_fraction: self.removal_fraction,
+        }
+    }
 }
 
 /// Run controls.

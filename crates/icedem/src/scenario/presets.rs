@@ -4,7 +4,10 @@
 use glam::DVec3;
 
 use super::model::*;
-use super::validate::{DEFAULT_BOND_FRICTION_ANGLE_DEG, DEFAULT_COMPRESSIVE_TO_TENSILE};
+use super::validate::{
+    DEFAULT_BOND_FRICTION_ANGLE_DEG, DEFAULT_COMPRESSIVE_TO_TENSILE, DEFAULT_CRUSHING,
+    DEFAULT_CRUSHING_REMOVAL_FRACTION,
+};
 
 /// A small level sheet drifting at `speed` [m/s] towards an upward 60° cone at the origin.
 pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed: f64) -> Scenario {
@@ -77,6 +80,11 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             bond_friction_angle: DEFAULT_BOND_FRICTION_ANGLE_DEG.to_radians(),
             bond_compressive_strength_max: DEFAULT_COMPRESSIVE_TO_TENSILE * 1.2e6,
             bond_compressive_strength: 0.493 * DEFAULT_COMPRESSIVE_TO_TENSILE * 1.2e6,
+            crushing: DEFAULT_CRUSHING.then_some(Crushing {
+                pressure: None,
+                pressure_area_exponent: 0.0,
+                removal_fraction: DEFAULT_CRUSHING_REMOVAL_FRACTION,
+            }),
         },
         run: Run {
             duration: 1.0,

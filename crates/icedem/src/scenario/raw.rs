@@ -739,6 +739,28 @@ pub struct RawElement {
     /// must lie in 0..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bond_damping_ratio: Option<f64>,
+    /// Crushing at the ice–structure contact (SPEC §2.4b) [-]: true holds each contact's
+    /// normal force at pc·A of its patch A = π(2Rδ − δ²) and crushes away the volume pressed
+    /// into the wall; false keeps the elastic contact alone. Default true.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crushing: Option<bool>,
+    /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent`
+    /// ≠ 0, p0 at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive
+    /// strength σc (`ice.compressive_strength`, or from T, S and ε̇); must lie in 1e4..=1e8.
+    /// Typical values: 1–3 MPa for field process pressure over a few m² (ISO 19906 A.8.2.4.3
+    /// takes C_R = 1.8–2.8 MPa), 5–10 MPa for small laboratory contacts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crushing_pressure: Option<f64>,
+    /// Exponent n of the process pressure–area law pc = p0·(A_nom/1 m²)^n, A_nom the ice
+    /// thickness times the width in contact [-]. Default 0 (pc constant); must lie in
+    /// −0.8..=0. Sanderson (1988) and ISO 19906 A.8.2.4.3 give about −0.5 for process
+    /// pressure–area curves (Masterson & Frederking 1993: −0.4 to −0.7); the CPU backend only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure_area_exponent: Option<f64>,
+    /// Fraction of its initial volume below which a crushed particle is removed, its bonds
+    /// ending in mode `crushing` [-]. Default 0.1; must lie in 0.01..=0.9.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crushing_removal_fraction: Option<f64>,
 }
 
 /// Run controls.

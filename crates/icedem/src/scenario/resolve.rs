@@ -146,6 +146,10 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             failure: Some(e.failure),
             bond_friction_angle_deg: Some(degrees_exact(e.bond_friction_angle)),
             bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
+            crushing: Some(e.crushing.is_some()),
+            crushing_pressure: e.crushing.and_then(|k| k.pressure),
+            pressure_area_exponent: e.crushing.map(|k| k.pressure_area_exponent),
+            crushing_removal_fraction: e.crushing.map(|k| k.removal_fraction),
         }),
         run: RawRun {
             duration: r.duration,

@@ -23,6 +23,10 @@ pub const MAX_DURATION: f64 = 1e6;
 /// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
 /// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
 pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
+/// Whether the crushing contact at the structure is on by default (SPEC §2.4b).
+pub const DEFAULT_CRUSHING: bool = false;
+/// Default remaining volume fraction below which a crushed particle is removed [-].
+pub const DEFAULT_CRUSHING_REMOVAL_FRACTION: f64 = 0.1;
 /// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
 pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
@@ -366,6 +370,27 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     if restitution_ok || e.bond_damping_ratio.is_some() {
         c.range(&p("bond_damping_ratio"), zeta, 0.0, 1.0);
     }
+    let crushing_on = e.crushing.unwrap_or(DEFAULT_CRUSHING);
+    if e.crushing.is_none() {
+        c.defaults
+            .insert(p("crushing"), DEFAULT_CRUSHING.to_string());
+    }
+    if let Some(pc) = e.crushing_pressure {
+        c.range(&p("crushing_pressure"), pc, 1e4, 1e8);
+    }
+    let exponent = c.or_default(&p("pressure_area_exponent"), e.pressure_area_exponent, 0.0);
+    c.range(&p("pressure_area_exponent"), exponent, -0.8, 0.0);
+    let removal = c.or_default(
+        &p("crushing_removal_fraction"),
+        e.crushing_removal_fraction,
+        DEFAULT_CRUSHING_REMOVAL_FRACTION,
+    );
+    c.range(&p("crushing_removal_fraction"), removal, 0.01, 0.9);
+    let crushing = crushing_on.then_some(Crushing {
+        pressure: e.crushing_pressure,
+        pressure_area_exponent: exponent,
+        removal_fraction: removal,
+    });
     Some((
         Element {
             youngs_modulus,
@@ -387,6 +412,7 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
             bond_friction_angle: phi_b.to_radians(),
             bond_compressive_strength_max: scb,
             bond_compressive_strength: f64::NAN,
+            crushing,
         },
         structure_friction,
     ))

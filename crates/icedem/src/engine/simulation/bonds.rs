@@ -1,7 +1,7 @@
 //! Stage `bonds` (pass 1b): every intact bond advances its parallel-bond law (SPEC §2.2,
 //! §2.2b) from the half-step velocities into its slot; failures are recorded in bond order.
 
-use super::{BondBreak, Simulation, CHUNK};
+use super::{BondBreak, Simulation, CHUNK, REMOVED};
 use crate::physics::bond::{update_bond, FailureMode};
 use crate::physics::contact::PairLoad;
 use rayon::prelude::*;
@@ -25,6 +25,12 @@ impl Simulation {
                         continue;
                     }
                     let [i, j] = this.bond_pair[b];
+                    // A particle crushed away at the structure takes its bonds with it.
+                    if (this.flags[i as usize] | this.flags[j as usize]) & REMOVED != 0 {
+                        *load = PairLoad::default();
+                        broken.push((b as u32, FailureMode::Crushing));
+                        continue;
+                    }
                     let class = &this.bond_consts[this.bond_class[b] as usize];
                     match update_bond(
                         &this.bond_laws[class.law as usize],

@@ -3,7 +3,7 @@
 //! its tangential spring carried over rebuilds.
 
 use super::incidence::Incidence;
-use super::{Simulation, CHUNK};
+use super::{Simulation, CHUNK, REMOVED};
 use crate::engine::neighbors::pairs_within;
 use crate::physics::contact::{sphere_contact, PairLoad};
 use glam::DVec3;
@@ -15,13 +15,16 @@ impl Simulation {
         let bond_inc = &self.bond_inc;
         let bond_pair = &self.bond_pair;
         let bond_intact = &self.bond_intact;
+        let flags = &self.flags;
         // Pairs held by an intact bond interact through the bond only (SPEC §2.2: contact
         // takes over after the bond breaks).
         let new_pairs = pairs_within(&self.position, &self.radius, self.skin, |i, j| {
-            !bond_inc.of(i as usize).iter().any(|&e| {
-                let b = (e >> 1) as usize;
-                bond_intact[b] && bond_pair[b][0] == i && bond_pair[b][1] == j
-            })
+            // A particle crushed away at the structure has no contacts (SPEC §2.4b).
+            (flags[i as usize] | flags[j as usize]) & REMOVED == 0
+                && !bond_inc.of(i as usize).iter().any(|&e| {
+                    let b = (e >> 1) as usize;
+                    bond_intact[b] && bond_pair[b][0] == i && bond_pair[b][1] == j
+                })
         });
         // Carry each surviving pair's tangential spring over (both lists are sorted).
         let mut springs = vec![DVec3::ZERO; new_pairs.len()];
@@ -59,7 +62,9 @@ impl Simulation {
                 // Most candidate pairs are within the skin but not touching: skip the contact
                 // parameters (a logarithm and square roots) for them.
                 let reach = this.radius[a] + this.radius[b];
-                if (this.position[b] - this.position[a]).length_squared() >= reach * reach {
+                if (this.position[b] - this.position[a]).length_squared() >= reach * reach
+                    || (this.flags[a] | this.flags[b]) & REMOVED != 0
+                {
                     *load = PairLoad::default();
                     *spring = DVec3::ZERO;
                     return;

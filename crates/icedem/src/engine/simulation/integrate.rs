@@ -137,7 +137,11 @@ impl Simulation {
                 *total += *f;
             }
             self.wall_slot_overflows += st.overflows;
+            probe.crushing_force += st.crushing_force;
+            probe.crushing_contacts += st.crushing_contacts;
         }
+        let structure_sums: Vec<&StructureSum> = sums.iter().map(|s| &s.structure).collect();
+        self.apply_crushing(&structure_sums, probe.force);
         self.move_structure(&probe);
         if max_move2 > 0.25 * self.skin * self.skin {
             self.rebuild = true;

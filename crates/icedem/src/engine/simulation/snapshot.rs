@@ -9,7 +9,7 @@
 //! without the interruption.
 
 use super::{BondBreak, Incidence, Simulation, WALL_SLOTS};
-use crate::physics::bond::BondState;
+use crate::physics::bond::{BondState, MODES};
 use crate::physics::contact::PairLoad;
 use crate::physics::structure_dynamics::StructureState;
 use glam::DVec3;
@@ -68,9 +68,36 @@ pub struct EngineState {
     /// Steps taken [-].
     pub step: u64,
     /// Breaks by mode [-].
-    pub broken_by_mode: [u64; 3],
+    pub broken_by_mode: [u64; MODES],
     /// Breaks not yet taken.
     pub breaks: Vec<BondBreak>,
+    /// The particles crushed at the structure, ascending (SPEC §2.4b).
+    pub crushed: Vec<CrushedParticle>,
+    /// Crushing pressure of the coming step [Pa] (infinite without crushing).
+    pub crushing_pressure: f64,
+    /// Sphere volume crushed away so far [m³].
+    pub crushed_volume: f64,
+    /// Sphere volume removed particles took with them [m³].
+    pub removed_volume: f64,
+    /// Particles removed by crushing so far [-].
+    pub removed_particles: u64,
+}
+
+/// A particle that lost volume to crushing: what crushing changed of it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CrushedParticle {
+    /// Particle id [-].
+    pub particle: u32,
+    /// Radius [m] (0 once removed).
+    pub radius: f64,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Moment of inertia [kg·m²].
+    pub inertia: f64,
+    /// Represented volume [m³].
+    pub volume: f64,
+    /// Remaining fraction of its initial volume [-].
+    pub remaining: f64,
 }
 
 /// [`EngineState`] borrowed from a running simulation: the same serialized form, without a
@@ -101,8 +128,13 @@ pub struct EngineStateRef<'a> {
     dt: f64,
     time: f64,
     step: u64,
-    broken_by_mode: [u64; 3],
+    broken_by_mode: [u64; MODES],
     breaks: &'a [BondBreak],
+    crushed: Vec<CrushedParticle>,
+    crushing_pressure: f64,
+    crushed_volume: f64,
+    removed_volume: f64,
+    removed_particles: u64,
 }
 
 /// Why a state does not fit a simulation.
@@ -147,7 +179,27 @@ impl Simulation {
             step: self.step,
             broken_by_mode: self.broken_by_mode,
             breaks: &self.breaks,
+            crushed: self.crushed_particles(),
+            crushing_pressure: self.crushing_pressure,
+            crushed_volume: self.crushed_volume,
+            removed_volume: self.removed_volume,
+            removed_particles: self.removed_particles,
         }
+    }
+
+    /// The particles crushing changed, ascending.
+    pub fn crushed_particles(&self) -> Vec<CrushedParticle> {
+        (0..self.remaining.len())
+            .filter(|&i| self.remaining[i] < 1.0)
+            .map(|i| CrushedParticle {
+                particle: i as u32,
+                radius: self.radius[i],
+                mass: self.mass[i],
+                inertia: self.inertia[i],
+                volume: self.volume[i],
+                remaining: self.remaining[i],
+            })
+            .collect()
     }
 
     /// Puts a saved state back into a simulation of the same model; refuses a state of
@@ -205,6 +257,7 @@ impl Simulation {
                 .breaks
                 .iter()
                 .all(|b| b.particles.iter().all(|&i| in_range(i)))
+            || !s.crushed.iter().all(|c| in_range(c.particle))
         {
             return Err(SnapshotError("a particle index past the model".into()));
         }
@@ -238,6 +291,18 @@ impl Simulation {
         self.step = s.step;
         self.broken_by_mode = s.broken_by_mode;
         self.breaks = s.breaks;
+        for c in &s.crushed {
+            let i = c.particle as usize;
+            self.radius[i] = c.radius;
+            self.mass[i] = c.mass;
+            self.inertia[i] = c.inertia;
+            self.volume[i] = c.volume;
+            self.remaining[i] = c.remaining;
+        }
+        self.crushing_pressure = s.crushing_pressure;
+        self.crushed_volume = s.crushed_volume;
+        self.removed_volume = s.removed_volume;
+        self.removed_particles = s.removed_particles;
         Ok(())
     }
 }

@@ -5,8 +5,9 @@
 use super::{Simulation, StepProbe};
 use crate::build::StructureMotion;
 use crate::engine::mesh_grid::{sphere_mesh_contacts, MeshContact};
-use crate::physics::contact::contact_force;
-use glam::DVec3;
+use crate::physics::contact::contact_force_capped;
+use crate::physics::crushing::{crushed_volume, patch_area, CrushingLaw};
+use glam::{DVec2, DVec3};
 
 /// Structure contacts whose tangential history a particle keeps [-]. A sphere touches a
 /// face, or at a crease or corner two or three features; a contact past the slots still acts
@@ -32,6 +33,17 @@ pub(super) struct StructureSum {
     pub parts: Vec<DVec3>,
     /// Contacts that found no free history slot [-].
     pub overflows: u64,
+    /// Ice force carried by contacts held at the crushing limit [N].
+    pub crushing_force: DVec3,
+    /// Contacts held at the crushing limit [-].
+    pub crushing_contacts: u32,
+    /// Horizontal bounds (x, y) of the points of those contacts [m] (the width in contact of
+    /// the pressure–area law); empty while `lo` > `hi`.
+    pub crushing_lo: DVec2,
+    pub crushing_hi: DVec2,
+    /// Particles that lost volume to crushing, with the volume [m³] and whether the wall
+    /// reached the centre, ascending.
+    pub crushed: Vec<(u32, f64, bool)>,
 }
 
 impl StructureSum {
@@ -44,6 +56,11 @@ impl StructureSum {
             uncovered: DVec3::ZERO,
             parts: vec![DVec3::ZERO; n_parts],
             overflows: 0,
+            crushing_force: DVec3::ZERO,
+            crushing_contacts: 0,
+            crushing_lo: DVec2::splat(f64::INFINITY),
+            crushing_hi: DVec2::splat(f64::NEG_INFINITY),
+            crushed: Vec::new(),
         }
     }
 }
@@ -124,6 +141,9 @@ impl Simulation {
             return;
         }
         let params = self.contact.wall(r, m);
+        let pc = self.crushing_pressure;
+        let mut lost = 0.0;
+        let mut through = false;
         let mut next_slots = [NO_FEATURE; WALL_SLOTS];
         let mut next_springs = [DVec3::ZERO; WALL_SLOTS];
         let mut used = 0;
@@ -135,7 +155,28 @@ impl Simulation {
             let point = mc.point + u_s;
             let arm = point - x;
             let v_rel = v + w.cross(arm) - pose.velocity;
-            let fc = contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, self.dt);
+            // SPEC §2.4b: the normal force is held at pc·A of the contact patch, and a held
+            // contact crushes away the volume pressed into the wall. Without crushing pc is
+            // infinite and the cap never acts (min(x, ∞) = x: the same bits as before).
+            let area = patch_area(r, mc.overlap);
+            let (fc, capped) = contact_force_capped(
+                &params,
+                -mc.normal,
+                mc.overlap,
+                v_rel,
+                &mut spring,
+                self.dt,
+                CrushingLaw::normal_cap(pc, area),
+            );
+            if capped {
+                lost += crushed_volume(area, v_rel.dot(-mc.normal), self.dt);
+                through |= mc.overlap >= r;
+                sum.crushing_force -= fc;
+                sum.crushing_contacts += 1;
+                let q = point.truncate();
+                sum.crushing_lo = sum.crushing_lo.min(q);
+                sum.crushing_hi = sum.crushing_hi.max(q);
+            }
             *f += fc;
             *t += arm.cross(fc);
             sum.force -= fc;
@@ -165,6 +206,71 @@ impl Simulation {
         }
         slots.copy_from_slice(&next_slots);
         springs.copy_from_slice(&next_springs);
+        if lost > 0.0 || through {
+            sum.crushed.push((i as u32, lost, through));
+        }
+    }
+
+    /// Applies the volume each particle lost to crushing this step (SPEC §2.4b): its radius,
+    /// mass, inertia and represented volume follow, and below the removal fraction, or once
+    /// a held contact reaches its centre, it is removed (held still, radius 0, its bonds to break in mode `crushing`). Then the
+    /// crushing pressure of the next step: with a pressure–area law, from the nominal area
+    /// h × the width in contact across the step's load. Serial, in particle order.
+    pub(super) fn apply_crushing(&mut self, sums: &[&StructureSum], force: DVec3) {
+        let Some(k) = self.crushing else {
+            return;
+        };
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for s in sums {
+            lo = lo.min(s.crushing_lo);
+            hi = hi.max(s.crushing_hi);
+            for &(i, lost, through) in &s.crushed {
+                self.crush_particle(i as usize, lost, through, k.law.removal_fraction);
+            }
+        }
+        if k.law.exponent != 0.0 {
+            let extent = (hi - lo).max(DVec2::ZERO);
+            let h = force.truncate();
+            let width = if h.length() > 0.0 {
+                let u = h.normalize();
+                u.x.abs() * extent.y + u.y.abs() * extent.x
+            } else {
+                extent.x.max(extent.y)
+            };
+            self.crushing_pressure = k
+                .law
+                .pressure(k.thickness * width.max(self.crushing_min_width));
+        }
+    }
+
+    /// Particle `i` loses `lost` [m³] of its sphere volume; `through`: a held contact reached
+    /// its centre, and it is removed whatever is left (the wall has crushed its way through
+    /// half of it, and what is left cannot be held at the wall: it would be pushed through).
+    fn crush_particle(&mut self, i: usize, lost: f64, through: bool, removal_fraction: f64) {
+        let r = self.radius[i];
+        let s = crate::physics::crushing::shrink(r, self.remaining[i], lost, removal_fraction);
+        let v = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+        self.crushed_volume += lost.min(v);
+        if s.removed || through {
+            self.removed_volume += (v - lost).max(0.0);
+            self.removed_particles += 1;
+            self.remaining[i] = 0.0;
+            self.radius[i] = 0.0;
+            self.flags[i] |= super::REMOVED;
+            self.set_fixed(i, true);
+            let slots = i * WALL_SLOTS..(i + 1) * WALL_SLOTS;
+            self.wall_slot[slots.clone()].fill(NO_FEATURE);
+            self.wall_spring[slots].fill(DVec3::ZERO);
+            // Its bonds break in the next bond pass; its pairs drop out at the next build.
+            self.rebuild = true;
+        } else {
+            self.remaining[i] = s.remaining;
+            self.radius[i] = s.radius;
+            self.mass[i] *= s.scale;
+            self.volume[i] *= s.scale;
+            let ratio = s.radius / r;
+            self.inertia[i] *= s.scale * ratio * ratio;
+        }
     }
 
     /// The structure answers the ice load `probe.force` of this step: springs, towing or

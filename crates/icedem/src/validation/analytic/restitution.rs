@@ -61,6 +61,9 @@ fn model(s: &mut Scenario, e: f64) -> Result<Model, CaseError> {
     }
     s.element.restitution = e;
     s.element.structure_restitution = e;
+    // The elastic contact law is the subject: no crushing at the wall (SPEC §2.4b has its
+    // own case).
+    s.element.crushing = None;
     let mut model = build(s).map_err(|err| failed(CASE, err))?;
     model.bonds.clear();
     model.bond_material.clear();
