@@ -223,6 +223,55 @@ fn stopped_or_killed_runs_resume_to_the_same_bytes() {
 }
 
 #[test]
+fn a_run_with_crushing_resumes_to_the_same_bytes() {
+    // The cut level cone with the crushing contact (SPEC §2.4b) at a low pc, so that
+    // particles shrink and are removed within the run: the shrunk radii, the removed
+    // particles and crushing.csv come back from the checkpoint.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = scenario().replace(
+        "[element]",
+        "[element]\ncrushing = true\ncrushing_pressure = 1e5",
+    );
+    std::fs::write(d.join("s.toml"), s).unwrap();
+    let o = icedem(&["run", "s.toml", "-o", "ref", "--quiet"], d);
+    assert!(o.status.success(), "{}", text(&o));
+    let reference = contents(&d.join("ref"));
+    assert!(reference.iter().any(|(n, _)| n == "crushing.csv"));
+    let summary = std::fs::read_to_string(d.join("ref/summary.json")).unwrap();
+    let removed = summary
+        .split("\"removed_particles\": ")
+        .nth(1)
+        .and_then(|t| t.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|t| t.parse::<u64>().ok())
+        .expect("removed_particles in the summary");
+    assert!(removed > 0, "no particle crushed away: {summary}");
+    // A removed particle leaves the DAT frames: the last frame holds fewer particles.
+    let dat = std::fs::read_to_string(d.join("ref/ANIMATION_3D.DAT")).unwrap();
+    let counts: Vec<u64> = dat
+        .lines()
+        .filter_map(|l| l.split(" N=").nth(1))
+        .filter_map(|t| t.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok())
+        .collect();
+    assert!(counts.len() > 2, "frames: {counts:?}");
+    assert_eq!(
+        counts[0] - counts[counts.len() - 1],
+        removed,
+        "frame sizes {counts:?}"
+    );
+    for (k, (sig, ms)) in [("-INT", 1200u64), ("-KILL", 1800)].into_iter().enumerate() {
+        let out = format!("c{k}");
+        let mut child = spawn_run(d, &out);
+        std::thread::sleep(Duration::from_millis(ms));
+        signal(&child, sig);
+        let _ = child.wait();
+        let from = finish(d, &out);
+        eprintln!("crushing, {sig} after {ms} ms: resumed from step {from:?}");
+        same(&contents(&d.join(&out)), &reference, &out);
+    }
+}
+
+#[test]
 fn a_towed_structure_with_panels_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

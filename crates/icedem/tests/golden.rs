@@ -3,7 +3,7 @@
 //! stepped and the bits of their final state and of every step's force are digested; the
 //! digests must equal `tests/golden/engine.txt` with the crushing contact off (SPEC §2.4b;
 //! the elastic contact's bits from before it existed) and `tests/golden/engine_crushing.txt`
-//! with it on (the default). A change of results re-mints the files
+//! with it on at pc = σc. A change of results re-mints the files
 //! (`ICEDEM_BLESS=1 cargo test -p icedem --test golden`) in a commit that says why.
 
 use icedem::build::build;
@@ -55,9 +55,11 @@ fn case(name: &str) -> scenario::Scenario {
 /// positions, velocities and angular velocities, with the counts beside it.
 fn digest(name: &str, steps: u64, crushing: bool) -> String {
     let mut s = case(name);
-    if !crushing {
-        s.element.crushing = None;
-    }
+    s.element.crushing = crushing.then_some(scenario::Crushing {
+        pressure: None,
+        pressure_area_exponent: 0.0,
+        removal_fraction: scenario::validate::DEFAULT_CRUSHING_REMOVAL_FRACTION,
+    });
     let model = build(&s).expect("builds");
     let mut sim = Simulation::new(&model, 2).expect("starts");
     let mut crc = crc32fast::Hasher::new();

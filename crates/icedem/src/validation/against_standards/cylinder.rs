@@ -36,8 +36,28 @@ struct Plan {
     thickness: Vec<f64>,
     /// Cylinder diameters D [m].
     diameter: Vec<f64>,
-    /// Time averaged after the contact spans the full diameter [s].
-    window: f64,
+    /// Drift averaged after the contact spans the full diameter, in diameters [-] (the time
+    /// is this × D / V, at least `min_window`).
+    window_diameters: f64,
+    /// Extra diameters of drift for the narrowest cylinder [-] (its load cycles are short
+    /// against the window, ISO's width effect strongest).
+    narrow_extra: f64,
+    /// Shortest averaging window [s].
+    min_window: f64,
+}
+
+impl Plan {
+    /// The averaging window after full-width contact for diameter `d` at drift `v` [s].
+    fn window(&self, d: f64, v: f64) -> f64 {
+        let narrowest = self.diameter.iter().cloned().fold(f64::INFINITY, f64::min);
+        let n = self.window_diameters
+            + if d <= narrowest {
+                self.narrow_extra
+            } else {
+                0.0
+            };
+        (n * d / v).max(self.min_window)
+    }
 }
 
 fn plan(quick: bool) -> Plan {
@@ -45,15 +65,20 @@ fn plan(quick: bool) -> Plan {
         Plan {
             thickness: vec![0.3],
             diameter: vec![0.6],
-            window: 0.3,
+            window_diameters: 0.5,
+            narrow_extra: 0.0,
+            min_window: 0.3,
         }
     } else {
-        // About 10 min on 2 idle cores (cost ∝ particles × steps ∝ L·W·T/h³): thinner ice
-        // than 0.2 m at two layers would dominate the suite.
+        // A window of one diameter of drift after full-width contact (two on D = 0.5 m),
+        // issue 21 (cost ∝ particles × steps ∝ L·W·T/h³): thinner ice than 0.2 m at two
+        // layers would dominate the suite.
         Plan {
             thickness: vec![0.2, 0.3, 0.4],
             diameter: vec![0.5, 1.0, 1.5],
-            window: 0.5,
+            window_diameters: 1.0,
+            narrow_extra: 1.0,
+            min_window: 0.5,
         }
     }
 }
@@ -74,6 +99,13 @@ struct Point {
     peak_indentation: f64,
     /// Bonds broken at the end / bonds at the start [-].
     broken_fraction: f64,
+    /// Crushing pressure pc [Pa], if the crushing contact is on.
+    pc: Option<f64>,
+    /// Mean Fx carried by contacts held at the crushing limit over the window [N].
+    crushing_mean: f64,
+    /// Ice volume crushed at the cylinder [m³] and particles removed [-].
+    crushed_volume: f64,
+    removed: u64,
     iso: f64,
     iso_arctic: f64,
     korzhavin: f64,
@@ -160,14 +192,23 @@ pub(crate) fn section(
     let mut points = Vec::new();
     for &h in &plan.thickness {
         for &d in &plan.diameter {
+            let v = base.ice.level.as_ref().map_or(1.0, |l| l.velocity.x);
             let (s, full_contact) =
-                scenario(&base, h, d, plan.window).map_err(|m| failed(TITLE, m))?;
+                scenario(&base, h, d, plan.window(d, v)).map_err(|m| failed(TITLE, m))?;
             let name = format!("cylinder_h{h}_D{d}");
             let run = run_case(&s, &name, dir, opts)?;
             let stats = load_stats(&run.time, &run.fx, full_contact).ok_or_else(|| {
                 failed(TITLE, format!("{name}: the ice never loaded the cylinder"))
             })?;
             let contact_mean = load_stats(&run.time, &run.fx, 0.0).map_or(f64::NAN, |c| c.mean);
+            let in_window: Vec<f64> = run
+                .time
+                .iter()
+                .zip(&run.crushing_fx)
+                .filter(|(&t, _)| t >= stats.from)
+                .map(|(_, &f)| f)
+                .collect();
+            let crushing_mean = in_window.iter().sum::<f64>() / in_window.len().max(1) as f64;
             // Indentation when the peak came: drift since first contact (at gap / V, the gap
             // being one particle diameter).
             let v = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
@@ -199,6 +240,10 @@ pub(crate) fn section(
                 contact_mean,
                 peak_indentation,
                 broken_fraction,
+                pc: run.crushing_pressure,
+                crushing_mean,
+                crushed_volume: run.crushed_volume,
+                removed: run.removed,
                 iso: iso(h, d, CR_TEMPERATE).map_err(|m| failed(TITLE, m))?,
                 iso_arctic: iso(h, d, CR_ARCTIC).map_err(|m| failed(TITLE, m))?,
                 korzhavin: korz(h, d, sigma_c).map_err(|m| failed(TITLE, m))?,
@@ -242,13 +287,16 @@ pub(crate) fn section(
         ("ISO 19906", fit_of(&|p| p.iso)),
         ("Korzhavin", fit_of(&|p| p.korzhavin)),
     ];
-    // The checks use the peaks: after the sheet's first large failure the steady mean is a
-    // few kN of scattered contacts (table above), too small to carry a meaningful exponent.
-    if let (Some(dem), Some(iso_fit), Some(korz_fit)) = (fits[1].1, fits[2].1, fits[3].1) {
+    // The exponents of the mean (the steady crushing load the standards describe) and of
+    // the peak, each against both standards.
+    for (load, dem) in [("mean", fits[0].1), ("peak", fits[1].1)] {
+        let (Some(dem), Some(iso_fit), Some(korz_fit)) = (dem, fits[2].1, fits[3].1) else {
+            continue;
+        };
         for (std_name, s) in [("ISO 19906", iso_fit), ("Korzhavin", korz_fit)] {
             for (sym, m, r) in [("a (of h)", dem.a, s.a), ("b (of D/h)", dem.b, s.b)] {
                 checks.push(Check {
-                    name: format!("cylinder sweep: exponent {sym}, DEM peak vs {std_name}"),
+                    name: format!("cylinder sweep: exponent {sym}, DEM {load} vs {std_name}"),
                     unit: "-".into(),
                     measured: m,
                     reference: r,
@@ -419,13 +467,15 @@ fn body(
          particle diameter d = h/{LAYERS} (two layers, as in the templates); sheet width 4·D; \
          leading edge one particle diameter from the cylinder. The mean is taken over the \
          output intervals (5 ms) from the later of full-width contact (indentation = D/2) and \
-         the first time the load reaches 10 % of its peak, for {} s of drift (the steady crushing \
-         load ISO and Korzhavin describe; the checks use it); the contact mean, from the first \
-         10 % of the peak on, includes the loading before full contact; the peak is the \
-         largest 5 ms mean.\n",
+         the first time the load reaches 10 % of its peak, for {} diameters of drift ({} on the \
+         narrowest cylinder, at least {} s: the steady crushing load ISO and Korzhavin \
+         describe; the checks use it); the contact mean, from the first 10 % of the peak on, \
+         includes the loading before full contact; the peak is the largest 5 ms mean.\n",
         join(&plan.thickness),
         join(&plan.diameter),
-        plan.window
+        plan.window_diameters,
+        plan.window_diameters + plan.narrow_extra,
+        plan.min_window
     );
     let _ = writeln!(
         b,
@@ -478,6 +528,32 @@ fn body(
         );
     }
     b.push('\n');
+    if points.iter().any(|p| p.pc.is_some()) {
+        b.push_str(
+            "The crushing contact at the cylinder (SPEC §2.4b): pc, the contact fraction \
+             mean / (pc·h·D) (1 for a uniform pressure pc over the nominal area; a row of \
+             spheres crushed from first touch until the wall reaches each centre gives \
+             pc·πR²/3 per (2R)² of a cubic face, π/12 ≈ 0.26: tests/crushing.rs), the share of the mean carried by contacts held at the limit, the \
+             ice volume crushed and the particles removed:\n\n\
+             | h [m] | D [m] | pc [MPa] | mean/(pc·h·D) | held share of the mean | crushed [m³] | removed |\n\
+             |---|---|---|---|---|---|---|\n",
+        );
+        for p in points {
+            let Some(pc) = p.pc else { continue };
+            let _ = writeln!(
+                b,
+                "| {} | {} | {:.2} | {:.3} | {:.2} | {:.4} | {} |",
+                p.h,
+                p.d,
+                pc / 1e6,
+                p.stats.mean / (pc * p.h * p.d),
+                p.crushing_mean / p.stats.mean,
+                p.crushed_volume,
+                p.removed
+            );
+        }
+        b.push('\n');
+    }
     if points.len() >= 3 {
         b.push_str(
             "Power laws F = C·h^a·(D/h)^b fitted by least squares on ln F over the runs (the \

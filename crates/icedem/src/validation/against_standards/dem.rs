@@ -37,6 +37,15 @@ pub(crate) struct CaseRun {
     pub time: Vec<f64>,
     /// Mean Fx over each output interval [N].
     pub fx: Vec<f64>,
+    /// Mean Fx carried by contacts held at the crushing limit over each interval [N] (zeros
+    /// without the crushing contact).
+    pub crushing_fx: Vec<f64>,
+    /// Crushing pressure pc of the run [Pa] (`None`: the crushing contact is off).
+    pub crushing_pressure: Option<f64>,
+    /// Ice volume crushed away at the structure [m³].
+    pub crushed_volume: f64,
+    /// Particles removed by crushing [-].
+    pub removed: u64,
     /// Particle centres as built (the intact sheet) [m].
     pub initial: Vec<DVec3>,
     /// Particle pairs of the bonds intact at the end [-].
@@ -86,8 +95,12 @@ pub(crate) fn run_case(
     let wall_s = started.elapsed().as_secs_f64();
     let sim = driver.finish().map_err(|e| failed(name, e))?;
     // The series come back through the slot shared with the sink (the driver owns its sinks).
-    let Series { time, fx } =
-        std::mem::take(&mut *series.lock().unwrap_or_else(|e| e.into_inner()));
+    let Series {
+        time,
+        fx,
+        crushing_fx,
+    } = std::mem::take(&mut *series.lock().unwrap_or_else(|e| e.into_inner()));
+    let crushing = sim.crushing();
     Ok(CaseRun {
         particles: sim.particle_count(),
         bonds: sim.bond_count(),
@@ -97,6 +110,10 @@ pub(crate) fn run_case(
         layers: model.layers,
         time,
         fx,
+        crushing_fx,
+        crushing_pressure: model.crushing.map(|k| k.law.pressure),
+        crushed_volume: crushing.volume,
+        removed: crushing.removed,
         initial: model.particles.iter().map(|p| p.position).collect(),
         intact: sim.intact_bond_pairs(),
         anchored: model.anchors.iter().map(|a| a.particle).collect(),
@@ -109,6 +126,7 @@ pub(crate) fn run_case(
 struct Series {
     time: Vec<f64>,
     fx: Vec<f64>,
+    crushing_fx: Vec<f64>,
 }
 
 /// The one output of a case run: `ice_force.csv` (Fx, Fy, Fz) and the Fx series in memory.
@@ -134,6 +152,7 @@ impl Sink for CaseSink {
         let mut s = self.series.lock().unwrap_or_else(|e| e.into_inner());
         s.time.push(r.time);
         s.fx.push(f.x);
+        s.crushing_fx.push(r.crushing_force.x);
         Ok(())
     }
 

@@ -8,10 +8,13 @@
 //! - [`cantilever`]: a bonded beam deflects as Euler–Bernoulli predicts with its emergent
 //!   modulus.
 //! - [`sdof`]: the structure on springs rings at √(k/M)/(2π) with ζ = c/(2√(k·M)).
+//! - [`crushing`]: the crushing contact at the structure holds Fn = pc·A, does the work
+//!   pc·ΔV, and crushes a driven column at pc·πR²/3 (SPEC §2.4b).
 //!
 //! [`signal`] holds the small series tools (zero crossings, peaks, logarithmic decrement).
 
 pub mod cantilever;
+pub mod crushing;
 pub mod draft;
 pub mod restitution;
 pub mod sdof;
@@ -31,12 +34,13 @@ pub fn all(
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<Section>, CaseError> {
     type Case = fn(&SuiteOptions, &Path) -> Result<Section, CaseError>;
-    let cases: [(&str, Case); 5] = [
+    let cases: [(&str, Case); 6] = [
         ("restitution", restitution::section),
         ("draft", draft::section),
         ("terminal velocity", terminal::section),
         ("cantilever", cantilever::section),
         ("structure SDOF", sdof::section),
+        ("crushing", crushing::section),
     ];
     let mut sections = Vec::with_capacity(cases.len());
     for (name, case) in cases {
@@ -70,5 +74,7 @@ mod tests {
         };
         assert!(cantilever::loaded_beam(&beam, glam::DVec3::X, 1).is_err());
         assert!(sdof::free_vibration(0.0, 1).is_err());
+        assert!(crushing::pressed(0.0, 1).is_err());
+        assert!(crushing::pressed(f64::NAN, 1).is_err());
     }
 }
