@@ -402,3 +402,40 @@ fn standard_prints_terms_and_totals() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o).contains("--h"), "{}", text(&o));
 }
+
+#[test]
+fn check_states_the_crushing_law_and_warns_when_pc_exceeds_the_lattice() {
+    // SPEC §2.4b: the edge crushes only where the sheet is stronger in compression than pc;
+    // `check` measures the lattice's σc and says when pc is above it, with both figures.
+    let dir = tempfile::tempdir().unwrap();
+    let s = template("level-cylinder").replace("[element]", "[element]\ncrushing = true");
+    std::fs::write(dir.path().join("on.toml"), &s).unwrap();
+    let o = icedem(&["check", "on.toml"], dir.path());
+    assert!(o.status.success(), "{}", text(&o));
+    let t = text(&o);
+    assert!(
+        t.contains("crushing at the structure (SPEC §2.4b): pc = 5.523 MPa (the ice's σc)"),
+        "{t}"
+    );
+    assert!(
+        t.contains("warning: the crushing pressure pc = 5.523 MPa exceeds the lattice's σc"),
+        "{t}"
+    );
+    // Below the lattice's σc (about 2 MPa for the template's cubic sheet): no warning.
+    let low = s.replace(
+        "crushing = true",
+        "crushing = true\ncrushing_pressure = 1e6",
+    );
+    std::fs::write(dir.path().join("low.toml"), low).unwrap();
+    let o = icedem(&["check", "low.toml"], dir.path());
+    let t = text(&o);
+    assert!(
+        o.status.success() && t.contains("pc = 1.000 MPa (given)"),
+        "{t}"
+    );
+    assert!(!t.contains("warning: the crushing pressure"), "{t}");
+    // Off by default: said so.
+    std::fs::write(dir.path().join("off.toml"), template("level-cylinder")).unwrap();
+    let t = text(&icedem(&["check", "off.toml"], dir.path()));
+    assert!(t.contains("crushing at the structure: off"), "{t}");
+}

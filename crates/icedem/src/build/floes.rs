@@ -214,11 +214,16 @@ pub struct FloeParticles {
     pub positions: Vec<DVec3>,
     /// Adjusted particle diameter d' [m] (see [`layer_fit`]).
     pub diameter: f64,
-    /// Particle radii [m]: d'/2, or for the irregular packing half the distance to the
-    /// nearest neighbour ([`packing::nearest_neighbour_radii`]).
+    /// Particle radii [m]: d'/2, for the irregular packing half the distance to the nearest
+    /// neighbour ([`packing::nearest_neighbour_radii`]), for the random packing within
+    /// [`packing::random::RADIUS_BAND`]·d/2 (shrunk to fit by at most a few per cent).
     pub radii: Vec<f64>,
-    /// Volume each particle represents: d'³ (cubic) or d'³/√2 (hexagonal) [m³].
-    pub cell_volume: f64,
+    /// Volume each particle represents [m³]: d'³ (cubic) or d'³/√2 (hexagonal), or for the
+    /// random packing its sphere's share of the floe ([`packing::random::prisms`]).
+    pub volumes: Vec<f64>,
+    /// Height of each particle's buoyancy prism [m]: the layer spacing, or for the random
+    /// packing [`packing::random::prisms`]'.
+    pub heights: Vec<f64>,
     /// Layer spacing [m]; layers × layer spacing = the floe's thickness exactly.
     pub layer_spacing: f64,
     /// Number of layers [-].
@@ -228,7 +233,9 @@ pub struct FloeParticles {
 /// Fills a floe with a lattice of particles: cubic or hexagonal close packing as in a level
 /// sheet, with the diameter adjusted by [`layer_fit`] so the layers make up the floe's
 /// thickness exactly (the irregular packing is the hexagonal one perturbed by
-/// [`packing::perturb`] with `seed`). A lattice point is kept when its centre lies inside the outline
+/// [`packing::perturb`] with `seed`; the random packing is [`packing::random::pack`] of the
+/// outline's bounding box, seeded by `seed`, less the spheres not wholly inside the outline,
+/// so that it never reaches past it). A lattice point is kept when its centre lies inside the outline
 /// (boundary inclusive to 1e-9·d'); the lattice is centred on the floe centre (aligned with
 /// a rectangle's sides, with round(side/d') points along each). Layer k is centred at
 /// z = −draft_ratio·h + (k + ½)·layer spacing, so the floe floats at its draft when
@@ -247,12 +254,12 @@ pub fn fill(
 ) -> FloeParticles {
     let fit = layer_fit(f.thickness, particle_diameter, packing);
     let d = fit.diameter;
-    let cell_volume = packing::cell_volume(packing, d);
     let mut out = FloeParticles {
         positions: Vec::new(),
         radii: Vec::new(),
         diameter: d,
-        cell_volume,
+        volumes: Vec::new(),
+        heights: Vec::new(),
         layer_spacing: fit.layer_spacing,
         layers: fit.layers,
     };
@@ -312,7 +319,49 @@ pub fn fill(
     let hexagonal = packing != Packing::Cubic;
     if !(valid(hx) && valid(hy)) || (hx / d) * (hy / row) > 1e12 {
         // Degenerate or absurd outline: the single-column fallback below.
-        return single_column(out, f, draft_ratio);
+        return single_column(out, f, draft_ratio, packing::cell_volume(packing, d));
+    }
+    let z_bottom = -draft_ratio * f.thickness;
+    if packing == Packing::Random {
+        let box_lo = DVec3::new(lo[0], lo[1], z_bottom);
+        let box_hi = DVec3::new(hi[0], hi[1], z_bottom + f.thickness);
+        let p = packing::random::pack(box_lo, box_hi, particle_diameter, seed);
+        // Wholly inside: the centre at least r from every edge of the outline.
+        let within = |q: DVec3, r: f64| match &f.outline {
+            FloeOutline::Circle { radius } => q.x.hypot(q.y) + r <= radius + eps,
+            FloeOutline::Rectangle { .. } => true, // the packed box
+            FloeOutline::Polygon(_) => {
+                let n = local_polygon.len();
+                inside_polygon(&local_polygon, [q.x, q.y], eps)
+                    && (0..n).all(|i| {
+                        let (a, b) = (local_polygon[i], local_polygon[(i + 1) % n]);
+                        point_segment_distance([q.x, q.y], a, b) >= r - eps
+                    })
+            }
+        };
+        for (q, r) in p.positions.iter().zip(&p.radii) {
+            if within(*q, *r) {
+                out.positions.push(DVec3::new(
+                    cx + cos * q.x - sin * q.y,
+                    cy + sin * q.x + cos * q.y,
+                    q.z,
+                ));
+                out.radii.push(*r);
+            }
+        }
+        if out.positions.is_empty() {
+            return single_column(out, f, draft_ratio, packing::cell_volume(packing, d));
+        }
+        out.diameter = p.scale * particle_diameter;
+        (out.volumes, out.heights) = packing::random::prisms(
+            &out.positions,
+            &out.radii,
+            z_bottom,
+            f.thickness,
+            floe_area(f) * f.thickness,
+            draft_ratio,
+        );
+        return out;
     }
     // Centre round(2h/s) points on each axis: an even count straddles the centre.
     let offset = |half: f64, s: f64| {
@@ -334,7 +383,6 @@ pub fn fill(
     };
     let (ilo, ihi) = range(lo[0], hi[0], ox, d);
     let (jlo, jhi) = range(lo[1], hi[1], oy, row);
-    let z_bottom = -draft_ratio * f.thickness;
     for k in 0..fit.layers {
         let z = z_bottom + (k as f64 + 0.5) * fit.layer_spacing;
         for j in jlo..=jhi {
@@ -356,13 +404,15 @@ pub fn fill(
         }
     }
     if out.positions.is_empty() {
-        return single_column(out, f, draft_ratio);
+        return single_column(out, f, draft_ratio, packing::cell_volume(packing, d));
     }
     if packing == Packing::Irregular {
         out.radii = packing::irregular(&mut out.positions, d, seed);
     } else {
         out.radii = vec![0.5 * d; out.positions.len()];
     }
+    out.volumes = vec![packing::cell_volume(packing, d); out.positions.len()];
+    out.heights = vec![fit.layer_spacing; out.positions.len()];
     out
 }
 
@@ -371,8 +421,30 @@ pub fn fill(
 /// term counts the cells inside, the perimeter term the points on the cells cut by the edge),
 /// and at least the single column. In f64, so an absurd floe gives a huge figure (or
 /// infinity), never an overflow.
+///
+/// The random packing: the spheres [`packing::random::count`] puts in the outline's bounding
+/// box (what [`fill`] packs before it keeps those inside), plus the single column.
 pub fn count(f: &Floe, particle_diameter: f64, packing: Packing) -> f64 {
     let fit = layer_fit(f.thickness, particle_diameter, packing);
+    if packing == Packing::Random {
+        let (sx, sy) = match &f.outline {
+            FloeOutline::Polygon(v) => {
+                let span = |k: usize| {
+                    let (lo, hi) = v
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                            (a.min(p[k]), b.max(p[k]))
+                        });
+                    hi - lo
+                };
+                (span(0), span(1))
+            }
+            FloeOutline::Circle { radius } => (2.0 * radius, 2.0 * radius),
+            FloeOutline::Rectangle { length, width, .. } => (*length, *width),
+        };
+        let extent = DVec3::new(sx, sy, f.thickness);
+        return packing::random::count(extent, particle_diameter) + fit.layers as f64;
+    }
     let d = fit.diameter;
     let perimeter = match &f.outline {
         FloeOutline::Polygon(v) => (0..v.len())
@@ -390,7 +462,12 @@ pub fn count(f: &Floe, particle_diameter: f64, packing: Packing) -> f64 {
 }
 
 /// One particle per layer at the floe centre: the fill of a floe smaller than its lattice.
-fn single_column(mut out: FloeParticles, f: &Floe, draft_ratio: f64) -> FloeParticles {
+fn single_column(
+    mut out: FloeParticles,
+    f: &Floe,
+    draft_ratio: f64,
+    cell_volume: f64,
+) -> FloeParticles {
     let z_bottom = -draft_ratio * f.thickness;
     out.positions = (0..out.layers)
         .map(|k| {
@@ -402,6 +479,8 @@ fn single_column(mut out: FloeParticles, f: &Floe, draft_ratio: f64) -> FloePart
         })
         .collect();
     out.radii = vec![0.5 * out.diameter; out.positions.len()];
+    out.volumes = vec![cell_volume; out.positions.len()];
+    out.heights = vec![out.layer_spacing; out.positions.len()];
     out
 }
 
@@ -1642,7 +1721,7 @@ mod tests {
             // Cubic: 1.3/0.5 = 2.6 → 3 layers; hexagonal: 1.3/(0.5·0.8165) = 3.18 → 3.
             assert_eq!(p.layers, 3);
             assert!((p.layers as f64 * p.layer_spacing - 1.3).abs() < 1e-12);
-            let expected = std::f64::consts::PI * 625.0 * 1.3 / p.cell_volume;
+            let expected = std::f64::consts::PI * 625.0 * 1.3 / p.volumes[0];
             let n = p.positions.len() as f64;
             // R/d' ≈ 50–58: lattice points in a disc match the area to well under 1 %.
             assert!(

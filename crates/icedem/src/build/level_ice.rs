@@ -1,8 +1,8 @@
-//! A level ice sheet as a bonded packing of spheres (SPEC §1.1, §2.2b): cubic, hexagonal close
-//! or irregular packing ([`super::packing`]), placed at its floating draft, with the far-edge
-//! boundary springs of Kb/Kn.
+//! A level ice sheet as a bonded packing of spheres (SPEC §1.1, §2.2b): cubic, hexagonal close,
+//! irregular or random packing ([`super::packing`]), placed at its floating draft, with the
+//! far-edge boundary springs of Kb/Kn.
 
-use super::packing::{cell_volume, hexagonal_offset, irregular, layer_fit, row_ratio};
+use super::packing::{cell_volume, hexagonal_offset, irregular, layer_fit, random, row_ratio};
 use crate::scenario::{LevelIce, Packing};
 use glam::DVec3;
 
@@ -11,17 +11,23 @@ use glam::DVec3;
 pub struct Lattice {
     /// Particle centres [m].
     pub positions: Vec<DVec3>,
-    /// Particle radii [m]: d'/2, or for the irregular packing half the distance to the
-    /// nearest neighbour ([`nearest_neighbour_radii`]).
+    /// Particle radii [m]: d'/2, for the irregular packing half the distance to the nearest
+    /// neighbour ([`super::packing::nearest_neighbour_radii`]), for the random packing within
+    /// [`random::RADIUS_BAND`]·d'/2.
     pub radii: Vec<f64>,
-    /// Particle diameter d' [m] (all equal): the scenario's, adjusted so that whole layers
-    /// make up the thickness.
+    /// Particle diameter d' [m] (all equal in a lattice): the scenario's, adjusted so that
+    /// whole layers make up the thickness; for the random packing the scenario's times the
+    /// factor its radii shrank by to fit ([`random::RandomPacking::scale`]).
     pub diameter: f64,
-    /// Volume each particle represents (its lattice cell) [m³].
-    pub cell_volume: f64,
-    /// Height of the represented prism (the layer spacing) [m].
+    /// Volume each particle represents [m³]: its lattice cell, or for the random packing its
+    /// sphere's share of the box ([`random::prisms`]). Mass = ρi × volume.
+    pub volumes: Vec<f64>,
+    /// Height of each particle's buoyancy prism [m]: the layer spacing, or for the random
+    /// packing [`random::prisms`]'.
+    pub heights: Vec<f64>,
+    /// Layer spacing [m]: h / layers (for the random packing, of its nominal layers).
     pub layer_spacing: f64,
-    /// Number of layers [-].
+    /// Number of layers [-] (for the random packing, nominal: round(h/d), at least 1).
     pub layers: usize,
     /// Modelled thickness = layers × layer spacing = the scenario's thickness [m]: what mass
     /// and buoyancy see.
@@ -38,7 +44,8 @@ pub struct Lattice {
 /// length × width. Cubic rows hold round(length/d') particles (exact when length/d' is whole);
 /// hexagonal rows hold the particles whose spheres fit between the sheet's ends, so rows
 /// shifted by d'/2 hold one fewer where the length is a whole number of diameters. The
-/// irregular packing is the hexagonal one perturbed by [`irregular`] with `seed`.
+/// irregular packing is the hexagonal one perturbed by [`irregular`] with `seed`; the random
+/// packing fills the box length × width × h by [`random::pack`] with `seed`.
 ///
 /// Nothing here bounds the size: the caller counts the particles first with [`count`] (the
 /// builder does, see [`crate::build::estimate`]).
@@ -52,6 +59,7 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     let z_bottom = -draft_ratio * thickness;
     let mut positions = Vec::new();
     match ice.packing {
+        Packing::Random => return random_sheet(ice, z_bottom, draft_ratio, fit, seed),
         Packing::Cubic => {
             let count = |extent: f64| ((extent / d).round() as usize).max(1);
             let (nx, ny) = (count(ice.length), count(ice.width));
@@ -117,10 +125,11 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
         vec![0.5 * d; positions.len()]
     };
     Lattice {
+        volumes: vec![cell_volume(ice.packing, d); positions.len()],
+        heights: vec![layer_spacing; positions.len()],
         positions,
         radii,
         diameter: d,
-        cell_volume: cell_volume(ice.packing, d),
         layer_spacing,
         layers,
         thickness,
@@ -128,15 +137,54 @@ pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     }
 }
 
+/// The random packing of a level sheet: [`random::pack`] in its box, the prisms of
+/// [`random::prisms`] for the mass of length × width × h and the draft `draft_ratio`·h.
+fn random_sheet(
+    ice: &LevelIce,
+    z_bottom: f64,
+    draft_ratio: f64,
+    fit: super::packing::LayerFit,
+    seed: u64,
+) -> Lattice {
+    let d = ice.particle_diameter;
+    let lo = DVec3::new(ice.position[0], ice.position[1], z_bottom);
+    let extent = DVec3::new(ice.length, ice.width, ice.thickness);
+    let p = random::pack(lo, lo + extent, d, seed);
+    let (volumes, heights) = random::prisms(
+        &p.positions,
+        &p.radii,
+        z_bottom,
+        ice.thickness,
+        extent.x * extent.y * extent.z,
+        draft_ratio,
+    );
+    let diameter = p.scale * d;
+    Lattice {
+        far_edge: far_edge(&p.positions, ice.velocity, diameter),
+        positions: p.positions,
+        radii: p.radii,
+        diameter,
+        volumes,
+        heights,
+        layer_spacing: fit.layer_spacing,
+        layers: fit.layers,
+        thickness: ice.thickness,
+    }
+}
+
 /// Particles [`lattice`] lays out for `ice` [-], counted from the geometry without laying
-/// them out: exact for the cubic packing, at most one row per layer and one particle per row
-/// above it for the hexagonal and irregular ones. In f64, so an absurd sheet gives a huge
-/// figure (or infinity), never an overflow.
+/// them out: exact for the cubic and random packings, at most one row per layer and one
+/// particle per row above it for the hexagonal and irregular ones. In f64, so an absurd sheet
+/// gives a huge figure (or infinity), never an overflow.
 pub fn count(ice: &LevelIce) -> f64 {
     let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
     let d = fit.diameter;
     let layers = fit.layers as f64;
     let per_layer = match ice.packing {
+        Packing::Random => {
+            let extent = DVec3::new(ice.length, ice.width, ice.thickness);
+            return random::count(extent, ice.particle_diameter);
+        }
         Packing::Cubic => {
             let count = |extent: f64| (extent / d).round().max(1.0);
             count(ice.length) * count(ice.width)
@@ -281,7 +329,7 @@ mod tests {
         }
         // A corner particle of layer A touches 2 in its layer and 1 above (at least).
         assert!(touching >= 3, "{touching}");
-        assert!((l.cell_volume - d * d * d / 2f64.sqrt()).abs() < 1e-15);
+        assert!((l.volumes[0] - d * d * d / 2f64.sqrt()).abs() < 1e-15);
     }
 
     /// Extent of the spheres: (min, max) per axis.
@@ -333,7 +381,7 @@ mod tests {
             assert!((l.thickness - 0.25).abs() < 1e-12);
             assert!((l.layers as f64 * l.layer_spacing - 0.25).abs() < 1e-12);
             // The represented volume is the box's to within the cells trimmed at the edges.
-            let volume = l.positions.len() as f64 * l.cell_volume;
+            let volume: f64 = l.volumes.iter().sum();
             assert!(
                 (volume / (6.0 * 4.0 * 0.25) - 1.0).abs() < 0.06,
                 "{packing:?}: volume {volume}"

@@ -292,7 +292,8 @@ pub struct ContactLaw {
     pub structure_restitution: f64,
     /// Friction between two rubble particles, tan φ [-].
     pub rubble_friction: f64,
-    /// Rolling resistance coefficient μr of particle–particle contacts [-].
+    /// Rolling resistance coefficient μr of particle–particle and particle–structure
+    /// contacts [-].
     pub rolling_friction: f64,
 }
 
@@ -329,7 +330,8 @@ impl ContactLaw {
         )
     }
 
-    /// Parameters of a particle's contact with the structure.
+    /// Parameters of a particle's contact with the structure, with the particles' rolling
+    /// resistance μr against the structure too (R* = r, I* = 2/5·m·r²).
     pub fn wall(&self, r: f64, m: f64) -> ContactParams {
         ContactParams::wall(
             particle_stiffness(self.youngs_modulus, r),
@@ -338,6 +340,7 @@ impl ContactLaw {
             self.stiffness_ratio,
             self.structure_friction,
         )
+        .with_wall_rolling(self.rolling_friction, r, 0.4 * m * r * r)
     }
 }
 
@@ -825,17 +828,14 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         modelled_thickness = lattice.thickness;
         layers = lattice.layers;
         level_diameter = lattice.diameter;
-        let mut particles: Vec<ParticleInit> = lattice
-            .positions
-            .iter()
-            .zip(&lattice.radii)
-            .map(|(&p, &r)| {
+        let mut particles: Vec<ParticleInit> = (0..lattice.positions.len())
+            .map(|i| {
                 ice_particle(
-                    p,
+                    lattice.positions[i],
                     ice.velocity * ramp_factor(0.0, ice.ramp_time),
-                    2.0 * r,
-                    lattice.cell_volume,
-                    lattice.layer_spacing,
+                    2.0 * lattice.radii[i],
+                    lattice.volumes[i],
+                    lattice.heights[i],
                     s.ice.density,
                 )
             })
@@ -943,17 +943,14 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
                 .seed
                 .wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
             let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio, seed);
-            let particles: Vec<ParticleInit> = fp
-                .positions
-                .iter()
-                .zip(&fp.radii)
-                .map(|(&p, &r)| {
+            let particles: Vec<ParticleInit> = (0..fp.positions.len())
+                .map(|i| {
                     ice_particle(
-                        p,
+                        fp.positions[i],
                         f.velocity,
-                        2.0 * r,
-                        fp.cell_volume,
-                        fp.layer_spacing,
+                        2.0 * fp.radii[i],
+                        fp.volumes[i],
+                        fp.heights[i],
                         s.ice.density,
                     )
                 })

@@ -15,7 +15,7 @@ use std::time::Instant;
 use glam::DVec3;
 
 use super::rigid::{Cylinder, Penalty};
-use super::specimen::{block, Specimen};
+use super::specimen::{block_at, Specimen};
 use super::{positive, run_test, CalibrateError, Micro};
 use crate::engine::backend::Backend;
 use crate::engine::Simulation;
@@ -36,6 +36,9 @@ pub struct BendingSpec {
     pub loading_periods: f64,
     /// Cundall local damping α [-].
     pub local_damping: f64,
+    /// Angle of the beam's axis to the x-axis of the sheet it is cut from [rad]
+    /// ([`super::specimen::block_at`]); 0 by default.
+    pub orientation: f64,
 }
 
 impl Default for BendingSpec {
@@ -47,6 +50,7 @@ impl Default for BendingSpec {
             overhang: 1.5,
             loading_periods: 10.0,
             local_damping: 0.7,
+            orientation: 0.0,
         }
     }
 }
@@ -245,13 +249,14 @@ pub fn bending(
         thickness,
         lo,
         hi,
-    } = block(
+    } = block_at(
         m,
         span_nominal + 2.0 * spec.overhang * d,
         spec.width_ratio * h,
         h,
         0.0,
         0,
+        spec.orientation,
     )?;
     // From here on the diameter as built (adjusted so whole layers fill the thickness).
     let d = diameter;

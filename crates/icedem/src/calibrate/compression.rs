@@ -397,7 +397,7 @@ impl CompressionSeries {
 
 /// Runs `realisations` compression tests with the seeds `spec.seed`, `spec.seed + 1`, …
 /// (one test when a lattice prism has no imperfection: the seeds would not change it; the
-/// irregular packing is a new realisation for every seed).
+/// irregular and random packings are a new realisation for every seed).
 pub fn compression_series(
     m: &Micro,
     spec: &CompressionSpec,
@@ -405,8 +405,10 @@ pub fn compression_series(
     threads: usize,
 ) -> Result<CompressionSeries, CalibrateError> {
     let n = if (spec.imperfection > 0.0 && m.packing == crate::scenario::Packing::Cubic)
-        || m.packing == crate::scenario::Packing::Irregular
-    {
+        || matches!(
+            m.packing,
+            crate::scenario::Packing::Irregular | crate::scenario::Packing::Random
+        ) {
         realisations.max(1)
     } else {
         1

@@ -55,7 +55,33 @@ pub fn block(
     imperfection: f64,
     seed: u64,
 ) -> Result<Specimen, CalibrateError> {
+    block_at(m, length, width, thickness, imperfection, seed, 0.0)
+}
+
+/// [`block`] with its long axis (x) at `angle` [rad] to the x-axis of the sheet it is cut
+/// from: the particles of a sheet that covers the turned block ([`cut`]), turned by −angle
+/// about the block's centre, those whose spheres lie wholly inside the block kept with their
+/// bonds. A random packing is always cut from a larger sheet, at 0 too: a block packed on
+/// its own would have the layering of the packing against its side walls, which the sheet's
+/// material has not. A lattice block at 0 is the lattice laid out in the block (as before
+/// the angle existed).
+pub fn block_at(
+    m: &Micro,
+    length: f64,
+    width: f64,
+    thickness: f64,
+    imperfection: f64,
+    seed: u64,
+    angle: f64,
+) -> Result<Specimen, CalibrateError> {
     let d = m.particle_diameter;
+    if !angle.is_finite() {
+        return Err(CalibrateError::BadParameter {
+            name: "orientation",
+            value: angle,
+            rule: "must be a finite angle [rad]",
+        });
+    }
     super::positive("particle diameter", d)?;
     if !(0.0..=0.1).contains(&imperfection) {
         return Err(CalibrateError::BadParameter {
@@ -66,16 +92,27 @@ pub fn block(
     }
     // Close-packed rows are d'·√3/2 apart and a row fits only where its spheres lie inside the
     // block: at least three rows, so a thin specimen is not one row wide.
-    let width = if m.packing == Packing::Cubic {
+    let turned = angle != 0.0 || m.packing == Packing::Random;
+    let width = if m.packing == Packing::Cubic || turned {
         width
     } else {
         let fit = crate::build::packing::layer_fit(thickness, d, m.packing);
         width.max(fit.diameter * (1.0 + 3f64.sqrt()) * (1.0 + 1e-9))
     };
-    let mut s = free_sheet(length, width, thickness, d);
+    // The sheet to cut from: the block's box turned by the angle, and two diameters more.
+    let (sin, cos) = angle.sin_cos();
+    let (sheet_length, sheet_width) = if turned {
+        (
+            length * cos.abs() + width * sin.abs() + 4.0 * d,
+            length * sin.abs() + width * cos.abs() + 4.0 * d,
+        )
+    } else {
+        (length, width)
+    };
+    let mut s = free_sheet(sheet_length, sheet_width, thickness, d);
     if let Some(level) = s.ice.level.as_mut() {
         level.packing = m.packing;
-        level.position = [0.0, 0.0];
+        level.position = [0.5 * (length - sheet_length), 0.5 * (width - sheet_width)];
         level.velocity = DVec3::ZERO;
         level.kb_kn = 0.0;
     }
@@ -99,6 +136,9 @@ pub fn block(
         });
     }
     let mut model = build(&s)?;
+    if turned {
+        cut(&mut model, length, width, angle);
+    }
     let d = model.level_diameter;
     // The specimen in vacuum: no gravity, no buoyancy, no drag, no added mass.
     model.water.gravity = 0.0;
@@ -144,6 +184,13 @@ pub fn block(
     }
     let thickness = model.modelled_thickness;
     let volume: f64 = model.particles.iter().map(|p| p.volume).sum();
+    if model.particles.is_empty() {
+        return Err(CalibrateError::BadParameter {
+            name: "specimen width",
+            value: width,
+            rule: "holds no particle of the sheet: must be at least a particle diameter [m]",
+        });
+    }
     let length = hi.x - lo.x + d;
     Ok(Specimen {
         diameter: d,
@@ -154,4 +201,40 @@ pub fn block(
         hi,
         model,
     })
+}
+
+/// Turns the particles of `model` by −`angle` [rad] about the centre of the block
+/// [0, `length`] × [0, `width`] [m] and keeps those whose spheres lie wholly inside it (to
+/// 1e-9 of a radius), with the bonds between kept particles. The sheet is in vacuum with no
+/// anchors (`kb_kn` = 0), so particles and bonds are all there is to cut.
+fn cut(model: &mut Model, length: f64, width: f64, angle: f64) {
+    let centre = DVec3::new(0.5 * length, 0.5 * width, 0.0);
+    let (sin, cos) = (-angle).sin_cos();
+    let mut index = vec![u32::MAX; model.particles.len()];
+    let mut kept = Vec::new();
+    for (i, p) in model.particles.iter().enumerate() {
+        let q = p.position - centre;
+        let q = centre + DVec3::new(cos * q.x - sin * q.y, sin * q.x + cos * q.y, q.z);
+        let r = p.radius * (1.0 - 1e-9);
+        if q.x - r >= 0.0 && q.x + r <= length && q.y - r >= 0.0 && q.y + r <= width {
+            index[i] = kept.len() as u32;
+            let mut p = *p;
+            p.position = q;
+            p.velocity = DVec3::ZERO;
+            kept.push(p);
+        }
+    }
+    let (bonds, material): (Vec<[u32; 2]>, Vec<u8>) = model
+        .bonds
+        .iter()
+        .zip(&model.bond_material)
+        .filter_map(|(&[a, b], &k)| {
+            let (a, b) = (index[a as usize], index[b as usize]);
+            // Kept in the order of the sheet, so a < b and the list stays sorted.
+            (a != u32::MAX && b != u32::MAX).then_some(([a, b], k))
+        })
+        .unzip();
+    model.particles = kept;
+    model.bonds = bonds;
+    model.bond_material = material;
 }

@@ -116,6 +116,20 @@ impl ContactParams {
         }
     }
 
+    /// The same particle–structure contact with rolling resistance of coefficient `mu_r` [-]
+    /// for a sphere of radius `r` [m] and moment of inertia `i` [kg·m²] on the structure: the
+    /// wall's radius and inertia are infinite, so R* = r and I* = i (see [`rolling_torque`]).
+    pub fn with_wall_rolling(self, mu_r: f64, r: f64, i: f64) -> Self {
+        if mu_r == 0.0 {
+            return self;
+        }
+        ContactParams {
+            rolling: mu_r * r,
+            rolling_inertia: i,
+            ..self
+        }
+    }
+
     /// Contact of a particle (stiffness `k` [N/m], mass `m` [kg]) with a rigid structure:
     /// the structure counts as a particle of the same stiffness (so Kn = k by SPEC 4) and of
     /// infinite mass (so M = 2·m and a head-on impact returns the structure restitution).

@@ -149,6 +149,12 @@ pub enum Packing {
     /// random offset of up to 0.1·d (seeded by `run.seed`), bonded between neighbours whose
     /// gap is at most 0.2·d; the bond directions are no longer a lattice's.
     Irregular,
+    /// A seeded polydisperse random dense packing with no lattice directions (seeded by
+    /// `run.seed`): radii uniform in [0.8, 1.2]·d/2, packed without overlaps into the sheet's
+    /// box by collective rearrangement (packing fraction about 0.55 at h/d = 2, 0.60 at
+    /// h/d = 8; the radii shrink by 1–2 % to fit), bonded between particles whose surfaces
+    /// are at most 0.1·(rA + rB) apart (6–8 bonded neighbours per interior particle).
+    Random,
 }
 
 impl Packing {
@@ -158,6 +164,7 @@ impl Packing {
             Packing::Cubic => "cubic",
             Packing::Hexagonal => "hexagonal",
             Packing::Irregular => "irregular",
+            Packing::Random => "random",
         }
     }
 }
@@ -194,7 +201,7 @@ pub struct RawLevelIce {
     pub thickness: f64,
     /// Particle diameter d [m]. Must be > 0.
     pub particle_diameter: f64,
-    /// Lattice packing: "cubic" or "hexagonal". Default "cubic".
+    /// Packing: "cubic", "hexagonal", "irregular" or "random". Default "cubic".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<Packing>,
     /// Corner of the sheet with the smallest x and y, [x, y] [m]. The sheet is placed at its
@@ -254,7 +261,8 @@ pub struct RawFloes {
     /// Particle diameter d [m]. Must be > 0; each floe adjusts it slightly so that whole
     /// layers fill its thickness.
     pub particle_diameter: f64,
-    /// Lattice packing inside each floe: "cubic" or "hexagonal". Default "cubic".
+    /// Packing inside each floe: "cubic", "hexagonal", "irregular" or "random". Default
+    /// "cubic".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<Packing>,
     /// Drift velocity of every floe, [vx, vy, vz] [m/s]. Default [0, 0, 0].
@@ -684,10 +692,11 @@ pub struct RawElement {
     /// Particle–particle friction coefficient μ [-]. Default 0.3; must lie in 0..=2.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub friction: Option<f64>,
-    /// Rolling resistance coefficient μr of particle–particle contacts [-]: a rolling torque
-    /// of up to μr·R*·Fn, R* = rA·rB/(rA + rB), against the relative rolling of the pair, so
-    /// that broken ice (angular, interlocking) does not roll away like bare spheres. Default
-    /// 0; must lie in 0..=1.
+    /// Rolling resistance coefficient μr of particle–particle and particle–structure contacts
+    /// [-]: a rolling torque of up to μr·R*·Fn, R* = rA·rB/(rA + rB) (R* = r against the
+    /// structure), against the relative rolling, so that broken ice (angular, interlocking)
+    /// does not roll away like bare spheres: a sphere rests on a slope of angle θ while
+    /// tan θ ≤ μr. Default 0; must lie in 0..=1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rolling_friction: Option<f64>,
     /// Particle–particle restitution coefficient e [-]. Default 0.3; must lie in 0.01..=1.

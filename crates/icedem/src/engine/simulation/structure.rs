@@ -5,7 +5,7 @@
 use super::{Simulation, StepProbe};
 use crate::build::StructureMotion;
 use crate::engine::mesh_grid::{sphere_mesh_contacts, MeshContact};
-use crate::physics::contact::contact_force_capped;
+use crate::physics::contact::{contact_force_capped, rolling_torque};
 use crate::physics::crushing::{crushed_volume, patch_area, CrushingLaw};
 use glam::{DVec2, DVec3};
 
@@ -181,6 +181,13 @@ impl Simulation {
             *t += arm.cross(fc);
             sum.force -= fc;
             sum.moment += (point - pose.reference).cross(-fc);
+            // Rolling resistance against the structure (it does not rotate): the torque on
+            // the particle, and its reaction on the structure.
+            if params.rolling > 0.0 {
+                let roll = rolling_torque(&params, -mc.normal, fc.dot(mc.normal), w, self.dt);
+                *t += roll;
+                sum.moment -= roll;
+            }
             sum.contacts += 1;
             if let Some(part) = sum.parts.get_mut(self.part_of_feature(mc.feature)) {
                 *part -= fc;

@@ -277,7 +277,7 @@ pub fn section(opts: &SuiteOptions, _dir: &Path) -> Result<Section, CaseError> {
         ),
     ];
     let mut body = String::new();
-    let _ = write!(
+    let _ = writeln!(
         body,
         "Spheres of d = {D} m against the flat top of a fixed cylinder, no water, gravity or \
          bonds, crushing at pc = {} MPa. **Pressed particle**: a particle of {HEAVY:e} kg (so \
@@ -289,7 +289,7 @@ pub fn section(opts: &SuiteOptions, _dir: &Path) -> Result<Section, CaseError> {
          four diameters: {} removed, each crushed by {:.3} of its volume before the wall \
          reached its centre; mean force {:.4e} N against pc·πR²/3 = {:.4e} N ({:+.1} %); \
          work {:.4e} J against pc·ΔV = {:.4e} J; removed particles at rest with radius 0: \
-         {}.\n",
+         {}.",
         PC / 1e6,
         p.capped_steps,
         p.force_error,

@@ -8,6 +8,8 @@
 //! - [`cantilever`]: a bonded beam deflects as Euler–Bernoulli predicts with its emergent
 //!   modulus.
 //! - [`sdof`]: the structure on springs rings at √(k/M)/(2π) with ζ = c/(2√(k·M)).
+//! - [`rolling`]: a sphere rests on a slope while tan θ ≤ μr and rolls down above it at
+//!   g·(sin θ − μr·cos θ)/1.4.
 //! - [`crushing`]: the crushing contact at the structure holds Fn = pc·A, does the work
 //!   pc·ΔV, and crushes a driven column at pc·πR²/3 (SPEC §2.4b).
 //!
@@ -17,6 +19,7 @@ pub mod cantilever;
 pub mod crushing;
 pub mod draft;
 pub mod restitution;
+pub mod rolling;
 pub mod sdof;
 pub mod signal;
 pub mod terminal;
@@ -34,13 +37,14 @@ pub fn all(
     log: &mut dyn FnMut(&str),
 ) -> Result<Vec<Section>, CaseError> {
     type Case = fn(&SuiteOptions, &Path) -> Result<Section, CaseError>;
-    let cases: [(&str, Case); 6] = [
+    let cases: [(&str, Case); 7] = [
         ("restitution", restitution::section),
         ("draft", draft::section),
         ("terminal velocity", terminal::section),
         ("cantilever", cantilever::section),
         ("structure SDOF", sdof::section),
         ("crushing", crushing::section),
+        ("rolling on a slope", rolling::section),
     ];
     let mut sections = Vec::with_capacity(cases.len());
     for (name, case) in cases {
@@ -76,5 +80,7 @@ mod tests {
         assert!(sdof::free_vibration(0.0, 1).is_err());
         assert!(crushing::pressed(0.0, 1).is_err());
         assert!(crushing::pressed(f64::NAN, 1).is_err());
+        assert!(rolling::on_slope(50.0, 0.1, 1).is_err());
+        assert!(rolling::on_slope(10.0, -0.1, 1).is_err());
     }
 }
