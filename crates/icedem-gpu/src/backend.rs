@@ -8,6 +8,10 @@
 //! be resumed on either backend; a GPU resume rebuilds the pair list at its first step
 //! (carrying the tangential springs over), so it repeats itself bit for bit but is not the
 //! bits of the uninterrupted run.
+//!
+//! With the crushing contact (SPEC §2.4b) the radii and masses change during the run: they
+//! are the model's, with those of the particles crushing changed read back (radius 0 for a
+//! removed one, which the frames leave out).
 
 use crate::device::Gpu;
 use crate::engine::{GpuEngine, GpuEngineError};
@@ -16,6 +20,7 @@ use icedem::build::mesh::TriMesh;
 use icedem::build::Model;
 use icedem::engine::backend::{add_step, Backend, RowSums, RunSums};
 use icedem::engine::panels::PanelLayout;
+use icedem::engine::simulation::CrushedParticle;
 use icedem::engine::{BondBreak, EngineState, ForceBreakdown, Simulation, SnapshotError};
 use std::sync::OnceLock;
 
@@ -29,6 +34,9 @@ pub struct GpuBackend {
     positions: OnceLock<Vec<DVec3>>,
     velocities: OnceLock<Vec<DVec3>>,
     omegas: OnceLock<Vec<DVec3>>,
+    /// Radii and masses after crushing (only with the crushing contact).
+    crushed_radii: OnceLock<Vec<f64>>,
+    crushed_mass: OnceLock<Vec<f64>>,
     failure: Option<String>,
     device: String,
 }
@@ -55,6 +63,8 @@ impl GpuBackend {
             positions: OnceLock::new(),
             velocities: OnceLock::new(),
             omegas: OnceLock::new(),
+            crushed_radii: OnceLock::new(),
+            crushed_mass: OnceLock::new(),
             failure: None,
             device,
         })
@@ -69,6 +79,33 @@ impl GpuBackend {
         self.positions = OnceLock::new();
         self.velocities = OnceLock::new();
         self.omegas = OnceLock::new();
+        self.crushed_radii = OnceLock::new();
+        self.crushed_mass = OnceLock::new();
+    }
+
+    /// A per-particle quantity of the model (`initial`), with crushing's changes (`of` each
+    /// crushed particle) read back; the model's without the crushing contact.
+    fn after_crushing<'a>(
+        &'a self,
+        cache: &'a OnceLock<Vec<f64>>,
+        initial: &'a [f64],
+        of: fn(&CrushedParticle) -> f64,
+    ) -> &'a [f64] {
+        if self.model.crushing.is_none() {
+            return initial;
+        }
+        cache.get_or_init(|| {
+            let mut v = initial.to_vec();
+            for c in self.engine.crushed_particles().unwrap_or_default() {
+                v[c.particle as usize] = of(&c);
+            }
+            v
+        })
+    }
+
+    /// Current masses [kg].
+    fn masses(&self) -> &[f64] {
+        self.after_crushing(&self.crushed_mass, &self.mass, |c| c.mass)
     }
 
     fn fail(&mut self, e: impl std::fmt::Display) {
@@ -165,8 +202,7 @@ impl Backend for GpuBackend {
         self.engine.broken_by_mode
     }
     fn crushing(&self) -> icedem::engine::backend::CrushingTotals {
-        // The GPU engine refuses models with the crushing contact.
-        icedem::engine::backend::CrushingTotals::default()
+        self.engine.crushing()
     }
     fn take_breaks(&mut self) -> Vec<BondBreak> {
         std::mem::take(&mut self.engine.breaks)
@@ -199,7 +235,7 @@ impl Backend for GpuBackend {
         })
     }
     fn radii(&self) -> &[f64] {
-        &self.radii
+        self.after_crushing(&self.crushed_radii, &self.radii, |c| c.radius)
     }
     fn broken_bonds(&self) -> &[u32] {
         &self.engine.broken_bonds
@@ -239,14 +275,14 @@ impl Backend for GpuBackend {
             .collect()
     }
     fn kinetic_energy(&self) -> f64 {
-        self.mass
+        self.masses()
             .iter()
             .zip(self.velocities())
             .map(|(m, v)| 0.5 * m * v.length_squared())
             .sum()
     }
     fn total_mass(&self) -> f64 {
-        self.mass.iter().sum()
+        self.masses().iter().sum()
     }
     fn fastest(&self) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;

@@ -5,11 +5,13 @@
 //! fields only when an output asks for them.
 //!
 //! Sums of the output rows are made on the host in f64 from the per-step force log, in step
-//! order, by the same `add_step` the CPU uses.
+//! order, by the same `add_step` the CPU uses; so are the crushing totals (SPEC §2.4b: the
+//! volume crushed away, the volume and number of particles removed), from the same log.
 
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};
 use crate::physics::bond::{failure_mode, GpuBondConst, GpuBondLaw};
+use crate::physics::crushing::{GpuCrushingParams, FIXED, REMOVED};
 use crate::physics::water::GpuWaterLaw;
 use crate::position;
 use crate::stages::neighbors::{initial_capacity, Neighbors};
@@ -18,11 +20,13 @@ use crate::stages::structure::{
     near_structure_count, Entries, GpuMesh, GpuPose, GpuStructurePart, ParticleColumns,
     StructurePanels, StructureStage, NO_FEATURE, WALL_SLOTS,
 };
-use crate::state::{status, DeviceState};
+use crate::state::{status, DeviceState, BREAK_MODE_BITS};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use icedem::build::{Model, StructureMotion};
+use icedem::engine::backend::CrushingTotals;
 use icedem::engine::mesh_grid::MeshGrid;
+use icedem::engine::simulation::CrushedParticle;
 use icedem::engine::{bond_classes, BondBreak};
 use icedem::engine::{EngineState, SnapshotError, StepProbe};
 use icedem::physics::bond::BondState;
@@ -41,8 +45,8 @@ const LOG_CAPACITY: u32 = 1 << 16;
 pub const BATCH: u32 = 64;
 
 const CONTACTS_WGSL: &str = include_str!("stages/contacts.wgsl");
-const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
-const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
+pub(crate) const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
+pub(crate) const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
 const MOTION_WGSL: &str = include_str!("stages/motion.wgsl");
 
 #[repr(C)]
@@ -106,7 +110,8 @@ struct IntegrateParams {
     dt: f32,
     l: f32,
     local_damping: f32,
-    pad: [f32; 3],
+    crushing: u32,
+    pad: [f32; 2],
 }
 const _: () = assert!(std::mem::size_of::<IntegrateParams>() == 32);
 
@@ -184,6 +189,12 @@ pub struct GpuEngine {
     pub enlargements: u32,
     /// Enlargements of the structure's entry list so far [-].
     pub entry_enlargements: u32,
+    /// The crushing law on the device (`on` = 0 without).
+    crushing: GpuCrushingParams,
+    /// Crushing pressure pc [Pa] as the CPU holds it (infinite without crushing).
+    crushing_pressure: f64,
+    /// What crushing removed so far, summed in f64 from the force log.
+    totals: CrushingTotals,
 }
 
 /// Why the GPU engine stopped.
@@ -196,15 +207,17 @@ pub enum GpuEngineError {
     #[error("{0}")]
     Model(String),
     /// The model needs more steps than the break codes can count.
-    #[error("{0} steps exceed the GPU backend's 2^30")]
+    #[error("{0} steps exceed the GPU backend's 2^29")]
     TooManySteps(u64),
     /// A composite structure of several parts: the GPU sums the structure load over all
     /// triangles at once and has no per-part loads.
     #[error("the structure is a composite of {} parts ({}): the GPU backend computes the total ice load only, not the loads per part that ice_force_parts.csv reports; run it with --backend cpu", .0.len(), .0.join(", "))]
     SeveralParts(Vec<String>),
-    /// The crushing contact at the structure (SPEC §2.4b) has no WGSL twin yet.
-    #[error("the scenario turns on the crushing contact at the structure ([element] crushing = true): in this version only the CPU backend computes it; run it with --backend cpu, or set crushing = false")]
-    Crushing,
+    /// The crushing contact at the structure (SPEC §2.4b) with a pressure–area law (the
+    /// exponent): its pressure follows the width in contact of each step's held contacts,
+    /// which the GPU does not track; a constant crushing pressure runs on the GPU.
+    #[error("the scenario's crushing contact at the structure follows a pressure–area law ([element] pressure_area_exponent = {0}): the GPU backend computes a constant crushing pressure only; run it with --backend cpu, or set pressure_area_exponent = 0")]
+    Crushing(f64),
 }
 
 impl GpuEngine {
@@ -233,15 +246,14 @@ impl GpuEngine {
         capacity: u32,
         entries: Option<u32>,
     ) -> Result<GpuEngine, GpuEngineError> {
-        if model.steps >= 1 << 30 {
+        if model.steps >= 1 << (32 - BREAK_MODE_BITS) {
             return Err(GpuEngineError::TooManySteps(model.steps));
         }
         if model.part_names.len() > 1 {
             return Err(GpuEngineError::SeveralParts(model.part_names.clone()));
         }
-        if model.crushing.is_some() {
-            return Err(GpuEngineError::Crushing);
-        }
+        let crushing =
+            GpuCrushingParams::of(model.crushing.as_ref()).map_err(GpuEngineError::Crushing)?;
         let (class_of, classes) = bond_classes(model);
         let state = DeviceState::new(&gpu, model, &class_of)?;
         let p = &model.particles;
@@ -253,6 +265,7 @@ impl GpuEngine {
             [
                 crate::POSITION_WGSL,
                 crate::physics::contact::WGSL,
+                crate::physics::crushing::WGSL,
                 crate::physics::bond::WGSL,
                 crate::physics::wave::WGSL,
                 crate::physics::water::WGSL,
@@ -323,6 +336,7 @@ impl GpuEngine {
                 (11, &state.bond_load),
                 (12, &state.status),
                 (13, &break_log),
+                (14, &state.info),
             ],
         );
         let bonds = (k, g);
@@ -355,7 +369,7 @@ impl GpuEngine {
             let near = near_structure_count(&grid, p.iter().map(|q| q.position), model.skin);
             (2 * near as u32).max(1024)
         });
-        let structure = StructureStage::new(
+        let mut structure = StructureStage::new(
             &gpu,
             mesh,
             ParticleColumns {
@@ -380,6 +394,9 @@ impl GpuEngine {
                 leg_of_vertex: &model.leg_of_vertex,
             }),
         )?;
+        if crushing.on != 0 {
+            structure.set_crushing(&gpu, crushing, &state.remaining)?;
+        }
         let panels = PanelStage::new(&gpu, &structure, &state.status, BATCH)?;
         let (mode, towed, stiffness, damping, free, mass) = match &model.motion {
             StructureMotion::Fixed => (0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
@@ -442,7 +459,8 @@ impl GpuEngine {
                 dt: model.dt as f32,
                 l: l as f32,
                 local_damping: 0.0,
-                pad: [0.0; 3],
+                crushing: crushing.on,
+                pad: [0.0; 2],
             },
         );
         let water_law = kernel::uniform(&gpu, "water", &GpuWaterLaw::at(&model.water, 0.0));
@@ -514,6 +532,11 @@ impl GpuEngine {
             structure_reference: model.structure_reference,
             enlargements: 0,
             entry_enlargements: 0,
+            crushing,
+            crushing_pressure: model
+                .crushing
+                .map_or(f64::INFINITY, |k| k.law.pressure(k.thickness * 2.0 * r_max)),
+            totals: CrushingTotals::default(),
             gpu,
         })
         .and_then(|e: GpuEngine| {
@@ -569,7 +592,8 @@ impl GpuEngine {
                 dt: self.dt as f32,
                 l: self.state.l as f32,
                 local_damping: self.local_damping as f32,
-                pad: [0.0; 3],
+                crushing: self.crushing.on,
+                pad: [0.0; 2],
             }),
         );
         g.queue.write_buffer(
@@ -609,10 +633,15 @@ impl GpuEngine {
             moment: v3(p.moment),
             structure_contacts: p.count[0],
             breaks: 0,
-            // No crushing contact on the GPU (refused at load).
-            crushing_force: DVec3::ZERO,
-            crushing_contacts: 0,
+            crushing_force: v3(p.crushing),
+            crushing_contacts: p.count[3],
         }));
+        // Step by step in f64, as the CPU adds each particle's share to its totals.
+        for p in &log {
+            self.totals.volume += p.crushing[3] as f64;
+            self.totals.removed_volume += p.removed_volume as f64;
+            self.totals.removed += p.removed as u64;
+        }
         if self.moving {
             let m = kernel::read::<MotionState>(g, &self.motion_state, 1)?;
             let m = m[0];
@@ -741,7 +770,7 @@ impl GpuEngine {
             .iter()
             .enumerate()
             .filter(|(b, &c)| c != 0 && self.bond_intact[*b])
-            .map(|(b, &c)| (c >> 2, b, c & 3))
+            .map(|(b, &c)| (c >> BREAK_MODE_BITS, b, c & ((1 << BREAK_MODE_BITS) - 1)))
             .collect();
         new.sort();
         for (step, b, code) in new {
@@ -881,6 +910,7 @@ impl GpuEngine {
                     &s.omega,
                     &s.omega_half,
                     &s.info,
+                    &s.remaining,
                 ]),
             ),
             (
@@ -981,7 +1011,7 @@ impl GpuEngine {
             omega,
             omega_half,
             broken_bonds: self.broken_bonds.clone(),
-            flags: vec![0; n],
+            flags: self.flags()?,
             external: Vec::new(),
             local_damping: self.local_damping,
             wall_slot: slots.iter().flatten().copied().collect(),
@@ -1000,12 +1030,58 @@ impl GpuEngine {
             step: self.step,
             broken_by_mode: self.broken_by_mode,
             breaks: self.breaks.clone(),
-            crushed: Vec::new(),
-            crushing_pressure: f64::INFINITY,
-            crushed_volume: 0.0,
-            removed_volume: 0.0,
-            removed_particles: 0,
+            crushed: self.crushed_particles()?,
+            crushing_pressure: self.crushing_pressure,
+            crushed_volume: self.totals.volume,
+            removed_volume: self.totals.removed_volume,
+            removed_particles: self.totals.removed,
         })
+    }
+
+    /// Each particle's flags (the CPU's: REMOVED | FIXED of a particle crushed away, else 0).
+    pub fn flags(&self) -> Result<Vec<u8>, GpuError> {
+        let info = kernel::read::<[u32; 2]>(&self.gpu, &self.state.info, self.state.n as usize)?;
+        Ok(info.iter().map(|i| (i[0] >> 8) as u8).collect())
+    }
+
+    /// The particles crushing changed (remaining fraction below 1), ascending, with their
+    /// radius, mass, inertia, represented volume and remaining fraction (read back; empty
+    /// without the crushing contact).
+    pub fn crushed_particles(&self) -> Result<Vec<CrushedParticle>, GpuError> {
+        if self.crushing.on == 0 {
+            return Ok(Vec::new());
+        }
+        let g = &self.gpu;
+        let n = self.state.n as usize;
+        let remaining = kernel::read::<f32>(g, &self.state.remaining, n)?;
+        if remaining.iter().all(|&f| f >= 1.0) {
+            return Ok(Vec::new());
+        }
+        let w = |b: &wgpu::Buffer| -> Result<Vec<f64>, GpuError> {
+            Ok(kernel::read::<[f32; 4]>(g, b, n)?
+                .iter()
+                .map(|v| v[3] as f64)
+                .collect())
+        };
+        let (radius, mass) = (w(&self.state.offset)?, w(&self.state.velocity)?);
+        let (volume, inertia) = (w(&self.state.velocity_half)?, w(&self.state.omega)?);
+        Ok((0..n)
+            .filter(|&i| remaining[i] < 1.0)
+            .map(|i| CrushedParticle {
+                particle: i as u32,
+                radius: radius[i],
+                mass: mass[i],
+                inertia: inertia[i],
+                volume: volume[i],
+                remaining: remaining[i] as f64,
+            })
+            .collect())
+    }
+
+    /// What crushing at the structure removed so far (SPEC §2.4b), summed in f64 from the
+    /// force log.
+    pub fn crushing(&self) -> CrushingTotals {
+        self.totals
     }
 
     /// Puts a saved state ([`EngineState`]) on the device. The pair list is rebuilt at the
@@ -1019,6 +1095,9 @@ impl GpuEngine {
             && s.omega.len() == n
             && s.omega_half.len() == n
             && s.broken_bonds.len() == n
+            && s.flags.len() == n
+            && s.crushed.iter().all(|c| (c.particle as usize) < n)
+            && (self.crushing.on != 0 || s.crushed.is_empty())
             && s.wall_slot.len() == WALL_SLOTS * n
             && s.wall_spring.len() == WALL_SLOTS * n
             && s.bond_state.len() == nb
@@ -1044,13 +1123,19 @@ impl GpuEngine {
         }
         let g = &self.gpu;
         let l = self.state.l;
+        // What crushing changed of a particle: its radius, mass, volume and inertia in the w
+        // lanes, its remaining fraction (the others keep theirs, as the CPU's restore does).
+        let mut crushed: Vec<Option<&CrushedParticle>> = vec![None; n];
+        for c in &s.crushed {
+            crushed[c.particle as usize] = Some(c);
+        }
         let mut cell = Vec::with_capacity(n);
         let mut offset = Vec::with_capacity(n);
         let old = kernel::read::<[f32; 4]>(g, &self.state.offset, n)
             .map_err(|e| SnapshotError::new(e.to_string()))?;
-        for (x, o) in s.position.iter().zip(&old) {
+        for ((x, o), k) in s.position.iter().zip(&old).zip(&crushed) {
             let (c, mut off) = position::split(*x, l);
-            off[3] = o[3];
+            off[3] = k.map_or(o[3], |k| k.radius as f32);
             cell.push(c);
             offset.push(off);
         }
@@ -1058,21 +1143,58 @@ impl GpuEngine {
             .write_buffer(&self.state.cell, 0, bytemuck::cast_slice(&cell));
         g.queue
             .write_buffer(&self.state.offset, 0, bytemuck::cast_slice(&offset));
-        let keep_w = |buf: &wgpu::Buffer, v: &[DVec3]| -> Result<(), SnapshotError> {
+        // The w lanes are kept, except those crushing changed (`lane` of the particle).
+        type Lane = Option<fn(&CrushedParticle) -> f64>;
+        let keep_w = |buf: &wgpu::Buffer, v: &[DVec3], lane: Lane| -> Result<(), SnapshotError> {
             let old = kernel::read::<[f32; 4]>(g, buf, n)
                 .map_err(|e| SnapshotError::new(e.to_string()))?;
             let new: Vec<[f32; 4]> = v
                 .iter()
                 .zip(&old)
-                .map(|(v, o)| [v.x as f32, v.y as f32, v.z as f32, o[3]])
+                .zip(&crushed)
+                .map(|((v, o), k)| {
+                    let w = match (k, lane) {
+                        (Some(k), Some(lane)) => lane(k) as f32,
+                        _ => o[3],
+                    };
+                    [v.x as f32, v.y as f32, v.z as f32, w]
+                })
                 .collect();
             g.queue.write_buffer(buf, 0, bytemuck::cast_slice(&new));
             Ok(())
         };
-        keep_w(&self.state.velocity, &s.velocity)?;
-        keep_w(&self.state.velocity_half, &s.velocity_half)?;
-        keep_w(&self.state.omega, &s.omega)?;
-        keep_w(&self.state.omega_half, &s.omega_half)?;
+        keep_w(&self.state.velocity, &s.velocity, Some(|k| k.mass))?;
+        keep_w(
+            &self.state.velocity_half,
+            &s.velocity_half,
+            Some(|k| k.volume),
+        )?;
+        keep_w(&self.state.omega, &s.omega, Some(|k| k.inertia))?;
+        // The prism height, which crushing leaves.
+        keep_w(&self.state.omega_half, &s.omega_half, None)?;
+        if self.crushing.on != 0 {
+            let remaining: Vec<f32> = crushed
+                .iter()
+                .map(|k| k.map_or(1.0, |k| k.remaining as f32))
+                .collect();
+            g.queue
+                .write_buffer(&self.state.remaining, 0, bytemuck::cast_slice(&remaining));
+        }
+        // The flags the GPU keeps (a particle crushed away is REMOVED | FIXED).
+        let info = kernel::read::<[u32; 2]>(g, &self.state.info, n)
+            .map_err(|e| SnapshotError::new(e.to_string()))?;
+        let info: Vec<[u32; 2]> = info
+            .iter()
+            .zip(&s.flags)
+            .map(|(i, &f)| {
+                [
+                    (i[0] & 0xff) | (((f & (FIXED | REMOVED)) as u32) << 8),
+                    i[1],
+                ]
+            })
+            .collect();
+        g.queue
+            .write_buffer(&self.state.info, 0, bytemuck::cast_slice(&info));
         let moved: Vec<[f32; 4]> = s
             .position
             .iter()
@@ -1182,6 +1304,11 @@ impl GpuEngine {
         self.broken_bonds = s.broken_bonds.clone();
         self.broken_by_mode = s.broken_by_mode;
         self.breaks = s.breaks.clone();
+        self.totals = CrushingTotals {
+            volume: s.crushed_volume,
+            removed_volume: s.removed_volume,
+            removed: s.removed_particles,
+        };
         self.probes.clear();
         self.panel_log.clear();
         Ok(())
@@ -1267,11 +1394,19 @@ impl GpuEngine {
             + size(&s.bond_broken)
             + 2 * size(&s.bond_state)
             + size(&s.bond_load);
+        // With crushing, the entries' crush records (written, then read by the sums and by
+        // integrate) and the remaining volumes of their particles.
+        let crushing = if self.crushing.on != 0 {
+            2 * of_entries(st.crush_entry()) + entries * 4
+        } else {
+            0
+        };
         let structure = entries * row
             + of_entries(st.entry_particle())
             + 2 * of_entries(st.wall_slot())
             + 2 * of_entries(st.wall_spring())
-            + of_entries(st.load());
+            + of_entries(st.load())
+            + crushing;
         let integrate = 2
             * (size(&s.cell)
                 + size(&s.offset)
@@ -1289,7 +1424,12 @@ impl GpuEngine {
             + size(&st.wall_entry)
             + of_pairs(&nb.pair_load)
             + of_pairs(&nb.rev_slot)
-            + of_entries(st.load());
+            + of_entries(st.load())
+            + if self.crushing.on != 0 {
+                of_entries(st.crush_entry())
+            } else {
+                0
+            };
         Ok(contacts + bonds + structure + integrate)
     }
 }
@@ -1354,6 +1494,8 @@ fn integrate_group(
             (18, structure.load()),
             (19, &state.status),
             (22, &structure.wall_entry),
+            (23, structure.crush_entry()),
+            (24, &state.remaining),
         ],
     )
 }

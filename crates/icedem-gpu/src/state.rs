@@ -30,6 +30,11 @@ pub mod status {
     pub const WORDS: usize = 16;
 }
 
+/// Low bits of a broken bond's code holding its failure code (`BREAK_MODE_BITS` of
+/// `bonds.wgsl`) [-]: the codes 1–4 of the four modes need three, so a run may take at most
+/// 2²⁹ steps.
+pub const BREAK_MODE_BITS: u32 = 3;
+
 /// Particle and bond columns on the device.
 pub struct DeviceState {
     /// Particles [-].
@@ -55,8 +60,13 @@ pub struct DeviceState {
     /// Half-step angular velocity [rad/s], `vec4<f32>`, w: prism height [m].
     pub omega_half: wgpu::Buffer,
     /// (material | flags << 8, anchor or u32::MAX) per particle, `vec2<u32>` (the material
-    /// is a `u8`; no flag is set on the GPU, whose runs have no virtual-test supports).
+    /// is a `u8`; the only flags set on the GPU, whose runs have no virtual-test supports,
+    /// are REMOVED | FIXED of a particle crushed away at the structure,
+    /// [`crate::physics::crushing`]).
     pub info: wgpu::Buffer,
+    /// Remaining fraction of each particle's initial volume [-], `f32` (1 until crushed at
+    /// the structure, 0 once removed; one element without the crushing contact).
+    pub remaining: wgpu::Buffer,
     /// The two particles of each bond, `vec2<u32>`.
     pub bond_pair: wgpu::Buffer,
     /// Bond class of each bond (index into the classes), `u32`.
@@ -71,8 +81,8 @@ pub struct DeviceState {
     /// bond << 1 | side per incidence entry, `u32`; side 1 when the particle is the bond's
     /// second (the other particle is then `bond_pair[bond][1 - side]`).
     pub bond_inc: wgpu::Buffer,
-    /// 0 while a bond is intact, else the step it broke at << 2 | its failure code
-    /// (`physics::bond::failure_code`), `u32`.
+    /// 0 while a bond is intact, else the step it broke at << [`BREAK_MODE_BITS`] | its
+    /// failure code (`physics::bond::failure_code`), `u32`.
     pub bond_broken: wgpu::Buffer,
     /// The status words ([`status`]).
     pub status: wgpu::Buffer,
@@ -130,9 +140,19 @@ impl DeviceState {
             omega: kernel::storage(gpu, "omega", &omega)?,
             omega_half: kernel::storage(gpu, "omega_half", &omega_half)?,
             info: kernel::storage(gpu, "info", &info)?,
+            remaining: kernel::storage(
+                gpu,
+                "remaining",
+                &vec![1.0f32; if model.crushing.is_some() { p.len() } else { 1 }],
+            )?,
             bond_pair: kernel::storage(gpu, "bond_pair", &model.bonds)?,
             bond_class: kernel::storage(gpu, "bond_class", bond_class)?,
-            bond_state: kernel::zeroed::<[f32; 4]>(gpu, "bond_state", 2 * nb)?,
+            // One GpuBondState's size at least: a model without bonds still binds one.
+            bond_state: kernel::zeroed::<crate::physics::bond::GpuBondState>(
+                gpu,
+                "bond_state",
+                nb,
+            )?,
             bond_load: kernel::zeroed::<f32>(gpu, "bond_load", 9 * nb)?,
 
             bond_inc_offsets: kernel::storage(gpu, "bond_inc_offsets", &inc_offsets)?,
@@ -140,5 +160,25 @@ impl DeviceState {
             bond_broken: kernel::zeroed::<u32>(gpu, "bond_broken", model.bonds.len())?,
             status: kernel::storage(gpu, "status", &words)?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule pinned: the host's break-code layout is the bonds kernel's.
+    use super::*;
+
+    #[test]
+    fn break_mode_bits_match_the_wgsl() {
+        let wgsl = include_str!("stages/bonds.wgsl");
+        assert!(wgsl.contains(&format!("const BREAK_MODE_BITS: u32 = {BREAK_MODE_BITS}u;")));
+        // Room for every failure code.
+        let modes = icedem::physics::bond::MODES as u32;
+        assert!(
+            crate::physics::bond::failure_code(
+                icedem::physics::bond::FailureMode::ALL.last().copied()
+            ) < 1 << BREAK_MODE_BITS
+        );
+        assert!(modes < 1 << BREAK_MODE_BITS);
     }
 }

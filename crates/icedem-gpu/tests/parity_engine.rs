@@ -123,6 +123,43 @@ fn gpu_brash_field_without_anchors_follows_the_cpu() {
 }
 
 #[test]
+fn gpu_refuses_the_pressure_area_law_of_the_crushing_contact_with_the_way_out() {
+    // Rule pinned: the crushing contact (SPEC §2.4b) runs on the GPU with a constant crushing
+    // pressure; a pressure–area law (its pressure follows the width in contact of each step's
+    // held contacts) has no WGSL twin, so a model with it is refused at load time naming
+    // --backend cpu, never run without it.
+    if gpu().is_none() {
+        return;
+    }
+    let t = templates::find("level-cylinder").expect("shipped template");
+    let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
+    let constant = text.replace("[element]", "[element]\ncrushing = true");
+    let s = scenario::parse(&constant, "level-cylinder.toml").expect("validates");
+    let m = build(&s).expect("builds");
+    assert!(m.crushing.is_some());
+    assert!(
+        GpuEngine::new(gpu().unwrap(), &m).is_ok(),
+        "a constant pc runs"
+    );
+    let law = text.replace(
+        "[element]",
+        "[element]\ncrushing = true\npressure_area_exponent = -0.16",
+    );
+    let s = scenario::parse(&law, "level-cylinder.toml").expect("validates");
+    let m = build(&s).expect("builds");
+    let e = GpuEngine::new(gpu().unwrap(), &m)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("crushing contact")
+            && e.contains("pressure–area law")
+            && e.contains("--backend cpu"),
+        "{e}"
+    );
+}
+
+#[test]
 fn gpu_refuses_a_composite_of_several_parts_and_runs_one_of_one() {
     // Rule pinned too: per-part loads exist on the CPU only, so a composite of several parts
     // is refused at load time with the way out (--backend cpu), never run with wrong part

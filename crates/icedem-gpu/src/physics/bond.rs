@@ -215,6 +215,7 @@ mod tests {
                 "BOND_COMPRESSION",
                 failure_code(Some(FailureMode::Compression)),
             ),
+            ("BOND_CRUSHING", failure_code(Some(FailureMode::Crushing))),
         ] {
             let line = format!("const {name}: u32 = {value}u;");
             assert!(WGSL.contains(&line), "bond.wgsl lacks `{line}`");
@@ -228,6 +229,6 @@ mod tests {
             assert_eq!(failure_code(Some(m)), m.index() as u32 + 1);
             assert_eq!(failure_mode(failure_code(Some(m))), Some(m));
         }
-        assert_eq!(failure_mode(4), None);
+        assert_eq!(failure_mode(5), None);
     }
 }

@@ -21,6 +21,9 @@ const BOND_HOLDS: u32 = 0u;
 const BOND_TENSION: u32 = 1u;
 const BOND_SHEAR: u32 = 2u;
 const BOND_COMPRESSION: u32 = 3u;
+// A particle of the bond was crushed away at the structure (FailureMode::Crushing, SPEC §2.4b;
+// bonds.wgsl).
+const BOND_CRUSHING: u32 = 4u;
 
 // π [-], rounded to f32.
 const BOND_PI: f32 = 3.14159265358979;

@@ -21,12 +21,31 @@ struct PairLoad {
     torque_b: vec3<f32>,
 }
 
+// The largest f32 [N]: the cap of a contact without one (contact_force's, an infinite one on
+// the CPU; no finite force exceeds it).
+const CONTACT_NO_CAP: f32 = 0x1.fffffep+127f;
+
 // Force on body A [N] (contact_force): SPEC (1) Fn = Kn·xn + Cn·ẋn; SPEC (2)
 // Fs* = −Ks·xs − Cs·ẋs; SPEC (3) |Fs| ≤ μ·max(Fn, 0), the spring reset to the slip value
 // when the cap acts. `spring` is the tangential history [m], updated in place.
 fn contact_force(p: ContactParams, n: vec3<f32>, overlap: f32, v_rel: vec3<f32>, spring: ptr<function, vec3<f32>>, dt: f32) -> vec3<f32> {
+    return contact_force_capped(p, n, overlap, v_rel, spring, dt, CONTACT_NO_CAP).force;
+}
+
+// A contact's force on body A [N] and whether its normal part was held at the cap.
+struct CappedForce {
+    force: vec3<f32>,
+    capped: bool,
+}
+
+// contact_force with the normal force held at most `cap` [N] (contact_force_capped, SPEC
+// §2.4b: the crushing limit pc·A): Fn = min(Kn·xn + Cn·ẋn, cap), friction capped by μ·Fn of
+// the held force.
+fn contact_force_capped(p: ContactParams, n: vec3<f32>, overlap: f32, v_rel: vec3<f32>, spring: ptr<function, vec3<f32>>, dt: f32, cap: f32) -> CappedForce {
     let vn = dot(v_rel, n);
-    let fn_mag = p.kn * overlap + p.cn * vn;
+    let elastic = p.kn * overlap + p.cn * vn;
+    let capped = elastic > cap;
+    let fn_mag = select(elastic, cap, capped);
     let vt = v_rel - vn * n;
     // Rotate the stored spring into the current tangent plane, keeping its length.
     let old_len = length(*spring);
@@ -37,14 +56,14 @@ fn contact_force(p: ContactParams, n: vec3<f32>, overlap: f32, v_rel: vec3<f32>,
     }
     s = s + vt * dt;
     var fs = -p.ks * s - p.cs * vt;
-    let cap = p.friction * max(fn_mag, 0.0);
+    let slip = p.friction * max(fn_mag, 0.0);
     let fs_len = length(fs);
-    if fs_len > cap {
-        fs = fs * select(0.0, cap / fs_len, fs_len > 0.0);
+    if fs_len > slip {
+        fs = fs * select(0.0, slip / fs_len, fs_len > 0.0);
         s = select(vec3<f32>(0.0), -(fs + p.cs * vt) / p.ks, p.ks > 0.0);
     }
     *spring = s;
-    return -fn_mag * n + fs;
+    return CappedForce(-fn_mag * n + fs, capped);
 }
 
 // Rolling resistance torque on body A [N·m] (rolling_torque): Mr = −μr·R*·Fn·ω̂r, capped at

@@ -3,6 +3,7 @@
 
 pub mod bond;
 pub mod contact;
+pub mod crushing;
 pub mod integrate;
 pub mod triangle;
 pub mod water;

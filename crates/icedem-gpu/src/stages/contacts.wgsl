@@ -1,7 +1,9 @@
 // Stage `contacts` (pass 1a): every candidate pair evaluates its contact law once into the
 // pair's slot; the GPU twin of icedem/src/engine/simulation/contacts.rs's compute_contacts,
 // with the pair parameters of ContactLaw::pair (icedem/src/build/mod.rs). One item per
-// particle i, over its pairs (i, j), j > i.
+// particle i, over its pairs (i, j), j > i. A pair with a particle crushed away at the
+// structure (flag REMOVED, crushing.wgsl) carries no load, as there, until the next build
+// leaves it out.
 
 // ContactLaw: the parameters that do not depend on the pair.
 struct ContactLaw {
@@ -91,7 +93,7 @@ fn compute_contacts(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_
         var load = PairLoad(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
         var spring = vec3<f32>(0.0);
         // Most candidates are within the skin but not touching: no parameters for them.
-        if dot(d, d) < reach * reach {
+        if dot(d, d) < reach * reach && ((info[i].x | info[j].x) & (REMOVED << 8u)) == 0u {
             let vj = velocity[j];
             let p = pair_params(oi.w, oj.w, vi.w, vj.w, info[i].x & 0xffu, info[j].x & 0xffu);
             spring = pair_spring[k].xyz;

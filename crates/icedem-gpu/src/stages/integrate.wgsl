@@ -4,7 +4,10 @@
 // per-particle force), its far-edge anchor, and advances (integrate.wgsl); the GPU twin of
 // icedem/src/engine/simulation/integrate.rs with boundary.rs's anchor_force. No float
 // atomics: the largest move since the last pair-list build goes to the status as f32 bits
-// through an integer atomicMax, which is exact.
+// through an integer atomicMax, which is exact. With the crushing contact (SPEC §2.4b) each
+// particle then takes what the `structure` stage decided its contacts crushed this step
+// (crush_particle, the CPU's apply_crushing after its integration loop): a new radius, mass,
+// volume and inertia, or its removal (held still with radius 0, flags REMOVED | FIXED).
 
 struct IntegrateParams {
     // Particles [-].
@@ -17,7 +20,8 @@ struct IntegrateParams {
     l: f32,
     // Cundall local damping α [-] (0 for dynamics).
     local_damping: f32,
-    pad0: f32,
+    // 1 with the crushing contact (crush_entry and remaining are bound in full) [-].
+    crushing: u32,
     pad1: f32,
     pad2: f32,
 }
@@ -31,6 +35,8 @@ struct Anchor {
     ramp: vec4<f32>,
 }
 
+// status[] word asking for a pair-list build before the next contacts pass (neighbors.wgsl).
+const STATUS_REBUILD: u32 = 0u;
 const STATUS_MAX_MOVE2: u32 = 1u;
 // status[] word set while the pair list is being enlarged: the step waits (neighbors.wgsl).
 const STATUS_OVERFLOW: u32 = 2u;
@@ -46,8 +52,9 @@ const FIXED: u32 = 1u;
 @group(0) @binding(5) var<storage, read_write> velocity_half: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> omega: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> omega_half: array<vec4<f32>>;
-// (material | flags << 8, anchor or 0xffffffff) per particle (state.rs).
-@group(0) @binding(8) var<storage, read> info: array<vec2<u32>>;
+// (material | flags << 8, anchor or 0xffffffff) per particle (state.rs); crush_particle sets
+// the flags of a removed particle.
+@group(0) @binding(8) var<storage, read_write> info: array<vec2<u32>>;
 @group(0) @binding(9) var<storage, read_write> moved: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read> pair_start: array<u32>;
 // Pair and bond load slots, nine floats each (contacts.wgsl, bonds.wgsl).
@@ -64,6 +71,11 @@ const FIXED: u32 = 1u;
 // The structure stage's entry of each particle (0xffffffff: none, no structure load).
 @group(0) @binding(22) var<storage, read> wall_entry: array<u32>;
 @group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
+// What each structure entry's contacts crushed this step (the structure stage's; one element
+// without crushing).
+@group(0) @binding(23) var<storage, read> crush_entry: array<CrushEntry>;
+// Remaining fraction of each particle's initial volume [-] (one element without crushing).
+@group(0) @binding(24) var<storage, read_write> remaining: array<f32>;
 
 // Part `part` (0: force on A, 1: torque on A, 2: torque on B) of pair slot k's load.
 fn pair_part(k: u32, part: u32) -> vec3<f32> {
@@ -84,6 +96,32 @@ fn anchor_travel(t: f32, ramp_time: f32) -> vec2<f32> {
         return vec2<f32>(0.5 * t * t / ramp_time, t / ramp_time);
     }
     return vec2<f32>(t - 0.5 * ramp_time, 1.0);
+}
+
+// Particle i takes what its structure contacts crushed this step, `k` (Simulation::
+// crush_particle): removed, it is held still (REMOVED | FIXED, every velocity 0) with radius
+// 0 and asks for a pair-list build (its pairs drop out; its bonds break in the next bonds
+// pass); else its radius is k.radius, its mass and volume follow k.scale and its inertia
+// k.scale·(R_new/R)². Its mass, volume and inertia stay as they were when removed, as there.
+fn crush_particle(i: u32, k: CrushEntry) {
+    let o = offset[i];
+    if (k.contacts & CRUSH_REMOVED) != 0u {
+        remaining[i] = 0.0;
+        offset[i] = vec4<f32>(o.xyz, 0.0);
+        velocity[i] = vec4<f32>(vec3<f32>(0.0), velocity[i].w);
+        velocity_half[i] = vec4<f32>(vec3<f32>(0.0), velocity_half[i].w);
+        omega[i] = vec4<f32>(vec3<f32>(0.0), omega[i].w);
+        omega_half[i] = vec4<f32>(vec3<f32>(0.0), omega_half[i].w);
+        info[i].x = info[i].x | ((REMOVED | FIXED) << 8u);
+        atomicStore(&status[STATUS_REBUILD], 1u);
+        return;
+    }
+    let ratio = k.radius / o.w;
+    remaining[i] = k.remaining;
+    offset[i] = vec4<f32>(o.xyz, k.radius);
+    velocity[i].w = velocity[i].w * k.scale;
+    velocity_half[i].w = velocity_half[i].w * k.scale;
+    omega[i].w = omega[i].w * (k.scale * ratio * ratio);
 }
 
 @compute @workgroup_size(WORKGROUP)
@@ -177,6 +215,12 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         let m = moved[i].xyz;
         atomicMax(&status[STATUS_MAX_MOVE2], bitcast<u32>(dot(m, m)));
     }
+    if ip.crushing != 0u && e != 0xffffffffu {
+        let k = crush_entry[e];
+        if (k.contacts & CRUSH_CHANGED) != 0u {
+            crush_particle(i, k);
+        }
+    }
 }
 
 // End of a step: the clock advances (one item).
@@ -188,10 +232,23 @@ fn end_step() {
     atomicAdd(&status[STATUS_STEP], 1u);
 }
 
+// The StructurePart of structure.wgsl: the load on the structure in a step and what crushing
+// removed in it.
+struct LoggedPart {
+    force: vec4<f32>,
+    moment: vec4<f32>,
+    count: vec4<u32>,
+    crushing: vec4<f32>,
+    removed_volume: f32,
+    removed: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
 // The structure force log: this step's load on the structure (the `structure` stage's total)
 // into the batch's row of the log, which the host sums in f64 (one item).
-@group(0) @binding(20) var<storage, read> structure_total: array<vec4<f32>>;
-@group(0) @binding(21) var<storage, read_write> force_log: array<vec4<f32>>;
+@group(0) @binding(20) var<storage, read> structure_total: array<LoggedPart>;
+@group(0) @binding(21) var<storage, read_write> force_log: array<LoggedPart>;
 
 @compute @workgroup_size(1)
 fn log_step() {
@@ -199,7 +256,5 @@ fn log_step() {
         return;
     }
     let k = atomicLoad(&status[STATUS_STEP]) - ip.base_step;
-    force_log[3u * k] = structure_total[0];
-    force_log[3u * k + 1u] = structure_total[1];
-    force_log[3u * k + 2u] = structure_total[2];
+    force_log[k] = structure_total[0];
 }

@@ -38,11 +38,17 @@ struct MotionState {
     acceleration: vec4<f32>,
 }
 
-// The StructurePart of structure.wgsl: the load on the structure this step.
+// The StructurePart of structure.wgsl: the load on the structure this step (the crushing
+// sums after it unused here).
 struct MotionLoad {
     force: vec4<f32>,
     moment: vec4<f32>,
     count: vec4<u32>,
+    crushing: vec4<f32>,
+    removed_volume: f32,
+    removed: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 // The StructurePose of structure.wgsl.

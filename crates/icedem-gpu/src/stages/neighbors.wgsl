@@ -9,7 +9,8 @@
 // is sorted by particle index, so the lists do not depend on thread timing), and each
 // particle i lists the particles
 // j > i within reach in the 27 cells around its own: |xi − xj| < ri + rj + skin, not held
-// by an intact bond. The lists are compact (CSR by i, from a prefix sum of the counts), and
+// by an intact bond, neither crushed away at the structure (radius 0). The lists are
+// compact (CSR by i, from a prefix sum of the counts), and
 // the reverse lists (pairs where i is the second particle) are built the same way, so the
 // integration pass sums each particle's pair loads in a fixed order without float atomics.
 //
@@ -65,7 +66,7 @@ fn bucket_of(g: vec3<i32>, mask: u32) -> u32 {
 @group(0) @binding(8) var<storage, read_write> bucket_particles: array<u32>;
 @group(0) @binding(9) var<storage, read> bond_inc_offsets: array<u32>;
 @group(0) @binding(10) var<storage, read> bond_inc: array<u32>;
-// 0 while a bond is intact, else the step it broke at << 2 | its mode (bonds.wgsl).
+// 0 while a bond is intact, else the step it broke at << 3 | its mode (bonds.wgsl).
 @group(0) @binding(11) var<storage, read> bond_broken: array<u32>;
 @group(0) @binding(12) var<storage, read_write> pair_count: array<u32>;
 @group(0) @binding(13) var<storage, read> pair_start: array<u32>;
@@ -202,7 +203,9 @@ fn visit(i: u32, write: bool, base: u32) -> u32 {
                     let oj = offset[j];
                     let d = relative(ci, oi.xyz, cell[j].xyz, oj.xyz, np.l);
                     let reach = oi.w + oj.w + np.skin;
-                    if dot(d, d) < reach * reach && !bonded(i, j) {
+                    // A particle crushed away at the structure (radius 0: only those) has no
+                    // contacts (contacts.rs's filter on its REMOVED flag).
+                    if dot(d, d) < reach * reach && oi.w > 0.0 && oj.w > 0.0 && !bonded(i, j) {
                         if write {
                             pair_j[base + found] = j;
                         }

@@ -20,6 +20,14 @@
 //! storage buffer ([`StructureStage::pose`]): the engine's `motion` stage moves it after
 //! every step, on the device; tests set it with [`StructureStage::set_pose`].
 //!
+//! With the crushing contact ([`StructureStage::set_crushing`], SPEC §2.4b) the stage holds
+//! each contact's normal force at pc·A of its patch, and decides what each entry's particle
+//! becomes (its radius, mass and volume factor, remaining fraction, or its removal) into a
+//! [`GpuCrushEntry`] per entry ([`StructureStage::crush_entry`], 32 bytes), which the
+//! engine's `integrate` applies after the particle's advance; the chunk sums add the step's
+//! held force and contacts, the crushed and removed volumes and the removed particles
+//! ([`GpuStructurePart`]).
+//!
 //! # Precision
 //!
 //! Every vector of the query is formed relative to the sphere centre c = x − u_s. The
@@ -73,6 +81,7 @@
 
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};
+use crate::physics::crushing::{GpuCrushEntry, GpuCrushingParams};
 use crate::position;
 use crate::stages::scan::{Scan, ScanKernels};
 use bytemuck::{Pod, Zeroable};
@@ -101,12 +110,13 @@ pub const PANEL_SLOTS: usize = 2;
 pub const NO_PANEL: u32 = u32::MAX;
 
 /// The full source of the stage's kernels: the position scheme, the contact law, the
-/// triangle geometry and the stage.
+/// triangle geometry, the crushing law and the stage.
 pub fn source() -> String {
     [
         crate::POSITION_WGSL,
         crate::physics::contact::WGSL,
         crate::physics::triangle::WGSL,
+        crate::physics::crushing::WGSL,
         WGSL,
     ]
     .join("\n")
@@ -264,7 +274,7 @@ impl GpuPanelParams {
     }
 }
 
-/// `StructureParams` of `structure.wgsl`, the stage's uniform (176 bytes).
+/// `StructureParams` of `structure.wgsl`, the stage's uniform (192 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructureParams {
@@ -288,8 +298,10 @@ pub struct GpuStructureParams {
     pub dispatches: u32,
     /// Padding to 16 bytes.
     pub pad: [u32; 2],
+    /// The crushing law (`on` = 0 without).
+    pub crushing: GpuCrushingParams,
 }
-const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 176);
+const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 192);
 
 /// `PanelEntry` of `structure.wgsl`: force on the structure [N] credited to `panel` by one
 /// particle this step (16 bytes).
@@ -379,8 +391,8 @@ pub struct GpuStructureLoad {
 }
 const _: () = assert!(std::mem::size_of::<GpuStructureLoad>() == 32);
 
-/// `StructurePart` of `structure.wgsl`: one particle's (or chunk's, or the whole step's)
-/// share of the load on the structure (48 bytes).
+/// `StructurePart` of `structure.wgsl`: one chunk's (or the whole step's) share of the load
+/// on the structure, and what crushing removed in the step (80 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuStructurePart {
@@ -388,10 +400,20 @@ pub struct GpuStructurePart {
     pub force: [f32; 4],
     /// Its moment about the reference point [N·m] (w unused).
     pub moment: [f32; 4],
-    /// (contacts, contacts that found no history slot, 0, 0) [-].
+    /// (contacts, contacts that found no history slot, contacts that found no panel entry,
+    /// contacts held at the crushing limit) [-].
     pub count: [u32; 4],
+    /// Ice force carried by the contacts held at the crushing limit [N] (xyz); w: sphere
+    /// volume crushed away [m³].
+    pub crushing: [f32; 4],
+    /// Sphere volume the particles removed took with them [m³].
+    pub removed_volume: f32,
+    /// Particles removed [-].
+    pub removed: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
 }
-const _: () = assert!(std::mem::size_of::<GpuStructurePart>() == 48);
+const _: () = assert!(std::mem::size_of::<GpuStructurePart>() == 80);
 
 /// A [`TriMesh`] and its [`MeshGrid`] on the device, in the mesh's own frame.
 pub struct GpuMesh {
@@ -554,10 +576,11 @@ struct Pool {
     old_spring: wgpu::Buffer,
     chunk: wgpu::Buffer,
     panel_entry: wgpu::Buffer,
+    crush: wgpu::Buffer,
 }
 
 impl Pool {
-    fn new(gpu: &Gpu, capacity: u32, panels: bool) -> Result<Pool, GpuError> {
+    fn new(gpu: &Gpu, capacity: u32, panels: bool, crushing: bool) -> Result<Pool, GpuError> {
         let c = capacity as usize;
         Ok(Pool {
             capacity,
@@ -573,6 +596,11 @@ impl Pool {
                 gpu,
                 "structure_panel",
                 if panels { c * PANEL_SLOTS } else { 0 },
+            )?,
+            crush: kernel::zeroed::<GpuCrushEntry>(
+                gpu,
+                "crush_entry",
+                if crushing { c } else { 0 },
             )?,
         })
     }
@@ -632,7 +660,7 @@ pub struct StructureStage {
     pub panel_place: wgpu::Buffer,
     /// The leg of each mesh vertex, `u32`.
     pub leg_of_vertex: wgpu::Buffer,
-    columns: [wgpu::Buffer; 5],
+    columns: [wgpu::Buffer; 6],
     kernels: StructureKernels,
     groups: StructureGroups,
     scan: Scan,
@@ -678,7 +706,7 @@ impl StructureStage {
             Entries::Room(c) => c,
         }
         .max(1);
-        let pool = Pool::new(gpu, capacity, panel_params.on != 0)?;
+        let pool = Pool::new(gpu, capacity, panel_params.on != 0, false)?;
         let nu = n as usize;
         let (entry, count) = match entries {
             Entries::All => {
@@ -718,6 +746,7 @@ impl StructureStage {
             skin: skin as f32,
             dispatches: plan.len() as u32,
             pad: [0; 2],
+            crushing: GpuCrushingParams::zeroed(),
         };
         let params_buffer = kernel::uniform(gpu, "structure params", &params);
         let full_args = kernel::storage(gpu, "wall build sizes", &full_args(&plan, n, capacity))?;
@@ -744,6 +773,8 @@ impl StructureStage {
             columns.velocity.clone(),
             columns.omega.clone(),
             columns.status.clone(),
+            // The remaining volumes, until set_crushing binds the engine's.
+            kernel::zeroed::<f32>(gpu, "remaining", 0)?,
         ];
         let mut stage = StructureStage {
             mesh,
@@ -770,9 +801,9 @@ impl StructureStage {
     }
 
     fn bind(&self, gpu: &Gpu) -> StructureGroups {
-        let [cell, offset, velocity, omega, status] = &self.columns;
+        let [cell, offset, velocity, omega, status, remaining] = &self.columns;
         let (m, p, k) = (&self.mesh, &self.pool, &self.kernels);
-        let buffers: [(u32, &wgpu::Buffer); 29] = [
+        let buffers: [(u32, &wgpu::Buffer); 31] = [
             (0, &self.params_buffer),
             (1, &m.triangles),
             (2, &m.edges),
@@ -802,16 +833,18 @@ impl StructureStage {
             (27, &p.old_spring),
             (28, &self.full_args),
             (29, &self.build_args),
+            (30, remaining),
+            (31, &p.crush),
         ];
         let group = |kernel: &Kernel, uses: &[u32]| kernel.bind_used(gpu, &buffers, uses);
         StructureGroups {
             contacts: group(
                 &k.contacts,
                 &[
-                    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17, 18, 19, 21, 24,
+                    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 15, 16, 17, 18, 19, 21, 24, 30, 31,
                 ],
             ),
-            chunks: group(&k.chunks, &[0, 5, 6, 11, 13, 16, 24]),
+            chunks: group(&k.chunks, &[0, 5, 6, 11, 13, 16, 24, 31]),
             sum: group(&k.sum, &[0, 13, 14]),
             decide: group(&k.decide, &[0, 16, 20, 21, 28, 29]),
             save: group(&k.save, &[9, 10, 21, 24, 25, 26, 27]),
@@ -852,6 +885,38 @@ impl StructureStage {
         &self.pool.panel_entry
     }
 
+    /// [`GpuCrushEntry`] per entry: what its particle's contacts crushed this step, written
+    /// for every entry in use with the crushing contact (one element's size without).
+    pub fn crush_entry(&self) -> &wgpu::Buffer {
+        &self.pool.crush
+    }
+
+    /// Turns the crushing contact on with `law` (SPEC §2.4b), the particles' remaining
+    /// volume fractions in `remaining` (`f32` per particle, which the engine's `integrate`
+    /// writes): the caps act and the crush entries are written from the next step.
+    pub fn set_crushing(
+        &mut self,
+        gpu: &Gpu,
+        law: GpuCrushingParams,
+        remaining: &wgpu::Buffer,
+    ) -> Result<(), GpuError> {
+        self.params.crushing = law;
+        self.columns[5] = remaining.clone();
+        self.pool.crush = kernel::zeroed::<GpuCrushEntry>(
+            gpu,
+            "crush_entry",
+            if law.on != 0 {
+                self.pool.capacity as usize
+            } else {
+                0
+            },
+        )?;
+        gpu.queue
+            .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+        self.groups = self.bind(gpu);
+        Ok(())
+    }
+
     /// The buffers of the stage, for the engine's memory count.
     pub fn buffers(&self) -> Vec<&wgpu::Buffer> {
         let p = &self.pool;
@@ -869,6 +934,7 @@ impl StructureStage {
             &p.old_spring,
             &p.chunk,
             &p.panel_entry,
+            &p.crush,
             &self.total,
             &self.pose,
             &self.panel_place,
@@ -963,7 +1029,12 @@ impl StructureStage {
 
     /// New, empty list buffers of `capacity` entries, bound to the kernels.
     fn resize(&mut self, gpu: &Gpu, capacity: u32) -> Result<(), GpuError> {
-        self.pool = Pool::new(gpu, capacity, self.params.panels.on != 0)?;
+        self.pool = Pool::new(
+            gpu,
+            capacity,
+            self.params.panels.on != 0,
+            self.params.crushing.on != 0,
+        )?;
         self.params.capacity = capacity;
         gpu.queue
             .write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));

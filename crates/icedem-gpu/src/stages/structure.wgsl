@@ -4,7 +4,8 @@
 // and its de-duplication rules) and icedem/src/engine/simulation/structure.rs
 // (structure_contacts, the structure's pose, the sums, the panel of each contact:
 // icedem/src/engine/panels.rs's PanelLayout::panel_of), the same names, in f32. Needs
-// position.wgsl, contact.wgsl and triangle.wgsl before it (structure.rs's `source`).
+// position.wgsl, contact.wgsl, triangle.wgsl and crushing.wgsl before it (structure.rs's
+// `source`).
 //
 // The mesh is found in its own frame, which only translates: the sphere centre c = x − u_s
 // is formed in position cells and offsets, and every vector of the query is relative to c
@@ -51,6 +52,15 @@
 // count. A particle keeps PANEL_SLOTS (panel, summed force) entries, in the order its
 // contacts first reach a panel; a contact whose panel finds no entry is counted in its
 // StructurePart's count.z and credited nowhere. panels.wgsl sums the entries per panel.
+//
+// Crushing (when sp.crushing.on is 1, SPEC §2.4b): each contact's normal force is held at
+// pc·A of its patch (contact_force_capped); a held contact crushes the volume A·max(δ̇, 0)·Δt
+// and, when it reaches the centre, removes the particle. The stage decides for each entry
+// what its particle becomes (shrink; its history slots are emptied when it is removed, as
+// crush_particle empties them) into crush_entry, and `integrate` applies it after the
+// particle's own advance, as the CPU applies apply_crushing after its integration loop; the
+// chunk sums add the step's held force, held contacts, crushed and removed volumes and
+// removed particles in entry order (the CPU's particle order).
 
 // Structure contacts whose tangential history a particle keeps [-] (structure.rs).
 const WALL_SLOTS: u32 = 4u;
@@ -178,6 +188,8 @@ struct StructureParams {
     dispatches: u32,
     pad0: u32,
     pad1: u32,
+    // The crushing law (crushing.wgsl).
+    crushing: CrushingParams,
 }
 
 // The entry list's bookkeeping (StructureStage::meta).
@@ -213,12 +225,19 @@ struct StructureLoad {
 }
 
 // A chunk's (or the whole step's) share of StructureSum: ice force on the structure [N],
-// its moment about the reference point [N·m], and (contacts, slot overflows, panel
-// overflows, 0) [-].
+// its moment about the reference point [N·m], (contacts, slot overflows, panel overflows,
+// contacts held at the crushing limit) [-], the ice force those carry [N] (xyz) with the
+// sphere volume crushed away (w) [m³], the volume removed particles took with them [m³] and
+// the particles removed [-].
 struct StructurePart {
     force: vec4<f32>,
     moment: vec4<f32>,
     count: vec4<u32>,
+    crushing: vec4<f32>,
+    removed_volume: f32,
+    removed: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 // One panel entry of a particle: the force on the structure [N] credited to panel `panel`
@@ -300,6 +319,11 @@ struct Place {
 // The build's workgroup counts, and where decide_wall writes them (or zeros).
 @group(0) @binding(28) var<storage, read> wall_full_args: array<vec4<u32>>;
 @group(0) @binding(29) var<storage, read_write> wall_build_args: array<u32>;
+// Remaining fraction of each particle's initial volume [-] (integrate writes it; one element
+// without crushing).
+@group(0) @binding(30) var<storage, read> remaining: array<f32>;
+// What each entry's contacts crushed this step (one element without crushing).
+@group(0) @binding(31) var<storage, read_write> crush_entry: array<CrushEntry>;
 
 // Vertex v relative to the centre c [m].
 fn vertex_from(c: Place, v: u32) -> vec3<f32> {
@@ -666,13 +690,14 @@ fn wall_params(r: f32, m: f32) -> ContactParams {
     return p;
 }
 
-// The structure contacts of particle i at cell_x + offset_x [m], radius r [m], mass m [kg],
-// velocity v [m/s] and angular velocity w [rad/s] (Simulation::structure_contacts): returns
-// their force and torque on the particle with the counts, updates the particle's WALL_SLOTS
-// history slots (wall_slot, wall_spring) for the next step and, with panels, writes its
-// panel entries to structure_panel (a contact that found no panel entry counts as a panel
-// overflow).
-fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>) -> StructureLoad {
+// The structure contacts of entry e's particle at cell_x + offset_x [m], radius r [m], mass
+// m [kg], velocity v [m/s], angular velocity w [rad/s] and remaining fraction `left` [-]
+// (Simulation::structure_contacts): returns their force and torque on the particle with the
+// counts, updates the particle's WALL_SLOTS history slots (wall_slot, wall_spring) for the
+// next step, with panels writes its panel entries to structure_panel (a contact that found
+// no panel entry counts as a panel overflow) and, with crushing, fills `crush` with what
+// its held contacts crushed (the CPU's `lost` and `through`, then crush_particle's choice).
+fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m: f32, v: vec3<f32>, w: vec3<f32>, left: f32, crush: ptr<function, CrushEntry>) -> StructureLoad {
     var f = vec3<f32>(0.0);
     var t = vec3<f32>(0.0);
     // Contacts, slot overflows, panel overflows [-].
@@ -693,6 +718,9 @@ fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     var used = 0u;
     var panel_ids = array<u32, 2>(NO_PANEL, NO_PANEL);
     var panel_forces = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
+    // Volume crushed by the held contacts [m³], and whether one reached the centre.
+    var lost = 0.0;
+    var through = false;
     if grid_cell != NO_FEATURE {
         let params = wall_params(r, m);
         let at = sp.mesh.cell_start_at + grid_cell;
@@ -711,7 +739,23 @@ fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             // Contact point − centre [m].
             let arm = mc.point;
             let v_rel = v + cross(w, arm) - structure_pose[0].velocity.xyz;
-            let fc = contact_force(params, -mc.normal, mc.overlap, v_rel, &spring, sp.dt);
+            // SPEC §2.4b: the normal force is held at pc·A of the contact patch, and a held
+            // contact crushes away the volume pressed into the wall. Without crushing there is
+            // no cap (the bits of contact_force).
+            var cap = CONTACT_NO_CAP;
+            var area = 0.0;
+            if sp.crushing.on != 0u {
+                area = patch_area(r, mc.overlap);
+                cap = sp.crushing.pressure * area;
+            }
+            let held = contact_force_capped(params, -mc.normal, mc.overlap, v_rel, &spring, sp.dt, cap);
+            let fc = held.force;
+            if held.capped {
+                lost = lost + crushed_volume(area, dot(v_rel, -mc.normal), sp.dt);
+                through = through || mc.overlap >= r;
+                (*crush).force = (*crush).force - fc;
+                (*crush).contacts = (*crush).contacts + 1u;
+            }
             f = f + fc;
             t = t + cross(arm, fc);
             count.x = count.x + 1u;
@@ -729,6 +773,22 @@ fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
     if sp.panels.on != 0u {
         for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
             structure_panel[PANEL_SLOTS * e + s] = PanelEntry(panel_forces[s], panel_ids[s]);
+        }
+    }
+    // Simulation::crush_particle's choice: shrunk, or removed with its history emptied.
+    if lost > 0.0 || through {
+        let s = shrink(r, left, lost, sp.crushing.removal_fraction);
+        (*crush).contacts = min((*crush).contacts, CRUSH_COUNT) | CRUSH_CHANGED;
+        (*crush).crushed = min(lost, sphere_volume(r));
+        if s.removed || through {
+            (*crush).contacts = (*crush).contacts | CRUSH_REMOVED;
+            (*crush).remaining = 0.0;
+            next_slots = array<u32, 4>(NO_FEATURE, NO_FEATURE, NO_FEATURE, NO_FEATURE);
+            next_springs = array<vec3<f32>, 4>(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+        } else {
+            (*crush).radius = s.radius;
+            (*crush).scale = s.scale;
+            (*crush).remaining = s.remaining;
         }
     }
     if used > 0u || slots.x != NO_FEATURE {
@@ -752,8 +812,12 @@ fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     if e >= sp.capacity || engine_status[STATUS_OVERFLOW] != 0u {
         return;
     }
+    var crush = CrushEntry(vec3<f32>(0.0), 0u, 0.0, 1.0, 1.0, 0.0);
     if e >= wall_meta.count {
         structure_load[e] = StructureLoad(vec3<f32>(0.0), 0u, vec3<f32>(0.0), 0u);
+        if sp.crushing.on != 0u {
+            crush_entry[e] = crush;
+        }
         if sp.panels.on != 0u {
             for (var s = 0u; s < PANEL_SLOTS; s = s + 1u) {
                 structure_panel[PANEL_SLOTS * e + s] = PanelEntry(vec3<f32>(0.0), NO_PANEL);
@@ -764,7 +828,14 @@ fn compute_structure(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     let i = entry_particle[e];
     let o = offset[i];
     let vi = velocity[i];
-    structure_load[e] = structure_contacts(e, cell[i].xyz, o.xyz, o.w, vi.w, vi.xyz, omega[i].xyz);
+    var left = 1.0;
+    if sp.crushing.on != 0u {
+        left = remaining[i];
+    }
+    structure_load[e] = structure_contacts(e, cell[i].xyz, o.xyz, o.w, vi.w, vi.xyz, omega[i].xyz, left, &crush);
+    if sp.crushing.on != 0u {
+        crush_entry[e] = crush;
+    }
 }
 
 // Start of a step, after the pair list's build: whether the entry list is built this step
@@ -886,6 +957,8 @@ fn assign_wall(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
 // force −f [N] and, about the reference point, the moment
 // Σ (p_k − ref) × (−f_k) = −(c − ref) × f − t [N·m] of its contacts at points p_k, with
 // Σ f_k = f and Σ (p_k − c) × f_k = t (structure_contacts), c the centre in the mesh frame.
+// With crushing, the entries' crush records too: a removed particle takes
+// V − min(ΔV, V) = max(V − ΔV, 0) with it (crush_particle).
 @compute @workgroup_size(WORKGROUP)
 fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let chunk = item(gid, groups);
@@ -894,7 +967,7 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         return;
     }
     let end = min(start + STRUCTURE_CHUNK, sp.capacity);
-    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, 0u, 0u);
     for (var e = start; e < end; e = e + 1u) {
         let p = structure_load[e];
         if p.contacts == 0u {
@@ -907,21 +980,34 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         sum.force = sum.force - vec4<f32>(p.force, 0.0);
         sum.moment = sum.moment - vec4<f32>(cross(from_reference, p.force) + p.torque, 0.0);
         sum.count = sum.count + vec4<u32>(p.contacts, p.overflows & 0xffffu, p.overflows >> 16u, 0u);
+        if sp.crushing.on != 0u {
+            let k = crush_entry[e];
+            sum.count.w = sum.count.w + (k.contacts & CRUSH_COUNT);
+            sum.crushing = sum.crushing + vec4<f32>(k.force, k.crushed);
+            if (k.contacts & CRUSH_REMOVED) != 0u {
+                sum.removed_volume = sum.removed_volume + max(sphere_volume(offset[i].w) - k.crushed, 0.0);
+                sum.removed = sum.removed + 1u;
+            }
+        }
     }
     structure_chunk[chunk] = sum;
 }
 
 // The chunk sums added in chunk order: the ice load on the structure this step
-// (StepProbe's force, moment, structure_contacts; and this step's overflows).
+// (StepProbe's force, moment, structure_contacts, crushing_force, crushing_contacts; this
+// step's overflows; what crushing removed this step).
 @compute @workgroup_size(1)
 fn sum_structure_total() {
     let chunks = (sp.capacity + STRUCTURE_CHUNK - 1u) / STRUCTURE_CHUNK;
-    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u));
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, 0u, 0u);
     for (var k = 0u; k < chunks; k = k + 1u) {
         let p = structure_chunk[k];
         sum.force = sum.force + p.force;
         sum.moment = sum.moment + p.moment;
         sum.count = sum.count + p.count;
+        sum.crushing = sum.crushing + p.crushing;
+        sum.removed_volume = sum.removed_volume + p.removed_volume;
+        sum.removed = sum.removed + p.removed;
     }
     structure_total[0] = sum;
 }
