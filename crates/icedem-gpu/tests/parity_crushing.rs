@@ -558,3 +558,47 @@ fn a_gpu_checkpoint_with_crushed_particles_restores_on_the_gpu_and_the_cpu() {
 fn gpu_or_panic() -> icedem_gpu::Gpu {
     gpu().expect("checked by the caller")
 }
+
+#[test]
+fn rolling_resistance_against_the_structure_follows_the_cpu_on_a_slope() {
+    // Rule pinned too: the structure contact's rolling resistance (ContactParams::
+    // with_wall_rolling, R* = r) on the GPU: a sphere on a slope above its rolling angle rolls
+    // as on the CPU, one below rests as on the CPU.
+    use icedem::validation::analytic::rolling::{slope_model, MU_R};
+    if gpu().is_none() {
+        return;
+    }
+    for theta in [10.0, 20.0] {
+        let (model, _, down) = slope_model(theta, MU_R).unwrap();
+        let start = model.particles[0].position;
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        let mut e = GpuEngine::new(gpu_or_panic(), &model).unwrap();
+        let steps = 16_000;
+        sim.run(steps, |_, _| {});
+        e.advance(steps, |_, _| true).unwrap();
+        let cpu = (sim.position[0] - start).dot(down);
+        let state = e.engine_state().unwrap();
+        let gpu_travel = (state.position[0] - start).dot(down);
+        let w_cpu = sim.omega[0].length();
+        let w_gpu = state.omega[0].length();
+        if theta.to_radians().tan() > MU_R {
+            assert!(cpu > 1e-4, "the CPU sphere rolls: {cpu:e} m");
+            // f32 positions and springs: the start of the rolling (the tangential spring
+            // loading) differs by a few 1e-6 m, within 1 % of the travel at 16,000 steps
+            // (measured 0.15 %).
+            assert!(
+                (gpu_travel / cpu - 1.0).abs() < 1e-2,
+                "{gpu_travel:e} m vs {cpu:e} m"
+            );
+            assert!(
+                (w_gpu / w_cpu - 1.0).abs() < 1e-2,
+                "{w_gpu} vs {w_cpu} rad/s"
+            );
+        } else {
+            assert!(
+                cpu.abs() < 1e-5 && gpu_travel.abs() < 1e-5,
+                "{gpu_travel:e} vs {cpu:e} m"
+            );
+        }
+    }
+}

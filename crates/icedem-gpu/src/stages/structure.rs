@@ -296,8 +296,11 @@ pub struct GpuStructureParams {
     pub skin: f32,
     /// Dispatches of an entry build [-].
     pub dispatches: u32,
+    /// Rolling resistance μr of the particles against the structure [-]
+    /// (`ContactLaw::wall`'s, 0: none).
+    pub rolling_friction: f32,
     /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+    pub pad: u32,
     /// The crushing law (`on` = 0 without).
     pub crushing: GpuCrushingParams,
 }
@@ -745,7 +748,8 @@ impl StructureStage {
             panels: panel_params,
             skin: skin as f32,
             dispatches: plan.len() as u32,
-            pad: [0; 2],
+            rolling_friction: law.rolling_friction as f32,
+            pad: 0,
             crushing: GpuCrushingParams::zeroed(),
         };
         let params_buffer = kernel::uniform(gpu, "structure params", &params);

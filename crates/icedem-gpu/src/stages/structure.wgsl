@@ -186,7 +186,8 @@ struct StructureParams {
     skin: f32,
     // Dispatches of an entry build (the entries of wall_full_args) [-].
     dispatches: u32,
-    pad0: u32,
+    // Rolling resistance μr against the structure [-] (0: none).
+    rolling_friction: f32,
     pad1: u32,
     // The crushing law (crushing.wgsl).
     crushing: CrushingParams,
@@ -674,7 +675,7 @@ fn credit_panel(ids: ptr<function, array<u32, 2>>, forces: ptr<function, array<v
 
 // Contact parameters of a particle of radius r [m] and mass m [kg] with the structure
 // (ContactLaw::wall, ContactParams::wall): k = E·π·r/2, SPEC (4) Kn = 2·k·k/(k + k), SPEC (5)
-// M = 2·m against infinite mass, Cn = ζn·√(2·M·Kn).
+// M = 2·m against infinite mass, Cn = ζn·√(2·M·Kn); rolling resistance μr·r.
 fn wall_params(r: f32, m: f32) -> ContactParams {
     let k = 0.5 * STRUCTURE_PI * sp.law.youngs_modulus * r;
     let kn = 2.0 * k * k / (k + k);
@@ -684,8 +685,9 @@ fn wall_params(r: f32, m: f32) -> ContactParams {
     p.ks = sp.law.stiffness_ratio * kn;
     p.cs = 0.0;
     p.friction = sp.law.friction;
-    p.rolling = 0.0;
-    p.rolling_inertia = 0.0;
+    // ContactParams::with_wall_rolling: R* = r, I* = 2/5·m·r² against the immovable wall.
+    p.rolling = sp.rolling_friction * r;
+    p.rolling_inertia = 0.4 * m * r * r;
     p.pad = 0.0;
     return p;
 }
@@ -758,6 +760,11 @@ fn structure_contacts(e: u32, cell_x: vec3<i32>, offset_x: vec3<f32>, r: f32, m:
             }
             f = f + fc;
             t = t + cross(arm, fc);
+            // Rolling resistance against the structure, which does not rotate (its reaction
+            // on the structure comes out of −t in the chunk sums).
+            if params.rolling > 0.0 {
+                t = t + rolling_torque(params, -mc.normal, dot(fc, mc.normal), w, sp.dt);
+            }
             count.x = count.x + 1u;
             if keep_in_slots(&next_slots, &next_springs, &used, mc.feature, spring) {
                 count.y = count.y + 1u;

@@ -14,7 +14,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::failed;
-use crate::build::build;
+use crate::build::{build, Model};
 use crate::build::mesh::TriMesh;
 use crate::engine::Simulation;
 use crate::scenario::presets::free_sheet;
@@ -47,9 +47,9 @@ pub struct Slope {
     pub slip: f64,
 }
 
-/// A sphere released on a plane of slope `theta_deg` with rolling resistance `mu_r` and
-/// structure friction 1 (no sliding below 45°).
-pub fn on_slope(theta_deg: f64, mu_r: f64, threads: usize) -> Result<Slope, CaseError> {
+/// The model of [`on_slope`]: one sphere resting on the plane (the structure) of slope
+/// `theta_deg`, and the plane's normal and downslope direction.
+pub fn slope_model(theta_deg: f64, mu_r: f64) -> Result<(Model, DVec3, DVec3), CaseError> {
     let slope_ok = theta_deg > 0.0 && theta_deg < 45.0;
     if !slope_ok || !(0.0..=1.0).contains(&mu_r) {
         return Err(failed(
@@ -94,6 +94,16 @@ pub fn on_slope(theta_deg: f64, mu_r: f64, threads: usize) -> Result<Slope, Case
     let kn = crate::physics::contact::particle_stiffness(s.element.youngs_modulus, r);
     p.position = (r - m * G * th.cos() / kn) * n;
     p.velocity = DVec3::ZERO;
+    Ok((model, n, down))
+}
+
+/// A sphere released on a plane of slope `theta_deg` with rolling resistance `mu_r` and
+/// structure friction 1 (no sliding below 45°).
+pub fn on_slope(theta_deg: f64, mu_r: f64, threads: usize) -> Result<Slope, CaseError> {
+    let (model, n, down) = slope_model(theta_deg, mu_r)?;
+    let th = theta_deg.to_radians();
+    let p = &model.particles[0];
+    let (r, m, i) = (p.radius, p.mass, p.inertia);
     let start = p.position;
     let mut sim = Simulation::new(&model, threads).map_err(|e| failed(CASE, e))?;
     let steps = (DURATION / sim.dt).round() as u64;
