@@ -14,8 +14,8 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::failed;
-use crate::build::{build, Model};
 use crate::build::mesh::TriMesh;
+use crate::build::{build, Model};
 use crate::engine::Simulation;
 use crate::scenario::presets::free_sheet;
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
