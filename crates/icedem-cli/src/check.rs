@@ -111,15 +111,24 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         _ => println!("  crushing at the structure: off (elastic contact; [element] crushing = true turns it on, SPEC §2.4b)"),
     }
     if let Some(lvl) = &ice.level {
+        // A random packing has no layers: its spheres fill the box, their diameters in a band
+        // around d (build::packing::random).
+        let random = lvl.packing == icedem::scenario::Packing::Random;
         println!(
-        "  level ice {} × {} m, h = {} m modelled as {} {} layers of d = {:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
+        "  level ice {} × {} m, h = {} m modelled as {}{:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
         lvl.length,
         lvl.width,
         lvl.thickness,
-        model.layers,
-        lvl.packing.name(),
+        if random {
+            "a random packing of spheres of mean d = ".to_string()
+        } else {
+            format!("{} {} layers of d = ", model.layers, lvl.packing.name())
+        },
         model.level_diameter,
-        if (model.level_diameter - lvl.particle_diameter).abs() > 1e-12 * lvl.particle_diameter {
+        if random {
+            let (lo, hi) = icedem::build::packing::random::RADIUS_BAND;
+            format!(" (given {} m; radii in {lo}–{hi} × d/2, packed densely in the box)", lvl.particle_diameter)
+        } else if (model.level_diameter - lvl.particle_diameter).abs() > 1e-12 * lvl.particle_diameter {
             format!(" (given {} m, adjusted so whole layers fill h)", lvl.particle_diameter)
         } else {
             String::new()
@@ -364,6 +373,12 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
     );
     if ratio.is_nan() || ratio > 4.0 + 1e-9 {
         println!("  lattice strengths: h/d = {ratio:.2} > 4, run `icedem calibrate` for them ({targets})");
+        return;
+    }
+    // A random packing's specimens are cut from a sheet of their own and take minutes to
+    // break: the quick estimate would stop before they fail and print only a lower bound.
+    if level.packing == icedem::scenario::Packing::Random {
+        println!("  lattice strengths: not estimated for the random packing (its virtual tests take minutes), run `icedem calibrate` for them ({targets})");
         return;
     }
     let started = Instant::now();

@@ -125,7 +125,7 @@ fn every_template_checks_previews_and_runs_a_few_steps() {
         let bonds = std::fs::read_to_string(res.join("bonds.csv")).unwrap();
         assert_eq!(
             bonds.lines().next(),
-            Some("time_s,intact,broken,broken_tension,broken_shear,broken_compression")
+            Some("time_s,intact,broken,broken_tension,broken_shear,broken_compression,broken_crushing")
         );
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(res.join("summary.json")).unwrap())
@@ -408,7 +408,8 @@ fn check_states_the_crushing_law_and_warns_when_pc_exceeds_the_lattice() {
     // SPEC §2.4b: the edge crushes only where the sheet is stronger in compression than pc;
     // `check` measures the lattice's σc and says when pc is above it, with both figures.
     let dir = tempfile::tempdir().unwrap();
-    let s = template("level-cylinder").replace("[element]", "[element]\ncrushing = true");
+    // On by default.
+    let s = template("level-cylinder");
     std::fs::write(dir.path().join("on.toml"), &s).unwrap();
     let o = icedem(&["check", "on.toml"], dir.path());
     assert!(o.status.success(), "{}", text(&o));
@@ -422,10 +423,7 @@ fn check_states_the_crushing_law_and_warns_when_pc_exceeds_the_lattice() {
         "{t}"
     );
     // Below the lattice's σc (about 2 MPa for the template's cubic sheet): no warning.
-    let low = s.replace(
-        "crushing = true",
-        "crushing = true\ncrushing_pressure = 1e6",
-    );
+    let low = s.replace("[element]", "[element]\ncrushing_pressure = 1e6");
     std::fs::write(dir.path().join("low.toml"), low).unwrap();
     let o = icedem(&["check", "low.toml"], dir.path());
     let t = text(&o);
@@ -434,8 +432,9 @@ fn check_states_the_crushing_law_and_warns_when_pc_exceeds_the_lattice() {
         "{t}"
     );
     assert!(!t.contains("warning: the crushing pressure"), "{t}");
-    // Off by default: said so.
-    std::fs::write(dir.path().join("off.toml"), template("level-cylinder")).unwrap();
+    // Turned off: said so.
+    let off = template("level-cylinder").replace("[element]", "[element]\ncrushing = false");
+    std::fs::write(dir.path().join("off.toml"), off).unwrap();
     let t = text(&icedem(&["check", "off.toml"], dir.path()));
     assert!(t.contains("crushing at the structure: off"), "{t}");
 }

@@ -224,15 +224,27 @@ fn stopped_or_killed_runs_resume_to_the_same_bytes() {
 
 #[test]
 fn a_run_with_crushing_resumes_to_the_same_bytes() {
-    // The cut level cone with the crushing contact (SPEC §2.4b) at a low pc, so that
-    // particles shrink and are removed within the run: the shrunk radii, the removed
-    // particles and crushing.csv come back from the checkpoint.
+    // The level-cylinder template cut the same way, the sheet at full speed from the start
+    // 1 cm from the cylinder, crushing (SPEC §2.4b) at a low pc, so that particles shrink
+    // and are removed within the run: the shrunk radii, the removed particles and
+    // crushing.csv come back from the checkpoint.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let s = scenario().replace(
-        "[element]",
-        "[element]\ncrushing = true\ncrushing_pressure = 1e5",
-    );
+    let p =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem/templates/level-cylinder.toml");
+    let s = std::fs::read_to_string(p)
+        .unwrap()
+        .replace("length = 6.0", "length = 1.5")
+        .replace("width = 4.0", "width = 1.5")
+        .replace("position = [-6.7, -2.0]", "position = [-2.01, -0.75]")
+        .replace("ramp_time = 0.2", "ramp_time = 0.0")
+        .replace("output_interval = 0.005", "output_interval = 0.002")
+        .replace("frame_interval = 0.1", "frame_interval = 0.01")
+        .replace(
+            "duration = 2.0",
+            "duration = 0.12\ncheckpoint_interval = 1e-6",
+        )
+        .replace("[element]", "[element]\ncrushing_pressure = 1e5");
     std::fs::write(d.join("s.toml"), s).unwrap();
     let o = icedem(&["run", "s.toml", "-o", "ref", "--quiet"], d);
     assert!(o.status.success(), "{}", text(&o));

@@ -219,7 +219,11 @@ fn towed_cone(far: [f64; 2], rows: Option<(u32, f64)>) -> Model {
             .replace(lines[2], &format!("\nrows = {rows}\n"))
             .replace(lines[3], &format!("\nbottom = {bottom:?}\n"));
     }
-    build(&parse(&source, "towed-cone").expect("template parses")).expect("template builds")
+    // The elastic contact, which the test's mirror of the stage computes (the crushing
+    // contact's parity is parity_crushing.rs).
+    let mut s = parse(&source, "towed-cone").expect("template parses");
+    s.element.crushing = None;
+    build(&s).expect("template builds")
 }
 
 /// Six rows of the template's 0.25 m with a boundary at the crease: a sphere in it touches

@@ -384,7 +384,11 @@ fn cpu_structure(
 
 fn level_cone() -> Model {
     let t = templates::find("level-cone").expect("shipped template");
-    build(&parse(t.source, "level-cone").expect("template parses")).expect("template builds")
+    // The elastic contact, which the test's mirror of the stage computes (the crushing
+    // contact's parity is parity_crushing.rs).
+    let mut s = parse(t.source, "level-cone").expect("template parses");
+    s.element.crushing = None;
+    build(&s).expect("template builds")
 }
 
 /// `n` seeded particles of the sheet's kind near the cone's surface (shifted by `shift`

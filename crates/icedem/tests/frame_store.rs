@@ -22,7 +22,10 @@ fn towed() -> icedem::scenario::Scenario {
         .replace("position = [-7.45, -2.0]", "position = [-2.40, -0.75]")
         .replace("output_interval = 0.005", "output_interval = 0.01")
         .replace("frame_interval = 0.1", "frame_interval = 0.01")
-        .replace("duration = 3.0", "duration = 0.06");
+        .replace("duration = 3.0", "duration = 0.06")
+        // The elastic contact breaks bonds within these 0.06 s (the crushing one softens
+        // the first impact and breaks none yet): the damage column is exercised.
+        .replace("[element]", "[element]\ncrushing = false");
     icedem::scenario::parse(&text, "towed-cone.toml").unwrap()
 }
 

@@ -18,7 +18,7 @@ fn quick_analytic_cases_pass() {
     let start = Instant::now();
     let sections = analytic::all(&opts, dir.path(), &mut |line| eprintln!("{line}")).unwrap();
     eprintln!("all: {:.1} s", start.elapsed().as_secs_f64());
-    assert_eq!(sections.len(), 5);
+    assert_eq!(sections.len(), 7);
     let mut failures = Vec::new();
     for s in &sections {
         assert!(!s.checks.is_empty(), "{}: no checks", s.title);

@@ -109,13 +109,16 @@ pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
 }
 
 /// The level-cone template's sheet cut to 1.5 m × 1.5 m in front of the cone, drifting at
-/// full speed from the start, 5 mm from touching it (as the CPU golden test cuts it).
+/// full speed from the start, 5 mm from touching it (as the CPU golden test cuts it), with
+/// the elastic contact (`crushing = false`): its sheet breaks within the tests' few thousand
+/// steps; the crushing contact has its own parity tests (parity_crushing.rs).
 pub fn level_cone_case() -> icedem::build::Model {
     use icedem::build::build;
     use icedem::scenario::{self, templates};
     let t = templates::find("level-cone").expect("shipped template");
     let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
     let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
+    s.element.crushing = None;
     let level = s.ice.level.as_mut().expect("level ice");
     let front = level.position[0] + level.length;
     let centre = level.position[1] + 0.5 * level.width;

@@ -24,7 +24,7 @@ pub const MAX_DURATION: f64 = 1e6;
 /// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
 pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
 /// Whether the crushing contact at the structure is on by default (SPEC §2.4b).
-pub const DEFAULT_CRUSHING: bool = false;
+pub const DEFAULT_CRUSHING: bool = true;
 /// Default remaining volume fraction below which a crushed particle is removed [-].
 pub const DEFAULT_CRUSHING_REMOVAL_FRACTION: f64 = 0.1;
 /// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
