@@ -19,66 +19,36 @@ use glam::DVec3;
 use icedem::build::{build, Model};
 use icedem::engine::Simulation;
 use icedem::physics::crushing::{patch_area, shrink};
-use icedem::scenario::presets::free_sheet;
-use icedem::scenario::{self, templates, Crushing, Scenario, Shape};
+use icedem::scenario::{self, templates, Crushing};
 use icedem_gpu::engine::GpuEngine;
 use icedem_gpu::{kernel, position};
 use rand::Rng;
 use std::f64::consts::PI;
 
 const D: f64 = 0.1;
-const PC: f64 = 2e6;
+const PC: f64 = icedem::validation::analytic::crushing::PC;
 
-/// A cylinder of radius 1 m whose flat top face is at z = 0 under the particles; the sheet
-/// `length` long is turned into a column standing on it (icedem/tests/crushing.rs).
-fn scenario(length: f64, removal: f64) -> Scenario {
-    let mut s = free_sheet(length, D, D, D);
-    s.structure.shape = Shape::Cylinder {
-        radius: 1.0,
-        height: 0.5,
-    };
-    s.structure.position = DVec3::new(10.0, 0.0, -0.5);
-    s.element.crushing = Some(Crushing {
-        pressure: Some(PC),
-        pressure_area_exponent: 0.0,
-        removal_fraction: removal,
-    });
-    s
-}
-
-/// The built model without bonds, water or gravity, its particles stacked as a column on the
-/// centroid of the cylinder's largest top triangle, the first `gap` [m] above it, all moving
-/// down at `speed` [m/s] (icedem/tests/crushing.rs); the structure moved 10 m back along x to
-/// stand on the origin, and without panels (neither changes the physics; the structure
-/// stage on lavapipe runs some 30 times slower with the column at x = 9.58 m, as with the
-/// denormal arithmetic of some roundings, and the per-panel sums cost most of a step here).
-fn column(s: &Scenario, gap: f64, speed: f64) -> (Model, DVec3) {
-    let mut model = build(s).expect("builds");
-    model.bonds.clear();
-    model.bond_material.clear();
+/// The column of `icedem validate`'s crushing case (`column_model`: spheres of d = 0.1 m
+/// stacked on the flat top of a cylinder, no bonds, water or gravity, all moving down at
+/// `speed` [m/s], the first `gap` [m] above it, pc = [`PC`], removal below `removal`), moved
+/// 10 m back along x with its structure to stand on the origin, and without panels (neither
+/// changes the physics; the structure stage on lavapipe runs some 30 times slower with the
+/// column at x = 9.58 m, as with the denormal arithmetic of some roundings, and the
+/// per-panel sums cost most of a step here). Returns the model and the wall point under it.
+fn column(length: f64, removal: f64, gap: f64, speed: f64) -> (Model, DVec3) {
+    let (mut model, centroid) =
+        icedem::validation::analytic::crushing::column_model(length, removal, gap, speed, false)
+            .expect("the column builds");
     model.panels = None;
     let back = DVec3::new(-10.0, 0.0, 0.0);
     let vertices = model.mesh.vertices.iter().map(|v| *v + back).collect();
     model.mesh =
         icedem::build::mesh::TriMesh::new(vertices, model.mesh.triangles.clone()).expect("mesh");
     model.structure_reference += back;
-    model.water.gravity = 0.0;
-    model.water.density = 0.0;
-    let mesh = &model.mesh;
-    let top = (0..mesh.triangles.len())
-        .filter(|&t| mesh.normals[t].z > 0.999)
-        .max_by(|&a, &b| mesh.triangle_area(a).total_cmp(&mesh.triangle_area(b)))
-        .expect("a top face");
-    let [a, b, c] = mesh.triangle_vertices(top);
-    let centroid = (a + b + c) / 3.0;
-    let mut z = centroid.z + gap;
     for p in model.particles.iter_mut() {
-        z += p.radius;
-        p.position = DVec3::new(centroid.x, centroid.y, z);
-        p.velocity = DVec3::new(0.0, 0.0, -speed);
-        z += p.radius;
+        p.position += back;
     }
-    (model, centroid)
+    (model, centroid + back)
 }
 
 #[repr(C)]
@@ -186,9 +156,8 @@ fn a_particle_pressed_at_constant_speed_is_held_at_pc_a_as_on_the_cpu() {
     let Some(gpu) = gpu() else {
         return;
     };
-    let s = scenario(D, 0.01);
     let speed = 1.0;
-    let (mut model, wall) = column(&s, 0.0, speed);
+    let (mut model, wall) = column(D, 0.01, 0.0, speed);
     assert_eq!(model.particles.len(), 1);
     // So heavy that the wall's force does not slow it: constant speed.
     model.particles[0].mass = 1e12;
@@ -270,9 +239,8 @@ fn a_column_driven_into_a_wall_loses_the_cpus_particles_at_the_cpus_steps() {
         return;
     };
     let removal = 0.1;
-    let s = scenario(6.0 * D, removal);
     let speed = 5.0;
-    let (mut model, _) = column(&s, 1e-4, speed);
+    let (mut model, _) = column(6.0 * D, removal, 1e-4, speed);
     let n = model.particles.len();
     // The top particle drives the column at constant speed.
     model.particles[n - 1].mass = 1e12;
@@ -475,9 +443,8 @@ fn a_gpu_checkpoint_with_crushed_particles_restores_on_the_gpu_and_the_cpu() {
     let Some(gpu) = gpu() else {
         return;
     };
-    let s = scenario(6.0 * D, 0.1);
     let speed = 5.0;
-    let (mut model, _) = column(&s, 1e-4, speed);
+    let (mut model, _) = column(6.0 * D, 0.1, 1e-4, speed);
     let n = model.particles.len();
     model.particles[n - 1].mass = 1e12;
     model.particles[n - 1].inertia = 1e10;
