@@ -338,24 +338,8 @@ fn sheet_case(speed: f64, removal: f64) -> Model {
         pressure_area_exponent: 0.0,
         removal_fraction: removal,
     });
-    let level = s.ice.level.as_mut().expect("level ice");
-    let front = level.position[0] + level.length;
-    let centre = level.position[1] + 0.5 * level.width;
-    level.ramp_time = 0.0;
-    level.velocity.x = speed;
-    level.length = 1.5;
-    level.width = 1.5;
-    level.position = [front - 1.5, centre - 0.75];
-    for _ in 0..400 {
-        let mut next = s.clone();
-        next.ice.level.as_mut().unwrap().position[0] += 0.01;
-        if build(&next).is_err() {
-            s.ice.level.as_mut().unwrap().position[0] -= 0.005;
-            break;
-        }
-        s = next;
-    }
-    build(&s).expect("builds")
+    s.ice.level.as_mut().expect("level ice").velocity.x = speed;
+    build(&touching(s)).expect("builds")
 }
 
 #[test]

@@ -119,6 +119,14 @@ pub fn level_cone_case() -> icedem::build::Model {
     let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
     let mut s = scenario::parse(&text, "level-cone.toml").expect("template validates");
     s.element.crushing = None;
+    build(&touching(s)).expect("builds")
+}
+
+/// A template's level sheet cut to 1.5 m × 1.5 m (front edge and centre kept), drifting at
+/// full speed from the start, and moved towards the structure until it would overlap it,
+/// then 5 mm back.
+pub fn touching(mut s: icedem::scenario::Scenario) -> icedem::scenario::Scenario {
+    use icedem::build::build;
     let level = s.ice.level.as_mut().expect("level ice");
     let front = level.position[0] + level.length;
     let centre = level.position[1] + 0.5 * level.width;
@@ -135,7 +143,7 @@ pub fn level_cone_case() -> icedem::build::Model {
         }
         s = next;
     }
-    build(&s).expect("builds")
+    s
 }
 
 /// How far a centre is moved to probe whether its CPU contacts are a near tie [m].

@@ -140,8 +140,10 @@ impl Simulation {
             probe.crushing_force += st.crushing_force;
             probe.crushing_contacts += st.crushing_contacts;
         }
-        let structure_sums: Vec<&StructureSum> = sums.iter().map(|s| &s.structure).collect();
-        self.apply_crushing(&structure_sums, probe.force);
+        if self.crushing.is_some() {
+            let structure_sums: Vec<&StructureSum> = sums.iter().map(|s| &s.structure).collect();
+            self.apply_crushing(&structure_sums, probe.force);
+        }
         self.move_structure(&probe);
         if max_move2 > 0.25 * self.skin * self.skin {
             self.rebuild = true;

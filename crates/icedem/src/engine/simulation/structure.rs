@@ -156,9 +156,14 @@ impl Simulation {
             let arm = point - x;
             let v_rel = v + w.cross(arm) - pose.velocity;
             // SPEC §2.4b: the normal force is held at pc·A of the contact patch, and a held
-            // contact crushes away the volume pressed into the wall. Without crushing pc is
-            // infinite and the cap never acts (min(x, ∞) = x: the same bits as before).
-            let area = patch_area(r, mc.overlap);
+            // contact crushes away the volume pressed into the wall. Without crushing the cap
+            // is infinite and never acts (the same bits as before).
+            let (area, cap) = if self.crushing.is_some() {
+                let area = patch_area(r, mc.overlap);
+                (area, CrushingLaw::normal_cap(pc, area))
+            } else {
+                (0.0, f64::INFINITY)
+            };
             let (fc, capped) = contact_force_capped(
                 &params,
                 -mc.normal,
@@ -166,7 +171,7 @@ impl Simulation {
                 v_rel,
                 &mut spring,
                 self.dt,
-                CrushingLaw::normal_cap(pc, area),
+                cap,
             );
             if capped {
                 lost += crushed_volume(area, v_rel.dot(-mc.normal), self.dt);
