@@ -15,6 +15,7 @@
 //! - [`engine`]: the backend interface and the CPU backend: structure-of-arrays state, one
 //!   file per stage of a step, cell lists, two-pass
 //!   deterministic force sums, integration.
+//! - [`files`]: what kind of file a path names, checked before any reader opens it.
 //! - [`output`]: result files and plots.
 //! - [`run`]: a whole run, from a scenario to a results folder: the one run driver with its
 //!   output sinks (also stepping `validate`'s DEM cases and `calibrate`'s virtual tests),
@@ -28,6 +29,7 @@
 pub mod build;
 pub mod calibrate;
 pub mod engine;
+pub mod files;
 pub mod output;
 pub mod physics;
 pub mod run;
