@@ -4,7 +4,9 @@
 
 use crate::{check, flags};
 use anyhow::{bail, Result};
-use icedem::run::{resume, run, Progress, RunOptions, RunStatus, Summary};
+use icedem::run::{
+    lock_existing, lock_new, resume_locked, run_locked, Progress, RunOptions, RunStatus, Summary,
+};
 use icedem::scenario::Scenario;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -124,7 +126,8 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
             p.time, p.particle_steps_per_s
         ));
     };
-    let (dir, summary) = match (&args.resume, &args.output, &scenario) {
+    // The folder stays locked until its plots are written too.
+    let (lock, summary) = match (&args.resume, &args.output, &scenario) {
         (Some(dir), None, given) => {
             if args.overwrite {
                 bail!("--overwrite starts a new run; it cannot be combined with --resume");
@@ -132,9 +135,15 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
             if args.duration.is_some() && given.is_none() {
                 bail!("--duration cannot change a run being resumed: it continues to the duration it started with");
             }
-            (dir.clone(), resume(dir, given.as_ref(), &opts, &mut show))
+            let lock = lock_existing(dir)?;
+            let summary = resume_locked(&lock, given.as_ref(), &opts, &mut show);
+            (lock, summary)
         }
-        (None, Some(dir), Some(s)) => (dir.clone(), run(s, dir, &opts, &mut show)),
+        (None, Some(dir), Some(s)) => {
+            let lock = lock_new(dir, args.overwrite)?;
+            let summary = run_locked(&lock, s, &opts, &mut show);
+            (lock, summary)
+        }
         (None, Some(_), None) => bail!("a new run needs a scenario file: icedem run FILE -o DIR"),
         (None, None, _) => {
             bail!("give the results folder: icedem run FILE -o DIR (or --resume DIR)")
@@ -145,7 +154,7 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
     };
     bar.finish_and_clear();
     let summary = summary?;
-    report(&dir, &summary, args.quiet)
+    report(lock.dir(), &summary, args.quiet)
 }
 
 fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {

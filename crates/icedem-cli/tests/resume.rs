@@ -11,22 +11,8 @@ mod common;
 
 use common::{icedem, text};
 
-/// A 1.5 m × 1.5 m sheet a few cm from the cone, 0.12 s (about 4 s of wall time), checkpoints as often as possible
-/// (`checkpoint_interval` of 1 µs of wall time: one after every output row), so that kills
-/// often land inside a checkpoint write.
 fn scenario() -> String {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../icedem/templates/level-cone.toml");
-    std::fs::read_to_string(p)
-        .unwrap()
-        .replace("length = 6.0", "length = 1.5")
-        .replace("width = 4.0", "width = 1.5")
-        .replace("position = [-7.2, -2.0]", "position = [-2.40, -0.75]")
-        .replace("output_interval = 0.005", "output_interval = 0.002")
-        .replace("frame_interval = 0.1", "frame_interval = 0.01")
-        .replace(
-            "duration = 3.0",
-            "duration = 0.12\ncheckpoint_interval = 1e-6",
-        )
+    common::small_cone()
 }
 
 /// The towed-cone template cut the same way: a moving structure with panels, in contact
@@ -372,9 +358,14 @@ fn a_folder_holds_one_run_and_resume_refuses_what_is_not_its_own() {
         t.contains("r holds the results of another run") && t.contains("--overwrite"),
         "{t}"
     );
-    // An old run's extra files go with --overwrite.
+    // An old run's extra files go with --overwrite (a longer run's last frame: in its
+    // manifest).
     std::fs::write(d.join("r/panels.csv"), "stale").unwrap();
     std::fs::write(d.join("r/frames/particles_000099.vtp"), "stale").unwrap();
+    let mut m = std::fs::read_to_string(d.join("r/manifest.txt")).unwrap();
+    assert!(m.contains("frames/particles_000000.vtp\n"), "{m}");
+    m.push_str("frames/particles_000099.vtp\n");
+    std::fs::write(d.join("r/manifest.txt"), m).unwrap();
     let o = icedem(&[&args[..], &["--overwrite"]].concat(), d);
     assert!(o.status.success(), "{}", text(&o));
     assert!(!d.join("r/panels.csv").exists() && !d.join("r/frames/particles_000099.vtp").exists());

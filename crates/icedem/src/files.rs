@@ -112,11 +112,17 @@ mod tests {
         let made = std::process::Command::new("mkfifo").arg(&fifo).status();
         if made.is_ok_and(|s| s.success()) {
             let e = read_regular(&fifo).unwrap_err().to_string();
-            assert!(e.ends_with("is a FIFO (named pipe), not a regular file"), "{e}");
+            assert!(
+                e.ends_with("is a FIFO (named pipe), not a regular file"),
+                "{e}"
+            );
         }
         let link = dir.path().join("zero");
         std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
         let e = read_regular(&link).unwrap_err().to_string();
-        assert!(e.ends_with("is a character device, not a regular file"), "{e}");
+        assert!(
+            e.ends_with("is a character device, not a regular file"),
+            "{e}"
+        );
     }
 }

@@ -51,6 +51,14 @@ pub enum CheckpointError {
         /// The file.
         path: String,
     },
+    /// The file starts as a checkpoint but ends inside its header.
+    #[error("{path}: truncated ({len} bytes; the checkpoint's header alone is longer): the file was cut or damaged")]
+    TruncatedHeader {
+        /// The file.
+        path: String,
+        /// Its length [bytes].
+        len: usize,
+    },
     /// Another layout version.
     #[error("{path}: checkpoint format {found}, this program reads format {FORMAT}")]
     Format {
@@ -110,16 +118,49 @@ pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Resu
         .map_err(|e| RunError::Checkpoint(format!("the state of {name} does not decode: {e}")))
 }
 
-/// Passes bytes on and keeps their count and CRC.
+/// Passes bytes on and keeps their count and CRC, and the first write error: postcard
+/// reports any failure of its writer as "the serialize buffer is full", which would hide a
+/// full disk behind a message about buffers (issue 22, item 9).
 struct Counting<'w> {
     inner: &'w mut dyn Write,
     len: u64,
     crc: crc32fast::Hasher,
+    failed: Option<std::io::Error>,
+}
+
+impl<'w> Counting<'w> {
+    fn new(inner: &'w mut dyn Write) -> Self {
+        Counting {
+            inner,
+            len: 0,
+            crc: crc32fast::Hasher::new(),
+            failed: None,
+        }
+    }
+
+    /// postcard's result with the writer's own error in place of postcard's, when there was one.
+    fn lift<T>(&mut self, r: Result<T, postcard::Error>) -> std::io::Result<()> {
+        match r {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self
+                .failed
+                .take()
+                .unwrap_or_else(|| std::io::Error::other(format!("encoding the checkpoint: {e}")))),
+        }
+    }
 }
 
 impl Write for Counting<'_> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.inner.write(buf)?;
+        let n = match self.inner.write(buf) {
+            Ok(n) => n,
+            Err(e) => {
+                if self.failed.is_none() {
+                    self.failed = Some(std::io::Error::new(e.kind(), e.to_string()));
+                }
+                return Err(e);
+            }
+        };
         self.crc.update(&buf[..n]);
         self.len += n as u64;
         Ok(n)
@@ -143,17 +184,17 @@ pub fn encode_into(
     w.write_all(&FORMAT.to_le_bytes())?;
     w.write_all(&(version.len() as u32).to_le_bytes())?;
     w.write_all(version)?;
-    let mut c = Counting {
-        inner: w,
-        len: 0,
-        crc: crc32fast::Hasher::new(),
-    };
-    let encode =
-        |e: postcard::Error| std::io::Error::other(format!("encoding the checkpoint: {e}"));
-    postcard::to_io(scenario, &mut c).map_err(encode)?;
-    parts.backend.write_state(&mut c)?;
-    postcard::to_io(parts.driver, &mut c).map_err(encode)?;
-    postcard::to_io(&parts.sinks, &mut c).map_err(encode)?;
+    let mut c = Counting::new(w);
+    let r = postcard::to_io(scenario, &mut c).map(|_| ());
+    c.lift(r)?;
+    // The backends encode with postcard too: their writer's error, not theirs, is the cause.
+    if let Err(e) = parts.backend.write_state(&mut c) {
+        return Err(c.failed.take().unwrap_or(e));
+    }
+    let r = postcard::to_io(parts.driver, &mut c).map(|_| ());
+    c.lift(r)?;
+    let r = postcard::to_io(&parts.sinks, &mut c).map(|_| ());
+    c.lift(r)?;
     let (len, crc) = (c.len, c.crc.finalize());
     w.write_all(&len.to_le_bytes())?;
     w.write_all(&crc.to_le_bytes())
@@ -164,21 +205,39 @@ pub fn encode_into(
 /// pairs as the ice breaks.
 pub fn engine_bytes(backend: &mut dyn crate::engine::backend::Backend) -> u64 {
     let mut sink = std::io::sink();
-    let mut c = Counting {
-        inner: &mut sink,
-        len: 0,
-        crc: crc32fast::Hasher::new(),
-    };
+    let mut c = Counting::new(&mut sink);
     match backend.write_state(&mut c) {
         Ok(()) => c.len,
         Err(_) => 0,
     }
 }
 
-/// Writes a checkpoint to `path` atomically.
+/// Writes a checkpoint to `path` atomically: the previous checkpoint stays until the new
+/// one is complete. A full disk is said as such, with the space needed and free.
 pub fn write(path: &Path, scenario: &str, parts: &mut CheckpointParts) -> Result<(), RunError> {
-    crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, parts))
-        .map_err(super::sinks::io_err(path))
+    match crate::output::atomic::write_atomic_with(path, |w| encode_into(w, scenario, parts)) {
+        Ok(()) => Ok(()),
+        Err(e) if is_disk_full(&e) => {
+            let sinks: usize = parts.sinks.iter().map(|(n, b)| n.len() + b.len()).sum();
+            let needed = engine_bytes(parts.backend) + (scenario.len() + sinks) as u64 + 64;
+            let folder = path.parent().unwrap_or(Path::new("."));
+            Err(RunError::NoSpace {
+                path: path.to_path_buf(),
+                needed,
+                free: fs4::available_space(folder).ok(),
+                kept: path.is_file(),
+            })
+        }
+        Err(e) => Err(super::sinks::io_err(path)(e)),
+    }
+}
+
+/// Whether `e` is "no space left on device" (or a quota exceeded).
+pub(crate) fn is_disk_full(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded
+    )
 }
 
 /// Reads and checks a checkpoint's bytes (`path` only names it in errors).
@@ -192,8 +251,20 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
     };
     let not_ckpt = || CheckpointError::NotACheckpoint { path: name.clone() };
     if take(8) != Some(MAGIC.as_slice()) {
+        // A file cut inside the magic that begins as it should is a truncated checkpoint.
+        if bytes.len() < MAGIC.len() && MAGIC.starts_with(bytes) && !bytes.is_empty() {
+            return Err(CheckpointError::TruncatedHeader {
+                path: name,
+                len: bytes.len(),
+            });
+        }
         return Err(not_ckpt());
     }
+    // From here on the file is ours; a short read is a cut, not another kind of file.
+    let not_ckpt = || CheckpointError::TruncatedHeader {
+        path: name.clone(),
+        len: bytes.len(),
+    };
     let u32_at = |s: Option<&[u8]>| s.and_then(|s| s.try_into().ok()).map(u32::from_le_bytes);
     let format = u32_at(take(4)).ok_or_else(not_ckpt)?;
     if format != FORMAT {
@@ -246,7 +317,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
 
 /// Reads the checkpoint at `path`.
 pub fn read(path: &Path) -> Result<Checkpoint, RunError> {
-    let bytes = std::fs::read(path).map_err(super::sinks::io_err(path))?;
+    let bytes = crate::files::read_regular(path).map_err(super::sinks::io_err(path))?;
     Ok(decode(path, &bytes)?)
 }
 
@@ -335,6 +406,106 @@ mod tests {
         let e = decode(p, &other).unwrap_err().to_string();
         assert!(e.contains("checksum mismatch"), "{e}");
         assert!(decode(p, &bytes[..5]).is_err());
+        // Cut inside the header (issue 22, item 9): it starts with ICEDEMCK, so it is a
+        // truncated checkpoint, not another kind of file.
+        for n in [5, 8, 12, 16, 20] {
+            let e = decode(p, &bytes[..n]).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("truncated ({n} bytes;")) && !e.contains("does not start"),
+                "{n}: {e}"
+            );
+        }
+    }
+
+    /// A writer that takes `room` bytes and then fails as a full disk does.
+    struct FullDisk {
+        room: usize,
+    }
+
+    impl Write for FullDisk {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.room == 0 {
+                return Err(std::io::Error::from(std::io::ErrorKind::StorageFull));
+            }
+            let n = buf.len().min(self.room);
+            self.room -= n;
+            Ok(n)
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_full_disk_is_reported_as_one() {
+        // postcard reports a failing writer as "the serialize buffer is full"; the writer's
+        // own error must come through, at every point of the file.
+        let s = level_cone();
+        let model = crate::build::build(&s).unwrap();
+        let mut sim = Simulation::new(&model, 1).unwrap();
+        let driver = DriverState {
+            sums: Default::default(),
+            run: Default::default(),
+            guard: Guard::new(&sim),
+            wall_s: 0.0,
+        };
+        let scenario = crate::scenario::resolved_toml(&s);
+        let total = {
+            let mut all = Vec::new();
+            let mut parts = CheckpointParts {
+                backend: &mut sim,
+                driver: &driver,
+                sinks: vec![("bonds".into(), vec![7u8; 300])],
+            };
+            encode_into(&mut all, &scenario, &mut parts).unwrap();
+            all.len()
+        };
+        for room in [
+            0,
+            10,
+            100,
+            scenario.len() + 40,
+            total / 2,
+            total - 20,
+            total - 1,
+        ] {
+            let mut parts = CheckpointParts {
+                backend: &mut sim,
+                driver: &driver,
+                sinks: vec![("bonds".into(), vec![7u8; 300])],
+            };
+            let e = encode_into(&mut FullDisk { room }, &scenario, &mut parts).unwrap_err();
+            assert!(is_disk_full(&e), "room {room}: {e}");
+        }
+        let msg = RunError::NoSpace {
+            path: "r/checkpoint.bin".into(),
+            needed: 12_000_000,
+            free: Some(4096),
+            kept: true,
+        }
+        .to_string();
+        assert!(
+            msg.starts_with("r/checkpoint.bin: no space left on device (needed about 12")
+                && msg.contains("the previous checkpoint is kept"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_failed_write_keeps_the_previous_checkpoint() {
+        let (scenario, _, bytes) = snapshot();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        std::fs::write(&path, &bytes).unwrap();
+        let r = crate::output::atomic::write_atomic_with(&path, |w| {
+            w.write_all(&bytes[..100])?;
+            Err(std::io::Error::from(std::io::ErrorKind::StorageFull))
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read(&path).unwrap(), bytes);
+        assert_eq!(decode(&path, &bytes).unwrap().scenario, scenario);
+        assert!(!crate::output::atomic::tmp_path(&path).exists());
     }
 
     #[test]

@@ -655,6 +655,7 @@ impl Sink for Frames {
         };
         let name = frame_name(self.pvd.entries().len());
         let path = self.dir.join(&name);
+        crate::output::manifest::note(&self.dir, &name).map_err(io_err(&path))?;
         write_particles_vtp(&path, &f).map_err(io_err(&path))?;
         self.pvd.push(b.time(), &name);
         let pvd = self.dir.join(PVD);
