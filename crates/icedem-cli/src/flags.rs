@@ -59,6 +59,15 @@ pub fn positive(unit: &'static str) -> impl Fn(&str) -> Result<f64, String> + Cl
     }
 }
 
+/// A finite number in `unit`, of any sign (`nan`, `inf` and `1e309`, which parses as inf,
+/// are refused).
+pub fn finite(unit: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+    move |s| match number(s)? {
+        v if v.is_finite() => Ok(v),
+        _ => Err(format!("must be a finite number {unit}, got {s}")),
+    }
+}
+
 /// A finite number in `lo..=hi` in `unit`.
 pub fn within(
     lo: f64,

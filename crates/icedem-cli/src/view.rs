@@ -1,5 +1,9 @@
 //! `icedem view`, `icedem render` and `icedem video`: the player window and its headless
 //! pictures and videos (crate `icedem-viewer`).
+//!
+//! Every float flag refuses NaN and ±inf when the command line is parsed: `--time`, `--from`
+//! and `--to` (finite, any sign), `--zoom` and `--fps` (finite, > 0), `--range` (finite,
+//! MIN < MAX).
 
 use std::path::PathBuf;
 
@@ -9,6 +13,8 @@ use icedem_viewer::camera::View;
 use icedem_viewer::colour::{ColorBy, ColorMap, Range};
 use icedem_viewer::headless::{self, Picture, VideoOutput};
 use icedem_viewer::source::Results;
+
+use crate::flags::finite;
 
 /// How a picture looks: shared by `render` and `video`.
 #[derive(Args, Debug, Clone)]
@@ -100,7 +106,7 @@ pub struct RenderArgs {
     /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
     path: PathBuf,
     /// Time of the frame [s]: the last frame at or before it (default: the last frame).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite("[s]"))]
     time: Option<f64>,
     /// Picture to write: PNG, JPEG or BMP by its extension.
     #[arg(short, long)]
@@ -121,10 +127,10 @@ pub struct VideoArgs {
     #[arg(long, default_value_t = 25.0, value_parser = positive_f64)]
     fps: f64,
     /// First time to include [s].
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite("[s]"))]
     from: Option<f64>,
     /// Last time to include [s].
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = finite("[s]"))]
     to: Option<f64>,
     /// Write numbered PNGs even when ffmpeg is installed.
     #[arg(long)]

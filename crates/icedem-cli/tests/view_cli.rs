@@ -189,3 +189,321 @@ fn bad_paths_and_options_are_named() {
         assert!(!d.join("pic.tiff").exists());
     }
 }
+
+// Issue 22, items 7, 8 and 9: result readers refuse what is not a regular file before opening
+// it, refuse impossible values and another run's frame store, and the float flags of
+// `render` and `video` refuse non-finite values.
+
+/// Runs `icedem ARGS` in `dir` as a child process, killed after 20 s: `None` when it had to
+/// be killed (it hung), so a reader that blocks fails the test instead of hanging it.
+fn icedem_within_20_s(args: &[&str], dir: &Path) -> Option<std::process::Output> {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the icedem binary runs");
+    let start = std::time::Instant::now();
+    while start.elapsed() < std::time::Duration::from_secs(20) {
+        if child.try_wait().expect("wait for icedem").is_some() {
+            return Some(child.wait_with_output().expect("icedem's output"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+/// Replaces `path` by a FIFO; `false` (the test skips) where `mkfifo` is missing.
+fn make_fifo(path: &Path) -> bool {
+    let _ = std::fs::remove_file(path);
+    let made = std::process::Command::new("mkfifo").arg(path).status();
+    if made.is_ok_and(|s| s.success()) {
+        true
+    } else {
+        eprintln!("note: skipped: mkfifo failed");
+        false
+    }
+}
+
+#[test]
+fn a_fifo_among_the_results_is_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results(d);
+    let idx = d.join("out/frames.idx");
+    if !make_fifo(&idx) {
+        return;
+    }
+    let o = icedem_within_20_s(&["render", "out", "-o", "p.png"], d)
+        .expect("render hung on a FIFO frames.idx");
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("frames.idx is a FIFO (named pipe), not a regular file"),
+        "{}",
+        text(&o)
+    );
+    let o = icedem_within_20_s(&["render", "out/frames.idx", "-o", "p.png"], d)
+        .expect("render hung on a FIFO given as the path");
+    assert!(
+        text(&o).contains("out/frames.idx is a FIFO (named pipe), not a regular file"),
+        "{}",
+        text(&o)
+    );
+    // A FIFO as frames.bin is named for what it is (not "no frames.bin here").
+    std::fs::remove_file(&idx).unwrap();
+    if !make_fifo(&d.join("out/frames.bin")) {
+        return;
+    }
+    let o = icedem_within_20_s(&["render", "out", "-o", "p.png"], d)
+        .expect("render hung on a FIFO frames.bin");
+    assert!(
+        text(&o).contains("frames.bin is a FIFO (named pipe), not a regular file"),
+        "{}",
+        text(&o)
+    );
+    // A FIFO as a time history of `plot`.
+    if !make_fifo(&d.join("out/bonds.csv")) {
+        return;
+    }
+    let o = icedem_within_20_s(&["plot", "out"], d).expect("plot hung on a FIFO bonds.csv");
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("bonds.csv is a FIFO (named pipe), not a regular file"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn a_plain_file_is_told_what_render_expects() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("afile"), "x").unwrap();
+    let o = icedem(&["render", "afile", "-o", "p.png"], d);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains(
+            "afile: expected a results folder of `icedem run`, an ANIMATION_3D.DAT file or a frames.bin file"
+        ),
+        "{}",
+        text(&o)
+    );
+}
+
+/// A results folder `dir/name` of the cylinder template with a sheet `width` m wide (4 m:
+/// 3,072 particles; 5 m: 3,840), run for 0.002 s with a frame every 0.001 s (3 frames).
+fn results_of_width(dir: &Path, name: &str, width: &str) {
+    let o = icedem(&["new", "level-cylinder", "-o", "w.toml", "--force"], dir);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = std::fs::read_to_string(dir.join("w.toml"))
+        .unwrap()
+        .replace("width = 4.0", &format!("width = {width}"))
+        .replace("frame_interval = 0.1", "frame_interval = 0.001");
+    std::fs::write(dir.join("w.toml"), s).unwrap();
+    let o = icedem(
+        &[
+            "run",
+            "w.toml",
+            "-o",
+            name,
+            "--duration",
+            "0.002",
+            "--quiet",
+        ],
+        dir,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+/// Rewrites the lines of `dir/out/ANIMATION_3D.DAT` with `edit`.
+fn edit_dat(dir: &Path, edit: impl FnOnce(&mut Vec<String>)) {
+    let path = dir.join("out/ANIMATION_3D.DAT");
+    let mut lines: Vec<String> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    edit(&mut lines);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn impossible_values_in_animation_3d_dat_are_refused_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results_of_width(d, "out", "4.0");
+    let dat = d.join("out/ANIMATION_3D.DAT");
+    let original = std::fs::read_to_string(&dat).unwrap();
+    let zones: Vec<usize> = original
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with("ZONE"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(zones.len(), 3, "frames at 0, 0.001 and 0.002 s");
+    let render = || {
+        let o = icedem(&["render", "out/ANIMATION_3D.DAT", "-o", "p.png"], d);
+        assert!(!o.status.success(), "{}", text(&o));
+        text(&o)
+    };
+    let (z0, z1) = (zones[0], zones[1]);
+    let n0 = original.lines().nth(z0).unwrap().to_string();
+    // ZONE T="nan".
+    edit_dat(d, |l| l[z0] = n0.replacen("T=\"0\"", "T=\"nan\"", 1));
+    let t = render();
+    assert!(
+        t.contains(&format!("ANIMATION_3D.DAT:{}: ZONE T", z0 + 1)) && t.contains("finite"),
+        "{t}"
+    );
+    // Zone times that decrease.
+    std::fs::write(&dat, &original).unwrap();
+    edit_dat(d, |l| {
+        let n = l[z1].split(" N=").nth(1).unwrap().to_string();
+        l[z1] = format!("ZONE T=\"-1\" N={n}");
+    });
+    let t = render();
+    assert!(
+        t.contains(&format!("ANIMATION_3D.DAT:{}:", z1 + 1)) && t.contains("after"),
+        "{t}"
+    );
+    // A NaN coordinate and a diameter of −5 in the first particle row.
+    for (field, value, needle) in [(1, "NaN", "x"), (4, "-5", "diameter")] {
+        std::fs::write(&dat, &original).unwrap();
+        edit_dat(d, |l| {
+            let mut f: Vec<String> = l[z0 + 1].split(' ').map(String::from).collect();
+            f[field] = value.into();
+            l[z0 + 1] = f.join(" ");
+        });
+        let t = render();
+        assert!(
+            t.contains(&format!("ANIMATION_3D.DAT:{}: {needle}", z0 + 2)),
+            "{t}"
+        );
+    }
+}
+
+#[test]
+fn another_runs_frame_store_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results_of_width(d, "out", "4.0");
+    results_of_width(d, "other", "5.0");
+    for f in ["frames.bin", "frames.idx"] {
+        std::fs::copy(d.join("other").join(f), d.join("out").join(f)).unwrap();
+    }
+    let o = icedem(&["render", "out", "-o", "p.png"], d);
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("frames.bin: belongs to another run (run id "),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn non_finite_float_flags_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for v in ["nan", "inf", "1e309", "-inf"] {
+        let o = icedem(&["render", ".", "-o", "p.png", "--time", v], d);
+        assert!(!o.status.success());
+        assert!(
+            text(&o).contains(&format!("invalid value '{v}' for '--time <TIME>'"))
+                && text(&o).contains("finite"),
+            "{}",
+            text(&o)
+        );
+        for flag in ["--from", "--to"] {
+            let o = icedem(&["video", ".", "-o", "v.mp4", flag, v], d);
+            assert!(
+                text(&o).contains(&format!(
+                    "invalid value '{v}' for '{flag} <{}>'",
+                    flag[2..].to_uppercase()
+                )) && text(&o).contains("finite"),
+                "{}",
+                text(&o)
+            );
+        }
+    }
+    let o = icedem(&["render", ".", "-o", "p.png", "--zoom", "nan"], d);
+    assert!(text(&o).contains("must be > 0"), "{}", text(&o));
+}
+
+/// Rewrites the frame store of `dir/out` with `edit` applied to each frame (numbered), as a
+/// writer would write it: checksums and index recomputed, the run id kept.
+fn edit_store(dir: &Path, edit: impl Fn(usize, &mut icedem::output::frame_store::Frame)) {
+    use icedem::output::frame_store::{FrameRef, FrameStore, FrameStoreWriter};
+    let out = dir.join("out");
+    let mut store = FrameStore::open_in(&out).unwrap();
+    let frames: Vec<_> = (0..store.frame_count())
+        .map(|k| {
+            let mut f = store.read_frame(k).unwrap();
+            edit(k, &mut f);
+            f
+        })
+        .collect();
+    let (n, id) = (store.particle_count() as usize, store.run_id().unwrap());
+    drop(store);
+    let mut w = FrameStoreWriter::create_for_run(&out.join("frames.bin"), n, id).unwrap();
+    let v = |a: &[[f32; 3]]| -> Vec<glam::DVec3> {
+        a.iter()
+            .map(|c| glam::DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64))
+            .collect()
+    };
+    for f in &frames {
+        let positions: Vec<glam::DVec3> = (0..n).map(|i| f.position(i)).collect();
+        let diameters: Vec<f64> = f.diameters.iter().map(|&d| d as f64).collect();
+        w.write_frame(&FrameRef {
+            time: f.time,
+            step: f.step,
+            structure_displacement: f.structure_displacement,
+            positions: &positions,
+            velocities: &v(&f.velocities),
+            angular_velocities: &v(&f.angular_velocities),
+            diameters: &diameters,
+            bodies: &f.bodies,
+            broken_bonds: &f.broken_bonds,
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn impossible_values_in_frames_bin_are_refused_naming_frame_and_particle() {
+    if !adapter() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results_of_width(d, "out", "4.0");
+    let clean = std::fs::read(d.join("out/frames.bin")).unwrap();
+    edit_store(d, |_, f| f.positions[7][0] = f32::NAN);
+    let o = icedem(&["render", "out", "-o", "p.png", "--time", "0"], d);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("frames.bin: frame 0 (byte offset")
+            && text(&o).contains("particle 7: position"),
+        "{}",
+        text(&o)
+    );
+    std::fs::write(d.join("out/frames.bin"), clean).unwrap();
+    // The last frame, which `render` draws by default.
+    edit_store(d, |k, f| {
+        if k == 2 {
+            f.diameters[3] = -5.0;
+        }
+    });
+    let o = icedem(&["render", "out", "-o", "p.png"], d);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("frame 2 (byte offset") && text(&o).contains("particle 3: diameter -5"),
+        "{}",
+        text(&o)
+    );
+}

@@ -1,6 +1,10 @@
 //! What the player plays: a results folder (its binary frame store, the structure mesh from
-//! the head of its `ANIMATION_3D.DAT`, the time histories, the bond breaks), or an
-//! `ANIMATION_3D.DAT` file on its own.
+//! the head of its `ANIMATION_3D.DAT`, the time histories, the bond breaks), its `frames.bin`
+//! named as a file (the same), an `ANIMATION_3D.DAT` file on its own, or a frame store of
+//! another name on its own. A file is told by its first bytes, not its name; one that is
+//! neither is refused saying what is expected. Anything but a folder or a regular file (a
+//! FIFO, a device) is refused before it is opened, and a folder's frame store must be the
+//! one of the folder's run ([`FrameStore::open_in`]).
 //!
 //! A folder's frames are streamed: the store's header and index are in memory, one frame at
 //! a time is read ([`Results::read_frame`]). A DAT file is text with no index, so it is read
@@ -102,23 +106,61 @@ pub struct Results {
 }
 
 impl Results {
-    /// Opens a results folder or an `ANIMATION_3D.DAT` file.
+    /// Opens a results folder, its `frames.bin`, an `ANIMATION_3D.DAT` file or a frame store
+    /// of another name (module docs).
     pub fn open(path: &Path) -> Result<Results, SourceError> {
-        if path.is_dir() {
-            Self::open_folder(path)
-        } else if path.is_file() {
+        let io = |e: std::io::Error| {
+            SourceError::Output(OutputError::Io {
+                path: path.to_path_buf(),
+                source: e,
+            })
+        };
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => return Self::open_folder(path),
+            Ok(_) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(SourceError::NotResults {
+                    path: path.to_path_buf(),
+                    why: "no such file or folder".into(),
+                })
+            }
+            Err(e) => return Err(io(e)),
+        }
+        let mut head = Vec::with_capacity(64);
+        {
+            use std::io::Read;
+            let f = icedem::files::open_regular(path).map_err(io)?;
+            f.take(64).read_to_end(&mut head).map_err(io)?;
+        }
+        let store_magic = icedem::output::frame_store::MAGIC;
+        let dat_magic = icedem::output::animation::MAGIC_STEM.as_bytes();
+        if head.starts_with(store_magic) {
+            if own_name(path) {
+                // The folder's own store is played with the rest of its folder.
+                let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+                Self::open_folder(dir.unwrap_or(Path::new(".")))
+            } else {
+                Self::open_store_alone(path)
+            }
+        } else if head.starts_with(dat_magic) {
             Self::open_dat(path)
         } else {
             Err(SourceError::NotResults {
                 path: path.to_path_buf(),
-                why: "no such file or folder".into(),
+                why: format!(
+                    "expected a results folder of `icedem run`, an {} file or a {} file; this file is none of them",
+                    folder::DAT,
+                    folder::FRAME_STORE
+                ),
             })
         }
     }
 
     fn open_folder(dir: &Path) -> Result<Results, SourceError> {
-        let has_store = dir.join(folder::FRAME_STORE).is_file()
-            || icedem::output::atomic::partial_path(&dir.join(folder::FRAME_STORE)).is_file();
+        // `exists`, not `is_file`: a FIFO named frames.bin is refused by the store's reader
+        // as what it is, not taken for a missing store.
+        let has_store = dir.join(folder::FRAME_STORE).exists()
+            || icedem::output::atomic::partial_path(&dir.join(folder::FRAME_STORE)).exists();
         if !has_store {
             return Err(SourceError::NotResults {
                 path: dir.to_path_buf(),
@@ -193,6 +235,30 @@ impl Results {
         };
         r.index_stamp = r.index_stamp_now();
         Ok(r)
+    }
+
+    /// A frame store file of another name than a folder's: its frames only (no structure,
+    /// no time histories, no check against a folder's run).
+    fn open_store_alone(path: &Path) -> Result<Results, SourceError> {
+        let store = FrameStore::open(path)?;
+        let mut warnings: Vec<String> = store.warnings().to_vec();
+        warnings.push(format!(
+            "{}: a frame store on its own (not a results folder's {}): the structure and the time histories are not shown",
+            path.display(),
+            folder::FRAME_STORE
+        ));
+        Ok(Results {
+            path: path.to_path_buf(),
+            frames: Frames::Store(store, None),
+            vertices: Vec::new(),
+            triangles: Vec::new(),
+            figures: Vec::new(),
+            breaks: Vec::new(),
+            panels: None,
+            wave: None,
+            warnings,
+            index_stamp: None,
+        })
     }
 
     fn open_dat(path: &Path) -> Result<Results, SourceError> {
@@ -425,14 +491,22 @@ impl Results {
     }
 }
 
-/// `dir/name`, else its `.partial` file of an unfinished run.
+/// `dir/name`, else its `.partial` file of an unfinished run. Whatever the path is (a FIFO
+/// too): the reader refuses what is not a regular file, saying what it is.
 fn find_file(dir: &Path, name: &str) -> Option<PathBuf> {
     let done = dir.join(name);
-    if done.is_file() {
+    if done.exists() {
         return Some(done);
     }
     let partial = icedem::output::atomic::partial_path(&done);
-    partial.is_file().then_some(partial)
+    partial.exists().then_some(partial)
+}
+
+/// Whether `path` is named as a results folder's frame store (`frames.bin` or its `.partial`).
+fn own_name(path: &Path) -> bool {
+    let store = Path::new(folder::FRAME_STORE);
+    path.file_name() == store.file_name()
+        || path.file_name() == icedem::output::atomic::partial_path(store).file_name()
 }
 
 /// Reads `bond_breaks.csv` (`time_s,x_m,y_m,z_m,mode,particle_a,particle_b`, the mode by
@@ -447,7 +521,7 @@ fn read_breaks(path: &Path) -> Result<Vec<Break>, SourceError> {
             message: why,
         })
     };
-    let file = std::fs::File::open(path).map_err(|e| OutputError::Io {
+    let file = icedem::files::open_regular(path).map_err(|e| OutputError::Io {
         path: path.to_path_buf(),
         source: e,
     })?;

@@ -139,7 +139,7 @@ fn other_paths_are_refused_with_their_name() {
     std::fs::write(&bad, "hello\n").unwrap();
     let e = Results::open(&bad).err().unwrap().to_string();
     assert!(
-        e.contains("notes.txt") && e.contains("not an IceDEM ANIMATION_3D.DAT"),
+        e.contains("notes.txt: expected a results folder of `icedem run`, an ANIMATION_3D.DAT file or a frames.bin file"),
         "{e}"
     );
     // A damaged frame store is an error, not a panic.
@@ -243,5 +243,210 @@ fn a_dat_file_gives_the_start_of_the_run_by_particle_id() {
     assert!(
         (v[0] - 0.5).abs() < 1e-5 && v[1] == 0.0 && v[2].is_nan(),
         "{v:?}"
+    );
+}
+
+// Issue 22, items 7 and 8: what is not a regular file is refused before it is opened,
+// impossible values are errors naming where they are, and a folder plays only its own run's
+// frame store.
+
+/// A frame store of `n` particles and `frames` frames (0.1 s apart) of run `id` in `dir`,
+/// with `edit` applied to the columns of each frame (numbered) before it is written.
+fn write_store(
+    dir: &std::path::Path,
+    n: usize,
+    frames: usize,
+    id: u64,
+    edit: impl Fn(usize, &mut Vec<DVec3>, &mut Vec<f64>),
+) {
+    let mut w = FrameStoreWriter::create_for_run(&dir.join("frames.bin"), n, id).unwrap();
+    for k in 0..frames {
+        let (mut p, v, t) = frame(n, k as f64 * 0.1, 0.0);
+        let mut d = vec![0.2; n];
+        edit(k, &mut p, &mut d);
+        w.write_frame(&FrameRef {
+            time: t,
+            step: k as u64,
+            structure_displacement: DVec3::ZERO,
+            positions: &p,
+            velocities: &v,
+            angular_velocities: &v,
+            diameters: &d,
+            bodies: &vec![0; n],
+            broken_bonds: &vec![0; n],
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_folder_plays_only_the_frame_store_of_its_own_run() {
+    use icedem::output::frame_store::{format_run_id, run_id};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenario = "title = \"mine\"\n";
+    let id = run_id(scenario);
+    std::fs::write(d.join("scenario.resolved.toml"), scenario).unwrap();
+    std::fs::write(
+        d.join("summary.json"),
+        format!(
+            "{{\"run_id\": \"{}\", \"particles\": 3}}",
+            format_run_id(id)
+        ),
+    )
+    .unwrap();
+    write_store(d, 3, 2, id, |_, _, _| {});
+    let r = Results::open(d).unwrap();
+    assert_eq!(r.frame_count(), 2);
+    // Another run's store: another id, or another particle count.
+    write_store(d, 4, 2, run_id("title = \"theirs\"\n"), |_, _, _| {});
+    let e = Results::open(d).err().unwrap().to_string();
+    assert!(
+        e.contains("frames.bin: belongs to another run (run id ")
+            && e.contains(&format!(
+                "the folder's run is {} by its summary.json",
+                format_run_id(id)
+            )),
+        "{e}"
+    );
+    write_store(d, 4, 2, id, |_, _, _| {});
+    let e = Results::open(d).err().unwrap().to_string();
+    assert!(
+        e.contains(
+            "belongs to another run (4 particles, the folder's run has 3 by its summary.json)"
+        ),
+        "{e}"
+    );
+    // Named as a file, the folder's store is played with its folder (and checked the same).
+    let e = Results::open(&d.join("frames.bin"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("belongs to another run (4 particles"), "{e}");
+    // A store of another name plays on its own, unchecked, and says so.
+    std::fs::rename(d.join("frames.bin"), d.join("copy.bin")).unwrap();
+    std::fs::rename(d.join("frames.idx"), d.join("copy.idx")).unwrap();
+    let r = Results::open(&d.join("copy.bin")).unwrap();
+    assert_eq!(r.particle_count(), 4);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("a frame store on its own")),
+        "{:?}",
+        r.warnings
+    );
+}
+
+#[test]
+fn impossible_frame_values_are_errors_naming_frame_and_particle() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_store(d, 3, 3, 0, |k, p, _| {
+        if k == 2 {
+            p[1].x = f64::NAN;
+        }
+    });
+    let mut r = Results::open(d).unwrap();
+    let mut f = Frame::default();
+    r.read_frame(1, &mut f).unwrap();
+    let e = r.read_frame(2, &mut f).unwrap_err().to_string();
+    assert!(
+        e.contains("frames.bin: frame 2 (byte offset")
+            && e.contains("particle 1: position NaN 0 0 [m, from the origin] is not finite"),
+        "{e}"
+    );
+    write_store(d, 3, 3, 0, |k, _, dia| {
+        if k == 0 {
+            dia[2] = -5.0;
+        }
+    });
+    let mut r = Results::open(d).unwrap();
+    let e = r.read_frame(0, &mut f).unwrap_err().to_string();
+    assert!(
+        e.contains("frame 0 (byte offset") && e.contains("particle 2: diameter -5 [m] is negative"),
+        "{e}"
+    );
+
+    // ANIMATION_3D.DAT: a NaN zone time, with file and line.
+    let path = d.join("ANIMATION_3D.DAT");
+    let mut w = AnimationWriter::create(&path, &[], &[]).unwrap();
+    let (p, v, _) = frame(1, 0.0, 0.0);
+    w.write_frame(&ParticleFrame {
+        time: f64::NAN,
+        ids: &[0],
+        positions: &p,
+        velocities: &v,
+        angular_velocities: &v,
+        diameters: &[0.2],
+        broken_bonds: &[0],
+        custom: &[0.0],
+    })
+    .unwrap();
+    w.finish().unwrap();
+    let e = Results::open(&path).err().unwrap().to_string();
+    assert!(
+        e.contains("ANIMATION_3D.DAT:5: ZONE T: `NaN` [s] is not a finite number"),
+        "{e}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_before_it_is_opened() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_folder(d);
+    let fifo = |p: &std::path::Path| {
+        let _ = std::fs::remove_file(p);
+        std::process::Command::new("mkfifo")
+            .arg(p)
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    // Each would block the reader forever if it were opened.
+    for name in ["frames.idx", "ANIMATION_3D.DAT", "frames.bin"] {
+        write_folder(d);
+        let p = d.join(name);
+        if !fifo(&p) {
+            return;
+        }
+        let e = Results::open(d).err().unwrap().to_string();
+        assert!(
+            e.contains(&format!(
+                "{} is a FIFO (named pipe), not a regular file",
+                p.display()
+            )),
+            "{name}: {e}"
+        );
+        let e = Results::open(&p).err().unwrap().to_string();
+        assert_eq!(
+            e,
+            format!("{} is a FIFO (named pipe), not a regular file", p.display())
+        );
+    }
+    // A time history or the breaks as a FIFO: not shown, and the user is told why.
+    write_folder(d);
+    if !fifo(&d.join("bond_breaks.csv")) {
+        return;
+    }
+    let r = Results::open(d).unwrap();
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("bond_breaks.csv is a FIFO (named pipe), not a regular file")),
+        "{:?}",
+        r.warnings
+    );
+    if !fifo(&d.join("bonds.csv")) {
+        return;
+    }
+    let r = Results::open(d).unwrap();
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("bonds.csv is a FIFO (named pipe), not a regular file")),
+        "{:?}",
+        r.warnings
     );
 }

@@ -2,9 +2,12 @@
 //! outputs hold (positions, velocities, angular velocities, diameters and broken bonds of
 //! `ANIMATION_3D.DAT`, the structure's displacement of `structure.csv`, the bodies of the
 //! model) within f32 rounding; a run stopped and resumed writes the same bytes as one that was
-//! not, and a frame cut short by an interruption is read around with a warning.
+//! not, and a frame cut short by an interruption is read around with a warning. The store is
+//! tied to its run: its run id is `summary.json`'s and the hash of `scenario.resolved.toml`
+//! (and of the checkpoint's scenario), and another run's store in the folder is refused; a
+//! store of format 1 (before the run id) still opens, with a warning.
 
-use icedem::output::frame_store::{FrameStore, FILE_NAME, INDEX_FILE_NAME};
+use icedem::output::frame_store::{format_run_id, run_id, FrameStore, FILE_NAME, INDEX_FILE_NAME};
 use icedem::output::{read_animation, read_csv};
 use icedem::run::{resume, run, RunOptions, RunStatus};
 use std::path::{Path, PathBuf};
@@ -159,11 +162,180 @@ fn a_stopped_run_resumes_to_the_same_frames_and_a_cut_frame_is_read_around() {
     store.read_frame(frames - 1).unwrap();
     drop(store);
 
+    // The checkpoint holds the resolved scenario: its id is the store's.
+    let c = icedem::run::checkpoint::read(&d.join(icedem::run::checkpoint::FILE_NAME)).unwrap();
+    let id = FrameStore::open_in(d).unwrap().run_id();
+    assert_eq!(id, Some(run_id(&c.scenario)));
     let summary = resume(d, None, &opts(), |_| {}).unwrap();
     assert_eq!(summary.status, RunStatus::Finished);
+    assert_eq!(
+        Some(summary.run_id.as_str()),
+        id.map(format_run_id).as_deref()
+    );
     assert!(!partial.exists());
     assert!(
         store_bytes(d) == store_bytes(whole.path()),
         "the resumed run's frames.bin and frames.idx are the uninterrupted run's"
+    );
+}
+
+#[test]
+fn the_store_the_summary_and_the_resolved_scenario_carry_one_run_id() {
+    let s = towed();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let summary = run(&s, d, &opts(), |_| {}).unwrap();
+    let resolved = std::fs::read_to_string(d.join("scenario.resolved.toml")).unwrap();
+    let id = run_id(&resolved);
+    assert_eq!(summary.run_id, format_run_id(id));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["run_id"].as_str(), Some(format_run_id(id).as_str()));
+    let store = FrameStore::open_in(d).unwrap();
+    assert_eq!((store.format(), store.run_id()), (2, Some(id)));
+    // Deterministic: the same scenario run again gives the same id (and the same store).
+    let again = tempfile::tempdir().unwrap();
+    run(&s, again.path(), &opts(), |_| {}).unwrap();
+    assert_eq!(store_bytes(again.path()), store_bytes(d));
+}
+
+/// Rewrites the format-2 store of `dir` as format 1 wrote it: the header without the run
+/// id (8 bytes shorter, the column list at byte 32), checksums and index offsets to match.
+fn to_format_1(dir: &Path) {
+    let (data, index) = (dir.join(FILE_NAME), dir.join(INDEX_FILE_NAME));
+    let bytes = std::fs::read(&data).unwrap();
+    let h = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut head = bytes[..32].to_vec();
+    head.extend_from_slice(&bytes[40..h - 4]);
+    head[8..12].copy_from_slice(&1u32.to_le_bytes());
+    head[12..16].copy_from_slice(&((h - 8) as u32).to_le_bytes());
+    let crc = crc32fast::hash(&head);
+    head.extend_from_slice(&crc.to_le_bytes());
+    head.extend_from_slice(&bytes[h..]);
+    std::fs::write(&data, head).unwrap();
+    let ibytes = std::fs::read(&index).unwrap();
+    let mut i = ibytes[..8].to_vec();
+    i.extend_from_slice(&1u32.to_le_bytes());
+    i.extend_from_slice(&crc.to_le_bytes());
+    for e in ibytes[16..].chunks_exact(16) {
+        let offset = u64::from_le_bytes(e[..8].try_into().unwrap()) - 8;
+        i.extend_from_slice(&offset.to_le_bytes());
+        i.extend_from_slice(&e[8..]);
+    }
+    std::fs::write(&index, i).unwrap();
+}
+
+/// A finished run of the towed cone into `dir` with the sheet `width` m wide.
+fn run_of_width(dir: &Path, width: f64) {
+    let mut s = towed();
+    if let Some(level) = s.ice.level.as_mut() {
+        level.width = width;
+    }
+    run(&s, dir, &opts(), |_| {}).unwrap();
+}
+
+#[test]
+fn another_runs_store_is_refused_and_a_format_1_store_opens_with_a_warning() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    run_of_width(a.path(), 1.5);
+    run_of_width(b.path(), 1.8);
+    let (na, nb) = (
+        FrameStore::open_in(a.path()).unwrap().particle_count(),
+        FrameStore::open_in(b.path()).unwrap().particle_count(),
+    );
+    assert!(nb > na, "{nb} > {na}");
+    let id = |d: &Path| FrameStore::open_in(d).unwrap().run_id().unwrap();
+    let (ida, idb) = (id(a.path()), id(b.path()));
+    let original = store_bytes(a.path());
+    let copy = |from: &Path, to: &Path| {
+        for f in [FILE_NAME, INDEX_FILE_NAME] {
+            std::fs::copy(from.join(f), to.join(f)).unwrap();
+        }
+    };
+    // b's store in a's folder: by summary.json's id, else by the resolved scenario's hash.
+    copy(b.path(), a.path());
+    let e = FrameStore::open_in(a.path()).unwrap_err().to_string();
+    let dir = a.path().display();
+    assert_eq!(
+        e,
+        format!(
+            "{dir}/frames.bin: belongs to another run (run id {}, the folder's run is {} by its summary.json)",
+            format_run_id(idb),
+            format_run_id(ida)
+        )
+    );
+    std::fs::remove_file(a.path().join("summary.json")).unwrap();
+    let e = FrameStore::open_in(a.path()).unwrap_err().to_string();
+    assert!(
+        e.ends_with(&format!(
+            "the folder's run is {} by the hash of its scenario.resolved.toml)",
+            format_run_id(ida)
+        )),
+        "{e}"
+    );
+    std::fs::remove_file(a.path().join("scenario.resolved.toml")).unwrap();
+    FrameStore::open_in(a.path()).expect("nothing left to tell the runs apart");
+
+    // Format 1 has no id: it opens with a warning, reads the same frames, and only its
+    // particle count is checked.
+    let c = tempfile::tempdir().unwrap();
+    run_of_width(c.path(), 1.5);
+    assert_eq!(store_bytes(c.path()), original, "deterministic");
+    let frames: Vec<_> = {
+        let mut s = FrameStore::open_in(c.path()).unwrap();
+        (0..s.frame_count())
+            .map(|k| s.read_frame(k).unwrap())
+            .collect()
+    };
+    to_format_1(c.path());
+    let mut old = FrameStore::open_in(c.path()).unwrap();
+    assert_eq!((old.format(), old.run_id()), (1, None));
+    assert!(
+        old.warnings()[0].contains("frame store format 1 (before the run id)"),
+        "{:?}",
+        old.warnings()
+    );
+    assert_eq!(old.frame_count(), frames.len());
+    for (k, f) in frames.iter().enumerate() {
+        assert_eq!(
+            &old.read_frame(k).unwrap(),
+            f,
+            "frame {k} reads as in format 2"
+        );
+    }
+    drop(old);
+    let d = b;
+    to_format_1(d.path());
+    copy(d.path(), c.path());
+    let e = FrameStore::open_in(c.path()).unwrap_err().to_string();
+    assert!(
+        e.ends_with(&format!(
+            "frames.bin: belongs to another run ({nb} particles, the folder's run has {na} by its summary.json)"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_summary_json_that_is_not_one_is_refused_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    run(&towed(), d, &opts(), |_| {}).unwrap();
+    let summary = d.join("summary.json");
+    std::fs::write(&summary, "{\"run_id\": 7}").unwrap();
+    let e = FrameStore::open_in(d).unwrap_err().to_string();
+    assert!(
+        e.contains("summary.json: run_id 7 is not a run id (16 hex digits)"),
+        "{e}"
+    );
+    std::fs::write(&summary, "not json").unwrap();
+    let e = FrameStore::open_in(d).unwrap_err().to_string();
+    assert!(e.contains("summary.json: not JSON"), "{e}");
+    // A summary of before the run id: the other checks only.
+    std::fs::write(&summary, "{\"particles\": 1}").unwrap();
+    let e = FrameStore::open_in(d).unwrap_err().to_string();
+    assert!(
+        e.contains("the folder's run has 1 by its summary.json"),
+        "{e}"
     );
 }

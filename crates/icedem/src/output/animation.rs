@@ -21,10 +21,15 @@
 //! - `id` is the stable particle id (u32); positions [m], velocities [m/s], angular
 //!   velocities [rad/s]; `custom` is the per-particle quantity chosen for colouring.
 //! - A file with no frames (the structure only) is valid.
+//! - Every number but `custom` is finite; zone times increase from frame to frame; diameters
+//!   are > 0 (a particle removed by crushing is left out of the frames after it). A run
+//!   writes nothing else (its guard stops it at the first non-finite state), so anything
+//!   else is a damaged or altered file.
 //!
 //! The writer streams to `<name>.partial` and renames on finish, so a complete
 //! `ANIMATION_3D.DAT` never ends inside a frame. The reader accepts exactly what the writer
-//! writes and refuses anything else with the file and line.
+//! writes and refuses anything else with the file and line; anything but a regular file (a
+//! FIFO, a device) is refused before it is opened.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -32,7 +37,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::atomic::{PartialFile, StreamMark};
-use super::lines::{parse_f64, LineReader};
+use super::lines::{parse_f64, parse_finite, LineReader};
 use super::number::push_f64;
 use super::vtk::ParticleFrame;
 use super::OutputError;
@@ -45,7 +50,7 @@ const UNITS: &str =
     "# units: x y z diameter [m]; u v w [m/s]; wx wy wz [rad/s]; custom [as chosen]; \
                      triangle nodes are 0-based";
 /// The start every magic line shares, to tell "another version" from "not this format".
-const MAGIC_STEM: &str = "# IceDEM ANIMATION_3D.DAT version ";
+pub const MAGIC_STEM: &str = "# IceDEM ANIMATION_3D.DAT version ";
 /// Cap on up-front allocation from counts read in a file, so a hostile count cannot abort
 /// the program on allocation; vectors still grow to any real size.
 const MAX_PREALLOC: usize = 1 << 20;
@@ -193,9 +198,10 @@ pub struct AnimationFrame {
 /// Reads an `ANIMATION_3D.DAT` file written by [`AnimationWriter`].
 ///
 /// Anything else is refused with the file and line: a missing or wrong magic or columns line,
-/// a bad `STRUCTURE` or `ZONE` line, wrong field counts, bad numbers, a triangle index out of
-/// range, a file that ends before its declared nodes, triangles or particles (a truncated
-/// last frame), or a last line without its line end.
+/// a bad `STRUCTURE` or `ZONE` line, wrong field counts, bad numbers, a non-finite number
+/// (but `custom`), a zone time that is not after the one before, a diameter ≤ 0, a triangle
+/// index out of range, a file that ends before its declared nodes, triangles or particles (a
+/// truncated last frame), or a last line without its line end.
 pub fn read_animation(path: &Path) -> Result<Animation, OutputError> {
     read(path, true)
 }
@@ -245,7 +251,7 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
             return Err(r.error_at_end(format!("file ends after {k} of {n_nodes} structure nodes")));
         }
         let f = fields::<3>(r.text(), "structure node `x y z`").map_err(|m| r.error(m))?;
-        let v = parse_vec3(&f, ["x", "y", "z"]).map_err(|m| r.error(m))?;
+        let v = parse_vec3(&f, ["x", "y", "z"], "[m]").map_err(|m| r.error(m))?;
         vertices.push(v);
     }
     let mut triangles = Vec::with_capacity(n_tris.min(MAX_PREALLOC));
@@ -273,10 +279,18 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
     }
 
     // Frames.
-    let mut frames = Vec::new();
+    let mut frames: Vec<AnimationFrame> = Vec::new();
+    // The zone line of the frame before, and its time.
+    let mut previous: Option<(usize, f64)> = None;
     while with_frames && r.advance()? {
         let (time, n) = parse_zone_line(r.text()).map_err(|m| r.error(m))?;
+        if let Some((line, t)) = previous.filter(|&(_, t)| time <= t) {
+            return Err(r.error(format!(
+                "ZONE T: {time} s is not after the frame before it (T = {t} s at line {line}): zone times increase"
+            )));
+        }
         let zone_line = r.line();
+        previous = Some((zone_line, time));
         let cap = n.min(MAX_PREALLOC);
         let mut frame = AnimationFrame {
             time,
@@ -301,19 +315,36 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
             let id: u32 = f[0]
                 .parse()
                 .map_err(|_| r.error(format!("id: `{}` is not a particle id", f[0])))?;
-            let num = |i: usize, name: &str| parse_f64(f[i], name).map_err(|m| r.error(m));
+            let num = |i: usize, name: &str, unit: &str| {
+                parse_finite(f[i], name, unit).map_err(|m| r.error(m))
+            };
+            let m = |i: usize, name: &str| num(i, name, "[m]");
+            let ms = |i: usize, name: &str| num(i, name, "[m/s]");
+            let rads = |i: usize, name: &str| num(i, name, "[rad/s]");
+            let diameter = m(4, "diameter")?;
+            if diameter <= 0.0 {
+                return Err(r.error(format!(
+                    "diameter: `{}` [m] is not > 0 (a frame lists only the particles it holds)",
+                    f[4]
+                )));
+            }
             frame.ids.push(id);
             frame
                 .positions
-                .push(DVec3::new(num(1, "x")?, num(2, "y")?, num(3, "z")?));
-            frame.diameters.push(num(4, "diameter")?);
+                .push(DVec3::new(m(1, "x")?, m(2, "y")?, m(3, "z")?));
+            frame.diameters.push(diameter);
             frame
                 .velocities
-                .push(DVec3::new(num(5, "u")?, num(6, "v")?, num(7, "w")?));
+                .push(DVec3::new(ms(5, "u")?, ms(6, "v")?, ms(7, "w")?));
+            frame.angular_velocities.push(DVec3::new(
+                rads(8, "wx")?,
+                rads(9, "wy")?,
+                rads(10, "wz")?,
+            ));
+            // The colouring quantity is the user's choice: any number, NaN included.
             frame
-                .angular_velocities
-                .push(DVec3::new(num(8, "wx")?, num(9, "wy")?, num(10, "wz")?));
-            frame.custom.push(num(11, "custom")?);
+                .custom
+                .push(parse_f64(f[11], "custom").map_err(|m| r.error(m))?);
         }
         frames.push(frame);
     }
@@ -339,11 +370,11 @@ fn fields<'a, const N: usize>(line: &'a str, what: &str) -> Result<[&'a str; N],
     Ok(out)
 }
 
-fn parse_vec3(f: &[&str; 3], names: [&str; 3]) -> Result<DVec3, String> {
+fn parse_vec3(f: &[&str; 3], names: [&str; 3], unit: &str) -> Result<DVec3, String> {
     Ok(DVec3::new(
-        parse_f64(f[0], names[0])?,
-        parse_f64(f[1], names[1])?,
-        parse_f64(f[2], names[2])?,
+        parse_finite(f[0], names[0], unit)?,
+        parse_finite(f[1], names[1], unit)?,
+        parse_finite(f[2], names[2], unit)?,
     ))
 }
 
@@ -374,7 +405,7 @@ fn parse_zone_line(line: &str) -> Result<(f64, usize), String> {
     };
     let rest = line.strip_prefix("ZONE T=\"").ok_or_else(expected)?;
     let (time, rest) = rest.split_once('"').ok_or_else(expected)?;
-    let time = parse_f64(time, "ZONE T")?;
+    let time = parse_finite(time, "ZONE T", "[s]")?;
     let n = rest.strip_prefix(" N=").ok_or_else(expected)?;
     let n = n
         .parse()
@@ -647,6 +678,83 @@ mod tests {
             12,
             "not a particle count",
         );
+    }
+
+    #[test]
+    fn rejects_impossible_values() {
+        // Line numbers of the sample above; row 13 is `100 0 -0 0 0.2 0 0 -0 1e20 0 0.5 0`.
+        for t in ["nan", "NaN", "inf", "-inf", "1e309"] {
+            expect_rejected(
+                |l| l[11] = format!("ZONE T=\"{t}\" N=3"),
+                12,
+                &format!("ZONE T: `{t}` [s] is not a finite number"),
+            );
+        }
+        expect_rejected(
+            |l| l[15] = "ZONE T=\"-1\" N=2".into(),
+            16,
+            "ZONE T: -1 s is not after the frame before it (T = 0 s at line 12)",
+        );
+        expect_rejected(
+            |l| l[18] = "ZONE T=\"0.05\" N=0".into(),
+            19,
+            "ZONE T: 0.05 s is not after the frame before it (T = 0.05 s at line 16)",
+        );
+        let row = |field: usize, value: &str| {
+            let value = value.to_string();
+            move |l: &mut Vec<String>| {
+                let mut f: Vec<String> = l[12].split(' ').map(String::from).collect();
+                f[field] = value;
+                l[12] = f.join(" ");
+            }
+        };
+        expect_rejected(row(1, "NaN"), 13, "x: `NaN` [m] is not a finite number");
+        expect_rejected(row(3, "inf"), 13, "z: `inf` [m] is not a finite number");
+        expect_rejected(row(4, "-5"), 13, "diameter: `-5` [m] is not > 0");
+        expect_rejected(row(4, "0"), 13, "diameter: `0` [m] is not > 0");
+        expect_rejected(
+            row(4, "nan"),
+            13,
+            "diameter: `nan` [m] is not a finite number",
+        );
+        expect_rejected(row(6, "-inf"), 13, "v: `-inf` [m/s] is not a finite number");
+        expect_rejected(
+            row(9, "NaN"),
+            13,
+            "wy: `NaN` [rad/s] is not a finite number",
+        );
+        expect_rejected(
+            |l| l[4] = "0 nan 0".into(),
+            5,
+            "y: `nan` [m] is not a finite number",
+        );
+        // The colouring quantity may be anything.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ANIMATION_3D.DAT");
+        write_sample(&path);
+        let text = fs::read_to_string(&path)
+            .unwrap()
+            .replacen(" 0.5 0\n", " 0.5 NaN\n", 1);
+        fs::write(&path, text).unwrap();
+        assert!(read_animation(&path).unwrap().frames[0].custom[0].is_nan());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_is_refused_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ANIMATION_3D.DAT");
+        let made = std::process::Command::new("mkfifo").arg(&path).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = read_animation_structure(&path).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!(
+                    "{} is a FIFO (named pipe), not a regular file",
+                    path.display()
+                )
+            );
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! `frames.bin` + `frames.idx`: a compact binary frame store that a 3D player can stream
 //! with bounded memory (one frame in memory at a time, any frame found without a scan).
 //!
-//! Format version 1. Every number is little-endian; `f32`/`f64` are IEEE 754.
+//! Format version 2. Every number is little-endian; `f32`/`f64` are IEEE 754.
 //!
 //! **`frames.bin`**, the header:
 //!
@@ -12,6 +12,7 @@
 //! | 4 | header length H in bytes, u32 (a multiple of 8, the CRC included) |
 //! | 8 | particle count N, u64 |
 //! | 8 | frame length F in bytes, u64 (= 72 + 48 N) |
+//! | 8 | run id, u64 ([`run_id`]; 0 for a store written outside `icedem run`) |
 //! | 4 | column count C, u32 |
 //! | … | C column descriptors: name length u8, name (ASCII), type u8 (1: f32, 2: u32), components u8, unit length u8, unit (ASCII) |
 //! | … | zero bytes up to H − 4 |
@@ -28,7 +29,7 @@
 //! | 12 N | `position` [m] relative to the origin, 3 × f32 per particle |
 //! | 12 N | `velocity` [m/s], 3 × f32 |
 //! | 12 N | `angular_velocity` [rad/s], 3 × f32 |
-//! | 4 N | `diameter` [m], f32 |
+//! | 4 N | `diameter` [m], f32 (0: the particle was removed by crushing) |
 //! | 4 N | `body` (ice body id), u32 |
 //! | 4 N | `broken_bonds` (damage: broken bonds of the particle), u32 |
 //! | 4 | CRC-32 (IEEE) of the frame's bytes before it |
@@ -45,13 +46,31 @@
 //! be 4 mm off at 10⁵ m). Velocities, angular velocities and diameters are f32, relative error
 //! ≤ 2⁻²⁴ (6·10⁻⁸). Time, step, displacement and origin keep their f64 bits.
 //!
-//! **`frames.idx`**, the index: 16 bytes of header (magic `ICEDEMFI`, format version u32, the
-//! CRC-32 of `frames.bin`'s header as u32, which ties the index to its data file), then one
-//! 16-byte entry per frame: the frame's byte offset in `frames.bin` (u64) and its time
-//! (f64). It gives a player the whole timeline in one small sequential read (10⁴ frames:
-//! 160 kB) without touching the data, and a seek by time is a binary search in it. Frames are
-//! all F bytes in this version, so the offset is also H + k·F; the reader checks each entry
-//! against it, and each frame's time against its entry.
+//! **`frames.idx`**, the index: 16 bytes of header (magic `ICEDEMFI`, the format version of
+//! its data file as u32, the CRC-32 of `frames.bin`'s header as u32, which ties the index to
+//! its data file), then one 16-byte entry per frame: the frame's byte offset in `frames.bin`
+//! (u64) and its time (f64). It gives a player the whole timeline in one small sequential
+//! read (10⁴ frames: 160 kB) without touching the data, and a seek by time is a binary search
+//! in it. Frames are all F bytes in this version, so the offset is also H + k·F; the reader
+//! checks each entry against it, and each frame's time against its entry.
+//!
+//! **Values.** A run's frames hold finite numbers only (its guard stops it at the first
+//! non-finite state), times that increase from frame to frame, and diameters ≥ 0. The reader
+//! checks every frame it reads: a non-finite position, velocity, angular velocity, diameter,
+//! displacement or origin, or a negative diameter is an error naming the frame and the
+//! particle (the checksum only says the bytes are as written, not that they make sense).
+//!
+//! **The run id** ties a store to its run: the 64-bit FNV-1a hash of the run's resolved
+//! scenario text, the bytes of `scenario.resolved.toml` ([`run_id`]). `summary.json` carries
+//! it as `run_id` (16 hex digits, [`format_run_id`]); a checkpoint holds the resolved
+//! scenario text itself, so its id is `run_id` of that text. [`FrameStore::open_in`] refuses a
+//! store whose id differs from the folder's (its `summary.json`, or the hash of its
+//! `scenario.resolved.toml`) or whose particle count differs from `summary.json`'s: another
+//! run's `frames.bin` copied into a folder is named as such, not played over its mesh.
+//!
+//! **Format 1** (before the run id; its header lacks that field, the column count at byte 32)
+//! is still read, with a warning that it cannot be tied to its run: only its particle count
+//! is checked against the folder's `summary.json`. Writers write format 2 only.
 //!
 //! **Streaming.** During a run both files grow as `<name>.partial` and take their final names
 //! when the run completes. Each frame is appended to `frames.bin` and flushed, then its entry
@@ -59,6 +78,9 @@
 //! short or not yet indexed; [`FrameStore::open`] ignores it with a warning. A checkpoint keeps
 //! both files' length and CRC ([`FrameStoreMark`]), so a resumed run appends to exactly the
 //! bytes the checkpoint saw.
+//!
+//! Every file is checked to be a regular file before it is opened ([`crate::files`]): a FIFO
+//! as `frames.idx` is refused at once instead of blocking the reader.
 
 use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom, Write};
@@ -74,8 +96,10 @@ use super::OutputError;
 pub const MAGIC: &[u8; 8] = b"ICEDEMFR";
 /// First bytes of `frames.idx`.
 pub const INDEX_MAGIC: &[u8; 8] = b"ICEDEMFI";
-/// The format version this module writes and reads.
-pub const FORMAT: u32 = 1;
+/// The format version this module writes (and the newest it reads).
+pub const FORMAT: u32 = 2;
+/// The oldest format version this module reads (format 1: no run id, read with a warning).
+pub const OLDEST_FORMAT: u32 = 1;
 /// The data file's name in a results folder.
 pub const FILE_NAME: &str = "frames.bin";
 /// The index file's name in a results folder.
@@ -124,7 +148,7 @@ pub struct Column {
     pub unit: String,
 }
 
-/// The columns of format version 1, in file order.
+/// The columns of format versions 1 and 2, in file order.
 pub fn columns() -> Vec<Column> {
     let c = |name: &str, kind, components, unit: &str| Column {
         name: name.into(),
@@ -140,6 +164,34 @@ pub fn columns() -> Vec<Column> {
         c("body", ColumnType::U32, 1, "-"),
         c("broken_bonds", ColumnType::U32, 1, "-"),
     ]
+}
+
+/// The id of the run whose resolved scenario text (the bytes of `scenario.resolved.toml`) is
+/// `resolved_scenario`: its 64-bit FNV-1a hash. The one definition of a run's id: the frame
+/// store's header, `summary.json` and the readers that compare them all take it from here.
+///
+/// A hash of the text rather than a random number keeps results deterministic: the same
+/// scenario gives the same bytes in every file, the id included.
+pub fn run_id(resolved_scenario: &str) -> u64 {
+    // FNV-1a, 64 bit: offset basis and prime of the reference (Fowler, Noll, Vo).
+    resolved_scenario
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+}
+
+/// A run id as `summary.json` writes it: 16 lower-case hex digits.
+pub fn format_run_id(id: u64) -> String {
+    format!("{id:016x}")
+}
+
+/// A run id written by [`format_run_id`]; `None` for anything but 16 hex digits.
+pub fn parse_run_id(text: &str) -> Option<u64> {
+    if text.len() != 16 || !text.bytes().all(|b| b.is_ascii_hexdigit()) {
+        return None;
+    }
+    u64::from_str_radix(text, 16).ok()
 }
 
 /// Bytes of one frame of `particles` particles, or `None` past u64.
@@ -164,8 +216,8 @@ pub fn index_path(data: &Path) -> PathBuf {
     data.with_file_name(format!("{stem}.idx{suffix}"))
 }
 
-/// The header bytes of a store of `particles` particles (the CRC last).
-fn header(particles: u64) -> io::Result<Vec<u8>> {
+/// The header bytes of a store of `particles` particles of run `run_id` (the CRC last).
+fn header(particles: u64, run_id: u64) -> io::Result<Vec<u8>> {
     let frame = frame_bytes(particles).ok_or_else(|| {
         io::Error::new(
             io::ErrorKind::InvalidInput,
@@ -179,6 +231,7 @@ fn header(particles: u64) -> io::Result<Vec<u8>> {
     h.extend_from_slice(&0u32.to_le_bytes()); // header length, set below
     h.extend_from_slice(&particles.to_le_bytes());
     h.extend_from_slice(&frame.to_le_bytes());
+    h.extend_from_slice(&run_id.to_le_bytes());
     h.extend_from_slice(&(cols.len() as u32).to_le_bytes());
     for c in &cols {
         h.push(c.name.len() as u8);
@@ -198,11 +251,12 @@ fn header(particles: u64) -> io::Result<Vec<u8>> {
     Ok(h)
 }
 
-/// The header of the index of a data file whose header has CRC `data_crc`.
-fn index_header(data_crc: u32) -> [u8; 16] {
+/// The header of the index of a data file of format `version` whose header has CRC
+/// `data_crc`.
+fn index_header(version: u32, data_crc: u32) -> [u8; 16] {
     let mut h = [0u8; 16];
     h[..8].copy_from_slice(INDEX_MAGIC);
-    h[8..12].copy_from_slice(&FORMAT.to_le_bytes());
+    h[8..12].copy_from_slice(&version.to_le_bytes());
     h[12..].copy_from_slice(&data_crc.to_le_bytes());
     h
 }
@@ -318,15 +372,22 @@ pub struct FrameStoreWriter {
 
 impl FrameStoreWriter {
     /// Creates `<path>.partial` and its index `<index>.partial` ([`index_path`]) for frames
-    /// of `particles` particles, and writes their headers.
+    /// of `particles` particles of no run (run id 0: a fixture, a benchmark); a run's store
+    /// is made by [`create_for_run`](Self::create_for_run).
     pub fn create(path: &Path, particles: usize) -> io::Result<Self> {
-        let h = header(particles as u64)?;
+        Self::create_for_run(path, particles, 0)
+    }
+
+    /// Creates `<path>.partial` and its index `<index>.partial` ([`index_path`]) for frames
+    /// of `particles` particles of the run `run_id` ([`run_id`]), and writes their headers.
+    pub fn create_for_run(path: &Path, particles: usize, run_id: u64) -> io::Result<Self> {
+        let h = header(particles as u64, run_id)?;
         let crc = crc32fast::hash(&h[..h.len() - 4]);
         let mut data = PartialFile::create(path)?;
         let mut index = PartialFile::create(&index_path(path))?;
         data.write_all(&h)?;
         data.flush()?;
-        index.write_all(&index_header(crc))?;
+        index.write_all(&index_header(FORMAT, crc))?;
         index.flush()?;
         Ok(Self::with(data, index, particles, h.len() as u64, 0))
     }
@@ -335,7 +396,8 @@ impl FrameStoreWriter {
     /// record of it): each file must hold the bytes the mark saw, anything after them is cut
     /// ([`PartialFile::reopen`]).
     pub fn reopen(path: &Path, particles: usize, mark: FrameStoreMark) -> io::Result<Self> {
-        let header_len = header(particles as u64)?.len() as u64;
+        // The header's length does not depend on the run id.
+        let header_len = header(particles as u64, 0)?.len() as u64;
         let frame_len = frame_bytes(particles as u64).unwrap_or(u64::MAX);
         let expect_data = mark.frames.checked_mul(frame_len).map(|b| b + header_len);
         let expect_index = mark
@@ -561,6 +623,10 @@ pub struct FrameStore {
     index_path: PathBuf,
     file: BufReader<File>,
     particles: u64,
+    /// Format version of the files (1 or 2).
+    version: u32,
+    /// The run id of the header (`None` in format 1).
+    run_id: Option<u64>,
     columns: Vec<Column>,
     header_len: u64,
     frame_len: u64,
@@ -575,10 +641,13 @@ impl FrameStore {
     /// index, not the frames.
     ///
     /// A header or index that is damaged or of another format is an error naming the file
-    /// and the byte offset (and the index entry). A last frame cut short, or written but not
-    /// yet indexed (an interrupted run), is left out with a warning ([`warnings`](Self::warnings)).
+    /// and the byte offset (and the index entry); so are index times that are not finite or
+    /// do not increase. A last frame cut short, or written but not yet indexed (an interrupted
+    /// run), is left out with a warning ([`warnings`](Self::warnings)); so is a store of format
+    /// 1, which has no run id. Either file being anything but a regular file (a FIFO, a
+    /// device) is refused before it is opened.
     pub fn open(path: &Path) -> Result<Self, OutputError> {
-        let file = File::open(path).map_err(|e| OutputError::io(path, e))?;
+        let file = crate::files::open_regular(path).map_err(|e| OutputError::io(path, e))?;
         let data_len = file.metadata().map_err(|e| OutputError::io(path, e))?.len();
         let mut file = BufReader::with_capacity(CHUNK, file);
         let bad = |p: &Path, at: u64, why: String| OutputError::Content {
@@ -608,19 +677,21 @@ impl FrameStore {
             ));
         }
         let version = u32::from_le_bytes(head[8..12].try_into().unwrap_or_default());
-        if version != FORMAT {
+        if !(OLDEST_FORMAT..=FORMAT).contains(&version) {
             return Err(bad(
                 path,
                 8,
-                format!("frame store format {version}, this program reads format {FORMAT}"),
+                format!("frame store format {version}, this program reads formats {OLDEST_FORMAT} to {FORMAT}"),
             ));
         }
+        // Magic to column count, and the CRC; format 2 adds the run id.
+        let least = if version >= 2 { 48 } else { 40 };
         let hlen = u32::from_le_bytes(head[12..16].try_into().unwrap_or_default());
-        if !(40..=MAX_HEADER).contains(&hlen) || hlen % 8 != 0 {
+        if !(least..=MAX_HEADER).contains(&hlen) || hlen % 8 != 0 {
             return Err(bad(
                 path,
                 12,
-                format!("header length {hlen} is not a multiple of 8 between 40 and {MAX_HEADER}: the header is damaged"),
+                format!("header length {hlen} is not a multiple of 8 between {least} and {MAX_HEADER}: the header is damaged"),
             ));
         }
         if (hlen as u64) > data_len {
@@ -646,6 +717,8 @@ impl FrameStore {
         let mut r = Bytes { b: body, at: 16 };
         let particles = r.u64().unwrap_or(0);
         let frame_len = r.u64().unwrap_or(0);
+        let run_id = if version >= 2 { r.u64().ok() } else { None };
+        let columns_at = r.at as u64 + 4;
         let parsed = parse_columns(&mut r);
         let (columns, at) = match parsed {
             Ok(c) => (c, r.at),
@@ -662,9 +735,9 @@ impl FrameStore {
             let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
             return Err(bad(
                 path,
-                36,
+                columns_at,
                 format!(
-                    "columns [{}] with their types and units differ from format {FORMAT}'s [position, velocity, angular_velocity, diameter, body, broken_bonds]",
+                    "columns [{}] with their types and units differ from format {version}'s [position, velocity, angular_velocity, diameter, body, broken_bonds]",
                     names.join(", ")
                 ),
             ));
@@ -680,7 +753,8 @@ impl FrameStore {
 
         // The index.
         let index_path = index_path(path);
-        let ibytes = std::fs::read(&index_path).map_err(|e| OutputError::io(&index_path, e))?;
+        let ibytes =
+            crate::files::read_regular(&index_path).map_err(|e| OutputError::io(&index_path, e))?;
         if ibytes.len() < 16 || &ibytes[..8] != INDEX_MAGIC {
             return Err(bad(
                 &index_path,
@@ -692,11 +766,14 @@ impl FrameStore {
             ));
         }
         let iversion = u32::from_le_bytes(ibytes[8..12].try_into().unwrap_or_default());
-        if iversion != FORMAT {
+        if iversion != version {
             return Err(bad(
                 &index_path,
                 8,
-                format!("index format {iversion}, this program reads format {FORMAT}"),
+                format!(
+                    "index format {iversion}, its data file {} is of format {version}",
+                    path.display()
+                ),
             ));
         }
         let tie = u32::from_le_bytes(ibytes[12..16].try_into().unwrap_or_default());
@@ -711,6 +788,12 @@ impl FrameStore {
             ));
         }
         let mut warnings = Vec::new();
+        if run_id.is_none() {
+            warnings.push(format!(
+                "{}: frame store format {version} (before the run id): it cannot be tied to its run (in a results folder, only its particle count is checked)",
+                path.display()
+            ));
+        }
         let rest = &ibytes[16..];
         let whole = rest.len() / 16;
         if rest.len() % 16 != 0 {
@@ -738,13 +821,14 @@ impl FrameStore {
                     ),
                 ));
             }
+            // A run's frames are at steps that increase, at time step·Δt.
             let previous = entries.last().map_or(f64::NEG_INFINITY, |e| e.1);
-            if !time.is_finite() || time < previous {
+            if !time.is_finite() || time <= previous {
                 return Err(bad(
                     &index_path,
                     at + 8,
                     format!(
-                        "entry {k} gives time {time} s after {previous} s: the index is damaged"
+                        "entry {k} gives time {time} s after {previous} s (times are finite and increase): the index is damaged"
                     ),
                 ));
             }
@@ -790,6 +874,8 @@ impl FrameStore {
             index_path,
             file,
             particles,
+            version,
+            run_id,
             columns,
             header_len,
             frame_len,
@@ -799,22 +885,101 @@ impl FrameStore {
     }
 
     /// Opens the frame store of a results folder: `frames.bin`, else the `frames.bin.partial`
-    /// of a run in progress or interrupted (with a warning that says so).
+    /// of a run in progress or interrupted (with a warning that says so); then checks that it
+    /// is the store of the folder's run ([`check_run`](Self::check_run)).
     pub fn open_in(dir: &Path) -> Result<Self, OutputError> {
         let done = dir.join(FILE_NAME);
-        if done.is_file() {
-            return Self::open(&done);
-        }
-        let partial = super::atomic::partial_path(&done);
-        let mut s = Self::open(&partial)?;
-        s.warnings.insert(
-            0,
-            format!(
-                "{}: the run is unfinished (in progress, stopped or interrupted)",
-                partial.display()
-            ),
-        );
+        // `exists`, not `is_file`: a FIFO named `frames.bin` is refused by `open` as what it
+        // is, not passed over for a missing `.partial`.
+        let s = if done.exists() {
+            Self::open(&done)?
+        } else {
+            let partial = super::atomic::partial_path(&done);
+            let mut s = Self::open(&partial)?;
+            s.warnings.insert(
+                0,
+                format!(
+                    "{}: the run is unfinished (in progress, stopped or interrupted)",
+                    partial.display()
+                ),
+            );
+            s
+        };
+        s.check_run(dir)?;
         Ok(s)
+    }
+
+    /// Checks that this store belongs to the run of the results folder `dir`: its run id is
+    /// the `run_id` of `dir/summary.json` (where the file exists and has one) and the
+    /// [`run_id`] of `dir/scenario.resolved.toml` (where it exists), and its particle count
+    /// is `summary.json`'s `particles`. A store of format 1 has no id: only the count is
+    /// checked. Either file being unreadable (not a regular file, not JSON, not UTF-8) is an
+    /// error naming it, as is a `run_id` that is not 16 hex digits.
+    pub fn check_run(&self, dir: &Path) -> Result<(), OutputError> {
+        use crate::run::folder::{RESOLVED, SUMMARY};
+        let summary = dir.join(SUMMARY);
+        let content = |p: &Path, message: String| OutputError::Content {
+            path: p.to_path_buf(),
+            message,
+        };
+        // The folder's run as each file gives it: (id, particles, which file said so).
+        let mut claims: Vec<(Option<u64>, Option<u64>, String)> = Vec::new();
+        if summary.exists() {
+            let text = crate::files::read_regular_to_string(&summary)
+                .map_err(|e| OutputError::io(&summary, e))?;
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| content(&summary, format!("not JSON: {e}")))?;
+            let id = match v.get("run_id") {
+                None => None,
+                Some(x) => Some(x.as_str().and_then(parse_run_id).ok_or_else(|| {
+                    content(
+                        &summary,
+                        format!("run_id {x} is not a run id (16 hex digits)"),
+                    )
+                })?),
+            };
+            let particles = v.get("particles").and_then(|p| p.as_u64());
+            claims.push((id, particles, format!("by its {SUMMARY}")));
+        }
+        let resolved = dir.join(RESOLVED);
+        if resolved.exists() {
+            let text = crate::files::read_regular_to_string(&resolved)
+                .map_err(|e| OutputError::io(&resolved, e))?;
+            claims.push((
+                Some(run_id(&text)),
+                None,
+                format!("by the hash of its {RESOLVED}"),
+            ));
+        }
+        let other = |why: String| content(&self.path, format!("belongs to another run ({why})"));
+        for (id, particles, source) in claims {
+            if let (Some(mine), Some(theirs)) = (self.run_id, id) {
+                if mine != theirs {
+                    return Err(other(format!(
+                        "run id {}, the folder's run is {} {source}",
+                        format_run_id(mine),
+                        format_run_id(theirs)
+                    )));
+                }
+            }
+            if let Some(n) = particles.filter(|&n| n != self.particles) {
+                return Err(other(format!(
+                    "{} particles, the folder's run has {n} {source}",
+                    self.particles
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The format version of the files (1 or 2).
+    pub fn format(&self) -> u32 {
+        self.version
+    }
+
+    /// The run id of the header ([`run_id`]; `None` for a store of format 1).
+    pub fn run_id(&self) -> Option<u64> {
+        self.run_id
     }
 
     /// The data file.
@@ -885,7 +1050,8 @@ impl FrameStore {
     }
 
     /// Reads frame `k` into `frame`, reusing its allocations. A frame whose checksum, number
-    /// or time does not match is an error naming the frame and its byte offset.
+    /// or time does not match, or that holds a value no run writes (module docs, "Values"),
+    /// is an error naming the frame and its byte offset (and the particle).
     pub fn read_frame_into(&mut self, k: usize, frame: &mut Frame) -> Result<(), OutputError> {
         let path = self.path.clone();
         let Some(&(offset, time)) = self.entries.get(k) else {
@@ -949,8 +1115,53 @@ impl FrameStore {
                 self.index_path.display()
             )));
         }
+        if let Some(why) = impossible(frame) {
+            return Err(bad(format!(
+                "{why}: no run writes that (the file was altered)"
+            )));
+        }
         Ok(())
     }
+}
+
+/// The first value of `frame` that no run writes (module docs, "Values"), in words.
+fn impossible(frame: &Frame) -> Option<String> {
+    for (name, v) in [
+        ("structure displacement", frame.structure_displacement),
+        ("origin", frame.origin),
+    ] {
+        if !v.is_finite() {
+            return Some(format!("{name} {} {} {} [m] is not finite", v.x, v.y, v.z));
+        }
+    }
+    for (name, unit, col) in [
+        ("position", "m, from the origin", &frame.positions),
+        ("velocity", "m/s", &frame.velocities),
+        ("angular velocity", "rad/s", &frame.angular_velocities),
+    ] {
+        if let Some((i, [x, y, z])) = col
+            .iter()
+            .enumerate()
+            .find(|(_, c)| !c.iter().all(|v| v.is_finite()))
+        {
+            return Some(format!(
+                "particle {i}: {name} {x} {y} {z} [{unit}] is not finite"
+            ));
+        }
+    }
+    // 0 is a particle removed by crushing (it keeps its slot), so only < 0 is impossible.
+    let (i, d) = frame
+        .diameters
+        .iter()
+        .enumerate()
+        .find(|(_, d)| !(d.is_finite() && **d >= 0.0))?;
+    Some(if d.is_finite() {
+        format!(
+            "particle {i}: diameter {d} [m] is negative (0 marks a particle removed by crushing)"
+        )
+    } else {
+        format!("particle {i}: diameter {d} [m] is not finite")
+    })
 }
 
 /// Reads into `buf` until it is full or the reader ends; returns the bytes read.
@@ -1019,7 +1230,9 @@ fn parse_columns(r: &mut Bytes) -> Result<Vec<Column>, (usize, String)> {
             code => {
                 return Err((
                     at,
-                    format!("column {name:?} has type code {code}; format {FORMAT} knows 1 (f32) and 2 (u32)"),
+                    format!(
+                    "column {name:?} has type code {code}; the format knows 1 (f32) and 2 (u32)"
+                ),
                 ))
             }
         };
@@ -1269,9 +1482,12 @@ mod tests {
             "{e}"
         );
         let mut d = bytes.clone();
-        d[8] = 2;
+        d[8] = 3;
         let e = err(&d, &ibytes);
-        assert!(e.contains("byte offset 8: frame store format 2"), "{e}");
+        assert!(
+            e.contains("byte offset 8: frame store format 3, this program reads formats 1 to 2"),
+            "{e}"
+        );
         let e = err(&bytes[..30], &ibytes);
         assert!(e.contains("ends inside its header"), "{e}");
         let e = err(b"PK\x03\x04", &ibytes);
@@ -1295,6 +1511,139 @@ mod tests {
         d[at + len - 2] ^= 1; // the frame number
         let e = err(&d, &ibytes);
         assert!(e.contains("calls itself frame"), "{e}");
+    }
+
+    #[test]
+    fn the_run_id_is_the_fnv_1a_hash_of_the_resolved_text() {
+        // The reference values of 64-bit FNV-1a.
+        assert_eq!(run_id(""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(run_id("a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(run_id("foobar"), 0x8594_4171_f739_67e8);
+        assert_eq!(format_run_id(0xaf63_dc4c_8601_ec8c), "af63dc4c8601ec8c");
+        assert_eq!(format_run_id(1), "0000000000000001");
+        assert_eq!(
+            parse_run_id("af63dc4c8601ec8c"),
+            Some(0xaf63_dc4c_8601_ec8c)
+        );
+        for bad in [
+            "",
+            "af63dc4c8601ec8",
+            "+f63dc4c8601ec8c",
+            "af63dc4c8601ec8cc",
+            "xyz",
+        ] {
+            assert_eq!(parse_run_id(bad), None, "{bad}");
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        let mut w = FrameStoreWriter::create_for_run(&path, 2, 0x0123_4567_89ab_cdef).unwrap();
+        w.write_frame(&Owned::new(0, 2).as_ref()).unwrap();
+        w.finish().unwrap();
+        let s = FrameStore::open(&path).unwrap();
+        assert_eq!((s.format(), s.run_id()), (2, Some(0x0123_4567_89ab_cdef)));
+        assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    }
+
+    /// Rewrites the store at `path` with `edit` applied to frame `k` (the writer recomputes
+    /// every checksum, as someone altering the file would).
+    fn rewrite(path: &Path, n: usize, frames: usize, edit: impl Fn(usize, &mut Owned)) {
+        let mut w = FrameStoreWriter::create(path, n).unwrap();
+        for k in 0..frames {
+            let mut f = Owned::new(k, n);
+            edit(k, &mut f);
+            w.write_frame(&f.as_ref()).unwrap();
+        }
+        w.finish().unwrap();
+    }
+
+    /// The error of opening the store at `path` and reading every frame.
+    fn first_error(path: &Path) -> String {
+        match FrameStore::open(path) {
+            Err(e) => e.to_string(),
+            Ok(mut s) => (0..s.frame_count())
+                .find_map(|k| s.read_frame(k).err())
+                .map(|e| e.to_string())
+                .unwrap_or_default(),
+        }
+    }
+
+    #[test]
+    fn impossible_values_are_errors_naming_frame_and_particle() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(FILE_NAME);
+        type Edit = fn(&mut Owned);
+        let cases: [(&str, Edit); 8] = [
+            ("particle 3: position NaN", |f| f.pos[3].x = f64::NAN),
+            ("particle 4: velocity 2.8 -0.7 inf", |f| f.vel[4].z = 1e300), // past f32
+            ("particle 2: velocity", |f| f.vel[2].z = f64::INFINITY),
+            ("particle 1: angular velocity", |f| f.omega[1].x = f64::NAN),
+            ("particle 0: diameter -5 [m] is negative", |f| {
+                f.dia[0] = -5.0
+            }),
+            ("particle 5: diameter NaN [m] is not finite", |f| {
+                f.dia[5] = f64::NAN
+            }),
+            ("structure displacement NaN", |f| f.disp.x = f64::NAN),
+            ("particle 0: position NaN NaN NaN", |f| {
+                // Every position non-finite: the origin is 0 and the offsets carry the NaN.
+                f.pos.iter_mut().for_each(|p| *p = DVec3::NAN)
+            }),
+        ];
+        for (want, edit) in cases {
+            rewrite(&path, 6, 3, |k, f| {
+                if k == 1 {
+                    edit(f)
+                }
+            });
+            let e = first_error(&path);
+            assert!(
+                e.contains("frames.bin: frame 1 (byte offset") && e.contains(want),
+                "{want}: {e}"
+            );
+        }
+        // Diameter 0 is a particle removed by crushing: it reads.
+        rewrite(&path, 6, 3, |_, f| f.dia[2] = 0.0);
+        assert_eq!(first_error(&path), "");
+        // Frame times that do not increase (equal, or decreasing).
+        for t in [0.01, 0.005] {
+            rewrite(&path, 6, 3, |k, f| {
+                if k == 2 {
+                    f.time = t
+                }
+            });
+            let e = first_error(&path);
+            assert!(
+                e.contains("frames.idx")
+                    && e.contains(&format!("entry 2 gives time {t} s after 0.01 s")),
+                "{e}"
+            );
+        }
+        rewrite(&path, 6, 3, |k, f| {
+            if k == 0 {
+                f.time = f64::NAN
+            }
+        });
+        assert!(first_error(&path).contains("entry 0 gives time NaN s"));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_as_either_file_is_refused_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        store(dir.path(), 3, 2);
+        for name in [INDEX_FILE_NAME, FILE_NAME] {
+            let p = dir.path().join(name);
+            std::fs::remove_file(&p).unwrap();
+            let made = std::process::Command::new("mkfifo").arg(&p).status();
+            if !made.is_ok_and(|s| s.success()) {
+                return;
+            }
+            let e = FrameStore::open_in(dir.path()).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!("{} is a FIFO (named pipe), not a regular file", p.display())
+            );
+        }
     }
 
     /// A small deterministic generator (xorshift), so the fuzzing repeats.
@@ -1365,10 +1714,10 @@ mod tests {
             assert!(read_all(&path));
         }
         // A valid header announcing 2^40 particles per frame: nothing is allocated for them.
-        assert!(header(u64::MAX / 48).is_err());
-        let h = header(1 << 40).unwrap();
+        assert!(header(u64::MAX / 48, 0).is_err());
+        let h = header(1 << 40, 0).unwrap();
         std::fs::write(&path, &h).unwrap();
-        let mut i = index_header(crc32fast::hash(&h[..h.len() - 4])).to_vec();
+        let mut i = index_header(FORMAT, crc32fast::hash(&h[..h.len() - 4])).to_vec();
         i.extend_from_slice(&(h.len() as u64).to_le_bytes());
         i.extend_from_slice(&0f64.to_le_bytes());
         std::fs::write(&idx, &i).unwrap();

@@ -18,9 +18,10 @@ pub(crate) struct LineReader {
 }
 
 impl LineReader {
-    /// Opens `path` for reading.
+    /// Opens `path` for reading; anything but a regular file (a FIFO, which would block, a
+    /// device, a folder) is refused before it is opened ([`crate::files`]).
     pub(crate) fn open(path: &Path) -> Result<Self, OutputError> {
-        let file = File::open(path).map_err(|e| OutputError::io(path, e))?;
+        let file = crate::files::open_regular(path).map_err(|e| OutputError::io(path, e))?;
         Ok(Self {
             inner: BufReader::new(file),
             path: path.to_path_buf(),
@@ -88,4 +89,15 @@ pub(crate) fn parse_f64(field: &str, what: &str) -> Result<f64, String> {
         .trim()
         .parse::<f64>()
         .map_err(|_| format!("{what}: `{field}` is not a number"))
+}
+
+/// Parses a field as a finite `f64` in `unit` (`"[m]"`): `nan`, `inf` and numbers past the
+/// range of `f64` (`1e309`) are refused, naming the field.
+pub(crate) fn parse_finite(field: &str, what: &str, unit: &str) -> Result<f64, String> {
+    let v = parse_f64(field, what)?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{what}: `{field}` {unit} is not a finite number"))
+    }
 }

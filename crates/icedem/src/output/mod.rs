@@ -50,7 +50,7 @@ pub use vtk::{write_mesh_vtp, write_particles_vtp, ParticleFrame, PvdCollection}
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The file could not be opened, read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", named(path, source))]
     Io {
         /// The file concerned.
         path: PathBuf,
@@ -84,6 +84,17 @@ pub enum OutputError {
         /// What the plotting library said.
         message: String,
     },
+}
+
+/// `path: error`, or the error alone where it names the path already (those of
+/// [`crate::files`] do: "`path` is a FIFO (named pipe), not a regular file").
+fn named(path: &std::path::Path, e: &std::io::Error) -> String {
+    let (p, text) = (path.display().to_string(), e.to_string());
+    if text.starts_with(&p) {
+        text
+    } else {
+        format!("{p}: {text}")
+    }
 }
 
 impl OutputError {

@@ -354,11 +354,14 @@ struct Input {
 
 /// Reads the CSV input `name` of a plot from `dir`, or its `.partial` file (the stream of a
 /// run that was interrupted) when the final file is missing; rows holding NaN or inf are
-/// skipped with a warning naming their lines, and at least one data row must remain.
+/// skipped with a warning naming their lines, and at least one data row must remain. Either
+/// file being anything but a regular file (a FIFO) is refused before it is opened.
 fn read_input(dir: &Path, name: &str, warnings: &mut Vec<String>) -> Result<Input, OutputError> {
     let path = dir.join(name);
     let partial = partial_path(&path);
-    let mut table = if !path.exists() && partial.is_file() {
+    // `exists`, not `is_file`, here and in the probes below: a FIFO is refused by the reader
+    // as what it is, not passed over as missing.
+    let mut table = if !path.exists() && partial.exists() {
         warnings.push(format!(
             "{}: the run is unfinished (no {name}): plotting {} as far as it goes",
             dir.display(),
@@ -412,7 +415,7 @@ fn read_input(dir: &Path, name: &str, warnings: &mut Vec<String>) -> Result<Inpu
 /// Reads a `.partial` CSV: like [`read_csv`], except that a last line without its newline
 /// (cut off when the run stopped) is skipped with a warning rather than refused.
 fn read_partial(path: &Path, warnings: &mut Vec<String>) -> Result<Table, OutputError> {
-    let bytes = fs::read(path).map_err(|e| OutputError::io(path, e))?;
+    let bytes = crate::files::read_regular(path).map_err(|e| OutputError::io(path, e))?;
     let text = String::from_utf8_lossy(&bytes);
     let parse = |line: usize, message: String| OutputError::Parse {
         path: path.to_path_buf(),
@@ -475,7 +478,7 @@ pub fn result_figures(
         figs.push((parts, "ice_force_parts.png"));
     }
     let structure = dir.join("structure.csv");
-    if structure.is_file() || partial_path(&structure).is_file() {
+    if structure.exists() || partial_path(&structure).exists() {
         let [d, a] = structure_figures(dir, &mut warnings)?;
         figs.push((d, "structure_displacement.png"));
         figs.push((a, "structure_acceleration.png"));
@@ -576,7 +579,7 @@ fn figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], Output
 /// structure of one part.
 fn parts_figure(dir: &Path, warnings: &mut Vec<String>) -> Result<Option<Figure>, OutputError> {
     let parts_csv = dir.join("ice_force_parts.csv");
-    if !(parts_csv.is_file() || partial_path(&parts_csv).is_file()) {
+    if !(parts_csv.exists() || partial_path(&parts_csv).exists()) {
         return Ok(None);
     }
     let Input { table, path } = read_input(dir, "ice_force_parts.csv", warnings)?;
@@ -810,7 +813,7 @@ pub fn vibration_spectra(
     warnings: &mut Vec<String>,
 ) -> Result<Option<VibrationSpectra>, OutputError> {
     let structure = dir.join("structure.csv");
-    if !(structure.is_file() || partial_path(&structure).is_file()) {
+    if !(structure.exists() || partial_path(&structure).exists()) {
         return Ok(None);
     }
     let Input { table, path } = read_input(dir, "structure.csv", warnings)?;

@@ -135,7 +135,9 @@ impl Table {
 ///
 /// Errors name the file and line: an empty file, an empty or duplicate column name, a row
 /// with the wrong number of fields, a field that is not a number, a blank line, or a last
-/// line without its line end (a truncated file).
+/// line without its line end (a truncated file). Anything but a regular file (a FIFO, which
+/// would block) is refused before it is opened. NaN and inf are numbers here: `plot` skips
+/// such rows with a warning.
 pub fn read_csv(path: &Path) -> Result<Table, OutputError> {
     let mut r = LineReader::open(path)?;
     if !r.advance()? {

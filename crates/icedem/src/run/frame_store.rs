@@ -2,36 +2,42 @@
 //! ([format](crate::output::frame_store)), a frame at every animation frame, where the
 //! ParaView frames and `ANIMATION_3D.DAT` are written too. Both files grow as `.partial`,
 //! are flushed at every frame, are kept in checkpoints by length and CRC, and take their
-//! final names when the run completes.
+//! final names when the run completes. The store's header carries the run id (the hash of
+//! the resolved scenario, [`crate::output::frame_store::run_id`]); the sink puts the same id
+//! into `summary.json`, so a reader can tell the folder's store from another run's.
 
 use super::checkpoint::{decode_part, encode_part};
 use super::driver::{Row, Sink};
 use super::folder::FRAME_STORE;
 use super::sinks::io_err;
+use super::summary::Summary;
 use super::RunError;
 use crate::engine::backend::Backend;
-use crate::output::frame_store::{FrameRef, FrameStoreMark, FrameStoreWriter};
+use crate::output::frame_store::{format_run_id, FrameRef, FrameStoreMark, FrameStoreWriter};
 use std::path::{Path, PathBuf};
 
 /// `frames.bin` + `frames.idx`: the binary frames a player streams.
 pub struct FrameStoreSink {
     path: PathBuf,
+    run_id: u64,
     diameters: Vec<f64>,
     w: FrameStoreWriter,
 }
 
 impl FrameStoreSink {
-    /// The sink writing `dir/frames.bin` and `dir/frames.idx` for the particles of `b`;
+    /// The sink writing `dir/frames.bin` and `dir/frames.idx` for the particles of `b`, of
+    /// the run `run_id` ([`crate::output::frame_store::run_id`] of its resolved scenario);
     /// resumed (`saved`), it appends after the bytes its checkpoint saw and cuts the rest.
     pub fn sink(
         dir: &Path,
         b: &dyn Backend,
         saved: Option<&[u8]>,
+        run_id: u64,
     ) -> Result<Box<dyn Sink>, RunError> {
         let path = dir.join(FRAME_STORE);
         let n = b.particle_count();
         let w = match saved {
-            None => FrameStoreWriter::create(&path, n),
+            None => FrameStoreWriter::create_for_run(&path, n, run_id),
             Some(bytes) => {
                 let mark: FrameStoreMark = decode_part("frame_store", bytes)?;
                 FrameStoreWriter::reopen(&path, n, mark)
@@ -40,6 +46,7 @@ impl FrameStoreSink {
         .map_err(io_err(&path))?;
         Ok(Box::new(FrameStoreSink {
             path,
+            run_id,
             diameters: b.radii().iter().map(|r| 2.0 * r).collect(),
             w,
         }))
@@ -77,6 +84,10 @@ impl Sink for FrameStoreSink {
 
     fn save(&mut self) -> Result<Vec<u8>, RunError> {
         encode_part(&self.w.sync().map_err(io_err(&self.path))?)
+    }
+
+    fn report(&self, _b: &dyn Backend, summary: &mut Summary) {
+        summary.run_id = format_run_id(self.run_id);
     }
 
     fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
@@ -154,7 +165,7 @@ mod tests {
         let sim = backend::cpu(&model, 1).unwrap();
         let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
         let sinks = vec![
-            FrameStoreSink::sink(dir.path(), sim.as_ref(), None).unwrap(),
+            FrameStoreSink::sink(dir.path(), sim.as_ref(), None, 0x5eed).unwrap(),
             Box::new(Recorder(seen.clone())) as Box<dyn Sink>,
         ];
         let steps_per_frame = 40;
@@ -173,6 +184,7 @@ mod tests {
 
         let mut store = FrameStore::open(&dir.path().join(FRAME_STORE)).unwrap();
         assert!(store.warnings().is_empty(), "{:?}", store.warnings());
+        assert_eq!(store.run_id(), Some(0x5eed), "the id the sink was given");
         assert_eq!(store.frame_count(), seen.len());
         assert_eq!(store.particle_count(), model.particles.len() as u64);
         for (k, want) in seen.iter().enumerate() {

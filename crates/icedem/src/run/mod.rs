@@ -125,12 +125,13 @@ pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Mode
 }
 
 /// The sinks of a run of `model` into `dir`; `saved` holds their checkpoint states when the
-/// run resumes.
+/// run resumes; `run_id` is the run's id (the hash of its resolved scenario text).
 fn make_sinks(
     dir: &Path,
     model: &Model,
     sim: &dyn Backend,
     saved: Option<&[(String, Vec<u8>)]>,
+    run_id: u64,
 ) -> Result<Vec<Box<dyn Sink>>, RunError> {
     let get = |name: &str| -> Result<Option<&[u8]>, RunError> {
         match saved {
@@ -168,6 +169,7 @@ fn make_sinks(
         dir,
         sim,
         get("frame_store")?,
+        run_id,
     )?);
     if let Some(list) = saved {
         if let Some((extra, _)) = list
@@ -203,7 +205,8 @@ pub fn run(
     let mesh = sim.mesh();
     let vtp = out_dir.join(folder::STRUCTURE_VTP);
     write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
-    let sinks = make_sinks(out_dir, &model, sim.as_ref(), None)?;
+    let id = crate::output::frame_store::run_id(&resolved_toml(&s));
+    let sinks = make_sinks(out_dir, &model, sim.as_ref(), None, id)?;
     let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
     let mut driver = Driver::new(sim, schedule, sinks);
     driver.start()?;
@@ -263,7 +266,9 @@ pub fn resume(
     let model = build(&s)?;
     let mut sim = make_backend(&model, opts)?;
     sim.restore_state(c.snapshot.engine)?;
-    let sinks = make_sinks(out_dir, &model, sim.as_ref(), Some(&c.snapshot.sinks))?;
+    // The id of the text the run started with, as its frame store's header holds it.
+    let id = crate::output::frame_store::run_id(&c.scenario);
+    let sinks = make_sinks(out_dir, &model, sim.as_ref(), Some(&c.snapshot.sinks), id)?;
     // The stopped run's summary describes a state that is about to change.
     let summary_path = out_dir.join(folder::SUMMARY);
     match std::fs::remove_file(&summary_path) {

@@ -34,6 +34,12 @@ pub struct Summary {
     pub diagnosis: Option<String>,
     /// Scenario title.
     pub title: String,
+    /// The run's id: 16 hex digits, the hash of `scenario.resolved.toml`
+    /// ([`crate::output::frame_store::run_id`]); `frames.bin` carries the same id, so a
+    /// reader can tell the folder's frame store from another run's (absent only from a
+    /// summary made without a frame store).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub run_id: String,
     /// Particles [-].
     pub particles: usize,
     /// Bonds at the start [-].
