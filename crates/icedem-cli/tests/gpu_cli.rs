@@ -3,11 +3,14 @@
 //! `run --backend gpu` without a usable GPU fails with an error naming `--backend cpu` and
 //! leaves no results claiming to be complete; a GPU run finishes with a summary naming the
 //! GPU, and a towed cone with panels writes the CPU run's files; `bench --backend gpu`
-//! measures particle-steps/s.
+//! measures particle-steps/s. On the GL backend (an adapter without texture view formats and
+//! with 16 storage buffers per stage) `render`, `video`, `view`, `run`, `bench` and `check`
+//! work or fail with the "no usable GPU adapter" error, never a panic; probing the GPU
+//! without `XDG_RUNTIME_DIR` prints nothing about it.
 //!
 //! The tests that step on the GPU return early, with a note on stderr, where no GPU adapter
-//! opens (on this machine: lavapipe, with `WGPU_BACKEND=vulkan` and `XDG_RUNTIME_DIR` set),
-//! unless `ICEDEM_REQUIRE_GPU` is set (CI sets it), where they fail instead.
+//! opens (on this machine: lavapipe, with `WGPU_BACKEND=vulkan`), unless `ICEDEM_REQUIRE_GPU`
+//! is set (CI sets it), where they fail instead.
 
 use std::fs;
 use std::path::Path;
@@ -306,4 +309,257 @@ fn gpu_bench_measures_particle_steps_per_second() {
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no device traffic:\n{out}"));
     assert!(traffic >= 224.0 && traffic.is_finite(), "{traffic}");
+}
+
+// Issue 22, items 4 and 10: on an adapter that lacks what a command needs (the GL backend:
+// no texture view formats, 16 storage buffers per stage) every GPU command either works or
+// fails with the "no usable GPU adapter" error, never wgpu's panic; and probing the GPU
+// prints nothing of its own on stderr (Mesa's Vulkan device-select layer used to print
+// "error: XDG_RUNTIME_DIR is invalid or not set in the environment." twice).
+
+/// Runs `icedem ARGS` in `dir` with `env` set (`Some`) or removed (`None`), stdin closed,
+/// killed after `limit_s` seconds: `None` when it had to be killed.
+fn icedem_env(
+    args: &[&str],
+    dir: &Path,
+    env: &[(&str, Option<&str>)],
+    limit_s: u64,
+) -> Option<std::process::Output> {
+    use std::process::{Command, Stdio};
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_icedem"));
+    cmd.args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    for (k, v) in env {
+        match v {
+            Some(v) => cmd.env(k, v),
+            None => cmd.env_remove(k),
+        };
+    }
+    let child = cmd.spawn().expect("the icedem binary runs");
+    wait_within(child, limit_s)
+}
+
+/// Waits up to `limit_s` seconds for `child`; kills it (by its own id) past that.
+fn wait_within(mut child: std::process::Child, limit_s: u64) -> Option<std::process::Output> {
+    let start = std::time::Instant::now();
+    while start.elapsed() < std::time::Duration::from_secs(limit_s) {
+        if child.try_wait().expect("wait for icedem").is_some() {
+            return Some(child.wait_with_output().expect("icedem's output"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+/// A short CPU run of the cylinder template into `dir/out`; returns the scenario's file.
+fn results(dir: &Path) -> String {
+    let file = new_template(dir, "level-cylinder");
+    let o = icedem(
+        &["run", &file, "-o", "out", "--duration", "0.002", "--quiet"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    file
+}
+
+/// The GL backend, and the rest of the environment the GPU tests run in.
+const GL: &[(&str, Option<&str>)] = &[("WGPU_BACKEND", Some("gl"))];
+
+/// `o` did not panic and either succeeded with `done` in its output or failed (exit 1) with
+/// the one error for an unusable adapter; returns whether it succeeded.
+fn works_or_names_the_driver(o: &std::process::Output, what: &str, done: &str) -> bool {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(101), "{what} panicked:\n{}", text(o));
+    assert!(!err.contains("panicked"), "{what}:\n{}", text(o));
+    if o.status.success() {
+        assert!(text(o).contains(done), "{what}:\n{}", text(o));
+        true
+    } else {
+        assert_eq!(o.status.code(), Some(1), "{what}:\n{}", text(o));
+        assert!(
+            err.starts_with("error: no usable GPU adapter") && err.contains("mesa-vulkan-drivers"),
+            "{what}:\n{}",
+            text(o)
+        );
+        eprintln!("note: {what} on GL: {}", err.trim());
+        false
+    }
+}
+
+#[test]
+fn on_the_gl_backend_render_and_video_draw_or_name_the_driver() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results(d);
+    let args = ["render", "out", "-o", "p.png", "--size", "200x150"];
+    let o = icedem_env(&args, d, GL, 300).expect("render on GL hung");
+    if works_or_names_the_driver(&o, "render", "wrote p.png") {
+        let img = image::open(d.join("p.png")).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (200, 150));
+        let drawn = img
+            .pixels()
+            .filter(|p| p.0.iter().any(|&c| c < 200))
+            .count();
+        assert!(drawn > 300, "{drawn} drawn pixels on GL");
+    }
+    let args = ["video", "out", "-o", "v.mp4", "--png", "--size", "200x150"];
+    let o = icedem_env(&args, d, GL, 300).expect("video on GL hung");
+    if works_or_names_the_driver(&o, "video --png", "wrote numbered PNG frames into v_frames") {
+        assert!(d.join("v_frames/frame_00000.png").is_file());
+    }
+}
+
+#[test]
+fn on_the_gl_backend_the_gpu_engine_runs_or_names_what_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = results(d);
+    let run = [
+        "run",
+        &file,
+        "-o",
+        "g",
+        "--backend",
+        "gpu",
+        "--duration",
+        "0.002",
+        "--quiet",
+    ];
+    let o = icedem_env(&run, d, GL, 300).expect("run --backend gpu on GL hung");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_ne!(o.status.code(), Some(101), "{}", text(&o));
+    assert!(!err.contains("panicked"), "{}", text(&o));
+    if !o.status.success() {
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert!(
+            err.starts_with("error: no usable GPU adapter")
+                && err.contains("mesa-vulkan-drivers")
+                && err.contains("--backend cpu"),
+            "{err}"
+        );
+    }
+    let bench = [
+        "bench",
+        "--backend",
+        "gpu",
+        "--steps",
+        "5",
+        "--particles",
+        "1e4",
+    ];
+    let o = icedem_env(&bench, d, GL, 300).expect("bench --backend gpu on GL hung");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_ne!(o.status.code(), Some(101), "{}", text(&o));
+    assert!(!err.contains("panicked"), "{}", text(&o));
+    if !o.status.success() {
+        assert!(err.contains("no usable GPU adapter"), "{err}");
+    }
+    // `check` still checks, and its GPU line says why there is no estimate.
+    let o = icedem_env(&["check", &file], d, GL, 300).expect("check on GL hung");
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!text(&o).contains("panicked"), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let gpu = out
+        .lines()
+        .find(|l| l.starts_with("  GPU: "))
+        .unwrap_or_else(|| panic!("no GPU line:\n{out}"));
+    assert!(
+        gpu.starts_with("  GPU: estimated wall time ")
+            || gpu.starts_with("  GPU: not available (no usable GPU adapter"),
+        "{gpu}"
+    );
+}
+
+/// `icedem view` on the GL backend in a virtual X server: the window opens and stays open
+/// (killed after 15 s), or the command fails with the clear error; it never panics.
+#[test]
+fn on_the_gl_backend_the_window_opens_or_names_the_driver() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    results(d);
+    let display = format!(":{}", 100 + std::process::id() % 800);
+    let xvfb = Command::new("Xvfb")
+        .args([
+            display.as_str(),
+            "-screen",
+            "0",
+            "1600x1000x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut xvfb) = xvfb else {
+        eprintln!("note: skipped: no Xvfb");
+        return;
+    };
+    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
+    let start = std::time::Instant::now();
+    while !Path::new(&socket).exists() && start.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let child = Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(["view", "out"])
+        .current_dir(d)
+        .env("DISPLAY", &display)
+        .env("WGPU_BACKEND", "gl")
+        .env_remove("WAYLAND_DISPLAY")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the icedem binary runs");
+    let pid = child.id();
+    let o = wait_within(child, 15);
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    let Some(o) = o else {
+        eprintln!("note: the window (pid {pid}) stayed open on GL for 15 s");
+        return;
+    };
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_ne!(o.status.code(), Some(101), "{}", text(&o));
+    assert!(!err.contains("panicked"), "{}", text(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(err.starts_with("error: "), "{err}");
+    eprintln!("note: view on GL: {}", err.trim());
+}
+
+/// With `XDG_RUNTIME_DIR` removed (as on a machine without a login session), `check`
+/// (which probes the GPU for its estimate) and `render` print no line about it, on the
+/// default backends and on Vulkan alone.
+#[test]
+fn probing_the_gpu_prints_nothing_about_xdg_runtime_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = results(d);
+    for backend in [None, Some("vulkan")] {
+        let env = [("XDG_RUNTIME_DIR", None), ("WGPU_BACKEND", backend)];
+        let o = icedem_env(&["check", &file], d, &env, 300).expect("check hung");
+        assert!(o.status.success(), "{}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(
+            !err.contains("XDG_RUNTIME_DIR"),
+            "check, WGPU_BACKEND {backend:?}:\n{err}"
+        );
+        let args = ["render", "out", "-o", "p.png", "--size", "200x150"];
+        let o = icedem_env(&args, d, &env, 300).expect("render hung");
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(
+            !err.contains("XDG_RUNTIME_DIR"),
+            "render, WGPU_BACKEND {backend:?}:\n{err}"
+        );
+        assert!(
+            o.status.success() || err.starts_with("error: no usable GPU adapter"),
+            "{}",
+            text(&o)
+        );
+    }
 }

@@ -14,12 +14,13 @@ use crate::colour::{ColorBy, ColorMap, Range};
 use crate::render::{Renderer, Target};
 use crate::scene::{structure_offset, Look, Scene, Staged};
 use crate::source::{Results, SourceError};
+use icedem_gpu::device::{describe_adapter, ErrorSink, Needs};
 
 /// Why a picture or video was not made.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    /// No adapter, or the device could not be created.
-    #[error("no GPU adapter for drawing ({0}); a software Vulkan driver will do: `apt-get install mesa-vulkan-drivers libvulkan1`")]
+    /// No adapter can draw, or the device could not be created.
+    #[error("no usable GPU adapter for drawing ({0}); {advice}", advice = icedem_gpu::device::DRIVER_ADVICE)]
     NoAdapter(String),
     /// The results could not be read.
     #[error(transparent)]
@@ -40,26 +41,36 @@ pub enum RenderError {
     Draw(String),
 }
 
-/// A device for drawing without a window: the first adapter wgpu offers (`WGPU_BACKEND`
-/// chooses the API), a hardware one before a software one.
+/// What drawing needs of an adapter: render pipelines within WebGL2's limits, which every
+/// Vulkan, Metal, DX12 and GL adapter offers (no texture view formats, no compute).
+pub fn needs() -> Needs {
+    Needs {
+        purpose: "drawing",
+        downlevel: wgpu::DownlevelFlags::empty(),
+        features: wgpu::Features::empty(),
+        limits: wgpu::Limits::downlevel_webgl2_defaults(),
+    }
+}
+
+/// A device for drawing without a window: the best adapter that can draw
+/// ([`icedem_gpu::device::choose_adapter`]: `WGPU_BACKEND` chooses the API, a hardware one
+/// before a software one), with its largest textures and buffers.
 pub fn device() -> Result<(wgpu::Device, wgpu::Queue, String), RenderError> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle().with_env());
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        power_preference: wgpu::PowerPreference::HighPerformance,
-        force_fallback_adapter: false,
-        compatible_surface: None,
-        apply_limit_buckets: false,
-    }))
-    .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+    let needs = needs();
+    let adapter = icedem_gpu::device::choose_adapter(&needs, wgpu::Backends::all())
+        .map_err(RenderError::NoAdapter)?;
     let info = adapter.get_info();
+    let offered = adapter.limits();
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("icedem viewer"),
-        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+        required_limits: wgpu::Limits {
+            max_buffer_size: offered.max_buffer_size,
+            ..needs.limits.using_resolution(offered)
+        },
         ..Default::default()
     }))
-    .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
-    Ok((device, queue, format!("{} ({:?})", info.name, info.backend)))
+    .map_err(|e| RenderError::NoAdapter(format!("{}: {e}", describe_adapter(&info))))?;
+    Ok((device, queue, describe_adapter(&info)))
 }
 
 /// What a picture shows and how big it is.
@@ -130,6 +141,8 @@ pub struct Painter {
     target: Target,
     frame: Frame,
     staged: Option<Staged>,
+    /// The device's validation and out-of-memory errors, which wgpu would panic on.
+    errors: ErrorSink,
     /// The adapter drawing, in words.
     pub adapter: String,
 }
@@ -144,12 +157,17 @@ impl Painter {
             )));
         }
         let (device, queue, adapter) = device()?;
+        let errors = ErrorSink::install(&device);
+        fits(&device, picture)?;
         let mut frame = Frame::default();
         results.read_frame(0, &mut frame)?;
         let scene = Scene::new(&results, &frame);
         let mut renderer = Renderer::new(&device, &queue);
         scene.upload_static(&results, &mut renderer);
-        let target = Target::new(&device, picture.width, picture.height);
+        let target = Target::offscreen(&device, picture.width, picture.height);
+        if let Some(e) = errors.take() {
+            return Err(RenderError::Draw(format!("{adapter}: {e}")));
+        }
         Ok(Painter {
             results,
             scene,
@@ -157,6 +175,7 @@ impl Painter {
             target,
             frame,
             staged: None,
+            errors,
             adapter,
         })
     }
@@ -164,7 +183,8 @@ impl Painter {
     /// Draws frame `k` and returns its RGB pixels (rows top to bottom) and its range.
     pub fn draw(&mut self, k: usize, picture: &Picture) -> Result<(Vec<u8>, Range), RenderError> {
         if self.target.size() != (picture.width, picture.height) {
-            self.target = Target::new(self.renderer.device(), picture.width, picture.height);
+            fits(self.renderer.device(), picture)?;
+            self.target = Target::offscreen(self.renderer.device(), picture.width, picture.height);
         }
         self.results.read_frame(k, &mut self.frame)?;
         if picture.look.color_by.needs_initial_diameters() {
@@ -194,10 +214,13 @@ impl Painter {
             structure_offset(&self.frame),
             picture.bar_room(),
         );
-        let rgba = self
+        let read = self
             .target
-            .read(self.renderer.device(), self.renderer.queue())
-            .map_err(RenderError::Draw)?;
+            .read(self.renderer.device(), self.renderer.queue());
+        if let Some(e) = self.errors.take() {
+            return Err(RenderError::Draw(format!("{}: {e}", self.adapter)));
+        }
+        let rgba = read.map_err(RenderError::Draw)?;
         let mut rgb: Vec<u8> = rgba
             .chunks_exact(4)
             .flat_map(|p| [p[0], p[1], p[2]])
@@ -221,6 +244,18 @@ impl Painter {
     pub fn time(&self, k: usize) -> f64 {
         self.results.time(k).unwrap_or(0.0)
     }
+}
+
+/// Whether `device` can hold a target of the size of `picture`.
+fn fits(device: &wgpu::Device, picture: &Picture) -> Result<(), RenderError> {
+    let max = device.limits().max_texture_dimension_2d;
+    if picture.width > max || picture.height > max {
+        return Err(RenderError::Option(format!(
+            "a {}x{} picture is larger than the GPU's textures ({max} pixels a side)",
+            picture.width, picture.height
+        )));
+    }
+    Ok(())
 }
 
 /// Draws a vertical colour bar with its title, range and the frame's time at the right edge

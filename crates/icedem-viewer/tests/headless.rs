@@ -1,6 +1,7 @@
 //! Rule: a headless picture shows the structure in its colour where it is, the fastest
 //! particle in the top colour of the map, the structure through see-through water, and the
-//! crushed fraction on its fixed 0..1 bar with removed particles left out.
+//! crushed fraction on its fixed 0..1 bar with removed particles left out; an adapter is
+//! chosen for what drawing needs, and where none has it the error names what each lacks.
 mod common;
 
 use common::*;
@@ -214,5 +215,38 @@ fn crushed_fraction_has_its_fixed_bar_and_removed_particles_are_not_drawn() {
             min: (DIAMETER * 0.25_f64.cbrt()) as f32,
             max: DIAMETER as f32
         }
+    );
+}
+
+#[test]
+fn drawing_needs_nothing_a_webgl2_adapter_lacks_and_a_lack_is_named() {
+    if device().is_none() {
+        return;
+    }
+    // The adapter chosen for drawing has what drawing needs.
+    let needs = icedem_viewer::headless::needs();
+    let adapter = icedem_gpu::device::choose_adapter(&needs, wgpu::Backends::all()).unwrap();
+    assert!(needs.missing(&adapter).is_empty());
+    // Needs that no adapter meets: the error names each adapter and what it lacks.
+    let mut impossible = needs.clone();
+    impossible.limits.max_bind_groups = u32::MAX;
+    let why = icedem_gpu::device::choose_adapter(&impossible, wgpu::Backends::all()).unwrap_err();
+    let name = adapter.get_info().name;
+    assert!(
+        why.contains(&format!("{name} (")) && why.contains("lacks for drawing: "),
+        "{why}"
+    );
+    assert!(
+        why.contains(&format!(
+            "max_bind_groups {} (needs {})",
+            adapter.limits().max_bind_groups,
+            u32::MAX
+        )),
+        "{why}"
+    );
+    let e = icedem_viewer::headless::RenderError::NoAdapter(why).to_string();
+    assert!(
+        e.starts_with("no usable GPU adapter for drawing (") && e.contains("mesa-vulkan-drivers"),
+        "{e}"
     );
 }

@@ -3,8 +3,10 @@
 //! sphere is round at any zoom for 6 vertices), the structure and the water plane as
 //! flat-shaded triangles, drawn into an offscreen colour + depth target ([`Target`]).
 //!
-//! The window shows the target's texture as an egui image, the headless commands read it
-//! back ([`Target::read`]): one drawing path for both. Coordinates are f32 relative to a
+//! The window shows the target's texture as an egui image (through a copy in the encoding
+//! egui samples, [`Target::egui_view`]), the headless commands read it back
+//! ([`Target::read`]): one drawing path for both, on any adapter that draws at WebGL2's
+//! limits (GL included: nothing here needs texture view formats). Coordinates are f32 relative to a
 //! scene origin the caller picks (see [`crate::scene`]), so a run 1 km from the world's
 //! origin draws as precisely as one at it.
 
@@ -16,6 +18,8 @@ use crate::camera::Camera;
 /// The colour format of a target: 8-bit sRGB, what PNG files and egui textures hold.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The format of the window's copy of a target (see [`Target`]).
+const SHOWN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// One sphere to draw (20 bytes; the vertex buffer's instance stride).
 #[repr(C)]
@@ -101,52 +105,68 @@ fn linear_rgba(c: [u8; 4]) -> [f32; 4] {
 pub struct Target {
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
-    /// The same texels seen as plain `Rgba8Unorm`: egui samples its textures as sRGB-encoded
-    /// values, so it must get the bytes undecoded (through the sRGB view they would be
-    /// linearised twice and look too dark).
-    gamma_view: wgpu::TextureView,
+    /// The window's copy of the picture as plain `Rgba8Unorm`, filled by [`Renderer::render`]
+    /// (`None` for an offscreen target): egui samples its textures as sRGB-encoded values, so
+    /// it must get the bytes undecoded (through an sRGB texture they would be linearised twice
+    /// and look too dark). A second view of the same texels in that format would spare the
+    /// copy, but needs texture view formats, which GL adapters lack.
+    shown: Option<(wgpu::Texture, wgpu::TextureView)>,
     depth_view: wgpu::TextureView,
     size: (u32, u32),
 }
 
 impl Target {
-    /// A target of `width` × `height` pixels (each at least 1).
+    /// A target of `width` × `height` pixels (each at least 1) that the window shows
+    /// ([`Target::egui_view`]).
     pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Target {
+        Self::make(device, width, height, true)
+    }
+
+    /// A target of `width` × `height` pixels (each at least 1) only read back
+    /// ([`Target::read`]): pictures and videos.
+    pub fn offscreen(device: &wgpu::Device, width: u32, height: u32) -> Target {
+        Self::make(device, width, height, false)
+    }
+
+    fn make(device: &wgpu::Device, width: u32, height: u32, shown: bool) -> Target {
         let size = wgpu::Extent3d {
             width: width.max(1),
             height: height.max(1),
             depth_or_array_layers: 1,
         };
-        let color = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("scene colour"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[wgpu::TextureFormat::Rgba8Unorm],
-        });
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("scene depth"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
+        let texture = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        use wgpu::TextureUsages as U;
+        let color = texture(
+            "scene colour",
+            COLOR_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+        );
+        let depth = texture("scene depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT);
+        let shown = shown.then(|| {
+            let t = texture(
+                "scene shown",
+                SHOWN_FORMAT,
+                U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+            );
+            let v = t.create_view(&Default::default());
+            (t, v)
         });
         Target {
             color_view: color.create_view(&Default::default()),
-            gamma_view: color.create_view(&wgpu::TextureViewDescriptor {
-                format: Some(wgpu::TextureFormat::Rgba8Unorm),
-                ..Default::default()
-            }),
             depth_view: depth.create_view(&Default::default()),
             color,
+            shown,
             size: (size.width, size.height),
         }
     }
@@ -156,9 +176,10 @@ impl Target {
         self.size
     }
 
-    /// The colour texture as egui must sample it (sRGB-encoded bytes, undecoded).
+    /// The picture as egui must sample it (sRGB-encoded bytes, undecoded). An offscreen
+    /// target has no such copy: it gives its sRGB texture, which egui would show too dark.
     pub fn egui_view(&self) -> &wgpu::TextureView {
-        &self.gamma_view
+        self.shown.as_ref().map_or(&self.color_view, |(_, v)| v)
     }
 
     /// Reads the picture back: sRGB bytes, 4 per pixel, rows top to bottom.
@@ -277,6 +298,9 @@ pub struct Renderer {
     markers: Growing,
     structure: MeshDraw,
     water: MeshDraw,
+    /// Copies a target's picture into its window copy, sRGB-encoding it (see [`Target`]).
+    blit: wgpu::RenderPipeline,
+    blit_layout: wgpu::BindGroupLayout,
 }
 
 impl Renderer {
@@ -416,7 +440,48 @@ impl Renderer {
                 bind,
             }
         };
+        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("picture"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        });
+        let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("picture"),
+            bind_group_layouts: &[Some(&blit_layout)],
+            immediate_size: 0,
+        });
+        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shown copy"),
+            layout: Some(&blit_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_blit"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_blit"),
+                compilation_options: Default::default(),
+                targets: &[Some(SHOWN_FORMAT.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
         Renderer {
+            blit,
+            blit_layout,
             spheres: sphere_pipeline("spheres", depth(true, wgpu::CompareFunction::Less)),
             // Markers (broken bonds) show through the ice they lie in.
             overlay_spheres: sphere_pipeline(
@@ -595,6 +660,35 @@ impl Renderer {
                 pass.set_vertex_buffer(0, self.markers.buffer.slice(..));
                 pass.draw(0..6, 0..self.markers.len);
             }
+        }
+        if let Some((_, shown)) = &target.shown {
+            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("picture"),
+                layout: &self.blit_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&target.color_view),
+                }],
+            });
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shown copy"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: shown,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.blit);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.draw(0..3, 0..1);
         }
         self.queue.submit([enc.finish()]);
     }

@@ -138,3 +138,29 @@ fn fs_mesh(in: MeshOut) -> @location(0) vec4<f32> {
     }
     return vec4<f32>(shade(mesh.color.rgb, n, v), mesh.color.a);
 }
+
+// The window's copy of a picture (render/mod.rs, `Target`): egui samples its textures as
+// sRGB-encoded bytes, so the scene's sRGB target is copied texel for texel into a plain
+// Rgba8Unorm one, encoded here.
+@group(0) @binding(0) var picture: texture_2d<f32>;
+
+fn srgb_from_linear(c: vec3<f32>) -> vec3<f32> {
+    let x = max(c, vec3<f32>(0.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+// One triangle that covers the target: (-1, -1), (3, -1), (-1, 3).
+@vertex
+fn vs_blit(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
+    let x = f32((vi << 1u) & 2u);
+    let y = f32(vi & 2u);
+    return vec4<f32>(2.0 * x - 1.0, 2.0 * y - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_blit(@builtin(position) p: vec4<f32>) -> @location(0) vec4<f32> {
+    let c = textureLoad(picture, vec2<i32>(p.xy), 0);
+    return vec4<f32>(srgb_from_linear(c.rgb), c.a);
+}
