@@ -57,6 +57,19 @@ pub fn check_regular(path: &Path) -> io::Result<Metadata> {
     }
 }
 
+/// [`check_regular`] with messages that leave the path out ("it is a FIFO (named pipe), not
+/// a regular file"), for callers whose own error names the file already.
+pub fn check_regular_unnamed(path: &Path) -> io::Result<Metadata> {
+    let meta = std::fs::metadata(path)?;
+    match kind_of(&meta) {
+        None => Ok(meta),
+        Some(kind) => Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("it is {kind}, not a regular file"),
+        )),
+    }
+}
+
 /// Opens `path` for reading once [`check_regular`] has passed.
 pub fn open_regular(path: &Path) -> io::Result<File> {
     check_regular(path)?;

@@ -24,6 +24,7 @@ pub mod animation;
 pub mod atomic;
 pub mod frame_store;
 mod lines;
+pub mod manifest;
 mod number;
 pub mod panel_plots;
 pub mod plots;

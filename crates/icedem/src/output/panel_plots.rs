@@ -375,6 +375,9 @@ pub fn plot_panels(
     render_safely(&map_path, &mut map_buf, |b| render_heat_map(&map, b))?;
     render_safely(&curve_path, &mut curve_buf, |b| render_curve(curve, b))?;
     fs::create_dir_all(&out_dir).map_err(|e| OutputError::io(&out_dir, e))?;
+    for p in [&map_path, &curve_path] {
+        super::manifest::note_path(dir, p).map_err(|e| OutputError::io(p, e))?;
+    }
     save_png(&map_buf, (WIDTH, HEIGHT), &map_path)?;
     save_png(&curve_buf, (WIDTH, HEIGHT), &curve_path)?;
     Ok(vec![map_path, curve_path])

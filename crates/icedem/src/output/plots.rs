@@ -15,6 +15,7 @@ use plotters::style::{register_font, FontStyle};
 
 use super::atomic::{partial_path, write_atomic};
 use super::lines::parse_f64;
+use super::manifest;
 use super::number::format_f64;
 use super::spectrum::{amplitude_spectrum, Spectrum};
 use super::timeseries::{read_csv, Table};
@@ -718,12 +719,14 @@ pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
     let mut written = Vec::with_capacity(figs.len());
     for (fig, name) in &figs {
         let path = out_dir.join(name);
+        manifest::note_path(dir, &path).map_err(|e| OutputError::io(&path, e))?;
         draw_into(fig, &mut buf, &path)?;
         save_png(&buf, (WIDTH, HEIGHT), &path)?;
         written.push(path);
     }
     if let Some(v) = &spectra {
         let path = out_dir.join(SPECTRUM_CSV);
+        manifest::note_path(dir, &path).map_err(|e| OutputError::io(&path, e))?;
         write_atomic(&path, v.csv().as_bytes()).map_err(|e| OutputError::io(&path, e))?;
         written.push(path);
     }

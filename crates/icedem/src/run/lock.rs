@@ -3,7 +3,7 @@
 //! A run, fresh or resumed, holds an exclusive advisory lock on `DIR/run.lock` for as long
 //! as it writes the folder; a second `run -o DIR`, `run --resume DIR` or `--overwrite` of it
 //! exits with "DIR is in use by process N (since …)" before it touches a file. The lock is
-//! the operating system's (`flock` on Unix, through [`std::fs::File::try_lock`]): it goes
+//! the operating system's (`flock` on Unix, `LockFileEx` on Windows, through the fs4 crate): it goes
 //! away with the process, so a run killed by SIGKILL or a power cut leaves a `run.lock`
 //! that no longer locks anything, and the next run or resume takes it over.
 //!
@@ -44,9 +44,10 @@ impl FolderLock {
                 .truncate(false)
                 .open(&path)
                 .map_err(io(&path))?;
-            match file.try_lock() {
+            // fs4's, not std's `File::try_lock`: the same call, within our MSRV (1.85).
+            match fs4::FileExt::try_lock(&file) {
                 Ok(()) => {}
-                Err(std::fs::TryLockError::WouldBlock) => {
+                Err(fs4::TryLockError::WouldBlock) => {
                     let mut text = String::new();
                     let _ = file.read_to_string(&mut text);
                     return Err(RunError::FolderLocked {
@@ -54,7 +55,7 @@ impl FolderLock {
                         holder: describe_holder(&text),
                     });
                 }
-                Err(std::fs::TryLockError::Error(e)) => return Err(io(&path)(e)),
+                Err(fs4::TryLockError::Error(e)) => return Err(io(&path)(e)),
             }
             if !same_file(&file, &path) {
                 continue;

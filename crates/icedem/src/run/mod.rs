@@ -15,6 +15,7 @@ pub mod driver;
 pub mod folder;
 pub mod frame_store;
 pub mod guard;
+pub mod lock;
 pub mod sinks;
 pub mod summary;
 
@@ -30,6 +31,7 @@ use crate::engine::{EngineError, SnapshotError};
 use crate::output::{write_atomic, write_mesh_vtp};
 use crate::scenario::{resolved_toml, Scenario};
 use checkpoint::CheckpointError;
+pub use lock::FolderLock;
 use sinks::io_err;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -72,6 +74,54 @@ pub enum RunError {
         found: String,
         /// The folder holds a checkpoint of an unfinished run.
         resumable: bool,
+    },
+    /// The disk filled up while a file was written.
+    #[error("{}: no space left on device (needed about {}, {} free); {}", path.display(), crate::engine::memory::format_bytes(*needed as f64), free.map_or_else(|| "unknown".to_string(), |f| crate::engine::memory::format_bytes(f as f64)), if *kept { "the previous checkpoint is kept: free some space, then continue with `icedem run --resume <folder>`" } else { "there is no earlier checkpoint to resume from: free some space and start the run again" })]
+    NoSpace {
+        /// The file.
+        path: PathBuf,
+        /// Bytes it needed [bytes].
+        needed: u64,
+        /// Bytes free on its file system [bytes], where known.
+        free: Option<u64>,
+        /// Whether a previous (complete) file of that name is still there.
+        kept: bool,
+    },
+    /// Another process writes the results folder.
+    #[error("{} is in use by {holder}; wait for it to end, or choose another folder", dir.display())]
+    FolderLocked {
+        /// The folder.
+        dir: PathBuf,
+        /// Who holds it ("process N (since …)").
+        holder: String,
+    },
+    /// The results folder is not empty and holds no run of ours.
+    #[error("{} holds {count} entries and no IceDEM run ({names}); name a new folder for the results (e.g. {}), or add --overwrite to write them beside these (none of them is removed)", dir.display(), dir.join("results").display())]
+    FolderNotEmpty {
+        /// The folder.
+        dir: PathBuf,
+        /// Its entries.
+        count: usize,
+        /// Some of them.
+        names: String,
+    },
+    /// Overwriting would remove files no run of ours wrote.
+    #[error("{} holds a run and {count} files in its subfolders that its manifest does not list ({names}); nothing was removed: move them out, or choose another folder", dir.display())]
+    FolderHoldsOthers {
+        /// The folder.
+        dir: PathBuf,
+        /// Unlisted files.
+        count: usize,
+        /// Some of them.
+        names: String,
+    },
+    /// The results path is not a folder.
+    #[error("{} is {kind}, not a folder", dir.display())]
+    NotAFolder {
+        /// The path.
+        dir: PathBuf,
+        /// What it is.
+        kind: &'static str,
     },
     /// A checkpoint could not be encoded or a part of it decoded.
     #[error("checkpoint: {0}")]
@@ -184,8 +234,30 @@ fn make_sinks(
     Ok(sinks)
 }
 
-/// Runs a scenario and writes its results into `out_dir` (created if missing). A folder
-/// holding another run's files is refused unless `opts.overwrite`.
+/// Locks `dir` for a new run ([`lock::FolderLock`]): refuses, before anything is written, a
+/// path that is not a folder and a non-empty folder that holds no run of ours (unless
+/// `overwrite`); creates the folder.
+pub fn lock_new(dir: &Path, overwrite: bool) -> Result<FolderLock, RunError> {
+    folder::check_new(dir, overwrite)?;
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    FolderLock::acquire(dir)
+}
+
+/// Locks the folder of a run to resume (it must exist and be a folder).
+pub fn lock_existing(dir: &Path) -> Result<FolderLock, RunError> {
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => FolderLock::acquire(dir),
+        Ok(m) => Err(RunError::NotAFolder {
+            dir: dir.to_path_buf(),
+            kind: crate::files::kind_of(&m).unwrap_or("a file"),
+        }),
+        Err(e) => Err(io_err(dir)(e)),
+    }
+}
+
+/// Runs a scenario and writes its results into `out_dir` (created if missing), holding the
+/// folder's lock throughout. A folder holding another run's files is refused unless
+/// `opts.overwrite`.
 ///
 /// Returns the summary of a finished run, or of a stopped one (`status` stopped, with a
 /// checkpoint to resume from); an unstable run writes its summary with the diagnosis and
@@ -197,30 +269,75 @@ pub fn run(
     progress: impl FnMut(&Progress),
 ) -> Result<Summary, RunError> {
     let (s, model) = prepare(scenario, opts)?;
-    std::fs::create_dir_all(out_dir).map_err(io_err(out_dir))?;
+    let lock = lock_new(out_dir, opts.overwrite)?;
+    run_prepared(&lock, &s, model, opts, progress)
+}
+
+/// [`run`] into the folder `lock` holds (from [`lock_new`]); the caller keeps the lock for
+/// what it writes after the run (`icedem run`'s plots).
+pub fn run_locked(
+    lock: &FolderLock,
+    scenario: &Scenario,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let (s, model) = prepare(scenario, opts)?;
+    run_prepared(lock, &s, model, opts, progress)
+}
+
+fn run_prepared(
+    lock: &FolderLock,
+    s: &Scenario,
+    model: Model,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let out_dir = lock.dir();
     folder::claim(out_dir, opts.overwrite)?;
     let resolved = out_dir.join(folder::RESOLVED);
-    write_atomic(&resolved, resolved_toml(&s).as_bytes()).map_err(io_err(&resolved))?;
+    write_atomic(&resolved, resolved_toml(s).as_bytes()).map_err(io_err(&resolved))?;
     let sim = make_backend(&model, opts)?;
     let mesh = sim.mesh();
     let vtp = out_dir.join(folder::STRUCTURE_VTP);
     write_mesh_vtp(&vtp, &mesh.vertices, &mesh.triangles).map_err(io_err(&vtp))?;
-    let id = crate::output::frame_store::run_id(&resolved_toml(&s));
+    let id = crate::output::frame_store::run_id(&resolved_toml(s));
     let sinks = make_sinks(out_dir, &model, sim.as_ref(), None, id)?;
     let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
     let mut driver = Driver::new(sim, schedule, sinks);
     driver.start()?;
-    drive(driver, &s, &model, out_dir, opts, progress)
+    drive(driver, s, &model, out_dir, opts, progress)
 }
 
-/// Continues the stopped or killed run in `out_dir` from its checkpoint. With `given`, the
-/// scenario must be the one the run started with (after the same duration override).
+/// The 1-based number of the first line where `a` and `b` differ (one being a prefix of the
+/// other: the line after the shorter).
+fn first_difference(a: &str, b: &str) -> usize {
+    a.lines()
+        .zip(b.lines())
+        .position(|(x, y)| x != y)
+        .map_or_else(|| a.lines().count().min(b.lines().count()) + 1, |k| k + 1)
+}
+
+/// Continues the stopped or killed run in `out_dir` from its checkpoint, holding the
+/// folder's lock throughout. With `given`, the scenario must be the one the run started with
+/// (after the same duration override).
 pub fn resume(
     out_dir: &Path,
     given: Option<&Scenario>,
     opts: &RunOptions,
     progress: impl FnMut(&Progress),
 ) -> Result<Summary, RunError> {
+    let lock = lock_existing(out_dir)?;
+    resume_locked(&lock, given, opts, progress)
+}
+
+/// [`resume`] of the run in the folder `lock` holds (from [`lock_existing`]).
+pub fn resume_locked(
+    lock: &FolderLock,
+    given: Option<&Scenario>,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let out_dir = lock.dir();
     if folder::finished(out_dir) {
         return Err(RunError::Resume(format!(
             "the run in {} finished; there is nothing to resume",
@@ -228,12 +345,16 @@ pub fn resume(
         )));
     }
     let path = out_dir.join(checkpoint::FILE_NAME);
-    if !path.is_file() {
-        return Err(RunError::Resume(format!(
-            "{} holds no {} (a run writes one every run.checkpoint_interval of wall time and when it is stopped)",
-            out_dir.display(),
-            checkpoint::FILE_NAME
-        )));
+    match crate::files::check_regular(&path) {
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(RunError::Resume(format!(
+                "{} holds no {} (a run writes one every run.checkpoint_interval of wall time and when it is stopped)",
+                out_dir.display(),
+                checkpoint::FILE_NAME
+            )));
+        }
+        Err(e) => return Err(RunError::Resume(e.to_string())),
     }
     // A kill during a checkpoint write leaves its staging file; the checkpoint before it is
     // the one to use.
@@ -250,19 +371,13 @@ pub fn resume(
         }
         let text = resolved_toml(&g);
         if text != c.scenario {
-            let line = text
-                .lines()
-                .zip(c.scenario.lines())
-                .position(|(a, b)| a != b)
-                .map_or_else(
-                    || text.lines().count().min(c.scenario.lines().count()) + 1,
-                    |k| k + 1,
-                );
+            let line = first_difference(&text, &c.scenario);
             return Err(RunError::Resume(format!(
                 "the scenario differs from the one the run started with (resolved, first difference at line {line}); resume without a scenario file, or start a new run"
             )));
         }
     }
+    restore_resolved(out_dir, &c.scenario)?;
     let model = build(&s)?;
     let mut sim = make_backend(&model, opts)?;
     sim.restore_state(c.snapshot.engine)?;
@@ -279,6 +394,28 @@ pub fn resume(
     let schedule = Schedule::new(&model, s.run.output_interval, s.run.frame_interval);
     let driver = Driver::resumed(sim, schedule, sinks, c.snapshot.driver);
     drive(driver, &s, &model, out_dir, opts, progress)
+}
+
+/// Makes the folder's `scenario.resolved.toml` the run's again before a resume (issue 22,
+/// item 5): a missing one is written from the checkpoint (which holds the scenario the run
+/// was built from); one edited since the run started is refused, since the run goes on with
+/// the checkpoint's scenario whatever the file says.
+fn restore_resolved(dir: &Path, scenario: &str) -> Result<(), RunError> {
+    let path = dir.join(folder::RESOLVED);
+    match crate::files::read_regular(&path) {
+        Ok(bytes) if bytes == scenario.as_bytes() => Ok(()),
+        Ok(bytes) => {
+            let line = first_difference(&String::from_utf8_lossy(&bytes), scenario);
+            Err(RunError::Resume(format!(
+                "{} differs from the scenario the run started with (first difference at line {line}), which its checkpoint holds and the run would go on with; restore the file, or delete it to have it written again from the checkpoint",
+                path.display()
+            )))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_atomic(&path, scenario.as_bytes()).map_err(io_err(&path))
+        }
+        Err(e) => Err(RunError::Resume(e.to_string())),
+    }
 }
 
 /// The loop of a run, fresh or resumed, and its ending: files finished and summary written.

@@ -18,6 +18,8 @@ pub mod templates;
 pub mod validate;
 
 pub use diagnostics::{Diagnostic, ScenarioError};
+// The one way a message cuts a quoted value ("…"), for the mesh importers too.
+pub(crate) use diagnostics::shorten;
 pub use model::*;
 pub use reference::{json_schema, key_doc, key_reference, table_keys, KeyDoc, KeyKind};
 pub use resolve::{resolved_toml, to_raw};
@@ -31,10 +33,13 @@ use diagnostics::Locator;
 /// A relative mesh file (`structure.file`) is taken from the scenario file's folder, made
 /// absolute, so the model (and its resolved TOML) names it wherever the program runs.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let source = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    // A FIFO or /dev/zero would block or read forever: only a regular file is read.
+    let source = crate::files::check_regular_unnamed(path)
+        .and_then(|_| std::fs::read_to_string(path))
+        .map_err(|source| ScenarioError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let dir = std::env::current_dir().map_or_else(|_| dir.to_path_buf(), |cwd| cwd.join(dir));
     parse_in(&source, &path.display().to_string(), &dir)
