@@ -258,3 +258,41 @@ fn resume_rewrites_a_deleted_resolved_scenario_and_refuses_an_edited_one() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(&resolved).unwrap(), original);
 }
+
+#[test]
+fn a_checkpoint_that_is_not_a_file_is_named_for_what_it_is() {
+    // Before: "F holds no checkpoint.bin" for a folder and a FIFO alike.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), small_cone()).unwrap();
+    let o = icedem(
+        &["run", "s.toml", "-o", "F", "--duration", "0.004", "-q"],
+        d,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::write(d.join("F/summary.json"), "{\"status\": \"stopped\"}").unwrap();
+    std::fs::create_dir(d.join("F/checkpoint.bin")).unwrap();
+    let t = text(&icedem(&["run", "--resume", "F", "-q"], d));
+    assert!(
+        t.contains("F/checkpoint.bin is a folder, not a regular file"),
+        "{t}"
+    );
+    std::fs::remove_dir(d.join("F/checkpoint.bin")).unwrap();
+    let made = Command::new("mkfifo")
+        .arg(d.join("F/checkpoint.bin"))
+        .status()
+        .is_ok_and(|s| s.success());
+    if made {
+        let t = text(&icedem(&["run", "--resume", "F", "-q"], d));
+        assert!(
+            t.contains("F/checkpoint.bin is a FIFO (named pipe), not a regular file"),
+            "{t}"
+        );
+    }
+    std::fs::remove_file(d.join("F/checkpoint.bin")).unwrap();
+    let t = text(&icedem(&["run", "--resume", "F", "-q"], d));
+    assert!(t.contains("F holds no checkpoint.bin"), "{t}");
+    // `--resume` of a file, not a folder.
+    let t = text(&icedem(&["run", "--resume", "s.toml", "-q"], d));
+    assert!(t.contains("s.toml is a file, not a folder"), "{t}");
+}
