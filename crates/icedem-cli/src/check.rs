@@ -37,14 +37,27 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     // The estimate first: a model too large for this machine is reported before it is built.
     let estimate = estimate(file, s)?;
     println!(
-        "{}: estimate {} particles, {} bonds, {} of memory ({})",
+        "{}: estimate {} particles, {} bonds, {} structure triangles, {} of memory ({})",
         file.display(),
         format_count(estimate.particles),
         format_count(estimate.bonds),
+        format_count(estimate.mesh.triangles),
         format_bytes(estimate.bytes),
         icedem::engine::memory::limit()
     );
     refuse_past_limits(file, &estimate)?;
+    // The mesh file's warnings come from a reading of their own, done before the model is
+    // built so that its memory is given back first (a mesh of millions of triangles would
+    // otherwise be held a third time).
+    if let Shape::Mesh {
+        path,
+        scale,
+        rotation,
+        translation,
+    } = &s.structure.shape
+    {
+        print_mesh_warnings(path, *scale, *rotation, *translation);
+    }
     let model = build(s)?;
     let mut sim = icedem::engine::backend::cpu(&model, threads)?;
     let ice = &s.ice;
@@ -145,14 +158,8 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     print_floes_ridge_wave(s)?;
     println!("structure");
     match &s.structure.shape {
-        Shape::Mesh {
-            path,
-            scale,
-            rotation,
-            translation,
-        } => {
+        Shape::Mesh { path, scale, .. } => {
             println!("  mesh {} (scale {scale})", path.display());
-            print_mesh_warnings(path, *scale, *rotation, *translation);
         }
         Shape::Cylinder { radius, height } => {
             println!("  vertical cylinder R = {radius} m, H = {height} m")

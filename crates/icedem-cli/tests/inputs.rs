@@ -1,8 +1,9 @@
 //! Rule pinned: inputs that cannot be right are errors with a clear message, before any work
 //! — coordinates beyond the domain, ice inside the structure, non-finite standard results,
 //! out-of-range flags, an unwritable output folder, an image format we cannot write, a
-//! huge title — an inside-out closed mesh is turned outward with a note, each cause of an
-//! error is printed once, and `plot` reports skipped rows and unfinished runs.
+//! huge title, a mesh file of zeros, a mesh that is a FIFO or a device — an inside-out closed
+//! mesh is turned outward with a note, each cause of an error is printed once, and `plot`
+//! reports skipped rows and unfinished runs.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -425,4 +426,79 @@ fn a_duration_of_years_of_computing_is_refused() {
         "{}",
         text(&o)
     );
+}
+
+/// The mesh template with its file line pointing at `file`, written as `dir/m.toml`.
+fn mesh_scenario(dir: &Path, file: &str) {
+    let src = template("mesh");
+    let line = src
+        .lines()
+        .find(|l| l.starts_with("file = "))
+        .expect("file line");
+    fs::write(
+        dir.join("m.toml"),
+        src.replacen(line, &format!("file = \"{file}\""), 1),
+    )
+    .unwrap();
+}
+
+#[test]
+fn a_mesh_file_of_zeros_is_refused_at_its_first_line_at_once() {
+    // Issue 22, item 6: `truncate -s 100M x.obj` as the mesh once gave a 209,715,344-byte
+    // error line after 5.7 s.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, format) in [("x.obj", "Wavefront OBJ"), ("x.txt", "plain-text mesh")] {
+        // Sparse: no disk is used.
+        fs::File::create(d.join(name))
+            .and_then(|f| f.set_len(100 << 20))
+            .unwrap();
+        mesh_scenario(d, name);
+        let t0 = std::time::Instant::now();
+        let o = icedem(&["check", "m.toml"], d);
+        let took = t0.elapsed().as_secs_f64();
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        assert_eq!(
+            stderr(&o),
+            format!(
+                "error: structure mesh: {}:1: a NUL byte: this is not a text file, which a \
+                 {format} is (a binary file, or the wrong file?)\n",
+                d.join(name).display()
+            )
+        );
+        assert!(took < 5.0, "{took} s");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_mesh_that_is_a_fifo_or_a_link_to_a_device_is_named_for_what_it_is() {
+    // Issue 22, item 7: both were reported as "is a folder".
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.stl")).unwrap();
+    let mut cases = vec![("zero.stl", "a character device")];
+    let made = std::process::Command::new("mkfifo")
+        .arg(d.join("pipe.obj"))
+        .status();
+    if made.is_ok_and(|s| s.success()) {
+        cases.push(("pipe.obj", "a FIFO (named pipe)"));
+    }
+    fs::create_dir(d.join("folder.stl")).unwrap();
+    cases.push(("folder.stl", "a folder"));
+    for (name, kind) in cases {
+        mesh_scenario(d, name);
+        // A FIFO opened for reading would block until a writer comes.
+        let o = icedem(&["check", "m.toml"], d);
+        assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+        let e = stderr(&o);
+        assert!(
+            e.starts_with(&format!(
+                "error: structure.file = \"{name}\" must name a regular file: {} is {kind}, not \
+                 a regular file\n  --> m.toml:",
+                d.join(name).display()
+            )),
+            "{e}"
+        );
+    }
 }

@@ -150,7 +150,7 @@ fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
     // The byte figures follow the engine's layout (engine::memory); the rest is pinned.
     // `run` refuses in the library's build (`icedem::build::build`), which knows no file name.
     let head = "ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
-    let tail = format!(" bytes per particle with its bonds), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");
+    let tail = format!(" for the structure mesh), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");
     let pinned = |line: &str| {
         let body = line
             .strip_prefix("error: sheet.toml: ")
@@ -219,6 +219,110 @@ fn a_bad_max_memory_is_a_usage_error() {
     assert_eq!(o.status.code(), Some(2), "{t}");
     assert!(
         t.contains("`8X`: unknown unit `X` (use a number of bytes with k, M, G or T, e.g. 8G)"),
+        "{t}"
+    );
+    // An exponent's sign belongs to the number (issue 22, item 9: once "unknown unit
+    // `-320`"); the number is then below a byte.
+    let o = icedem(&["check", "a.toml", "--max-memory", "1e-320"], dir.path());
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("`1e-320` must be at least 1 byte and finite [bytes]"),
+        "{t}"
+    );
+}
+
+/// Writes `name` in `dir`: a binary STL whose header claims `count` triangles, as long as
+/// they need (a sparse file: no disk is used, and its zeros would be degenerate facets), and
+/// returns the mesh template pointing at it.
+fn claimed_stl(dir: &Path, name: &str, count: u32) -> Option<String> {
+    use std::io::Write;
+    let mut f = std::fs::File::create(dir.join(name)).unwrap();
+    let mut head = [0u8; 84];
+    head[80..84].copy_from_slice(&count.to_le_bytes());
+    f.write_all(&head).unwrap();
+    // A file system without sparse files of this size: the case is skipped.
+    f.set_len(84 + 50 * u64::from(count)).ok()?;
+    Some(edited(
+        "mesh",
+        &[(
+            "file = \"../meshes/cylinder_r0.6_h5.stl\"",
+            &format!("file = \"{name}\""),
+        )],
+    ))
+}
+
+#[test]
+fn a_large_mesh_is_counted_in_the_estimate_and_refused_before_it_is_read() {
+    // Issue 22, item 3: 6,000,000 valid triangles (300 MB) once made `check` abort at 2.4 GB,
+    // `--max-memory 1G` not helping: the estimate ("3.1 MB") left the mesh out. Its header
+    // is counted now, and the file is not read (this one, of zeros, would be refused at its
+    // first facet, as degenerate).
+    use icedem::engine::memory::{format_bytes, mesh_bytes, model_bytes};
+    let dir = tempfile::tempdir().unwrap();
+    let Some(src) = claimed_stl(dir.path(), "big.stl", 6_000_000) else {
+        return;
+    };
+    // 3072 particles and 9216 bonds of ice, and the mesh's 6 M triangles with at most three
+    // vertices each.
+    let mesh = mesh_bytes(6e6, 18e6);
+    let total = model_bytes(3072.0, 9216.0) + mesh;
+    let error = format!("structure mesh: {} (binary STL, the count in its header) gives 6.0 M triangles, which need {} to hold and search ({} with the ice), but --max-memory allows 1.0 GB: use a mesh of fewer triangles, or set --max-memory", dir.path().join("big.stl").display(), format_bytes(mesh), format_bytes(total));
+    let t0 = std::time::Instant::now();
+    let t = refused(
+        dir.path(),
+        "m.toml",
+        &src,
+        &["check", "m.toml", "--max-memory", "1G"],
+    );
+    assert_eq!(
+        t.lines().next().unwrap(),
+        format!(
+            "m.toml: estimate 3072 particles, 9216 bonds, 6.0 M structure triangles, {} of memory (--max-memory allows 1.0 GB)",
+            format_bytes(total)
+        )
+    );
+    assert_eq!(error_line(&t), format!("error: m.toml: {error}"), "{t}");
+    for args in [
+        &[
+            "run",
+            "m.toml",
+            "-o",
+            "res",
+            "--quiet",
+            "--max-memory",
+            "1G",
+        ][..],
+        &["preview", "m.toml", "-o", "m.png", "--max-memory", "1G"][..],
+    ] {
+        let t = refused(dir.path(), "m.toml", &src, args);
+        assert_eq!(
+            error_line(&t),
+            format!("error: m.toml: {error}"),
+            "{args:?}"
+        );
+    }
+    assert!(!dir.path().join("res").exists());
+    assert!(t0.elapsed().as_secs_f64() < 30.0, "{:?}", t0.elapsed());
+}
+
+#[test]
+fn a_mesh_past_the_machines_memory_is_refused_without_a_limit() {
+    // Without --max-memory the limit is the machine's free memory: a header claiming
+    // 2³² − 1 triangles (a sparse file of 214 GB) is refused with a figure, never an abort.
+    let dir = tempfile::tempdir().unwrap();
+    let Some(src) = claimed_stl(dir.path(), "huge.stl", u32::MAX) else {
+        return;
+    };
+    let t = refused(dir.path(), "m.toml", &src, &["check", "m.toml"]);
+    let e = error_line(&t);
+    assert!(
+        e.starts_with(&format!("error: m.toml: structure mesh: {} (binary STL, the count in its header) gives 4.3 G triangles, which need ", dir.path().join("huge.stl").display())),
+        "{t}"
+    );
+    assert!(
+        e.ends_with(" free: use a mesh of fewer triangles, or set --max-memory")
+            || e.ends_with(", the free memory is unknown here and the default limit is 16.0 GB: use a mesh of fewer triangles, or set --max-memory"),
         "{t}"
     );
 }

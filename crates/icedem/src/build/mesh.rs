@@ -1,6 +1,7 @@
 //! Triangle meshes of structures: validated vertices and triangles, the edge topology and the
 //! global feature numbering (faces, then edges, then vertices) that structure contacts use.
 
+use crate::engine::memory::{format_bytes, format_count, Limit};
 use glam::DVec3;
 use thiserror::Error;
 
@@ -50,6 +51,21 @@ pub enum MeshError {
     /// A mesh file could not be imported: the importer's message, naming file and line.
     #[error("{0}")]
     Import(String),
+    /// The structure's mesh would need more memory than this process may use, counted
+    /// before it is read ([`crate::build::Estimate::check`]).
+    #[error("{source_text} gives {} triangles, which need {} to hold and search ({} with the ice), but {limit}: use a mesh of fewer triangles, or set --max-memory", format_count(*triangles), format_bytes(*bytes), format_bytes(*total))]
+    TooLarge {
+        /// Where the triangles come from: the mesh file and how they were counted.
+        source_text: String,
+        /// Triangles of the structure [-].
+        triangles: f64,
+        /// Memory of the mesh, its engine copy and its contact grid [bytes].
+        bytes: f64,
+        /// Memory of the whole model, ice included [bytes].
+        total: f64,
+        /// The memory this process may use.
+        limit: Limit,
+    },
 }
 
 /// What a global feature id refers to (see [`TriMesh::feature`]).
@@ -128,27 +144,34 @@ impl<'m> InsideTest<'m> {
         let ny = (((hi.y - lo.y) / cell).floor() as usize + 1).min(INSIDE_GRID_MAX);
         let index =
             |v: f64, o: f64, n: usize| (((v - o) / cell).floor().max(0.0) as usize).min(n - 1);
-        let mut spans = Vec::with_capacity(mesh.triangles.len());
-        let mut counts = vec![0usize; nx * ny + 1];
-        for (t, _) in mesh.triangles.iter().enumerate() {
+        // The cells a triangle's footprint covers, computed in both passes rather than kept
+        // (32 bytes a triangle on a mesh of millions).
+        let span = |t: usize| {
             let [a, b, c] = mesh.triangle_vertices(t);
             let (tl, th) = (a.min(b).min(c), a.max(b).max(c));
-            let (i0, i1) = (index(tl.x, lo.x, nx), index(th.x, lo.x, nx));
-            let (j0, j1) = (index(tl.y, lo.y, ny), index(th.y, lo.y, ny));
+            (
+                index(tl.x, lo.x, nx),
+                index(th.x, lo.x, nx),
+                index(tl.y, lo.y, ny),
+                index(th.y, lo.y, ny),
+            )
+        };
+        let mut start = vec![0usize; nx * ny + 1];
+        for t in 0..mesh.triangles.len() {
+            let (i0, i1, j0, j1) = span(t);
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    counts[j * nx + i] += 1;
+                    start[j * nx + i + 1] += 1;
                 }
             }
-            spans.push((i0, i1, j0, j1));
         }
-        let mut start = vec![0usize; nx * ny + 1];
         for k in 0..nx * ny {
-            start[k + 1] = start[k] + counts[k];
+            start[k + 1] += start[k];
         }
         let mut fill = start.clone();
         let mut items = vec![0u32; start[nx * ny]];
-        for (t, &(i0, i1, j0, j1)) in spans.iter().enumerate() {
+        for t in 0..mesh.triangles.len() {
+            let (i0, i1, j0, j1) = span(t);
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     let k = j * nx + i;
@@ -233,6 +256,21 @@ impl<'m> InsideTest<'m> {
 /// i.e. its smallest angle is below ~1e-12 rad, where the face normal is no longer meaningful.
 const DEGENERATE_RELATIVE_AREA: f64 = 1e-12;
 
+/// The unit normal `(b − a) × (c − a)` normalised of the triangle `a b c` [-], or `None`
+/// when the triangle is degenerate (see [`DEGENERATE_RELATIVE_AREA`]): the one test
+/// [`TriMesh::new`] and the importers share.
+pub fn unit_normal(a: DVec3, b: DVec3, c: DVec3) -> Option<DVec3> {
+    let cross = (b - a).cross(c - a);
+    let longest2 = (b - a)
+        .length_squared()
+        .max((c - b).length_squared())
+        .max((a - c).length_squared());
+    let len = cross.length();
+    // Written so a NaN area also counts as degenerate.
+    let has_area = len > DEGENERATE_RELATIVE_AREA * longest2;
+    has_area.then(|| cross / len)
+}
+
 impl TriMesh {
     /// Validates the vertices and triangles and builds normals and edges.
     ///
@@ -264,18 +302,8 @@ impl TriMesh {
                 }
             }
             let [a, b, c] = tri.map(|i| vertices[i as usize]);
-            let cross = (b - a).cross(c - a);
-            let longest2 = (b - a)
-                .length_squared()
-                .max((c - b).length_squared())
-                .max((a - c).length_squared());
-            let len = cross.length();
-            // Written so a NaN area also counts as degenerate.
-            let has_area = len > DEGENERATE_RELATIVE_AREA * longest2;
-            if !has_area {
-                return Err(MeshError::DegenerateTriangle { triangle });
-            }
-            normals.push(cross / len);
+            let normal = unit_normal(a, b, c).ok_or(MeshError::DegenerateTriangle { triangle })?;
+            normals.push(normal);
         }
 
         // Unique edges by sorting (lo, hi, slot) keys: deterministic and O(T log T).
@@ -308,6 +336,46 @@ impl TriMesh {
             edges,
             triangle_edges,
         })
+    }
+
+    /// The same surface wound the other way: each triangle's second and third nodes
+    /// swapped, so every normal is negated; the edges stay. In place, so a mesh of millions
+    /// of triangles is not held twice; gives what [`TriMesh::new`] gives for the swapped
+    /// triangles, bit for bit.
+    pub fn flipped(mut self) -> TriMesh {
+        for (tri, te) in self.triangles.iter_mut().zip(&mut self.triangle_edges) {
+            // [a, b, c] → [a, c, b]: the sides (ac, cb, ba) are the old (v2v0, v1v2, v0v1).
+            tri.swap(1, 2);
+            te.swap(0, 2);
+        }
+        for n in &mut self.normals {
+            *n = -*n;
+        }
+        self
+    }
+
+    /// The mesh with every vertex moved to `place(v)` (a placement: scale, rotation,
+    /// translation), its triangles and edges kept. In place, so a large mesh is not held
+    /// twice; validated as [`TriMesh::new`] validates the moved vertices.
+    ///
+    /// Errors: a vertex placed at NaN or infinity, or a triangle placed to zero area.
+    pub fn placed(mut self, place: impl Fn(DVec3) -> DVec3) -> Result<TriMesh, MeshError> {
+        for (node, v) in self.vertices.iter_mut().enumerate() {
+            *v = place(*v);
+            if !v.is_finite() {
+                return Err(MeshError::NonFiniteVertex {
+                    node,
+                    x: v.x,
+                    y: v.y,
+                    z: v.z,
+                });
+            }
+        }
+        for (triangle, (tri, n)) in self.triangles.iter().zip(&mut self.normals).enumerate() {
+            let [a, b, c] = tri.map(|i| self.vertices[i as usize]);
+            *n = unit_normal(a, b, c).ok_or(MeshError::DegenerateTriangle { triangle })?;
+        }
+        Ok(self)
     }
 
     /// True when every edge is shared by exactly two triangles (a closed surface).
@@ -520,6 +588,25 @@ mod tests {
         let flipped: Vec<[u32; 3]> = m.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
         let f = TriMesh::new(m.vertices.clone(), flipped).expect("valid");
         assert!((f.volume() + 1.0 / 6.0).abs() < 1e-15);
+        // Flipping in place gives the same mesh, bit for bit.
+        assert_eq!(m.flipped(), f);
+    }
+
+    #[test]
+    fn placing_in_place_matches_a_new_mesh_of_the_moved_vertices() {
+        let m = tetra();
+        let place = |v: DVec3| DVec3::new(-v.y, v.x, v.z) * 3.0 + DVec3::new(1.0, 2.0, 3.0);
+        let moved = m.vertices.iter().map(|&v| place(v)).collect();
+        let want = TriMesh::new(moved, m.triangles.clone()).expect("valid");
+        assert_eq!(m.clone().placed(place), Ok(want));
+        assert!(matches!(
+            m.clone().placed(|v| v * 1e308 * 10.0),
+            Err(MeshError::NonFiniteVertex { .. })
+        ));
+        assert!(matches!(
+            m.placed(|v| DVec3::new(v.x, 0.0, 0.0)),
+            Err(MeshError::DegenerateTriangle { triangle: 0 })
+        ));
     }
 
     #[test]

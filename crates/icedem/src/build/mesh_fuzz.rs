@@ -1,11 +1,22 @@
 // Rule pinned: no bytes make a mesh reader (binary or ASCII STL, OBJ, the plain format)
 // panic: random and mutated files (up to a few KiB) end in a valid mesh — finite nodes,
-// triangles that index them, a warning list — or an error naming the file. The case count
-// is small by default; PROPTEST_CASES raises it for a campaign (run in release mode).
+// triangles that index them, a warning list — or an error naming the file, of a bounded
+// length. The classes that found issue 22 are here too: huge claimed counts allocate
+// nothing, a text reader stops at the first line that is not text (binary data, NULs),
+// huge single tokens are quoted cut short, and a FIFO or a device is refused unread. The
+// case count is small by default; PROPTEST_CASES raises it for a campaign (run in release
+// mode).
 
-use super::mesh_io::{parse_obj, parse_plain, parse_stl, transform, Imported, MeshIoError};
+use super::mesh_io::{
+    mesh_size, parse_obj, parse_plain, parse_stl, read_mesh, transform, At, Imported, MeshIoError,
+    MAX_LINE_BYTES,
+};
 use glam::DVec3;
 use proptest::prelude::*;
+
+/// Longest error a reader may give [characters]: quoted tokens are cut to a line's worth,
+/// whatever the file holds (a 100 MB file of NULs once gave a 200 MB message).
+const MAX_ERROR_CHARS: usize = 1000;
 
 /// Cases per property unless PROPTEST_CASES says otherwise.
 const DEFAULT_CASES: u32 = 48;
@@ -170,6 +181,12 @@ fn check(
             tally.errors.set(tally.errors.get() + 1);
             let text = e.to_string();
             prop_assert!(text.starts_with(name), "{text}");
+            prop_assert!(
+                text.chars().count() <= MAX_ERROR_CHARS,
+                "{} characters: {}…",
+                text.chars().count(),
+                text.chars().take(200).collect::<String>()
+            );
         }
     }
     Ok(())
@@ -271,4 +288,182 @@ fn mutated_plain_never_panics() {
         proptest::collection::vec(mutation(), 1..5),
         |e| mutate(PLAIN.as_bytes().to_vec(), &e),
     );
+}
+
+/// The line an error names, if it names one.
+fn error_line(e: &MeshIoError) -> Option<usize> {
+    match e {
+        MeshIoError::Syntax { at, .. }
+        | MeshIoError::Truncated { at, .. }
+        | MeshIoError::BadNumber { at, .. }
+        | MeshIoError::NonFinite { at, .. }
+        | MeshIoError::Degenerate { at, .. } => match at {
+            At::Line(l) => Some(*l),
+            _ => None,
+        },
+        MeshIoError::MissingNode { line, .. } => Some(*line),
+        _ => None,
+    }
+}
+
+#[test]
+fn huge_claimed_counts_allocate_nothing() {
+    // Counts a reader must not trust before the data is there: every case is a few bytes
+    // and must fail fast (a reader that reserved what it was told would abort here).
+    let mut files: Vec<(Vec<u8>, &str)> = Vec::new();
+    for count in [u32::MAX, u32::MAX / 50, 6_000_000, 1 << 24] {
+        let mut b = stl_binary();
+        b[80..84].copy_from_slice(&count.to_le_bytes());
+        files.push((b, "f.stl"));
+    }
+    for text in [
+        "NODES 18446744073709551615\n1 0 0 0\n",
+        "NODES 3\n1 0 0 0\n2 1 0 0\n3 0 1 0\nTRIANGLES 99999999999999\n1 1 2 3\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967296\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9223372036854775807\n",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9223372036854775808\n",
+    ] {
+        files.push((text.as_bytes().to_vec(), "f.txt"));
+    }
+    let tally = Tally::default();
+    for (bytes, _) in &files {
+        let t0 = std::time::Instant::now();
+        all_readers(bytes, &tally).unwrap_or_else(|e| panic!("{e}"));
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{:?}", t0.elapsed());
+    }
+    assert_eq!(tally.meshes.get(), 0);
+    // A sparse file whose length backs a claim of 2³² − 1 triangles (214 GB) is counted from
+    // its header, not read.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("huge.stl");
+    let f = std::fs::File::create(&path).expect("create");
+    let mut head = [0u8; 84];
+    head[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
+    std::io::Write::write_all(&mut &f, &head).expect("header");
+    if f.set_len(84 + 50 * u64::from(u32::MAX)).is_ok() {
+        let size = mesh_size(&path).expect("counted");
+        assert_eq!(size.triangles, u64::from(u32::MAX));
+    }
+}
+
+/// A random file that is not text: bytes with NULs among them.
+fn binary_garbage() -> impl Strategy<Value = Vec<u8>> {
+    (
+        proptest::collection::vec(any::<u8>(), 1..MAX_BYTES),
+        any::<prop::sample::Index>(),
+    )
+        .prop_map(|(mut b, at)| {
+            let i = at.index(b.len());
+            b[i] = 0;
+            b
+        })
+}
+
+#[test]
+fn text_readers_stop_at_the_first_line_that_is_not_text() {
+    let mut runner = proptest::test_runner::TestRunner::new(config());
+    let result = runner.run(&binary_garbage(), |bytes| {
+        let nul = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
+        let nul_line = 1 + bytes[..nul].iter().filter(|&&b| b == b'\n').count();
+        let text = String::from_utf8_lossy(&bytes);
+        for (name, result) in [
+            ("f.obj", parse_obj(&text, "f.obj")),
+            ("f.txt", parse_plain(&text, "f.txt")),
+        ] {
+            let Err(e) = result else {
+                return Err(TestCaseError::fail(format!(
+                    "{name}: read a mesh with a NUL"
+                )));
+            };
+            let line = error_line(&e);
+            prop_assert!(
+                line.is_some_and(|l| l <= nul_line),
+                "{name}: the NUL is on line {nul_line}, the error: {e}"
+            );
+            prop_assert!(e.to_string().chars().count() <= MAX_ERROR_CHARS);
+        }
+        // The STL reader takes such a file as binary; it must not panic either.
+        let _ = parse_stl(&bytes, "f.stl");
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+/// A long token of letters, digits, signs, points and non-ASCII characters.
+fn huge_token() -> impl Strategy<Value = String> {
+    (
+        10_000usize..200_000,
+        proptest::sample::select(vec!['x', '9', '-', '.', 'é', '€', '\u{1}', '"']),
+    )
+        .prop_map(|(n, c)| std::iter::repeat_n(c, n).collect())
+}
+
+#[test]
+fn huge_single_tokens_are_quoted_cut_short() {
+    let samples = [STL_ASCII, OBJ, PLAIN];
+    let mut runner = proptest::test_runner::TestRunner::new(config());
+    let tally = Tally::default();
+    let strategy = (huge_token(), 0..samples.len(), any::<prop::sample::Index>());
+    let result = runner.run(&strategy, |(token, which, at)| {
+        // The token replaces one word of a valid file.
+        let sample = samples[which];
+        let words: Vec<(usize, &str)> = sample
+            .split_whitespace()
+            .map(|w| (w.as_ptr() as usize - sample.as_ptr() as usize, w))
+            .collect();
+        let (start, word) = words[at.index(words.len())];
+        let file = format!(
+            "{}{token}{}",
+            &sample[..start],
+            &sample[start + word.len()..]
+        );
+        all_readers(file.as_bytes(), &tally)
+    });
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+    // A line past MAX_LINE_BYTES is refused as not text, quoting nothing.
+    let long = "v ".to_string() + &"1".repeat(MAX_LINE_BYTES + 1);
+    let e = parse_obj(&long, "f.obj").expect_err("too long");
+    assert!(e.to_string().chars().count() <= MAX_ERROR_CHARS, "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn non_regular_files_are_refused_unread() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let d = dir.path();
+    let mut paths = Vec::new();
+    for (name, target) in [
+        ("zero.stl", "/dev/zero"),
+        ("null.obj", "/dev/null"),
+        ("u.txt", "/dev/urandom"),
+    ] {
+        let link = d.join(name);
+        std::os::unix::fs::symlink(target, &link).expect("link");
+        paths.push((link, "a character device"));
+    }
+    let fifo = d.join("pipe.obj");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        paths.push((fifo, "a FIFO (named pipe)"));
+    }
+    let folder = d.join("folder.stl");
+    std::fs::create_dir(&folder).expect("folder");
+    paths.push((folder, "a folder"));
+    for (path, kind) in paths {
+        // A FIFO opened for reading would block this test forever; /dev/zero never ends.
+        let t0 = std::time::Instant::now();
+        let read = read_mesh(&path).expect_err("refused").to_string();
+        let counted = mesh_size(&path).expect_err("refused").to_string();
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{:?}", t0.elapsed());
+        for e in [read, counted] {
+            assert!(
+                e.ends_with(&format!("it is {kind}, not a regular file")),
+                "{e}"
+            );
+        }
+    }
 }

@@ -19,14 +19,31 @@
 //! STL stores each facet's corners separately; corners with bit-identical coordinates
 //! (−0 counting as +0) become one vertex, numbered in order of first appearance, so the edge
 //! topology of [`TriMesh`] sees a connected surface.
+//!
+//! Files are streamed, never held whole: a binary STL facet by facet, a text format line by
+//! line. A text line that is not text (a NUL byte, or longer than [`MAX_LINE_BYTES`]) stops
+//! the reading with an error naming it, so a binary file or a file of zeros given as text is
+//! refused at its first line whatever its size; quoted tokens are cut as the scenario's
+//! errors cut values ([`crate::scenario::shorten`]). [`mesh_size`] counts a file's triangles
+//! before it is read, for the memory estimate ([`crate::engine::memory::mesh_bytes`]).
 
-use super::mesh::{MeshError, TriMesh};
+use super::mesh::{unit_normal, MeshError, TriMesh};
+use crate::scenario::shorten;
 use glam::{DMat3, DVec3};
 use std::collections::HashMap;
 use std::fmt;
-use std::io::Write;
+use std::hash::Hash;
+use std::io::{self, BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use thiserror::Error;
+
+/// Longest line a text mesh may have [bytes]: far beyond any real one (an OBJ polygon of
+/// 100,000 corners), and what bounds the memory and time one line of a file that is not
+/// text can take.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// Buffer of the file readers [bytes].
+const READ_BUFFER: usize = 1 << 16;
 
 /// The file format a mesh was read from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -140,7 +157,7 @@ pub enum MeshIoError {
         at: At,
         /// Which field (e.g. "vertex coordinate").
         what: &'static str,
-        /// The text found.
+        /// The text found, cut to a line's worth ([`crate::scenario::shorten`]).
         text: String,
         /// What it should be ("a number", "an integer", …).
         expected: &'static str,
@@ -204,41 +221,182 @@ struct Origin {
     id: Option<i64>,
 }
 
-/// Reads a mesh file, choosing the format by the extension (see the module docs) and
-/// checking the content against it.
-///
-/// Errors: the file cannot be read, an unknown extension, or any parse or mesh error of the
-/// format (see [`parse_stl`], [`parse_obj`], [`parse_plain`]).
-pub fn read_mesh(path: &Path) -> Result<Imported, MeshIoError> {
-    let file = path.display().to_string();
+/// The format a file's extension names, or the unknown-extension error.
+fn format_of(path: &Path) -> Result<MeshFormat, MeshIoError> {
     let extension = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    let kind = match extension.as_str() {
-        "stl" => MeshFormat::StlBinary,
-        "obj" => MeshFormat::Obj,
-        "txt" | "mesh" | "dat" => MeshFormat::PlainText,
-        _ => {
-            return Err(MeshIoError::UnknownExtension {
-                file,
-                extension: path
-                    .extension()
-                    .map(|e| e.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
-            })
+    match extension.as_str() {
+        // Binary or ASCII: told apart by content.
+        "stl" => Ok(MeshFormat::StlBinary),
+        "obj" => Ok(MeshFormat::Obj),
+        "txt" | "mesh" | "dat" => Ok(MeshFormat::PlainText),
+        _ => Err(MeshIoError::UnknownExtension {
+            file: path.display().to_string(),
+            extension: path
+                .extension()
+                .map(|e| e.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        }),
+    }
+}
+
+/// The read error for `path`, its cause without the path that [`crate::files`] puts in
+/// front (the message names the file once).
+fn read_error(path: &Path, e: io::Error) -> MeshIoError {
+    let file = path.display().to_string();
+    let text = e.to_string();
+    let cause = if let Some(rest) = text.strip_prefix(&format!("{file}: ")) {
+        rest.to_string()
+    } else if let Some(rest) = text.strip_prefix(&format!("{file} ")) {
+        // "… is a FIFO (named pipe), not a regular file"
+        format!("it {rest}")
+    } else {
+        text
+    };
+    MeshIoError::Read {
+        file,
+        cause: io::Error::new(e.kind(), cause),
+    }
+}
+
+/// Opens a mesh file (a regular file only: a FIFO would block, `/dev/zero` never ends) and
+/// returns it buffered, with its length [bytes].
+fn open(path: &Path) -> Result<(BufReader<std::fs::File>, u64), MeshIoError> {
+    let file = crate::files::open_regular(path).map_err(|e| read_error(path, e))?;
+    let len = file.metadata().map_err(|e| read_error(path, e))?.len();
+    Ok((BufReader::with_capacity(READ_BUFFER, file), len))
+}
+
+/// Reads a mesh file, choosing the format by the extension (see the module docs) and
+/// checking the content against it. The file is streamed (see the module docs).
+///
+/// Errors: the file cannot be read or is not a regular file, an unknown extension, or any
+/// parse or mesh error of the format (see [`parse_stl`], [`parse_obj`], [`parse_plain`]).
+pub fn read_mesh(path: &Path) -> Result<Imported, MeshIoError> {
+    let kind = format_of(path)?;
+    let (mut r, len) = open(path)?;
+    let file = path.display().to_string();
+    match kind {
+        MeshFormat::StlAscii | MeshFormat::StlBinary => parse_stl_from(&mut r, len, &file),
+        MeshFormat::Obj => parse_obj_from(r, &file),
+        MeshFormat::PlainText => parse_plain_from(r, &file),
+    }
+}
+
+/// What a mesh file holds, counted before it is read ([`mesh_size`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeshSize {
+    /// The format, by the extension and (STL) the first bytes.
+    pub format: MeshFormat,
+    /// Triangles [-]: a binary STL's header count (at most what the file's length holds),
+    /// else counted in the file (an OBJ polygon as the triangles of its fan).
+    pub triangles: u64,
+    /// Vertices [-]: counted in an OBJ or plain-text file; for an STL, whose facets list
+    /// their own corners, three a triangle (an upper bound: shared corners become one).
+    pub vertices: u64,
+}
+
+impl MeshSize {
+    /// How the triangles were counted, for messages.
+    pub fn how(&self) -> &'static str {
+        match self.format {
+            MeshFormat::StlBinary => "the count in its header",
+            _ => "counted in the file",
+        }
+    }
+}
+
+/// Counts the triangles and vertices of a mesh file without holding it: a binary STL from
+/// its header (checked against the file's length), a text format by one pass over its
+/// statements, a line at a time. The count stops at the first line that is not text; the
+/// reader then says what is wrong there.
+///
+/// Errors: an unknown extension, or a file that cannot be opened or is not a regular file.
+pub fn mesh_size(path: &Path) -> Result<MeshSize, MeshIoError> {
+    let kind = format_of(path)?;
+    let (mut r, len) = open(path)?;
+    let name = path.display().to_string();
+    let size = match kind {
+        MeshFormat::StlAscii | MeshFormat::StlBinary => stl_size(&mut r, len, &name),
+        MeshFormat::Obj => {
+            let (mut triangles, mut vertices) = (0u64, 0u64);
+            let mut lines = Lines::new(r, &name, MeshFormat::Obj);
+            while let Ok(true) = lines.advance() {
+                let mut fields = lines.content().split_whitespace();
+                match fields.next() {
+                    Some("v") => vertices += 1,
+                    Some("f") => triangles += (fields.count() as u64).saturating_sub(2),
+                    _ => {}
+                }
+            }
+            MeshSize {
+                format: kind,
+                triangles,
+                vertices,
+            }
+        }
+        MeshFormat::PlainText => {
+            // Content lines after "NODES n" are nodes up to "TRIANGLES m", triangles after.
+            let (mut triangles, mut vertices, mut header, mut in_triangles) = (0, 0, true, false);
+            let mut lines = Lines::new(r, &name, MeshFormat::PlainText);
+            while let Ok(true) = lines.advance_to_content() {
+                let first = lines.content().split_whitespace().next().unwrap_or("");
+                if header {
+                    header = false;
+                } else if !in_triangles && first.eq_ignore_ascii_case("TRIANGLES") {
+                    in_triangles = true;
+                } else if in_triangles {
+                    triangles += 1;
+                } else {
+                    vertices += 1;
+                }
+            }
+            MeshSize {
+                format: kind,
+                triangles,
+                vertices,
+            }
         }
     };
-    let bytes = std::fs::read(path).map_err(|cause| MeshIoError::Read {
-        file: file.clone(),
-        cause,
-    })?;
-    match kind {
-        MeshFormat::StlAscii | MeshFormat::StlBinary => parse_stl(&bytes, &file),
-        // Invalid UTF-8 becomes U+FFFD: harmless in comments, a syntax error naming the line
-        // anywhere else.
-        MeshFormat::Obj => parse_obj(&String::from_utf8_lossy(&bytes), &file),
-        MeshFormat::PlainText => parse_plain(&String::from_utf8_lossy(&bytes), &file),
+    Ok(size)
+}
+
+/// [`mesh_size`] of an STL, ASCII or binary (told apart as [`parse_stl`] does).
+fn stl_size<R: BufRead + Seek>(r: &mut R, len: u64, name: &str) -> MeshSize {
+    let binary = |r: &mut R| {
+        let count = match r.seek(SeekFrom::Start(0)) {
+            Ok(_) => binary_header(r, len).map_or(0, |(_, n)| u64::from(n)),
+            Err(_) => 0,
+        };
+        let triangles = count.min(len.saturating_sub(84) / 50);
+        MeshSize {
+            format: MeshFormat::StlBinary,
+            triangles,
+            vertices: 3 * triangles,
+        }
+    };
+    let solid = starts_with_solid(r).unwrap_or(false);
+    let exact =
+        r.seek(SeekFrom::Start(0)).is_ok() && binary_header(r, len).is_some_and(|(exact, _)| exact);
+    if !solid || exact || r.seek(SeekFrom::Start(0)).is_err() {
+        return binary(r);
+    }
+    let mut tok = Tokens::new(&mut *r, name, MeshFormat::StlAscii);
+    let mut facets = 0u64;
+    loop {
+        match tok.next() {
+            Ok(Some((_, t))) => facets += u64::from(t.eq_ignore_ascii_case("facet")),
+            Ok(None) => break,
+            // Not text: read as binary, as the reader does.
+            Err(_) => return binary(r),
+        }
+    }
+    MeshSize {
+        format: MeshFormat::StlAscii,
+        triangles: facets,
+        vertices: 3 * facets,
     }
 }
 
@@ -253,12 +411,21 @@ pub fn load_shape(
     translation: DVec3,
 ) -> Result<Imported, MeshIoError> {
     let imported = read_mesh(path)?;
-    let mesh = transform(&imported.mesh, scale, rotation, translation).map_err(|cause| {
-        MeshIoError::Mesh {
-            file: path.display().to_string(),
-            cause,
-        }
-    })?;
+    place(imported, scale, rotation, translation).map_err(|cause| MeshIoError::Mesh {
+        file: path.display().to_string(),
+        cause,
+    })
+}
+
+/// [`transform`] of an imported mesh, in place (a mesh of millions of triangles is not held
+/// twice); the warnings and notes are kept.
+pub fn place(
+    imported: Imported,
+    scale: f64,
+    rotation: DVec3,
+    translation: DVec3,
+) -> Result<Imported, MeshError> {
+    let mesh = transform_owned(imported.mesh, scale, rotation, translation)?;
     Ok(Imported { mesh, ..imported })
 }
 
@@ -272,6 +439,16 @@ pub fn load_shape(
 /// (coordinates overflowing to infinity, triangles shrunk to zero area).
 pub fn transform(
     mesh: &TriMesh,
+    scale: f64,
+    rotation: DVec3,
+    translation: DVec3,
+) -> Result<TriMesh, MeshError> {
+    transform_owned(mesh.clone(), scale, rotation, translation)
+}
+
+/// [`transform`] in place: a mesh of millions of triangles is not held twice.
+pub fn transform_owned(
+    mesh: TriMesh,
     scale: f64,
     rotation: DVec3,
     translation: DVec3,
@@ -294,12 +471,7 @@ pub fn transform(
     let r = DMat3::from_rotation_z(rotation.z)
         * DMat3::from_rotation_y(rotation.y)
         * DMat3::from_rotation_x(rotation.x);
-    let vertices = mesh
-        .vertices
-        .iter()
-        .map(|&p| r * (scale * p) + translation)
-        .collect();
-    TriMesh::new(vertices, mesh.triangles.clone())
+    mesh.placed(|p| r * (scale * p) + translation)
 }
 
 /// Writes a mesh as ASCII STL, one facet per triangle with its unit normal. Numbers are
@@ -338,6 +510,180 @@ fn write_stl_ascii_to<W: Write>(
 }
 
 // ---------------------------------------------------------------------------------------------
+// Text, a line at a time
+
+/// The lines of a text mesh, read one at a time (a file is never held whole), each checked
+/// to be text: a NUL byte, which no text file holds, or a line past [`MAX_LINE_BYTES`] ends
+/// the reading with an error naming the line.
+struct Lines<'n, R> {
+    r: R,
+    /// The current line without its line end, invalid UTF-8 replaced by U+FFFD (harmless in
+    /// comments, a syntax error naming the line anywhere else).
+    text: String,
+    /// Number of the current line, from 1; 0 before the first. At the end of the file, the
+    /// number of its last line.
+    line: usize,
+    /// The file, for messages.
+    name: &'n str,
+    /// The format the file is read as, for messages.
+    format: MeshFormat,
+}
+
+impl<'n, R: BufRead> Lines<'n, R> {
+    fn new(r: R, name: &'n str, format: MeshFormat) -> Self {
+        Lines {
+            r,
+            text: String::new(),
+            line: 0,
+            name,
+            format,
+        }
+    }
+
+    /// The error for line `line`, which is not text.
+    fn not_text(&self, line: usize, what: String) -> MeshIoError {
+        MeshIoError::Syntax {
+            file: self.name.to_string(),
+            at: At::Line(line),
+            message: format!(
+                "{what}: this is not a text file, which a {} is (a binary file, or the wrong file?)",
+                self.format
+            ),
+        }
+    }
+
+    /// Moves to the next line; false at the end of the file.
+    fn advance(&mut self) -> Result<bool, MeshIoError> {
+        // The last line's buffer holds the next one: no allocation a line.
+        let mut buf = std::mem::take(&mut self.text).into_bytes();
+        buf.clear();
+        let mut read_any = false;
+        loop {
+            let chunk = match self.r.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(cause) => {
+                    return Err(MeshIoError::Read {
+                        file: self.name.to_string(),
+                        cause,
+                    })
+                }
+            };
+            if chunk.is_empty() {
+                break;
+            }
+            read_any = true;
+            let stop = chunk.iter().position(|&b| b == b'\n' || b == 0);
+            let take = stop.unwrap_or(chunk.len());
+            let nul = stop.is_some_and(|i| chunk[i] == 0);
+            let newline = stop.is_some() && !nul;
+            buf.extend_from_slice(&chunk[..take]);
+            self.r.consume(take + usize::from(newline));
+            if nul {
+                return Err(self.not_text(self.line + 1, "a NUL byte".into()));
+            }
+            if buf.len() > MAX_LINE_BYTES {
+                return Err(self.not_text(
+                    self.line + 1,
+                    format!("a line longer than {MAX_LINE_BYTES} bytes"),
+                ));
+            }
+            if newline {
+                break;
+            }
+        }
+        if !read_any {
+            return Ok(false);
+        }
+        self.line += 1;
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+        self.text = match String::from_utf8(buf) {
+            Ok(s) => s,
+            Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
+        };
+        Ok(true)
+    }
+
+    /// The current line.
+    fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The current line without its `#` comment, trimmed.
+    fn content(&self) -> &str {
+        let raw = self.text();
+        raw.find('#').map_or(raw, |k| &raw[..k]).trim()
+    }
+
+    /// Moves to the next line with [`Self::content`]; false at the end of the file.
+    fn advance_to_content(&mut self) -> Result<bool, MeshIoError> {
+        while self.advance()? {
+            if !self.content().is_empty() {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// The number of the file's last line (1 for an empty file), once it has been read to
+    /// its end.
+    fn last_line(&self) -> usize {
+        self.line.max(1)
+    }
+}
+
+/// Whitespace-separated tokens with their line numbers (from 1), a line at a time.
+struct Tokens<'n, R> {
+    lines: Lines<'n, R>,
+    /// Byte offset of the rest of the current line.
+    pos: usize,
+}
+
+impl<'n, R: BufRead> Tokens<'n, R> {
+    fn new(r: R, name: &'n str, format: MeshFormat) -> Self {
+        Tokens {
+            lines: Lines::new(r, name, format),
+            pos: 0,
+        }
+    }
+
+    fn next(&mut self) -> Result<Option<(usize, &str)>, MeshIoError> {
+        loop {
+            let text = self.lines.text();
+            if let Some(skip) = text[self.pos..].find(|c: char| !c.is_whitespace()) {
+                let start = self.pos + skip;
+                let len = text[start..]
+                    .find(char::is_whitespace)
+                    .unwrap_or(text.len() - start);
+                self.pos = start + len;
+                return Ok(Some((
+                    self.lines.line,
+                    &self.lines.text()[start..start + len],
+                )));
+            }
+            if !self.lines.advance()? {
+                return Ok(None);
+            }
+            self.pos = 0;
+        }
+    }
+
+    /// Drops the remaining tokens of line `line` (a solid's name).
+    fn skip_line(&mut self, line: usize) {
+        if self.lines.line == line {
+            self.pos = self.lines.text().len();
+        }
+    }
+
+    /// Number of the last line (where a truncated file ends), once it has been read.
+    fn last_line(&self) -> usize {
+        self.lines.last_line()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // STL
 
 /// Parses an STL file, ASCII or binary, told apart by content (see the module docs); `name`
@@ -348,25 +694,43 @@ fn write_stl_ascii_to<W: Write>(
 /// degenerate facet, or no facets. Facet normals that disagree with the winding are counted
 /// in a warning; the winding wins.
 pub fn parse_stl(bytes: &[u8], name: &str) -> Result<Imported, MeshIoError> {
-    let start = bytes
-        .iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(bytes.len());
-    let rest = &bytes[start..];
-    let starts_solid = rest.len() >= 5
-        && rest[..5].eq_ignore_ascii_case(b"solid")
-        && rest.get(5).is_none_or(|b| b.is_ascii_whitespace());
-    if !starts_solid {
-        return parse_stl_binary(bytes, name);
+    parse_stl_from(&mut io::Cursor::new(bytes), bytes.len() as u64, name)
+}
+
+/// [`parse_stl`] of a stream of `len` bytes.
+fn parse_stl_from<R: BufRead + Seek>(
+    r: &mut R,
+    len: u64,
+    name: &str,
+) -> Result<Imported, MeshIoError> {
+    let rewind = |r: &mut R| {
+        r.seek(SeekFrom::Start(0))
+            .map(|_| ())
+            .map_err(|cause| MeshIoError::Read {
+                file: name.to_string(),
+                cause,
+            })
+    };
+    let solid = starts_with_solid(r).map_err(|cause| MeshIoError::Read {
+        file: name.to_string(),
+        cause,
+    })?;
+    rewind(r)?;
+    if !solid {
+        return parse_stl_binary(r, len, name);
     }
-    match parse_stl_ascii(&String::from_utf8_lossy(bytes), name) {
+    match parse_stl_ascii(&mut *r, name) {
         Ok(m) => Ok(m),
         Err(ascii_error) => {
             // A binary file whose header happens to start with "solid": trust an exact binary
             // length, or NUL bytes (never in a text file, nearly always in binary counts and
             // floats).
-            if binary_length_matches(bytes) || bytes.contains(&0) {
-                parse_stl_binary(bytes, name)
+            rewind(r)?;
+            let exact = binary_header(r, len).is_some_and(|(exact, _)| exact);
+            rewind(r)?;
+            if exact || contains_nul(r) {
+                rewind(r)?;
+                parse_stl_binary(r, len, name)
             } else {
                 Err(ascii_error)
             }
@@ -374,37 +738,83 @@ pub fn parse_stl(bytes: &[u8], name: &str) -> Result<Imported, MeshIoError> {
     }
 }
 
-/// True when the file is exactly 84 + 50·n bytes for the count n in its header.
-fn binary_length_matches(bytes: &[u8]) -> bool {
-    binary_count(bytes).is_some_and(|n| bytes.len() as u64 == 84 + 50 * n as u64)
+/// Whether the stream starts (after ASCII whitespace) with the word `solid`; reads a few
+/// bytes past the whitespace.
+fn starts_with_solid<R: BufRead>(r: &mut R) -> io::Result<bool> {
+    loop {
+        let chunk = r.fill_buf()?;
+        if chunk.is_empty() {
+            return Ok(false);
+        }
+        match chunk.iter().position(|b| !b.is_ascii_whitespace()) {
+            Some(i) => {
+                r.consume(i);
+                break;
+            }
+            None => {
+                let n = chunk.len();
+                r.consume(n);
+            }
+        }
+    }
+    let mut word = Vec::with_capacity(6);
+    r.take(6).read_to_end(&mut word)?;
+    Ok(word.len() >= 5
+        && word[..5].eq_ignore_ascii_case(b"solid")
+        && word.get(5).is_none_or(|b| b.is_ascii_whitespace()))
 }
 
-/// The triangle count of a binary STL header, if the header is complete.
-fn binary_count(bytes: &[u8]) -> Option<u32> {
-    let b = bytes.get(80..84)?;
-    Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+/// Whether the rest of the stream holds a NUL byte (read until one is found).
+fn contains_nul<R: BufRead>(r: &mut R) -> bool {
+    loop {
+        let Ok(chunk) = r.fill_buf() else {
+            return false;
+        };
+        if chunk.is_empty() {
+            return false;
+        }
+        if chunk.contains(&0) {
+            return true;
+        }
+        let n = chunk.len();
+        r.consume(n);
+    }
+}
+
+/// The triangle count of a binary STL header read from the stream's start, and whether the
+/// stream's `len` is exactly 84 + 50·n bytes; `None` when the header is incomplete.
+fn binary_header<R: Read>(r: &mut R, len: u64) -> Option<(bool, u32)> {
+    let mut header = [0u8; 84];
+    r.read_exact(&mut header).ok()?;
+    let n = u32::from_le_bytes([header[80], header[81], header[82], header[83]]);
+    Some((len == 84 + 50 * u64::from(n), n))
 }
 
 /// Parses a binary STL: 80-byte header, u32 count n, then n × (normal, 3 vertices as
-/// 3 × f32 little-endian each, u16 attribute).
-fn parse_stl_binary(bytes: &[u8], name: &str) -> Result<Imported, MeshIoError> {
-    let hint = if bytes.len() >= 84 {
+/// 3 × f32 little-endian each, u16 attribute), streamed a facet at a time.
+fn parse_stl_binary<R: Read>(r: &mut R, len: u64, name: &str) -> Result<Imported, MeshIoError> {
+    let read = |cause| MeshIoError::Read {
+        file: name.to_string(),
+        cause,
+    };
+    let hint = if len >= 84 {
         ""
     } else {
         " (an ASCII STL must start with \"solid\")"
     };
-    let Some(n) = binary_count(bytes) else {
+    let mut header = [0u8; 84];
+    if len < 84 {
         return Err(MeshIoError::Truncated {
             file: name.to_string(),
             at: At::File,
             message: format!(
-                "a binary STL needs an 84-byte header, the file has {} bytes{hint}",
-                bytes.len()
+                "a binary STL needs an 84-byte header, the file has {len} bytes{hint}"
             ),
         });
-    };
-    let needed = 84 + 50 * n as u64;
-    let len = bytes.len() as u64;
+    }
+    r.read_exact(&mut header).map_err(read)?;
+    let n = u32::from_le_bytes([header[80], header[81], header[82], header[83]]);
+    let needed = 84 + 50 * u64::from(n);
     if len < needed {
         let ends_in = (len - 84) / 50 + 1;
         return Err(MeshIoError::Truncated {
@@ -422,11 +832,15 @@ fn parse_stl_binary(bytes: &[u8], name: &str) -> Result<Imported, MeshIoError> {
             len - needed
         ));
     }
-    let mut stl = StlBuilder::default();
-    let body = bytes.get(84..needed as usize).unwrap_or_default();
-    for (t, chunk) in body.chunks_exact(50).enumerate() {
+    // The coordinates are f32: their bits are the key (half the bytes of the f64 bits).
+    let key = |c: DVec3| [c.x, c.y, c.z].map(|v| ((v + 0.0) as f32).to_bits());
+    // The count is backed by the file's length, so it may size the triangle list.
+    let mut stl = StlBuilder::new(key, n as usize);
+    let mut facet = [0u8; 50];
+    for t in 0..n as usize {
+        r.read_exact(&mut facet).map_err(read)?;
         let mut f = [0f64; 12];
-        for (k, b) in chunk[..48].chunks_exact(4).enumerate() {
+        for (k, b) in facet[..48].chunks_exact(4).enumerate() {
             f[k] = f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64;
         }
         let at = At::Triangle(t + 1);
@@ -445,27 +859,50 @@ fn parse_stl_binary(bytes: &[u8], name: &str) -> Result<Imported, MeshIoError> {
                 }
             }
         }
-        stl.facet(normal, corners, at);
+        stl.facet(normal, corners, at, name)?;
     }
     stl.finish(name, MeshFormat::StlBinary, warnings)
 }
 
-/// Collects STL facets, merging corners with bit-identical coordinates.
-#[derive(Default)]
-struct StlBuilder {
+/// Collects STL facets, merging corners whose coordinates have the same `key` (their bits).
+struct StlBuilder<K> {
     vertices: Vec<DVec3>,
-    index: HashMap<[u64; 3], u32>,
+    index: HashMap<K, u32>,
     triangles: Vec<[u32; 3]>,
-    origins: Vec<Origin>,
     /// Facets whose stored normal points against the winding's normal.
     disagreeing: usize,
-    /// Set when more vertices arrive than u32 indices can hold.
-    overflow: bool,
+    key: fn(DVec3) -> K,
 }
 
-impl StlBuilder {
-    fn facet(&mut self, normal: DVec3, corners: [DVec3; 3], at: At) {
-        let winding = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+impl<K: Hash + Eq> StlBuilder<K> {
+    /// A builder for about `triangles` facets.
+    fn new(key: fn(DVec3) -> K, triangles: usize) -> Self {
+        StlBuilder {
+            // A closed surface has about half as many vertices as triangles.
+            vertices: Vec::with_capacity(triangles / 2 + 3),
+            index: HashMap::with_capacity(triangles / 2 + 3),
+            triangles: Vec::with_capacity(triangles),
+            disagreeing: 0,
+            key,
+        }
+    }
+
+    /// Adds a facet, refusing a degenerate one where it is defined (`at`): the test
+    /// [`TriMesh::new`] makes, so no triangle needs to remember its place in the file.
+    fn facet(
+        &mut self,
+        normal: DVec3,
+        corners: [DVec3; 3],
+        at: At,
+        name: &str,
+    ) -> Result<(), MeshIoError> {
+        let Some(winding) = unit_normal(corners[0], corners[1], corners[2]) else {
+            return Err(MeshIoError::Degenerate {
+                file: name.to_string(),
+                at,
+                what: "the facet".to_string(),
+            });
+        };
         // A zero or non-finite stored normal means "not given".
         if normal.is_finite() && winding.dot(normal) < 0.0 {
             self.disagreeing += 1;
@@ -473,27 +910,20 @@ impl StlBuilder {
         let mut tri = [0u32; 3];
         for (slot, c) in tri.iter_mut().zip(corners) {
             // Adding +0 turns −0 into +0, so the two zeros merge.
-            let key = [
-                (c.x + 0.0).to_bits(),
-                (c.y + 0.0).to_bits(),
-                (c.z + 0.0).to_bits(),
-            ];
+            let c = c + DVec3::ZERO;
             let next = self.vertices.len();
-            *slot = match self.index.get(&key) {
+            *slot = match self.index.get(&(self.key)(c)) {
                 Some(&i) => i,
                 None => {
-                    let i = u32::try_from(next).unwrap_or_else(|_| {
-                        self.overflow = true;
-                        0
-                    });
-                    self.index.insert(key, i);
+                    let i = index_u32(next, name)?;
+                    self.index.insert((self.key)(c), i);
                     self.vertices.push(c);
                     i
                 }
             };
         }
         self.triangles.push(tri);
-        self.origins.push(Origin { at, id: None });
+        Ok(())
     }
 
     fn finish(
@@ -502,72 +932,41 @@ impl StlBuilder {
         format: MeshFormat,
         mut warnings: Vec<String>,
     ) -> Result<Imported, MeshIoError> {
-        if self.overflow {
-            return Err(MeshIoError::Mesh {
-                file: name.to_string(),
-                cause: MeshError::TooManyFeatures {
-                    count: self.vertices.len(),
-                },
-            });
-        }
-        if self.disagreeing > 0 {
+        let StlBuilder {
+            vertices,
+            index,
+            triangles,
+            disagreeing,
+            ..
+        } = self;
+        // The corner index is done with: free it before the mesh is built.
+        drop(index);
+        if disagreeing > 0 {
             warnings.push(format!(
-                "{name}: {} of {} facet normals disagree with the vertex winding; the winding (counter-clockwise seen from outside) is used and the stored normals are ignored",
-                self.disagreeing,
-                self.triangles.len()
+                "{name}: {disagreeing} of {} facet normals disagree with the vertex winding; the winding (counter-clockwise seen from outside) is used and the stored normals are ignored",
+                triangles.len()
             ));
         }
+        // Facets were checked as they came: none is degenerate, so none needs its place.
         finish(
             name,
             format,
             "the facet",
-            self.vertices,
-            self.triangles,
-            &self.origins,
+            vertices,
+            triangles,
+            &|_| None,
             warnings,
         )
     }
 }
 
-/// Whitespace-separated tokens with their line numbers (from 1).
-struct Tokens<'a> {
-    it: std::iter::Peekable<Box<dyn Iterator<Item = (usize, &'a str)> + 'a>>,
-    /// Number of the last line (where a truncated file ends).
-    last_line: usize,
-}
-
-impl<'a> Tokens<'a> {
-    fn new(text: &'a str) -> Self {
-        let it: Box<dyn Iterator<Item = (usize, &'a str)> + 'a> = Box::new(
-            text.lines()
-                .enumerate()
-                .flat_map(|(i, l)| l.split_whitespace().map(move |t| (i + 1, t))),
-        );
-        Tokens {
-            it: it.peekable(),
-            last_line: text.lines().count().max(1),
-        }
-    }
-
-    fn next(&mut self) -> Option<(usize, &'a str)> {
-        self.it.next()
-    }
-
-    /// Drops the remaining tokens of line `line` (a solid's name).
-    fn skip_line(&mut self, line: usize) {
-        while self.it.peek().is_some_and(|&(l, _)| l == line) {
-            self.it.next();
-        }
-    }
-}
-
 /// Parses an ASCII STL (one or more `solid` … `endsolid` blocks).
-fn parse_stl_ascii(text: &str, name: &str) -> Result<Imported, MeshIoError> {
-    let mut tok = Tokens::new(text);
+fn parse_stl_ascii<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError> {
+    let mut tok = Tokens::new(r, name, MeshFormat::StlAscii);
     let file = || name.to_string();
-    let truncated = |tok: &Tokens, message: String| MeshIoError::Truncated {
+    let truncated = |tok: &Tokens<R>, message: String| MeshIoError::Truncated {
         file: file(),
-        at: At::Line(tok.last_line),
+        at: At::Line(tok.last_line()),
         message,
     };
     let syntax = |line: usize, message: String| MeshIoError::Syntax {
@@ -575,47 +974,55 @@ fn parse_stl_ascii(text: &str, name: &str) -> Result<Imported, MeshIoError> {
         at: At::Line(line),
         message,
     };
-    let mut stl = StlBuilder::default();
-    let mut solid_line = match tok.next() {
+    let key = |c: DVec3| [c.x.to_bits(), c.y.to_bits(), c.z.to_bits()];
+    let mut stl = StlBuilder::new(key, 0);
+    let mut solid_line = match tok.next()? {
         Some((l, t)) if t.eq_ignore_ascii_case("solid") => l,
-        Some((l, t)) => return Err(syntax(l, format!("expected \"solid\", found {t:?}"))),
+        Some((l, t)) => {
+            return Err(syntax(
+                l,
+                format!("expected \"solid\", found {:?}", shorten(t)),
+            ))
+        }
         None => return Err(truncated(&tok, "the file is empty".into())),
     };
     tok.skip_line(solid_line);
     loop {
-        match tok.next() {
+        let (l, t) = match tok.next()? {
             None => {
                 return Err(truncated(
                     &tok,
                     format!("missing \"endsolid\" (the solid starts on line {solid_line})"),
                 ))
             }
-            Some((l, t)) if t.eq_ignore_ascii_case("facet") => {
-                let (normal, corners) = ascii_facet(&mut tok, name, l)?;
-                stl.facet(normal, corners, At::Line(l));
-            }
-            Some((l, t)) if t.eq_ignore_ascii_case("endsolid") => {
-                tok.skip_line(l);
-                match tok.next() {
-                    None => break,
-                    Some((l, t)) if t.eq_ignore_ascii_case("solid") => {
-                        solid_line = l;
-                        tok.skip_line(l);
-                    }
-                    Some((l, t)) => {
-                        return Err(syntax(
-                            l,
-                            format!("expected \"solid\" or the end of the file after \"endsolid\", found {t:?}"),
-                        ))
-                    }
+            Some((l, t)) => (l, t),
+        };
+        if t.eq_ignore_ascii_case("facet") {
+            let (normal, corners) = ascii_facet(&mut tok, name, l)?;
+            stl.facet(normal, corners, At::Line(l), name)?;
+        } else if t.eq_ignore_ascii_case("endsolid") {
+            tok.skip_line(l);
+            match tok.next()? {
+                None => break,
+                Some((l, t)) if t.eq_ignore_ascii_case("solid") => {
+                    solid_line = l;
+                    tok.skip_line(l);
+                }
+                Some((l, t)) => {
+                    return Err(syntax(
+                        l,
+                        format!(
+                        "expected \"solid\" or the end of the file after \"endsolid\", found {:?}",
+                        shorten(t)
+                    ),
+                    ))
                 }
             }
-            Some((l, t)) => {
-                return Err(syntax(
-                    l,
-                    format!("expected \"facet\" or \"endsolid\", found {t:?}"),
-                ))
-            }
+        } else {
+            return Err(syntax(
+                l,
+                format!("expected \"facet\" or \"endsolid\", found {:?}", shorten(t)),
+            ));
         }
     }
     stl.finish(name, MeshFormat::StlAscii, Vec::new())
@@ -623,40 +1030,40 @@ fn parse_stl_ascii(text: &str, name: &str) -> Result<Imported, MeshIoError> {
 
 /// Parses one ASCII facet after its `facet` keyword on line `start`: `normal n n n`,
 /// `outer loop`, three `vertex x y z`, `endloop`, `endfacet`.
-fn ascii_facet(
-    tok: &mut Tokens,
+fn ascii_facet<R: BufRead>(
+    tok: &mut Tokens<R>,
     name: &str,
     start: usize,
 ) -> Result<(DVec3, [DVec3; 3]), MeshIoError> {
-    let inside = format!("the file ends inside the facet starting on line {start}");
-    let keyword = |tok: &mut Tokens, kw: &str| match tok.next() {
+    let inside = || format!("the file ends inside the facet starting on line {start}");
+    let keyword = |tok: &mut Tokens<R>, kw: &str| match tok.next()? {
         Some((_, t)) if t.eq_ignore_ascii_case(kw) => Ok(()),
         Some((l, t)) => Err(MeshIoError::Syntax {
             file: name.to_string(),
             at: At::Line(l),
-            message: format!("expected {kw:?}, found {t:?}"),
+            message: format!("expected {kw:?}, found {:?}", shorten(t)),
         }),
         None => Err(MeshIoError::Truncated {
             file: name.to_string(),
-            at: At::Line(tok.last_line),
-            message: format!("missing {kw:?} ({inside})"),
+            at: At::Line(tok.last_line()),
+            message: format!("missing {kw:?} ({})", inside()),
         }),
     };
-    let number = |tok: &mut Tokens, what: &'static str| match tok.next() {
+    let number = |tok: &mut Tokens<R>, what: &'static str| match tok.next()? {
         Some((l, t)) => match t.parse::<f64>() {
             Ok(v) => Ok((l, v)),
             Err(_) => Err(MeshIoError::BadNumber {
                 file: name.to_string(),
                 at: At::Line(l),
                 what,
-                text: t.to_string(),
+                text: shorten(t),
                 expected: "a number",
             }),
         },
         None => Err(MeshIoError::Truncated {
             file: name.to_string(),
-            at: At::Line(tok.last_line),
-            message: format!("missing a {what} ({inside})"),
+            at: At::Line(tok.last_line()),
+            message: format!("missing a {what} ({})", inside()),
         }),
     };
     keyword(tok, "normal")?;
@@ -699,52 +1106,60 @@ fn ascii_facet(
 /// (no surface) are ignored with a warning; anything else is an error. `name` is the file
 /// name used in messages.
 ///
-/// Errors: a bad number or index, a NaN/inf coordinate, a face with fewer than 3 corners or
-/// referring to a vertex that does not exist, a degenerate face, an unknown statement, or no
-/// faces.
+/// Errors: a line that is not text (see the module docs), a bad number or index, a NaN/inf
+/// coordinate, a face with fewer than 3 corners or referring to a vertex that does not
+/// exist, a degenerate face, an unknown statement, or no faces.
 pub fn parse_obj(text: &str, name: &str) -> Result<Imported, MeshIoError> {
+    parse_obj_from(text.as_bytes(), name)
+}
+
+/// [`parse_obj`] of a stream, a line at a time.
+fn parse_obj_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError> {
     let file = || name.to_string();
+    let mut lines = Lines::new(r, name, MeshFormat::Obj);
     let mut vertices: Vec<DVec3> = Vec::new();
-    // Absolute 0-based indices, resolved against the final vertex count at the end (positive
-    // indices may refer to vertices defined later).
-    let mut faces: Vec<[i64; 3]> = Vec::new();
-    let mut origins: Vec<Origin> = Vec::new();
+    // Absolute 0-based indices, checked against the final vertex count at the end (positive
+    // indices may refer to vertices defined later), and the line of each triangle.
+    let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut face_lines: Vec<usize> = Vec::new();
+    let mut corners: Vec<u32> = Vec::new();
     let mut ignored = 0usize;
-    for (i, raw) in text.lines().enumerate() {
-        let line = i + 1;
-        let content = raw.find('#').map_or(raw, |k| &raw[..k]);
-        let mut fields = content.split_whitespace();
+    while lines.advance()? {
+        let line = lines.line;
+        let mut fields = lines.content().split_whitespace();
         let Some(keyword) = fields.next() else {
             continue;
         };
         match keyword {
             "v" => {
-                let values: Vec<&str> = fields.collect();
-                if values.len() < 3 {
+                let mut p = [0.0; 3];
+                let mut found = 0;
+                for t in fields {
+                    if let Some(c) = p.get_mut(found) {
+                        *c = coordinate(t, name, line)?;
+                    }
+                    found += 1;
+                }
+                if found < 3 {
                     return Err(MeshIoError::Syntax {
                         file: file(),
                         at: At::Line(line),
                         message: format!(
-                            "a vertex needs 3 coordinates \"v x y z\", found {}",
-                            values.len()
+                            "a vertex needs 3 coordinates \"v x y z\", found {found}"
                         ),
                     });
-                }
-                let mut p = [0.0; 3];
-                for (c, t) in p.iter_mut().zip(&values) {
-                    *c = coordinate(t, name, line)?;
                 }
                 vertices.push(DVec3::from_array(p));
             }
             "f" => {
-                let mut corners: Vec<i64> = Vec::new();
+                corners.clear();
                 for t in fields {
                     let index_text = t.split('/').next().unwrap_or(t);
                     let index: i64 = index_text.parse().map_err(|_| MeshIoError::BadNumber {
                         file: file(),
                         at: At::Line(line),
                         what: "face vertex index",
-                        text: t.to_string(),
+                        text: shorten(t),
                         expected: "an integer (v, v/vt, v//vn or v/vt/vn)",
                     })?;
                     let defined = vertices.len() as i64;
@@ -772,7 +1187,18 @@ pub fn parse_obj(text: &str, name: &str) -> Result<Imported, MeshIoError> {
                             a
                         }
                     };
-                    corners.push(absolute);
+                    let Ok(a) = u32::try_from(absolute) else {
+                        return Err(MeshIoError::MissingNode {
+                            file: file(),
+                            line,
+                            node: index,
+                            message: format!(
+                                "face refers to vertex {index}, beyond the {} vertices a mesh may have",
+                                u32::MAX
+                            ),
+                        });
+                    };
+                    corners.push(a);
                 }
                 if corners.len() < 3 {
                     return Err(MeshIoError::Syntax {
@@ -785,11 +1211,8 @@ pub fn parse_obj(text: &str, name: &str) -> Result<Imported, MeshIoError> {
                     });
                 }
                 for k in 1..corners.len() - 1 {
-                    faces.push([corners[0], corners[k], corners[k + 1]]);
-                    origins.push(Origin {
-                        at: At::Line(line),
-                        id: None,
-                    });
+                    triangles.push([corners[0], corners[k], corners[k + 1]]);
+                    face_lines.push(line);
                 }
             }
             "vn" | "vt" | "vp" | "o" | "g" | "s" | "usemtl" | "mtllib" => {}
@@ -798,34 +1221,24 @@ pub fn parse_obj(text: &str, name: &str) -> Result<Imported, MeshIoError> {
                 return Err(MeshIoError::Syntax {
                     file: file(),
                     at: At::Line(line),
-                    message: format!("unknown statement {other:?}: expected v, f, vn, vt, vp, o, g, s, usemtl, mtllib, l or p"),
+                    message: format!("unknown statement {:?}: expected v, f, vn, vt, vp, o, g, s, usemtl, mtllib, l or p", shorten(other)),
                 })
             }
         }
     }
-    let mut triangles = Vec::with_capacity(faces.len());
-    for (face, origin) in faces.iter().zip(&origins) {
-        let mut tri = [0u32; 3];
-        for (slot, &a) in tri.iter_mut().zip(face) {
-            if a >= vertices.len() as i64 {
-                let line = match origin.at {
-                    At::Line(l) => l,
-                    _ => 0,
-                };
-                return Err(MeshIoError::MissingNode {
-                    file: file(),
-                    line,
-                    node: a + 1,
-                    message: format!(
-                        "face refers to vertex {}, but the file defines only {} vertices",
-                        a + 1,
-                        vertices.len()
-                    ),
-                });
-            }
-            *slot = index_u32(a as usize, name)?;
+    for (tri, &line) in triangles.iter().zip(&face_lines) {
+        if let Some(&a) = tri.iter().find(|&&a| a as usize >= vertices.len()) {
+            return Err(MeshIoError::MissingNode {
+                file: file(),
+                line,
+                node: i64::from(a) + 1,
+                message: format!(
+                    "face refers to vertex {}, but the file defines only {} vertices",
+                    u64::from(a) + 1,
+                    vertices.len()
+                ),
+            });
         }
-        triangles.push(tri);
     }
     let mut warnings = Vec::new();
     if ignored > 0 {
@@ -833,13 +1246,19 @@ pub fn parse_obj(text: &str, name: &str) -> Result<Imported, MeshIoError> {
             "{name}: {ignored} line or point statements (l, p) carry no surface and were ignored"
         ));
     }
+    let origin = |t: usize| {
+        face_lines.get(t).map(|&l| Origin {
+            at: At::Line(l),
+            id: None,
+        })
+    };
     finish(
         name,
         MeshFormat::Obj,
         "the face",
         vertices,
         triangles,
-        &origins,
+        &origin,
         warnings,
     )
 }
@@ -850,7 +1269,7 @@ fn coordinate(t: &str, name: &str, line: usize) -> Result<f64, MeshIoError> {
         file: name.to_string(),
         at: At::Line(line),
         what: "coordinate",
-        text: t.to_string(),
+        text: shorten(t),
         expected: "a number",
     })?;
     if !v.is_finite() {
@@ -881,12 +1300,17 @@ fn index_u32(i: usize, name: &str) -> Result<u32, MeshIoError> {
 /// lines are skipped; the keywords are case-insensitive. `name` is the file name used in
 /// messages.
 ///
-/// Errors: a missing or misspelt header, fewer node or triangle lines than declared, a line
-/// with the wrong number of fields, a bad number or id, a NaN/inf coordinate, a node or
-/// triangle id given twice, a triangle referring to a node that is not listed (naming the
-/// id and the line), a degenerate triangle, content after the last triangle, or no
-/// triangles.
+/// Errors: a line that is not text (see the module docs), a missing or misspelt header,
+/// fewer node or triangle lines than declared, a line with the wrong number of fields, a
+/// bad number or id, a NaN/inf coordinate, a node or triangle id given twice, a triangle
+/// referring to a node that is not listed (naming the id and the line), a degenerate
+/// triangle, content after the last triangle, or no triangles.
 pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
+    parse_plain_from(text.as_bytes(), name)
+}
+
+/// [`parse_plain`] of a stream, a line at a time.
+fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError> {
     let file = || name.to_string();
     let syntax = |line: usize, message: String| MeshIoError::Syntax {
         file: file(),
@@ -898,35 +1322,36 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
             file: file(),
             at: At::Line(line),
             what,
-            text: t.to_string(),
+            text: shorten(t),
             expected: "an integer",
         })
     };
-    let total_lines = text.lines().count().max(1);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, raw)| (i + 1, raw.find('#').map_or(raw, |k| &raw[..k]).trim()))
-        .filter(|(_, c)| !c.is_empty());
+    let mut lines = Lines::new(r, name, MeshFormat::PlainText);
 
-    // A header line "KEYWORD count".
-    let header = |found: Option<(usize, &str)>,
+    // A header line "KEYWORD count" on the current line (`found`), or the truncation at
+    // line `last`.
+    let header = |lines: &Lines<R>,
+                  found: bool,
                   keyword: &str,
                   after: &str,
                   last: usize|
      -> Result<(usize, usize), MeshIoError> {
-        let Some((line, content)) = found else {
+        if !found {
             return Err(MeshIoError::Truncated {
                 file: file(),
                 at: At::Line(last),
                 message: format!("missing \"{keyword} count\"{after}"),
             });
-        };
-        let fields: Vec<&str> = content.split_whitespace().collect();
+        }
+        let (line, content) = (lines.line, lines.content());
+        let fields: Vec<&str> = content.split_whitespace().take(3).collect();
         if fields.len() != 2 || !fields[0].eq_ignore_ascii_case(keyword) {
             return Err(syntax(
                 line,
-                format!("expected \"{keyword} count\"{after}, found {content:?}"),
+                format!(
+                    "expected \"{keyword} count\"{after}, found {:?}",
+                    shorten(content)
+                ),
             ));
         }
         let count = fields[1]
@@ -935,28 +1360,29 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
                 file: file(),
                 at: At::Line(line),
                 what: "count",
-                text: fields[1].to_string(),
+                text: shorten(fields[1]),
                 expected: "a non-negative integer",
             })?;
         Ok((line, count))
     };
 
-    let first = lines.next();
-    let (nodes_line, node_count) = header(first, "NODES", "", 1)?;
+    let found = lines.advance_to_content()?;
+    let (nodes_line, node_count) = header(&lines, found, "NODES", "", 1)?;
     let mut vertices: Vec<DVec3> = Vec::new();
     let mut node_index: HashMap<i64, (u32, usize)> = HashMap::new();
     while vertices.len() < node_count {
-        let Some((line, content)) = lines.next() else {
+        if !lines.advance_to_content()? {
             return Err(MeshIoError::Truncated {
                 file: file(),
-                at: At::Line(total_lines),
+                at: At::Line(lines.last_line()),
                 message: format!(
                     "NODES on line {nodes_line} declares {node_count} nodes, but the file ends after {}",
                     vertices.len()
                 ),
             });
-        };
-        let fields: Vec<&str> = content.split_whitespace().collect();
+        }
+        let line = lines.line;
+        let fields: Vec<&str> = lines.content().split_whitespace().take(5).collect();
         if fields
             .first()
             .is_some_and(|f| f.eq_ignore_ascii_case("TRIANGLES"))
@@ -975,7 +1401,7 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
                 line,
                 format!(
                     "a node line needs 4 fields \"id x y z\", found {}",
-                    fields.len()
+                    lines.content().split_whitespace().count()
                 ),
             ));
         }
@@ -994,30 +1420,32 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
         node_index.insert(id, (index, line));
         vertices.push(DVec3::from_array(p));
     }
-    let next = lines.next();
+    let found = lines.advance_to_content()?;
     let after_nodes = format!(" after the {node_count} nodes declared on line {nodes_line}");
-    let (tri_line, tri_count) = header(next, "TRIANGLES", &after_nodes, total_lines)?;
+    let last = lines.last_line();
+    let (tri_line, tri_count) = header(&lines, found, "TRIANGLES", &after_nodes, last)?;
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut origins: Vec<Origin> = Vec::new();
     let mut tri_lines: HashMap<i64, usize> = HashMap::new();
     while triangles.len() < tri_count {
-        let Some((line, content)) = lines.next() else {
+        if !lines.advance_to_content()? {
             return Err(MeshIoError::Truncated {
                 file: file(),
-                at: At::Line(total_lines),
+                at: At::Line(lines.last_line()),
                 message: format!(
                     "TRIANGLES on line {tri_line} declares {tri_count} triangles, but the file ends after {}",
                     triangles.len()
                 ),
             });
-        };
-        let fields: Vec<&str> = content.split_whitespace().collect();
+        }
+        let line = lines.line;
+        let fields: Vec<&str> = lines.content().split_whitespace().take(5).collect();
         if fields.len() != 4 {
             return Err(syntax(
                 line,
                 format!(
                     "a triangle line needs 4 fields \"id n1 n2 n3\", found {}",
-                    fields.len()
+                    lines.content().split_whitespace().count()
                 ),
             ));
         }
@@ -1052,19 +1480,23 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
             id: Some(id),
         });
     }
-    if let Some((line, content)) = lines.next() {
+    if lines.advance_to_content()? {
         return Err(syntax(
-            line,
-            format!("unexpected {content:?} after the {tri_count} triangles declared on line {tri_line}"),
+            lines.line,
+            format!(
+                "unexpected {:?} after the {tri_count} triangles declared on line {tri_line}",
+                shorten(lines.content())
+            ),
         ));
     }
+    drop((node_index, tri_lines));
     finish(
         name,
         MeshFormat::PlainText,
         "the triangle",
         vertices,
         triangles,
-        &origins,
+        &|t| origins.get(t).copied(),
         Vec::new(),
     )
 }
@@ -1073,14 +1505,14 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
 // Common
 
 /// Drops unused vertices, validates the mesh (mapping [`TriMesh::new`] errors back to the
-/// file through `origins`, one per triangle) and adds the topology warnings.
+/// file through `origin`, the place of triangle t) and adds the topology warnings.
 fn finish(
     name: &str,
     format: MeshFormat,
     element: &str,
     mut vertices: Vec<DVec3>,
     mut triangles: Vec<[u32; 3]>,
-    origins: &[Origin],
+    origin: &dyn Fn(usize) -> Option<Origin>,
     mut warnings: Vec<String>,
 ) -> Result<Imported, MeshIoError> {
     let file = || name.to_string();
@@ -1115,9 +1547,10 @@ fn finish(
             "{name}: {unused} nodes are used by no triangle and were dropped"
         ));
     }
+    drop(new_index);
     let mesh = TriMesh::new(vertices, triangles).map_err(|e| match e {
         MeshError::Empty => MeshIoError::Empty { file: file() },
-        MeshError::DegenerateTriangle { triangle } => match origins.get(triangle) {
+        MeshError::DegenerateTriangle { triangle } => match origin(triangle) {
             Some(o) => MeshIoError::Degenerate {
                 file: file(),
                 at: o.at,
@@ -1147,25 +1580,21 @@ fn finish(
 }
 
 /// Turns a closed, consistently wound surface whose normals all point inward (signed volume
-/// < 0) outward by flipping every triangle: such a file is only wound the other way round
-/// (a convention of its exporter), and kept inward its contacts would pull the ice into the
-/// structure. Returns the mesh and a note saying so, or the mesh unchanged.
+/// < 0) outward by flipping every triangle (in place, [`TriMesh::flipped`]): such a file is
+/// only wound the other way round (a convention of its exporter), and kept inward its
+/// contacts would pull the ice into the structure. Returns the mesh and a note saying so,
+/// or the mesh unchanged.
 fn orient_outward(mesh: TriMesh, name: &str) -> (TriMesh, Vec<String>) {
     let volume = mesh.volume();
     if !(mesh.is_consistently_oriented() && volume < 0.0) {
         return (mesh, Vec::new());
     }
-    let flipped = mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
-    match TriMesh::new(mesh.vertices.clone(), flipped) {
-        Ok(outward) => (
-            outward,
-            vec![format!(
-                "{name}: the normals pointed inward over the whole closed surface (enclosed volume {volume:.6e} m³ < 0): every triangle was flipped so that they point out of the structure"
-            )],
-        ),
-        // Cannot happen (same nodes and triangle areas), and the warning then still tells.
-        Err(_) => (mesh, Vec::new()),
-    }
+    (
+        mesh.flipped(),
+        vec![format!(
+            "{name}: the normals pointed inward over the whole closed surface (enclosed volume {volume:.6e} m³ < 0): every triangle was flipped so that they point out of the structure"
+        )],
+    )
 }
 
 /// Warnings about an open, non-manifold, inconsistently oriented or inside-out surface.
@@ -1485,6 +1914,167 @@ f 2 4 8 6
             read_mesh(&dir.path().join("noext")),
             Err(MeshIoError::UnknownExtension { .. })
         ));
+    }
+
+    /// A sparse file of `len` zero bytes (no disk is used) named `name` in `dir`.
+    fn zeros(dir: &Path, name: &str, len: u64) -> std::path::PathBuf {
+        let path = dir.join(name);
+        std::fs::File::create(&path)
+            .and_then(|f| f.set_len(len))
+            .expect("sparse file");
+        path
+    }
+
+    #[test]
+    fn a_text_mesh_of_zeros_stops_at_its_first_line_at_once() {
+        // Issue 22, item 6: `truncate -s 100M x.obj` once gave a 209,715,344-byte error
+        // line after 5.7 s.
+        let dir = tempfile::tempdir().expect("tempdir");
+        for (name, format) in [("x.obj", "Wavefront OBJ"), ("x.txt", "plain-text mesh")] {
+            let path = zeros(dir.path(), name, 100 << 20);
+            let t0 = std::time::Instant::now();
+            let (e, s) = err_text(read_mesh(&path));
+            assert!(t0.elapsed().as_secs_f64() < 1.0, "{:?}", t0.elapsed());
+            assert!(
+                matches!(
+                    e,
+                    MeshIoError::Syntax {
+                        at: At::Line(1),
+                        ..
+                    }
+                ),
+                "{s}"
+            );
+            assert_eq!(
+                s,
+                format!("{}:1: a NUL byte: this is not a text file, which a {format} is (a binary file, or the wrong file?)", path.display())
+            );
+            // The count for the memory estimate stops there too, at once.
+            let size = mesh_size(&path).expect("counted");
+            assert_eq!((size.triangles, size.vertices), (0, 0));
+        }
+        // Zeros named .stl are a binary STL of no triangles; after "solid", still binary.
+        let path = zeros(dir.path(), "x.stl", 100 << 20);
+        let (e, _) = err_text(read_mesh(&path));
+        assert!(matches!(e, MeshIoError::Empty { .. }), "{e}");
+        let mut f = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+        f.write_all(b"solid x\n").unwrap();
+        let t0 = std::time::Instant::now();
+        let (e, _) = err_text(read_mesh(&path));
+        assert!(matches!(e, MeshIoError::Empty { .. }), "{e}");
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{:?}", t0.elapsed());
+    }
+
+    #[test]
+    fn an_endless_line_and_a_huge_token_are_cut_short() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        // A line past MAX_LINE_BYTES: refused once that much is read.
+        let path = dir.path().join("long.obj");
+        std::fs::write(&path, vec![b'v'; 3 * MAX_LINE_BYTES]).unwrap();
+        let (_, s) = err_text(read_mesh(&path));
+        assert_eq!(
+            s,
+            format!("{}:1: a line longer than {MAX_LINE_BYTES} bytes: this is not a text file, which a Wavefront OBJ is (a binary file, or the wrong file?)", path.display())
+        );
+        // A token within a line is quoted as the scenario's errors quote a value: 59
+        // characters and "…".
+        let token = "x".repeat(100_000);
+        let cut = format!("{}…", "x".repeat(59));
+        let (_, s) = err_text(parse_obj(&format!("v 0 0 0\n{token} 1 2\n"), "m.obj"));
+        assert_eq!(s, format!("m.obj:2: unknown statement \"{cut}\": expected v, f, vn, vt, vp, o, g, s, usemtl, mtllib, l or p"));
+        let (_, s) = err_text(parse_obj(&format!("v 0 {token} 0\n"), "m.obj"));
+        assert_eq!(s, format!("m.obj:1: coordinate \"{cut}\" is not a number"));
+        let (_, s) = err_text(parse_stl(format!("solid x\n{token}\n").as_bytes(), "m.stl"));
+        assert_eq!(
+            s,
+            format!("m.stl:2: expected \"facet\" or \"endsolid\", found \"{cut}\"")
+        );
+        let (_, s) = err_text(parse_plain(&format!("NODES {token}\n"), "m.txt"));
+        assert_eq!(
+            s,
+            format!("m.txt:1: count \"{cut}\" is not a non-negative integer")
+        );
+    }
+
+    #[test]
+    fn the_size_of_a_mesh_is_counted_without_reading_it() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        // A binary STL claiming 6 M triangles, 300 MB long (sparse): its header says.
+        let path = zeros(dir.path(), "big.stl", 84 + 50 * 6_000_000);
+        let mut f = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+        f.write_all(&[0u8; 80]).unwrap();
+        f.write_all(&6_000_000u32.to_le_bytes()).unwrap();
+        let t0 = std::time::Instant::now();
+        let size = mesh_size(&path).expect("counted");
+        assert!(t0.elapsed().as_secs_f64() < 0.5, "{:?}", t0.elapsed());
+        assert_eq!(
+            size,
+            MeshSize {
+                format: MeshFormat::StlBinary,
+                triangles: 6_000_000,
+                vertices: 18_000_000
+            }
+        );
+        assert_eq!(size.how(), "the count in its header");
+        // A count past the file's length is cut to the triangles the file can hold.
+        f.set_len(84 + 50 * 1000).unwrap();
+        assert_eq!(mesh_size(&path).expect("counted").triangles, 1000);
+        // Text formats are counted statement by statement.
+        let cases: [(&str, Vec<u8>, (u64, u64)); 4] = [
+            (
+                "c.obj",
+                b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\nf 1 2 3\n".to_vec(),
+                (3, 4),
+            ),
+            ("c.txt", plain(&cube()).into_bytes(), (12, 8)),
+            ("c.stl", ascii(&cube()).into_bytes(), (12, 36)),
+            ("b.stl", binary(&cube(), b"solid but binary"), (12, 36)),
+        ];
+        for (name, bytes, counts) in cases {
+            let path = dir.path().join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let size = mesh_size(&path).expect(name);
+            assert_eq!((size.triangles, size.vertices), counts, "{name}");
+        }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_or_a_link_to_a_device_is_named_for_what_it_is() {
+        // Issue 22, item 7: once reported as "is a folder" by the validator, and read
+        // (blocking, or without end) by the importer.
+        let dir = tempfile::tempdir().expect("tempdir");
+        let link = dir.path().join("zero.obj");
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        let (e, s) = err_text(read_mesh(&link));
+        assert!(matches!(e, MeshIoError::Read { .. }));
+        assert_eq!(
+            s,
+            format!(
+                "{}: cannot read the mesh file: it is a character device, not a regular file",
+                link.display()
+            )
+        );
+        assert!(mesh_size(&link).is_err());
+        let fifo = dir.path().join("pipe.stl");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let (_, s) = err_text(read_mesh(&fifo));
+            assert_eq!(
+                s,
+                format!(
+                    "{}: cannot read the mesh file: it is a FIFO (named pipe), not a regular file",
+                    fifo.display()
+                )
+            );
+            assert!(mesh_size(&fifo).is_err());
+        }
+        let (_, s) = err_text(read_mesh(dir.path()));
+        assert!(s.contains("unknown mesh file extension"), "{s}");
+        let folder = dir.path().join("d.stl");
+        std::fs::create_dir(&folder).unwrap();
+        let (_, s) = err_text(read_mesh(&folder));
+        assert!(s.ends_with("it is a folder, not a regular file"), "{s}");
     }
 
     // ----- the example file -----

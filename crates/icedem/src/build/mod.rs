@@ -68,7 +68,7 @@ pub enum BuildError {
         part: String,
     },
     /// The model would need more memory than this process may use.
-    #[error("{part} gives {} particles and {} bonds, which need {} ({:.0} bytes per particle with its bonds), but {limit}: use {}, or set --max-memory", format_count(estimate.particles), format_count(estimate.bonds), format_bytes(estimate.bytes), estimate.bytes / estimate.particles.max(1.0), estimate.largest.advice)]
+    #[error("{part} gives {} particles and {} bonds, which need {} ({:.0} bytes per particle with its bonds, {} for the structure mesh), but {limit}: use {}, or set --max-memory", format_count(estimate.particles), format_count(estimate.bonds), format_bytes(estimate.bytes), (estimate.bytes - estimate.mesh_bytes()) / estimate.particles.max(1.0), format_bytes(estimate.mesh_bytes()), estimate.largest.advice)]
     TooMuchMemory {
         /// The count and its memory.
         estimate: Estimate,
@@ -567,10 +567,14 @@ pub struct Estimate {
     pub particles: f64,
     /// Bonds, an upper bound (every particle with the bonds of one inside its lattice) [-].
     pub bonds: f64,
-    /// Memory of the model and its engine state, [`memory::model_bytes`] [bytes].
+    /// Memory of the model and its engine state, [`memory::model_bytes`], with the structure
+    /// mesh's, [`memory::mesh_bytes`] [bytes].
     pub bytes: f64,
     /// The ice body with the most particles: what to change when the model is too large.
     pub largest: EstimatePart,
+    /// The structure's mesh, counted before it is read ([`structure::mesh_count`]); boxed,
+    /// so the errors that carry an estimate stay small.
+    pub mesh: Box<structure::MeshCount>,
 }
 
 /// One ice body of an [`Estimate`].
@@ -596,7 +600,13 @@ impl Estimate {
         )
     }
 
-    /// Refuses a model the engine cannot index, or one that needs more memory than `limit`.
+    /// Memory of the structure mesh, its engine copy and contact grid [bytes].
+    pub fn mesh_bytes(&self) -> f64 {
+        memory::mesh_bytes(self.mesh.triangles, self.mesh.vertices)
+    }
+
+    /// Refuses a model the engine cannot index, or one that needs more memory than `limit`
+    /// (naming the mesh when it takes the larger share).
     pub fn check(&self, limit: memory::Limit) -> Result<(), BuildError> {
         // `at_most` is false for NaN, so a NaN count is refused too.
         if !(at_most(self.particles, memory::MAX_PARTICLES)
@@ -608,6 +618,15 @@ impl Estimate {
             });
         }
         if !at_most(self.bytes, limit.bytes) {
+            if self.mesh_bytes() > self.bytes - self.mesh_bytes() {
+                return Err(BuildError::Mesh(MeshError::TooLarge {
+                    source_text: self.mesh.source.clone(),
+                    triangles: self.mesh.triangles,
+                    bytes: self.mesh_bytes(),
+                    total: self.bytes,
+                    limit,
+                }));
+            }
             return Err(BuildError::TooMuchMemory {
                 part: self.part(),
                 estimate: self.clone(),
@@ -764,12 +783,15 @@ fn plan(s: &Scenario) -> Result<(Estimate, Fields), BuildError> {
             within_reach(key, position, extent, diameter)?;
         }
     }
+    let mesh = structure::mesh_count(&s.structure)?;
     Ok((
         Estimate {
             particles,
             bonds,
-            bytes: memory::model_bytes(particles, bonds),
+            bytes: memory::model_bytes(particles, bonds)
+                + memory::mesh_bytes(mesh.triangles, mesh.vertices),
             largest,
+            mesh: Box::new(mesh),
         },
         field,
     ))

@@ -167,21 +167,41 @@ pub fn structure_mesh(s: &Structure) -> Result<TriMesh, MeshError> {
 pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), MeshError> {
     if let Shape::Composite { parts } = &s.shape {
         let meshes = parts.iter().map(part_mesh).collect::<Result<Vec<_>, _>>()?;
-        return joined(&meshes);
+        return joined(meshes);
     }
     let offsets: Vec<DVec3> = if s.legs.is_empty() {
         vec![DVec3::ZERO]
     } else {
         s.legs.clone()
     };
+    // A mesh file is read once, whatever the number of legs.
+    let mut file = match &s.shape {
+        Shape::Mesh { path, .. } => Some(read_file(path)?),
+        _ => None,
+    };
+    let mut leg = |p: DVec3, last: bool| match &s.shape {
+        Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => {
+            // The last leg takes the mesh as read and places it in place: one leg, one copy.
+            let read = if last { file.take() } else { file.clone() };
+            let read =
+                read.ok_or_else(|| MeshError::Import(format!("{} was not read", path.display())))?;
+            placed(read, path, *scale, *rotation, *translation + p)
+        }
+        _ => leg_mesh(s, p),
+    };
     if offsets.len() == 1 {
-        let mesh = leg_mesh(s, s.position + offsets[0])?;
+        let mesh = leg(s.position + offsets[0], true)?;
         let legs = vec![0; mesh.vertices.len()];
         return Ok((mesh, legs));
     }
     let (mut vertices, mut triangles, mut legs) = (Vec::new(), Vec::new(), Vec::new());
     for (k, offset) in offsets.iter().enumerate() {
-        let leg = leg_mesh(s, s.position + *offset)?;
+        let leg = leg(s.position + *offset, k + 1 == offsets.len())?;
         let base = vertices.len() as u32;
         vertices.extend_from_slice(&leg.vertices);
         legs.extend(std::iter::repeat_n(k as u32, leg.vertices.len()));
@@ -190,10 +210,168 @@ pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), Me
     Ok((TriMesh::new(vertices, triangles)?, legs))
 }
 
+/// What a structure's mesh will hold, counted before it is built or its file read
+/// ([`mesh_count`]), for the memory estimate ([`crate::engine::memory::mesh_bytes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshCount {
+    /// Triangles of the whole structure, every leg and part [-].
+    pub triangles: f64,
+    /// Its vertices, an upper bound where a file does not list them (STL) [-].
+    pub vertices: f64,
+    /// Where most of the triangles come from, for messages: the mesh file with its format
+    /// and how they were counted, or the built shape.
+    pub source: String,
+}
+
+/// Counts the triangles and vertices of a structure's mesh without building it: a mesh
+/// file by [`super::mesh_io::mesh_size`] (its header, or one pass over its statements), a
+/// built shape from its profile and segments; times the legs, summed over a composite's
+/// parts. A built shape whose dimensions cannot be built counts no triangles: building it
+/// reports why.
+///
+/// Errors: a mesh file that cannot be opened, or whose extension names no format.
+pub fn mesh_count(s: &Structure) -> Result<MeshCount, MeshError> {
+    if let Shape::Composite { parts } = &s.shape {
+        let mut total = MeshCount {
+            triangles: 0.0,
+            vertices: 0.0,
+            source: String::new(),
+        };
+        let mut largest = -1.0;
+        for part in parts {
+            let (t, v, source) = shape_count(&part.shape, part.segments, part.position.z)?;
+            if t > largest {
+                largest = t;
+                total.source = format!("part {:?}: {source}", part.name);
+            }
+            total.triangles += t;
+            total.vertices += v;
+        }
+        return Ok(total);
+    }
+    let legs = s.legs.len().max(1) as f64;
+    let (t, v, source) = shape_count(&s.shape, s.segments, s.position.z)?;
+    Ok(MeshCount {
+        triangles: legs * t,
+        vertices: legs * v,
+        source: if legs > 1.0 {
+            format!("{source} on {legs} legs")
+        } else {
+            source
+        },
+    })
+}
+
+/// Triangles and vertices of one shape (one leg), and where they come from.
+fn shape_count(
+    shape: &Shape,
+    segments: u32,
+    bottom_z: f64,
+) -> Result<(f64, f64, String), MeshError> {
+    let built = |profile: &[(f64, f64)]| {
+        let (t, v) = revolve_counts(profile, segments);
+        Ok((
+            t,
+            v,
+            format!("the structure built of {segments} segments around"),
+        ))
+    };
+    match shape {
+        Shape::Cylinder { radius, height } => built(&[(*radius, 0.0), (*radius, *height)]),
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            cone_height,
+            shaft_diameter,
+            shaft_height,
+        } => {
+            let profile = cone_profile(
+                *direction,
+                *waterline_diameter,
+                *angle,
+                *cone_height,
+                *shaft_diameter,
+                *shaft_height,
+                bottom_z,
+            )
+            .unwrap_or_default();
+            built(&profile)
+        }
+        Shape::Mesh { path, .. } => {
+            let size =
+                super::mesh_io::mesh_size(path).map_err(|e| MeshError::Import(e.to_string()))?;
+            Ok((
+                size.triangles as f64,
+                size.vertices as f64,
+                format!("{} ({}, {})", path.display(), size.format, size.how()),
+            ))
+        }
+        // A composite's parts are counted one by one ([`mesh_count`]); one inside a part
+        // is refused by the validator.
+        Shape::Composite { .. } => Ok((0.0, 0.0, String::new())),
+    }
+}
+
+/// Triangles and vertices [`revolve`] makes of `profile` with `segments` [-]: a ring of
+/// `segments` vertices a point (one apex where the radius is 0), `segments` triangles
+/// between a ring and an apex and twice that between two rings, and a capped end's fan.
+fn revolve_counts(profile: &[(f64, f64)], segments: u32) -> (f64, f64) {
+    if profile.len() < 2 {
+        // Refused by `revolve`.
+        return (0.0, 0.0);
+    }
+    let n = f64::from(segments);
+    let apex = |i: usize| profile.get(i).is_some_and(|&(r, _)| r == 0.0);
+    let mut vertices: f64 = (0..profile.len())
+        .map(|i| if apex(i) { 1.0 } else { n })
+        .sum();
+    let mut triangles: f64 = (1..profile.len())
+        .map(|i| if apex(i - 1) || apex(i) { n } else { 2.0 * n })
+        .sum();
+    for end in [0, profile.len() - 1] {
+        if !apex(end) {
+            vertices += 1.0;
+            triangles += n;
+        }
+    }
+    (triangles, vertices)
+}
+
+/// The mesh of a mesh file as read (not yet placed).
+fn read_file(path: &std::path::Path) -> Result<TriMesh, MeshError> {
+    super::mesh_io::read_mesh(path)
+        .map(|imported| imported.mesh)
+        .map_err(|e| MeshError::Import(e.to_string()))
+}
+
+/// A mesh read from `path` placed by scale, rotation and translation (in place), an error
+/// naming the file.
+fn placed(
+    mesh: TriMesh,
+    path: &std::path::Path,
+    scale: f64,
+    rotation: DVec3,
+    translation: DVec3,
+) -> Result<TriMesh, MeshError> {
+    super::mesh_io::transform_owned(mesh, scale, rotation, translation).map_err(|cause| {
+        MeshError::Import(
+            super::mesh_io::MeshIoError::Mesh {
+                file: path.display().to_string(),
+                cause,
+            }
+            .to_string(),
+        )
+    })
+}
+
 /// Several meshes as one, and the index of the mesh each vertex came from.
-fn joined(meshes: &[TriMesh]) -> Result<(TriMesh, Vec<u32>), MeshError> {
-    if let [one] = meshes {
-        return Ok((one.clone(), vec![0; one.vertices.len()]));
+fn joined(mut meshes: Vec<TriMesh>) -> Result<(TriMesh, Vec<u32>), MeshError> {
+    if meshes.len() == 1 {
+        if let Some(one) = meshes.pop() {
+            let owner = vec![0; one.vertices.len()];
+            return Ok((one, owner));
+        }
     }
     let (mut vertices, mut triangles, mut owner) = (Vec::new(), Vec::new(), Vec::new());
     for (k, m) in meshes.iter().enumerate() {
@@ -295,13 +473,11 @@ fn leg_mesh(s: &Structure, p: DVec3) -> Result<TriMesh, MeshError> {
         } => {
             // The file's coordinates are placed by scale, rotation and translation, then
             // moved to the leg's position.
-            let imported = super::mesh_io::load_shape(path, *scale, *rotation, *translation + p)
-                .map_err(|e| MeshError::Import(e.to_string()))?;
-            Ok(imported.mesh)
+            placed(read_file(path)?, path, *scale, *rotation, *translation + p)
         }
         Shape::Composite { parts } => {
             let meshes = parts.iter().map(part_mesh).collect::<Result<Vec<_>, _>>()?;
-            Ok(joined(&meshes)?.0)
+            Ok(joined(meshes)?.0)
         }
     }
 }
@@ -490,6 +666,79 @@ mod tests {
             dynamics: crate::scenario::Dynamics::Fixed,
             panels: None,
         }
+    }
+
+    #[test]
+    fn the_count_before_building_is_the_built_mesh() {
+        // Built shapes: the count of the profile is what `revolve` makes, on every leg.
+        let mut shapes = vec![cylinder(DVec3::new(1.0, 2.0, -3.0), 0.5, 5.0, 48)];
+        shapes.push(cone(ConeDirection::Upward, -10.0, 5.0, 2.0));
+        shapes.push(cone(ConeDirection::Upward, -0.5, 5.0, 0.0));
+        shapes.push(cone(ConeDirection::Downward, -12.0, 5.0, 2.0));
+        shapes.push(cone(ConeDirection::UpwardDownward, -9.0, 1.0, 2.0));
+        shapes.push(cone(ConeDirection::UpwardDownward, -9.0, 10.0, 0.0));
+        for mut s in shapes {
+            s.legs = vec![
+                DVec3::ZERO,
+                DVec3::new(20.0, 0.0, 0.0),
+                DVec3::new(0.0, 20.0, 0.0),
+            ];
+            let m = structure_mesh(&s).expect("built");
+            let n = mesh_count(&s).expect("counted");
+            assert_eq!(
+                (n.triangles, n.vertices),
+                (m.triangles.len() as f64, m.vertices.len() as f64),
+                "{:?}",
+                s.shape
+            );
+            assert!(n.source.ends_with(" on 3 legs"), "{}", n.source);
+        }
+    }
+
+    #[test]
+    fn a_mesh_file_is_read_once_for_all_its_legs() {
+        use crate::build::mesh_io::load_shape;
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/cylinder_r0.6_h5.stl");
+        let (scale, rotation, translation) = (2.0, DVec3::new(0.1, 0.2, 0.3), DVec3::Z);
+        let s = Structure {
+            shape: Shape::Mesh {
+                path: path.clone(),
+                scale,
+                rotation,
+                translation,
+            },
+            legs: vec![
+                DVec3::ZERO,
+                DVec3::new(10.0, 0.0, 0.0),
+                DVec3::new(0.0, -10.0, 0.0),
+            ],
+            ..cylinder(DVec3::new(1.0, 2.0, -3.0), 1.0, 1.0, 8)
+        };
+        // What reading and placing the file once per leg gives, bit for bit.
+        let (mut vertices, mut triangles, mut legs) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, o) in s.legs.iter().enumerate() {
+            let leg = load_shape(&path, scale, rotation, translation + s.position + *o)
+                .expect("read")
+                .mesh;
+            let base = vertices.len() as u32;
+            vertices.extend_from_slice(&leg.vertices);
+            legs.extend(std::iter::repeat_n(k as u32, leg.vertices.len()));
+            triangles.extend(leg.triangles.iter().map(|t| t.map(|v| v + base)));
+        }
+        let want = (TriMesh::new(vertices, triangles).expect("valid"), legs);
+        assert_eq!(structure_mesh_with_legs(&s).expect("built"), want);
+        // The count: the file's facets (three corners each, an STL's bound), on 3 legs.
+        let n = mesh_count(&s).expect("counted");
+        let facets = want.0.triangles.len() as f64;
+        assert_eq!((n.triangles, n.vertices), (facets, 3.0 * facets));
+        assert_eq!(
+            n.source,
+            format!(
+                "{} (ASCII STL, counted in the file) on 3 legs",
+                path.display()
+            )
+        );
     }
 
     /// Normals point away from the axis on the sides and straight up/down on the caps.

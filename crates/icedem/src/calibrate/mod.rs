@@ -100,8 +100,8 @@ pub enum CalibrateError {
         width: f64,
         /// Block thickness [m].
         thickness: f64,
-        /// The count and its memory.
-        estimate: crate::build::Estimate,
+        /// The count and its memory (boxed: the error stays small).
+        estimate: Box<crate::build::Estimate>,
         /// The memory limit it exceeds; `None` when the counts exceed the engine's indices.
         limit: Option<crate::engine::memory::Limit>,
     },

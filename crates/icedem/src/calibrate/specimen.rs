@@ -132,7 +132,7 @@ pub fn block_at(
             width,
             thickness,
             limit: matches!(e, crate::build::BuildError::TooMuchMemory { .. }).then_some(limit),
-            estimate,
+            estimate: Box::new(estimate),
         });
     }
     let mut model = build(&s)?;

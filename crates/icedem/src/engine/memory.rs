@@ -80,6 +80,64 @@ pub fn model_bytes(particles: f64, bonds: f64) -> f64 {
     particles * bytes_per_particle() + bonds * bytes_per_bond()
 }
 
+/// A structure mesh per triangle [bytes]: its vertex indices, unit normal and edge indices
+/// ([`crate::build::mesh::TriMesh`]).
+pub const MESH_BYTES_PER_TRIANGLE: usize =
+    size_of::<[u32; 3]>() + size_of::<DVec3>() + size_of::<[u32; 3]>();
+
+/// A structure mesh per vertex [bytes]: its position.
+pub const MESH_BYTES_PER_VERTEX: usize = size_of::<DVec3>();
+
+/// A structure mesh per edge [bytes]: its two vertex indices.
+pub const MESH_BYTES_PER_EDGE: usize = size_of::<[u32; 2]>();
+
+/// The model's leg and part of each mesh vertex [bytes per vertex].
+pub const MODEL_BYTES_PER_MESH_VERTEX: usize = 2 * size_of::<u32>();
+
+/// Contact-grid entries per triangle the estimate allows for [-]: the grid's cells are four
+/// particle radii wide and each triangle's box is grown by a radius each way, so the box of
+/// a triangle no wider than a particle spans at most two cells along each axis. A mesh of
+/// millions of triangles has such small ones (a fine sphere lists each in about 3.5 cells,
+/// see the tests of `engine::mesh_grid`).
+pub const GRID_ENTRIES_PER_TRIANGLE: f64 = 8.0;
+
+/// The contact grid ([`super::mesh_grid::MeshGrid`]) per triangle, edge and vertex
+/// [bytes], its cell entries apart: the edge → triangle and vertex → edge lists with their
+/// offsets.
+const GRID_BYTES_PER_TRIANGLE: f64 = 3.0 * size_of::<u32>() as f64;
+const GRID_BYTES_PER_EDGE: f64 = 3.0 * size_of::<u32>() as f64;
+const GRID_BYTES_PER_VERTEX: f64 = size_of::<u32>() as f64;
+
+/// Edges of a mesh of `triangles` and `vertices` [-]: V + T − χ by Euler's formula, taken
+/// at χ = 0 (a closed surface has χ = 2, a surface with holes less), at most three per
+/// triangle (a triangle soup).
+pub fn mesh_edges(triangles: f64, vertices: f64) -> f64 {
+    (vertices + triangles).min(3.0 * triangles)
+}
+
+/// Memory of a structure mesh of `triangles` and `vertices` while a model runs [bytes]: the
+/// model's mesh, the engine's copy of it and its contact grid. The grid's cells follow the
+/// mesh's size, unknown before it is read: they are counted at one a triangle, at most
+/// [`super::mesh_grid::MAX_CELLS`] (16 MB); its entries at [`GRID_ENTRIES_PER_TRIANGLE`],
+/// at most [`super::mesh_grid::MAX_ENTRIES`]. Reading the file takes less at its peak.
+/// Measured: `icedem check` of a closed sphere of 10⁶ triangles (binary STL, 50 MB) peaks
+/// 140 MB above that of a small mesh where this gives 408 MB (an STL does not say how many
+/// vertices it has: three a triangle are counted, a triangle soup's), of 10⁶ separate
+/// triangles 340 MB above. f64, as [`model_bytes`].
+pub fn mesh_bytes(triangles: f64, vertices: f64) -> f64 {
+    let edges = mesh_edges(triangles, vertices);
+    let mesh = triangles * MESH_BYTES_PER_TRIANGLE as f64
+        + vertices * MESH_BYTES_PER_VERTEX as f64
+        + edges * MESH_BYTES_PER_EDGE as f64;
+    let cells = triangles.min(super::mesh_grid::MAX_CELLS as f64) + 1.0;
+    let entries = (triangles * GRID_ENTRIES_PER_TRIANGLE).min(super::mesh_grid::MAX_ENTRIES as f64);
+    let grid = (entries + cells) * size_of::<u32>() as f64
+        + triangles * GRID_BYTES_PER_TRIANGLE
+        + edges * GRID_BYTES_PER_EDGE
+        + vertices * GRID_BYTES_PER_VERTEX;
+    2.0 * mesh + vertices * MODEL_BYTES_PER_MESH_VERTEX as f64 + grid
+}
+
 /// Memory limit assumed where the free memory cannot be read (not Linux, no /proc) [bytes].
 pub const FALLBACK_LIMIT: u64 = 16_000_000_000;
 
@@ -173,10 +231,7 @@ fn parse_meminfo(text: &str) -> Option<u64> {
 /// 1024. The error says what is wrong.
 pub fn parse_size(text: &str) -> Result<u64, String> {
     let t = text.trim();
-    let split = t
-        .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == 'E' || c == '+'))
-        .unwrap_or(t.len());
-    let (number, suffix) = t.split_at(split);
+    let (number, suffix) = t.split_at(number_end(t));
     let multiplier: f64 = match suffix.trim() {
         "" | "B" => 1.0,
         "k" | "K" | "kB" | "KB" => 1e3,
@@ -203,6 +258,21 @@ pub fn parse_size(text: &str) -> Result<u64, String> {
         ));
     }
     Ok(bytes as u64)
+}
+
+/// Where the number at the start of `t` ends: digits and a point, a sign in front or right
+/// after the exponent's `e` (`1e-320` is a number, not 1e with the unit `-320`).
+fn number_end(t: &str) -> usize {
+    let b = t.as_bytes();
+    let mut end = 0;
+    while let Some(&c) = b.get(end) {
+        let sign = (c == b'-' || c == b'+') && (end == 0 || matches!(b[end - 1], b'e' | b'E'));
+        if !(c.is_ascii_digit() || c == b'.' || c == b'e' || c == b'E' || sign) {
+            break;
+        }
+        end += 1;
+    }
+    end
 }
 
 /// A size for people: `7.1 GB`, `350 MB`, `12 kB` (powers of 1000, as [`parse_size`]).
@@ -266,9 +336,16 @@ mod tests {
         assert_eq!(parse_size("2GiB"), Ok(2 * 1024 * 1024 * 1024));
         assert_eq!(parse_size("4000"), Ok(4000));
         assert_eq!(parse_size(" 1e9 "), Ok(1_000_000_000));
+        assert_eq!(parse_size("1e+3k"), Ok(1_000_000));
+        assert_eq!(parse_size("2.5e-3G"), Ok(2_500_000));
         for bad in ["", "G", "8X", "-1G", "0", "1e300G", "nan", "8 potatoes"] {
             assert!(parse_size(bad).is_err(), "{bad:?} parsed");
         }
+        // An exponent's sign belongs to the number (issue 22, item 9: once "unknown unit
+        // `-320`"); the value is then refused by the rule for sizes.
+        let refused = |t: &str| format!("`{t}` must be at least 1 byte and finite [bytes]");
+        assert_eq!(parse_size("1e-320"), Err(refused("1e-320")));
+        assert_eq!(parse_size("-1G"), Err(refused("-1G")));
     }
 
     #[test]
@@ -295,5 +372,19 @@ mod tests {
         assert_eq!(format_value(750000000.375), "7.50000000375e8");
         assert_eq!(format_count(f64::INFINITY), "more than can be counted");
         assert!(model_bytes(1e306, 1e306).is_infinite());
+    }
+
+    #[test]
+    fn a_mesh_is_counted_in_the_model_the_engine_and_the_grid() {
+        // A closed surface of 2 M triangles has 1 M vertices and 3 M edges.
+        assert_eq!(mesh_edges(2e6, 1e6), 3e6);
+        // A triangle soup: three vertices and three edges a triangle.
+        assert_eq!(mesh_edges(1e6, 3e6), 3e6);
+        // 2 × (48·T + 24·V + 8·E) + 8·V + (4·(8·T + cells) + 12·T + 12·E + 4·V).
+        let expected = 2.0 * (48.0 * 2e6 + 24.0 * 1e6 + 8.0 * 3e6)
+            + 8.0 * 1e6
+            + (4.0 * (8.0 * 2e6 + 2e6 + 1.0) + 12.0 * 2e6 + 12.0 * 3e6 + 4.0 * 1e6);
+        assert_eq!(mesh_bytes(2e6, 1e6), expected);
+        assert!(mesh_bytes(f64::INFINITY, 0.0).is_infinite());
     }
 }

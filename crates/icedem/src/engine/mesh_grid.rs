@@ -81,15 +81,16 @@ impl MeshGrid {
         let origin = lo - DVec3::splat(margin);
         let extent = (hi - lo) + DVec3::splat(2.0 * margin);
 
-        let boxes: Vec<(DVec3, DVec3)> = (0..mesh.triangles.len())
-            .map(|t| {
-                let [a, b, c] = mesh.triangle_vertices(t);
-                (
-                    a.min(b).min(c) - DVec3::splat(margin),
-                    a.max(b).max(c) + DVec3::splat(margin),
-                )
-            })
-            .collect();
+        // Each triangle's box grown by the margin, computed where it is needed rather than
+        // kept (48 bytes a triangle on a mesh of millions).
+        let bounds = |t: usize| {
+            let [a, b, c] = mesh.triangle_vertices(t);
+            (
+                a.min(b).min(c) - DVec3::splat(margin),
+                a.max(b).max(c) + DVec3::splat(margin),
+            )
+        };
+        let triangles = mesh.triangles.len();
 
         let mut size = cell_size;
         let (dims, entries) = loop {
@@ -102,9 +103,9 @@ impl MeshGrid {
             }
             let dims = grid_dims(extent, size);
             let cells = dims[0] * dims[1] * dims[2];
-            let entries: usize = boxes
-                .iter()
-                .map(|&(bl, bh)| {
+            let entries: usize = (0..triangles)
+                .map(|t| {
+                    let (bl, bh) = bounds(t);
                     let (i0, i1) = (
                         cell_index(origin, size, dims, bl),
                         cell_index(origin, size, dims, bh),
@@ -124,7 +125,8 @@ impl MeshGrid {
         let mut cell_items = vec![0u32; entries];
         for pass in 0..2 {
             let mut fill = cell_start.clone();
-            for (t, &(bl, bh)) in boxes.iter().enumerate() {
+            for t in 0..triangles {
+                let (bl, bh) = bounds(t);
                 let (i0, i1) = (
                     cell_index(origin, size, dims, bl),
                     cell_index(origin, size, dims, bh),
@@ -500,6 +502,41 @@ mod tests {
             panels: None,
         };
         structure_mesh(&s).expect("valid cone")
+    }
+
+    #[test]
+    fn a_fine_mesh_lists_each_triangle_in_a_few_cells() {
+        // The memory estimate's figure (engine::memory::GRID_ENTRIES_PER_TRIANGLE): with
+        // cells of four particle radii, the box of a triangle no wider than a particle spans
+        // at most two cells each way.
+        let (radius, points, segments) = (0.6, 100, 200);
+        let profile: Vec<(f64, f64)> = (0..=points)
+            .map(|i| {
+                let a = PI * f64::from(i) / f64::from(points);
+                let r = if i == 0 || i == points {
+                    0.0
+                } else {
+                    radius * a.sin()
+                };
+                (r, -radius * a.cos())
+            })
+            .collect();
+        let m = revolve(&profile, segments, DVec3::ZERO).expect("sphere");
+        let r = 0.0625;
+        let widest = (0..m.triangles.len())
+            .map(|t| {
+                let [a, b, c] = m.triangle_vertices(t);
+                (a.max(b).max(c) - a.min(b).min(c)).max_element()
+            })
+            .fold(0.0, f64::max);
+        assert!(widest <= 2.0 * r, "{widest}");
+        let g = MeshGrid::new(&m, 4.0 * r, r).expect("grid");
+        let per = g.arrays().cell_items.len() as f64 / m.triangles.len() as f64;
+        assert!(
+            (1.0..=crate::engine::memory::GRID_ENTRIES_PER_TRIANGLE).contains(&per),
+            "{per}"
+        );
+        assert!(per < 4.0, "{per}");
     }
 
     fn brute(mesh: &TriMesh, grid: &MeshGrid, center: DVec3, radius: f64) -> Vec<MeshContact> {

@@ -1634,18 +1634,16 @@ fn mesh_file(c: &mut Checker<'_, '_>, key: &str, file: &str, base: &Path) -> Pat
     } else {
         format!("the scenario file's folder {}", base.display())
     };
-    match std::fs::metadata(&path) {
-        Ok(m) if m.is_file() => {}
-        Ok(_) => c.err(
-            key,
-            format!("must name a file: {} is a folder", path.display()),
-        ),
+    // A FIFO, a device or a folder is named for what it is ("… is a FIFO (named pipe), not
+    // a regular file"): reading one would block, never end, or fail.
+    match crate::files::check_regular(&path) {
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => {
+            c.err(key, format!("must name a regular file: {e}"))
+        }
         Err(e) => c.err(
             key,
-            format!(
-                "names no readable file: {} ({e}; a relative path is taken from {from})",
-                path.display()
-            ),
+            format!("names no readable file: {e} (a relative path is taken from {from})"),
         ),
     }
     path
