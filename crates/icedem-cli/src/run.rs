@@ -4,6 +4,7 @@
 
 use crate::{check, flags};
 use anyhow::{bail, Result};
+use icedem::output::counted;
 use icedem::run::{
     lock_existing, lock_new, resume_locked, run_locked, Progress, RunOptions, RunStatus, Summary,
 };
@@ -167,16 +168,29 @@ fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
         );
         return Err(Stopped.into());
     }
-    let plots = icedem::output::plot_results(dir)?;
+    let plotted = icedem::output::plot_results_noting(dir)?;
+    // What the plots left out (a flat acceleration plot) or read around is said even when
+    // quiet: it explains a missing file.
+    for w in &plotted.warnings {
+        eprintln!("warning: {w}");
+    }
     if !quiet {
         println!(
-            "{} particles, {} bonds, {} steps of {:.3e} s in {:.1} s on {}: {:.3e} particle-steps/s",
-            summary.particles, summary.bonds, summary.steps, summary.dt_s, summary.wall_time_s, summary.device, summary.particle_steps_per_s
+            "{}, {}, {} of {:.3e} s in {:.1} s on {}: {:.3e} particle-steps/s",
+            counted(summary.particles as u64, "particle", "particles"),
+            counted(summary.bonds as u64, "bond", "bonds"),
+            counted(summary.steps, "step", "steps"),
+            summary.dt_s,
+            summary.wall_time_s,
+            summary.device,
+            summary.particle_steps_per_s
         );
         println!(
-            "ice force Fx: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression, {} crushing)",
+            "ice force Fx: peak {:.1} kN, mean {:.1} kN; Fz: peak {:.1} kN, mean {:.1} kN; bonds broken: {} ({} tension, {} shear, {} compression, {} crushing)",
             summary.peak_fx_N / 1e3,
             summary.mean_fx_N / 1e3,
+            summary.peak_fz_N / 1e3,
+            summary.mean_fz_N / 1e3,
             summary.broken_bonds,
             summary.broken_tension,
             summary.broken_shear,
@@ -189,12 +203,13 @@ fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
             summary.mean_crushing_fx_N,
         ) {
             println!(
-                "crushing: {v:.4e} m³ of ice crushed at the structure, {removed} particles removed; contacts at the crushing limit carried a mean Fx of {:.1} kN ({:.0} % of the mean)",
+                "crushing: {v:.4e} m³ of ice crushed at the structure, {} removed; contacts at the crushing limit carried a mean Fx of {:.1} kN ({:.0} % of the mean)",
+                counted(removed, "particle", "particles"),
                 fx / 1e3,
                 if summary.mean_fx_N != 0.0 { 100.0 * fx / summary.mean_fx_N } else { 0.0 }
             );
         }
-        for p in plots {
+        for p in plotted.written {
             println!("wrote {}", p.display());
         }
         println!("results in {}", dir.display());

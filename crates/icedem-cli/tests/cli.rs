@@ -220,6 +220,57 @@ fn one_and_two_threads_write_identical_histories() {
 }
 
 #[test]
+fn the_run_line_counts_in_the_singular_and_peaks_keep_their_sign() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), contact_scenario()).unwrap();
+    let o = icedem(
+        &[
+            "run",
+            "s.toml",
+            "-o",
+            "r",
+            "--threads",
+            "1",
+            "--duration",
+            "0.06",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let out = text(&o);
+    assert!(out.contains(" on CPU, 1 thread: "), "{out}");
+    assert!(!out.contains("1 threads"), "{out}");
+    // Each peak in summary.json is the ice_force.csv row of largest magnitude, with its sign.
+    let res = dir.path().join("r");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(res.join("summary.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(res.join("ice_force.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    for (column, key) in [(1, "peak_fx_N"), (2, "peak_fy_N"), (3, "peak_fz_N")] {
+        let want = rows
+            .iter()
+            .map(|r| r[column])
+            .fold(0.0, |m: f64, v| if v.abs() > m.abs() { v } else { m });
+        assert_ne!(want, 0.0, "{key}: the ice never loaded the cone");
+        if key == "peak_fz_N" {
+            // The ice rides up the cone: the load is downward, its peak negative.
+            assert!(want < 0.0, "{want}");
+        }
+        // serde_json's default parser may be 1 ulp off the shortest digits written.
+        let got = summary[key].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{key}: {got} in summary.json, {want} in ice_force.csv"
+        );
+    }
+    assert!(summary.get("peak_abs_fy_N").is_none(), "{summary}");
+}
+
+#[test]
 fn three_mistakes_are_reported_together_with_lines_and_key_paths() {
     let dir = tempfile::tempdir().unwrap();
     let src = template("level-cone")

@@ -44,7 +44,7 @@ pub struct RunSums {
     pub sum_fx: f64,
     /// Σ Fz [N].
     pub sum_fz: f64,
-    /// Largest Fx of any step [N].
+    /// Fx of the step of largest |Fx|, with its sign [N] ([`larger_magnitude`]).
     pub peak_fx: Option<f64>,
     /// Σ Fx carried by contacts held at the crushing limit [N].
     pub sum_crushing_fx: f64,
@@ -87,7 +87,22 @@ pub fn add_step(
     run.sum_fz += p.force.z;
     run.sum_crushing_fx += p.crushing_force.x;
     run.steps += 1;
-    run.peak_fx = Some(run.peak_fx.map_or(p.force.x, |m| m.max(p.force.x)));
+    run.peak_fx = Some(
+        run.peak_fx
+            .map_or(p.force.x, |m| larger_magnitude(m, p.force.x)),
+    );
+}
+
+/// Of a peak so far and a new value, the one of larger magnitude, with its sign: a peak of a
+/// load that points either way (Fz on a cone reaches −65 kN while its largest positive value
+/// is 3 N) is its largest magnitude, not its largest value. A tie, or a NaN `v`, keeps `peak`.
+#[inline]
+pub fn larger_magnitude(peak: f64, v: f64) -> f64 {
+    if v.abs() > peak.abs() || peak.is_nan() {
+        v
+    } else {
+        peak
+    }
 }
 
 /// What crushing at the structure removed so far (SPEC §2.4b).
@@ -110,7 +125,8 @@ pub trait Backend: Send {
     /// What the backend runs on, for the terminal and the summary: `CPU, 2 threads`,
     /// `GPU: NVIDIA H100 (Vulkan)`.
     fn device(&self) -> String {
-        format!("CPU, {} threads", self.threads())
+        let n = self.threads();
+        format!("CPU, {n} thread{}", if n == 1 { "" } else { "s" })
     }
     /// Why the backend can step no further (a device error), once [`Backend::advance`]
     /// returned fewer steps than asked for that reason; `None` while it can go on.
@@ -367,5 +383,28 @@ impl Backend for Simulation {
     }
     fn restore_state(&mut self, s: EngineState) -> Result<(), SnapshotError> {
         Simulation::restore_state(self, s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: the run's instantaneous Fx peak is the largest magnitude with its sign.
+    use super::*;
+
+    #[test]
+    fn the_instant_peak_keeps_the_sign_of_the_largest_magnitude() {
+        assert_eq!(larger_magnitude(3.0, -65.0), -65.0);
+        assert_eq!(larger_magnitude(-65.0, 3.0), -65.0);
+        assert_eq!(larger_magnitude(5.0, -5.0), 5.0, "a tie keeps the peak");
+        assert_eq!(larger_magnitude(5.0, f64::NAN), 5.0);
+        let (mut row, mut run) = (RowSums::new(0, 0), RunSums::default());
+        for fx in [2.0, -90e3, 40e3] {
+            let p = StepProbe {
+                force: DVec3::new(fx, 0.0, 0.0),
+                ..StepProbe::default()
+            };
+            add_step(&mut row, &mut run, &p, &[], &[]);
+        }
+        assert_eq!(run.peak_fx, Some(-90e3));
     }
 }

@@ -40,7 +40,7 @@ pub use animation::{
 };
 pub use atomic::{write_atomic, PartialFile, StreamMark};
 pub use frame_store::{FrameStore, FrameStoreMark, FrameStoreWriter};
-pub use number::format_f64;
+pub use number::{counted, format_f64, significant, tick_label};
 pub use plots::{plot_results, plot_results_noting, Plotted};
 pub use preview::{render_preview, PreviewInput};
 

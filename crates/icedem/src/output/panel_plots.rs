@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use plotters::backend::RGBPixel;
 use plotters::prelude::*;
 
-use super::plots::{ensure_font, save_png, HEIGHT, WIDTH};
+use super::number::tick_label;
+use super::plots::{ensure_font, save_png, tick_step, HEIGHT, MAX_TICKS, WIDTH};
 use super::OutputError;
 
 /// Pa → MPa.
@@ -225,9 +226,14 @@ fn render_heat_map(map: &HeatMap, buf: &mut [u8]) -> Result<(), String> {
         .y_label_area_size(90)
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .map_err(|e| e.to_string())?;
+    // Labels to the decimals of the step ("2", "2.5"), as on the time-history plots.
+    let bar_step = tick_step(lo, hi, MAX_TICKS);
+    let bar_format = |v: &f64| tick_label(*v, bar_step);
     bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .y_labels(MAX_TICKS)
+        .y_label_formatter(&bar_format)
         .y_desc("peak pressure [MPa]")
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 20))

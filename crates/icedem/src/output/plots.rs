@@ -10,13 +10,15 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::backend::RGBPixel;
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
 use super::atomic::{partial_path, write_atomic};
 use super::lines::parse_f64;
 use super::manifest;
-use super::number::format_f64;
+use super::number::{format_f64, tick_label};
 use super::spectrum::{amplitude_spectrum, Spectrum};
 use super::timeseries::{read_csv, Table};
 use super::OutputError;
@@ -28,6 +30,25 @@ const SKIPPED_LINES_SHOWN: usize = 5;
 pub const WIDTH: u32 = 1200;
 /// Height of every plot [px].
 pub const HEIGHT: u32 = 700;
+
+/// Most tick labels on an axis [-] (plotters' default); the tick step follows from it.
+pub(super) const MAX_TICKS: usize = 11;
+
+/// Stroke width of a curve drawn on top [px]; one hidden at most of its points under a later
+/// curve is drawn [`LAYER_WIDTH`] wider per curve above it, so it shows as a border.
+const STROKE: u32 = 2;
+/// Extra stroke width per curve drawn over a curve [px].
+const LAYER_WIDTH: u32 = 3;
+/// Most layers under one curve: a wider border would swamp the plot.
+const MAX_LAYERS: u32 = 3;
+/// Two curves "cover" each other at a point closer than this on the plot [px]: a 2 px stroke
+/// then hides the other entirely.
+const COVER_PX: f64 = 2.0;
+/// Height of the plotting area [px], about: the picture less title, margins and the x labels.
+const PLOT_HEIGHT_PX: f64 = (HEIGHT - 160) as f64;
+/// Two curves are "equal" (said in the legend) when they differ by at most this fraction of
+/// the figure's largest |y| at every point, at the same x.
+pub const EQUAL_TOLERANCE: f64 = 1e-6;
 
 /// Font families plotters may ask for; all map to the one embedded face.
 const FAMILIES: [&str; 3] = ["sans-serif", "serif", "monospace"];
@@ -213,6 +234,132 @@ pub(super) fn padded_range(values: impl Iterator<Item = f64>, pad_fraction: f64)
     (lo - pad, hi + pad)
 }
 
+/// The tick step plotters takes for the axis `lo..hi` with at most `ticks` ticks: the step
+/// its labels are formatted to.
+pub(super) fn tick_step(lo: f64, hi: f64, ticks: usize) -> f64 {
+    match RangedCoordf64::from(lo..hi).key_points(ticks).as_slice() {
+        [a, b, ..] => b - a,
+        _ => hi - lo,
+    }
+}
+
+/// Most ticks on an axis `lo..hi` of whole-number values: so many that the step stays at
+/// least 1 (plotters' steps are 1, 2 or 5 × 10^k, and fewer ticks give no smaller step).
+fn whole_ticks(lo: f64, hi: f64) -> usize {
+    let units = (hi - lo).floor();
+    if units.is_finite() && units >= 1.0 {
+        (units as usize).saturating_add(1).clamp(2, MAX_TICKS)
+    } else {
+        2
+    }
+}
+
+/// Whether `top`, drawn after `under`, hides it at most of its points: both sampled at the
+/// same x, closer than `tol` in y at more than half of them.
+fn covers(top: &[(f64, f64)], under: &[(f64, f64)], tol: f64) -> bool {
+    if top.len() != under.len() || under.is_empty() {
+        return false;
+    }
+    let hidden = top
+        .iter()
+        .zip(under)
+        .filter(|(p, q)| p.0 == q.0 && (p.1 - q.1).abs() <= tol)
+        .count();
+    2 * hidden > under.len()
+}
+
+/// Stroke width of each curve of `fig` [px] on a y axis `y_span` long (plot units): curves
+/// are drawn in order, so one that a later curve covers ([`covers`], within [`COVER_PX`])
+/// is drawn [`LAYER_WIDTH`] wider per curve above it and shows as a border around them
+/// (total under tension, two equal legs). Marker curves keep their size.
+fn stroke_widths(fig: &Figure, y_span: f64) -> Vec<u32> {
+    let tol = COVER_PX / PLOT_HEIGHT_PX * y_span;
+    let n = fig.curves.len();
+    let mut layers = vec![0u32; n];
+    for j in (0..n).rev() {
+        if fig.curves[j].markers {
+            continue;
+        }
+        for k in j + 1..n {
+            let top = &fig.curves[k];
+            if !top.markers && covers(&top.points, &fig.curves[j].points, tol) {
+                layers[j] = layers[j].max(layers[k] + 1).min(MAX_LAYERS);
+            }
+        }
+    }
+    layers.iter().map(|l| STROKE + LAYER_WIDTH * l).collect()
+}
+
+impl Figure {
+    /// The figure with each curve that equals an earlier one at every point (the same x,
+    /// y within [`EQUAL_TOLERANCE`] of the figure's largest |y|) labelled `"<label> (= <the
+    /// earlier label>)"`: the legend says why two entries show as one line (two legs that
+    /// carry the same load, a mode that broke no bond beside another).
+    pub fn noting_equal_curves(mut self) -> Self {
+        let scale = self
+            .curves
+            .iter()
+            .flat_map(|c| &c.points)
+            .map(|p| p.1.abs())
+            .filter(|y| y.is_finite())
+            .fold(0.0, f64::max);
+        let tol = EQUAL_TOLERANCE * scale;
+        let equal = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+            a.len() == b.len()
+                && !a.is_empty()
+                && a.iter()
+                    .zip(b)
+                    .all(|(p, q)| p.0 == q.0 && (p.1 - q.1).abs() <= tol)
+        };
+        let labels: Vec<String> = self.curves.iter().map(|c| c.label.clone()).collect();
+        for j in 1..self.curves.len() {
+            let (before, rest) = self.curves.split_at_mut(j);
+            let c = &mut rest[0];
+            if let Some(i) = before.iter().position(|b| equal(&b.points, &c.points)) {
+                c.label = format!("{} (= {})", labels[j], labels[i]);
+            }
+        }
+        self
+    }
+}
+
+/// The axes of a [`Figure`] as drawn: ranges, the y axis's most ticks, and the tick steps
+/// the labels are formatted to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Axes {
+    x: (f64, f64),
+    y: (f64, f64),
+    y_ticks: usize,
+    x_step: f64,
+    y_step: f64,
+}
+
+impl Axes {
+    fn of(fig: &Figure) -> Self {
+        let points = || fig.curves.iter().flat_map(|c| c.points.iter());
+        let x = padded_range(points().map(|p| p.0), 0.0);
+        let y = padded_range(points().map(|p| p.1), 0.05);
+        // A count (broken bonds) gets no ticks between whole numbers, and every axis labels
+        // its ticks with the decimals of its step ("150", "0.25"), not plotters' "150.0".
+        let counts = points()
+            .map(|p| p.1)
+            .filter(|y| y.is_finite())
+            .all(|y| y.fract() == 0.0);
+        let y_ticks = if counts {
+            whole_ticks(y.0, y.1)
+        } else {
+            MAX_TICKS
+        };
+        Axes {
+            x,
+            y,
+            y_ticks,
+            x_step: tick_step(x.0, x.1, MAX_TICKS),
+            y_step: tick_step(y.0, y.1, y_ticks),
+        }
+    }
+}
+
 /// Draws `fig` into an RGB buffer of `WIDTH × HEIGHT` pixels.
 fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
     if !ensure_font() {
@@ -223,9 +370,16 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
 
-    let points = || fig.curves.iter().flat_map(|c| c.points.iter());
-    let (x0, x1) = padded_range(points().map(|p| p.0), 0.0);
-    let (y0, y1) = padded_range(points().map(|p| p.1), 0.05);
+    let Axes {
+        x: (x0, x1),
+        y: (y0, y1),
+        y_ticks,
+        x_step,
+        y_step,
+    } = Axes::of(fig);
+    let x_format = |v: &f64| tick_label(*v, x_step);
+    let y_format = |v: &f64| tick_label(*v, y_step);
+    let widths = stroke_widths(fig, y1 - y0);
 
     let mut chart = ChartBuilder::on(&root)
         .caption(&fig.title, ("sans-serif", 32))
@@ -236,6 +390,10 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
+        .x_labels(MAX_TICKS)
+        .y_labels(y_ticks)
+        .x_label_formatter(&x_format)
+        .y_label_formatter(&y_format)
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
         .label_style(("sans-serif", 18))
@@ -243,7 +401,7 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
         .draw()
         .map_err(|e| e.to_string())?;
 
-    for curve in &fig.curves {
+    for (curve, &width) in fig.curves.iter().zip(&widths) {
         let color = curve.color;
         // Non-finite samples (a diverged run) are left out rather than drawn off the chart.
         let pts = curve
@@ -260,11 +418,11 @@ fn render(fig: &Figure, buf: &mut [u8]) -> Result<(), String> {
                 .legend(move |(x, y)| Circle::new((x + 12, y), 6, color.filled()));
         } else {
             chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .draw_series(LineSeries::new(pts, color.stroke_width(width)))
                 .map_err(|e| e.to_string())?
                 .label(label)
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+                    PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width + 1))
                 });
         }
     }
@@ -463,8 +621,10 @@ fn read_partial(path: &Path, warnings: &mut Vec<String>) -> Result<Table, Output
 /// The time-history figures of a results folder with the PNG file name each is drawn to, in
 /// the order ice force, broken bonds, with an `ice_force_parts.csv` (a composite structure)
 /// the parts' loads beside the total, and with a `structure.csv` (a compliant or towed
-/// structure) structure displacement and acceleration; and what the reader noticed (see
-/// [`plot_results_noting`]). Read as [`plot_results_noting`] reads them, for the PNG plots and
+/// structure) structure displacement and acceleration, each only where it is not 0
+/// throughout; and what the reader noticed (see [`plot_results_noting`]), a figure left out
+/// for being flat included. Curves equal to an earlier one say so in their label
+/// ([`Figure::noting_equal_curves`]). Read as [`plot_results_noting`] reads them, for the PNG plots and
 /// the viewer alike.
 #[allow(clippy::type_complexity)]
 pub fn result_figures(
@@ -480,10 +640,12 @@ pub fn result_figures(
     }
     let structure = dir.join("structure.csv");
     if structure.exists() || partial_path(&structure).exists() {
-        let [d, a] = structure_figures(dir, &mut warnings)?;
-        figs.push((d, "structure_displacement.png"));
-        figs.push((a, "structure_acceleration.png"));
+        figs.extend(structure_figures(dir, &mut warnings)?);
     }
+    let figs = figs
+        .into_iter()
+        .map(|(f, name)| (f.noting_equal_curves(), name))
+        .collect();
     Ok((figs, warnings))
 }
 
@@ -634,8 +796,13 @@ const PART_COLORS: [RGBColor; 6] = [
     RGBColor(0, 150, 160),
 ];
 
-/// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`.
-fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 2], OutputError> {
+/// Displacement [mm] and acceleration [m/s²] of the structure, from `structure.csv`, with
+/// the PNG name of each; one that is 0 throughout (the acceleration of a towed structure,
+/// both of one on springs the ice never reached) is left out, and `warnings` says why.
+fn structure_figures(
+    dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<(Figure, &'static str)>, OutputError> {
     let Input { table, path } = read_input(dir, "structure.csv", warnings)?;
     let t = column(&table, "time_s", &path)?;
     let colors = [
@@ -658,20 +825,47 @@ fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 
         }
         Ok(out)
     };
-    Ok([
-        Figure {
-            title: "Structure displacement".into(),
-            x_label: "Time [s]".into(),
-            y_label: "Displacement [mm]".into(),
-            curves: curves(["ux_m", "uy_m", "uz_m"], ["ux", "uy", "uz"], 1e3)?,
-        },
-        Figure {
-            title: "Structure acceleration".into(),
-            x_label: "Time [s]".into(),
-            y_label: "Acceleration [m/s²]".into(),
-            curves: curves(["ax_m_s2", "ay_m_s2", "az_m_s2"], ["ax", "ay", "az"], 1.0)?,
-        },
-    ])
+    let figs = [
+        (
+            Figure {
+                title: "Structure displacement".into(),
+                x_label: "Time [s]".into(),
+                y_label: "Displacement [mm]".into(),
+                curves: curves(["ux_m", "uy_m", "uz_m"], ["ux", "uy", "uz"], 1e3)?,
+            },
+            "displacement",
+            "structure_displacement.png",
+        ),
+        (
+            Figure {
+                title: "Structure acceleration".into(),
+                x_label: "Time [s]".into(),
+                y_label: "Acceleration [m/s²]".into(),
+                curves: curves(["ax_m_s2", "ay_m_s2", "az_m_s2"], ["ax", "ay", "az"], 1.0)?,
+            },
+            "acceleration",
+            "structure_acceleration.png",
+        ),
+    ];
+    let mut out = Vec::with_capacity(figs.len());
+    for (fig, what, name) in figs {
+        let flat = fig
+            .curves
+            .iter()
+            .flat_map(|c| &c.points)
+            .all(|p| p.1 == 0.0);
+        if flat {
+            // A picture of three lines on zero says nothing the sentence does not.
+            warnings.push(format!(
+                "{}: the structure's {what} is 0 throughout (it moves at a constant speed \
+                 or stays put): no plots/{name}",
+                path.display()
+            ));
+        } else {
+            out.push((fig, name));
+        }
+    }
+    Ok(out)
 }
 
 /// Plots a results folder: reads `dir/ice_force.csv` (`time_s,fx_N,fy_N,fz_N,…`) and
@@ -679,7 +873,8 @@ fn structure_figures(dir: &Path, warnings: &mut Vec<String>) -> Result<[Figure; 
 /// `dir/plots/ice_force.png` (Fx, Fy, Fz [kN] against time [s]) and
 /// `dir/plots/broken_bonds.png` (broken bonds in total, by tension, by shear), and returns the
 /// paths written. With a `structure.csv` (a compliant or towed structure) it also writes
-/// `structure_displacement.png` and `structure_acceleration.png`, and for a structure that
+/// `structure_displacement.png` and `structure_acceleration.png` (each unless 0 throughout:
+/// a towed structure has no acceleration plot), and for a structure that
 /// vibrates (on springs) `structure_spectrum.png`, `ice_force_spectrum.png` and the numbers
 /// behind them in `spectrum.csv` ([`vibration_spectra`]).
 ///
@@ -707,8 +902,8 @@ pub fn plot_results_noting(dir: &Path) -> Result<Plotted, OutputError> {
     let spectra = vibration_spectra(dir, &mut warnings)?;
     if let Some(v) = &spectra {
         let [d, f] = v.figures();
-        figs.push((d, "structure_spectrum.png"));
-        figs.push((f, "ice_force_spectrum.png"));
+        figs.push((d.noting_equal_curves(), "structure_spectrum.png"));
+        figs.push((f.noting_equal_curves(), "ice_force_spectrum.png"));
     }
     // The spectra read the inputs the time histories read: say what a reader noticed once.
     let mut said = std::collections::HashSet::new();
@@ -1289,5 +1484,162 @@ mod tests {
             |d| fs::write(d.join("ice_force.csv"), "time_s,fx_N,fy_N\n0,1,2\n").unwrap(),
             &["ice_force.csv", "no column `fz_N`"],
         );
+    }
+
+    /// The tick labels of `fig`'s axes as drawn: (x labels, y labels).
+    fn tick_labels(fig: &Figure) -> (Vec<String>, Vec<String>) {
+        let a = Axes::of(fig);
+        let labels = |(lo, hi): (f64, f64), ticks: usize, step: f64| {
+            RangedCoordf64::from(lo..hi)
+                .key_points(ticks)
+                .into_iter()
+                .map(|v| tick_label(v, step))
+                .collect::<Vec<_>>()
+        };
+        (
+            labels(a.x, MAX_TICKS, a.x_step),
+            labels(a.y, a.y_ticks, a.y_step),
+        )
+    }
+
+    fn line(label: &str, color: RGBColor, points: Vec<(f64, f64)>) -> Curve {
+        Curve {
+            label: label.into(),
+            color,
+            points,
+            markers: false,
+        }
+    }
+
+    fn figure(curves: Vec<Curve>) -> Figure {
+        Figure {
+            title: "t".into(),
+            x_label: "Time [s]".into(),
+            y_label: "y".into(),
+            curves,
+        }
+    }
+
+    #[test]
+    fn tick_labels_follow_the_step_and_counts_get_whole_ticks() {
+        // Broken bonds 0, 1, 2 over 3 s: ticks at 0, 1, 2 only (not 0.0, 0.2 … 2.0).
+        let bonds: Vec<_> = (0..=30)
+            .map(|i| (f64::from(i) * 0.1, f64::from(i / 11)))
+            .collect();
+        let (x, y) = tick_labels(&figure(vec![line("total", RED, bonds)]));
+        assert_eq!(y, ["0", "1", "2"]);
+        assert_eq!(x, ["0.0", "0.5", "1.0", "1.5", "2.0", "2.5", "3.0"]);
+        // A force of 0 … 500 kN: ticks 50 apart, labelled "150", not "150.0".
+        let force: Vec<_> = (0..=100)
+            .map(|i| (f64::from(i), 5.0 * f64::from(i) + 0.25))
+            .collect();
+        let (_, y) = tick_labels(&figure(vec![line("Fx", RED, force)]));
+        assert!(y.contains(&"150".to_string()), "{y:?}");
+        assert!(y.iter().all(|l| !l.contains('.')), "{y:?}");
+        // 0 … 600 broken bonds: "600".
+        let many: Vec<_> = (0..=600).map(|i| (f64::from(i), f64::from(i))).collect();
+        let (x, y) = tick_labels(&figure(vec![line("total", RED, many)]));
+        assert!(y.contains(&"600".to_string()), "{y:?}");
+        assert!(x.iter().chain(&y).all(|l| !l.contains('.')), "{x:?} {y:?}");
+    }
+
+    /// ice_force_parts.csv of a hull and three legs: leg2 carries what leg1 does, leg3 what
+    /// the hull does.
+    fn write_equal_parts(dir: &Path) {
+        let mut parts = String::from("time_s");
+        for n in ["hull", "leg1", "leg2", "leg3"] {
+            parts.push_str(&format!(",{n}_fx_N,{n}_fy_N,{n}_fz_N"));
+        }
+        parts.push('\n');
+        let table = read_csv(&dir.join("ice_force.csv")).unwrap();
+        for row in &table.rows {
+            let (t, fx) = (row[0], row[1]);
+            let (hull, leg) = (0.3 * fx, 0.2 * fx);
+            parts.push_str(&format!("{t},{hull},0,0,{leg},0,0,{leg},0,0,{hull},0,0\n"));
+        }
+        fs::write(dir.join("ice_force_parts.csv"), parts).unwrap();
+    }
+
+    #[test]
+    fn equal_curves_both_show_and_the_legend_says_so() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        write_equal_parts(dir.path());
+        let (figs, _) = result_figures(dir.path()).unwrap();
+        let (parts, _) = figs
+            .iter()
+            .find(|(_, n)| *n == "ice_force_parts.png")
+            .unwrap();
+        let labels: Vec<&str> = parts.curves.iter().map(|c| c.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "Fx total",
+                "Fx hull",
+                "Fx leg1",
+                "Fx leg2 (= Fx leg1)",
+                "Fx leg3 (= Fx hull)"
+            ]
+        );
+        // The curve drawn first of an equal pair is the wider one, a border around the other.
+        let y = Axes::of(parts).y;
+        let widths = stroke_widths(parts, y.1 - y.0);
+        assert_eq!(
+            widths,
+            [
+                STROKE,
+                STROKE + LAYER_WIDTH,
+                STROKE + LAYER_WIDTH,
+                STROKE,
+                STROKE
+            ]
+        );
+        // Every series' colour is on the picture, not only in the legend (a 24 px sample).
+        let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+        render(parts, &mut buf).unwrap();
+        for c in &parts.curves {
+            let RGBColor(r0, g0, b0) = c.color;
+            let near = |a: u8, b: u8| a.abs_diff(b) <= 12;
+            let n = count(&buf, |r, g, b| near(r, r0) && near(g, g0) && near(b, b0));
+            assert!(n > 1500, "{}: {n} pixels of its colour", c.label);
+        }
+        // Bonds: no mode equals another here, so no label says so.
+        let (bonds, _) = &figs[1];
+        assert!(bonds.curves.iter().all(|c| !c.label.contains("(=")));
+    }
+
+    #[test]
+    fn a_towed_structure_writes_no_flat_acceleration_plot() {
+        let dir = tempfile::tempdir().unwrap();
+        write_inputs(dir.path());
+        write_vibration(dir.path(), 2.0, true);
+        let p = plot_results_noting(dir.path()).unwrap();
+        let plots = dir.path().join("plots");
+        assert!(p
+            .written
+            .contains(&plots.join("structure_displacement.png")));
+        assert!(!p
+            .written
+            .contains(&plots.join("structure_acceleration.png")));
+        assert!(!plots.join("structure_acceleration.png").exists());
+        let said: Vec<_> = p
+            .warnings
+            .iter()
+            .filter(|w| w.contains("acceleration is 0 throughout"))
+            .collect();
+        assert_eq!(said.len(), 1, "{:?}", p.warnings);
+        assert!(
+            said[0].ends_with("no plots/structure_acceleration.png"),
+            "{}",
+            said[0]
+        );
+        // One on springs keeps both.
+        let springs = tempfile::tempdir().unwrap();
+        write_inputs(springs.path());
+        write_vibration(springs.path(), 2.0, false);
+        let p = plot_results_noting(springs.path()).unwrap();
+        assert!(p
+            .written
+            .contains(&springs.path().join("plots/structure_acceleration.png")));
     }
 }

@@ -10,7 +10,7 @@ use super::folder::{
 };
 use super::summary::Summary;
 use super::RunError;
-use crate::engine::backend::Backend;
+use crate::engine::backend::{larger_magnitude, Backend};
 use crate::engine::panels::pressure_area_curve;
 use crate::output::panel_plots::plot_panels;
 use crate::output::{
@@ -335,7 +335,8 @@ impl Sink for Breaks {
     }
 }
 
-/// `structure.csv` of a moving structure, and its peak displacement and acceleration.
+/// `structure.csv` of a moving structure, and its peak displacement and acceleration (of
+/// largest magnitude, with their sign).
 pub struct Structure {
     path: PathBuf,
     w: TimeSeriesWriter,
@@ -345,7 +346,9 @@ pub struct Structure {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct StructureSums {
     mark: StreamMark,
+    /// Displacement of largest magnitude per direction, with its sign [m].
     peak_u: DVec3,
+    /// Acceleration of largest magnitude per direction, with its sign [m/s²].
     peak_a: DVec3,
 }
 
@@ -376,8 +379,15 @@ impl Sink for Structure {
             b.structure_velocity(),
             b.structure_acceleration(),
         );
-        self.state.peak_u = self.state.peak_u.max(u.abs());
-        self.state.peak_a = self.state.peak_a.max(a.abs());
+        let signed = |peak: DVec3, v: DVec3| {
+            DVec3::new(
+                larger_magnitude(peak.x, v.x),
+                larger_magnitude(peak.y, v.y),
+                larger_magnitude(peak.z, v.z),
+            )
+        };
+        self.state.peak_u = signed(self.state.peak_u, u);
+        self.state.peak_a = signed(self.state.peak_a, a);
         self.w
             .write_row(&[r.time, u.x, u.y, u.z, v.x, v.y, v.z, a.x, a.y, a.z])
             .map_err(io_err(&self.path))

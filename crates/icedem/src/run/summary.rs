@@ -2,7 +2,7 @@
 
 use super::driver::{Row, Sink};
 use super::RunError;
-use crate::engine::backend::Backend;
+use crate::engine::backend::{larger_magnitude, Backend};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended.
@@ -64,17 +64,18 @@ pub struct Summary {
     pub memory_bytes: usize,
     /// State memory per particle, bonds included [bytes].
     pub bytes_per_particle: f64,
-    /// Peak of Fx over the output rows (interval means) [N].
+    /// Fx of the output row (interval mean) of largest |Fx|, with its sign [N].
     pub peak_fx_N: f64,
-    /// Peak of the instantaneous Fx over all steps [N].
+    /// The instantaneous Fx of largest magnitude over all steps, with its sign [N].
     pub peak_fx_instant_N: f64,
     /// Mean Fx over the run [N].
     pub mean_fx_N: f64,
     /// Standard deviation of Fx over the output rows [N].
     pub std_fx_N: f64,
-    /// Peak |Fy| over the output rows [N].
-    pub peak_abs_fy_N: f64,
-    /// Peak of Fz over the output rows [N].
+    /// Fy of the output row of largest |Fy|, with its sign [N].
+    pub peak_fy_N: f64,
+    /// Fz of the output row of largest |Fz|, with its sign [N] (on a cone, the downward
+    /// load of the ice riding up: negative).
     pub peak_fz_N: f64,
     /// Mean Fz over the run [N].
     pub mean_fz_N: f64,
@@ -103,9 +104,10 @@ pub struct Summary {
     pub frames: usize,
     /// Modelled ice thickness (layers × layer spacing) [m].
     pub modelled_thickness_m: f64,
-    /// Largest |displacement| of the structure per direction [m] (0 when fixed).
+    /// The structure's displacement of largest magnitude per direction, with its sign [m]
+    /// (0 when fixed).
     pub peak_displacement_m: [f64; 3],
-    /// Largest |acceleration| of the structure per direction [m/s²].
+    /// Its acceleration of largest magnitude per direction, with its sign [m/s²].
     pub peak_acceleration_m_s2: [f64; 3],
     /// Largest panel pressure over the output rows [Pa] (absent without panels).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -116,12 +118,16 @@ pub struct Summary {
 }
 
 /// Force statistics over the output rows (those over every step come from the driver's
-/// [`crate::engine::backend::RunSums`]).
+/// [`crate::engine::backend::RunSums`]). Peaks are of magnitude, with their sign
+/// ([`larger_magnitude`]).
+// The fields keep the types and order they had when the Fy peak was |Fy| and the Fz peak the
+// largest value: a checkpoint stores them by position (postcard).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Statistics {
     rows_fx: Vec<f64>,
-    rows_fy_abs_max: f64,
-    rows_fz_max: Option<f64>,
+    /// Fy of largest magnitude so far [N]; 0 before the first row, the smallest magnitude.
+    rows_fy_peak: f64,
+    rows_fz_peak: Option<f64>,
 }
 
 impl Statistics {
@@ -141,8 +147,9 @@ impl Sink for Statistics {
 
     fn row(&mut self, _b: &dyn Backend, row: &Row) -> Result<(), RunError> {
         self.rows_fx.push(row.force.x);
-        self.rows_fy_abs_max = self.rows_fy_abs_max.max(row.force.y.abs());
-        self.rows_fz_max = Some(self.rows_fz_max.map_or(row.force.z, |m| m.max(row.force.z)));
+        self.rows_fy_peak = larger_magnitude(self.rows_fy_peak, row.force.y);
+        let z = row.force.z;
+        self.rows_fz_peak = Some(self.rows_fz_peak.map_or(z, |m| larger_magnitude(m, z)));
         Ok(())
     }
 
@@ -162,14 +169,67 @@ impl Sink for Statistics {
         s.peak_fx_N = self
             .rows_fx
             .iter()
-            .cloned()
-            .fold(f64::NEG_INFINITY, f64::max);
+            .copied()
+            .reduce(larger_magnitude)
+            .unwrap_or(f64::NEG_INFINITY);
         s.std_fx_N = var.sqrt();
-        s.peak_abs_fy_N = self.rows_fy_abs_max;
-        s.peak_fz_N = self.rows_fz_max.unwrap_or(f64::NEG_INFINITY);
+        s.peak_fy_N = self.rows_fy_peak;
+        s.peak_fz_N = self.rows_fz_peak.unwrap_or(f64::NEG_INFINITY);
     }
 
     fn finish(self: Box<Self>, _b: &dyn Backend) -> Result<(), RunError> {
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: a summary peak is the largest magnitude with its sign, for every force component.
+    use super::*;
+    use crate::engine::Simulation;
+    use glam::DVec3;
+
+    #[test]
+    fn peaks_are_the_largest_magnitude_with_its_sign() {
+        let s = crate::calibrate::default_scenario().unwrap();
+        let model = crate::build::build(&s).unwrap();
+        let sim = Simulation::new(&model, 1).unwrap();
+        let mut stats = Statistics::default();
+        // Fz as on the level cone: a few newtons up at first, then the ice riding up pulls it
+        // down to −65 kN; Fx pushes (+134 kN at most) and dips to −20 kN; Fy swings ±, its
+        // largest magnitude negative.
+        let rows = [
+            DVec3::new(1e3, 500.0, 2.7),
+            DVec3::new(134e3, -8.6e3, -40e3),
+            DVec3::new(-20e3, 3e3, -65e3),
+            DVec3::new(5e3, 0.0, -1e3),
+        ];
+        for (k, force) in rows.into_iter().enumerate() {
+            let row = Row {
+                time: k as f64 * 0.1,
+                force,
+                moment: DVec3::ZERO,
+                panel_forces: &[],
+                part_forces: &[],
+                breaks: &[],
+                crushing_force: DVec3::ZERO,
+                crushing_contacts: 0.0,
+            };
+            stats.row(&sim, &row).unwrap();
+        }
+        let mut summary = Summary::default();
+        stats.report(&sim, &mut summary);
+        assert_eq!(summary.peak_fz_N, -65e3);
+        assert_eq!(summary.peak_fx_N, 134e3);
+        assert_eq!(summary.peak_fy_N, -8.6e3);
+        // The state a checkpoint keeps decodes to the same peaks.
+        let bytes = stats.save().unwrap();
+        let back: Statistics = crate::run::checkpoint::decode_part("statistics", &bytes).unwrap();
+        let mut again = Summary::default();
+        back.report(&sim, &mut again);
+        assert_eq!(
+            (again.peak_fx_N, again.peak_fy_N, again.peak_fz_N),
+            (134e3, -8.6e3, -65e3)
+        );
     }
 }
