@@ -220,6 +220,9 @@ fn strings(args: &[&str]) -> Vec<String> {
     args.iter().map(|s| s.to_string()).collect()
 }
 
+/// A change to a file's text.
+type Edit = Box<dyn Fn(&str) -> String>;
+
 /// What may stand in the place of a file.
 #[derive(Debug, Clone, Copy)]
 enum Kind {
@@ -642,7 +645,7 @@ fn hostile_inputs_end_in_clear_errors_or_right_answers() {
 
     // Value sanity of the readers.
     if gpu {
-        let dat_edits: Vec<(&str, Box<dyn Fn(&str) -> String>)> = vec![
+        let dat_edits: Vec<(&str, Edit)> = vec![
             (
                 "ZONE T=\"nan\"",
                 Box::new(|t: &str| {
