@@ -28,8 +28,11 @@ pub struct LookArgs {
     /// Colour map: turbo, viridis, rainbow, greys.
     #[arg(long, default_value = "turbo", value_parser = ColorMap::parse)]
     map: ColorMap,
-    /// Fixed colour-bar range MIN,MAX in the unit of --color-by (default: each frame's range;
-    /// 0,1 for crushed-fraction).
+    /// Fixed colour-bar range MIN,MAX in the unit of --color-by (default: 0,1 for
+    /// crushed-fraction; else the picture's own range, and for a video one range over all
+    /// its frames; a range narrower than 0.001 in the unit (1 for body and broken-bonds),
+    /// or for speed, spin, diameter and the velocity components than 1 % of its larger end,
+    /// is widened about its centre, so a uniform field shows in one colour).
     #[arg(long, value_name = "MIN,MAX", value_parser = parse_range, allow_hyphen_values = true)]
     range: Option<Range>,
     /// Camera: iso, x (along +x), y (along +y), top.
@@ -38,7 +41,8 @@ pub struct LookArgs {
     /// Orthographic projection instead of perspective.
     #[arg(long)]
     ortho: bool,
-    /// Zoom factor: 2 shows half the width of the default framing.
+    /// Zoom factor: 2 shows half the width and height of the default view (the model's box
+    /// fitted to the picture with a 5 % margin), about the box's centre.
     #[arg(long, default_value_t = 1.0, value_parser = positive)]
     zoom: f32,
     /// Picture size in pixels, WIDTHxHEIGHT.
@@ -75,7 +79,7 @@ impl LookArgs {
             height: self.size.1,
             view: self.camera,
             orthographic: self.ortho,
-            zoom: 1.0 / self.zoom,
+            zoom: self.zoom,
             color_bar: !self.no_color_bar,
             ..Picture::default()
         };
@@ -135,6 +139,10 @@ pub struct VideoArgs {
     /// Write numbered PNGs even when ffmpeg is installed.
     #[arg(long)]
     png: bool,
+    /// Colour each frame by its own range (the colours of a value then change between
+    /// frames); by default a first pass over the frames finds one range for all of them.
+    #[arg(long, conflicts_with = "range")]
+    range_per_frame: bool,
     #[command(flatten)]
     look: LookArgs,
 }
@@ -164,7 +172,11 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     let results = open(&a.path)?;
     let time = a.time.unwrap_or(f64::INFINITY);
     let t = headless::render_picture(results, time, &a.look.picture(), &a.output)?;
-    println!("wrote {} (frame at t = {t} s)", a.output.display());
+    println!(
+        "wrote {} (frame at t = {} s)",
+        a.output.display(),
+        icedem::output::significant(t, 6)
+    );
     Ok(())
 }
 
@@ -184,9 +196,13 @@ pub fn video(a: &VideoArgs) -> Result<()> {
         );
     }
     let bar = indicatif::ProgressBar::new(0);
+    let picture = Picture {
+        range_per_frame: a.range_per_frame,
+        ..a.look.picture()
+    };
     let out = headless::render_video(
         results,
-        &a.look.picture(),
+        &picture,
         &a.output,
         a.fps,
         (from, to),

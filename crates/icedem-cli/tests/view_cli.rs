@@ -1,6 +1,7 @@
 //! Rule pinned: `icedem render` and `icedem video` draw a results folder of `icedem run`
 //! without a window (`--color-by crushed-fraction` on its fixed 0..1 bar), and bad paths or
-//! options fail with an error naming them; `view` of a missing folder fails before any window
+//! options fail with an error naming them (a video's own range per frame is asked for and
+//! contradicts a fixed range); `view` of a missing folder fails before any window
 //! opens.
 //!
 //! The drawing tests return early, with a note, where no GPU adapter opens, unless
@@ -174,6 +175,28 @@ fn bad_paths_and_options_are_named() {
     assert!(text(&o).contains("16..=8192"), "{}", text(&o));
     let o = icedem(&["render", ".", "-o", "pic.png", "--range", "3,1"], d);
     assert!(text(&o).contains("MIN must be below MAX"), "{}", text(&o));
+    // A video has one range over its frames; its own range per frame is asked for, and
+    // contradicts a fixed one.
+    let o = icedem(&["video", "--help"], d);
+    assert!(
+        text(&o).contains("--range-per-frame") && text(&o).contains("one range over all"),
+        "{}",
+        text(&o)
+    );
+    let o = icedem(
+        &[
+            "video",
+            ".",
+            "-o",
+            "v.mp4",
+            "--range",
+            "0,1",
+            "--range-per-frame",
+        ],
+        d,
+    );
+    assert!(!o.status.success());
+    assert!(text(&o).contains("cannot be used with"), "{}", text(&o));
     let o = icedem(&["render", ".", "-o", "pic.png"], d);
     assert!(!o.status.success());
     assert!(text(&o).contains("no frames.bin here"), "{}", text(&o));

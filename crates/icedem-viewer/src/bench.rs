@@ -100,7 +100,7 @@ pub fn measure(n: usize, size: (u32, u32), frames: usize) -> Result<Row, RenderE
         &mut renderer,
         None,
     ));
-    let mut camera = scene.camera(crate::camera::View::Iso);
+    let mut camera = scene.camera(crate::camera::View::Iso, aspect(&target));
     // Warm-up: pipelines compiled, buffers allocated.
     renderer.render(&target, &camera, &look.style, structure_offset(&frame), 0);
     finish(&device)?;
@@ -175,7 +175,7 @@ pub fn opening(bytes: u64, n: usize, size: (u32, u32)) -> Result<Opening, Render
     let target = Target::new(&device, size.0, size.1);
     renderer.render(
         &target,
-        &scene.camera(crate::camera::View::Iso),
+        &scene.camera(crate::camera::View::Iso, aspect(&target)),
         &look.style,
         structure_offset(&frame),
         0,
@@ -204,4 +204,10 @@ fn tempfile_dir() -> Result<tempfile::TempDir, RenderError> {
             path: std::env::temp_dir(),
             why: e.to_string(),
         })
+}
+
+/// Width / height of `target`, for a camera fitted to it.
+fn aspect(target: &Target) -> f32 {
+    let (w, h) = target.size();
+    w as f32 / h.max(1) as f32
 }

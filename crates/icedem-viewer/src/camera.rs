@@ -72,21 +72,77 @@ pub struct Camera {
     pub orthographic: bool,
 }
 
+/// The share of the picture's half-width and half-height left around a fitted box's
+/// projection [-], so the model fills the frame but no sphere touches its edge.
+pub const FIT_MARGIN: f32 = 0.05;
+
 impl Camera {
-    /// A camera that shows the box `lo..hi` whole from `view`.
-    pub fn framing(lo: Vec3, hi: Vec3, view: View) -> Camera {
+    /// A camera that shows the box `lo..hi` [m] from `view`, fitted to a viewport of
+    /// `aspect` = width / height ([`Camera::fit`]).
+    pub fn framing(lo: Vec3, hi: Vec3, view: View, aspect: f32) -> Camera {
         let (yaw, pitch) = view.angles();
-        let radius = ((hi - lo).length() * 0.5).max(1e-3);
-        let fov_y = 35f32.to_radians();
-        Camera {
+        let mut c = Camera {
             target: (lo + hi) * 0.5,
-            // The bounding sphere fits the field of view, with 5 % to spare for the near
-            // side's perspective.
-            distance: 1.05 * radius / (fov_y * 0.5).sin(),
+            distance: 1.0,
             yaw,
             pitch,
-            fov_y,
+            fov_y: 35f32.to_radians(),
             orthographic: false,
+        };
+        c.fit(lo, hi, aspect);
+        c
+    }
+
+    /// Keeps the direction, projection and field of view, and aims at the centre of the box
+    /// `lo..hi` [m] from the distance at which its projection just fits a viewport of
+    /// `aspect` = width / height with [`FIT_MARGIN`] to spare: the nearest distance where
+    /// every corner is inside, so the box's widest side fills the picture.
+    pub fn fit(&mut self, lo: Vec3, hi: Vec3, aspect: f32) {
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        self.target = (lo + hi) * 0.5;
+        let back = self.back();
+        let right = Vec3::Z.cross(back).normalize_or(Vec3::X);
+        let up = back.cross(right);
+        // Half the visible height and width per metre of distance (see `visible_height`).
+        let ty = (self.fov_y * 0.5).tan() / aspect.min(1.0);
+        let tx = ty * aspect;
+        let room = 1.0 + FIT_MARGIN;
+        let (mut fit, mut nearest) = (0.0f32, f32::NEG_INFINITY);
+        for k in 0..8 {
+            let p = Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            ) - self.target;
+            let (x, y, toward) = (p.dot(right).abs(), p.dot(up).abs(), p.dot(back));
+            nearest = nearest.max(toward);
+            // In perspective a corner `toward` metres nearer the eye than the target is seen
+            // from distance − toward, so it needs that much more; in orthographic the scale
+            // is the distance alone.
+            let ahead = if self.orthographic { 0.0 } else { toward };
+            fit = fit.max(ahead + room * x / tx).max(ahead + room * y / ty);
+        }
+        // In perspective the eye stays outside the box, in front of the near plane
+        // (distance / 1000); an orthographic view sees behind its eye too (`projection`), so
+        // its distance, which is its scale, needs no such room.
+        let outside = if self.orthographic {
+            0.0
+        } else {
+            1.01 * nearest
+        };
+        self.distance = fit.max(outside).max(1e-3);
+    }
+
+    /// Narrows the field of view by `factor` (> 1 shows 1/factor of the width and height,
+    /// at every depth alike, where moving nearer would enlarge the near side more and cut
+    /// it off).
+    pub fn magnify(&mut self, factor: f32) {
+        if factor.is_finite() && factor > 0.0 {
+            self.fov_y = 2.0 * ((self.fov_y * 0.5).tan() / factor).atan();
         }
     }
 
@@ -147,8 +203,11 @@ impl Camera {
         let far = self.distance * 100.0 + 1e3;
         let h = self.visible_height(aspect) * 0.5;
         if self.orthographic {
+            // Depth runs from as far behind the eye as before it: the distance sets an
+            // orthographic view's scale, and a box fitted close (a tall one from above)
+            // may reach behind the eye.
             let w = h * aspect;
-            Mat4::orthographic_rh(-w, w, -h, h, near, far)
+            Mat4::orthographic_rh(-w, w, -h, h, -far, far)
         } else {
             let fov_y = 2.0 * (h / self.distance).atan();
             Mat4::perspective_rh(fov_y, aspect, near, far)
@@ -158,7 +217,8 @@ impl Camera {
 
 #[cfg(test)]
 mod tests {
-    // Rule: the camera looks at its target, framing shows the whole box, axis views look along their axis.
+    // Rule: the camera looks at its target, a fit shows the whole box filling the picture,
+    // axis views look along their axis, magnifying scales the picture.
     use super::*;
 
     fn to_ndc(c: &Camera, p: Vec3, aspect: f32) -> Vec3 {
@@ -166,31 +226,46 @@ mod tests {
         clip.truncate() / clip.w
     }
 
+    fn corners(lo: Vec3, hi: Vec3) -> impl Iterator<Item = Vec3> {
+        (0..8).map(move |k| {
+            Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+    }
+
     #[test]
-    fn the_target_is_at_the_centre_and_the_box_inside_the_picture() {
-        let (lo, hi) = (Vec3::new(-3.0, -2.0, -0.5), Vec3::new(5.0, 2.0, 1.5));
-        for view in View::ALL {
-            for ortho in [false, true] {
-                let mut c = Camera::framing(lo, hi, view);
-                c.orthographic = ortho;
-                for aspect in [1.5, 0.6] {
-                    let centre = to_ndc(&c, c.target, aspect);
-                    assert!(
-                        centre.x.abs() < 1e-4 && centre.y.abs() < 1e-4,
-                        "{view:?} {centre}"
-                    );
-                    for k in 0..8 {
-                        let p = Vec3::new(
-                            if k & 1 == 0 { lo.x } else { hi.x },
-                            if k & 2 == 0 { lo.y } else { hi.y },
-                            if k & 4 == 0 { lo.z } else { hi.z },
-                        );
-                        let q = to_ndc(&c, p, aspect);
+    fn a_fitted_box_is_inside_the_picture_and_fills_most_of_it() {
+        // A flat sheet and a tall one, as the ice and a cone make them.
+        for (lo, hi) in [
+            (Vec3::new(-3.0, -2.0, -0.5), Vec3::new(5.0, 2.0, 1.5)),
+            (Vec3::new(-0.5, -0.5, -4.0), Vec3::new(0.5, 0.5, 4.0)),
+        ] {
+            for view in View::ALL {
+                for ortho in [false, true] {
+                    for aspect in [1.5, 0.6, 16.0 / 9.0] {
+                        let mut c = Camera::framing(lo, hi, view, aspect);
+                        c.orthographic = ortho;
+                        c.fit(lo, hi, aspect);
+                        let centre = to_ndc(&c, c.target, aspect);
+                        assert!(centre.x.abs() < 1e-4 && centre.y.abs() < 1e-4);
+                        let mut reach = 0.0f32;
+                        for p in corners(lo, hi) {
+                            let q = to_ndc(&c, p, aspect);
+                            let what =
+                                format!("{view:?} ortho {ortho} aspect {aspect}: {p} at {q}");
+                            assert!(q.x.abs() < 1.0 && q.y.abs() < 1.0, "{what}");
+                            assert!((0.0..1.0).contains(&q.z), "{what}: depth {}", q.z);
+                            reach = reach.max(q.x.abs()).max(q.y.abs());
+                        }
+                        // The widest corner sits at the margin: the box fills the picture
+                        // across its longer side, not half of it as a bounding sphere did.
                         assert!(
-                            q.x.abs() < 1.0 && q.y.abs() < 1.0,
-                            "{view:?} ortho {ortho} aspect {aspect}: {p} at {q}"
+                            reach > 0.9 / (1.0 + FIT_MARGIN),
+                            "{view:?} ortho {ortho} aspect {aspect}: reach {reach}"
                         );
-                        assert!((0.0..1.0).contains(&q.z), "{view:?}: depth {}", q.z);
                     }
                 }
             }
@@ -198,8 +273,34 @@ mod tests {
     }
 
     #[test]
+    fn a_named_view_after_zooming_shows_the_whole_box_again() {
+        let (lo, hi) = (Vec3::new(-3.0, -2.0, -0.2), Vec3::new(3.0, 2.0, 0.2));
+        let mut c = Camera::framing(lo, hi, View::Iso, 1.5);
+        c.zoom(0.2);
+        c.pan(0.3, 0.1);
+        c.set_view(View::Top);
+        c.fit(lo, hi, 1.5);
+        for p in corners(lo, hi) {
+            let q = to_ndc(&c, p, 1.5);
+            assert!(q.x.abs() < 1.0 && q.y.abs() < 1.0, "{p} at {q}");
+        }
+    }
+
+    #[test]
+    fn magnifying_narrows_the_view_at_every_depth() {
+        let (lo, hi) = (Vec3::new(-3.0, -2.0, -0.5), Vec3::new(5.0, 2.0, 1.5));
+        let c = Camera::framing(lo, hi, View::Y, 1.5);
+        let mut m = c;
+        m.magnify(2.0);
+        for p in corners(lo, hi) {
+            let (a, b) = (to_ndc(&c, p, 1.5), to_ndc(&m, p, 1.5));
+            assert!((b.x - 2.0 * a.x).abs() < 1e-4 && (b.y - 2.0 * a.y).abs() < 1e-4);
+        }
+    }
+
+    #[test]
     fn axis_views_look_along_their_axis() {
-        let mut c = Camera::framing(Vec3::ZERO, Vec3::ONE, View::X);
+        let mut c = Camera::framing(Vec3::ZERO, Vec3::ONE, View::X, 1.0);
         assert!((c.back() - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-5);
         c.set_view(View::Y);
         assert!((c.back() - Vec3::new(0.0, -1.0, 0.0)).length() < 1e-5);
@@ -213,7 +314,7 @@ mod tests {
 
     #[test]
     fn pitch_stays_short_of_the_poles() {
-        let mut c = Camera::framing(Vec3::ZERO, Vec3::ONE, View::Iso);
+        let mut c = Camera::framing(Vec3::ZERO, Vec3::ONE, View::Iso, 1.0);
         c.orbit(0.3, 10.0);
         assert!(c.pitch < 90f32.to_radians());
         c.orbit(0.0, -20.0);

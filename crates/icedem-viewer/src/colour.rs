@@ -285,6 +285,85 @@ fn rainbow(t: f64) -> [f64; 3] {
     }
 }
 
+/// The narrowest span a colour bar shows of a quantity whose magnitude is its scale (speed,
+/// spin, diameter, a velocity or angular velocity component), as a fraction of the larger
+/// magnitude of the range's ends [-]. A frame's own range is the spread of its values: the
+/// level-cone sheet drifting at 1 m/s spreads by 2 mm/s in its first frames (and a sheet at
+/// rest by round-off), which stretched over the whole map is a rainbow. A narrower range is
+/// widened about its centre to this span, so a spread under 1 % tints the field about the
+/// middle colour, and a uniform field is the middle colour.
+pub const MIN_RELATIVE_SPAN: f32 = 1e-2;
+
+/// The narrowest span of any range as a fraction of the larger magnitude of its ends [-]:
+/// a position far from the origin, 25 km say, is resolved in f32 to 2 mm (10⁻⁷ of it), and
+/// a bar finer than this fraction would have ends that round to the same number.
+pub const RESOLVED_SPAN: f32 = 1e-5;
+
+impl ColorBy {
+    /// The narrowest span a range of this quantity is widened to, in its own unit: 1 for the
+    /// counts and ids (a body id or a bond count has no finer step), 10⁻³ for the rest
+    /// (1 mm, 1 mm/s, 1 mrad/s, a crushed fraction of 0.1 %): the floor where the values
+    /// sit near zero, or where their magnitude says nothing of their scale (a position's is
+    /// where the origin lies).
+    pub fn min_span(self) -> f32 {
+        match self {
+            ColorBy::Body | ColorBy::BrokenBonds | ColorBy::Constant => 1.0,
+            _ => 1e-3,
+        }
+    }
+
+    /// The narrowest span as a fraction of the larger magnitude of the range's ends:
+    /// [`MIN_RELATIVE_SPAN`] for the quantities whose magnitude is their scale,
+    /// [`RESOLVED_SPAN`] for positions, heights, counts and ids.
+    pub fn min_relative_span(self) -> f32 {
+        match self {
+            ColorBy::Speed
+            | ColorBy::Spin
+            | ColorBy::Diameter
+            | ColorBy::Component(Column::Velocity | Column::AngularVelocity, _) => {
+                MIN_RELATIVE_SPAN
+            }
+            _ => RESOLVED_SPAN,
+        }
+    }
+
+    /// The colour-bar range of `values` (the finite ones): their smallest and largest,
+    /// widened ([`Range::widened`]) to this quantity's [`ColorBy::min_span`] and
+    /// [`ColorBy::min_relative_span`].
+    pub fn range_of(self, values: impl IntoIterator<Item = f32>) -> Range {
+        match extent(values) {
+            Some((min, max)) => {
+                Range { min, max }.widened(self.min_span(), self.min_relative_span())
+            }
+            None => Range { min: 0.0, max: 1.0 },
+        }
+    }
+}
+
+/// The smallest and largest finite value, if there is one.
+fn extent(values: impl IntoIterator<Item = f32>) -> Option<(f32, f32)> {
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for v in values.into_iter().filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Entries of the table particles take their colour from: odd, so that the middle of a
+/// range, where a uniform field sits, is an entry and not the rounding boundary between two
+/// (where round-off would split a uniform field into two colours).
+pub const TABLE_SIZE: usize = 257;
+
+/// The entry of a [`TABLE_SIZE`] table ([`ColorMap::table`]) for `t` (clamped to [0, 1];
+/// NaN gives the bottom entry).
+pub fn table_index(t: f32) -> usize {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    (t * (TABLE_SIZE - 1) as f32).round() as usize
+}
+
+impl ColorBy {}
+
 /// The range a colour bar spans [unit of the quantity].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
@@ -303,14 +382,9 @@ impl Range {
 
     /// [`Range::of`] the values an iterator gives.
     pub fn of_iter(values: impl IntoIterator<Item = f32>) -> Range {
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        for v in values.into_iter().filter(|v| v.is_finite()) {
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-        if lo > hi {
+        let Some((lo, hi)) = extent(values) else {
             return Range { min: 0.0, max: 1.0 };
-        }
+        };
         if lo == hi {
             return Range {
                 min: lo - 0.5,
@@ -318,6 +392,58 @@ impl Range {
             };
         }
         Range { min: lo, max: hi }
+    }
+
+    /// The range that holds both (the range of a run from those of its frames).
+    pub fn union(self, other: Range) -> Range {
+        Range {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+
+    /// This range, widened about its centre where it is narrower than `min_span` [unit of the
+    /// quantity] or than `relative` (at least [`RESOLVED_SPAN`]) of the larger magnitude of
+    /// its ends.
+    pub fn widened(self, min_span: f32, relative: f32) -> Range {
+        let scale = self.min.abs().max(self.max.abs());
+        let span = (relative.max(RESOLVED_SPAN) * scale).max(min_span);
+        if self.max - self.min >= span {
+            return self;
+        }
+        // In f64: the centre of two f32 ends and its ± half span, rounded once.
+        let c = 0.5 * (self.min as f64 + self.max as f64);
+        let h = 0.5 * span as f64;
+        Range {
+            min: (c - h) as f32,
+            max: (c + h) as f32,
+        }
+    }
+
+    /// The colour bar's labels, bottom, middle and top, all with the same decimals: those of
+    /// 3 significant digits of the larger end (scientific outside 10⁻³..10⁴), and more where
+    /// the range is narrow, so the three labels always differ. The bar of a picture, the
+    /// window's bar and its range boxes all show these.
+    pub fn ticks(&self) -> [String; 3] {
+        let mid = 0.5 * (self.min + self.max);
+        let values = [self.min, mid, self.max];
+        let a = self.min.abs().max(self.max.abs());
+        let step = (0.5 * (self.max - self.min)).abs();
+        // The decimal exponent of the step between labels: one digit at that place tells
+        // them apart.
+        let step_exp = if step > 0.0 {
+            step.log10().floor() as i32
+        } else {
+            0
+        };
+        if a != 0.0 && !(1e-3..1e4).contains(&a) {
+            let exp = a.log10().floor() as i32;
+            let d = (exp - step_exp).clamp(2, 8) as usize;
+            values.map(|v| format!("{v:.d$e}"))
+        } else {
+            let d = default_decimals(a).max((-step_exp).clamp(0, 9) as usize);
+            values.map(|v| format!("{v:.d$}"))
+        }
     }
 
     /// Where `v` lies in the range, 0 at `min`, 1 at `max` (not clamped).
@@ -331,6 +457,19 @@ impl Range {
     }
 }
 
+/// Decimals for 3 significant digits of a number of magnitude `a` in 10⁻³..10⁴.
+fn default_decimals(a: f32) -> usize {
+    if a >= 100.0 {
+        0
+    } else if a >= 10.0 {
+        1
+    } else if a >= 1.0 {
+        2
+    } else {
+        3
+    }
+}
+
 /// Packs sRGB and an alpha into the renderer's `Unorm8x4` colour.
 pub fn pack(rgb: [u8; 3], alpha: u8) -> u32 {
     u32::from_le_bytes([rgb[0], rgb[1], rgb[2], alpha])
@@ -338,7 +477,8 @@ pub fn pack(rgb: [u8; 3], alpha: u8) -> u32 {
 
 #[cfg(test)]
 mod tests {
-    // Rule: maps run from their documented bottom to top colours and ranges map ends to ends.
+    // Rule: maps run from their documented bottom to top colours and ranges map ends to ends;
+    // a range is never narrower than its floors, and its bar labels always differ.
     use super::*;
 
     #[test]
@@ -374,6 +514,106 @@ mod tests {
         assert_eq!(r.fraction(3.0), 1.0);
         assert_eq!(Range::of(&[2.0, 2.0]), Range { min: 1.5, max: 2.5 });
         assert_eq!(Range::of(&[]), Range { min: 0.0, max: 1.0 });
+    }
+
+    #[test]
+    fn a_field_uniform_but_for_round_off_is_one_colour_mid_map() {
+        // A sheet drifting at 1 m/s, its speeds a few f32 ulps apart.
+        let speeds: Vec<f32> = (0..100).map(|i| 1.0 + (i % 7) as f32 * 1.2e-7).collect();
+        let r = ColorBy::Speed.range_of(speeds.iter().copied());
+        assert!(r.max - r.min >= 1e-2 * 0.999, "{r:?}");
+        assert!((0.5 * (r.min + r.max) - 1.0).abs() < 1e-6, "centred: {r:?}");
+        let table = ColorMap::Turbo.table(TABLE_SIZE);
+        let colour = |v: f32| table[table_index(r.fraction(v))];
+        assert!(speeds.iter().all(|&v| colour(v) == colour(1.0)));
+        assert_eq!(colour(1.0), table[TABLE_SIZE / 2], "mid-map");
+        // Exactly uniform: the same, where ±0.5 once made the bar read 0.500..1.50.
+        let r = ColorBy::Speed.range_of([2.0; 5]);
+        assert!((r.max - r.min - 2e-2).abs() < 1e-6, "{r:?}");
+        // A spread of 0.2 %, as the level-cone sheet's at t = 0.1 s, tints the middle fifth.
+        let r = ColorBy::Speed.range_of([1.0, 1.002]);
+        assert!(
+            (r.fraction(1.002) - r.fraction(1.0) - 0.2).abs() < 1e-3,
+            "{r:?}"
+        );
+        // A position's magnitude is where the origin lies, not its scale: 1 mm stays 1 mm
+        // at x = 7 m, and far out the span is what f32 resolves.
+        let x = ColorBy::Component(Column::Position, Axis::X);
+        let r = x.range_of([7.0, 7.0005]);
+        assert!((r.max - r.min - 1e-3).abs() < 1e-5, "{r:?}");
+        let r = x.range_of([25_000.0; 2]);
+        assert!(r.max - r.min >= 0.2 && r.max > r.min, "{r:?}");
+        // Near zero the floor of the quantity holds: 1 mm/s for a velocity component.
+        let r = ColorBy::Component(Column::Velocity, Axis::Z).range_of([1e-9, -2e-9]);
+        assert!((r.max - r.min - 1e-3).abs() < 1e-9, "{r:?}");
+        // A count's floor is one count: a uniform count sits mid-bar between ±0.5.
+        assert_eq!(
+            ColorBy::BrokenBonds.range_of([3.0, 3.0]),
+            Range { min: 2.5, max: 3.5 }
+        );
+        // A range wider than the floors is the values' own.
+        let wide = ColorBy::Speed.range_of([0.875, 2.69]);
+        assert_eq!(
+            wide,
+            Range {
+                min: 0.875,
+                max: 2.69
+            }
+        );
+    }
+
+    #[test]
+    fn the_bar_labels_always_differ_and_read_the_range() {
+        // Widened ranges about 1, 0, large and small values, as narrow as the rule allows,
+        // and ordinary ones: bottom, middle and top labels must differ and parse back to
+        // within a label step of the ends.
+        let mut ranges = vec![
+            Range {
+                min: 0.875,
+                max: 2.69,
+            },
+            Range {
+                min: 0.0,
+                max: 3000.0,
+            },
+            Range {
+                min: -2.5,
+                max: 2.5,
+            },
+        ];
+        for (c, v) in [
+            (ColorBy::Speed, 1.0f32),
+            (ColorBy::Speed, 0.0),
+            (ColorBy::Component(Column::Position, Axis::X), 25_000.0),
+            (ColorBy::Component(Column::Position, Axis::X), -7.3),
+            (ColorBy::Diameter, 0.25),
+            (ColorBy::Spin, 3.0e-4),
+            (ColorBy::Body, 4.0),
+        ] {
+            ranges.push(c.range_of([v, v]));
+        }
+        for r in ranges {
+            let t = r.ticks();
+            assert!(t[0] != t[1] && t[1] != t[2] && t[0] != t[2], "{r:?}: {t:?}");
+            let step = 0.5 * (r.max - r.min);
+            let back: Vec<f32> = t.iter().map(|s| s.parse().unwrap()).collect();
+            for (b, v) in back.iter().zip([r.min, 0.5 * (r.min + r.max), r.max]) {
+                assert!((b - v).abs() <= 0.5 * step, "{r:?}: {t:?}");
+            }
+        }
+        // The case of issue 23: the bar read 1.00 / 1.00 / 1.000.
+        assert_eq!(
+            ColorBy::Speed.range_of([1.0; 3]).ticks(),
+            ["0.995", "1.000", "1.005"]
+        );
+        assert_eq!(
+            Range {
+                min: 0.875,
+                max: 2.69
+            }
+            .ticks(),
+            ["0.88", "1.78", "2.69"]
+        );
     }
 
     #[test]

@@ -12,7 +12,7 @@ use plotters::prelude::*;
 use crate::camera::{Camera, View};
 use crate::colour::{ColorBy, ColorMap, Range};
 use crate::render::{Renderer, Target};
-use crate::scene::{structure_offset, Look, Scene, Staged};
+use crate::scene::{run_pass, structure_offset, Look, Scene, Staged};
 use crate::source::{Results, SourceError};
 use icedem_gpu::device::{describe_adapter, ErrorSink, Needs};
 
@@ -86,12 +86,17 @@ pub struct Picture {
     pub view: View,
     /// Orthographic projection.
     pub orthographic: bool,
-    /// Zoom factor on the framing distance (< 1 comes closer).
+    /// Magnification of the fitted view ([`Camera::magnify`]): 2 shows half its width and
+    /// height, about the centre of the model's box.
     pub zoom: f32,
     /// Draw the colour bar.
     pub color_bar: bool,
     /// A camera to use instead of `view`, `orthographic` and `zoom` (the window's own).
     pub camera: Option<Camera>,
+    /// In a video, colour each frame by its own range; without it (and without a fixed
+    /// `look.range` or a natural one) one range over all the video's frames, so a speed has
+    /// one colour throughout.
+    pub range_per_frame: bool,
 }
 
 impl Default for Picture {
@@ -105,6 +110,7 @@ impl Default for Picture {
             zoom: 1.0,
             color_bar: true,
             camera: None,
+            range_per_frame: false,
         }
     }
 }
@@ -119,14 +125,22 @@ impl Picture {
         }
     }
 
-    /// The camera of this picture in `scene`.
-    pub fn camera(&self, scene: &Scene) -> Camera {
+    /// Width / height of the part of the picture the scene takes (all but the bar's strip).
+    pub fn scene_aspect(&self) -> f32 {
+        self.width.saturating_sub(self.bar_room()).max(1) as f32 / self.height.max(1) as f32
+    }
+
+    /// The camera of this picture: `camera`, else `view` fitted to the box `lo..hi` [m]
+    /// (what the picture shows, [`Scene::bounds`]) and magnified by `zoom`.
+    pub fn camera(&self, (lo, hi): (glam::Vec3, glam::Vec3)) -> Camera {
         if let Some(c) = self.camera {
             return c;
         }
-        let mut c = scene.camera(self.view);
+        let aspect = self.scene_aspect();
+        let mut c = Camera::framing(lo, hi, self.view, aspect);
         c.orthographic = self.orthographic;
-        c.zoom(self.zoom);
+        c.fit(lo, hi, aspect);
+        c.magnify(self.zoom);
         c
     }
 }
@@ -145,6 +159,11 @@ pub struct Painter {
     errors: ErrorSink,
     /// The adapter drawing, in words.
     pub adapter: String,
+    /// The box the camera is fitted to for every frame (a video's, over all its frames), or
+    /// `None`: each frame's own ([`Scene::bounds`]).
+    pub fit: Option<(glam::Vec3, glam::Vec3)>,
+    /// The box of the frame drawn last.
+    shown: (glam::Vec3, glam::Vec3),
 }
 
 impl Painter {
@@ -174,9 +193,11 @@ impl Painter {
             renderer,
             target,
             frame,
+            shown: (scene.lo, scene.hi),
             staged: None,
             errors,
             adapter,
+            fit: None,
         })
     }
 
@@ -206,7 +227,8 @@ impl Painter {
         );
         let range = staged.range;
         self.staged = Some(staged);
-        let camera = picture.camera(&self.scene);
+        self.shown = self.scene.bounds(&self.results, &self.frame);
+        let camera = self.camera(picture);
         self.renderer.render(
             &self.target,
             &camera,
@@ -238,6 +260,12 @@ impl Painter {
             .map_err(RenderError::Draw)?;
         }
         Ok((rgb, range))
+    }
+
+    /// The camera the last frame was drawn with (fitted to [`Painter::fit`] or to that
+    /// frame's box).
+    pub fn camera(&self, picture: &Picture) -> Camera {
+        picture.camera(self.fit.unwrap_or(self.shown))
     }
 
     /// The time of frame `k` [s].
@@ -294,17 +322,11 @@ pub fn draw_color_bar(
     .map_err(|e| e.to_string())?;
     let tx = x0 + bar_w + (6.0 * s) as i32;
     let half = (9.0 * s) as i32;
-    for (v, y) in [(range.max, y0), (range.min, y0 + bar_h)] {
-        area.draw(&Text::new(format_value(v), (tx, y - half), font.clone()))
+    let [lo, mid, hi] = range.ticks();
+    for (text, y) in [(hi, y0), (mid, y0 + bar_h / 2), (lo, y0 + bar_h)] {
+        area.draw(&Text::new(text, (tx, y - half), font.clone()))
             .map_err(|e| e.to_string())?;
     }
-    let mid = 0.5 * (range.min + range.max);
-    area.draw(&Text::new(
-        format_value(mid),
-        (tx, y0 + bar_h / 2 - half),
-        font.clone(),
-    ))
-    .map_err(|e| e.to_string())?;
     area.draw(&Text::new(
         title.to_string(),
         (x0 - (40.0 * s) as i32, y0 - (36.0 * s) as i32),
@@ -328,25 +350,6 @@ fn scale(h: u32) -> f64 {
 /// Width of the strip the colour bar and its labels take at the right of a picture [pixels].
 pub fn bar_width(h: u32) -> u32 {
     (180.0 * scale(h)) as u32
-}
-
-/// A colour-bar number: 3 significant digits, scientific outside 10⁻³..10⁴.
-pub fn format_value(v: f32) -> String {
-    let a = v.abs();
-    if a != 0.0 && !(1e-3..1e4).contains(&a) {
-        format!("{v:.2e}")
-    } else {
-        let digits = if a >= 100.0 {
-            0
-        } else if a >= 10.0 {
-            1
-        } else if a >= 1.0 {
-            2
-        } else {
-            3
-        };
-        format!("{v:.digits$}")
-    }
 }
 
 /// Saves RGB pixels as PNG, JPEG or BMP by `path`'s extension, atomically (a temporary file
@@ -420,7 +423,9 @@ pub fn ffmpeg_available() -> bool {
 
 /// Renders the frames with time in `from..=to` [s] at `fps` frames per second of video:
 /// an MP4 through ffmpeg when it is installed, else numbered PNGs in `<out without
-/// extension>_frames/`. `progress(done, total)` is called after each frame.
+/// extension>_frames/`. `progress(done, total)` is called after each frame. A first pass
+/// over the frames fits one camera to all they show and, unless `picture.range_per_frame`,
+/// finds one colour range for all of them ([`run_pass`]).
 pub fn render_video(
     results: Results,
     picture: &Picture,
@@ -451,6 +456,18 @@ pub fn render_video(
     picture.width &= !1;
     picture.height &= !1;
     let mut painter = Painter::new(results, &picture)?;
+    // A first pass, one frame at a time: one camera for the whole video, fitted to all its
+    // frames show, and one colour range unless each frame is to have its own.
+    let (range, bounds) = run_pass(
+        &painter.scene,
+        &mut painter.results,
+        frames.iter().copied(),
+        &picture.look,
+    )?;
+    painter.fit = Some(bounds);
+    if !picture.range_per_frame {
+        picture.look.range = Some(range);
+    }
     let size = (picture.width, picture.height);
     let total = frames.len();
     let fail = |why: String| RenderError::Write {

@@ -19,7 +19,7 @@ use crate::camera::{Camera, View};
 use crate::colour::{ColorBy, ColorMap, Range};
 use crate::headless::{self, Picture, RenderError, VideoOutput};
 use crate::render::{Renderer, Target};
-use crate::scene::{structure_offset, Look, Scene, Staged};
+use crate::scene::{run_pass, structure_offset, Look, Scene, Staged};
 use crate::source::Results;
 
 /// Width of the colour-bar strip at the right of the 3D view [pixels].
@@ -27,6 +27,18 @@ const BAR_ROOM: u32 = 120;
 
 /// How often a folder still being written is checked for new frames.
 const REFRESH: Duration = Duration::from_secs(1);
+
+/// Where the colour bar's range comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RangeMode {
+    /// The frame shown: its own spread of values.
+    Frame,
+    /// One range over every frame of the run (a first pass over them), so a value keeps its
+    /// colour while playing.
+    Run,
+    /// The range typed in.
+    Fixed,
+}
 
 /// A video being written in the background.
 struct VideoJob {
@@ -49,13 +61,23 @@ pub struct Player {
     /// The frame held in `frame`.
     loaded: Option<usize>,
     staged: Option<Staged>,
+    /// The look `staged` was made with.
+    staged_look: Option<Look>,
     /// The picture must be redrawn.
     dirty: bool,
     restage: bool,
     look: Look,
-    fixed_range: bool,
+    range_mode: RangeMode,
+    /// The colour bar's range: the one the bar and the range boxes show.
     range: Range,
+    /// The whole run's range, for the colouring and frame count it was found for.
+    run_range: Option<(ColorBy, usize, Range)>,
     camera: Camera,
+    /// Fit the camera to the frame shown at the next draw, keeping its direction (on
+    /// opening, after a named view, on "Fit").
+    refit: bool,
+    /// When the last frames were drawn anew, for the frames/s shown (the last second's).
+    shown_at: std::collections::VecDeque<Instant>,
     playing: bool,
     looping: bool,
     /// Playback rate [frames per second].
@@ -119,7 +141,9 @@ impl Player {
         };
         let message = results.warnings.join("\n");
         Ok(Player {
-            camera: scene.camera(View::Iso),
+            camera: scene.camera(View::Iso, 4.0 / 3.0),
+            refit: true,
+            shown_at: Default::default(),
             scene,
             render_state: rs,
             renderer,
@@ -130,11 +154,13 @@ impl Player {
             results,
             k: 0,
             staged: None,
+            staged_look: None,
             dirty: true,
             restage: true,
             look: Look::default(),
-            fixed_range: false,
+            range_mode: RangeMode::Frame,
             range: Range { min: 0.0, max: 1.0 },
+            run_range: None,
             playing: false,
             looping: true,
             fps: 10.0,
@@ -167,6 +193,29 @@ impl Player {
     /// Frames available.
     pub fn frame_count(&self) -> usize {
         self.results.frame_count()
+    }
+
+    /// The camera of the 3D view.
+    pub fn camera(&self) -> Camera {
+        self.camera
+    }
+
+    /// The camera, to move (the view is redrawn).
+    pub fn camera_mut(&mut self) -> &mut Camera {
+        self.dirty = true;
+        &mut self.camera
+    }
+
+    /// The frame of reference the view draws in.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The pixels the scene takes in the 3D view (less the colour bar's strip), width and
+    /// height.
+    pub fn view_size(&self) -> (u32, u32) {
+        let (w, h) = self.target.size();
+        (w.saturating_sub(self.bar_room()).max(1), h)
     }
 
     /// Whether playback runs.
@@ -209,24 +258,45 @@ impl Player {
 
     fn look_now(&self) -> Look {
         let mut look = self.look;
-        look.range = self.fixed_range.then_some(self.range);
+        look.range = match self.range_mode {
+            RangeMode::Frame => None,
+            RangeMode::Fixed => Some(self.range),
+            RangeMode::Run => self
+                .run_range
+                .filter(|&(c, n, _)| c == look.color_by && n == self.frame_count())
+                .map(|(_, _, r)| r),
+        };
         look
     }
 
-    /// Loads and stages the frame shown, and draws it when anything changed.
-    fn draw(&mut self, size: [u32; 2]) {
-        if self.target.size() != (size[0], size[1]) {
-            self.target = Target::new(&self.render_state.device, size[0], size[1]);
-            self.render_state
-                .renderer
-                .write()
-                .update_egui_texture_from_wgpu_texture(
-                    &self.render_state.device,
-                    self.target.egui_view(),
-                    wgpu::FilterMode::Linear,
-                    self.texture,
-                );
-            self.dirty = true;
+    /// The range over the whole run, found once per colouring and frame count.
+    fn update_run_range(&mut self) {
+        let (c, n) = (self.look.color_by, self.frame_count());
+        if self.range_mode != RangeMode::Run
+            || self.run_range.is_some_and(|(rc, rn, _)| rc == c && rn == n)
+        {
+            return;
+        }
+        let mut look = self.look;
+        look.range = None;
+        match run_pass(&self.scene, &mut self.results, 0..n, &look) {
+            Ok((r, _)) => {
+                self.run_range = Some((c, n, r));
+                self.restage = true;
+            }
+            Err(e) => {
+                self.message = e.to_string();
+                self.range_mode = RangeMode::Frame;
+            }
+        }
+    }
+
+    /// Loads and stages the frame shown (its spheres and the range the bar and the boxes
+    /// show), before any panel shows the range.
+    fn prepare(&mut self) {
+        self.update_run_range();
+        if Some(self.look_now()) != self.staged_look {
+            self.restage = true;
         }
         if self.frame_count() > 0 && self.loaded != Some(self.k) {
             match self.results.read_frame(self.k, &mut self.frame) {
@@ -257,14 +327,49 @@ impl Player {
                 &mut self.renderer,
                 self.staged.take(),
             );
-            if !self.fixed_range {
+            if self.range_mode != RangeMode::Fixed {
                 self.range = staged.range;
             }
             self.staged = Some(staged);
+            self.staged_look = Some(self.look_now());
             self.restage = false;
             self.dirty = true;
         }
+    }
+
+    /// Draws the frame prepared into the view's target of `size` pixels when anything
+    /// changed.
+    fn draw(&mut self, size: [u32; 2]) {
+        if self.target.size() != (size[0], size[1]) {
+            self.target = Target::new(&self.render_state.device, size[0], size[1]);
+            self.render_state
+                .renderer
+                .write()
+                .update_egui_texture_from_wgpu_texture(
+                    &self.render_state.device,
+                    self.target.egui_view(),
+                    wgpu::FilterMode::Linear,
+                    self.texture,
+                );
+            self.dirty = true;
+        }
+        self.prepare();
+        if self.refit {
+            let (lo, hi) = self.scene.bounds(&self.results, &self.frame);
+            self.camera.fit(lo, hi, self.scene_aspect());
+            self.refit = false;
+            self.dirty = true;
+        }
         if self.dirty {
+            let now = Instant::now();
+            self.shown_at.push_back(now);
+            while self
+                .shown_at
+                .front()
+                .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1))
+            {
+                self.shown_at.pop_front();
+            }
             self.renderer.render(
                 &self.target,
                 &self.camera,
@@ -318,6 +423,9 @@ impl Player {
                     .text("frames/s"),
             );
             ui.checkbox(&mut self.looping, "Loop");
+            // What the view achieves, beside the rate asked for: a large run may draw slower.
+            ui.label(format!("drawing {} frames/s", self.drawn_rate()))
+                .on_hover_text("Pictures drawn anew in the last second");
             ui.separator();
             if ui
                 .toggle_value(&mut self.auto_rotate, "Auto-rotate")
@@ -389,19 +497,42 @@ impl Player {
                         ui.selectable_value(&mut self.look.map, m, m.name());
                     }
                 });
-            ui.checkbox(&mut self.fixed_range, "Fixed range");
-            ui.add_enabled_ui(self.fixed_range, |ui| {
+            ui.horizontal(|ui| {
+                ui.label("Range");
+                for (mode, name, tip) in [
+                    (
+                        RangeMode::Frame,
+                        "this frame",
+                        "Each frame's own spread of values",
+                    ),
+                    (
+                        RangeMode::Run,
+                        "whole run",
+                        "One range over every frame, so a value keeps its colour",
+                    ),
+                    (RangeMode::Fixed, "fixed", "The range typed in below"),
+                ] {
+                    ui.selectable_value(&mut self.range_mode, mode, name)
+                        .on_hover_text(tip);
+                }
+            });
+            // The boxes show the bar's range: stage now, should the choices above have
+            // changed it, and show its ends as the bar writes them unless they are typed in.
+            self.prepare();
+            let fixed = self.range_mode == RangeMode::Fixed;
+            let [lo, _, hi] = self.range.ticks();
+            ui.add_enabled_ui(fixed, |ui| {
                 ui.horizontal(|ui| {
-                    ui.add(
-                        egui::DragValue::new(&mut self.range.min)
-                            .speed(0.01)
-                            .prefix("min "),
-                    );
-                    ui.add(
-                        egui::DragValue::new(&mut self.range.max)
-                            .speed(0.01)
-                            .prefix("max "),
-                    );
+                    for (v, prefix, text) in [
+                        (&mut self.range.min, "min ", lo),
+                        (&mut self.range.max, "max ", hi),
+                    ] {
+                        let mut d = egui::DragValue::new(v).speed(0.01).prefix(prefix);
+                        if !fixed {
+                            d = d.custom_formatter(move |_, _| text.clone());
+                        }
+                        ui.add(d);
+                    }
                 });
             });
         }
@@ -440,17 +571,17 @@ impl Player {
                     .on_hover_text("View along this axis")
                     .clicked()
                 {
+                    // A new direction shows the whole model, whatever the zoom was.
                     self.camera.set_view(v);
+                    self.refit = true;
                 }
             }
             if ui
                 .button("Fit")
-                .on_hover_text("Show the whole scene")
+                .on_hover_text("Show the whole frame from this direction")
                 .clicked()
             {
-                let ortho = self.camera.orthographic;
-                self.camera = self.scene.camera(View::Iso);
-                self.camera.orthographic = ortho;
+                self.refit = true;
             }
         });
         ui.label(
@@ -479,6 +610,21 @@ impl Player {
         }
     }
 
+    /// Width / height of the part of the view the scene takes.
+    fn scene_aspect(&self) -> f32 {
+        let (w, h) = self.target.size();
+        w.saturating_sub(self.bar_room()).max(1) as f32 / h.max(1) as f32
+    }
+
+    /// How many pictures were drawn anew in the last second [frames/s].
+    fn drawn_rate(&self) -> usize {
+        let second = Duration::from_secs(1);
+        self.shown_at
+            .iter()
+            .filter(|t| t.elapsed() <= second)
+            .count()
+    }
+
     fn picture(&self) -> Picture {
         Picture {
             width: self.picture_size[0],
@@ -489,6 +635,9 @@ impl Player {
             zoom: 1.0,
             color_bar: true,
             camera: Some(self.camera),
+            // A video has one range over its frames unless one is typed in ("this frame"
+            // is for looking, not for a video whose colours would jump).
+            range_per_frame: false,
         }
     }
 
@@ -826,21 +975,14 @@ fn color_bar(ui: &egui::Ui, rect: egui::Rect, map: ColorMap, range: Range, title
     let label = |pos: egui::Pos2, s: String, align| {
         painter.text(pos, align, s, font.clone(), text);
     };
-    label(
-        egui::pos2(bar.right() + 4.0, bar.top()),
-        headless::format_value(range.max),
-        egui::Align2::LEFT_CENTER,
-    );
-    label(
-        egui::pos2(bar.right() + 4.0, bar.center().y),
-        headless::format_value(0.5 * (range.min + range.max)),
-        egui::Align2::LEFT_CENTER,
-    );
-    label(
-        egui::pos2(bar.right() + 4.0, bar.bottom()),
-        headless::format_value(range.min),
-        egui::Align2::LEFT_CENTER,
-    );
+    let [lo, mid, hi] = range.ticks();
+    for (y, text) in [(bar.top(), hi), (bar.center().y, mid), (bar.bottom(), lo)] {
+        label(
+            egui::pos2(bar.right() + 4.0, y),
+            text,
+            egui::Align2::LEFT_CENTER,
+        );
+    }
     label(
         egui::pos2(bar.center().x, bar.top() - 12.0),
         title.to_string(),
@@ -859,6 +1001,7 @@ impl Player {
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let dt = ui.input(|i| i.stable_dt).min(0.25);
         self.advance(dt);
+        self.prepare();
         self.poll_video();
         if self.last_refresh.elapsed() >= REFRESH {
             self.last_refresh = Instant::now();

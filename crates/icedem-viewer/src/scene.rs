@@ -7,7 +7,7 @@ use icedem::output::frame_store::Frame;
 use icedem::physics::water::surface;
 
 use crate::camera::{Camera, View};
-use crate::colour::{pack, ColorBy, ColorMap, Range};
+use crate::colour::{pack, table_index, ColorBy, ColorMap, Range, TABLE_SIZE};
 use crate::render::{Renderer, Sphere, Style};
 use crate::source::{Break, Results};
 
@@ -107,21 +107,51 @@ impl Scene {
         (p - self.origin).as_vec3()
     }
 
-    /// A camera that shows the whole scene from `view`.
-    pub fn camera(&self, view: View) -> Camera {
-        Camera::framing(self.lo, self.hi, view)
+    /// A camera that shows the whole scene (the first frame and the structure) from `view`,
+    /// fitted to a viewport of `aspect` = width / height.
+    pub fn camera(&self, view: View, aspect: f32) -> Camera {
+        Camera::framing(self.lo, self.hi, view, aspect)
+    }
+
+    /// The box of what `frame` shows, in scene coordinates [m]: its drawn particles (a
+    /// removed one is not) and the structure where it is in that frame; the scene's box
+    /// where the frame has no particle drawn.
+    pub fn bounds(&self, results: &Results, frame: &Frame) -> (Vec3, Vec3) {
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let shift = self.local(frame.origin);
+        for (p, &d) in frame.positions.iter().zip(&frame.diameters) {
+            let c = shift + Vec3::from_array(*p);
+            if drawn(d) && c.is_finite() {
+                lo = lo.min(c - 0.5 * d);
+                hi = hi.max(c + 0.5 * d);
+            }
+        }
+        let offset = structure_offset(frame);
+        for v in &results.vertices {
+            let v = self.local(*v) + offset;
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        if lo.x > hi.x {
+            (self.lo, self.hi)
+        } else {
+            (lo, hi)
+        }
     }
 
     /// The colouring values of `frame` under `look` and the colour-bar range they use:
     /// `look.range`, else the quantity's natural range, else the range of the particles drawn
-    /// (a removed particle, diameter 0, is not drawn and takes no part in it). `initial`: the
+    /// (a removed particle, diameter 0, is not drawn and takes no part in it), widened where
+    /// it is narrow ([`ColorBy::range_of`]: a uniform field is drawn in one colour). `initial`: the
     /// diameters of `frame`'s particles at the start of the run [m], for the crushed fraction
     /// ([`Results::initial_diameters`]).
     pub fn range(frame: &Frame, initial: Option<&[f32]>, look: &Look) -> (Option<Vec<f32>>, Range) {
         let values = look.color_by.values(frame, initial);
         let range = match (&values, look.range.or(look.color_by.natural_range())) {
             (_, Some(r)) => r,
-            (Some(v), None) => Range::of_iter(
+            (Some(v), None) => look.color_by.range_of(
                 v.iter()
                     .zip(&frame.diameters)
                     .filter(|(_, &d)| drawn(d))
@@ -142,7 +172,7 @@ impl Scene {
         out: &mut Vec<Sphere>,
     ) -> Range {
         let (values, range) = Self::range(frame, initial, look);
-        let table = look.map.table(256);
+        let table = look.map.table(TABLE_SIZE);
         let shift = self.local(frame.origin);
         out.clear();
         out.reserve(frame.len());
@@ -152,11 +182,7 @@ impl Scene {
             }
             let [x, y, z] = frame.positions[i];
             let rgb = match &values {
-                Some(v) => {
-                    let t = range.fraction(v[i]);
-                    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-                    table[(t * 255.0).round() as usize]
-                }
+                Some(v) => table[table_index(range.fraction(v[i]))],
                 None => look.constant,
             };
             out.push(Sphere {
@@ -267,6 +293,39 @@ impl Staged {
         }
         s
     }
+}
+
+/// What a pass over frames `ks` of `results` finds: the range of `look`'s values over all of
+/// them (as [`Scene::range`] gives one frame's, so `look.range` or the natural range where
+/// there is one) and the box of all they show ([`Scene::bounds`]), for a video in one range
+/// and one camera. It reads one frame at a time.
+pub fn run_pass(
+    scene: &Scene,
+    results: &mut Results,
+    ks: impl IntoIterator<Item = usize>,
+    look: &Look,
+) -> Result<(Range, (Vec3, Vec3)), crate::source::SourceError> {
+    let mut frame = Frame::default();
+    let mut range: Option<Range> = None;
+    let mut bounds: Option<(Vec3, Vec3)> = None;
+    for k in ks {
+        results.read_frame(k, &mut frame)?;
+        let initial = look
+            .color_by
+            .needs_initial_diameters()
+            .then(|| results.initial_diameters(k).ok())
+            .flatten();
+        let (_, r) = Scene::range(&frame, initial.as_deref(), look);
+        // Each frame's range is widened already, and a union of widened ranges holds the
+        // true one: the run's range is the frames' union.
+        range = Some(range.map_or(r, |a| a.union(r)));
+        let (lo, hi) = scene.bounds(results, &frame);
+        bounds = Some(bounds.map_or((lo, hi), |(a, b)| (a.min(lo), b.max(hi))));
+    }
+    Ok((
+        range.unwrap_or(Range { min: 0.0, max: 1.0 }),
+        bounds.unwrap_or((scene.lo, scene.hi)),
+    ))
 }
 
 /// The structure's offset in a frame, in scene units (it moves rigidly with its displacement).

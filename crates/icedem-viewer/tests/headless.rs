@@ -1,7 +1,9 @@
 //! Rule: a headless picture shows the structure in its colour where it is, the fastest
 //! particle in the top colour of the map, the structure through see-through water, and the
 //! crushed fraction on its fixed 0..1 bar with removed particles left out; an adapter is
-//! chosen for what drawing needs, and where none has it the error names what each lacks.
+//! chosen for what drawing needs, and where none has it the error names what each lacks; a
+//! uniform field is one colour with a bar whose labels differ, and the fitted camera shows
+//! the whole model filling the picture.
 mod common;
 
 use common::*;
@@ -19,7 +21,7 @@ const H: u32 = 320;
 
 /// The pixel (column, row) where the world point `p` lands in `picture`.
 fn pixel(painter: &Painter, picture: &Picture, p: glam::DVec3) -> (usize, usize) {
-    let cam = picture.camera(&painter.scene);
+    let cam = painter.camera(picture);
     // The scene takes the picture less the colour bar's strip at the right.
     let sw = W - picture.bar_room();
     let clip = view_projection(&cam, sw, H) * painter.scene.local(p).extend(1.0);
@@ -249,4 +251,101 @@ fn drawing_needs_nothing_a_webgl2_adapter_lacks_and_a_lack_is_named() {
         e.starts_with("no usable GPU adapter for drawing (") && e.contains("mesa-vulkan-drivers"),
         "{e}"
     );
+}
+
+/// Writes a one-frame store of `n` particles in a 10 × n/10 grid 0.7 m apart at z = 0.1,
+/// moving along x at `speed(i)` m/s.
+fn write_grid(dir: &std::path::Path, n: usize, speed: impl Fn(usize) -> f64) {
+    let positions: Vec<DVec3> = (0..n)
+        .map(|i| {
+            DVec3::new(
+                -3.0 + 0.7 * (i % 10) as f64,
+                -1.0 + 0.7 * (i / 10) as f64,
+                0.1,
+            )
+        })
+        .collect();
+    let velocities: Vec<DVec3> = (0..n).map(|i| DVec3::new(speed(i), 0.0, 0.0)).collect();
+    let mut w = FrameStoreWriter::create(&dir.join("frames.bin"), n).unwrap();
+    w.write_frame(&FrameRef {
+        time: 0.0,
+        step: 0,
+        structure_displacement: DVec3::ZERO,
+        positions: &positions,
+        velocities: &velocities,
+        angular_velocities: &vec![DVec3::ZERO; n],
+        diameters: &vec![DIAMETER; n],
+        bodies: &vec![0; n],
+        broken_bonds: &vec![0; n],
+    })
+    .unwrap();
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_sheet_at_one_uniform_speed_is_one_colour_and_its_bar_labels_differ() {
+    let dir = tempfile::tempdir().unwrap();
+    let picture = top_view();
+    let Some(_) = painter(dir.path(), &picture) else {
+        return;
+    };
+    // 1 m/s but for f32 round-off, as the level-cone sheet's first frames hold it.
+    let n = 40;
+    write_grid(dir.path(), n, |i| 1.0 + (i % 3) as f64 * 2e-7);
+    let mut p = Painter::new(Results::open(dir.path()).unwrap(), &picture).unwrap();
+    let (rgb, range) = p.draw(0, &picture).unwrap();
+    let centres: Vec<DVec3> = (0..n)
+        .map(|i| {
+            DVec3::new(
+                -3.0 + 0.7 * (i % 10) as f64,
+                -1.0 + 0.7 * (i / 10) as f64,
+                0.1,
+            )
+        })
+        .collect();
+    let colours: Vec<[u8; 3]> = centres
+        .iter()
+        .map(|&c| at(&rgb, pixel(&p, &picture, c)))
+        .collect();
+    let mid = ColorMap::Turbo.at(0.5);
+    for (i, c) in colours.iter().enumerate() {
+        assert!(
+            near(*c, mid, 2),
+            "particle {i}: {c:?}, mid-map {mid:?}, {range:?}"
+        );
+    }
+    assert!(colours.iter().all(|c| *c == colours[0]), "{colours:?}");
+    let t = range.ticks();
+    assert!(t[0] != t[1] && t[1] != t[2], "{t:?}");
+}
+
+#[test]
+fn the_fitted_camera_shows_the_whole_model_filling_the_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let picture = top_view();
+    let Some(mut p) = painter(dir.path(), &picture) else {
+        return;
+    };
+    let (rgb, _) = p.draw(0, &picture).unwrap();
+    let bg = picture.look.style.background;
+    let cols: Vec<usize> = (0..W as usize)
+        .filter(|&x| (0..H as usize).any(|y| at(&rgb, (x, y)) != bg))
+        .collect();
+    let (first, last) = (cols[0], *cols.last().unwrap());
+    // The row of particles (x −3.3 .. 0.3) and the plate (1.5 .. 2.5): the model's box is
+    // 5.8 m wide and the picture wider than tall, so its width sets the fit.
+    let fill = (last + 1 - first) as f32 / W as f32;
+    assert!(
+        fill > 0.88 && first > 0 && last < W as usize - 1,
+        "model spans columns {first}..={last} of {W}: {fill}"
+    );
+    // Magnified 2×, the view's middle half: the plate's centre, 2.4 m from the box's
+    // centre at x −0.4, moves twice as far from the picture's centre.
+    let mut zoomed = picture;
+    zoomed.zoom = 2.0;
+    let (cx, _) = pixel(&p, &picture, PLATE_CENTRE);
+    let (zx, _) = pixel(&p, &zoomed, PLATE_CENTRE);
+    let half = W as f32 / 2.0;
+    let (a, b) = (cx as f32 - half, zx as f32 - half);
+    assert!((b - 2.0 * a).abs() < 3.0, "{cx} → {zx}");
 }

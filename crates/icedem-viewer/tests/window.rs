@@ -1,9 +1,11 @@
 //! Rule: the player's window shows a results folder's particles in the colours of the map,
-//! its colour bar and its time histories, and its buttons move through the frames.
+//! its colour bar and its time histories, and its buttons move through the frames; a named
+//! view after zooming in shows the whole model again, and the toolbar says how many frames
+//! per second it draws.
 mod common;
 
 use common::*;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use icedem_viewer::colour::ColorMap;
 use icedem_viewer::player::Player;
@@ -82,4 +84,44 @@ fn the_window_shows_particles_colour_bar_and_curves() {
     harness.get_by_label("Play").click();
     harness.run_steps(2);
     assert!(harness.state().is_playing());
+}
+
+#[test]
+fn a_named_view_after_zooming_shows_the_whole_model_and_the_rate_is_shown() {
+    if device().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    write_folder(dir.path());
+    let results = Results::open(dir.path()).unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 800.0))
+        .wgpu()
+        .build_eframe(|cc| Player::new(cc, results).unwrap());
+    harness.run_steps(3);
+    let rate = harness.get_by_label_contains("drawing ");
+    let rate = (rate.accesskit_node().label())
+        .or_else(|| rate.value())
+        .unwrap_or_default();
+    assert!(rate.ends_with(" frames/s"), "{rate}");
+    // Zoomed far in, then "top": the row of particles and the plate are all in view.
+    harness.state_mut().camera_mut().zoom(0.05);
+    harness.run_steps(2);
+    harness.get_by_label("top").click();
+    harness.run_steps(3);
+    let p = harness.state();
+    let cam = p.camera();
+    assert!(cam.back().z > 0.99, "looking down: {:?}", cam.back());
+    let (w, h) = p.view_size();
+    let vp = icedem_viewer::render::view_projection(&cam, w, h);
+    let mut points: Vec<glam::DVec3> = (0..SPEEDS.len()).map(particle).collect();
+    points.push(PLATE_CENTRE + glam::DVec3::new(0.5, 0.5, 0.0));
+    let mut reach = 0.0f32;
+    for q in points {
+        let clip = vp * p.scene().local(q).extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        assert!(ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0, "{q} at {ndc}");
+        reach = reach.max(ndc.x.abs());
+    }
+    assert!(reach > 0.8, "the model fills the view: {reach}");
 }
