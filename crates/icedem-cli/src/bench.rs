@@ -102,12 +102,13 @@ fn bench_size(args: &BenchArgs, size: Option<usize>) -> Result<()> {
     let s = case(size)?;
     let model = build(&s)?;
     println!(
-        "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps, backend {:?}",
+        "bench: bonded plate {} particles, {} bonds, Δt = {:.3e} s, {} steps, backend {}",
         model.particles.len(),
         model.bonds.len(),
         model.dt,
         steps,
-        args.backend
+        clap::ValueEnum::to_possible_value(&args.backend)
+            .map_or("?".into(), |v| v.get_name().to_string())
     );
     // The GPU backend is one device: one measurement, no thread counts.
     let threads: Vec<usize> = if args.backend == BackendArg::Cpu {

@@ -324,9 +324,9 @@ fn print_setup(m: &Micro, source: &str, b: &BendingSpec, c: &CompressionSpec) {
     let e = &m.element;
     println!("micro-parameters from {source}:");
     println!(
-        "  d = {} m, {:?} packing, ρ = {} kg/m³, E = {:.3e} Pa, Ks/Kn = {}, μ = {}, λ = {}, bond damping {}",
+        "  d = {} m, {} packing, ρ = {} kg/m³, E = {:.3e} Pa, Ks/Kn = {}, μ = {}, λ = {}, bond damping {}",
         m.particle_diameter,
-        m.packing,
+        m.packing.name(),
         m.density,
         e.youngs_modulus,
         e.stiffness_ratio,

@@ -171,7 +171,8 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             ..
         } => {
             println!(
-                "  {direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                "  {} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                direction.name(),
                 angle.to_degrees()
             )
         }
@@ -532,7 +533,8 @@ fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
                 angle,
                 ..
             } => format!(
-                "{direction:?} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                "{} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+                direction.name(),
                 angle.to_degrees()
             ),
             Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),

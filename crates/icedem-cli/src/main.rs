@@ -33,23 +33,19 @@ enum Command {
     /// Write a commented template scenario.
     New {
         /// Template name: level-cone, level-cylinder, floes-polygon, floes-circle,
-        /// floes-rectangle, ridge, floes-waves, jacket, mesh, monopile-vibration, towed-cone.
+        /// floes-rectangle, ridge, floes-waves, jacket, mesh, monopile-vibration, jack-up,
+        /// brash-channel, towed-cone.
         template: String,
-        /// Scenario file to write.
+        /// Scenario file to write (its folder is made where missing); a template with a mesh
+        /// also writes the mesh into meshes/ beside it, named relative to the file.
         #[arg(short, long)]
         output: PathBuf,
-        /// Overwrite an existing file.
+        /// Overwrite an existing scenario file, and mesh files of the same name.
         #[arg(long)]
         force: bool,
     },
     /// Validate a scenario and print the model summary and estimates.
-    Check {
-        /// Scenario file (TOML).
-        file: PathBuf,
-        /// Worker threads for the run-time estimate (default: all cores), at most 1024.
-        #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = flags::threads)]
-        threads: usize,
-    },
+    Check(check::CheckArgs),
     /// Draw a scenario's model (top and side views) to an image before running it.
     Preview {
         /// Scenario file (TOML).
@@ -160,9 +156,43 @@ fn dispatch(command: Command) -> Result<()> {
             if output.exists() && !force {
                 bail!("{} exists; pass --force to overwrite it", output.display());
             }
-            // A template's relative mesh paths are made absolute so the copy works anywhere.
-            let source = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
-            icedem::output::write_atomic(&output, source.as_bytes())
+            // The meshes go beside the scenario and are named relative to it, so the folder
+            // works wherever it is moved or copied, and from an installed binary far from
+            // the source tree.
+            let standalone = t.standalone();
+            let dir = output
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(std::path::Path::new("."));
+            // Every refusal before any write: a refused `new` leaves nothing behind.
+            let mut meshes = Vec::new();
+            for (rel, bytes) in &standalone.files {
+                let path = dir.join(rel);
+                match std::fs::read(&path) {
+                    Ok(old) if old == *bytes => {}
+                    Ok(_) if !force => bail!(
+                        "{} exists and is not the mesh the {} template names; move it away, \
+                         or pass --force to overwrite it",
+                        path.display(),
+                        t.name
+                    ),
+                    Err(e) if e.kind() != std::io::ErrorKind::NotFound && !force => {
+                        bail!("{} cannot be read: {e}", path.display())
+                    }
+                    _ => meshes.push((path, *bytes)),
+                }
+            }
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            for (path, bytes) in &meshes {
+                if let Some(d) = path.parent() {
+                    std::fs::create_dir_all(d)
+                        .with_context(|| format!("creating {}", d.display()))?;
+                }
+                icedem::output::write_atomic(path, bytes)
+                    .with_context(|| format!("writing {}", path.display()))?;
+                println!("wrote {}", path.display());
+            }
+            icedem::output::write_atomic(&output, standalone.text.as_bytes())
                 .with_context(|| format!("writing {}", output.display()))?;
             println!(
                 "wrote {} ({}): edit it, then `icedem check {}`",
@@ -179,9 +209,9 @@ fn dispatch(command: Command) -> Result<()> {
             println!("wrote {}", output.display());
             Ok(())
         }
-        Command::Check { file, threads } => {
-            let s = load(&file)?;
-            check::print(&file, &s, threads)
+        Command::Check(args) => {
+            let s = load(&args.file)?;
+            check::command(&args, s)
         }
         Command::Run(args) => run::command(args, load),
         Command::Plot { dir } => {

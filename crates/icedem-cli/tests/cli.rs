@@ -489,3 +489,66 @@ fn check_states_the_crushing_law_and_warns_when_pc_exceeds_the_lattice() {
     let t = text(&icedem(&["check", "off.toml"], dir.path()));
     assert!(t.contains("crushing at the structure: off"), "{t}");
 }
+
+#[test]
+fn new_writes_meshes_beside_the_file_and_the_folder_moves_whole() {
+    // Issue 23: `new` wrote the hull's path absolute; now it writes the mesh into meshes/
+    // beside the scenario, names it relative, and check, preview and run take it from the
+    // scenario's folder, whatever the working directory.
+    let root = tempfile::tempdir().unwrap();
+    let r = root.path();
+    let o = icedem(&["new", "jack-up", "-o", "elsewhere/x.toml"], r);
+    assert!(o.status.success(), "{}", text(&o));
+    let mesh = r.join("elsewhere/meshes/jackup_hull_5x5x1.txt");
+    assert!(mesh.is_file(), "{}", text(&o));
+    let toml = std::fs::read_to_string(r.join("elsewhere/x.toml")).unwrap();
+    assert!(
+        toml.contains("file = \"meshes/jackup_hull_5x5x1.txt\""),
+        "{toml}"
+    );
+    // Moved elsewhere and read from another folder.
+    std::fs::create_dir_all(r.join("moved")).unwrap();
+    std::fs::rename(r.join("elsewhere"), r.join("moved/deeper")).unwrap();
+    std::fs::create_dir(r.join("other")).unwrap();
+    let cwd = r.join("other");
+    let file = "../moved/deeper/x.toml";
+    let o = icedem(&["check", file], &cwd);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = icedem(&["preview", file, "-o", "p.png"], &cwd);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = icedem(
+        &["run", file, "-o", "res", "--duration", "0.001", "--quiet"],
+        &cwd,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    // The structure's cones in words, not as a Rust name.
+    let t = text(&icedem(&["check", file], &cwd));
+    assert!(!t.contains("UpwardDownward"), "{t}");
+
+    // A second scenario into the same folder shares the identical mesh; a different file of
+    // that name is refused (nothing written) unless --force.
+    let d = r.join("moved/deeper");
+    let o = icedem(&["new", "jack-up", "-o", "y.toml"], &d);
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::write(d.join("meshes/jackup_hull_5x5x1.txt"), "mine\n").unwrap();
+    let o = icedem(&["new", "jack-up", "-o", "z.toml"], &d);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("--force"), "{}", text(&o));
+    assert!(!d.join("z.toml").exists());
+    let o = icedem(&["new", "jack-up", "-o", "z.toml", "--force"], &d);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_ne!(
+        std::fs::read(d.join("meshes/jackup_hull_5x5x1.txt")).unwrap(),
+        b"mine\n"
+    );
+}
+
+/// The time `check` prints for the first contact of ice and structure [s].
+fn first_contact(check_output: &str) -> f64 {
+    let line = check_output
+        .lines()
+        .find(|l| l.contains("first contact of ice and structure at t = "))
+        .unwrap_or_else(|| panic!("no first-contact line:\n{check_output}"));
+    let after = line.split("at t = ").nth(1).unwrap();
+    after.split(' ').next().unwrap().parse().unwrap()
+}

@@ -1,7 +1,9 @@
 //! Rule: the editor window checks what is typed with the validator of `icedem check` and
 //! shows its message beside the field, updates the derived quantities, changes its fields
 //! with the floe type, saves files `icedem check` accepts, and runs a scenario whose results
-//! open in the player.
+//! open in the player; its labels, hints and messages are whole and readable, a model of an
+//! earlier state is marked out of date, composite parts are edited in the tab, and results
+//! folders open from the Results tab.
 mod common;
 
 use common::*;
@@ -199,4 +201,206 @@ fn a_run_from_the_window_finishes_and_its_results_open() {
     assert_eq!(h.state().tab(), Tab::Results);
     assert!(dir.path().join("r/summary.json").is_file());
     shot(&mut h, "results");
+
+    // A new window opens that results folder from its Results tab, by the typed path.
+    let mut h = harness(Document::template("level-cone").unwrap());
+    h.state_mut().set_tab(Tab::Results);
+    h.run_steps(2);
+    assert!(h.state().results().is_none());
+    shot(&mut h, "results-open");
+    let r = dir.path().join("r");
+    type_into(&mut h, "Results folder to open", r.to_str().unwrap());
+    h.get_by_label("Open folder").click();
+    h.run_steps(3);
+    assert!(h.state().results().is_some(), "the typed folder opens");
+    // Its dialog, where none can open (no display, or no portal and no zenity), says so.
+    let zenity = std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join("zenity").is_file()));
+    if zenity || std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some() {
+        eprintln!("skipped the dialog: one may open here");
+        return;
+    }
+    h.get_by_label("Open results folder…").click();
+    let t0 = std::time::Instant::now();
+    while h
+        .query_by_label_contains("no file dialog can open here")
+        .is_none()
+        && t0.elapsed().as_secs() < 10
+    {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.run_steps(1);
+    }
+    assert!(h
+        .query_by_label_contains("no file dialog can open here")
+        .is_some());
+    assert!(h.state().results().is_some(), "the open folder stays open");
+    shot(&mut h, "results-opened-no-dialog");
+}
+
+/// Steps the window until `done` holds or `secs` have passed.
+fn step_until(h: &mut Harness<'_, Editor>, secs: u64, done: impl Fn(&Editor) -> bool) {
+    let t0 = std::time::Instant::now();
+    while !done(h.state()) && t0.elapsed().as_secs() < secs {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        h.run_steps(1);
+    }
+}
+
+/// The width of `text` in the body font [points].
+fn body_width(h: &Harness<'_, Editor>, text: &str) -> f32 {
+    let font = egui::TextStyle::Body.resolve(&h.ctx.global_style());
+    h.ctx
+        .fonts_mut(|f| f.layout_no_wrap(text.into(), font, egui::Color32::BLACK))
+        .size()
+        .x
+}
+
+#[test]
+fn the_cone_direction_is_named_and_a_default_naming_a_key_is_shown_whole() {
+    if device().is_none() {
+        return;
+    }
+    let mut h = harness(Document::template("level-cone").unwrap());
+    h.state_mut().set_tab(Tab::Structure);
+    h.run_steps(3);
+    shot(&mut h, "structure-cone");
+    // Issue 23: the label was `"upward"`, quotes and all (the first words of the key's doc).
+    assert!(h.query_by_label("Cone direction").is_some());
+    assert!(h.query_by_label_contains("\"upward\"").is_none());
+    // The friction's default names another key; its box is wide enough for the whole name
+    // (it showed `element.struc…`), and its tooltip says it.
+    let hint = "element.structure_friction";
+    let field = h.get_by_label("Friction").rect();
+    assert!(
+        field.width() >= body_width(&h, hint),
+        "{} < {}",
+        field.width(),
+        body_width(&h, hint)
+    );
+    h.get_by_label("Friction").hover();
+    h.run_steps(40);
+    assert!(h
+        .query_by_label_contains(&format!("left empty, the default: {hint}"))
+        .is_some());
+}
+
+#[test]
+fn the_check_panel_errors_are_body_sized_and_an_old_model_is_out_of_date() {
+    if device().is_none() {
+        return;
+    }
+    let mut doc = Document::template("level-cone").unwrap();
+    doc.set_text("ice.level.length", "1.0").unwrap();
+    doc.set_text("ice.level.width", "1.0").unwrap();
+    let mut h = harness(doc);
+    h.run_steps(2);
+    step_until(&mut h, 120, |e| {
+        e.model_is_current() && !e.model_lines().is_empty()
+    });
+    assert!(h.state().model_is_current(), "the model was built");
+    assert!(h.query_by_label_contains("(out of date)").is_none());
+    type_into(&mut h, "Ice thickness h", "-0.25");
+    h.run_steps(2);
+    shot(&mut h, "check-error-model-out-of-date");
+    // The model is kept, greyed and said to be of the last valid scenario.
+    assert!(!h.state().model_is_current());
+    assert!(h
+        .query_by_label("model of the last valid scenario (out of date)")
+        .is_some());
+    // The error of the Check panel is as tall, line for line, as the body text beside it
+    // (it was the small style, about 7 px).
+    let all = h.state().check().all.clone();
+    assert_eq!(all.len(), 1, "{all:?}");
+    let lines = all[0].lines().count() as f32;
+    let first = all[0].lines().next().unwrap().to_string();
+    let error = h
+        .query_all_by_label_contains(&first)
+        .map(|n| n.rect())
+        .max_by(|a, b| a.min.x.total_cmp(&b.min.x))
+        .expect("the error in the Check panel");
+    let body = h.get_by_label("1 error(s)").rect();
+    assert!(
+        error.height() / lines >= body.height() - 0.5,
+        "error line {} px, body line {} px",
+        error.height() / lines,
+        body.height()
+    );
+    // Valid again and rebuilt: current again.
+    type_into(&mut h, "Ice thickness h", "0.25");
+    step_until(&mut h, 120, Editor::model_is_current);
+    assert!(h.state().model_is_current());
+}
+
+#[test]
+fn composite_parts_are_edited_in_the_tab() {
+    if device().is_none() {
+        return;
+    }
+    let mut h = harness(Document::template("jack-up").unwrap());
+    h.state_mut().set_tab(Tab::Structure);
+    h.run_steps(3);
+    // Each part has a section; open leg1's and change its waterline diameter.
+    h.get_by_label("leg1 (cone)").click();
+    h.run_steps(3);
+    shot(&mut h, "structure-composite");
+    type_into(&mut h, "Waterline diameter", "1.4");
+    assert_eq!(
+        h.state()
+            .document()
+            .value_text("structure.parts[0].waterline_diameter")
+            .as_deref(),
+        Some("1.4")
+    );
+    // Its kind: a cylinder now, with a cylinder's keys and none of a cone's.
+    h.get_by_label("Part kind").click();
+    h.run_steps(2);
+    let option = h
+        .query_all_by_label("cylinder")
+        .max_by(|a, b| a.rect().min.y.total_cmp(&b.rect().min.y))
+        .unwrap();
+    option.click();
+    h.run_steps(3);
+    let d = h.state().document();
+    assert_eq!(
+        d.string("structure.parts[0].kind").as_deref(),
+        Some("cylinder")
+    );
+    assert!(d.has("structure.parts[0].radius"));
+    assert!(!d.has("structure.parts[0].waterline_diameter"));
+    assert_eq!(d.string("structure.parts[0].name").as_deref(), Some("leg1"));
+    // Remove leg3, add a cone.
+    h.get_by_label("leg3 (cone)").click();
+    h.run_steps(2);
+    h.get_by_label("Remove leg3").click();
+    h.run_steps(2);
+    h.get_by_label("+ cone").click();
+    h.run_steps(3);
+    assert!(
+        h.state().check().scenario.is_some(),
+        "{:?}\n{}",
+        h.state().check().all,
+        h.state().document().text()
+    );
+    // The written TOML is the edited one, and `icedem check` reads it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("jack-up.toml");
+    h.state_mut().save_as(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let headers = text
+        .lines()
+        .filter(|l| l.trim() == "[[structure.parts]]")
+        .count();
+    assert_eq!(headers, 4, "{text}");
+    assert!(!text.contains("\"leg3\""), "{text}");
+    assert!(text.contains("name = \"part4\""), "{text}");
+    let s = icedem::scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let icedem::scenario::Shape::Composite { parts } = &s.structure.shape else {
+        panic!("not a composite");
+    };
+    let names: Vec<&str> = parts.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["leg1", "leg2", "hull", "part4"]);
+    assert!(matches!(
+        parts[0].shape,
+        icedem::scenario::Shape::Cylinder { .. }
+    ));
 }

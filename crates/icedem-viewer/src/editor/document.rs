@@ -145,13 +145,80 @@ impl Document {
         }
     }
 
-    /// The item at a dotted key path, if present.
-    pub fn get(&self, key: &str) -> Option<&Item> {
-        let mut item = self.doc.as_item();
-        for seg in key.split('.') {
-            item = item.as_table_like()?.get(seg)?;
+    /// The table at the key path of `segs`, if present; a segment `name[i]` is the `i`-th
+    /// table of an array of tables (as the validator names it: `structure.parts[0]`).
+    fn table_at(&self, segs: &[&str]) -> Option<&dyn toml_edit::TableLike> {
+        let mut t: &dyn toml_edit::TableLike = self.doc.as_table();
+        for seg in segs {
+            let (name, index) = split_index(seg);
+            let item = t.get(name)?;
+            t = match (index, item) {
+                (None, item) => item.as_table_like()?,
+                (Some(i), Item::ArrayOfTables(a)) => a.get(i)?,
+                (Some(i), Item::Value(Value::Array(a))) => a.get(i)?.as_inline_table()?,
+                _ => return None,
+            };
         }
-        Some(item)
+        Some(t)
+    }
+
+    /// The item at a dotted key path (`ice.level.thickness`, `structure.parts[0].radius`),
+    /// if present.
+    pub fn get(&self, key: &str) -> Option<&Item> {
+        let segs: Vec<&str> = key.split('.').collect();
+        let (last, parents) = segs.split_last()?;
+        let (name, index) = split_index(last);
+        if index.is_some() {
+            // One table of an array is no `Item`; its keys are.
+            return None;
+        }
+        self.table_at(parents)?.get(name)
+    }
+
+    /// How many tables the array of tables `key` holds (`structure.parts`).
+    pub fn tables_len(&self, key: &str) -> usize {
+        match self.get(key) {
+            Some(Item::ArrayOfTables(a)) => a.len(),
+            Some(Item::Value(Value::Array(a))) => a.len(),
+            _ => 0,
+        }
+    }
+
+    /// Appends `table` to the array of tables `key`, made where missing.
+    pub fn push_table(&mut self, key: &str, mut table: Table) {
+        let Some((t, last)) = self.parent_mut(key) else {
+            return;
+        };
+        table.set_implicit(false);
+        match t.get_mut(&last) {
+            Some(Item::ArrayOfTables(a)) => a.push(table),
+            Some(Item::Value(Value::Array(a))) => a.push(table.into_inline_table()),
+            _ => {
+                let mut a = toml_edit::ArrayOfTables::new();
+                a.push(table);
+                t.insert(&last, Item::ArrayOfTables(a));
+            }
+        }
+        self.modified = true;
+    }
+
+    /// Removes the `i`-th table of the array of tables `key`.
+    pub fn remove_table(&mut self, key: &str, i: usize) {
+        let Some((t, last)) = self.parent_mut(key) else {
+            return;
+        };
+        let removed = match t.get_mut(&last) {
+            Some(Item::ArrayOfTables(a)) if i < a.len() => {
+                a.remove(i);
+                true
+            }
+            Some(Item::Value(Value::Array(a))) if i < a.len() => {
+                a.remove(i);
+                true
+            }
+            _ => false,
+        };
+        self.modified |= removed;
     }
 
     /// Whether the document has `key` (a value or a table).
@@ -176,18 +243,26 @@ impl Document {
         Some(self.get(key)?.as_value()?.as_str()?.to_string())
     }
 
-    /// The table holding `key`, created (as a `[section]`) where missing.
+    /// The table holding `key`, created (as a `[section]`) where missing; a segment
+    /// `name[i]` must name a table of an array that is there.
     fn parent_mut(&mut self, key: &str) -> Option<(&mut dyn toml_edit::TableLike, String)> {
         let mut segs: Vec<&str> = key.split('.').collect();
         let last = segs.pop()?.to_string();
         let mut t: &mut dyn toml_edit::TableLike = self.doc.as_table_mut();
         for seg in segs {
-            if !t.contains_key(seg) {
+            let (name, index) = split_index(seg);
+            if index.is_none() && !t.contains_key(name) {
                 let mut new = Table::new();
                 new.set_implicit(true);
-                t.insert(seg, Item::Table(new));
+                t.insert(name, Item::Table(new));
             }
-            t = t.get_mut(seg)?.as_table_like_mut()?;
+            let item = t.get_mut(name)?;
+            t = match (index, item) {
+                (None, item) => item.as_table_like_mut()?,
+                (Some(i), Item::ArrayOfTables(a)) => a.get_mut(i)?,
+                (Some(i), Item::Value(Value::Array(a))) => a.get_mut(i)?.as_inline_table_mut()?,
+                _ => return None,
+            };
         }
         Some((t, last))
     }
@@ -236,6 +311,14 @@ impl Document {
             self.modified = true;
         }
     }
+}
+
+/// A key path's segment as its name and, for `name[i]`, the index of a table in an array.
+fn split_index(seg: &str) -> (&str, Option<usize>) {
+    seg.strip_suffix(']')
+        .and_then(|s| s.split_once('['))
+        .and_then(|(name, i)| Some((name, Some(i.parse().ok()?))))
+        .unwrap_or((seg, None))
 }
 
 #[cfg(test)]
@@ -299,6 +382,50 @@ mod tests {
         assert_eq!(d.value_text("element.youngs_modulus").unwrap(), "2e9");
         assert_eq!(d.number("element.youngs_modulus"), Some(2e9));
         assert!(d.set_text("ice.level.thickness", "0.3 m").is_err());
+    }
+
+    #[test]
+    fn the_parts_of_a_composite_are_keys_like_any() {
+        let mut d = Document::template("jack-up").unwrap();
+        let n = d.tables_len("structure.parts");
+        assert_eq!(n, 4);
+        assert_eq!(d.string("structure.parts[3].name").as_deref(), Some("hull"));
+        d.set_text("structure.parts[0].waterline_diameter", "1.4")
+            .unwrap();
+        assert_eq!(
+            d.value_text("structure.parts[0].waterline_diameter")
+                .as_deref(),
+            Some("1.4")
+        );
+        // The comment above the key stays.
+        assert!(d.text().contains(
+            "# Widest diameter, at the still-water level z = 0 [m].\nwaterline_diameter = 1.4\n"
+        ));
+        d.set_text("structure.parts[1].waterline_diameter", "-1")
+            .unwrap();
+        let c = d.check();
+        let e = c.of("structure.parts[1]");
+        assert!(e.iter().any(|m| m.contains("must be > 0")), "{:?}", c.all);
+        d.set_text("structure.parts[1].waterline_diameter", "1.2")
+            .unwrap();
+        d.remove_table("structure.parts", 2);
+        let mut t = Table::new();
+        t.insert("kind", toml_edit::value("cylinder"));
+        t.insert("name", toml_edit::value("pile"));
+        t.insert("position", Item::Value("[1.5, 0.0, -2.0]".parse().unwrap()));
+        t.insert("radius", toml_edit::value(0.3));
+        t.insert("height", toml_edit::value(4.0));
+        d.push_table("structure.parts", t);
+        assert_eq!(d.tables_len("structure.parts"), 4);
+        let c = d.check();
+        assert!(c.scenario.is_some(), "{:?}\n{}", c.all, d.text());
+        let names: Vec<String> = match &c.scenario.unwrap().structure.shape {
+            icedem::scenario::Shape::Composite { parts } => {
+                parts.iter().map(|p| p.name.clone()).collect()
+            }
+            _ => panic!("not a composite"),
+        };
+        assert_eq!(names, ["leg1", "leg2", "hull", "pile"]);
     }
 
     #[test]

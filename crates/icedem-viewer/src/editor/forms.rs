@@ -144,6 +144,7 @@ pub fn order(table: &str) -> &'static [&'static str] {
             "seed",
         ],
         "structure" => &["kind", "position"],
+        "structure.parts" => &["kind", "name", "position"],
         _ => &[],
     }
 }
@@ -193,9 +194,24 @@ pub fn label(ui: &mut egui::Ui, text: &str) -> egui::Response {
     cell.add(egui::Label::new(text).truncate())
 }
 
+/// Labels of keys whose doc comment opens with no name (`"upward", "downward" or …`) or
+/// with one a comma cuts (`Rotations about x, then y, …`), by the key's last segment.
+const NAMES: [(&str, &str); 2] = [
+    ("direction", "Cone direction"),
+    ("rotation_deg", "Rotations about x, y, z"),
+];
+
 /// The label of a key: the name its doc comment opens with (`Ice thickness h [m]. …` →
-/// `Ice thickness h`), else its name in words.
+/// `Ice thickness h`), else its name in words. A doc that opens with a quoted choice names
+/// the choices, not the key.
 pub fn title(key: &str, doc: &str) -> String {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    if let Some((_, name)) = NAMES.iter().find(|(k, _)| *k == last) {
+        return name.to_string();
+    }
+    if doc.trim_start().starts_with('"') {
+        return words(key);
+    }
     let end = [
         doc.find(" ["),
         doc.find(". "),
@@ -278,12 +294,18 @@ impl Form<'_> {
 
     /// One field: label, widget, unit; below it the validator's messages for the key.
     pub fn field(&mut self, ui: &mut egui::Ui, key: &str) {
+        self.field_at(ui, key, key);
+    }
+
+    /// The field of the key `key` of the document (`structure.parts[0].radius`), whose doc
+    /// is the schema's `schema_key` (`structure.parts.radius`).
+    pub fn field_at(&mut self, ui: &mut egui::Ui, schema_key: &str, key: &str) {
         let kinds = self.kinds();
-        let Some(doc) = key_doc(key, &kinds) else {
+        let Some(doc) = key_doc(schema_key, &kinds) else {
             return;
         };
         ui.horizontal(|ui| {
-            let label = label(ui, &title(key, &doc.description))
+            let label = label(ui, &title(schema_key, &doc.description))
                 .on_hover_text(format!("{key}\n\n{}", doc.description));
             self.widget(ui, key, &doc, label.id);
             if let Some(u) = doc.unit.as_deref().filter(|u| *u != "-") {
@@ -410,6 +432,24 @@ impl Form<'_> {
                 } else {
                     NUMBER_WIDTH
                 };
+                // The box is as wide as its hint (a default that names another key,
+                // `element.structure_friction`, would be cut to `element.struc…`), and the
+                // hint is in its tooltip too.
+                let hint_width = egui::WidgetText::from(hint.as_str())
+                    .into_galley(
+                        ui,
+                        Some(egui::TextWrapMode::Extend),
+                        f32::INFINITY,
+                        egui::TextStyle::Body,
+                    )
+                    .size()
+                    .x;
+                let width = width.max(hint_width + 2.0 * ui.spacing().button_padding.x + 4.0);
+                let tip = if hint.is_empty() || hint == "optional" {
+                    String::new()
+                } else {
+                    format!("left empty, the default: {hint}")
+                };
                 let r = ui
                     .add(
                         egui::TextEdit::singleline(&mut text)
@@ -417,6 +457,11 @@ impl Form<'_> {
                             .hint_text(hint),
                     )
                     .labelled_by(label);
+                let r = if tip.is_empty() {
+                    r
+                } else {
+                    r.on_hover_text(tip)
+                };
                 if r.changed() {
                     self.buffers.insert(key.to_string(), text.clone());
                     let t = text.trim();
@@ -489,5 +534,31 @@ mod tests {
         assert_eq!(words("ice.temperature_c"), "Temperature");
         let keys = keys_of("ice.level", &[], &[]);
         assert_eq!(&keys[..3], ["length", "width", "thickness"]);
+    }
+
+    #[test]
+    fn a_doc_that_opens_with_its_choices_gives_a_name() {
+        let doc = key_doc("structure.direction", &[("structure", "cone")]).unwrap();
+        assert_eq!(
+            title("structure.direction", &doc.description),
+            "Cone direction"
+        );
+        let part = [("structure", "composite"), ("structure.parts", "cone")];
+        let doc = key_doc("structure.parts.direction", &part).unwrap();
+        assert_eq!(
+            title("structure.parts.direction", &doc.description),
+            "Cone direction"
+        );
+        // No label keeps a quote.
+        for (table, kinds) in [
+            ("structure", vec![("structure", "cone")]),
+            ("structure.parts", part.to_vec()),
+        ] {
+            for k in keys_of(table, &kinds, &[]) {
+                let key = format!("{table}.{k}");
+                let d = key_doc(&key, &kinds).unwrap();
+                assert!(!title(&key, &d.description).contains('"'), "{key}");
+            }
+        }
     }
 }

@@ -7,9 +7,11 @@
 //!
 //! - [`document`]: the TOML being edited (comments and order kept) and its check;
 //! - [`forms`]: the tabs' fields, made from the scenario format's doc comments;
-//! - [`derived`]: the quantities of `icedem check`, and the background build.
+//! - [`derived`]: the quantities of `icedem check`, and the background build;
+//! - [`dialog`]: the platform's file dialogs, beside each typed path.
 
 pub mod derived;
+pub mod dialog;
 pub mod document;
 pub mod forms;
 
@@ -26,8 +28,14 @@ use icedem::scenario::templates::TEMPLATES;
 
 use crate::player::Player;
 use crate::source::Results;
+use dialog::{Dialog, Outcome, Purpose};
 use document::{Check, Document};
 use forms::{Form, Tab, BODIES, ERROR, FLOE_KINDS, STRUCTURE_KINDS};
+
+/// The kinds of a composite structure's parts (`[[structure.parts]]`).
+const PART_KINDS: [&str; 3] = ["cylinder", "cone", "mesh"];
+/// The array of tables of a composite structure's parts.
+const PARTS: &str = "structure.parts";
 
 /// How long typing must pause before the model is rebuilt.
 const REBUILD_AFTER: Duration = Duration::from_millis(500);
@@ -62,6 +70,18 @@ pub struct Editor {
     building: Option<mpsc::Receiver<Result<derived::Built, String>>>,
     /// When the document last changed and the model is not rebuilt yet.
     stale_since: Option<Instant>,
+    /// Counts the document's changes, so a model knows which state it was built from.
+    generation: u64,
+    /// The generation the build going on started from.
+    building_generation: u64,
+    /// The generation `built` and `preview` show, if any.
+    built_generation: Option<u64>,
+    /// The file dialog open now, if any.
+    dialog: Option<Dialog>,
+    /// The results folder typed in the Results tab.
+    results_open_path: String,
+    /// What opening a results folder said last.
+    results_message: String,
     preview: Option<Player>,
     results: Option<Player>,
     run: Option<RunJob>,
@@ -91,6 +111,12 @@ impl Editor {
             built: Vec::new(),
             building: None,
             stale_since: None,
+            generation: 0,
+            building_generation: 0,
+            built_generation: None,
+            dialog: None,
+            results_open_path: String::new(),
+            results_message: String::new(),
             preview: None,
             results: None,
             run: None,
@@ -154,6 +180,28 @@ impl Editor {
         &self.run_message
     }
 
+    /// The lines of the last built model (empty before the first build).
+    pub fn model_lines(&self) -> &[String] {
+        &self.built
+    }
+
+    /// Whether the model shown was built from the document as it is now.
+    pub fn model_is_current(&self) -> bool {
+        self.built_generation == Some(self.generation)
+    }
+
+    /// Opens the results folder `dir` in the Results tab (and shows the tab).
+    pub fn open_results(&mut self, dir: &Path) -> Result<(), String> {
+        let r = Results::open(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p = Player::on(self.render_state.clone(), r)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        self.results = Some(p);
+        self.results_open_path = dir.display().to_string();
+        self.results_message = format!("opened {}", dir.display());
+        self.tab = Tab::Results;
+        Ok(())
+    }
+
     /// After a new document: fields from the file, check, paths.
     fn reload(&mut self) {
         self.buffers.clear();
@@ -175,6 +223,7 @@ impl Editor {
 
     /// Checks the document again and schedules a rebuild of the model.
     fn recheck(&mut self) {
+        self.generation += 1;
         self.check = self.doc.check();
         self.derived = self
             .check
@@ -196,6 +245,7 @@ impl Editor {
             .clone()
             .unwrap_or_else(|| PathBuf::from(&self.save_path));
         self.building = Some(derived::build_in_background(s, path, self.threads));
+        self.building_generation = self.generation;
         self.stale_since = None;
     }
 
@@ -208,11 +258,13 @@ impl Editor {
                 self.built = b.lines;
                 self.preview = Player::on(self.render_state.clone(), b.preview).ok();
                 self.building = None;
+                self.built_generation = Some(self.building_generation);
             }
             Ok(Err(e)) => {
                 self.built = vec![format!("the model cannot be built: {e}")];
                 self.preview = None;
                 self.building = None;
+                self.built_generation = Some(self.building_generation);
             }
             Err(mpsc::TryRecvError::Empty) => {}
             Err(mpsc::TryRecvError::Disconnected) => self.building = None,
@@ -352,6 +404,83 @@ impl Editor {
         }
     }
 
+    /// Opens the scenario file `p` in place of the document.
+    fn open_scenario(&mut self, p: &Path) {
+        match Document::open(p) {
+            Ok(d) => {
+                self.doc = d;
+                self.reload();
+                self.open_path = p.display().to_string();
+                self.message = format!("opened {}", p.display());
+            }
+            Err(e) => self.message = e,
+        }
+    }
+
+    /// Saves the document to `p`, saying how that went.
+    fn save_to(&mut self, p: &Path) {
+        self.message = match self.save_as(p) {
+            Ok(()) => format!("saved {}", p.display()),
+            Err(e) => e,
+        };
+    }
+
+    /// A button that opens a file dialog, greyed while one is open; whether it was clicked.
+    fn dialog_button(&self, ui: &mut egui::Ui, text: &str, hover: &str) -> bool {
+        ui.add_enabled(self.dialog.is_none(), egui::Button::new(text))
+            .on_hover_text(hover)
+            .on_disabled_hover_text("a file dialog is open")
+            .clicked()
+    }
+
+    /// Opens the file dialog for `purpose`; where none can open, says so where its answer
+    /// would have gone.
+    fn start_dialog(&mut self, purpose: Purpose, start: Option<PathBuf>) {
+        match dialog::open(purpose, start) {
+            Ok(d) => self.dialog = Some(d),
+            Err(why) => self.dialog_said(purpose, why),
+        }
+    }
+
+    /// Puts a dialog's message beside the field it was for.
+    fn dialog_said(&mut self, purpose: Purpose, text: String) {
+        match purpose {
+            Purpose::OpenScenario | Purpose::SaveScenario => self.message = text,
+            Purpose::RunFolder => self.run_message = text,
+            Purpose::OpenResults => self.results_message = text,
+        }
+    }
+
+    /// Takes the answer of the file dialog, once it has one.
+    fn poll_dialog(&mut self) {
+        let Some(d) = &self.dialog else {
+            return;
+        };
+        let Some(outcome) = d.poll() else {
+            return;
+        };
+        let purpose = d.purpose;
+        self.dialog = None;
+        match outcome {
+            Outcome::Chosen(p) => match purpose {
+                Purpose::OpenScenario => self.open_scenario(&p),
+                Purpose::SaveScenario => {
+                    self.save_path = p.display().to_string();
+                    self.save_to(&p);
+                }
+                Purpose::RunFolder => self.results_dir = p.display().to_string(),
+                Purpose::OpenResults => {
+                    self.results_open_path = p.display().to_string();
+                    if let Err(e) = self.open_results(&p) {
+                        self.results_message = e;
+                    }
+                }
+            },
+            Outcome::Cancelled => {}
+            Outcome::Unavailable(why) => self.dialog_said(purpose, why),
+        }
+    }
+
     fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let l = ui.label("Template");
@@ -386,14 +515,12 @@ impl Editor {
             )
             .labelled_by(l.id);
             if ui.button("Open").clicked() {
-                match Document::open(Path::new(self.open_path.trim())) {
-                    Ok(d) => {
-                        self.doc = d;
-                        self.reload();
-                        self.message = format!("opened {}", self.open_path.trim());
-                    }
-                    Err(e) => self.message = e,
-                }
+                let p = PathBuf::from(self.open_path.trim());
+                self.open_scenario(&p);
+            }
+            if self.dialog_button(ui, "Open…", "Choose the scenario file in a file dialog") {
+                let start = self.doc.path.clone();
+                self.start_dialog(Purpose::OpenScenario, start);
             }
             ui.separator();
             let save = self.doc.path.clone();
@@ -413,10 +540,11 @@ impl Editor {
                 .labelled_by(b.id);
             if b.clicked() {
                 let p = PathBuf::from(self.save_path.trim());
-                self.message = match self.save_as(&p) {
-                    Ok(()) => format!("saved {}", p.display()),
-                    Err(e) => e,
-                };
+                self.save_to(&p);
+            }
+            if self.dialog_button(ui, "Save as…", "Choose where to save in a file dialog") {
+                let start = Some(PathBuf::from(self.save_path.trim()));
+                self.start_dialog(Purpose::SaveScenario, start);
             }
             ui.separator();
             let name = self
@@ -446,8 +574,9 @@ impl Editor {
             ui.label(RichText::new("the scenario is valid").color(egui::Color32::DARK_GREEN));
         } else {
             ui.label(RichText::new(format!("{} error(s)", self.check.all.len())).color(ERROR));
+            // At the body's size: these sentences are what the user must act on.
             for e in &self.check.all {
-                ui.label(RichText::new(e).color(ERROR).small());
+                ui.label(RichText::new(e).color(ERROR));
             }
         }
         ui.separator();
@@ -463,8 +592,18 @@ impl Editor {
                 ui.label("building the model…");
             });
         }
+        // A model of an earlier state of the document is kept (it is still worth reading)
+        // but greyed and said to be out of date.
+        let current = self.model_is_current();
+        if !current && !self.built.is_empty() {
+            ui.label(RichText::new(self.out_of_date()).italics().weak());
+        }
         for l in &self.built {
-            ui.label(l);
+            ui.label(if current {
+                RichText::new(l)
+            } else {
+                RichText::new(l).weak()
+            });
         }
         if self.check.scenario.is_some()
             && self.building.is_none()
@@ -474,11 +613,58 @@ impl Editor {
         }
     }
 
+    /// What the out-of-date model is of.
+    fn out_of_date(&self) -> &'static str {
+        if self.check.scenario.is_none() {
+            "model of the last valid scenario (out of date)"
+        } else {
+            "model before the last edit (out of date)"
+        }
+    }
+
+    /// The Results tab's way to open a results folder: a typed path, Open, and a dialog.
+    fn results_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let l = ui.label("Results folder to open");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.results_open_path)
+                    .desired_width(320.0)
+                    .hint_text("a folder written by a run"),
+            )
+            .labelled_by(l.id);
+            if ui
+                .button("Open folder")
+                .on_hover_text("Open the folder typed at the left")
+                .clicked()
+            {
+                let p = PathBuf::from(self.results_open_path.trim());
+                if let Err(e) = self.open_results(&p) {
+                    self.results_message = e;
+                }
+            }
+            if self.dialog_button(
+                ui,
+                "Open results folder…",
+                "Choose a results folder in a file dialog",
+            ) {
+                let start = Some(PathBuf::from(self.results_dir.trim()));
+                self.start_dialog(Purpose::OpenResults, start);
+            }
+        });
+        if !self.results_message.is_empty() {
+            ui.label(&self.results_message);
+        }
+    }
+
     fn run_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let l = ui.label("Results folder");
             ui.add(egui::TextEdit::singleline(&mut self.results_dir).desired_width(260.0))
                 .labelled_by(l.id);
+            if self.dialog_button(ui, "Choose…", "Choose the results folder in a file dialog") {
+                let start = Some(PathBuf::from(self.results_dir.trim()));
+                self.start_dialog(Purpose::RunFolder, start);
+            }
             ui.checkbox(&mut self.overwrite, "replace an earlier run there");
             egui::ComboBox::from_label("backend")
                 .selected_text(self.backends[self.backend].0)
@@ -805,14 +991,7 @@ impl Editor {
             self.recheck();
         }
         if pick == "composite" {
-            ui.label("Parts ([[structure.parts]]; edit them in the file):");
-            if let Some(icedem::scenario::Shape::Composite { parts }) =
-                self.check.scenario.as_ref().map(|s| &s.structure.shape)
-            {
-                for p in parts {
-                    ui.label(format!("  {}", p.name));
-                }
-            }
+            self.parts(ui);
         } else {
             self.legs(ui);
         }
@@ -883,6 +1062,162 @@ impl Editor {
                 self.recheck();
             }
         }
+    }
+
+    /// The parts of a composite structure (`[[structure.parts]]`), one folding section each:
+    /// its kind, its keys, a button that removes it; and buttons that add a part.
+    fn parts(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        let n = self.doc.tables_len(PARTS);
+        ui.label(
+            RichText::new(format!(
+                "Parts ({n}), moving together as one rigid structure"
+            ))
+            .strong(),
+        );
+        // A message of the list itself (none, too many); those of a part are in its section.
+        for m in self.check.by_key.get(PARTS).into_iter().flatten() {
+            ui.label(RichText::new(m).color(ERROR));
+        }
+        let mut remove = None;
+        for i in 0..n {
+            let pre = format!("{PARTS}[{i}]");
+            let kind = self.doc.string(&format!("{pre}.kind")).unwrap_or_default();
+            let name = self
+                .doc
+                .string(&format!("{pre}.name"))
+                .unwrap_or_else(|| format!("part {}", i + 1));
+            let errors = self.check.of(&pre).len();
+            let head = if errors > 0 {
+                format!("{name} ({kind}), {errors} error(s)")
+            } else {
+                format!("{name} ({kind})")
+            };
+            let head = if errors > 0 {
+                RichText::new(head).color(ERROR)
+            } else {
+                RichText::new(head)
+            };
+            egui::CollapsingHeader::new(head)
+                .id_salt(("structure part", i))
+                .show(ui, |ui| {
+                    let mut pick = kind.clone();
+                    ui.horizontal(|ui| {
+                        let l = forms::label(ui, "Part kind");
+                        egui::ComboBox::from_id_salt(format!("{pre}.kind"))
+                            .selected_text(pick.clone())
+                            .width(150.0)
+                            .show_ui(ui, |ui| {
+                                for k in PART_KINDS {
+                                    ui.selectable_value(&mut pick, k.to_string(), k);
+                                }
+                            })
+                            .response
+                            .labelled_by(l.id);
+                    });
+                    if pick != kind {
+                        self.set_part_kind(i, &pick);
+                    }
+                    let mut f = self.form();
+                    f.kinds.push((PARTS.into(), pick.clone()));
+                    let kinds = f.kinds.clone();
+                    let kinds: Vec<(&str, &str)> = kinds
+                        .iter()
+                        .map(|(a, b)| (a.as_str(), b.as_str()))
+                        .collect();
+                    for k in forms::keys_of(PARTS, &kinds, &["kind"]) {
+                        f.field_at(ui, &format!("{PARTS}.{k}"), &format!("{pre}.{k}"));
+                    }
+                    if f.changed {
+                        self.recheck();
+                    }
+                    if ui.button(format!("Remove {name}")).clicked() {
+                        remove = Some(i);
+                    }
+                });
+        }
+        if let Some(i) = remove {
+            self.doc.remove_table(PARTS, i);
+            self.buffers.clear();
+            self.recheck();
+        }
+        ui.horizontal(|ui| {
+            ui.label("Add a part:");
+            for k in PART_KINDS {
+                if ui.button(format!("+ {k}")).clicked() {
+                    self.add_part(k);
+                }
+            }
+        });
+    }
+
+    /// The keys of a part of `kind`, but its kind.
+    fn part_keys(kind: &str) -> Vec<String> {
+        forms::keys_of(
+            PARTS,
+            &[("structure", "composite"), (PARTS, kind)],
+            &["kind"],
+        )
+    }
+
+    /// Fills the missing keys of part `i` (of `kind`) from the single structure of that kind
+    /// in its template (a cone part gets the cone template's cone).
+    fn fill_part(&mut self, i: usize, kind: &str) {
+        let template = STRUCTURE_KINDS
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .and_then(|(_, t)| Document::template(t));
+        let Some(t) = template else {
+            return;
+        };
+        for k in Self::part_keys(kind) {
+            let key = format!("{PARTS}[{i}].{k}");
+            if !self.doc.has(&key) {
+                if let Some(v) = t.value_text(&format!("structure.{k}")) {
+                    let _ = self.doc.set_text(&key, &v);
+                }
+            }
+        }
+    }
+
+    /// Adds a part of `kind`, named `partN`, its keys from the template of that kind.
+    fn add_part(&mut self, kind: &str) {
+        let n = self.doc.tables_len(PARTS);
+        let names: Vec<String> = (0..n)
+            .filter_map(|i| self.doc.string(&format!("{PARTS}[{i}].name")))
+            .collect();
+        let name = (n + 1..)
+            .map(|j| format!("part{j}"))
+            .find(|c| !names.contains(c))
+            .unwrap_or_default();
+        let mut t = toml_edit::Table::new();
+        t.insert("kind", toml_edit::value(kind));
+        t.insert("name", toml_edit::value(name));
+        self.doc.push_table(PARTS, t);
+        self.fill_part(n, kind);
+        self.buffers.clear();
+        self.recheck();
+    }
+
+    /// Changes part `i` to `kind`: keys the new kind lacks go, those it needs come from its
+    /// template; the shared ones (name, position, rotation) stay.
+    fn set_part_kind(&mut self, i: usize, kind: &str) {
+        let old = self
+            .doc
+            .string(&format!("{PARTS}[{i}].kind"))
+            .unwrap_or_default();
+        let _ = self
+            .doc
+            .set_text(&format!("{PARTS}[{i}].kind"), &format!("\"{kind}\""));
+        let keep = Self::part_keys(kind);
+        for k in Self::part_keys(&old) {
+            if !keep.contains(&k) {
+                self.doc.remove(&format!("{PARTS}[{i}].{k}"));
+            }
+        }
+        self.fill_part(i, kind);
+        self.buffers.clear();
+        self.recheck();
     }
 
     /// The legs as a TOML list `[[dx, dy], …]`.
@@ -978,11 +1313,18 @@ impl Editor {
     pub fn show(&mut self, ui: &mut egui::Ui) {
         self.poll_build();
         self.poll_run();
+        self.poll_dialog();
         self.maybe_rebuild();
         egui::Panel::top("editor_top").show(ui, |ui| self.top_bar(ui));
         egui::Panel::bottom("editor_run").show(ui, |ui| self.run_bar(ui));
         match self.tab {
             Tab::Preview => {
+                if self.preview.is_some() && !self.model_is_current() {
+                    let note = self.out_of_date();
+                    egui::Panel::top("preview_note").show(ui, |ui| {
+                        ui.label(RichText::new(note).italics().weak());
+                    });
+                }
                 if let Some(p) = &mut self.preview {
                     p.show(ui);
                 } else {
@@ -1002,11 +1344,15 @@ impl Editor {
                 }
             }
             Tab::Results => {
+                egui::Panel::top("results_open").show(ui, |ui| self.results_bar(ui));
                 if let Some(p) = &mut self.results {
                     p.show(ui);
                 } else {
                     egui::CentralPanel::default_margins().show(ui, |ui| {
-                        ui.label("no results yet: Run shows them here as the frames arrive");
+                        ui.label(
+                            "no results yet: Run shows them here as the frames arrive, or \
+                             open a results folder above",
+                        );
                     });
                 }
             }
@@ -1028,7 +1374,11 @@ impl Editor {
                 });
             }
         }
-        if self.run.is_some() || self.building.is_some() || self.stale_since.is_some() {
+        if self.run.is_some()
+            || self.building.is_some()
+            || self.stale_since.is_some()
+            || self.dialog.is_some()
+        {
             ui.ctx().request_repaint_after(Duration::from_millis(100));
         }
     }

@@ -408,6 +408,17 @@ pub enum ConeDirection {
     UpwardDownward,
 }
 
+impl ConeDirection {
+    /// The name used in the scenario file (`upward-downward`), for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            ConeDirection::Upward => "upward",
+            ConeDirection::Downward => "downward",
+            ConeDirection::UpwardDownward => "upward-downward",
+        }
+    }
+}
+
 /// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
 /// or towed. `kind` selects the shape; `legs` applies to the single shapes,
 /// `[structure.dynamics]` and `[structure.panels]` to every kind.

@@ -84,32 +84,99 @@ pub const TEMPLATES: &[Template] = &[
 /// template is relative to it.
 pub const TEMPLATES_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/templates");
 
+/// A mesh file shipped with IceDEM that a template names, kept in the binary so that
+/// `icedem new` can write it beside a new scenario wherever the binary runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShippedMesh {
+    /// The file's name, as the templates' `file = "../meshes/NAME"` lines end [-].
+    pub name: &'static str,
+    /// The file's bytes [-].
+    pub bytes: &'static [u8],
+}
+
+/// Every mesh file a template names.
+pub const MESHES: &[ShippedMesh] = &[
+    ShippedMesh {
+        name: "cylinder_r0.6_h5.stl",
+        bytes: include_bytes!("../../meshes/cylinder_r0.6_h5.stl"),
+    },
+    ShippedMesh {
+        name: "jackup_hull_5x5x1.txt",
+        bytes: include_bytes!("../../meshes/jackup_hull_5x5x1.txt"),
+    },
+];
+
+/// The folder, beside a scenario file that `icedem new` writes, holding the meshes it names.
+pub const MESH_FOLDER: &str = "meshes";
+
+/// A template made to stand on its own in any folder ([`Template::standalone`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Standalone {
+    /// The scenario text, naming each mesh file relative to the scenario file's folder [-].
+    pub text: String,
+    /// Each mesh file the text names: its path relative to the scenario file's folder and
+    /// the bytes to write there [-].
+    pub files: Vec<(std::path::PathBuf, &'static [u8])>,
+}
+
 impl Template {
     /// The template's text with every relative mesh path (a `file = "..."` line) taken from
-    /// `templates_dir` and written absolute, so the text works wherever it is saved (what
-    /// `icedem new` writes). Other lines are unchanged.
+    /// `templates_dir` and written absolute, so the text works wherever it is saved while
+    /// the templates folder stays where it is (the window's unsaved templates, the tests).
+    /// Other lines are unchanged.
     pub fn with_absolute_paths(&self, templates_dir: &std::path::Path) -> String {
-        let mut out = String::with_capacity(self.source.len());
-        for line in self.source.split_inclusive('\n') {
-            let rewritten = line
-                .strip_prefix("file = ")
-                .and_then(|rest| toml::from_str::<toml::Table>(&format!("f = {rest}")).ok())
-                .and_then(|t| t.get("f").and_then(|v| v.as_str()).map(str::to_string))
-                .filter(|f| std::path::Path::new(f).is_relative())
-                .map(|f| {
-                    let abs = templates_dir.join(f);
-                    // A clean path where the file exists; an absolute one (keeping `..`) otherwise.
-                    let abs = std::fs::canonicalize(&abs)
-                        .or_else(|_| std::path::absolute(&abs))
-                        .unwrap_or(abs);
-                    let quoted = toml::Value::String(abs.to_string_lossy().into_owned());
-                    let eol = if line.ends_with('\n') { "\n" } else { "" };
-                    format!("file = {quoted}{eol}")
-                });
-            out.push_str(rewritten.as_deref().unwrap_or(line));
-        }
-        out
+        rewrite_files(self.source, |f| {
+            let abs = templates_dir.join(f);
+            // A clean path where the file exists; an absolute one (keeping `..`) otherwise.
+            let abs = std::fs::canonicalize(&abs)
+                .or_else(|_| std::path::absolute(&abs))
+                .unwrap_or(abs);
+            Some(abs.to_string_lossy().into_owned())
+        })
     }
+
+    /// What `icedem new` writes: the text with each shipped mesh named as
+    /// `meshes/NAME` (relative to the scenario file's folder, so the folder can be moved or
+    /// copied whole), and those files' bytes. A mesh the binary does not ship (none today;
+    /// a test holds every template to [`MESHES`]) is named absolute, as
+    /// [`Template::with_absolute_paths`] does.
+    pub fn standalone(&self) -> Standalone {
+        let mut files = Vec::new();
+        let text = rewrite_files(self.source, |f| {
+            let name = std::path::Path::new(f).file_name()?.to_str()?;
+            let Some(m) = MESHES.iter().find(|m| m.name == name) else {
+                let abs = std::path::Path::new(TEMPLATES_DIR).join(f);
+                return Some(abs.to_string_lossy().into_owned());
+            };
+            let rel = format!("{MESH_FOLDER}/{}", m.name);
+            if !files.iter().any(|(p, _)| *p == std::path::Path::new(&rel)) {
+                files.push((std::path::PathBuf::from(&rel), m.bytes));
+            }
+            Some(rel)
+        });
+        Standalone { text, files }
+    }
+}
+
+/// `source` with each relative path of a `file = "..."` line replaced by what `to` makes
+/// of it (`None`: the line as it was); other lines, comments included, unchanged.
+fn rewrite_files(source: &str, mut to: impl FnMut(&str) -> Option<String>) -> String {
+    let mut out = String::with_capacity(source.len());
+    for line in source.split_inclusive('\n') {
+        let rewritten = line
+            .strip_prefix("file = ")
+            .and_then(|rest| toml::from_str::<toml::Table>(&format!("f = {rest}")).ok())
+            .and_then(|t| t.get("f").and_then(|v| v.as_str()).map(str::to_string))
+            .filter(|f| std::path::Path::new(f).is_relative())
+            .and_then(|f| to(&f))
+            .map(|new| {
+                let quoted = toml::Value::String(new);
+                let eol = if line.ends_with('\n') { "\n" } else { "" };
+                format!("file = {quoted}{eol}")
+            });
+        out.push_str(rewritten.as_deref().unwrap_or(line));
+    }
+    out
 }
 
 /// The template called `name`, if there is one.
@@ -154,4 +221,72 @@ pub(crate) fn parse_template(
     name: &str,
 ) -> Result<super::Scenario, super::ScenarioError> {
     super::parse_in(source, name, test_base())
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: what `icedem new` writes names every mesh relative to the scenario file, ships
+    // the mesh's bytes with it, and validates in any folder it is written to.
+    use super::*;
+
+    #[test]
+    fn standalone_templates_name_their_meshes_beside_them() {
+        let mut with_mesh = 0;
+        for t in TEMPLATES {
+            let s = t.standalone();
+            // Only the `file = ` lines change.
+            let changed: Vec<&str> = t
+                .source
+                .lines()
+                .zip(s.text.lines())
+                .filter(|(a, b)| a != b)
+                .map(|(_, b)| b)
+                .collect();
+            assert_eq!(
+                t.source.lines().count(),
+                s.text.lines().count(),
+                "{}",
+                t.name
+            );
+            assert_eq!(changed.len(), s.files.len(), "{}: {changed:?}", t.name);
+            for (line, (rel, _)) in changed.iter().zip(&s.files) {
+                let rel = rel.to_str().unwrap();
+                assert_eq!(*line, format!("file = \"{rel}\""), "{}", t.name);
+                assert!(rel.starts_with("meshes/"), "{}: {rel}", t.name);
+            }
+            if s.files.is_empty() {
+                assert_eq!(s.text, t.source, "{}", t.name);
+                continue;
+            }
+            with_mesh += 1;
+            // Written with its files into a fresh folder, it validates there: the relative
+            // path is taken from the scenario's folder.
+            let dir = tempfile::tempdir().unwrap();
+            for (rel, bytes) in &s.files {
+                let p = dir.path().join(rel);
+                std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+                std::fs::write(&p, bytes).unwrap();
+            }
+            let file = dir.path().join(format!("{}.toml", t.name));
+            std::fs::write(&file, &s.text).unwrap();
+            if let Err(e) = super::super::load(&file) {
+                panic!("{}: {e}", t.name);
+            }
+        }
+        // The mesh and jack-up templates, at least.
+        assert!(with_mesh >= 2, "{with_mesh}");
+    }
+
+    #[test]
+    fn every_mesh_a_template_names_is_shipped() {
+        for t in TEMPLATES {
+            for line in t.source.lines().filter(|l| l.starts_with("file = ")) {
+                assert!(
+                    MESHES.iter().any(|m| line.contains(m.name)),
+                    "{}: {line} names a mesh MESHES lacks",
+                    t.name
+                );
+            }
+        }
+    }
 }
