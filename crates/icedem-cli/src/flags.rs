@@ -130,6 +130,19 @@ pub fn count(max: u64) -> impl Fn(&str) -> Result<u64, String> + Clone {
     }
 }
 
+/// Refuses a `--duration` (of `run` or `check`) past the longest run a scenario may ask
+/// for ([`icedem::scenario::validate::MAX_DURATION`]); its sign and finiteness were
+/// checked by [`positive`] when the command line was parsed.
+pub fn duration_in_range(duration: Option<f64>) -> anyhow::Result<()> {
+    if let Some(d) = duration {
+        let max = icedem::scenario::validate::MAX_DURATION;
+        if !(d.is_finite() && d > 0.0 && d <= max) {
+            anyhow::bail!("--duration {d:e} must lie in 0..={max:e} [s]");
+        }
+    }
+    Ok(())
+}
+
 /// Creates the output folder `dir` of flag `flag` (and its parents) and checks that a file
 /// can be written in it, so a bad path is an error before any computation, not after it.
 pub fn writable_folder(flag: &str, dir: &std::path::Path) -> anyhow::Result<()> {

@@ -49,12 +49,72 @@ pub struct RunArgs {
     /// Simulated time [s], overriding run.duration. Must be > 0 and ≤ 1e6.
     #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = flags::positive("[s]"))]
     pub duration: Option<f64>,
-    /// No progress bar.
+    /// No progress bar and no summary lines (as --progress none, and quieter).
     #[arg(short, long)]
     pub quiet: bool,
+    /// How progress is shown on standard error: `bar` (redrawn in place), `plain` (a line
+    /// every 10 s of wall time, for logs and schedulers) or `none`. Default: a bar on a
+    /// terminal, plain lines otherwise.
+    #[arg(long, value_enum, value_name = "HOW")]
+    pub progress: Option<ProgressArg>,
     /// The engine: cpu, gpu, or auto (a hardware GPU when one is usable, else the CPU).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: crate::backend::BackendArg,
+}
+
+/// How `icedem run` shows its progress.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProgressArg {
+    /// A bar redrawn in place on a terminal.
+    Bar,
+    /// A line every [`PLAIN_INTERVAL_S`] of wall time.
+    Plain,
+    /// Nothing.
+    None,
+}
+
+/// Wall time between two plain progress lines [s]: often enough that a job's log shows it
+/// is alive, rarely enough that a long run's log stays short (a line per 10 s is 360 an hour).
+pub const PLAIN_INTERVAL_S: f64 = 10.0;
+
+/// The progress display `args` asks for: `--quiet` shows none; without `--progress`, a bar
+/// where standard error is a terminal and plain lines where it is not (a log file, a pipe,
+/// a scheduler's output file), which an in-place bar would leave empty until the end.
+fn progress_mode(args: &RunArgs) -> ProgressArg {
+    use std::io::IsTerminal;
+    match (args.quiet, args.progress) {
+        (true, _) => ProgressArg::None,
+        (false, Some(p)) => p,
+        (false, None) if std::io::stderr().is_terminal() => ProgressArg::Bar,
+        (false, None) => ProgressArg::Plain,
+    }
+}
+
+/// The plain progress line: `t = 0.42 s of 3.00 s (14 %), 2.1e6 particle-steps/s, eta 5 min`.
+/// `start_step` is the step this session began at (0, or the checkpoint's step), from which
+/// the rate of steps, and so the time left, is measured.
+pub fn progress_line(p: &Progress, start_step: u64) -> String {
+    // time = step·Δt, so the duration is steps·Δt = time·steps/step.
+    let duration = if p.step > 0 {
+        p.time * p.steps as f64 / p.step as f64
+    } else {
+        0.0
+    };
+    let done = p.step.saturating_sub(start_step);
+    let eta = if done > 0 && p.elapsed_s > 0.0 {
+        icedem::engine::timing::human(
+            p.elapsed_s / done as f64 * p.steps.saturating_sub(p.step) as f64,
+        )
+    } else {
+        "unknown".to_string()
+    };
+    format!(
+        "t = {:.2} s of {:.2} s ({:.0} %), {:.1e} particle-steps/s, eta {eta}",
+        p.time,
+        duration,
+        100.0 * p.step as f64 / p.steps.max(1) as f64,
+        p.particle_steps_per_s
+    )
 }
 
 /// A flag that SIGINT and SIGTERM set; a second signal ends the process at once.
@@ -70,12 +130,7 @@ fn stop_flag() -> Result<Arc<AtomicBool>> {
 
 /// Runs `icedem run`.
 pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Result<()> {
-    if let Some(d) = args.duration {
-        let max = icedem::scenario::validate::MAX_DURATION;
-        if !(d.is_finite() && d > 0.0 && d <= max) {
-            bail!("--duration {d:e} must lie in 0..={max:e} [s]");
-        }
-    }
+    flags::duration_in_range(args.duration)?;
     let scenario = args.file.as_deref().map(&load).transpose()?;
     if let (Some(file), Some(s)) = (&args.file, &scenario) {
         // The model's size against the memory limit, before anything is built; the error
@@ -100,18 +155,36 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
         stop: Some(stop_flag()?),
         backend: args.backend.maker(),
     };
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(1)
-    };
+    let mode = progress_mode(&args);
+    // Hidden until the first progress report has set its length, position and message: a
+    // bar drawn before then showed the resumed position against a length of 1, or a stale
+    // message ("13 % t = 0.000 s").
+    let bar = ProgressBar::hidden();
+    // The simulated time and rate are read by the style when it draws, not set with
+    // set_message: each setter draws (rate-limited), so a message set apart from the
+    // position drew one beside the other's stale value.
+    let readout = Arc::new(std::sync::Mutex::new(String::new()));
+    let shown = readout.clone();
     bar.set_style(
-        ProgressStyle::with_template("{bar:30} {percent:>3}% t = {msg} eta {eta}")
+        ProgressStyle::with_template("{bar:30} {percent:>3}% t = {readout} eta {eta}")
+            .map(|st| {
+                st.with_key(
+                    "readout",
+                    move |_: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        if let Ok(t) = shown.lock() {
+                            let _ = w.write_str(&t);
+                        }
+                    },
+                )
+            })
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let resuming = args.resume.is_some();
-    let mut first = true;
+    let mut start: Option<u64> = None;
+    let mut last_line = 0.0;
     let mut show = |p: &Progress| {
+        let first = start.is_none();
+        let start_step = *start.get_or_insert(p.step);
         if first && resuming {
             // Not bar.println: a bar drawn nowhere (no terminal) prints nothing.
             eprintln!(
@@ -119,13 +192,34 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
                 p.time, p.step, p.steps
             );
         }
-        first = false;
-        bar.set_length(p.steps);
-        bar.set_position(p.step);
-        bar.set_message(format!(
-            "{:.3} s  {:.2e} particle-steps/s",
-            p.time, p.particle_steps_per_s
-        ));
+        match mode {
+            ProgressArg::Bar => {
+                if let Ok(mut t) = readout.lock() {
+                    *t = format!(
+                        "{:.3} s  {:.2e} particle-steps/s",
+                        p.time, p.particle_steps_per_s
+                    );
+                }
+                // The length once, before the first position: every setter draws (what
+                // it has), and only the position's update should.
+                if first {
+                    bar.set_length(p.steps);
+                }
+                bar.set_position(p.step);
+                if first {
+                    bar.reset_eta();
+                    bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                    bar.tick();
+                }
+            }
+            ProgressArg::Plain => {
+                if p.elapsed_s - last_line >= PLAIN_INTERVAL_S {
+                    last_line = p.elapsed_s;
+                    eprintln!("{}", progress_line(p, start_step));
+                }
+            }
+            ProgressArg::None => {}
+        }
     };
     // The folder stays locked until its plots are written too.
     let (lock, summary) = match (&args.resume, &args.output, &scenario) {
@@ -215,4 +309,35 @@ fn report(dir: &Path, summary: &Summary, quiet: bool) -> Result<()> {
         println!("results in {}", dir.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: the plain progress line states the simulated time of the whole, the share done,
+    // the rate and the time left from this session's own pace.
+    use super::*;
+
+    #[test]
+    fn the_plain_line_says_time_share_rate_and_eta() {
+        let p = Progress {
+            step: 140,
+            steps: 1000,
+            time: 0.42,
+            elapsed_s: 70.0,
+            particle_steps_per_s: 2.1e6,
+        };
+        // 140 steps in 70 s: 860 left take 430 s.
+        assert_eq!(
+            progress_line(&p, 0),
+            "t = 0.42 s of 3.00 s (14 %), 2.1e6 particle-steps/s, eta 7.2 min"
+        );
+        // Resumed at step 100: 40 steps in 70 s, 860 left take 1505 s.
+        assert!(progress_line(&p, 100).ends_with("eta 25.1 min"));
+        let start = Progress {
+            step: 0,
+            elapsed_s: 0.0,
+            ..p
+        };
+        assert!(progress_line(&start, 0).ends_with("eta unknown"));
+    }
 }

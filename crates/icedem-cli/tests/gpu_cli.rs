@@ -66,7 +66,7 @@ fn check_prints_the_cpu_and_the_gpu_estimate() {
         .position(|l| l.starts_with("  estimated wall time ") && l.contains(" threads ("))
         .unwrap_or_else(|| panic!("no CPU estimate:\n{out}"));
     assert!(
-        lines[cpu].ends_with("particle-steps/s measured over 20 steps)"),
+        lines[cpu].ends_with(" warm-up steps, ± their standard deviation)"),
         "{}",
         lines[cpu]
     );
@@ -75,7 +75,7 @@ fn check_prints_the_cpu_and_the_gpu_estimate() {
     if gpu.starts_with("  GPU: estimated wall time ") {
         assert!(
             gpu.contains(
-                " particle-steps/s over 20 steps, timed after 2 warm-up steps that compile the kernels)"
+                " warm-up steps, after 2 steps that compile the kernels)"
             ),
             "{gpu}"
         );

@@ -76,7 +76,7 @@ fn absurd_level_sheets_are_refused_by_check() {
         format!("error: big.toml: ice.level.particle_diameter = 1e-300 [m] gives 2.4e60 particles and 7.2e60 bonds, more than the engine can index (4.3 G particles, 2.1 G bonds: u32 ids): {LEVEL_ADVICE}")
     );
     assert!(
-        t.starts_with("big.toml: estimate 2.4e60 particles, 7.2e60 bonds, "),
+        t.starts_with("big.toml: counted from the geometry before building: at most 2.4e60 particles, 7.2e60 bonds, "),
         "{t}"
     );
 }
@@ -165,7 +165,7 @@ fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
         &["check", "sheet.toml", "--max-memory", "2G"],
     );
     assert!(
-        t.starts_with("sheet.toml: estimate 11.5 M particles, 34.6 M bonds, "),
+        t.starts_with("sheet.toml: counted from the geometry before building: at most 11.5 M particles, 34.6 M bonds, "),
         "{t}"
     );
     assert!(
@@ -278,7 +278,7 @@ fn a_large_mesh_is_counted_in_the_estimate_and_refused_before_it_is_read() {
     assert_eq!(
         t.lines().next().unwrap(),
         format!(
-            "m.toml: estimate 3072 particles, 9216 bonds, 6.0 M structure triangles, {} of memory (--max-memory allows 1.0 GB)",
+            "m.toml: counted from the geometry before building: at most 3072 particles, 9216 bonds, 6.0 M structure triangles, {} of memory (--max-memory allows 1.0 GB)",
             format_bytes(total)
         )
     );

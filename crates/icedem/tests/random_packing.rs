@@ -28,11 +28,11 @@ fn coordination(m: &Model) -> Vec<usize> {
     c
 }
 
-/// Whether particle `i` is at least `margin` [m] from the sheet's sides (x ∈ [−7.2, −1.2],
+/// Whether particle `i` is at least `margin` [m] from the sheet's sides (x ∈ [−6.88, −0.88],
 /// y ∈ [−2, 2] in the level-cone template).
 fn interior(m: &Model, i: usize, margin: f64) -> bool {
     let p = m.particles[i].position;
-    p.x > -7.2 + margin && p.x < -1.2 - margin && p.y > -2.0 + margin && p.y < 2.0 - margin
+    p.x > -6.88 + margin && p.x < -0.88 - margin && p.y > -2.0 + margin && p.y < 2.0 - margin
 }
 
 #[test]

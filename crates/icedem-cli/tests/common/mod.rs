@@ -32,7 +32,7 @@ pub fn small_cone() -> String {
         .unwrap()
         .replace("length = 6.0", "length = 1.5")
         .replace("width = 4.0", "width = 1.5")
-        .replace("position = [-7.2, -2.0]", "position = [-2.40, -0.75]")
+        .replace("position = [-6.88, -2.0]", "position = [-2.40, -0.75]")
         .replace("output_interval = 0.005", "output_interval = 0.002")
         .replace("frame_interval = 0.1", "frame_interval = 0.01")
         .replace(

@@ -13,9 +13,6 @@ use icedem::scenario::{Dynamics, Scenario, StrengthSource};
 
 use crate::source::Results;
 
-/// Steps timed for the wall-time estimate (as `icedem check`).
-const SAMPLE_STEPS: u64 = 20;
-
 /// Lines derived from the scenario alone (cheap: on every edit).
 pub fn scenario_lines(s: &Scenario) -> Vec<String> {
     let ice = &s.ice;
@@ -78,7 +75,7 @@ pub fn scenario_lines(s: &Scenario) -> Vec<String> {
     }
     match build::estimate(s) {
         Ok(est) => out.push(format!(
-            "estimate: {} particles, {} bonds, {} of memory",
+            "counted from the geometry: at most {} particles, {} bonds, {} of memory",
             format_count(est.particles),
             format_count(est.bonds),
             format_bytes(est.bytes)
@@ -141,20 +138,19 @@ fn built(s: &Scenario, path: &std::path::Path, threads: usize) -> Result<Built, 
     ];
     match icedem::engine::backend::cpu(&model, threads) {
         Ok(mut sim) => {
-            let t0 = Instant::now();
-            sim.advance_plain(SAMPLE_STEPS);
-            let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
+            // The timing of `icedem check`, so that the two print one figure.
+            let timing = icedem::engine::timing::time_steps(sim.as_mut());
             let mem = sim.memory_bytes();
             lines.push(format!(
                 "memory {:.1} MiB ({:.0} bytes per particle)",
                 mem as f64 / 1048576.0,
                 mem as f64 / sim.particle_count().max(1) as f64
             ));
-            let rate = model.particles.len() as f64 / per_step.max(1e-12);
             lines.push(format!(
-                "estimated wall time {} on the CPU ({:.2e} particle-steps/s over {SAMPLE_STEPS} steps)",
-                human(per_step * model.steps as f64),
-                rate
+                "estimated wall time {} on the CPU ({:.2e} particle-steps/s; {})",
+                timing.estimate(model.steps),
+                timing.rate(),
+                timing.method()
             ));
         }
         Err(e) => lines.push(format!("the CPU engine refuses the model: {e}")),

@@ -1,6 +1,7 @@
 //! Builders: turn a validated scenario into particles, bonds and structure meshes.
 
 pub mod brash;
+pub mod first_contact;
 pub mod floes;
 pub mod level_ice;
 pub mod mesh;

@@ -7,6 +7,7 @@ pub mod mesh_grid;
 pub mod neighbors;
 pub mod panels;
 pub mod simulation;
+pub mod timing;
 
 pub use simulation::{
     bond_classes, incidence_lists, BondBreak, EngineError, EngineState, EngineStateRef,

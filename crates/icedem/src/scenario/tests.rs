@@ -68,7 +68,7 @@ fn templates_parse_with_expected_values() {
         }
         _ => panic!("not a cone"),
     }
-    assert_eq!(s.ice.level.as_ref().unwrap().position, [-7.2, -2.0]);
+    assert_eq!(s.ice.level.as_ref().unwrap().position, [-6.88, -2.0]);
     assert_eq!(s.ice.source, StrengthSource::PhysicalProperties);
     let c = parse(find("level-cylinder").unwrap().source, "c.toml").unwrap();
     assert_eq!(
