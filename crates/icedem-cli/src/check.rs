@@ -3,12 +3,33 @@
 use anyhow::{Context, Result};
 use icedem::build::{build, Estimate};
 use icedem::engine::memory::{format_bytes, format_count};
+use icedem::engine::timing::human;
 use icedem::scenario::{Scenario, Shape, StrengthSource};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Steps timed for the run-time estimate.
-const SAMPLE_STEPS: u64 = 20;
+/// What `icedem check` was asked.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Scenario file (TOML).
+    pub file: PathBuf,
+    /// Worker threads for the run-time estimate (default: all cores), at most 1024.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = crate::flags::threads)]
+    pub threads: usize,
+    /// Simulated time [s], overriding run.duration, as `icedem run --duration` does: the
+    /// steps, wall time and output size of a short trial. Must be > 0 and ≤ 1e6.
+    #[arg(long, allow_negative_numbers = true, value_name = "S", value_parser = crate::flags::positive("[s]"))]
+    pub duration: Option<f64>,
+}
+
+/// Runs `icedem check` on the loaded scenario `s`.
+pub fn command(args: &CheckArgs, mut s: Scenario) -> Result<()> {
+    crate::flags::duration_in_range(args.duration)?;
+    if let Some(d) = args.duration {
+        s.run.duration = d;
+    }
+    print(&args.file, &s, args.threads)
+}
 
 /// Refuses, naming the file, a scenario whose model the engine cannot index or this process
 /// cannot hold ([`icedem::build::Estimate::check`]), before anything is built; returns the
@@ -37,7 +58,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     // The estimate first: a model too large for this machine is reported before it is built.
     let estimate = estimate(file, s)?;
     println!(
-        "{}: estimate {} particles, {} bonds, {} structure triangles, {} of memory ({})",
+        "{}: counted from the geometry before building: at most {} particles, {} bonds, {} structure triangles, {} of memory ({})",
         file.display(),
         format_count(estimate.particles),
         format_count(estimate.bonds),
@@ -254,12 +275,11 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         model.dt, s.run.time_step_divisor, model.auto_dt
     );
     println!("  steps {} for {} s", model.steps, s.run.duration);
+    print_first_contact(s, &model);
 
-    // Time a few steps of the real model for the estimate, and measure its memory after them
+    // Time steps of the real model for the estimate, and measure its memory after them
     // (the contact lists exist from the first step).
-    let t0 = Instant::now();
-    sim.advance_plain(SAMPLE_STEPS);
-    let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
+    let timing = icedem::engine::timing::time_steps(sim.as_mut());
     let mem = sim.memory_bytes();
     println!(
         "  memory {:.1} MiB ({:.0} bytes per particle, bonds included)",
@@ -280,12 +300,12 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         format_bytes(ckpt as f64),
         ckpt as f64 / sim.particle_count().max(1) as f64
     );
-    let est = per_step * model.steps as f64;
     println!(
-        "  estimated wall time {} on {} threads ({:.2e} particle-steps/s measured over {SAMPLE_STEPS} steps)",
-        human(est),
+        "  estimated wall time {} on {} threads ({:.2e} particle-steps/s; {}, ± their standard deviation)",
+        timing.estimate(model.steps),
         sim.threads(),
-        sim.particle_count() as f64 / per_step.max(1e-12)
+        timing.rate(),
+        timing.method()
     );
     // The CPU engine's memory is given back before the GPU's copy of the model is made.
     drop(sim);
@@ -306,12 +326,12 @@ fn print_gpu_estimate(model: &icedem::build::Model) {
     // GPU crate installs a handler for them instead of wgpu's default panic.
     match gpu_sample(model) {
         Ok(g) => {
-            let est = g.per_step * model.steps as f64;
             println!(
-                "  GPU: estimated wall time {} on {} ({:.2e} particle-steps/s over {SAMPLE_STEPS} steps, timed after {GPU_WARMUP_STEPS} warm-up steps that compile the kernels){}",
-                human(est),
+                "  GPU: estimated wall time {} on {} ({:.2e} particle-steps/s; {}, after {GPU_WARMUP_STEPS} steps that compile the kernels){}",
+                g.timing.estimate(model.steps),
                 g.device.strip_prefix("GPU: ").unwrap_or(&g.device),
-                g.particles as f64 / g.per_step.max(1e-12),
+                g.timing.rate(),
+                g.timing.method(),
                 if g.software {
                     " (a software driver: a hardware GPU is many times faster)"
                 } else {
@@ -332,14 +352,14 @@ fn print_gpu_estimate(model: &icedem::build::Model) {
 struct GpuSample {
     device: String,
     software: bool,
-    /// Wall time per step [s].
-    per_step: f64,
+    timing: icedem::engine::timing::StepTiming,
     particles: usize,
     /// Device memory [bytes].
     memory: usize,
 }
 
-/// Loads the model on the GPU backend, takes the warm-up steps, then times [`SAMPLE_STEPS`].
+/// Loads the model on the GPU backend, takes the warm-up steps, then times its steps as the
+/// CPU's are timed ([`icedem::engine::timing::time_steps`]).
 fn gpu_sample(model: &icedem::build::Model) -> Result<GpuSample, String> {
     use icedem::engine::backend::Backend;
     // The backend `--backend gpu` makes (`icedem_gpu::backend::make`), held by its own type
@@ -351,16 +371,14 @@ fn gpu_sample(model: &icedem::build::Model) -> Result<GpuSample, String> {
     if let Some(why) = gpu.failure() {
         return Err(why);
     }
-    let t0 = Instant::now();
-    gpu.advance_plain(SAMPLE_STEPS);
-    let per_step = t0.elapsed().as_secs_f64() / SAMPLE_STEPS as f64;
+    let timing = icedem::engine::timing::time_steps(&mut gpu);
     if let Some(why) = gpu.failure() {
         return Err(why);
     }
     Ok(GpuSample {
         device: gpu.device(),
         software,
-        per_step,
+        timing,
         particles: gpu.particle_count(),
         memory: gpu.memory_bytes(),
     })
@@ -453,13 +471,22 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
     }
 }
 
-fn human(s: f64) -> String {
-    if s < 120.0 {
-        format!("{s:.0} s")
-    } else if s < 7200.0 {
-        format!("{:.1} min", s / 60.0)
-    } else {
-        format!("{:.1} h", s / 3600.0)
+/// When the drifting ice first touches the structure, from the ice's leading spheres, the
+/// structure's surface and the relative drift with its ramp
+/// ([`icedem::build::first_contact::first_contact`]).
+fn print_first_contact(s: &Scenario, model: &icedem::build::Model) {
+    use icedem::build::first_contact::{first_contact, FirstContact};
+    match first_contact(s, model) {
+        FirstContact::AtStart => println!("  ice and structure touch at t = 0"),
+        FirstContact::At { time, gap } => println!(
+            "  first contact of ice and structure at t = {time:.3} s (the leading ice {gap:.3} m from the structure){}",
+            if time > s.run.duration {
+                format!(", after the run's {} s", s.run.duration)
+            } else {
+                String::new()
+            }
+        ),
+        FirstContact::Never => println!("  first contact: none (the ice does not drift onto the structure)"),
     }
 }
 
@@ -554,7 +581,7 @@ fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
         for j in i + 1..meshes.len() {
             match parts_overlap(&meshes[i], &meshes[j]) {
                 Some(Overlap::Intersect) => eprintln!(
-                    "warning: structure parts {} and {} intersect (a vertex of one lies inside the other)",
+                    "warning: structure parts {} and {} intersect (a vertex of one lies inside the other): intended where one part passes through another, as a jack-up's legs through its hull; otherwise move them apart",
                     parts[i].name, parts[j].name
                 ),
                 Some(Overlap::BoxesOverlap) => eprintln!(

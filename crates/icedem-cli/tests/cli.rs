@@ -168,7 +168,7 @@ fn contact_scenario() -> String {
     template("level-cone")
         .replace("length = 6.0", "length = 1.5")
         .replace("width = 4.0", "width = 1.5")
-        .replace("position = [-7.2, -2.0]", "position = [-2.40, -0.75]")
+        .replace("position = [-6.88, -2.0]", "position = [-2.40, -0.75]")
         .replace("output_interval = 0.005", "output_interval = 0.001")
 }
 
@@ -551,4 +551,123 @@ fn first_contact(check_output: &str) -> f64 {
         .unwrap_or_else(|| panic!("no first-contact line:\n{check_output}"));
     let after = line.split("at t = ").nth(1).unwrap();
     after.split(' ').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn the_cone_templates_start_the_ice_within_0_05_s_of_the_cone_and_check_takes_duration() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["level-cone", "brash-channel"] {
+        let file = format!("{name}.toml");
+        std::fs::write(dir.path().join(&file), template(name)).unwrap();
+        let o = icedem(&["check", &file, "--duration", "0.05"], dir.path());
+        assert!(o.status.success(), "{}", text(&o));
+        let t = text(&o);
+        let at = first_contact(&t);
+        assert!(
+            at > 0.0 && at < 0.05,
+            "{name}: first contact at {at} s\n{t}"
+        );
+        // --duration sets the steps (and so the wall time) that check reports.
+        assert!(
+            t.lines()
+                .any(|l| l.starts_with("  steps ") && l.ends_with(" for 0.05 s")),
+            "{t}"
+        );
+        // The geometric counts are called bounds, the built model's counts follow.
+        assert!(t.contains("at most "), "{t}");
+        // The wall time is an estimate with its spread.
+        assert!(
+            t.lines()
+                .any(|l| l.starts_with("  estimated wall time ") && l.contains(" % on ")),
+            "{t}"
+        );
+    }
+    // The same range rule as run's.
+    let o = icedem(
+        &["check", "level-cone.toml", "--duration", "-1"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("must be > 0 [s], got -1"), "{}", text(&o));
+    let o = icedem(
+        &["check", "level-cone.toml", "--duration", "1e300"],
+        dir.path(),
+    );
+    assert!(!o.status.success());
+    assert!(text(&o).contains("--duration 1e300 must lie in 0..=1e6 [s]"));
+}
+
+#[test]
+fn check_says_when_the_ice_never_meets_the_structure() {
+    let dir = tempfile::tempdir().unwrap();
+    // The level-cone sheet drifting away from the cone. (Ice touching the structure at the
+    // start is refused before check gets here; the library's unit test covers t = 0.)
+    let src =
+        template("level-cone").replace("velocity = [1.0, 0.0, 0.0]", "velocity = [-1.0, 0.0, 0.0]");
+    assert!(src.contains("[-1.0, 0.0, 0.0]"));
+    std::fs::write(dir.path().join("s.toml"), src).unwrap();
+    let o = icedem(&["check", "s.toml", "--duration", "0.001"], dir.path());
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("  first contact: none (the ice does not drift onto the structure)\n"),
+        "{}",
+        text(&o)
+    );
+}
+
+#[test]
+fn a_run_of_0_05_s_of_the_level_cone_template_loads_the_cone() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), template("level-cone")).unwrap();
+    let o = icedem(
+        &[
+            "run",
+            "s.toml",
+            "-o",
+            "r",
+            "--duration",
+            "0.05",
+            "--progress",
+            "plain",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(dir.path().join("r/ice_force.csv")).unwrap();
+    let loaded = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(1).and_then(|f| f.parse::<f64>().ok()) != Some(0.0))
+        .count();
+    assert!(loaded > 0, "no load in 0.05 s:\n{csv}");
+}
+
+#[test]
+fn progress_takes_bar_plain_or_none_and_refuses_others() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), template("level-cone")).unwrap();
+    // Without a terminal, none prints nothing on stderr for a run shorter than a line's
+    // interval, and the summary still comes.
+    let o = icedem(
+        &[
+            "run",
+            "s.toml",
+            "-o",
+            "r",
+            "--duration",
+            "0.0005",
+            "--progress",
+            "none",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stderr), "");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("results in r"));
+    let o = icedem(
+        &["run", "s.toml", "-o", "r2", "--progress", "loud"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("bar, plain, none"), "{}", text(&o));
 }

@@ -74,9 +74,7 @@ fn check_prints_the_cpu_and_the_gpu_estimate() {
     let gpu = lines.get(cpu + 1).copied().unwrap_or_default();
     if gpu.starts_with("  GPU: estimated wall time ") {
         assert!(
-            gpu.contains(
-                " warm-up steps, after 2 steps that compile the kernels)"
-            ),
+            gpu.contains(" warm-up steps, after 2 steps that compile the kernels)"),
             "{gpu}"
         );
         let mem = lines.get(cpu + 2).copied().unwrap_or_default();
