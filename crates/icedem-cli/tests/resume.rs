@@ -44,7 +44,7 @@ fn jack_up() -> String {
         )
         .replace("length = 5.0", "length = 1.5")
         .replace("width = 6.0", "width = 4.0")
-        .replace("position = [-7.35, -3.0]", "position = [-3.65, -2.0]")
+        .replace("position = [-7.12, -3.0]", "position = [-3.65, -2.0]")
         .replace("output_interval = 0.005", "output_interval = 0.002")
         .replace("frame_interval = 0.1", "frame_interval = 0.01")
         .replace(
