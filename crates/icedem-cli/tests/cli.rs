@@ -554,9 +554,11 @@ fn first_contact(check_output: &str) -> f64 {
 }
 
 #[test]
-fn the_cone_templates_start_the_ice_within_0_05_s_of_the_cone_and_check_takes_duration() {
+fn the_cone_templates_start_the_ice_close_to_the_cone_and_check_takes_duration() {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["level-cone", "brash-channel"] {
+    // The level sheet within 0.05 s; the brash field's edge just clear of the cone for any
+    // seed's layout, its first piece (seed 1) within 0.4 s.
+    for (name, within) in [("level-cone", 0.05), ("brash-channel", 0.4)] {
         let file = format!("{name}.toml");
         std::fs::write(dir.path().join(&file), template(name)).unwrap();
         let o = icedem(&["check", &file, "--duration", "0.05"], dir.path());
@@ -564,7 +566,7 @@ fn the_cone_templates_start_the_ice_within_0_05_s_of_the_cone_and_check_takes_du
         let t = text(&o);
         let at = first_contact(&t);
         assert!(
-            at > 0.0 && at < 0.05,
+            at > 0.0 && at < within,
             "{name}: first contact at {at} s\n{t}"
         );
         // --duration sets the steps (and so the wall time) that check reports.

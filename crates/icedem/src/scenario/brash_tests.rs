@@ -16,7 +16,7 @@ fn the_template_reads_with_its_values() {
     let b = s.ice.brash.as_ref().expect("a brash field");
     assert!(s.ice.level.is_none() && s.ice.floes.is_none() && s.ice.ridge.is_none());
     assert_eq!((b.length, b.width, b.concentration), (12.0, 5.0, 0.8));
-    assert_eq!(b.position, [-12.82, -2.5]);
+    assert_eq!(b.position, [-13.15, -2.5]);
     assert_eq!(
         b.size,
         Bounded {
