@@ -301,9 +301,9 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         ckpt as f64 / sim.particle_count().max(1) as f64
     );
     println!(
-        "  estimated wall time {} on {} threads ({:.2e} particle-steps/s; {}, ± their standard deviation)",
+        "  estimated wall time {} on {} ({:.2e} particle-steps/s; {}, ± their standard deviation)",
         timing.estimate(model.steps),
-        sim.threads(),
+        icedem::output::counted(sim.threads() as u64, "thread", "threads"),
         timing.rate(),
         timing.method()
     );
@@ -501,10 +501,10 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
     let names: Vec<String> = model.bodies.iter().map(|b| b.name.clone()).collect();
     let lines = vec![
         format!(
-            "{} particles, {} bonds, {} bodies",
+            "{} particles, {} bonds, {}",
             positions.len(),
             model.bonds.len(),
-            model.bodies.len()
+            icedem::output::counted(model.bodies.len() as u64, "body", "bodies")
         ),
         format!(
             "Δt = {:.3e} s, {} steps for {} s",
@@ -544,8 +544,8 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
     use icedem::build::structure::{part_mesh, parts_overlap, Overlap};
     println!(
-        "  composite structure of {} parts, moving as one:",
-        parts.len()
+        "  composite structure of {}, moving as one:",
+        icedem::output::counted(parts.len() as u64, "part", "parts")
     );
     let mut meshes = Vec::with_capacity(parts.len());
     for p in parts {

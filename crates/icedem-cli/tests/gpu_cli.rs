@@ -63,7 +63,7 @@ fn check_prints_the_cpu_and_the_gpu_estimate() {
     let lines: Vec<&str> = out.lines().collect();
     let cpu = lines
         .iter()
-        .position(|l| l.starts_with("  estimated wall time ") && l.contains(" threads ("))
+        .position(|l| l.starts_with("  estimated wall time ") && l.contains(" thread"))
         .unwrap_or_else(|| panic!("no CPU estimate:\n{out}"));
     assert!(
         lines[cpu].ends_with(" warm-up steps, ± their standard deviation)"),
