@@ -220,6 +220,15 @@ fn strings(args: &[&str]) -> Vec<String> {
     args.iter().map(|s| s.to_string()).collect()
 }
 
+/// A mesh case: its name, file name, length [bytes], binary STL count, extra flags.
+type BigMesh = (
+    &'static str,
+    &'static str,
+    u64,
+    Option<u32>,
+    &'static [&'static str],
+);
+
 /// A change to a file's text.
 type Edit = Box<dyn Fn(&str) -> String>;
 
@@ -361,7 +370,7 @@ fn hostile_inputs_end_in_clear_errors_or_right_answers() {
         );
     }
     // Mesh files too large to read, or not text: sparse files, so no disk is used.
-    let big: [(&str, &str, u64, Option<u32>, &[&str]); 3] = [
+    let big: [BigMesh; 3] = [
         (
             "100 MB of NUL bytes as an OBJ",
             "m.obj",

@@ -16,17 +16,56 @@ use std::path::Path;
 /// The manifest's name in a results folder.
 pub const FILE_NAME: &str = "manifest.txt";
 
-/// Notes `rel` (a path relative to `dir`, with `/` separators) in `dir`'s manifest.
+/// A folder's manifest, open for noting: each path is listed once, so a resumed run that
+/// writes a frame again (after its checkpoint) leaves the manifest of an uninterrupted run,
+/// byte for byte.
+#[derive(Debug)]
+pub struct Manifest {
+    path: std::path::PathBuf,
+    listed: BTreeSet<String>,
+}
+
+impl Manifest {
+    /// Opens `dir`'s manifest (none yet: an empty one). A torn last line — a kill during an
+    /// append, before its file was created — is cut off, so the next path starts a line.
+    pub fn open(dir: &Path) -> io::Result<Manifest> {
+        let path = dir.join(FILE_NAME);
+        let listed = read(dir)?;
+        if let Ok(meta) = std::fs::metadata(&path) {
+            let complete: u64 = listed.iter().map(|l| l.len() as u64 + 1).sum();
+            if meta.len() != complete {
+                let text = crate::files::read_regular(&path)?;
+                let keep = text.iter().rposition(|&b| b == b'\n').map_or(0, |k| k + 1);
+                if keep as u64 != meta.len() {
+                    let f = std::fs::OpenOptions::new().write(true).open(&path)?;
+                    f.set_len(keep as u64)?;
+                }
+            }
+        }
+        Ok(Manifest { path, listed })
+    }
+
+    /// Notes `rel` (a path relative to the folder, with `/` separators) unless it is listed.
+    pub fn note(&mut self, rel: &str) -> io::Result<()> {
+        debug_assert!(!rel.contains('\n'));
+        if self.listed.contains(rel) {
+            return Ok(());
+        }
+        let at = |e: io::Error| io::Error::new(e.kind(), format!("{}: {e}", self.path.display()));
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&self.path)
+            .map_err(at)?;
+        f.write_all(format!("{rel}\n").as_bytes()).map_err(at)?;
+        self.listed.insert(rel.to_string());
+        Ok(())
+    }
+}
+
+/// Notes `rel` (a path relative to `dir`, with `/` separators) in `dir`'s manifest, once.
 pub fn note(dir: &Path, rel: &str) -> io::Result<()> {
-    debug_assert!(!rel.contains('\n'));
-    let path = dir.join(FILE_NAME);
-    let mut f = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&path)
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
-    f.write_all(format!("{rel}\n").as_bytes())
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+    Manifest::open(dir)?.note(rel)
 }
 
 /// Notes `path` (a file inside `dir`) in `dir`'s manifest; a path outside `dir` is not ours
@@ -87,6 +126,14 @@ mod tests {
         assert_eq!(
             listed,
             ["frames/particles_000000.vtp", "plots/ice_force.png"]
+        );
+        // Noting again after the torn line: the tear is cut, nothing is listed twice.
+        let mut m = Manifest::open(d).unwrap();
+        m.note("plots/ice_force.png").unwrap();
+        m.note("frames/particles_000001.vtp").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(d.join(FILE_NAME)).unwrap(),
+            "frames/particles_000000.vtp\nplots/ice_force.png\nframes/particles_000001.vtp\n"
         );
     }
 }

@@ -562,6 +562,8 @@ impl KeptParticles {
 
 /// The frames: `frames/particles_NNNNNN.vtp` with `particles.pvd`, and `ANIMATION_3D.DAT`.
 pub struct Frames {
+    /// Where each frame file is noted before it is written (`--overwrite` removes only these).
+    manifest: crate::output::manifest::Manifest,
     dir: PathBuf,
     diameters: Vec<f64>,
     ids: Vec<u32>,
@@ -619,7 +621,10 @@ impl Frames {
                 (a, pvd)
             }
         };
+        let manifest = crate::output::manifest::Manifest::open(dir)
+            .map_err(io_err(&dir.join(super::folder::MANIFEST)))?;
         Ok(Box::new(Frames {
+            manifest,
             dir: dir.to_path_buf(),
             diameters: b.radii().iter().map(|r| 2.0 * r).collect(),
             ids: (0..b.particle_count() as u32).collect(),
@@ -665,7 +670,7 @@ impl Sink for Frames {
         };
         let name = frame_name(self.pvd.entries().len());
         let path = self.dir.join(&name);
-        crate::output::manifest::note(&self.dir, &name).map_err(io_err(&path))?;
+        self.manifest.note(&name).map_err(io_err(&path))?;
         write_particles_vtp(&path, &f).map_err(io_err(&path))?;
         self.pvd.push(b.time(), &name);
         let pvd = self.dir.join(PVD);
