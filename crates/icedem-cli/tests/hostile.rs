@@ -229,6 +229,23 @@ type BigMesh = (
     &'static [&'static str],
 );
 
+/// Starts `run s.toml -o OUT` in `dir` and waits (at most [`PATIENCE`]) until `OUT/file`
+/// exists: the run is under way.
+fn run_until(dir: &Path, out: &str, file: &str) -> std::process::Child {
+    let child = Command::new(env!("CARGO_BIN_EXE_icedem"))
+        .args(["run", "s.toml", "-o", out, "-q", "--threads", "1"])
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !dir.join(out).join(file).exists() && start.elapsed() < PATIENCE {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
 /// A change to a file's text.
 type Edit = Box<dyn Fn(&str) -> String>;
 
@@ -601,17 +618,7 @@ fn hostile_inputs_end_in_clear_errors_or_right_answers() {
             ),
         ] {
             let d = fresh("resume");
-            let mut child = Command::new(env!("CARGO_BIN_EXE_icedem"))
-                .args(["run", "s.toml", "-o", "R", "-q", "--threads", "1"])
-                .current_dir(&d)
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .spawn()
-                .unwrap();
-            let start = Instant::now();
-            while !d.join("R/checkpoint.bin").exists() && start.elapsed() < PATIENCE {
-                std::thread::sleep(Duration::from_millis(20));
-            }
+            let mut child = run_until(&d, "R", "checkpoint.bin");
             let _ = Command::new("kill")
                 .args(["-INT", &child.id().to_string()])
                 .status();
@@ -897,17 +904,7 @@ fn hostile_inputs_end_in_clear_errors_or_right_answers() {
         ),
     ] {
         let d = fresh("concurrency");
-        let mut a = Command::new(env!("CARGO_BIN_EXE_icedem"))
-            .args(["run", "s.toml", "-o", "D", "-q", "--threads", "1"])
-            .current_dir(&d)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let start = Instant::now();
-        while !d.join("D/ice_force.csv.partial").exists() && start.elapsed() < PATIENCE {
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        let mut a = run_until(&d, "D", "ice_force.csv.partial");
         let case = Case {
             class: "concurrency",
             name: name.into(),
