@@ -84,7 +84,10 @@ pub fn run(args: &ValidateArgs) -> Result<()> {
             if a_all == 0 {
                 bail!("no analytic check ran");
             }
-            bail!("{} case group(s) could not run", result.errors.len());
+            bail!(
+                "{} could not run",
+                icedem::output::counted(result.errors.len() as u64, "case group", "case groups")
+            );
         }
         bail!("analytic checks failed: {}", failed.join("; "));
     }

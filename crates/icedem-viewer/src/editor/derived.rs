@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use icedem::build::{self, Model};
 use icedem::engine::memory::{format_bytes, format_count};
+use icedem::output::counted;
 use icedem::physics::structure_dynamics::Oscillator;
 use icedem::scenario::{Dynamics, Scenario, StrengthSource};
 
@@ -116,10 +117,10 @@ fn built(s: &Scenario, path: &std::path::Path, threads: usize) -> Result<Built, 
     let build_s = t0.elapsed().as_secs_f64();
     let mut lines = vec![
         format!(
-            "{} particles, {} bonds ({} ice bodies), built in {:.2} s",
+            "{} particles, {} bonds ({}), built in {:.2} s",
             format_count(model.particles.len() as f64),
             format_count(model.bonds.len() as f64),
-            model.bodies.len(),
+            counted(model.bodies.len() as u64, "ice body", "ice bodies"),
             build_s
         ),
         format!(

@@ -23,6 +23,7 @@ use std::time::{Duration, Instant};
 
 use egui::RichText;
 use icedem::engine::backend::BackendMaker;
+use icedem::output::counted;
 use icedem::run::{Progress, RunOptions, RunStatus, Summary};
 use icedem::scenario::templates::TEMPLATES;
 
@@ -313,8 +314,8 @@ impl Editor {
         }
         let Some(s) = self.check.scenario.clone() else {
             return Err(format!(
-                "the scenario has {} error(s): see the fields in red",
-                self.check.all.len()
+                "the scenario has {}: see the fields in red",
+                counted(self.check.all.len() as u64, "error", "errors")
             ));
         };
         let dir = PathBuf::from(self.results_dir.trim());
@@ -573,7 +574,9 @@ impl Editor {
         if self.check.scenario.is_some() {
             ui.label(RichText::new("the scenario is valid").color(egui::Color32::DARK_GREEN));
         } else {
-            ui.label(RichText::new(format!("{} error(s)", self.check.all.len())).color(ERROR));
+            ui.label(
+                RichText::new(counted(self.check.all.len() as u64, "error", "errors")).color(ERROR),
+            );
             // At the body's size: these sentences are what the user must act on.
             for e in &self.check.all {
                 ui.label(RichText::new(e).color(ERROR));
@@ -1089,7 +1092,10 @@ impl Editor {
                 .unwrap_or_else(|| format!("part {}", i + 1));
             let errors = self.check.of(&pre).len();
             let head = if errors > 0 {
-                format!("{name} ({kind}), {errors} error(s)")
+                format!(
+                    "{name} ({kind}), {}",
+                    counted(errors as u64, "error", "errors")
+                )
             } else {
                 format!("{name} ({kind})")
             };

@@ -206,7 +206,7 @@ pub fn report_markdown(opts: &SuiteOptions, r: &SuiteResult) -> String {
         match (opts.backend.is_some(), opts.threads) {
             (true, _) => "DEM cases on the GPU backend".to_string(),
             (false, 0) => "all cores".to_string(),
-            (false, t) => format!("{t} thread(s)"),
+            (false, t) => crate::output::counted(t as u64, "thread", "threads"),
         },
         r.wall_s
     );
