@@ -1,7 +1,8 @@
 //! `--backend cpu|gpu|auto`: which engine a command steps on.
 
-use icedem::build::Model;
-use icedem::engine::backend::{self, Backend, BackendMaker};
+use icedem::engine::backend;
+use icedem::model::backend::{Backend, BackendMaker};
+use icedem::model::Model;
 
 /// The engine to step on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -10,7 +10,7 @@ use crate::backend::BackendArg;
 use crate::flags;
 use anyhow::Result;
 use glam::DVec3;
-use icedem::build::build;
+use icedem::assemble::build;
 use icedem::scenario::{self, Shape};
 use std::time::Instant;
 

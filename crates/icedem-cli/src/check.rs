@@ -1,9 +1,9 @@
 //! `icedem check`: the model summary an engineer reads before running.
 
 use anyhow::{Context, Result};
-use icedem::build::{build, Estimate};
-use icedem::engine::memory::{format_bytes, format_count};
+use icedem::assemble::{build, Estimate};
 use icedem::engine::timing::human;
+use icedem::model::memory::{format_bytes, format_count};
 use icedem::scenario::{Scenario, Shape, StrengthSource};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -32,7 +32,7 @@ pub fn command(args: &CheckArgs, mut s: Scenario) -> Result<()> {
 }
 
 /// Refuses, naming the file, a scenario whose model the engine cannot index or this process
-/// cannot hold ([`icedem::build::Estimate::check`]), before anything is built; returns the
+/// cannot hold ([`icedem::assemble::Estimate::check`]), before anything is built; returns the
 /// estimate.
 pub fn fits(file: &Path, s: &Scenario) -> Result<Estimate> {
     let estimate = estimate(file, s)?;
@@ -40,14 +40,14 @@ pub fn fits(file: &Path, s: &Scenario) -> Result<Estimate> {
     Ok(estimate)
 }
 
-/// The scenario's [`icedem::build::estimate`]; an error names the file.
+/// The scenario's [`icedem::assemble::estimate`]; an error names the file.
 fn estimate(file: &Path, s: &Scenario) -> Result<Estimate> {
-    icedem::build::estimate(s).with_context(|| file.display().to_string())
+    icedem::assemble::estimate(s).with_context(|| file.display().to_string())
 }
 
 /// [`fits`] for an estimate at hand.
 fn refuse_past_limits(file: &Path, estimate: &Estimate) -> Result<()> {
-    let limit = icedem::engine::memory::limit();
+    let limit = icedem::model::memory::limit();
     estimate
         .check(limit)
         .with_context(|| file.display().to_string())?;
@@ -64,7 +64,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         format_count(estimate.bonds),
         format_count(estimate.mesh.triangles),
         format_bytes(estimate.bytes),
-        icedem::engine::memory::limit()
+        icedem::model::memory::limit()
     );
     refuse_past_limits(file, &estimate)?;
     // The mesh file's warnings come from a reading of their own, done before the model is
@@ -160,7 +160,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
         },
         model.level_diameter,
         if random {
-            let (lo, hi) = icedem::build::packing::random::RADIUS_BAND;
+            let (lo, hi) = icedem::assemble::packing::random::RADIUS_BAND;
             format!(" (given {} m; radii in {lo}–{hi} × d/2, packed densely in the box)", lvl.particle_diameter)
         } else if (model.level_diameter - lvl.particle_diameter).abs() > 1e-12 * lvl.particle_diameter {
             format!(" (given {} m, adjusted so whole layers fill h)", lvl.particle_diameter)
@@ -321,7 +321,7 @@ const GPU_WARMUP_STEPS: u64 = 2;
 /// memory, or one line saying why the GPU cannot run this model here. A GPU that is missing,
 /// refuses the model (a buffer past the device's limits) or fails while stepping is a
 /// line of output, never a failure of `check`.
-fn print_gpu_estimate(model: &icedem::build::Model) {
+fn print_gpu_estimate(model: &icedem::model::Model) {
     // Device errors (wgpu's validation and out-of-memory errors) come back as errors: the
     // GPU crate installs a handler for them instead of wgpu's default panic.
     match gpu_sample(model) {
@@ -360,8 +360,8 @@ struct GpuSample {
 
 /// Loads the model on the GPU backend, takes the warm-up steps, then times its steps as the
 /// CPU's are timed ([`icedem::engine::timing::time_steps`]).
-fn gpu_sample(model: &icedem::build::Model) -> Result<GpuSample, String> {
-    use icedem::engine::backend::Backend;
+fn gpu_sample(model: &icedem::model::Model) -> Result<GpuSample, String> {
+    use icedem::model::backend::Backend;
     // The backend `--backend gpu` makes (`icedem_gpu::backend::make`), held by its own type
     // for the adapter's kind.
     let mut gpu = icedem_gpu::backend::GpuBackend::new(model)?;
@@ -473,9 +473,9 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
 
 /// When the drifting ice first touches the structure, from the ice's leading spheres, the
 /// structure's surface and the relative drift with its ramp
-/// ([`icedem::build::first_contact::first_contact`]).
-fn print_first_contact(s: &Scenario, model: &icedem::build::Model) {
-    use icedem::build::first_contact::{first_contact, FirstContact};
+/// ([`icedem::assemble::first_contact::first_contact`]).
+fn print_first_contact(s: &Scenario, model: &icedem::model::Model) {
+    use icedem::assemble::first_contact::{first_contact, FirstContact};
     match first_contact(s, model) {
         FirstContact::AtStart => println!("  ice and structure touch at t = 0"),
         FirstContact::At { time, gap } => println!(
@@ -542,7 +542,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 /// The parts of a composite structure, with their triangle counts, and a warning for each
 /// pair of parts that intersect.
 fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
-    use icedem::build::structure::{part_mesh, parts_overlap, Overlap};
+    use icedem::assemble::structure::{part_mesh, parts_overlap, Overlap};
     println!(
         "  composite structure of {}, moving as one:",
         icedem::output::counted(parts.len() as u64, "part", "parts")
@@ -597,7 +597,7 @@ fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
 
 /// The derived quantities of floe fields, brash fields, ridges and waves an engineer checks.
 fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
-    use icedem::build::{floes, ridge};
+    use icedem::assemble::{floes, ridge};
     let draft_ratio = s.ice.density / s.water.density;
     if let Some(f) = &s.ice.floes {
         let field = floes::generate(f, s.run.seed)?;
@@ -630,8 +630,8 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         );
     }
     if let Some(b) = &s.ice.brash {
-        let pieces = icedem::build::brash::generate(b, draft_ratio, s.run.seed)?;
-        let st = icedem::build::brash::stats(&pieces, b);
+        let pieces = icedem::assemble::brash::generate(b, draft_ratio, s.run.seed)?;
+        let st = icedem::assemble::brash::stats(&pieces, b);
         println!(
             "  brash field {} × {} m: {} pieces in {} columns ({} single particles, the others bonded clusters), concentration {:.3} (target {})",
             b.length,
@@ -660,7 +660,7 @@ fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
         println!(
             "  brash layer thickness {:.3} m ({} pieces deep; target {} m), porosity {:.3} (water share of field area × layer thickness)",
             st.layer_thickness,
-            icedem::build::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
+            icedem::scenario::validate::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
             b.layer_thickness,
             st.porosity
         );
@@ -723,7 +723,8 @@ pub fn print_mesh_warnings(
     rotation: glam::DVec3,
     translation: glam::DVec3,
 ) {
-    if let Ok(imported) = icedem::build::mesh_io::load_shape(path, scale, rotation, translation) {
+    if let Ok(imported) = icedem::assemble::mesh_io::load_shape(path, scale, rotation, translation)
+    {
         for w in &imported.warnings {
             eprintln!("warning: {w}");
         }

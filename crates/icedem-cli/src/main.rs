@@ -24,7 +24,7 @@ struct Cli {
     command: Command,
     /// Memory a model may use, e.g. 8G, 512M or 2GiB (default: the machine's free memory);
     /// a larger model is refused before it is built.
-    #[arg(long, global = true, value_name = "BYTES", value_parser = icedem::engine::memory::parse_size)]
+    #[arg(long, global = true, value_name = "BYTES", value_parser = icedem::model::memory::parse_size)]
     max_memory: Option<u64>,
 }
 
@@ -102,7 +102,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
-    icedem::engine::memory::set_max_memory(cli.max_memory);
+    icedem::model::memory::set_max_memory(cli.max_memory);
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<run::Stopped>() => ExitCode::from(run::STOPPED_EXIT),

@@ -148,7 +148,7 @@ fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
         ],
     );
     // The byte figures follow the engine's layout (engine::memory); the rest is pinned.
-    // `run` refuses in the library's build (`icedem::build::build`), which knows no file name.
+    // `run` refuses in the library's build (`icedem::assemble::build`), which knows no file name.
     let head = "ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
     let tail = format!(" for the structure mesh), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");
     let pinned = |line: &str| {
@@ -258,7 +258,7 @@ fn a_large_mesh_is_counted_in_the_estimate_and_refused_before_it_is_read() {
     // `--max-memory 1G` not helping: the estimate ("3.1 MB") left the mesh out. Its header
     // is counted now, and the file is not read (this one, of zeros, would be refused at its
     // first facet, as degenerate).
-    use icedem::engine::memory::{format_bytes, mesh_bytes, model_bytes};
+    use icedem::model::memory::{format_bytes, mesh_bytes, model_bytes};
     let dir = tempfile::tempdir().unwrap();
     let Some(src) = claimed_stl(dir.path(), "big.stl", 6_000_000) else {
         return;

@@ -16,12 +16,12 @@
 use crate::device::Gpu;
 use crate::engine::{GpuEngine, GpuEngineError};
 use glam::DVec3;
-use icedem::build::mesh::TriMesh;
-use icedem::build::Model;
-use icedem::engine::backend::{add_step, Backend, RowSums, RunSums};
-use icedem::engine::panels::PanelLayout;
-use icedem::engine::simulation::CrushedParticle;
-use icedem::engine::{BondBreak, EngineState, ForceBreakdown, Simulation, SnapshotError};
+use icedem::model::backend::{add_step, Backend, RowSums, RunSums};
+use icedem::model::mesh::TriMesh;
+use icedem::model::panels::PanelLayout;
+use icedem::model::state::CrushedParticle;
+use icedem::model::state::{BondBreak, EngineState, ForceBreakdown, SnapshotError};
+use icedem::model::Model;
 use std::sync::OnceLock;
 
 /// The GPU backend.
@@ -118,13 +118,6 @@ impl GpuBackend {
     fn engine_state(&self) -> Result<EngineState, GpuEngineError> {
         self.engine.engine_state()
     }
-
-    /// A CPU engine holding this state (for the blow-up diagnosis).
-    fn cpu_copy(&self) -> Option<Simulation> {
-        let mut sim = Simulation::new(&self.model, 1).ok()?;
-        sim.restore_state(self.engine_state().ok()?).ok()?;
-        Some(sim)
-    }
 }
 
 /// The backend maker for `icedem::run::RunOptions::backend`.
@@ -201,7 +194,7 @@ impl Backend for GpuBackend {
     fn broken_by_mode(&self) -> [u64; icedem::physics::bond::MODES] {
         self.engine.broken_by_mode
     }
-    fn crushing(&self) -> icedem::engine::backend::CrushingTotals {
+    fn crushing(&self) -> icedem::model::backend::CrushingTotals {
         self.engine.crushing()
     }
     fn take_breaks(&mut self) -> Vec<BondBreak> {
@@ -302,15 +295,12 @@ impl Backend for GpuBackend {
         );
         (0..x.len()).find(|&i| !(x[i].is_finite() && v[i].is_finite() && w[i].is_finite()))
     }
-    fn force_breakdown(&self, i: usize) -> ForceBreakdown {
-        // The diagnosis of a blow-up: one CPU step's forces from the GPU's state.
-        match self.cpu_copy() {
-            Some(mut sim) => {
-                sim.step_once();
-                sim.force_breakdown(i)
-            }
-            None => ForceBreakdown::default(),
-        }
+    fn force_breakdown(&self, _i: usize) -> Option<ForceBreakdown> {
+        // The kernels keep no per-origin sums: the run steps a CPU copy of the state instead.
+        None
+    }
+    fn diagnosis_state(&self) -> Option<(&Model, EngineState)> {
+        Some((&self.model, self.engine_state().ok()?))
     }
     fn set_external_force(&mut self, _i: usize, _force: DVec3) {
         // Virtual tests (calibrate) run on the CPU backend only; see `make`.

@@ -23,12 +23,12 @@ use crate::stages::structure::{
 use crate::state::{status, DeviceState, BREAK_MODE_BITS};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use icedem::build::{Model, StructureMotion};
-use icedem::engine::backend::CrushingTotals;
-use icedem::engine::mesh_grid::MeshGrid;
-use icedem::engine::simulation::CrushedParticle;
-use icedem::engine::{bond_classes, BondBreak};
-use icedem::engine::{EngineState, SnapshotError, StepProbe};
+use icedem::model::backend::CrushingTotals;
+use icedem::model::mesh_grid::MeshGrid;
+use icedem::model::state::CrushedParticle;
+use icedem::model::state::{bond_classes, BondBreak};
+use icedem::model::state::{EngineState, SnapshotError, StepProbe};
+use icedem::model::{Model, StructureMotion};
 use icedem::physics::bond::BondState;
 use icedem::physics::bond::MODES;
 use std::time::{Duration, Instant};

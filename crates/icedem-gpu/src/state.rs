@@ -6,8 +6,8 @@
 use crate::device::{Gpu, GpuError};
 use crate::kernel;
 use crate::position;
-use icedem::build::Model;
-use icedem::engine::incidence_lists;
+use icedem::model::incidence::incidence_lists;
+use icedem::model::Model;
 
 /// Words of the status buffer shared by the stages (the `STATUS_*` constants of
 /// `neighbors.wgsl` and `integrate.wgsl`).

@@ -5,8 +5,9 @@
 mod common;
 
 use common::*;
-use icedem::build::Model;
-use icedem::engine::{EngineState, Simulation};
+use icedem::engine::Simulation;
+use icedem::model::state::EngineState;
+use icedem::model::Model;
 use icedem_gpu::engine::GpuEngine;
 
 use common::level_cone_case as case;

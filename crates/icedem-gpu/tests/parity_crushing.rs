@@ -16,8 +16,9 @@ mod common;
 use bytemuck::{Pod, Zeroable};
 use common::*;
 use glam::DVec3;
-use icedem::build::{build, Model};
+use icedem::assemble::build;
 use icedem::engine::Simulation;
+use icedem::model::Model;
 use icedem::physics::crushing::{patch_area, shrink};
 use icedem::scenario::{self, templates, Crushing};
 use icedem_gpu::engine::GpuEngine;
@@ -43,7 +44,7 @@ fn column(length: f64, removal: f64, gap: f64, speed: f64) -> (Model, DVec3) {
     let back = DVec3::new(-10.0, 0.0, 0.0);
     let vertices = model.mesh.vertices.iter().map(|v| *v + back).collect();
     model.mesh =
-        icedem::build::mesh::TriMesh::new(vertices, model.mesh.triangles.clone()).expect("mesh");
+        icedem::model::mesh::TriMesh::new(vertices, model.mesh.triangles.clone()).expect("mesh");
     model.structure_reference += back;
     for p in model.particles.iter_mut() {
         p.position += back;
@@ -365,7 +366,7 @@ fn a_bonded_sheet_crushing_on_the_cylinder_follows_the_cpu() {
     let peak = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let (g, c) = (
         e.crushing(),
-        icedem::engine::backend::Backend::crushing(&sim),
+        icedem::model::backend::Backend::crushing(&sim),
     );
     eprintln!(
         "{} particles, {steps} steps: mean Fx {:.1} N (CPU {:.1}); peak {:.1} N (CPU {:.1}); broken {:?} (CPU {:?}); removed {} (CPU {}); crushed {:.4e} m³ (CPU {:.4e}); held contact-steps {gpu_held} (CPU {cpu_held})",
@@ -450,7 +451,7 @@ fn a_gpu_checkpoint_with_crushed_particles_restores_on_the_gpu_and_the_cpu() {
     assert!(state.flags.iter().any(|&f| f & 4 != 0));
     // Through the checkpoint's serialized form, as a run's resume reads it.
     let bytes = postcard::to_allocvec(&state).unwrap();
-    let state: icedem::engine::EngineState = postcard::from_bytes(&bytes).unwrap();
+    let state: icedem::model::state::EngineState = postcard::from_bytes(&bytes).unwrap();
 
     // On a fresh GPU engine: the same state back.
     let mut f = GpuEngine::new(gpu_or_panic(), &model).unwrap();

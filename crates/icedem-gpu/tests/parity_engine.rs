@@ -6,8 +6,9 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use icedem::build::{build, Model};
+use icedem::assemble::build;
 use icedem::engine::Simulation;
+use icedem::model::Model;
 use icedem::scenario::{self, templates};
 use icedem_gpu::engine::GpuEngine;
 

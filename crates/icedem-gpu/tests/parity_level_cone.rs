@@ -6,8 +6,8 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use icedem::build::Model;
 use icedem::engine::Simulation;
+use icedem::model::Model;
 use icedem_gpu::engine::GpuEngine;
 
 use common::level_cone_case as case;
@@ -187,7 +187,7 @@ fn level_cone_on_the_gpu_twice_gives_the_same_bits() {
 
 /// The structure's displacement at the end of every 64-step batch, and Fx per step, on the
 /// GPU and the CPU, for `m` with its structure moving as `motion`.
-fn moving(motion: icedem::build::StructureMotion, steps: u64) -> [(Vec<DVec3>, Vec<f64>); 2] {
+fn moving(motion: icedem::model::StructureMotion, steps: u64) -> [(Vec<DVec3>, Vec<f64>); 2] {
     let mut m = case();
     m.motion = motion;
     let mut e = GpuEngine::new(gpu().unwrap(), &m).unwrap();
@@ -217,7 +217,7 @@ fn a_towed_and_a_sprung_structure_move_as_on_the_cpu() {
     }
     // Towed into the ice at 0.3 m/s: the displacement is v·t on both.
     let v = DVec3::new(-0.3, 0.0, 0.0);
-    let [(gu, gf), (cu, cf)] = moving(icedem::build::StructureMotion::Towed(v), 4480);
+    let [(gu, gf), (cu, cf)] = moving(icedem::model::StructureMotion::Towed(v), 4480);
     let du = gu
         .iter()
         .zip(&cu)
@@ -247,7 +247,7 @@ fn a_towed_and_a_sprung_structure_move_as_on_the_cpu() {
         stiffness: DVec3::new(k, k, 0.0),
         damping: DVec3::new(c, c, 0.0),
     };
-    let [(gu, _), (cu, _)] = moving(icedem::build::StructureMotion::Springs(osc), 6016);
+    let [(gu, _), (cu, _)] = moving(icedem::model::StructureMotion::Springs(osc), 6016);
     let peak = cu.iter().map(|u| u.length()).fold(0.0, f64::max);
     let du = gu
         .iter()

@@ -7,8 +7,9 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use icedem::build::{build, Model};
-use icedem::engine::neighbors::pairs_within;
+use icedem::assemble::build;
+use icedem::model::neighbors::pairs_within;
+use icedem::model::Model;
 use icedem::scenario::{self, templates};
 use icedem_gpu::stages::neighbors::{read_status, Neighbors};
 use icedem_gpu::state::{status, DeviceState};

@@ -37,11 +37,12 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use icedem::build::mesh::TriMesh;
-use icedem::build::{build, ContactLaw, Model, ParticleInit, StructureMotion};
-use icedem::engine::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
-use icedem::engine::panels::PanelLayout;
+use icedem::assemble::build;
 use icedem::engine::Simulation;
+use icedem::model::mesh::TriMesh;
+use icedem::model::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
+use icedem::model::panels::PanelLayout;
+use icedem::model::{ContactLaw, Model, ParticleInit, StructureMotion};
 use icedem::physics::contact::contact_force;
 use icedem::scenario::Panels;
 use icedem::scenario::{parse, templates};

@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use glam::DVec3;
-use icedem::build::Model;
+use icedem::model::Model;
 use icedem::output::frame_store::{Frame, FrameRef};
 use icedem::output::plots::{result_figures, Figure};
 use icedem::output::{
@@ -213,7 +213,7 @@ impl Results {
         };
         let wave = match find_file(dir, folder::RESOLVED) {
             Some(p) => match icedem::scenario::load(&p) {
-                Ok(s) => icedem::build::wave(&s),
+                Ok(s) => icedem::assemble::wave(&s),
                 Err(e) => {
                     warnings.push(format!("the water is drawn still: {e}"));
                     None

@@ -26,10 +26,11 @@
 
 #![allow(rustdoc::broken_intra_doc_links)] // unit brackets like `[m]` in docs are not links
 
-pub mod build;
+pub mod assemble;
 pub mod calibrate;
 pub mod engine;
 pub mod files;
+pub mod model;
 pub mod output;
 pub mod physics;
 pub mod run;

@@ -5,8 +5,9 @@
 //! field), clusters are bonded inside a piece only, and a released field settles to the
 //! hydrostatic draft ρi/ρw·h within 2 % (SPEC §2.3).
 
-use icedem::build::{build, BodyKind, Model};
+use icedem::assemble::build;
 use icedem::engine::Simulation;
+use icedem::model::{BodyKind, Model};
 use icedem::scenario::{parse, templates, Dynamics, Scenario};
 
 fn channel() -> Scenario {

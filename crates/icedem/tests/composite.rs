@@ -4,8 +4,9 @@
 //! composite's parts are read, placed and checked (names, triangle counts, intersections).
 
 use glam::DVec3;
-use icedem::build::{build, Model};
+use icedem::assemble::build;
 use icedem::engine::Simulation;
+use icedem::model::Model;
 use icedem::scenario::{self, templates, Scenario, Shape};
 
 /// A template's scenario text with its mesh paths absolute.
@@ -142,7 +143,7 @@ fn a_two_part_run_is_the_same_for_any_thread_count() {
 
 #[test]
 fn parts_are_placed_rotated_and_checked() {
-    use icedem::build::structure::{part_mesh, parts_overlap, Overlap};
+    use icedem::assemble::structure::{part_mesh, parts_overlap, Overlap};
     let s = parse(&text("jack-up"));
     let Shape::Composite { parts } = &s.structure.shape else {
         panic!("a composite")

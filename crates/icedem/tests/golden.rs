@@ -6,7 +6,7 @@
 //! with it on at pc = σc. A change of results re-mints the files
 //! (`ICEDEM_BLESS=1 cargo test -p icedem --test golden`) in a commit that says why.
 
-use icedem::build::build;
+use icedem::assemble::build;
 use icedem::engine::Simulation;
 use icedem::scenario::{self, templates};
 use std::fmt::Write;

@@ -2,10 +2,11 @@
 //! layer is tied to the sheet, the rubble to the layer by cohesive bonds), and a floe field is
 //! one bonded body per floe with no bond between floes.
 
-use icedem::build::{bond_material, build, BodyKind};
+use icedem::assemble::build;
+use icedem::model::{bond_material, BodyKind};
 use icedem::scenario::{parse, templates};
 
-fn model(name: &str) -> icedem::build::Model {
+fn model(name: &str) -> icedem::model::Model {
     let t = templates::find(name).unwrap();
     build(&parse(t.source, name).unwrap()).unwrap()
 }

@@ -2,7 +2,8 @@
 //! particle, the irregular one has the hexagonal bond graph with its own bond directions,
 //! no two spheres of a built sheet overlap, and floes fill with the same packings.
 
-use icedem::build::{build, Model};
+use icedem::assemble::build;
+use icedem::model::Model;
 use icedem::scenario::{parse, templates, Packing};
 
 fn level_cone(packing: &str) -> Model {

@@ -3,9 +3,10 @@
 //! of its box, a count known before it is built, a floating draft of ρi/ρw·h, and no
 //! preferred bond direction in the horizontal plane (where the lattices have one).
 
-use icedem::build::packing::random::{RADIUS_BAND, TOLERANCE};
-use icedem::build::{build, estimate, Model};
+use icedem::assemble::packing::random::{RADIUS_BAND, TOLERANCE};
+use icedem::assemble::{build, estimate};
 use icedem::engine::Simulation;
+use icedem::model::Model;
 use icedem::scenario::presets::free_sheet;
 use icedem::scenario::{parse, templates, Packing, Scenario};
 
@@ -45,7 +46,7 @@ fn random_sheet_has_no_overlap_and_radii_in_the_band() {
     let radii: Vec<f64> = p.iter().map(|q| q.radius).collect();
     // Every pair closer than touching: none, to round-off.
     let overlapping =
-        icedem::engine::neighbors::pairs_within(&positions, &radii, -1e-12, |_, _| true);
+        icedem::model::neighbors::pairs_within(&positions, &radii, -1e-12, |_, _| true);
     assert!(overlapping.is_empty(), "{} overlaps", overlapping.len());
     // The radii shrink by the packing's scale (1–2 %) and the final cut (≤ TOLERANCE).
     let scale = m.level_diameter / d;
@@ -257,6 +258,6 @@ fn floes_fill_with_the_random_packing() {
     let positions: Vec<_> = m.particles.iter().map(|q| q.position).collect();
     let radii: Vec<f64> = m.particles.iter().map(|q| q.radius).collect();
     let overlapping =
-        icedem::engine::neighbors::pairs_within(&positions, &radii, -1e-12, |_, _| true);
+        icedem::model::neighbors::pairs_within(&positions, &radii, -1e-12, |_, _| true);
     assert!(overlapping.is_empty(), "{} overlaps", overlapping.len());
 }

@@ -5,7 +5,7 @@
 mod common;
 
 use glam::DVec3;
-use icedem::build::build;
+use icedem::assemble::build;
 use icedem::engine::Simulation;
 use icedem::scenario::{ConeDirection, Packing, Shape};
 

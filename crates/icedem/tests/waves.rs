@@ -4,7 +4,7 @@
 
 mod common;
 
-use icedem::build::build;
+use icedem::assemble::build;
 use icedem::engine::Simulation;
 use icedem::scenario::Wave;
 

@@ -7,7 +7,7 @@
 //! them, and stays on the CPU backend ([`GpuCrushingParams::of`] refuses it).
 
 use bytemuck::{Pod, Zeroable};
-use icedem::build::Crushing;
+use icedem::model::Crushing;
 
 /// The WGSL source of the crushing law.
 pub const WGSL: &str = include_str!("crushing.wgsl");

@@ -86,10 +86,10 @@ use crate::position;
 use crate::stages::scan::{Scan, ScanKernels};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
-use icedem::build::mesh::TriMesh;
-use icedem::build::ContactLaw;
-use icedem::engine::mesh_grid::MeshGrid;
-use icedem::engine::panels::PanelLayout;
+use icedem::model::mesh::TriMesh;
+use icedem::model::mesh_grid::MeshGrid;
+use icedem::model::panels::PanelLayout;
+use icedem::model::ContactLaw;
 use icedem::physics::contact::damping_ratio;
 
 /// The WGSL source of the stage (after position.wgsl, contact.wgsl and triangle.wgsl:

@@ -112,8 +112,8 @@ pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
 /// full speed from the start, 5 mm from touching it (as the CPU golden test cuts it), with
 /// the elastic contact (`crushing = false`): its sheet breaks within the tests' few thousand
 /// steps; the crushing contact has its own parity tests (parity_crushing.rs).
-pub fn level_cone_case() -> icedem::build::Model {
-    use icedem::build::build;
+pub fn level_cone_case() -> icedem::model::Model {
+    use icedem::assemble::build;
     use icedem::scenario::{self, templates};
     let t = templates::find("level-cone").expect("shipped template");
     let text = t.with_absolute_paths(std::path::Path::new(templates::TEMPLATES_DIR));
@@ -126,7 +126,7 @@ pub fn level_cone_case() -> icedem::build::Model {
 /// full speed from the start, and moved towards the structure until it would overlap it,
 /// then 5 mm back.
 pub fn touching(mut s: icedem::scenario::Scenario) -> icedem::scenario::Scenario {
-    use icedem::build::build;
+    use icedem::assemble::build;
     let level = s.ice.level.as_mut().expect("level ice");
     let front = level.position[0] + level.length;
     let centre = level.position[1] + 0.5 * level.width;
@@ -151,23 +151,23 @@ pub const TIE_PROBE: f64 = 2e-6;
 
 /// The features the CPU finds for a sphere at `c` in the mesh frame.
 pub fn features(
-    mesh: &icedem::build::mesh::TriMesh,
-    grid: &icedem::engine::mesh_grid::MeshGrid,
+    mesh: &icedem::model::mesh::TriMesh,
+    grid: &icedem::model::mesh_grid::MeshGrid,
     c: DVec3,
     r: f64,
-    found: &mut Vec<icedem::engine::mesh_grid::MeshContact>,
+    found: &mut Vec<icedem::model::mesh_grid::MeshContact>,
 ) -> Vec<u32> {
-    icedem::engine::mesh_grid::sphere_mesh_contacts(mesh, grid, c, r, found);
+    icedem::model::mesh_grid::sphere_mesh_contacts(mesh, grid, c, r, found);
     found.iter().map(|k| k.feature).collect()
 }
 
 /// Whether the CPU's contacts of a sphere at `c` change when it moves by [`TIE_PROBE`].
 pub fn near_tie(
-    mesh: &icedem::build::mesh::TriMesh,
-    grid: &icedem::engine::mesh_grid::MeshGrid,
+    mesh: &icedem::model::mesh::TriMesh,
+    grid: &icedem::model::mesh_grid::MeshGrid,
     c: DVec3,
     r: f64,
-    found: &mut Vec<icedem::engine::mesh_grid::MeshContact>,
+    found: &mut Vec<icedem::model::mesh_grid::MeshContact>,
 ) -> bool {
     let base = features(mesh, grid, c, r, found);
     [

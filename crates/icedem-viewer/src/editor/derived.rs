@@ -6,8 +6,9 @@
 use std::sync::mpsc;
 use std::time::Instant;
 
-use icedem::build::{self, Model};
-use icedem::engine::memory::{format_bytes, format_count};
+use icedem::assemble;
+use icedem::model::memory::{format_bytes, format_count};
+use icedem::model::Model;
 use icedem::output::counted;
 use icedem::physics::structure_dynamics::Oscillator;
 use icedem::scenario::{Dynamics, Scenario, StrengthSource};
@@ -38,7 +39,7 @@ pub fn scenario_lines(s: &Scenario) -> Vec<String> {
         e.bond_tensile_strength / 1e6,
         e.bond_shear_strength / 1e6
     ));
-    if let Some((w, _)) = build::wave(s) {
+    if let Some((w, _)) = assemble::wave(s) {
         out.push(format!(
             "wave: period T = {:.3} s, phase speed {:.3} m/s",
             w.period(),
@@ -74,7 +75,7 @@ pub fn scenario_lines(s: &Scenario) -> Vec<String> {
             }
         }
     }
-    match build::estimate(s) {
+    match assemble::estimate(s) {
         Ok(est) => out.push(format!(
             "counted from the geometry: at most {} particles, {} bonds, {} of memory",
             format_count(est.particles),
@@ -109,11 +110,11 @@ pub fn build_in_background(
 }
 
 fn built(s: &Scenario, path: &std::path::Path, threads: usize) -> Result<Built, String> {
-    let est = build::estimate(s).map_err(|e| e.to_string())?;
-    est.check(icedem::engine::memory::limit())
+    let est = assemble::estimate(s).map_err(|e| e.to_string())?;
+    est.check(icedem::model::memory::limit())
         .map_err(|e| e.to_string())?;
     let t0 = Instant::now();
-    let model: Model = build::build(s).map_err(|e| e.to_string())?;
+    let model: Model = assemble::build(s).map_err(|e| e.to_string())?;
     let build_s = t0.elapsed().as_secs_f64();
     let mut lines = vec![
         format!(
@@ -156,7 +157,7 @@ fn built(s: &Scenario, path: &std::path::Path, threads: usize) -> Result<Built, 
         }
         Err(e) => lines.push(format!("the CPU engine refuses the model: {e}")),
     }
-    let preview = Results::of_model(&model, build::wave(s), path);
+    let preview = Results::of_model(&model, assemble::wave(s), path);
     Ok(Built { lines, preview })
 }
 

@@ -22,7 +22,7 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use egui::RichText;
-use icedem::engine::backend::BackendMaker;
+use icedem::model::backend::BackendMaker;
 use icedem::output::counted;
 use icedem::run::{Progress, RunOptions, RunStatus, Summary};
 use icedem::scenario::templates::TEMPLATES;
@@ -284,7 +284,7 @@ impl Editor {
             .check
             .scenario
             .as_ref()
-            .and_then(|s| icedem::build::estimate(s).ok())
+            .and_then(|s| icedem::assemble::estimate(s).ok())
             .is_some_and(|e| e.particles <= LIVE_BUILD_PARTICLES);
         if small || self.tab == Tab::Preview {
             self.start_build();
@@ -948,7 +948,12 @@ impl Editor {
             if f.changed {
                 self.recheck();
             }
-            if let Some((w, _)) = self.check.scenario.as_ref().and_then(icedem::build::wave) {
+            if let Some((w, _)) = self
+                .check
+                .scenario
+                .as_ref()
+                .and_then(icedem::assemble::wave)
+            {
                 ui.label(
                     RichText::new(format!(
                         "period T = {:.3} s, phase speed {:.3} m/s, length {:.3} m",
@@ -1272,7 +1277,7 @@ impl Editor {
             translation,
         } = &s.structure.shape
         {
-            match icedem::build::mesh_io::load_shape(path, *scale, *rotation, *translation) {
+            match icedem::assemble::mesh_io::load_shape(path, *scale, *rotation, *translation) {
                 Ok(m) => {
                     ui.label(format!(
                         "mesh: {} nodes, {} triangles (STL, OBJ or the plain node/triangle format)",

@@ -17,8 +17,8 @@ use glam::DVec3;
 use super::rigid::{Cylinder, Penalty};
 use super::specimen::{block_at, Specimen};
 use super::{positive, run_test, CalibrateError, Micro};
-use crate::engine::backend::Backend;
 use crate::engine::Simulation;
+use crate::model::backend::Backend;
 use crate::run::Rig;
 
 /// Sizes and loading of a bending test.

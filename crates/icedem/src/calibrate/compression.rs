@@ -24,8 +24,8 @@ use super::bending::elastic_slope;
 use super::rigid::{Penalty, PlaneX};
 use super::specimen::{block, Specimen};
 use super::{positive, run_test, CalibrateError, Micro};
-use crate::engine::backend::Backend;
 use crate::engine::Simulation;
+use crate::model::backend::Backend;
 use crate::run::Rig;
 
 /// Sizes and loading of a compression test.

@@ -75,7 +75,7 @@ pub enum CalibrateError {
     /// The specimen model could not be built.
     // Part of the message and not also a `source()`, so a printed chain says it once.
     #[error("specimen: {0}")]
-    Build(crate::build::BuildError),
+    Build(crate::assemble::BuildError),
     /// The simulation could not start.
     #[error("simulation: {0}")]
     Engine(crate::engine::EngineError),
@@ -90,7 +90,7 @@ pub enum CalibrateError {
     Template(String),
     /// The specimen would have more particles than the engine can index, or need more memory
     /// than this process may use.
-    #[error("the specimen of h/d = {} ({} × {} × {} m) gives {} particles and {} bonds, {}: use a smaller h/d (--thickness-ratio){}", crate::engine::memory::format_value(*thickness_ratio), crate::engine::memory::format_value(*length), crate::engine::memory::format_value(*width), crate::engine::memory::format_value(*thickness), crate::engine::memory::format_count(estimate.particles), crate::engine::memory::format_count(estimate.bonds), match limit { Some(l) => format!("which need {}, but {l}", crate::engine::memory::format_bytes(estimate.bytes)), None => "more than the engine can index (u32 ids)".to_string() }, if limit.is_some() { ", or set --max-memory" } else { "" })]
+    #[error("the specimen of h/d = {} ({} × {} × {} m) gives {} particles and {} bonds, {}: use a smaller h/d (--thickness-ratio){}", crate::model::memory::format_value(*thickness_ratio), crate::model::memory::format_value(*length), crate::model::memory::format_value(*width), crate::model::memory::format_value(*thickness), crate::model::memory::format_count(estimate.particles), crate::model::memory::format_count(estimate.bonds), match limit { Some(l) => format!("which need {}, but {l}", crate::model::memory::format_bytes(estimate.bytes)), None => "more than the engine can index (u32 ids)".to_string() }, if limit.is_some() { ", or set --max-memory" } else { "" })]
     SpecimenTooLarge {
         /// Thickness over particle diameter h/d [-].
         thickness_ratio: f64,
@@ -101,14 +101,14 @@ pub enum CalibrateError {
         /// Block thickness [m].
         thickness: f64,
         /// The count and its memory (boxed: the error stays small).
-        estimate: Box<crate::build::Estimate>,
+        estimate: Box<crate::assemble::Estimate>,
         /// The memory limit it exceeds; `None` when the counts exceed the engine's indices.
-        limit: Option<crate::engine::memory::Limit>,
+        limit: Option<crate::model::memory::Limit>,
     },
 }
 
-impl From<crate::build::BuildError> for CalibrateError {
-    fn from(e: crate::build::BuildError) -> Self {
+impl From<crate::assemble::BuildError> for CalibrateError {
+    fn from(e: crate::assemble::BuildError) -> Self {
         CalibrateError::Build(e)
     }
 }
@@ -125,7 +125,7 @@ pub(crate) fn run_test(
     sim: crate::engine::Simulation,
     max_steps: u64,
     rig: &mut dyn crate::run::Rig,
-) -> Result<Box<dyn crate::engine::backend::Backend>, CalibrateError> {
+) -> Result<Box<dyn crate::model::backend::Backend>, CalibrateError> {
     use crate::run::{Control, Driver, Schedule};
     let schedule = Schedule {
         steps: max_steps,

@@ -5,7 +5,8 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 
 use super::{CalibrateError, Micro};
-use crate::build::{build, Model};
+use crate::assemble::build;
+use crate::model::Model;
 use crate::scenario::presets::free_sheet;
 use crate::scenario::Packing;
 
@@ -15,7 +16,7 @@ pub struct Specimen {
     /// The model (particles, bonds, laws, time step) with water and gravity removed.
     pub model: Model,
     /// Particle diameter d' as built [m]: the micro-parameters' d adjusted so that whole
-    /// layers fill the thickness ([`crate::build::packing::layer_fit`]).
+    /// layers fill the thickness ([`crate::assemble::packing::layer_fit`]).
     pub diameter: f64,
     /// Modelled length along x: span of the centres + d' (particles per row × d' for cubic)
     /// [m].
@@ -96,7 +97,7 @@ pub fn block_at(
     let width = if m.packing == Packing::Cubic || turned {
         width
     } else {
-        let fit = crate::build::packing::layer_fit(thickness, d, m.packing);
+        let fit = crate::assemble::packing::layer_fit(thickness, d, m.packing);
         width.max(fit.diameter * (1.0 + 3f64.sqrt()) * (1.0 + 1e-9))
     };
     // The sheet to cut from: the block's box turned by the angle, and two diameters more.
@@ -123,15 +124,15 @@ pub fn block_at(
     s.run.seed = seed;
     // Counted before anything is built, so a huge h/d is refused with the flag to change
     // rather than the sheet keys the specimen's scenario has internally.
-    let estimate = crate::build::estimate(&s)?;
-    let limit = crate::engine::memory::limit();
+    let estimate = crate::assemble::estimate(&s)?;
+    let limit = crate::model::memory::limit();
     if let Err(e) = estimate.check(limit) {
         return Err(CalibrateError::SpecimenTooLarge {
             thickness_ratio: thickness / d,
             length,
             width,
             thickness,
-            limit: matches!(e, crate::build::BuildError::TooMuchMemory { .. }).then_some(limit),
+            limit: matches!(e, crate::assemble::BuildError::TooMuchMemory { .. }).then_some(limit),
             estimate: Box::new(estimate),
         });
     }
@@ -171,7 +172,7 @@ pub fn block_at(
         // full contact stiffness at once (an explosive push). Radii of half the distance to
         // the nearest neighbour keep every pair apart, as in the irregular packing.
         let positions: Vec<DVec3> = model.particles.iter().map(|p| p.position).collect();
-        let radii = crate::build::packing::nearest_neighbour_radii(&positions, d);
+        let radii = crate::assemble::packing::nearest_neighbour_radii(&positions, d);
         for (p, r) in model.particles.iter_mut().zip(radii) {
             p.radius = r;
         }

@@ -21,16 +21,15 @@
 //! No atomics and no order that depends on scheduling, so any thread count gives the same
 //! bits (DESIGN.md "Deterministic forces without atomics").
 
-use super::mesh_grid::MeshGrid;
-use super::panels::PanelLayout;
-use crate::build::mesh::TriMesh;
-use crate::build::{Anchor, ContactLaw, Crushing, Model, StructureMotion};
-use crate::physics::bond::{BondConst, BondLaw, BondState, FailureMode, MODES};
+use crate::model::mesh::TriMesh;
+use crate::model::mesh_grid::MeshGrid;
+use crate::model::panels::PanelLayout;
+use crate::model::{Anchor, ContactLaw, Crushing, Model, StructureMotion};
+use crate::physics::bond::{BondConst, BondLaw, BondState, MODES};
 use crate::physics::contact::{Body, PairLoad};
 use crate::physics::structure_dynamics::StructureState;
 use crate::physics::water::WaterLaw;
 use glam::DVec3;
-use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 mod bonds;
@@ -43,10 +42,9 @@ mod snapshot;
 mod structure;
 mod water;
 
-pub use diagnose::ForceBreakdown;
-pub use incidence::incidence_lists;
-use incidence::Incidence;
-pub use snapshot::{CrushedParticle, EngineState, EngineStateRef, SnapshotError};
+use crate::model::incidence::Incidence;
+use crate::model::state::{bond_classes, BondBreak, StepProbe};
+pub use snapshot::EngineStateRef;
 use structure::NO_FEATURE;
 pub(crate) use structure::WALL_SLOTS;
 
@@ -78,37 +76,7 @@ pub enum EngineError {
     Threads(#[from] rayon::ThreadPoolBuildError),
     /// The structure's contact grid could not be built.
     #[error("structure grid: {0}")]
-    Grid(#[from] super::mesh_grid::GridError),
-}
-
-/// A bond failure, as recorded in `bond_breaks.csv` and the summary.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct BondBreak {
-    /// Time of the break [s].
-    pub time: f64,
-    /// Midpoint of the two particles [m].
-    pub position: DVec3,
-    /// The failure mode.
-    pub mode: FailureMode,
-    /// The two particles' ids.
-    pub particles: [u32; 2],
-}
-
-/// What one step measured.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct StepProbe {
-    /// Ice force on the structure [N] (= −Σ contact forces on the particles).
-    pub force: DVec3,
-    /// Its moment about the structure reference point [N·m].
-    pub moment: DVec3,
-    /// Particle–structure contacts [-].
-    pub structure_contacts: u32,
-    /// Bonds that broke this step [-].
-    pub breaks: u32,
-    /// Ice force on the structure carried by contacts held at the crushing limit [N].
-    pub crushing_force: DVec3,
-    /// Contacts held at the crushing limit [-].
-    pub crushing_contacts: u32,
+    Grid(#[from] crate::model::mesh_grid::GridError),
 }
 
 /// Time spent per stage, for `bench`.
@@ -141,7 +109,7 @@ pub struct Simulation {
     inertia: Vec<f64>,
     volume: Vec<f64>,
     height: Vec<f64>,
-    /// Contact material per particle (see [`crate::build::Material`]).
+    /// Contact material per particle (see [`crate::model::Material`]).
     material: Vec<u8>,
     /// Ice body per particle [-].
     pub body: Vec<u32>,
@@ -237,48 +205,6 @@ pub struct Simulation {
     /// Wall time per stage.
     pub stage_times: StageTimes,
     pool: std::sync::Arc<rayon::ThreadPool>,
-}
-
-/// The bond classes of a model: for each bond its class, and for each class the bond law
-/// (index into `model.bond_laws`) and the constants. One class per distinct (material, pair
-/// of particle radii, masses and inertias): monodisperse ice has one per material, so the
-/// hot loop does no square roots. The GPU backend uploads the same classes.
-pub fn bond_classes(model: &Model) -> (Vec<u32>, Vec<(u8, BondConst)>) {
-    let p = &model.particles;
-    let mut classes: HashMap<[u64; 7], u32> = HashMap::new();
-    let mut bond_consts: Vec<(u8, BondConst)> = Vec::new();
-    let bond_class = model
-        .bonds
-        .iter()
-        .zip(&model.bond_material)
-        .map(|(&[a, b], &material)| {
-            let (pa, pb) = (&p[a as usize], &p[b as usize]);
-            let mut key = [0u64; 7];
-            key[..6].copy_from_slice(
-                &[
-                    pa.radius, pb.radius, pa.mass, pb.mass, pa.inertia, pb.inertia,
-                ]
-                .map(f64::to_bits),
-            );
-            key[6] = material as u64;
-            *classes.entry(key).or_insert_with(|| {
-                bond_consts.push((
-                    material,
-                    BondConst::new(
-                        &model.bond_laws[material as usize],
-                        pa.radius,
-                        pb.radius,
-                        pa.mass,
-                        pb.mass,
-                        pa.inertia,
-                        pb.inertia,
-                    ),
-                ));
-                (bond_consts.len() - 1) as u32
-            })
-        })
-        .collect();
-    (bond_class, bond_consts)
 }
 
 impl Simulation {
@@ -448,11 +374,11 @@ impl Simulation {
     }
 
     /// Memory held by the state [bytes], by the per-particle, per-bond and per-pair figures
-    /// of [`crate::engine::memory`] (the same ones the estimate before the build uses). The
+    /// of [`crate::model::memory`] (the same ones the estimate before the build uses). The
     /// pair count is the list's length, not its capacity: its growth depends on the history,
     /// and a resumed run reports the same figure as an uninterrupted one.
     pub fn memory_bytes(&self) -> usize {
-        use super::memory::{
+        use crate::model::memory::{
             ENGINE_BYTES_PER_BOND, ENGINE_BYTES_PER_PAIR, ENGINE_BYTES_PER_PARTICLE,
         };
         self.position.len() * ENGINE_BYTES_PER_PARTICLE

@@ -7,7 +7,7 @@
 //! callers. So the sample starts after warm-up steps, lasts about a second, and is repeated
 //! to say how far its repetitions spread.
 
-use super::backend::Backend;
+use crate::model::backend::Backend;
 use std::time::Instant;
 
 /// Steps taken before timing, untimed [-]: the first step builds the neighbour lists and the

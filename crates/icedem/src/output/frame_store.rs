@@ -916,7 +916,7 @@ impl FrameStore {
     /// checked. Either file being unreadable (not a regular file, not JSON, not UTF-8) is an
     /// error naming it, as is a `run_id` that is not 16 hex digits.
     pub fn check_run(&self, dir: &Path) -> Result<(), OutputError> {
-        use crate::run::folder::{RESOLVED, SUMMARY};
+        use super::names::{RESOLVED, SUMMARY};
         let summary = dir.join(SUMMARY);
         let content = |p: &Path, message: String| OutputError::Content {
             path: p.to_path_buf(),

@@ -25,6 +25,7 @@ pub mod atomic;
 pub mod frame_store;
 mod lines;
 pub mod manifest;
+pub mod names;
 mod number;
 pub mod panel_plots;
 pub mod plots;

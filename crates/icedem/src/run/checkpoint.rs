@@ -203,7 +203,7 @@ pub fn encode_into(
 /// Bytes the engine's state of `sim` takes in a checkpoint now [bytes] (the header, the
 /// scenario and the outputs' states, a few kilobytes, aside). It grows with the contact
 /// pairs as the ice breaks.
-pub fn engine_bytes(backend: &mut dyn crate::engine::backend::Backend) -> u64 {
+pub fn engine_bytes(backend: &mut dyn crate::model::backend::Backend) -> u64 {
     let mut sink = std::io::sink();
     let mut c = Counting::new(&mut sink);
     match backend.write_state(&mut c) {
@@ -336,7 +336,7 @@ mod tests {
     /// A level-cone state 20 steps in, its owned copy, and its checkpoint bytes.
     fn snapshot() -> (String, Snapshot, Vec<u8>) {
         let s = level_cone();
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let mut sim = Simulation::new(&model, 1).unwrap();
         sim.run(20, |_, _| {});
         let driver = DriverState {
@@ -355,7 +355,7 @@ mod tests {
         };
         encode_into(&mut bytes, &scenario, &mut parts).unwrap();
         // The engine's part as its own encoding reads it back; it must be the state itself.
-        let engine: crate::engine::EngineState =
+        let engine: crate::model::state::EngineState =
             postcard::from_bytes(&postcard::to_stdvec(&sim.state_ref()).unwrap()).unwrap();
         assert_eq!(engine.step, 20);
         assert!(engine.position == sim.position && engine.velocity == sim.velocity);
@@ -442,7 +442,7 @@ mod tests {
         // postcard reports a failing writer as "the serialize buffer is full"; the writer's
         // own error must come through, at every point of the file.
         let s = level_cone();
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let mut sim = Simulation::new(&model, 1).unwrap();
         let driver = DriverState {
             sums: Default::default(),
@@ -515,7 +515,7 @@ mod tests {
         if let Some(level) = s.ice.level.as_mut() {
             level.length *= 0.5;
         }
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let mut sim = Simulation::new(&model, 1).unwrap();
         let e = sim.restore_state(snap.engine).unwrap_err().to_string();
         assert!(

@@ -8,9 +8,9 @@
 use super::guard::Guard;
 use super::summary::Summary;
 use super::RunError;
-use crate::build::Model;
-use crate::engine::backend::{Backend, RowSums, RunSums};
-use crate::engine::{BondBreak, EngineState};
+use crate::model::backend::{Backend, RowSums, RunSums};
+use crate::model::state::{BondBreak, EngineState};
+use crate::model::Model;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};

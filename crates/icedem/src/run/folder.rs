@@ -10,38 +10,8 @@ use super::checkpoint::FILE_NAME as CHECKPOINT;
 use super::RunError;
 use std::path::Path;
 
-/// `scenario.resolved.toml`: the scenario with every default filled in.
-pub const RESOLVED: &str = "scenario.resolved.toml";
-/// `ice_force.csv`.
-pub const ICE_FORCE: &str = "ice_force.csv";
-/// `ice_force_parts.csv`: the ice force on each part of the structure.
-pub const ICE_FORCE_PARTS: &str = "ice_force_parts.csv";
-/// `bonds.csv`.
-pub const BONDS: &str = "bonds.csv";
-/// `bond_breaks.csv`.
-pub const BREAKS: &str = "bond_breaks.csv";
-/// `crushing.csv` (the crushing contact at the structure, SPEC §2.4b).
-pub const CRUSHING: &str = "crushing.csv";
-/// `structure.csv` (a moving structure).
-pub const STRUCTURE_CSV: &str = "structure.csv";
-/// `panels.csv` (a structure with panels).
-pub const PANELS: &str = "panels.csv";
-/// `ANIMATION_3D.DAT`.
-pub const DAT: &str = "ANIMATION_3D.DAT";
-/// `frames.bin`: the binary frames ([`crate::output::frame_store`]).
-pub const FRAME_STORE: &str = crate::output::frame_store::FILE_NAME;
-/// `frames.idx`: their index.
-pub const FRAME_INDEX: &str = crate::output::frame_store::INDEX_FILE_NAME;
-/// `particles.pvd`.
-pub const PVD: &str = "particles.pvd";
-/// `structure.vtp`.
-pub const STRUCTURE_VTP: &str = "structure.vtp";
-/// `summary.json`.
-pub const SUMMARY: &str = "summary.json";
-/// `frames/`: the ParaView frames.
-pub const FRAMES: &str = "frames";
-/// `plots/`.
-pub const PLOTS: &str = "plots";
+// The names of a results folder's files are the outputs' (they write them).
+pub use crate::output::names::*;
 
 /// `manifest.txt`: what the run wrote into its subfolders ([`crate::output::manifest`]).
 pub const MANIFEST: &str = crate::output::manifest::FILE_NAME;

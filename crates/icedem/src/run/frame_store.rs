@@ -12,7 +12,7 @@ use super::folder::FRAME_STORE;
 use super::sinks::io_err;
 use super::summary::Summary;
 use super::RunError;
-use crate::engine::backend::Backend;
+use crate::model::backend::Backend;
 use crate::output::frame_store::{format_run_id, FrameRef, FrameStoreMark, FrameStoreWriter};
 use std::path::{Path, PathBuf};
 
@@ -160,7 +160,7 @@ mod tests {
         if let Some(level) = s.ice.level.as_mut() {
             level.position = [-0.62 - 0.2 - 0.8, -0.3];
         }
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let sim = backend::cpu(&model, 1).unwrap();
         let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));

@@ -3,7 +3,9 @@
 //! domain, no jump of the kinetic energy by orders of magnitude — and, when it is not, which
 //! particle went first, where, which force drove it and what to change.
 
-use crate::engine::backend::Backend;
+use crate::engine::Simulation;
+use crate::model::backend::Backend;
+use crate::model::state::ForceBreakdown;
 use crate::scenario::validate::DOMAIN_LIMIT;
 use serde::{Deserialize, Serialize};
 
@@ -73,11 +75,25 @@ impl Guard {
     }
 }
 
+/// The forces on particle `i` by origin [N]: the backend's own, or, where it splits none
+/// (the GPU backend), those of one step of the CPU engine from its state.
+fn force_breakdown(sim: &dyn Backend, i: usize) -> ForceBreakdown {
+    sim.force_breakdown(i)
+        .or_else(|| {
+            let (model, state) = sim.diagnosis_state()?;
+            let mut cpu = Simulation::new(model, 1).ok()?;
+            cpu.restore_state(state).ok()?;
+            cpu.step_once();
+            Some(cpu.force_breakdown(i))
+        })
+        .unwrap_or_default()
+}
+
 /// The diagnosis of particle `i`: where it is, the forces on it and what to change.
 fn diagnosis(sim: &dyn Backend, i: usize, what: &str) -> String {
     let x = sim.positions()[i];
     let v = sim.velocities()[i];
-    let forces = sim.force_breakdown(i).named();
+    let forces = force_breakdown(sim, i).named();
     // The largest force; a non-finite one counts as the largest.
     let size = |f: glam::DVec3| {
         let l = f.length();
@@ -140,7 +156,7 @@ mod tests {
 
     fn sim() -> Simulation {
         let s = crate::calibrate::default_scenario().unwrap();
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let mut sim = Simulation::new(&model, 1).unwrap();
         sim.run(10, |_, _| {});
         sim

@@ -25,9 +25,12 @@ pub use driver::{
 pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
 pub use summary::{RunStatus, Summary};
 
-use crate::build::{build, BuildError, Model, StructureMotion};
-use crate::engine::backend::{self, Backend};
-use crate::engine::{EngineError, SnapshotError};
+use crate::assemble::{build, BuildError};
+use crate::engine::backend;
+use crate::engine::EngineError;
+use crate::model::backend::Backend;
+use crate::model::state::SnapshotError;
+use crate::model::{Model, StructureMotion};
 use crate::output::{write_atomic, write_mesh_vtp};
 use crate::scenario::{resolved_toml, Scenario};
 use checkpoint::CheckpointError;
@@ -76,7 +79,7 @@ pub enum RunError {
         resumable: bool,
     },
     /// The disk filled up while a file was written.
-    #[error("{}: no space left on device (needed about {}, {} free); {}", path.display(), crate::engine::memory::format_bytes(*needed as f64), free.map_or_else(|| "unknown".to_string(), |f| crate::engine::memory::format_bytes(f as f64)), if *kept { "the previous checkpoint is kept: free some space, then continue with `icedem run --resume <folder>`" } else { "there is no earlier checkpoint to resume from: free some space and start the run again" })]
+    #[error("{}: no space left on device (needed about {}, {} free); {}", path.display(), crate::model::memory::format_bytes(*needed as f64), free.map_or_else(|| "unknown".to_string(), |f| crate::model::memory::format_bytes(f as f64)), if *kept { "the previous checkpoint is kept: free some space, then continue with `icedem run --resume <folder>`" } else { "there is no earlier checkpoint to resume from: free some space and start the run again" })]
     NoSpace {
         /// The file.
         path: PathBuf,
@@ -150,7 +153,7 @@ pub struct RunOptions {
     /// Set (by a signal handler) to stop the run after the current step, with a checkpoint.
     pub stop: Option<Arc<AtomicBool>>,
     /// The backend to run on; `None`: the CPU backend.
-    pub backend: Option<backend::BackendMaker>,
+    pub backend: Option<crate::model::backend::BackendMaker>,
 }
 
 /// The backend `opts` asks for, loaded with `model`.

@@ -10,8 +10,8 @@ use super::folder::{
 };
 use super::summary::Summary;
 use super::RunError;
-use crate::engine::backend::{larger_magnitude, Backend};
-use crate::engine::panels::pressure_area_curve;
+use crate::model::backend::{larger_magnitude, Backend};
+use crate::model::panels::pressure_area_curve;
 use crate::output::panel_plots::plot_panels;
 use crate::output::{
     write_particles_vtp, AnimationWriter, PartialFile, ParticleFrame, PvdCollection, StreamMark,

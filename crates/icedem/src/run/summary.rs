@@ -2,7 +2,7 @@
 
 use super::driver::{Row, Sink};
 use super::RunError;
-use crate::engine::backend::{larger_magnitude, Backend};
+use crate::model::backend::{larger_magnitude, Backend};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended.
@@ -118,7 +118,7 @@ pub struct Summary {
 }
 
 /// Force statistics over the output rows (those over every step come from the driver's
-/// [`crate::engine::backend::RunSums`]). Peaks are of magnitude, with their sign
+/// [`crate::model::backend::RunSums`]). Peaks are of magnitude, with their sign
 /// ([`larger_magnitude`]).
 // The fields keep the types and order they had when the Fy peak was |Fy| and the Fz peak the
 // largest value: a checkpoint stores them by position (postcard).
@@ -192,7 +192,7 @@ mod tests {
     #[test]
     fn peaks_are_the_largest_magnitude_with_its_sign() {
         let s = crate::calibrate::default_scenario().unwrap();
-        let model = crate::build::build(&s).unwrap();
+        let model = crate::assemble::build(&s).unwrap();
         let sim = Simulation::new(&model, 1).unwrap();
         let mut stats = Statistics::default();
         // Fz as on the level cone: a few newtons up at first, then the ice riding up pulls it

@@ -12,7 +12,7 @@
 
 use super::templates::{parse_template, TEMPLATES};
 use super::ScenarioError;
-use crate::build::{self, BuildError};
+use crate::assemble::{self, BuildError};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -310,19 +310,19 @@ fn pipeline(name: &str, text: &str) -> Result<Outcome, String> {
         }
         Err(e) => return Err(format!("not a diagnostic: {e}")),
     };
-    let est = match build::estimate(&s) {
+    let est = match assemble::estimate(&s) {
         Ok(est) => est,
         Err(e) if e.to_string().trim().is_empty() => return Err("an empty error".into()),
         Err(_) => return Ok(Outcome::EstimateError),
     };
-    let limit = crate::engine::memory::limit();
+    let limit = crate::model::memory::limit();
     if est.check(limit).is_err() {
         return Ok(Outcome::TooLarge);
     }
-    if !build::at_most(est.particles, BUILD_LIMIT) {
+    if !assemble::at_most(est.particles, BUILD_LIMIT) {
         return Ok(Outcome::NotBuilt);
     }
-    match build::build(&s) {
+    match assemble::build(&s) {
         Ok(m) => {
             if m.particles.len() as f64 > est.particles || m.bonds.len() as f64 > est.bonds {
                 return Err(format!(
@@ -465,15 +465,15 @@ fn rejected(name: &str, edits: &[(&str, &str)]) -> Vec<super::Diagnostic> {
 /// The scenario is refused as too large for the engine's indices, by the estimate and by the
 /// builder, before anything is built.
 fn refused(s: &super::Scenario) -> String {
-    let est = build::estimate(s).expect("an estimate");
-    let ample = crate::engine::memory::Limit {
+    let est = assemble::estimate(s).expect("an estimate");
+    let ample = crate::model::memory::Limit {
         bytes: f64::MAX,
-        source: crate::engine::memory::LimitSource::Flag,
+        source: crate::model::memory::LimitSource::Flag,
     };
     let e = est.check(ample).expect_err("too many particles");
     assert!(matches!(e, BuildError::TooManyParticles { .. }), "{e}");
     assert!(matches!(
-        build::build(s),
+        assemble::build(s),
         Err(BuildError::TooManyParticles { .. })
     ));
     e.to_string()
@@ -552,13 +552,13 @@ fn a_300_m_sheet_is_estimated_without_building_it() {
         &[("ice.level.length", "300.0"), ("ice.level.width", "300.0")],
     );
     let t0 = Instant::now();
-    let est = build::estimate(&s).unwrap();
+    let est = assemble::estimate(&s).unwrap();
     // Counting 11.5 M particles takes no time: nothing is laid out.
     assert!(t0.elapsed() < Duration::from_millis(100));
     assert_eq!(est.particles, 11_520_000.0);
-    let small = crate::engine::memory::Limit {
+    let small = crate::model::memory::Limit {
         bytes: 1e9,
-        source: crate::engine::memory::LimitSource::Available,
+        source: crate::model::memory::LimitSource::Available,
     };
     let e = est.check(small).unwrap_err().to_string();
     assert!(e.contains("but this machine has 1.0 GB free"), "{e}");
@@ -602,7 +602,7 @@ fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
         if let Some(f) = s.ice.floes.as_mut() {
             f.position = far;
         }
-        let e = build::estimate(&s).unwrap_err().to_string();
+        let e = assemble::estimate(&s).unwrap_err().to_string();
         assert!(
             e.starts_with(&format!("{key} = [-6.85, 9.223372036854776e18] [m] lies too far from the origin for particles of ")),
             "{e}"
@@ -612,7 +612,7 @@ fn ice_far_from_the_origin_is_refused_not_bonded_all_to_all() {
             "{e}"
         );
         assert!(matches!(
-            build::build(&s),
+            assemble::build(&s),
             Err(BuildError::TooFarOut { .. })
         ));
     }

@@ -332,20 +332,8 @@ pub enum Dynamics {
     },
 }
 
-/// Local-force panels on each leg (SPEC §1.2): rows of panels stacked from a bottom
-/// elevation, each spanning a central angle around the leg's vertical axis.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Panels {
-    /// Height of one row [m].
-    pub row_height: f64,
-    /// Number of rows [-].
-    pub rows: u32,
-    /// Elevation of the bottom of the lowest row [m].
-    pub bottom: f64,
-    /// Central angle of one panel [rad]; columns = round(2π / angle), column 0 starts at +x
-    /// and columns go counter-clockwise seen from above.
-    pub angle: f64,
-}
+/// Local-force panels (SPEC §1.2): the grid the model lays on every leg.
+pub use crate::model::panels::PanelGrid as Panels;
 
 /// The structure (SPEC §1.2): one shape repeated on each leg.
 #[derive(Debug, Clone, PartialEq)]

@@ -12,7 +12,7 @@ use super::model::*;
 use super::raw::*;
 use crate::physics::ice_properties as ice;
 
-mod brash;
+pub mod brash;
 mod composite;
 
 /// Default facets around a structure's circumference [-].

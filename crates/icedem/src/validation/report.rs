@@ -20,7 +20,7 @@ pub struct SuiteOptions {
     pub threads: usize,
     /// The backend of the DEM cases against the standards and the time-step study (`None`:
     /// the CPU). The analytic cases and the virtual strength tests step the CPU engine.
-    pub backend: Option<crate::engine::backend::BackendMaker>,
+    pub backend: Option<crate::model::backend::BackendMaker>,
 }
 
 /// The outcome of a suite.

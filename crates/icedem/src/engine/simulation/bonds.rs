@@ -1,7 +1,8 @@
 //! Stage `bonds` (pass 1b): every intact bond advances its parallel-bond law (SPEC §2.2,
 //! §2.2b) from the half-step velocities into its slot; failures are recorded in bond order.
 
-use super::{BondBreak, Simulation, CHUNK, REMOVED};
+use super::{Simulation, CHUNK, REMOVED};
+use crate::model::state::BondBreak;
 use crate::physics::bond::{update_bond, FailureMode};
 use crate::physics::contact::PairLoad;
 use rayon::prelude::*;

@@ -2,9 +2,9 @@
 //! and every candidate pair's contact law (SPEC §2.1) evaluated once into the pair's slot,
 //! its tangential spring carried over rebuilds.
 
-use super::incidence::Incidence;
 use super::{Simulation, CHUNK, REMOVED};
-use crate::engine::neighbors::pairs_within;
+use crate::model::incidence::Incidence;
+use crate::model::neighbors::pairs_within;
 use crate::physics::contact::{sphere_contact, PairLoad};
 use glam::DVec3;
 use rayon::prelude::*;

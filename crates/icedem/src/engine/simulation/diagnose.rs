@@ -3,36 +3,9 @@
 
 use super::incidence::sum_slots;
 use super::Simulation;
+use crate::model::state::ForceBreakdown;
 use crate::physics::contact::contact_force;
 use glam::DVec3;
-
-/// The forces on one particle in the last step, by origin [N].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ForceBreakdown {
-    /// Particle–particle contacts [N].
-    pub contact: DVec3,
-    /// Bonds [N].
-    pub bond: DVec3,
-    /// Gravity, buoyancy, drag and waves [N].
-    pub water: DVec3,
-    /// Structure contacts (normal and tangential, tangential history not counted) [N].
-    pub structure: DVec3,
-    /// Far-edge boundary spring [N].
-    pub boundary: DVec3,
-}
-
-impl ForceBreakdown {
-    /// The origins with their names, in a fixed order.
-    pub fn named(&self) -> [(&'static str, DVec3); 5] {
-        [
-            ("contact", self.contact),
-            ("bond", self.bond),
-            ("water", self.water),
-            ("structure", self.structure),
-            ("boundary", self.boundary),
-        ]
-    }
-}
 
 impl Simulation {
     /// Translational kinetic energy Σ ½·m·v² [J].
@@ -82,7 +55,7 @@ impl Simulation {
         let u_s = self.structure_displacement;
         let mut found = Vec::new();
         if self.position[i].is_finite() {
-            crate::engine::mesh_grid::sphere_mesh_contacts(
+            crate::model::mesh_grid::sphere_mesh_contacts(
                 &self.mesh,
                 &self.grid,
                 self.position[i] - u_s,

@@ -6,7 +6,7 @@
 use super::incidence::sum_slots;
 use super::structure::{StructureSum, WALL_SLOTS};
 use super::{Simulation, StepProbe, CHUNK, FIXED};
-use crate::engine::mesh_grid::MeshContact;
+use crate::model::mesh_grid::MeshContact;
 use crate::physics::bond::FailureMode;
 use crate::physics::integrate::advance;
 use glam::DVec3;

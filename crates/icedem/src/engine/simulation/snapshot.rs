@@ -8,97 +8,13 @@
 //! before they are summed. Restored, the next step gives the same bits as it would have
 //! without the interruption.
 
-use super::{BondBreak, Incidence, Simulation, WALL_SLOTS};
+use super::{Incidence, Simulation, WALL_SLOTS};
+use crate::model::state::{BondBreak, CrushedParticle, EngineState, SnapshotError};
 use crate::physics::bond::{BondState, MODES};
 use crate::physics::contact::PairLoad;
 use crate::physics::structure_dynamics::StructureState;
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
-
-/// The mutable state of a simulation; field names are those of [`Simulation`]. Its fields
-/// are in the order of [`EngineStateRef`], which serializes to the same bytes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EngineState {
-    /// Particle centres [m].
-    pub position: Vec<DVec3>,
-    /// Velocities v(t) [m/s].
-    pub velocity: Vec<DVec3>,
-    /// Half-step velocities v(t − Δt/2) [m/s].
-    pub velocity_half: Vec<DVec3>,
-    /// Angular velocities ω(t) [rad/s].
-    pub omega: Vec<DVec3>,
-    /// Half-step angular velocities ω(t − Δt/2) [rad/s].
-    pub omega_half: Vec<DVec3>,
-    /// Broken bonds per particle [-].
-    pub broken_bonds: Vec<u32>,
-    /// Per-particle flags (fixed, loaded).
-    pub flags: Vec<u8>,
-    /// External forces by particle [N].
-    pub external: Vec<(u32, DVec3)>,
-    /// Cundall local damping α [-].
-    pub local_damping: f64,
-    /// Structure-contact history slots: mesh feature per slot.
-    pub wall_slot: Vec<u32>,
-    /// Tangential spring per slot [m].
-    pub wall_spring: Vec<DVec3>,
-    /// Contacts that found no free slot [-].
-    pub wall_slot_overflows: u64,
-    /// Bond loads in the bond frame.
-    pub bond_state: Vec<BondState>,
-    /// Bond still intact, per bond.
-    pub bond_intact: Vec<bool>,
-    /// Contact candidate pairs, sorted.
-    pub pairs: Vec<[u32; 2]>,
-    /// Tangential spring per candidate pair [m].
-    pub pair_spring: Vec<DVec3>,
-    /// Positions at the last pair-list build [m].
-    pub reference: Vec<DVec3>,
-    /// The pair list is to be rebuilt before the next step.
-    pub rebuild: bool,
-    /// Structure displacement [m].
-    pub structure_displacement: DVec3,
-    /// Structure velocity [m/s].
-    pub structure_velocity: DVec3,
-    /// Structure state of the springs model.
-    pub structure_state: StructureState,
-    /// Time step Δt [s] (checked, not restored: it comes from the scenario).
-    pub dt: f64,
-    /// Simulated time [s].
-    pub time: f64,
-    /// Steps taken [-].
-    pub step: u64,
-    /// Breaks by mode [-].
-    pub broken_by_mode: [u64; MODES],
-    /// Breaks not yet taken.
-    pub breaks: Vec<BondBreak>,
-    /// The particles crushed at the structure, ascending (SPEC §2.4b).
-    pub crushed: Vec<CrushedParticle>,
-    /// Crushing pressure of the coming step [Pa] (infinite without crushing).
-    pub crushing_pressure: f64,
-    /// Sphere volume crushed away so far [m³].
-    pub crushed_volume: f64,
-    /// Sphere volume removed particles took with them [m³].
-    pub removed_volume: f64,
-    /// Particles removed by crushing so far [-].
-    pub removed_particles: u64,
-}
-
-/// A particle that lost volume to crushing: what crushing changed of it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct CrushedParticle {
-    /// Particle id [-].
-    pub particle: u32,
-    /// Radius [m] (0 once removed).
-    pub radius: f64,
-    /// Mass [kg].
-    pub mass: f64,
-    /// Moment of inertia [kg·m²].
-    pub inertia: f64,
-    /// Represented volume [m³].
-    pub volume: f64,
-    /// Remaining fraction of its initial volume [-].
-    pub remaining: f64,
-}
+use serde::Serialize;
 
 /// [`EngineState`] borrowed from a running simulation: the same serialized form, without a
 /// copy of the state (a checkpoint of 10⁷ particles would otherwise need gigabytes more).
@@ -135,18 +51,6 @@ pub struct EngineStateRef<'a> {
     crushed_volume: f64,
     removed_volume: f64,
     removed_particles: u64,
-}
-
-/// Why a state does not fit a simulation.
-#[derive(Debug, thiserror::Error, PartialEq)]
-#[error("the checkpoint does not fit this model: {0}")]
-pub struct SnapshotError(String);
-
-impl SnapshotError {
-    /// A state that does not fit, and why (another backend's restore).
-    pub fn new(why: impl Into<String>) -> Self {
-        SnapshotError(why.into())
-    }
 }
 
 impl Simulation {
@@ -219,30 +123,28 @@ impl Simulation {
         ];
         for (what, len) in per_particle {
             if len != n {
-                return Err(SnapshotError(format!(
+                return Err(SnapshotError::new(format!(
                     "{len} {what} for a model of {n} particles"
                 )));
             }
         }
         if s.wall_slot.len() != n * WALL_SLOTS || s.wall_spring.len() != n * WALL_SLOTS {
-            return Err(SnapshotError(format!(
+            return Err(SnapshotError::new(format!(
                 "{} structure-contact slots for a model of {n} particles",
                 s.wall_slot.len()
             )));
         }
         if s.bond_state.len() != nb || s.bond_intact.len() != nb {
-            return Err(SnapshotError(format!(
+            return Err(SnapshotError::new(format!(
                 "{} bond states for a model of {nb} bonds",
                 s.bond_state.len()
             )));
         }
         if s.pairs.len() != s.pair_spring.len() {
-            return Err(SnapshotError(
-                "pair list and springs differ in length".into(),
-            ));
+            return Err(SnapshotError::new("pair list and springs differ in length"));
         }
         if s.dt.to_bits() != self.dt.to_bits() {
-            return Err(SnapshotError(format!(
+            return Err(SnapshotError::new(format!(
                 "time step {} s, the model's is {} s",
                 s.dt, self.dt
             )));
@@ -259,7 +161,7 @@ impl Simulation {
                 .all(|b| b.particles.iter().all(|&i| in_range(i)))
             || !s.crushed.iter().all(|c| in_range(c.particle))
         {
-            return Err(SnapshotError("a particle index past the model".into()));
+            return Err(SnapshotError::new("a particle index past the model"));
         }
         let intact = s.bond_intact.iter().filter(|&&b| b).count();
         self.intact_bonds = intact;

@@ -3,17 +3,13 @@
 //! belongs to, and the structure's motion in answer to the ice load.
 
 use super::{Simulation, StepProbe};
-use crate::build::StructureMotion;
-use crate::engine::mesh_grid::{sphere_mesh_contacts, MeshContact};
+use crate::model::mesh_grid::{sphere_mesh_contacts, MeshContact};
+use crate::model::StructureMotion;
 use crate::physics::contact::{contact_force_capped, rolling_torque};
 use crate::physics::crushing::{crushed_volume, patch_area, CrushingLaw};
 use glam::{DVec2, DVec3};
 
-/// Structure contacts whose tangential history a particle keeps [-]. A sphere touches a
-/// face, or at a crease or corner two or three features; a contact past the slots still acts
-/// but starts its tangential spring afresh each step (counted in
-/// [`Simulation::wall_slot_overflows`]).
-pub(crate) const WALL_SLOTS: usize = 4;
+pub(crate) use crate::model::state::WALL_SLOTS;
 /// An empty history slot.
 pub(super) const NO_FEATURE: u32 = u32::MAX;
 

@@ -1,13 +1,31 @@
 //! Validation of `[ice.brash]`: the field's rectangle, concentration, the truncated size and
-//! thickness distributions and the layer thickness.
+//! thickness distributions and the layer thickness, with the limits the builder keeps to.
 
 use super::{fmt_num, Checker};
-use crate::build::brash::{
-    pieces_deep, DEFAULT_MAX_PARTICLES_ACROSS, MAX_CONCENTRATION, MAX_PARTICLES_ACROSS,
-    MAX_PIECES_DEEP, TRUNCATION_STDS,
-};
 use crate::scenario::model::{Bounded, BrashField};
 use crate::scenario::raw::RawBrash;
+
+/// Highest surface concentration a brash field may ask for [-]: the shelf packing of
+/// the builder (`assemble::brash::generate`) lays sorted pieces row by row and reaches about 0.95 for the size spreads of
+/// brash; 0.9 leaves room for the clearances and the row ends.
+pub const MAX_CONCENTRATION: f64 = 0.9;
+/// Default limits of a piece's size and thickness, in standard deviations from the mean [-]:
+/// at ±3σ the truncation changes the mean by nothing and the standard deviation by 1.4 %.
+pub const TRUNCATION_STDS: f64 = 3.0;
+/// Most pieces one column of the layer may hold [-]: each piece under the top one lifts the
+/// column by (ρw − ρi)/ρi of its weight, and past about six (ρi/ρw ≈ 0.88) the top piece
+/// would float clear of the water on the pieces below.
+pub const MAX_PIECES_DEEP: usize = 6;
+/// Default most particles across one piece [-].
+pub const DEFAULT_MAX_PARTICLES_ACROSS: u32 = 3;
+/// Largest allowed `max_particles_across` [-]: 4 × 4 = 16 particles is still "a small
+/// cluster"; a larger piece is a floe (`[ice.floes]`).
+pub const MAX_PARTICLES_ACROSS: u32 = 4;
+/// Pieces per column of a layer `layer_thickness` thick of pieces `thickness_mean` thick
+/// [-]: max(1, round(layer/thickness)).
+pub fn pieces_deep(layer_thickness: f64, thickness_mean: f64) -> usize {
+    ((layer_thickness / thickness_mean).round() as usize).max(1)
+}
 
 fn p(k: &str) -> String {
     format!("ice.brash.{k}")

@@ -406,6 +406,6 @@ mod tests {
         let draft = 900.0 / 1025.0 * 0.25;
         let r = 0.75 + draft / 3f64.sqrt();
         assert!(level.position[0] + level.length < -r);
-        assert!(crate::build::build(&s).is_ok());
+        assert!(crate::assemble::build(&s).is_ok());
     }
 }

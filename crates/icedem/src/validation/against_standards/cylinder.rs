@@ -146,7 +146,7 @@ pub(crate) fn scenario(
     let gap = dp;
     // A flat edge meeting a circle: the contact chord reaches the full diameter once the
     // indentation equals the radius; the template's start-up ramp delays the sheet.
-    let full_contact = crate::build::travel_time(gap + r, v, level.ramp_time);
+    let full_contact = crate::model::travel_time(gap + r, v, level.ramp_time);
     let duration = full_contact + window;
     // The ice still in front of the anchored back edge at the end: D plus a few h, so the
     // crushing zone stays clear of the boundary springs.
@@ -647,6 +647,6 @@ mod tests {
         assert!((s.run.duration - 1.225 - 0.5 * ramp).abs() < 1e-12);
         assert!(matches!(s.structure.shape, Shape::Cylinder { radius, .. } if radius == 0.5));
         // The edited scenario builds.
-        assert!(crate::build::build(&s).is_ok());
+        assert!(crate::assemble::build(&s).is_ok());
     }
 }

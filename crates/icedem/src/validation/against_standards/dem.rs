@@ -10,8 +10,9 @@ use std::time::Instant;
 use glam::DVec3;
 
 use super::failed;
-use crate::build::build;
-use crate::engine::backend::{self, Backend};
+use crate::assemble::build;
+use crate::engine::backend;
+use crate::model::backend::Backend;
 use crate::output::{write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{Control, Driver, Ending, Row, RunError, Schedule, Sink};
 use crate::scenario::{resolved_toml, Scenario};

@@ -18,8 +18,9 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::failed;
-use crate::build::{build, Model};
+use crate::assemble::build;
 use crate::engine::Simulation;
+use crate::model::Model;
 use crate::physics::crushing::patch_area;
 use crate::scenario::presets::free_sheet;
 use crate::scenario::{Crushing, Scenario, Shape};

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::{failed, save_chart};
-use crate::build::build;
+use crate::assemble::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
 use crate::scenario::presets::free_sheet;

@@ -1,5 +1,5 @@
 //! Analytic validation cases: closed-form mechanics the code must reproduce, each run through
-//! the full engine ([`crate::engine::Simulation`] on a model from [`crate::build::build`]).
+//! the full engine ([`crate::engine::Simulation`] on a model from [`crate::assemble::build`]).
 //!
 //! - [`restitution`]: two spheres meeting head-on, and a sphere against the rigid structure,
 //!   rebound with the restitution e they were given.

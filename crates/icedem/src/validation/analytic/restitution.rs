@@ -19,8 +19,9 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{failed, save_chart};
-use crate::build::{build, Model};
+use crate::assemble::build;
 use crate::engine::Simulation;
+use crate::model::Model;
 use crate::output::plots::{Chart, Series};
 use crate::scenario::presets::free_sheet;
 use crate::scenario::{Scenario, Shape};

@@ -14,9 +14,10 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::failed;
-use crate::build::mesh::TriMesh;
-use crate::build::{build, Model};
+use crate::assemble::build;
 use crate::engine::Simulation;
+use crate::model::mesh::TriMesh;
+use crate::model::Model;
 use crate::scenario::presets::free_sheet;
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
 

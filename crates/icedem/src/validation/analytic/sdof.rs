@@ -13,7 +13,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{failed, save_chart, signal};
-use crate::build::build;
+use crate::assemble::build;
 use crate::engine::Simulation;
 use crate::output::plots::{Chart, Series};
 use crate::scenario::presets::free_sheet;

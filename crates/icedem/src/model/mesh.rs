@@ -1,7 +1,7 @@
 //! Triangle meshes of structures: validated vertices and triangles, the edge topology and the
 //! global feature numbering (faces, then edges, then vertices) that structure contacts use.
 
-use crate::engine::memory::{format_bytes, format_count, Limit};
+use crate::model::memory::{format_bytes, format_count, Limit};
 use glam::DVec3;
 use thiserror::Error;
 
@@ -52,7 +52,7 @@ pub enum MeshError {
     #[error("{0}")]
     Import(String),
     /// The structure's mesh would need more memory than this process may use, counted
-    /// before it is read ([`crate::build::Estimate::check`]).
+    /// before it is read ([`crate::assemble::Estimate::check`]).
     #[error("{source_text} gives {} triangles, which need {} to hold and search ({} with the ice), but {limit}: use a mesh of fewer triangles, or set --max-memory", format_count(*triangles), format_bytes(*bytes), format_bytes(*total))]
     TooLarge {
         /// Where the triangles come from: the mesh file and how they were counted.
@@ -512,8 +512,8 @@ mod tests {
         // A lattice aligned with the cap's centre and rim vertices sends many rays through
         // edges and vertices: the shifted retries must still classify every point.
         let (r, h, n) = (2.0, 4.0, 16);
-        let m =
-            crate::build::structure::revolve(&[(r, 0.0), (r, h)], n, DVec3::ZERO).expect("prism");
+        let m = crate::assemble::structure::revolve(&[(r, 0.0), (r, h)], n, DVec3::ZERO)
+            .expect("prism");
         let flipped = TriMesh::new(
             m.vertices.clone(),
             m.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),

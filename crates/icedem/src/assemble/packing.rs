@@ -175,7 +175,7 @@ pub fn perturb(positions: &mut [DVec3], d: f64, seed: u64) {
 pub fn nearest_neighbour_radii(positions: &[DVec3], d: f64) -> Vec<f64> {
     let half = vec![0.5 * d; positions.len()];
     let mut radii = half.clone();
-    for [i, j] in crate::engine::neighbors::pairs_within(positions, &half, 0.0, |_, _| true) {
+    for [i, j] in crate::model::neighbors::pairs_within(positions, &half, 0.0, |_, _| true) {
         let r = 0.5 * (positions[j as usize] - positions[i as usize]).length();
         radii[i as usize] = radii[i as usize].min(r);
         radii[j as usize] = radii[j as usize].min(r);

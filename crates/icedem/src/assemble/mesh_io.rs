@@ -25,9 +25,9 @@
 //! the reading with an error naming it, so a binary file or a file of zeros given as text is
 //! refused at its first line whatever its size; quoted tokens are cut as the scenario's
 //! errors cut values ([`crate::scenario::shorten`]). [`mesh_size`] counts a file's triangles
-//! before it is read, for the memory estimate ([`crate::engine::memory::mesh_bytes`]).
+//! before it is read, for the memory estimate ([`crate::model::memory::mesh_bytes`]).
 
-use super::mesh::{unit_normal, MeshError, TriMesh};
+use crate::model::mesh::{unit_normal, MeshError, TriMesh};
 use crate::scenario::shorten;
 use glam::{DMat3, DVec3};
 use std::collections::HashMap;
@@ -1647,7 +1647,7 @@ fn topology_warnings(mesh: &TriMesh, name: &str) -> Vec<String> {
 mod tests {
     // Rule: importers round-trip the writers, errors name file:line (or binary triangle), topology problems only warn, no bytes panic.
     use super::*;
-    use crate::build::structure::revolve;
+    use crate::assemble::structure::revolve;
     use proptest::prelude::*;
     use std::f64::consts::FRAC_PI_2;
 

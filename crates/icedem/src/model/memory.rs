@@ -3,13 +3,13 @@
 //! counts the engine can index, and the memory limit (`--max-memory`, or the machine's free
 //! memory).
 //!
-//! [`crate::build::estimate`] counts particles and bonds from the scenario's geometry before
-//! anything is allocated; [`crate::build::build`] refuses a model whose [`model_bytes`]
+//! [`crate::assemble::estimate`] counts particles and bonds from the scenario's geometry before
+//! anything is allocated; [`crate::assemble::build`] refuses a model whose [`model_bytes`]
 //! exceed [`limit`], so `check`, `preview`, `run` and `calibrate` stop with a figure instead of
 //! allocating until the machine kills the process.
 
-use super::simulation::WALL_SLOTS;
-use crate::build::ParticleInit;
+use super::state::WALL_SLOTS;
+use crate::model::ParticleInit;
 use crate::physics::bond::BondState;
 use crate::physics::contact::PairLoad;
 use glam::DVec3;
@@ -81,7 +81,7 @@ pub fn model_bytes(particles: f64, bonds: f64) -> f64 {
 }
 
 /// A structure mesh per triangle [bytes]: its vertex indices, unit normal and edge indices
-/// ([`crate::build::mesh::TriMesh`]).
+/// ([`crate::model::mesh::TriMesh`]).
 pub const MESH_BYTES_PER_TRIANGLE: usize =
     size_of::<[u32; 3]>() + size_of::<DVec3>() + size_of::<[u32; 3]>();
 
@@ -101,7 +101,7 @@ pub const MODEL_BYTES_PER_MESH_VERTEX: usize = 2 * size_of::<u32>();
 /// see the tests of `engine::mesh_grid`).
 pub const GRID_ENTRIES_PER_TRIANGLE: f64 = 8.0;
 
-/// The contact grid ([`super::mesh_grid::MeshGrid`]) per triangle, edge and vertex
+/// The contact grid ([`crate::model::mesh_grid::MeshGrid`]) per triangle, edge and vertex
 /// [bytes], its cell entries apart: the edge → triangle and vertex → edge lists with their
 /// offsets.
 const GRID_BYTES_PER_TRIANGLE: f64 = 3.0 * size_of::<u32>() as f64;
@@ -118,8 +118,8 @@ pub fn mesh_edges(triangles: f64, vertices: f64) -> f64 {
 /// Memory of a structure mesh of `triangles` and `vertices` while a model runs [bytes]: the
 /// model's mesh, the engine's copy of it and its contact grid. The grid's cells follow the
 /// mesh's size, unknown before it is read: they are counted at one a triangle, at most
-/// [`super::mesh_grid::MAX_CELLS`] (16 MB); its entries at [`GRID_ENTRIES_PER_TRIANGLE`],
-/// at most [`super::mesh_grid::MAX_ENTRIES`]. Reading the file takes less at its peak.
+/// [`crate::model::mesh_grid::MAX_CELLS`] (16 MB); its entries at [`GRID_ENTRIES_PER_TRIANGLE`],
+/// at most [`crate::model::mesh_grid::MAX_ENTRIES`]. Reading the file takes less at its peak.
 /// Measured: `icedem check` of a closed sphere of 10⁶ triangles (binary STL, 50 MB) peaks
 /// 140 MB above that of a small mesh where this gives 408 MB (an STL does not say how many
 /// vertices it has: three a triangle are counted, a triangle soup's), of 10⁶ separate
@@ -129,8 +129,9 @@ pub fn mesh_bytes(triangles: f64, vertices: f64) -> f64 {
     let mesh = triangles * MESH_BYTES_PER_TRIANGLE as f64
         + vertices * MESH_BYTES_PER_VERTEX as f64
         + edges * MESH_BYTES_PER_EDGE as f64;
-    let cells = triangles.min(super::mesh_grid::MAX_CELLS as f64) + 1.0;
-    let entries = (triangles * GRID_ENTRIES_PER_TRIANGLE).min(super::mesh_grid::MAX_ENTRIES as f64);
+    let cells = triangles.min(crate::model::mesh_grid::MAX_CELLS as f64) + 1.0;
+    let entries =
+        (triangles * GRID_ENTRIES_PER_TRIANGLE).min(crate::model::mesh_grid::MAX_ENTRIES as f64);
     let grid = (entries + cells) * size_of::<u32>() as f64
         + triangles * GRID_BYTES_PER_TRIANGLE
         + edges * GRID_BYTES_PER_EDGE

@@ -25,7 +25,7 @@
 //! Every cone also has a ring of vertices at z = 0 so the waterline diameter is represented
 //! exactly, and every cone requires `position.z ≤ 0` (its waterline must exist).
 
-use super::mesh::{MeshError, TriMesh};
+use crate::model::mesh::{MeshError, TriMesh};
 use crate::scenario::model::{ConeDirection, Part, Shape, Structure};
 use glam::DVec3;
 
@@ -211,7 +211,7 @@ pub fn structure_mesh_with_legs(s: &Structure) -> Result<(TriMesh, Vec<u32>), Me
 }
 
 /// What a structure's mesh will hold, counted before it is built or its file read
-/// ([`mesh_count`]), for the memory estimate ([`crate::engine::memory::mesh_bytes`]).
+/// ([`mesh_count`]), for the memory estimate ([`crate::model::memory::mesh_bytes`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshCount {
     /// Triangles of the whole structure, every leg and part [-].
@@ -224,7 +224,7 @@ pub struct MeshCount {
 }
 
 /// Counts the triangles and vertices of a structure's mesh without building it: a mesh
-/// file by [`super::mesh_io::mesh_size`] (its header, or one pass over its statements), a
+/// file by [`crate::assemble::mesh_io::mesh_size`] (its header, or one pass over its statements), a
 /// built shape from its profile and segments; times the legs, summed over a composite's
 /// parts. A built shape whose dimensions cannot be built counts no triangles: building it
 /// reports why.
@@ -299,8 +299,8 @@ fn shape_count(
             built(&profile)
         }
         Shape::Mesh { path, .. } => {
-            let size =
-                super::mesh_io::mesh_size(path).map_err(|e| MeshError::Import(e.to_string()))?;
+            let size = crate::assemble::mesh_io::mesh_size(path)
+                .map_err(|e| MeshError::Import(e.to_string()))?;
             Ok((
                 size.triangles as f64,
                 size.vertices as f64,
@@ -340,7 +340,7 @@ fn revolve_counts(profile: &[(f64, f64)], segments: u32) -> (f64, f64) {
 
 /// The mesh of a mesh file as read (not yet placed).
 fn read_file(path: &std::path::Path) -> Result<TriMesh, MeshError> {
-    super::mesh_io::read_mesh(path)
+    crate::assemble::mesh_io::read_mesh(path)
         .map(|imported| imported.mesh)
         .map_err(|e| MeshError::Import(e.to_string()))
 }
@@ -354,9 +354,9 @@ fn placed(
     rotation: DVec3,
     translation: DVec3,
 ) -> Result<TriMesh, MeshError> {
-    super::mesh_io::transform_owned(mesh, scale, rotation, translation).map_err(|cause| {
+    crate::assemble::mesh_io::transform_owned(mesh, scale, rotation, translation).map_err(|cause| {
         MeshError::Import(
-            super::mesh_io::MeshIoError::Mesh {
+            crate::assemble::mesh_io::MeshIoError::Mesh {
                 file: path.display().to_string(),
                 cause,
             }
@@ -403,7 +403,7 @@ pub fn part_mesh(part: &Part) -> Result<TriMesh, MeshError> {
         mesh.vertices.iter().map(|v| *v - part.position).collect(),
         mesh.triangles.clone(),
     )?;
-    super::mesh_io::transform(&centred, 1.0, part.rotation, part.position)
+    crate::assemble::mesh_io::transform(&centred, 1.0, part.rotation, part.position)
 }
 
 /// How two parts of a composite structure meet.
@@ -422,7 +422,7 @@ pub fn parts_overlap(a: &TriMesh, b: &TriMesh) -> Option<Overlap> {
         return None;
     }
     let inside = |m: &TriMesh, other: &TriMesh| {
-        let test = super::mesh::InsideTest::new(other);
+        let test = crate::model::mesh::InsideTest::new(other);
         m.vertices.iter().any(|&v| test.contains(v))
     };
     if a.is_watertight() && b.is_watertight() {
@@ -697,7 +697,7 @@ mod tests {
 
     #[test]
     fn a_mesh_file_is_read_once_for_all_its_legs() {
-        use crate::build::mesh_io::load_shape;
+        use crate::assemble::mesh_io::load_shape;
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/cylinder_r0.6_h5.stl");
         let (scale, rotation, translation) = (2.0, DVec3::new(0.1, 0.2, 0.3), DVec3::Z);

@@ -9,7 +9,7 @@
 //! the balls at its corners (the capsules' ends). The entry is the earliest of those surfaces'
 //! hits, each a plane or a quadratic; no stepping, so no tolerance to choose.
 
-use super::{travel_time, Model};
+use crate::model::{travel_time, Model};
 use crate::scenario::{Dynamics, Scenario};
 use glam::DVec3;
 

@@ -36,7 +36,7 @@
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 
-use crate::engine::neighbors::CellGrid;
+use crate::model::neighbors::CellGrid;
 
 /// Radii of the random packing: uniform in this band times d/2 [-].
 pub const RADIUS_BAND: (f64, f64) = (0.8, 1.2);
@@ -174,7 +174,7 @@ pub fn pack(lo: DVec3, hi: DVec3, d: f64, seed: u64) -> RandomPacking {
     }
     // Cut each radius to its share of the closest pair: no overlap at all.
     let cut = radii.clone();
-    for [i, j] in crate::engine::neighbors::pairs_within(&positions, &cut, 0.0, |_, _| true) {
+    for [i, j] in crate::model::neighbors::pairs_within(&positions, &cut, 0.0, |_, _| true) {
         let (i, j) = (i as usize, j as usize);
         let f = (positions[j] - positions[i]).length() / (cut[i] + cut[j]);
         radii[i] = radii[i].min(cut[i] * f);

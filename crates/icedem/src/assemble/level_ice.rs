@@ -48,7 +48,7 @@ pub struct Lattice {
 /// packing fills the box length × width × h by [`random::pack`] with `seed`.
 ///
 /// Nothing here bounds the size: the caller counts the particles first with [`count`] (the
-/// builder does, see [`crate::build::estimate`]).
+/// builder does, see [`crate::assemble::estimate`]).
 pub fn lattice(ice: &LevelIce, draft_ratio: f64, seed: u64) -> Lattice {
     let fit = layer_fit(ice.thickness, ice.particle_diameter, ice.packing);
     let d = fit.diameter;
@@ -360,7 +360,7 @@ mod tests {
             let d = l.diameter;
             let (lo, hi) = span(&l);
             let jitter = if packing == Packing::Irregular {
-                crate::build::packing::IRREGULAR_JITTER * d
+                crate::assemble::packing::IRREGULAR_JITTER * d
             } else {
                 1e-9
             };

@@ -5,7 +5,7 @@
 //! The grid and the query work in the mesh's own frame: a moving structure is handled by
 //! moving the sphere centre into that frame, not by rebuilding the grid.
 
-use crate::build::mesh::{MeshFeature, TriMesh};
+use crate::model::mesh::{MeshFeature, TriMesh};
 use crate::physics::triangle::{closest_point_on_triangle, Feature};
 use glam::DVec3;
 use thiserror::Error;
@@ -474,7 +474,7 @@ mod tests {
     // Rule: each sphere–structure touch is reported once, on the right feature, with the
     // analytic overlap and normal, and the grid never misses a triangle within the margin.
     use super::*;
-    use crate::build::structure::{revolve, structure_mesh};
+    use crate::assemble::structure::{revolve, structure_mesh};
     use crate::scenario::model::{ConeDirection, Shape, Structure};
     use proptest::prelude::*;
     use std::f64::consts::PI;
@@ -533,7 +533,7 @@ mod tests {
         let g = MeshGrid::new(&m, 4.0 * r, r).expect("grid");
         let per = g.arrays().cell_items.len() as f64 / m.triangles.len() as f64;
         assert!(
-            (1.0..=crate::engine::memory::GRID_ENTRIES_PER_TRIANGLE).contains(&per),
+            (1.0..=crate::model::memory::GRID_ENTRIES_PER_TRIANGLE).contains(&per),
             "{per}"
         );
         assert!(per < 4.0, "{per}");

@@ -478,7 +478,7 @@ mod tests {
     // diameter, its rubble hits the target porosity, nothing overlaps, the same seed gives the
     // same ridge, the consolidated layer sits on the level-ice lattice, bad geometry is an error.
     use super::*;
-    use crate::build::level_ice;
+    use crate::assemble::level_ice;
     use proptest::prelude::*;
 
     const RATIO: f64 = 0.9;

@@ -8,6 +8,7 @@
 
 use super::floes::CONCENTRATION_TOLERANCE;
 use crate::physics::water::prism_submerged_fraction;
+use crate::scenario::validate::brash::pieces_deep;
 use crate::scenario::{Bounded, BrashField};
 use glam::DVec3;
 use rand::seq::SliceRandom;
@@ -15,22 +16,6 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
-/// Highest surface concentration a brash field may ask for [-]: the shelf packing of
-/// [`generate`] lays sorted pieces row by row and reaches about 0.95 for the size spreads of
-/// brash; 0.9 leaves room for the clearances and the row ends.
-pub const MAX_CONCENTRATION: f64 = 0.9;
-/// Default limits of a piece's size and thickness, in standard deviations from the mean [-]:
-/// at ±3σ the truncation changes the mean by nothing and the standard deviation by 1.4 %.
-pub const TRUNCATION_STDS: f64 = 3.0;
-/// Most pieces one column of the layer may hold [-]: each piece under the top one lifts the
-/// column by (ρw − ρi)/ρi of its weight, and past about six (ρi/ρw ≈ 0.88) the top piece
-/// would float clear of the water on the pieces below.
-pub const MAX_PIECES_DEEP: usize = 6;
-/// Default most particles across one piece [-].
-pub const DEFAULT_MAX_PARTICLES_ACROSS: u32 = 3;
-/// Largest allowed `max_particles_across` [-]: 4 × 4 = 16 particles is still "a small
-/// cluster"; a larger piece is a floe (`[ice.floes]`).
-pub const MAX_PARTICLES_ACROSS: u32 = 4;
 /// Most pieces one field may hold [-]: beyond this the field would not fit in memory, so
 /// [`generate`] refuses before drawing them all.
 pub const MAX_PIECES: usize = 2_000_000;
@@ -73,12 +58,6 @@ pub enum BrashError {
         /// The field's side across the rows [m].
         width: f64,
     },
-}
-
-/// Pieces per column of a layer `layer_thickness` thick of pieces `thickness_mean` thick
-/// [-]: max(1, round(layer/thickness)).
-pub fn pieces_deep(layer_thickness: f64, thickness_mean: f64) -> usize {
-    ((layer_thickness / thickness_mean).round() as usize).max(1)
 }
 
 /// Particles across a piece of `size` and `thickness` [m], at most `max_across` [-]:

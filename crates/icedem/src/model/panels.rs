@@ -23,8 +23,22 @@
 use glam::{DVec2, DVec3};
 use std::f64::consts::TAU;
 
-use crate::build::mesh::TriMesh;
-use crate::scenario::model::Panels;
+use crate::model::mesh::TriMesh;
+
+/// Local-force panels on each leg (SPEC §1.2): rows of panels stacked from a bottom
+/// elevation, each spanning a central angle around the leg's vertical axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelGrid {
+    /// Height of one row [m].
+    pub row_height: f64,
+    /// Number of rows [-].
+    pub rows: u32,
+    /// Elevation of the bottom of the lowest row [m].
+    pub bottom: f64,
+    /// Central angle of one panel [rad]; columns = round(2π / angle), column 0 starts at +x
+    /// and columns go counter-clockwise seen from above.
+    pub angle: f64,
+}
 
 /// Most panels a layout holds; a larger request is cut to this many rows (memory guard).
 const MAX_PANELS: usize = 10_000_000;
@@ -108,7 +122,7 @@ impl PanelLayout {
     /// A non-finite or non-positive row height gives no rows; more than 10⁷ panels are cut to
     /// fewer rows. Areas: see the module docs (exact clipping).
     pub fn new(
-        p: &Panels,
+        p: &PanelGrid,
         leg_axes: &[DVec3],
         mesh: &TriMesh,
         leg_of_triangle: &[u32],
@@ -532,8 +546,9 @@ pub fn pressure_area_curve(
 mod tests {
     // Rule: contact points fall in the panel whose z-slab and angular wedge hold them, panel areas are the exact mesh area inside each panel, and pressure is the compressive normal force over that area.
     use super::*;
-    use crate::build::structure::revolve;
+    use crate::assemble::structure::revolve;
     use std::f64::consts::{FRAC_PI_2, PI};
+    use PanelGrid as Panels;
 
     fn panels(row_height: f64, rows: u32, bottom: f64, angle: f64) -> Panels {
         Panels {
@@ -549,7 +564,7 @@ mod tests {
         revolve(&[(r, 0.0), (r, height)], segments, c).unwrap()
     }
 
-    fn single_leg(p: &Panels, mesh: &TriMesh) -> PanelLayout {
+    fn single_leg(p: &PanelGrid, mesh: &TriMesh) -> PanelLayout {
         PanelLayout::new(p, &[DVec3::ZERO], mesh, &vec![0; mesh.triangles.len()])
     }
 

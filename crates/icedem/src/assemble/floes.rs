@@ -270,7 +270,7 @@ pub fn fill(
     // More layers than the engine can index (a diameter like 1e-30 m): no particles rather
     // than a single column too long to allocate. The builder refuses such a floe before, by
     // its [`count`].
-    if fit.layers as f64 > crate::engine::memory::MAX_PARTICLES {
+    if fit.layers as f64 > crate::model::memory::MAX_PARTICLES {
         return out;
     }
     let [cx, cy] = f.center;
