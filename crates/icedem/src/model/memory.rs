@@ -16,6 +16,13 @@ use glam::DVec3;
 use std::mem::size_of;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+/// Most cells of a structure's contact grid ([`super::mesh_grid::MeshGrid`]); a finer
+/// request is coarsened so a large mesh cannot exhaust memory.
+pub const GRID_MAX_CELLS: usize = 4_000_000;
+/// Most (cell, triangle) entries of a contact grid; its cells are coarsened further past
+/// this.
+pub const GRID_MAX_ENTRIES: usize = 64_000_000;
+
 /// Most particles a model may have [-]: ids are u32 in the engine and u32::MAX marks "none".
 pub const MAX_PARTICLES: f64 = (u32::MAX - 1) as f64;
 
@@ -118,8 +125,8 @@ pub fn mesh_edges(triangles: f64, vertices: f64) -> f64 {
 /// Memory of a structure mesh of `triangles` and `vertices` while a model runs [bytes]: the
 /// model's mesh, the engine's copy of it and its contact grid. The grid's cells follow the
 /// mesh's size, unknown before it is read: they are counted at one a triangle, at most
-/// [`crate::model::mesh_grid::MAX_CELLS`] (16 MB); its entries at [`GRID_ENTRIES_PER_TRIANGLE`],
-/// at most [`crate::model::mesh_grid::MAX_ENTRIES`]. Reading the file takes less at its peak.
+/// [`GRID_MAX_CELLS`] (16 MB); its entries at [`GRID_ENTRIES_PER_TRIANGLE`],
+/// at most [`GRID_MAX_ENTRIES`]. Reading the file takes less at its peak.
 /// Measured: `icedem check` of a closed sphere of 10⁶ triangles (binary STL, 50 MB) peaks
 /// 140 MB above that of a small mesh where this gives 408 MB (an STL does not say how many
 /// vertices it has: three a triangle are counted, a triangle soup's), of 10⁶ separate
@@ -129,9 +136,8 @@ pub fn mesh_bytes(triangles: f64, vertices: f64) -> f64 {
     let mesh = triangles * MESH_BYTES_PER_TRIANGLE as f64
         + vertices * MESH_BYTES_PER_VERTEX as f64
         + edges * MESH_BYTES_PER_EDGE as f64;
-    let cells = triangles.min(crate::model::mesh_grid::MAX_CELLS as f64) + 1.0;
-    let entries =
-        (triangles * GRID_ENTRIES_PER_TRIANGLE).min(crate::model::mesh_grid::MAX_ENTRIES as f64);
+    let cells = triangles.min(GRID_MAX_CELLS as f64) + 1.0;
+    let entries = (triangles * GRID_ENTRIES_PER_TRIANGLE).min(GRID_MAX_ENTRIES as f64);
     let grid = (entries + cells) * size_of::<u32>() as f64
         + triangles * GRID_BYTES_PER_TRIANGLE
         + edges * GRID_BYTES_PER_EDGE

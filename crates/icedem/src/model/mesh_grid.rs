@@ -10,10 +10,8 @@ use crate::physics::triangle::{closest_point_on_triangle, Feature};
 use glam::DVec3;
 use thiserror::Error;
 
-/// Most grid cells; a finer request is coarsened so a large mesh cannot exhaust memory.
-pub const MAX_CELLS: usize = 4_000_000;
-/// Most (cell, triangle) entries; the cells are coarsened further past this.
-pub const MAX_ENTRIES: usize = 64_000_000;
+// The grid's size limits are memory accounting's (the estimate counts them).
+use super::memory::{GRID_MAX_CELLS as MAX_CELLS, GRID_MAX_ENTRIES as MAX_ENTRIES};
 
 /// Why a grid could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]

@@ -101,9 +101,9 @@ pub const FORMAT: u32 = 2;
 /// The oldest format version this module reads (format 1: no run id, read with a warning).
 pub const OLDEST_FORMAT: u32 = 1;
 /// The data file's name in a results folder.
-pub const FILE_NAME: &str = "frames.bin";
+pub const FILE_NAME: &str = super::names::FRAME_STORE;
 /// The index file's name in a results folder.
-pub const INDEX_FILE_NAME: &str = "frames.idx";
+pub const INDEX_FILE_NAME: &str = super::names::FRAME_INDEX;
 /// Bytes of a frame's header: time, step, displacement, origin.
 pub const FRAME_HEADER_BYTES: u64 = 64;
 /// Bytes of a frame's trailer: CRC-32 and frame number.

@@ -21,9 +21,9 @@ pub const PANELS: &str = "panels.csv";
 /// `ANIMATION_3D.DAT`.
 pub const DAT: &str = "ANIMATION_3D.DAT";
 /// `frames.bin`: the binary frames ([`crate::output::frame_store`]).
-pub const FRAME_STORE: &str = crate::output::frame_store::FILE_NAME;
+pub const FRAME_STORE: &str = "frames.bin";
 /// `frames.idx`: their index.
-pub const FRAME_INDEX: &str = crate::output::frame_store::INDEX_FILE_NAME;
+pub const FRAME_INDEX: &str = "frames.idx";
 /// `particles.pvd`.
 pub const PVD: &str = "particles.pvd";
 /// `structure.vtp`.

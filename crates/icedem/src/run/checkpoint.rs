@@ -22,7 +22,7 @@
 
 use super::driver::{CheckpointParts, Snapshot};
 use super::RunError;
-use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
 
@@ -105,17 +105,6 @@ pub enum CheckpointError {
         /// postcard's message.
         message: String,
     },
-}
-
-/// Encodes one part of a checkpoint (a sink's state).
-pub(crate) fn encode_part<T: Serialize>(value: &T) -> Result<Vec<u8>, RunError> {
-    postcard::to_stdvec(value).map_err(|e| RunError::Checkpoint(format!("encoding: {e}")))
-}
-
-/// Decodes the part of a checkpoint that belongs to the sink `name`.
-pub(crate) fn decode_part<T: DeserializeOwned>(name: &str, bytes: &[u8]) -> Result<T, RunError> {
-    postcard::from_bytes(bytes)
-        .map_err(|e| RunError::Checkpoint(format!("the state of {name} does not decode: {e}")))
 }
 
 /// Passes bytes on and keeps their count and CRC, and the first write error: postcard
@@ -228,7 +217,7 @@ pub fn write(path: &Path, scenario: &str, parts: &mut CheckpointParts) -> Result
                 kept: path.is_file(),
             })
         }
-        Err(e) => Err(super::sinks::io_err(path)(e)),
+        Err(e) => Err(super::io_err(path)(e)),
     }
 }
 
@@ -317,7 +306,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
 
 /// Reads the checkpoint at `path`.
 pub fn read(path: &Path) -> Result<Checkpoint, RunError> {
-    let bytes = crate::files::read_regular(path).map_err(super::sinks::io_err(path))?;
+    let bytes = crate::files::read_regular(path).map_err(super::io_err(path))?;
     Ok(decode(path, &bytes)?)
 }
 

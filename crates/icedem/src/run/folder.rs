@@ -92,7 +92,7 @@ pub fn check_new(dir: &Path, overwrite: bool) -> Result<(), RunError> {
     let meta = match std::fs::metadata(dir) {
         Ok(m) => m,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-        Err(e) => return Err(super::sinks::io_err(dir)(e)),
+        Err(e) => return Err(super::io_err(dir)(e)),
     };
     if !meta.is_dir() {
         return Err(RunError::NotAFolder {
@@ -104,7 +104,7 @@ pub fn check_new(dir: &Path, overwrite: bool) -> Result<(), RunError> {
         return Ok(());
     }
     let mut others: Vec<String> = std::fs::read_dir(dir)
-        .map_err(super::sinks::io_err(dir))?
+        .map_err(super::io_err(dir))?
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| n != LOCK)
@@ -129,7 +129,7 @@ fn files_under(dir: &Path, sub: &str) -> Result<Vec<String>, RunError> {
         let entries = match std::fs::read_dir(&path) {
             Ok(e) => e,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(e) => return Err(super::sinks::io_err(&path)(e)),
+            Err(e) => return Err(super::io_err(&path)(e)),
         };
         for e in entries.filter_map(|e| e.ok()) {
             let name = format!("{rel}/{}", e.file_name().to_string_lossy());
@@ -163,7 +163,7 @@ pub fn claim(dir: &Path, overwrite: bool) -> Result<(), RunError> {
             resumable,
         });
     }
-    let listed = crate::output::manifest::read(dir).map_err(super::sinks::io_err(dir))?;
+    let listed = crate::output::manifest::read(dir).map_err(super::io_err(dir))?;
     let mut ours = Vec::new();
     let mut theirs = Vec::new();
     for sub in RUN_FOLDERS {
@@ -183,7 +183,7 @@ pub fn claim(dir: &Path, overwrite: bool) -> Result<(), RunError> {
         });
     }
     let remove = |path: &Path| match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(super::sinks::io_err(path)(e)),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(super::io_err(path)(e)),
         _ => Ok(()),
     };
     for rel in &ours {

@@ -6,10 +6,10 @@
 //! the resolved scenario, [`crate::output::frame_store::run_id`]); the sink puts the same id
 //! into `summary.json`, so a reader can tell the folder's store from another run's.
 
-use super::checkpoint::{decode_part, encode_part};
-use super::driver::{Row, Sink};
+use super::codec::{decode_part, encode_part};
 use super::folder::FRAME_STORE;
-use super::sinks::io_err;
+use super::io_err;
+use super::sink::{Row, Sink};
 use super::summary::Summary;
 use super::RunError;
 use crate::model::backend::Backend;

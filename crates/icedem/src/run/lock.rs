@@ -33,7 +33,7 @@ impl FolderLock {
     /// Locks `dir` (which must exist) for this process, or says who holds it.
     pub fn acquire(dir: &Path) -> Result<FolderLock, RunError> {
         let path = dir.join(FILE_NAME);
-        let io = super::sinks::io_err;
+        let io = super::io_err;
         // A few tries: each failure of the identity check means another process removed the
         // file between our open and our lock, and the next open gets the current one.
         for _ in 0..8 {

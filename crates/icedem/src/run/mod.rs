@@ -11,17 +11,19 @@
 //! `finished`, `stopped` (resumable) or `failed` (with the diagnosis).
 
 pub mod checkpoint;
+mod codec;
 pub mod driver;
 pub mod folder;
 pub mod frame_store;
 pub mod guard;
 pub mod lock;
+pub mod sink;
 pub mod sinks;
+pub mod statistics;
 pub mod summary;
 
-pub use driver::{
-    CheckpointParts, Control, Driver, Ending, Progress, Rig, Row, Schedule, Sink, Snapshot,
-};
+pub use driver::{CheckpointParts, Control, Driver, Ending, Progress, Rig, Schedule, Snapshot};
+pub use sink::{Row, Sink};
 pub use sinks::{BONDS_COLUMNS, ICE_FORCE_COLUMNS, STRUCTURE_COLUMNS};
 pub use summary::{RunStatus, Summary};
 
@@ -35,7 +37,6 @@ use crate::output::{write_atomic, write_mesh_vtp};
 use crate::scenario::{resolved_toml, Scenario};
 use checkpoint::CheckpointError;
 pub use lock::FolderLock;
-use sinks::io_err;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -165,6 +166,14 @@ fn make_backend(model: &Model, opts: &RunOptions) -> Result<Box<dyn Backend>, Ru
 }
 
 /// Builds the model of a scenario with the run's duration override applied.
+/// The [`RunError::Io`] of an I/O error on `path`.
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
 pub fn prepare(scenario: &Scenario, opts: &RunOptions) -> Result<(Scenario, Model), RunError> {
     let mut s = scenario.clone();
     if let Some(d) = opts.duration {
@@ -199,7 +208,7 @@ fn make_sinks(
         }
     };
     let mut sinks = vec![
-        summary::Statistics::sink(get("statistics")?)?,
+        statistics::Statistics::sink(get("statistics")?)?,
         sinks::Forces::sink(dir, get("ice_force")?)?,
         sinks::PartForces::sink(dir, sim.part_names(), get("ice_force_parts")?)?,
         sinks::Bonds::sink(dir, get("bonds")?)?,

@@ -3,13 +3,13 @@
 //! `frames/*.vtp`, `ANIMATION_3D.DAT`). Each is created for a fresh run or reopened from its
 //! checkpoint state, appending after the exact bytes the checkpoint saw.
 
-use super::checkpoint::{decode_part, encode_part};
-use super::driver::{Row, Sink};
+use super::codec::{decode_part, encode_part};
 use super::folder::{
     BONDS, BREAKS, CRUSHING, DAT, FRAMES, ICE_FORCE, ICE_FORCE_PARTS, PANELS, PVD, STRUCTURE_CSV,
 };
+use super::sink::{Row, Sink};
 use super::summary::Summary;
-use super::RunError;
+use super::{io_err, RunError};
 use crate::model::backend::{larger_magnitude, Backend};
 use crate::model::panels::pressure_area_curve;
 use crate::output::panel_plots::plot_panels;
@@ -52,13 +52,6 @@ pub const CRUSHING_COLUMNS: [&str; 8] = [
 ];
 /// Header of `bond_breaks.csv`.
 pub const BREAKS_HEADER: &str = "time_s,x_m,y_m,z_m,mode,particle_a,particle_b";
-
-pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
 
 /// A CSV time history opened fresh or after a checkpoint's mark.
 fn series(
