@@ -146,7 +146,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     }
     if let Some(lvl) = &ice.level {
         // A random packing has no layers: its spheres fill the box, their diameters in a band
-        // around d (build::packing::random).
+        // around d (assemble::packing::random).
         let random = lvl.packing == icedem::scenario::Packing::Random;
         println!(
         "  level ice {} × {} m, h = {} m modelled as {}{:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",

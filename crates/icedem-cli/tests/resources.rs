@@ -147,7 +147,7 @@ fn a_sane_large_sheet_is_estimated_first_and_refused_past_max_memory() {
             ("width = 4.0", "width = 300.0"),
         ],
     );
-    // The byte figures follow the engine's layout (engine::memory); the rest is pinned.
+    // The byte figures follow the engine's layout (model::memory); the rest is pinned.
     // `run` refuses in the library's build (`icedem::assemble::build`), which knows no file name.
     let head = "ice.level.particle_diameter = 0.125 [m] gives 11.5 M particles and 34.6 M bonds, which need ";
     let tail = format!(" for the structure mesh), but --max-memory allows 2.0 GB: {LEVEL_ADVICE}, or set --max-memory");

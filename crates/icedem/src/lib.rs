@@ -1,20 +1,24 @@
 //! IceDEM: discrete element simulation of sea ice loading and breaking against offshore
 //! structures.
 //!
-//! The data flow, one folder per stage:
+//! The data flow, one folder per stage; each uses only those before it (`tests/layers.rs`):
 //!
 //! ```text
-//! scenario.toml ──parse──▶ scenario::raw ──validate──▶ scenario::Scenario ──build──▶ build::Model
-//! build::Model ──▶ engine::Backend (CPU: Simulation) ──step…──▶ sums, fields ──▶ run sinks ──▶ output (CSV, JSON, DAT, VTK, PNG)
+//! scenario.toml ──parse──▶ scenario::raw ──validate──▶ scenario::Scenario ──assemble──▶ model::Model
+//! model::Model ──▶ model::backend::Backend (CPU: engine::Simulation; GPU: icedem-gpu) ──step…──▶ sums, fields ──▶ run sinks ──▶ output (CSV, JSON, DAT, VTK, PNG)
 //! ```
 //!
-//! - [`scenario`]: the TOML file, its schema, validation with located errors.
-//! - [`build`]: particles, bonds and structure meshes from a scenario.
 //! - [`physics`]: the laws (contact, parallel bond, water, sphere–triangle, ice properties),
 //!   pure functions with their unit tests.
-//! - [`engine`]: the backend interface and the CPU backend: structure-of-arrays state, one
-//!   file per stage of a step, cell lists, two-pass
-//!   deterministic force sums, integration.
+//! - [`scenario`]: the TOML file, its schema, validation with located errors.
+//! - [`model`]: what the engines consume (particles, bonds, structure mesh and its contact
+//!   grid, panels, laws, time step), memory accounting, the neighbour search, and the backend
+//!   contract (the `Backend` trait, the engine state, the step records). It reads no
+//!   scenario and knows no engine.
+//! - [`assemble`]: a scenario's model: lattices and packings, floes, ridges, brash, structure
+//!   meshes.
+//! - [`engine`]: the CPU backend: structure-of-arrays state, one file per stage of a step,
+//!   cell lists, two-pass deterministic force sums, integration.
 //! - [`files`]: what kind of file a path names, checked before any reader opens it.
 //! - [`output`]: result files and plots.
 //! - [`run`]: a whole run, from a scenario to a results folder: the one run driver with its

@@ -105,7 +105,7 @@ pub const MODEL_BYTES_PER_MESH_VERTEX: usize = 2 * size_of::<u32>();
 /// particle radii wide and each triangle's box is grown by a radius each way, so the box of
 /// a triangle no wider than a particle spans at most two cells along each axis. A mesh of
 /// millions of triangles has such small ones (a fine sphere lists each in about 3.5 cells,
-/// see the tests of `engine::mesh_grid`).
+/// see the tests of `model::mesh_grid`).
 pub const GRID_ENTRIES_PER_TRIANGLE: f64 = 8.0;
 
 /// The contact grid ([`crate::model::mesh_grid::MeshGrid`]) per triangle, edge and vertex

@@ -504,7 +504,7 @@ mod tests {
 
     #[test]
     fn a_fine_mesh_lists_each_triangle_in_a_few_cells() {
-        // The memory estimate's figure (engine::memory::GRID_ENTRIES_PER_TRIANGLE): with
+        // The memory estimate's figure (model::memory::GRID_ENTRIES_PER_TRIANGLE): with
         // cells of four particle radii, the box of a triangle no wider than a particle spans
         // at most two cells each way.
         let (radius, points, segments) = (0.6, 100, 200);

@@ -1,6 +1,7 @@
 //! The scenario file as written by the user: serde types that mirror the TOML one to one.
 //!
-//! Every optional key is an `Option`; [`super::validate`] turns these into the checked,
+//! Every optional key is an `Option` (absent from the file, and left out when written:
+//! `skip_serializing_none`); [`super::validate`] turns these into the checked,
 //! defaulted [`super::Scenario`] that the rest of the program takes. The doc comments here are
 //! the single source of the key reference (`docs/scenario-reference.md`) and of the JSON
 //! Schema printed by `icedem schema`: the first line names the quantity with its unit in
@@ -8,9 +9,26 @@
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use serde_with::skip_serializing_none;
+
+// The defaults and ranges other code uses too, named (the keys below declare them).
+/// Default facets around a structure's circumference [-].
+pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
+/// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
+pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
+/// Default remaining volume fraction below which a crushed particle is removed [-].
+pub const DEFAULT_CRUSHING_REMOVAL_FRACTION: f64 = 0.1;
+/// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
+pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
+/// Range of the bonds' maximum tensile and shear strengths σb,max, τb,max [Pa].
+pub const BOND_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e8);
+/// Range of the bonds' maximum compressive strength σcb,max [Pa].
+pub const BOND_COMPRESSIVE_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e9);
 
 /// An IceDEM scenario: the ice, the water, the structure, the element (micro) parameters and
 /// the run controls.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawScenario {
@@ -18,17 +36,14 @@ pub struct RawScenario {
     pub version: u32,
     /// Free text shown in summaries and plot titles [-]. Default empty; at most 200
     /// characters.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub title: Option<String>,
     /// Sea ice: physical properties and strengths, and the ice body.
     pub ice: RawIce,
     /// Sea water, gravity and current. Defaults to still sea water of 1025 kg/m³.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub water: Option<RawWater>,
     /// The offshore structure the ice acts on.
     pub structure: RawStructure,
     /// Element (micro) parameters of the bonded particles. Every key has a default.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub element: Option<RawElement>,
     /// Run controls: duration, time step, output intervals, seed.
     pub run: RawRun,
@@ -37,44 +52,39 @@ pub struct RawScenario {
 /// Sea-ice properties. Give either the physical properties (`temperature_c` and
 /// `salinity_ppt`) or the strengths (`flexural_strength`, optionally `compressive_strength`);
 /// the other set is derived and shown by `icedem check`.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawIce {
-    /// Ice density ρi [kg/m³]. Default 900; must lie in 800..=1000.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Ice density ρi [kg/m³].
+    #[schemars(extend("default" = 900), range(min = 800, max = 1000))]
     pub density: Option<f64>,
     /// Ice temperature T [°C]. Brine volume (SPEC 15) is valid for -22.9 ≤ T ≤ -0.5.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub temperature_c: Option<f64>,
-    /// Ice salinity S [‰]. Must lie in 0..=40.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Ice salinity S [‰].
+    #[schemars(range(min = 0, max = 40))]
     pub salinity_ppt: Option<f64>,
-    /// Flexural strength σf [Pa]. Give instead of temperature and salinity; the brine volume
-    /// is then derived by inverting Timco & O'Brien (1994). Must lie in 0.05e6..=1.76e6.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Flexural strength σf [Pa]. Give instead of temperature and salinity; the brine volume is
+    /// then derived by inverting Timco & O'Brien (1994).
+    #[schemars(range(min = 0.05e6, max = crate::physics::ice_properties::FLEXURAL_STRENGTH_MAX))]
     pub flexural_strength: Option<f64>,
-    /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the
-    /// brine volume (Timco & Frederking 1990) when not given. Must be > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the brine
+    /// volume (Timco & Frederking 1990) when not given.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub compressive_strength: Option<f64>,
-    /// Nominal strain rate for the compressive-strength relation [1/s]. Default 1e-3; must
-    /// lie in 1e-8..=1e-1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Nominal strain rate for the compressive-strength relation [1/s].
+    #[schemars(extend("default" = 1e-3), range(min = 1e-8, max = 1e-1))]
     pub strain_rate: Option<f64>,
     /// A level ice sheet. Give at least one of `level`, `floes`, `ridge` and `brash`; `floes`
     /// and `brash` stand alone (a field of floes or of brash is its own scenario), a `ridge`
     /// with `level` is embedded in the sheet.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub level: Option<RawLevelIce>,
     /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub floes: Option<RawFloes>,
     /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ridge: Option<RawRidge>,
     /// A field of brash ice: loose pieces (single particles or small bonded clusters) over a
     /// rectangle, possibly several pieces deep. Not with `level`, `floes` or `ridge`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub brash: Option<RawBrash>,
 }
 
@@ -85,6 +95,7 @@ pub struct RawIce {
 /// piles up at a limit). Pieces are placed without overlap until the surface concentration
 /// is met; where the layer is several pieces deep, pieces are stacked in columns under the
 /// surface pieces, and every column floats at its hydrostatic draft.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawBrash {
@@ -95,7 +106,6 @@ pub struct RawBrash {
     /// Corner of the field with the smallest x and y, [x, y] [m].
     pub position: [f64; 2],
     /// Drift velocity of every piece, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 3]>,
     /// Surface concentration C: the area covered by ice seen from above over the field's
     /// area [-]. Must lie in 0 < C ≤ 0.9.
@@ -106,11 +116,9 @@ pub struct RawBrash {
     /// Variance of the piece size [m²]. Must be ≥ 0.
     pub size_variance: f64,
     /// Smallest piece size [m]. Default size_mean − 3·√size_variance; must be > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size_min: Option<f64>,
     /// Largest piece size [m]. Default size_mean + 3·√size_variance; must be < min(length,
     /// width).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size_max: Option<f64>,
     /// Mean piece thickness [m]. Must be > 0 and lie in thickness_min..=thickness_max.
     pub thickness_mean: f64,
@@ -118,26 +126,23 @@ pub struct RawBrash {
     pub thickness_variance: f64,
     /// Smallest piece thickness [m]. Default thickness_mean − 3·√thickness_variance; must
     /// be > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness_min: Option<f64>,
     /// Largest piece thickness [m]. Default thickness_mean + 3·√thickness_variance.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness_max: Option<f64>,
     /// Thickness of the brash layer [m]: each column of the field holds
     /// max(1, round(layer_thickness/thickness_mean)) pieces stacked one under the other (a
     /// brash channel behind an icebreaker is several pieces deep). Default thickness_mean
     /// (one piece deep); must be > 0 and give at most 6 pieces per column (deeper, the top
     /// piece of a column would be lifted out of the water by the buoyancy of those under it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layer_thickness: Option<f64>,
     /// Most particles across one piece, n_max [-]: a piece is n × n particles with
     /// n = min(n_max, ⌈size/thickness⌉), so its particles are about as wide as it is thick.
     /// Default 3; must lie in 1..=4 (1: every piece a single particle).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_particles_across: Option<u32>,
 }
 
 /// Lattice packing of the particles in a level ice sheet.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Packing {
@@ -180,6 +185,7 @@ impl FailureModel {
 }
 
 /// The failure criteria of the bonds (SPEC §2.2b).
+#[skip_serializing_none]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum FailureModel {
@@ -190,10 +196,12 @@ pub enum FailureModel {
 }
 
 /// A level ice sheet: a rectangular bonded plate floating at its hydrostatic draft.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawLevelIce {
-    /// Sheet length along x [m]. Must be > 0.
+    /// Sheet length along x [m].
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub length: f64,
     /// Sheet width along y [m]. Must be > 0.
     pub width: f64,
@@ -202,29 +210,27 @@ pub struct RawLevelIce {
     /// Particle diameter d [m]. Must be > 0.
     pub particle_diameter: f64,
     /// Packing: "cubic", "hexagonal", "irregular" or "random". Default "cubic".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<Packing>,
     /// Corner of the sheet with the smallest x and y, [x, y] [m]. The sheet is placed at its
     /// floating draft in z.
     pub position: [f64; 2],
     /// Drift velocity V of the ice, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 3]>,
-    /// Boundary stiffness ratio Kb/Kn [-]: 0 is a finite free sheet, 1 an infinite sheet whose
-    /// far edges (all but the leading edge) are tied horizontally to anchors moving at V.
-    /// Default 0; must lie in 0..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Boundary stiffness ratio Kb/Kn [-]: 0 is a finite free sheet, 1 an infinite sheet whose far
+    /// edges (all but the leading edge) are tied horizontally to anchors moving at V.
+    #[schemars(extend("default" = 0), range(min = 0, max = 1))]
     pub kb_kn: Option<f64>,
     /// Start-up time [s]: the sheet starts at rest and its drift velocity (and that of its
     /// anchors) grows linearly to V over this time. A sheet that meets a structure at full
     /// speed sends an impact stress wave of about ρi·c·V through itself (c = √(E/ρi), 0.84 MPa
     /// at V = 1 m/s and the default E), which breaks bonds far from the structure; a ramp of
-    /// many wave transit times L/c loads it gradually. Default 0 (no ramp); must be ≥ 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// many wave transit times L/c loads it gradually (0: no ramp).
+    #[schemars(extend("default" = 0), range(min = 0))]
     pub ramp_time: Option<f64>,
 }
 
 /// Shape of the floes of a field.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum FloeKind {
@@ -243,12 +249,14 @@ pub enum FloeKind {
 /// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked "polygon
 /// only", "circle and rectangle only" or "rectangle only" belong to those kinds, and a key of
 /// another kind is an error.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawFloes {
     /// Floe shape: "polygon", "circle" or "rectangle".
     pub kind: FloeKind,
-    /// Length of the field's area along x [m]. Must be > 0.
+    /// Length of the field's area along x [m].
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub length: f64,
     /// Width of the field's area along y [m]. Must be > 0.
     pub width: f64,
@@ -263,38 +271,29 @@ pub struct RawFloes {
     pub particle_diameter: f64,
     /// Packing inside each floe: "cubic", "hexagonal", "irregular" or "random". Default
     /// "cubic".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub packing: Option<Packing>,
     /// Drift velocity of every floe, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 3]>,
     /// Average floe size [m]: the square root of the mean Voronoi cell area. Polygon only,
     /// required there; must be > particle_diameter and < min(length, width).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_size: Option<f64>,
     /// Thickness of every floe [m]. Polygon only, required there; must be ≥ particle_diameter.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness: Option<f64>,
     /// Mean floe size [m]: the diameter (circle) or the long side (rectangle). Circle and
     /// rectangle only, required there; must be ≥ 2·particle_diameter and < min(length, width).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size_mean: Option<f64>,
     /// Variance of the floe size [m²]. Circle and rectangle only, required there; must be ≥ 0.
     /// Sizes are drawn from Normal(size_mean, size_variance) truncated at 2·particle_diameter.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size_variance: Option<f64>,
     /// Mean floe thickness [m]. Circle and rectangle only, required there; must be ≥
     /// particle_diameter.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness_mean: Option<f64>,
     /// Variance of the floe thickness [m²]. Circle and rectangle only, required there; must be
     /// ≥ 0. Thicknesses are drawn from Normal(thickness_mean, thickness_variance) truncated at
     /// one particle diameter.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness_variance: Option<f64>,
-    /// Short side over long side of every floe [-]. Rectangle only; default 0.5, must lie in
-    /// 0.1..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Short side over long side of every floe [-]. Rectangle only.
+    #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
     pub aspect_ratio: Option<f64>,
 }
 
@@ -302,11 +301,13 @@ pub struct RawFloes {
 /// water line, a consolidated layer at the water line (bonded like level ice) and a rubble keel
 /// below it. The rubble is randomly packed at the given porosity and weakly bonded with the
 /// Mohr–Coulomb cohesion. With `[ice.level]` the ridge is embedded in the sheet.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRidge {
-    /// Ridge length along its axis (y) [m]. Must be > 0; embedded, its y-range must lie inside
-    /// the level sheet's.
+    /// Ridge length along its axis (y) [m]. Embedded, its y-range must lie inside the level
+    /// sheet's.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub length: f64,
     /// Position of the ridge, [x of the axis, smallest y] [m]. Embedded, the axis must lie
     /// inside the level sheet with the keel's top width inside it too.
@@ -325,78 +326,74 @@ pub struct RawRidge {
     /// Particle diameter d [m]. Must be > 0; embedded, it must equal
     /// ice.level.particle_diameter.
     pub particle_diameter: f64,
-    /// Sail slope angle from the horizontal [deg]. Default 25; must lie in 10..=60. The sail
-    /// rises from the top of the consolidated layer and is clipped to the keel's top width.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Sail slope angle from the horizontal [deg]. The sail rises from the top of the consolidated
+    /// layer and is clipped to the keel's top width.
+    #[schemars(extend("default" = 25), range(min = 10, max = 60))]
     pub sail_angle_deg: Option<f64>,
-    /// Keel slope angle from the horizontal [deg]. Default 30; must lie in 10..=60.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Keel slope angle from the horizontal [deg].
+    #[schemars(extend("default" = 30), range(min = 10, max = 60))]
     pub keel_angle_deg: Option<f64>,
-    /// Rubble cohesion c [Pa] (Mohr–Coulomb; the strength of the rubble bonds). Default 5e3;
-    /// must be ≥ 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rubble cohesion c [Pa] (Mohr–Coulomb; the strength of the rubble bonds).
+    #[schemars(extend("default" = 5e3), range(min = 0))]
     pub cohesion: Option<f64>,
-    /// Rubble friction angle φ [deg] (rubble contact friction tan φ). Default 35; must lie in
-    /// 0..=60.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rubble friction angle φ [deg] (rubble contact friction tan φ).
+    #[schemars(extend("default" = 35), range(min = 0, max = 60))]
     pub friction_angle_deg: Option<f64>,
-    /// Rubble porosity [-]. Default 0.3; must lie in 0.1..=0.6.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rubble porosity [-].
+    #[schemars(extend("default" = 0.3), range(min = 0.1, max = 0.6))]
     pub porosity: Option<f64>,
     /// Compressive strength of the consolidated layer [Pa]. Defaults to the ice's compressive
     /// strength (given or derived); must be > 0. Its bonds are the level-ice bonds scaled by
     /// this over the ice's compressive strength.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub consolidated_compressive_strength: Option<f64>,
     /// Drift velocity of a free ridge, [vx, vy, vz] [m/s]. Default [0, 0, 0]. Embedded, the
     /// ridge moves with the sheet: leave it out or give ice.level.velocity.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 3]>,
 }
 
 /// Sea water and gravity.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawWater {
-    /// Seawater density ρw [kg/m³]. Default 1025; must lie in 990..=1100.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Seawater density ρw [kg/m³].
+    #[schemars(extend("default" = 1025), range(min = 990, max = 1100))]
     pub density: Option<f64>,
-    /// Gravitational acceleration g [m/s²]. Default 9.80665; must lie in 0..=20.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Gravitational acceleration g [m/s²].
+    #[schemars(extend("default" = 9.80665), range(min = 0, max = 20))]
     pub gravity: Option<f64>,
     /// Current velocity, uniform in depth, [ux, uy, uz] [m/s]. Default [0, 0, 0].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current: Option<[f64; 3]>,
     /// A regular wave (linear, finite depth, with the Stokes amplitude correction). Default:
     /// none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wave: Option<RawWave>,
 }
 
 /// A regular wave. Give exactly one of `length` and `period`; the other is derived from
 /// ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), k = 2π/λ, ω = 2π/T, and shown by `icedem check`.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawWave {
     /// Wave height H, crest to trough [m]. Must be > 0, at most length/7 (steeper waves break)
     /// and below 0.78·depth (depth-limited breaking).
     pub height: f64,
-    /// Wave length λ [m]. Must be > 0. Give this or `period`, not both.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Wave length λ [m]. Give this or `period`, not both.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub length: Option<f64>,
-    /// Wave period T [s]. Must be > 0. Give this or `length`, not both.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Wave period T [s]. Give this or `length`, not both.
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub period: Option<f64>,
-    /// Water depth d [m]. Default 20; must be > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Water depth d [m].
+    #[schemars(extend("default" = 20), extend("exclusiveMinimum" = 0))]
     pub depth: Option<f64>,
-    /// Direction of propagation in the x–y plane, from +x towards +y [deg]. Default 0 (towards
-    /// +x); must lie in -180..=180.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Direction of propagation in the x–y plane, from +x towards +y [deg]. 0: towards +x.
+    #[schemars(extend("default" = 0), range(min = -180, max = 180))]
     pub direction_deg: Option<f64>,
 }
 
 /// Direction of a cone: which way it breaks the ice.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ConeDirection {
@@ -422,6 +419,7 @@ impl ConeDirection {
 /// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
 /// or towed. `kind` selects the shape; `legs` applies to the single shapes,
 /// `[structure.dynamics]` and `[structure.panels]` to every kind.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RawStructure {
@@ -434,23 +432,19 @@ pub enum RawStructure {
         radius: f64,
         /// Cylinder height H [m], upward from the base. Must be > 0.
         height: f64,
-        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Facets around the circumference [-].
+        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
-        /// must lie in 0..=2.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[schemars(range(min = 0, max = 2))]
         friction: Option<f64>,
         /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
         /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
         /// diameter are an error (not checked for meshes).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         legs: Option<Vec<[f64; 2]>>,
         /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         dynamics: Option<RawDynamics>,
         /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
     },
     /// An ice-breaking cone on a cylindrical shaft.
@@ -477,26 +471,22 @@ pub enum RawStructure {
         /// waterline diameter. The shaft runs from the reference point up to shaft_height above
         /// the cone's top.
         shaft_diameter: f64,
-        /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Height of the shaft (neck) above the cone [m].
+        #[schemars(extend("default" = 2), range(min = 0))]
         shaft_height: Option<f64>,
-        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Facets around the circumference [-].
+        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
-        /// must lie in 0..=2.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[schemars(range(min = 0, max = 2))]
         friction: Option<f64>,
         /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
         /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
         /// diameter are an error (not checked for meshes).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         legs: Option<Vec<[f64; 2]>>,
         /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         dynamics: Option<RawDynamics>,
         /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
     },
     /// A triangle mesh read from a file: STL (ASCII or binary), Wavefront OBJ, or the plain-text
@@ -511,31 +501,25 @@ pub enum RawStructure {
         /// Wavefront OBJ, the others the plain-text format. The file must exist; it is read
         /// when the model is built.
         file: String,
-        /// Uniform scale factor applied to the file's coordinates [-]. Default 1; must be > 0.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Uniform scale factor applied to the file's coordinates [-].
+        #[schemars(extend("default" = 1), extend("exclusiveMinimum" = 0))]
         scale: Option<f64>,
         /// Rotations of the scaled mesh about x, then y, then z (right-handed, about the
         /// file's origin), [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         rotation_deg: Option<[f64; 3]>,
         /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
         /// Default [0, 0, 0]; finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         translation: Option<[f64; 3]>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
-        /// must lie in 0..=2.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[schemars(range(min = 0, max = 2))]
         friction: Option<f64>,
         /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
         /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
         /// diameter are an error (not checked for meshes).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         legs: Option<Vec<[f64; 2]>>,
         /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         dynamics: Option<RawDynamics>,
         /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
     },
     /// A composite structure (SPEC §1.2): several parts, the `[[structure.parts]]` tables,
@@ -550,15 +534,12 @@ pub enum RawStructure {
         /// The parts [-]: 1 to 16 `[[structure.parts]]` tables, each with a `kind` of
         /// "cylinder", "cone" or "mesh" and that kind's keys.
         parts: Vec<RawPart>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction;
-        /// must lie in 0..=2.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[schemars(range(min = 0, max = 2))]
         friction: Option<f64>,
         /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         dynamics: Option<RawDynamics>,
         /// Local-force panels on each part (the `structure.panels` table). Default: none.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         panels: Option<RawPanels>,
     },
 }
@@ -566,6 +547,7 @@ pub enum RawStructure {
 /// One part of a composite structure (`[[structure.parts]]`): a cylinder or cone built on its
 /// `position` and then turned by `rotation_deg` about it, or a mesh placed as a mesh
 /// structure is. Every part moves with the structure.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum RawPart {
@@ -578,14 +560,13 @@ pub enum RawPart {
         position: [f64; 3],
         /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
         /// [0, 0, 0] (standing upright); finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         rotation_deg: Option<[f64; 3]>,
         /// Cylinder radius R [m]. Must be > 0.
         radius: f64,
         /// Cylinder height H [m], upward from the base. Must be > 0.
         height: f64,
-        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Facets around the circumference [-].
+        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
     },
     /// An ice-breaking cone on a shaft, its geometry as for `[structure] kind = "cone"` with
@@ -599,7 +580,6 @@ pub enum RawPart {
         position: [f64; 3],
         /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
         /// [0, 0, 0]; finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         rotation_deg: Option<[f64; 3]>,
         /// "upward", "downward" or "upward-downward".
         direction: ConeDirection,
@@ -614,11 +594,11 @@ pub enum RawPart {
         /// Diameter of the shaft (neck) [m]. Must be > 0 and smaller than the waterline
         /// diameter.
         shaft_diameter: f64,
-        /// Height of the shaft (neck) above the cone [m]. Default 2; must be ≥ 0.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Height of the shaft (neck) above the cone [m].
+        #[schemars(extend("default" = 2), range(min = 0))]
         shaft_height: Option<f64>,
-        /// Facets around the circumference [-]. Default 48; must lie in 8..=1024.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Facets around the circumference [-].
+        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
     },
     /// A triangle mesh from a file, placed as for `[structure] kind = "mesh"`: scaled, rotated,
@@ -632,16 +612,14 @@ pub enum RawPart {
         /// Path of the mesh file [-], relative to the scenario file's folder (or absolute):
         /// .stl, .obj, .txt, .mesh or .dat; it must exist.
         file: String,
-        /// Uniform scale factor applied to the file's coordinates [-]. Default 1; must be > 0.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        /// Uniform scale factor applied to the file's coordinates [-].
+        #[schemars(extend("default" = 1), extend("exclusiveMinimum" = 0))]
         scale: Option<f64>,
         /// Rotations of the scaled mesh about x, then y, then z (about the file's origin),
         /// [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         rotation_deg: Option<[f64; 3]>,
         /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
         /// Default [0, 0, 0]; finite.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         translation: Option<[f64; 3]>,
     },
 }
@@ -650,23 +628,20 @@ pub enum RawPart {
 /// `damping`): a rigid body on springs with three translational degrees of freedom,
 /// M·ẍ + C·ẋ + K·x = F_ice in each direction, a direction of zero stiffness held fixed; OR
 /// `velocity`: towed at a constant velocity. Not both.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawDynamics {
     /// Structure mass M [kg]. With `stiffness`; must be > 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
     /// Spring stiffness, [kx, ky, kz] [N/m]. With `mass`; each ≥ 0 and at least one > 0 (a
     /// direction of zero stiffness stays fixed). Natural frequency fn = √(k/M)/2π.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness: Option<[f64; 3]>,
     /// Viscous damping, [cx, cy, cz] [N·s/m]. Only with `mass` and `stiffness`; default
     /// [0, 0, 0], each ≥ 0. The damping ratio is ζ = c/(2·√(k·M)).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<[f64; 3]>,
     /// Prescribed constant velocity of a towed structure, [vx, vy, vz] [m/s]. Not with
     /// `mass`, `stiffness` or `damping`; finite.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<[f64; 3]>,
 }
 
@@ -675,6 +650,7 @@ pub struct RawDynamics {
 /// columns of central angle angle_deg, column 0 starting at +x and counting counter-clockwise
 /// seen from above. Every contact force on the structure is credited to the panel holding its
 /// contact point; pressure = panel normal force / panel area.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPanels {
@@ -690,100 +666,96 @@ pub struct RawPanels {
 }
 
 /// Element (micro) parameters (SPEC §1.3).
+#[skip_serializing_none]
 #[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawElement {
-    /// Elastic modulus E between particles [Pa]. Default 1e9; must lie in 1e6..=1e11.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Elastic modulus E between particles [Pa].
+    #[schemars(extend("default" = 1e9), range(min = 1e6, max = 1e11))]
     pub youngs_modulus: Option<f64>,
-    /// Ratio of tangential to normal stiffness Ks/Kn [-], for contacts and bonds. Default 0.5;
-    /// must lie in 0.1..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Ratio of tangential to normal stiffness Ks/Kn [-], for contacts and bonds.
+    #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
     pub stiffness_ratio: Option<f64>,
-    /// Particle–particle friction coefficient μ [-]. Default 0.3; must lie in 0..=2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Particle–particle friction coefficient μ [-].
+    #[schemars(extend("default" = 0.3), range(min = 0, max = 2))]
     pub friction: Option<f64>,
-    /// Rolling resistance coefficient μr of particle–particle and particle–structure contacts
-    /// [-]: a rolling torque of up to μr·R*·Fn, R* = rA·rB/(rA + rB) (R* = r against the
-    /// structure), against the relative rolling, so that broken ice (angular, interlocking)
-    /// does not roll away like bare spheres: a sphere rests on a slope of angle θ while
-    /// tan θ ≤ μr. Default 0; must lie in 0..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rolling resistance coefficient μr of particle–particle and particle–structure contacts [-]:
+    /// a rolling torque of up to μr·R*·Fn, R* = rA·rB/(rA + rB) (R* = r against the structure),
+    /// against the relative rolling, so that broken ice (angular, interlocking) does not roll away
+    /// like bare spheres: a sphere rests on a slope of angle θ while tan θ ≤ μr.
+    #[schemars(extend("default" = 0), range(min = 0, max = 1))]
     pub rolling_friction: Option<f64>,
-    /// Particle–particle restitution coefficient e [-]. Default 0.3; must lie in 0.01..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Particle–particle restitution coefficient e [-].
+    #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
     pub restitution: Option<f64>,
-    /// Particle–structure friction coefficient [-]. Default 0.15; must lie in 0..=2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Particle–structure friction coefficient [-].
+    #[schemars(extend("default" = 0.15), range(min = 0, max = 2))]
     pub structure_friction: Option<f64>,
-    /// Particle–structure restitution coefficient [-]. Default 0.3; must lie in 0.01..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Particle–structure restitution coefficient [-].
+    #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
     pub structure_restitution: Option<f64>,
-    /// Drag coefficient Cd of a particle against the water [-]. Default 1.0; must lie in 0..=5.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Drag coefficient Cd of a particle against the water [-].
+    #[schemars(extend("default" = 1.0), range(min = 0, max = 5))]
     pub drag_coefficient: Option<f64>,
-    /// Added-mass coefficient Cm [-]. Default 0.5; must lie in 0..=2.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Added-mass coefficient Cm [-].
+    #[schemars(extend("default" = 0.5), range(min = 0, max = 2))]
     pub added_mass_coefficient: Option<f64>,
-    /// Rotational water drag coefficient [-]: torque = -c·ρw·r⁵·|ω|·ω·(V_sub/V), so free
-    /// pieces do not spin forever. Default 0.5; must lie in 0..=10.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Rotational water drag coefficient [-]: torque = -c·ρw·r⁵·|ω|·ω·(V_sub/V), so free pieces do
+    /// not spin forever.
+    #[schemars(extend("default" = 0.5), range(min = 0, max = 10))]
     pub rotational_drag_coefficient: Option<f64>,
-    /// Maximum bond tensile strength σb,max [Pa] (SPEC 13: σb = β(νb)·σb,max). Default 1.2e6;
-    /// must lie in 1e3..=1e8.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Maximum bond tensile strength σb,max [Pa] (SPEC 13: σb = β(νb)·σb,max).
+    #[schemars(extend("default" = 1.2e6), range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
     pub bond_tensile_strength_max: Option<f64>,
-    /// Maximum bond shear strength τb,max [Pa] (τb = β(νb)·τb,max). Default 2·σb,max; must lie
-    /// in 1e3..=1e8.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Maximum bond shear strength τb,max [Pa] (τb = β(νb)·τb,max). Default 2·σb,max.
+    #[schemars(range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
     pub bond_shear_strength_max: Option<f64>,
     /// Bond failure criteria (SPEC §2.2b): "mohr-coulomb" (tension, Mohr–Coulomb shear and a
     /// compressive limit) or "seed" (tension and shear only, SPEC 10–11). Default
     /// "mohr-coulomb".
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failure: Option<FailureModel>,
-    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a:
-    /// τb' = τb + tan φb·σn). Default 30; must lie in 0..=60. Used by "mohr-coulomb" only.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a: τb' = τb + tan
+    /// φb·σn). Used by "mohr-coulomb" only.
+    #[schemars(extend("default" = DEFAULT_BOND_FRICTION_ANGLE_DEG), range(min = 0, max = 60))]
     pub bond_friction_angle_deg: Option<f64>,
     /// Maximum bond compressive strength σcb,max [Pa] (SPEC 11b; σcb = β(νb)·σcb,max). Default
-    /// 10·σb,max; must lie in 1e3..=1e9. Used by "mohr-coulomb" only.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// 10·σb,max. Used by "mohr-coulomb" only.
+    #[schemars(range(
+        min = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.0,
+        max = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.1
+    ))]
     pub bond_compressive_strength_max: Option<f64>,
-    /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB). Default 1; must
-    /// lie in 0.1..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB).
+    #[schemars(extend("default" = 1), range(min = 0.1, max = 1))]
     pub bond_radius_multiplier: Option<f64>,
-    /// Damping ratio of the bond springs [-] (viscous, acts on the relative velocity, not
-    /// counted in the bond stresses). Defaults to ζn of the particle restitution (SPEC 6);
-    /// must lie in 0..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Damping ratio of the bond springs [-] (viscous, acts on the relative velocity, not counted
+    /// in the bond stresses). Defaults to ζn of the particle restitution (SPEC 6).
+    #[schemars(range(min = 0, max = 1))]
     pub bond_damping_ratio: Option<f64>,
     /// Crushing at the ice–structure contact (SPEC §2.4b) [-]: true holds each contact's
     /// normal force at pc·A of its patch A = π(2Rδ − δ²) and crushes away the volume pressed
     /// into the wall; false keeps the elastic contact alone. Default true.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub crushing: Option<bool>,
-    /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent`
-    /// ≠ 0, p0 at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive
-    /// strength σc (`ice.compressive_strength`, or from T, S and ε̇); must lie in 1e4..=1e8.
-    /// Typical values: 1–3 MPa for field process pressure over a few m² (ISO 19906 A.8.2.4.3
-    /// takes C_R = 1.8–2.8 MPa), 5–10 MPa for small laboratory contacts.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent` ≠ 0, p0
+    /// at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive strength σc
+    /// (`ice.compressive_strength`, or from T, S and ε̇). Typical values: 1–3 MPa for field process
+    /// pressure over a few m² (ISO 19906 A.8.2.4.3 takes C_R = 1.8–2.8 MPa), 5–10 MPa for small
+    /// laboratory contacts.
+    #[schemars(range(min = 1e4, max = 1e8))]
     pub crushing_pressure: Option<f64>,
     /// Exponent n of the process pressure–area law pc = p0·(A_nom/1 m²)^n, A_nom the ice
-    /// thickness times the width in contact [-]. Default 0 (pc constant); must lie in
-    /// −0.8..=0. Sanderson (1988) and ISO 19906 A.8.2.4.3 give about −0.5 for process
+    /// thickness times the width in contact [-]; 0: pc constant. Sanderson (1988) and ISO 19906 A.8.2.4.3 give about −0.5 for process
     /// pressure–area curves (Masterson & Frederking 1993: −0.4 to −0.7); the CPU backend only.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 0), range(min = -0.8, max = 0))]
     pub pressure_area_exponent: Option<f64>,
-    /// Fraction of its initial volume below which a crushed particle is removed, its bonds
-    /// ending in mode `crushing` [-]. Default 0.1; must lie in 0.01..=0.9.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Fraction of its initial volume below which a crushed particle is removed, its bonds ending
+    /// in mode `crushing` [-].
+    #[schemars(extend("default" = DEFAULT_CRUSHING_REMOVAL_FRACTION), range(min = 0.01, max = 0.9))]
     pub crushing_removal_fraction: Option<f64>,
 }
 
 /// Run controls.
+#[skip_serializing_none]
 #[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRun {
@@ -791,30 +763,26 @@ pub struct RawRun {
     pub duration: f64,
     /// Fixed time step Δt [s]. Default: Tbc / `time_step_divisor` over the stiffest, lightest
     /// pair (SPEC 7). Must be > 0 and not above the automatic step.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_step: Option<f64>,
-    /// Divisor of the binary contact time Tbc for the automatic time step [-]. Default 50;
-    /// must lie in 10..=1000.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Divisor of the binary contact time Tbc for the automatic time step [-].
+    #[schemars(extend("default" = 50), range(min = 10, max = 1000))]
     pub time_step_divisor: Option<f64>,
     /// Interval between rows of the time-history CSV files [s]; each row holds the mean over
-    /// the interval. Default 0.01; must lie in Δt..=duration.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// the interval. At least Δt and at most the duration.
+    #[schemars(extend("default" = 0.01), extend("exclusiveMinimum" = 0))]
     pub output_interval: Option<f64>,
-    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView, frames.bin) [s]. Default
-    /// 0.1; must be > 0. 0 frames are written when it exceeds the duration, except the first.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView, frames.bin) [s]. 0 frames are
+    /// written when it exceeds the duration, except the first.
+    #[schemars(extend("default" = 0.1), extend("exclusiveMinimum" = 0))]
     pub frame_interval: Option<f64>,
     /// Wall-clock time between checkpoints of a run [s]: the whole state is saved to
     /// `checkpoint.bin` in the results folder, so `icedem run --resume DIR` continues a killed
-    /// run from there. Default 600; must be ≥ 0 (0: a checkpoint only when the run is stopped).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// run from there (0: a checkpoint only when the run is stopped).
+    #[schemars(extend("default" = DEFAULT_CHECKPOINT_INTERVAL), range(min = 0))]
     pub checkpoint_interval: Option<f64>,
     /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
-    /// Default 0.2; must lie in 0.01..=1.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 0.2), range(min = 0.01, max = 1))]
     pub skin: Option<f64>,
     /// Random seed [-]. Default 1. The same scenario and seed give the same results.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
 }

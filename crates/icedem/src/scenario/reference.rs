@@ -57,11 +57,100 @@ pub(crate) fn resolve_in<'s>(root: &'s Value, mut schema: &'s Value) -> &'s Valu
 
 /// The doc text of a schema node on one line.
 fn description(schema: &Value) -> String {
-    schema
+    let doc = schema
         .get("description")
         .and_then(Value::as_str)
         .map(|d| d.split_whitespace().collect::<Vec<_>>().join(" "))
-        .unwrap_or_default()
+        .unwrap_or_default();
+    match NumberRule::of(schema).sentence() {
+        Some(rule) if doc.is_empty() => rule,
+        Some(rule) => format!("{doc} {rule}"),
+        None => doc,
+    }
+}
+
+/// The default and the range a number key declares (its `#[schemars(extend("default" = …),
+/// range(min = …, max = …))]` in [`super::raw`]): the one place they are written, from which
+/// validation takes them ([`number_rule`]; a key without a default or a range keeps its rule in
+/// prose and in validation's code: those that depend on other keys) and the docs state them ([`NumberRule::sentence`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct NumberRule {
+    /// The value taken when the key is absent.
+    pub default: Option<f64>,
+    /// Smallest allowed value (inclusive).
+    pub min: Option<f64>,
+    /// Largest allowed value (inclusive).
+    pub max: Option<f64>,
+    /// A bound the value must exceed.
+    pub exclusive_min: Option<f64>,
+}
+
+impl NumberRule {
+    /// The rule of a key's schema (its own fields, or those of its non-null branch).
+    fn of(schema: &Value) -> NumberRule {
+        let get = |k: &str| {
+            schema
+                .get(k)
+                .or_else(|| resolve(schema).get(k))
+                .and_then(Value::as_f64)
+        };
+        // schemars gives every unsigned integer `minimum: 0`, which its type already says.
+        let unsigned = [schema, resolve(schema)].iter().any(|s| {
+            s.get("format")
+                .and_then(Value::as_str)
+                .is_some_and(|f| f.starts_with("uint"))
+        });
+        NumberRule {
+            default: get("default"),
+            min: get("minimum").filter(|&m| !(unsigned && m == 0.0)),
+            max: get("maximum"),
+            exclusive_min: get("exclusiveMinimum"),
+        }
+    }
+
+    /// What a value breaking the range is told ("must lie in 0..=1", "must be > 0"), as
+    /// validation reports it; `None` without a range.
+    pub fn broken_by(&self, v: f64) -> Option<String> {
+        let bad = v.is_nan()
+            || self.min.is_some_and(|m| v < m)
+            || self.max.is_some_and(|m| v > m)
+            || self.exclusive_min.is_some_and(|m| v <= m);
+        bad.then(|| self.range_text()).flatten()
+    }
+
+    pub fn range_text(&self) -> Option<String> {
+        let n = super::validate::fmt_num;
+        match (self.min, self.max, self.exclusive_min) {
+            (Some(lo), Some(hi), _) => Some(format!("must lie in {}..={}", n(lo), n(hi))),
+            (Some(lo), None, _) => Some(format!("must be ≥ {}", n(lo))),
+            (None, Some(hi), _) => Some(format!("must be ≤ {}", n(hi))),
+            (None, None, Some(lo)) => Some(format!("must be > {}", n(lo))),
+            (None, None, None) => None,
+        }
+    }
+
+    /// The sentence the docs give the rule: "Default 0.3; must lie in 0..=2." (the same
+    /// words as validation's errors).
+    pub fn sentence(&self) -> Option<String> {
+        let n = super::validate::fmt_num;
+        match (self.default, self.range_text()) {
+            (Some(d), Some(r)) => Some(format!("Default {}; {r}.", n(d))),
+            (Some(d), None) => Some(format!("Default {}.", n(d))),
+            (None, Some(r)) => Some(format!("{}{}.", r[..1].to_uppercase(), &r[1..])),
+            (None, None) => None,
+        }
+    }
+}
+
+/// The [`NumberRule`] of the dotted key `path` (for keys of a variant table, the first
+/// variant that holds it: the structures' shared keys declare one rule).
+pub(crate) fn number_rule(path: &str) -> NumberRule {
+    // `structure.parts[2].segments` is the key `segments` of the parts' table.
+    let key: Vec<&str> = path
+        .split('.')
+        .map(|s| s.split('[').next().unwrap_or(s))
+        .collect();
+    node(&key.join("."), &[]).map_or_else(NumberRule::default, |(s, _)| NumberRule::of(s))
 }
 
 /// The unit of a doc text: the first `[...]` holding no comma (so `[x, y] [m]` gives `m`).

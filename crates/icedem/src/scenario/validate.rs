@@ -15,27 +15,19 @@ use crate::physics::ice_properties as ice;
 pub mod brash;
 mod composite;
 
-/// Default facets around a structure's circumference [-].
-pub const DEFAULT_SEGMENTS: u32 = 48;
+// Declared with the keys that take them (raw.rs), named here for the code that uses them.
+pub use super::raw::{
+    BOND_COMPRESSIVE_STRENGTH_MAX_RANGE, BOND_STRENGTH_MAX_RANGE, DEFAULT_BOND_FRICTION_ANGLE_DEG,
+    DEFAULT_CHECKPOINT_INTERVAL, DEFAULT_CRUSHING_REMOVAL_FRACTION, DEFAULT_SEGMENTS,
+};
+
 /// Longest simulated time a run may ask for [s] (11.6 days; ice–structure runs last
 /// seconds to hours).
 pub const MAX_DURATION: f64 = 1e6;
-/// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
-/// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
-pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
 /// Whether the crushing contact at the structure is on by default (SPEC §2.4b).
 pub const DEFAULT_CRUSHING: bool = true;
-/// Default remaining volume fraction below which a crushed particle is removed [-].
-pub const DEFAULT_CRUSHING_REMOVAL_FRACTION: f64 = 0.1;
-/// Default friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a).
-pub const DEFAULT_BOND_FRICTION_ANGLE_DEG: f64 = 30.0;
 /// Default σcb,max/σb,max [-] (SPEC 11b).
 pub const DEFAULT_COMPRESSIVE_TO_TENSILE: f64 = 10.0;
-
-/// Range of the bonds' maximum tensile and shear strengths σb,max, τb,max [Pa].
-pub const BOND_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e8);
-/// Range of the bonds' maximum compressive strength σcb,max [Pa].
-pub const BOND_COMPRESSIVE_STRENGTH_MAX_RANGE: (f64, f64) = (1e3, 1e9);
 
 /// Longest scenario title [characters]: it heads `check`'s summary, the preview and the
 /// plots, where a longer one is unreadable (and a 50 MB one floods the terminal).
@@ -108,6 +100,46 @@ impl Checker<'_, '_> {
                 default
             }
         }
+    }
+
+    /// A number key with the default and range its declaration gives
+    /// ([`super::reference::number_rule`]): the value (finite), or the default where the
+    /// file leaves it out (noted for the resolved file); an error where it breaks the range.
+    fn number(&mut self, path: &str, v: Option<f64>) -> f64 {
+        let rule = super::reference::number_rule(path);
+        let x = match (v, rule.default) {
+            (Some(x), _) => self.finite(path, x),
+            (None, Some(d)) => {
+                self.defaults.insert(path.to_string(), fmt_num(d));
+                d
+            }
+            (None, None) => {
+                self.err(path, "is required");
+                f64::NAN
+            }
+        };
+        if self.ok(&[path]) {
+            if let Some(why) = rule.broken_by(x) {
+                self.err(path, why);
+            }
+        }
+        x
+    }
+
+    /// A number `v` of the key `path` held to the range its declaration gives
+    /// ([`super::reference::number_rule`]).
+    fn declared(&mut self, path: &str, v: f64) -> f64 {
+        let rule = super::reference::number_rule(path);
+        debug_assert!(
+            rule.range_text().is_some(),
+            "{path} declares no range in scenario/raw.rs"
+        );
+        if self.ok(&[path]) {
+            if let Some(why) = rule.broken_by(v) {
+                self.err(path, why);
+            }
+        }
+        v
     }
 
     fn positive(&mut self, path: &str, v: f64) -> f64 {
@@ -196,7 +228,7 @@ impl Checker<'_, '_> {
 }
 
 /// A number as a short text: integers without a fraction, others in Rust's shortest form.
-fn fmt_num(x: f64) -> String {
+pub(crate) fn fmt_num(x: f64) -> String {
     if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
         format!("{x:e}")
     } else {
@@ -285,80 +317,39 @@ pub(crate) fn validate(
 /// Returns the element and the default structure friction.
 fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     let p = |k: &str| format!("element.{k}");
-    let youngs_modulus = c.or_default(&p("youngs_modulus"), e.youngs_modulus, 1e9);
-    c.range(&p("youngs_modulus"), youngs_modulus, 1e6, 1e11);
-    let stiffness_ratio = c.or_default(&p("stiffness_ratio"), e.stiffness_ratio, 0.5);
-    c.range(&p("stiffness_ratio"), stiffness_ratio, 0.1, 1.0);
-    let friction = c.or_default(&p("friction"), e.friction, 0.3);
-    c.range(&p("friction"), friction, 0.0, 2.0);
-    let rolling_friction = c.or_default(&p("rolling_friction"), e.rolling_friction, 0.0);
-    c.range(&p("rolling_friction"), rolling_friction, 0.0, 1.0);
-    let restitution = c.or_default(&p("restitution"), e.restitution, 0.3);
-    c.range(&p("restitution"), restitution, 0.01, 1.0);
-    let structure_friction = c.or_default(&p("structure_friction"), e.structure_friction, 0.15);
-    c.range(&p("structure_friction"), structure_friction, 0.0, 2.0);
-    let structure_restitution =
-        c.or_default(&p("structure_restitution"), e.structure_restitution, 0.3);
-    c.range(
-        &p("structure_restitution"),
-        structure_restitution,
-        0.01,
-        1.0,
-    );
-    let drag_coefficient = c.or_default(&p("drag_coefficient"), e.drag_coefficient, 1.0);
-    c.range(&p("drag_coefficient"), drag_coefficient, 0.0, 5.0);
-    let added_mass_coefficient =
-        c.or_default(&p("added_mass_coefficient"), e.added_mass_coefficient, 0.5);
-    c.range(
-        &p("added_mass_coefficient"),
-        added_mass_coefficient,
-        0.0,
-        2.0,
-    );
-    let rotational_drag_coefficient = c.or_default(
+    let youngs_modulus = c.number(&p("youngs_modulus"), e.youngs_modulus);
+    let stiffness_ratio = c.number(&p("stiffness_ratio"), e.stiffness_ratio);
+    let friction = c.number(&p("friction"), e.friction);
+    let rolling_friction = c.number(&p("rolling_friction"), e.rolling_friction);
+    let restitution = c.number(&p("restitution"), e.restitution);
+    let structure_friction = c.number(&p("structure_friction"), e.structure_friction);
+    let structure_restitution = c.number(&p("structure_restitution"), e.structure_restitution);
+    let drag_coefficient = c.number(&p("drag_coefficient"), e.drag_coefficient);
+    let added_mass_coefficient = c.number(&p("added_mass_coefficient"), e.added_mass_coefficient);
+    let rotational_drag_coefficient = c.number(
         &p("rotational_drag_coefficient"),
         e.rotational_drag_coefficient,
-        0.5,
     );
-    c.range(
-        &p("rotational_drag_coefficient"),
-        rotational_drag_coefficient,
-        0.0,
-        10.0,
-    );
-    let sb = c.or_default(
-        &p("bond_tensile_strength_max"),
-        e.bond_tensile_strength_max,
-        1.2e6,
-    );
-    let (lo, hi) = BOND_STRENGTH_MAX_RANGE;
-    c.range(&p("bond_tensile_strength_max"), sb, lo, hi);
+    let sb = c.number(&p("bond_tensile_strength_max"), e.bond_tensile_strength_max);
     let tb = c.or_default(
         &p("bond_shear_strength_max"),
         e.bond_shear_strength_max,
         2.0 * sb,
     );
-    c.range(&p("bond_shear_strength_max"), tb, lo, hi);
+    c.declared(&p("bond_shear_strength_max"), tb);
     let failure = e.failure.unwrap_or(FailureModel::MohrCoulomb);
     if e.failure.is_none() {
         c.defaults
             .insert(p("failure"), "\"mohr-coulomb\"".to_string());
     }
-    let phi_b = c.or_default(
-        &p("bond_friction_angle_deg"),
-        e.bond_friction_angle_deg,
-        DEFAULT_BOND_FRICTION_ANGLE_DEG,
-    );
-    c.range(&p("bond_friction_angle_deg"), phi_b, 0.0, 60.0);
+    let phi_b = c.number(&p("bond_friction_angle_deg"), e.bond_friction_angle_deg);
     let scb = c.or_default(
         &p("bond_compressive_strength_max"),
         e.bond_compressive_strength_max,
         DEFAULT_COMPRESSIVE_TO_TENSILE * sb,
     );
-    let (lo, hi) = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE;
-    c.range(&p("bond_compressive_strength_max"), scb, lo, hi);
-    let lambda = c.or_default(&p("bond_radius_multiplier"), e.bond_radius_multiplier, 1.0);
-    c.range(&p("bond_radius_multiplier"), lambda, 0.1, 1.0);
+    c.declared(&p("bond_compressive_strength_max"), scb);
+    let lambda = c.number(&p("bond_radius_multiplier"), e.bond_radius_multiplier);
     // A bad restitution is reported once, not again through the damping derived from it.
     let restitution_ok = c.ok(&[&p("restitution")]);
     let zeta_default = if restitution_ok {
@@ -368,7 +359,7 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
     };
     let zeta = c.or_default(&p("bond_damping_ratio"), e.bond_damping_ratio, zeta_default);
     if restitution_ok || e.bond_damping_ratio.is_some() {
-        c.range(&p("bond_damping_ratio"), zeta, 0.0, 1.0);
+        c.declared(&p("bond_damping_ratio"), zeta);
     }
     let crushing_on = e.crushing.unwrap_or(DEFAULT_CRUSHING);
     if e.crushing.is_none() {
@@ -376,16 +367,10 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
             .insert(p("crushing"), DEFAULT_CRUSHING.to_string());
     }
     if let Some(pc) = e.crushing_pressure {
-        c.range(&p("crushing_pressure"), pc, 1e4, 1e8);
+        c.declared(&p("crushing_pressure"), pc);
     }
-    let exponent = c.or_default(&p("pressure_area_exponent"), e.pressure_area_exponent, 0.0);
-    c.range(&p("pressure_area_exponent"), exponent, -0.8, 0.0);
-    let removal = c.or_default(
-        &p("crushing_removal_fraction"),
-        e.crushing_removal_fraction,
-        DEFAULT_CRUSHING_REMOVAL_FRACTION,
-    );
-    c.range(&p("crushing_removal_fraction"), removal, 0.01, 0.9);
+    let exponent = c.number(&p("pressure_area_exponent"), e.pressure_area_exponent);
+    let removal = c.number(&p("crushing_removal_fraction"), e.crushing_removal_fraction);
     let crushing = crushing_on.then_some(Crushing {
         pressure: e.crushing_pressure,
         pressure_area_exponent: exponent,
@@ -419,10 +404,8 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
 }
 
 fn water(c: &mut Checker<'_, '_>, w: &RawWater) -> Option<Water> {
-    let density = c.or_default("water.density", w.density, 1025.0);
-    c.range("water.density", density, 990.0, 1100.0);
-    let gravity = c.or_default("water.gravity", w.gravity, 9.80665);
-    c.range("water.gravity", gravity, 0.0, 20.0);
+    let density = c.number("water.density", w.density);
+    let gravity = c.number("water.gravity", w.gravity);
     let current = c.vec3("water.current", w.current.unwrap_or([0.0; 3]));
     let wave = match &w.wave {
         Some(raw) => Some(wave(c, raw, gravity)?),
@@ -445,17 +428,15 @@ fn wave(c: &mut Checker<'_, '_>, w: &RawWave, gravity: f64) -> Option<Wave> {
     let p = |k: &str| format!("water.wave.{k}");
     let height = c.finite(&p("height"), w.height);
     c.positive(&p("height"), height);
-    let depth = c.or_default(&p("depth"), w.depth, 20.0);
-    c.positive(&p("depth"), depth);
-    let direction = c.or_default(&p("direction_deg"), w.direction_deg, 0.0);
-    c.range(&p("direction_deg"), direction, -180.0, 180.0);
+    let depth = c.number(&p("depth"), w.depth);
+    let direction = c.number(&p("direction_deg"), w.direction_deg);
     if let Some(l) = w.length {
         c.finite(&p("length"), l);
-        c.positive(&p("length"), l);
+        c.declared(&p("length"), l);
     }
     if let Some(t) = w.period {
         c.finite(&p("period"), t);
-        c.positive(&p("period"), t);
+        c.declared(&p("period"), t);
     }
     let (length, period) = match (w.length, w.period) {
         (Some(_), Some(_)) => {
@@ -608,10 +589,8 @@ fn wave_period_and_length(
 
 /// `water_density` is ρw when the water section could be read.
 fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) -> Option<Ice> {
-    let density = c.or_default("ice.density", i.density, 900.0);
-    c.range("ice.density", density, 800.0, 1000.0);
-    let strain_rate = c.or_default("ice.strain_rate", i.strain_rate, 1e-3);
-    c.range("ice.strain_rate", strain_rate, 1e-8, 1e-1);
+    let density = c.number("ice.density", i.density);
+    let strain_rate = c.number("ice.strain_rate", i.strain_rate);
     let physical = i.temperature_c.is_some() || i.salinity_ppt.is_some();
     let strengths = i.flexural_strength.is_some() || i.compressive_strength.is_some();
     let derived = match (physical, strengths) {
@@ -780,7 +759,7 @@ fn physical_properties(c: &mut Checker<'_, '_>, i: &RawIce, strain_rate: f64) ->
         ice::BRINE_T_MIN_C,
         ice::BRINE_T_MAX_C,
     );
-    c.range("ice.salinity_ppt", s, 0.0, 40.0);
+    c.declared("ice.salinity_ppt", s);
     if !c.ok(&["ice.temperature_c", "ice.salinity_ppt", "ice.strain_rate"]) {
         return None;
     }
@@ -819,15 +798,10 @@ fn given_strengths(c: &mut Checker<'_, '_>, i: &RawIce, strain_rate: f64) -> Opt
         return None;
     };
     c.finite("ice.flexural_strength", sf);
-    c.range(
-        "ice.flexural_strength",
-        sf,
-        0.05e6,
-        ice::FLEXURAL_STRENGTH_MAX,
-    );
+    c.declared("ice.flexural_strength", sf);
     if let Some(sc) = i.compressive_strength {
         c.finite("ice.compressive_strength", sc);
-        c.positive("ice.compressive_strength", sc);
+        c.declared("ice.compressive_strength", sc);
     }
     if !c.ok(&[
         "ice.flexural_strength",
@@ -864,7 +838,7 @@ fn given_strengths(c: &mut Checker<'_, '_>, i: &RawIce, strain_rate: f64) -> Opt
 fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     let p = |k: &str| format!("ice.level.{k}");
     let length = c.finite(&p("length"), l.length);
-    c.positive(&p("length"), length);
+    c.declared(&p("length"), length);
     let width = c.finite(&p("width"), l.width);
     c.positive(&p("width"), width);
     let thickness = c.finite(&p("thickness"), l.thickness);
@@ -901,10 +875,8 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     c.reach_in_domain(&p("width"), "ice.level.position[1]", y0, width, "y");
     c.in_domain(&p("thickness"), thickness);
     let velocity = c.vec3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]));
-    let kb_kn = c.or_default(&p("kb_kn"), l.kb_kn, 0.0);
-    c.range(&p("kb_kn"), kb_kn, 0.0, 1.0);
-    let ramp_time = c.or_default(&p("ramp_time"), l.ramp_time, 0.0);
-    c.non_negative(&p("ramp_time"), ramp_time);
+    let kb_kn = c.number(&p("kb_kn"), l.kb_kn);
+    let ramp_time = c.number(&p("ramp_time"), l.ramp_time);
     Some(LevelIce {
         length,
         width,
@@ -993,7 +965,7 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
     };
 
     let length = c.finite(&p("length"), f.length);
-    c.positive(&p("length"), length);
+    c.declared(&p("length"), length);
     let width = c.finite(&p("width"), f.width);
     c.positive(&p("width"), width);
     for (i, x) in f.position.iter().enumerate() {
@@ -1125,8 +1097,7 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
                 c.non_negative(&p("thickness_variance"), v);
             }
             let aspect_ratio = if kind == FloeKind::Rectangle {
-                let a = c.or_default(&p("aspect_ratio"), f.aspect_ratio, 0.5);
-                c.range(&p("aspect_ratio"), a, 0.1, 1.0)
+                c.number(&p("aspect_ratio"), f.aspect_ratio)
             } else {
                 0.5
             };
@@ -1179,7 +1150,7 @@ fn ridge(
 ) -> Option<Ridge> {
     let p = |k: &str| format!("ice.ridge.{k}");
     let length = c.finite(&p("length"), r.length);
-    c.positive(&p("length"), length);
+    c.declared(&p("length"), length);
     for (i, x) in r.position.iter().enumerate() {
         c.finite(&format!("ice.ridge.position[{i}]"), *x);
         c.in_domain(&format!("ice.ridge.position[{i}]"), *x);
@@ -1195,8 +1166,7 @@ fn ridge(
     c.positive(&p("particle_diameter"), d);
     let sail_height = c.finite(&p("sail_height"), r.sail_height);
     c.non_negative(&p("sail_height"), sail_height);
-    let sail_angle = c.or_default(&p("sail_angle_deg"), r.sail_angle_deg, 25.0);
-    c.range(&p("sail_angle_deg"), sail_angle, 10.0, 60.0);
+    let sail_angle = c.number(&p("sail_angle_deg"), r.sail_angle_deg);
     let hc = c.finite(&p("consolidated_thickness"), r.consolidated_thickness);
     c.positive(&p("consolidated_thickness"), hc);
     if c.ok(&[&p("particle_diameter")]) {
@@ -1226,14 +1196,10 @@ fn ridge(
     }
     let keel_bottom_width = c.finite(&p("keel_bottom_width"), r.keel_bottom_width);
     c.non_negative(&p("keel_bottom_width"), keel_bottom_width);
-    let keel_angle = c.or_default(&p("keel_angle_deg"), r.keel_angle_deg, 30.0);
-    c.range(&p("keel_angle_deg"), keel_angle, 10.0, 60.0);
-    let cohesion = c.or_default(&p("cohesion"), r.cohesion, 5e3);
-    c.non_negative(&p("cohesion"), cohesion);
-    let friction_angle = c.or_default(&p("friction_angle_deg"), r.friction_angle_deg, 35.0);
-    c.range(&p("friction_angle_deg"), friction_angle, 0.0, 60.0);
-    let porosity = c.or_default(&p("porosity"), r.porosity, 0.3);
-    c.range(&p("porosity"), porosity, 0.1, 0.6);
+    let keel_angle = c.number(&p("keel_angle_deg"), r.keel_angle_deg);
+    let cohesion = c.number(&p("cohesion"), r.cohesion);
+    let friction_angle = c.number(&p("friction_angle_deg"), r.friction_angle_deg);
+    let porosity = c.number(&p("porosity"), r.porosity);
     let consolidated_strength = match (r.consolidated_compressive_strength, compressive) {
         (Some(x), _) => {
             c.finite(&p("consolidated_compressive_strength"), x);
@@ -1381,15 +1347,9 @@ fn embedded(
     }
 }
 
+/// Facets around a revolved shape: a number key ([`Checker::number`]), whole by its type.
 fn segments(c: &mut Checker<'_, '_>, key: &str, s: Option<u32>) -> u32 {
-    let n = s.unwrap_or(DEFAULT_SEGMENTS);
-    if s.is_none() {
-        c.defaults.insert(key.into(), n.to_string());
-    }
-    if !(8..=1024).contains(&n) {
-        c.err(key, "must lie in 8..=1024");
-    }
-    n
+    c.number(key, s.map(f64::from)) as u32
 }
 
 /// Most legs a structure may have [-].
@@ -1462,7 +1422,7 @@ fn structure(
             f
         }
     };
-    c.range("structure.friction", friction, 0.0, 2.0);
+    c.declared("structure.friction", friction);
     let shape = match s {
         RawStructure::Composite { parts, .. } => composite::parts(c, parts, base),
         _ => shape(c, "structure", s, position, base),
@@ -1532,8 +1492,7 @@ fn shape(
             c.positive(&k("cone_height"), hc);
             let ds = c.finite(&k("shaft_diameter"), *shaft_diameter);
             c.positive(&k("shaft_diameter"), ds);
-            let hs = c.or_default(&k("shaft_height"), *shaft_height, 2.0);
-            c.non_negative(&k("shaft_height"), hs);
+            let hs = c.number(&k("shaft_height"), *shaft_height);
             let all: Vec<String> = [
                 "waterline_diameter",
                 "angle_deg",
@@ -1573,8 +1532,7 @@ fn shape(
             ..
         } => {
             let path = mesh_file(c, &k("file"), file, base);
-            let scale = c.or_default(&k("scale"), *scale, 1.0);
-            c.positive(&k("scale"), scale);
+            let scale = c.number(&k("scale"), *scale);
             if rotation_deg.is_none() {
                 c.defaults.insert(k("rotation_deg"), "[0, 0, 0]".into());
             }
@@ -1958,10 +1916,8 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
         c.finite("run.time_step", dt);
         c.positive("run.time_step", dt)
     });
-    let divisor = c.or_default("run.time_step_divisor", r.time_step_divisor, 50.0);
-    c.range("run.time_step_divisor", divisor, 10.0, 1000.0);
-    let output_interval = c.or_default("run.output_interval", r.output_interval, 0.01);
-    c.positive("run.output_interval", output_interval);
+    let divisor = c.number("run.time_step_divisor", r.time_step_divisor);
+    let output_interval = c.number("run.output_interval", r.output_interval);
     if c.ok(&["run.output_interval", "run.duration"]) && output_interval > duration {
         c.err(
             "run.output_interval",
@@ -1976,16 +1932,9 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
             );
         }
     }
-    let frame_interval = c.or_default("run.frame_interval", r.frame_interval, 0.1);
-    c.positive("run.frame_interval", frame_interval);
-    let checkpoint_interval = c.or_default(
-        "run.checkpoint_interval",
-        r.checkpoint_interval,
-        DEFAULT_CHECKPOINT_INTERVAL,
-    );
-    c.non_negative("run.checkpoint_interval", checkpoint_interval);
-    let skin = c.or_default("run.skin", r.skin, 0.2);
-    c.range("run.skin", skin, 0.01, 1.0);
+    let frame_interval = c.number("run.frame_interval", r.frame_interval);
+    let checkpoint_interval = c.number("run.checkpoint_interval", r.checkpoint_interval);
+    let skin = c.number("run.skin", r.skin);
     let seed = r.seed.unwrap_or(1);
     if seed > i64::MAX as u64 {
         c.err(
