@@ -142,7 +142,7 @@ impl<'a> Locator<'a> {
             lines: LineIndex::new(source),
             values: HashMap::new(),
             keys: HashMap::new(),
-            units: super::reference::units(),
+            units: super::schema::units(),
         }
     }
 

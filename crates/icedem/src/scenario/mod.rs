@@ -13,6 +13,7 @@ pub mod presets;
 pub mod raw;
 mod reference;
 mod resolve;
+mod schema;
 mod schema_check;
 pub mod templates;
 pub mod validate;
@@ -21,8 +22,9 @@ pub use diagnostics::{Diagnostic, ScenarioError};
 // The one way a message cuts a quoted value ("…"), for the mesh importers too.
 pub(crate) use diagnostics::shorten;
 pub use model::*;
-pub use reference::{json_schema, key_doc, key_reference, table_keys, KeyDoc, KeyKind};
+pub use reference::{key_doc, key_reference, KeyDoc, KeyKind};
 pub use resolve::{resolved_toml, to_raw};
+pub use schema::{json_schema, table_keys};
 
 use std::path::Path;
 
@@ -76,7 +78,7 @@ pub fn parse_in(source: &str, file_name: &str, base: &Path) -> Result<Scenario, 
     }
 
     // Stage 2: structure, against the schema.
-    let structural = schema_check::check(doc.get_ref(), reference::schema_value(), &mut loc);
+    let structural = schema_check::check(doc.get_ref(), schema::schema_value(), &mut loc);
     let mut diags = structural.diagnostics;
     if !structural.recoverable {
         sort(&mut diags);

@@ -127,7 +127,7 @@ impl<'l, 'a> Walker<'l, 'a> {
     where
         'l: 's,
     {
-        super::reference::resolve_in(self.root, schema)
+        super::schema::resolve_in(self.root, schema)
     }
 
     fn error(&mut self, offset: usize, path: &[String], value: Option<String>, rule: String) {

@@ -10,6 +10,7 @@ use glam::DVec3;
 use super::diagnostics::{Diagnostic, Locator};
 use super::model::*;
 use super::raw::*;
+pub(crate) use super::schema::fmt_num;
 use crate::physics::ice_properties as ice;
 
 pub mod brash;
@@ -103,10 +104,10 @@ impl Checker<'_, '_> {
     }
 
     /// A number key with the default and range its declaration gives
-    /// ([`super::reference::number_rule`]): the value (finite), or the default where the
+    /// ([`super::schema::number_rule`]): the value (finite), or the default where the
     /// file leaves it out (noted for the resolved file); an error where it breaks the range.
     fn number(&mut self, path: &str, v: Option<f64>) -> f64 {
-        let rule = super::reference::number_rule(path);
+        let rule = super::schema::number_rule(path);
         let x = match (v, rule.default) {
             (Some(x), _) => self.finite(path, x),
             (None, Some(d)) => {
@@ -127,9 +128,9 @@ impl Checker<'_, '_> {
     }
 
     /// A number `v` of the key `path` held to the range its declaration gives
-    /// ([`super::reference::number_rule`]).
+    /// ([`super::schema::number_rule`]).
     fn declared(&mut self, path: &str, v: f64) -> f64 {
-        let rule = super::reference::number_rule(path);
+        let rule = super::schema::number_rule(path);
         debug_assert!(
             rule.range_text().is_some(),
             "{path} declares no range in scenario/raw.rs"
@@ -224,15 +225,6 @@ impl Checker<'_, '_> {
             self.finite(&format!("{path}[{i}]"), *x);
         }
         DVec3::from_array(v)
-    }
-}
-
-/// A number as a short text: integers without a fraction, others in Rust's shortest form.
-pub(crate) fn fmt_num(x: f64) -> String {
-    if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
     }
 }
 
