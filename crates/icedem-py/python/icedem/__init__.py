@@ -189,6 +189,37 @@ def _table(columns: List[str], values: np.ndarray) -> Any:
     return out
 
 
+# The tables with a text column (bond_breaks.csv: ``mode``), which the library's reader of
+# numeric time series does not take: read here, each column a number where all its cells are.
+_TEXT_TABLES = {"bond_breaks.csv"}
+
+
+def _text_table(path: str) -> Any:
+    import csv
+
+    with _builtins.open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise ResultsError(f"{path}: empty (no header)")
+    header, body = rows[0], [r for r in rows[1:] if r]
+    columns: Dict[str, np.ndarray] = {}
+    for i, name in enumerate(header):
+        cells = [r[i] if i < len(r) else "" for r in body]
+        try:
+            columns[name] = np.array([float(c) for c in cells], dtype=np.float64)
+        except ValueError:
+            columns[name] = np.array(cells, dtype=str)
+    for name in ("particle_a", "particle_b"):  # particle ids, whole numbers
+        if name in columns and columns[name].dtype == np.float64:
+            columns[name] = columns[name].astype(np.int64)
+    if _pandas is not None:
+        return _pandas.DataFrame(columns, columns=header)
+    out = np.empty(len(body), dtype=[(n, columns[n].dtype) for n in header])
+    for n in header:
+        out[n] = columns[n]
+    return out
+
+
 class Frame:
     """One frame of the frame store. Per-particle arrays (particles in storage order; a
     particle's id is its index): ``positions`` [m] (n × 3 float64, absolute), ``offsets`` [m]
@@ -286,6 +317,8 @@ class Results:
         p = self._path(name)
         if p is None:
             return None
+        if name in _TEXT_TABLES:
+            return _text_table(p)
         columns, values = _icedem.read_csv(p)
         return _table(columns, values)
 
