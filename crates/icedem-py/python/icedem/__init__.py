@@ -36,7 +36,7 @@ from ._icedem import (
 from . import standards
 
 try:  # pandas is optional: tables are NumPy structured arrays without it.
-    import pandas as _pandas
+    import pandas as _pandas  # type: ignore[import-untyped]
 except ImportError:  # pragma: no cover - exercised by monkeypatching in the tests
     _pandas = None
 
@@ -88,7 +88,7 @@ class _Progress:
             self.start_step = step
         if self.bar is None:
             try:
-                from tqdm.auto import tqdm
+                from tqdm.auto import tqdm  # type: ignore[import-untyped]
             except ImportError:
                 tqdm = None
             if tqdm is not None:
@@ -232,12 +232,25 @@ class Frame:
                  "offsets", "velocities", "angular_velocities", "diameters", "bodies",
                  "broken_bonds")
 
+    index: int
+    time: float
+    step: int
+    origin: np.ndarray
+    structure_displacement: np.ndarray
+    positions: np.ndarray
+    offsets: np.ndarray
+    velocities: np.ndarray
+    angular_velocities: np.ndarray
+    diameters: np.ndarray
+    bodies: np.ndarray
+    broken_bonds: np.ndarray
+
     def __init__(self, index: int, d: Dict[str, Any]):
         self.index = index
         for k in self.__slots__[1:]:
             setattr(self, k, d[k])
-        self.origin = np.asarray(self.origin)
-        self.structure_displacement = np.asarray(self.structure_displacement)
+        self.origin = np.asarray(d["origin"])
+        self.structure_displacement = np.asarray(d["structure_displacement"])
 
     def __len__(self) -> int:
         return len(self.diameters)
