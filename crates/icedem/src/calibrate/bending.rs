@@ -220,12 +220,8 @@ impl Rig for ThreePoint {
     }
 }
 
-/// Runs a three-point bending test of the micro-parameters `m` on `threads` threads.
-pub fn bending(
-    m: &Micro,
-    spec: &BendingSpec,
-    threads: usize,
-) -> Result<BendingResult, CalibrateError> {
+/// Refuses sizes and loadings a bending test cannot be built from.
+fn check_spec(spec: &BendingSpec) -> Result<(), CalibrateError> {
     positive("thickness ratio h/d", spec.thickness_ratio)?;
     positive("span ratio L/h", spec.span_ratio)?;
     positive("width ratio b/h", spec.width_ratio)?;
@@ -237,19 +233,150 @@ pub fn bending(
             rule: "must be within 0..=L/d [particle diameters]",
         });
     }
+    Ok(())
+}
+
+/// The beam as built and the loading speed derived from it.
+struct Beam {
+    /// Particle diameter as built (adjusted so whole layers fill the thickness) [m].
+    d: f64,
+    /// Thickness h [m].
+    h: f64,
+    /// Width b [m].
+    b: f64,
+    /// Mid-span x [m].
+    x_mid: f64,
+    /// Span L [m].
+    span: f64,
+    /// Lattice Young's modulus E [Pa].
+    e_lattice: f64,
+    /// Second moment of area I = b·h³/12 [m⁴].
+    inertia: f64,
+    /// Lowest natural period T1 (Euler–Bernoulli, simply supported) [s].
+    period: f64,
+    /// Indenter speed v [m/s].
+    speed: f64,
+}
+
+impl Beam {
+    /// The beam cut as `specimen` for `spec`, loaded so that the extreme fibre would reach
+    /// σb after `spec.loading_periods` periods T1.
+    fn of(m: &Micro, spec: &BendingSpec, specimen: &Specimen) -> Beam {
+        // From here on the diameter as built (adjusted so whole layers fill the thickness).
+        let d = specimen.diameter;
+        let h = specimen.thickness;
+        let b = specimen.width;
+        let x_mid = specimen.lo.x + 0.5 * (specimen.length - d);
+        // The span from the modelled length, so the supports keep the overhang exactly.
+        let span = specimen.length - 2.0 * spec.overhang * d;
+        let e_lattice = m.lattice_modulus();
+        let inertia = b * h * h * h / 12.0;
+        // Simply supported beam: ω1 = (π/L)²·√(E·I/(ρ·A)), T1 = 2π/ω1.
+        let period = 2.0 * span * span / std::f64::consts::PI
+            * (m.density * b * h / (e_lattice * inertia)).sqrt();
+        // Deflection at which the extreme fibre reaches σb: σ = 6·E·h·δ/L².
+        let sigma_b = m.element.bond_tensile_strength;
+        let delta_ref = sigma_b * span * span / (6.0 * e_lattice * h);
+        let speed = delta_ref / (spec.loading_periods * period);
+        Beam {
+            d,
+            h,
+            b,
+            x_mid,
+            span,
+            e_lattice,
+            inertia,
+            period,
+            speed,
+        }
+    }
+}
+
+impl ThreePoint {
+    /// The supports under and the indenter over `beam` (cylinders of radius d), the particles
+    /// they load and the deflection gauge's columns, sampling every `stride` steps.
+    fn around(
+        m: &Micro,
+        specimen: &Specimen,
+        beam: &Beam,
+        sim: &Simulation,
+        stride: u64,
+    ) -> ThreePoint {
+        let (d, x_mid, span) = (beam.d, beam.x_mid, beam.span);
+        let (lo, hi) = (specimen.lo, specimen.hi);
+        let r = 0.5 * d;
+        let mass = specimen.model.particles.first().map_or(0.0, |p| p.mass);
+        let law = Penalty::new(
+            m.element.youngs_modulus,
+            r,
+            mass,
+            m.element.structure_restitution,
+        );
+        let radius = d;
+        let supports = [-0.5, 0.5].map(|s| Cylinder {
+            axis: DVec3::new(x_mid + s * span, 0.0, lo.z - r - radius),
+            radius,
+            velocity: DVec3::ZERO,
+        });
+        let indenter = Cylinder {
+            axis: DVec3::new(x_mid, 0.0, hi.z + r + radius),
+            radius,
+            velocity: DVec3::new(0.0, 0.0, -beam.speed),
+        };
+        let n = sim.particle_count();
+        let near = |i: usize, x: f64| (sim.position[i].x - x).abs() < 2.0 * d;
+        let bottom: Vec<usize> = (0..n)
+            .filter(|&i| sim.position[i].z < lo.z + 0.5 * d)
+            .filter(|&i| supports.iter().any(|s| near(i, s.axis.x)))
+            .collect();
+        let top: Vec<usize> = (0..n)
+            .filter(|&i| sim.position[i].z > hi.z - 0.5 * d && near(i, x_mid))
+            .collect();
+        // Deflection: mean z of the mid-span column minus the mean over the two support
+        // columns, so that the contact compliance at the supports and under the indenter is
+        // left out.
+        let column = |x: f64| -> Vec<usize> {
+            (0..n)
+                .filter(|&i| (sim.position[i].x - x).abs() < 0.5 * d)
+                .collect()
+        };
+        let mid_col = column(x_mid);
+        let sup_cols: Vec<usize> = supports.iter().flat_map(|s| column(s.axis.x)).collect();
+        let (mid0, sup0) = (mean_z(sim, &mid_col), mean_z(sim, &sup_cols));
+        ThreePoint {
+            law,
+            supports,
+            indenter,
+            bottom,
+            top,
+            mid_col,
+            sup_cols,
+            mid0,
+            sup0,
+            dt: sim.dt,
+            stride,
+            load: 0.0,
+            curve: Vec::new(),
+            peak: 0.0,
+            peak_k: 0,
+            peak_t: 0.0,
+            failed: false,
+        }
+    }
+}
+
+/// Runs a three-point bending test of the micro-parameters `m` on `threads` threads.
+pub fn bending(
+    m: &Micro,
+    spec: &BendingSpec,
+    threads: usize,
+) -> Result<BendingResult, CalibrateError> {
+    check_spec(spec)?;
     let start = Instant::now();
     let d = m.particle_diameter;
     let h = spec.thickness_ratio * d;
     let span_nominal = spec.span_ratio * h;
-    let Specimen {
-        model,
-        diameter,
-        length,
-        width,
-        thickness,
-        lo,
-        hi,
-    } = block_at(
+    let specimen = block_at(
         m,
         span_nominal + 2.0 * spec.overhang * d,
         spec.width_ratio * h,
@@ -258,88 +385,26 @@ pub fn bending(
         0,
         spec.orientation,
     )?;
-    // From here on the diameter as built (adjusted so whole layers fill the thickness).
-    let d = diameter;
-    let h = thickness;
-    let b = width;
-    let x_mid = lo.x + 0.5 * (length - d);
-    // The span from the modelled length, so the supports keep the overhang exactly.
-    let span = length - 2.0 * spec.overhang * d;
-    let e_lattice = m.lattice_modulus();
-    let inertia = b * h * h * h / 12.0;
-    // Simply supported beam: ω1 = (π/L)²·√(E·I/(ρ·A)), T1 = 2π/ω1.
-    let period = 2.0 * span * span / std::f64::consts::PI
-        * (m.density * b * h / (e_lattice * inertia)).sqrt();
-    // Deflection at which the extreme fibre reaches σb: σ = 6·E·h·δ/L².
-    let sigma_b = m.element.bond_tensile_strength;
-    let delta_ref = sigma_b * span * span / (6.0 * e_lattice * h);
-    let speed = delta_ref / (spec.loading_periods * period);
-
-    let r = 0.5 * d;
-    let mass = model.particles.first().map_or(0.0, |p| p.mass);
-    let law = Penalty::new(
-        m.element.youngs_modulus,
-        r,
-        mass,
-        m.element.structure_restitution,
-    );
-    let radius = d;
-    let supports = [-0.5, 0.5].map(|s| Cylinder {
-        axis: DVec3::new(x_mid + s * span, 0.0, lo.z - r - radius),
-        radius,
-        velocity: DVec3::ZERO,
-    });
-    let indenter = Cylinder {
-        axis: DVec3::new(x_mid, 0.0, hi.z + r + radius),
-        radius,
-        velocity: DVec3::new(0.0, 0.0, -speed),
-    };
-    let mut sim = Simulation::new(&model, threads)?;
+    let beam = Beam::of(m, spec, &specimen);
+    let Beam {
+        h,
+        b,
+        span,
+        e_lattice,
+        inertia,
+        period,
+        speed,
+        ..
+    } = beam;
+    let mut sim = Simulation::new(&specimen.model, threads)?;
     sim.set_local_damping(spec.local_damping);
     let n = sim.particle_count();
-    let near = |i: usize, x: f64| (sim.position[i].x - x).abs() < 2.0 * d;
-    let bottom: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].z < lo.z + 0.5 * d)
-        .filter(|&i| supports.iter().any(|s| near(i, s.axis.x)))
-        .collect();
-    let top: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].z > hi.z - 0.5 * d && near(i, x_mid))
-        .collect();
-    // Deflection: mean z of the mid-span column minus the mean over the two support columns,
-    // so that the contact compliance at the supports and under the indenter is left out.
-    let column = |x: f64| -> Vec<usize> {
-        (0..n)
-            .filter(|&i| (sim.position[i].x - x).abs() < 0.5 * d)
-            .collect()
-    };
-    let mid_col = column(x_mid);
-    let sup_cols: Vec<usize> = supports.iter().flat_map(|s| column(s.axis.x)).collect();
-    let (mid0, sup0) = (mean_z(&sim, &mid_col), mean_z(&sim, &sup_cols));
-
     let dt = sim.dt;
     let steps_ref = (spec.loading_periods * period / dt).ceil() as u64;
     let stride = (steps_ref / 400).max(1);
     // Give up past 20 × the reference deflection (σ ≈ 20·σb) without failure.
     let max_steps = 20 * steps_ref;
-    let mut rig = ThreePoint {
-        law,
-        supports,
-        indenter,
-        bottom,
-        top,
-        mid_col,
-        sup_cols,
-        mid0,
-        sup0,
-        dt,
-        stride,
-        load: 0.0,
-        curve: Vec::new(),
-        peak: 0.0,
-        peak_k: 0,
-        peak_t: 0.0,
-        failed: false,
-    };
+    let mut rig = ThreePoint::around(m, &specimen, &beam, &sim, stride);
     // The run driver steps it; the rig loads the beam and ends the test.
     let sim = run_test(sim, max_steps, &mut rig)?;
     let steps = sim.step();

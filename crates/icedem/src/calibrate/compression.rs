@@ -112,6 +112,90 @@ impl CompressionResult {
     }
 }
 
+impl Platens {
+    /// A fixed platen at the low-x end of `specimen` and one moving at `speed` [m/s] towards
+    /// it from the high-x end, the end particles they load and the strain gauge's end
+    /// columns, sampling every `stride` steps.
+    fn around(
+        m: &Micro,
+        specimen: &Specimen,
+        speed: f64,
+        sim: &Simulation,
+        stride: u64,
+    ) -> Platens {
+        // The diameter as built (adjusted so whole layers fill the thickness).
+        let d = specimen.diameter;
+        let (lo, hi) = (specimen.lo, specimen.hi);
+        let r = 0.5 * d;
+        let mass = specimen.model.particles.first().map_or(0.0, |p| p.mass);
+        let law = Penalty::new(
+            m.element.youngs_modulus,
+            r,
+            mass,
+            m.element.structure_restitution,
+        );
+        let fixed = PlaneX {
+            x: lo.x - r,
+            side: 1.0,
+            velocity: 0.0,
+        };
+        let moving = PlaneX {
+            x: hi.x + r,
+            side: -1.0,
+            velocity: -speed,
+        };
+        let n = sim.particle_count();
+        let ends: Vec<usize> = (0..n)
+            .filter(|&i| sim.position[i].x < lo.x + 1.5 * d || sim.position[i].x > hi.x - 1.5 * d)
+            .collect();
+        // The platens conform to the specimen's ends (as capped ends): a particle within
+        // 0.75·d' of an end face meets the platen as if it lay on the face. Rows of a hexagonal
+        // or irregular packing start d'/2 apart along x, and a plane platen would otherwise
+        // load only every other row at first.
+        let face_offset: Vec<DVec3> = ends
+            .iter()
+            .map(|&i| {
+                let x = sim.position[i].x;
+                let dx = if x < lo.x + 0.75 * d {
+                    x - lo.x
+                } else if x > hi.x - 0.75 * d {
+                    x - hi.x
+                } else {
+                    0.0
+                };
+                DVec3::new(dx, 0.0, 0.0)
+            })
+            .collect();
+        let first: Vec<usize> = (0..n)
+            .filter(|&i| sim.position[i].x < lo.x + 0.75 * d)
+            .collect();
+        let last: Vec<usize> = (0..n)
+            .filter(|&i| sim.position[i].x > hi.x - 0.75 * d)
+            .collect();
+        let gauge0 = mean_x(sim, &last) - mean_x(sim, &first);
+        Platens {
+            law,
+            fixed,
+            moving,
+            ends,
+            face_offset,
+            first,
+            last,
+            gauge0,
+            area: specimen.width * specimen.thickness,
+            dt: sim.dt,
+            stride,
+            f_fixed: 0.0,
+            f_moving: 0.0,
+            curve: Vec::new(),
+            peak: 0.0,
+            peak_k: 0,
+            failed: false,
+            first_break_stress: f64::NAN,
+        }
+    }
+}
+
 /// Runs a uniaxial compression test of the micro-parameters `m` on `threads` threads.
 pub fn compression(
     m: &Micro,
@@ -123,99 +207,22 @@ pub fn compression(
     positive("loading periods", spec.loading_periods)?;
     positive("strain limit", spec.strain_limit)?;
     let start = Instant::now();
-    let d = m.particle_diameter;
-    let h = spec.thickness_ratio * d;
-    let Specimen {
-        model,
-        diameter,
-        length,
-        width,
-        thickness,
-        lo,
-        hi,
-    } = block(m, spec.length_ratio * h, h, h, spec.imperfection, spec.seed)?;
-    // From here on the diameter as built (adjusted so whole layers fill the thickness).
-    let d = diameter;
+    let h = spec.thickness_ratio * m.particle_diameter;
+    let specimen = block(m, spec.length_ratio * h, h, h, spec.imperfection, spec.seed)?;
+    let (length, width, thickness) = (specimen.length, specimen.width, specimen.thickness);
     let e_lattice = m.lattice_modulus();
     let c = (e_lattice / m.density).sqrt();
     let period = 4.0 * length / c;
     let strain_ref = 4.0 * m.element.bond_tensile_strength / e_lattice;
     let speed = strain_ref * length / (spec.loading_periods * period);
 
-    let r = 0.5 * d;
-    let mass = model.particles.first().map_or(0.0, |p| p.mass);
-    let law = Penalty::new(
-        m.element.youngs_modulus,
-        r,
-        mass,
-        m.element.structure_restitution,
-    );
-    let fixed = PlaneX {
-        x: lo.x - r,
-        side: 1.0,
-        velocity: 0.0,
-    };
-    let moving = PlaneX {
-        x: hi.x + r,
-        side: -1.0,
-        velocity: -speed,
-    };
-    let mut sim = Simulation::new(&model, threads)?;
+    let mut sim = Simulation::new(&specimen.model, threads)?;
     sim.set_local_damping(spec.local_damping);
     let n = sim.particle_count();
-    let ends: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].x < lo.x + 1.5 * d || sim.position[i].x > hi.x - 1.5 * d)
-        .collect();
-    // The platens conform to the specimen's ends (as capped ends): a particle within 0.75·d'
-    // of an end face meets the platen as if it lay on the face. Rows of a hexagonal or
-    // irregular packing start d'/2 apart along x, and a plane platen would otherwise load
-    // only every other row at first.
-    let face_offset: Vec<DVec3> = ends
-        .iter()
-        .map(|&i| {
-            let x = sim.position[i].x;
-            let dx = if x < lo.x + 0.75 * d {
-                x - lo.x
-            } else if x > hi.x - 0.75 * d {
-                x - hi.x
-            } else {
-                0.0
-            };
-            DVec3::new(dx, 0.0, 0.0)
-        })
-        .collect();
-    let first: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].x < lo.x + 0.75 * d)
-        .collect();
-    let last: Vec<usize> = (0..n)
-        .filter(|&i| sim.position[i].x > hi.x - 0.75 * d)
-        .collect();
-    let gauge0 = mean_x(&sim, &last) - mean_x(&sim, &first);
-    let area = width * thickness;
-
     let dt = sim.dt;
     let steps_ref = (spec.loading_periods * period / dt).ceil() as u64;
     let max_steps = (spec.strain_limit / strain_ref * steps_ref as f64).ceil() as u64;
-    let mut rig = Platens {
-        law,
-        fixed,
-        moving,
-        ends,
-        face_offset,
-        first,
-        last,
-        gauge0,
-        area,
-        dt,
-        stride: (steps_ref / 400).max(1),
-        f_fixed: 0.0,
-        f_moving: 0.0,
-        curve: Vec::new(),
-        peak: 0.0,
-        peak_k: 0,
-        failed: false,
-        first_break_stress: f64::NAN,
-    };
+    let mut rig = Platens::around(m, &specimen, speed, &sim, (steps_ref / 400).max(1));
     // The run driver steps it; the rig loads the ends and ends the test.
     let sim = run_test(sim, max_steps, &mut rig)?;
     let steps = sim.step();

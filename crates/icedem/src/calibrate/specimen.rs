@@ -8,7 +8,7 @@ use super::{CalibrateError, Micro};
 use crate::assemble::build;
 use crate::model::Model;
 use crate::scenario::presets::free_sheet;
-use crate::scenario::Packing;
+use crate::scenario::{Packing, Scenario};
 
 /// A built specimen and its modelled dimensions.
 #[derive(Debug, Clone)]
@@ -76,21 +76,7 @@ pub fn block_at(
     angle: f64,
 ) -> Result<Specimen, CalibrateError> {
     let d = m.particle_diameter;
-    if !angle.is_finite() {
-        return Err(CalibrateError::BadParameter {
-            name: "orientation",
-            value: angle,
-            rule: "must be a finite angle [rad]",
-        });
-    }
-    super::positive("particle diameter", d)?;
-    if !(0.0..=0.1).contains(&imperfection) {
-        return Err(CalibrateError::BadParameter {
-            name: "imperfection",
-            value: imperfection,
-            rule: "must be within 0..=0.1 [fraction of the particle diameter]",
-        });
-    }
+    check_parameters(d, imperfection, angle)?;
     // Close-packed rows are d'·√3/2 apart and a row fits only where its spheres lie inside the
     // block: at least three rows, so a thin specimen is not one row wide.
     let turned = angle != 0.0 || m.packing == Packing::Random;
@@ -100,42 +86,8 @@ pub fn block_at(
         let fit = crate::assemble::packing::layer_fit(thickness, d, m.packing);
         width.max(fit.diameter * (1.0 + 3f64.sqrt()) * (1.0 + 1e-9))
     };
-    // The sheet to cut from: the block's box turned by the angle, and two diameters more.
-    let (sin, cos) = angle.sin_cos();
-    let (sheet_length, sheet_width) = if turned {
-        (
-            length * cos.abs() + width * sin.abs() + 4.0 * d,
-            length * sin.abs() + width * cos.abs() + 4.0 * d,
-        )
-    } else {
-        (length, width)
-    };
-    let mut s = free_sheet(sheet_length, sheet_width, thickness, d);
-    if let Some(level) = s.ice.level.as_mut() {
-        level.packing = m.packing;
-        level.position = [0.5 * (length - sheet_length), 0.5 * (width - sheet_width)];
-        level.velocity = DVec3::ZERO;
-        level.kb_kn = 0.0;
-    }
-    s.ice.density = m.density;
-    s.ice.beta = m.beta;
-    s.element = m.element.clone();
-    s.run.time_step_divisor = m.time_step_divisor;
-    s.run.seed = seed;
-    // Counted before anything is built, so a huge h/d is refused with the flag to change
-    // rather than the sheet keys the specimen's scenario has internally.
-    let estimate = crate::assemble::estimate(&s)?;
-    let limit = crate::model::memory::limit();
-    if let Err(e) = estimate.check(limit) {
-        return Err(CalibrateError::SpecimenTooLarge {
-            thickness_ratio: thickness / d,
-            length,
-            width,
-            thickness,
-            limit: matches!(e, crate::assemble::BuildError::TooMuchMemory { .. }).then_some(limit),
-            estimate: Box::new(estimate),
-        });
-    }
+    let s = sheet(m, [length, width, thickness], seed, turned.then_some(angle));
+    check_size(&s, [length, width, thickness], d)?;
     let mut model = build(&s)?;
     if turned {
         cut(&mut model, length, width, angle);
@@ -145,37 +97,7 @@ pub fn block_at(
     model.water.gravity = 0.0;
     model.water.density = 0.0;
     if imperfection > 0.0 && m.packing == Packing::Cubic {
-        let (x_lo, x_hi) = model
-            .particles
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p.position.x), hi.max(p.position.x))
-            });
-        let a = imperfection * d;
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-        for p in &mut model.particles {
-            let offset = DVec3::new(
-                rng.random_range(-a..=a),
-                rng.random_range(-a..=a),
-                rng.random_range(-a..=a),
-            );
-            // The end faces normal to x stay plane (as machined specimen ends): otherwise a
-            // platen would first touch the most protruding particle alone and crush it.
-            let end = p.position.x < x_lo + 0.25 * d || p.position.x > x_hi - 0.25 * d;
-            p.position += if end {
-                offset * DVec3::new(0.0, 1.0, 1.0)
-            } else {
-                offset
-            };
-        }
-        // Moved neighbours may overlap; a bond that breaks would leave the overlap to the
-        // full contact stiffness at once (an explosive push). Radii of half the distance to
-        // the nearest neighbour keep every pair apart, as in the irregular packing.
-        let positions: Vec<DVec3> = model.particles.iter().map(|p| p.position).collect();
-        let radii = crate::assemble::packing::nearest_neighbour_radii(&positions, d);
-        for (p, r) in model.particles.iter_mut().zip(radii) {
-            p.radius = r;
-        }
+        perturb(&mut model, imperfection * d, d, seed);
     }
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -202,6 +124,122 @@ pub fn block_at(
         hi,
         model,
     })
+}
+
+/// Refuses a non-finite orientation `angle` [rad], a diameter `d` [m] that is not positive
+/// and an `imperfection` outside 0..=0.1.
+fn check_parameters(d: f64, imperfection: f64, angle: f64) -> Result<(), CalibrateError> {
+    if !angle.is_finite() {
+        return Err(CalibrateError::BadParameter {
+            name: "orientation",
+            value: angle,
+            rule: "must be a finite angle [rad]",
+        });
+    }
+    super::positive("particle diameter", d)?;
+    if !(0.0..=0.1).contains(&imperfection) {
+        return Err(CalibrateError::BadParameter {
+            name: "imperfection",
+            value: imperfection,
+            rule: "must be within 0..=0.1 [fraction of the particle diameter]",
+        });
+    }
+    Ok(())
+}
+
+/// The scenario of the level-ice sheet the block of `[length, width, thickness]` [m] is
+/// built from: the block itself, or for a block `turned` by an angle [rad] the block's box
+/// turned by it and two diameters more, centred on the block.
+fn sheet(
+    m: &Micro,
+    [length, width, thickness]: [f64; 3],
+    seed: u64,
+    turned: Option<f64>,
+) -> Scenario {
+    let d = m.particle_diameter;
+    // The sheet to cut from: the block's box turned by the angle, and two diameters more.
+    let (sheet_length, sheet_width) = match turned {
+        Some(angle) => {
+            let (sin, cos) = angle.sin_cos();
+            (
+                length * cos.abs() + width * sin.abs() + 4.0 * d,
+                length * sin.abs() + width * cos.abs() + 4.0 * d,
+            )
+        }
+        None => (length, width),
+    };
+    let mut s = free_sheet(sheet_length, sheet_width, thickness, d);
+    if let Some(level) = s.ice.level.as_mut() {
+        level.packing = m.packing;
+        level.position = [0.5 * (length - sheet_length), 0.5 * (width - sheet_width)];
+        level.velocity = DVec3::ZERO;
+        level.kb_kn = 0.0;
+    }
+    s.ice.density = m.density;
+    s.ice.beta = m.beta;
+    s.element = m.element.clone();
+    s.run.time_step_divisor = m.time_step_divisor;
+    s.run.seed = seed;
+    s
+}
+
+/// Refuses a sheet `s` whose model would not fit the memory limit, counted before anything
+/// is built, so a huge h/d is refused with the flag to change rather than the sheet keys the
+/// specimen's scenario has internally.
+fn check_size(
+    s: &Scenario,
+    [length, width, thickness]: [f64; 3],
+    d: f64,
+) -> Result<(), CalibrateError> {
+    let estimate = crate::assemble::estimate(s)?;
+    let limit = crate::model::memory::limit();
+    if let Err(e) = estimate.check(limit) {
+        return Err(CalibrateError::SpecimenTooLarge {
+            thickness_ratio: thickness / d,
+            length,
+            width,
+            thickness,
+            limit: matches!(e, crate::assemble::BuildError::TooMuchMemory { .. }).then_some(limit),
+            estimate: Box::new(estimate),
+        });
+    }
+    Ok(())
+}
+
+/// Moves each particle centre of a cubic-lattice `model` by a uniform random offset in
+/// [−a, a]³ [m] (seeded by `seed`), but not along x on the two end faces, and sets the
+/// radii to half the distance to the nearest neighbour (`d` [m] the lattice diameter).
+fn perturb(model: &mut Model, a: f64, d: f64, seed: u64) {
+    let (x_lo, x_hi) = model
+        .particles
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.position.x), hi.max(p.position.x))
+        });
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    for p in &mut model.particles {
+        let offset = DVec3::new(
+            rng.random_range(-a..=a),
+            rng.random_range(-a..=a),
+            rng.random_range(-a..=a),
+        );
+        // The end faces normal to x stay plane (as machined specimen ends): otherwise a
+        // platen would first touch the most protruding particle alone and crush it.
+        let end = p.position.x < x_lo + 0.25 * d || p.position.x > x_hi - 0.25 * d;
+        p.position += if end {
+            offset * DVec3::new(0.0, 1.0, 1.0)
+        } else {
+            offset
+        };
+    }
+    // Moved neighbours may overlap; a bond that breaks would leave the overlap to the
+    // full contact stiffness at once (an explosive push). Radii of half the distance to
+    // the nearest neighbour keep every pair apart, as in the irregular packing.
+    let positions: Vec<DVec3> = model.particles.iter().map(|p| p.position).collect();
+    let radii = crate::assemble::packing::nearest_neighbour_radii(&positions, d);
+    for (p, r) in model.particles.iter_mut().zip(radii) {
+        p.radius = r;
+    }
 }
 
 /// Turns the particles of `model` by −`angle` [rad] about the centre of the block

@@ -79,112 +79,18 @@ impl MeshGrid {
         let origin = lo - DVec3::splat(margin);
         let extent = (hi - lo) + DVec3::splat(2.0 * margin);
 
-        // Each triangle's box grown by the margin, computed where it is needed rather than
-        // kept (48 bytes a triangle on a mesh of millions).
-        let bounds = |t: usize| {
-            let [a, b, c] = mesh.triangle_vertices(t);
-            (
-                a.min(b).min(c) - DVec3::splat(margin),
-                a.max(b).max(c) + DVec3::splat(margin),
-            )
-        };
-        let triangles = mesh.triangles.len();
-
-        let mut size = cell_size;
-        let (dims, entries) = loop {
-            // Counted in f64 so an absurdly fine request cannot overflow the product.
-            let cells_f: f64 = (0..3).map(|k| (extent[k] / size).floor() + 1.0).product();
-            if cells_f > MAX_CELLS as f64 {
-                // Coarsen by the cube root of the excess, plus a little so the loop ends.
-                size *= (cells_f / MAX_CELLS as f64).cbrt() * 1.01;
-                continue;
-            }
-            let dims = grid_dims(extent, size);
-            let cells = dims[0] * dims[1] * dims[2];
-            let entries: usize = (0..triangles)
-                .map(|t| {
-                    let (bl, bh) = bounds(t);
-                    let (i0, i1) = (
-                        cell_index(origin, size, dims, bl),
-                        cell_index(origin, size, dims, bh),
-                    );
-                    (0..3).map(|k| i1[k] - i0[k] + 1).product::<usize>()
-                })
-                .sum();
-            if entries > MAX_ENTRIES && cells > 1 {
-                size *= 1.26;
-                continue;
-            }
-            break (dims, entries);
-        };
-
-        let cells = dims[0] * dims[1] * dims[2];
-        let mut cell_start = vec![0u32; cells + 1];
-        let mut cell_items = vec![0u32; entries];
-        for pass in 0..2 {
-            let mut fill = cell_start.clone();
-            for t in 0..triangles {
-                let (bl, bh) = bounds(t);
-                let (i0, i1) = (
-                    cell_index(origin, size, dims, bl),
-                    cell_index(origin, size, dims, bh),
-                );
-                for z in i0[2]..=i1[2] {
-                    for y in i0[1]..=i1[1] {
-                        for x in i0[0]..=i1[0] {
-                            let cell = x + dims[0] * (y + dims[1] * z);
-                            if pass == 0 {
-                                cell_start[cell + 1] += 1;
-                            } else {
-                                cell_items[fill[cell] as usize] = t as u32;
-                                fill[cell] += 1;
-                            }
-                        }
-                    }
-                }
-            }
-            if pass == 0 {
-                for i in 0..cells {
-                    cell_start[i + 1] += cell_start[i];
-                }
-            }
-        }
-
+        let boxes = GrownBoxes { mesh, margin };
+        let (size, dims, entries) = fit_cell_size(&boxes, origin, extent, cell_size);
+        let (cell_start, cell_items) = list_cells(&boxes, origin, size, dims, entries);
         // Edge → triangles and vertex → edges, for the local-closest-point test.
-        let mut edge_tri_start = vec![0u32; mesh.edges.len() + 1];
-        for te in &mesh.triangle_edges {
-            for &e in te {
-                edge_tri_start[e as usize + 1] += 1;
-            }
-        }
-        for i in 0..mesh.edges.len() {
-            edge_tri_start[i + 1] += edge_tri_start[i];
-        }
-        let mut edge_tris = vec![0u32; 3 * mesh.triangles.len()];
-        let mut fill = edge_tri_start.clone();
-        for (t, te) in mesh.triangle_edges.iter().enumerate() {
-            for &e in te {
-                edge_tris[fill[e as usize] as usize] = t as u32;
-                fill[e as usize] += 1;
-            }
-        }
-        let mut vertex_edge_start = vec![0u32; mesh.vertices.len() + 1];
-        for ed in &mesh.edges {
-            for &v in ed {
-                vertex_edge_start[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..mesh.vertices.len() {
-            vertex_edge_start[i + 1] += vertex_edge_start[i];
-        }
-        let mut vertex_edges = vec![0u32; 2 * mesh.edges.len()];
-        let mut fill = vertex_edge_start.clone();
-        for (e, ed) in mesh.edges.iter().enumerate() {
-            for &v in ed {
-                vertex_edges[fill[v as usize] as usize] = e as u32;
-                fill[v as usize] += 1;
-            }
-        }
+        let (edge_tri_start, edge_tris) = csr_incidence(
+            mesh.edges.len(),
+            mesh.triangle_edges.iter().map(|te| te.as_slice()),
+        );
+        let (vertex_edge_start, vertex_edges) = csr_incidence(
+            mesh.vertices.len(),
+            mesh.edges.iter().map(|ed| ed.as_slice()),
+        );
 
         Ok(MeshGrid {
             origin,
@@ -275,6 +181,145 @@ pub struct MeshGridArrays<'a> {
     pub vertex_edge_start: &'a [u32],
     /// Edges at each vertex.
     pub vertex_edges: &'a [u32],
+}
+
+/// Each triangle's box grown by the margin, computed where it is needed rather than kept
+/// (48 bytes a triangle on a mesh of millions).
+struct GrownBoxes<'a> {
+    mesh: &'a TriMesh,
+    /// The expansion [m].
+    margin: f64,
+}
+
+impl GrownBoxes<'_> {
+    /// Triangles on the mesh.
+    fn len(&self) -> usize {
+        self.mesh.triangles.len()
+    }
+
+    /// Lower and upper corners of triangle `t`'s box grown by the margin [m].
+    fn of(&self, t: usize) -> (DVec3, DVec3) {
+        let [a, b, c] = self.mesh.triangle_vertices(t);
+        (
+            a.min(b).min(c) - DVec3::splat(self.margin),
+            a.max(b).max(c) + DVec3::splat(self.margin),
+        )
+    }
+
+    /// First and last cell (per axis) that triangle `t`'s grown box overlaps.
+    fn cell_span(
+        &self,
+        t: usize,
+        origin: DVec3,
+        size: f64,
+        dims: [usize; 3],
+    ) -> ([usize; 3], [usize; 3]) {
+        let (bl, bh) = self.of(t);
+        (
+            cell_index(origin, size, dims, bl),
+            cell_index(origin, size, dims, bh),
+        )
+    }
+}
+
+/// The cell size [m] actually used, from the `cell_size` asked for, enlarged until the grid
+/// over `extent` [m] has at most [`MAX_CELLS`] cells and [`MAX_ENTRIES`] triangle entries;
+/// returns it with the grid's dimensions and its entry count.
+fn fit_cell_size(
+    boxes: &GrownBoxes<'_>,
+    origin: DVec3,
+    extent: DVec3,
+    cell_size: f64,
+) -> (f64, [usize; 3], usize) {
+    let mut size = cell_size;
+    loop {
+        // Counted in f64 so an absurdly fine request cannot overflow the product.
+        let cells_f: f64 = (0..3).map(|k| (extent[k] / size).floor() + 1.0).product();
+        if cells_f > MAX_CELLS as f64 {
+            // Coarsen by the cube root of the excess, plus a little so the loop ends.
+            size *= (cells_f / MAX_CELLS as f64).cbrt() * 1.01;
+            continue;
+        }
+        let dims = grid_dims(extent, size);
+        let cells = dims[0] * dims[1] * dims[2];
+        let entries: usize = (0..boxes.len())
+            .map(|t| {
+                let (i0, i1) = boxes.cell_span(t, origin, size, dims);
+                (0..3).map(|k| i1[k] - i0[k] + 1).product::<usize>()
+            })
+            .sum();
+        if entries > MAX_ENTRIES && cells > 1 {
+            size *= 1.26;
+            continue;
+        }
+        return (size, dims, entries);
+    }
+}
+
+/// The cells' triangle lists in CSR form (offsets, one per cell plus one, and the
+/// `entries` triangle ids, ascending within each cell): a counting pass, then a filling one.
+fn list_cells(
+    boxes: &GrownBoxes<'_>,
+    origin: DVec3,
+    size: f64,
+    dims: [usize; 3],
+    entries: usize,
+) -> (Vec<u32>, Vec<u32>) {
+    let cells = dims[0] * dims[1] * dims[2];
+    let mut cell_start = vec![0u32; cells + 1];
+    let mut cell_items = vec![0u32; entries];
+    for pass in 0..2 {
+        let mut fill = cell_start.clone();
+        for t in 0..boxes.len() {
+            let (i0, i1) = boxes.cell_span(t, origin, size, dims);
+            for z in i0[2]..=i1[2] {
+                for y in i0[1]..=i1[1] {
+                    for x in i0[0]..=i1[0] {
+                        let cell = x + dims[0] * (y + dims[1] * z);
+                        if pass == 0 {
+                            cell_start[cell + 1] += 1;
+                        } else {
+                            cell_items[fill[cell] as usize] = t as u32;
+                            fill[cell] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        if pass == 0 {
+            for i in 0..cells {
+                cell_start[i + 1] += cell_start[i];
+            }
+        }
+    }
+    (cell_start, cell_items)
+}
+
+/// Inverts an owner → targets relation (each owner, in order, lists target ids below
+/// `targets`) into CSR form: offsets, one per target plus one, and the owners of each target
+/// in ascending order.
+fn csr_incidence<'a>(
+    targets: usize,
+    owners: impl Iterator<Item = &'a [u32]> + Clone,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; targets + 1];
+    for list in owners.clone() {
+        for &e in list {
+            start[e as usize + 1] += 1;
+        }
+    }
+    for i in 0..targets {
+        start[i + 1] += start[i];
+    }
+    let mut items = vec![0u32; start[targets] as usize];
+    let mut fill = start.clone();
+    for (owner, list) in owners.enumerate() {
+        for &e in list {
+            items[fill[e as usize] as usize] = owner as u32;
+            fill[e as usize] += 1;
+        }
+    }
+    (start, items)
 }
 
 /// Cells along each axis for a grid of `extent` with cells of `size`.

@@ -215,8 +215,32 @@ pub fn read_animation_structure(path: &Path) -> Result<Animation, OutputError> {
 
 fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
     let mut r = LineReader::open(path)?;
+    let (n_nodes, n_tris) = read_header(&mut r)?;
+    let vertices = read_structure_nodes(&mut r, n_nodes)?;
+    let triangles = read_structure_triangles(&mut r, n_tris, n_nodes)?;
+    let mut frames: Vec<AnimationFrame> = Vec::new();
+    // The zone line of the frame before, and its time.
+    let mut previous: Option<(usize, f64)> = None;
+    while with_frames && r.advance()? {
+        let (time, n) = parse_zone_line(r.text()).map_err(|m| r.error(m))?;
+        if let Some((line, t)) = previous.filter(|&(_, t)| time <= t) {
+            return Err(r.error(format!(
+                "ZONE T: {time} s is not after the frame before it (T = {t} s at line {line}): zone times increase"
+            )));
+        }
+        previous = Some((r.line(), time));
+        frames.push(read_frame(&mut r, time, n)?);
+    }
+    Ok(Animation {
+        vertices,
+        triangles,
+        frames,
+    })
+}
 
-    // Header: magic, columns, optional comments, STRUCTURE.
+/// Reads the header (magic, columns, optional `#` comments) up to and including the
+/// `STRUCTURE` line; returns its node and triangle counts.
+fn read_header(r: &mut LineReader) -> Result<(usize, usize), OutputError> {
     if !r.advance()? {
         return Err(r.error_at_end(format!("empty file: expected `{MAGIC}`")));
     }
@@ -233,7 +257,7 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
     if !r.advance()? || r.text() != COLUMNS {
         return Err(r.error(format!("the second line must be `{COLUMNS}`")));
     }
-    let (n_nodes, n_tris) = loop {
+    loop {
         if !r.advance()? {
             return Err(
                 r.error_at_end("file ends before the `STRUCTURE NODES=<n> TRIANGLES=<m>` line")
@@ -242,9 +266,12 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
         if r.text().starts_with('#') {
             continue;
         }
-        break parse_structure_line(r.text()).map_err(|m| r.error(m))?;
-    };
+        return parse_structure_line(r.text()).map_err(|m| r.error(m));
+    }
+}
 
+/// Reads the `n_nodes` structure node lines `x y z` [m].
+fn read_structure_nodes(r: &mut LineReader, n_nodes: usize) -> Result<Vec<DVec3>, OutputError> {
     let mut vertices = Vec::with_capacity(n_nodes.min(MAX_PREALLOC));
     for k in 0..n_nodes {
         if !r.advance()? {
@@ -254,6 +281,16 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
         let v = parse_vec3(&f, ["x", "y", "z"], "[m]").map_err(|m| r.error(m))?;
         vertices.push(v);
     }
+    Ok(vertices)
+}
+
+/// Reads the `n_tris` structure triangle lines `n1 n2 n3`, each a 0-based index below
+/// `n_nodes`.
+fn read_structure_triangles(
+    r: &mut LineReader,
+    n_tris: usize,
+    n_nodes: usize,
+) -> Result<Vec<[u32; 3]>, OutputError> {
     let mut triangles = Vec::with_capacity(n_tris.min(MAX_PREALLOC));
     for k in 0..n_tris {
         if !r.advance()? {
@@ -277,82 +314,73 @@ fn read(path: &Path, with_frames: bool) -> Result<Animation, OutputError> {
         }
         triangles.push(tri);
     }
+    Ok(triangles)
+}
 
-    // Frames.
-    let mut frames: Vec<AnimationFrame> = Vec::new();
-    // The zone line of the frame before, and its time.
-    let mut previous: Option<(usize, f64)> = None;
-    while with_frames && r.advance()? {
-        let (time, n) = parse_zone_line(r.text()).map_err(|m| r.error(m))?;
-        if let Some((line, t)) = previous.filter(|&(_, t)| time <= t) {
-            return Err(r.error(format!(
-                "ZONE T: {time} s is not after the frame before it (T = {t} s at line {line}): zone times increase"
+/// Reads the `n` particle rows of the frame whose `ZONE` line (time `time` [s]) the reader
+/// is on.
+fn read_frame(r: &mut LineReader, time: f64, n: usize) -> Result<AnimationFrame, OutputError> {
+    let zone_line = r.line();
+    let cap = n.min(MAX_PREALLOC);
+    let mut frame = AnimationFrame {
+        time,
+        ids: Vec::with_capacity(cap),
+        positions: Vec::with_capacity(cap),
+        velocities: Vec::with_capacity(cap),
+        angular_velocities: Vec::with_capacity(cap),
+        diameters: Vec::with_capacity(cap),
+        custom: Vec::with_capacity(cap),
+    };
+    for k in 0..n {
+        if !r.advance()? {
+            return Err(r.error_at_end(format!(
+                "file ends after {k} of the N={n} particles of the frame at line {zone_line}: truncated frame"
             )));
         }
-        let zone_line = r.line();
-        previous = Some((zone_line, time));
-        let cap = n.min(MAX_PREALLOC);
-        let mut frame = AnimationFrame {
-            time,
-            ids: Vec::with_capacity(cap),
-            positions: Vec::with_capacity(cap),
-            velocities: Vec::with_capacity(cap),
-            angular_velocities: Vec::with_capacity(cap),
-            diameters: Vec::with_capacity(cap),
-            custom: Vec::with_capacity(cap),
-        };
-        for k in 0..n {
-            if !r.advance()? {
-                return Err(r.error_at_end(format!(
-                    "file ends after {k} of the N={n} particles of the frame at line {zone_line}: truncated frame"
-                )));
-            }
-            let f = fields::<12>(
-                r.text(),
-                "particle row `id x y z diameter u v w wx wy wz custom`",
-            )
-            .map_err(|m| r.error(m))?;
-            let id: u32 = f[0]
-                .parse()
-                .map_err(|_| r.error(format!("id: `{}` is not a particle id", f[0])))?;
-            let num = |i: usize, name: &str, unit: &str| {
-                parse_finite(f[i], name, unit).map_err(|m| r.error(m))
-            };
-            let m = |i: usize, name: &str| num(i, name, "[m]");
-            let ms = |i: usize, name: &str| num(i, name, "[m/s]");
-            let rads = |i: usize, name: &str| num(i, name, "[rad/s]");
-            let diameter = m(4, "diameter")?;
-            if diameter <= 0.0 {
-                return Err(r.error(format!(
-                    "diameter: `{}` [m] is not > 0 (a frame lists only the particles it holds)",
-                    f[4]
-                )));
-            }
-            frame.ids.push(id);
-            frame
-                .positions
-                .push(DVec3::new(m(1, "x")?, m(2, "y")?, m(3, "z")?));
-            frame.diameters.push(diameter);
-            frame
-                .velocities
-                .push(DVec3::new(ms(5, "u")?, ms(6, "v")?, ms(7, "w")?));
-            frame.angular_velocities.push(DVec3::new(
-                rads(8, "wx")?,
-                rads(9, "wy")?,
-                rads(10, "wz")?,
-            ));
-            // The colouring quantity is the user's choice: any number, NaN included.
-            frame
-                .custom
-                .push(parse_f64(f[11], "custom").map_err(|m| r.error(m))?);
-        }
-        frames.push(frame);
+        push_particle_row(r, &mut frame)?;
     }
-    Ok(Animation {
-        vertices,
-        triangles,
-        frames,
-    })
+    Ok(frame)
+}
+
+/// Parses the particle row `id x y z diameter u v w wx wy wz custom` the reader is on and
+/// appends it to `frame`.
+fn push_particle_row(r: &LineReader, frame: &mut AnimationFrame) -> Result<(), OutputError> {
+    let f = fields::<12>(
+        r.text(),
+        "particle row `id x y z diameter u v w wx wy wz custom`",
+    )
+    .map_err(|m| r.error(m))?;
+    let id: u32 = f[0]
+        .parse()
+        .map_err(|_| r.error(format!("id: `{}` is not a particle id", f[0])))?;
+    let num =
+        |i: usize, name: &str, unit: &str| parse_finite(f[i], name, unit).map_err(|m| r.error(m));
+    let m = |i: usize, name: &str| num(i, name, "[m]");
+    let ms = |i: usize, name: &str| num(i, name, "[m/s]");
+    let rads = |i: usize, name: &str| num(i, name, "[rad/s]");
+    let diameter = m(4, "diameter")?;
+    if diameter <= 0.0 {
+        return Err(r.error(format!(
+            "diameter: `{}` [m] is not > 0 (a frame lists only the particles it holds)",
+            f[4]
+        )));
+    }
+    frame.ids.push(id);
+    frame
+        .positions
+        .push(DVec3::new(m(1, "x")?, m(2, "y")?, m(3, "z")?));
+    frame.diameters.push(diameter);
+    frame
+        .velocities
+        .push(DVec3::new(ms(5, "u")?, ms(6, "v")?, ms(7, "w")?));
+    frame
+        .angular_velocities
+        .push(DVec3::new(rads(8, "wx")?, rads(9, "wy")?, rads(10, "wz")?));
+    // The colouring quantity is the user's choice: any number, NaN included.
+    frame
+        .custom
+        .push(parse_f64(f[11], "custom").map_err(|m| r.error(m))?);
+    Ok(())
 }
 
 /// Splits a line into exactly `N` whitespace-separated fields.

@@ -133,26 +133,7 @@ fn render_heat_map(map: &HeatMap, buf: &mut [u8]) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (lo, hi) = value_range(map.finite_values());
 
-    // The hottest panel, named in the title.
-    let cells = map.rows * map.columns * map.legs;
-    let hottest = map.values[..cells.min(map.values.len())]
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| p.is_finite())
-        .fold(None, |best: Option<(usize, f64)>, (i, &p)| match best {
-            Some((_, b)) if b >= p => best,
-            _ => Some((i, p)),
-        });
-    let title = match hottest {
-        Some((i, p)) => {
-            let name = map
-                .names
-                .get(i)
-                .map_or(String::new(), |n| format!(" at {n}"));
-            format!("Peak panel pressure (max {:.3} MPa{name})", p * MPA)
-        }
-        None => "Peak panel pressure (no data)".to_string(),
-    };
+    let title = heat_map_title(map);
     let (left, right) = root.split_horizontally(WIDTH - 170);
 
     let x_max = if map.legs == 0 {
@@ -200,7 +181,7 @@ fn render_heat_map(map: &HeatMap, buf: &mut [u8]) -> Result<(), String> {
         .axis_desc_style(("sans-serif", 22))
         .draw()
         .map_err(|e| e.to_string())?;
-    let mut cells = Vec::with_capacity(cells);
+    let mut cells = Vec::with_capacity(map.rows * map.columns * map.legs);
     for leg in 0..map.legs {
         for row in 0..map.rows {
             for column in 0..map.columns {
@@ -218,8 +199,41 @@ fn render_heat_map(map: &HeatMap, buf: &mut [u8]) -> Result<(), String> {
     }
     chart.draw_series(cells).map_err(|e| e.to_string())?;
 
-    // The colour bar [MPa].
-    let mut bar = ChartBuilder::on(&right)
+    draw_colour_bar(&right, lo, hi)?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The heat map's title, naming the hottest panel and its peak pressure [MPa].
+fn heat_map_title(map: &HeatMap) -> String {
+    let cells = map.rows * map.columns * map.legs;
+    let hottest = map.values[..cells.min(map.values.len())]
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.is_finite())
+        .fold(None, |best: Option<(usize, f64)>, (i, &p)| match best {
+            Some((_, b)) if b >= p => best,
+            _ => Some((i, p)),
+        });
+    match hottest {
+        Some((i, p)) => {
+            let name = map
+                .names
+                .get(i)
+                .map_or(String::new(), |n| format!(" at {n}"));
+            format!("Peak panel pressure (max {:.3} MPa{name})", p * MPA)
+        }
+        None => "Peak panel pressure (no data)".to_string(),
+    }
+}
+
+/// Draws the colour bar of the heat map, `lo..hi` [MPa], into `area`.
+fn draw_colour_bar(
+    area: &DrawingArea<BitMapBackend<'_, RGBPixel>, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+) -> Result<(), String> {
+    let mut bar = ChartBuilder::on(area)
         .margin_top(70)
         .margin_bottom(80)
         .margin_right(20)
@@ -248,7 +262,6 @@ fn render_heat_map(map: &HeatMap, buf: &mut [u8]) -> Result<(), String> {
         )
     }))
     .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
 

@@ -42,11 +42,41 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
         ),
     };
     let st = &s.structure;
+    let structure = raw_structure(st);
+    RawScenario {
+        version: 1,
+        title: Some(s.title.clone()),
+        ice: RawIce {
+            density: Some(i.density),
+            temperature_c,
+            salinity_ppt,
+            flexural_strength,
+            compressive_strength,
+            strain_rate: Some(i.strain_rate),
+            level: i.level.as_ref().map(raw_level),
+            floes: i.floes.as_ref().map(raw_floes),
+            ridge: i.ridge.as_ref().map(raw_ridge),
+            brash: i.brash.as_ref().map(raw_brash),
+        },
+        water: Some(RawWater {
+            density: Some(s.water.density),
+            gravity: Some(s.water.gravity),
+            current: Some(s.water.current.to_array()),
+            wave: s.water.wave.as_ref().map(raw_wave),
+        }),
+        structure,
+        element: Some(raw_element(&s.element, st.friction)),
+        run: raw_run(&s.run),
+    }
+}
+
+/// The structure table, every default written.
+fn raw_structure(st: &Structure) -> RawStructure {
     let position = st.position.to_array();
     let legs = Some(st.legs.iter().map(|l| [l.x, l.y]).collect());
     let dynamics = raw_dynamics(&st.dynamics);
     let panels = st.panels.as_ref().map(raw_panels);
-    let structure = match &st.shape {
+    match &st.shape {
         Shape::Composite { parts } => RawStructure::Composite {
             position,
             parts: parts.iter().map(raw_part).collect(),
@@ -103,64 +133,48 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             dynamics,
             panels,
         },
-    };
-    let e = &s.element;
-    let r = &s.run;
-    RawScenario {
-        version: 1,
-        title: Some(s.title.clone()),
-        ice: RawIce {
-            density: Some(i.density),
-            temperature_c,
-            salinity_ppt,
-            flexural_strength,
-            compressive_strength,
-            strain_rate: Some(i.strain_rate),
-            level: i.level.as_ref().map(raw_level),
-            floes: i.floes.as_ref().map(raw_floes),
-            ridge: i.ridge.as_ref().map(raw_ridge),
-            brash: i.brash.as_ref().map(raw_brash),
-        },
-        water: Some(RawWater {
-            density: Some(s.water.density),
-            gravity: Some(s.water.gravity),
-            current: Some(s.water.current.to_array()),
-            wave: s.water.wave.as_ref().map(raw_wave),
-        }),
-        structure,
-        element: Some(RawElement {
-            youngs_modulus: Some(e.youngs_modulus),
-            stiffness_ratio: Some(e.stiffness_ratio),
-            friction: Some(e.friction),
-            rolling_friction: Some(e.rolling_friction),
-            restitution: Some(e.restitution),
-            structure_friction: Some(st.friction),
-            structure_restitution: Some(e.structure_restitution),
-            drag_coefficient: Some(e.drag_coefficient),
-            added_mass_coefficient: Some(e.added_mass_coefficient),
-            rotational_drag_coefficient: Some(e.rotational_drag_coefficient),
-            bond_tensile_strength_max: Some(e.bond_tensile_strength_max),
-            bond_shear_strength_max: Some(e.bond_shear_strength_max),
-            bond_radius_multiplier: Some(e.bond_radius_multiplier),
-            bond_damping_ratio: Some(e.bond_damping_ratio),
-            failure: Some(e.failure),
-            bond_friction_angle_deg: Some(degrees_exact(e.bond_friction_angle)),
-            bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
-            crushing: Some(e.crushing.is_some()),
-            crushing_pressure: e.crushing.and_then(|k| k.pressure),
-            pressure_area_exponent: e.crushing.map(|k| k.pressure_area_exponent),
-            crushing_removal_fraction: e.crushing.map(|k| k.removal_fraction),
-        }),
-        run: RawRun {
-            duration: r.duration,
-            time_step: r.time_step,
-            time_step_divisor: Some(r.time_step_divisor),
-            output_interval: Some(r.output_interval),
-            frame_interval: Some(r.frame_interval),
-            checkpoint_interval: Some(r.checkpoint_interval),
-            skin: Some(r.skin),
-            seed: Some(r.seed),
-        },
+    }
+}
+
+/// The element table, every default written; `structure_friction` [-] is the structure's
+/// (the model keeps one value for both tables).
+fn raw_element(e: &Element, structure_friction: f64) -> RawElement {
+    RawElement {
+        youngs_modulus: Some(e.youngs_modulus),
+        stiffness_ratio: Some(e.stiffness_ratio),
+        friction: Some(e.friction),
+        rolling_friction: Some(e.rolling_friction),
+        restitution: Some(e.restitution),
+        structure_friction: Some(structure_friction),
+        structure_restitution: Some(e.structure_restitution),
+        drag_coefficient: Some(e.drag_coefficient),
+        added_mass_coefficient: Some(e.added_mass_coefficient),
+        rotational_drag_coefficient: Some(e.rotational_drag_coefficient),
+        bond_tensile_strength_max: Some(e.bond_tensile_strength_max),
+        bond_shear_strength_max: Some(e.bond_shear_strength_max),
+        bond_radius_multiplier: Some(e.bond_radius_multiplier),
+        bond_damping_ratio: Some(e.bond_damping_ratio),
+        failure: Some(e.failure),
+        bond_friction_angle_deg: Some(degrees_exact(e.bond_friction_angle)),
+        bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
+        crushing: Some(e.crushing.is_some()),
+        crushing_pressure: e.crushing.and_then(|k| k.pressure),
+        pressure_area_exponent: e.crushing.map(|k| k.pressure_area_exponent),
+        crushing_removal_fraction: e.crushing.map(|k| k.removal_fraction),
+    }
+}
+
+/// The run table, every default written.
+fn raw_run(r: &Run) -> RawRun {
+    RawRun {
+        duration: r.duration,
+        time_step: r.time_step,
+        time_step_divisor: Some(r.time_step_divisor),
+        output_interval: Some(r.output_interval),
+        frame_interval: Some(r.frame_interval),
+        checkpoint_interval: Some(r.checkpoint_interval),
+        skin: Some(r.skin),
+        seed: Some(r.seed),
     }
 }
 

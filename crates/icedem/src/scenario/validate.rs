@@ -910,8 +910,59 @@ const FLOE_KIND_KEYS: &[(&str, &[FloeKind])] = &[
     ("aspect_ratio", &[FloeKind::Rectangle]),
 ];
 
+/// `ice.floes.<key>`.
+fn floe_key(key: &str) -> String {
+    format!("ice.floes.{key}")
+}
+
+/// The common keys of `[ice.floes]` as checked, and what the kind-specific checks need of them.
+struct FloeArea {
+    /// Field length along x [m].
+    length: f64,
+    /// Field width along y [m].
+    width: f64,
+    /// Particle diameter [m].
+    d: f64,
+    /// Area concentration [-].
+    conc: f64,
+    /// Initial velocity [m/s].
+    velocity: DVec3,
+    /// The particle diameter passed its checks.
+    d_ok: bool,
+    /// Length and width passed their checks.
+    area_ok: bool,
+}
+
+impl FloeArea {
+    /// The smaller side of the field [m].
+    fn smaller_side(&self) -> f64 {
+        self.length.min(self.width)
+    }
+}
+
 fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
-    let p = |k: &str| format!("ice.floes.{k}");
+    let mut ok = floe_keys_match_kind(c, f);
+    let area = floe_area(c, f);
+    let shapes = match f.kind {
+        FloeKind::Polygon => polygon_floes(c, f, &area, &mut ok),
+        FloeKind::Circle | FloeKind::Rectangle => random_floes(c, f, &area, &mut ok),
+    };
+    let shapes = shapes?;
+    ok.then_some(FloeField {
+        length: area.length,
+        width: area.width,
+        position: f.position,
+        concentration: area.conc,
+        shapes,
+        particle_diameter: area.d,
+        packing: f.packing.unwrap_or(Packing::Cubic),
+        velocity: area.velocity,
+    })
+}
+
+/// Reports each kind-specific key given for a kind it does not belong to; `false` if any.
+fn floe_keys_match_kind(c: &mut Checker<'_, '_>, f: &RawFloes) -> bool {
+    let p = floe_key;
     let kind = f.kind;
     let given = |k: &str| match k {
         "average_size" => f.average_size.is_some(),
@@ -938,24 +989,39 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
             ok = false;
         }
     }
-    // A kind-specific key required by `kind`; `None` (and an error) when it is missing.
-    let mut need = |c: &mut Checker<'_, '_>, key: &str, v: Option<f64>| -> Option<f64> {
-        match v {
-            Some(x) => Some(c.finite(&p(key), x)),
-            None => {
-                // Dropped by the structural stage (wrong type): reported there.
-                if !c.in_file(&p(key)) {
-                    c.err_bare(
-                        &p(key),
-                        format!("is missing (required for kind = \"{}\")", kind.name()),
-                    );
-                }
-                ok = false;
-                None
-            }
-        }
-    };
+    ok
+}
 
+/// A kind-specific key required by `kind`; `None` (an error, and `ok` cleared) when it is
+/// missing.
+fn need_floe_key(
+    c: &mut Checker<'_, '_>,
+    kind: FloeKind,
+    key: &str,
+    v: Option<f64>,
+    ok: &mut bool,
+) -> Option<f64> {
+    let p = floe_key;
+    match v {
+        Some(x) => Some(c.finite(&p(key), x)),
+        None => {
+            // Dropped by the structural stage (wrong type): reported there.
+            if !c.in_file(&p(key)) {
+                c.err_bare(
+                    &p(key),
+                    format!("is missing (required for kind = \"{}\")", kind.name()),
+                );
+            }
+            *ok = false;
+            None
+        }
+    }
+}
+
+/// Checks the keys of `[ice.floes]` every kind has: the field's extent and position, the
+/// particle diameter, the concentration and the velocity.
+fn floe_area(c: &mut Checker<'_, '_>, f: &RawFloes) -> FloeArea {
+    let p = floe_key;
     let length = c.finite(&p("length"), f.length);
     c.declared(&p("length"), length);
     let width = c.finite(&p("width"), f.width);
@@ -976,161 +1042,178 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
     let velocity = c.vec3(&p("velocity"), f.velocity.unwrap_or([0.0; 3]));
     let d_ok = c.ok(&[&p("particle_diameter")]);
     let area_ok = c.ok(&[&p("length"), &p("width")]);
-    let smaller_side = length.min(width);
-
-    let shapes = match kind {
-        FloeKind::Polygon => {
-            let size = need(c, "average_size", f.average_size);
-            let thickness = need(c, "thickness", f.thickness);
-            if let Some(a) = size {
-                c.positive(&p("average_size"), a);
-                if d_ok && c.ok(&[&p("average_size")]) && a <= d {
-                    c.err(
-                        &p("average_size"),
-                        format!(
-                            "must be > ice.floes.particle_diameter = {} (a floe of at least one \
-                             particle)",
-                            fmt_num(d)
-                        ),
-                    );
-                }
-                if area_ok && c.ok(&[&p("average_size")]) && a >= smaller_side {
-                    c.err(
-                        &p("average_size"),
-                        format!(
-                            "must be < min(ice.floes.length, ice.floes.width) = {}: the area must \
-                             hold more than one floe",
-                            fmt_num(smaller_side)
-                        ),
-                    );
-                }
-            }
-            if let Some(h) = thickness {
-                c.positive(&p("thickness"), h);
-                if d_ok {
-                    c.at_least(
-                        &p("thickness"),
-                        h,
-                        d,
-                        &format!(
-                            "ice.floes.particle_diameter = {} (at least one particle)",
-                            fmt_num(d)
-                        ),
-                    );
-                }
-            }
-            match (size, thickness) {
-                (Some(average_size), Some(thickness)) => Some(FloeShapes::Polygon {
-                    average_size,
-                    thickness,
-                }),
-                _ => None,
-            }
-        }
-        FloeKind::Circle | FloeKind::Rectangle => {
-            if c.ok(&[&p("concentration")]) && conc > MAX_RANDOM_CONCENTRATION {
-                c.err(
-                    &p("concentration"),
-                    format!(
-                        "must be ≤ {MAX_RANDOM_CONCENTRATION} for {} floes: random placement \
-                         without overlap cannot pack them denser; use kind = \"polygon\" for a \
-                         close pack",
-                        kind.name()
-                    ),
-                );
-            }
-            let size_mean = need(c, "size_mean", f.size_mean);
-            let size_variance = need(c, "size_variance", f.size_variance);
-            let thickness_mean = need(c, "thickness_mean", f.thickness_mean);
-            let thickness_variance = need(c, "thickness_variance", f.thickness_variance);
-            if let Some(m) = size_mean {
-                c.positive(&p("size_mean"), m);
-                if d_ok {
-                    c.at_least(
-                        &p("size_mean"),
-                        m,
-                        2.0 * d,
-                        &format!(
-                            "2·ice.floes.particle_diameter = {} (a floe at least two particles \
-                             across)",
-                            fmt_num(2.0 * d)
-                        ),
-                    );
-                }
-                if area_ok && c.ok(&[&p("size_mean")]) && m >= smaller_side {
-                    c.err(
-                        &p("size_mean"),
-                        format!(
-                            "must be < min(ice.floes.length, ice.floes.width) = {}: the floes must \
-                             fit in the area",
-                            fmt_num(smaller_side)
-                        ),
-                    );
-                }
-            }
-            if let Some(v) = size_variance {
-                c.non_negative(&p("size_variance"), v);
-            }
-            if let Some(h) = thickness_mean {
-                c.positive(&p("thickness_mean"), h);
-                if d_ok {
-                    c.at_least(
-                        &p("thickness_mean"),
-                        h,
-                        d,
-                        &format!(
-                            "ice.floes.particle_diameter = {} (at least one particle)",
-                            fmt_num(d)
-                        ),
-                    );
-                }
-            }
-            if let Some(v) = thickness_variance {
-                c.non_negative(&p("thickness_variance"), v);
-            }
-            let aspect_ratio = if kind == FloeKind::Rectangle {
-                c.number(&p("aspect_ratio"), f.aspect_ratio)
-            } else {
-                0.5
-            };
-            match (size_mean, size_variance, thickness_mean, thickness_variance) {
-                (Some(sm), Some(sv), Some(tm), Some(tv)) => {
-                    let size = Normal {
-                        mean: sm,
-                        variance: sv,
-                    };
-                    let thickness = Normal {
-                        mean: tm,
-                        variance: tv,
-                    };
-                    Some(if kind == FloeKind::Circle {
-                        FloeShapes::Circle {
-                            diameter: size,
-                            thickness,
-                        }
-                    } else {
-                        FloeShapes::Rectangle {
-                            length: size,
-                            aspect_ratio,
-                            thickness,
-                        }
-                    })
-                }
-                _ => None,
-            }
-        }
-    };
-    let shapes = shapes?;
-    ok.then_some(FloeField {
+    FloeArea {
         length,
         width,
-        position: f.position,
-        concentration: conc,
-        shapes,
-        particle_diameter: d,
-        packing: f.packing.unwrap_or(Packing::Cubic),
+        d,
+        conc,
         velocity,
+        d_ok,
+        area_ok,
+    }
+}
+
+/// Checks a floe thickness key (`thickness` or `thickness_mean`, value `h` [m]): positive
+/// and at least one particle diameter.
+fn check_floe_thickness(c: &mut Checker<'_, '_>, key: &str, h: f64, area: &FloeArea) {
+    let p = floe_key;
+    c.positive(&p(key), h);
+    if area.d_ok {
+        c.at_least(
+            &p(key),
+            h,
+            area.d,
+            &format!(
+                "ice.floes.particle_diameter = {} (at least one particle)",
+                fmt_num(area.d)
+            ),
+        );
+    }
+}
+
+/// `kind = "polygon"`: a Voronoi close pack of floes of `average_size` and `thickness` [m].
+fn polygon_floes(
+    c: &mut Checker<'_, '_>,
+    f: &RawFloes,
+    area: &FloeArea,
+    ok: &mut bool,
+) -> Option<FloeShapes> {
+    let p = floe_key;
+    let (d, smaller_side) = (area.d, area.smaller_side());
+    let size = need_floe_key(c, f.kind, "average_size", f.average_size, ok);
+    let thickness = need_floe_key(c, f.kind, "thickness", f.thickness, ok);
+    if let Some(a) = size {
+        c.positive(&p("average_size"), a);
+        if area.d_ok && c.ok(&[&p("average_size")]) && a <= d {
+            c.err(
+                &p("average_size"),
+                format!(
+                    "must be > ice.floes.particle_diameter = {} (a floe of at least one \
+                     particle)",
+                    fmt_num(d)
+                ),
+            );
+        }
+        if area.area_ok && c.ok(&[&p("average_size")]) && a >= smaller_side {
+            c.err(
+                &p("average_size"),
+                format!(
+                    "must be < min(ice.floes.length, ice.floes.width) = {}: the area must \
+                     hold more than one floe",
+                    fmt_num(smaller_side)
+                ),
+            );
+        }
+    }
+    if let Some(h) = thickness {
+        check_floe_thickness(c, "thickness", h, area);
+    }
+    match (size, thickness) {
+        (Some(average_size), Some(thickness)) => Some(FloeShapes::Polygon {
+            average_size,
+            thickness,
+        }),
+        _ => None,
+    }
+}
+
+/// `kind = "circle"` or `"rectangle"`: floes placed at random without overlap, their size
+/// and thickness [m] drawn from normal distributions.
+fn random_floes(
+    c: &mut Checker<'_, '_>,
+    f: &RawFloes,
+    area: &FloeArea,
+    ok: &mut bool,
+) -> Option<FloeShapes> {
+    let p = floe_key;
+    let kind = f.kind;
+    if c.ok(&[&p("concentration")]) && area.conc > MAX_RANDOM_CONCENTRATION {
+        c.err(
+            &p("concentration"),
+            format!(
+                "must be ≤ {MAX_RANDOM_CONCENTRATION} for {} floes: random placement \
+                 without overlap cannot pack them denser; use kind = \"polygon\" for a \
+                 close pack",
+                kind.name()
+            ),
+        );
+    }
+    let size_mean = need_floe_key(c, kind, "size_mean", f.size_mean, ok);
+    let size_variance = need_floe_key(c, kind, "size_variance", f.size_variance, ok);
+    let thickness_mean = need_floe_key(c, kind, "thickness_mean", f.thickness_mean, ok);
+    let thickness_variance = need_floe_key(c, kind, "thickness_variance", f.thickness_variance, ok);
+    if let Some(m) = size_mean {
+        check_floe_size_mean(c, m, area);
+    }
+    if let Some(v) = size_variance {
+        c.non_negative(&p("size_variance"), v);
+    }
+    if let Some(h) = thickness_mean {
+        check_floe_thickness(c, "thickness_mean", h, area);
+    }
+    if let Some(v) = thickness_variance {
+        c.non_negative(&p("thickness_variance"), v);
+    }
+    let aspect_ratio = if kind == FloeKind::Rectangle {
+        c.number(&p("aspect_ratio"), f.aspect_ratio)
+    } else {
+        0.5
+    };
+    let (Some(sm), Some(sv), Some(tm), Some(tv)) =
+        (size_mean, size_variance, thickness_mean, thickness_variance)
+    else {
+        return None;
+    };
+    let size = Normal {
+        mean: sm,
+        variance: sv,
+    };
+    let thickness = Normal {
+        mean: tm,
+        variance: tv,
+    };
+    Some(if kind == FloeKind::Circle {
+        FloeShapes::Circle {
+            diameter: size,
+            thickness,
+        }
+    } else {
+        FloeShapes::Rectangle {
+            length: size,
+            aspect_ratio,
+            thickness,
+        }
     })
+}
+
+/// Checks `size_mean` (`m` [m]) of random floes: positive, at least two particles across and
+/// smaller than the field.
+fn check_floe_size_mean(c: &mut Checker<'_, '_>, m: f64, area: &FloeArea) {
+    let p = floe_key;
+    let (d, smaller_side) = (area.d, area.smaller_side());
+    c.positive(&p("size_mean"), m);
+    if area.d_ok {
+        c.at_least(
+            &p("size_mean"),
+            m,
+            2.0 * d,
+            &format!(
+                "2·ice.floes.particle_diameter = {} (a floe at least two particles \
+                 across)",
+                fmt_num(2.0 * d)
+            ),
+        );
+    }
+    if area.area_ok && c.ok(&[&p("size_mean")]) && m >= smaller_side {
+        c.err(
+            &p("size_mean"),
+            format!(
+                "must be < min(ice.floes.length, ice.floes.width) = {}: the floes must \
+                 fit in the area",
+                fmt_num(smaller_side)
+            ),
+        );
+    }
 }
 
 fn ridge(

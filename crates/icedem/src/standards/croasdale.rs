@@ -46,9 +46,43 @@ pub struct CroasdaleInput {
     pub g: f64,
 }
 
-/// Horizontal load of the Croasdale 2D method (ISO 19906:2010 A.8.2.4.4). Terms: `Lc`, `lc`,
-/// `xi`, `q`, `H_B`, `H_P`, `P`, `H_R`, `H_L`, `H_T`, `H_sum`, `1-H_B/(sf lc h)`; total H [N].
-pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
+/// The inputs as checked, angles in radians.
+struct Checked {
+    /// Ice thickness h [m].
+    h: f64,
+    /// Waterline width D [m].
+    d: f64,
+    /// Flexural strength σf [Pa].
+    sigma_f: f64,
+    /// Young's modulus E [Pa].
+    e: f64,
+    /// Poisson's ratio ν [-].
+    nu: f64,
+    /// Water density ρw [kg/m³].
+    rho_w: f64,
+    /// Ice density ρi [kg/m³].
+    rho_i: f64,
+    /// Ice–structure friction μ [-].
+    mu: f64,
+    /// Ice–ice friction μi [-].
+    mu_i: f64,
+    /// Rubble height hr [m].
+    h_r: f64,
+    /// Rubble porosity e [-].
+    por: f64,
+    /// Rubble angle θ [rad].
+    theta: f64,
+    /// Rubble friction angle φ [rad].
+    phi: f64,
+    /// Rubble cohesion c [Pa].
+    c: f64,
+    /// Gravity g [m/s²].
+    g: f64,
+}
+
+/// Checks every input and converts the angles to radians; also returns the slope angle α
+/// [rad].
+fn check(input: &CroasdaleInput) -> Result<(Checked, f64), StandardError> {
     let h = positive("--h", input.h)?;
     let d = positive("--d", input.d)?;
     let sigma_f = positive("--sigma-f", input.sigma_f)?;
@@ -81,34 +115,98 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
     let phi = phi_deg.to_radians();
     let c = non_negative("--cohesion", input.cohesion)?;
     let g = positive("--g", input.g)?;
+    let k = Checked {
+        h,
+        d,
+        sigma_f,
+        e,
+        nu,
+        rho_w,
+        rho_i,
+        mu,
+        mu_i,
+        h_r,
+        por,
+        theta,
+        phi,
+        c,
+        g,
+    };
+    Ok((k, alpha))
+}
 
-    let (sa, ca, ta) = (alpha.sin(), alpha.cos(), alpha.tan());
-    let cot_a = 1.0 / ta;
-    let cot_t = 1.0 / theta.tan();
-    let denom_r = positive_denominator("--mu", "cos α − μ sin α", ca - mu * sa)?;
-    let denom_t = positive_denominator("--mu", "sin α − μ cos α", sa - mu * ca)?;
+/// The trigonometry of the slope angle α and the rubble angle θ the terms share.
+struct Slope {
+    /// sin α, cos α, tan α [-].
+    sa: f64,
+    ca: f64,
+    ta: f64,
+    /// cot α, cot θ [-].
+    cot_a: f64,
+    cot_t: f64,
+    /// cos α − μ sin α, the ride-up and breaking denominator [-].
+    denom_r: f64,
+    /// sin α − μ cos α, the block-turning denominator [-].
+    denom_t: f64,
+}
 
-    let mut b = Breakdown::new("croasdale");
+impl Slope {
+    /// The slope of angle `alpha` [rad] with friction μ and rubble angle θ of `k`; refuses a
+    /// friction that makes a denominator ≤ 0 (the ice would not slide up).
+    fn of(alpha: f64, k: &Checked) -> Result<Slope, StandardError> {
+        let (sa, ca, ta) = (alpha.sin(), alpha.cos(), alpha.tan());
+        let cot_a = 1.0 / ta;
+        let cot_t = 1.0 / k.theta.tan();
+        let denom_r = positive_denominator("--mu", "cos α − μ sin α", ca - k.mu * sa)?;
+        let denom_t = positive_denominator("--mu", "sin α − μ cos α", sa - k.mu * ca)?;
+        Ok(Slope {
+            sa,
+            ca,
+            ta,
+            cot_a,
+            cot_t,
+            denom_r,
+            denom_t,
+        })
+    }
+}
+
+/// Pushes the characteristic length Lc = [E h³ / (12 ρw g (1−ν²))]^¼ [m], the crack-length
+/// modified width lc = D + π² Lc / 4 [m] and the slope factor
+/// ξ = (sin α + μ cos α)/(cos α − μ sin α) [-]; returns (lc, ξ).
+fn lengths_and_slope_factor(b: &mut Breakdown, k: &Checked, s: &Slope) -> (f64, f64) {
+    let (h, e, g) = (k.h, k.e, k.g);
     let lc_big = b.push(
         "Lc",
         "characteristic length [E h^3 / (12 rho_w g (1 - nu^2))]^(1/4)",
-        (e * h.powi(3) / (12.0 * rho_w * g * (1.0 - nu * nu))).powf(0.25),
+        (e * h.powi(3) / (12.0 * k.rho_w * g * (1.0 - k.nu * k.nu))).powf(0.25),
         "m",
     );
     let lc = b.push(
         "lc",
         "crack-length modified width D + pi^2 Lc / 4",
-        d + PI * PI * lc_big / 4.0,
+        k.d + PI * PI * lc_big / 4.0,
         "m",
     );
     let xi = b.push(
         "xi",
         "(sin a + mu cos a) / (cos a - mu sin a)",
-        (sa + mu * ca) / denom_r,
+        (s.sa + k.mu * s.ca) / s.denom_r,
         "-",
     );
-    let q = 1.0 - theta.tan() / ta;
-    if h_r > 0.0 && q < 0.0 {
+    (lc, xi)
+}
+
+/// Pushes the rubble factor q = 1 − tan θ / tan α [-]; refuses a rubble angle steeper than
+/// the slope where there is rubble.
+fn rubble_factor(
+    b: &mut Breakdown,
+    input: &CroasdaleInput,
+    k: &Checked,
+    s: &Slope,
+) -> Result<f64, StandardError> {
+    let q = 1.0 - k.theta.tan() / s.ta;
+    if k.h_r > 0.0 && q < 0.0 {
         return Err(err(
             "--theta-deg",
             format!(
@@ -117,46 +215,90 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
             ),
         ));
     }
-    let q = b.push("q", "1 - tan theta / tan a", q, "-");
-    let h_b = b.push(
+    Ok(b.push("q", "1 - tan theta / tan a", q, "-"))
+}
+
+/// Pushes the breaking term H_B = 0.68 ξ σf (ρw g h⁵ / E)^¼ lc [N].
+fn breaking(b: &mut Breakdown, k: &Checked, xi: f64, lc: f64) -> f64 {
+    b.push(
         "H_B",
         "breaking: 0.68 xi sigma_f (rho_w g h^5 / E)^(1/4) lc",
-        0.68 * xi * sigma_f * (rho_w * g * h.powi(5) / e).powf(0.25) * lc,
+        0.68 * xi * k.sigma_f * (k.rho_w * k.g * k.h.powi(5) / k.e).powf(0.25) * lc,
         "N",
-    );
-    let wr = rho_i * g * (1.0 - por); // rubble unit weight [N/m³]
-    let h_p = b.push(
+    )
+}
+
+/// Pushes the rubble-push term H_P = D hr² μi ρi g (1−e) q² / (2 tan θ) [N]; `wr` is the
+/// rubble unit weight ρi g (1−e) [N/m³].
+fn rubble_push(b: &mut Breakdown, k: &Checked, q: f64, wr: f64) -> f64 {
+    b.push(
         "H_P",
         "push through rubble: D hr^2 mu_i rho_i g (1-e) q^2 / (2 tan theta)",
-        d * h_r * h_r * mu_i * wr * q * q / (2.0 * theta.tan()),
+        k.d * k.h_r * k.h_r * k.mu_i * wr * q * q / (2.0 * k.theta.tan()),
         "N",
-    );
+    )
+}
+
+/// Pushes the ride-up force per unit width P [N/m] (rubble on the sheet riding up and the
+/// sheet itself) and the ride-up term H_R = D P / (cos α − μ sin α) [N]; returns H_R.
+fn ride_up(b: &mut Breakdown, k: &Checked, s: &Slope, q: f64, wr: f64) -> f64 {
+    let (mu, mu_i, h_r) = (k.mu, k.mu_i, k.h_r);
+    let (sa, ca) = (s.sa, s.ca);
     let p = b.push(
         "P",
         "ride-up force per unit width on the slope",
-        0.5 * mu_i * (mu_i + mu) * wr * h_r * h_r * sa * (cot_t - cot_a) * q
-            + 0.5 * (mu_i + mu) * wr * h_r * h_r * ca * cot_a * q
-            + h_r * h * rho_i * g * (sa + mu * ca) / sa,
+        0.5 * mu_i * (mu_i + mu) * wr * h_r * h_r * sa * (s.cot_t - s.cot_a) * q
+            + 0.5 * (mu_i + mu) * wr * h_r * h_r * ca * s.cot_a * q
+            + h_r * k.h * k.rho_i * k.g * (sa + mu * ca) / sa,
         "N/m",
     );
-    let h_ride = b.push(
+    b.push(
         "H_R",
         "ride-up: D P / (cos a - mu sin a)",
-        d * p / denom_r,
+        k.d * p / s.denom_r,
         "N",
-    );
-    let h_l = b.push(
+    )
+}
+
+/// Pushes the rubble-lift term
+/// H_L = ξ D hr q [hr ρi g (1−e) (cot θ − cot α + tan φ q)/2 + c] [N].
+fn rubble_lift(b: &mut Breakdown, k: &Checked, s: &Slope, xi: f64, q: f64, wr: f64) -> f64 {
+    let h_r = k.h_r;
+    b.push(
         "H_L",
         "lift rubble: xi D hr q [hr rho_i g (1-e) (cot theta - cot a + tan phi q)/2 + c]",
-        xi * d * h_r * q * (0.5 * h_r * wr * (cot_t - cot_a + phi.tan() * q) + c),
+        xi * k.d * h_r * q * (0.5 * h_r * wr * (s.cot_t - s.cot_a + k.phi.tan() * q) + k.c),
         "N",
-    );
-    let h_t = b.push(
+    )
+}
+
+/// Pushes the block-turning term H_T = 1.5 D h² ρi g cos α / (sin α − μ cos α) [N].
+fn block_turning(b: &mut Breakdown, k: &Checked, s: &Slope) -> f64 {
+    b.push(
         "H_T",
         "turn blocks at the top: 1.5 D h^2 rho_i g cos a / (sin a - mu cos a)",
-        1.5 * d * h * h * rho_i * g * ca / denom_t,
+        1.5 * k.d * k.h * k.h * k.rho_i * k.g * s.ca / s.denom_t,
         "N",
-    );
+    )
+}
+
+/// Horizontal load of the Croasdale 2D method (ISO 19906:2010 A.8.2.4.4, SPEC §6). Terms:
+/// `Lc`, `lc`, `xi`, `q`, `H_B`, `H_P`, `P`, `H_R`, `H_L`, `H_T`, `H_sum`,
+/// `1-H_B/(sf lc h)`; total H [N].
+pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
+    let (k, alpha) = check(input)?;
+    let s = Slope::of(alpha, &k)?;
+    let mut b = Breakdown::new("croasdale");
+    let (lc, xi) = lengths_and_slope_factor(&mut b, &k, &s);
+    let q = rubble_factor(&mut b, input, &k, &s)?;
+    // The five terms, in the order ISO 19906 lists them: breaking, rubble push, ride-up,
+    // rubble lift, block turning.
+    let h_b = breaking(&mut b, &k, xi, lc);
+    let wr = k.rho_i * k.g * (1.0 - k.por); // rubble unit weight [N/m³]
+    let h_p = rubble_push(&mut b, &k, q, wr);
+    let h_ride = ride_up(&mut b, &k, &s, q, wr);
+    let h_l = rubble_lift(&mut b, &k, &s, xi, q, wr);
+    let h_t = block_turning(&mut b, &k, &s);
     let sum = b.push(
         "H_sum",
         "H_P + H_L + H_T + H_R + H_B",
@@ -166,7 +308,7 @@ pub fn croasdale(input: &CroasdaleInput) -> Result<Breakdown, StandardError> {
     let f = positive_denominator(
         "--alpha-deg/--mu",
         "1 − H_B/(σf·lc·h)",
-        1.0 - h_b / (sigma_f * lc * h),
+        1.0 - h_b / (k.sigma_f * lc * k.h),
     )?;
     b.push(
         "1-H_B/(sf lc h)",

@@ -4,7 +4,7 @@
 //! added in chunk order, so any thread count gives the same bits.
 
 use super::incidence::sum_slots;
-use super::structure::{StructureSum, WALL_SLOTS};
+use super::structure::{StructurePose, StructureSum, WALL_SLOTS};
 use super::{Simulation, StepProbe, CHUNK, FIXED};
 use crate::model::mesh_grid::MeshContact;
 use crate::physics::bond::FailureMode;
@@ -19,10 +19,44 @@ struct ChunkSum {
     max_move2: f64,
 }
 
+/// One chunk's slices of the particle state that pass 2 advances.
+struct ChunkState<'a> {
+    /// Positions [m].
+    x: &'a mut [DVec3],
+    /// Velocities at the full step [m/s].
+    v: &'a mut [DVec3],
+    /// Velocities at the half step [m/s].
+    vh: &'a mut [DVec3],
+    /// Angular velocities at the full step [rad/s].
+    w: &'a mut [DVec3],
+    /// Angular velocities at the half step [rad/s].
+    wh: &'a mut [DVec3],
+    /// Wall contact slots, [`WALL_SLOTS`] per particle.
+    slots: &'a mut [u32],
+    /// Wall tangential springs [m], [`WALL_SLOTS`] per particle.
+    springs: &'a mut [DVec3],
+}
+
+/// The load on one particle after all its contributions are summed.
+struct ParticleLoad {
+    /// Force [N].
+    force: DVec3,
+    /// Torque [N·m].
+    torque: DVec3,
+    /// Added mass of the water moving with it [kg].
+    added_mass: f64,
+}
+
+/// Local (non-viscous) damping: each component of `f` is reduced by `alpha·|f|` against
+/// the sign of the matching component of `v` (zero where `v` is zero).
+fn local_damping(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
+    f - alpha * f.abs() * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO)
+}
+
 impl Simulation {
     /// Pass 2: per-particle sums, water, structure, boundary and integration.
     pub(super) fn integrate(&mut self, broken: Vec<(u32, FailureMode)>) -> StepProbe {
-        let (dt, time) = (self.dt, self.time);
+        let dt = self.dt;
         let n = self.position.len();
         let mut position = std::mem::take(&mut self.position);
         let mut velocity = std::mem::take(&mut self.velocity);
@@ -33,8 +67,6 @@ impl Simulation {
         let mut wall_spring = std::mem::take(&mut self.wall_spring);
         let this = &*self;
         let pose = self.structure_pose();
-        let n_panels = self.panels.as_ref().map_or(0, |p| p.count());
-        let n_parts = self.part_forces.len();
         let sums: Vec<ChunkSum> = position
             .par_chunks_mut(CHUNK)
             .zip(velocity.par_chunks_mut(CHUNK))
@@ -45,66 +77,16 @@ impl Simulation {
             .zip(wall_spring.par_chunks_mut(CHUNK * WALL_SLOTS))
             .enumerate()
             .map(|(c, ((((((x, v), vh), w), wh), slots), springs))| {
-                let mut sum = ChunkSum {
-                    structure: StructureSum::new(n_panels, n_parts),
-                    max_move2: 0.0,
+                let chunk = ChunkState {
+                    x,
+                    v,
+                    vh,
+                    w,
+                    wh,
+                    slots,
+                    springs,
                 };
-                let mut found: Vec<MeshContact> = Vec::new();
-                for k in 0..x.len() {
-                    let i = c * CHUNK + k;
-                    let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
-                    sum_slots(&this.pair_inc, &this.pair_load, i, &mut f, &mut t);
-                    sum_slots(&this.bond_inc, &this.bond_load, i, &mut f, &mut t);
-                    let wl = this.water_on(i, x[k], v[k], w[k], time);
-                    f += wl.force;
-                    t += wl.torque;
-                    let slot = k * WALL_SLOTS..(k + 1) * WALL_SLOTS;
-                    this.structure_contacts(
-                        i,
-                        (x[k], v[k], w[k]),
-                        &pose,
-                        &mut slots[slot.clone()],
-                        &mut springs[slot],
-                        &mut found,
-                        (&mut f, &mut t),
-                        &mut sum.structure,
-                    );
-                    if let Some(fa) = this.anchor_force(i, x[k], v[k], time) {
-                        f += fa;
-                    }
-                    if let Some(fe) = this.external_force(i) {
-                        f += fe;
-                    }
-                    if this.flags[i] & FIXED != 0 {
-                        sum.max_move2 = sum
-                            .max_move2
-                            .max((x[k] - this.reference[i]).length_squared());
-                        continue;
-                    }
-                    if this.local_damping > 0.0 {
-                        let damp = |f: DVec3, v: DVec3| {
-                            f - this.local_damping
-                                * f.abs()
-                                * DVec3::select(v.cmpne(DVec3::ZERO), v.signum(), DVec3::ZERO)
-                        };
-                        f = damp(f, vh[k]);
-                        t = damp(t, wh[k]);
-                    }
-                    let m = this.mass[i];
-                    advance(
-                        &mut x[k],
-                        &mut vh[k],
-                        &mut v[k],
-                        f / (m + wl.added_mass),
-                        dt,
-                    );
-                    let mut zero = DVec3::ZERO;
-                    advance(&mut zero, &mut wh[k], &mut w[k], t / this.inertia[i], dt);
-                    sum.max_move2 = sum
-                        .max_move2
-                        .max((x[k] - this.reference[i]).length_squared());
-                }
-                sum
+                this.integrate_chunk(c, chunk, &pose)
             })
             .collect();
         debug_assert_eq!(n, position.len());
@@ -119,11 +101,122 @@ impl Simulation {
             breaks: broken.len() as u32,
             ..StepProbe::default()
         };
+        let max_move2 = self.add_chunk_sums(&sums, &mut probe);
+        if self.crushing.is_some() {
+            let structure_sums: Vec<&StructureSum> = sums.iter().map(|s| &s.structure).collect();
+            self.apply_crushing(&structure_sums, probe.force);
+        }
+        self.move_structure(&probe);
+        if max_move2 > 0.25 * self.skin * self.skin {
+            self.rebuild = true;
+        }
+        self.time += dt;
+        self.step += 1;
+        probe
+    }
+
+    /// Sums the loads on and advances the particles of chunk `c`; returns what the chunk
+    /// adds to the structure and its largest squared move since the last pair-list build.
+    fn integrate_chunk(&self, c: usize, s: ChunkState<'_>, pose: &StructurePose) -> ChunkSum {
+        let n_panels = self.panels.as_ref().map_or(0, |p| p.count());
+        let mut sum = ChunkSum {
+            structure: StructureSum::new(n_panels, self.part_forces.len()),
+            max_move2: 0.0,
+        };
+        let mut found: Vec<MeshContact> = Vec::new();
+        for k in 0..s.x.len() {
+            let i = c * CHUNK + k;
+            let slot = k * WALL_SLOTS..(k + 1) * WALL_SLOTS;
+            let load = self.particle_load(
+                i,
+                (s.x[k], s.v[k], s.w[k]),
+                pose,
+                (&mut s.slots[slot.clone()], &mut s.springs[slot]),
+                &mut found,
+                &mut sum.structure,
+            );
+            if self.flags[i] & FIXED == 0 {
+                let (vel, ang) = ((&mut s.vh[k], &mut s.v[k]), (&mut s.wh[k], &mut s.w[k]));
+                self.advance_particle(i, load, &mut s.x[k], vel, ang);
+            }
+            sum.max_move2 = sum
+                .max_move2
+                .max((s.x[k] - self.reference[i]).length_squared());
+        }
+        sum
+    }
+
+    /// The load on particle `i` at position `x`, velocity `v` and angular velocity `w`:
+    /// its contact and bond slots, the water, the structure (which also fills the wall
+    /// `slots` and `springs` and adds to `structure`), its anchor and any external force,
+    /// summed in this order (the WGSL twin sums in the same order).
+    fn particle_load(
+        &self,
+        i: usize,
+        (x, v, w): (DVec3, DVec3, DVec3),
+        pose: &StructurePose,
+        (slots, springs): (&mut [u32], &mut [DVec3]),
+        found: &mut Vec<MeshContact>,
+        structure: &mut StructureSum,
+    ) -> ParticleLoad {
+        let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+        sum_slots(&self.pair_inc, &self.pair_load, i, &mut f, &mut t);
+        sum_slots(&self.bond_inc, &self.bond_load, i, &mut f, &mut t);
+        let wl = self.water_on(i, x, v, w, self.time);
+        f += wl.force;
+        t += wl.torque;
+        self.structure_contacts(
+            i,
+            (x, v, w),
+            pose,
+            slots,
+            springs,
+            found,
+            (&mut f, &mut t),
+            structure,
+        );
+        if let Some(fa) = self.anchor_force(i, x, v, self.time) {
+            f += fa;
+        }
+        if let Some(fe) = self.external_force(i) {
+            f += fe;
+        }
+        ParticleLoad {
+            force: f,
+            torque: t,
+            added_mass: wl.added_mass,
+        }
+    }
+
+    /// Advances free particle `i` by one central-difference step (SPEC §2.6) under `load`,
+    /// after local damping against the half-step velocities.
+    fn advance_particle(
+        &self,
+        i: usize,
+        load: ParticleLoad,
+        x: &mut DVec3,
+        (vh, v): (&mut DVec3, &mut DVec3),
+        (wh, w): (&mut DVec3, &mut DVec3),
+    ) {
+        let (mut f, mut t) = (load.force, load.torque);
+        if self.local_damping > 0.0 {
+            f = local_damping(f, *vh, self.local_damping);
+            t = local_damping(t, *wh, self.local_damping);
+        }
+        let m = self.mass[i];
+        advance(x, vh, v, f / (m + load.added_mass), self.dt);
+        let mut zero = DVec3::ZERO;
+        advance(&mut zero, wh, w, t / self.inertia[i], self.dt);
+    }
+
+    /// Adds the chunk sums in chunk order into `probe`, the panel, uncovered and part
+    /// forces and the wall-slot overflow count; returns the largest squared move [m²].
+    fn add_chunk_sums(&mut self, sums: &[ChunkSum], probe: &mut StepProbe) -> f64 {
         let mut max_move2 = 0.0f64;
         self.panel_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
         self.uncovered_force = DVec3::ZERO;
         self.part_forces.iter_mut().for_each(|f| *f = DVec3::ZERO);
-        for s in &sums {
+        for s in sums {
             let st = &s.structure;
             probe.force += st.force;
             probe.moment += st.moment;
@@ -140,16 +233,6 @@ impl Simulation {
             probe.crushing_force += st.crushing_force;
             probe.crushing_contacts += st.crushing_contacts;
         }
-        if self.crushing.is_some() {
-            let structure_sums: Vec<&StructureSum> = sums.iter().map(|s| &s.structure).collect();
-            self.apply_crushing(&structure_sums, probe.force);
-        }
-        self.move_structure(&probe);
-        if max_move2 > 0.25 * self.skin * self.skin {
-            self.rebuild = true;
-        }
-        self.time += dt;
-        self.step += 1;
-        probe
+        max_move2
     }
 }
