@@ -8,29 +8,32 @@
 //! order, by the same `add_step` the CPU uses; so are the crushing totals (SPEC §2.4b: the
 //! volume crushed away, the volume and number of particles removed), from the same log.
 
+pub(crate) mod layouts;
+mod restore;
+mod setup;
+
 use crate::device::{Gpu, GpuError};
 use crate::kernel::{self, Kernel};
-use crate::physics::bond::{failure_mode, GpuBondConst, GpuBondLaw};
-use crate::physics::crushing::{GpuCrushingParams, FIXED, REMOVED};
+use crate::physics::bond::failure_mode;
+use crate::physics::crushing::GpuCrushingParams;
 use crate::physics::water::GpuWaterLaw;
 use crate::position;
 use crate::stages::neighbors::{initial_capacity, Neighbors};
 use crate::stages::panels::PanelStage;
-use crate::stages::structure::{
-    near_structure_count, Entries, GpuMesh, GpuPose, GpuStructurePart, ParticleColumns,
-    StructurePanels, StructureStage, NO_FEATURE, WALL_SLOTS,
-};
+use crate::stages::structure::{GpuStructurePart, StructureStage, NO_FEATURE, WALL_SLOTS};
 use crate::state::{status, DeviceState, BREAK_MODE_BITS};
-use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use icedem::model::backend::CrushingTotals;
-use icedem::model::mesh_grid::MeshGrid;
 use icedem::model::state::CrushedParticle;
 use icedem::model::state::{bond_classes, BondBreak};
-use icedem::model::state::{EngineState, SnapshotError, StepProbe};
+use icedem::model::state::{EngineState, StepProbe};
 use icedem::model::{Model, StructureMotion};
 use icedem::physics::bond::BondState;
 use icedem::physics::bond::MODES;
+use layouts::{BreakEntry, IntegrateParams, MotionState};
+use setup::{
+    refuse_unsupported, structure_stage, BondsSetup, ContactsSetup, IntegrateSetup, MotionSetup,
+};
 use std::time::{Duration, Instant};
 
 /// The stages of a step, in order (the `bench` columns; DESIGN.md's vocabulary).
@@ -48,89 +51,6 @@ const CONTACTS_WGSL: &str = include_str!("stages/contacts.wgsl");
 pub(crate) const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
 pub(crate) const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
 const MOTION_WGSL: &str = include_str!("stages/motion.wgsl");
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct MotionParams {
-    mode: u32,
-    pad: u32,
-    dt: f32,
-    l: f32,
-    towed: [f32; 4],
-    stiffness: [f32; 4],
-    damping: [f32; 4],
-    free: [f32; 4],
-    reference_cell: [i32; 4],
-    reference_offset: [f32; 4],
-}
-const _: () = assert!(std::mem::size_of::<MotionParams>() == 112);
-
-/// The structure's motion state on the device (StructureState in f32): displacement,
-/// velocity, half-step velocity, acceleration, each a `vec4<f32>`.
-type MotionState = [[f32; 4]; 4];
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct ContactLawGpu {
-    youngs_modulus: f32,
-    stiffness_ratio: f32,
-    friction: f32,
-    zeta: f32,
-    rubble_friction: f32,
-    rolling_friction: f32,
-    dt: f32,
-    l: f32,
-    n: u32,
-    pad: [u32; 3],
-}
-const _: () = assert!(std::mem::size_of::<ContactLawGpu>() == 48);
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct BondsParams {
-    bonds: u32,
-    log_capacity: u32,
-    dt: f32,
-    l: f32,
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct BondClassGpu {
-    law: u32,
-    pad: [u32; 3],
-    konst: GpuBondConst,
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct IntegrateParams {
-    n: u32,
-    base_step: u32,
-    dt: f32,
-    l: f32,
-    local_damping: f32,
-    crushing: u32,
-    pad: [f32; 2],
-}
-const _: () = assert!(std::mem::size_of::<IntegrateParams>() == 32);
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct AnchorGpu {
-    origin_cell: [i32; 4],
-    origin_offset: [f32; 4],
-    velocity: [f32; 4],
-    ramp: [f32; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable, Debug)]
-struct BreakEntry {
-    what: [u32; 4],
-    cell: [i32; 4],
-    offset: [f32; 4],
-}
 
 /// A model on the GPU.
 pub struct GpuEngine {
@@ -240,282 +160,55 @@ impl GpuEngine {
     /// Loads `model` onto `gpu` with room for `capacity` contact pairs and `entries`
     /// structure-contact entries to start with (both grow as needed; `None`: twice the
     /// particles near the structure at the start, at least 1,024).
+    ///
+    /// Each stage's buffers and kernels are built by its own function (`engine/setup.rs`),
+    /// called in the order a step runs the stages, so what a stage binds is read in one
+    /// place and this function only wires the stages into the engine.
     pub fn with_capacities(
         gpu: Gpu,
         model: &Model,
         capacity: u32,
         entries: Option<u32>,
     ) -> Result<GpuEngine, GpuEngineError> {
-        if model.steps >= 1 << (32 - BREAK_MODE_BITS) {
-            return Err(GpuEngineError::TooManySteps(model.steps));
-        }
-        if model.part_names.len() > 1 {
-            return Err(GpuEngineError::SeveralParts(model.part_names.clone()));
-        }
-        let crushing =
-            GpuCrushingParams::of(model.crushing.as_ref()).map_err(GpuEngineError::Crushing)?;
+        let crushing = refuse_unsupported(model)?;
         let (class_of, classes) = bond_classes(model);
         let state = DeviceState::new(&gpu, model, &class_of)?;
         let p = &model.particles;
-        let n = p.len() as u32;
         let r_max = p.iter().map(|q| q.radius).fold(0.0, f64::max);
         let neighbors = Neighbors::new(&gpu, &state, r_max, capacity.max(1))?;
-        let l = state.l;
-        let src = |stage: &str| -> String {
-            [
-                crate::POSITION_WGSL,
-                crate::physics::contact::WGSL,
-                crate::physics::crushing::WGSL,
-                crate::physics::bond::WGSL,
-                crate::physics::wave::WGSL,
-                crate::physics::water::WGSL,
-                crate::physics::integrate::WGSL,
-                stage,
-            ]
-            .join("\n")
-        };
-        let c = &model.contact;
-        let contact_law = kernel::uniform(
-            &gpu,
-            "contact law",
-            &ContactLawGpu {
-                youngs_modulus: c.youngs_modulus as f32,
-                stiffness_ratio: c.stiffness_ratio as f32,
-                friction: c.friction as f32,
-                zeta: icedem::physics::contact::damping_ratio(c.restitution) as f32,
-                rubble_friction: c.rubble_friction as f32,
-                rolling_friction: c.rolling_friction as f32,
-                dt: model.dt as f32,
-                l: l as f32,
-                n,
-                pad: [0; 3],
-            },
-        );
-        let k = Kernel::auto(&gpu, "contacts", &src(CONTACTS_WGSL), "compute_contacts");
-        let g = contacts_group(&gpu, &k, &contact_law, &state, &neighbors);
-        let contacts = (k, g);
-
-        let log_capacity = (model.bonds.len() as u32).clamp(1, LOG_CAPACITY);
-        let break_log = kernel::zeroed::<BreakEntry>(&gpu, "break log", log_capacity as usize)?;
-        let bonds_params = kernel::uniform(
-            &gpu,
-            "bonds params",
-            &BondsParams {
-                bonds: model.bonds.len() as u32,
-                log_capacity,
-                dt: model.dt as f32,
-                l: l as f32,
-            },
-        );
-        let class_buf: Vec<BondClassGpu> = classes
-            .iter()
-            .map(|(law, konst)| BondClassGpu {
-                law: *law as u32,
-                pad: [0; 3],
-                konst: konst.into(),
-            })
-            .collect();
-        let laws: Vec<GpuBondLaw> = model.bond_laws.iter().map(|l| l.into()).collect();
-        let class_buf = kernel::storage(&gpu, "bond classes", &class_buf)?;
-        let laws = kernel::storage(&gpu, "bond laws", &laws)?;
-        let k = Kernel::auto(&gpu, "bonds", &src(BONDS_WGSL), "compute_bonds");
-        let g = k.bind_at(
-            &gpu,
-            &[
-                (0, &bonds_params),
-                (1, &state.cell),
-                (2, &state.offset),
-                (3, &state.velocity_half),
-                (4, &state.omega_half),
-                (5, &state.bond_pair),
-                (6, &state.bond_class),
-                (7, &class_buf),
-                (8, &laws),
-                (9, &state.bond_broken),
-                (10, &state.bond_state),
-                (11, &state.bond_load),
-                (12, &state.status),
-                (13, &break_log),
-                (14, &state.info),
-            ],
-        );
-        let bonds = (k, g);
-
-        let anchors: Vec<AnchorGpu> = model
-            .anchors
-            .iter()
-            .map(|a| {
-                let (cell, mut offset) = position::split(a.origin, l);
-                offset[3] = a.stiffness as f32;
-                AnchorGpu {
-                    origin_cell: cell,
-                    origin_offset: offset,
-                    velocity: [
-                        a.velocity.x as f32,
-                        a.velocity.y as f32,
-                        a.velocity.z as f32,
-                        a.damping as f32,
-                    ],
-                    ramp: [a.ramp_time as f32, 0.0, 0.0, 0.0],
-                }
-            })
-            .collect();
-        let anchors = kernel::storage(&gpu, "anchors", &anchors)?;
-        // The structure's contact grid as the CPU engine builds it (Simulation::new).
-        let grid = MeshGrid::new(&model.mesh, 4.0 * r_max, r_max)
-            .map_err(|e| GpuEngineError::Model(format!("structure grid: {e}")))?;
-        let mesh = GpuMesh::new(&gpu, &model.mesh, &grid, l)?;
-        let entries = entries.unwrap_or_else(|| {
-            let near = near_structure_count(&grid, p.iter().map(|q| q.position), model.skin);
-            (2 * near as u32).max(1024)
-        });
-        let mut structure = StructureStage::new(
-            &gpu,
-            mesh,
-            ParticleColumns {
-                cell: &state.cell,
-                offset: &state.offset,
-                velocity: &state.velocity,
-                omega: &state.omega,
-                status: &state.status,
-            },
-            n,
-            &model.contact,
-            (model.dt, l, model.skin),
-            GpuPose::new(
-                DVec3::ZERO,
-                towed_velocity(&model.motion),
-                model.structure_reference,
-                l,
-            ),
-            Entries::Room(entries),
-            model.panels.as_ref().map(|layout| StructurePanels {
-                layout,
-                leg_of_vertex: &model.leg_of_vertex,
-            }),
-        )?;
-        if crushing.on != 0 {
-            structure.set_crushing(&gpu, crushing, &state.remaining)?;
-        }
+        let contacts = ContactsSetup::new(&gpu, model, &state, &neighbors);
+        let bonds = BondsSetup::new(&gpu, model, &state, &classes)?;
+        let structure = structure_stage(&gpu, model, &state, r_max, entries, crushing)?;
         let panels = PanelStage::new(&gpu, &structure, &state.status, BATCH)?;
-        let (mode, towed, stiffness, damping, free, mass) = match &model.motion {
-            StructureMotion::Fixed => (0, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
-            StructureMotion::Springs(o) => (
-                1,
-                DVec3::ZERO,
-                o.stiffness,
-                o.damping,
-                DVec3::from(o.free_directions().map(|f| if f { 1.0 } else { 0.0 })),
-                o.mass,
-            ),
-            StructureMotion::Towed(v) => (2, *v, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 1.0),
-        };
-        let f4 = |v: DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
-        let (reference_cell, reference_offset) = position::split(model.structure_reference, l);
-        let motion_params = kernel::uniform(
-            &gpu,
-            "motion params",
-            &MotionParams {
-                mode,
-                pad: 0,
-                dt: model.dt as f32,
-                l: l as f32,
-                towed: f4(towed, 0.0),
-                stiffness: f4(stiffness, mass),
-                damping: f4(damping, 0.0),
-                free: f4(free, 0.0),
-                reference_cell,
-                reference_offset,
-            },
-        );
-        let mut initial: MotionState = [[0.0; 4]; 4];
-        initial[1] = f4(towed, 0.0);
-        let motion_state = kernel::storage(&gpu, "motion state", &[initial])?;
-        let motion_src = [
-            crate::POSITION_WGSL,
-            crate::physics::integrate::WGSL,
-            MOTION_WGSL,
-        ]
-        .join("\n");
-        let k = Kernel::auto(&gpu, "motion", &motion_src, "move_structure");
-        let g = k.bind_at(
-            &gpu,
-            &[
-                (0, &motion_params),
-                (1, &structure.total),
-                (2, &structure.pose),
-                (3, &motion_state),
-                (4, &state.status),
-            ],
-        );
-        let motion = (k, g);
-        let force_log = kernel::zeroed::<GpuStructurePart>(&gpu, "force log", BATCH as usize)?;
-        let integrate_params = kernel::uniform(
-            &gpu,
-            "integrate params",
-            &IntegrateParams {
-                n,
-                base_step: 0,
-                dt: model.dt as f32,
-                l: l as f32,
-                local_damping: 0.0,
-                crushing: crushing.on,
-                pad: [0.0; 2],
-            },
-        );
-        let water_law = kernel::uniform(&gpu, "water", &GpuWaterLaw::at(&model.water, 0.0));
-        let source = src(INTEGRATE_WGSL);
-        let k = Kernel::auto(&gpu, "integrate", &source, "integrate");
-        let g = integrate_group(
-            &gpu,
-            &k,
-            [&integrate_params, &water_law, &anchors],
-            &structure,
-            &state,
-            &neighbors,
-        );
-        let integrate = (k, g);
-        let k = Kernel::auto(&gpu, "integrate", &source, "end_step");
-        let g = k.bind_at(&gpu, &[(19, &state.status)]);
-        let end_step = (k, g);
-        let k = Kernel::auto(&gpu, "integrate", &source, "log_step");
-        let g = k.bind_at(
-            &gpu,
-            &[
-                (0, &integrate_params),
-                (19, &state.status),
-                (20, &structure.total),
-                (21, &force_log),
-            ],
-        );
-        let log_step = (k, g);
+        let motion = MotionSetup::new(&gpu, model, &state, &structure)?;
+        let integrate = IntegrateSetup::new(&gpu, model, &state, &neighbors, &structure, crushing)?;
         Ok(GpuEngine {
             state,
             neighbors,
-            contacts,
-            bonds,
-            integrate,
-            end_step,
-            log_step,
+            contacts: contacts.kernel,
+            bonds: bonds.kernel,
+            integrate: integrate.integrate,
+            end_step: integrate.end_step,
+            log_step: integrate.log_step,
             structure,
             panels,
             panel_log: Vec::new(),
-            motion,
-            motion_state,
-            moving: mode != 0,
+            motion: motion.kernel,
+            motion_state: motion.state,
+            moving: motion.moving,
             structure_state: icedem::physics::structure_dynamics::StructureState {
-                velocity: towed,
+                velocity: towed_velocity(&model.motion),
                 ..Default::default()
             },
-            force_log,
+            force_log: integrate.force_log,
             probes: Vec::new(),
             wall: Duration::ZERO,
             profile: false,
             stage_wall: [Duration::ZERO; 5],
-            integrate_params,
-            water_law,
-            break_log,
-            log_capacity,
+            integrate_params: integrate.params,
+            water_law: integrate.water_law,
+            break_log: bonds.break_log,
+            log_capacity: bonds.log_capacity,
             water: model.water,
             local_damping: 0.0,
             dt: model.dt,
@@ -525,9 +218,9 @@ impl GpuEngine {
             broken_bonds: vec![0; p.len()],
             broken_by_mode: [0; MODES],
             breaks: Vec::new(),
-            held: vec![bonds_params, class_buf, laws, motion_params],
-            contact_law,
-            anchors,
+            held: bonds.held.into_iter().chain([motion.params]).collect(),
+            contact_law: contacts.law,
+            anchors: integrate.anchors,
             r_max,
             structure_reference: model.structure_reference,
             enlargements: 0,
@@ -646,10 +339,10 @@ impl GpuEngine {
             let m = kernel::read::<MotionState>(g, &self.motion_state, 1)?;
             let m = m[0];
             self.structure_state = icedem::physics::structure_dynamics::StructureState {
-                displacement: v3(m[0]),
-                velocity: v3(m[1]),
-                velocity_half: v3(m[2]),
-                acceleration: v3(m[3]),
+                displacement: v3(m.displacement),
+                velocity: v3(m.velocity),
+                velocity_half: v3(m.velocity_half),
+                acceleration: v3(m.acceleration),
             };
         }
         if let Some(p) = &self.panels {
@@ -1082,236 +775,6 @@ impl GpuEngine {
     /// force log.
     pub fn crushing(&self) -> CrushingTotals {
         self.totals
-    }
-
-    /// Puts a saved state ([`EngineState`]) on the device. The pair list is rebuilt at the
-    /// next step, with the saved pairs' tangential springs carried over.
-    pub fn restore_state(&mut self, s: &EngineState) -> Result<(), SnapshotError> {
-        let n = self.state.n as usize;
-        let nb = self.bond_pair.len();
-        let fits = s.position.len() == n
-            && s.velocity.len() == n
-            && s.velocity_half.len() == n
-            && s.omega.len() == n
-            && s.omega_half.len() == n
-            && s.broken_bonds.len() == n
-            && s.flags.len() == n
-            && s.crushed.iter().all(|c| (c.particle as usize) < n)
-            && (self.crushing.on != 0 || s.crushed.is_empty())
-            && s.wall_slot.len() == WALL_SLOTS * n
-            && s.wall_spring.len() == WALL_SLOTS * n
-            && s.bond_state.len() == nb
-            && s.bond_intact.len() == nb
-            && s.pairs.len() == s.pair_spring.len()
-            && s.reference.len() == n
-            && s.pairs
-                .iter()
-                .all(|p| (p[0] as usize) < n && (p[1] as usize) < n && p[0] < p[1])
-            && s.step < u32::MAX as u64
-            && s.dt == self.dt;
-        if !fits {
-            return Err(SnapshotError::new(format!(
-                "its arrays do not match {n} particles and {nb} bonds, or its time step differs"
-            )));
-        }
-        if s.pairs.len() > self.neighbors.capacity as usize {
-            return Err(SnapshotError::new(format!(
-                "its {} contact pairs exceed the GPU pair list's {}",
-                s.pairs.len(),
-                self.neighbors.capacity
-            )));
-        }
-        let g = &self.gpu;
-        let l = self.state.l;
-        // What crushing changed of a particle: its radius, mass, volume and inertia in the w
-        // lanes, its remaining fraction (the others keep theirs, as the CPU's restore does).
-        let mut crushed: Vec<Option<&CrushedParticle>> = vec![None; n];
-        for c in &s.crushed {
-            crushed[c.particle as usize] = Some(c);
-        }
-        let mut cell = Vec::with_capacity(n);
-        let mut offset = Vec::with_capacity(n);
-        let old = kernel::read::<[f32; 4]>(g, &self.state.offset, n)
-            .map_err(|e| SnapshotError::new(e.to_string()))?;
-        for ((x, o), k) in s.position.iter().zip(&old).zip(&crushed) {
-            let (c, mut off) = position::split(*x, l);
-            off[3] = k.map_or(o[3], |k| k.radius as f32);
-            cell.push(c);
-            offset.push(off);
-        }
-        g.queue
-            .write_buffer(&self.state.cell, 0, bytemuck::cast_slice(&cell));
-        g.queue
-            .write_buffer(&self.state.offset, 0, bytemuck::cast_slice(&offset));
-        // The w lanes are kept, except those crushing changed (`lane` of the particle).
-        type Lane = Option<fn(&CrushedParticle) -> f64>;
-        let keep_w = |buf: &wgpu::Buffer, v: &[DVec3], lane: Lane| -> Result<(), SnapshotError> {
-            let old = kernel::read::<[f32; 4]>(g, buf, n)
-                .map_err(|e| SnapshotError::new(e.to_string()))?;
-            let new: Vec<[f32; 4]> = v
-                .iter()
-                .zip(&old)
-                .zip(&crushed)
-                .map(|((v, o), k)| {
-                    let w = match (k, lane) {
-                        (Some(k), Some(lane)) => lane(k) as f32,
-                        _ => o[3],
-                    };
-                    [v.x as f32, v.y as f32, v.z as f32, w]
-                })
-                .collect();
-            g.queue.write_buffer(buf, 0, bytemuck::cast_slice(&new));
-            Ok(())
-        };
-        keep_w(&self.state.velocity, &s.velocity, Some(|k| k.mass))?;
-        keep_w(
-            &self.state.velocity_half,
-            &s.velocity_half,
-            Some(|k| k.volume),
-        )?;
-        keep_w(&self.state.omega, &s.omega, Some(|k| k.inertia))?;
-        // The prism height, which crushing leaves.
-        keep_w(&self.state.omega_half, &s.omega_half, None)?;
-        if self.crushing.on != 0 {
-            let remaining: Vec<f32> = crushed
-                .iter()
-                .map(|k| k.map_or(1.0, |k| k.remaining as f32))
-                .collect();
-            g.queue
-                .write_buffer(&self.state.remaining, 0, bytemuck::cast_slice(&remaining));
-        }
-        // The flags the GPU keeps (a particle crushed away is REMOVED | FIXED).
-        let info = kernel::read::<[u32; 2]>(g, &self.state.info, n)
-            .map_err(|e| SnapshotError::new(e.to_string()))?;
-        let info: Vec<[u32; 2]> = info
-            .iter()
-            .zip(&s.flags)
-            .map(|(i, &f)| {
-                [
-                    (i[0] & 0xff) | (((f & (FIXED | REMOVED)) as u32) << 8),
-                    i[1],
-                ]
-            })
-            .collect();
-        g.queue
-            .write_buffer(&self.state.info, 0, bytemuck::cast_slice(&info));
-        let moved: Vec<[f32; 4]> = s
-            .position
-            .iter()
-            .zip(&s.reference)
-            .map(|(x, r)| {
-                let m = *x - *r;
-                [m.x as f32, m.y as f32, m.z as f32, 0.0]
-            })
-            .collect();
-        g.queue
-            .write_buffer(&self.state.moved, 0, bytemuck::cast_slice(&moved));
-        let bs: Vec<crate::physics::bond::GpuBondState> =
-            s.bond_state.iter().map(|b| b.into()).collect();
-        g.queue
-            .write_buffer(&self.state.bond_state, 0, bytemuck::cast_slice(&bs));
-        // Bonds broken before the checkpoint: any non-zero code (their step and mode are in
-        // the breaks already recorded).
-        let intact: Vec<u32> = s
-            .bond_intact
-            .iter()
-            .map(|&b| if b { 0 } else { u32::MAX })
-            .collect();
-        g.queue
-            .write_buffer(&self.state.bond_broken, 0, bytemuck::cast_slice(&intact));
-        // Entries for the particles with history; the first step builds the list again.
-        let mut particles = Vec::new();
-        let mut slots: Vec<[u32; 4]> = Vec::new();
-        let mut springs: Vec<[f32; 3]> = Vec::new();
-        for i in 0..n {
-            let sl: [u32; 4] = std::array::from_fn(|k| s.wall_slot[WALL_SLOTS * i + k]);
-            if sl.iter().all(|&f| f == NO_FEATURE) {
-                continue;
-            }
-            particles.push(i as u32);
-            slots.push(sl);
-            springs.extend(
-                s.wall_spring[WALL_SLOTS * i..WALL_SLOTS * (i + 1)]
-                    .iter()
-                    .map(|v| [v.x as f32, v.y as f32, v.z as f32]),
-            );
-        }
-        if self
-            .structure
-            .set_entries(&self.gpu, &particles, &slots, &springs)
-            .map_err(|e| SnapshotError::new(e.to_string()))?
-        {
-            self.rebind_entries()
-                .map_err(|e| SnapshotError::new(e.to_string()))?;
-        }
-        let g = &self.gpu;
-        // The saved pairs as the current list (CSR by the first particle); the rebuild at the
-        // next step keeps the springs of those still in reach.
-        let mut start = vec![0u32; n + 1];
-        for p in &s.pairs {
-            start[p[0] as usize + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let j: Vec<u32> = s.pairs.iter().map(|p| p[1]).collect();
-        let sp: Vec<[f32; 4]> = s
-            .pair_spring
-            .iter()
-            .map(|v| [v.x as f32, v.y as f32, v.z as f32, 0.0])
-            .collect();
-        g.queue
-            .write_buffer(&self.neighbors.pair_start, 0, bytemuck::cast_slice(&start));
-        if !j.is_empty() {
-            g.queue
-                .write_buffer(&self.neighbors.pair_j, 0, bytemuck::cast_slice(&j));
-            g.queue
-                .write_buffer(&self.neighbors.pair_spring, 0, bytemuck::cast_slice(&sp));
-        }
-        if self.moving {
-            let f4 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
-            let st = &s.structure_state;
-            let m: MotionState = [
-                f4(s.structure_displacement),
-                f4(s.structure_velocity),
-                f4(st.velocity_half),
-                f4(st.acceleration),
-            ];
-            g.queue
-                .write_buffer(&self.motion_state, 0, bytemuck::cast_slice(&[m]));
-            let pose = GpuPose::new(
-                s.structure_displacement,
-                s.structure_velocity,
-                self.structure_reference,
-                l,
-            );
-            g.queue
-                .write_buffer(&self.structure.pose, 0, bytemuck::bytes_of(&pose));
-            self.structure_state = icedem::physics::structure_dynamics::StructureState {
-                displacement: s.structure_displacement,
-                velocity: s.structure_velocity,
-                ..*st
-            };
-        }
-        let mut words = vec![0u32; status::WORDS];
-        words[status::REBUILD] = 1;
-        words[status::STEP] = s.step as u32;
-        g.queue
-            .write_buffer(&self.state.status, 0, bytemuck::cast_slice(&words));
-        self.step = s.step;
-        self.local_damping = s.local_damping;
-        self.bond_intact = s.bond_intact.clone();
-        self.broken_bonds = s.broken_bonds.clone();
-        self.broken_by_mode = s.broken_by_mode;
-        self.breaks = s.breaks.clone();
-        self.totals = CrushingTotals {
-            volume: s.crushed_volume,
-            removed_volume: s.removed_volume,
-            removed: s.removed_particles,
-        };
-        self.probes.clear();
-        self.panel_log.clear();
-        Ok(())
     }
 
     /// The xyz of the first `count` vec4 of a column.

@@ -15,7 +15,8 @@ pub const WORKGROUP: u32 = 64;
 /// Workgroups per dispatch dimension, at most (WebGPU's limit).
 const MAX_GROUPS: u32 = 65_535;
 
-/// The shared WGSL prelude: the workgroup size and the item index of a 2D grid.
+/// The shared WGSL prelude: the workgroup size and the item index of a 2D grid (the module
+/// `icedem::common` every kernel imports).
 pub const COMMON_WGSL: &str = include_str!("common.wgsl");
 
 /// How a kernel uses one of its buffers.
@@ -37,16 +38,11 @@ pub struct Kernel {
 }
 
 impl Kernel {
-    /// Compiles `entry` of the WGSL `source` (the prelude is prepended) with its buffers at
-    /// bindings 0, 1, … in the order of `access`.
+    /// Compiles `entry` of the WGSL `source` (the kernel's own text: the library, prelude
+    /// included, is composed in by [`crate::shader`]) with its buffers at bindings 0, 1, … in
+    /// the order of `access`.
     pub fn new(gpu: &Gpu, label: &str, source: &str, entry: &str, access: &[Access]) -> Kernel {
-        let full = format!("{COMMON_WGSL}\n{source}");
-        let module = gpu
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(full.into()),
-            });
+        let module = shader_module(gpu, label, source);
         let entries: Vec<wgpu::BindGroupLayoutEntry> = access
             .iter()
             .enumerate()
@@ -95,18 +91,12 @@ impl Kernel {
         }
     }
 
-    /// Compiles `entry` of `source` (the prelude is prepended) with the layout the shader
-    /// declares: bind its buffers with [`Kernel::bind_at`] by binding number. A stage keeps
-    /// its kernels in one file with distinct binding numbers, so each entry point binds only
-    /// the buffers it uses.
+    /// Compiles `entry` of `source` (composed with the library as in [`Kernel::new`]) with
+    /// the layout the shader declares: bind its buffers with [`Kernel::bind_at`] by binding
+    /// number. A stage keeps its kernels in one file with distinct binding numbers, so each
+    /// entry point binds only the buffers it uses.
     pub fn auto(gpu: &Gpu, label: &str, source: &str, entry: &str) -> Kernel {
-        let full = format!("{COMMON_WGSL}\n{source}");
-        let module = gpu
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(full.into()),
-            });
+        let module = shader_module(gpu, label, source);
         let pipeline = gpu
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -236,6 +226,16 @@ impl Kernel {
         }
         gpu.queue.submit([encoder.finish()]);
     }
+}
+
+/// The device's module of a kernel's `source`, after the WGSL library ([`crate::shader`]).
+fn shader_module(gpu: &Gpu, label: &str, source: &str) -> wgpu::ShaderModule {
+    let text = crate::shader::compose(source);
+    gpu.device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(text.into()),
+        })
 }
 
 /// The workgroup grid (x, y) for `items` work items: x·y·WORKGROUP ≥ items, x ≤ 65,535.

@@ -6,6 +6,8 @@
 //! - [`position`]: positions as an integer cell and an f32 offset, so that a 10⁻⁵ m overlap is
 //!   resolved anywhere in a 1 km domain.
 //! - [`physics`]: the laws of `icedem::physics` (`contact.wgsl` beside `contact.rs`, …).
+//! - [`layout`]: the structs shared with the kernels, declared once for Rust and WGSL.
+//! - [`shader`]: the WGSL library every kernel is built against, in one place.
 //!
 //! Status: the laws and their parity tests against the CPU (`tests/parity_*.rs`, run on
 //! lavapipe in CI). The stepping pipeline (neighbour search, two-pass sums, integration) and
@@ -15,8 +17,10 @@ pub mod backend;
 pub mod device;
 pub mod engine;
 pub mod kernel;
+pub mod layout;
 pub mod physics;
 pub mod position;
+pub mod shader;
 pub mod stages;
 pub mod state;
 

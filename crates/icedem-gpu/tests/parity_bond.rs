@@ -19,9 +19,8 @@ use icedem::physics::timestep::auto_time_step;
 use icedem::scenario::presets;
 use icedem_gpu::kernel::{self, Access, Kernel};
 use icedem_gpu::physics::bond::{
-    failure_mode, GpuBondConst, GpuBondDisc, GpuBondLaw, GpuBondState, HOLDS, WGSL,
+    failure_mode, GpuBondConst, GpuBondDisc, GpuBondLaw, GpuBondState, HOLDS,
 };
-use icedem_gpu::physics::contact;
 use icedem_gpu::position;
 use rand::Rng;
 use std::f64::consts::PI;
@@ -265,10 +264,7 @@ fn run_gpu(gpu: &icedem_gpu::Gpu, law: &BondLaw, dt: f64, cases: &[Case]) -> Vec
     let k = Kernel::new(
         gpu,
         "bond_pairs",
-        &source(
-            &[contact::WGSL, WGSL],
-            include_str!("kernels/bond_pairs.wgsl"),
-        ),
+        include_str!("kernels/bond_pairs.wgsl"),
         "main",
         &[Access::Read, Access::ReadWrite, Access::Uniform],
     );
@@ -285,10 +281,7 @@ fn run_checks(gpu: &icedem_gpu::Gpu, checks: &[Check]) -> Vec<Checked> {
     let k = Kernel::new(
         gpu,
         "bond_checks",
-        &source(
-            &[contact::WGSL, WGSL],
-            include_str!("kernels/bond_pairs.wgsl"),
-        ),
+        include_str!("kernels/bond_pairs.wgsl"),
         "check",
         &[Access::Read, Access::ReadWrite],
     );

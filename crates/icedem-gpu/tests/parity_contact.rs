@@ -9,7 +9,7 @@ use common::*;
 use glam::DVec3;
 use icedem::physics::contact::{sphere_contact, Body, ContactParams};
 use icedem_gpu::kernel::{self, Access, Kernel};
-use icedem_gpu::physics::contact::{GpuContactParams, WGSL};
+use icedem_gpu::physics::contact::GpuContactParams;
 use icedem_gpu::position;
 use rand::Rng;
 
@@ -133,7 +133,7 @@ fn run_gpu(gpu: &icedem_gpu::Gpu, p: &ContactParams, dt: f64, cases: &[Case]) ->
     let k = Kernel::new(
         gpu,
         "contact_pairs",
-        &source(&[WGSL], include_str!("kernels/contact_pairs.wgsl")),
+        include_str!("kernels/contact_pairs.wgsl"),
         "main",
         &[Access::Read, Access::ReadWrite, Access::Uniform],
     );

@@ -106,7 +106,6 @@ fn patch_area_and_shrink_are_the_cpus_to_f32_accuracy() {
     let got: Vec<ShrinkOut> = run_kernel(
         &gpu,
         "crushing_points",
-        &[icedem_gpu::physics::crushing::WGSL],
         include_str!("kernels/crushing_points.wgsl"),
         &inputs,
         &ShrinkGlobals {

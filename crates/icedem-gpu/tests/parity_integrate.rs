@@ -11,7 +11,6 @@ use bytemuck::{Pod, Zeroable};
 use common::*;
 use glam::DVec3;
 use icedem::physics::integrate::advance;
-use icedem_gpu::physics::integrate::WGSL;
 use icedem_gpu::position;
 use rand::Rng;
 
@@ -101,7 +100,6 @@ fn run_gpu(gpu: &icedem_gpu::Gpu, starts: &[Start], dt: f32, steps: u32) -> Vec<
     run_kernel(
         gpu,
         "integrate_steps",
-        &[WGSL],
         include_str!("kernels/integrate_steps.wgsl"),
         &particles,
         &globals,
@@ -247,7 +245,6 @@ fn a_tiny_backward_step_keeps_the_offset_below_l() {
     let outs: Vec<Out> = run_kernel(
         &gpu,
         "integrate_steps",
-        &[WGSL],
         include_str!("kernels/integrate_steps.wgsl"),
         &particles,
         &globals,
@@ -296,7 +293,6 @@ fn local_damping_is_the_engines_cundall_damping() {
     let outs: Vec<[f32; 4]> = run_kernel(
         &gpu,
         "local_damping",
-        &[WGSL],
         include_str!("kernels/local_damping.wgsl"),
         &cases,
         &globals,

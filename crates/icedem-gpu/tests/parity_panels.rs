@@ -8,9 +8,9 @@
 //! the sums are the same on a second run.
 //!
 //! The CPU's panel crediting is private (`Simulation::structure_contacts`): `cpu_structure`
-//! below mirrors it with the public `sphere_mesh_contacts`, `contact_force`,
-//! `ContactLaw::wall`, `PanelLayout::panel_of` and the model's `leg_of_vertex`, line for
-//! line as `simulation/structure.rs` does (and as `parity_structure.rs` mirrors the rest),
+//! below mirrors it with the public `sphere_mesh_contacts`, the engine's own pure
+//! `physics::wall_contact::wall_contacts` with `ContactLaw::wall`, `PanelLayout::panel_of`
+//! and the model's `leg_of_vertex`, as `simulation/structure.rs` does (and as `parity_structure.rs` mirrors the rest),
 //! and is pinned to the engine: every step the mirror's panel sums and uncovered force equal
 //! the `Simulation`'s to 10⁻⁹ of Σ|F|.
 //!
@@ -43,7 +43,7 @@ use icedem::model::mesh::TriMesh;
 use icedem::model::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
 use icedem::model::panels::PanelLayout;
 use icedem::model::{ContactLaw, Model, ParticleInit, StructureMotion};
-use icedem::physics::contact::contact_force;
+use icedem::physics::wall_contact::{wall_contacts, WallHistory, WallPose, WallSphere};
 use icedem::scenario::Panels;
 use icedem::scenario::{parse, templates};
 use icedem_gpu::kernel::{self, Kernel};
@@ -150,7 +150,7 @@ fn panel_of_matches_the_cpu_on_four_legs_a_kilometre_away() {
         "panel_points",
         &format!(
             "{}\n{}",
-            icedem_gpu::stages::structure::source(),
+            icedem_gpu::stages::structure::WGSL,
             include_str!("kernels/panel_points.wgsl")
         ),
         "main",
@@ -442,8 +442,9 @@ fn leg_of_feature(mesh: &TriMesh, leg_of_vertex: &[u32], feature: u32) -> u32 {
     leg_of_vertex.get(vertex as usize).copied().unwrap_or(0)
 }
 
-/// `Simulation::structure_contacts` (private) line for line, keeping each contact's share
-/// and its panel point (the crediting itself is [`credit`]).
+/// `Simulation::structure_contacts` (private), keeping each contact's share and its panel
+/// point (the crediting itself is [`credit`]): the contacts found as the engine finds them,
+/// their loads from the engine's own `wall_contacts`.
 #[allow(clippy::too_many_arguments)]
 fn cpu_structure(
     mesh: &TriMesh,
@@ -463,34 +464,29 @@ fn cpu_structure(
     if found.is_empty() && slots[0] == NO_FEATURE {
         return out;
     }
-    let params = law.wall(r, m);
-    let mut next_slots = [NO_FEATURE; WALL_SLOTS];
-    let mut next_springs = [DVec3::ZERO; WALL_SLOTS];
-    let mut used = 0;
-    for mc in found.iter() {
-        let mut spring = slots
-            .iter()
-            .position(|&s| s == mc.feature)
-            .map_or(DVec3::ZERO, |k| springs[k]);
-        let point = mc.point + u_s;
-        let arm = point - x;
-        let v_rel = v + w.cross(arm) - pose.velocity;
-        let fc = contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, dt);
-        out.abs_force += fc.length();
-        // Credited to layout.panel_of(leg_of_feature(feature), mc.point).
-        out.shares.push(Share {
-            point: mc.point,
-            leg: leg_of_feature(mesh, leg_of_vertex, mc.feature),
-            force: -fc,
-        });
-        if used < WALL_SLOTS {
-            next_slots[used] = mc.feature;
-            next_springs[used] = spring;
-            used += 1;
-        }
-    }
-    *slots = next_slots;
-    *springs = next_springs;
+    let history: WallHistory<WALL_SLOTS> = wall_contacts(
+        &law.wall(r, m),
+        WallSphere { x, v, w, radius: r },
+        WallPose {
+            displacement: u_s,
+            velocity: pose.velocity,
+        },
+        found.iter().map(wall_touch),
+        None,
+        dt,
+        (&slots[..], &springs[..]),
+        |touch, load| {
+            out.abs_force += load.force.length();
+            // Credited to layout.panel_of(leg_of_feature(feature), touch.point).
+            out.shares.push(Share {
+                point: touch.point,
+                leg: leg_of_feature(mesh, leg_of_vertex, touch.feature),
+                force: -load.force,
+            });
+        },
+    );
+    *slots = history.slots;
+    *springs = history.springs;
     out
 }
 

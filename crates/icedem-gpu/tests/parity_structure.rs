@@ -8,9 +8,10 @@
 //! pins WALL_SLOTS); the slots keep the lowest features whatever order the contacts come in;
 //! and `triangle.wgsl` gives `closest_point_on_triangle`'s points and features.
 //!
-//! The CPU stage (`Simulation::structure_contacts`) is private: `cpu_structure` below mirrors
-//! it with the public `sphere_mesh_contacts`, `contact_force` and `ContactLaw::wall`, line
-//! for line as `simulation/structure.rs` does, and is pinned to the real engine: the test
+//! The CPU stage (`Simulation::structure_contacts`) is private: `cpu_structure` below finds
+//! the contacts with the public `sphere_mesh_contacts` and takes their loads from the
+//! engine's own pure `physics::wall_contact::wall_contacts` with `ContactLaw::wall`, summed
+//! as `simulation/structure.rs` sums them, and is pinned to the real engine: the test
 //! steps a `Simulation` of its particles (towed cone, their own dynamics), feeds each step's
 //! state to the mirror and the GPU, and checks the mirror's summed reactions, contact count
 //! and slot overflows against the engine's every step.
@@ -38,11 +39,11 @@ use icedem::engine::Simulation;
 use icedem::model::mesh::{MeshFeature, TriMesh};
 use icedem::model::mesh_grid::{sphere_mesh_contacts, MeshContact, MeshGrid};
 use icedem::model::{ContactLaw, Model, ParticleInit, StructureMotion};
-use icedem::physics::contact::contact_force;
 use icedem::physics::triangle::{closest_point_on_triangle, Feature};
+use icedem::physics::wall_contact::{wall_contacts, WallHistory, WallPose, WallSphere};
 use icedem::scenario::{parse, templates};
 use icedem_gpu::kernel::{self, Access, Kernel};
-use icedem_gpu::physics::triangle::{feature_code, WGSL as TRIANGLE_WGSL};
+use icedem_gpu::physics::triangle::feature_code;
 use icedem_gpu::position;
 use icedem_gpu::stages::structure::{
     Entries, GpuMesh, GpuPose, GpuStructureLoad, GpuStructurePart, ParticleColumns, StructureStage,
@@ -134,10 +135,7 @@ fn triangle_kernel_matches_the_cpu_closest_point() {
     let k = Kernel::new(
         &gpu,
         "triangle_points",
-        &source(
-            &[TRIANGLE_WGSL],
-            include_str!("kernels/triangle_points.wgsl"),
-        ),
+        include_str!("kernels/triangle_points.wgsl"),
         "main",
         &[Access::Read, Access::ReadWrite, Access::Uniform],
     );
@@ -251,7 +249,7 @@ fn slots_keep_the_lowest_features_whatever_order_the_contacts_come_in() {
         "wall_slots",
         &format!(
             "{}\n{}",
-            icedem_gpu::stages::structure::source(),
+            icedem_gpu::stages::structure::WGSL,
             include_str!("kernels/wall_slots.wgsl")
         ),
         "main",
@@ -329,7 +327,9 @@ struct Pose {
     reference: DVec3,
 }
 
-/// `Simulation::structure_contacts` (private) line for line, without panels.
+/// `Simulation::structure_contacts` (private) without panels: the contacts found as the
+/// engine finds them, their loads from the engine's own `wall_contacts`, summed as the
+/// engine sums them.
 #[allow(clippy::too_many_arguments)]
 fn cpu_structure(
     mesh: &TriMesh,
@@ -348,35 +348,34 @@ fn cpu_structure(
     if found.is_empty() && slots[0] == NO_FEATURE {
         return out;
     }
-    let params = law.wall(r, m);
-    let mut next_slots = [NO_FEATURE; WALL_SLOTS];
-    let mut next_springs = [DVec3::ZERO; WALL_SLOTS];
-    let mut used = 0;
-    for mc in found.iter() {
-        let mut spring = slots
-            .iter()
-            .position(|&s| s == mc.feature)
-            .map_or(DVec3::ZERO, |k| springs[k]);
-        let point = mc.point + u_s;
-        let arm = point - x;
-        let v_rel = v + w.cross(arm) - pose.velocity;
-        let fc = contact_force(&params, -mc.normal, mc.overlap, v_rel, &mut spring, dt);
-        out.f += fc;
-        out.t += arm.cross(fc);
-        out.force -= fc;
-        out.moment += (point - pose.reference).cross(-fc);
-        out.contacts += 1;
-        out.abs_force += fc.length();
-        if used < WALL_SLOTS {
-            next_slots[used] = mc.feature;
-            next_springs[used] = spring;
-            used += 1;
-        } else {
-            out.overflows += 1;
-        }
-    }
-    *slots = next_slots;
-    *springs = next_springs;
+    let history: WallHistory<WALL_SLOTS> = wall_contacts(
+        &law.wall(r, m),
+        WallSphere { x, v, w, radius: r },
+        WallPose {
+            displacement: u_s,
+            velocity: pose.velocity,
+        },
+        found.iter().map(wall_touch),
+        None,
+        dt,
+        (&slots[..], &springs[..]),
+        |_, load| {
+            let fc = load.force;
+            out.f += fc;
+            out.t += load.torque;
+            out.force -= fc;
+            out.moment += (load.point - pose.reference).cross(-fc);
+            if let Some(roll) = load.roll {
+                out.t += roll;
+                out.moment -= roll;
+            }
+            out.contacts += 1;
+            out.abs_force += fc.length();
+        },
+    );
+    out.overflows += history.overflows as u32;
+    *slots = history.slots;
+    *springs = history.springs;
     out
 }
 

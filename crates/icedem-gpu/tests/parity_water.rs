@@ -20,8 +20,8 @@ use icedem::physics::water::{
     prism_submerged_fraction, ramp, sphere_submerged_fraction, Buoyancy, Floater, WaterLaw,
 };
 use icedem::physics::wave::WaveKinematics;
-use icedem_gpu::physics::water::{GpuWaterLaw, WGSL as WATER_WGSL};
-use icedem_gpu::physics::wave::{GpuWaveKinematics, WGSL as WAVE_WGSL};
+use icedem_gpu::physics::water::GpuWaterLaw;
+use icedem_gpu::physics::wave::GpuWaveKinematics;
 use icedem_gpu::position;
 use rand::Rng;
 use std::f64::consts::PI;
@@ -248,7 +248,6 @@ fn run_water(
     run_kernel(
         gpu,
         "water_particles",
-        &[WAVE_WGSL, WATER_WGSL],
         include_str!("kernels/water_particles.wgsl"),
         &particles,
         &globals,
@@ -470,7 +469,6 @@ fn wave_kernel_matches_the_cpu_kinematics() {
             let outs: Vec<WaveOut> = run_kernel(
                 &gpu,
                 "wave_points",
-                &[WAVE_WGSL, WATER_WGSL],
                 include_str!("kernels/wave_points.wgsl"),
                 &input,
                 &globals,
@@ -544,7 +542,6 @@ fn ramp_and_submerged_fractions_match_on_scalars() {
     let outs: Vec<[f32; 4]> = run_kernel(
         &gpu,
         "water_scalars",
-        &[WAVE_WGSL, WATER_WGSL],
         include_str!("kernels/water_scalars.wgsl"),
         &inputs,
         &globals,

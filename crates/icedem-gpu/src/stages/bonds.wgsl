@@ -8,33 +8,7 @@
 // so the host sorts each step's breaks by bond (the CPU's order). A batch whose breaks
 // overflow the log is read from bond_broken instead (engine.rs).
 
-// A bond class (BondClass): the law's index and the constants.
-struct BondClass {
-    law: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    konst: BondConst,
-}
-
-struct BondsParams {
-    // Bonds [-].
-    bonds: u32,
-    // Break log capacity [-].
-    log_capacity: u32,
-    // Time step Δt [s].
-    dt: f32,
-    // Position cell L [m].
-    l: f32,
-}
-
-// A break as the host reads it: (bond, step, mode code, 0), and the midpoint of the pair as
-// particle A's cell and the offset from its corner [m].
-struct BreakEntry {
-    what: vec4<u32>,
-    cell: vec4<i32>,
-    offset: vec4<f32>,
-}
+// BondClass, BondsParams, BreakEntry: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 const STATUS_REBUILD: u32 = 0u;
 const STATUS_OVERFLOW: u32 = 2u;

@@ -5,30 +5,7 @@
 // structure (flag REMOVED, crushing.wgsl) carries no load, as there, until the next build
 // leaves it out.
 
-// ContactLaw: the parameters that do not depend on the pair.
-struct ContactLaw {
-    // Elastic modulus E [Pa].
-    youngs_modulus: f32,
-    // Ks/Kn [-].
-    stiffness_ratio: f32,
-    // Particle–particle friction μ [-].
-    friction: f32,
-    // ζn of the particle–particle restitution, SPEC (6) [-].
-    zeta: f32,
-    // Friction between two rubble particles, tan φ [-].
-    rubble_friction: f32,
-    // Rolling resistance μr [-].
-    rolling_friction: f32,
-    // Time step Δt [s].
-    dt: f32,
-    // Position cell L [m].
-    l: f32,
-    // Particles [-].
-    n: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
+// ContactLaw: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 @group(0) @binding(0) var<uniform> law: ContactLaw;
 @group(0) @binding(1) var<storage, read> cell: array<vec4<i32>>;

@@ -9,31 +9,7 @@
 // (crush_particle, the CPU's apply_crushing after its integration loop): a new radius, mass,
 // volume and inertia, or its removal (held still with radius 0, flags REMOVED | FIXED).
 
-struct IntegrateParams {
-    // Particles [-].
-    n: u32,
-    // Steps before this batch [-] (the water law's t0 is its time).
-    base_step: u32,
-    // Time step Δt [s].
-    dt: f32,
-    // Position cell L [m].
-    l: f32,
-    // Cundall local damping α [-] (0 for dynamics).
-    local_damping: f32,
-    // 1 with the crushing contact (crush_entry and remaining are bound in full) [-].
-    crushing: u32,
-    pad1: f32,
-    pad2: f32,
-}
-
-// A far-edge anchor (build::Anchor): its origin as a cell and offset [m] (w: stiffness
-// [N/m]), its drift velocity [m/s] (w: damping [N·s/m]) and the ramp time T [s] (x).
-struct Anchor {
-    origin_cell: vec4<i32>,
-    origin_offset: vec4<f32>,
-    velocity: vec4<f32>,
-    ramp: vec4<f32>,
-}
+// IntegrateParams, Anchor, StructurePart: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 // status[] word asking for a pair-list build before the next contacts pass (neighbors.wgsl).
 const STATUS_REBUILD: u32 = 0u;
@@ -232,23 +208,10 @@ fn end_step() {
     atomicAdd(&status[STATUS_STEP], 1u);
 }
 
-// The StructurePart of structure.wgsl: the load on the structure in a step and what crushing
-// removed in it.
-struct LoggedPart {
-    force: vec4<f32>,
-    moment: vec4<f32>,
-    count: vec4<u32>,
-    crushing: vec4<f32>,
-    removed_volume: f32,
-    removed: u32,
-    pad0: u32,
-    pad1: u32,
-}
-
 // The structure force log: this step's load on the structure (the `structure` stage's total)
 // into the batch's row of the log, which the host sums in f64 (one item).
-@group(0) @binding(20) var<storage, read> structure_total: array<LoggedPart>;
-@group(0) @binding(21) var<storage, read_write> force_log: array<LoggedPart>;
+@group(0) @binding(20) var<storage, read> structure_total: array<StructurePart>;
+@group(0) @binding(21) var<storage, read_write> force_log: array<StructurePart>;
 
 @compute @workgroup_size(1)
 fn log_step() {

@@ -9,60 +9,11 @@ const MOTION_FIXED: u32 = 0u;
 const MOTION_SPRINGS: u32 = 1u;
 const MOTION_TOWED: u32 = 2u;
 
-struct MotionParams {
-    // MOTION_*.
-    mode: u32,
-    pad0: u32,
-    // Time step Δt [s].
-    dt: f32,
-    // Position cell L [m].
-    l: f32,
-    // Towing velocity [m/s] (xyz).
-    towed: vec4<f32>,
-    // Spring stiffness (kx, ky, kz) [N/m], w: mass M [kg].
-    stiffness: vec4<f32>,
-    // Viscous damping (cx, cy, cz) [N·s/m].
-    damping: vec4<f32>,
-    // 1 where a direction is free (Oscillator::free), else 0 [-].
-    free: vec4<f32>,
-    // The moment reference at rest as a position cell and offset [m].
-    reference_cell: vec4<i32>,
-    reference_offset: vec4<f32>,
-}
-
-// StructureState in f32 (its displacement also as the pose's cell + offset).
-struct MotionState {
-    displacement: vec4<f32>,
-    velocity: vec4<f32>,
-    velocity_half: vec4<f32>,
-    acceleration: vec4<f32>,
-}
-
-// The StructurePart of structure.wgsl: the load on the structure this step (the crushing
-// sums after it unused here).
-struct MotionLoad {
-    force: vec4<f32>,
-    moment: vec4<f32>,
-    count: vec4<u32>,
-    crushing: vec4<f32>,
-    removed_volume: f32,
-    removed: u32,
-    pad0: u32,
-    pad1: u32,
-}
-
-// The StructurePose of structure.wgsl.
-struct MotionPose {
-    displacement_cell: vec4<i32>,
-    displacement_offset: vec4<f32>,
-    velocity: vec4<f32>,
-    reference_cell: vec4<i32>,
-    reference_offset: vec4<f32>,
-}
+// MotionParams, MotionState, StructurePart, StructurePose: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 @group(0) @binding(0) var<uniform> mp: MotionParams;
-@group(0) @binding(1) var<storage, read> structure_total: array<MotionLoad>;
-@group(0) @binding(2) var<storage, read_write> pose: array<MotionPose>;
+@group(0) @binding(1) var<storage, read> structure_total: array<StructurePart>;
+@group(0) @binding(2) var<storage, read_write> pose: array<StructurePose>;
 @group(0) @binding(3) var<storage, read_write> motion: array<MotionState>;
 @group(0) @binding(4) var<storage, read> engine_status: array<u32>;
 

@@ -19,23 +19,7 @@
 // sets status.overflow; every stage then returns at once until the host has enlarged the
 // list and put the last good one back, and the step is taken again (engine.rs).
 
-struct NeighborParams {
-    // Particles [-].
-    n: u32,
-    // Hash buckets − 1 (a power of two − 1).
-    table_mask: u32,
-    // Position cells per grid cell [-].
-    m: i32,
-    // Pair list capacity [-].
-    capacity: u32,
-    // Position cell L [m].
-    l: f32,
-    // Verlet skin [m].
-    skin: f32,
-    // Dispatches of a build [-] (the entries of full_args).
-    dispatches: u32,
-    pad1: u32,
-}
+// NeighborParams: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 // status[]: the words shared by the stages (engine.rs's STATUS_* constants).
 const STATUS_REBUILD: u32 = 0u;

@@ -31,6 +31,7 @@
 //! `count[2]` of its `GpuStructurePart` in the force log.
 
 use crate::device::{Gpu, GpuError};
+use crate::gpu_struct;
 use crate::kernel::{self, Kernel};
 use crate::stages::scan::{Scan, ScanKernels};
 use crate::stages::structure::{GpuPanelEntry, StructureStage, PANEL_SLOTS};
@@ -40,18 +41,19 @@ use glam::DVec3;
 /// The WGSL source of the stage.
 pub const WGSL: &str = include_str!("panels.wgsl");
 
-/// `PanelStageParams` of `panels.wgsl`, the stage's uniform (16 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuPanelStageParams {
-    /// Particles [-].
-    pub n: u32,
-    /// Panels P [-]; the sums have P + 1 entries, the last the uncovered force.
-    pub panels: u32,
-    /// Steps the log holds [-].
-    pub log_steps: u32,
-    /// The clock at the start of the batch [-]: step STEP is logged in row STEP − base_step.
-    pub base_step: u32,
+gpu_struct! {
+    /// `PanelStageParams` of `panels.wgsl`, the stage's uniform (16 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuPanelStageParams as "PanelStageParams" {
+        /// Particles [-].
+        pub n: u32,
+        /// Panels P [-]; the sums have P + 1 entries, the last the uncovered force.
+        pub panels: u32,
+        /// Steps the log holds [-].
+        pub log_steps: u32,
+        /// The clock at the start of the batch [-]: step STEP is logged in row STEP − base_step.
+        pub base_step: u32,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuPanelStageParams>() == 16);
 

@@ -18,30 +18,7 @@ const NO_PANEL: u32 = 0xffffffffu;
 const STATUS_OVERFLOW: u32 = 2u;
 const STATUS_STEP: u32 = 6u;
 
-struct PanelStageParams {
-    // Entries of the structure stage (particles with history, in particle order) [-].
-    n: u32,
-    // Panels P [-]; the sums have P + 1 entries, the last the uncovered force.
-    panels: u32,
-    // Steps the log holds [-].
-    log_steps: u32,
-    // The clock at the start of the batch: a step's row in the log is STEP − base_step [-].
-    base_step: u32,
-}
-
-// The StructureLoad of structure.wgsl (only the contacts are read here).
-struct StructureLoad {
-    force: vec3<f32>,
-    contacts: u32,
-    torque: vec3<f32>,
-    overflows: u32,
-}
-
-// The PanelEntry of structure.wgsl: force on the structure [N] credited to `panel`.
-struct PanelEntry {
-    force: vec3<f32>,
-    panel: u32,
-}
+// PanelStageParams, StructureLoad, PanelEntry: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 @group(0) @binding(0) var<uniform> pp: PanelStageParams;
 @group(0) @binding(1) var<storage, read> structure_load: array<StructureLoad>;

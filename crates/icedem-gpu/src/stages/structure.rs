@@ -80,6 +80,7 @@
 //! axis is in column 0 as on the CPU.
 
 use crate::device::{Gpu, GpuError};
+use crate::gpu_struct;
 use crate::kernel::{self, Kernel};
 use crate::physics::crushing::{GpuCrushEntry, GpuCrushingParams};
 use crate::position;
@@ -92,8 +93,8 @@ use icedem::model::panels::PanelLayout;
 use icedem::model::ContactLaw;
 use icedem::physics::contact::damping_ratio;
 
-/// The WGSL source of the stage (after position.wgsl, contact.wgsl and triangle.wgsl:
-/// [`source`]).
+/// The WGSL source of the stage (the kernels' own text: the position scheme, the laws and the
+/// shared structs are composed in, `crate::shader`).
 pub const WGSL: &str = include_str!("structure.wgsl");
 
 /// Structure contacts whose tangential history a particle keeps [-] (the CPU's
@@ -109,93 +110,84 @@ pub const PANEL_SLOTS: usize = 2;
 /// An empty panel entry.
 pub const NO_PANEL: u32 = u32::MAX;
 
-/// The full source of the stage's kernels: the position scheme, the contact law, the
-/// triangle geometry, the crushing law and the stage.
-pub fn source() -> String {
-    [
-        crate::POSITION_WGSL,
-        crate::physics::contact::WGSL,
-        crate::physics::triangle::WGSL,
-        crate::physics::crushing::WGSL,
-        WGSL,
-    ]
-    .join("\n")
-}
-
-/// `MeshTriangle` of `structure.wgsl` (48 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuTriangle {
-    /// Vertex ids, counter-clockwise seen from outside (w unused).
-    pub v: [u32; 4],
-    /// Edge ids of the sides v0v1, v1v2, v2v0 (w unused).
-    pub e: [u32; 4],
-    /// Unit outward normal [-] (w unused).
-    pub normal: [f32; 4],
+gpu_struct! {
+    /// `MeshTriangle` of `structure.wgsl` (48 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuTriangle as "MeshTriangle" {
+        /// Vertex ids, counter-clockwise seen from outside (w unused).
+        pub v: [u32; 4],
+        /// Edge ids of the sides v0v1, v1v2, v2v0 (w unused).
+        pub e: [u32; 4],
+        /// Unit outward normal [-] (w unused).
+        pub normal: [f32; 4],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuTriangle>() == 48);
 
-/// `MeshVertex` of `structure.wgsl`: a vertex as a position cell and an offset [m] (32 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuVertex {
-    /// Position cell (w unused).
-    pub cell: [i32; 4],
-    /// Offset in the cell [m] (w unused).
-    pub offset: [f32; 4],
+gpu_struct! {
+    /// `MeshVertex` of `structure.wgsl`: a vertex as a position cell and an offset [m] (32 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuVertex as "MeshVertex" {
+        /// Position cell (w unused).
+        pub cell: [i32; 4],
+        /// Offset in the cell [m] (w unused).
+        pub offset: [f32; 4],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuVertex>() == 32);
 
-/// `MeshHeader` of `structure.wgsl`: the grid and where its lists lie in the index buffer
-/// (96 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuMeshHeader {
-    /// Corner of grid cell (0, 0, 0): position cell.
-    pub origin_cell: [i32; 4],
-    /// Corner of grid cell (0, 0, 0): offset [m].
-    pub origin_offset: [f32; 4],
-    /// Grid cells along x, y, z [-] (w unused).
-    pub dims: [u32; 4],
-    /// Edge length of a grid cell [m].
-    pub cell_size: f32,
-    /// Triangles T [-].
-    pub triangles: u32,
-    /// Edges E [-].
-    pub edges: u32,
-    /// Vertices V [-].
-    pub vertices: u32,
-    /// Start of `cell_start` (cells + 1 entries) in the index [-].
-    pub cell_start_at: u32,
-    /// Start of `cell_items` [-].
-    pub cell_items_at: u32,
-    /// Start of `edge_tri_start` (E + 1 entries) [-].
-    pub edge_tri_start_at: u32,
-    /// Start of `edge_tris` [-].
-    pub edge_tris_at: u32,
-    /// Start of `vertex_edge_start` (V + 1 entries) [-].
-    pub vertex_edge_start_at: u32,
-    /// Start of `vertex_edges` [-].
-    pub vertex_edges_at: u32,
-    /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+gpu_struct! {
+    /// `MeshHeader` of `structure.wgsl`: the grid and where its lists lie in the index buffer
+    /// (96 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuMeshHeader as "MeshHeader" {
+        /// Corner of grid cell (0, 0, 0): position cell.
+        pub origin_cell: [i32; 4],
+        /// Corner of grid cell (0, 0, 0): offset [m].
+        pub origin_offset: [f32; 4],
+        /// Grid cells along x, y, z [-] (w unused).
+        pub dims: [u32; 4],
+        /// Edge length of a grid cell [m].
+        pub cell_size: f32,
+        /// Triangles T [-].
+        pub triangles: u32,
+        /// Edges E [-].
+        pub edges: u32,
+        /// Vertices V [-].
+        pub vertices: u32,
+        /// Start of `cell_start` (cells + 1 entries) in the index [-].
+        pub cell_start_at: u32,
+        /// Start of `cell_items` [-].
+        pub cell_items_at: u32,
+        /// Start of `edge_tri_start` (E + 1 entries) [-].
+        pub edge_tri_start_at: u32,
+        /// Start of `edge_tris` [-].
+        pub edge_tris_at: u32,
+        /// Start of `vertex_edge_start` (V + 1 entries) [-].
+        pub vertex_edge_start_at: u32,
+        /// Start of `vertex_edges` [-].
+        pub vertex_edges_at: u32,
+        /// Padding to 16 bytes.
+        pub pad: [u32; 2],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuMeshHeader>() == 96);
 
-/// `StructurePose` of `structure.wgsl`: the structure's pose over a step (80 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuPose {
-    /// Displacement u_s: position cell (w unused).
-    pub displacement_cell: [i32; 4],
-    /// Displacement u_s: offset [m] (w unused).
-    pub displacement_offset: [f32; 4],
-    /// Velocity v_s [m/s] (w unused).
-    pub velocity: [f32; 4],
-    /// Moment reference at rest: position cell (w unused).
-    pub reference_cell: [i32; 4],
-    /// Moment reference at rest: offset [m] (w unused).
-    pub reference_offset: [f32; 4],
+gpu_struct! {
+    /// `StructurePose` of `structure.wgsl`: the structure's pose over a step (80 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuPose as "StructurePose" {
+        /// Displacement u_s: position cell (w unused).
+        pub displacement_cell: [i32; 4],
+        /// Displacement u_s: offset [m] (w unused).
+        pub displacement_offset: [f32; 4],
+        /// Velocity v_s [m/s] (w unused).
+        pub velocity: [f32; 4],
+        /// Moment reference at rest: position cell (w unused).
+        pub reference_cell: [i32; 4],
+        /// Moment reference at rest: offset [m] (w unused).
+        pub reference_offset: [f32; 4],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuPose>() == 80);
 
@@ -216,19 +208,20 @@ impl GpuPose {
     }
 }
 
-/// `WallLaw` of `structure.wgsl`: the particle–structure part of a [`ContactLaw`]
-/// (16 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuWallLaw {
-    /// Elastic modulus E [Pa].
-    pub youngs_modulus: f32,
-    /// ζn of the particle–structure restitution, SPEC (6) [-].
-    pub zeta: f32,
-    /// Ks/Kn [-].
-    pub stiffness_ratio: f32,
-    /// Particle–structure friction μ [-].
-    pub friction: f32,
+gpu_struct! {
+    /// `WallLaw` of `structure.wgsl`: the particle–structure part of a [`ContactLaw`]
+    /// (16 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuWallLaw as "WallLaw" {
+        /// Elastic modulus E [Pa].
+        pub youngs_modulus: f32,
+        /// ζn of the particle–structure restitution, SPEC (6) [-].
+        pub zeta: f32,
+        /// Ks/Kn [-].
+        pub stiffness_ratio: f32,
+        /// Particle–structure friction μ [-].
+        pub friction: f32,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuWallLaw>() == 16);
 
@@ -243,27 +236,28 @@ impl From<&ContactLaw> for GpuWallLaw {
     }
 }
 
-/// `PanelParams` of `structure.wgsl`: the panel layout, and where its tables lie in
-/// [`StructureStage::panel_place`] (32 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuPanelParams {
-    /// Panels P [-] (all legs); the uncovered force is credited to id P.
-    pub count: u32,
-    /// Legs [-]: their axes are entries 0..legs of the table.
-    pub legs: u32,
-    /// Rows per leg [-]: the row bottoms `row_bottom(0..=rows + 1)` follow the axes.
-    pub rows: u32,
-    /// Columns per leg [-]: the boundary directions of angles 0, w, …, columns·w follow.
-    pub columns: u32,
-    /// Height of one row h [m].
-    pub row_height: f32,
-    /// Central angle of one column w [rad].
-    pub angle: f32,
-    /// 1 when the stage credits contacts to panels, 0 without panels [-].
-    pub on: u32,
-    /// Padding to 16 bytes.
-    pub pad: u32,
+gpu_struct! {
+    /// `PanelParams` of `structure.wgsl`: the panel layout, and where its tables lie in
+    /// [`StructureStage::panel_place`] (32 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuPanelParams as "PanelParams" {
+        /// Panels P [-] (all legs); the uncovered force is credited to id P.
+        pub count: u32,
+        /// Legs [-]: their axes are entries 0..legs of the table.
+        pub legs: u32,
+        /// Rows per leg [-]: the row bottoms `row_bottom(0..=rows + 1)` follow the axes.
+        pub rows: u32,
+        /// Columns per leg [-]: the boundary directions of angles 0, w, …, columns·w follow.
+        pub columns: u32,
+        /// Height of one row h [m].
+        pub row_height: f32,
+        /// Central angle of one column w [rad].
+        pub angle: f32,
+        /// 1 when the stage credits contacts to panels, 0 without panels [-].
+        pub on: u32,
+        /// Padding to 16 bytes.
+        pub pad: u32,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuPanelParams>() == 32);
 
@@ -274,59 +268,62 @@ impl GpuPanelParams {
     }
 }
 
-/// `StructureParams` of `structure.wgsl`, the stage's uniform (192 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuStructureParams {
-    /// The mesh and its grid.
-    pub mesh: GpuMeshHeader,
-    /// The contact law.
-    pub law: GpuWallLaw,
-    /// Time step Δt [s].
-    pub dt: f32,
-    /// Position cell L [m].
-    pub l: f32,
-    /// Particles [-].
-    pub n: u32,
-    /// Entries the list holds at most [-].
-    pub capacity: u32,
-    /// The panels (`on` = 0 without).
-    pub panels: GpuPanelParams,
-    /// Verlet skin [m].
-    pub skin: f32,
-    /// Dispatches of an entry build [-].
-    pub dispatches: u32,
-    /// Rolling resistance μr of the particles against the structure [-]
-    /// (`ContactLaw::wall`'s, 0: none).
-    pub rolling_friction: f32,
-    /// Padding to 16 bytes.
-    pub pad: u32,
-    /// The crushing law (`on` = 0 without).
-    pub crushing: GpuCrushingParams,
+gpu_struct! {
+    /// `StructureParams` of `structure.wgsl`, the stage's uniform (192 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuStructureParams as "StructureParams" {
+        /// The mesh and its grid.
+        pub mesh: GpuMeshHeader,
+        /// The contact law.
+        pub law: GpuWallLaw,
+        /// Time step Δt [s].
+        pub dt: f32,
+        /// Position cell L [m].
+        pub l: f32,
+        /// Particles [-].
+        pub n: u32,
+        /// Entries the list holds at most [-].
+        pub capacity: u32,
+        /// The panels (`on` = 0 without).
+        pub panels: GpuPanelParams,
+        /// Verlet skin [m].
+        pub skin: f32,
+        /// Dispatches of an entry build [-].
+        pub dispatches: u32,
+        /// Rolling resistance μr of the particles against the structure [-]
+        /// (`ContactLaw::wall`'s, 0: none).
+        pub rolling_friction: f32,
+        /// Padding to 16 bytes.
+        pub pad: u32,
+        /// The crushing law (`on` = 0 without).
+        pub crushing: GpuCrushingParams,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuStructureParams>() == 192);
 
-/// `PanelEntry` of `structure.wgsl`: force on the structure [N] credited to `panel` by one
-/// particle this step (16 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuPanelEntry {
-    /// Force on the structure [N].
-    pub force: [f32; 3],
-    /// Panel id, [`GpuPanelParams::uncovered`] outside every panel, [`NO_PANEL`]: empty.
-    pub panel: u32,
+gpu_struct! {
+    /// `PanelEntry` of `structure.wgsl`: force on the structure [N] credited to `panel` by one
+    /// particle this step (16 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuPanelEntry as "PanelEntry" {
+        /// Force on the structure [N].
+        pub force: [f32; 3],
+        /// Panel id, [`GpuPanelParams::uncovered`] outside every panel, [`NO_PANEL`]: empty.
+        pub panel: u32,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuPanelEntry>() == 16);
 
-/// `PanelPlace` of `structure.wgsl`: an axis or a row bottom as a position cell and an
-/// offset [m], or a boundary direction [-] in `offset[0..2]` (32 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuPanelPlace {
-    /// Position cell (w unused).
-    pub cell: [i32; 4],
-    /// Offset in the cell [m], or the direction (cos, sin) [-] (z, w unused).
-    pub offset: [f32; 4],
+gpu_struct! {
+    /// `PanelPlace` of `structure.wgsl`: an axis or a row bottom as a position cell and an
+    /// offset [m], or a boundary direction [-] in `offset[0..2]` (32 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuPanelPlace as "PanelPlace" {
+        /// Position cell (w unused).
+        pub cell: [i32; 4],
+        /// Offset in the cell [m], or the direction (cos, sin) [-] (z, w unused).
+        pub offset: [f32; 4],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuPanelPlace>() == 32);
 
@@ -376,45 +373,47 @@ pub fn panel_tables(layout: &PanelLayout, l: f64) -> (GpuPanelParams, Vec<GpuPan
     (params, table)
 }
 
-/// `StructureLoad` of `structure.wgsl`: the structure's load on one particle and its
-/// contacts (32 bytes). The particle's share of the load on the structure is minus this
-/// (`sum_structure_chunks`), so it is not stored.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuStructureLoad {
-    /// Force [N].
-    pub force: [f32; 3],
-    /// Structure contacts [-].
-    pub contacts: u32,
-    /// Torque [N·m].
-    pub torque: [f32; 3],
-    /// Contacts that found no history slot (low 16 bits) and no panel entry (high 16 bits),
-    /// each at most 0xffff [-].
-    pub overflows: u32,
+gpu_struct! {
+    /// `StructureLoad` of `structure.wgsl`: the structure's load on one particle and its
+    /// contacts (32 bytes). The particle's share of the load on the structure is minus this
+    /// (`sum_structure_chunks`), so it is not stored.
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuStructureLoad as "StructureLoad" {
+        /// Force [N].
+        pub force: [f32; 3],
+        /// Structure contacts [-].
+        pub contacts: u32,
+        /// Torque [N·m].
+        pub torque: [f32; 3],
+        /// Contacts that found no history slot (low 16 bits) and no panel entry (high 16 bits),
+        /// each at most 0xffff [-].
+        pub overflows: u32,
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuStructureLoad>() == 32);
 
-/// `StructurePart` of `structure.wgsl`: one chunk's (or the whole step's) share of the load
-/// on the structure, and what crushing removed in the step (80 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuStructurePart {
-    /// Ice force on the structure [N] (w unused).
-    pub force: [f32; 4],
-    /// Its moment about the reference point [N·m] (w unused).
-    pub moment: [f32; 4],
-    /// (contacts, contacts that found no history slot, contacts that found no panel entry,
-    /// contacts held at the crushing limit) [-].
-    pub count: [u32; 4],
-    /// Ice force carried by the contacts held at the crushing limit [N] (xyz); w: sphere
-    /// volume crushed away [m³].
-    pub crushing: [f32; 4],
-    /// Sphere volume the particles removed took with them [m³].
-    pub removed_volume: f32,
-    /// Particles removed [-].
-    pub removed: u32,
-    /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+gpu_struct! {
+    /// `StructurePart` of `structure.wgsl`: one chunk's (or the whole step's) share of the load
+    /// on the structure, and what crushing removed in the step (80 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuStructurePart as "StructurePart" {
+        /// Ice force on the structure [N] (w unused).
+        pub force: [f32; 4],
+        /// Its moment about the reference point [N·m] (w unused).
+        pub moment: [f32; 4],
+        /// (contacts, contacts that found no history slot, contacts that found no panel entry,
+        /// contacts held at the crushing limit) [-].
+        pub count: [u32; 4],
+        /// Ice force carried by the contacts held at the crushing limit [N] (xyz); w: sphere
+        /// volume crushed away [m³].
+        pub crushing: [f32; 4],
+        /// Sphere volume the particles removed took with them [m³].
+        pub removed_volume: f32,
+        /// Particles removed [-].
+        pub removed: u32,
+        /// Padding to 16 bytes.
+        pub pad: [u32; 2],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuStructurePart>() == 80);
 
@@ -512,6 +511,47 @@ impl GpuMesh {
     }
 }
 
+/// The panel parameters, their tables in cells of `l` [m] and the leg of each of the mesh's
+/// `vertices`, as the stage binds them; without panels, one empty element each (a binding
+/// holds at least one, 32 bytes for a place) and `on` = 0.
+fn panel_inputs(
+    panels: Option<StructurePanels<'_>>,
+    vertices: u32,
+    l: f64,
+) -> (GpuPanelParams, Vec<GpuPanelPlace>, Vec<u32>) {
+    match panels {
+        Some(p) => {
+            let (params, table) = panel_tables(p.layout, l);
+            let legs: Vec<u32> = (0..vertices as usize)
+                .map(|v| p.leg_of_vertex.get(v).copied().unwrap_or(0))
+                .collect();
+            (params, table, legs)
+        }
+        None => (
+            GpuPanelParams::zeroed(),
+            vec![GpuPanelPlace::zeroed()],
+            vec![0],
+        ),
+    }
+}
+
+/// The entry of each of the `n` particles (n + 1 words) and the entries in use when the
+/// stage starts: with [`Entries::All`], entry i for particle i (their particles written
+/// into the pool's `entry_particle`); with [`Entries::Room`], none.
+fn initial_entries(gpu: &Gpu, pool: &Pool, n: u32, entries: Entries) -> (Vec<u32>, u32) {
+    match entries {
+        Entries::All => {
+            let ids: Vec<u32> = (0..n).collect();
+            gpu.queue
+                .write_buffer(&pool.entry_particle, 0, bytemuck::cast_slice(&ids));
+            let mut entry = ids;
+            entry.push(n);
+            (entry, n)
+        }
+        Entries::Room(_) => (vec![NO_ENTRY; n as usize + 1], 0),
+    }
+}
+
 /// The particle columns the stage reads (those of [`crate::state::DeviceState`]).
 #[derive(Clone, Copy)]
 pub struct ParticleColumns<'a> {
@@ -528,28 +568,29 @@ pub struct ParticleColumns<'a> {
     pub status: &'a wgpu::Buffer,
 }
 
-/// `WallMeta` of `structure.wgsl`: the entry list's bookkeeping (64 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GpuWallMeta {
-    /// 1 while a step builds the list [-].
-    pub building: u32,
-    /// Entries in use [-].
-    pub count: u32,
-    /// Entries in use before the step's build [-].
-    pub old_count: u32,
-    /// 1: build at the next step whatever has moved [-].
-    pub force: u32,
-    /// Pair-list builds at the last entry build [-].
-    pub seen_rebuilds: u32,
-    /// Entries the last build wanted, when they did not fit [-].
-    pub needed: u32,
-    /// Padding.
-    pub pad: [u32; 2],
-    /// The structure's displacement at the last build: position cell.
-    pub build_cell: [i32; 4],
-    /// The structure's displacement at the last build: offset [m].
-    pub build_offset: [f32; 4],
+gpu_struct! {
+    /// `WallMeta` of `structure.wgsl`: the entry list's bookkeeping (64 bytes).
+    #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+    pub struct GpuWallMeta as "WallMeta" {
+        /// 1 while a step builds the list [-].
+        pub building: u32,
+        /// Entries in use [-].
+        pub count: u32,
+        /// Entries in use before the step's build [-].
+        pub old_count: u32,
+        /// 1: build at the next step whatever has moved [-].
+        pub force: u32,
+        /// Pair-list builds at the last entry build [-].
+        pub seen_rebuilds: u32,
+        /// Entries the last build wanted, when they did not fit [-].
+        pub needed: u32,
+        /// Padding.
+        pub pad: [u32; 2],
+        /// The structure's displacement at the last build: position cell.
+        pub build_cell: [i32; 4],
+        /// The structure's displacement at the last build: offset [m].
+        pub build_offset: [f32; 4],
+    }
 }
 const _: () = assert!(std::mem::size_of::<GpuWallMeta>() == 64);
 
@@ -689,21 +730,7 @@ impl StructureStage {
         entries: Entries,
         panels: Option<StructurePanels<'_>>,
     ) -> Result<StructureStage, GpuError> {
-        let (panel_params, table, legs) = match panels {
-            Some(p) => {
-                let (params, table) = panel_tables(p.layout, l);
-                let legs: Vec<u32> = (0..mesh.header.vertices as usize)
-                    .map(|v| p.leg_of_vertex.get(v).copied().unwrap_or(0))
-                    .collect();
-                (params, table, legs)
-            }
-            // One element each: a binding holds at least one (32 bytes for a place).
-            None => (
-                GpuPanelParams::zeroed(),
-                vec![GpuPanelPlace::zeroed()],
-                vec![0],
-            ),
-        };
+        let (panel_params, table, legs) = panel_inputs(panels, mesh.header.vertices, l);
         let capacity = match entries {
             Entries::All => n,
             Entries::Room(c) => c,
@@ -711,17 +738,7 @@ impl StructureStage {
         .max(1);
         let pool = Pool::new(gpu, capacity, panel_params.on != 0, false)?;
         let nu = n as usize;
-        let (entry, count) = match entries {
-            Entries::All => {
-                let ids: Vec<u32> = (0..n).collect();
-                gpu.queue
-                    .write_buffer(&pool.entry_particle, 0, bytemuck::cast_slice(&ids));
-                let mut entry = ids;
-                entry.push(n);
-                (entry, n)
-            }
-            Entries::Room(_) => (vec![NO_ENTRY; nu + 1], 0),
-        };
+        let (entry, count) = initial_entries(gpu, &pool, n, entries);
         let wall_entry = kernel::storage(gpu, "wall_entry", &entry)?;
         let wall_keep = kernel::zeroed::<u32>(gpu, "wall_keep", nu)?;
         let meta = kernel::storage(
@@ -759,8 +776,7 @@ impl StructureStage {
         let total = kernel::zeroed::<GpuStructurePart>(gpu, "structure_total", 1)?;
         let panel_place = kernel::storage(gpu, "panel_place", &table)?;
         let leg_of_vertex = kernel::storage(gpu, "leg_of_vertex", &legs)?;
-        let src = source();
-        let k = |entry: &str| Kernel::auto(gpu, "structure", &src, entry);
+        let k = |entry: &str| Kernel::auto(gpu, "structure", WGSL, entry);
         let kernels = StructureKernels {
             contacts: k("compute_structure"),
             chunks: k("sum_structure_chunks"),

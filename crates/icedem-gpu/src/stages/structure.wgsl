@@ -87,173 +87,7 @@ const NO_PANEL: u32 = 0xffffffffu;
 // 2π in f32 [rad] (rounds up, as 2π does in f64 in the CPU's angle_of).
 const PANEL_TAU: f32 = 6.28318530717959;
 
-// Triangle t: its vertices, its edges (v0v1, v1v2, v2v0) and its unit outward normal [-].
-struct MeshTriangle {
-    v: vec4<u32>,
-    e: vec4<u32>,
-    normal: vec4<f32>,
-}
-
-// A mesh vertex as a position cell and an offset in it [m] (position.wgsl).
-struct MeshVertex {
-    cell: vec4<i32>,
-    offset: vec4<f32>,
-}
-
-// The grid (MeshGrid) and where its lists lie in mesh_index.
-struct MeshHeader {
-    // Corner of cell (0, 0, 0) as a position cell and offset [m].
-    origin_cell: vec4<i32>,
-    origin_offset: vec4<f32>,
-    // Cells along x, y, z [-] (w unused).
-    dims: vec4<u32>,
-    // Edge length of a grid cell [m].
-    cell_size: f32,
-    // Triangles T, edges E, vertices V of the mesh [-] (feature ids: faces 0..T, edges
-    // T..T+E, vertices T+E..T+E+V).
-    triangles: u32,
-    edges: u32,
-    vertices: u32,
-    // Starts of the CSR lists in mesh_index [-]: cell_start (cells + 1), cell_items,
-    // edge_tri_start (E + 1), edge_tris, vertex_edge_start (V + 1), vertex_edges.
-    cell_start_at: u32,
-    cell_items_at: u32,
-    edge_tri_start_at: u32,
-    edge_tris_at: u32,
-    vertex_edge_start_at: u32,
-    vertex_edges_at: u32,
-    pad0: u32,
-    pad1: u32,
-}
-
-// The structure's pose over the step (StructurePose).
-struct StructurePose {
-    // Displacement u_s as a position cell and offset [m].
-    displacement_cell: vec4<i32>,
-    displacement_offset: vec4<f32>,
-    // Velocity v_s [m/s].
-    velocity: vec4<f32>,
-    // Reference point of the moments at rest as a position cell and offset [m]; it moves
-    // with the structure (reference + u_s).
-    reference_cell: vec4<i32>,
-    reference_offset: vec4<f32>,
-}
-
-// The particle–structure part of ContactLaw (ContactLaw::wall).
-struct WallLaw {
-    // Elastic modulus E [Pa].
-    youngs_modulus: f32,
-    // ζn of the particle–structure restitution, SPEC (6) [-].
-    zeta: f32,
-    // Ks/Kn [-].
-    stiffness_ratio: f32,
-    // Particle–structure friction μ [-].
-    friction: f32,
-}
-
-// The panel layout (PanelLayout) and where its tables lie in panel_place: the legs' axes
-// at 0..legs, the row bottoms row_bottom(0..=rows + 1) at legs.., the column boundary
-// directions (cos c·w, sin c·w) for c = 0..=columns (the last = the first) after them.
-struct PanelParams {
-    // Panels P [-]; UNCOVERED = P.
-    count: u32,
-    // Legs, rows per leg and columns per leg [-].
-    legs: u32,
-    rows: u32,
-    columns: u32,
-    // Height of one row h [m].
-    row_height: f32,
-    // Central angle of one column w [rad].
-    angle: f32,
-    // 1 when the stage credits contacts to panels, 0 without panels (no cost) [-].
-    on: u32,
-    pad: u32,
-}
-
-struct StructureParams {
-    mesh: MeshHeader,
-    law: WallLaw,
-    // Time step Δt [s].
-    dt: f32,
-    // Position cell L [m].
-    l: f32,
-    // Particles [-].
-    n: u32,
-    // Entries the list holds at most [-].
-    capacity: u32,
-    panels: PanelParams,
-    // Verlet skin [m].
-    skin: f32,
-    // Dispatches of an entry build (the entries of wall_full_args) [-].
-    dispatches: u32,
-    // Rolling resistance μr against the structure [-] (0: none).
-    rolling_friction: f32,
-    pad1: u32,
-    // The crushing law (crushing.wgsl).
-    crushing: CrushingParams,
-}
-
-// The entry list's bookkeeping (StructureStage::meta).
-struct WallMeta {
-    // 1 while this step builds the list (the gate of its scan) [-].
-    building: u32,
-    // Entries in use [-].
-    count: u32,
-    // Entries in use before this step's build [-].
-    old_count: u32,
-    // 1: build at the next step whatever has moved (the host sets it) [-].
-    force: u32,
-    // Pair-list builds at the last entry build (status word REBUILDS) [-].
-    seen_rebuilds: u32,
-    // Entries the last build wanted, when they did not fit [-].
-    needed: u32,
-    pad0: u32,
-    pad1: u32,
-    // The structure's displacement at the last build: position cell and offset [m].
-    build_cell: vec4<i32>,
-    build_offset: vec4<f32>,
-}
-
-// The structure's load on one particle: force [N], torque [N·m], its contacts and the
-// overflows among them (slot overflows | panel overflows << 16, each at most 0xffff) [-].
-// The load on the structure follows from it by Newton's third law (sum_structure_chunks),
-// so no share per particle is stored.
-struct StructureLoad {
-    force: vec3<f32>,
-    contacts: u32,
-    torque: vec3<f32>,
-    overflows: u32,
-}
-
-// A chunk's (or the whole step's) share of StructureSum: ice force on the structure [N],
-// its moment about the reference point [N·m], (contacts, slot overflows, panel overflows,
-// contacts held at the crushing limit) [-], the ice force those carry [N] (xyz) with the
-// sphere volume crushed away (w) [m³], the volume removed particles took with them [m³] and
-// the particles removed [-].
-struct StructurePart {
-    force: vec4<f32>,
-    moment: vec4<f32>,
-    count: vec4<u32>,
-    crushing: vec4<f32>,
-    removed_volume: f32,
-    removed: u32,
-    pad0: u32,
-    pad1: u32,
-}
-
-// One panel entry of a particle: the force on the structure [N] credited to panel `panel`
-// (UNCOVERED: outside every panel; NO_PANEL: empty).
-struct PanelEntry {
-    force: vec3<f32>,
-    panel: u32,
-}
-
-// A point of the panel tables: a position cell and an offset [m] (an axis, a row bottom), or
-// a boundary direction in offset.xy [-].
-struct PanelPlace {
-    cell: vec4<i32>,
-    offset: vec4<f32>,
-}
+// MeshTriangle, MeshVertex, MeshHeader, StructurePose, WallLaw, PanelParams, StructureParams, WallMeta, StructureLoad, StructurePart, PanelEntry, PanelPlace: declared once in Rust (layout.rs), put before every kernel by shader.rs.
 
 // One sphere–structure contact (MeshContact), its point relative to the sphere centre [m].
 struct MeshContact {
@@ -974,7 +808,7 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
         return;
     }
     let end = min(start + STRUCTURE_CHUNK, sp.capacity);
-    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, 0u, 0u);
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, vec2<u32>(0u));
     for (var e = start; e < end; e = e + 1u) {
         let p = structure_load[e];
         if p.contacts == 0u {
@@ -1006,7 +840,7 @@ fn sum_structure_chunks(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(
 @compute @workgroup_size(1)
 fn sum_structure_total() {
     let chunks = (sp.capacity + STRUCTURE_CHUNK - 1u) / STRUCTURE_CHUNK;
-    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, 0u, 0u);
+    var sum = StructurePart(vec4<f32>(0.0), vec4<f32>(0.0), vec4<u32>(0u), vec4<f32>(0.0), 0.0, 0u, vec2<u32>(0u));
     for (var k = 0u; k < chunks; k = k + 1u) {
         let p = structure_chunk[k];
         sum.force = sum.force + p.force;

@@ -62,18 +62,6 @@ pub fn dv3(v: [f32; 3]) -> DVec3 {
     DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)
 }
 
-/// The kernel source: the position scheme, the laws named, then the test kernel.
-pub fn source(laws: &[&str], kernel: &str) -> String {
-    let mut s = String::from(icedem_gpu::POSITION_WGSL);
-    for l in laws {
-        s.push('\n');
-        s.push_str(l);
-    }
-    s.push('\n');
-    s.push_str(kernel);
-    s
-}
-
 /// The spacing of f32 numbers at |x| [unit of x]: 2^(⌊log₂|x|⌋ − 23), the smallest normal's
 /// for |x| below it. Half of it bounds the rounding of one f32 operation with result x.
 pub fn ulp32(x: f64) -> f64 {
@@ -81,13 +69,12 @@ pub fn ulp32(x: f64) -> f64 {
     2f64.powi(x.log2().floor() as i32 - 23)
 }
 
-/// Runs the entry point `main` of the test kernel `kernel` (after the position scheme and
-/// `laws`) over `inputs`: the inputs at binding 0, one `O` per input at binding 1 (returned),
+/// Runs the entry point `main` of the test kernel `kernel` (composed with the WGSL library,
+/// `icedem_gpu::shader`) over `inputs`: the inputs at binding 0, one `O` per input at binding 1 (returned),
 /// the uniform `globals` at binding 2.
 pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
     gpu: &Gpu,
     label: &str,
-    laws: &[&str],
     kernel: &str,
     inputs: &[I],
     globals: &G,
@@ -96,7 +83,7 @@ pub fn run_kernel<I: bytemuck::Pod, O: bytemuck::Pod, G: bytemuck::Pod>(
     let k = Kernel::new(
         gpu,
         label,
-        &source(laws, kernel),
+        kernel,
         "main",
         &[Access::Read, Access::ReadWrite, Access::Uniform],
     );
@@ -180,4 +167,16 @@ pub fn near_tie(
     ]
     .iter()
     .any(|d| features(mesh, grid, c + TIE_PROBE * *d, r, found) != base)
+}
+
+/// A mesh query's contact as the wall contact law takes it.
+pub fn wall_touch(
+    mc: &icedem::model::mesh_grid::MeshContact,
+) -> icedem::physics::wall_contact::WallTouch {
+    icedem::physics::wall_contact::WallTouch {
+        feature: mc.feature,
+        point: mc.point,
+        normal: mc.normal,
+        overlap: mc.overlap,
+    }
 }

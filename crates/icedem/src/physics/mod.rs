@@ -8,5 +8,6 @@ pub mod integrate;
 pub mod structure_dynamics;
 pub mod timestep;
 pub mod triangle;
+pub mod wall_contact;
 pub mod water;
 pub mod wave;

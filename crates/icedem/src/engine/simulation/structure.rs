@@ -5,13 +5,13 @@
 use super::{Simulation, StepProbe};
 use crate::model::mesh_grid::{sphere_mesh_contacts, MeshContact};
 use crate::model::StructureMotion;
-use crate::physics::contact::{contact_force_capped, rolling_torque};
-use crate::physics::crushing::{crushed_volume, patch_area, CrushingLaw};
+use crate::physics::crushing::crushed_volume;
+use crate::physics::wall_contact::{wall_contacts, WallHistory, WallPose, WallSphere, WallTouch};
 use glam::{DVec2, DVec3};
 
 pub(crate) use crate::model::state::WALL_SLOTS;
 /// An empty history slot.
-pub(super) const NO_FEATURE: u32 = u32::MAX;
+pub(super) use crate::physics::wall_contact::NO_FEATURE;
 
 /// What the structure contacts of a chunk of particles add up to.
 pub(super) struct StructureSum {
@@ -137,83 +137,69 @@ impl Simulation {
             return;
         }
         let params = self.contact.wall(r, m);
-        let pc = self.crushing_pressure;
+        let pc = self.crushing.is_some().then_some(self.crushing_pressure);
         let mut lost = 0.0;
         let mut through = false;
-        let mut next_slots = [NO_FEATURE; WALL_SLOTS];
-        let mut next_springs = [DVec3::ZERO; WALL_SLOTS];
-        let mut used = 0;
-        for mc in found.iter() {
-            let mut spring = slots
-                .iter()
-                .position(|&s| s == mc.feature)
-                .map_or(DVec3::ZERO, |k| springs[k]);
-            let point = mc.point + u_s;
-            let arm = point - x;
-            let v_rel = v + w.cross(arm) - pose.velocity;
-            // SPEC §2.4b: the normal force is held at pc·A of the contact patch, and a held
-            // contact crushes away the volume pressed into the wall. Without crushing the cap
-            // is infinite and never acts (the same bits as before).
-            let (area, cap) = if self.crushing.is_some() {
-                let area = patch_area(r, mc.overlap);
-                (area, CrushingLaw::normal_cap(pc, area))
-            } else {
-                (0.0, f64::INFINITY)
-            };
-            let (fc, capped) = contact_force_capped(
-                &params,
-                -mc.normal,
-                mc.overlap,
-                v_rel,
-                &mut spring,
-                self.dt,
-                cap,
-            );
-            if capped {
-                lost += crushed_volume(area, v_rel.dot(-mc.normal), self.dt);
-                through |= mc.overlap >= r;
-                sum.crushing_force -= fc;
-                sum.crushing_contacts += 1;
-                let q = point.truncate();
-                sum.crushing_lo = sum.crushing_lo.min(q);
-                sum.crushing_hi = sum.crushing_hi.max(q);
-            }
-            *f += fc;
-            *t += arm.cross(fc);
-            sum.force -= fc;
-            sum.moment += (point - pose.reference).cross(-fc);
-            // Rolling resistance against the structure (it does not rotate): the torque on
-            // the particle, and its reaction on the structure.
-            if params.rolling > 0.0 {
-                let roll = rolling_torque(&params, -mc.normal, fc.dot(mc.normal), w, self.dt);
-                *t += roll;
-                sum.moment -= roll;
-            }
-            sum.contacts += 1;
-            if let Some(part) = sum.parts.get_mut(self.part_of_feature(mc.feature)) {
-                *part -= fc;
-            }
-            // Credit the contact to the panel holding its contact point.
-            match &self.panels {
-                Some(layout) => {
-                    let leg = self.leg_of_feature(mc.feature);
-                    match layout.panel_of(leg, mc.point) {
-                        Some(p) => sum.panels[p as usize] -= fc,
-                        None => sum.uncovered -= fc,
-                    }
+        let touches = found.iter().map(|mc| WallTouch {
+            feature: mc.feature,
+            point: mc.point,
+            normal: mc.normal,
+            overlap: mc.overlap,
+        });
+        let sphere = WallSphere { x, v, w, radius: r };
+        let wall = WallPose {
+            displacement: pose.displacement,
+            velocity: pose.velocity,
+        };
+        let history: WallHistory<WALL_SLOTS> = wall_contacts(
+            &params,
+            sphere,
+            wall,
+            touches,
+            pc,
+            self.dt,
+            (&*slots, &*springs),
+            |touch, load| {
+                let fc = load.force;
+                if load.capped {
+                    // A held contact crushes away the volume pressed into the wall (SPEC §2.4b).
+                    lost += crushed_volume(load.area, load.v_rel.dot(-touch.normal), self.dt);
+                    through |= touch.overlap >= r;
+                    sum.crushing_force -= fc;
+                    sum.crushing_contacts += 1;
+                    let q = load.point.truncate();
+                    sum.crushing_lo = sum.crushing_lo.min(q);
+                    sum.crushing_hi = sum.crushing_hi.max(q);
                 }
-                None => sum.uncovered -= fc,
-            }
-            if used < WALL_SLOTS {
-                next_slots[used] = mc.feature;
-                next_springs[used] = spring;
-                used += 1;
-            } else {
-                sum.overflows += 1;
-            }
-        }
-        slots.copy_from_slice(&next_slots);
-        springs.copy_from_slice(&next_springs);
+                *f += fc;
+                *t += load.torque;
+                sum.force -= fc;
+                sum.moment += (load.point - pose.reference).cross(-fc);
+                // The rolling torque on the particle, and its reaction on the structure.
+                if let Some(roll) = load.roll {
+                    *t += roll;
+                    sum.moment -= roll;
+                }
+                sum.contacts += 1;
+                if let Some(part) = sum.parts.get_mut(self.part_of_feature(touch.feature)) {
+                    *part -= fc;
+                }
+                // Credit the contact to the panel holding its contact point.
+                match &self.panels {
+                    Some(layout) => {
+                        let leg = self.leg_of_feature(touch.feature);
+                        match layout.panel_of(leg, touch.point) {
+                            Some(p) => sum.panels[p as usize] -= fc,
+                            None => sum.uncovered -= fc,
+                        }
+                    }
+                    None => sum.uncovered -= fc,
+                }
+            },
+        );
+        sum.overflows += history.overflows;
+        slots.copy_from_slice(&history.slots);
+        springs.copy_from_slice(&history.springs);
         if lost > 0.0 || through {
             sum.crushed.push((i as u32, lost, through));
         }
