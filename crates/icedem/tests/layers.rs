@@ -79,6 +79,7 @@ const CRATES: &[(&str, Option<&[&str]>)] = &[
     ("icedem-gpu", Some(&["model", "physics", "files"])),
     ("icedem-viewer", None),
     ("icedem-cli", None),
+    ("icedem-py", None),
 ];
 
 /// One module's source file: its crate, its module path within the crate, its text.
