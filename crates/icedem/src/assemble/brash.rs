@@ -6,6 +6,7 @@
 //! Everything is deterministic: the same field and seed give bit-identical pieces (one
 //! `Pcg64` stream drawn in a fixed order, stable sorts).
 
+use super::draws::truncated;
 use super::floes::CONCENTRATION_TOLERANCE;
 use crate::physics::water::prism_submerged_fraction;
 use crate::scenario::validate::brash::pieces_deep;
@@ -13,7 +14,7 @@ use crate::scenario::{Bounded, BrashField};
 use glam::DVec3;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Normal};
+use rand_distr::Normal;
 use rand_pcg::Pcg64;
 
 /// Most pieces one field may hold [-]: beyond this the field would not fit in memory, so
@@ -23,8 +24,6 @@ pub const MAX_PIECES: usize = 2_000_000;
 /// fraction of the smallest particle diameter of the field [-]: pieces start apart, never
 /// touching.
 pub const CLEARANCE: f64 = 0.02;
-/// Draws of a truncated normal before giving up [-].
-const MAX_RESAMPLES: usize = 10_000;
 
 /// Why a brash field cannot be generated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -105,13 +104,7 @@ fn draw(
     b: &Bounded,
     what: &'static str,
 ) -> Result<f64, BrashError> {
-    for _ in 0..MAX_RESAMPLES {
-        let x = normal.sample(rng);
-        if x >= b.min && x <= b.max {
-            return Ok(x);
-        }
-    }
-    Err(BrashError::OutsideLimits {
+    truncated(rng, normal, b.min, b.max).ok_or(BrashError::OutsideLimits {
         what,
         mean: b.mean,
         variance: b.variance,
@@ -167,20 +160,43 @@ fn random_shares(rng: &mut Pcg64, slack: f64, parts: usize) -> Vec<f64> {
 /// `draft_ratio` is ρi/ρw.
 pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<Piece>, BrashError> {
     let mut rng = Pcg64::seed_from_u64(seed);
+    let deep = pieces_deep(field.layer_thickness, field.thickness.mean);
+    let columns = draw_columns(&mut rng, field, deep)?;
+    let smallest_d = columns
+        .iter()
+        .flat_map(|(s, hs)| {
+            hs.iter()
+                .map(move |&h| s / f64::from(particles_across(*s, h, field.max_particles_across)))
+        })
+        .fold(f64::INFINITY, f64::min);
+    let gap = CLEARANCE * smallest_d;
+    let mut packed = pack_shelves(&mut rng, field, &columns, deep, gap)?;
+    let plan = spread_columns(&mut rng, field, &mut packed, &columns, gap);
+    Ok(float_columns(field, &columns, &plan, gap, draft_ratio))
+}
+
+/// One column of the field: its side [m] and the thicknesses of its pieces, top first [m].
+type Column = (f64, Vec<f64>);
+
+/// Step 1 of [`generate`]: columns of `deep` pieces, drawn (side, then the thicknesses) until
+/// the next one would overshoot the target cover by more than half of it.
+fn draw_columns(
+    rng: &mut Pcg64,
+    field: &BrashField,
+    deep: usize,
+) -> Result<Vec<Column>, BrashError> {
     let size_normal = normal_of(&field.size, "size")?;
     let thickness_normal = normal_of(&field.thickness, "thickness")?;
-    let deep = pieces_deep(field.layer_thickness, field.thickness.mean);
     let target = field.concentration * field.length * field.width;
-    // 1. Columns: (size, thicknesses).
-    let mut columns: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut columns: Vec<Column> = Vec::new();
     let mut covered = 0.0;
     loop {
-        let s = draw(&mut rng, &size_normal, &field.size, "size")?;
+        let s = draw(rng, &size_normal, &field.size, "size")?;
         if covered + 0.5 * s * s > target {
-            break;
+            return Ok(columns);
         }
         let h = (0..deep)
-            .map(|_| draw(&mut rng, &thickness_normal, &field.thickness, "thickness"))
+            .map(|_| draw(rng, &thickness_normal, &field.thickness, "thickness"))
             .collect::<Result<Vec<f64>, _>>()?;
         covered += s * s;
         columns.push((s, h));
@@ -188,19 +204,43 @@ pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<P
             return Err(BrashError::TooManyPieces);
         }
     }
-    let across_of = |s: f64, h: f64| particles_across(s, h, field.max_particles_across);
-    let smallest_d = columns
-        .iter()
-        .flat_map(|(s, hs)| hs.iter().map(move |&h| s / f64::from(across_of(*s, h))))
-        .fold(f64::INFINITY, f64::min);
-    let gap = CLEARANCE * smallest_d;
+}
 
-    // 2. Shelves of columns, largest first, along whichever side packs them in less depth;
-    //    columns dropped in a random order while they do not fit.
+/// The columns as shelves (indices into the columns), what [`pack_shelves`] gives.
+struct Packed {
+    /// Each shelf's columns, largest first.
+    shelves: Vec<Vec<usize>>,
+    /// The depth the shelves need across the rows, gaps included [m].
+    needed: f64,
+    /// Rows run along x (else along y).
+    along_x: bool,
+}
+
+impl Packed {
+    /// (Length along the rows, width across them) [m].
+    fn row_and_across(&self, field: &BrashField) -> (f64, f64) {
+        if self.along_x {
+            (field.length, field.width)
+        } else {
+            (field.width, field.length)
+        }
+    }
+}
+
+/// Step 2 of [`generate`]: shelves of columns, largest first, along whichever side packs them
+/// in less depth; columns dropped in a random order (the fewest, found by bisection) while
+/// they do not fit. An error when dropping would cost more than the concentration tolerance.
+fn pack_shelves(
+    rng: &mut Pcg64,
+    field: &BrashField,
+    columns: &[Column],
+    deep: usize,
+    gap: f64,
+) -> Result<Packed, BrashError> {
     let mut order: Vec<usize> = (0..columns.len()).collect();
     order.sort_by(|&a, &b| columns[b].0.total_cmp(&columns[a].0));
     let mut drop_order: Vec<usize> = (0..columns.len()).collect();
-    drop_order.shuffle(&mut rng);
+    drop_order.shuffle(rng);
     let sizes: Vec<f64> = columns.iter().map(|c| c.0).collect();
     // The shelves without the first `dropped` columns of `drop_order`, rows along x or y,
     // and the depth they need over the depth there is (≤ 1 fits).
@@ -220,25 +260,8 @@ pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<P
         (shelves, needed / across, needed)
     };
     let along_x = pack(0, true).1 <= pack(0, false).1;
-    let (mut lo, mut hi) = (0, 0);
-    if pack(0, along_x).1 > 1.0 {
-        // Bisection on the number dropped: `lo` does not fit, `hi` does.
-        hi = 1;
-        while hi < sizes.len() && pack(hi, along_x).1 > 1.0 {
-            lo = hi;
-            hi = (2 * hi).min(sizes.len());
-        }
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if pack(mid, along_x).1 > 1.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-    }
-    let dropped = hi;
-    let (mut shelves, _, needed) = pack(dropped, along_x);
+    let dropped = fewest_dropped(sizes.len(), |n| pack(n, along_x).1 > 1.0);
+    let (shelves, _, needed) = pack(dropped, along_x);
     let reached = shelves
         .iter()
         .flatten()
@@ -258,41 +281,88 @@ pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<P
             width: if along_x { field.width } else { field.length },
         });
     }
-    let (row_length, across) = if along_x {
-        (field.length, field.width)
-    } else {
-        (field.width, field.length)
-    };
+    Ok(Packed {
+        shelves,
+        needed,
+        along_x,
+    })
+}
 
-    // 3. Spread the shelves across the field and the columns along their shelf: (u, v) is
-    //    (along the rows, across them).
-    shelves.shuffle(&mut rng);
-    let v_gaps = random_shares(&mut rng, across - needed, shelves.len() + 1);
+/// The fewest columns, out of `count`, to drop so that the rest are no longer `too_deep`: 0
+/// when all fit, else found by doubling and then bisection (`lo` is too deep, `hi` is not;
+/// `count` when nothing short of dropping them all fits).
+fn fewest_dropped(count: usize, too_deep: impl Fn(usize) -> bool) -> usize {
+    if !too_deep(0) {
+        return 0;
+    }
+    let (mut lo, mut hi) = (0, 1);
+    while hi < count && too_deep(hi) {
+        lo = hi;
+        hi = (2 * hi).min(count);
+    }
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if too_deep(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// Step 3 of [`generate`]: the shelves spread across the field in a random order with random
+/// gaps, the columns shuffled along their shelf with random gaps and each moved at random
+/// within its shelf's depth. Each kept column's centre relative to the field's corner
+/// (x, y) [m]; `None` for a dropped one.
+fn spread_columns(
+    rng: &mut Pcg64,
+    field: &BrashField,
+    packed: &mut Packed,
+    columns: &[Column],
+    gap: f64,
+) -> Vec<Option<[f64; 2]>> {
+    let (row_length, across) = packed.row_and_across(field);
+    let size = |k: usize| columns[k].0;
+    // (u, v) is (along the rows, across them).
+    let shelves = &mut packed.shelves;
+    shelves.shuffle(rng);
+    let v_gaps = random_shares(rng, across - packed.needed, shelves.len() + 1);
     let mut plan: Vec<Option<[f64; 2]>> = vec![None; columns.len()];
     let mut v = 0.0;
     for (shelf, v_gap) in shelves.iter_mut().zip(&v_gaps) {
         v += v_gap;
-        let shelf_depth = sizes[shelf[0]] + gap;
-        shelf.shuffle(&mut rng);
-        let length: f64 = shelf.iter().map(|&k| sizes[k] + gap).sum();
-        let u_gaps = random_shares(&mut rng, (row_length - length).max(0.0), shelf.len() + 1);
+        let shelf_depth = size(shelf[0]) + gap;
+        shelf.shuffle(rng);
+        let length: f64 = shelf.iter().map(|&k| size(k) + gap).sum();
+        let u_gaps = random_shares(rng, (row_length - length).max(0.0), shelf.len() + 1);
         let mut u = 0.0;
         for (&k, u_gap) in shelf.iter().zip(&u_gaps) {
             u += u_gap;
-            let s = sizes[k];
+            let s = size(k);
             let dv = (shelf_depth - gap - s).max(0.0) * rng.random::<f64>();
             let (cu, cv) = (u + 0.5 * (gap + s), v + dv + 0.5 * (gap + s));
-            plan[k] = Some(if along_x { [cu, cv] } else { [cv, cu] });
+            plan[k] = Some(if packed.along_x { [cu, cv] } else { [cv, cu] });
             u += s + gap;
         }
         v += shelf_depth;
     }
+    plan
+}
 
-    // 4. Stack each column and float it (columns numbered in drawing order).
-    let mut pieces = Vec::with_capacity(columns.len() * deep);
+/// Step 4 of [`generate`]: each kept column stacked and floated at the centre `plan` gives
+/// it, its pieces in drawing order (columns numbered in drawing order, dropped ones skipped).
+fn float_columns(
+    field: &BrashField,
+    columns: &[Column],
+    plan: &[Option<[f64; 2]>],
+    gap: f64,
+    draft_ratio: f64,
+) -> Vec<Piece> {
+    let mut pieces = Vec::with_capacity(columns.iter().map(|c| c.1.len()).sum());
     let kept = columns
         .iter()
-        .zip(&plan)
+        .zip(plan)
         .filter_map(|(c, at)| at.map(|at| (c, at)));
     for (k, ((s, hs), at)) in kept.enumerate() {
         let stack = stacked(*s, hs, gap, field.max_particles_across, draft_ratio);
@@ -301,12 +371,12 @@ pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<P
                 center: DVec3::new(field.position[0] + at[0], field.position[1] + at[1], z),
                 size: *s,
                 thickness: *h,
-                across: across_of(*s, *h),
+                across: particles_across(*s, *h, field.max_particles_across),
                 column: k as u32,
             });
         }
     }
-    Ok(pieces)
+    pieces
 }
 
 /// First-fit decreasing shelves: each column of `order` (indices into `sizes` [m], largest

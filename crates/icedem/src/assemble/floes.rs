@@ -6,6 +6,7 @@
 //! Everything is deterministic: the same field and seed give bit-identical floes (one
 //! `Pcg64` stream, no hash-map iteration, stable sorts).
 
+use super::draws::{truncated, BoxMuller};
 use super::packing;
 use crate::scenario::{FloeField, FloeShapes, Normal, Packing};
 use glam::DVec3;
@@ -38,8 +39,6 @@ const MAX_IDLE_ROUNDS: usize = 8;
 const MIN_POOL_SHARE: f64 = 0.05;
 /// Fewest floes drawn per round [-].
 const MIN_POOL: usize = 16;
-/// Resamples of a truncated normal before giving up [-].
-const MAX_RESAMPLES: usize = 10_000;
 
 type P2 = [f64; 2];
 
@@ -254,7 +253,7 @@ pub fn fill(
 ) -> FloeParticles {
     let fit = layer_fit(f.thickness, particle_diameter, packing);
     let d = fit.diameter;
-    let mut out = FloeParticles {
+    let out = FloeParticles {
         positions: Vec::new(),
         radii: Vec::new(),
         diameter: d,
@@ -273,96 +272,185 @@ pub fn fill(
     if fit.layers as f64 > crate::model::memory::MAX_PARTICLES {
         return out;
     }
-    let [cx, cy] = f.center;
-    // Lattice frame: rotated with a rectangle, else the global axes.
-    let angle = match f.outline {
-        FloeOutline::Rectangle { angle, .. } => angle,
-        _ => 0.0,
-    };
-    let (sin, cos) = angle.sin_cos();
-    let local_polygon: Vec<P2> = match &f.outline {
-        FloeOutline::Polygon(v) => v.iter().map(|p| [p[0] - cx, p[1] - cy]).collect(),
-        _ => Vec::new(),
-    };
-    let eps = 1e-9 * d;
-    let (hx, hy) = match &f.outline {
-        FloeOutline::Circle { radius } => (*radius, *radius),
-        FloeOutline::Rectangle { length, width, .. } => (0.5 * length, 0.5 * width),
-        FloeOutline::Polygon(_) => local_polygon.iter().fold((0.0f64, 0.0f64), |(a, b), p| {
-            (a.max(p[0].abs()), b.max(p[1].abs()))
-        }),
-    };
-    // Local bounding box: the lattice range and a cheap first test.
-    let (lo, hi) = match &f.outline {
-        FloeOutline::Polygon(_) => local_polygon.iter().fold(
-            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-            |(lo, hi), p| {
-                (
-                    [lo[0].min(p[0]), lo[1].min(p[1])],
-                    [hi[0].max(p[0]), hi[1].max(p[1])],
-                )
-            },
-        ),
-        _ => ([-hx, -hy], [hx, hy]),
-    };
-    let inside = |u: f64, v: f64| {
-        if u < lo[0] - eps || u > hi[0] + eps || v < lo[1] - eps || v > hi[1] + eps {
-            return false;
-        }
-        match &f.outline {
-            FloeOutline::Circle { radius } => u.hypot(v) <= radius + eps,
-            FloeOutline::Rectangle { .. } => true, // its bounding box
-            FloeOutline::Polygon(_) => inside_polygon(&local_polygon, [u, v], eps),
-        }
-    };
+    let o = LocalOutline::new(f, d);
     let row = d * packing::row_ratio(packing);
-    let hexagonal = packing != Packing::Cubic;
+    let (hx, hy) = o.half;
     if !(valid(hx) && valid(hy)) || (hx / d) * (hy / row) > 1e12 {
         // Degenerate or absurd outline: the single-column fallback below.
         return single_column(out, f, draft_ratio, packing::cell_volume(packing, d));
     }
-    let z_bottom = -draft_ratio * f.thickness;
     if packing == Packing::Random {
-        let box_lo = DVec3::new(lo[0], lo[1], z_bottom);
-        let box_hi = DVec3::new(hi[0], hi[1], z_bottom + f.thickness);
-        let p = packing::random::pack(box_lo, box_hi, particle_diameter, seed);
-        // Wholly inside: the centre at least r from every edge of the outline.
-        let within = |q: DVec3, r: f64| match &f.outline {
+        return fill_random(out, f, &o, particle_diameter, draft_ratio, seed);
+    }
+    fill_lattice(out, f, &o, fit, packing, draft_ratio, seed)
+}
+
+/// A floe's outline in its lattice frame, centred on the floe and rotated with a rectangle
+/// (else along the global axes): its bounding box and the tests of what lies inside.
+struct LocalOutline<'a> {
+    outline: &'a FloeOutline,
+    /// A polygon's vertices relative to the centre [m] (empty for other outlines).
+    polygon: Vec<P2>,
+    /// Half extents along the frame's axes [m].
+    half: (f64, f64),
+    /// Bounding box in the frame [m]: the lattice range and a cheap first test.
+    lo: P2,
+    hi: P2,
+    /// Tolerance of the boundary, 1e-9·d' [m].
+    eps: f64,
+    /// The floe's centre [m].
+    center: P2,
+    /// Sine and cosine of the frame's angle [-].
+    sin: f64,
+    cos: f64,
+}
+
+impl<'a> LocalOutline<'a> {
+    /// The frame of floe `f` filled with particles of diameter `d` [m].
+    fn new(f: &'a Floe, d: f64) -> Self {
+        let [cx, cy] = f.center;
+        // Lattice frame: rotated with a rectangle, else the global axes.
+        let angle = match f.outline {
+            FloeOutline::Rectangle { angle, .. } => angle,
+            _ => 0.0,
+        };
+        let (sin, cos) = angle.sin_cos();
+        let local_polygon: Vec<P2> = match &f.outline {
+            FloeOutline::Polygon(v) => v.iter().map(|p| [p[0] - cx, p[1] - cy]).collect(),
+            _ => Vec::new(),
+        };
+        let eps = 1e-9 * d;
+        let (hx, hy) = match &f.outline {
+            FloeOutline::Circle { radius } => (*radius, *radius),
+            FloeOutline::Rectangle { length, width, .. } => (0.5 * length, 0.5 * width),
+            FloeOutline::Polygon(_) => local_polygon.iter().fold((0.0f64, 0.0f64), |(a, b), p| {
+                (a.max(p[0].abs()), b.max(p[1].abs()))
+            }),
+        };
+        let (lo, hi) = match &f.outline {
+            FloeOutline::Polygon(_) => local_polygon.iter().fold(
+                ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+                |(lo, hi), p| {
+                    (
+                        [lo[0].min(p[0]), lo[1].min(p[1])],
+                        [hi[0].max(p[0]), hi[1].max(p[1])],
+                    )
+                },
+            ),
+            _ => ([-hx, -hy], [hx, hy]),
+        };
+        LocalOutline {
+            outline: &f.outline,
+            polygon: local_polygon,
+            half: (hx, hy),
+            lo,
+            hi,
+            eps,
+            center: [cx, cy],
+            sin,
+            cos,
+        }
+    }
+
+    /// Whether the point (u, v) of the frame lies inside the outline (boundary inclusive to
+    /// [`eps`](Self::eps)).
+    fn inside(&self, u: f64, v: f64) -> bool {
+        let (lo, hi, eps) = (self.lo, self.hi, self.eps);
+        if u < lo[0] - eps || u > hi[0] + eps || v < lo[1] - eps || v > hi[1] + eps {
+            return false;
+        }
+        match self.outline {
+            FloeOutline::Circle { radius } => u.hypot(v) <= radius + eps,
+            FloeOutline::Rectangle { .. } => true, // its bounding box
+            FloeOutline::Polygon(_) => inside_polygon(&self.polygon, [u, v], eps),
+        }
+    }
+
+    /// Whether the sphere at `q` of radius `r` [m] of a packing of the bounding box lies
+    /// wholly inside: its centre at least r from every edge of the outline.
+    fn within(&self, q: DVec3, r: f64) -> bool {
+        let eps = self.eps;
+        match self.outline {
             FloeOutline::Circle { radius } => q.x.hypot(q.y) + r <= radius + eps,
             FloeOutline::Rectangle { .. } => true, // the packed box
             FloeOutline::Polygon(_) => {
+                let local_polygon = &self.polygon;
                 let n = local_polygon.len();
-                inside_polygon(&local_polygon, [q.x, q.y], eps)
+                inside_polygon(local_polygon, [q.x, q.y], eps)
                     && (0..n).all(|i| {
                         let (a, b) = (local_polygon[i], local_polygon[(i + 1) % n]);
                         point_segment_distance([q.x, q.y], a, b) >= r - eps
                     })
             }
-        };
-        for (q, r) in p.positions.iter().zip(&p.radii) {
-            if within(*q, *r) {
-                out.positions.push(DVec3::new(
-                    cx + cos * q.x - sin * q.y,
-                    cy + sin * q.x + cos * q.y,
-                    q.z,
-                ));
-                out.radii.push(*r);
-            }
         }
-        if out.positions.is_empty() {
-            return single_column(out, f, draft_ratio, packing::cell_volume(packing, d));
-        }
-        out.diameter = p.scale * particle_diameter;
-        (out.volumes, out.heights) = packing::random::prisms(
-            &out.positions,
-            &out.radii,
-            z_bottom,
-            f.thickness,
-            floe_area(f) * f.thickness,
-            draft_ratio,
-        );
-        return out;
     }
+
+    /// The point (u, v, z) of the frame in the global frame [m].
+    fn global(&self, u: f64, v: f64, z: f64) -> DVec3 {
+        let ([cx, cy], sin, cos) = (self.center, self.sin, self.cos);
+        DVec3::new(cx + cos * u - sin * v, cy + sin * u + cos * v, z)
+    }
+}
+
+/// [`fill`] with the random packing: the spheres of [`packing::random::pack`] of the
+/// outline's bounding box that lie wholly inside it, each with its buoyancy prism.
+fn fill_random(
+    mut out: FloeParticles,
+    f: &Floe,
+    o: &LocalOutline,
+    particle_diameter: f64,
+    draft_ratio: f64,
+    seed: u64,
+) -> FloeParticles {
+    let (lo, hi) = (o.lo, o.hi);
+    let z_bottom = -draft_ratio * f.thickness;
+    let box_lo = DVec3::new(lo[0], lo[1], z_bottom);
+    let box_hi = DVec3::new(hi[0], hi[1], z_bottom + f.thickness);
+    let p = packing::random::pack(box_lo, box_hi, particle_diameter, seed);
+    for (q, r) in p.positions.iter().zip(&p.radii) {
+        if o.within(*q, *r) {
+            out.positions.push(o.global(q.x, q.y, q.z));
+            out.radii.push(*r);
+        }
+    }
+    if out.positions.is_empty() {
+        let d = out.diameter;
+        return single_column(
+            out,
+            f,
+            draft_ratio,
+            packing::cell_volume(Packing::Random, d),
+        );
+    }
+    out.diameter = p.scale * particle_diameter;
+    (out.volumes, out.heights) = packing::random::prisms(
+        &out.positions,
+        &out.radii,
+        z_bottom,
+        f.thickness,
+        floe_area(f) * f.thickness,
+        draft_ratio,
+    );
+    out
+}
+
+/// [`fill`] with a lattice packing (cubic, hexagonal or irregular): the lattice points
+/// inside the outline, layer by layer.
+fn fill_lattice(
+    mut out: FloeParticles,
+    f: &Floe,
+    o: &LocalOutline,
+    fit: LayerFit,
+    packing: Packing,
+    draft_ratio: f64,
+    seed: u64,
+) -> FloeParticles {
+    let d = fit.diameter;
+    let (hx, hy) = o.half;
+    let (lo, hi) = (o.lo, o.hi);
+    let row = d * packing::row_ratio(packing);
+    let hexagonal = packing != Packing::Cubic;
+    let z_bottom = -draft_ratio * f.thickness;
     // Centre round(2h/s) points on each axis: an even count straddles the centre.
     let offset = |half: f64, s: f64| {
         let n = (2.0 * half / s).round();
@@ -393,12 +481,8 @@ pub fn fill(
                     u += du * d;
                     v += dv * d;
                 }
-                if inside(u, v) {
-                    out.positions.push(DVec3::new(
-                        cx + cos * u - sin * v,
-                        cy + sin * u + cos * v,
-                        z,
-                    ));
+                if o.inside(u, v) {
+                    out.positions.push(o.global(u, v, z));
                 }
             }
         }
@@ -924,13 +1008,6 @@ impl Buckets {
     }
 }
 
-/// A standard normal deviate by Box–Muller (one of the pair; the stream stays simple).
-fn standard_normal(rng: &mut Pcg64) -> f64 {
-    let u1 = 1.0 - rng.random::<f64>(); // (0, 1]: ln is finite
-    let u2 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
 /// A draw from Normal(mean, variance) truncated below at `minimum`, by resampling so no
 /// probability piles up at the limit.
 fn truncated_normal(
@@ -940,13 +1017,8 @@ fn truncated_normal(
     what: &'static str,
 ) -> Result<f64, FloeError> {
     let std = n.variance.sqrt();
-    for _ in 0..MAX_RESAMPLES {
-        let x = n.mean + std * standard_normal(rng);
-        if x >= minimum {
-            return Ok(x);
-        }
-    }
-    Err(FloeError::BelowMinimum {
+    let dist = BoxMuller { mean: n.mean, std };
+    truncated(rng, &dist, minimum, f64::INFINITY).ok_or(FloeError::BelowMinimum {
         what,
         mean: n.mean,
         std,
@@ -992,6 +1064,17 @@ fn draw_body(
     })
 }
 
+/// The field's area, `length` × `width` [m], and its particle diameter `d` [m]: where
+/// [`placed_field`] may put floes and the clearance it keeps.
+#[derive(Clone, Copy)]
+struct Room {
+    length: f64,
+    width: f64,
+    d: f64,
+}
+
+/// Circular or rectangular floes placed at random without overlap (with the clearance of
+/// [`clearance`]), round by round, until their area reaches the field's concentration.
 fn placed_field(
     field: &FloeField,
     kind: Kind,
@@ -999,6 +1082,7 @@ fn placed_field(
     rng: &mut Pcg64,
 ) -> Result<Vec<Floe>, FloeError> {
     let (length, width, d) = (field.length, field.width, field.particle_diameter);
+    let room = Room { length, width, d };
     let field_area = length * width;
     let target = field.concentration;
     let target_area = target * field_area;
@@ -1016,26 +1100,11 @@ fn placed_field(
         if remaining <= 0.1 * tolerance_area {
             break;
         }
-        // Draw floes covering the missing area, then place them largest first.
-        let mut pool = Vec::new();
-        let mut pool_area = 0.0;
         // Near jamming most floes find no room: a round then still tries a few floes, and in
         // a large field floes worth a twentieth of the target area, so the effort to fill
         // the last gaps grows with the field.
         let pool_goal = remaining.max(MIN_POOL_SHARE * target_area);
-        while pool_area < pool_goal || pool.len() < MIN_POOL {
-            let body = draw_body(kind, thickness, field, rng)?;
-            pool_area += body.area;
-            pool.push(body);
-            drawn += 1;
-            if drawn > MAX_FLOES {
-                return Err(FloeError::TooManyFloes {
-                    count: drawn,
-                    max: MAX_FLOES,
-                });
-            }
-        }
-        pool.sort_by(|p, q| q.area.total_cmp(&p.area)); // stable: ties keep draw order
+        let pool = draw_pool(kind, thickness, field, rng, pool_goal, &mut drawn)?;
         let bk = buckets
             .get_or_insert_with(|| Buckets::new(length, width, 2.0 * pool[0].bound + 2.0 * d));
         let placed_before = placed.len();
@@ -1051,101 +1120,7 @@ fn placed_field(
             {
                 continue;
             }
-            let reach_base = body.bound + max_bound;
-            let fits = |body: &Body, placed: &[Body], bk: &Buckets| {
-                let [hx, hy] = body.half_extents();
-                let [x, y] = body.center;
-                if x - hx < 0.0 || x + hx > length || y - hy < 0.0 || y + hy > width {
-                    return false;
-                }
-                let clear_max = max_clear.max(d.max(body.lattice_diameter));
-                bk.all_near(body.center, reach_base + clear_max, |id| {
-                    let q = &placed[id as usize];
-                    let clear = clearance(d, body, q);
-                    // Bounding circles far enough apart settle most pairs without the exact test.
-                    let centres =
-                        (body.center[0] - q.center[0]).hypot(body.center[1] - q.center[1]);
-                    centres - body.bound - q.bound >= clear || body_distance(body, q) >= clear
-                })
-            };
-            let mut ok = false;
-            for attempt in 0..UNIFORM_TRIES + CONTACT_TRIES {
-                if body.rectangle {
-                    body.angle = PI * rng.random::<f64>();
-                }
-                let [hx, hy] = body.half_extents();
-                if 2.0 * hx > length || 2.0 * hy > width {
-                    continue; // does not fit this way round
-                }
-                if attempt < UNIFORM_TRIES || placed.is_empty() {
-                    body.center = [
-                        hx + (length - 2.0 * hx) * rng.random::<f64>(),
-                        hy + (width - 2.0 * hy) * rng.random::<f64>(),
-                    ];
-                } else {
-                    // Into a gap: against the placed floe nearest a random point, on the
-                    // side facing that point. Points fall mostly in the large gaps, so
-                    // this finds the room that uniform sampling misses near jamming.
-                    let p = [length * rng.random::<f64>(), width * rng.random::<f64>()];
-                    let Some(qi) = bk.nearest(p, &placed) else {
-                        continue;
-                    };
-                    let q = placed[qi as usize];
-                    let clear = clearance(d, &body, &q);
-                    let want = clear * (1.0 + 1e-6); // margin over round-off
-                    let (dx, dy) = (p[0] - q.center[0], p[1] - q.center[1]);
-                    let theta = if dx == 0.0 && dy == 0.0 {
-                        TAU * rng.random::<f64>()
-                    } else {
-                        dy.atan2(dx)
-                    };
-                    if body.rectangle && rng.random::<f64>() < 0.75 {
-                        // Brick-wise: parallel or crosswise to q, against the face of q
-                        // facing the point. Randomly oriented rectangles jam near 0.5 with
-                        // the clearance; aligned neighbours fill the gaps much better.
-                        let turn = rng.random_range(0..2u32);
-                        let face = ((theta - q.angle) / FRAC_PI_2).round().rem_euclid(4.0) as u32;
-                        body.angle = (q.angle + f64::from(turn) * FRAC_PI_2).rem_euclid(PI);
-                        let phi = q.angle + f64::from(face) * FRAC_PI_2;
-                        let (s, c) = phi.sin_cos();
-                        // Half sides along the face normal n = (c, s) and tangent (−s, c).
-                        let (q_n, q_t) = if face % 2 == 0 {
-                            (q.a, q.b)
-                        } else {
-                            (q.b, q.a)
-                        };
-                        let (own_n, own_t) = if (face + turn) % 2 == 0 {
-                            (body.a, body.b)
-                        } else {
-                            (body.b, body.a)
-                        };
-                        let reach_t = q_t + own_t;
-                        // Slide towards the point; half the time flush with q's corner on
-                        // that side, which leaves the straightest gaps to fill next.
-                        let toward = -s * dx + c * dy;
-                        let slide = if rng.random::<bool>() {
-                            (q_t - own_t).abs().copysign(toward)
-                        } else {
-                            toward.clamp(-reach_t, reach_t)
-                        };
-                        // Aligned boxes: the gap is the separation along n (or more, where
-                        // the tangent spans do not overlap).
-                        let t = q_n + own_n + want;
-                        body.center = [
-                            q.center[0] + t * c - slide * s,
-                            q.center[1] + t * s + slide * c,
-                        ];
-                    } else {
-                        body.center =
-                            touching(&body, &q, want, q.center, [theta.cos(), theta.sin()]);
-                    }
-                }
-                if fits(&body, &placed, bk) {
-                    ok = true;
-                    break;
-                }
-            }
-            if !ok {
+            if !try_place(&mut body, &placed, bk, room, (max_bound, max_clear), rng) {
                 skip_above = SKIP_AFTER_FAILURE * body.area;
             } else {
                 let id = placed.len() as u32;
@@ -1173,8 +1148,167 @@ fn placed_field(
             placed: placed.len(),
         });
     }
-    let [x0, y0] = field.position;
-    Ok(placed
+    Ok(floes_of(&placed, field.position))
+}
+
+/// Draws floes until their area reaches `goal` [m²] (and at least [`MIN_POOL`] of them),
+/// largest first; `drawn` counts every floe drawn for the field, refused past [`MAX_FLOES`].
+fn draw_pool(
+    kind: Kind,
+    thickness: Normal,
+    field: &FloeField,
+    rng: &mut Pcg64,
+    goal: f64,
+    drawn: &mut usize,
+) -> Result<Vec<Body>, FloeError> {
+    let mut pool = Vec::new();
+    let mut pool_area = 0.0;
+    while pool_area < goal || pool.len() < MIN_POOL {
+        let body = draw_body(kind, thickness, field, rng)?;
+        pool_area += body.area;
+        pool.push(body);
+        *drawn += 1;
+        if *drawn > MAX_FLOES {
+            return Err(FloeError::TooManyFloes {
+                count: *drawn,
+                max: MAX_FLOES,
+            });
+        }
+    }
+    pool.sort_by(|p, q| q.area.total_cmp(&p.area)); // stable: ties keep draw order
+    Ok(pool)
+}
+
+/// Tries to place `body`: first at uniformly random centres, then into the gaps beside
+/// placed floes ([`into_gap`]); true when it fits (its centre and angle then set).
+/// `max_bound` and `max_clear` are the largest bounding radius and clearance among the placed
+/// floes [m]: the reach of the neighbour search.
+fn try_place(
+    body: &mut Body,
+    placed: &[Body],
+    bk: &Buckets,
+    room: Room,
+    (max_bound, max_clear): (f64, f64),
+    rng: &mut Pcg64,
+) -> bool {
+    let Room { length, width, d } = room;
+    let reach_base = body.bound + max_bound;
+    for attempt in 0..UNIFORM_TRIES + CONTACT_TRIES {
+        if body.rectangle {
+            body.angle = PI * rng.random::<f64>();
+        }
+        let [hx, hy] = body.half_extents();
+        if 2.0 * hx > length || 2.0 * hy > width {
+            continue; // does not fit this way round
+        }
+        if attempt < UNIFORM_TRIES || placed.is_empty() {
+            body.center = [
+                hx + (length - 2.0 * hx) * rng.random::<f64>(),
+                hy + (width - 2.0 * hy) * rng.random::<f64>(),
+            ];
+        } else {
+            // Into a gap: against the placed floe nearest a random point, on the
+            // side facing that point. Points fall mostly in the large gaps, so
+            // this finds the room that uniform sampling misses near jamming.
+            let p = [length * rng.random::<f64>(), width * rng.random::<f64>()];
+            let Some(qi) = bk.nearest(p, placed) else {
+                continue;
+            };
+            let q = placed[qi as usize];
+            into_gap(body, &q, p, d, rng);
+        }
+        if fits(
+            body,
+            placed,
+            bk,
+            room,
+            reach_base + max_clear.max(d.max(body.lattice_diameter)),
+        ) {
+            return true;
+        }
+    }
+    false
+}
+
+/// Whether `body` lies inside the room and clear of every placed floe within `reach` [m] of
+/// its centre.
+fn fits(body: &Body, placed: &[Body], bk: &Buckets, room: Room, reach: f64) -> bool {
+    let [hx, hy] = body.half_extents();
+    let [x, y] = body.center;
+    if x - hx < 0.0 || x + hx > room.length || y - hy < 0.0 || y + hy > room.width {
+        return false;
+    }
+    bk.all_near(body.center, reach, |id| {
+        let q = &placed[id as usize];
+        let clear = clearance(room.d, body, q);
+        // Bounding circles far enough apart settle most pairs without the exact test.
+        let centres = (body.center[0] - q.center[0]).hypot(body.center[1] - q.center[1]);
+        centres - body.bound - q.bound >= clear || body_distance(body, q) >= clear
+    })
+}
+
+/// Puts `body` against the placed floe `q`, on the side facing the random point `p`, with
+/// the clearance for particles of `d` [m]: brick-wise beside a rectangle most of the time,
+/// else touching along the ray from `q`'s centre towards `p`.
+fn into_gap(body: &mut Body, q: &Body, p: P2, d: f64, rng: &mut Pcg64) {
+    let clear = clearance(d, body, q);
+    let want = clear * (1.0 + 1e-6); // margin over round-off
+    let (dx, dy) = (p[0] - q.center[0], p[1] - q.center[1]);
+    let theta = if dx == 0.0 && dy == 0.0 {
+        TAU * rng.random::<f64>()
+    } else {
+        dy.atan2(dx)
+    };
+    if body.rectangle && rng.random::<f64>() < 0.75 {
+        brick_wise(body, q, theta, [dx, dy], want, rng);
+    } else {
+        body.center = touching(body, q, want, q.center, [theta.cos(), theta.sin()]);
+    }
+}
+
+/// Puts the rectangle `body` parallel or crosswise to the rectangle `q`, against the face of
+/// `q` at the angle `theta` (towards the point `q.center + [dx, dy]`), `want` [m] from it.
+fn brick_wise(body: &mut Body, q: &Body, theta: f64, [dx, dy]: P2, want: f64, rng: &mut Pcg64) {
+    // Brick-wise: parallel or crosswise to q, against the face of q
+    // facing the point. Randomly oriented rectangles jam near 0.5 with
+    // the clearance; aligned neighbours fill the gaps much better.
+    let turn = rng.random_range(0..2u32);
+    let face = ((theta - q.angle) / FRAC_PI_2).round().rem_euclid(4.0) as u32;
+    body.angle = (q.angle + f64::from(turn) * FRAC_PI_2).rem_euclid(PI);
+    let phi = q.angle + f64::from(face) * FRAC_PI_2;
+    let (s, c) = phi.sin_cos();
+    // Half sides along the face normal n = (c, s) and tangent (−s, c).
+    let (q_n, q_t) = if face % 2 == 0 {
+        (q.a, q.b)
+    } else {
+        (q.b, q.a)
+    };
+    let (own_n, own_t) = if (face + turn) % 2 == 0 {
+        (body.a, body.b)
+    } else {
+        (body.b, body.a)
+    };
+    let reach_t = q_t + own_t;
+    // Slide towards the point; half the time flush with q's corner on
+    // that side, which leaves the straightest gaps to fill next.
+    let toward = -s * dx + c * dy;
+    let slide = if rng.random::<bool>() {
+        (q_t - own_t).abs().copysign(toward)
+    } else {
+        toward.clamp(-reach_t, reach_t)
+    };
+    // Aligned boxes: the gap is the separation along n (or more, where
+    // the tangent spans do not overlap).
+    let t = q_n + own_n + want;
+    body.center = [
+        q.center[0] + t * c - slide * s,
+        q.center[1] + t * s + slide * c,
+    ];
+}
+
+/// The placed floes as the field's floes, their centres moved to the field's `position`.
+fn floes_of(placed: &[Body], [x0, y0]: [f64; 2]) -> Vec<Floe> {
+    placed
         .iter()
         .map(|b| Floe {
             outline: if b.rectangle {
@@ -1189,7 +1323,7 @@ fn placed_field(
             thickness: b.thickness,
             center: [b.center[0] + x0, b.center[1] + y0],
         })
-        .collect())
+        .collect()
 }
 
 /// The centre on the ray `origin + t·dir` (t ≥ 0, `dir` a unit vector, `origin` a centre

@@ -1132,73 +1132,12 @@ fn parse_obj_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError>
         };
         match keyword {
             "v" => {
-                let mut p = [0.0; 3];
-                let mut found = 0;
-                for t in fields {
-                    if let Some(c) = p.get_mut(found) {
-                        *c = coordinate(t, name, line)?;
-                    }
-                    found += 1;
-                }
-                if found < 3 {
-                    return Err(MeshIoError::Syntax {
-                        file: file(),
-                        at: At::Line(line),
-                        message: format!(
-                            "a vertex needs 3 coordinates \"v x y z\", found {found}"
-                        ),
-                    });
-                }
-                vertices.push(DVec3::from_array(p));
+                vertices.push(obj_vertex(fields, name, line)?);
             }
             "f" => {
                 corners.clear();
                 for t in fields {
-                    let index_text = t.split('/').next().unwrap_or(t);
-                    let index: i64 = index_text.parse().map_err(|_| MeshIoError::BadNumber {
-                        file: file(),
-                        at: At::Line(line),
-                        what: "face vertex index",
-                        text: shorten(t),
-                        expected: "an integer (v, v/vt, v//vn or v/vt/vn)",
-                    })?;
-                    let defined = vertices.len() as i64;
-                    let absolute = match index {
-                        0 => {
-                            return Err(MeshIoError::MissingNode {
-                                file: file(),
-                                line,
-                                node: 0,
-                                message: "face refers to vertex 0, but OBJ vertex indices count from 1".into(),
-                            })
-                        }
-                        i if i > 0 => i - 1,
-                        // Negative: −1 is the last vertex defined so far.
-                        i => {
-                            let a = defined.saturating_add(i);
-                            if a < 0 {
-                                return Err(MeshIoError::MissingNode {
-                                    file: file(),
-                                    line,
-                                    node: index,
-                                    message: format!("face refers to vertex {index}, but only {defined} vertices are defined before it"),
-                                });
-                            }
-                            a
-                        }
-                    };
-                    let Ok(a) = u32::try_from(absolute) else {
-                        return Err(MeshIoError::MissingNode {
-                            file: file(),
-                            line,
-                            node: index,
-                            message: format!(
-                                "face refers to vertex {index}, beyond the {} vertices a mesh may have",
-                                u32::MAX
-                            ),
-                        });
-                    };
-                    corners.push(a);
+                    corners.push(obj_corner(t, vertices.len() as i64, name, line)?);
                 }
                 if corners.len() < 3 {
                     return Err(MeshIoError::Syntax {
@@ -1226,20 +1165,7 @@ fn parse_obj_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError>
             }
         }
     }
-    for (tri, &line) in triangles.iter().zip(&face_lines) {
-        if let Some(&a) = tri.iter().find(|&&a| a as usize >= vertices.len()) {
-            return Err(MeshIoError::MissingNode {
-                file: file(),
-                line,
-                node: i64::from(a) + 1,
-                message: format!(
-                    "face refers to vertex {}, but the file defines only {} vertices",
-                    u64::from(a) + 1,
-                    vertices.len()
-                ),
-            });
-        }
-    }
+    check_obj_corners(&triangles, &face_lines, vertices.len(), name)?;
     let mut warnings = Vec::new();
     if ignored > 0 {
         warnings.push(format!(
@@ -1261,6 +1187,109 @@ fn parse_obj_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError>
         &origin,
         warnings,
     )
+}
+
+/// The vertex of an OBJ "v x y z" statement, `fields` after the keyword, on line `line`.
+fn obj_vertex<'t>(
+    fields: impl Iterator<Item = &'t str>,
+    name: &str,
+    line: usize,
+) -> Result<DVec3, MeshIoError> {
+    let file = || name.to_string();
+    let mut p = [0.0; 3];
+    let mut found = 0;
+    for t in fields {
+        if let Some(c) = p.get_mut(found) {
+            *c = coordinate(t, name, line)?;
+        }
+        found += 1;
+    }
+    if found < 3 {
+        return Err(MeshIoError::Syntax {
+            file: file(),
+            at: At::Line(line),
+            message: format!("a vertex needs 3 coordinates \"v x y z\", found {found}"),
+        });
+    }
+    Ok(DVec3::from_array(p))
+}
+
+/// The absolute 0-based vertex index of the face corner `t` (v, v/vt, v//vn or v/vt/vn) on
+/// line `line`, after `defined` vertices (a negative index counts back from the last of
+/// them).
+fn obj_corner(t: &str, defined: i64, name: &str, line: usize) -> Result<u32, MeshIoError> {
+    let file = || name.to_string();
+    let index_text = t.split('/').next().unwrap_or(t);
+    let index: i64 = index_text.parse().map_err(|_| MeshIoError::BadNumber {
+        file: file(),
+        at: At::Line(line),
+        what: "face vertex index",
+        text: shorten(t),
+        expected: "an integer (v, v/vt, v//vn or v/vt/vn)",
+    })?;
+    let absolute = match index {
+        0 => {
+            return Err(MeshIoError::MissingNode {
+                file: file(),
+                line,
+                node: 0,
+                message: "face refers to vertex 0, but OBJ vertex indices count from 1".into(),
+            })
+        }
+        i if i > 0 => i - 1,
+        // Negative: −1 is the last vertex defined so far.
+        i => {
+            let a = defined.saturating_add(i);
+            if a < 0 {
+                return Err(MeshIoError::MissingNode {
+                    file: file(),
+                    line,
+                    node: index,
+                    message: format!("face refers to vertex {index}, but only {defined} vertices are defined before it"),
+                });
+            }
+            a
+        }
+    };
+    let Ok(a) = u32::try_from(absolute) else {
+        return Err(MeshIoError::MissingNode {
+            file: file(),
+            line,
+            node: index,
+            message: format!(
+                "face refers to vertex {index}, beyond the {} vertices a mesh may have",
+                u32::MAX
+            ),
+        });
+    };
+    Ok(a)
+}
+
+/// Refuses a face corner (of the triangles read on `face_lines`) beyond the `vertices` the
+/// file defines: positive indices may refer to vertices defined later, so this is checked
+/// at the end.
+fn check_obj_corners(
+    triangles: &[[u32; 3]],
+    face_lines: &[usize],
+    vertices: usize,
+    name: &str,
+) -> Result<(), MeshIoError> {
+    let file = || name.to_string();
+    for (tri, &line) in triangles.iter().zip(face_lines) {
+        if let Some(&a) = tri.iter().find(|&&a| a as usize >= vertices) {
+            return Err(MeshIoError::MissingNode {
+                file: file(),
+                line,
+                node: i64::from(a) + 1,
+                message: format!(
+                    "face refers to vertex {}, but the file defines only {} vertices",
+                    u64::from(a) + 1,
+                    vertices
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A finite coordinate from a token on `line`.
@@ -1311,69 +1340,116 @@ pub fn parse_plain(text: &str, name: &str) -> Result<Imported, MeshIoError> {
 
 /// [`parse_plain`] of a stream, a line at a time.
 fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoError> {
-    let file = || name.to_string();
-    let syntax = |line: usize, message: String| MeshIoError::Syntax {
-        file: file(),
+    let mut lines = Lines::new(r, name, MeshFormat::PlainText);
+    let found = lines.advance_to_content()?;
+    let (nodes_line, node_count) = plain_header(&lines, found, "NODES", "", 1)?;
+    let (vertices, node_index) = plain_nodes(&mut lines, nodes_line, node_count)?;
+    let found = lines.advance_to_content()?;
+    let after_nodes = format!(" after the {node_count} nodes declared on line {nodes_line}");
+    let last = lines.last_line();
+    let (tri_line, tri_count) = plain_header(&lines, found, "TRIANGLES", &after_nodes, last)?;
+    let (triangles, origins) = plain_triangles(&mut lines, tri_line, tri_count, &node_index)?;
+    if lines.advance_to_content()? {
+        return Err(plain_syntax(
+            name,
+            lines.line,
+            format!(
+                "unexpected {:?} after the {tri_count} triangles declared on line {tri_line}",
+                shorten(lines.content())
+            ),
+        ));
+    }
+    drop(node_index);
+    finish(
+        name,
+        MeshFormat::PlainText,
+        "the triangle",
+        vertices,
+        triangles,
+        &|t| origins.get(t).copied(),
+        Vec::new(),
+    )
+}
+
+/// A syntax error of the plain-text mesh `name` on line `line`.
+fn plain_syntax(name: &str, line: usize, message: String) -> MeshIoError {
+    MeshIoError::Syntax {
+        file: name.to_string(),
         at: At::Line(line),
         message,
-    };
-    let integer = |t: &str, line: usize, what: &'static str| {
-        t.parse::<i64>().map_err(|_| MeshIoError::BadNumber {
-            file: file(),
+    }
+}
+
+/// The integer `t` (the `what`: a node or triangle id) on line `line` of the plain-text mesh
+/// `name`.
+fn plain_integer(name: &str, t: &str, line: usize, what: &'static str) -> Result<i64, MeshIoError> {
+    t.parse::<i64>().map_err(|_| MeshIoError::BadNumber {
+        file: name.to_string(),
+        at: At::Line(line),
+        what,
+        text: shorten(t),
+        expected: "an integer",
+    })
+}
+
+/// A header line "KEYWORD count" on the current line (`found`), or the truncation at line
+/// `last`; `after` says where it was expected. Returns its line and count.
+fn plain_header<R: BufRead>(
+    lines: &Lines<'_, R>,
+    found: bool,
+    keyword: &str,
+    after: &str,
+    last: usize,
+) -> Result<(usize, usize), MeshIoError> {
+    let name = lines.name;
+    if !found {
+        return Err(MeshIoError::Truncated {
+            file: name.to_string(),
+            at: At::Line(last),
+            message: format!("missing \"{keyword} count\"{after}"),
+        });
+    }
+    let (line, content) = (lines.line, lines.content());
+    let fields: Vec<&str> = content.split_whitespace().take(3).collect();
+    if fields.len() != 2 || !fields[0].eq_ignore_ascii_case(keyword) {
+        return Err(plain_syntax(
+            name,
+            line,
+            format!(
+                "expected \"{keyword} count\"{after}, found {:?}",
+                shorten(content)
+            ),
+        ));
+    }
+    let count = fields[1]
+        .parse::<usize>()
+        .map_err(|_| MeshIoError::BadNumber {
+            file: name.to_string(),
             at: At::Line(line),
-            what,
-            text: shorten(t),
-            expected: "an integer",
-        })
-    };
-    let mut lines = Lines::new(r, name, MeshFormat::PlainText);
+            what: "count",
+            text: shorten(fields[1]),
+            expected: "a non-negative integer",
+        })?;
+    Ok((line, count))
+}
 
-    // A header line "KEYWORD count" on the current line (`found`), or the truncation at
-    // line `last`.
-    let header = |lines: &Lines<R>,
-                  found: bool,
-                  keyword: &str,
-                  after: &str,
-                  last: usize|
-     -> Result<(usize, usize), MeshIoError> {
-        if !found {
-            return Err(MeshIoError::Truncated {
-                file: file(),
-                at: At::Line(last),
-                message: format!("missing \"{keyword} count\"{after}"),
-            });
-        }
-        let (line, content) = (lines.line, lines.content());
-        let fields: Vec<&str> = content.split_whitespace().take(3).collect();
-        if fields.len() != 2 || !fields[0].eq_ignore_ascii_case(keyword) {
-            return Err(syntax(
-                line,
-                format!(
-                    "expected \"{keyword} count\"{after}, found {:?}",
-                    shorten(content)
-                ),
-            ));
-        }
-        let count = fields[1]
-            .parse::<usize>()
-            .map_err(|_| MeshIoError::BadNumber {
-                file: file(),
-                at: At::Line(line),
-                what: "count",
-                text: shorten(fields[1]),
-                expected: "a non-negative integer",
-            })?;
-        Ok((line, count))
-    };
+/// Each node id of a plain-text mesh with its vertex index and the line it is defined on.
+type NodeIndex = HashMap<i64, (u32, usize)>;
 
-    let found = lines.advance_to_content()?;
-    let (nodes_line, node_count) = header(&lines, found, "NODES", "", 1)?;
+/// The `node_count` node lines "id x y z" after the NODES header on line `nodes_line`: the
+/// vertices, and each node id's vertex index and line.
+fn plain_nodes<R: BufRead>(
+    lines: &mut Lines<'_, R>,
+    nodes_line: usize,
+    node_count: usize,
+) -> Result<(Vec<DVec3>, NodeIndex), MeshIoError> {
+    let name = lines.name;
     let mut vertices: Vec<DVec3> = Vec::new();
-    let mut node_index: HashMap<i64, (u32, usize)> = HashMap::new();
+    let mut node_index: NodeIndex = HashMap::new();
     while vertices.len() < node_count {
         if !lines.advance_to_content()? {
             return Err(MeshIoError::Truncated {
-                file: file(),
+                file: name.to_string(),
                 at: At::Line(lines.last_line()),
                 message: format!(
                     "NODES on line {nodes_line} declares {node_count} nodes, but the file ends after {}",
@@ -1388,7 +1464,7 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
             .is_some_and(|f| f.eq_ignore_ascii_case("TRIANGLES"))
         {
             return Err(MeshIoError::Truncated {
-                file: file(),
+                file: name.to_string(),
                 at: At::Line(line),
                 message: format!(
                     "NODES on line {nodes_line} declares {node_count} nodes, but only {} node lines come before TRIANGLES",
@@ -1397,7 +1473,8 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
             });
         }
         if fields.len() != 4 {
-            return Err(syntax(
+            return Err(plain_syntax(
+                name,
                 line,
                 format!(
                     "a node line needs 4 fields \"id x y z\", found {}",
@@ -1405,14 +1482,15 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
                 ),
             ));
         }
-        let id = integer(fields[0], line, "node id")?;
+        let id = plain_integer(name, fields[0], line, "node id")?;
         let mut p = [0.0; 3];
         for (c, t) in p.iter_mut().zip(&fields[1..]) {
             *c = coordinate(t, name, line)?;
         }
         let index = index_u32(vertices.len(), name)?;
         if let Some(&(_, first_line)) = node_index.get(&id) {
-            return Err(syntax(
+            return Err(plain_syntax(
+                name,
                 line,
                 format!("node {id} is defined twice (first on line {first_line})"),
             ));
@@ -1420,17 +1498,25 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
         node_index.insert(id, (index, line));
         vertices.push(DVec3::from_array(p));
     }
-    let found = lines.advance_to_content()?;
-    let after_nodes = format!(" after the {node_count} nodes declared on line {nodes_line}");
-    let last = lines.last_line();
-    let (tri_line, tri_count) = header(&lines, found, "TRIANGLES", &after_nodes, last)?;
+    Ok((vertices, node_index))
+}
+
+/// The `tri_count` triangle lines "id n1 n2 n3" after the TRIANGLES header on line
+/// `tri_line`, their nodes looked up in `node_index`: the triangles and where each was read.
+fn plain_triangles<R: BufRead>(
+    lines: &mut Lines<'_, R>,
+    tri_line: usize,
+    tri_count: usize,
+    node_index: &NodeIndex,
+) -> Result<(Vec<[u32; 3]>, Vec<Origin>), MeshIoError> {
+    let name = lines.name;
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut origins: Vec<Origin> = Vec::new();
     let mut tri_lines: HashMap<i64, usize> = HashMap::new();
     while triangles.len() < tri_count {
         if !lines.advance_to_content()? {
             return Err(MeshIoError::Truncated {
-                file: file(),
+                file: name.to_string(),
                 at: At::Line(lines.last_line()),
                 message: format!(
                     "TRIANGLES on line {tri_line} declares {tri_count} triangles, but the file ends after {}",
@@ -1441,7 +1527,8 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
         let line = lines.line;
         let fields: Vec<&str> = lines.content().split_whitespace().take(5).collect();
         if fields.len() != 4 {
-            return Err(syntax(
+            return Err(plain_syntax(
+                name,
                 line,
                 format!(
                     "a triangle line needs 4 fields \"id n1 n2 n3\", found {}",
@@ -1449,9 +1536,10 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
                 ),
             ));
         }
-        let id = integer(fields[0], line, "triangle id")?;
+        let id = plain_integer(name, fields[0], line, "triangle id")?;
         if let Some(&first_line) = tri_lines.get(&id) {
-            return Err(syntax(
+            return Err(plain_syntax(
+                name,
                 line,
                 format!("triangle {id} is defined twice (first on line {first_line})"),
             ));
@@ -1459,12 +1547,12 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
         tri_lines.insert(id, line);
         let mut tri = [0u32; 3];
         for (slot, t) in tri.iter_mut().zip(&fields[1..]) {
-            let node = integer(t, line, "node id")?;
+            let node = plain_integer(name, t, line, "node id")?;
             *slot = match node_index.get(&node) {
                 Some(&(i, _)) => i,
                 None => {
                     return Err(MeshIoError::MissingNode {
-                        file: file(),
+                        file: name.to_string(),
                         line,
                         node,
                         message: format!(
@@ -1480,25 +1568,7 @@ fn parse_plain_from<R: BufRead>(r: R, name: &str) -> Result<Imported, MeshIoErro
             id: Some(id),
         });
     }
-    if lines.advance_to_content()? {
-        return Err(syntax(
-            lines.line,
-            format!(
-                "unexpected {:?} after the {tri_count} triangles declared on line {tri_line}",
-                shorten(lines.content())
-            ),
-        ));
-    }
-    drop((node_index, tri_lines));
-    finish(
-        name,
-        MeshFormat::PlainText,
-        "the triangle",
-        vertices,
-        triangles,
-        &|t| origins.get(t).copied(),
-        Vec::new(),
-    )
+    Ok((triangles, origins))
 }
 
 // ---------------------------------------------------------------------------------------------

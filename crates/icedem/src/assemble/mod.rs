@@ -2,6 +2,7 @@
 //! meshes, laws and time step) for the engines.
 
 pub mod brash;
+mod draws;
 pub mod first_contact;
 pub mod floes;
 pub mod level_ice;
@@ -566,93 +567,9 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
     let e = &s.element;
     let draft_ratio = s.ice.density / s.water.density;
     let mut asm = Assembly::default();
-    let mut anchors = Vec::new();
-    let (mut modelled_thickness, mut layers, mut level_diameter) = (0.0, 0, 0.0);
-
+    let mut sheet = Sheet::default();
     if let Some(ice) = &s.ice.level {
-        // The far edges are those away from the structure: the leading edge faces the drift of
-        // the ice relative to the structure (a towed structure moves into ice at rest).
-        let relative = match &s.structure.dynamics {
-            Dynamics::Towed { velocity } => ice.velocity - *velocity,
-            _ => ice.velocity,
-        };
-        let lattice = level_ice::lattice(
-            &LevelIce {
-                velocity: relative,
-                ..ice.clone()
-            },
-            draft_ratio,
-            s.run.seed,
-        );
-        modelled_thickness = lattice.thickness;
-        layers = lattice.layers;
-        level_diameter = lattice.diameter;
-        let mut particles: Vec<ParticleInit> = (0..lattice.positions.len())
-            .map(|i| {
-                ice_particle(
-                    lattice.positions[i],
-                    ice.velocity * ramp_factor(0.0, ice.ramp_time),
-                    2.0 * lattice.radii[i],
-                    lattice.volumes[i],
-                    lattice.heights[i],
-                    s.ice.density,
-                )
-            })
-            .collect();
-        let mut class = vec![bond_material::ICE; particles.len()];
-        // Level-ice index of each kept particle (an embedded ridge replaces the sheet where
-        // its consolidated layer is).
-        let mut kept: Vec<u32> = (0..particles.len() as u32).collect();
-        let mut name = "level ice".to_string();
-        if let Some(r) = &s.ice.ridge {
-            let r = &aligned_ridge(r, ice);
-            let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
-            let half = 0.5 * rp.consolidated_width;
-            let (y0, y1) = (r.position[1], r.position[1] + r.length);
-            let inside = |p: &DVec3| (p.x - r.position[0]).abs() < half && p.y > y0 && p.y < y1;
-            kept.retain(|&i| !inside(&particles[i as usize].position));
-            particles = kept.iter().map(|&i| particles[i as usize]).collect();
-            class = vec![bond_material::ICE; particles.len()];
-            let (ridge_particles, ridge_class) = ridge_particles(
-                &rp,
-                ice.velocity * ramp_factor(0.0, ice.ramp_time),
-                s.ice.density,
-            );
-            particles.extend(ridge_particles);
-            class.extend(ridge_class);
-            name = "level ice with ridge".into();
-        }
-        let k = particle_stiffness(e.youngs_modulus, 0.5 * lattice.diameter);
-        let kb = ice.kb_kn * k;
-        if kb > 0.0 {
-            let mass = particles.first().map_or(0.0, |p| p.mass);
-            let mut new_index = vec![u32::MAX; lattice.positions.len()];
-            for (new, &old) in kept.iter().enumerate() {
-                new_index[old as usize] = new as u32;
-            }
-            anchors = lattice
-                .far_edge
-                .iter()
-                .filter(|&&i| new_index[i as usize] != u32::MAX)
-                .map(|&i| Anchor {
-                    particle: new_index[i as usize],
-                    origin: lattice.positions[i as usize],
-                    velocity: ice.velocity,
-                    stiffness: kb,
-                    damping: (mass * kb).sqrt(),
-                    ramp_time: ice.ramp_time,
-                })
-                .collect();
-        }
-        asm.add_body(
-            IceBody {
-                name,
-                kind: BodyKind::Level,
-            },
-            particles,
-            &class,
-            packing::bond_gap(ice.packing),
-        );
+        sheet = add_level_ice(&mut asm, s, ice, draft_ratio)?;
     } else if let Some(r) = &s.ice.ridge {
         let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
         let (particles, class) = ridge_particles(&rp, r.velocity, s.ice.density);
@@ -667,70 +584,270 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         );
     }
     if let (Some(b), Some(pieces)) = (&s.ice.brash, &fields.brash) {
-        for (k, piece) in pieces.iter().enumerate() {
-            let d = piece.particle_diameter();
-            let particles: Vec<ParticleInit> = brash::piece_particles(piece)
-                .into_iter()
-                .map(|p| {
-                    ice_particle(
-                        p,
-                        b.velocity,
-                        d,
-                        d * d * piece.thickness,
-                        piece.thickness,
-                        s.ice.density,
-                    )
-                })
-                .collect();
-            let class = vec![bond_material::ICE; particles.len()];
-            asm.add_body(
-                IceBody {
-                    name: format!("brash piece {}", k + 1),
-                    kind: BodyKind::Brash,
-                },
-                particles,
-                &class,
-                packing::bond_gap(Packing::Cubic),
-            );
-        }
+        add_brash(&mut asm, b, pieces, s.ice.density);
     }
     if let (Some(f), Some(field)) = (&s.ice.floes, &fields.floes) {
-        for (k, floe) in field.iter().enumerate() {
-            // Each floe its own stream of the run's seed (the irregular packing's offsets).
-            let seed = s
-                .run
-                .seed
-                .wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio, seed);
-            let particles: Vec<ParticleInit> = (0..fp.positions.len())
-                .map(|i| {
-                    ice_particle(
-                        fp.positions[i],
-                        f.velocity,
-                        2.0 * fp.radii[i],
-                        fp.volumes[i],
-                        fp.heights[i],
-                        s.ice.density,
-                    )
-                })
-                .collect();
-            let class = vec![bond_material::ICE; particles.len()];
-            asm.add_body(
-                IceBody {
-                    name: format!("floe {}", k + 1),
-                    kind: BodyKind::Floe,
-                },
-                particles,
-                &class,
-                packing::bond_gap(f.packing),
-            );
-        }
+        add_floes(&mut asm, s, f, field, draft_ratio);
     }
     if asm.particles.is_empty() {
         return Err(BuildError::NoIce);
     }
+    let contact = contact_law(s);
+    let bond_laws = bond_laws(s);
+    let placed = place_structure(s)?;
+    check_initial_overlap(&placed.mesh, &asm.particles)?;
+    let r_max = asm.particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+    let (dt, auto_dt) = time_step(s, &asm.particles, &sheet.anchors)?;
+    let steps = (s.run.duration / dt).ceil() as u64;
+    let Assembly {
+        particles,
+        bodies,
+        bonds,
+        bond_material,
+    } = asm;
+    let Sheet {
+        anchors,
+        modelled_thickness,
+        layers,
+        level_diameter,
+    } = sheet;
+    Ok(Model {
+        particles,
+        bodies,
+        bonds,
+        bond_material,
+        bond_laws: bond_laws.to_vec(),
+        anchors,
+        mesh: placed.mesh,
+        leg_of_vertex: placed.leg_of_vertex,
+        part_names: placed.part_names,
+        part_of_vertex: placed.part_of_vertex,
+        motion: structure_motion(&s.structure.dynamics),
+        panels: placed.panels,
+        structure_reference: s.structure.position,
+        contact,
+        water: water_law(s),
+        dt,
+        auto_dt,
+        steps,
+        skin: s.run.skin * 2.0 * r_max,
+        crushing: e.crushing.map(|k| Crushing {
+            law: k.law(s.ice.compressive_strength),
+            // A_nom = h × width: the level sheet's modelled thickness, or for floes, rubble
+            // and brash alone the largest particle diameter.
+            thickness: if modelled_thickness > 0.0 {
+                modelled_thickness
+            } else {
+                2.0 * r_max
+            },
+        }),
+        modelled_thickness,
+        layers,
+        level_diameter,
+    })
+}
 
-    let contact = ContactLaw {
+/// What the level sheet leaves to the model beside its particles: the boundary springs of its
+/// far edge and its lattice's figures (all zero, no anchors, without a level sheet).
+#[derive(Default)]
+struct Sheet {
+    anchors: Vec<Anchor>,
+    /// Modelled thickness of the lattice [m].
+    modelled_thickness: f64,
+    /// Particle layers through the thickness [-].
+    layers: usize,
+    /// Lattice particle diameter [m].
+    level_diameter: f64,
+}
+
+/// Adds the level sheet (with an embedded ridge in place of the sheet where its consolidated
+/// layer lies) as one body, and returns its far-edge anchors and lattice figures.
+fn add_level_ice(
+    asm: &mut Assembly,
+    s: &Scenario,
+    ice: &LevelIce,
+    draft_ratio: f64,
+) -> Result<Sheet, BuildError> {
+    // The far edges are those away from the structure: the leading edge faces the drift of
+    // the ice relative to the structure (a towed structure moves into ice at rest).
+    let relative = match &s.structure.dynamics {
+        Dynamics::Towed { velocity } => ice.velocity - *velocity,
+        _ => ice.velocity,
+    };
+    let lattice = level_ice::lattice(
+        &LevelIce {
+            velocity: relative,
+            ..ice.clone()
+        },
+        draft_ratio,
+        s.run.seed,
+    );
+    let velocity = ice.velocity * ramp_factor(0.0, ice.ramp_time);
+    let mut particles: Vec<ParticleInit> = (0..lattice.positions.len())
+        .map(|i| {
+            ice_particle(
+                lattice.positions[i],
+                velocity,
+                2.0 * lattice.radii[i],
+                lattice.volumes[i],
+                lattice.heights[i],
+                s.ice.density,
+            )
+        })
+        .collect();
+    let mut class = vec![bond_material::ICE; particles.len()];
+    // Level-ice index of each kept particle (an embedded ridge replaces the sheet where
+    // its consolidated layer is).
+    let mut kept: Vec<u32> = (0..particles.len() as u32).collect();
+    let mut name = "level ice".to_string();
+    if let Some(r) = &s.ice.ridge {
+        let r = &aligned_ridge(r, ice);
+        let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
+        let half = 0.5 * rp.consolidated_width;
+        let (y0, y1) = (r.position[1], r.position[1] + r.length);
+        let inside = |p: &DVec3| (p.x - r.position[0]).abs() < half && p.y > y0 && p.y < y1;
+        kept.retain(|&i| !inside(&particles[i as usize].position));
+        particles = kept.iter().map(|&i| particles[i as usize]).collect();
+        class = vec![bond_material::ICE; particles.len()];
+        let (ridge_particles, ridge_class) = ridge_particles(&rp, velocity, s.ice.density);
+        particles.extend(ridge_particles);
+        class.extend(ridge_class);
+        name = "level ice with ridge".into();
+    }
+    let k = particle_stiffness(s.element.youngs_modulus, 0.5 * lattice.diameter);
+    let kb = ice.kb_kn * k;
+    let anchors = if kb > 0.0 {
+        let mass = particles.first().map_or(0.0, |p| p.mass);
+        far_edge_anchors(&lattice, &kept, ice, kb, mass)
+    } else {
+        Vec::new()
+    };
+    asm.add_body(
+        IceBody {
+            name,
+            kind: BodyKind::Level,
+        },
+        particles,
+        &class,
+        packing::bond_gap(ice.packing),
+    );
+    Ok(Sheet {
+        anchors,
+        modelled_thickness: lattice.thickness,
+        layers: lattice.layers,
+        level_diameter: lattice.diameter,
+    })
+}
+
+/// The boundary springs of stiffness `kb` [N/m] on the lattice's far-edge particles that
+/// `kept` (the lattice index of each particle left after an embedded ridge) still holds,
+/// critically damped for particles of `mass` [kg], numbered as the kept particles are.
+fn far_edge_anchors(
+    lattice: &level_ice::Lattice,
+    kept: &[u32],
+    ice: &LevelIce,
+    kb: f64,
+    mass: f64,
+) -> Vec<Anchor> {
+    let mut new_index = vec![u32::MAX; lattice.positions.len()];
+    for (new, &old) in kept.iter().enumerate() {
+        new_index[old as usize] = new as u32;
+    }
+    lattice
+        .far_edge
+        .iter()
+        .filter(|&&i| new_index[i as usize] != u32::MAX)
+        .map(|&i| Anchor {
+            particle: new_index[i as usize],
+            origin: lattice.positions[i as usize],
+            velocity: ice.velocity,
+            stiffness: kb,
+            damping: (mass * kb).sqrt(),
+            ramp_time: ice.ramp_time,
+        })
+        .collect()
+}
+
+/// Adds each brash piece as a body of its own: a square grid of one particle layer.
+fn add_brash(
+    asm: &mut Assembly,
+    b: &crate::scenario::BrashField,
+    pieces: &[brash::Piece],
+    density: f64,
+) {
+    for (k, piece) in pieces.iter().enumerate() {
+        let d = piece.particle_diameter();
+        let particles: Vec<ParticleInit> = brash::piece_particles(piece)
+            .into_iter()
+            .map(|p| {
+                ice_particle(
+                    p,
+                    b.velocity,
+                    d,
+                    d * d * piece.thickness,
+                    piece.thickness,
+                    density,
+                )
+            })
+            .collect();
+        let class = vec![bond_material::ICE; particles.len()];
+        asm.add_body(
+            IceBody {
+                name: format!("brash piece {}", k + 1),
+                kind: BodyKind::Brash,
+            },
+            particles,
+            &class,
+            packing::bond_gap(Packing::Cubic),
+        );
+    }
+}
+
+/// Adds each floe of the generated field as a body of its own, filled with the floes'
+/// packing.
+fn add_floes(
+    asm: &mut Assembly,
+    s: &Scenario,
+    f: &crate::scenario::FloeField,
+    field: &[floes::Floe],
+    draft_ratio: f64,
+) {
+    for (k, floe) in field.iter().enumerate() {
+        // Each floe its own stream of the run's seed (the irregular packing's offsets).
+        let seed = s
+            .run
+            .seed
+            .wrapping_add((k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let fp = floes::fill(floe, f.particle_diameter, f.packing, draft_ratio, seed);
+        let particles: Vec<ParticleInit> = (0..fp.positions.len())
+            .map(|i| {
+                ice_particle(
+                    fp.positions[i],
+                    f.velocity,
+                    2.0 * fp.radii[i],
+                    fp.volumes[i],
+                    fp.heights[i],
+                    s.ice.density,
+                )
+            })
+            .collect();
+        let class = vec![bond_material::ICE; particles.len()];
+        asm.add_body(
+            IceBody {
+                name: format!("floe {}", k + 1),
+                kind: BodyKind::Floe,
+            },
+            particles,
+            &class,
+            packing::bond_gap(f.packing),
+        );
+    }
+}
+
+/// The contact law of the scenario's elements (rubble with the ridge's friction angle).
+fn contact_law(s: &Scenario) -> ContactLaw {
+    let e = &s.element;
+    ContactLaw {
         youngs_modulus: e.youngs_modulus,
         stiffness_ratio: e.stiffness_ratio,
         friction: e.friction,
@@ -743,7 +860,13 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
             .as_ref()
             .map_or(e.friction, |r| r.rubble_friction_angle.tan()),
         rolling_friction: e.rolling_friction,
-    };
+    }
+}
+
+/// The bond laws of the three bond classes, indexed by [`bond_material`]: ice, consolidated
+/// ice and rubble (the last two the ice's without a ridge).
+fn bond_laws(s: &Scenario) -> [BondLaw; 3] {
+    let e = &s.element;
     let ice_bond = BondLaw {
         youngs_modulus: e.youngs_modulus,
         stiffness_ratio: e.stiffness_ratio,
@@ -753,47 +876,47 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         damping_ratio: e.bond_damping_ratio,
         failure: bond_failure(e, e.bond_friction_angle, 1.0),
     };
-    let (consolidated_bond, rubble_bond) = match &s.ice.ridge {
-        Some(r) => {
-            // The consolidated layer is level ice of another strength: bonds scaled by the
-            // ratio of compressive strengths. Rubble bonds carry the Mohr–Coulomb cohesion c
-            // in tension and shear; with the "mohr-coulomb" failure model their shear
-            // strength grows with compression by the rubble's tan φ (SPEC 11a), and they
-            // crush no later than the sheet ice does.
-            let scale = r.consolidated_compressive_strength / s.ice.compressive_strength;
-            (
-                BondLaw {
-                    tensile_strength: ice_bond.tensile_strength * scale,
-                    shear_strength: ice_bond.shear_strength * scale,
-                    failure: bond_failure(e, e.bond_friction_angle, scale),
-                    ..ice_bond
-                },
-                BondLaw {
-                    tensile_strength: r.rubble_cohesion.max(1e-9),
-                    shear_strength: r.rubble_cohesion.max(1e-9),
-                    failure: bond_failure(e, r.rubble_friction_angle, 1.0),
-                    ..ice_bond
-                },
-            )
-        }
-        None => (ice_bond, ice_bond),
+    let Some(r) = &s.ice.ridge else {
+        return [ice_bond, ice_bond, ice_bond];
     };
+    // The consolidated layer is level ice of another strength: bonds scaled by the
+    // ratio of compressive strengths. Rubble bonds carry the Mohr–Coulomb cohesion c
+    // in tension and shear; with the "mohr-coulomb" failure model their shear
+    // strength grows with compression by the rubble's tan φ (SPEC 11a), and they
+    // crush no later than the sheet ice does.
+    let scale = r.consolidated_compressive_strength / s.ice.compressive_strength;
+    [
+        ice_bond,
+        BondLaw {
+            tensile_strength: ice_bond.tensile_strength * scale,
+            shear_strength: ice_bond.shear_strength * scale,
+            failure: bond_failure(e, e.bond_friction_angle, scale),
+            ..ice_bond
+        },
+        BondLaw {
+            tensile_strength: r.rubble_cohesion.max(1e-9),
+            shear_strength: r.rubble_cohesion.max(1e-9),
+            failure: bond_failure(e, r.rubble_friction_angle, 1.0),
+            ..ice_bond
+        },
+    ]
+}
 
+/// The structure as the model holds it: its placed surface, the leg and part of each vertex,
+/// the part names and the panel layout.
+struct PlacedStructure {
+    mesh: TriMesh,
+    leg_of_vertex: Vec<u32>,
+    part_names: Vec<String>,
+    part_of_vertex: Vec<u32>,
+    panels: Option<PanelLayout>,
+}
+
+/// Builds the structure's mesh, refuses one outside the domain, and lays out its parts and
+/// panels.
+fn place_structure(s: &Scenario) -> Result<PlacedStructure, BuildError> {
     let (mesh, leg_of_vertex) = structure::structure_mesh_with_legs(&s.structure)?;
     check_domain(&mesh)?;
-    let motion = match &s.structure.dynamics {
-        Dynamics::Fixed => StructureMotion::Fixed,
-        Dynamics::Springs {
-            mass,
-            stiffness,
-            damping,
-        } => StructureMotion::Springs(Oscillator {
-            mass: *mass,
-            stiffness: *stiffness,
-            damping: *damping,
-        }),
-        Dynamics::Towed { velocity } => StructureMotion::Towed(*velocity),
-    };
     let (part_names, part_of_vertex) = match &s.structure.shape {
         crate::scenario::Shape::Composite { parts } => (
             parts.iter().map(|p| p.name.clone()).collect(),
@@ -824,13 +947,44 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
             .collect();
         PanelLayout::new(p, &axes, &mesh, &leg_of_triangle)
     });
-    check_initial_overlap(&mesh, &asm.particles)?;
+    Ok(PlacedStructure {
+        mesh,
+        leg_of_vertex,
+        part_names,
+        part_of_vertex,
+        panels,
+    })
+}
 
+/// The structure's motion as the engine runs it.
+fn structure_motion(dynamics: &Dynamics) -> StructureMotion {
+    match dynamics {
+        Dynamics::Fixed => StructureMotion::Fixed,
+        Dynamics::Springs {
+            mass,
+            stiffness,
+            damping,
+        } => StructureMotion::Springs(Oscillator {
+            mass: *mass,
+            stiffness: *stiffness,
+            damping: *damping,
+        }),
+        Dynamics::Towed { velocity } => StructureMotion::Towed(*velocity),
+    }
+}
+
+/// The time step and the automatic one [s]; a given step larger than the automatic one is
+/// refused.
+fn time_step(
+    s: &Scenario,
+    particles: &[ParticleInit],
+    anchors: &[Anchor],
+) -> Result<(f64, f64), BuildError> {
+    let e = &s.element;
     // Stiffest spring on one particle over the lightest: the contact/bond Kn (a bond of
     // λ ≤ 1 is not stiffer than the contact, see physics::bond) plus a boundary spring.
-    let r_max = asm.particles.iter().map(|p| p.radius).fold(0.0, f64::max);
-    let m_min = asm
-        .particles
+    let r_max = particles.iter().map(|p| p.radius).fold(0.0, f64::max);
+    let m_min = particles
         .iter()
         .map(|p| p.mass)
         .fold(f64::INFINITY, f64::min);
@@ -851,57 +1005,23 @@ fn assemble(s: &Scenario, fields: Fields) -> Result<Model, BuildError> {
         Some(given) => given,
         None => auto_dt,
     };
-    let steps = (s.run.duration / dt).ceil() as u64;
-    let Assembly {
-        particles,
-        bodies,
-        bonds,
-        bond_material,
-    } = asm;
-    Ok(Model {
-        particles,
-        bodies,
-        bonds,
-        bond_material,
-        bond_laws: vec![ice_bond, consolidated_bond, rubble_bond],
-        anchors,
-        mesh,
-        leg_of_vertex,
-        part_names,
-        part_of_vertex,
-        motion,
-        panels,
-        structure_reference: s.structure.position,
-        contact,
-        water: WaterLaw {
-            density: s.water.density,
-            gravity: s.water.gravity,
-            current: s.water.current,
-            drag_coefficient: e.drag_coefficient,
-            added_mass_coefficient: e.added_mass_coefficient,
-            rotational_drag_coefficient: e.rotational_drag_coefficient,
-            buoyancy: Buoyancy::Prism,
-            wave: wave(s).map(|(w, _)| w),
-            wave_ramp: wave(s).map_or(0.0, |(_, ramp)| ramp),
-        },
-        dt,
-        auto_dt,
-        steps,
-        skin: s.run.skin * 2.0 * r_max,
-        crushing: e.crushing.map(|k| Crushing {
-            law: k.law(s.ice.compressive_strength),
-            // A_nom = h × width: the level sheet's modelled thickness, or for floes, rubble
-            // and brash alone the largest particle diameter.
-            thickness: if modelled_thickness > 0.0 {
-                modelled_thickness
-            } else {
-                2.0 * r_max
-            },
-        }),
-        modelled_thickness,
-        layers,
-        level_diameter,
-    })
+    Ok((dt, auto_dt))
+}
+
+/// The water of the scenario: its density, current, drag and wave.
+fn water_law(s: &Scenario) -> WaterLaw {
+    let e = &s.element;
+    WaterLaw {
+        density: s.water.density,
+        gravity: s.water.gravity,
+        current: s.water.current,
+        drag_coefficient: e.drag_coefficient,
+        added_mass_coefficient: e.added_mass_coefficient,
+        rotational_drag_coefficient: e.rotational_drag_coefficient,
+        buoyancy: Buoyancy::Prism,
+        wave: wave(s).map(|(w, _)| w),
+        wave_ramp: wave(s).map_or(0.0, |(_, ramp)| ramp),
+    }
 }
 
 /// Rejects a structure whose placed surface leaves the domain of

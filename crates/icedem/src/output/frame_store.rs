@@ -100,7 +100,8 @@ pub const INDEX_MAGIC: &[u8; 8] = b"ICEDEMFI";
 pub const FORMAT: u32 = 2;
 /// The oldest format version this module reads (format 1: no run id, read with a warning).
 pub const OLDEST_FORMAT: u32 = 1;
-/// The data file's name in a results folder.
+/// The data file's name in a results folder (named with the folder's other files, in
+/// [`super::names`]).
 pub const FILE_NAME: &str = super::names::FRAME_STORE;
 /// The index file's name in a results folder.
 pub const INDEX_FILE_NAME: &str = super::names::FRAME_INDEX;
@@ -650,225 +651,27 @@ impl FrameStore {
         let file = crate::files::open_regular(path).map_err(|e| OutputError::io(path, e))?;
         let data_len = file.metadata().map_err(|e| OutputError::io(path, e))?.len();
         let mut file = BufReader::with_capacity(CHUNK, file);
-        let bad = |p: &Path, at: u64, why: String| OutputError::Content {
-            path: p.to_path_buf(),
-            message: format!("byte offset {at}: {why}"),
-        };
-        let io = |e: io::Error| OutputError::io(path, e);
-
-        // The header.
-        let mut head = [0u8; 16];
-        let got = read_up_to(&mut file, &mut head).map_err(io)?;
-        if got < 8 || &head[..8] != MAGIC {
-            return Err(bad(
-                path,
-                0,
-                format!(
-                    "not an IceDEM frame store (the file does not start with {:?})",
-                    String::from_utf8_lossy(MAGIC)
-                ),
-            ));
-        }
-        if got < 16 {
-            return Err(bad(
-                path,
-                got as u64,
-                format!("the file ends inside its header ({got} bytes)"),
-            ));
-        }
-        let version = u32::from_le_bytes(head[8..12].try_into().unwrap_or_default());
-        if !(OLDEST_FORMAT..=FORMAT).contains(&version) {
-            return Err(bad(
-                path,
-                8,
-                format!("frame store format {version}, this program reads formats {OLDEST_FORMAT} to {FORMAT}"),
-            ));
-        }
-        // Magic to column count, and the CRC; format 2 adds the run id.
-        let least = if version >= 2 { 48 } else { 40 };
-        let hlen = u32::from_le_bytes(head[12..16].try_into().unwrap_or_default());
-        if !(least..=MAX_HEADER).contains(&hlen) || hlen % 8 != 0 {
-            return Err(bad(
-                path,
-                12,
-                format!("header length {hlen} is not a multiple of 8 between {least} and {MAX_HEADER}: the header is damaged"),
-            ));
-        }
-        if (hlen as u64) > data_len {
-            return Err(bad(
-                path,
-                data_len,
-                format!("the file ends inside its header ({data_len} of {hlen} bytes)"),
-            ));
-        }
-        let mut h = vec![0u8; hlen as usize];
-        h[..16].copy_from_slice(&head);
-        file.read_exact(&mut h[16..]).map_err(io)?;
-        let body = &h[..h.len() - 4];
-        let stored = u32::from_le_bytes(h[h.len() - 4..].try_into().unwrap_or_default());
-        let header_crc = crc32fast::hash(body);
-        if stored != header_crc {
-            return Err(bad(
-                path,
-                hlen as u64 - 4,
-                format!("header checksum mismatch (stored {stored:08x}, computed {header_crc:08x}): the header is damaged"),
-            ));
-        }
-        let mut r = Bytes { b: body, at: 16 };
-        let particles = r.u64().unwrap_or(0);
-        let frame_len = r.u64().unwrap_or(0);
-        let run_id = if version >= 2 { r.u64().ok() } else { None };
-        let columns_at = r.at as u64 + 4;
-        let parsed = parse_columns(&mut r);
-        let (columns, at) = match parsed {
-            Ok(c) => (c, r.at),
-            Err((at, why)) => return Err(bad(path, at as u64, why)),
-        };
-        if body[at..].iter().any(|&b| b != 0) {
-            return Err(bad(
-                path,
-                at as u64,
-                "unexpected bytes after the column list".into(),
-            ));
-        }
-        if columns != self::columns() {
-            let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
-            return Err(bad(
-                path,
-                columns_at,
-                format!(
-                    "columns [{}] with their types and units differ from format {version}'s [position, velocity, angular_velocity, diameter, body, broken_bonds]",
-                    names.join(", ")
-                ),
-            ));
-        }
-        if frame_bytes(particles) != Some(frame_len) {
-            return Err(bad(
-                path,
-                24,
-                format!("frame length {frame_len} does not fit {particles} particles"),
-            ));
-        }
-        let header_len = hlen as u64;
-
-        // The index.
+        let header = read_header(&mut file, path, data_len)?;
         let index_path = index_path(path);
-        let ibytes =
-            crate::files::read_regular(&index_path).map_err(|e| OutputError::io(&index_path, e))?;
-        if ibytes.len() < 16 || &ibytes[..8] != INDEX_MAGIC {
-            return Err(bad(
-                &index_path,
-                0,
-                format!(
-                    "not the index of a frame store (it does not start with {:?})",
-                    String::from_utf8_lossy(INDEX_MAGIC)
-                ),
-            ));
-        }
-        let iversion = u32::from_le_bytes(ibytes[8..12].try_into().unwrap_or_default());
-        if iversion != version {
-            return Err(bad(
-                &index_path,
-                8,
-                format!(
-                    "index format {iversion}, its data file {} is of format {version}",
-                    path.display()
-                ),
-            ));
-        }
-        let tie = u32::from_le_bytes(ibytes[12..16].try_into().unwrap_or_default());
-        if tie != header_crc {
-            return Err(bad(
-                &index_path,
-                12,
-                format!(
-                    "the index belongs to another data file (header CRC {tie:08x}, {} has {header_crc:08x})",
-                    path.display()
-                ),
-            ));
-        }
         let mut warnings = Vec::new();
-        if run_id.is_none() {
+        if header.run_id.is_none() {
             warnings.push(format!(
-                "{}: frame store format {version} (before the run id): it cannot be tied to its run (in a results folder, only its particle count is checked)",
-                path.display()
-            ));
-        }
-        let rest = &ibytes[16..];
-        let whole = rest.len() / 16;
-        if rest.len() % 16 != 0 {
-            warnings.push(format!(
-                "{}: ends inside entry {whole} ({} of 16 bytes; the run was interrupted): entry ignored",
-                index_path.display(),
-                rest.len() % 16
-            ));
-        }
-        let mut entries: Vec<(u64, f64)> = Vec::with_capacity(whole.min(1 << 20));
-        for (k, e) in rest.chunks_exact(16).enumerate() {
-            let at = 16 + 16 * k as u64;
-            let offset = u64::from_le_bytes(e[..8].try_into().unwrap_or_default());
-            let time = f64::from_le_bytes(e[8..].try_into().unwrap_or_default());
-            let expected = (k as u64)
-                .checked_mul(frame_len)
-                .and_then(|b| b.checked_add(header_len));
-            if Some(offset) != expected {
-                return Err(bad(
-                    &index_path,
-                    at,
-                    format!(
-                        "entry {k} gives frame offset {offset}, frames of {frame_len} bytes after a {header_len}-byte header put frame {k} at {}: the index is damaged",
-                        expected.map_or_else(|| "past 2^64".into(), |b| b.to_string())
-                    ),
-                ));
-            }
-            // A run's frames are at steps that increase, at time step·Δt.
-            let previous = entries.last().map_or(f64::NEG_INFINITY, |e| e.1);
-            if !time.is_finite() || time <= previous {
-                return Err(bad(
-                    &index_path,
-                    at + 8,
-                    format!(
-                        "entry {k} gives time {time} s after {previous} s (times are finite and increase): the index is damaged"
-                    ),
-                ));
-            }
-            entries.push((offset, time));
-        }
-        // Frames the data file does not hold whole (an interrupted run, or a cut file).
-        let complete = data_len.saturating_sub(header_len) / frame_len.max(1);
-        if (entries.len() as u64) > complete {
-            let k = complete as usize;
-            let (offset, _) = entries[k];
-            let held = data_len.saturating_sub(offset);
-            warnings.push(format!(
-                "{}: ends inside frame {k} ({held} of {frame_len} bytes; the run was interrupted while writing it): {} ignored",
+                "{}: frame store format {} (before the run id): it cannot be tied to its run (in a results folder, only its particle count is checked)",
                 path.display(),
-                if entries.len() - k == 1 {
-                    format!("frame {k}")
-                } else {
-                    format!("frames {k} to {}", entries.len() - 1)
-                }
+                header.version
             ));
-            entries.truncate(k);
-        } else {
-            let n = entries.len() as u64;
-            let end = header_len + n * frame_len;
-            let extra = complete - n;
-            if extra > 0 {
-                warnings.push(format!(
-                    "{}: {extra} complete frame(s) after the last indexed one (frame {n} on; the run was interrupted before indexing them): ignored",
-                    path.display()
-                ));
-            }
-            let tail = data_len - end - extra * frame_len;
-            if tail > 0 {
-                warnings.push(format!(
-                    "{}: ends inside frame {} ({tail} of {frame_len} bytes; the run was interrupted while writing it): ignored",
-                    path.display(),
-                    n + extra
-                ));
-            }
         }
+        let mut entries = read_index(path, &index_path, &header, &mut warnings)?;
+        trim_to_data(path, data_len, &header, &mut entries, &mut warnings);
+        let Header {
+            version,
+            particles,
+            frame_len,
+            run_id,
+            columns,
+            len: header_len,
+            ..
+        } = header;
         Ok(FrameStore {
             path: path.to_path_buf(),
             index_path,
@@ -1162,6 +965,302 @@ fn impossible(frame: &Frame) -> Option<String> {
     } else {
         format!("particle {i}: diameter {d} [m] is not finite")
     })
+}
+
+/// An error in the content of `p` at byte offset `at`.
+fn bad(p: &Path, at: u64, why: String) -> OutputError {
+    OutputError::Content {
+        path: p.to_path_buf(),
+        message: format!("byte offset {at}: {why}"),
+    }
+}
+
+/// What a frame store's header says, checked.
+struct Header {
+    /// Format version (1 or 2).
+    version: u32,
+    /// CRC-32 of the header: the index repeats it to tie itself to its data file.
+    crc: u32,
+    /// Particles of each frame [-].
+    particles: u64,
+    /// Bytes of each frame [bytes].
+    frame_len: u64,
+    /// The run id (`None` in format 1).
+    run_id: Option<u64>,
+    columns: Vec<Column>,
+    /// Bytes of the header, where the first frame starts [bytes].
+    len: u64,
+}
+
+/// Reads and checks the header at the start of `file` (`path`, of `data_len` bytes): its
+/// magic, format, length and checksum, its column list and its frame length.
+fn read_header(
+    file: &mut BufReader<File>,
+    path: &Path,
+    data_len: u64,
+) -> Result<Header, OutputError> {
+    let io = |e: io::Error| OutputError::io(path, e);
+    let mut head = [0u8; 16];
+    let got = read_up_to(file, &mut head).map_err(io)?;
+    let (version, hlen) = check_head(path, &head, got, data_len)?;
+    let mut h = vec![0u8; hlen as usize];
+    h[..16].copy_from_slice(&head);
+    file.read_exact(&mut h[16..]).map_err(io)?;
+    let body = &h[..h.len() - 4];
+    let stored = u32::from_le_bytes(h[h.len() - 4..].try_into().unwrap_or_default());
+    let header_crc = crc32fast::hash(body);
+    if stored != header_crc {
+        return Err(bad(
+            path,
+            hlen as u64 - 4,
+            format!("header checksum mismatch (stored {stored:08x}, computed {header_crc:08x}): the header is damaged"),
+        ));
+    }
+    let mut r = Bytes { b: body, at: 16 };
+    let particles = r.u64().unwrap_or(0);
+    let frame_len = r.u64().unwrap_or(0);
+    let run_id = if version >= 2 { r.u64().ok() } else { None };
+    let columns_at = r.at as u64 + 4;
+    let parsed = parse_columns(&mut r);
+    let (columns, at) = match parsed {
+        Ok(c) => (c, r.at),
+        Err((at, why)) => return Err(bad(path, at as u64, why)),
+    };
+    if body[at..].iter().any(|&b| b != 0) {
+        return Err(bad(
+            path,
+            at as u64,
+            "unexpected bytes after the column list".into(),
+        ));
+    }
+    if columns != self::columns() {
+        let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+        return Err(bad(
+            path,
+            columns_at,
+            format!(
+                "columns [{}] with their types and units differ from format {version}'s [position, velocity, angular_velocity, diameter, body, broken_bonds]",
+                names.join(", ")
+            ),
+        ));
+    }
+    if frame_bytes(particles) != Some(frame_len) {
+        return Err(bad(
+            path,
+            24,
+            format!("frame length {frame_len} does not fit {particles} particles"),
+        ));
+    }
+    Ok(Header {
+        version,
+        crc: header_crc,
+        particles,
+        frame_len,
+        run_id,
+        columns,
+        len: hlen as u64,
+    })
+}
+
+/// The format version and header length of a header's first 16 bytes `head` (`got` of them
+/// read from a file of `data_len` bytes), checked before the rest of the header is read.
+fn check_head(
+    path: &Path,
+    head: &[u8; 16],
+    got: usize,
+    data_len: u64,
+) -> Result<(u32, u32), OutputError> {
+    if got < 8 || &head[..8] != MAGIC {
+        return Err(bad(
+            path,
+            0,
+            format!(
+                "not an IceDEM frame store (the file does not start with {:?})",
+                String::from_utf8_lossy(MAGIC)
+            ),
+        ));
+    }
+    if got < 16 {
+        return Err(bad(
+            path,
+            got as u64,
+            format!("the file ends inside its header ({got} bytes)"),
+        ));
+    }
+    let version = u32::from_le_bytes(head[8..12].try_into().unwrap_or_default());
+    if !(OLDEST_FORMAT..=FORMAT).contains(&version) {
+        return Err(bad(
+            path,
+            8,
+            format!("frame store format {version}, this program reads formats {OLDEST_FORMAT} to {FORMAT}"),
+        ));
+    }
+    // Magic to column count, and the CRC; format 2 adds the run id.
+    let least = if version >= 2 { 48 } else { 40 };
+    let hlen = u32::from_le_bytes(head[12..16].try_into().unwrap_or_default());
+    if !(least..=MAX_HEADER).contains(&hlen) || hlen % 8 != 0 {
+        return Err(bad(
+            path,
+            12,
+            format!("header length {hlen} is not a multiple of 8 between {least} and {MAX_HEADER}: the header is damaged"),
+        ));
+    }
+    if (hlen as u64) > data_len {
+        return Err(bad(
+            path,
+            data_len,
+            format!("the file ends inside its header ({data_len} of {hlen} bytes)"),
+        ));
+    }
+    Ok((version, hlen))
+}
+
+/// Reads and checks the index at `index_path` of the data file `path` with `header`: its
+/// magic, its format and its tie to the header; returns the entries, and adds a warning for a
+/// last entry cut short to `warnings`.
+fn read_index(
+    path: &Path,
+    index_path: &Path,
+    header: &Header,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<(u64, f64)>, OutputError> {
+    let (version, header_crc) = (header.version, header.crc);
+    let ibytes =
+        crate::files::read_regular(index_path).map_err(|e| OutputError::io(index_path, e))?;
+    if ibytes.len() < 16 || &ibytes[..8] != INDEX_MAGIC {
+        return Err(bad(
+            index_path,
+            0,
+            format!(
+                "not the index of a frame store (it does not start with {:?})",
+                String::from_utf8_lossy(INDEX_MAGIC)
+            ),
+        ));
+    }
+    let iversion = u32::from_le_bytes(ibytes[8..12].try_into().unwrap_or_default());
+    if iversion != version {
+        return Err(bad(
+            index_path,
+            8,
+            format!(
+                "index format {iversion}, its data file {} is of format {version}",
+                path.display()
+            ),
+        ));
+    }
+    let tie = u32::from_le_bytes(ibytes[12..16].try_into().unwrap_or_default());
+    if tie != header_crc {
+        return Err(bad(
+            index_path,
+            12,
+            format!(
+                "the index belongs to another data file (header CRC {tie:08x}, {} has {header_crc:08x})",
+                path.display()
+            ),
+        ));
+    }
+    let rest = &ibytes[16..];
+    let whole = rest.len() / 16;
+    if rest.len() % 16 != 0 {
+        warnings.push(format!(
+            "{}: ends inside entry {whole} ({} of 16 bytes; the run was interrupted): entry ignored",
+            index_path.display(),
+            rest.len() % 16
+        ));
+    }
+    index_entries(rest, index_path, header)
+}
+
+/// The index entries `rest` (whole 16-byte entries; a cut last one is left out), each
+/// checked to give the offset its frame has after the header and a time later than the one
+/// before.
+fn index_entries(
+    rest: &[u8],
+    index_path: &Path,
+    header: &Header,
+) -> Result<Vec<(u64, f64)>, OutputError> {
+    let (frame_len, header_len) = (header.frame_len, header.len);
+    let whole = rest.len() / 16;
+    let mut entries: Vec<(u64, f64)> = Vec::with_capacity(whole.min(1 << 20));
+    for (k, e) in rest.chunks_exact(16).enumerate() {
+        let at = 16 + 16 * k as u64;
+        let offset = u64::from_le_bytes(e[..8].try_into().unwrap_or_default());
+        let time = f64::from_le_bytes(e[8..].try_into().unwrap_or_default());
+        let expected = (k as u64)
+            .checked_mul(frame_len)
+            .and_then(|b| b.checked_add(header_len));
+        if Some(offset) != expected {
+            return Err(bad(
+                index_path,
+                at,
+                format!(
+                    "entry {k} gives frame offset {offset}, frames of {frame_len} bytes after a {header_len}-byte header put frame {k} at {}: the index is damaged",
+                    expected.map_or_else(|| "past 2^64".into(), |b| b.to_string())
+                ),
+            ));
+        }
+        // A run's frames are at steps that increase, at time step·Δt.
+        let previous = entries.last().map_or(f64::NEG_INFINITY, |e| e.1);
+        if !time.is_finite() || time <= previous {
+            return Err(bad(
+                index_path,
+                at + 8,
+                format!(
+                    "entry {k} gives time {time} s after {previous} s (times are finite and increase): the index is damaged"
+                ),
+            ));
+        }
+        entries.push((offset, time));
+    }
+    Ok(entries)
+}
+
+/// Leaves out of `entries` the frames the data file (`path`, of `data_len` bytes) does not
+/// hold whole (an interrupted run, or a cut file), and warns of frames written but not
+/// indexed and of a cut last frame.
+fn trim_to_data(
+    path: &Path,
+    data_len: u64,
+    header: &Header,
+    entries: &mut Vec<(u64, f64)>,
+    warnings: &mut Vec<String>,
+) {
+    let (frame_len, header_len) = (header.frame_len, header.len);
+    // Frames the data file does not hold whole (an interrupted run, or a cut file).
+    let complete = data_len.saturating_sub(header_len) / frame_len.max(1);
+    if (entries.len() as u64) > complete {
+        let k = complete as usize;
+        let (offset, _) = entries[k];
+        let held = data_len.saturating_sub(offset);
+        warnings.push(format!(
+            "{}: ends inside frame {k} ({held} of {frame_len} bytes; the run was interrupted while writing it): {} ignored",
+            path.display(),
+            if entries.len() - k == 1 {
+                format!("frame {k}")
+            } else {
+                format!("frames {k} to {}", entries.len() - 1)
+            }
+        ));
+        entries.truncate(k);
+    } else {
+        let n = entries.len() as u64;
+        let end = header_len + n * frame_len;
+        let extra = complete - n;
+        if extra > 0 {
+            warnings.push(format!(
+                "{}: {extra} complete frame(s) after the last indexed one (frame {n} on; the run was interrupted before indexing them): ignored",
+                path.display()
+            ));
+        }
+        let tail = data_len - end - extra * frame_len;
+        if tail > 0 {
+            warnings.push(format!(
+                "{}: ends inside frame {} ({tail} of {frame_len} bytes; the run was interrupted while writing it): ignored",
+                path.display(),
+                n + extra
+            ));
+        }
+    }
 }
 
 /// Reads into `buf` until it is full or the reader ends; returns the bytes read.

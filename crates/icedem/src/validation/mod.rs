@@ -18,12 +18,26 @@ pub mod report;
 pub mod strength;
 pub mod time_step;
 
-pub use report::{run_suite, SuiteOptions, SuiteResult};
+pub use report::{run_suite, SuiteResult};
 
 use std::path::{Path, PathBuf};
 
 use crate::output::plots::{write_chart, Chart};
 use crate::output::OutputError;
+
+// What to run lives here, beneath the driver (`report`) and the case groups it hands it to,
+// so that neither imports the other's file.
+/// What to run.
+#[derive(Debug, Clone, Copy)]
+pub struct SuiteOptions {
+    /// The reduced set (a few minutes on 2 cores) instead of the full one.
+    pub quick: bool,
+    /// Worker threads of each simulation (0: all cores).
+    pub threads: usize,
+    /// The backend of the DEM cases against the standards and the time-step study (`None`:
+    /// the CPU). The analytic cases and the virtual strength tests step the CPU engine.
+    pub backend: Option<crate::model::backend::BackendMaker>,
+}
 
 /// The band inside which a measured value is accepted.
 #[derive(Debug, Clone, Copy, PartialEq)]

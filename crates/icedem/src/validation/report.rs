@@ -8,20 +8,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use super::{against_standards, analytic, strength, time_step, CaseError, Check, Kind, Section};
+use super::{
+    against_standards, analytic, strength, time_step, CaseError, Check, Kind, Section, SuiteOptions,
+};
 use crate::output::{write_atomic, OutputError};
-
-/// What to run.
-#[derive(Debug, Clone, Copy)]
-pub struct SuiteOptions {
-    /// The reduced set (a few minutes on 2 cores) instead of the full one.
-    pub quick: bool,
-    /// Worker threads of each simulation (0: all cores).
-    pub threads: usize,
-    /// The backend of the DEM cases against the standards and the time-step study (`None`:
-    /// the CPU). The analytic cases and the virtual strength tests step the CPU engine.
-    pub backend: Option<crate::model::backend::BackendMaker>,
-}
 
 /// The outcome of a suite.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -9,11 +9,10 @@
 //! the full mode adds h/d = 3, 6 and 8 to show the convergence with the specimen size.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::report::SuiteOptions;
-use super::{failed, save_chart, Band, CaseError, Check, Kind, Section};
+use super::{failed, save_chart, Band, CaseError, Check, Kind, Section, SuiteOptions};
 use crate::calibrate::{
     bending, compression, compression_series, BendingResult, BendingSpec, CompressionResult,
     CompressionSeries, CompressionSpec, Micro,
@@ -64,6 +63,13 @@ pub fn all(
     Ok(vec![bending_section.0, compression_section])
 }
 
+/// The beams of the bending section: each size with its result, and the smallest again at
+/// half the loading rate (a quasi-static test does not depend on it).
+struct Beams {
+    results: Vec<(f64, BendingResult)>,
+    slow: BendingResult,
+}
+
 /// The bending section and σf of the largest beam.
 fn bending_case(
     opts: &SuiteOptions,
@@ -74,6 +80,33 @@ fn bending_case(
     sigma_f_ice: f64,
 ) -> Result<(Section, f64), CaseError> {
     let start = Instant::now();
+    let beams = run_beams(opts, log, m, ratios)?;
+    let (r_big, big) = beams
+        .results
+        .last()
+        .ok_or_else(|| failed(BENDING, "no beam ran"))?;
+    let body = bending_text(m, ratios, &beams);
+    let plots = bending_plots(dir, m, ratios, &beams, *r_big, sigma_f_ice)?;
+    let checks = bending_checks(ratios, &beams, (*r_big, big), sigma_f_ice);
+    Ok((
+        Section {
+            title: BENDING.into(),
+            body,
+            checks,
+            plots,
+            wall_s: start.elapsed().as_secs_f64(),
+        },
+        big.flexural_strength,
+    ))
+}
+
+/// Runs a beam of each size of `ratios`, then the smallest at half the rate, logging each.
+fn run_beams(
+    opts: &SuiteOptions,
+    log: &mut dyn FnMut(&str),
+    m: &Micro,
+    ratios: &[f64],
+) -> Result<Beams, CaseError> {
     let mut results: Vec<(f64, BendingResult)> = Vec::new();
     for &r in ratios {
         let spec = BendingSpec {
@@ -108,12 +141,13 @@ fn bending_case(
         slow.flexural_strength / 1e6,
         slow.wall_s
     ));
-    let (r_big, big) = results
-        .last()
-        .ok_or_else(|| failed(BENDING, "no beam ran"))?;
-    let (r_prev, prev) = &results[results.len().saturating_sub(2)];
-    let spec = BendingSpec::default();
+    Ok(Beams { results, slow })
+}
 
+/// The bending section's Markdown: the set-up, the table of beams and the discussion.
+fn bending_text(m: &Micro, ratios: &[f64], beams: &Beams) -> String {
+    let Beams { results, slow } = beams;
+    let spec = BendingSpec::default();
     let mut body = String::new();
     let e = &m.element;
     let _ = writeln!(
@@ -147,7 +181,7 @@ fn bending_case(
         "| h/d | h [m] | L [m] | particles | steps | ε̇ [1/s] | T1 [s] | σf [MPa] | σf/σb | slope/Timoshenko | slope/Euler–Bernoulli | bonds broken (tension, shear, compression) | wall [s] |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    for (r, b) in &results {
+    for (r, b) in results.iter() {
         let _ = writeln!(
             body,
             "| {r} | {:.3} | {:.3} | {} | {} | {:.2e} | {:.3e} | {:.4} | {:.3} | {:.3} | {:.3} | {}, {}, {} | {:.1} |",
@@ -180,6 +214,20 @@ fn bending_case(
         spec.span_ratio
     );
 
+    body
+}
+
+/// Writes the bending section's plots: the stress–deflection curves and σf against the size.
+fn bending_plots(
+    dir: &Path,
+    m: &Micro,
+    ratios: &[f64],
+    beams: &Beams,
+    r_big: f64,
+    sigma_f_ice: f64,
+) -> Result<Vec<PathBuf>, CaseError> {
+    let results = &beams.results;
+    let e = &m.element;
     let mut series: Vec<Series> = results
         .iter()
         .map(|(r, b)| {
@@ -229,16 +277,30 @@ fn bending_case(
                     "bond strength σb",
                     vec![
                         (ratios[0], e.bond_tensile_strength / 1e6),
-                        (*r_big, e.bond_tensile_strength / 1e6),
+                        (r_big, e.bond_tensile_strength / 1e6),
                     ],
                 ),
                 Series::line(
                     "scenario σf (Timco & O'Brien 1994)",
-                    vec![(ratios[0], sigma_f_ice / 1e6), (*r_big, sigma_f_ice / 1e6)],
+                    vec![(ratios[0], sigma_f_ice / 1e6), (r_big, sigma_f_ice / 1e6)],
                 ),
             ],
         },
     )?;
+    Ok(vec![curves, convergence])
+}
+
+/// The bending section's checks: the largest beam's stiffness and σf, σf's convergence and
+/// its independence of the rate.
+fn bending_checks(
+    ratios: &[f64],
+    beams: &Beams,
+    (r_big, big): (f64, &BendingResult),
+    sigma_f_ice: f64,
+) -> Vec<Check> {
+    let Beams { results, slow } = beams;
+    let (r_prev, prev) = &results[results.len().saturating_sub(2)];
+    let spec = BendingSpec::default();
     let checks = vec![
         Check {
             name: format!("beam stiffness, h/d = {r_big}, L/h = {}", spec.span_ratio),
@@ -278,19 +340,22 @@ fn bending_case(
             kind: Kind::Comparison,
         },
     ];
-    let sigma_f = big.flexural_strength;
-    Ok((
-        Section {
-            title: BENDING.into(),
-            body,
-            checks,
-            plots: vec![curves, convergence],
-            wall_s: start.elapsed().as_secs_f64(),
-        },
-        sigma_f,
-    ))
+    checks
 }
 
+/// The prisms of the compression section: `realisations` seeds at each size, the probe size
+/// at several imperfection amplitudes, and (full mode) the probe at the normal and half the
+/// loading rate.
+struct Prisms {
+    realisations: u32,
+    results: Vec<(f64, CompressionSeries)>,
+    probe_ratio: f64,
+    imperfect: Vec<(f64, CompressionResult)>,
+    rate: Option<(CompressionResult, CompressionResult)>,
+}
+
+/// The compression section, with σc/σf against `sigma_f` (the largest beam's σf) and the
+/// scenario's own strengths.
 fn compression_case(
     opts: &SuiteOptions,
     dir: &Path,
@@ -298,9 +363,33 @@ fn compression_case(
     m: &Micro,
     ratios: &[f64],
     sigma_f: f64,
-    (sigma_f_ice, sigma_c_ice): (f64, f64),
+    ice: (f64, f64),
 ) -> Result<Section, CaseError> {
     let start = Instant::now();
+    let prisms = run_prisms(opts, log, m, ratios)?;
+    let (r_big, big) = prisms
+        .results
+        .last()
+        .ok_or_else(|| failed(COMPRESSION, "no prism ran"))?;
+    let body = compression_text(m, &prisms, sigma_f, ice);
+    let plots = compression_plots(dir, m, ratios, &prisms, *r_big, ice.1)?;
+    let checks = compression_checks(m, &prisms, (*r_big, big), sigma_f, ice);
+    Ok(Section {
+        title: COMPRESSION.into(),
+        body,
+        checks,
+        plots,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs the prisms of [`Prisms`], logging each.
+fn run_prisms(
+    opts: &SuiteOptions,
+    log: &mut dyn FnMut(&str),
+    m: &Micro,
+    ratios: &[f64],
+) -> Result<Prisms, CaseError> {
     let spec = CompressionSpec::default();
     let realisations = if opts.quick { 2 } else { REALISATIONS };
     let mut results: Vec<(f64, CompressionSeries)> = Vec::new();
@@ -380,9 +469,31 @@ fn compression_case(
         ));
         Some((normal, slow))
     };
-    let (r_big, big) = results
-        .last()
-        .ok_or_else(|| failed(COMPRESSION, "no prism ran"))?;
+    Ok(Prisms {
+        realisations,
+        results,
+        probe_ratio,
+        imperfect,
+        rate,
+    })
+}
+
+/// The compression section's Markdown: the set-up, the table of sizes, the imperfection
+/// amplitudes and the discussion.
+fn compression_text(
+    m: &Micro,
+    prisms: &Prisms,
+    sigma_f: f64,
+    (sigma_f_ice, sigma_c_ice): (f64, f64),
+) -> String {
+    let Prisms {
+        realisations,
+        results,
+        probe_ratio,
+        imperfect,
+        ..
+    } = prisms;
+    let spec = CompressionSpec::default();
     let e_lattice = m.lattice_modulus();
     let ratio_ref = sigma_c_ice / sigma_f_ice;
     let text = |c: &CompressionResult| match c.strength() {
@@ -414,14 +525,14 @@ fn compression_case(
         "Each size runs {realisations} prisms with the seeds {}…{}; σc is their mean ± the sample standard \
          deviation, E and the first-break stress are means, particles, steps and the rate are per prism.\n",
         spec.seed,
-        spec.seed + realisations as u64 - 1
+        spec.seed + *realisations as u64 - 1
     );
     let _ = writeln!(
         body,
         "| h/d | L [m] | particles | steps | ε̇ [1/s] | σc [MPa] | σc of each seed [MPa] | first break [MPa] | E [GPa] | E/(π/4·E) | σc/σf | wall [s] |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    for (r, c) in &results {
+    for (r, c) in results.iter() {
         let Some(first) = c.runs.first() else {
             continue;
         };
@@ -458,7 +569,7 @@ fn compression_case(
         sigma_c_ice / 1e6,
         ratio_ref
     );
-    for (a, c) in &imperfect {
+    for (a, c) in imperfect.iter() {
         let _ = writeln!(body, "| {a} | {} | {:.4} |", text(c), c.modulus / 1e9);
     }
     let _ = writeln!(
@@ -474,6 +585,22 @@ fn compression_case(
          imperfection, so the mean over seeds, not a single prism, is what converges with h/d. The \
          hexagonal lattice, whose σc does follow σcb, is documented in docs/calibration.md."
     );
+    body
+}
+
+/// Writes the compression section's plots: the stress–strain curves and σc and E against the
+/// size.
+fn compression_plots(
+    dir: &Path,
+    m: &Micro,
+    ratios: &[f64],
+    prisms: &Prisms,
+    r_big: f64,
+    sigma_c_ice: f64,
+) -> Result<Vec<PathBuf>, CaseError> {
+    let results = &prisms.results;
+    let spec = CompressionSpec::default();
+    let e_lattice = m.lattice_modulus();
     let curves = save_chart(
         dir,
         "strength_compression.png",
@@ -521,15 +648,36 @@ fn compression_case(
                 ),
                 Series::line(
                     "π/4·E / 100 MPa",
-                    vec![(ratios[0], e_lattice / 1e8), (*r_big, e_lattice / 1e8)],
+                    vec![(ratios[0], e_lattice / 1e8), (r_big, e_lattice / 1e8)],
                 ),
                 Series::line(
                     "scenario σc (Timco & Frederking 1990)",
-                    vec![(ratios[0], sigma_c_ice / 1e6), (*r_big, sigma_c_ice / 1e6)],
+                    vec![(ratios[0], sigma_c_ice / 1e6), (r_big, sigma_c_ice / 1e6)],
                 ),
             ],
         },
     )?;
+    Ok(vec![curves, convergence])
+}
+
+/// The compression section's checks: the perfect prism's modulus, σc's independence of the
+/// rate, and σc and σc/σf of the largest size against sea ice.
+fn compression_checks(
+    m: &Micro,
+    prisms: &Prisms,
+    (r_big, big): (f64, &CompressionSeries),
+    sigma_f: f64,
+    (sigma_f_ice, sigma_c_ice): (f64, f64),
+) -> Vec<Check> {
+    let Prisms {
+        realisations,
+        probe_ratio,
+        imperfect,
+        rate,
+        ..
+    } = prisms;
+    let e_lattice = m.lattice_modulus();
+    let ratio_ref = sigma_c_ice / sigma_f_ice;
     let (lo, hi) = RATIO_RANGE;
     // The lattice modulus is a property of the perfect lattice (the imperfect prism's shrunk
     // radii leave gaps and soften it), so the analytic check takes the perfect probe prism.
@@ -591,13 +739,7 @@ fn compression_case(
         band: Band::Range { lo, hi },
         kind: Kind::Comparison,
     });
-    Ok(Section {
-        title: COMPRESSION.into(),
-        body,
-        checks,
-        plots: vec![curves, convergence],
-        wall_s: start.elapsed().as_secs_f64(),
-    })
+    checks
 }
 
 #[cfg(test)]

@@ -14,9 +14,9 @@ use std::time::Instant;
 
 use super::against_standards::dem::{load_stats, run_case};
 use super::against_standards::{base_scenario, cone, cylinder};
-use super::report::SuiteOptions;
-use super::{failed, Band, CaseError, Check, Kind, Section};
+use super::{failed, Band, CaseError, Check, Kind, Section, SuiteOptions};
 use crate::calibrate::{bending, compression_series, BendingSpec, CompressionSpec, Micro};
+use crate::scenario::Scenario;
 
 const TITLE: &str = "Time step: Tbc/50, Tbc/25 and Tbc/15";
 /// The divisors of Tbc compared [-]; the first is the reference.
@@ -48,62 +48,102 @@ pub fn all(
     let cone_base = base_scenario("level-cone")?;
     // The quick cylinder of the standards cases (h = 0.3 m, D = 0.6 m, 0.3 s after full
     // contact) and the quick cone: at Tbc/50 the same runs (stepped once per suite).
-    let (cyl, full_contact) = cylinder::quick_case(&cyl_base).map_err(|m| failed(TITLE, m))?;
-    let (cone_s, _) =
-        cone::scenario(&cone_base, &cone::plan(true)).map_err(|m| failed(TITLE, m))?;
-    let mut rows = Vec::new();
-    for divisor in DIVISORS {
-        let m = Micro {
-            time_step_divisor: divisor,
-            ..micro.clone()
-        };
-        let b = bending(
-            &m,
-            &BendingSpec {
-                thickness_ratio: 2.0,
-                ..BendingSpec::default()
-            },
-            opts.threads,
-        )
-        .map_err(|e| failed(TITLE, e))?;
-        let c = compression_series(
-            &m,
-            &CompressionSpec {
-                thickness_ratio: 2.0,
-                ..CompressionSpec::default()
-            },
-            3,
-            opts.threads,
-        )
-        .map_err(|e| failed(TITLE, e))?;
-        let mut s = cyl.clone();
-        s.run.time_step_divisor = divisor;
-        let run = run_case(&s, &format!("time_step_cylinder_{divisor}"), dir, opts)?;
-        let cyl_stats = load_stats(&run.time, &run.fx, full_contact)
-            .ok_or_else(|| failed(TITLE, "the ice never loaded the cylinder"))?;
-        let mut s = cone_s.clone();
-        s.run.time_step_divisor = divisor;
-        let cone_run = run_case(&s, &format!("time_step_cone_{divisor}"), dir, opts)?;
-        let cone_stats = load_stats(&cone_run.time, &cone_run.fx, 0.0)
-            .ok_or_else(|| failed(TITLE, "the ice never loaded the cone"))?;
-        log(&format!(
-            "Tbc/{divisor}: σf {:.3} MPa, σc {:.3} MPa, cylinder mean {:.1} kN, cone peak {:.1} kN",
-            b.flexural_strength / 1e6,
-            c.strength().unwrap_or(f64::NAN) / 1e6,
-            cyl_stats.mean / 1e3,
-            cone_stats.peak / 1e3
-        ));
-        rows.push(Row {
-            divisor,
-            dt_cylinder: run.dt,
-            sigma_f: b.flexural_strength,
-            sigma_c: c.strength().unwrap_or(f64::NAN),
-            cylinder_mean: cyl_stats.mean,
-            cylinder_peak: cyl_stats.peak,
-            cone_peak: cone_stats.peak,
-            cone_mean: cone_stats.mean,
-        });
-    }
+    let (cylinder, full_contact) = cylinder::quick_case(&cyl_base).map_err(|m| failed(TITLE, m))?;
+    let (cone, _) = cone::scenario(&cone_base, &cone::plan(true)).map_err(|m| failed(TITLE, m))?;
+    let cases = Cases {
+        micro,
+        cylinder,
+        full_contact,
+        cone,
+    };
+    let rows = DIVISORS
+        .into_iter()
+        .map(|divisor| row_at(&cases, divisor, opts, dir, log))
+        .collect::<Result<Vec<Row>, CaseError>>()?;
+    Ok(vec![Section {
+        title: TITLE.into(),
+        body: body_of(&rows),
+        checks: checks_of(&rows),
+        plots: Vec::new(),
+        wall_s: started.elapsed().as_secs_f64(),
+    }])
+}
+
+/// What each step of the study runs: the strength tests' micro-parameters and the quick
+/// cylinder and cone scenarios of the standards cases.
+struct Cases {
+    micro: Micro,
+    cylinder: Scenario,
+    /// When the cylinder is in full-width contact, where its mean load starts [s].
+    full_contact: f64,
+    cone: Scenario,
+}
+
+/// The study's row at Tbc/`divisor`: the bending and compression strengths (h/d = 2, σc the
+/// mean of 3 prisms) and the cylinder's and cone's loads, logged as one line.
+fn row_at(
+    cases: &Cases,
+    divisor: f64,
+    opts: &SuiteOptions,
+    dir: &Path,
+    log: &mut dyn FnMut(&str),
+) -> Result<Row, CaseError> {
+    let m = Micro {
+        time_step_divisor: divisor,
+        ..cases.micro.clone()
+    };
+    let b = bending(
+        &m,
+        &BendingSpec {
+            thickness_ratio: 2.0,
+            ..BendingSpec::default()
+        },
+        opts.threads,
+    )
+    .map_err(|e| failed(TITLE, e))?;
+    let c = compression_series(
+        &m,
+        &CompressionSpec {
+            thickness_ratio: 2.0,
+            ..CompressionSpec::default()
+        },
+        3,
+        opts.threads,
+    )
+    .map_err(|e| failed(TITLE, e))?;
+    let mut s = cases.cylinder.clone();
+    s.run.time_step_divisor = divisor;
+    let run = run_case(&s, &format!("time_step_cylinder_{divisor}"), dir, opts)?;
+    let cyl_stats = load_stats(&run.time, &run.fx, cases.full_contact)
+        .ok_or_else(|| failed(TITLE, "the ice never loaded the cylinder"))?;
+    let mut s = cases.cone.clone();
+    s.run.time_step_divisor = divisor;
+    let cone_run = run_case(&s, &format!("time_step_cone_{divisor}"), dir, opts)?;
+    let cone_stats = load_stats(&cone_run.time, &cone_run.fx, 0.0)
+        .ok_or_else(|| failed(TITLE, "the ice never loaded the cone"))?;
+    log(&format!(
+        "Tbc/{divisor}: σf {:.3} MPa, σc {:.3} MPa, cylinder mean {:.1} kN, cone peak {:.1} kN",
+        b.flexural_strength / 1e6,
+        c.strength().unwrap_or(f64::NAN) / 1e6,
+        cyl_stats.mean / 1e3,
+        cone_stats.peak / 1e3
+    ));
+    Ok(Row {
+        divisor,
+        dt_cylinder: run.dt,
+        sigma_f: b.flexural_strength,
+        sigma_c: c.strength().unwrap_or(f64::NAN),
+        cylinder_mean: cyl_stats.mean,
+        cylinder_peak: cyl_stats.peak,
+        cone_peak: cone_stats.peak,
+        cone_mean: cone_stats.mean,
+    })
+}
+
+/// The strengths at each larger step against those at the default Tbc/50 (the first row),
+/// within [`STRENGTH_BAND`]; the loads are reported, not checked (a different step sends a
+/// run down a different sequence of breaks).
+fn checks_of(rows: &[Row]) -> Vec<Check> {
     let reference = &rows[0];
     let mut checks = Vec::new();
     for r in &rows[1..] {
@@ -122,6 +162,12 @@ pub fn all(
             });
         }
     }
+    checks
+}
+
+/// The section's text: the table of every quantity at each step with its ratio to Tbc/50.
+fn body_of(rows: &[Row]) -> String {
+    let reference = &rows[0];
     let mut body = String::from(
         "Each quantity at three time steps; the ratio is to the default Tbc/50. Strength tests \
          at h/d = 2 (σc: mean of 3 prisms); cylinder h = 0.3 m, D = 0.6 m (mean after \
@@ -130,7 +176,7 @@ pub fn all(
          |---|---|---|---|---|---|---|---|\n",
     );
     let ratio = |x: f64, r: f64| format!("{:.3} ({:.2})", x, x / r);
-    for r in &rows {
+    for r in rows {
         let _ = writeln!(
             body,
             "| Tbc/{} | {:.3e} | {} | {} | {} | {} | {} | {} |",
@@ -150,13 +196,7 @@ pub fn all(
          events change by more, partly from the step and partly because a different step \
          sends the run down a different sequence of breaks.\n",
     );
-    Ok(vec![Section {
-        title: TITLE.into(),
-        body,
-        checks,
-        plots: Vec::new(),
-        wall_s: started.elapsed().as_secs_f64(),
-    }])
+    body
 }
 
 #[cfg(test)]

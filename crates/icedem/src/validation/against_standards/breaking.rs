@@ -3,10 +3,11 @@
 //! (connected components of intact bonds).
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::cone::{ConeOutcome, MIN_GAP_H, PEAK_DROP, PEAK_THRESHOLD, POISSON};
+use super::cone::{ConeOutcome, POISSON};
+use super::peaks::{mean_period, MIN_GAP_H, PEAK_DROP, PEAK_THRESHOLD};
 use super::{band_word, write_plot};
 use crate::output::plots::Series;
 use crate::validation::{Band, CaseError, Check, Kind, Section, SuiteOptions};
@@ -28,8 +29,40 @@ pub(crate) fn section(
     dir: &Path,
 ) -> Result<Section, CaseError> {
     let started = Instant::now();
+    let lengths = measure(cone);
+    let checks = breaking_checks(cone.h, &lengths);
+    let plot = pieces_plot(dir, cone, &lengths)?;
+    let b = breaking_text(opts, cone, &lengths, &checks);
+    Ok(Section {
+        title: TITLE.into(),
+        body: b,
+        checks,
+        plots: vec![plot],
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The breaking lengths of the cone run, both ways, with what they are measured from.
+struct Lengths {
+    /// Mean period of the failure peaks [s].
+    period: Option<f64>,
+    /// Breaking length from the period × V [m].
+    lb_period: Option<f64>,
+    /// Fewest particles of a piece [-].
+    min_particles: usize,
+    /// The broken pieces' particles.
+    pieces: Vec<Vec<u32>>,
+    /// Each piece's extent along x in the intact sheet [m].
+    sizes: Vec<f64>,
+    /// Breaking length from the median piece [m].
+    lb_pieces: Option<f64>,
+    /// Bonded components in all (sheet, pieces, fragments, loose particles) [-].
+    fragments: usize,
+}
+
+/// Measures the breaking lengths of the cone run.
+fn measure(cone: &ConeOutcome) -> Lengths {
     let run = &cone.run;
-    let h = cone.h;
     let period = mean_period(&run.time, &cone.peaks);
     let lb_period = period.map(|t| t * cone.speed);
     // A piece must be at least a 2 × 2 × 2 block (h × h in plan with two layers) to count as
@@ -43,6 +76,20 @@ pub(crate) fn section(
     let lb_pieces = median(&sizes);
     let fragments = components(run.initial.len(), &run.intact).len();
 
+    Lengths {
+        period,
+        lb_period,
+        min_particles,
+        pieces,
+        sizes,
+        lb_pieces,
+        fragments,
+    }
+}
+
+/// Both breaking lengths, in ice thicknesses `h` [m], against the field data's band.
+fn breaking_checks(h: f64, lengths: &Lengths) -> Vec<Check> {
+    let (lb_period, lb_pieces) = (lengths.lb_period, lengths.lb_pieces);
     let mut checks = Vec::new();
     let source = "Bohai cone field data, about 3–10 h (STANDARDS.md)".to_string();
     if let Some(lb) = lb_period {
@@ -67,10 +114,15 @@ pub(crate) fn section(
             kind: Kind::Comparison,
         });
     }
+    checks
+}
 
+/// Writes the histogram of the pieces' extents, with the period × V for comparison.
+fn pieces_plot(dir: &Path, cone: &ConeOutcome, lengths: &Lengths) -> Result<PathBuf, CaseError> {
+    let (h, sizes, lb_period) = (cone.h, &lengths.sizes, lengths.lb_period);
     // Histogram of piece extents: they are whole numbers of particle diameters.
     let mut counts: Vec<(f64, f64)> = Vec::new();
-    for &s in &sizes {
+    for &s in sizes {
         let x = (s / cone.d).round() * cone.d / h;
         match counts.iter_mut().find(|(v, _)| (*v - x).abs() < 1e-9) {
             Some(c) => c.1 += 1.0,
@@ -86,15 +138,34 @@ pub(crate) fn section(
             vec![(lb / h, 0.0), (lb / h, top)],
         ));
     }
-    let plot = write_plot(
+    write_plot(
         dir,
         "standards_cone_pieces.png",
         "Cone: sizes of the broken pieces along the drift (in the intact sheet)",
         "piece extent along x [h]",
         "pieces [-]",
         series,
-    )?;
+    )
+}
 
+/// The section's Markdown: how the lengths are measured, their table and the outcome.
+fn breaking_text(
+    opts: &SuiteOptions,
+    cone: &ConeOutcome,
+    lengths: &Lengths,
+    checks: &[Check],
+) -> String {
+    let h = cone.h;
+    let Lengths {
+        period,
+        lb_period,
+        min_particles,
+        pieces,
+        lb_pieces,
+        fragments,
+        ..
+    } = lengths;
+    let (period, lb_period, lb_pieces) = (*period, *lb_period, *lb_pieces);
     let lc = cone.lc;
     let mut b = String::new();
     if opts.quick {
@@ -160,63 +231,13 @@ pub(crate) fn section(
         b,
         "Outcome: {inside} of {} comparisons inside their band ({}).",
         checks.len(),
-        band_word(&checks)
+        band_word(checks)
     );
-    Ok(Section {
-        title: TITLE.into(),
-        body: b,
-        checks,
-        plots: vec![plot],
-        wall_s: started.elapsed().as_secs_f64(),
-    })
+    b
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("—".into(), |x| format!("{x:.digits$}"))
-}
-
-/// Failure peaks of a load history `f` sampled at `time`: interior local maxima of at least
-/// `threshold`, two consecutive ones counting apart only when the load drops below
-/// `drop`·(the smaller of the two) between them and they are at least `min_gap` apart in
-/// time; maxima not so separated are one failure event, kept at its largest. Returns their
-/// indices in time order.
-pub(crate) fn failure_peaks(
-    time: &[f64],
-    f: &[f64],
-    threshold: f64,
-    drop: f64,
-    min_gap: f64,
-) -> Vec<usize> {
-    let n = f.len().min(time.len());
-    let mut peaks: Vec<usize> = Vec::new();
-    for i in 1..n.saturating_sub(1) {
-        // A plateau counts once, at its first sample.
-        if !(f[i] >= threshold && f[i] > f[i - 1] && f[i] >= f[i + 1]) {
-            continue;
-        }
-        match peaks.last().copied() {
-            None => peaks.push(i),
-            Some(p) => {
-                let valley = f[p..=i].iter().cloned().fold(f64::INFINITY, f64::min);
-                if valley < drop * f[p].min(f[i]) && time[i] - time[p] >= min_gap {
-                    peaks.push(i);
-                } else if f[i] > f[p] {
-                    *peaks.last_mut().expect("non-empty") = i;
-                }
-            }
-        }
-    }
-    peaks
-}
-
-/// Mean period between successive peaks [s] (`None` with fewer than two).
-pub(crate) fn mean_period(time: &[f64], peaks: &[usize]) -> Option<f64> {
-    match (peaks.first(), peaks.last()) {
-        (Some(&a), Some(&b)) if peaks.len() >= 2 => {
-            Some((time[b] - time[a]) / (peaks.len() - 1) as f64)
-        }
-        _ => None,
-    }
 }
 
 /// Connected components of the particles `0..n` joined by `pairs`, each a list of particle
@@ -327,58 +348,6 @@ pub(crate) fn median(v: &[f64]) -> Option<f64> {
 mod tests {
     use super::*;
     use glam::DVec3;
-
-    #[test]
-    fn sawtooth_period() {
-        // A sawtooth of period 0.4 s sampled every 5 ms: linear rise 0 → 1 over 0.36 s, drop
-        // to 0 over 0.04 s; small ripple on the rise must not add peaks.
-        let dt = 0.005;
-        let period = 0.4;
-        let time: Vec<f64> = (0..800).map(|k| (k + 1) as f64 * dt).collect();
-        let f: Vec<f64> = (0..800)
-            .map(|k| {
-                let phase = (k % 80) as f64; // 80 samples a period
-                let base = if phase < 72.0 {
-                    phase / 72.0
-                } else {
-                    1.0 - (phase - 72.0) / 8.0
-                };
-                base + 0.02 * ((k % 4) as f64 - 1.5).signum()
-            })
-            .collect();
-        let peaks = failure_peaks(&time, &f, 0.3, 0.5, 0.0);
-        assert_eq!(peaks.len(), 10, "{peaks:?}");
-        // Peaks at the top of each tooth (sample 71 or 72 of the period, ripple included).
-        for (j, &p) in peaks.iter().enumerate() {
-            assert!(p / 80 == j && (70..=72).contains(&(p % 80)), "{j}: {p}");
-        }
-        let t = mean_period(&time, &peaks).unwrap();
-        // Every tooth peaks at the same phase, so the period is exact.
-        assert!((t - period).abs() < 1e-9, "{t}");
-    }
-
-    #[test]
-    fn exact_period_when_the_tops_are_sampled() {
-        // Triangle peaks at exactly every 7th sample.
-        let f: Vec<f64> = (0..50)
-            .map(|k| match k % 7 {
-                3 => 5.0,
-                2 | 4 => 2.0,
-                _ => 0.5,
-            })
-            .collect();
-        let time: Vec<f64> = (0..50).map(|k| k as f64 * 0.01).collect();
-        let peaks = failure_peaks(&time, &f, 1.0, 0.5, 0.0);
-        assert_eq!(peaks, vec![3, 10, 17, 24, 31, 38, 45]);
-        assert!((mean_period(&time, &peaks).unwrap() - 0.07).abs() < 1e-12);
-        // Without deep enough drops (valleys at 0.5 of 5 but drop factor 0.05) they merge.
-        assert_eq!(failure_peaks(&time, &f, 1.0, 0.05, 0.0).len(), 1);
-        // Peaks closer than the minimum gap are one event: every other tooth counts.
-        let far = failure_peaks(&time, &f, 1.0, 0.5, 0.1);
-        assert_eq!(far, vec![3, 17, 31, 45]);
-        assert!((mean_period(&time, &far).unwrap() - 0.14).abs() < 1e-12);
-        assert_eq!(mean_period(&time, &[3]), None);
-    }
 
     #[test]
     fn pieces_of_a_hand_made_graph() {

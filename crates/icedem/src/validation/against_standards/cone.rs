@@ -5,13 +5,13 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::breaking::failure_peaks;
-use super::dem::{load_stats, run_case, CaseRun};
+use super::dem::{load_stats, run_case, CaseRun, LoadStats};
+use super::peaks::{failure_peaks, MIN_GAP_H, PEAK_DROP, PEAK_THRESHOLD};
 use super::{band_word, base_scenario, comparison, failed, fmt_kn, write_plot, COMPARISON_BAND};
 use crate::output::plots::Series;
 use crate::scenario::{ConeDirection, Scenario, Shape};
 use crate::standards::{croasdale, ralston, Breakdown, CroasdaleInput, RalstonInput};
-use crate::validation::{CaseError, Section, SuiteOptions};
+use crate::validation::{CaseError, Check, Section, SuiteOptions};
 
 /// Particle layers through the thickness (h/d), as in the templates.
 const LAYERS: f64 = 2.0;
@@ -25,14 +25,6 @@ const RUBBLE_POROSITY: f64 = 0.3;
 const RUBBLE_ANGLE_DEG: f64 = 45.0;
 /// Rubble friction angle φ for Croasdale [°].
 const RUBBLE_FRICTION_DEG: f64 = 45.0;
-/// Load peaks closer than this much drift, in ice thicknesses, are one failure event [h]:
-/// a flexural failure cannot recur before the ice has moved on by about its thickness, while
-/// the impacts of the broken pieces of one failure come within a few ms of each other.
-pub(crate) const MIN_GAP_H: f64 = 1.0;
-/// Peaks count as flexural failures above this fraction of the largest load [-].
-pub(crate) const PEAK_THRESHOLD: f64 = 0.25;
-/// ... and when the load drops below this fraction of the smaller neighbouring peak [-].
-pub(crate) const PEAK_DROP: f64 = 0.5;
 
 /// Sizes of the cone run.
 pub(crate) struct Plan {
@@ -162,7 +154,49 @@ pub(crate) fn section(
         stats.peak / 1e3,
         run.wall_s
     ));
+    let loads = standard_loads(&s, h, &geo)?;
+    let checks = load_checks(h, &stats, &loads, &geo);
+    let peaks = failure_peaks(
+        &run.time,
+        &run.fx,
+        PEAK_THRESHOLD * stats.peak,
+        PEAK_DROP,
+        MIN_GAP_H * h / speed,
+    );
+    let plot = plot_history(dir, &run, &peaks, &loads.cro, &loads.ral)?;
+    let lc = loads.cro.term("Lc").unwrap_or(f64::NAN);
+    let mut b = setup_text(opts, &s, &plan, &geo, &run, &stats);
+    loads_text(&mut b, &stats, &loads, &geo, &checks);
+    let section = Section {
+        title: TITLE.into(),
+        body: b,
+        checks,
+        plots: vec![plot],
+        wall_s: started.elapsed().as_secs_f64(),
+    };
+    let outcome = ConeOutcome {
+        run,
+        h,
+        d: h / LAYERS,
+        speed,
+        lc,
+        youngs_modulus: s.element.youngs_modulus,
+        peaks,
+    };
+    Ok((section, outcome))
+}
 
+/// The loads of the standards on the cone: Croasdale with the ice riding up to the cone's
+/// top and with breaking only (hr = 0), and Ralston.
+struct StandardLoads {
+    cro: Breakdown,
+    cro_breaking: Breakdown,
+    ral: Breakdown,
+}
+
+/// The standards' loads for the run's scenario `s` with ice of thickness `h` [m] on the cone
+/// `geo`.
+fn standard_loads(s: &Scenario, h: f64, geo: &ConeGeometry) -> Result<StandardLoads, CaseError> {
     let cro_in = CroasdaleInput {
         h,
         d: geo.waterline,
@@ -197,6 +231,16 @@ pub(crate) fn section(
     };
     let ral = ralston(&ral_in).map_err(|e| failed(TITLE, e))?;
 
+    Ok(StandardLoads {
+        cro,
+        cro_breaking,
+        ral,
+    })
+}
+
+/// The DEM's mean and peak load against Croasdale and Ralston.
+fn load_checks(h: f64, stats: &LoadStats, loads: &StandardLoads, geo: &ConeGeometry) -> Vec<Check> {
+    let StandardLoads { cro, ral, .. } = loads;
     let mut checks = Vec::new();
     let cro_src = format!(
         "Croasdale 2D, ISO 19906:2010 A.8.2.4.4 (hr = {:.2} m)",
@@ -219,17 +263,20 @@ pub(crate) fn section(
             ral_src.clone(),
         ));
     }
+    checks
+}
 
-    let peaks = failure_peaks(
-        &run.time,
-        &run.fx,
-        PEAK_THRESHOLD * stats.peak,
-        PEAK_DROP,
-        MIN_GAP_H * h / speed,
-    );
-    let plot = plot_history(dir, &run, &peaks, &cro, &ral)?;
-    let lc = cro.term("Lc").unwrap_or(f64::NAN);
-
+/// The section's set-up paragraphs: the scenario, the run and the standards' inputs.
+fn setup_text(
+    opts: &SuiteOptions,
+    s: &Scenario,
+    plan: &Plan,
+    geo: &ConeGeometry,
+    run: &CaseRun,
+    stats: &LoadStats,
+) -> String {
+    let h = plan.thickness;
+    let speed = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
     let mut b = String::new();
     if opts.quick {
         b.push_str("**Quick mode: a small, short run; the figures are indicative only.**\n\n");
@@ -274,6 +321,22 @@ pub(crate) fn section(
         geo.shaft,
         COMPARISON_BAND.describe()
     );
+    b
+}
+
+/// Appends the table of loads, the standards' terms and the outcome of `checks` to `b`.
+fn loads_text(
+    b: &mut String,
+    stats: &LoadStats,
+    loads: &StandardLoads,
+    geo: &ConeGeometry,
+    checks: &[Check],
+) {
+    let StandardLoads {
+        cro,
+        cro_breaking,
+        ral,
+    } = loads;
     b.push_str("| load | [kN] | DEM mean / it | DEM peak / it |\n|---|---|---|---|\n");
     let _ = writeln!(b, "| DEM mean | {} | | |", fmt_kn(stats.mean));
     let _ = writeln!(b, "| DEM peak | {} | | |", fmt_kn(stats.peak));
@@ -323,26 +386,8 @@ pub(crate) fn section(
         b,
         "Outcome: {inside} of {} comparisons inside their band ({}).",
         checks.len(),
-        band_word(&checks)
+        band_word(checks)
     );
-
-    let section = Section {
-        title: TITLE.into(),
-        body: b,
-        checks,
-        plots: vec![plot],
-        wall_s: started.elapsed().as_secs_f64(),
-    };
-    let outcome = ConeOutcome {
-        run,
-        h,
-        d: h / LAYERS,
-        speed,
-        lc,
-        youngs_modulus: s.element.youngs_modulus,
-        peaks,
-    };
-    Ok((section, outcome))
 }
 
 fn plot_history(

@@ -202,67 +202,102 @@ pub(crate) fn section(
     let mut points = Vec::new();
     for &h in &plan.thickness {
         for &d in &plan.diameter {
-            let v = base.ice.level.as_ref().map_or(1.0, |l| l.velocity.x);
-            let (s, full_contact) =
-                scenario(&base, h, d, plan.window(d, v)).map_err(|m| failed(TITLE, m))?;
-            let name = format!("cylinder_h{h}_D{d}");
-            let run = run_case(&s, &name, dir, opts)?;
-            let stats = load_stats(&run.time, &run.fx, full_contact).ok_or_else(|| {
-                failed(TITLE, format!("{name}: the ice never loaded the cylinder"))
-            })?;
-            let contact_mean = load_stats(&run.time, &run.fx, 0.0).map_or(f64::NAN, |c| c.mean);
-            let in_window: Vec<f64> = run
-                .time
-                .iter()
-                .zip(&run.crushing_fx)
-                .filter(|(&t, _)| t >= stats.from)
-                .map(|(_, &f)| f)
-                .collect();
-            let crushing_mean = in_window.iter().sum::<f64>() / in_window.len().max(1) as f64;
-            // Indentation when the peak came: drift since first contact (at gap / V, the gap
-            // being one particle diameter).
-            let v = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
-            let t_peak = run
-                .time
-                .iter()
-                .zip(&run.fx)
-                .find(|(_, &f)| f >= stats.peak)
-                .map_or(f64::NAN, |(&t, _)| t);
-            let peak_indentation = v * t_peak - h / LAYERS;
-            let broken_fraction = run.broken as f64 / run.bonds.max(1) as f64;
-            log(&format!(
-                "{name}: {} particles, {} steps, mean {:.1} kN, peak {:.1} kN, {:.1} s",
-                run.particles,
-                run.steps,
-                stats.mean / 1e3,
-                stats.peak / 1e3,
-                run.wall_s
-            ));
-            points.push(Point {
-                h,
-                d,
-                particles: run.particles,
-                steps: run.steps,
-                dt: run.dt,
-                duration: s.run.duration,
-                wall_s: run.wall_s,
-                stats,
-                contact_mean,
-                peak_indentation,
-                broken_fraction,
-                pc: run.crushing_pressure,
-                crushing_mean,
-                crushed_volume: run.crushed_volume,
-                removed: run.removed,
-                iso: iso(h, d, CR_TEMPERATE).map_err(|m| failed(TITLE, m))?,
-                iso_arctic: iso(h, d, CR_ARCTIC).map_err(|m| failed(TITLE, m))?,
-                korzhavin: korz(h, d, sigma_c).map_err(|m| failed(TITLE, m))?,
-            });
+            points.push(run_point(opts, dir, log, &base, &plan, (h, d))?);
         }
     }
+    let mut checks = load_checks(&points, sigma_c);
+    let fits = fit_exponents(&points);
+    checks.extend(exponent_checks(&points, &fits));
+    let plots = plots(&points, sigma_c, dir)?;
+    let body = body(
+        opts,
+        &plan,
+        &points,
+        &fits,
+        &checks,
+        sigma_c,
+        started.elapsed().as_secs_f64(),
+    );
+    Ok(Section {
+        title: TITLE.into(),
+        body,
+        checks,
+        plots,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
 
+/// Runs the sweep's case of ice thickness h and cylinder diameter D [m] and measures it.
+fn run_point(
+    opts: &SuiteOptions,
+    dir: &Path,
+    log: &mut dyn FnMut(&str),
+    base: &Scenario,
+    plan: &Plan,
+    (h, d): (f64, f64),
+) -> Result<Point, CaseError> {
+    let sigma_c = base.ice.compressive_strength;
+    let v = base.ice.level.as_ref().map_or(1.0, |l| l.velocity.x);
+    let (s, full_contact) =
+        scenario(base, h, d, plan.window(d, v)).map_err(|m| failed(TITLE, m))?;
+    let name = format!("cylinder_h{h}_D{d}");
+    let run = run_case(&s, &name, dir, opts)?;
+    let stats = load_stats(&run.time, &run.fx, full_contact)
+        .ok_or_else(|| failed(TITLE, format!("{name}: the ice never loaded the cylinder")))?;
+    let contact_mean = load_stats(&run.time, &run.fx, 0.0).map_or(f64::NAN, |c| c.mean);
+    let in_window: Vec<f64> = run
+        .time
+        .iter()
+        .zip(&run.crushing_fx)
+        .filter(|(&t, _)| t >= stats.from)
+        .map(|(_, &f)| f)
+        .collect();
+    let crushing_mean = in_window.iter().sum::<f64>() / in_window.len().max(1) as f64;
+    // Indentation when the peak came: drift since first contact (at gap / V, the gap
+    // being one particle diameter).
+    let v = s.ice.level.as_ref().map_or(0.0, |l| l.velocity.x);
+    let t_peak = run
+        .time
+        .iter()
+        .zip(&run.fx)
+        .find(|(_, &f)| f >= stats.peak)
+        .map_or(f64::NAN, |(&t, _)| t);
+    let peak_indentation = v * t_peak - h / LAYERS;
+    let broken_fraction = run.broken as f64 / run.bonds.max(1) as f64;
+    log(&format!(
+        "{name}: {} particles, {} steps, mean {:.1} kN, peak {:.1} kN, {:.1} s",
+        run.particles,
+        run.steps,
+        stats.mean / 1e3,
+        stats.peak / 1e3,
+        run.wall_s
+    ));
+    Ok(Point {
+        h,
+        d,
+        particles: run.particles,
+        steps: run.steps,
+        dt: run.dt,
+        duration: s.run.duration,
+        wall_s: run.wall_s,
+        stats,
+        contact_mean,
+        peak_indentation,
+        broken_fraction,
+        pc: run.crushing_pressure,
+        crushing_mean,
+        crushed_volume: run.crushed_volume,
+        removed: run.removed,
+        iso: iso(h, d, CR_TEMPERATE).map_err(|m| failed(TITLE, m))?,
+        iso_arctic: iso(h, d, CR_ARCTIC).map_err(|m| failed(TITLE, m))?,
+        korzhavin: korz(h, d, sigma_c).map_err(|m| failed(TITLE, m))?,
+    })
+}
+
+/// The mean and peak load of each run against ISO 19906 and Korzhavin.
+fn load_checks(points: &[Point], sigma_c: f64) -> Vec<Check> {
     let mut checks = Vec::new();
-    for p in &points {
+    for p in points {
         let case = format!("cylinder h = {} m, D = {} m", p.h, p.d);
         let iso_src = format!("ISO 19906:2010 A.8.2.4.3, C_R = {} MPa", CR_TEMPERATE / 1e6);
         let korz_src = format!(
@@ -287,16 +322,27 @@ pub(crate) fn section(
         }
     }
 
+    checks
+}
+
+/// Power laws fitted the same way to the DEM's loads and to the standards' at the same
+/// (h, D): DEM mean, DEM peak, ISO 19906, Korzhavin.
+fn fit_exponents(points: &[Point]) -> Vec<(&'static str, Option<PowerLaw>)> {
     // Exponents, fitted the same way to the DEM and to the standards at the same (h, D).
     let fit_of = |f: &dyn Fn(&Point) -> f64| {
         power_law_fit(&points.iter().map(|p| (p.h, p.d, f(p))).collect::<Vec<_>>())
     };
-    let fits: Vec<(&str, Option<PowerLaw>)> = vec![
+    vec![
         ("DEM mean", fit_of(&|p| p.stats.mean)),
         ("DEM peak", fit_of(&|p| p.stats.peak)),
         ("ISO 19906", fit_of(&|p| p.iso)),
         ("Korzhavin", fit_of(&|p| p.korzhavin)),
-    ];
+    ]
+}
+
+/// The DEM's fitted exponents against the standards'.
+fn exponent_checks(points: &[Point], fits: &[(&str, Option<PowerLaw>)]) -> Vec<Check> {
+    let mut checks = Vec::new();
     // The exponents of the mean (the steady crushing load the standards describe) and of
     // the peak, each against both standards.
     for (load, dem) in [("mean", fits[0].1), ("peak", fits[1].1)] {
@@ -321,23 +367,7 @@ pub(crate) fn section(
         }
     }
 
-    let plots = plots(&points, sigma_c, dir)?;
-    let body = body(
-        opts,
-        &plan,
-        &points,
-        &fits,
-        &checks,
-        sigma_c,
-        started.elapsed().as_secs_f64(),
-    );
-    Ok(Section {
-        title: TITLE.into(),
-        body,
-        checks,
-        plots,
-        wall_s: started.elapsed().as_secs_f64(),
-    })
+    checks
 }
 
 fn plots(points: &[Point], sigma_c: f64, dir: &Path) -> Result<Vec<PathBuf>, CaseError> {
@@ -463,6 +493,39 @@ fn body(
     sigma_c: f64,
     wall_s: f64,
 ) -> String {
+    let mut b = setup_text(opts, plan, sigma_c);
+    runs_table(&mut b, points);
+    crushing_table(&mut b, points);
+    fits_text(&mut b, points, fits);
+    let early = points
+        .iter()
+        .filter(|p| p.peak_indentation < 0.5 * p.d)
+        .count();
+    if early > 0 {
+        let _ = writeln!(
+            b,
+            "In {early} of {} runs the peak came before the contact spanned the diameter \
+             (indentation < D/2): the sheet carried the load until it failed over a large area \
+             at once (see the broken-bond fraction); the steady mean measures the load after \
+             that, once the contact spans D.\n",
+            points.len()
+        );
+    } else {
+        b.push_str("In every run the peak came after the contact spanned the diameter.\n\n");
+    }
+    let inside = checks.iter().filter(|c| c.passed()).count();
+    let _ = writeln!(
+        b,
+        "Outcome: {inside} of {} comparisons inside their band ({}). Total wall time of the \
+         sweep: {wall_s:.1} s.",
+        checks.len(),
+        band_word(checks)
+    );
+    b
+}
+
+/// The section's set-up paragraphs: the runs, the averaging and the standards' inputs.
+fn setup_text(opts: &SuiteOptions, plan: &Plan, sigma_c: f64) -> String {
     let mut b = String::new();
     if opts.quick {
         b.push_str(
@@ -501,6 +564,11 @@ fn body(
         sigma_c / 1e6,
         COMPARISON_BAND.describe()
     );
+    b
+}
+
+/// Appends the table of runs, their loads and the standards' to `b`.
+fn runs_table(b: &mut String, points: &[Point]) {
     b.push_str(
         "| h [m] | D [m] | D/h | particles | Δt [s] | steps | duration [s] | mean from [s] | \
          DEM contact mean [kN] | DEM mean [kN] | DEM peak [kN] | ISO C_R 1.8 [kN] | ISO C_R 2.8 [kN] | Korzhavin [kN] | \
@@ -538,6 +606,10 @@ fn body(
         );
     }
     b.push('\n');
+}
+
+/// Appends the crushing contact's figures of each run to `b` (where it is on).
+fn crushing_table(b: &mut String, points: &[Point]) {
     if points.iter().any(|p| p.pc.is_some()) {
         b.push_str(
             "The crushing contact at the cylinder (SPEC §2.4b): pc, the contact fraction \
@@ -564,6 +636,10 @@ fn body(
         }
         b.push('\n');
     }
+}
+
+/// Appends the fitted power laws to `b` (with at least three runs).
+fn fits_text(b: &mut String, points: &[Point], fits: &[(&str, Option<PowerLaw>)]) {
     if points.len() >= 3 {
         b.push_str(
             "Power laws F = C·h^a·(D/h)^b fitted by least squares on ln F over the runs (the \
@@ -593,31 +669,6 @@ fn body(
             "No exponent fit: it needs at least three runs varying h and D/h (full suite).\n\n",
         );
     }
-    let early = points
-        .iter()
-        .filter(|p| p.peak_indentation < 0.5 * p.d)
-        .count();
-    if early > 0 {
-        let _ = writeln!(
-            b,
-            "In {early} of {} runs the peak came before the contact spanned the diameter \
-             (indentation < D/2): the sheet carried the load until it failed over a large area \
-             at once (see the broken-bond fraction); the steady mean measures the load after \
-             that, once the contact spans D.\n",
-            points.len()
-        );
-    } else {
-        b.push_str("In every run the peak came after the contact spanned the diameter.\n\n");
-    }
-    let inside = checks.iter().filter(|c| c.passed()).count();
-    let _ = writeln!(
-        b,
-        "Outcome: {inside} of {} comparisons inside their band ({}). Total wall time of the \
-         sweep: {wall_s:.1} s.",
-        checks.len(),
-        band_word(checks)
-    );
-    b
 }
 
 fn join(v: &[f64]) -> String {

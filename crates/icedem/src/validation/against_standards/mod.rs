@@ -16,6 +16,7 @@ pub(crate) mod cone;
 pub(crate) mod cylinder;
 pub(crate) mod dem;
 mod fit;
+mod peaks;
 
 use std::path::{Path, PathBuf};
 
