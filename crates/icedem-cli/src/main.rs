@@ -7,6 +7,7 @@ mod check;
 mod flags;
 mod run;
 mod standard;
+mod study;
 mod validate;
 mod view;
 
@@ -77,8 +78,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Play a results folder (or an ANIMATION_3D.DAT file) in a 3D window: playback, camera,
     /// colours, time histories, pictures and video; a folder still being written is followed.
+    /// A study folder (`icedem study run`) opens as the list of its runs beside the player.
     View {
-        /// Results folder of `icedem run`, or an ANIMATION_3D.DAT file.
+        /// Results folder of `icedem run`, a study folder, or an ANIMATION_3D.DAT file.
         path: PathBuf,
     },
     /// Build a scenario in a window (tabs for sea ice, water, structure, element and run,
@@ -91,6 +93,9 @@ enum Command {
     Render(view::RenderArgs),
     /// Draw the frames of a results folder to a video (MP4 through ffmpeg, else PNGs).
     Video(view::VideoArgs),
+    /// Design-load studies: a grid or a Monte Carlo sample of a scenario's keys, run on this
+    /// machine or as a Slurm job array, gathered into one table beside the standards.
+    Study(study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -106,6 +111,7 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<run::Stopped>() => ExitCode::from(run::STOPPED_EXIT),
+        Err(e) if e.is::<study::Reported>() => ExitCode::FAILURE,
         Err(e) => {
             match e.downcast_ref::<scenario::ScenarioError>() {
                 // Already formatted as `error: …` lines with locations, one per mistake.
@@ -146,8 +152,15 @@ fn dispatch(command: Command) -> Result<()> {
             output,
             force,
         } => {
+            if let Some(t) = templates::find_study(&template) {
+                return study::new_template(t, &output, force);
+            }
             let Some(t) = templates::find(&template) else {
-                let names: Vec<&str> = templates::TEMPLATES.iter().map(|t| t.name).collect();
+                let names: Vec<&str> = templates::TEMPLATES
+                    .iter()
+                    .chain(templates::STUDY_TEMPLATES)
+                    .map(|t| t.name)
+                    .collect();
                 bail!(
                     "unknown template `{template}`; available: {}",
                     names.join(", ")
@@ -236,5 +249,6 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Gui { file } => view::gui(file.as_deref()),
         Command::Render(args) => view::render(&args),
         Command::Video(args) => view::video(&args),
+        Command::Study(args) => study::command(args),
     }
 }

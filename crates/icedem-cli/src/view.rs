@@ -164,6 +164,9 @@ pub fn gui(file: Option<&std::path::Path>) -> Result<()> {
 
 /// `icedem view PATH`.
 pub fn view(path: &std::path::Path) -> Result<()> {
+    if icedem_viewer::study::is_study(path) {
+        return icedem_viewer::study::run(path).map_err(anyhow::Error::msg);
+    }
     icedem_viewer::player::run(path).map_err(anyhow::Error::msg)
 }
 

@@ -20,3 +20,4 @@ pub mod player;
 pub mod render;
 pub mod scene;
 pub mod source;
+pub mod study;

@@ -40,4 +40,5 @@ pub mod physics;
 pub mod run;
 pub mod scenario;
 pub mod standards;
+pub mod study;
 pub mod validation;

@@ -80,6 +80,26 @@ pub const TEMPLATES: &[Template] = &[
     },
 ];
 
+/// Study templates (docs/study.md), which `icedem new` writes with the scenario template
+/// their `base` names beside them; not scenarios, so apart from [`TEMPLATES`].
+pub const STUDY_TEMPLATES: &[Template] = &[
+    Template {
+        name: "study-cylinder-grid",
+        description: "A 3 × 3 grid of level ice thickness h and cylinder radius over the level-cylinder scenario, short runs",
+        source: include_str!("../../templates/study-cylinder-grid.toml"),
+    },
+    Template {
+        name: "study-cone-mc",
+        description: "A Monte Carlo sample of level ice thickness and drift speed over the level-cone scenario, with an exceedance curve",
+        source: include_str!("../../templates/study-cone-mc.toml"),
+    },
+];
+
+/// The study template called `name`, if there is one.
+pub fn find_study(name: &str) -> Option<&'static Template> {
+    STUDY_TEMPLATES.iter().find(|t| t.name == name)
+}
+
 /// The folder holding the template files in the source tree; a relative mesh `file` in a
 /// template is relative to it.
 pub const TEMPLATES_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/templates");

@@ -1,0 +1,403 @@
+//! The study file (TOML): the base scenario, the fixed keys, the design (a grid or a Monte
+//! Carlo sample) and the report's settings, read with every problem located at its line.
+//!
+//! ```toml
+//! title = "Cylinder: thickness × diameter"
+//! base = "level-cylinder.toml"          # or a [base] table holding the scenario itself
+//! [set]                                 # fixed keys, on every point
+//! "run.duration" = 0.5
+//! [grid]                                # the full factorial of the lists (zip = true: paired)
+//! "ice.level.thickness" = [0.2, 0.3, 0.4]
+//! "structure.radius" = [0.25, 0.4, 0.5]
+//! [report]
+//! exceedance_probability = 0.01
+//! ```
+
+use super::monte_carlo::Distribution;
+use super::{locate, Key, StudyDiagnostic, StudyError};
+use crate::scenario::Diagnostic;
+use std::path::{Path, PathBuf};
+use toml_edit::{Item, Table, Value};
+
+/// The study file format this program reads.
+pub const VERSION: i64 = 1;
+
+/// Most points a study may have [-]: beyond this a grid is surely a mistake (a typo in a
+/// list's length multiplies), and its manifest and table would be unwieldy.
+pub const MAX_POINTS: usize = 100_000;
+
+/// Default exceedance probability at which the report states the Monte Carlo load [-].
+pub const DEFAULT_EXCEEDANCE: f64 = 0.01;
+
+/// Default ISO 19906 ice strength coefficient C_R for the table [Pa]: the temperate value
+/// (Baltic, Bohai) that `icedem validate` uses for the Bohai-like template ice.
+pub const DEFAULT_CR: f64 = 1.8e6;
+
+/// A study, read and checked; its points come from [`super::points`].
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The study file as given.
+    pub file: PathBuf,
+    /// The study file's text.
+    pub source: String,
+    /// Free text for the report's title.
+    pub title: String,
+    /// The scenario every point starts from.
+    pub base: Base,
+    /// Keys set on every point, with their values.
+    pub set: Vec<(Key, Value)>,
+    /// How the points vary.
+    pub design: Design,
+    /// Exceedance probability of the load the report states (Monte Carlo) [-].
+    pub exceedance_probability: f64,
+    /// ISO 19906 ice strength coefficient C_R for the table's crushing load [Pa].
+    pub cr: f64,
+}
+
+/// The scenario every point starts from.
+#[derive(Debug, Clone)]
+pub struct Base {
+    /// Its TOML text.
+    pub text: String,
+    /// The name its diagnostics carry (its file, or `study.toml [base]`).
+    pub name: String,
+    /// The folder its relative mesh paths are taken from (absolute).
+    pub dir: PathBuf,
+    /// Whether it is the study file's own `[base]` table (its keys are then located in the
+    /// study file under `base.`).
+    pub inline: bool,
+}
+
+/// How a study's points vary.
+#[derive(Debug, Clone)]
+pub enum Design {
+    /// Lists of values per key: their full factorial, or paired lists (`zip`).
+    Grid {
+        /// The varied keys, in file order.
+        keys: Vec<Key>,
+        /// Each key's values.
+        values: Vec<Vec<Value>>,
+        /// Paired lists (point i takes the i-th value of every list) instead of every
+        /// combination.
+        zip: bool,
+    },
+    /// A seeded random sample, one distribution per key.
+    MonteCarlo {
+        /// Points drawn [-].
+        samples: usize,
+        /// The generator's seed [-].
+        seed: u64,
+        /// The varied keys and their distributions, in file order.
+        draws: Vec<(Key, Distribution)>,
+    },
+}
+
+impl Design {
+    /// The varied keys' dotted paths.
+    pub fn keys(&self) -> Vec<&str> {
+        match self {
+            Design::Grid { keys, .. } => keys.iter().map(|k| k.path.as_str()).collect(),
+            Design::MonteCarlo { draws, .. } => {
+                draws.iter().map(|(k, _)| k.path.as_str()).collect()
+            }
+        }
+    }
+
+    /// `grid` or `monte_carlo`, as the file's table is called.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Design::Grid { .. } => "grid",
+            Design::MonteCarlo { .. } => "monte_carlo",
+        }
+    }
+}
+
+/// Collects located problems of one source text.
+pub(crate) struct Errors<'a> {
+    pub(crate) file: &'a str,
+    pub(crate) source: &'a str,
+    pub(crate) list: Vec<StudyDiagnostic>,
+}
+
+impl<'a> Errors<'a> {
+    pub(crate) fn new(file: &'a str, source: &'a str) -> Self {
+        Errors {
+            file,
+            source,
+            list: Vec::new(),
+        }
+    }
+
+    /// A problem at byte span `span` (its start), for key `key` of value `value`.
+    pub(crate) fn at(
+        &mut self,
+        span: Option<std::ops::Range<usize>>,
+        key: &str,
+        value: Option<String>,
+        rule: impl Into<String>,
+    ) {
+        let (line, column) = locate(self.source, span.map_or(0, |s| s.start));
+        self.list.push(StudyDiagnostic {
+            point: None,
+            diagnostic: Diagnostic {
+                file: self.file.to_string(),
+                line,
+                column,
+                key_path: key.to_string(),
+                value,
+                rule: rule.into(),
+                unit: None,
+            },
+        });
+    }
+
+    /// A problem with `item` at key `key`, quoting its value.
+    pub(crate) fn item(&mut self, item: &Item, key: &str, rule: impl Into<String>) {
+        let value = item.as_value().map(super::value_text);
+        self.at(item.span(), key, value, rule);
+    }
+}
+
+/// Reads and checks the study file at `path`.
+pub fn load(path: &Path) -> Result<Study, StudyError> {
+    let source = crate::files::check_regular_unnamed(path)
+        .and_then(|_| std::fs::read_to_string(path))
+        .map_err(|source| StudyError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let dir = std::env::current_dir().map_or_else(|_| dir.to_path_buf(), |cwd| cwd.join(dir));
+    parse(&source, path, &dir)
+}
+
+/// Parses study text; `file` names it in diagnostics, `dir` is the folder a relative `base`
+/// is taken from.
+pub fn parse(source: &str, file: &Path, dir: &Path) -> Result<Study, StudyError> {
+    let name = file.display().to_string();
+    let mut errs = Errors::new(&name, source);
+    let doc = match toml_edit::Document::parse(source) {
+        Ok(d) => d,
+        Err(e) => {
+            errs.at(
+                e.span(),
+                "",
+                None,
+                format!("TOML syntax: {}", e.message().trim()),
+            );
+            return Err(StudyError::Invalid(errs.list));
+        }
+    };
+    let root = doc.as_table();
+    const KNOWN: [&str; 8] = [
+        "version",
+        "title",
+        "base",
+        "set",
+        "grid",
+        "monte_carlo",
+        "report",
+        "standards",
+    ];
+    for (k, item) in root.iter() {
+        if !KNOWN.contains(&k) {
+            errs.item(
+                item,
+                k,
+                format!("is not a study key (expected one of {})", KNOWN.join(", ")),
+            );
+        }
+    }
+    if let Some(v) = root.get("version") {
+        if v.as_integer() != Some(VERSION) {
+            errs.item(
+                v,
+                "version",
+                format!("must be {VERSION}: this program reads study files of version {VERSION}"),
+            );
+        }
+    }
+    let title = match root.get("title") {
+        None => String::new(),
+        Some(t) => t.as_str().map(str::to_string).unwrap_or_else(|| {
+            errs.item(t, "title", "must be a string");
+            String::new()
+        }),
+    };
+    let base = base(root, &name, dir, &mut errs);
+    let set = root.get("set").map_or_else(Vec::new, |item| {
+        let mut set = Vec::new();
+        match item.as_table_like() {
+            Some(t) => {
+                for (k, v) in t.iter() {
+                    match v.as_value() {
+                        Some(val) => set.push((key(source, k, v), val.clone())),
+                        None => errs.item(v, &format!("set.{k}"), "must be a value"),
+                    }
+                }
+            }
+            None => errs.item(
+                item,
+                "set",
+                "must be a table of dotted keys and their values",
+            ),
+        }
+        set
+    });
+    let design = design(root, &mut errs);
+    let (exceedance_probability, cr) = report_settings(root, &mut errs);
+    match (base, design, errs.list.is_empty()) {
+        (Some(base), Some(design), true) => Ok(Study {
+            file: file.to_path_buf(),
+            source: source.to_string(),
+            title,
+            base,
+            set,
+            design,
+            exceedance_probability,
+            cr,
+        }),
+        _ => Err(StudyError::Invalid(errs.list)),
+    }
+}
+
+/// A varied or set key, located at its value.
+pub(crate) fn key(source: &str, k: &str, item: &Item) -> Key {
+    let (line, column) = locate(source, item.span().map_or(0, |s| s.start));
+    Key {
+        path: k.to_string(),
+        line,
+        column,
+    }
+}
+
+/// The `base` key: a scenario file (relative to the study file) or a `[base]` table.
+fn base(root: &Table, name: &str, dir: &Path, errs: &mut Errors) -> Option<Base> {
+    let Some(item) = root.get("base") else {
+        errs.at(
+            Some(0..0),
+            "base",
+            None,
+            "is missing: give the scenario the points start from, base = \"scenario.toml\" (or a [base] table holding it)",
+        );
+        return None;
+    };
+    if let Some(path) = item.as_str() {
+        let full = dir.join(path);
+        let text =
+            crate::files::check_regular_unnamed(&full).and_then(|_| std::fs::read_to_string(&full));
+        return match text {
+            Ok(text) => Some(Base {
+                text,
+                name: path.to_string(),
+                dir: full
+                    .parent()
+                    .map_or_else(|| dir.to_path_buf(), Path::to_path_buf),
+                inline: false,
+            }),
+            Err(e) => {
+                errs.item(
+                    item,
+                    "base",
+                    format!("cannot be read ({}): {e}", full.display()),
+                );
+                None
+            }
+        };
+    }
+    match item.as_table() {
+        Some(t) => {
+            let mut t = t.clone();
+            t.set_implicit(true);
+            t.decor_mut().clear();
+            Some(Base {
+                text: toml_edit::DocumentMut::from(t).to_string(),
+                name: format!("{name} [base]"),
+                dir: dir.to_path_buf(),
+                inline: true,
+            })
+        }
+        None => {
+            errs.item(
+                item,
+                "base",
+                "must be a scenario file's path (a string) or a [base] table holding the scenario",
+            );
+            None
+        }
+    }
+}
+
+/// The `[grid]` or `[monte_carlo]` table: exactly one of them.
+fn design(root: &Table, errs: &mut Errors) -> Option<Design> {
+    match (root.get("grid"), root.get("monte_carlo")) {
+        (Some(g), None) => super::grid::read(g, errs),
+        (None, Some(m)) => super::monte_carlo::read(m, errs),
+        (Some(_), Some(m)) => {
+            errs.item(
+                m,
+                "monte_carlo",
+                "cannot be combined with [grid]: a study is either a grid or a Monte Carlo sample",
+            );
+            None
+        }
+        (None, None) => {
+            errs.at(
+                Some(0..0),
+                "",
+                None,
+                "the study has no design: add a [grid] table of lists or a [monte_carlo] table of distributions",
+            );
+            None
+        }
+    }
+}
+
+/// `[report] exceedance_probability` and `[standards] cr`.
+fn report_settings(root: &Table, errs: &mut Errors) -> (f64, f64) {
+    let mut p = DEFAULT_EXCEEDANCE;
+    let mut cr = DEFAULT_CR;
+    for (table, key, out, check) in [
+        (
+            "report",
+            "exceedance_probability",
+            &mut p,
+            (|x: f64| x > 0.0 && x < 1.0) as fn(f64) -> bool,
+        ),
+        ("standards", "cr", &mut cr, |x: f64| {
+            x > 0.0 && x.is_finite()
+        }),
+    ] {
+        let Some(item) = root.get(table) else {
+            continue;
+        };
+        let Some(t) = item.as_table_like() else {
+            errs.item(item, table, "must be a table");
+            continue;
+        };
+        for (k, v) in t.iter() {
+            if k != key {
+                errs.item(
+                    v,
+                    &format!("{table}.{k}"),
+                    format!("is not a key of [{table}] (expected {key})"),
+                );
+            }
+        }
+        if let Some(v) = t.get(key) {
+            match super::grid::number(v) {
+                Some(x) if check(x) => *out = x,
+                _ => errs.item(
+                    v,
+                    &format!("{table}.{key}"),
+                    if table == "report" {
+                        "must be a probability in (0, 1) [-]"
+                    } else {
+                        "must be a strength coefficient > 0 [Pa]"
+                    },
+                ),
+            }
+        }
+    }
+    (p, cr)
+}

@@ -1,0 +1,361 @@
+//! The Monte Carlo design: `samples` points drawn from a seeded generator, one distribution
+//! per key (rand_distr), each optionally bounded: a draw outside `[min, max]` is drawn again,
+//! so a bounded distribution is the truncated one.
+
+use super::file::{key, Design, Errors, MAX_POINTS};
+use super::grid::number;
+use rand::SeedableRng;
+use rand_distr::Distribution as _;
+use toml_edit::Item;
+
+/// Draws of one value tried before its bounds are called too narrow [-].
+pub const MAX_TRIES: usize = 10_000;
+
+/// The shape of a key's distribution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// Normal with mean μ and standard deviation σ [the key's unit].
+    Normal {
+        /// Mean μ.
+        mean: f64,
+        /// Standard deviation σ > 0.
+        std: f64,
+    },
+    /// Lognormal with the given mean and standard deviation of the value itself (not of its
+    /// logarithm) [the key's unit]: σ_ln² = ln(1 + std²/mean²), μ_ln = ln(mean) − σ_ln²/2.
+    LogNormal {
+        /// Mean of the value > 0.
+        mean: f64,
+        /// Standard deviation of the value > 0.
+        std: f64,
+    },
+    /// Uniform over [min, max] (the bounds).
+    Uniform,
+    /// Weibull with scale λ and shape k, shifted by `location` [the key's unit].
+    Weibull {
+        /// Scale λ > 0.
+        scale: f64,
+        /// Shape k > 0 [-].
+        shape: f64,
+        /// Shift added to each draw.
+        location: f64,
+    },
+}
+
+/// A key's distribution with its bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Distribution {
+    /// The shape.
+    pub shape: Shape,
+    /// Smallest value kept [the key's unit] (−∞ if none).
+    pub min: f64,
+    /// Largest value kept [the key's unit] (+∞ if none).
+    pub max: f64,
+}
+
+/// The names of the distributions, as the file spells them.
+pub const NAMES: [&str; 5] = [
+    "normal",
+    "lognormal",
+    "uniform",
+    "truncated-normal",
+    "weibull",
+];
+
+/// Reads the `[monte_carlo]` table.
+pub(crate) fn read(item: &Item, errs: &mut Errors) -> Option<Design> {
+    let Some(t) = item.as_table_like() else {
+        errs.item(
+            item,
+            "monte_carlo",
+            "must be a table: samples, seed and a distribution per dotted key",
+        );
+        return None;
+    };
+    let before = errs.list.len();
+    let mut samples = None;
+    let mut seed = 0u64;
+    let mut draws = Vec::new();
+    for (k, v) in t.iter() {
+        match k {
+            "samples" => match v.as_integer() {
+                Some(n) if n >= 1 && n as usize <= MAX_POINTS => samples = Some(n as usize),
+                _ => errs.item(
+                    v,
+                    "monte_carlo.samples",
+                    format!("must be a whole number in 1..={MAX_POINTS}"),
+                ),
+            },
+            "seed" => match v.as_integer() {
+                Some(n) if n >= 0 => seed = n as u64,
+                _ => errs.item(v, "monte_carlo.seed", "must be a whole number ≥ 0"),
+            },
+            _ => {
+                if let Some(d) = distribution(v, &format!("monte_carlo.{k}"), errs) {
+                    draws.push((key(errs.source, k, v), d));
+                }
+            }
+        }
+    }
+    if samples.is_none() && t.get("samples").is_none() {
+        errs.item(
+            item,
+            "monte_carlo.samples",
+            "is missing: how many points to draw",
+        );
+    }
+    if draws.is_empty() && errs.list.len() == before {
+        errs.item(
+            item,
+            "monte_carlo",
+            "draws no key: give at least one \"dotted.key\" = { distribution = \"normal\", mean = …, std = … }",
+        );
+    }
+    match samples {
+        Some(samples) if errs.list.len() == before => Some(Design::MonteCarlo {
+            samples,
+            seed,
+            draws,
+        }),
+        _ => None,
+    }
+}
+
+/// One key's `{ distribution = …, … }` table.
+fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distribution> {
+    let Some(t) = item.as_table_like() else {
+        errs.item(
+            item,
+            path,
+            format!("must be a distribution table, e.g. {{ distribution = \"normal\", mean = 0.3, std = 0.05 }} (one of {})", NAMES.join(", ")),
+        );
+        return None;
+    };
+    let before = errs.list.len();
+    let Some(name_item) = t.get("distribution") else {
+        errs.item(
+            item,
+            &format!("{path}.distribution"),
+            format!("is missing: one of {}", NAMES.join(", ")),
+        );
+        return None;
+    };
+    let name = name_item.as_str().unwrap_or("");
+    let (needed, optional): (&[&str], &[&str]) = match name {
+        "normal" | "lognormal" => (&["mean", "std"], &["min", "max"]),
+        "truncated-normal" => (&["mean", "std"], &["min", "max"]),
+        "uniform" => (&["min", "max"], &[]),
+        "weibull" => (&["scale", "shape"], &["location", "min", "max"]),
+        _ => {
+            errs.item(
+                name_item,
+                &format!("{path}.distribution"),
+                format!("must be one of {}", NAMES.join(", ")),
+            );
+            return None;
+        }
+    };
+    let mut get = |k: &str| -> Option<f64> {
+        let v = t.get(k)?;
+        match number(v).filter(|x| x.is_finite()) {
+            Some(x) => Some(x),
+            None => {
+                errs.item(v, &format!("{path}.{k}"), "must be a finite number");
+                None
+            }
+        }
+    };
+    let vals: Vec<Option<f64>> = needed.iter().map(|k| get(k)).collect();
+    let opts: Vec<Option<f64>> = optional.iter().map(|k| get(k)).collect();
+    for (k, v) in t.iter() {
+        if k != "distribution" && !needed.contains(&k) && !optional.contains(&k) {
+            errs.item(
+                v,
+                &format!("{path}.{k}"),
+                format!(
+                    "is not a parameter of the {name} distribution (it takes {})",
+                    needed
+                        .iter()
+                        .chain(optional)
+                        .copied()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+    }
+    for (k, v) in needed.iter().zip(&vals) {
+        if v.is_none() && t.get(k).is_none() {
+            errs.item(
+                item,
+                &format!("{path}.{k}"),
+                format!(
+                    "is missing: the {name} distribution needs {}",
+                    needed.join(" and ")
+                ),
+            );
+        }
+    }
+    if errs.list.len() > before {
+        return None;
+    }
+    let p = |i: usize| vals[i].unwrap_or(f64::NAN);
+    let o = |k: &str| optional.iter().position(|x| *x == k).and_then(|i| opts[i]);
+    let (min, max) = (
+        o("min").unwrap_or(f64::NEG_INFINITY),
+        o("max").unwrap_or(f64::INFINITY),
+    );
+    let shape = match name {
+        "normal" | "truncated-normal" => Shape::Normal {
+            mean: p(0),
+            std: p(1),
+        },
+        "lognormal" => Shape::LogNormal {
+            mean: p(0),
+            std: p(1),
+        },
+        "uniform" => Shape::Uniform,
+        _ => Shape::Weibull {
+            scale: p(0),
+            shape: p(1),
+            location: o("location").unwrap_or(0.0),
+        },
+    };
+    let (min, max) = if name == "uniform" {
+        (p(0), p(1))
+    } else {
+        (min, max)
+    };
+    let rule = match shape {
+        Shape::Normal { std, .. } if std <= 0.0 => Some(("std", "must be > 0")),
+        Shape::LogNormal { mean, .. } if mean <= 0.0 => {
+            Some(("mean", "must be > 0 for a lognormal value"))
+        }
+        Shape::LogNormal { std, .. } if std <= 0.0 => Some(("std", "must be > 0")),
+        Shape::Weibull { scale, .. } if scale <= 0.0 => Some(("scale", "must be > 0")),
+        Shape::Weibull { shape, .. } if shape <= 0.0 => Some(("shape", "must be > 0")),
+        _ if min >= max => Some(("max", "must be > min")),
+        _ if name == "truncated-normal" && o("min").is_none() && o("max").is_none() => Some((
+            "min",
+            "is missing: a truncated normal needs min, max or both",
+        )),
+        _ => None,
+    };
+    if let Some((k, rule)) = rule {
+        let at = t.get(k).unwrap_or(item);
+        errs.item(at, &format!("{path}.{k}"), rule);
+        return None;
+    }
+    Some(Distribution { shape, min, max })
+}
+
+impl Distribution {
+    /// One draw within the bounds, or `None` when [`MAX_TRIES`] draws all fell outside.
+    pub fn draw(&self, rng: &mut rand_pcg::Pcg64) -> Option<f64> {
+        for _ in 0..MAX_TRIES {
+            let x = match self.shape {
+                Shape::Normal { mean, std } => rand_distr::Normal::new(mean, std).ok()?.sample(rng),
+                Shape::LogNormal { mean, std } => {
+                    let s2 = (1.0 + (std / mean).powi(2)).ln();
+                    rand_distr::LogNormal::new(mean.ln() - 0.5 * s2, s2.sqrt())
+                        .ok()?
+                        .sample(rng)
+                }
+                Shape::Uniform => rand_distr::Uniform::new_inclusive(self.min, self.max)
+                    .ok()?
+                    .sample(rng),
+                Shape::Weibull {
+                    scale,
+                    shape,
+                    location,
+                } => location + rand_distr::Weibull::new(scale, shape).ok()?.sample(rng),
+            };
+            if x >= self.min && x <= self.max {
+                return Some(x);
+            }
+        }
+        None
+    }
+}
+
+/// The sample: `samples` rows of one value per distribution, drawn in row order from one
+/// generator seeded with `seed` (the same study file gives the same points). `Err(k)`: the
+/// bounds of distribution `k` hold (almost) none of it.
+pub fn sample(draws: &[Distribution], samples: usize, seed: u64) -> Result<Vec<Vec<f64>>, usize> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    (0..samples)
+        .map(|_| {
+            draws
+                .iter()
+                .enumerate()
+                .map(|(k, d)| d.draw(&mut rng).ok_or(k))
+                .collect()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    // Rule: a seeded sample is reproducible, stays within its bounds, and has the moments its
+    // parameters say (lognormal: of the value itself).
+    use super::*;
+
+    fn moments(v: &[f64]) -> (f64, f64) {
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        (
+            m,
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt(),
+        )
+    }
+
+    #[test]
+    fn bounded_reproducible_and_with_its_moments() {
+        let normal = Distribution {
+            shape: Shape::Normal {
+                mean: 0.3,
+                std: 0.05,
+            },
+            min: 0.25,
+            max: f64::INFINITY,
+        };
+        let logn = Distribution {
+            shape: Shape::LogNormal {
+                mean: 1.0,
+                std: 0.2,
+            },
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+        };
+        let a = sample(&[normal, logn], 4000, 7).unwrap();
+        assert_eq!(a, sample(&[normal, logn], 4000, 7).unwrap());
+        assert!(a.iter().all(|r| r[0] >= 0.25));
+        let (m, s) = moments(&a.iter().map(|r| r[1]).collect::<Vec<_>>());
+        assert!((m - 1.0).abs() < 0.02 && (s - 0.2).abs() < 0.02, "{m} {s}");
+        let weib = Distribution {
+            shape: Shape::Weibull {
+                scale: 1.0,
+                shape: 1.0,
+                location: 2.0,
+            },
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+        };
+        let w: Vec<f64> = sample(&[weib], 4000, 1)
+            .unwrap()
+            .iter()
+            .map(|r| r[0])
+            .collect();
+        // Exponential(1) shifted by 2: mean 3.
+        assert!((moments(&w).0 - 3.0).abs() < 0.1);
+        let none = Distribution {
+            shape: Shape::Normal {
+                mean: 0.0,
+                std: 1.0,
+            },
+            min: 50.0,
+            max: 51.0,
+        };
+        assert_eq!(sample(&[normal, none], 1, 1), Err(1));
+    }
+}
