@@ -90,6 +90,86 @@ fn check_positive(flag: &str, values: &[f64], unit: &str) -> Result<()> {
 
 /// Runs `icedem calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
+    let ratios = thickness_ratios(args)?;
+    let scenario = match &args.scenario {
+        Some(file) => crate::load(file)?,
+        None => icedem::calibrate::default_scenario()?,
+    };
+    let source = args
+        .scenario
+        .as_ref()
+        .map_or("the level-cone template".to_string(), |p| {
+            p.display().to_string()
+        });
+    let mut micro = Micro::from_scenario(&scenario).with_context(|| source.clone())?;
+    let bending_spec = BendingSpec::default();
+    let compression_spec = CompressionSpec::default();
+    let quiet = args.quiet;
+    let mut log = |line: &str| {
+        if !quiet {
+            eprintln!("{line}");
+        }
+    };
+    // Every input is checked; a folder we cannot write is found now, not after minutes of
+    // simulation.
+    crate::flags::writable_folder("--output", &args.output)?;
+    print_setup(&micro, &source, &bending_spec, &compression_spec);
+
+    let largest = ratios.iter().cloned().fold(0.0, f64::max);
+    let mut strengths = args.bond_strength.clone();
+    let mut target_lines = Vec::new();
+    // A flag without a value targets the scenario's own strengths.
+    if let Some(target) = args
+        .target_flexural
+        .map(|t| t.unwrap_or(scenario.ice.flexural_strength))
+    {
+        let spec = BendingSpec {
+            thickness_ratio: largest,
+            ..bending_spec
+        };
+        let (line, strength_max) = flexural_target(&micro, target, &spec, args, &mut log)?;
+        target_lines.push(line);
+        if strengths.is_empty() {
+            strengths = vec![strength_max];
+        }
+        micro = micro.with_bond_strength_max(strength_max);
+    }
+    if let Some(target) = args
+        .target_compressive
+        .map(|t| t.unwrap_or(scenario.ice.compressive_strength))
+    {
+        let spec = CompressionSpec {
+            thickness_ratio: largest,
+            ..compression_spec
+        };
+        let (line, strength_max) = compressive_target(&micro, target, &spec, args, &mut log)?;
+        target_lines.push(line);
+        micro = micro.with_compressive_strength_max(strength_max);
+    }
+    let spec = SweepSpec {
+        bending: bending_spec,
+        compression: compression_spec,
+        thickness_ratios: ratios,
+        bond_strengths: strengths,
+        bending_only: args.bending_only,
+        realisations: args.realisations,
+    };
+    let points = sweep(&micro, &spec, args.threads, &mut log)?;
+    print_table(&points);
+    let orientations = orientations(&micro, &bending_spec, largest, args)?;
+    if !target_lines.is_empty() {
+        println!("\nlines to paste into [element]:");
+        for line in &target_lines {
+            println!("{line}");
+        }
+    }
+    write_outputs(&points, &args.output)?;
+    write_orientations(&orientations, &args.output)
+}
+
+/// The specimens' h/d of `--thickness-ratio` (or the defaults), with every numeric flag
+/// checked before anything is loaded.
+fn thickness_ratios(args: &CalibrateArgs) -> Result<Vec<f64>> {
     let ratios = if args.thickness_ratio.is_empty() {
         if args.quick {
             vec![2.0, 3.0, 4.0]
@@ -117,113 +197,70 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             check_positive(flag, &[t], "[Pa]")?;
         }
     }
-    let scenario = match &args.scenario {
-        Some(file) => crate::load(file)?,
-        None => icedem::calibrate::default_scenario()?,
-    };
-    let mut micro = Micro::from_scenario(&scenario).with_context(|| {
-        args.scenario
-            .as_ref()
-            .map_or("the level-cone template".into(), |f| {
-                f.display().to_string()
-            })
-    })?;
-    // A flag without a value targets the scenario's own strengths.
-    let flexural_goal = args
-        .target_flexural
-        .map(|t| t.unwrap_or(scenario.ice.flexural_strength));
-    let compressive_goal = args
-        .target_compressive
-        .map(|t| t.unwrap_or(scenario.ice.compressive_strength));
-    let source = args
-        .scenario
-        .as_ref()
-        .map_or("the level-cone template".to_string(), |p| {
-            p.display().to_string()
-        });
-    let bending_spec = BendingSpec::default();
-    let compression_spec = CompressionSpec::default();
-    let quiet = args.quiet;
-    let mut log = |line: &str| {
-        if !quiet {
-            eprintln!("{line}");
-        }
-    };
-    // Every input is checked; a folder we cannot write is found now, not after minutes of
-    // simulation.
-    crate::flags::writable_folder("--output", &args.output)?;
-    print_setup(&micro, &source, &bending_spec, &compression_spec);
+    Ok(ratios)
+}
 
-    let mut strengths = args.bond_strength.clone();
-    let mut target_lines = Vec::new();
-    if let Some(target) = flexural_goal {
-        let largest = ratios.iter().cloned().fold(0.0, f64::max);
-        let t = target_flexural(
-            &micro,
-            target,
-            0.02,
-            &BendingSpec {
-                thickness_ratio: largest,
-                ..bending_spec
-            },
-            args.threads,
-            &mut log,
-        )?;
-        let line = format!(
-            "bond_tensile_strength_max = {:.3e}   # [Pa] gives σf = {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {largest}, {} beam tests",
-            t.bond_strength_max,
-            t.flexural_strength / 1e6,
-            target / 1e6,
-            t.error * 100.0,
-            t.evaluations.len()
-        );
-        println!("{line}");
-        target_lines.push(line);
-        if strengths.is_empty() {
-            strengths = vec![t.bond_strength_max];
-        }
-        micro = micro.with_bond_strength_max(t.bond_strength_max);
-    }
-    if let Some(target) = compressive_goal {
-        let largest = ratios.iter().cloned().fold(0.0, f64::max);
-        let t = target_compressive(
-            &micro,
-            target,
-            0.10,
-            &CompressionSpec {
-                thickness_ratio: largest,
-                ..compression_spec
-            },
-            args.realisations,
-            args.threads,
-            &mut log,
-        )?;
-        let line = format!(
-            "bond_compressive_strength_max = {:.3e}   # [Pa] gives σc = {:.3} ± {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {largest}, {} prism series of {}",
-            t.compressive_strength_max,
-            t.compressive_strength / 1e6,
-            t.compressive_strength_sd / 1e6,
-            target / 1e6,
-            t.error * 100.0,
-            t.evaluations.len(),
-            args.realisations
-        );
-        println!("{line}");
-        target_lines.push(line);
-        micro = micro.with_compressive_strength_max(t.compressive_strength_max);
-    }
-    let spec = SweepSpec {
-        bending: bending_spec,
-        compression: compression_spec,
-        thickness_ratios: ratios,
-        bond_strengths: strengths,
-        bending_only: args.bending_only,
-        realisations: args.realisations,
-    };
-    let points = sweep(&micro, &spec, args.threads, &mut log)?;
+/// Searches the σb,max that gives the flexural strength `target` [Pa] on the beam of `spec`,
+/// prints the line to paste into [element] and returns it with that σb,max [Pa].
+fn flexural_target(
+    micro: &Micro,
+    target: f64,
+    spec: &BendingSpec,
+    args: &CalibrateArgs,
+    log: &mut dyn FnMut(&str),
+) -> Result<(String, f64)> {
+    let t = target_flexural(micro, target, 0.02, spec, args.threads, log)?;
+    let line = format!(
+        "bond_tensile_strength_max = {:.3e}   # [Pa] gives σf = {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {}, {} beam tests",
+        t.bond_strength_max,
+        t.flexural_strength / 1e6,
+        target / 1e6,
+        t.error * 100.0,
+        spec.thickness_ratio,
+        t.evaluations.len()
+    );
+    println!("{line}");
+    Ok((line, t.bond_strength_max))
+}
+
+/// Searches the σcb,max that gives the compressive strength `target` [Pa] on the prisms of
+/// `spec`, prints the line to paste into [element] and returns it with that σcb,max [Pa].
+fn compressive_target(
+    micro: &Micro,
+    target: f64,
+    spec: &CompressionSpec,
+    args: &CalibrateArgs,
+    log: &mut dyn FnMut(&str),
+) -> Result<(String, f64)> {
+    let t = target_compressive(
+        micro,
+        target,
+        0.10,
+        spec,
+        args.realisations,
+        args.threads,
+        log,
+    )?;
+    let line = format!(
+        "bond_compressive_strength_max = {:.3e}   # [Pa] gives σc = {:.3} ± {:.3} MPa (target {:.3} MPa, {:.1} %) at h/d = {}, {} prism series of {}",
+        t.compressive_strength_max,
+        t.compressive_strength / 1e6,
+        t.compressive_strength_sd / 1e6,
+        target / 1e6,
+        t.error * 100.0,
+        spec.thickness_ratio,
+        t.evaluations.len(),
+        args.realisations
+    );
+    println!("{line}");
+    Ok((line, t.compressive_strength_max))
+}
+
+/// The sweep's table, and a note for each beam that did not fail.
+fn print_table(points: &[icedem::calibrate::SweepPoint]) {
     println!();
-    print!("{}", output::table(&points));
-    for p in &points {
+    print!("{}", output::table(points));
+    for p in points {
         if !p.bending.failed {
             println!(
                 "note: the beam of h/d = {} did not fail (σ > {:.3} MPa at the deflection limit)",
@@ -232,30 +269,29 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             );
         }
     }
-    let largest = spec.thickness_ratios.iter().cloned().fold(0.0, f64::max);
-    let orientations = orientations(&micro, &bending_spec, largest, args)?;
-    if !target_lines.is_empty() {
-        println!("\nlines to paste into [element]:");
-        for line in &target_lines {
-            println!("{line}");
-        }
+}
+
+/// `orientations.csv` in `dir`: σf of the beams of `--orientations` (nothing without them).
+fn write_orientations(
+    orientations: &[(f64, icedem::calibrate::BendingResult)],
+    dir: &Path,
+) -> Result<()> {
+    if orientations.is_empty() {
+        return Ok(());
     }
-    write_outputs(&points, &args.output)?;
-    if !orientations.is_empty() {
-        let csv = args.output.join("orientations.csv");
-        let mut text = String::from("orientation_deg,flexural_strength_Pa,failed\n");
-        for (angle, b) in &orientations {
-            text.push_str(&format!(
-                "{},{},{}\n",
-                icedem::output::format_f64(*angle),
-                icedem::output::format_f64(b.flexural_strength),
-                b.failed
-            ));
-        }
-        icedem::output::write_atomic(&csv, text.as_bytes())
-            .with_context(|| format!("writing {}", csv.display()))?;
-        println!("wrote {}", csv.display());
+    let csv = dir.join("orientations.csv");
+    let mut text = String::from("orientation_deg,flexural_strength_Pa,failed\n");
+    for (angle, b) in orientations {
+        text.push_str(&format!(
+            "{},{},{}\n",
+            icedem::output::format_f64(*angle),
+            icedem::output::format_f64(b.flexural_strength),
+            b.failed
+        ));
     }
+    icedem::output::write_atomic(&csv, text.as_bytes())
+        .with_context(|| format!("writing {}", csv.display()))?;
+    println!("wrote {}", csv.display());
     Ok(())
 }
 

@@ -2,9 +2,10 @@
 
 use anyhow::{Context, Result};
 use icedem::assemble::{build, Estimate};
-use icedem::engine::timing::human;
-use icedem::model::memory::{format_bytes, format_count};
-use icedem::scenario::{Scenario, Shape, StrengthSource};
+use icedem::model::backend::Backend;
+use icedem::model::Model;
+use icedem::run::derived;
+use icedem::scenario::{Scenario, Shape};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -54,150 +55,72 @@ fn refuse_past_limits(file: &Path, estimate: &Estimate) -> Result<()> {
     Ok(())
 }
 
+/// Prints `icedem check`'s summary of the scenario `s` read from `file`: the estimate, the
+/// ice, the structure and the built model with its timed steps on `threads` threads and the
+/// GPU's.
 pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
     // The estimate first: a model too large for this machine is reported before it is built.
     let estimate = estimate(file, s)?;
     println!(
-        "{}: counted from the geometry before building: at most {} particles, {} bonds, {} structure triangles, {} of memory ({})",
+        "{}: {} ({})",
         file.display(),
-        format_count(estimate.particles),
-        format_count(estimate.bonds),
-        format_count(estimate.mesh.triangles),
-        format_bytes(estimate.bytes),
+        derived::estimate(&estimate).text,
         icedem::model::memory::limit()
     );
     refuse_past_limits(file, &estimate)?;
     // The mesh file's warnings come from a reading of their own, done before the model is
     // built so that its memory is given back first (a mesh of millions of triangles would
     // otherwise be held a third time).
-    if let Shape::Mesh {
-        path,
-        scale,
-        rotation,
-        translation,
-    } = &s.structure.shape
-    {
-        print_mesh_warnings(path, *scale, *rotation, *translation);
-    }
+    print_mesh_warnings(s);
     let model = build(s)?;
     let mut sim = icedem::engine::backend::cpu(&model, threads)?;
-    let ice = &s.ice;
     println!("{}: ok", file.display());
     if !s.title.is_empty() {
         println!("  {}", s.title);
     }
+    print_ice(s, &model, threads)?;
+    print_structure(s, sim.as_ref())?;
+    print_model(s, &model, sim.as_mut());
+    // The CPU engine's memory is given back before the GPU's copy of the model is made.
+    drop(sim);
+    print_gpu_estimate(&model);
+    Ok(())
+}
+
+/// Prints each line of `lines` on its own line, indented by its depth.
+fn print_lines(lines: impl IntoIterator<Item = derived::Line>) {
+    for l in lines {
+        println!("{l}");
+    }
+}
+
+/// The ice section: its properties and strengths, the bonds, crushing, the level sheet and
+/// its lattice strengths, the floe and brash fields and the ridge; then the water's wave.
+fn print_ice(s: &Scenario, model: &Model, threads: usize) -> Result<()> {
     println!("ice");
-    match ice.source {
-        StrengthSource::PhysicalProperties => println!(
-            "  given: T = {} °C, S = {} ‰, ρi = {} kg/m³",
-            ice.temperature_c.unwrap_or(f64::NAN),
-            ice.salinity_ppt.unwrap_or(f64::NAN),
-            ice.density
-        ),
-        StrengthSource::Strengths => println!(
-            "  given: σf = {:.3} MPa, ρi = {} kg/m³",
-            ice.flexural_strength / 1e6,
-            ice.density
-        ),
-    }
-    println!(
-        "  brine volume νb = {:.2} ‰, β = exp(-4.29·√νb) = {:.3}",
-        ice.brine_volume * 1e3,
-        ice.beta
-    );
-    println!(
-        "  flexural strength σf = {:.3} MPa (Timco & O'Brien 1994), compressive σc = {:.3} MPa (Timco & Frederking 1990, ε̇ = {:e} 1/s)",
-        ice.flexural_strength / 1e6,
-        ice.compressive_strength / 1e6,
-        ice.strain_rate
-    );
-    let e = &s.element;
-    println!(
-        "  bond strength σb = β·σb,max = {:.3} MPa (tension), τb = {:.3} MPa (shear)",
-        e.bond_tensile_strength / 1e6,
-        e.bond_shear_strength / 1e6
-    );
-    match e.failure {
-        icedem::scenario::FailureModel::Seed => {
-            println!("  bond failure \"seed\": tension (SPEC 10) and shear (SPEC 11) only")
-        }
-        icedem::scenario::FailureModel::MohrCoulomb => println!(
-            "  bond failure \"mohr-coulomb\": tension σb, shear τb + tan({:.1}°)·σn (SPEC 11a), compression σcb = β·σcb,max = {:.3} MPa (SPEC 11b)",
-            e.bond_friction_angle.to_degrees(),
-            e.bond_compressive_strength / 1e6
-        ),
-    }
-    match (&e.crushing, &model.crushing) {
-        (Some(k), Some(m)) => println!(
-            "  crushing at the structure (SPEC §2.4b): pc = {:.3} MPa ({}){}, particles removed below {:.0} % of their volume",
-            m.law.pressure / 1e6,
-            if k.pressure.is_some() { "given" } else { "the ice's σc" },
-            if m.law.exponent != 0.0 {
-                format!(
-                    " at 1 m², pc = p0·(A_nom/1 m²)^{} over A_nom = {:.3} m × the width in contact",
-                    m.law.exponent, m.thickness
-                )
-            } else {
-                String::new()
-            },
-            100.0 * m.law.removal_fraction
-        ),
-        _ => println!("  crushing at the structure: off (elastic contact; [element] crushing = true turns it on, SPEC §2.4b)"),
-    }
-    if let Some(lvl) = &ice.level {
-        // A random packing has no layers: its spheres fill the box, their diameters in a band
-        // around d (assemble::packing::random).
-        let random = lvl.packing == icedem::scenario::Packing::Random;
-        println!(
-        "  level ice {} × {} m, h = {} m modelled as {}{:.4} m{} ({:.4} m), draft {:.4} m, V = [{}, {}, {}] m/s, Kb/Kn = {}",
-        lvl.length,
-        lvl.width,
-        lvl.thickness,
-        if random {
-            "a random packing of spheres of mean d = ".to_string()
-        } else {
-            format!("{} {} layers of d = ", model.layers, lvl.packing.name())
-        },
-        model.level_diameter,
-        if random {
-            let (lo, hi) = icedem::assemble::packing::random::RADIUS_BAND;
-            format!(" (given {} m; radii in {lo}–{hi} × d/2, packed densely in the box)", lvl.particle_diameter)
-        } else if (model.level_diameter - lvl.particle_diameter).abs() > 1e-12 * lvl.particle_diameter {
-            format!(" (given {} m, adjusted so whole layers fill h)", lvl.particle_diameter)
-        } else {
-            String::new()
-        },
-        model.modelled_thickness,
-        ice.density / s.water.density * model.modelled_thickness,
-        lvl.velocity.x,
-        lvl.velocity.y,
-        lvl.velocity.z,
-        lvl.kb_kn
-    );
-    }
+    print_lines(derived::ice(s));
+    println!("{}", derived::crushing(s, model));
+    print_lines(derived::level_ice(s, model));
     print_lattice_strengths(s, threads);
-    print_floes_ridge_wave(s)?;
+    print_lines(derived::floes(s)?);
+    print_lines(derived::brash(s)?);
+    print_lines(derived::ridge(s)?);
+    if let Some(wave) = derived::wave(s) {
+        println!("water");
+        println!("{wave}");
+    }
+    Ok(())
+}
+
+/// The structure section: its shape (each part of a composite), place, triangles, legs,
+/// motion and local-force panels.
+fn print_structure(s: &Scenario, sim: &dyn Backend) -> Result<()> {
     println!("structure");
     match &s.structure.shape {
-        Shape::Mesh { path, scale, .. } => {
-            println!("  mesh {} (scale {scale})", path.display());
-        }
-        Shape::Cylinder { radius, height } => {
-            println!("  vertical cylinder R = {radius} m, H = {height} m")
-        }
-        Shape::Cone {
-            direction,
-            waterline_diameter,
-            angle,
-            ..
-        } => {
-            println!(
-                "  {} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
-                direction.name(),
-                angle.to_degrees()
-            )
-        }
         Shape::Composite { parts } => print_parts(parts)?,
+        // A lone cylinder stands upright (a part may be turned).
+        shape @ Shape::Cylinder { .. } => println!("  vertical {}", shape_words(shape)),
+        shape => println!("  {}", shape_words(shape)),
     }
     let mesh = sim.mesh();
     println!(
@@ -221,35 +144,7 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             .collect();
         println!("  {} legs at offsets {}", legs.len(), legs.join(", "));
     }
-    match &s.structure.dynamics {
-        icedem::scenario::Dynamics::Fixed => println!("  fixed in place"),
-        icedem::scenario::Dynamics::Towed { velocity } => {
-            println!(
-                "  towed at [{}, {}, {}] m/s",
-                velocity.x, velocity.y, velocity.z
-            )
-        }
-        icedem::scenario::Dynamics::Springs {
-            mass,
-            stiffness,
-            damping,
-        } => {
-            let osc = icedem::physics::structure_dynamics::Oscillator {
-                mass: *mass,
-                stiffness: *stiffness,
-                damping: *damping,
-            };
-            let (f, z) = (osc.natural_frequency(), osc.damping_ratio());
-            println!("  on springs, M = {mass} kg:");
-            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                if stiffness[k] > 0.0 {
-                    println!("    {axis}: k = {:e} N/m, c = {:e} N·s/m: natural frequency {:.4} Hz (period {:.4} s), damping ratio {:.4}", stiffness[k], damping[k], f[k], 1.0 / f[k], z[k]);
-                } else {
-                    println!("    {axis}: fixed (no stiffness)");
-                }
-            }
-        }
-    }
+    print_lines(derived::dynamics(s));
     if let Some(layout) = sim.panels() {
         let p = s.structure.panels.as_ref();
         println!(
@@ -261,56 +156,15 @@ pub fn print(file: &Path, s: &Scenario, threads: usize) -> Result<()> {
             p.map_or(0.0, |p| p.angle.to_degrees())
         );
     }
-    println!("model");
-    println!("  particles {}", sim.particle_count());
-    println!("  bonds {}", sim.bond_count());
-    println!("  boundary springs {}", model.anchors.len());
-    let dt_kind = if s.run.time_step.is_some() {
-        "fixed"
-    } else {
-        "automatic"
-    };
-    println!(
-        "  Δt = {:.4e} s ({dt_kind}; Tbc/{} = {:.4e} s)",
-        model.dt, s.run.time_step_divisor, model.auto_dt
-    );
-    println!("  steps {} for {} s", model.steps, s.run.duration);
-    print_first_contact(s, &model);
-
-    // Time steps of the real model for the estimate, and measure its memory after them
-    // (the contact lists exist from the first step).
-    let timing = icedem::engine::timing::time_steps(sim.as_mut());
-    let mem = sim.memory_bytes();
-    println!(
-        "  memory {:.1} MiB ({:.0} bytes per particle, bonds included)",
-        mem as f64 / 1048576.0,
-        mem as f64 / sim.particle_count().max(1) as f64
-    );
-    let ckpt = icedem::run::checkpoint::engine_bytes(sim.as_mut());
-    let every = if s.run.checkpoint_interval > 0.0 {
-        format!(
-            "every {} of wall time (run.checkpoint_interval) and",
-            human(s.run.checkpoint_interval)
-        )
-    } else {
-        "only".to_string()
-    };
-    println!(
-        "  checkpoint {} ({:.0} bytes per particle at the start) {every} when the run is stopped; `icedem run --resume DIR` continues from it",
-        format_bytes(ckpt as f64),
-        ckpt as f64 / sim.particle_count().max(1) as f64
-    );
-    println!(
-        "  estimated wall time {} on {} ({:.2e} particle-steps/s; {}, ± their standard deviation)",
-        timing.estimate(model.steps),
-        icedem::output::counted(sim.threads() as u64, "thread", "threads"),
-        timing.rate(),
-        timing.method()
-    );
-    // The CPU engine's memory is given back before the GPU's copy of the model is made.
-    drop(sim);
-    print_gpu_estimate(&model);
     Ok(())
+}
+
+/// The model section ([`derived::ModelFigures`]): counts, time step, steps and first
+/// contact, then, after timing steps of the real model for the estimate, its memory,
+/// checkpoint and wall time.
+fn print_model(s: &Scenario, model: &Model, sim: &mut dyn Backend) {
+    println!("model");
+    print_lines(derived::ModelFigures::measure(s, model, sim).lines());
 }
 
 /// Steps the GPU backend takes before its sample is timed: the first submission compiles the
@@ -471,25 +325,6 @@ fn print_lattice_strengths(s: &Scenario, threads: usize) {
     }
 }
 
-/// When the drifting ice first touches the structure, from the ice's leading spheres, the
-/// structure's surface and the relative drift with its ramp
-/// ([`icedem::assemble::first_contact::first_contact`]).
-fn print_first_contact(s: &Scenario, model: &icedem::model::Model) {
-    use icedem::assemble::first_contact::{first_contact, FirstContact};
-    match first_contact(s, model) {
-        FirstContact::AtStart => println!("  ice and structure touch at t = 0"),
-        FirstContact::At { time, gap } => println!(
-            "  first contact of ice and structure at t = {time:.3} s (the leading ice {gap:.3} m from the structure){}",
-            if time > s.run.duration {
-                format!(", after the run's {} s", s.run.duration)
-            } else {
-                String::new()
-            }
-        ),
-        FirstContact::Never => println!("  first contact: none (the ice does not drift onto the structure)"),
-    }
-}
-
 /// `icedem preview`: top and side views of the built model.
 pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
     // A format we cannot write is refused before the model is built.
@@ -530,13 +365,23 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
     Ok(())
 }
 
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len().max(1) as f64;
-    let m = v.iter().sum::<f64>() / n;
-    (
-        m,
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
-    )
+/// A shape in words: `cylinder R = 5 m, H = 20 m`, `upward cone, waterline diameter …`.
+fn shape_words(shape: &Shape) -> String {
+    match shape {
+        Shape::Cylinder { radius, height } => format!("cylinder R = {radius} m, H = {height} m"),
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            ..
+        } => format!(
+            "{} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+            direction.name(),
+            angle.to_degrees()
+        ),
+        Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
+        Shape::Composite { .. } => "composite".into(),
+    }
 }
 
 /// The parts of a composite structure, with their triangle counts, and a warning for each
@@ -550,23 +395,7 @@ fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
     let mut meshes = Vec::with_capacity(parts.len());
     for p in parts {
         let mesh = part_mesh(p)?;
-        let what = match &p.shape {
-            Shape::Cylinder { radius, height } => {
-                format!("cylinder R = {radius} m, H = {height} m")
-            }
-            Shape::Cone {
-                direction,
-                waterline_diameter,
-                angle,
-                ..
-            } => format!(
-                "{} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
-                direction.name(),
-                angle.to_degrees()
-            ),
-            Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
-            Shape::Composite { .. } => "composite".into(),
-        };
+        let what = shape_words(&p.shape);
         println!(
             "    {}: {what} at [{}, {}, {}] m, {} triangles",
             p.name,
@@ -595,141 +424,14 @@ fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
     Ok(())
 }
 
-/// The derived quantities of floe fields, brash fields, ridges and waves an engineer checks.
-fn print_floes_ridge_wave(s: &Scenario) -> Result<()> {
-    use icedem::assemble::{floes, ridge};
-    let draft_ratio = s.ice.density / s.water.density;
-    if let Some(f) = &s.ice.floes {
-        let field = floes::generate(f, s.run.seed)?;
-        let sizes: Vec<f64> = field
-            .iter()
-            .map(|fl| match &fl.outline {
-                floes::FloeOutline::Circle { radius } => 2.0 * radius,
-                floes::FloeOutline::Rectangle { length, .. } => *length,
-                floes::FloeOutline::Polygon(_) => floes::floe_area(fl).sqrt(),
-            })
-            .collect();
-        let thick: Vec<f64> = field.iter().map(|fl| fl.thickness).collect();
-        let (sm, ss) = mean_std(&sizes);
-        let (tm, ts) = mean_std(&thick);
-        let what = match f.shapes {
-            icedem::scenario::FloeShapes::Polygon { .. } => "polygon (size = √area)",
-            icedem::scenario::FloeShapes::Circle { .. } => "circle (size = diameter)",
-            icedem::scenario::FloeShapes::Rectangle { .. } => "rectangle (size = long side)",
-        };
-        println!(
-            "  floe field {} × {} m: {} {what} floes, concentration {:.3} (target {})",
-            f.length,
-            f.width,
-            field.len(),
-            floes::concentration(&field, f),
-            f.concentration
-        );
-        println!(
-            "  floe size mean {sm:.3} m, std {ss:.3} m; thickness mean {tm:.3} m, std {ts:.3} m"
-        );
-    }
-    if let Some(b) = &s.ice.brash {
-        let pieces = icedem::assemble::brash::generate(b, draft_ratio, s.run.seed)?;
-        let st = icedem::assemble::brash::stats(&pieces, b);
-        println!(
-            "  brash field {} × {} m: {} pieces in {} columns ({} single particles, the others bonded clusters), concentration {:.3} (target {})",
-            b.length,
-            b.width,
-            st.pieces,
-            st.columns,
-            st.single,
-            st.concentration,
-            b.concentration
-        );
-        println!(
-            "  piece size mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m); thickness mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m)",
-            st.size_mean,
-            st.size_std,
-            b.size.mean,
-            b.size.variance.sqrt(),
-            b.size.min,
-            b.size.max,
-            st.thickness_mean,
-            st.thickness_std,
-            b.thickness.mean,
-            b.thickness.variance.sqrt(),
-            b.thickness.min,
-            b.thickness.max
-        );
-        println!(
-            "  brash layer thickness {:.3} m ({} pieces deep; target {} m), porosity {:.3} (water share of field area × layer thickness)",
-            st.layer_thickness,
-            icedem::scenario::validate::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
-            b.layer_thickness,
-            st.porosity
-        );
-    }
-    if let Some(r) = &s.ice.ridge {
-        let rp = ridge::layout(r, draft_ratio, s.run.seed)?;
-        println!(
-            "  ridge {} m long at x = {} m: sail {} m ({:.0}°), consolidated layer {} m (z {:.3}…{:.3} m, {:.2} m wide), keel {} m deep ({:.0}°, bottom {} m wide)",
-            r.length,
-            r.position[0],
-            r.sail_height,
-            r.sail_angle.to_degrees(),
-            r.consolidated_thickness,
-            rp.z_consolidated.0,
-            rp.z_consolidated.1,
-            rp.consolidated_width,
-            r.keel_depth,
-            r.keel_angle.to_degrees(),
-            r.keel_bottom_width
-        );
-        println!(
-            "  rubble porosity: sail {:.3}, keel {:.3} (target {}); cohesion {} Pa, friction tan φ = {:.3}; consolidated σc = {:.3} MPa",
-            ridge::porosity(&rp, ridge::RidgePart::Sail, r, draft_ratio),
-            ridge::porosity(&rp, ridge::RidgePart::Keel, r, draft_ratio),
-            r.rubble_porosity,
-            r.rubble_cohesion,
-            r.rubble_friction_angle.tan(),
-            r.consolidated_compressive_strength / 1e6
-        );
-    }
-    if let Some(w) = &s.water.wave {
-        let k = icedem::physics::wave::WaveKinematics::new(
-            w.length,
-            w.height,
-            w.depth,
-            w.direction,
-            s.water.gravity,
-        );
-        println!("water");
-        println!(
-            "  wave λ = {:.3} m, H = {} m, depth {} m: period T = {:.3} s ({}), phase speed {:.3} m/s, group speed {:.3} m/s, steepness H/λ = {:.4}",
-            w.length,
-            w.height,
-            w.depth,
-            w.period,
-            if w.period_given { "given; λ derived" } else { "derived" },
-            k.phase_speed(),
-            k.group_speed(),
-            w.height / w.length
-        );
-    }
-    Ok(())
-}
-
-/// Prints the importer's warnings about a mesh file (open surface, inconsistent or inward
-/// winding, normals that disagree with the winding) to standard error.
-pub fn print_mesh_warnings(
-    path: &Path,
-    scale: f64,
-    rotation: glam::DVec3,
-    translation: glam::DVec3,
-) {
-    if let Ok(imported) = icedem::assemble::mesh_io::load_shape(path, scale, rotation, translation)
-    {
-        for w in &imported.warnings {
-            eprintln!("warning: {w}");
-        }
-        for n in &imported.notes {
-            eprintln!("note: {n}");
+/// Prints the importer's warnings and notes about the scenario's mesh file, if its structure
+/// is one (open surface, inconsistent or inward winding, normals that disagree with the
+/// winding), to standard error; a file that cannot be read says nothing here (the build
+/// reports it).
+pub fn print_mesh_warnings(s: &Scenario) {
+    if let Some(Ok(imported)) = icedem::assemble::mesh_io::scenario_mesh(s) {
+        for m in imported.messages() {
+            eprintln!("{m}");
         }
     }
 }

@@ -128,34 +128,9 @@ fn stop_flag() -> Result<Arc<AtomicBool>> {
     Ok(flag)
 }
 
-/// Runs `icedem run`.
-pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Result<()> {
-    flags::duration_in_range(args.duration)?;
-    let scenario = args.file.as_deref().map(&load).transpose()?;
-    if let (Some(file), Some(s)) = (&args.file, &scenario) {
-        // The model's size against the memory limit, before anything is built; the error
-        // names the file.
-        check::fits(file, s)?;
-    }
-    if let Some(s) = &scenario {
-        if let icedem::scenario::Shape::Mesh {
-            path,
-            scale,
-            rotation,
-            translation,
-        } = &s.structure.shape
-        {
-            check::print_mesh_warnings(path, *scale, *rotation, *translation);
-        }
-    }
-    let opts = RunOptions {
-        threads: args.threads,
-        duration: args.duration,
-        overwrite: args.overwrite,
-        stop: Some(stop_flag()?),
-        backend: args.backend.maker(),
-    };
-    let mode = progress_mode(&args);
+/// The progress bar of `--progress bar` and the readout its style draws (the simulated time
+/// and rate, set by each report).
+fn progress_bar() -> (ProgressBar, Arc<std::sync::Mutex<String>>) {
     // Hidden until the first progress report has set its length, position and message: a
     // bar drawn before then showed the resumed position against a length of 1, or a stale
     // message ("13 % t = 0.000 s").
@@ -179,6 +154,30 @@ pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Resul
             })
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    (bar, readout)
+}
+
+/// Runs `icedem run`.
+pub fn command(args: RunArgs, load: impl Fn(&Path) -> Result<Scenario>) -> Result<()> {
+    flags::duration_in_range(args.duration)?;
+    let scenario = args.file.as_deref().map(&load).transpose()?;
+    if let (Some(file), Some(s)) = (&args.file, &scenario) {
+        // The model's size against the memory limit, before anything is built; the error
+        // names the file.
+        check::fits(file, s)?;
+    }
+    if let Some(s) = &scenario {
+        check::print_mesh_warnings(s);
+    }
+    let opts = RunOptions {
+        threads: args.threads,
+        duration: args.duration,
+        overwrite: args.overwrite,
+        stop: Some(stop_flag()?),
+        backend: args.backend.maker(),
+    };
+    let mode = progress_mode(&args);
+    let (bar, readout) = progress_bar();
     let resuming = args.resume.is_some();
     let mut start: Option<u64> = None;
     let mut last_line = 0.0;

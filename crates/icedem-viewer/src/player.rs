@@ -468,9 +468,32 @@ impl Player {
         });
     }
 
+    /// The side panel: how particles are coloured, the colours, the camera and the pictures
+    /// saved; a change restages the frame or redraws it.
     fn controls(&mut self, ui: &mut egui::Ui) {
         let before = self.look_now();
         let camera_before = self.camera;
+        self.particle_controls(ui);
+        ui.separator();
+        self.colour_controls(ui);
+        ui.separator();
+        self.camera_controls(ui);
+        ui.separator();
+        self.save_controls(ui);
+        if self.look_now() != before {
+            self.restage = true;
+        }
+        if self.camera != camera_before {
+            self.dirty = true;
+        }
+        if !self.message.is_empty() {
+            ui.separator();
+            ui.label(RichText::new(&self.message).color(Color32::from_rgb(180, 90, 0)));
+        }
+    }
+
+    /// What the particles are coloured by, with which map and range, and the bond breaks.
+    fn particle_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Particles");
         // The menu shows each quantity with its unit (the colour bar's title).
         let shown = |c: ColorBy| match c {
@@ -497,48 +520,56 @@ impl Player {
                         ui.selectable_value(&mut self.look.map, m, m.name());
                     }
                 });
-            ui.horizontal(|ui| {
-                ui.label("Range");
-                for (mode, name, tip) in [
-                    (
-                        RangeMode::Frame,
-                        "this frame",
-                        "Each frame's own spread of values",
-                    ),
-                    (
-                        RangeMode::Run,
-                        "whole run",
-                        "One range over every frame, so a value keeps its colour",
-                    ),
-                    (RangeMode::Fixed, "fixed", "The range typed in below"),
-                ] {
-                    ui.selectable_value(&mut self.range_mode, mode, name)
-                        .on_hover_text(tip);
-                }
-            });
-            // The boxes show the bar's range: stage now, should the choices above have
-            // changed it, and show its ends as the bar writes them unless they are typed in.
-            self.prepare();
-            let fixed = self.range_mode == RangeMode::Fixed;
-            let [lo, _, hi] = self.range.ticks();
-            ui.add_enabled_ui(fixed, |ui| {
-                ui.horizontal(|ui| {
-                    for (v, prefix, text) in [
-                        (&mut self.range.min, "min ", lo),
-                        (&mut self.range.max, "max ", hi),
-                    ] {
-                        let mut d = egui::DragValue::new(v).speed(0.01).prefix(prefix);
-                        if !fixed {
-                            d = d.custom_formatter(move |_, _| text.clone());
-                        }
-                        ui.add(d);
-                    }
-                });
-            });
+            self.range_controls(ui);
         }
         ui.checkbox(&mut self.look.breaks, "Bond breaks as points")
             .on_hover_text("Where bonds broke so far: red tension, blue shear, green compression, orange crushing at the structure");
-        ui.separator();
+    }
+
+    /// The colour bar's range: each frame's, the whole run's or typed in, with its ends.
+    fn range_controls(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.label("Range");
+            for (mode, name, tip) in [
+                (
+                    RangeMode::Frame,
+                    "this frame",
+                    "Each frame's own spread of values",
+                ),
+                (
+                    RangeMode::Run,
+                    "whole run",
+                    "One range over every frame, so a value keeps its colour",
+                ),
+                (RangeMode::Fixed, "fixed", "The range typed in below"),
+            ] {
+                ui.selectable_value(&mut self.range_mode, mode, name)
+                    .on_hover_text(tip);
+            }
+        });
+        // The boxes show the bar's range: stage now, should the choices above have
+        // changed it, and show its ends as the bar writes them unless they are typed in.
+        self.prepare();
+        let fixed = self.range_mode == RangeMode::Fixed;
+        let [lo, _, hi] = self.range.ticks();
+        ui.add_enabled_ui(fixed, |ui| {
+            ui.horizontal(|ui| {
+                for (v, prefix, text) in [
+                    (&mut self.range.min, "min ", lo),
+                    (&mut self.range.max, "max ", hi),
+                ] {
+                    let mut d = egui::DragValue::new(v).speed(0.01).prefix(prefix);
+                    if !fixed {
+                        d = d.custom_formatter(move |_, _| text.clone());
+                    }
+                    ui.add(d);
+                }
+            });
+        });
+    }
+
+    /// The background's, structure's and water's colours, the water plane and lighting.
+    fn colour_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Colours");
         ui.horizontal(|ui| {
             ui.color_edit_button_srgb(&mut self.look.style.background);
@@ -558,7 +589,10 @@ impl Player {
         }
         ui.checkbox(&mut self.look.style.lighting, "Lighting")
             .on_hover_text("Off: every particle shows exactly its colour-bar colour");
-        ui.separator();
+    }
+
+    /// The projection, the views along the axes and the fit.
+    fn camera_controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("Camera");
         ui.horizontal(|ui| {
             ui.selectable_value(&mut self.camera.orthographic, false, "Perspective");
@@ -587,18 +621,6 @@ impl Player {
         ui.label(
             RichText::new("Drag: rotate · right-drag or Shift+drag: pan · wheel: zoom").small(),
         );
-        ui.separator();
-        self.save_controls(ui);
-        if self.look_now() != before {
-            self.restage = true;
-        }
-        if self.camera != camera_before {
-            self.dirty = true;
-        }
-        if !self.message.is_empty() {
-            ui.separator();
-            ui.label(RichText::new(&self.message).color(Color32::from_rgb(180, 90, 0)));
-        }
     }
 
     /// Pixels of the view kept at the right for the colour bar.

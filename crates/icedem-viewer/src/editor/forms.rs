@@ -320,176 +320,206 @@ impl Form<'_> {
         }
     }
 
+    /// The input of `key` by its kind, labelled by `label`; an edit is written to the
+    /// document.
     fn widget(&mut self, ui: &mut egui::Ui, key: &str, doc: &KeyDoc, label: egui::Id) {
         match &doc.kind {
-            KeyKind::Choice(choices) => {
-                let current = self.doc.string(key);
-                let shown = current
-                    .clone()
-                    .unwrap_or_else(|| default_of(&doc.description).unwrap_or("(default)".into()));
-                let r = egui::ComboBox::from_id_salt(key)
-                    .selected_text(shown.trim_matches('"').to_string())
-                    .width(NUMBER_WIDTH + 40.0)
-                    .show_ui(ui, |ui| {
-                        for (c, d) in choices {
-                            let r = ui
-                                .selectable_label(current.as_deref() == Some(c.as_str()), c)
-                                .on_hover_text(d);
-                            if r.clicked() {
-                                let _ = self.doc.set_text(key, &format!("\"{c}\""));
-                                self.changed = true;
-                            }
-                        }
-                    });
-                r.response.labelled_by(label);
-            }
-            KeyKind::Bool => {
-                let mut b = self
-                    .doc
-                    .get(key)
-                    .and_then(|i| i.as_value())
-                    .and_then(|v| v.as_bool())
-                    .unwrap_or(false);
-                if ui.checkbox(&mut b, "").changed() {
-                    let _ = self.doc.set_text(key, if b { "true" } else { "false" });
-                    self.changed = true;
-                }
-            }
-            KeyKind::Vector(n) => {
-                let current: Vec<String> = self
-                    .doc
-                    .get(key)
-                    .and_then(|i| i.as_value())
-                    .and_then(|v| v.as_array())
-                    .map(|a| a.iter().map(|x| x.to_string().trim().to_string()).collect())
-                    .unwrap_or_default();
-                let mut parts: Vec<String> = (0..*n)
-                    .map(|i| {
-                        self.buffers
-                            .get(&format!("{key}[{i}]"))
-                            .cloned()
-                            .unwrap_or_else(|| current.get(i).cloned().unwrap_or_default())
-                    })
-                    .collect();
-                let mut edited = false;
-                for (i, p) in parts.iter_mut().enumerate() {
-                    let r = ui
-                        .add(
-                            egui::TextEdit::singleline(p)
-                                .desired_width(NUMBER_WIDTH * 0.6)
-                                .hint_text(if current.is_empty() { "0" } else { "" }),
-                        )
-                        .labelled_by(label);
-                    if r.changed() {
-                        edited = true;
-                        self.buffers.insert(format!("{key}[{i}]"), p.clone());
-                    }
-                }
-                if edited {
-                    if parts.iter().all(|p| p.trim().is_empty()) && !doc.required {
-                        self.doc.remove(key);
-                        self.changed = true;
-                    } else if parts.iter().all(|p| p.trim().parse::<f64>().is_ok()) {
-                        let text = format!(
-                            "[{}]",
-                            parts
-                                .iter()
-                                .map(|p| p.trim())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        );
-                        if self.doc.set_text(key, &text).is_ok() {
-                            self.changed = true;
-                        }
-                    }
-                }
-                if parts
-                    .iter()
-                    .any(|p| !p.trim().is_empty() && p.trim().parse::<f64>().is_err())
-                {
-                    ui.label(RichText::new("not a number").color(ERROR));
-                }
-            }
+            KeyKind::Choice(choices) => self.choice(ui, key, doc, choices, label),
+            KeyKind::Bool => self.checkbox(ui, key),
+            KeyKind::Vector(n) => self.vector(ui, key, doc, *n, label),
             KeyKind::Number | KeyKind::Integer | KeyKind::Text => {
-                let is_text = doc.kind == KeyKind::Text;
-                let current = if is_text {
-                    self.doc.string(key).unwrap_or_default()
-                } else {
-                    self.doc.value_text(key).unwrap_or_default()
-                };
-                let mut text = self.buffers.get(key).cloned().unwrap_or(current);
-                // An optional key without a stated default (a fixed Δt, a friction that
-                // defaults to another key) says so, so an empty box does not look missing.
-                let hint = default_of(&doc.description).unwrap_or_else(|| {
-                    if doc.required {
-                        String::new()
-                    } else {
-                        "optional".into()
-                    }
-                });
-                let width = if is_text {
-                    NUMBER_WIDTH * 3.0
-                } else {
-                    NUMBER_WIDTH
-                };
-                // The box is as wide as its hint (a default that names another key,
-                // `element.structure_friction`, would be cut to `element.struc…`), and the
-                // hint is in its tooltip too.
-                let hint_width = egui::WidgetText::from(hint.as_str())
-                    .into_galley(
-                        ui,
-                        Some(egui::TextWrapMode::Extend),
-                        f32::INFINITY,
-                        egui::TextStyle::Body,
-                    )
-                    .size()
-                    .x;
-                let width = width.max(hint_width + 2.0 * ui.spacing().button_padding.x + 4.0);
-                let tip = if hint.is_empty() || hint == "optional" {
-                    String::new()
-                } else {
-                    format!("left empty, the default: {hint}")
-                };
-                let r = ui
-                    .add(
-                        egui::TextEdit::singleline(&mut text)
-                            .desired_width(width)
-                            .hint_text(hint),
-                    )
-                    .labelled_by(label);
-                let r = if tip.is_empty() {
-                    r
-                } else {
-                    r.on_hover_text(tip)
-                };
-                if r.changed() {
-                    self.buffers.insert(key.to_string(), text.clone());
-                    let t = text.trim();
-                    if t.is_empty() && !doc.required {
-                        self.doc.remove(key);
-                        self.changed = true;
-                    } else if is_text {
-                        let quoted = toml_edit::Value::from(t).to_string();
-                        let _ = self.doc.set_text(key, &quoted);
-                        self.changed = true;
-                    } else if t.parse::<f64>().is_ok() || t.is_empty() {
-                        // An empty required value is written as nothing: the validator
-                        // then says the key is missing.
-                        if t.is_empty() {
-                            self.doc.remove(key);
-                        } else {
-                            let _ = self.doc.set_text(key, t);
-                        }
-                        self.changed = true;
-                    }
-                }
-                if !is_text && !text.trim().is_empty() && text.trim().parse::<f64>().is_err() {
-                    ui.label(RichText::new("not a number").color(ERROR));
-                }
+                self.text_box(ui, key, doc, label)
             }
             KeyKind::Other => {
                 ui.label(RichText::new(self.doc.value_text(key).unwrap_or_default()).monospace());
             }
+        }
+    }
+
+    /// A menu of `choices` (each with its description on hover) for `key`.
+    fn choice(
+        &mut self,
+        ui: &mut egui::Ui,
+        key: &str,
+        doc: &KeyDoc,
+        choices: &[(String, String)],
+        label: egui::Id,
+    ) {
+        let current = self.doc.string(key);
+        let shown = current
+            .clone()
+            .unwrap_or_else(|| default_of(&doc.description).unwrap_or("(default)".into()));
+        let r = egui::ComboBox::from_id_salt(key)
+            .selected_text(shown.trim_matches('"').to_string())
+            .width(NUMBER_WIDTH + 40.0)
+            .show_ui(ui, |ui| {
+                for (c, d) in choices {
+                    let r = ui
+                        .selectable_label(current.as_deref() == Some(c.as_str()), c)
+                        .on_hover_text(d);
+                    if r.clicked() {
+                        let _ = self.doc.set_text(key, &format!("\"{c}\""));
+                        self.changed = true;
+                    }
+                }
+            });
+        r.response.labelled_by(label);
+    }
+
+    /// A checkbox for the boolean `key`.
+    fn checkbox(&mut self, ui: &mut egui::Ui, key: &str) {
+        let mut b = self
+            .doc
+            .get(key)
+            .and_then(|i| i.as_value())
+            .and_then(|v| v.as_bool())
+            .unwrap_or(false);
+        if ui.checkbox(&mut b, "").changed() {
+            let _ = self.doc.set_text(key, if b { "true" } else { "false" });
+            self.changed = true;
+        }
+    }
+
+    /// A box for each of the `n` components of the vector `key`; the vector is written when
+    /// every box holds a number (or removed when all are empty and it is optional).
+    fn vector(&mut self, ui: &mut egui::Ui, key: &str, doc: &KeyDoc, n: usize, label: egui::Id) {
+        let current: Vec<String> = self
+            .doc
+            .get(key)
+            .and_then(|i| i.as_value())
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().map(|x| x.to_string().trim().to_string()).collect())
+            .unwrap_or_default();
+        let mut parts: Vec<String> = (0..n)
+            .map(|i| {
+                self.buffers
+                    .get(&format!("{key}[{i}]"))
+                    .cloned()
+                    .unwrap_or_else(|| current.get(i).cloned().unwrap_or_default())
+            })
+            .collect();
+        let mut edited = false;
+        for (i, p) in parts.iter_mut().enumerate() {
+            let r = ui
+                .add(
+                    egui::TextEdit::singleline(p)
+                        .desired_width(NUMBER_WIDTH * 0.6)
+                        .hint_text(if current.is_empty() { "0" } else { "" }),
+                )
+                .labelled_by(label);
+            if r.changed() {
+                edited = true;
+                self.buffers.insert(format!("{key}[{i}]"), p.clone());
+            }
+        }
+        if edited {
+            if parts.iter().all(|p| p.trim().is_empty()) && !doc.required {
+                self.doc.remove(key);
+                self.changed = true;
+            } else if parts.iter().all(|p| p.trim().parse::<f64>().is_ok()) {
+                let text = format!(
+                    "[{}]",
+                    parts
+                        .iter()
+                        .map(|p| p.trim())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+                if self.doc.set_text(key, &text).is_ok() {
+                    self.changed = true;
+                }
+            }
+        }
+        if parts
+            .iter()
+            .any(|p| !p.trim().is_empty() && p.trim().parse::<f64>().is_err())
+        {
+            ui.label(RichText::new("not a number").color(ERROR));
+        }
+    }
+
+    /// A text box for a number, integer or text `key`, as wide as its hint (the default),
+    /// and "not a number" below one that does not parse.
+    fn text_box(&mut self, ui: &mut egui::Ui, key: &str, doc: &KeyDoc, label: egui::Id) {
+        let is_text = doc.kind == KeyKind::Text;
+        let current = if is_text {
+            self.doc.string(key).unwrap_or_default()
+        } else {
+            self.doc.value_text(key).unwrap_or_default()
+        };
+        let mut text = self.buffers.get(key).cloned().unwrap_or(current);
+        // An optional key without a stated default (a fixed Δt, a friction that
+        // defaults to another key) says so, so an empty box does not look missing.
+        let hint = default_of(&doc.description).unwrap_or_else(|| {
+            if doc.required {
+                String::new()
+            } else {
+                "optional".into()
+            }
+        });
+        let width = if is_text {
+            NUMBER_WIDTH * 3.0
+        } else {
+            NUMBER_WIDTH
+        };
+        // The box is as wide as its hint (a default that names another key,
+        // `element.structure_friction`, would be cut to `element.struc…`), and the
+        // hint is in its tooltip too.
+        let hint_width = egui::WidgetText::from(hint.as_str())
+            .into_galley(
+                ui,
+                Some(egui::TextWrapMode::Extend),
+                f32::INFINITY,
+                egui::TextStyle::Body,
+            )
+            .size()
+            .x;
+        let width = width.max(hint_width + 2.0 * ui.spacing().button_padding.x + 4.0);
+        let tip = if hint.is_empty() || hint == "optional" {
+            String::new()
+        } else {
+            format!("left empty, the default: {hint}")
+        };
+        let r = ui
+            .add(
+                egui::TextEdit::singleline(&mut text)
+                    .desired_width(width)
+                    .hint_text(hint),
+            )
+            .labelled_by(label);
+        let r = if tip.is_empty() {
+            r
+        } else {
+            r.on_hover_text(tip)
+        };
+        if r.changed() {
+            self.buffers.insert(key.to_string(), text.clone());
+            self.store_text(key, doc, text.trim(), is_text);
+        }
+        if !is_text && !text.trim().is_empty() && text.trim().parse::<f64>().is_err() {
+            ui.label(RichText::new("not a number").color(ERROR));
+        }
+    }
+
+    /// Writes the trimmed text `t` of a box to `key`: empty removes an optional key, text is
+    /// quoted, a number is written as typed; what does not parse is left in the box only.
+    fn store_text(&mut self, key: &str, doc: &KeyDoc, t: &str, is_text: bool) {
+        if t.is_empty() && !doc.required {
+            self.doc.remove(key);
+            self.changed = true;
+        } else if is_text {
+            let quoted = toml_edit::Value::from(t).to_string();
+            let _ = self.doc.set_text(key, &quoted);
+            self.changed = true;
+        } else if t.parse::<f64>().is_ok() || t.is_empty() {
+            // An empty required value is written as nothing: the validator
+            // then says the key is missing.
+            if t.is_empty() {
+                self.doc.remove(key);
+            } else {
+                let _ = self.doc.set_text(key, t);
+            }
+            self.changed = true;
         }
     }
 }

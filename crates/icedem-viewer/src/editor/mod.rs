@@ -22,8 +22,10 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use egui::RichText;
+use icedem::assemble::mesh_io::{scenario_mesh, MeshMessage};
 use icedem::model::backend::BackendMaker;
 use icedem::output::counted;
+use icedem::run::derived::{self as quantities, Topic};
 use icedem::run::{Progress, RunOptions, RunStatus, Summary};
 use icedem::scenario::templates::TEMPLATES;
 
@@ -66,7 +68,7 @@ pub struct Editor {
     open_path: String,
     save_path: String,
     message: String,
-    derived: Vec<String>,
+    derived: Vec<quantities::Line>,
     built: Vec<String>,
     building: Option<mpsc::Receiver<Result<derived::Built, String>>>,
     /// When the document last changed and the model is not rebuilt yet.
@@ -146,9 +148,14 @@ impl Editor {
         &self.check
     }
 
-    /// The derived quantities shown now.
-    pub fn derived(&self) -> &[String] {
-        &self.derived
+    /// The derived quantities shown now, as sentences.
+    pub fn derived(&self) -> Vec<String> {
+        self.derived.iter().map(|l| l.text.clone()).collect()
+    }
+
+    /// The derived lines about `topic`, for the tab that edits it.
+    fn derived_about(&self, topic: Topic) -> impl Iterator<Item = &quantities::Line> {
+        self.derived.iter().filter(move |l| l.topic == topic)
     }
 
     /// The tab shown.
@@ -388,7 +395,7 @@ impl Editor {
                             RunStatus::Stopped => "stopped (icedem run --resume continues it)",
                             RunStatus::Failed => "failed",
                         },
-                        derived::human(s.wall_time_s),
+                        icedem::engine::timing::human(s.wall_time_s),
                         s.peak_fx_N / 1e3,
                         s.mean_fx_N / 1e3,
                         s.diagnosis.map(|d| format!(": {d}")).unwrap_or_default()
@@ -585,7 +592,7 @@ impl Editor {
         ui.separator();
         ui.heading("Derived");
         for l in &self.derived {
-            ui.label(l);
+            ui.label(&l.text);
         }
         ui.separator();
         ui.heading("Model");
@@ -725,7 +732,7 @@ impl Editor {
                         p.time,
                         p.particle_steps_per_s,
                         if eta.is_finite() {
-                            derived::human(eta)
+                            icedem::engine::timing::human(eta)
                         } else {
                             "…".into()
                         }
@@ -755,7 +762,16 @@ impl Editor {
         }
     }
 
+    /// The Ice tab: the ice's properties, then its body.
     fn sea_ice(&mut self, ui: &mut egui::Ui) {
+        self.ice_properties(ui);
+        ui.separator();
+        self.ice_body(ui);
+    }
+
+    /// The ice's properties, given physically (T, S) or as strengths (σf, σc), with the
+    /// strengths derived from them.
+    fn ice_properties(&mut self, ui: &mut egui::Ui) {
         ui.heading("Ice properties");
         let physical = self.doc.has("ice.temperature_c") || self.doc.has("ice.salinity_ppt");
         let mut choice = physical;
@@ -818,8 +834,10 @@ impl Editor {
         if changed {
             self.recheck();
         }
+    }
 
-        ui.separator();
+    /// The ice body: level ice, floes, brash or a ridge, and the fields of the one chosen.
+    fn ice_body(&mut self, ui: &mut egui::Ui) {
         ui.heading("Ice body");
         let present: Vec<usize> = (0..BODIES.len())
             .filter(|&i| self.doc.has(BODIES[i].1))
@@ -1044,8 +1062,8 @@ impl Editor {
         if f.changed {
             self.recheck();
         }
-        for l in self.derived.iter().filter(|l| l.starts_with("structure ")) {
-            ui.label(RichText::new(l).italics());
+        for l in self.derived_about(Topic::Structure) {
+            ui.label(RichText::new(&l.text).italics());
         }
 
         ui.separator();
@@ -1270,30 +1288,24 @@ impl Editor {
         let Some(s) = &self.check.scenario else {
             return;
         };
-        if let icedem::scenario::Shape::Mesh {
-            path,
-            scale,
-            rotation,
-            translation,
-        } = &s.structure.shape
-        {
-            match icedem::assemble::mesh_io::load_shape(path, *scale, *rotation, *translation) {
-                Ok(m) => {
-                    ui.label(format!(
-                        "mesh: {} nodes, {} triangles (STL, OBJ or the plain node/triangle format)",
-                        m.mesh.vertices.len(),
-                        m.mesh.triangles.len()
-                    ));
-                    for w in &m.warnings {
-                        ui.label(RichText::new(format!("warning: {w}")).color(ERROR));
-                    }
-                    for n in &m.notes {
-                        ui.label(format!("note: {n}"));
-                    }
+        match scenario_mesh(s) {
+            None => {}
+            Some(Ok(m)) => {
+                ui.label(format!(
+                    "mesh: {} nodes, {} triangles (STL, OBJ or the plain node/triangle format)",
+                    m.mesh.vertices.len(),
+                    m.mesh.triangles.len()
+                ));
+                for message in m.messages() {
+                    let text = RichText::new(message.to_string());
+                    ui.label(match message {
+                        MeshMessage::Warning(_) => text.color(ERROR),
+                        MeshMessage::Note(_) => text,
+                    });
                 }
-                Err(e) => {
-                    ui.label(RichText::new(e.to_string()).color(ERROR));
-                }
+            }
+            Some(Err(e)) => {
+                ui.label(RichText::new(e.to_string()).color(ERROR));
             }
         }
     }
@@ -1305,8 +1317,8 @@ impl Editor {
         if f.changed {
             self.recheck();
         }
-        for l in self.derived.iter().filter(|l| l.starts_with("bond ")) {
-            ui.label(RichText::new(l).italics());
+        for l in self.derived_about(Topic::Bonds) {
+            ui.label(RichText::new(&l.text).italics());
         }
     }
 

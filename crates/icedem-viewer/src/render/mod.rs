@@ -284,6 +284,197 @@ struct MeshDraw {
     bind: wgpu::BindGroup,
 }
 
+/// A bind group layout of one uniform buffer seen by the vertex and fragment stages.
+fn uniform_layout(device: &wgpu::Device, label: &str) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    })
+}
+
+/// The bind group of the uniform buffer `buffer` in `layout` ([`uniform_layout`]).
+fn uniform_bind(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffer: &wgpu::Buffer,
+    label: &str,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    })
+}
+
+/// The depth test: whether a drawing writes depth, and how it compares.
+fn depth(write: bool, compare: wgpu::CompareFunction) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+/// The pipeline drawing each [`Sphere`] instance as a billboard (`vs_sphere`, `fs_sphere`).
+fn sphere_pipeline(
+    device: &wgpu::Device,
+    shader: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    label: &str,
+    depth_state: wgpu::DepthStencilState,
+) -> wgpu::RenderPipeline {
+    let sphere_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Unorm8x4];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_sphere"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Sphere>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &sphere_attrs,
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(depth_state),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some("fs_sphere"),
+            compilation_options: Default::default(),
+            targets: &[Some(COLOR_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// The pipeline drawing flat-shaded [`MeshVertex`] triangles (`vs_mesh`, `fs_mesh`), alpha
+/// blended where `blend`.
+fn mesh_pipeline(
+    device: &wgpu::Device,
+    shader: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    label: &str,
+    blend: bool,
+) -> wgpu::RenderPipeline {
+    let mesh_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_mesh"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<MeshVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &mesh_attrs,
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        // A see-through surface does not hide what is drawn after it.
+        depth_stencil: Some(depth(!blend, wgpu::CompareFunction::Less)),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some("fs_mesh"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// A mesh's empty vertex buffer and its uniform, bound in `layout` ([`uniform_layout`]).
+fn mesh_draw(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    label: &'static str,
+) -> MeshDraw {
+    let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: std::mem::size_of::<MeshUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = uniform_bind(device, layout, &uniform, label);
+    MeshDraw {
+        vertices: Growing::new(device, label),
+        uniform,
+        bind,
+    }
+}
+
+/// The pipeline copying a target's picture into its window copy (`vs_blit`, `fs_blit`),
+/// with the layout of its one texture.
+fn blit_pipeline(
+    device: &wgpu::Device,
+    shader: &wgpu::ShaderModule,
+) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+    let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("picture"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        }],
+    });
+    let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("picture"),
+        bind_group_layouts: &[Some(&blit_layout)],
+        immediate_size: 0,
+    });
+    let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("shown copy"),
+        layout: Some(&blit_pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_blit"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: shader,
+            entry_point: Some("fs_blit"),
+            compilation_options: Default::default(),
+            targets: &[Some(SHOWN_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (blit, blit_layout)
+}
+
 /// The pipelines and buffers of one scene.
 pub struct Renderer {
     device: wgpu::Device,
@@ -310,37 +501,15 @@ impl Renderer {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
         });
-        let uniform_layout = |label| {
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(label),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                }],
-            })
-        };
-        let camera_layout = uniform_layout("camera");
-        let mesh_layout = uniform_layout("mesh");
+        let camera_layout = uniform_layout(device, "camera");
+        let mesh_layout = uniform_layout(device, "mesh");
         let camera = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: std::mem::size_of::<CameraUniform>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let camera_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("camera"),
-            layout: &camera_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: camera.as_entire_binding(),
-            }],
-        });
+        let camera_bind = uniform_bind(device, &camera_layout, &camera, "camera");
         let sphere_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("spheres"),
             bind_group_layouts: &[Some(&camera_layout)],
@@ -351,134 +520,12 @@ impl Renderer {
             bind_group_layouts: &[Some(&camera_layout), Some(&mesh_layout)],
             immediate_size: 0,
         });
-        let sphere_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Unorm8x4];
-        let mesh_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        let depth = |write: bool, compare| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(compare),
-            stencil: Default::default(),
-            bias: Default::default(),
-        };
         let sphere_pipeline = |label, depth_state| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&sphere_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_sphere"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Sphere>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &sphere_attrs,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(depth_state),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_sphere"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(COLOR_FORMAT.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            sphere_pipeline(device, &shader, &sphere_layout, label, depth_state)
         };
-        let mesh_pipeline = |label, blend: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&mesh_pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_mesh"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<MeshVertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &mesh_attrs,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                // A see-through surface does not hide what is drawn after it.
-                depth_stencil: Some(depth(!blend, wgpu::CompareFunction::Less)),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_mesh"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let mesh_draw = |label| {
-            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: std::mem::size_of::<MeshUniform>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &mesh_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                }],
-            });
-            MeshDraw {
-                vertices: Growing::new(device, label),
-                uniform,
-                bind,
-            }
-        };
-        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("picture"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
-        });
-        let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("picture"),
-            bind_group_layouts: &[Some(&blit_layout)],
-            immediate_size: 0,
-        });
-        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shown copy"),
-            layout: Some(&blit_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_blit"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_blit"),
-                compilation_options: Default::default(),
-                targets: &[Some(SHOWN_FORMAT.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let mesh_pipeline =
+            |label, blend| mesh_pipeline(device, &shader, &mesh_pipeline_layout, label, blend);
+        let (blit, blit_layout) = blit_pipeline(device, &shader);
         Renderer {
             blit,
             blit_layout,
@@ -492,8 +539,8 @@ impl Renderer {
             mesh_blend: mesh_pipeline("mesh, see-through", true),
             particles: Growing::new(device, "particles"),
             markers: Growing::new(device, "markers"),
-            structure: mesh_draw("structure"),
-            water: mesh_draw("water"),
+            structure: mesh_draw(device, &mesh_layout, "structure"),
+            water: mesh_draw(device, &mesh_layout, "water"),
             camera,
             camera_bind,
             device: device.clone(),
@@ -565,36 +612,7 @@ impl Renderer {
     ) {
         let (w, h) = target.size;
         let w = w.saturating_sub(reserve_right).max(1);
-        let aspect = w as f32 / h as f32;
-        let view = camera.view();
-        let light = Vec3::new(-0.25, 0.35, 1.0).normalize();
-        let cam = CameraUniform {
-            view: view.to_cols_array_2d(),
-            proj: camera.projection(aspect).to_cols_array_2d(),
-            light: light.extend(0.0).to_array(),
-            params: [
-                camera.orthographic as u32 as f32,
-                style.lighting as u32 as f32,
-                0.3,
-                0.0,
-            ],
-        };
-        self.queue
-            .write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
-        let mesh_uniform = |offset: Vec3, color: [u8; 4]| MeshUniform {
-            offset: offset.extend(0.0).to_array(),
-            color: linear_rgba(color),
-        };
-        self.queue.write_buffer(
-            &self.structure.uniform,
-            0,
-            bytemuck::bytes_of(&mesh_uniform(structure_offset, style.structure)),
-        );
-        self.queue.write_buffer(
-            &self.water.uniform,
-            0,
-            bytemuck::bytes_of(&mesh_uniform(Vec3::ZERO, style.water)),
-        );
+        self.write_uniforms(camera, style, structure_offset, w as f32 / h as f32);
         let bg = style.background.map(linear);
         let mut enc = self.device.create_command_encoder(&Default::default());
         {
@@ -627,70 +645,120 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_viewport(0.0, 0.0, w as f32, h as f32, 0.0, 1.0);
-            pass.set_bind_group(0, &self.camera_bind, &[]);
-            if self.particles.len > 0 {
-                pass.set_pipeline(&self.spheres);
-                pass.set_vertex_buffer(0, self.particles.buffer.slice(..));
-                pass.draw(0..6, 0..self.particles.len);
-            }
-            // Opaque surfaces before see-through ones, the water last.
-            let mut meshes = Vec::with_capacity(2);
-            if style.structure[3] > 0 {
-                meshes.push((&self.structure, style.structure[3] == 255));
-            }
-            if style.water[3] > 0 {
-                meshes.push((&self.water, style.water[3] == 255));
-            }
-            meshes.sort_by_key(|(_, opaque)| !opaque);
-            for (m, opaque) in meshes {
-                if m.vertices.len == 0 {
-                    continue;
-                }
-                pass.set_pipeline(if opaque {
-                    &self.mesh_opaque
-                } else {
-                    &self.mesh_blend
-                });
-                pass.set_bind_group(1, &m.bind, &[]);
-                pass.set_vertex_buffer(0, m.vertices.buffer.slice(..));
-                pass.draw(0..m.vertices.len, 0..1);
-            }
-            if self.markers.len > 0 {
-                pass.set_pipeline(&self.overlay_spheres);
-                pass.set_vertex_buffer(0, self.markers.buffer.slice(..));
-                pass.draw(0..6, 0..self.markers.len);
-            }
+            self.draw_scene(&mut pass, style);
         }
         if let Some((_, shown)) = &target.shown {
-            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("picture"),
-                layout: &self.blit_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&target.color_view),
-                }],
-            });
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shown copy"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: shown,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.blit);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.draw(0..3, 0..1);
+            self.copy_to_shown(&mut enc, &target.color_view, shown);
         }
         self.queue.submit([enc.finish()]);
+    }
+
+    /// The camera's uniform for a picture of width over height `aspect`, and the structure's
+    /// (moved by `structure_offset` [m]) and water's colours.
+    fn write_uniforms(&self, camera: &Camera, style: &Style, structure_offset: Vec3, aspect: f32) {
+        let view = camera.view();
+        let light = Vec3::new(-0.25, 0.35, 1.0).normalize();
+        let cam = CameraUniform {
+            view: view.to_cols_array_2d(),
+            proj: camera.projection(aspect).to_cols_array_2d(),
+            light: light.extend(0.0).to_array(),
+            params: [
+                camera.orthographic as u32 as f32,
+                style.lighting as u32 as f32,
+                0.3,
+                0.0,
+            ],
+        };
+        self.queue
+            .write_buffer(&self.camera, 0, bytemuck::bytes_of(&cam));
+        let mesh_uniform = |offset: Vec3, color: [u8; 4]| MeshUniform {
+            offset: offset.extend(0.0).to_array(),
+            color: linear_rgba(color),
+        };
+        self.queue.write_buffer(
+            &self.structure.uniform,
+            0,
+            bytemuck::bytes_of(&mesh_uniform(structure_offset, style.structure)),
+        );
+        self.queue.write_buffer(
+            &self.water.uniform,
+            0,
+            bytemuck::bytes_of(&mesh_uniform(Vec3::ZERO, style.water)),
+        );
+    }
+
+    /// The particles, then the surfaces (opaque before see-through, the water last), then
+    /// the markers over everything.
+    fn draw_scene(&self, pass: &mut wgpu::RenderPass<'_>, style: &Style) {
+        pass.set_bind_group(0, &self.camera_bind, &[]);
+        if self.particles.len > 0 {
+            pass.set_pipeline(&self.spheres);
+            pass.set_vertex_buffer(0, self.particles.buffer.slice(..));
+            pass.draw(0..6, 0..self.particles.len);
+        }
+        // Opaque surfaces before see-through ones, the water last.
+        let mut meshes = Vec::with_capacity(2);
+        if style.structure[3] > 0 {
+            meshes.push((&self.structure, style.structure[3] == 255));
+        }
+        if style.water[3] > 0 {
+            meshes.push((&self.water, style.water[3] == 255));
+        }
+        meshes.sort_by_key(|(_, opaque)| !opaque);
+        for (m, opaque) in meshes {
+            if m.vertices.len == 0 {
+                continue;
+            }
+            pass.set_pipeline(if opaque {
+                &self.mesh_opaque
+            } else {
+                &self.mesh_blend
+            });
+            pass.set_bind_group(1, &m.bind, &[]);
+            pass.set_vertex_buffer(0, m.vertices.buffer.slice(..));
+            pass.draw(0..m.vertices.len, 0..1);
+        }
+        if self.markers.len > 0 {
+            pass.set_pipeline(&self.overlay_spheres);
+            pass.set_vertex_buffer(0, self.markers.buffer.slice(..));
+            pass.draw(0..6, 0..self.markers.len);
+        }
+    }
+
+    /// Copies the picture `color` into the window's copy `shown`, sRGB-encoding it.
+    fn copy_to_shown(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        shown: &wgpu::TextureView,
+    ) {
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("picture"),
+            layout: &self.blit_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(color),
+            }],
+        });
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shown copy"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: shown,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.blit);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.draw(0..3, 0..1);
     }
 
     /// The device the renderer draws with.

@@ -417,6 +417,49 @@ pub fn load_shape(
     })
 }
 
+/// The scenario's structure mesh file read and placed as the model will have it
+/// ([`load_shape`]), for what the reader says of it ([`Imported::messages`]); `None` where the
+/// structure is not a mesh file (a composite's mesh parts are read by the build).
+pub fn scenario_mesh(s: &crate::scenario::Scenario) -> Option<Result<Imported, MeshIoError>> {
+    match &s.structure.shape {
+        crate::scenario::Shape::Mesh {
+            path,
+            scale,
+            rotation,
+            translation,
+        } => Some(load_shape(path, *scale, *rotation, *translation)),
+        _ => None,
+    }
+}
+
+/// What the mesh reader says of an imported mesh, one sentence each.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum MeshMessage {
+    /// A problem that does not stop the import (open surface, orientation, facet normals).
+    Warning(String),
+    /// What the import changed on purpose (an inside-out closed surface turned outward).
+    Note(String),
+}
+
+/// `warning: …` or `note: …`, as `icedem check`, `icedem run` and the editor show it.
+impl fmt::Display for MeshMessage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MeshMessage::Warning(w) => write!(f, "warning: {w}"),
+            MeshMessage::Note(n) => write!(f, "note: {n}"),
+        }
+    }
+}
+
+impl Imported {
+    /// The warnings, then the notes, of the import.
+    pub fn messages(&self) -> Vec<MeshMessage> {
+        let warnings = self.warnings.iter().cloned().map(MeshMessage::Warning);
+        let notes = self.notes.iter().cloned().map(MeshMessage::Note);
+        warnings.chain(notes).collect()
+    }
+}
+
 /// [`transform`] of an imported mesh, in place (a mesh of millions of triangles is not held
 /// twice); the warnings and notes are kept.
 pub fn place(

@@ -12,6 +12,7 @@
 
 pub mod checkpoint;
 mod codec;
+pub mod derived;
 pub mod driver;
 pub mod folder;
 pub mod frame_store;
