@@ -318,7 +318,7 @@ fn the_check_panel_errors_are_body_sized_and_an_old_model_is_out_of_date() {
         .map(|n| n.rect())
         .max_by(|a, b| a.min.x.total_cmp(&b.min.x))
         .expect("the error in the Check panel");
-    let body = h.get_by_label("1 error(s)").rect();
+    let body = h.get_by_label("1 error").rect();
     assert!(
         error.height() / lines >= body.height() - 0.5,
         "error line {} px, body line {} px",
