@@ -110,3 +110,14 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_string());
     format!("internal error in IceDEM (please report it): {what}")
 }
+
+/// `duration` [s] must be finite, > 0 and ≤ 1e6 (as `icedem run --duration`).
+pub fn check_duration(d: f64) -> PyResult<()> {
+    if d.is_finite() && d > 0.0 && d <= 1e6 {
+        Ok(())
+    } else {
+        Err(run_error(format!(
+            "duration = {d} must be > 0 and ≤ 1e6 [s]"
+        )))
+    }
+}

@@ -16,22 +16,11 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 
 use crate::convert::json_to_py;
-use crate::errors::{panic_message, run_error, IcedemError};
+use crate::errors::{check_duration, panic_message, run_error, IcedemError};
 use crate::scenario::Scenario;
 
 /// The most worker threads a run takes (as `icedem run --threads`).
 const MAX_THREADS: usize = 1024;
-
-/// `duration` [s] must be finite, > 0 and ≤ 1e6 (as `icedem run --duration`).
-pub fn check_duration(d: f64) -> PyResult<()> {
-    if d.is_finite() && d > 0.0 && d <= 1e6 {
-        Ok(())
-    } else {
-        Err(run_error(format!(
-            "duration = {d} must be > 0 and ≤ 1e6 [s]"
-        )))
-    }
-}
 
 /// The run options of the arguments.
 fn options(

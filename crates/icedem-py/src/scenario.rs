@@ -374,7 +374,7 @@ impl Scenario {
     ) -> PyResult<Py<PyAny>> {
         let mut s = self.inner.clone();
         if let Some(d) = duration {
-            crate::run::check_duration(d)?;
+            crate::errors::check_duration(d)?;
             s.run.duration = d;
         }
         let name = self.name.clone();

@@ -13,18 +13,14 @@
 //! exceedance_probability = 0.01
 //! ```
 
-use super::monte_carlo::Distribution;
-use super::{locate, Key, StudyDiagnostic, StudyError};
-use crate::scenario::Diagnostic;
+use super::design::{key, Errors};
+pub use super::design::{Design, MAX_POINTS};
+use super::{Key, StudyError};
 use std::path::{Path, PathBuf};
-use toml_edit::{Item, Table, Value};
+use toml_edit::{Table, Value};
 
 /// The study file format this program reads.
 pub const VERSION: i64 = 1;
-
-/// Most points a study may have [-]: beyond this a grid is surely a mistake (a typo in a
-/// list's length multiplies), and its manifest and table would be unwieldy.
-pub const MAX_POINTS: usize = 100_000;
 
 /// Default exceedance probability at which the report states the Monte Carlo load [-].
 pub const DEFAULT_EXCEEDANCE: f64 = 0.01;
@@ -66,96 +62,6 @@ pub struct Base {
     /// Whether it is the study file's own `[base]` table (its keys are then located in the
     /// study file under `base.`).
     pub inline: bool,
-}
-
-/// How a study's points vary.
-#[derive(Debug, Clone)]
-pub enum Design {
-    /// Lists of values per key: their full factorial, or paired lists (`zip`).
-    Grid {
-        /// The varied keys, in file order.
-        keys: Vec<Key>,
-        /// Each key's values.
-        values: Vec<Vec<Value>>,
-        /// Paired lists (point i takes the i-th value of every list) instead of every
-        /// combination.
-        zip: bool,
-    },
-    /// A seeded random sample, one distribution per key.
-    MonteCarlo {
-        /// Points drawn [-].
-        samples: usize,
-        /// The generator's seed [-].
-        seed: u64,
-        /// The varied keys and their distributions, in file order.
-        draws: Vec<(Key, Distribution)>,
-    },
-}
-
-impl Design {
-    /// The varied keys' dotted paths.
-    pub fn keys(&self) -> Vec<&str> {
-        match self {
-            Design::Grid { keys, .. } => keys.iter().map(|k| k.path.as_str()).collect(),
-            Design::MonteCarlo { draws, .. } => {
-                draws.iter().map(|(k, _)| k.path.as_str()).collect()
-            }
-        }
-    }
-
-    /// `grid` or `monte_carlo`, as the file's table is called.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Design::Grid { .. } => "grid",
-            Design::MonteCarlo { .. } => "monte_carlo",
-        }
-    }
-}
-
-/// Collects located problems of one source text.
-pub(crate) struct Errors<'a> {
-    pub(crate) file: &'a str,
-    pub(crate) source: &'a str,
-    pub(crate) list: Vec<StudyDiagnostic>,
-}
-
-impl<'a> Errors<'a> {
-    pub(crate) fn new(file: &'a str, source: &'a str) -> Self {
-        Errors {
-            file,
-            source,
-            list: Vec::new(),
-        }
-    }
-
-    /// A problem at byte span `span` (its start), for key `key` of value `value`.
-    pub(crate) fn at(
-        &mut self,
-        span: Option<std::ops::Range<usize>>,
-        key: &str,
-        value: Option<String>,
-        rule: impl Into<String>,
-    ) {
-        let (line, column) = locate(self.source, span.map_or(0, |s| s.start));
-        self.list.push(StudyDiagnostic {
-            point: None,
-            diagnostic: Diagnostic {
-                file: self.file.to_string(),
-                line,
-                column,
-                key_path: key.to_string(),
-                value,
-                rule: rule.into(),
-                unit: None,
-            },
-        });
-    }
-
-    /// A problem with `item` at key `key`, quoting its value.
-    pub(crate) fn item(&mut self, item: &Item, key: &str, rule: impl Into<String>) {
-        let value = item.as_value().map(super::value_text);
-        self.at(item.span(), key, value, rule);
-    }
 }
 
 /// Reads and checks the study file at `path`.
@@ -258,16 +164,6 @@ pub fn parse(source: &str, file: &Path, dir: &Path) -> Result<Study, StudyError>
             cr,
         }),
         _ => Err(StudyError::Invalid(errs.list)),
-    }
-}
-
-/// A varied or set key, located at its value.
-pub(crate) fn key(source: &str, k: &str, item: &Item) -> Key {
-    let (line, column) = locate(source, item.span().map_or(0, |s| s.start));
-    Key {
-        path: k.to_string(),
-        line,
-        column,
     }
 }
 
@@ -385,7 +281,7 @@ fn report_settings(root: &Table, errs: &mut Errors) -> (f64, f64) {
             }
         }
         if let Some(v) = t.get(key) {
-            match super::grid::number(v) {
+            match super::design::number(v) {
                 Some(x) if check(x) => *out = x,
                 _ => errs.item(
                     v,

@@ -1,17 +1,8 @@
 //! The grid design: lists of values per key, taken as their full factorial (the first key
 //! varying slowest) or, with `zip = true`, paired (point i takes every list's i-th value).
 
-use super::file::{key, Design, Errors, MAX_POINTS};
+use super::design::{key, Design, Errors, MAX_POINTS};
 use toml_edit::{Item, Value};
-
-/// A number (float or integer) held by `item`.
-pub(crate) fn number(item: &Item) -> Option<f64> {
-    match item.as_value()? {
-        Value::Float(f) => Some(*f.value()),
-        Value::Integer(i) => Some(*i.value() as f64),
-        _ => None,
-    }
-}
 
 /// Reads the `[grid]` table.
 pub(crate) fn read(item: &Item, errs: &mut Errors) -> Option<Design> {

@@ -16,6 +16,7 @@
 //! - [`folder`]: the study folder's layout and its manifest (`study.json`).
 //! - [`table`], [`report`], [`slurm`].
 
+pub mod design;
 pub mod edit;
 pub mod file;
 pub mod folder;

@@ -2,56 +2,14 @@
 //! per key (rand_distr), each optionally bounded: a draw outside `[min, max]` is drawn again,
 //! so a bounded distribution is the truncated one.
 
-use super::file::{key, Design, Errors, MAX_POINTS};
-use super::grid::number;
+use super::design::{key, number, Design, Errors, MAX_POINTS};
+pub use super::design::{Distribution, Shape};
 use rand::SeedableRng;
 use rand_distr::Distribution as _;
 use toml_edit::Item;
 
 /// Draws of one value tried before its bounds are called too narrow [-].
 pub const MAX_TRIES: usize = 10_000;
-
-/// The shape of a key's distribution.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Shape {
-    /// Normal with mean μ and standard deviation σ [the key's unit].
-    Normal {
-        /// Mean μ.
-        mean: f64,
-        /// Standard deviation σ > 0.
-        std: f64,
-    },
-    /// Lognormal with the given mean and standard deviation of the value itself (not of its
-    /// logarithm) [the key's unit]: σ_ln² = ln(1 + std²/mean²), μ_ln = ln(mean) − σ_ln²/2.
-    LogNormal {
-        /// Mean of the value > 0.
-        mean: f64,
-        /// Standard deviation of the value > 0.
-        std: f64,
-    },
-    /// Uniform over [min, max] (the bounds).
-    Uniform,
-    /// Weibull with scale λ and shape k, shifted by `location` [the key's unit].
-    Weibull {
-        /// Scale λ > 0.
-        scale: f64,
-        /// Shape k > 0 [-].
-        shape: f64,
-        /// Shift added to each draw.
-        location: f64,
-    },
-}
-
-/// A key's distribution with its bounds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Distribution {
-    /// The shape.
-    pub shape: Shape,
-    /// Smallest value kept [the key's unit] (−∞ if none).
-    pub min: f64,
-    /// Largest value kept [the key's unit] (+∞ if none).
-    pub max: f64,
-}
 
 /// The names of the distributions, as the file spells them.
 pub const NAMES: [&str; 5] = [
@@ -167,35 +125,7 @@ fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distributi
     };
     let vals: Vec<Option<f64>> = needed.iter().map(|k| get(k)).collect();
     let opts: Vec<Option<f64>> = optional.iter().map(|k| get(k)).collect();
-    for (k, v) in t.iter() {
-        if k != "distribution" && !needed.contains(&k) && !optional.contains(&k) {
-            errs.item(
-                v,
-                &format!("{path}.{k}"),
-                format!(
-                    "is not a parameter of the {name} distribution (it takes {})",
-                    needed
-                        .iter()
-                        .chain(optional)
-                        .copied()
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            );
-        }
-    }
-    for (k, v) in needed.iter().zip(&vals) {
-        if v.is_none() && t.get(k).is_none() {
-            errs.item(
-                item,
-                &format!("{path}.{k}"),
-                format!(
-                    "is missing: the {name} distribution needs {}",
-                    needed.join(" and ")
-                ),
-            );
-        }
-    }
+    unknown_and_missing(t, item, path, name, (needed, optional), &vals, errs);
     if errs.list.len() > before {
         return None;
     }
@@ -226,7 +156,69 @@ fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distributi
     } else {
         (min, max)
     };
-    let rule = match shape {
+    let bounded = o("min").is_some() || o("max").is_some();
+    let rule = broken_rule(shape, name, (min, max), bounded);
+    if let Some((k, rule)) = rule {
+        let at = t.get(k).unwrap_or(item);
+        errs.item(at, &format!("{path}.{k}"), rule);
+        return None;
+    }
+    Some(Distribution { shape, min, max })
+}
+
+/// Parameters the `name` distribution does not take, and those it needs but lacks, each
+/// reported at its key (`needed` and `optional`: the names it takes; `vals`: the needed ones
+/// read, `None` where absent or not a number).
+fn unknown_and_missing(
+    t: &dyn toml_edit::TableLike,
+    item: &Item,
+    path: &str,
+    name: &str,
+    (needed, optional): (&[&str], &[&str]),
+    vals: &[Option<f64>],
+    errs: &mut Errors,
+) {
+    for (k, v) in t.iter() {
+        if k != "distribution" && !needed.contains(&k) && !optional.contains(&k) {
+            errs.item(
+                v,
+                &format!("{path}.{k}"),
+                format!(
+                    "is not a parameter of the {name} distribution (it takes {})",
+                    needed
+                        .iter()
+                        .chain(optional)
+                        .copied()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+    }
+    for (k, v) in needed.iter().zip(vals) {
+        if v.is_none() && t.get(k).is_none() {
+            errs.item(
+                item,
+                &format!("{path}.{k}"),
+                format!(
+                    "is missing: the {name} distribution needs {}",
+                    needed.join(" and ")
+                ),
+            );
+        }
+    }
+}
+
+/// The first parameter rule a distribution breaks, as (its key, the rule): positive spreads,
+/// scales and shapes, a positive lognormal mean, min < max, and a truncated normal with a
+/// bound (`bounded`: min or max given).
+fn broken_rule(
+    shape: Shape,
+    name: &str,
+    (min, max): (f64, f64),
+    bounded: bool,
+) -> Option<(&'static str, &'static str)> {
+    match shape {
         Shape::Normal { std, .. } if std <= 0.0 => Some(("std", "must be > 0")),
         Shape::LogNormal { mean, .. } if mean <= 0.0 => {
             Some(("mean", "must be > 0 for a lognormal value"))
@@ -235,18 +227,12 @@ fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distributi
         Shape::Weibull { scale, .. } if scale <= 0.0 => Some(("scale", "must be > 0")),
         Shape::Weibull { shape, .. } if shape <= 0.0 => Some(("shape", "must be > 0")),
         _ if min >= max => Some(("max", "must be > min")),
-        _ if name == "truncated-normal" && o("min").is_none() && o("max").is_none() => Some((
+        _ if name == "truncated-normal" && !bounded => Some((
             "min",
             "is missing: a truncated normal needs min, max or both",
         )),
         _ => None,
-    };
-    if let Some((k, rule)) = rule {
-        let at = t.get(k).unwrap_or(item);
-        errs.item(at, &format!("{path}.{k}"), rule);
-        return None;
     }
-    Some(Distribution { shape, min, max })
 }
 
 impl Distribution {
