@@ -23,8 +23,13 @@ py="$venv/bin/python"
 MATURIN_PEP517_ARGS="--profile dev" "$py" -m pip install -q ./crates/icedem-py
 "$py" -c 'import icedem; print("icedem", icedem.__version__, "from", icedem.__file__)'
 
-# The binary the tests compare with (skipped without it; here it must be there).
-cargo build -q -p icedem-cli --bin icedem
+# The binary the tests compare with (skipped without it; here it must be there). After
+# `cargo test --workspace` (.ci/run) it is built already, with the workspace's features; a
+# `cargo build -p icedem-cli` of its own would resolve other features and rebuild the GUI
+# stack, minutes on 2 cores.
+if ! [ -x "$target/debug/icedem" ]; then
+    cargo build -q --workspace --bins
+fi
 export ICEDEM_BIN="$target/debug/icedem"
 # Run from outside the source tree, so that the installed package is what is imported.
 (cd "$(mktemp -d)" && "$py" -m pytest -q -p no:cacheprovider "$OLDPWD/crates/icedem-py/tests")
