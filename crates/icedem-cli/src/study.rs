@@ -826,12 +826,16 @@ pub fn new_template(
 
 #[cfg(test)]
 mod tests {
-    // Rule: the local estimate schedules the longest points first on the first free slot.
+    // Rule: the local estimate schedules the longest points first on the first free slot,
+    // as the pool runs them (not the best packing: 3+3 | 2+2+2 would take 6).
     use super::*;
 
     #[test]
     fn makespan_of_a_pool() {
-        assert_eq!(makespan(&[3.0, 3.0, 2.0, 2.0, 2.0], 2), 6.0);
+        // 3 | 3, then each 2 on the lane free first: 3+2+2 | 3+2.
+        assert_eq!(makespan(&[3.0, 3.0, 2.0, 2.0, 2.0], 2), 7.0);
+        // 4 | 3, 4 | 3+2, 4+1 | 5.
+        assert_eq!(makespan(&[1.0, 2.0, 3.0, 4.0], 2), 5.0);
         assert_eq!(makespan(&[1.0, 1.0], 4), 1.0);
         assert_eq!(makespan(&[], 2), 0.0);
     }
