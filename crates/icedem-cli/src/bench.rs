@@ -196,7 +196,7 @@ fn bench_size(args: &BenchArgs, size: Option<usize>) -> Result<()> {
 /// `icedem bench --viewer`.
 fn viewer(args: &BenchArgs) -> Result<()> {
     use icedem_viewer::bench;
-    let (_, _, adapter) = icedem_viewer::headless::device()?;
+    let (_, _, adapter) = icedem_render::headless::device()?;
     println!("viewer renderer on {adapter}, 1280×720 pixels");
     let sizes = if args.particles.is_empty() {
         vec![100_000, 1_000_000]

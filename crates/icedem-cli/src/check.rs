@@ -361,7 +361,27 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
         water_level: 0.0,
         lines: &lines,
     };
-    icedem::output::render_preview(output, &input)?;
+    // The renderer draws the views where an adapter can (lavapipe included); else the
+    // software rasteriser does (icedem::output::preview says why it stays).
+    use icedem::output::preview::{Drawn, ViewDrawer};
+    let mut gpu = icedem_render::preview::PreviewDrawer::new();
+    let adapter = gpu
+        .as_ref()
+        .map(|d| d.adapter().to_string())
+        .map_err(|_| ());
+    let drawer = gpu.as_mut().ok().map(|d| d as &mut dyn ViewDrawer);
+    let how = match (
+        icedem::output::render_preview_with(output, &input, drawer)?,
+        adapter,
+    ) {
+        (Drawn::Drawer(_), Ok(a)) => format!("the GPU renderer ({a})"),
+        (Drawn::Software(Some(why)), _) => {
+            format!("the software rasteriser (the GPU renderer failed: {why})")
+        }
+        (_, Err(_)) => "the software rasteriser (no usable GPU adapter)".into(),
+        (_, Ok(_)) => "the software rasteriser (nothing to draw)".into(),
+    };
+    eprintln!("note: preview drawn by {how}");
     Ok(())
 }
 

@@ -9,10 +9,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use icedem_viewer::camera::View;
-use icedem_viewer::colour::{ColorBy, ColorMap, Range};
-use icedem_viewer::headless::{self, Picture, VideoOutput};
-use icedem_viewer::source::Results;
+use icedem_render::camera::View;
+use icedem_render::colour::{ColorBy, ColorMap, Range};
+use icedem_render::headless::{self, Picture, VideoOutput};
+use icedem_render::options::{
+    parse_range, parse_rgb, parse_rgba, parse_size, parse_zoom, PictureOptions,
+};
+use icedem_render::source::Results;
 
 use crate::flags::finite;
 
@@ -43,7 +46,7 @@ pub struct LookArgs {
     ortho: bool,
     /// Zoom factor: 2 shows half the width and height of the default view (the model's box
     /// fitted to the picture with a 5 % margin), about the box's centre.
-    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    #[arg(long, default_value_t = 1.0, value_parser = parse_zoom)]
     zoom: f32,
     /// Picture size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
@@ -74,33 +77,23 @@ pub struct LookArgs {
 
 impl LookArgs {
     fn picture(&self) -> Picture {
-        let mut p = Picture {
-            width: self.size.0,
-            height: self.size.1,
-            view: self.camera,
-            orthographic: self.ortho,
+        PictureOptions {
+            color_by: self.color_by,
+            map: self.map,
+            range: self.range,
+            camera: self.camera,
+            ortho: self.ortho,
             zoom: self.zoom,
-            color_bar: !self.no_color_bar,
-            ..Picture::default()
-        };
-        p.look.color_by = self.color_by;
-        p.look.map = self.map;
-        p.look.range = self.range;
-        p.look.breaks = self.breaks;
-        p.look.style.lighting = !self.flat;
-        if let Some(b) = self.background {
-            p.look.style.background = b;
+            size: self.size,
+            background: self.background,
+            structure_color: self.structure_color,
+            water_color: self.water_color,
+            no_water: self.no_water,
+            breaks: self.breaks,
+            flat: self.flat,
+            no_color_bar: self.no_color_bar,
         }
-        if let Some(s) = self.structure_color {
-            p.look.style.structure = s;
-        }
-        if let Some(w) = self.water_color {
-            p.look.style.water = w;
-        }
-        if self.no_water {
-            p.look.style.water[3] = 0;
-        }
-        p
+        .picture()
     }
 }
 
@@ -221,64 +214,6 @@ pub fn video(a: &VideoArgs) -> Result<()> {
         VideoOutput::Pngs(d) => println!("wrote numbered PNG frames into {}", d.display()),
     }
     Ok(())
-}
-
-fn parse_range(s: &str) -> Result<Range, String> {
-    let (a, b) = s.split_once(',').ok_or("expected MIN,MAX, e.g. 0,2.5")?;
-    let num = |t: &str| {
-        t.trim()
-            .parse::<f32>()
-            .map_err(|_| format!("`{t}` is not a number"))
-    };
-    let (min, max) = (num(a)?, num(b)?);
-    if !(min.is_finite() && max.is_finite() && min < max) {
-        return Err(format!("MIN must be below MAX, both finite, got {s}"));
-    }
-    Ok(Range { min, max })
-}
-
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or("expected WIDTHxHEIGHT, e.g. 1920x1080")?;
-    let px = |t: &str| match t.trim().parse::<u32>() {
-        Ok(v) if (16..=8192).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "`{t}` must be a whole number of pixels in 16..=8192"
-        )),
-    };
-    Ok((px(w)?, px(h)?))
-}
-
-fn hex(s: &str, n: usize) -> Option<Vec<u8>> {
-    let s = s.strip_prefix('#').unwrap_or(s);
-    if s.len() != 2 * n || !s.is_ascii() {
-        return None;
-    }
-    (0..n)
-        .map(|i| u8::from_str_radix(&s[2 * i..2 * i + 2], 16).ok())
-        .collect()
-}
-
-fn parse_rgb(s: &str) -> Result<[u8; 3], String> {
-    let v = hex(s, 3).ok_or_else(|| format!("`{s}` is not a colour #rrggbb"))?;
-    Ok([v[0], v[1], v[2]])
-}
-
-fn parse_rgba(s: &str) -> Result<[u8; 4], String> {
-    if let Some(v) = hex(s, 4) {
-        return Ok([v[0], v[1], v[2], v[3]]);
-    }
-    let [r, g, b] =
-        parse_rgb(s).map_err(|_| format!("`{s}` is not a colour #rrggbbaa or #rrggbb"))?;
-    Ok([r, g, b, 255])
-}
-
-fn positive(s: &str) -> Result<f32, String> {
-    match s.parse::<f32>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("must be > 0, got {s}")),
-    }
 }
 
 fn positive_f64(s: &str) -> Result<f64, String> {

@@ -294,7 +294,7 @@ fn hostile_inputs_end_in_clear_errors_or_right_answers() {
     std::fs::write(r.join("s.toml"), small_cone()).unwrap();
     base_run(r, "base", "0.02");
     base_run(r, "other", "0.01");
-    let gpu = icedem_viewer::headless::device().is_ok();
+    let gpu = icedem_render::headless::device().is_ok();
     let mut tally = Tally {
         counts: BTreeMap::new(),
         bad: Vec::new(),

@@ -13,7 +13,7 @@ mod common;
 use common::{icedem, text};
 
 fn adapter() -> bool {
-    match icedem_viewer::headless::device() {
+    match icedem_render::headless::device() {
         Ok(_) => true,
         Err(e) => {
             assert!(
@@ -529,4 +529,99 @@ fn impossible_values_in_frames_bin_are_refused_naming_frame_and_particle() {
         "{}",
         text(&o)
     );
+}
+
+// Issue 24: `preview` drawn by the headless renderer where an adapter exists, by the software
+// rasteriser where none does; both write the same layout, one note line on stderr says which.
+
+/// The pixels of an ice particle of the cylinder template's one body (Tableau blue, lit or
+/// not, its rim included), not the still water line's blue.
+fn ice_pixels(img: &image::RgbImage) -> Vec<bool> {
+    img.pixels()
+        .map(|p| {
+            let [r, g, b] = p.0;
+            (r, g, b) != (0, 50, 230) && b > 90 && i32::from(b) > i32::from(r) + 50 && g > 30
+        })
+        .collect()
+}
+
+fn preview(d: &Path, out: &str, env: &[(&str, &str)]) -> (image::RgbImage, String) {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_icedem"));
+    cmd.args(["preview", "s.toml", "-o", out]).current_dir(d);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let o = cmd.output().expect("the icedem binary runs");
+    assert!(o.status.success(), "{}", text(&o));
+    let img = image::open(d.join(out)).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1600, 1000));
+    (img, String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn preview_is_drawn_by_the_renderer_where_an_adapter_exists() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = icedem(&["new", "level-cylinder", "-o", "s.toml"], d);
+    assert!(o.status.success(), "{}", text(&o));
+    // The Vulkan loader pointed at no driver: no adapter at all, the software path.
+    let none = d.join("no-such-driver.json");
+    let no_gpu = [
+        ("VK_ICD_FILENAMES", none.to_str().unwrap()),
+        ("WGPU_BACKEND", "vulkan"),
+    ];
+    let (soft, err) = preview(d, "soft.png", &no_gpu);
+    assert_eq!(
+        err,
+        "note: preview drawn by the software rasteriser (no usable GPU adapter)\n"
+    );
+    let soft_ice = ice_pixels(&soft);
+    let n_soft = soft_ice.iter().filter(|&&b| b).count();
+    assert!(
+        n_soft > 100_000,
+        "{n_soft} ice pixels in the software preview"
+    );
+    if !adapter() {
+        return;
+    }
+    let (gpu, err) = preview(d, "gpu.png", &[]);
+    assert!(
+        err.starts_with("note: preview drawn by the GPU renderer (") && err.lines().count() == 1,
+        "{err}"
+    );
+    // The same particles in the same places: the ice of the two pictures overlaps almost
+    // wholly (the renderer shades the spheres' edges darker than the software rim).
+    let gpu_ice = ice_pixels(&gpu);
+    let both = gpu_ice
+        .iter()
+        .zip(&soft_ice)
+        .filter(|(a, b)| **a && **b)
+        .count();
+    let either = gpu_ice
+        .iter()
+        .zip(&soft_ice)
+        .filter(|(a, b)| **a || **b)
+        .count();
+    let iou = both as f64 / either as f64;
+    eprintln!(
+        "preview ice pixels: software {n_soft}, renderer {}, overlap {iou:.3}",
+        gpu_ice.iter().filter(|&&b| b).count()
+    );
+    assert!(
+        iou > 0.8,
+        "the renderer's ice overlaps the software's by {iou:.3} only"
+    );
+    // The text and frames are the preview's own in both: the title rows are equal.
+    let title = |img: &image::RgbImage| img.as_raw()[..1600 * 3 * 40].to_vec();
+    assert_eq!(title(&gpu), title(&soft));
+    // The structure (grey) is drawn: the cylinder at x = 0 in both views.
+    let grey = |img: &image::RgbImage| {
+        img.pixels()
+            .filter(|p| {
+                let [r, g, b] = p.0;
+                r > 80 && r < 200 && r.abs_diff(g) < 12 && b.abs_diff(g) < 20 && r < 225
+            })
+            .count()
+    };
+    assert!(grey(&gpu) > 20_000, "{} grey pixels", grey(&gpu));
 }

@@ -11,10 +11,10 @@ use glam::DVec3;
 use icedem::output::frame_store::{frame_bytes, Frame, FrameRef};
 use icedem::output::FrameStoreWriter;
 
-use crate::headless::{device, RenderError};
-use crate::render::{Renderer, Target};
-use crate::scene::{structure_offset, Look, Scene, Staged};
-use crate::source::Results;
+use icedem_render::headless::{device, RenderError};
+use icedem_render::render::{Renderer, Target};
+use icedem_render::scene::{structure_offset, Look, Scene, Staged};
+use icedem_render::source::Results;
 
 /// One measurement.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,7 +100,7 @@ pub fn measure(n: usize, size: (u32, u32), frames: usize) -> Result<Row, RenderE
         &mut renderer,
         None,
     ));
-    let mut camera = scene.camera(crate::camera::View::Iso, aspect(&target));
+    let mut camera = scene.camera(icedem_render::camera::View::Iso, aspect(&target));
     // Warm-up: pipelines compiled, buffers allocated.
     renderer.render(&target, &camera, &look.style, structure_offset(&frame), 0);
     finish(&device)?;
@@ -175,7 +175,7 @@ pub fn opening(bytes: u64, n: usize, size: (u32, u32)) -> Result<Opening, Render
     let target = Target::new(&device, size.0, size.1);
     renderer.render(
         &target,
-        &scene.camera(crate::camera::View::Iso, aspect(&target)),
+        &scene.camera(icedem_render::camera::View::Iso, aspect(&target)),
         &look.style,
         structure_offset(&frame),
         0,

@@ -1,23 +1,14 @@
-//! The IceDEM window and its renderer (DESIGN.md: one app, one renderer).
+//! The IceDEM window (DESIGN.md: one app, one renderer).
 //!
-//! Data flows one way, results → picture:
-//! - [`source`]: a results folder (binary frame store, structure mesh, time histories, bond
-//!   breaks) or an `ANIMATION_3D.DAT` file, read one frame at a time;
-//! - [`scene`]: a frame turned into what is drawn (spheres and colours, markers, structure,
-//!   water) in a fixed frame of reference;
-//! - [`render`]: the wgpu pipelines that draw it into an offscreen target, with
-//!   [`camera`] and [`colour`] maps;
-//! - [`headless`]: pictures and videos without a window (`icedem render`, `icedem video`);
-//! - [`player`]: the window (`icedem view`), eframe/egui around the same renderer;
+//! The renderer, the results source and the headless pictures live in crate
+//! `icedem-render` (so code outside the window draws without the GUI stack); this crate
+//! puts eframe/egui around them:
+//! - [`player`]: the window (`icedem view`), eframe/egui around the shared renderer;
+//! - [`editor`]: the scenario editor (`icedem gui`);
+//! - [`study`]: a study folder's list of runs;
 //! - [`bench`]: frames per second and time to the first frame (`icedem bench --viewer`).
 
 pub mod bench;
-pub mod camera;
-pub mod colour;
 pub mod editor;
-pub mod headless;
 pub mod player;
-pub mod render;
-pub mod scene;
-pub mod source;
 pub mod study;

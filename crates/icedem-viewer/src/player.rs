@@ -4,7 +4,7 @@
 //! the time histories beside the view, with a cursor at the frame shown (click a curve to
 //! go to that time); a picture of the view and a video of the run.
 //!
-//! The 3D view is the shared renderer ([`crate::render`]) drawing into its own target, shown
+//! The 3D view is the shared renderer ([`icedem_render::render`]) drawing into its own target, shown
 //! as an egui image: the window and `icedem render` draw the same pixels.
 
 use std::path::{Path, PathBuf};
@@ -15,12 +15,12 @@ use std::time::{Duration, Instant};
 use egui::{Color32, RichText};
 use icedem::output::frame_store::Frame;
 
-use crate::camera::{Camera, View};
-use crate::colour::{ColorBy, ColorMap, Range};
-use crate::headless::{self, Picture, RenderError, VideoOutput};
-use crate::render::{Renderer, Target};
-use crate::scene::{run_pass, structure_offset, Look, Scene, Staged};
-use crate::source::Results;
+use icedem_render::camera::{Camera, View};
+use icedem_render::colour::{ColorBy, ColorMap, Range};
+use icedem_render::headless::{self, Picture, RenderError, VideoOutput};
+use icedem_render::render::{Renderer, Target};
+use icedem_render::scene::{run_pass, structure_offset, Look, Scene, Staged};
+use icedem_render::source::Results;
 
 /// Width of the colour-bar strip at the right of the 3D view [pixels].
 const BAR_ROOM: u32 = 120;

@@ -10,7 +10,7 @@ use icedem::study::folder::{point_state, run_dir, MANIFEST};
 use icedem::study::{Manifest, PointStatus};
 
 use crate::player::Player;
-use crate::source::Results;
+use icedem_render::source::Results;
 
 /// How often the list is reread from the folder.
 const REFRESH: Duration = Duration::from_secs(2);

@@ -4,6 +4,7 @@
 //! open in the player; its labels, hints and messages are whole and readable, a model of an
 //! earlier state is marked out of date, composite parts are edited in the tab, and results
 //! folders open from the Results tab.
+#[path = "../../icedem-render/tests/common/mod.rs"]
 mod common;
 
 use common::*;

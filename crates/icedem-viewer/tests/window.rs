@@ -2,14 +2,15 @@
 //! its colour bar and its time histories, and its buttons move through the frames; a named
 //! view after zooming in shows the whole model again, and the toolbar says how many frames
 //! per second it draws.
+#[path = "../../icedem-render/tests/common/mod.rs"]
 mod common;
 
 use common::*;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
-use icedem_viewer::colour::ColorMap;
+use icedem_render::colour::ColorMap;
+use icedem_render::source::Results;
 use icedem_viewer::player::Player;
-use icedem_viewer::source::Results;
 
 fn near(a: &[u8], b: [u8; 3], tol: u8) -> bool {
     a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= tol)
@@ -27,7 +28,7 @@ fn the_window_shows_particles_colour_bar_and_curves() {
         .with_size(egui::vec2(1400.0, 800.0))
         .wgpu()
         .build_eframe(|cc| Player::new(cc, results).unwrap());
-    let mut look = icedem_viewer::scene::Look::default();
+    let mut look = icedem_render::scene::Look::default();
     look.style.lighting = false;
     harness.state_mut().set_look(look);
     harness.run_steps(3);
@@ -113,7 +114,7 @@ fn a_named_view_after_zooming_shows_the_whole_model_and_the_rate_is_shown() {
     let cam = p.camera();
     assert!(cam.back().z > 0.99, "looking down: {:?}", cam.back());
     let (w, h) = p.view_size();
-    let vp = icedem_viewer::render::view_projection(&cam, w, h);
+    let vp = icedem_render::render::view_projection(&cam, w, h);
     let mut points: Vec<glam::DVec3> = (0..SPEEDS.len()).map(particle).collect();
     points.push(PLATE_CENTRE + glam::DVec3::new(0.5, 0.5, 0.0));
     let mut reach = 0.0f32;

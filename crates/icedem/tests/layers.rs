@@ -77,6 +77,7 @@ const CRATES: &[(&str, Option<&[&str]>)] = &[
     ("icedem", None),
     // The GPU engine is an engine: it sees what the CPU engine sees, not the CPU engine.
     ("icedem-gpu", Some(&["model", "physics", "files"])),
+    ("icedem-render", None),
     ("icedem-viewer", None),
     ("icedem-cli", None),
     ("icedem-py", None),

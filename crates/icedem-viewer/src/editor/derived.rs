@@ -12,7 +12,7 @@ use icedem::output::counted;
 use icedem::run::derived::{self, Line};
 use icedem::scenario::Scenario;
 
-use crate::source::Results;
+use icedem_render::source::Results;
 
 /// Lines derived from the scenario alone (cheap: on every edit): those of `icedem check`
 /// ([`derived::scenario`]).

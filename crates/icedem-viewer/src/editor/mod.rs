@@ -30,10 +30,10 @@ use icedem::run::{Progress, RunOptions, RunStatus, Summary};
 use icedem::scenario::templates::TEMPLATES;
 
 use crate::player::Player;
-use crate::source::Results;
 use dialog::{Dialog, Outcome, Purpose};
 use document::{Check, Document};
 use forms::{Form, Tab, BODIES, ERROR, FLOE_KINDS, STRUCTURE_KINDS};
+use icedem_render::source::Results;
 
 /// The kinds of a composite structure's parts (`[[structure.parts]]`).
 const PART_KINDS: [&str; 3] = ["cylinder", "cone", "mesh"];

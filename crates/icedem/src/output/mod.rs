@@ -43,7 +43,7 @@ pub use atomic::{write_atomic, PartialFile, StreamMark};
 pub use frame_store::{FrameStore, FrameStoreMark, FrameStoreWriter};
 pub use number::{counted, format_f64, significant, tick_label};
 pub use plots::{plot_results, plot_results_noting, Plotted};
-pub use preview::{render_preview, PreviewInput};
+pub use preview::{render_preview, render_preview_with, PreviewInput};
 
 pub use timeseries::{read_csv, Table, TimeSeriesWriter};
 pub use vtk::{write_mesh_vtp, write_particles_vtp, ParticleFrame, PvdCollection};

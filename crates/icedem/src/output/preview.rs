@@ -2,7 +2,7 @@
 //! view (x–z) of the particles and the structure, the still water line, a title, summary lines
 //! and a legend of the ice bodies.
 //!
-//! Rendering choices:
+//! Rendering choices (the software path; the drawer's views share its panels and scale):
 //!
 //! - Both panels share one scale [px/m] and one x pixel mapping, and each has an equal aspect
 //!   ratio (1 m in x is as many pixels as 1 m in y or z). The scale is the largest at which the
@@ -30,6 +30,19 @@
 //!
 //! The image is rendered into memory and written atomically, like the plots of
 //! [`super::plots`], whose embedded font it shares.
+//!
+//! Two paths draw the particles and the structure inside the views; everything else (header,
+//! frames, ticks, legend, the water line) is this module's in both:
+//!
+//! - a [`ViewDrawer`] — the headless GPU renderer of crate `icedem-render`, which `icedem
+//!   preview` passes to [`render_preview_with`] where a GPU adapter (lavapipe included) can
+//!   draw — draws each view through an orthographic camera fitted to its pixels, particles as
+//!   lit spheres in their body colour, the structure as a translucent shaded surface;
+//! - this module's software rasteriser (circles or blocks, the structure's silhouette and
+//!   edges, below) draws them where no drawer is given or the drawer fails. It stays because
+//!   a machine without any Vulkan, Metal, DX12 or GL adapter (a bare server, a CI runner
+//!   without mesa) must still get a preview: `check` and `preview` are the first thing a user
+//!   runs, before any GPU is set up, and this crate builds without a GPU stack at all.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -77,12 +90,100 @@ pub struct PreviewInput<'a> {
     pub lines: &'a [String],
 }
 
-/// Draws `input` as a PNG of [`WIDTH`] × [`HEIGHT`] pixels at `path`, written atomically.
+/// Draws `input` as a PNG of [`WIDTH`] × [`HEIGHT`] pixels at `path`, written atomically, by
+/// the software rasteriser alone ([`render_preview_with`] without a drawer).
 ///
 /// Particle slices of unequal length are an error; so is a file that cannot be written. Every
 /// error names `path`. Bad values (NaN positions, dangling triangle indices, huge extents) are
 /// skipped or clamped, not errors: a preview is for looking at a model, including a broken one.
 pub fn render_preview(path: &Path, input: &PreviewInput) -> Result<(), OutputError> {
+    render_preview_with(path, input, None).map(|_| ())
+}
+
+/// Which view a [`ViewDrawer`] draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViewKind {
+    /// From above (+z), x to the right, y up the picture.
+    Top,
+    /// From −y, x to the right, z up the picture.
+    Side,
+}
+
+/// The plotting area of one view as a [`ViewDrawer`] fills it: `width` × `height` pixels
+/// showing the model's (a, b) = (x, y) in the top view and (x, z) in the side view from
+/// `left`..`left + width / scale` and `bottom`..`bottom + height / scale` [m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewArea {
+    /// The view.
+    pub kind: ViewKind,
+    /// Width of the area [px].
+    pub width: u32,
+    /// Height of the area [px].
+    pub height: u32,
+    /// Model coordinate a at the left edge [m].
+    pub left: f64,
+    /// Model coordinate b at the bottom edge [m].
+    pub bottom: f64,
+    /// Pixels per metre, along a and b alike [px/m].
+    pub scale: f64,
+    /// Lower corner of everything drawn (particles, structure, water line) [m].
+    pub lo: DVec3,
+    /// Upper corner [m].
+    pub hi: DVec3,
+}
+
+/// One particle as the views draw it: finite, coordinates clamped to ±[`f64::MAX`]/8.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dot {
+    /// Centre [m].
+    pub p: DVec3,
+    /// Radius [m], ≥ 0.
+    pub r: f64,
+    /// Body id; its colour is [`body_color`].
+    pub body: u32,
+}
+
+/// What the views show, bad values left out: the particles and the structure's triangles.
+#[derive(Debug, Clone, Copy)]
+pub struct Drawable<'a> {
+    /// The particles with finite centre and radius.
+    pub dots: &'a [Dot],
+    /// The structure triangles whose three vertices exist and are finite [m].
+    pub triangles: &'a [[DVec3; 3]],
+}
+
+/// The pixel a [`ViewDrawer`] leaves where it draws nothing, so the frame's grid and the
+/// water line show through: magenta, a colour no body nor the structure has.
+pub const KEY: [u8; 3] = [255, 0, 255];
+
+/// Draws the particles and the structure of the views in place of the software rasteriser
+/// (the headless GPU renderer of crate `icedem-render`).
+pub trait ViewDrawer {
+    /// How the particles are drawn, for the top view's title, e.g. "particles as lit spheres
+    /// drawn on llvmpipe".
+    fn describe(&self) -> String;
+    /// The RGB pixels of `area` (rows top to bottom, 3 bytes a pixel) showing `what`, [`KEY`]
+    /// where nothing is drawn; an error makes the software rasteriser draw the preview.
+    fn draw(&mut self, what: &Drawable, area: &ViewArea) -> Result<Vec<u8>, String>;
+}
+
+/// Which path drew a preview's views.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Drawn {
+    /// The [`ViewDrawer`]; its description.
+    Drawer(String),
+    /// The software rasteriser; why the drawer did not (`None`: none was given, or there was
+    /// nothing to draw).
+    Software(Option<String>),
+}
+
+/// [`render_preview`], the views drawn by `drawer` where one is given and succeeds, else by
+/// the software rasteriser; says which drew them.
+pub fn render_preview_with(
+    path: &Path,
+    input: &PreviewInput,
+    drawer: Option<&mut dyn ViewDrawer>,
+) -> Result<Drawn, OutputError> {
     let (n, nr, nb) = (input.positions.len(), input.radii.len(), input.bodies.len());
     if n != nr || n != nb {
         return Err(OutputError::Content {
@@ -96,14 +197,16 @@ pub fn render_preview(path: &Path, input: &PreviewInput) -> Result<(), OutputErr
     let mut buf = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
     // plotters is third-party code fed with the model's numbers; should it still panic on some
     // input, report that as a plot error instead of taking the program down.
-    let rendered =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| render(input, &mut buf)))
-            .unwrap_or_else(|_| Err("the plotting library failed on these values".into()));
-    rendered.map_err(|message| OutputError::Plot {
+    let rendered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        render_with(input, &mut buf, drawer)
+    }))
+    .unwrap_or_else(|_| Err("the plotting library failed on these values".into()));
+    let layout = rendered.map_err(|message| OutputError::Plot {
         path: path.to_path_buf(),
         message,
     })?;
-    save_png(&buf, (WIDTH, HEIGHT), path)
+    save_png(&buf, (WIDTH, HEIGHT), path)?;
+    Ok(layout.drawn)
 }
 
 /// The colour of body `body`: a fixed qualitative palette, cycling.
@@ -155,14 +258,6 @@ const LEGEND_X: f64 = 0.62;
 const FONT: &str = "sans-serif";
 
 type Area<'b> = DrawingArea<BitMapBackend<'b, RGBPixel>, Shift>;
-
-/// One drawable particle, coordinates clamped.
-#[derive(Debug, Clone, Copy)]
-struct Dot {
-    p: DVec3,
-    r: f64,
-    body: u32,
-}
 
 /// How particles are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -243,6 +338,8 @@ struct Layout {
     legend: Legend,
     /// Pixel row of the water line in the side view, if it is inside it.
     water_row: Option<i64>,
+    /// Which path drew the views.
+    drawn: Drawn,
 }
 
 fn err(e: impl std::fmt::Display) -> String {
@@ -808,7 +905,105 @@ fn feature_edges(tris: &[[DVec3; 3]]) -> Vec<(DVec3, DVec3)> {
 }
 
 /// Draws the preview into an RGB buffer of [`WIDTH`] × [`HEIGHT`] pixels.
+/// The preview into `buf` by the software rasteriser alone (what the tests look at).
+#[cfg(test)]
 fn render(input: &PreviewInput, buf: &mut [u8]) -> Result<Layout, String> {
+    render_with(input, buf, None)
+}
+
+/// The area of `panel` as a drawer sees it.
+fn view_area(kind: ViewKind, panel: &Panel, (lo, hi): (DVec3, DVec3)) -> ViewArea {
+    ViewArea {
+        kind,
+        width: panel.w as u32,
+        height: panel.h as u32,
+        left: panel.a0,
+        bottom: panel.b0,
+        scale: panel.sa,
+        lo,
+        hi,
+    }
+}
+
+/// Both views drawn by `drawer`, or why not.
+fn drawer_views(
+    drawer: &mut dyn ViewDrawer,
+    what: &Drawable,
+    (top, side): (&Panel, &Panel),
+    bounds: (DVec3, DVec3),
+) -> Result<[Vec<u8>; 2], String> {
+    let mut draw = |kind, panel: &Panel| {
+        let rgb = drawer.draw(what, &view_area(kind, panel, bounds))?;
+        if rgb.len() != (panel.w * panel.h * 3) as usize {
+            return Err(format!(
+                "the drawer gave {} bytes for a {}x{} view",
+                rgb.len(),
+                panel.w,
+                panel.h
+            ));
+        }
+        Ok(rgb)
+    };
+    Ok([draw(ViewKind::Top, top)?, draw(ViewKind::Side, side)?])
+}
+
+/// Copies a drawer's view into the panel, leaving what lies beneath where it has [`KEY`].
+fn paste(buf: &mut [u8], panel: &Panel, rgb: &[u8]) {
+    let w = panel.w as usize;
+    for (k, px) in rgb.chunks_exact(3).enumerate() {
+        if px != KEY {
+            let (x, y) = (
+                (k % w) as i64 + i64::from(panel.x0),
+                (k / w) as i64 + i64::from(panel.y0),
+            );
+            put(buf, x, y, RGBColor(px[0], px[1], px[2]));
+        }
+    }
+}
+
+/// The top view's note on how particles are drawn and what was skipped.
+fn view_note(drawn: &Drawn, mode: Mode, skipped_dots: usize, skipped_tris: usize) -> String {
+    let mut how = match (drawn, mode) {
+        (Drawn::Drawer(d), _) => d.clone(),
+        (Drawn::Software(_), Mode::Circles) => "particles as circles of true radius".to_string(),
+        (Drawn::Software(_), Mode::Blocks) => {
+            format!("particles as blocks (≥ {CIRCLE_LIMIT} particles)")
+        }
+    };
+    if skipped_dots > 0 {
+        how.push_str(&format!(
+            " · {skipped_dots} particles with non-finite values not drawn"
+        ));
+    }
+    if skipped_tris > 0 {
+        how.push_str(&format!(" · {skipped_tris} bad triangles not drawn"));
+    }
+    how
+}
+
+/// The water line across the side view, 2 px thick; its row if it is inside the view.
+fn draw_water(buf: &mut [u8], side: &Panel, water_level: f64) -> Option<i64> {
+    if !water_level.is_finite() {
+        return None;
+    }
+    let (_, y) = side.pixel(side.a0, clamp(water_level));
+    let row = y.floor() as i64;
+    for r in [row - 1, row] {
+        for x in i64::from(side.x0)..i64::from(side.x0 + side.w) {
+            if side.contains(x, r) {
+                put(buf, x, r, WATER);
+            }
+        }
+    }
+    side.contains(i64::from(side.x0), row).then_some(row)
+}
+
+/// The preview into `buf`, the views drawn by `drawer` where one is given and succeeds.
+fn render_with(
+    input: &PreviewInput,
+    buf: &mut [u8],
+    drawer: Option<&mut dyn ViewDrawer>,
+) -> Result<Layout, String> {
     if !ensure_font() {
         return Err("the embedded font could not be loaded".into());
     }
@@ -828,7 +1023,19 @@ fn render(input: &PreviewInput, buf: &mut [u8]) -> Result<Layout, String> {
             .cloned()
             .unwrap_or_else(|| format!("body {body}"))
     };
-    let panels = bounds(&dots, &tris, input.water_level).map(|(lo, hi)| panels(lo, hi, header_h));
+    let extent = bounds(&dots, &tris, input.water_level);
+    let panels = extent.map(|(lo, hi)| panels(lo, hi, header_h));
+    let what = Drawable {
+        dots: &dots,
+        triangles: &tris,
+    };
+    let (views, drawn) = match (drawer, &panels, extent) {
+        (Some(d), Some((top, side)), Some(b)) => match drawer_views(d, &what, (top, side), b) {
+            Ok(v) => (Some(v), Drawn::Drawer(d.describe())),
+            Err(why) => (None, Drawn::Software(Some(why))),
+        },
+        _ => (None, Drawn::Software(None)),
+    };
 
     // Pass 1 (plotters): background, header, frames and ticks.
     {
@@ -846,28 +1053,14 @@ fn render(input: &PreviewInput, buf: &mut [u8]) -> Result<Layout, String> {
                     .map_err(err)?;
             }
             Some((top, side)) => {
-                let how = match mode {
-                    Mode::Circles => "particles as circles of true radius".to_string(),
-                    Mode::Blocks => {
-                        format!("particles as blocks (≥ {CIRCLE_LIMIT} particles)")
-                    }
-                };
-                let mut skipped = String::new();
-                if skipped_dots > 0 {
-                    skipped.push_str(&format!(
-                        " · {skipped_dots} particles with non-finite values not drawn"
-                    ));
-                }
-                if skipped_tris > 0 {
-                    skipped.push_str(&format!(" · {skipped_tris} bad triangles not drawn"));
-                }
+                let note = view_note(&drawn, mode, skipped_dots, skipped_tris);
                 let metres_per_px = 1.0 / top.sa;
                 draw_frame(
                     &root,
                     top,
                     ("x [m]", "y [m]"),
                     &format!(
-                        "Top view (x–y) · 1 px = {} m · {how}{skipped}",
+                        "Top view (x–y) · 1 px = {} m · {note}",
                         short(metres_per_px)
                     ),
                 )?;
@@ -886,25 +1079,17 @@ fn render(input: &PreviewInput, buf: &mut [u8]) -> Result<Layout, String> {
     if let Some((top, side)) = &panels {
         // Pass 2 (raw pixels): water line, particles over it (floating ice hides it where it
         // lies), then the structure over both.
-        if input.water_level.is_finite() {
-            let (_, y) = side.pixel(side.a0, clamp(input.water_level));
-            let row = y.floor() as i64;
-            for r in [row - 1, row] {
-                for x in i64::from(side.x0)..i64::from(side.x0 + side.w) {
-                    if side.contains(x, r) {
-                        put(buf, x, r, WATER);
-                    }
-                }
-            }
-            if side.contains(i64::from(side.x0), row) {
-                water_row = Some(row);
-            }
+        water_row = draw_water(buf, side, input.water_level);
+        if let Some([t, s]) = &views {
+            paste(buf, top, t);
+            paste(buf, side, s);
+        } else {
+            draw_particles(buf, top, &dots, mode, |p| (p.x, p.y, p.z));
+            draw_particles(buf, side, &dots, mode, |p| (p.x, p.z, -p.y));
+            let edges = feature_edges(&tris);
+            draw_structure(buf, top, &tris, &edges, |p| (p.x, p.y));
+            draw_structure(buf, side, &tris, &edges, |p| (p.x, p.z));
         }
-        draw_particles(buf, top, &dots, mode, |p| (p.x, p.y, p.z));
-        draw_particles(buf, side, &dots, mode, |p| (p.x, p.z, -p.y));
-        let edges = feature_edges(&tris);
-        draw_structure(buf, top, &tris, &edges, |p| (p.x, p.y));
-        draw_structure(buf, side, &tris, &edges, |p| (p.x, p.z));
     }
     Ok(Layout {
         top: panels.map(|p| p.0),
@@ -912,6 +1097,7 @@ fn render(input: &PreviewInput, buf: &mut [u8]) -> Result<Layout, String> {
         mode,
         legend,
         water_row,
+        drawn,
     })
 }
 

@@ -10,7 +10,7 @@ use icedem::output::{AnimationWriter, FrameStoreWriter};
 /// A drawing device, or `None` (the test skips) when there is none and
 /// `ICEDEM_REQUIRE_GPU` is unset; with it set, a missing device fails the test.
 pub fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
-    match icedem_viewer::headless::device() {
+    match icedem_render::headless::device() {
         Ok(d) => Some(d),
         Err(e) if std::env::var_os("ICEDEM_REQUIRE_GPU").is_none() => {
             eprintln!("skipped: {e}");

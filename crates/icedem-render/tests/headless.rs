@@ -10,11 +10,11 @@ use common::*;
 use glam::DVec3;
 use icedem::output::frame_store::FrameRef;
 use icedem::output::FrameStoreWriter;
-use icedem_viewer::camera::View;
-use icedem_viewer::colour::{ColorBy, ColorMap, Range};
-use icedem_viewer::headless::{Painter, Picture};
-use icedem_viewer::render::view_projection;
-use icedem_viewer::source::Results;
+use icedem_render::camera::View;
+use icedem_render::colour::{ColorBy, ColorMap, Range};
+use icedem_render::headless::{Painter, Picture};
+use icedem_render::render::view_projection;
+use icedem_render::source::Results;
 
 const W: u32 = 480;
 const H: u32 = 320;
@@ -141,11 +141,11 @@ fn a_picture_has_its_colour_bar_and_saves_by_extension() {
     assert!(right(ColorMap::Turbo.at(1.0)) && right(ColorMap::Turbo.at(0.0)));
     for ext in ["png", "jpg", "bmp"] {
         let out = dir.path().join(format!("pic.{ext}"));
-        icedem_viewer::headless::save_image(&rgb, (W, H), &out).unwrap();
+        icedem_render::headless::save_image(&rgb, (W, H), &out).unwrap();
         let img = image::open(&out).unwrap();
         assert_eq!((img.width(), img.height()), (W, H), "{ext}");
     }
-    let bad = icedem_viewer::headless::save_image(&rgb, (W, H), &dir.path().join("pic.tiff"));
+    let bad = icedem_render::headless::save_image(&rgb, (W, H), &dir.path().join("pic.tiff"));
     assert!(bad.unwrap_err().to_string().contains(".png, .jpg"));
 }
 
@@ -226,7 +226,7 @@ fn drawing_needs_nothing_a_webgl2_adapter_lacks_and_a_lack_is_named() {
         return;
     }
     // The adapter chosen for drawing has what drawing needs.
-    let needs = icedem_viewer::headless::needs();
+    let needs = icedem_render::headless::needs();
     let adapter = icedem_gpu::device::choose_adapter(&needs, wgpu::Backends::all()).unwrap();
     assert!(needs.missing(&adapter).is_empty());
     // Needs that no adapter meets: the error names each adapter and what it lacks.
@@ -246,7 +246,7 @@ fn drawing_needs_nothing_a_webgl2_adapter_lacks_and_a_lack_is_named() {
         )),
         "{why}"
     );
-    let e = icedem_viewer::headless::RenderError::NoAdapter(why).to_string();
+    let e = icedem_render::headless::RenderError::NoAdapter(why).to_string();
     assert!(
         e.starts_with("no usable GPU adapter for drawing (") && e.contains("mesa-vulkan-drivers"),
         "{e}"

@@ -6,7 +6,7 @@ use common::*;
 use glam::DVec3;
 use icedem::output::frame_store::{Frame, FrameRef};
 use icedem::output::{AnimationWriter, FrameStoreWriter, ParticleFrame};
-use icedem_viewer::source::Results;
+use icedem_render::source::Results;
 
 #[test]
 fn a_folder_gives_frames_mesh_figures_and_breaks() {
@@ -175,7 +175,7 @@ fn write_crushed_store(dir: &std::path::Path) {
 
 #[test]
 fn a_frame_store_gives_the_start_of_the_run_from_its_frame_0() {
-    use icedem_viewer::colour::ColorBy;
+    use icedem_render::colour::ColorBy;
     let dir = tempfile::tempdir().unwrap();
     write_crushed_store(dir.path());
     let mut r = Results::open(dir.path()).unwrap();
@@ -237,7 +237,7 @@ fn a_dat_file_gives_the_start_of_the_run_by_particle_id() {
     let d0 = r.initial_diameters(1).unwrap();
     assert_eq!(d0[..2], [0.5, 0.3]);
     assert!(d0[2].is_nan(), "id 7 is not in the first frame: {d0:?}");
-    let v = icedem_viewer::colour::ColorBy::CrushedFraction
+    let v = icedem_render::colour::ColorBy::CrushedFraction
         .values(&f, Some(&d0))
         .unwrap();
     assert!(

@@ -7,11 +7,11 @@ use common::*;
 use glam::DVec3;
 use icedem::output::frame_store::FrameRef;
 use icedem::output::FrameStoreWriter;
-use icedem_viewer::headless::{
+use icedem_render::headless::{
     ffmpeg_available, png_folder, render_video, Painter, Picture, VideoOutput,
 };
-use icedem_viewer::render::view_projection;
-use icedem_viewer::source::Results;
+use icedem_render::render::view_projection;
+use icedem_render::source::Results;
 
 fn picture() -> Picture {
     Picture {
@@ -164,7 +164,7 @@ fn a_speed_has_one_colour_in_every_frame_of_a_video() {
     let mut picture = Picture {
         width: 480,
         height: 320,
-        view: icedem_viewer::camera::View::Top,
+        view: icedem_render::camera::View::Top,
         orthographic: true,
         ..Picture::default()
     };
