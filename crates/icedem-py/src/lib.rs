@@ -1,8 +1,10 @@
 //! `icedem._icedem`: the Rust half of the Python package `icedem` (DESIGN.md: "Python is a
 //! face of the library, not of the binary"). It calls the same library functions as the CLI:
-//! scenarios ([`scenario`]), runs and resumes ([`run`]), result files ([`results`]) and the
-//! closed-form design-standard loads ([`standards`]). The pure-Python layer
-//! (`python/icedem/__init__.py`) turns tables into pandas DataFrames and draws the progress bar.
+//! scenarios ([`scenario`]), runs and resumes ([`run`]), result files ([`results`]),
+//! pictures of them through the headless renderer ([`render`]) and the closed-form
+//! design-standard loads ([`standards`]). The pure-Python layer
+//! (`python/icedem/__init__.py`) turns tables into pandas DataFrames and draws the progress
+//! bar.
 //!
 //! Every error becomes a Python exception of [`errors`]; a panic inside the library is caught
 //! ([`guarded`]) and raised as `icedem.IcedemError`, never a crash of the interpreter.
@@ -12,6 +14,7 @@ use pyo3::prelude::*;
 mod check;
 mod convert;
 mod errors;
+mod render;
 mod results;
 mod run;
 mod scenario;
@@ -35,6 +38,7 @@ fn _icedem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::resume, m)?)?;
     m.add_class::<results::FrameStore>()?;
     m.add_function(wrap_pyfunction!(results::read_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(standards::iso_crushing, m)?)?;
     m.add_function(wrap_pyfunction!(standards::korzhavin, m)?)?;
     m.add_function(wrap_pyfunction!(standards::croasdale, m)?)?;

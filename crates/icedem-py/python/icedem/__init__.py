@@ -19,7 +19,7 @@ import builtins as _builtins
 import json
 import os
 import sys
-from typing import Any, Dict, Iterator, List, Optional, Union
+from typing import Any, Dict, Iterator, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -395,4 +395,64 @@ class Results:
     def scenario(self) -> Scenario:
         """The resolved scenario the run was made of (``scenario.resolved.toml``)."""
         return Scenario.from_file(os.path.join(self.dir, "scenario.resolved.toml"))
+
+    def render(
+        self,
+        path: PathLike,
+        time: Optional[float] = None,
+        color_by: Optional[str] = None,
+        map: Optional[str] = None,  # noqa: A002 - the CLI's option name
+        range: Optional[Tuple[float, float]] = None,  # noqa: A002 - the CLI's option name
+        camera: Optional[str] = None,
+        ortho: bool = False,
+        zoom: Optional[float] = None,
+        size: Optional[Tuple[int, int]] = None,
+        background: Optional[str] = None,
+        structure_color: Optional[str] = None,
+        water_color: Optional[str] = None,
+        water: bool = True,
+        breaks: bool = False,
+        flat: bool = False,
+        color_bar: bool = True,
+    ) -> float:
+        """Draws a frame of the folder into the picture ``path`` (PNG, JPEG or BMP by its
+        extension) with the headless GPU renderer, exactly as ``icedem render DIR -o PATH``
+        with the same options does, and returns the frame's time [s].
+
+        ``time`` [s]: the last frame at or before it (``None``: the last frame). The other
+        keywords are the CLI's options (``icedem render --help``); ``None`` keeps the CLI's
+        default: ``color_by`` (``speed``; ``diameter``, ``crushed-fraction``, ``constant``,
+        ``body``, ``height``, ``broken-bonds``, ``spin``, ``x``, ``y``, ``vx``, ``vy``, ``vz``,
+        ``wx``, ``wy``, ``wz``), ``map`` (``turbo``; ``viridis``, ``rainbow``, ``greys``),
+        ``range`` (``(min, max)`` in the unit of ``color_by``; default the picture's own),
+        ``camera`` (``iso``; ``x``, ``y``, ``top``), ``ortho``, ``zoom`` (1), ``size``
+        (``(width, height)`` [pixels], 1280×720), ``background`` (``#rrggbb``),
+        ``structure_color`` and ``water_color`` (``#rrggbbaa`` or ``#rrggbb``), ``water=False``
+        (``--no-water``), ``breaks``, ``flat``, ``color_bar=False`` (``--no-color-bar``).
+
+        The GIL is released while it draws. Raises :class:`IcedemError` with the CLI's
+        message when no GPU adapter can draw (lavapipe, ``mesa-vulkan-drivers``, is one) or
+        an option is wrong, :class:`ResultsError` when the folder cannot be read; the
+        folder's warnings are issued as Python warnings."""
+        t, warnings_ = _icedem.render(
+            self.dir,
+            os.fspath(path),
+            time=time,
+            color_by=color_by,
+            map=map,
+            range=range,
+            camera=camera,
+            ortho=ortho,
+            zoom=zoom,
+            size=size,
+            background=background,
+            structure_color=structure_color,
+            water_color=water_color,
+            water=water,
+            breaks=breaks,
+            flat=flat,
+            color_bar=color_bar,
+        )
+        _warn_all(warnings_)
+        return t
 

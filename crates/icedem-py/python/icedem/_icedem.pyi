@@ -126,6 +126,28 @@ def resume(
     plots: bool = True,
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def read_csv(path: _Path) -> Tuple[List[str], npt.NDArray[np.float64]]: ...
+def render(
+    dir: _Path,
+    path: _Path,
+    time: Optional[float] = None,
+    color_by: Optional[str] = None,
+    map: Optional[str] = None,
+    range: Optional[Tuple[float, float]] = None,
+    camera: Optional[str] = None,
+    ortho: bool = False,
+    zoom: Optional[float] = None,
+    size: Optional[Tuple[int, int]] = None,
+    background: Optional[str] = None,
+    structure_color: Optional[str] = None,
+    water_color: Optional[str] = None,
+    water: bool = True,
+    breaks: bool = False,
+    flat: bool = False,
+    color_bar: bool = True,
+) -> Tuple[float, List[str]]:
+    """Draws frame ``time`` [s] of the results at ``dir`` into the picture ``path`` as
+    ``icedem render`` does (see ``icedem.Results.render``); returns the frame's time [s] and
+    the folder's warnings. ``None`` keeps the CLI's default."""
 
 _Breakdown = Dict[str, Any]
 
