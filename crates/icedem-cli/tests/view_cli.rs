@@ -619,7 +619,7 @@ fn preview_is_drawn_by_the_renderer_where_an_adapter_exists() {
         img.pixels()
             .filter(|p| {
                 let [r, g, b] = p.0;
-                r > 80 && r < 200 && r.abs_diff(g) < 12 && b.abs_diff(g) < 20 && r < 225
+                r > 80 && r < 200 && r.abs_diff(g) < 12 && b.abs_diff(g) < 20
             })
             .count()
     };

@@ -36,8 +36,8 @@ def test_render_is_the_cli_picture(tmp_path, icedem_bin, short_run):
     py = tmp_path / "py.png"
     t = render_or_skip(short_run, py, time=0.05, color_by="body", size=(320, 240))
     assert png_size(py) == (320, 240)
-    # The last frame at or before 0.05 s, frames 0.02 s apart.
-    assert abs(t - 0.04) < 1e-9
+    # The last frame at or before 0.05 s, frames about 0.02 s apart (at whole steps).
+    assert 0.03 < t <= 0.05, t
     cli = tmp_path / "cli.png"
     args = [icedem_bin, "render", short_run.dir, "--time", "0.05", "--color-by", "body",
             "--size", "320x240", "-o", str(cli)]
