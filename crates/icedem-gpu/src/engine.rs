@@ -52,6 +52,23 @@ pub(crate) const BONDS_WGSL: &str = include_str!("stages/bonds.wgsl");
 pub(crate) const INTEGRATE_WGSL: &str = include_str!("stages/integrate.wgsl");
 const MOTION_WGSL: &str = include_str!("stages/motion.wgsl");
 
+/// Every kernel source of the backend, by label: what [`crate::shader`]'s tests compose
+/// and validate without a device.
+#[cfg(test)]
+pub(crate) fn kernel_sources() -> [(&'static str, &'static str); 8] {
+    use crate::stages::{neighbors, panels, scan, structure};
+    [
+        ("contacts", CONTACTS_WGSL),
+        ("bonds", BONDS_WGSL),
+        ("integrate", INTEGRATE_WGSL),
+        ("motion", MOTION_WGSL),
+        ("neighbors", neighbors::WGSL),
+        ("panels", panels::WGSL),
+        ("scan", scan::WGSL),
+        ("structure", structure::WGSL),
+    ]
+}
+
 /// A model on the GPU.
 pub struct GpuEngine {
     /// The device.

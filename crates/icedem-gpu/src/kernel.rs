@@ -15,8 +15,8 @@ pub const WORKGROUP: u32 = 64;
 /// Workgroups per dispatch dimension, at most (WebGPU's limit).
 const MAX_GROUPS: u32 = 65_535;
 
-/// The shared WGSL prelude: the workgroup size and the item index of a 2D grid (the module
-/// `icedem::common` every kernel imports).
+/// The shared WGSL prelude: the workgroup size and the item index of a 2D grid (the part
+/// `icedem::common` of the library, [`crate::shader`]).
 pub const COMMON_WGSL: &str = include_str!("common.wgsl");
 
 /// How a kernel uses one of its buffers.
@@ -228,13 +228,16 @@ impl Kernel {
     }
 }
 
-/// The device's module of a kernel's `source`, after the WGSL library ([`crate::shader`]).
+/// The device's module of a kernel's `source`, built against the WGSL library
+/// ([`crate::shader`]) and handed over as naga IR. The library and every kernel are ours and
+/// composed by the tests, so a failure here is a bug in them, never a user's input.
 fn shader_module(gpu: &Gpu, label: &str, source: &str) -> wgpu::ShaderModule {
-    let text = crate::shader::compose(source);
+    let module = crate::shader::compose(label, source)
+        .unwrap_or_else(|e| panic!("WGSL kernel {label} does not compose: {e}"));
     gpu.device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(text.into()),
+            source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
         })
 }
 

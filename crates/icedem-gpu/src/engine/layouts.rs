@@ -69,9 +69,9 @@ gpu_struct! {
         pub l: f32,
         /// Particles [-].
         pub n: u32,
-        pub pad0: u32,
-        pub pad1: u32,
-        pub pad2: u32,
+        pub pad_a: u32,
+        pub pad_b: u32,
+        pub pad_c: u32,
     }
 }
 
@@ -95,9 +95,9 @@ gpu_struct! {
     #[derive(Clone, Copy, Pod, Zeroable)]
     pub(crate) struct BondClassGpu as "BondClass" {
         pub law: u32,
-        pub pad0: u32,
-        pub pad1: u32,
-        pub pad2: u32,
+        pub pad_a: u32,
+        pub pad_b: u32,
+        pub pad_c: u32,
         pub konst: GpuBondConst,
     }
 }

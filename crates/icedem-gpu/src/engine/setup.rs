@@ -68,9 +68,9 @@ impl ContactsSetup {
                 dt: model.dt as f32,
                 l: state.l as f32,
                 n: state.n,
-                pad0: 0,
-                pad1: 0,
-                pad2: 0,
+                pad_a: 0,
+                pad_b: 0,
+                pad_c: 0,
             },
         );
         let k = Kernel::auto(gpu, "contacts", CONTACTS_WGSL, "compute_contacts");
@@ -114,9 +114,9 @@ impl BondsSetup {
             .iter()
             .map(|(law, konst)| BondClassGpu {
                 law: *law as u32,
-                pad0: 0,
-                pad1: 0,
-                pad2: 0,
+                pad_a: 0,
+                pad_b: 0,
+                pad_c: 0,
                 konst: GpuBondConst::from(konst),
             })
             .collect();

@@ -42,9 +42,9 @@ struct BondLaw {
     failure: u32,              // BOND_SEED or BOND_MOHR_COULOMB
     friction: f32,             // tan φb [-] (Mohr–Coulomb)
     compressive_strength: f32, // σcb [Pa] (Mohr–Coulomb)
-    pad0: f32,
-    pad1: f32,
-    pad2: f32,
+    pad_a: f32,
+    pad_b: f32,
+    pad_c: f32,
 }
 
 // Geometry of a bond disc (BondDisc).
@@ -64,8 +64,8 @@ struct BondConst {
     cs: f32, // shear damping [N·s/m]
     ct: f32, // twist damping [N·m·s]
     cb: f32, // bending damping [N·m·s]
-    pad0: f32,
-    pad1: f32,
+    pad_a: f32,
+    pad_b: f32,
 }
 
 // Accumulated elastic load of an intact bond in the current bond frame (BondState). Each

@@ -57,9 +57,9 @@ struct WaterLaw {
     has_wave: u32,
     wave_ramp: f32,
     time: f32,
-    pad0: f32,
-    pad1: f32,
-    pad2: f32,
+    pad_a: f32,
+    pad_b: f32,
+    pad_c: f32,
     wave: WaveKinematics,
 }
 
