@@ -39,7 +39,9 @@ def test_sigint_leaves_a_resumable_folder(tmp_path):
     # Wait until it steps (its first progress report), then Ctrl-C.
     first = child.stdout.readline()
     assert first.startswith("step"), first + child.stderr.read()
-    time.sleep(0.5)
+    # At once: the first report means it has stepped, and a loaded machine (a build beside
+    # the tests) could let a longer wait see the short run finish first.
+    time.sleep(0.05)
     child.send_signal(signal.SIGINT)
     try:
         rest, err = child.communicate(timeout=120)
