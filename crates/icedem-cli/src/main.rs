@@ -72,8 +72,14 @@ enum Command {
     /// Run the validation suite: analytic cases, virtual strength tests and DEM loads against
     /// the design standards; writes DIR/report.md and exits non-zero if an analytic case fails.
     Validate(validate::ValidateArgs),
-    /// Print the JSON Schema of the scenario file.
-    Schema,
+    /// Print the JSON Schema of the scenario file (`--study`: of the study file of `icedem
+    /// study`), for editors; docs/scenario-reference.md and docs/study-reference.md are the
+    /// same keys in words.
+    Schema {
+        /// The study file's schema instead of the scenario's.
+        #[arg(long)]
+        study: bool,
+    },
     /// Benchmark a backend on a fixed bonded plate (particle-steps/s, bytes/particle, time per stage).
     Bench(bench::BenchArgs),
     /// Play a results folder (or an ANIMATION_3D.DAT file) in a 3D window: playback, camera,
@@ -94,7 +100,8 @@ enum Command {
     /// Draw the frames of a results folder to a video (MP4 through ffmpeg, else PNGs).
     Video(view::VideoArgs),
     /// Design-load studies: a grid or a Monte Carlo sample of a scenario's keys, run on this
-    /// machine or as a Slurm job array, gathered into one table beside the standards.
+    /// machine or as a Slurm job array, gathered into one table beside the standards. The
+    /// study file's keys: docs/study-reference.md; its JSON Schema: `icedem schema --study`.
     Study(study::StudyArgs),
 }
 
@@ -240,8 +247,12 @@ fn dispatch(command: Command) -> Result<()> {
         Command::Standard(args) => standard::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Validate(args) => validate::run(&args),
-        Command::Schema => {
-            println!("{}", scenario::json_schema());
+        Command::Schema { study } => {
+            if study {
+                println!("{}", icedem::study::json_schema());
+            } else {
+                println!("{}", scenario::json_schema());
+            }
             Ok(())
         }
         Command::Bench(args) => bench::run(&args),

@@ -205,28 +205,17 @@ fn check(args: &CheckArgs) -> Result<()> {
         keys.join(", "),
         study.base.name
     );
-    println!(
-        "  {:<6} {:<40} {:>10} {:>9} {:>15}",
-        "point", "values", "particles", "steps", "particle-steps"
-    );
     let mut sizes = Vec::new();
     let mut largest: Option<(u128, icedem::model::Model)> = None;
     for p in &points {
         let (s, model) = size(p, &args.file)?;
         let work = s.particles as u128 * s.steps as u128;
-        println!(
-            "  {:<6} {:<40} {:>10} {:>9} {:>15.3e}",
-            p.point.id,
-            p.point.describe(),
-            s.particles,
-            s.steps,
-            work as f64
-        );
         if largest.as_ref().is_none_or(|(w, _)| work > *w) {
             largest = Some((work, model));
         }
         sizes.push(s);
     }
+    print!("{}", points_table(&points, &sizes));
     let total: f64 = sizes
         .iter()
         .map(|s| s.particles as f64 * s.steps as f64)
@@ -268,6 +257,48 @@ fn check(args: &CheckArgs) -> Result<()> {
         ),
     }
     Ok(())
+}
+
+/// The points as `study check` prints them: a line per point (its id, values, particles,
+/// steps and particle-steps) under a header, each column as wide as its widest cell, the
+/// numbers right-aligned.
+fn points_table(points: &[PointScenario], sizes: &[Size]) -> String {
+    let header = ["point", "values", "particles", "steps", "particle-steps"];
+    let rows: Vec<[String; 5]> = points
+        .iter()
+        .zip(sizes)
+        .map(|(p, s)| {
+            [
+                p.point.id.clone(),
+                p.point.describe(),
+                s.particles.to_string(),
+                s.steps.to_string(),
+                format!("{:.3e}", s.particles as f64 * s.steps as f64),
+            ]
+        })
+        .collect();
+    let mut width = header.map(|h| h.chars().count());
+    for r in &rows {
+        for (w, cell) in width.iter_mut().zip(r) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: [&str; 5]| {
+        let [id, values, particles, steps, work] = cells;
+        let [w0, w1, w2, w3, w4] = width;
+        format!("  {id:<w0$}  {values:<w1$}  {particles:>w2$}  {steps:>w3$}  {work:>w4$}\n")
+    };
+    let mut out = line(header);
+    for r in &rows {
+        out.push_str(&line([
+            r[0].as_str(),
+            r[1].as_str(),
+            r[2].as_str(),
+            r[3].as_str(),
+            r[4].as_str(),
+        ]));
+    }
+    out
 }
 
 /// Wall time of `times` run `jobs` at a time, longest first, each on the first free slot.
@@ -747,30 +778,26 @@ fn status(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes the table and the report; returns the number of failed points.
+/// Writes the table and the report ([`st::collect::collect`]); returns the number of failed
+/// points.
 fn collect(dir: &Path, quiet_list: bool) -> Result<usize> {
-    let manifest = Manifest::read(dir).map_err(anyhow::Error::msg)?;
-    let rows = st::table::rows(dir, &manifest);
-    let csv = st::table::csv(&manifest.keys, &rows);
-    let path = dir.join(folder::TABLE);
-    icedem::output::write_atomic(&path, csv.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
-    let count = |s: PointStatus| rows.iter().filter(|r| r.state.status == s).count();
-    let (finished, failed) = (count(PointStatus::Finished), count(PointStatus::Failed));
+    let c = st::collect::collect(dir).map_err(anyhow::Error::msg)?;
     println!(
-        "wrote {} ({} rows: {finished} finished, {failed} failed, {} not done)",
-        path.display(),
-        rows.len(),
-        rows.len() - finished - failed
+        "wrote {} ({} rows: {} finished, {} failed, {} not done)",
+        c.table.display(),
+        c.rows,
+        c.finished,
+        c.failed,
+        c.rows - c.finished - c.failed
     );
-    let written = st::report::write(dir, &manifest, &rows).map_err(anyhow::Error::msg)?;
-    for p in written
+    for p in c
+        .written
         .iter()
-        .take(if quiet_list { 1 } else { written.len() })
+        .take(if quiet_list { 1 } else { c.written.len() })
     {
         println!("wrote {}", p.display());
     }
-    Ok(failed)
+    Ok(c.failed)
 }
 
 /// `icedem new` of a study template: the study file, and beside it the base scenario it

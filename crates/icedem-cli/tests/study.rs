@@ -384,7 +384,61 @@ fn monte_carlo_points_are_drawn_reproducibly_within_bounds_and_the_templates_che
             }),
             "{t}"
         );
+        assert_aligned(&t);
     }
+}
+
+/// The points table of `study check` (the lines between the first and `total:`): every line
+/// as long, each header's column starting where its cells start (left-aligned: the id and
+/// values) or ending where they end (right-aligned: the numbers).
+fn assert_aligned(t: &str) {
+    let lines: Vec<&str> = t
+        .lines()
+        .skip_while(|l| !l.trim_start().starts_with("point "))
+        .take_while(|l| !l.starts_with("total:"))
+        .collect();
+    assert!(lines.len() > 2, "no points table in:\n{t}");
+    let chars = |l: &str| l.chars().collect::<Vec<char>>();
+    let header = chars(lines[0]);
+    let at = |name: &str| {
+        let h: String = header.iter().collect();
+        h.find(name).map(|b| h[..b].chars().count()).unwrap()
+    };
+    let values = at("values");
+    let particles_end = at("particles") + "particles".len();
+    let work_end = header.len();
+    for l in &lines[1..] {
+        let c = chars(l);
+        assert_eq!(c.len(), header.len(), "ragged line {l:?} in:\n{t}");
+        assert!(
+            c[values - 1] == ' ' && c[values] != ' ',
+            "values of {l:?} not under the header in:\n{t}"
+        );
+        assert!(
+            c[particles_end - 1].is_ascii_digit() && c[particles_end] == ' ',
+            "particles of {l:?} not under the header in:\n{t}"
+        );
+        assert!(c[work_end - 1].is_ascii_digit(), "{l:?}");
+    }
+}
+
+#[test]
+fn the_study_file_has_a_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = icedem(&["schema", "--study"], dir.path());
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("\"title\": \"IceDEM study file\""), "{t}");
+    for key in [
+        "\"monte_carlo\"",
+        "\"exceedance_probability\"",
+        "\"truncated-normal\"",
+        "\"RawScenario\"",
+    ] {
+        assert!(t.contains(key), "{key} missing");
+    }
+    let help = text(&icedem(&["schema", "--help"], dir.path()));
+    assert!(help.contains("--study"), "{help}");
 }
 
 #[test]

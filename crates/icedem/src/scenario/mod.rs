@@ -13,7 +13,7 @@ pub mod presets;
 pub mod raw;
 mod reference;
 mod resolve;
-mod schema;
+pub(crate) mod schema;
 mod schema_check;
 pub mod templates;
 pub mod validate;

@@ -84,11 +84,13 @@ pub(crate) struct NumberRule {
     pub max: Option<f64>,
     /// A bound the value must exceed.
     pub exclusive_min: Option<f64>,
+    /// A bound the value must stay below.
+    pub exclusive_max: Option<f64>,
 }
 
 impl NumberRule {
     /// The rule of a key's schema (its own fields, or those of its non-null branch).
-    fn of(schema: &Value) -> NumberRule {
+    pub(crate) fn of(schema: &Value) -> NumberRule {
         let get = |k: &str| {
             schema
                 .get(k)
@@ -106,6 +108,7 @@ impl NumberRule {
             min: get("minimum").filter(|&m| !(unsigned && m == 0.0)),
             max: get("maximum"),
             exclusive_min: get("exclusiveMinimum"),
+            exclusive_max: get("exclusiveMaximum"),
         }
     }
 
@@ -115,12 +118,20 @@ impl NumberRule {
         let bad = v.is_nan()
             || self.min.is_some_and(|m| v < m)
             || self.max.is_some_and(|m| v > m)
-            || self.exclusive_min.is_some_and(|m| v <= m);
+            || self.exclusive_min.is_some_and(|m| v <= m)
+            || self.exclusive_max.is_some_and(|m| v >= m);
         bad.then(|| self.range_text()).flatten()
     }
 
     pub fn range_text(&self) -> Option<String> {
         let n = fmt_num;
+        if let Some(hi) = self.exclusive_max {
+            return Some(match (self.min, self.exclusive_min) {
+                (Some(lo), _) => format!("must be ≥ {} and < {}", n(lo), n(hi)),
+                (None, Some(lo)) => format!("must be > {} and < {}", n(lo), n(hi)),
+                (None, None) => format!("must be < {}", n(hi)),
+            });
+        }
         match (self.min, self.max, self.exclusive_min) {
             (Some(lo), Some(hi), _) => Some(format!("must lie in {}..={}", n(lo), n(hi))),
             (Some(lo), None, _) => Some(format!("must be ≥ {}", n(lo))),

@@ -15,19 +15,11 @@
 
 use super::design::{key, Errors};
 pub use super::design::{Design, MAX_POINTS};
+use super::schema;
+pub use super::schema::{DEFAULT_CR, DEFAULT_EXCEEDANCE, VERSION};
 use super::{Key, StudyError};
 use std::path::{Path, PathBuf};
 use toml_edit::{Table, Value};
-
-/// The study file format this program reads.
-pub const VERSION: i64 = 1;
-
-/// Default exceedance probability at which the report states the Monte Carlo load [-].
-pub const DEFAULT_EXCEEDANCE: f64 = 0.01;
-
-/// Default ISO 19906 ice strength coefficient C_R for the table [Pa]: the temperate value
-/// (Baltic, Bohai) that `icedem validate` uses for the Bohai-like template ice.
-pub const DEFAULT_CR: f64 = 1.8e6;
 
 /// A study, read and checked; its points come from [`super::points`].
 #[derive(Debug, Clone)]
@@ -95,22 +87,13 @@ pub fn parse(source: &str, file: &Path, dir: &Path) -> Result<Study, StudyError>
         }
     };
     let root = doc.as_table();
-    const KNOWN: [&str; 8] = [
-        "version",
-        "title",
-        "base",
-        "set",
-        "grid",
-        "monte_carlo",
-        "report",
-        "standards",
-    ];
+    let known = schema::keys("");
     for (k, item) in root.iter() {
-        if !KNOWN.contains(&k) {
+        if !known.contains(&k) {
             errs.item(
                 item,
                 k,
-                format!("is not a study key (expected one of {})", KNOWN.join(", ")),
+                format!("is not a study key (expected one of {})", known.join(", ")),
             );
         }
     }
@@ -249,51 +232,53 @@ fn design(root: &Table, errs: &mut Errors) -> Option<Design> {
     }
 }
 
-/// `[report] exceedance_probability` and `[standards] cr`.
+/// `[report] exceedance_probability` and `[standards] cr`, their defaults and ranges those
+/// the schema declares ([`schema`]).
 fn report_settings(root: &Table, errs: &mut Errors) -> (f64, f64) {
-    let mut p = DEFAULT_EXCEEDANCE;
-    let mut cr = DEFAULT_CR;
-    for (table, key, out, check) in [
-        (
-            "report",
-            "exceedance_probability",
-            &mut p,
-            (|x: f64| x > 0.0 && x < 1.0) as fn(f64) -> bool,
-        ),
-        ("standards", "cr", &mut cr, |x: f64| {
-            x > 0.0 && x.is_finite()
-        }),
-    ] {
-        let Some(item) = root.get(table) else {
-            continue;
-        };
-        let Some(t) = item.as_table_like() else {
-            errs.item(item, table, "must be a table");
-            continue;
-        };
-        for (k, v) in t.iter() {
-            if k != key {
-                errs.item(
-                    v,
-                    &format!("{table}.{k}"),
-                    format!("is not a key of [{table}] (expected {key})"),
-                );
-            }
-        }
-        if let Some(v) = t.get(key) {
-            match super::design::number(v) {
-                Some(x) if check(x) => *out = x,
-                _ => errs.item(
-                    v,
-                    &format!("{table}.{key}"),
-                    if table == "report" {
-                        "must be a probability in (0, 1) [-]"
-                    } else {
-                        "must be a strength coefficient > 0 [Pa]"
-                    },
-                ),
-            }
+    let p = number_setting(root, "report", "exceedance_probability", errs);
+    let cr = number_setting(root, "standards", "cr", errs);
+    (p.unwrap_or(DEFAULT_EXCEEDANCE), cr.unwrap_or(DEFAULT_CR))
+}
+
+/// The number `key` of the table `table` (whose other keys are reported as unknown): its
+/// value, or `None` where it is absent or breaks its range (reported at its line).
+fn number_setting(root: &Table, table: &str, key: &str, errs: &mut Errors) -> Option<f64> {
+    let item = root.get(table)?;
+    let Some(t) = item.as_table_like() else {
+        errs.item(item, table, "must be a table");
+        return None;
+    };
+    let known = schema::keys(table);
+    for (k, v) in t.iter() {
+        if !known.contains(&k) {
+            errs.item(
+                v,
+                &format!("{table}.{k}"),
+                format!("is not a key of [{table}] (expected {})", known.join(", ")),
+            );
         }
     }
-    (p, cr)
+    let v = t.get(key)?;
+    let rule = schema::number_rule(table, key);
+    let unit = schema::unit(table, key).map_or(String::new(), |u| format!(" [{u}]"));
+    match super::design::number(v) {
+        Some(x) if x.is_finite() && rule.broken_by(x).is_none() => Some(x),
+        Some(x) if x.is_finite() => {
+            let broken = rule.broken_by(x).unwrap_or_default();
+            errs.item(v, &format!("{table}.{key}"), format!("{broken}{unit}"));
+            None
+        }
+        _ => {
+            // "must be > 0" → "must be a number > 0".
+            let range =
+                rule.range_text()
+                    .map_or(String::new(), |r| match r.strip_prefix("must be ") {
+                        Some(r) => format!(" {r}"),
+                        None => format!(" that {r}"),
+                    });
+            let rule = format!("must be a number{range}{unit}");
+            errs.item(v, &format!("{table}.{key}"), rule);
+            None
+        }
+    }
 }

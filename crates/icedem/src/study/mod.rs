@@ -9,26 +9,35 @@
 //! or a Slurm job array whose script [`slurm`] writes): this module knows files, not
 //! processes.
 //!
+//! - [`schema`]: the study file's keys, declared once (doc, type, unit, default, range): its
+//!   JSON Schema, and what the readers take their keys and rules from; [`reference`]: the
+//!   Markdown reference written from it (docs/study-reference.md).
 //! - [`file`]: the study file (TOML), read into a [`Study`] with located errors.
 //! - [`grid`] and [`monte_carlo`]: the points of each design.
 //! - [`edit`]: a point's values written into the base scenario by their dotted keys, and the
 //!   scenario parsed back, its errors moved onto the study file's lines.
 //! - [`folder`]: the study folder's layout and its manifest (`study.json`).
-//! - [`table`], [`report`], [`slurm`].
+//! - [`table`], [`report`], [`slurm`]; [`collect`]: the table and the report written from a
+//!   study folder.
 
+pub mod collect;
 pub mod design;
 pub mod edit;
 pub mod file;
 pub mod folder;
 pub mod grid;
 pub mod monte_carlo;
+pub mod reference;
 pub mod report;
+pub mod schema;
 pub mod slurm;
 pub mod table;
 
 pub use edit::{points, PointScenario};
 pub use file::{load, parse, Base, Design, Study};
 pub use folder::{Manifest, PointEntry, PointState, PointStatus};
+pub use reference::key_reference;
+pub use schema::json_schema;
 
 use crate::scenario::Diagnostic;
 use std::fmt;

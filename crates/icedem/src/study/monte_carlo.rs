@@ -4,21 +4,13 @@
 
 use super::design::{key, number, Design, Errors, MAX_POINTS};
 pub use super::design::{Distribution, Shape};
+use super::schema::{distribution_names, distributions};
 use rand::SeedableRng;
 use rand_distr::Distribution as _;
 use toml_edit::Item;
 
 /// Draws of one value tried before its bounds are called too narrow [-].
 pub const MAX_TRIES: usize = 10_000;
-
-/// The names of the distributions, as the file spells them.
-pub const NAMES: [&str; 5] = [
-    "normal",
-    "lognormal",
-    "uniform",
-    "truncated-normal",
-    "weibull",
-];
 
 /// Reads the `[monte_carlo]` table.
 pub(crate) fn read(item: &Item, errs: &mut Errors) -> Option<Design> {
@@ -79,13 +71,15 @@ pub(crate) fn read(item: &Item, errs: &mut Errors) -> Option<Design> {
     }
 }
 
-/// One key's `{ distribution = …, … }` table.
+/// One key's `{ distribution = …, … }` table: its name and parameters those the schema
+/// declares ([`super::schema`]), each parameter within its declared range.
 fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distribution> {
+    let names = distribution_names().join(", ");
     let Some(t) = item.as_table_like() else {
         errs.item(
             item,
             path,
-            format!("must be a distribution table, e.g. {{ distribution = \"normal\", mean = 0.3, std = 0.05 }} (one of {})", NAMES.join(", ")),
+            format!("must be a distribution table, e.g. {{ distribution = \"normal\", mean = 0.3, std = 0.05 }} (one of {names})"),
         );
         return None;
     };
@@ -94,71 +88,64 @@ fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distributi
         errs.item(
             item,
             &format!("{path}.distribution"),
-            format!("is missing: one of {}", NAMES.join(", ")),
+            format!("is missing: one of {names}"),
         );
         return None;
     };
     let name = name_item.as_str().unwrap_or("");
-    let (needed, optional): (&[&str], &[&str]) = match name {
-        "normal" | "lognormal" => (&["mean", "std"], &["min", "max"]),
-        "truncated-normal" => (&["mean", "std"], &["min", "max"]),
-        "uniform" => (&["min", "max"], &[]),
-        "weibull" => (&["scale", "shape"], &["location", "min", "max"]),
-        _ => {
-            errs.item(
-                name_item,
-                &format!("{path}.distribution"),
-                format!("must be one of {}", NAMES.join(", ")),
-            );
-            return None;
-        }
+    let Some(decl) = distributions().iter().find(|d| d.name == name) else {
+        errs.item(
+            name_item,
+            &format!("{path}.distribution"),
+            format!("must be one of {names}"),
+        );
+        return None;
     };
-    let mut get = |k: &str| -> Option<f64> {
-        let v = t.get(k)?;
+    let mut params = std::collections::HashMap::new();
+    for k in decl.needed.iter().chain(&decl.optional) {
+        let Some(v) = t.get(k) else { continue };
         match number(v).filter(|x| x.is_finite()) {
-            Some(x) => Some(x),
-            None => {
-                errs.item(v, &format!("{path}.{k}"), "must be a finite number");
-                None
-            }
+            Some(x) => match decl.rule(k).broken_by(x) {
+                Some(rule) => errs.item(v, &format!("{path}.{k}"), rule),
+                None => {
+                    params.insert(*k, x);
+                }
+            },
+            None => errs.item(v, &format!("{path}.{k}"), "must be a finite number"),
         }
-    };
-    let vals: Vec<Option<f64>> = needed.iter().map(|k| get(k)).collect();
-    let opts: Vec<Option<f64>> = optional.iter().map(|k| get(k)).collect();
-    unknown_and_missing(t, item, path, name, (needed, optional), &vals, errs);
+    }
+    unknown_and_missing(
+        t,
+        item,
+        path,
+        name,
+        (decl.needed.as_slice(), decl.optional.as_slice()),
+        errs,
+    );
     if errs.list.len() > before {
         return None;
     }
-    let p = |i: usize| vals[i].unwrap_or(f64::NAN);
-    let o = |k: &str| optional.iter().position(|x| *x == k).and_then(|i| opts[i]);
-    let (min, max) = (
-        o("min").unwrap_or(f64::NEG_INFINITY),
-        o("max").unwrap_or(f64::INFINITY),
-    );
+    let p = |k: &str| params.get(k).copied();
     let shape = match name {
         "normal" | "truncated-normal" => Shape::Normal {
-            mean: p(0),
-            std: p(1),
+            mean: p("mean")?,
+            std: p("std")?,
         },
         "lognormal" => Shape::LogNormal {
-            mean: p(0),
-            std: p(1),
+            mean: p("mean")?,
+            std: p("std")?,
         },
         "uniform" => Shape::Uniform,
         _ => Shape::Weibull {
-            scale: p(0),
-            shape: p(1),
-            location: o("location").unwrap_or(0.0),
+            scale: p("scale")?,
+            shape: p("shape")?,
+            location: p("location").unwrap_or(0.0),
         },
     };
-    let (min, max) = if name == "uniform" {
-        (p(0), p(1))
-    } else {
-        (min, max)
-    };
-    let bounded = o("min").is_some() || o("max").is_some();
-    let rule = broken_rule(shape, name, (min, max), bounded);
-    if let Some((k, rule)) = rule {
+    let min = p("min").unwrap_or(f64::NEG_INFINITY);
+    let max = p("max").unwrap_or(f64::INFINITY);
+    let bounded = p("min").is_some() || p("max").is_some();
+    if let Some((k, rule)) = broken_rule(name, (min, max), bounded) {
         let at = t.get(k).unwrap_or(item);
         errs.item(at, &format!("{path}.{k}"), rule);
         return None;
@@ -167,15 +154,13 @@ fn distribution(item: &Item, path: &str, errs: &mut Errors) -> Option<Distributi
 }
 
 /// Parameters the `name` distribution does not take, and those it needs but lacks, each
-/// reported at its key (`needed` and `optional`: the names it takes; `vals`: the needed ones
-/// read, `None` where absent or not a number).
+/// reported at its key (`needed` and `optional`: the names it takes).
 fn unknown_and_missing(
     t: &dyn toml_edit::TableLike,
     item: &Item,
     path: &str,
     name: &str,
     (needed, optional): (&[&str], &[&str]),
-    vals: &[Option<f64>],
     errs: &mut Errors,
 ) {
     for (k, v) in t.iter() {
@@ -195,8 +180,8 @@ fn unknown_and_missing(
             );
         }
     }
-    for (k, v) in needed.iter().zip(vals) {
-        if v.is_none() && t.get(k).is_none() {
+    for k in needed {
+        if t.get(k).is_none() {
             errs.item(
                 item,
                 &format!("{path}.{k}"),
@@ -209,29 +194,23 @@ fn unknown_and_missing(
     }
 }
 
-/// The first parameter rule a distribution breaks, as (its key, the rule): positive spreads,
-/// scales and shapes, a positive lognormal mean, min < max, and a truncated normal with a
-/// bound (`bounded`: min or max given).
+/// The first rule between a distribution's parameters it breaks, as (its key, the rule):
+/// min < max, and a truncated normal with a bound (`bounded`: min or max given). Each
+/// parameter's own range is the schema's, checked as it is read.
 fn broken_rule(
-    shape: Shape,
     name: &str,
     (min, max): (f64, f64),
     bounded: bool,
 ) -> Option<(&'static str, &'static str)> {
-    match shape {
-        Shape::Normal { std, .. } if std <= 0.0 => Some(("std", "must be > 0")),
-        Shape::LogNormal { mean, .. } if mean <= 0.0 => {
-            Some(("mean", "must be > 0 for a lognormal value"))
-        }
-        Shape::LogNormal { std, .. } if std <= 0.0 => Some(("std", "must be > 0")),
-        Shape::Weibull { scale, .. } if scale <= 0.0 => Some(("scale", "must be > 0")),
-        Shape::Weibull { shape, .. } if shape <= 0.0 => Some(("shape", "must be > 0")),
-        _ if min >= max => Some(("max", "must be > min")),
-        _ if name == "truncated-normal" && !bounded => Some((
+    if min >= max {
+        Some(("max", "must be > min"))
+    } else if name == "truncated-normal" && !bounded {
+        Some((
             "min",
             "is missing: a truncated normal needs min, max or both",
-        )),
-        _ => None,
+        ))
+    } else {
+        None
     }
 }
 
