@@ -112,50 +112,18 @@ fn print_ice(s: &Scenario, model: &Model, threads: usize) -> Result<()> {
     Ok(())
 }
 
-/// The structure section: its shape (each part of a composite), place, triangles, legs,
-/// motion and local-force panels.
+/// The structure section ([`derived::structure`]): its shape (each part of a composite
+/// under it), place, triangles, legs, motion and local-force panels.
 fn print_structure(s: &Scenario, sim: &dyn Backend) -> Result<()> {
     println!("structure");
-    match &s.structure.shape {
-        Shape::Composite { parts } => print_parts(parts)?,
-        // A lone cylinder stands upright (a part may be turned).
-        shape @ Shape::Cylinder { .. } => println!("  vertical {}", shape_words(shape)),
-        shape => println!("  {}", shape_words(shape)),
+    let mut lines = derived::structure(s, sim).into_iter();
+    if let Some(shape) = lines.next() {
+        println!("{shape}");
     }
-    let mesh = sim.mesh();
-    println!(
-        "  at [{}, {}, {}] m, {} triangles, {}",
-        s.structure.position.x,
-        s.structure.position.y,
-        s.structure.position.z,
-        mesh.triangles.len(),
-        if mesh.is_watertight() {
-            "watertight"
-        } else {
-            "open (not watertight)"
-        }
-    );
-    if s.structure.legs.len() > 1 {
-        let legs: Vec<String> = s
-            .structure
-            .legs
-            .iter()
-            .map(|o| format!("[{}, {}]", o.x, o.y))
-            .collect();
-        println!("  {} legs at offsets {}", legs.len(), legs.join(", "));
+    if let Shape::Composite { parts } = &s.structure.shape {
+        print_parts(parts)?;
     }
-    print_lines(derived::dynamics(s));
-    if let Some(layout) = sim.panels() {
-        let p = s.structure.panels.as_ref();
-        println!(
-            "  {} local-force panels: {} rows of {} m from z = {} m, {:.1}° each",
-            layout.count(),
-            p.map_or(0, |p| p.rows),
-            p.map_or(0.0, |p| p.row_height),
-            p.map_or(0.0, |p| p.bottom),
-            p.map_or(0.0, |p| p.angle.to_degrees())
-        );
-    }
+    print_lines(lines);
     Ok(())
 }
 
@@ -365,37 +333,14 @@ pub fn preview(s: &Scenario, output: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A shape in words: `cylinder R = 5 m, H = 20 m`, `upward cone, waterline diameter …`.
-fn shape_words(shape: &Shape) -> String {
-    match shape {
-        Shape::Cylinder { radius, height } => format!("cylinder R = {radius} m, H = {height} m"),
-        Shape::Cone {
-            direction,
-            waterline_diameter,
-            angle,
-            ..
-        } => format!(
-            "{} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
-            direction.name(),
-            angle.to_degrees()
-        ),
-        Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
-        Shape::Composite { .. } => "composite".into(),
-    }
-}
-
 /// The parts of a composite structure, with their triangle counts, and a warning for each
 /// pair of parts that intersect.
 fn print_parts(parts: &[icedem::scenario::Part]) -> Result<()> {
     use icedem::assemble::structure::{part_mesh, parts_overlap, Overlap};
-    println!(
-        "  composite structure of {}, moving as one:",
-        icedem::output::counted(parts.len() as u64, "part", "parts")
-    );
     let mut meshes = Vec::with_capacity(parts.len());
     for p in parts {
         let mesh = part_mesh(p)?;
-        let what = shape_words(&p.shape);
+        let what = derived::shape_words(&p.shape);
         println!(
             "    {}: {what} at [{}, {}, {}] m, {} triangles",
             p.name,

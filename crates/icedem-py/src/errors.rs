@@ -16,7 +16,7 @@ create_exception!(
     _icedem,
     ScenarioError,
     IcedemError,
-    "A scenario that cannot be read or does not validate: `file`, `line`, `column`, `key`, `value`, `rule` and `unit` of the first problem, `diagnostics` a list of dicts of all of them."
+    "A scenario or study file that cannot be read or does not validate: `file`, `line`, `column`, `key`, `value`, `rule`, `unit` and (a study's) `point` of the first problem, `diagnostics` a list of dicts of all of them."
 );
 create_exception!(
     _icedem,
@@ -77,6 +77,8 @@ fn fill_scenario_error(
     v.setattr("value", first.and_then(|d| d.value.clone()))?;
     v.setattr("rule", first.map(|d| d.rule.clone()))?;
     v.setattr("unit", first.and_then(|d| d.unit.clone()))?;
+    // A study's errors name their point (study.rs); a scenario's have none.
+    v.setattr("point", None::<String>)?;
     v.setattr("diagnostics", diags)?;
     Ok(())
 }

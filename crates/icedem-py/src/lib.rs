@@ -4,6 +4,11 @@
 //! closed-form design-standard loads ([`standards`]). The pure-Python layer
 //! (`python/icedem/__init__.py`) turns tables into pandas DataFrames and draws the progress bar.
 //!
+//! Design-load studies ([`study`]) are read, validated and collected by the library too; their
+//! points run through the CLI's executor, a pool of `icedem run` processes (DESIGN.md "A study
+//! is many ordinary runs"), so `icedem.study_run` needs the `icedem` binary: the one place the
+//! package starts it.
+//!
 //! Every error becomes a Python exception of [`errors`]; a panic inside the library is caught
 //! ([`guarded`]) and raised as `icedem.IcedemError`, never a crash of the interpreter.
 
@@ -16,6 +21,7 @@ mod results;
 mod run;
 mod scenario;
 mod standards;
+mod study;
 
 pub use errors::guarded;
 
@@ -39,5 +45,9 @@ fn _icedem(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(standards::korzhavin, m)?)?;
     m.add_function(wrap_pyfunction!(standards::croasdale, m)?)?;
     m.add_function(wrap_pyfunction!(standards::ralston, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_load, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_collect, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_status, m)?)?;
+    m.add_function(wrap_pyfunction!(study::study_spawn, m)?)?;
     Ok(())
 }

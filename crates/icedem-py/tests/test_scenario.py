@@ -109,27 +109,39 @@ def test_check_returns_the_derived_quantities():
 
     c = short_scenario().check(timing=False)
     assert c["file"] == "<template level-cone>"
-    assert c["estimate"]["particles"] == 64
     m = c["model"]
-    assert m["particles"] == 64
-    assert m["dt_s"] > 0 and m["dt_s"] == m["auto_dt_s"]
-    assert m["steps"] == pytest.approx(0.1 / m["dt_s"], rel=1e-3)
-    assert 0 <= m["first_contact_s"] < 0.01
-    assert c["level"]["layers"] == 1 and c["level"]["thickness_m"] == 0.25
-    assert c["ice"]["flexural_strength_Pa"] > 0
-    assert c["structure"]["shape"]["kind"] == "cone"
-    assert c["structure"]["dynamics"] == "fixed"
+    assert m["particles_at_most"] == 64 and m["particles"] == 64
+    assert m["time_step_s"] > 0 and m["time_step_s"] == m["automatic_time_step_s"]
+    assert m["time_step_fixed"] is False
+    assert m["steps"] == pytest.approx(0.1 / m["time_step_s"], rel=1e-3)
+    assert m["particle_steps"] == m["particles"] * m["steps"]
+    assert 0 <= m["first_contact_time_s"] < 0.01
+    ice = c["ice"]
+    assert ice["level_layers"] == 1 and ice["level_modelled_thickness_m"] > 0
+    assert ice["flexural_strength_Pa"] > 0
+    assert c["bonds"]["bond_tensile_strength_Pa"] > 0
+    assert c["structure"]["triangles"] > 0
+    assert any("cone" in line for line in c["lines"])
+    assert "fixed in place" in c["lines"]
     timed = short_scenario().check(duration=0.05)
     assert timed["model"]["duration_s"] == 0.05
-    assert timed["model"]["estimated_wall_time_s"] > 0
+    assert timed["model"]["wall_time_s"] > 0 and timed["model"]["memory_bytes"] > 0
+    assert timed["model"]["threads"] >= 1
 
 
 def test_check_agrees_with_the_cli(icedem_bin, short_file):
+    """One source: every line check() states is a line `icedem check` prints (the timed ones
+    aside, which vary from run to run), and its numbers are those lines' numbers."""
     import subprocess
 
     text = subprocess.run([icedem_bin, "check", str(short_file)], check=True,
                           capture_output=True, text=True).stdout
     c = icedem.Scenario.from_file(str(short_file)).check(timing=False)
+    printed = [line.strip() for line in text.splitlines()]
+    for line in c["lines"]:
+        assert any(line.strip() in p for p in printed), f"{line!r} not in:\n{text}"
     m = c["model"]
-    assert f"{m['particles']}" in text
-    assert f"{m['steps']}" in text.replace(",", "").replace(" ", "")
+    assert f"particles {m['particles']}" in printed
+    assert f"bonds {m['bonds']}" in printed
+    assert f"steps {m['steps']} for 0.1 s" in printed
+    assert f"{m['time_step_s']:.4e} s" in text

@@ -51,6 +51,12 @@ __all__ = [
     "open",
     "templates",
     "standards",
+    "Study",
+    "StudyFolder",
+    "study_run",
+    "study_resume",
+    "open_study",
+    "study_collect",
     "IcedemError",
     "ScenarioError",
     "RunError",
@@ -173,6 +179,257 @@ def resume(
 def open(out_dir: PathLike) -> "Results":  # noqa: A001 - the package's verb
     """The :class:`Results` of the results folder ``out_dir`` (finished, stopped or running)."""
     return Results(out_dir)
+
+
+# ---------------------------------------------------------------------------------------------
+# Studies
+
+
+def _cells_table(header: List[str], rows: List[List[str]], text: Optional[List[str]] = None) -> Any:
+    """Columns of text cells as a table: a column whose filled cells are all numbers is
+    float64 (an empty cell NaN), the others text; ``text`` names columns kept as text."""
+    columns: Dict[str, np.ndarray] = {}
+    for i, name in enumerate(header):
+        cells = [r[i] if i < len(r) else "" for r in rows]
+        values = None
+        if name not in (text or []):
+            try:
+                values = np.array([float(c) if c != "" else np.nan for c in cells], dtype=np.float64)
+            except ValueError:
+                values = None
+        columns[name] = values if values is not None else np.array(cells, dtype=object if _pandas is not None else str)
+    if _pandas is not None:
+        return _pandas.DataFrame(columns, columns=header)
+    dtype = [(n, columns[n].dtype if columns[n].dtype == np.float64 else f"U{max([1] + [len(c) for c in columns[n]])}")
+             for n in header]
+    out = np.empty(len(rows), dtype=dtype)
+    for n in header:
+        out[n] = columns[n]
+    return out
+
+
+def _icedem_bin(icedem_bin: Optional[PathLike]) -> str:
+    """The ``icedem`` binary a study's points run with: ``icedem_bin``, else ``$ICEDEM_BIN``,
+    else ``icedem`` on ``PATH``."""
+    import shutil
+
+    path = os.fspath(icedem_bin) if icedem_bin is not None else (
+        os.environ.get("ICEDEM_BIN") or shutil.which("icedem"))
+    if not path:
+        raise RunError(
+            "a study's points run as `icedem run` processes of the icedem binary (the CLI's "
+            "executor), and none was found: pass icedem_bin=..., set ICEDEM_BIN, or put icedem "
+            "on PATH (cargo install --path crates/icedem-cli)")
+    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        raise RunError(f"icedem binary {path}: not an executable file")
+    return path
+
+
+class Study:
+    """A design-load study file (docs/study.md, docs/study-reference.md), read and every point
+    validated as ``icedem study check`` does: ``Study.from_file(path)`` raises
+    :class:`ScenarioError` (``file``, ``line``, ``key``, ``point``, …) for a file or a point
+    that does not validate.
+
+    ``title``, ``design`` (``"grid"`` or ``"monte_carlo"``), ``keys`` (the varied dotted keys),
+    ``base`` (the base scenario's name), ``exceedance_probability`` [-], ``cr`` [Pa];
+    ``points``: a table of one row per point, ``id``, each varied key (a number where the value
+    is one, a list-valued key its length, else its TOML text) and the point's ``particles`` and
+    ``steps``; ``len(study)`` its points."""
+
+    def __init__(self, d: Dict[str, Any]):
+        self.file: str = d["file"]
+        self.title: str = d["title"]
+        self.design: str = d["design"]
+        self.keys: List[str] = list(d["keys"])
+        self.base: str = d["base"]
+        self.exceedance_probability: float = d["exceedance_probability"]
+        self.cr: float = d["cr"]
+        self._points: List[Dict[str, Any]] = d["points"]
+
+    @classmethod
+    def from_file(cls, path: PathLike) -> "Study":
+        """Reads the study file ``path`` and validates every point (building each point's
+        model for its size, as ``icedem study check``)."""
+        return cls(_icedem.study_load(os.fspath(path)))
+
+    def __len__(self) -> int:
+        return len(self._points)
+
+    def __repr__(self) -> str:
+        return f"<icedem.Study {self.file}: a {self.design} of {len(self)} points over {', '.join(self.keys)}>"
+
+    @property
+    def points(self) -> Any:
+        """The points: ``id``, each varied key, ``particles``, ``steps`` (a DataFrame, or a
+        NumPy structured array without pandas)."""
+        header = ["id"] + self.keys + ["particles", "steps"]
+        rows = []
+        for p in self._points:
+            values = [repr(n) if n is not None else v for v, n in zip(p["values"], p["numbers"])]
+            rows.append([p["id"]] + values + [str(p.get("particles", "")), str(p.get("steps", ""))])
+        return _cells_table(header, rows, text=["id"])
+
+    def run(self, out_dir: PathLike, jobs: Optional[int] = None,
+            threads_per_job: Optional[int] = None, icedem_bin: Optional[PathLike] = None,
+            progress: bool = True) -> "StudyFolder":
+        """Runs the study into the new (or empty) folder ``out_dir``: :func:`study_run`."""
+        return study_run(self.file, out_dir, jobs=jobs, threads_per_job=threads_per_job,
+                         icedem_bin=icedem_bin, progress=progress)
+
+
+def _executor_args(jobs: Optional[int], threads_per_job: Optional[int], progress: bool) -> List[str]:
+    args = []
+    for flag, n in (("--jobs", jobs), ("--threads-per-job", threads_per_job)):
+        if n is not None:
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 1024:
+                raise RunError(f"{flag.lstrip('-').replace('-', '_')} = {n!r}: must be a whole number in 1..=1024")
+            args += [flag, str(n)]
+    if not progress:
+        args.append("--quiet")
+    return args
+
+
+def _execute(program: str, args: List[str], out_dir: str, progress: bool) -> "StudyFolder":
+    """Runs ``icedem study run …`` and returns the folder; a failed point is a warning (the
+    table says which and why), anything else that stops it a :class:`RunError`."""
+    def show(line: str) -> None:
+        if progress:
+            print(line, file=sys.stderr)
+
+    code, tail = _icedem.study_spawn(program, args, show)
+    has_table = os.path.exists(os.path.join(out_dir, "study.csv"))
+    if code == 0:
+        return StudyFolder(out_dir)
+    failed = [line for line in tail if line.startswith("error: ") and "failed (their diagnoses" in line]
+    if code == 1 and has_table and failed:
+        _warn_all([failed[-1][len("error: "):]])
+        return StudyFolder(out_dir)
+    message = "\n".join(tail[-12:]) or f"{program} exited with status {code}"
+    raise RunError(f"icedem study run exited with status {code}:\n{message}")
+
+
+def study_run(path: PathLike, out_dir: PathLike, jobs: Optional[int] = None,
+              threads_per_job: Optional[int] = None, icedem_bin: Optional[PathLike] = None,
+              progress: bool = True) -> "StudyFolder":
+    """Runs the study file ``path`` into the new (or empty) folder ``out_dir``, as
+    ``icedem study run FILE -o DIR --jobs N --threads-per-job M``: every point an ordinary
+    results folder ``out_dir/runs/<id>``, ``jobs`` at a time with ``threads_per_job`` threads
+    each (defaults as the CLI: the cores shared out), then the table and the report.
+
+    The study is validated here first (:class:`ScenarioError` naming the point and the key's
+    line). Its points run through the CLI's executor, ``icedem run`` processes of the
+    ``icedem`` binary: ``icedem_bin``, else ``$ICEDEM_BIN``, else ``icedem`` on ``PATH``
+    (:class:`RunError` without one). The GIL is released while it runs; its progress lines go
+    to stderr (``progress=False``: none). Ctrl-C stops every running point with a checkpoint
+    and raises ``KeyboardInterrupt``; :func:`study_resume` continues. A failed point is a
+    warning and a row of the table with its diagnosis; returns the :class:`StudyFolder`."""
+    path, out_dir = os.fspath(path), os.fspath(out_dir)
+    flags = _executor_args(jobs, threads_per_job, progress)
+    program = _icedem_bin(icedem_bin)
+    _icedem.study_load(path, False)
+    return _execute(program, ["study", "run", path, "-o", out_dir] + flags, out_dir, progress)
+
+
+def study_resume(out_dir: PathLike, jobs: Optional[int] = None,
+                 threads_per_job: Optional[int] = None, icedem_bin: Optional[PathLike] = None,
+                 progress: bool = True) -> "StudyFolder":
+    """Continues the study in ``out_dir`` (``icedem study run --resume DIR``): finished and
+    failed points are not rerun, stopped ones resume from their checkpoints."""
+    out_dir = os.fspath(out_dir)
+    flags = _executor_args(jobs, threads_per_job, progress)
+    program = _icedem_bin(icedem_bin)
+    StudyFolder(out_dir)
+    return _execute(program, ["study", "run", "--resume", out_dir] + flags, out_dir, progress)
+
+
+def open_study(out_dir: PathLike) -> "StudyFolder":
+    """The :class:`StudyFolder` of a study folder written by ``icedem study run`` (or
+    :func:`study_run`), whatever its points' state."""
+    return StudyFolder(out_dir)
+
+
+def study_collect(out_dir: PathLike) -> Any:
+    """Writes ``study.csv`` and ``report.md`` with its plots from the study folder
+    ``out_dir`` (``icedem study collect``) and returns the table: ``open_study(dir).collect()``."""
+    return StudyFolder(out_dir).collect()
+
+
+class StudyFolder:
+    """A study folder (``open_study(dir)``, or what :func:`study_run` returns): ``dir``,
+    ``manifest`` (``study.json``), ``title``, ``design``, ``keys``; ``table``, ``study.csv`` as a
+    DataFrame (NumPy structured array without pandas; written from the folders first where it
+    is missing); ``collect()`` writes it and the report anew; ``status`` each point's state;
+    ``results(id)`` a point's :class:`Results`."""
+
+    def __init__(self, out_dir: PathLike):
+        self.dir = os.fspath(out_dir)
+        p = os.path.join(self.dir, "study.json")
+        try:
+            with _builtins.open(p, encoding="utf-8") as f:
+                self.manifest: Dict[str, Any] = json.load(f)
+        except FileNotFoundError:
+            raise ResultsError(f"{p}: no such file (not a study folder of icedem study run)") from None
+        except ValueError as e:
+            raise ResultsError(f"{p}: {e}") from None
+
+    def __repr__(self) -> str:
+        return f"<icedem.StudyFolder {self.dir}: {len(self.manifest.get('points', []))} points>"
+
+    @property
+    def title(self) -> str:
+        return self.manifest.get("title", "")
+
+    @property
+    def design(self) -> str:
+        """``"grid"`` or ``"monte_carlo"``."""
+        return self.manifest.get("design", "")
+
+    @property
+    def keys(self) -> List[str]:
+        """The varied dotted keys, the table's columns after ``id``."""
+        return list(self.manifest.get("keys", []))
+
+    @property
+    def ids(self) -> List[str]:
+        return [p["id"] for p in self.manifest.get("points", [])]
+
+    def _read_table(self, text: str) -> Any:
+        import csv
+        import io
+
+        rows = [r for r in csv.reader(io.StringIO(text)) if r]
+        if not rows:
+            raise ResultsError(f"{self.dir}/study.csv: empty (no header)")
+        return _cells_table(rows[0], rows[1:], text=["id", "status", "diagnosis"])
+
+    def collect(self) -> Any:
+        """Writes ``study.csv`` and ``report.md`` (with ``plots/``) from the points' folders,
+        whatever their state, and returns the table (:attr:`table`)."""
+        return self._read_table(_icedem.study_collect(self.dir)["csv"])
+
+    @property
+    def table(self) -> Any:
+        """``study.csv``: a row per point, ``id``, each varied key, ``status``, ``diagnosis``,
+        the loads of its ``summary.json`` [N] and the standards' beside them (docs/study.md
+        "The table"); collected first when the folder has none."""
+        p = os.path.join(self.dir, "study.csv")
+        if not os.path.exists(p):
+            return self.collect()
+        with _builtins.open(p, encoding="utf-8", newline="") as f:
+            return self._read_table(f.read())
+
+    @property
+    def status(self) -> Dict[str, str]:
+        """Each point's state from its folder: id → ``pending``, ``running``, ``finished``,
+        ``stopped`` or ``failed``."""
+        return {p["id"]: p["status"] for p in _icedem.study_status(self.dir)}
+
+    def results(self, point: str) -> "Results":
+        """The :class:`Results` of the point ``point`` (its id, ``"0003"``)."""
+        if point not in self.ids:
+            raise ResultsError(f"{self.dir}: no point {point!r} (the points are {', '.join(self.ids)})")
+        return Results(os.path.join(self.dir, "runs", point))
 
 
 # ---------------------------------------------------------------------------------------------

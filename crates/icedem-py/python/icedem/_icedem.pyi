@@ -2,7 +2,8 @@
 
 Most programs use it through ``icedem`` (``Scenario``, the exceptions, ``standards``);
 ``run``, ``resume`` and ``read_csv`` here are what ``icedem.run``/``icedem.resume``/
-``Results`` call.
+``Results`` call, the ``study_*`` functions what ``icedem.Study``/``icedem.study_run``/
+``icedem.StudyFolder`` call.
 """
 
 import os
@@ -32,6 +33,9 @@ class ScenarioError(IcedemError):
     value: Optional[str]
     rule: Optional[str]
     unit: Optional[str]
+    point: Optional[str]
+    """A study's point the first problem is of (``0001 (ice.level.thickness = -0.1)``),
+    ``None`` for a scenario or a problem of the whole study."""
     diagnostics: List[Dict[str, Any]]
 
 class RunError(IcedemError):
@@ -87,10 +91,15 @@ class Scenario:
     def check(
         self, threads: int = 0, duration: Optional[float] = None, timing: bool = True
     ) -> Dict[str, Any]:
-        """The derived quantities of ``icedem check`` as a dict (SI units, named by suffix):
-        ``estimate``, ``ice``, ``level``, ``structure``, ``model`` (particles, bonds, Δt,
-        steps, first contact, memory; with ``timing`` the time per step and the estimated
-        wall time)."""
+        """The figures of ``icedem check``, from the same library function
+        (``icedem::run::derived``), as a dict: ``file``, ``title``; ``ice``, ``bonds``,
+        ``water``, ``structure`` and ``model``, each the numbers its lines state, named by
+        key and unit suffix (``flexural_strength_Pa``, ``level_layers``, ``time_step_s``,
+        ``automatic_time_step_s``, ``steps``, ``particle_steps``, ``first_contact_time_s``
+        (``None`` if never), ``particles_at_most``, ``triangles``; with ``timing``
+        ``memory_bytes``, ``checkpoint_bytes``, ``wall_time_s``, ``particle_steps_per_s``,
+        ``threads``), plus ``model["time_step_fixed"]`` and ``model["duration_s"]``; and
+        ``lines``, the sentences as ``icedem check`` prints them."""
     def copy(self) -> "Scenario": ...
     def __copy__(self) -> "Scenario": ...
 
@@ -166,3 +175,21 @@ def ralston(
     g: float = 9.80665,
 ) -> _Breakdown:
     """Ralston's (1977) plastic-limit load on a cone (IEC 61400-3) [N]."""
+
+def study_load(path: _Path, sizes: bool = True) -> Dict[str, Any]:
+    """The study file read and every point validated (``icedem study check``): ``file``,
+    ``title``, ``design``, ``keys``, ``base``, ``exceedance_probability``, ``cr`` and
+    ``points``, each ``{id, values (TOML text), numbers (float or None), particles, steps}``
+    (the sizes with ``sizes``). Raises ``ScenarioError`` naming the file, line, key and point."""
+def study_collect(dir: _Path) -> Dict[str, Any]:
+    """Writes ``study.csv`` and ``report.md`` of a study folder (``icedem study collect``):
+    ``{table, csv, rows, finished, failed, written}``; ``ResultsError`` names a file that
+    cannot be read or written."""
+def study_status(dir: _Path) -> List[Dict[str, Any]]:
+    """Each point of a study folder: ``{id, values, status, diagnosis}``."""
+def study_spawn(
+    program: _Path, args: List[str], progress: Optional[Callable[[str], Any]] = None
+) -> Tuple[int, List[str]]:
+    """Runs ``program args…`` (``icedem study run``) with the GIL released, each output line
+    to ``progress``; Ctrl-C sends it one SIGINT, waits for it and raises
+    ``KeyboardInterrupt``. Returns (exit status, the last lines printed)."""

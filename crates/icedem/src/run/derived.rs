@@ -5,7 +5,8 @@
 //! The model's figures (particles, bonds, time step, steps, particle-steps, first contact,
 //! memory, checkpoint, estimated wall time) are one plain struct, [`ModelFigures`], with named
 //! fields and their units; [`ModelFigures::lines`] words them as `icedem check` prints them.
-//! The scenario's own figures (ice, bonds, fields, wave, structure motion) come as [`Line`]s:
+//! The scenario's own figures (ice, bonds, fields, wave, the structure as built and its
+//! motion) come as [`Line`]s:
 //! the sentence and the numbers it states as data ([`Value`]: a key, the value in SI units,
 //! the unit; [`values`] gathers them).
 //!
@@ -28,7 +29,9 @@ use crate::model::Model;
 use crate::output::counted;
 use crate::physics::structure_dynamics::Oscillator;
 use crate::physics::wave::WaveKinematics;
-use crate::scenario::{Dynamics, FailureModel, FloeShapes, Packing, Scenario, StrengthSource};
+use crate::scenario::{
+    Dynamics, FailureModel, FloeShapes, Packing, Scenario, Shape, StrengthSource,
+};
 
 /// What a line is about: the heading `icedem check` prints it under, and the editor's tab.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -518,6 +521,101 @@ pub fn dynamics(s: &Scenario) -> Vec<Line> {
             out
         }
     }
+}
+
+/// A shape in words, as `icedem check` names it: `cylinder R = 0.5 m, H = 4 m`.
+pub fn shape_words(shape: &Shape) -> String {
+    match shape {
+        Shape::Cylinder { radius, height } => format!("cylinder R = {radius} m, H = {height} m"),
+        Shape::Cone {
+            direction,
+            waterline_diameter,
+            angle,
+            ..
+        } => format!(
+            "{} cone, waterline diameter {waterline_diameter} m, angle {:.1}°",
+            direction.name(),
+            angle.to_degrees()
+        ),
+        Shape::Mesh { path, scale, .. } => format!("mesh {} (scale {scale})", path.display()),
+        Shape::Composite { .. } => "composite".into(),
+    }
+}
+
+/// The structure as the engine `sim` holds it: its shape (a composite's first line only:
+/// its parts, each needing its own mesh, are the caller's to list under it), its place,
+/// triangles and whether its surface is closed, its legs, its motion ([`dynamics`]) and its
+/// local-force panels.
+pub fn structure(s: &Scenario, sim: &dyn Backend) -> Vec<Line> {
+    let st = &s.structure;
+    let mut out = vec![match &st.shape {
+        Shape::Composite { parts } => Line::new(
+            Topic::Structure,
+            format!(
+                "composite structure of {}, moving as one:",
+                counted(parts.len() as u64, "part", "parts")
+            ),
+        )
+        .with("parts", parts.len() as f64, "-"),
+        // A lone cylinder stands upright (a part may be turned).
+        shape @ Shape::Cylinder { .. } => {
+            Line::new(Topic::Structure, format!("vertical {}", shape_words(shape)))
+        }
+        shape => Line::new(Topic::Structure, shape_words(shape)),
+    }];
+    let mesh = sim.mesh();
+    out.push(
+        Line::new(
+            Topic::Structure,
+            format!(
+                "at [{}, {}, {}] m, {} triangles, {}",
+                st.position.x,
+                st.position.y,
+                st.position.z,
+                mesh.triangles.len(),
+                if mesh.is_watertight() {
+                    "watertight"
+                } else {
+                    "open (not watertight)"
+                }
+            ),
+        )
+        .with("triangles", mesh.triangles.len() as f64, "-")
+        .with("watertight", f64::from(u8::from(mesh.is_watertight())), "-"),
+    );
+    if st.legs.len() > 1 {
+        let legs: Vec<String> = st
+            .legs
+            .iter()
+            .map(|o| format!("[{}, {}]", o.x, o.y))
+            .collect();
+        out.push(
+            Line::new(
+                Topic::Structure,
+                format!("{} legs at offsets {}", legs.len(), legs.join(", ")),
+            )
+            .with("legs", legs.len() as f64, "-"),
+        );
+    }
+    out.extend(dynamics(s));
+    if let Some(layout) = sim.panels() {
+        let p = st.panels.as_ref();
+        out.push(
+            Line::new(
+                Topic::Structure,
+                format!(
+                    "{} local-force panels: {} rows of {} m from z = {} m, {:.1}° each",
+                    layout.count(),
+                    p.map_or(0, |p| p.rows),
+                    p.map_or(0.0, |p| p.row_height),
+                    p.map_or(0.0, |p| p.bottom),
+                    p.map_or(0.0, |p| p.angle.to_degrees())
+                ),
+            )
+            .with("panels", layout.count() as f64, "-"),
+        );
+    }
+    out
 }
 
 /// Each axis with the keys of its natural frequency, natural period and damping ratio.
