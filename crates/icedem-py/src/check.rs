@@ -54,7 +54,7 @@ pub fn derived(file: &str, s: &Scenario, threads: usize, timing: bool) -> Result
     for line in &lines {
         if let Some(Value::Object(m)) = out.get_mut(topic_name(line.topic)) {
             for v in &line.values {
-                m.insert(name(v.key, v.unit), json!(v.value));
+                m.insert(name(v.key, v.unit), number(v.value, v.unit));
             }
         }
     }
@@ -100,6 +100,16 @@ fn name(key: &str, unit: &str) -> String {
         ),
     };
     format!("{key}{suffix}")
+}
+
+/// A value as the dict holds it: a whole number without a unit (a count: particles, steps,
+/// layers) as an int, the others as floats.
+fn number(x: f64, unit: &str) -> Value {
+    if unit == "-" && x.fract() == 0.0 && x.abs() < 9.0e15 {
+        json!(x as i64)
+    } else {
+        json!(x)
+    }
 }
 
 /// A line as `icedem check` prints it, without the indent of its depth 1.
