@@ -35,7 +35,8 @@ fn schema_and_reference_hold_every_key() {
     );
     let r = icedem::study::key_reference();
     for row in [
-        "| `base` | string or table | yes |",
+        "| `base` | string or table | yes |  |",
+        "| `set` | table | no |  |",
         "| `samples` | integer | yes | - | Points drawn [-]. Must lie in 1..=1e5. |",
         "| `exceedance_probability` | number | no | - |",
         "Default 0.01; must be > 0 and < 1.",

@@ -9,8 +9,8 @@ use serde_json::Value;
 
 use super::design::MAX_POINTS;
 use super::monte_carlo::MAX_TRIES;
-use super::schema::{distributions, resolve, table};
-use crate::scenario::schema::{unit_of, NumberRule};
+use super::schema::{distributions, resolve, table, unit_of};
+use crate::scenario::schema::NumberRule;
 
 /// The doc text of a schema node on one line.
 fn doc(schema: &Value) -> String {

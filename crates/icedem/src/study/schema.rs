@@ -196,7 +196,8 @@ struct RawReport {
     exceedance_probability: Option<f64>,
 }
 
-/// The inputs of the design standards' closed-form loads beside each point in the table.
+/// C_R is the one input of the standards' loads a study sets; the others (Korzhavin's m and
+/// k, Croasdale's rubble) are fixed, as docs/study.md "The table" states.
 #[derive(JsonSchema)]
 #[schemars(deny_unknown_fields)]
 struct RawStandards {
@@ -259,7 +260,14 @@ pub(crate) fn unit(table_name: &str, key: &str) -> Option<String> {
         .and_then(|p| p.get(key))
         .and_then(|s| s.get("description"))
         .and_then(Value::as_str)?;
-    crate::scenario::schema::unit_of(doc)
+    unit_of(doc)
+}
+
+/// The unit a doc text names: its first `[…]` holding no comma outside code spans, so that
+/// neither a `[base]` table nor `"ice.level.velocity[0]"` is taken for one.
+pub(crate) fn unit_of(doc: &str) -> Option<String> {
+    let prose: Vec<&str> = doc.split('`').step_by(2).collect();
+    crate::scenario::schema::unit_of(&prose.join(" "))
 }
 
 /// One distribution of a Monte Carlo key: its name and the parameters it needs and takes.
