@@ -1,5 +1,10 @@
 //! The scenario file: raw serde types, validation, schema and key reference.
 //!
+//! Each key is declared once, in [`raw`] (doc, unit, type, default and range); the tables of
+//! plain keys with [`section::section!`], which gives their resolved structs and conversions
+//! too. The schema ([`json_schema`]), the reference ([`key_reference`]), the editor's hints
+//! ([`key_doc`]) and validation's defaults and ranges are all read from that declaration.
+//!
 //! [`parse`] reads a scenario in three stages, collecting every error of a stage before it
 //! stops: TOML syntax (all recoverable syntax errors), structure (the spanned TOML tree is
 //! walked against the JSON Schema of [`raw::RawScenario`]: unknown keys, missing keys, wrong
@@ -15,6 +20,7 @@ mod reference;
 mod resolve;
 mod schema;
 mod schema_check;
+pub mod section;
 pub mod templates;
 pub mod validate;
 

@@ -1,7 +1,15 @@
 //! The validated scenario: every value checked, every default filled in, SI units, no
 //! `Option`s and no strings the physics has to interpret. Built by [`super::validate`].
+//!
+//! The resolved structs of the tables declared once in [`super::raw`] (`Water`, `Wave`,
+//! `Element`, `Run`, `LevelIce`: one `section!` gives each with its raw struct) are
+//! re-exported here; the others are declared below.
 
-pub use super::raw::{ConeDirection, FailureModel, Packing};
+// The tables whose keys are plain values are declared once, raw and resolved together, in
+// `raw.rs` (`section!`): their resolved structs are these.
+pub use super::raw::{
+    ConeDirection, Crushing, Element, FailureModel, LevelIce, Packing, Run, Water, Wave,
+};
 use glam::DVec3;
 
 /// A checked, defaulted scenario: what the builders and the engine take.
@@ -191,60 +199,6 @@ pub struct Ridge {
     pub velocity: DVec3,
 }
 
-/// A level ice sheet (SPEC §1.1).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LevelIce {
-    /// Length along x [m].
-    pub length: f64,
-    /// Width along y [m].
-    pub width: f64,
-    /// Thickness h [m].
-    pub thickness: f64,
-    /// Particle diameter d [m].
-    pub particle_diameter: f64,
-    /// Lattice packing.
-    pub packing: Packing,
-    /// Corner with the smallest x and y, [x, y] [m].
-    pub position: [f64; 2],
-    /// Drift velocity V [m/s].
-    pub velocity: DVec3,
-    /// Boundary stiffness ratio Kb/Kn [-].
-    pub kb_kn: f64,
-    /// Start-up time over which the drift velocity grows from 0 to V [s].
-    pub ramp_time: f64,
-}
-
-/// Water and gravity (SPEC §2.3).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Water {
-    /// Seawater density ρw [kg/m³].
-    pub density: f64,
-    /// Gravitational acceleration g [m/s²].
-    pub gravity: f64,
-    /// Current velocity, uniform in depth [m/s].
-    pub current: DVec3,
-    /// A regular wave, if any.
-    pub wave: Option<Wave>,
-}
-
-/// A regular (linear, finite-depth) wave with the Stokes amplitude correction of SPEC §1.1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wave {
-    /// Wave length λ [m].
-    pub length: f64,
-    /// Wave height H (crest to trough) [m].
-    pub height: f64,
-    /// Water depth d [m].
-    pub depth: f64,
-    /// Period T [s]: derived from λ, H and d by ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), or given
-    /// (then λ was derived from it).
-    pub period: f64,
-    /// Whether the user gave the period (and λ was derived) [-].
-    pub period_given: bool,
-    /// Direction of propagation in the x–y plane, from +x towards +y [rad].
-    pub direction: f64,
-}
-
 /// Shape of a structure.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
@@ -353,92 +307,4 @@ pub struct Structure {
     pub dynamics: Dynamics,
     /// Local-force panels, if any.
     pub panels: Option<Panels>,
-}
-
-/// Element (micro) parameters (SPEC §1.3), with the bond strengths already reduced by β.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Element {
-    /// Elastic modulus E between particles [Pa].
-    pub youngs_modulus: f64,
-    /// Ks/Kn for contacts and bonds [-].
-    pub stiffness_ratio: f64,
-    /// Particle–particle friction μ [-].
-    pub friction: f64,
-    /// Rolling resistance coefficient μr of particle–particle contacts [-].
-    pub rolling_friction: f64,
-    /// Particle–particle restitution e [-].
-    pub restitution: f64,
-    /// Particle–structure restitution [-].
-    pub structure_restitution: f64,
-    /// Drag coefficient Cd [-].
-    pub drag_coefficient: f64,
-    /// Added-mass coefficient Cm [-].
-    pub added_mass_coefficient: f64,
-    /// Rotational water drag coefficient [-].
-    pub rotational_drag_coefficient: f64,
-    /// σb,max [Pa].
-    pub bond_tensile_strength_max: f64,
-    /// τb,max [Pa].
-    pub bond_shear_strength_max: f64,
-    /// Bond tensile strength σb = β·σb,max [Pa] (SPEC 13).
-    pub bond_tensile_strength: f64,
-    /// Bond shear strength τb = β·τb,max [Pa].
-    pub bond_shear_strength: f64,
-    /// Bond radius multiplier λ [-].
-    pub bond_radius_multiplier: f64,
-    /// Damping ratio of bond springs [-].
-    pub bond_damping_ratio: f64,
-    /// Bond failure criteria (SPEC §2.2b).
-    pub failure: FailureModel,
-    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [rad] (SPEC 11a).
-    pub bond_friction_angle: f64,
-    /// σcb,max [Pa].
-    pub bond_compressive_strength_max: f64,
-    /// Bond compressive strength σcb = β·σcb,max [Pa] (SPEC 11b).
-    pub bond_compressive_strength: f64,
-    /// The crushing contact at the structure (SPEC §2.4b), if on.
-    pub crushing: Option<Crushing>,
-}
-
-/// The crushing contact at the structure as the scenario gives it (SPEC §2.4b).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Crushing {
-    /// Crushing pressure pc, or p0 of the pressure–area law [Pa]; `None`: the ice's σc.
-    pub pressure: Option<f64>,
-    /// Exponent n of pc = p0·(A_nom/1 m²)^n [-].
-    pub pressure_area_exponent: f64,
-    /// Remaining volume fraction below which a crushed particle is removed [-].
-    pub removal_fraction: f64,
-}
-
-impl Crushing {
-    /// The crushing law for ice of compressive strength `sigma_c` [Pa].
-    pub fn law(&self, sigma_c: f64) -> crate::physics::crushing::CrushingLaw {
-        crate::physics::crushing::CrushingLaw {
-            pressure: self.pressure.unwrap_or(sigma_c),
-            exponent: self.pressure_area_exponent,
-            removal_fraction: self.removal_fraction,
-        }
-    }
-}
-
-/// Run controls.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Run {
-    /// Simulated time [s].
-    pub duration: f64,
-    /// Fixed time step [s], or `None` for the automatic step Tbc/divisor.
-    pub time_step: Option<f64>,
-    /// Divisor of Tbc for the automatic step [-].
-    pub time_step_divisor: f64,
-    /// Interval between time-history rows [s].
-    pub output_interval: f64,
-    /// Interval between animation frames [s].
-    pub frame_interval: f64,
-    /// Wall-clock time between checkpoints [s] (0: only when stopped).
-    pub checkpoint_interval: f64,
-    /// Verlet skin as a fraction of the largest diameter [-].
-    pub skin: f64,
-    /// Random seed [-].
-    pub seed: u64,
 }

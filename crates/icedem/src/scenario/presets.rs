@@ -64,6 +64,7 @@ pub fn sheet_against_cone(length: f64, width: f64, thickness: f64, d: f64, speed
             youngs_modulus: 1e9,
             stiffness_ratio: 0.5,
             friction: 0.3,
+            structure_friction: 0.15,
             rolling_friction: 0.0,
             restitution: 0.3,
             structure_restitution: 0.3,

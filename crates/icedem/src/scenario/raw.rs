@@ -1,15 +1,29 @@
-//! The scenario file as written by the user: serde types that mirror the TOML one to one.
+//! Every key of the scenario file, declared once: serde types that mirror the TOML one to one.
 //!
 //! Every optional key is an `Option` (absent from the file, and left out when written:
 //! `skip_serializing_none`); [`super::validate`] turns these into the checked,
 //! defaulted [`super::Scenario`] that the rest of the program takes. The doc comments here are
-//! the single source of the key reference (`docs/scenario-reference.md`) and of the JSON
-//! Schema printed by `icedem schema`: the first line names the quantity with its unit in
-//! brackets, later lines give the default and the rule.
+//! the single source of the key reference (`docs/scenario-reference.md`), of the JSON Schema
+//! printed by `icedem schema` and of the editor's field hints: the first line names the
+//! quantity with its unit in brackets, later lines give the rule; a number's default and range
+//! are its `#[schemars(extend("default" = …), range(…))]` attribute, which validation reads
+//! back (`Checker::number`) and the docs state.
+//!
+//! The tables whose keys are plain values (`[water]`, `[water.wave]`, `[element]`, `[run]`,
+//! `[ice.level]`) are declared with [`section!`](super::section): one entry per key gives the
+//! raw struct's field, the resolved struct's field (re-exported by [`super::model`]), its
+//! reading and checking (`from_keys`) and its writing back into the resolved file (`to_keys`).
+//! Their keys whose rules or defaults depend on other keys are marked `code` there and checked
+//! in [`super::validate`]. The other tables (the ice body's floes, ridge and brash, the
+//! structure's kinds and parts) are raw structs whose resolved form is built in
+//! [`super::validate`] and written back by [`super::to_raw`].
 
+use glam::DVec3;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_with::skip_serializing_none;
+
+use super::section::{section, Checks, Key};
 
 // The defaults and ranges other code uses too, named (the keys below declare them).
 /// Default facets around a structure's circumference [-].
@@ -143,10 +157,11 @@ pub struct RawBrash {
 
 /// Lattice packing of the particles in a level ice sheet.
 #[skip_serializing_none]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Packing {
     /// Simple cubic lattice: 6 bonded neighbours per interior particle.
+    #[default]
     Cubic,
     /// Hexagonal close packing (ABAB layers): 12 bonded neighbours per interior particle.
     Hexagonal,
@@ -186,47 +201,70 @@ impl FailureModel {
 
 /// The failure criteria of the bonds (SPEC §2.2b).
 #[skip_serializing_none]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum FailureModel {
     /// The seed program's bond, SPEC (10)–(11): tension and shear only.
     Seed,
     /// Tension (10), Mohr–Coulomb shear τb + tan φb·σn (11a) and a compressive limit σcb (11b).
+    #[default]
     MohrCoulomb,
 }
 
-/// A level ice sheet: a rectangular bonded plate floating at its hydrostatic draft.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawLevelIce {
-    /// Sheet length along x [m].
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub length: f64,
-    /// Sheet width along y [m]. Must be > 0.
-    pub width: f64,
-    /// Ice thickness h [m]. Must be > 0 and at least one particle diameter.
-    pub thickness: f64,
-    /// Particle diameter d [m]. Must be > 0.
-    pub particle_diameter: f64,
-    /// Packing: "cubic", "hexagonal", "irregular" or "random". Default "cubic".
-    pub packing: Option<Packing>,
-    /// Corner of the sheet with the smallest x and y, [x, y] [m]. The sheet is placed at its
-    /// floating draft in z.
-    pub position: [f64; 2],
-    /// Drift velocity V of the ice, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    pub velocity: Option<[f64; 3]>,
-    /// Boundary stiffness ratio Kb/Kn [-]: 0 is a finite free sheet, 1 an infinite sheet whose far
-    /// edges (all but the leading edge) are tied horizontally to anchors moving at V.
-    #[schemars(extend("default" = 0), range(min = 0, max = 1))]
-    pub kb_kn: Option<f64>,
-    /// Start-up time [s]: the sheet starts at rest and its drift velocity (and that of its
-    /// anchors) grows linearly to V over this time. A sheet that meets a structure at full
-    /// speed sends an impact stress wave of about ρi·c·V through itself (c = √(E/ρi), 0.84 MPa
-    /// at V = 1 m/s and the default E), which breaks bonds far from the structure; a ramp of
-    /// many wave transit times L/c loads it gradually (0: no ramp).
-    #[schemars(extend("default" = 0), range(min = 0))]
-    pub ramp_time: Option<f64>,
+/// A choice key (`packing`, `failure`): its default is the type's `#[default]` variant (the
+/// docs name it), noted as taken where the file leaves the key out.
+macro_rules! choice_key {
+    ($($t:ty),*) => {$(
+        impl Key for $t {
+            type Raw = $t;
+            fn read(c: &mut impl Checks, path: &str, raw: Option<$t>) -> $t {
+                raw.unwrap_or_else(|| {
+                    let d = <$t>::default();
+                    c.took_default(path, format!("\"{}\"", d.name()));
+                    d
+                })
+            }
+            fn write(&self) -> $t {
+                *self
+            }
+        }
+    )*};
+}
+choice_key!(Packing, FailureModel);
+
+section! {
+    /// A level ice sheet: a rectangular bonded plate floating at its hydrostatic draft.
+    raw RawLevelIce;
+    /// A level ice sheet (SPEC §1.1).
+    model LevelIce at "ice.level" {
+        /// Sheet length along x [m].
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code length: f64 => f64,
+        /// Sheet width along y [m]. Must be > 0.
+        code width: f64 => f64,
+        /// Ice thickness h [m]. Must be > 0 and at least one particle diameter.
+        code thickness: f64 => f64,
+        /// Particle diameter d [m]. Must be > 0.
+        code particle_diameter: f64 => f64,
+        /// Packing: "cubic", "hexagonal", "irregular" or "random". Default "cubic".
+        packing: Packing,
+        /// Corner of the sheet with the smallest x and y, [x, y] [m]. The sheet is placed at its
+        /// floating draft in z.
+        code position: [f64; 2] => [f64; 2],
+        /// Drift velocity V of the ice, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+        velocity: DVec3,
+        /// Boundary stiffness ratio Kb/Kn [-]: 0 is a finite free sheet, 1 an infinite sheet whose far
+        /// edges (all but the leading edge) are tied horizontally to anchors moving at V.
+        #[schemars(extend("default" = 0), range(min = 0, max = 1))]
+        kb_kn: f64,
+        /// Start-up time [s]: the sheet starts at rest and its drift velocity (and that of its
+        /// anchors) grows linearly to V over this time. A sheet that meets a structure at full
+        /// speed sends an impact stress wave of about ρi·c·V through itself (c = √(E/ρi), 0.84 MPa
+        /// at V = 1 m/s and the default E), which breaks bonds far from the structure; a ramp of
+        /// many wave transit times L/c loads it gradually (0: no ramp).
+        #[schemars(extend("default" = 0), range(min = 0))]
+        ramp_time: f64,
+    }
 }
 
 /// Shape of the floes of a field.
@@ -351,45 +389,51 @@ pub struct RawRidge {
     pub velocity: Option<[f64; 3]>,
 }
 
-/// Sea water and gravity.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawWater {
-    /// Seawater density ρw [kg/m³].
-    #[schemars(extend("default" = 1025), range(min = 990, max = 1100))]
-    pub density: Option<f64>,
-    /// Gravitational acceleration g [m/s²].
-    #[schemars(extend("default" = 9.80665), range(min = 0, max = 20))]
-    pub gravity: Option<f64>,
-    /// Current velocity, uniform in depth, [ux, uy, uz] [m/s]. Default [0, 0, 0].
-    pub current: Option<[f64; 3]>,
-    /// A regular wave (linear, finite depth, with the Stokes amplitude correction). Default:
-    /// none.
-    pub wave: Option<RawWave>,
+section! {
+    /// Sea water and gravity.
+    #[derive(Default)]
+    raw RawWater;
+    /// Water and gravity (SPEC §2.3).
+    model Water at "water" {
+        /// Seawater density ρw [kg/m³].
+        #[schemars(extend("default" = 1025), range(min = 990, max = 1100))]
+        density: f64,
+        /// Gravitational acceleration g [m/s²].
+        #[schemars(extend("default" = 9.80665), range(min = 0, max = 20))]
+        gravity: f64,
+        /// Current velocity, uniform in depth, [ux, uy, uz] [m/s]. Default [0, 0, 0].
+        current: DVec3,
+        /// A regular wave (linear, finite depth, with the Stokes amplitude correction). Default:
+        /// none.
+        code wave: Option<RawWave> => Option<Wave>,
+    }
 }
 
-/// A regular wave. Give exactly one of `length` and `period`; the other is derived from
-/// ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), k = 2π/λ, ω = 2π/T, and shown by `icedem check`.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawWave {
-    /// Wave height H, crest to trough [m]. Must be > 0, at most length/7 (steeper waves break)
-    /// and below 0.78·depth (depth-limited breaking).
-    pub height: f64,
-    /// Wave length λ [m]. Give this or `period`, not both.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub length: Option<f64>,
-    /// Wave period T [s]. Give this or `length`, not both.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub period: Option<f64>,
-    /// Water depth d [m].
-    #[schemars(extend("default" = 20), extend("exclusiveMinimum" = 0))]
-    pub depth: Option<f64>,
-    /// Direction of propagation in the x–y plane, from +x towards +y [deg]. 0: towards +x.
-    #[schemars(extend("default" = 0), range(min = -180, max = 180))]
-    pub direction_deg: Option<f64>,
+section! {
+    /// A regular wave. Give exactly one of `length` and `period`; the other is derived from
+    /// ω² = g·k·tanh(k·d)·(1 + (k·H/2)²), k = 2π/λ, ω = 2π/T, and shown by `icedem check`.
+    raw RawWave;
+    /// A regular (linear, finite-depth) wave with the Stokes amplitude correction of SPEC §1.1.
+    #[derive(Copy)]
+    model Wave at "water.wave" {
+        /// Wave height H, crest to trough [m]. Must be > 0, at most length/7 (steeper waves break)
+        /// and below 0.78·depth (depth-limited breaking).
+        code height: f64 => f64,
+        /// Wave length λ [m]. Give this or `period`, not both.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code length: Option<f64> => f64,
+        /// Wave period T [s]. Give this or `length`, not both.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code period: Option<f64> => f64,
+        /// Water depth d [m].
+        #[schemars(extend("default" = 20), extend("exclusiveMinimum" = 0))]
+        depth: f64,
+        /// Direction of propagation in the x–y plane, from +x towards +y [deg]. 0: towards +x.
+        #[schemars(extend("default" = 0), range(min = -180, max = 180))]
+        degrees direction_deg => direction,
+        /// Whether the user gave the period (and λ was derived from it) [-].
+        derived period_given: bool,
+    }
 }
 
 /// Direction of a cone: which way it breaks the ice.
@@ -665,124 +709,155 @@ pub struct RawPanels {
     pub angle_deg: f64,
 }
 
-/// Element (micro) parameters (SPEC §1.3).
-#[skip_serializing_none]
-#[derive(Debug, Clone, Default, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawElement {
-    /// Elastic modulus E between particles [Pa].
-    #[schemars(extend("default" = 1e9), range(min = 1e6, max = 1e11))]
-    pub youngs_modulus: Option<f64>,
-    /// Ratio of tangential to normal stiffness Ks/Kn [-], for contacts and bonds.
-    #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
-    pub stiffness_ratio: Option<f64>,
-    /// Particle–particle friction coefficient μ [-].
-    #[schemars(extend("default" = 0.3), range(min = 0, max = 2))]
-    pub friction: Option<f64>,
-    /// Rolling resistance coefficient μr of particle–particle and particle–structure contacts [-]:
-    /// a rolling torque of up to μr·R*·Fn, R* = rA·rB/(rA + rB) (R* = r against the structure),
-    /// against the relative rolling, so that broken ice (angular, interlocking) does not roll away
-    /// like bare spheres: a sphere rests on a slope of angle θ while tan θ ≤ μr.
-    #[schemars(extend("default" = 0), range(min = 0, max = 1))]
-    pub rolling_friction: Option<f64>,
-    /// Particle–particle restitution coefficient e [-].
-    #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
-    pub restitution: Option<f64>,
-    /// Particle–structure friction coefficient [-].
-    #[schemars(extend("default" = 0.15), range(min = 0, max = 2))]
-    pub structure_friction: Option<f64>,
-    /// Particle–structure restitution coefficient [-].
-    #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
-    pub structure_restitution: Option<f64>,
-    /// Drag coefficient Cd of a particle against the water [-].
-    #[schemars(extend("default" = 1.0), range(min = 0, max = 5))]
-    pub drag_coefficient: Option<f64>,
-    /// Added-mass coefficient Cm [-].
-    #[schemars(extend("default" = 0.5), range(min = 0, max = 2))]
-    pub added_mass_coefficient: Option<f64>,
-    /// Rotational water drag coefficient [-]: torque = -c·ρw·r⁵·|ω|·ω·(V_sub/V), so free pieces do
-    /// not spin forever.
-    #[schemars(extend("default" = 0.5), range(min = 0, max = 10))]
-    pub rotational_drag_coefficient: Option<f64>,
-    /// Maximum bond tensile strength σb,max [Pa] (SPEC 13: σb = β(νb)·σb,max).
-    #[schemars(extend("default" = 1.2e6), range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
-    pub bond_tensile_strength_max: Option<f64>,
-    /// Maximum bond shear strength τb,max [Pa] (τb = β(νb)·τb,max). Default 2·σb,max.
-    #[schemars(range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
-    pub bond_shear_strength_max: Option<f64>,
-    /// Bond failure criteria (SPEC §2.2b): "mohr-coulomb" (tension, Mohr–Coulomb shear and a
-    /// compressive limit) or "seed" (tension and shear only, SPEC 10–11). Default
-    /// "mohr-coulomb".
-    pub failure: Option<FailureModel>,
-    /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a: τb' = τb + tan
-    /// φb·σn). Used by "mohr-coulomb" only.
-    #[schemars(extend("default" = DEFAULT_BOND_FRICTION_ANGLE_DEG), range(min = 0, max = 60))]
-    pub bond_friction_angle_deg: Option<f64>,
-    /// Maximum bond compressive strength σcb,max [Pa] (SPEC 11b; σcb = β(νb)·σcb,max). Default
-    /// 10·σb,max. Used by "mohr-coulomb" only.
-    #[schemars(range(
-        min = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.0,
-        max = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.1
-    ))]
-    pub bond_compressive_strength_max: Option<f64>,
-    /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB).
-    #[schemars(extend("default" = 1), range(min = 0.1, max = 1))]
-    pub bond_radius_multiplier: Option<f64>,
-    /// Damping ratio of the bond springs [-] (viscous, acts on the relative velocity, not counted
-    /// in the bond stresses). Defaults to ζn of the particle restitution (SPEC 6).
-    #[schemars(range(min = 0, max = 1))]
-    pub bond_damping_ratio: Option<f64>,
-    /// Crushing at the ice–structure contact (SPEC §2.4b) [-]: true holds each contact's
-    /// normal force at pc·A of its patch A = π(2Rδ − δ²) and crushes away the volume pressed
-    /// into the wall; false keeps the elastic contact alone. Default true.
-    pub crushing: Option<bool>,
-    /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent` ≠ 0, p0
-    /// at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive strength σc
-    /// (`ice.compressive_strength`, or from T, S and ε̇). Typical values: 1–3 MPa for field process
-    /// pressure over a few m² (ISO 19906 A.8.2.4.3 takes C_R = 1.8–2.8 MPa), 5–10 MPa for small
-    /// laboratory contacts.
-    #[schemars(range(min = 1e4, max = 1e8))]
-    pub crushing_pressure: Option<f64>,
-    /// Exponent n of the process pressure–area law pc = p0·(A_nom/1 m²)^n, A_nom the ice
-    /// thickness times the width in contact [-]; 0: pc constant. Sanderson (1988) and ISO 19906 A.8.2.4.3 give about −0.5 for process
-    /// pressure–area curves (Masterson & Frederking 1993: −0.4 to −0.7); the CPU backend only.
-    #[schemars(extend("default" = 0), range(min = -0.8, max = 0))]
-    pub pressure_area_exponent: Option<f64>,
-    /// Fraction of its initial volume below which a crushed particle is removed, its bonds ending
-    /// in mode `crushing` [-].
-    #[schemars(extend("default" = DEFAULT_CRUSHING_REMOVAL_FRACTION), range(min = 0.01, max = 0.9))]
-    pub crushing_removal_fraction: Option<f64>,
+section! {
+    /// Element (micro) parameters (SPEC §1.3).
+    #[derive(Default)]
+    raw RawElement;
+    /// Element (micro) parameters (SPEC §1.3), with the bond strengths already reduced by β.
+    model Element at "element" {
+        /// Elastic modulus E between particles [Pa].
+        #[schemars(extend("default" = 1e9), range(min = 1e6, max = 1e11))]
+        youngs_modulus: f64,
+        /// Ratio of tangential to normal stiffness Ks/Kn [-], for contacts and bonds.
+        #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
+        stiffness_ratio: f64,
+        /// Particle–particle friction coefficient μ [-].
+        #[schemars(extend("default" = 0.3), range(min = 0, max = 2))]
+        friction: f64,
+        /// Rolling resistance coefficient μr of particle–particle and particle–structure contacts [-]:
+        /// a rolling torque of up to μr·R*·Fn, R* = rA·rB/(rA + rB) (R* = r against the structure),
+        /// against the relative rolling, so that broken ice (angular, interlocking) does not roll away
+        /// like bare spheres: a sphere rests on a slope of angle θ while tan θ ≤ μr.
+        #[schemars(extend("default" = 0), range(min = 0, max = 1))]
+        rolling_friction: f64,
+        /// Particle–particle restitution coefficient e [-].
+        #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
+        restitution: f64,
+        /// Particle–structure friction coefficient [-].
+        #[schemars(extend("default" = 0.15), range(min = 0, max = 2))]
+        structure_friction: f64,
+        /// Particle–structure restitution coefficient [-].
+        #[schemars(extend("default" = 0.3), range(min = 0.01, max = 1))]
+        structure_restitution: f64,
+        /// Drag coefficient Cd of a particle against the water [-].
+        #[schemars(extend("default" = 1.0), range(min = 0, max = 5))]
+        drag_coefficient: f64,
+        /// Added-mass coefficient Cm [-].
+        #[schemars(extend("default" = 0.5), range(min = 0, max = 2))]
+        added_mass_coefficient: f64,
+        /// Rotational water drag coefficient [-]: torque = -c·ρw·r⁵·|ω|·ω·(V_sub/V), so free pieces do
+        /// not spin forever.
+        #[schemars(extend("default" = 0.5), range(min = 0, max = 10))]
+        rotational_drag_coefficient: f64,
+        /// Maximum bond tensile strength σb,max [Pa] (SPEC 13: σb = β(νb)·σb,max).
+        #[schemars(extend("default" = 1.2e6), range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
+        bond_tensile_strength_max: f64,
+        /// Maximum bond shear strength τb,max [Pa] (τb = β(νb)·τb,max). Default 2·σb,max.
+        #[schemars(range(min = BOND_STRENGTH_MAX_RANGE.0, max = BOND_STRENGTH_MAX_RANGE.1))]
+        code bond_shear_strength_max: Option<f64> => f64,
+        /// Bond failure criteria (SPEC §2.2b): "mohr-coulomb" (tension, Mohr–Coulomb shear and a
+        /// compressive limit) or "seed" (tension and shear only, SPEC 10–11). Default
+        /// "mohr-coulomb".
+        failure: FailureModel,
+        /// Friction angle φb of the bonds' Mohr–Coulomb shear strength [deg] (SPEC 11a: τb' = τb + tan
+        /// φb·σn). Used by "mohr-coulomb" only.
+        #[schemars(extend("default" = DEFAULT_BOND_FRICTION_ANGLE_DEG), range(min = 0, max = 60))]
+        degrees bond_friction_angle_deg => bond_friction_angle,
+        /// Maximum bond compressive strength σcb,max [Pa] (SPEC 11b; σcb = β(νb)·σcb,max). Default
+        /// 10·σb,max. Used by "mohr-coulomb" only.
+        #[schemars(range(
+            min = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.0,
+            max = BOND_COMPRESSIVE_STRENGTH_MAX_RANGE.1
+        ))]
+        code bond_compressive_strength_max: Option<f64> => f64,
+        /// Bond radius multiplier λ [-]: bond disc radius R̄ = λ·min(rA, rB).
+        #[schemars(extend("default" = 1), range(min = 0.1, max = 1))]
+        bond_radius_multiplier: f64,
+        /// Damping ratio of the bond springs [-] (viscous, acts on the relative velocity, not counted
+        /// in the bond stresses). Defaults to ζn of the particle restitution (SPEC 6).
+        #[schemars(range(min = 0, max = 1))]
+        code bond_damping_ratio: Option<f64> => f64,
+        /// Crushing at the ice–structure contact (SPEC §2.4b) [-]: true holds each contact's
+        /// normal force at pc·A of its patch A = π(2Rδ − δ²) and crushes away the volume pressed
+        /// into the wall; false keeps the elastic contact alone. Default true.
+        code crushing: Option<bool> => Option<Crushing>,
+        /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent` ≠ 0, p0
+        /// at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive strength σc
+        /// (`ice.compressive_strength`, or from T, S and ε̇). Typical values: 1–3 MPa for field process
+        /// pressure over a few m² (ISO 19906 A.8.2.4.3 takes C_R = 1.8–2.8 MPa), 5–10 MPa for small
+        /// laboratory contacts.
+        #[schemars(range(min = 1e4, max = 1e8))]
+        code crushing_pressure: Option<f64>,
+        /// Exponent n of the process pressure–area law pc = p0·(A_nom/1 m²)^n, A_nom the ice
+        /// thickness times the width in contact [-]; 0: pc constant. Sanderson (1988) and ISO 19906 A.8.2.4.3 give about −0.5 for process
+        /// pressure–area curves (Masterson & Frederking 1993: −0.4 to −0.7); the CPU backend only.
+        #[schemars(extend("default" = 0), range(min = -0.8, max = 0))]
+        code pressure_area_exponent: Option<f64>,
+        /// Fraction of its initial volume below which a crushed particle is removed, its bonds ending
+        /// in mode `crushing` [-].
+        #[schemars(extend("default" = DEFAULT_CRUSHING_REMOVAL_FRACTION), range(min = 0.01, max = 0.9))]
+        code crushing_removal_fraction: Option<f64>,
+        /// Bond tensile strength σb = β·σb,max [Pa] (SPEC 13).
+        derived bond_tensile_strength: f64,
+        /// Bond shear strength τb = β·τb,max [Pa].
+        derived bond_shear_strength: f64,
+        /// Bond compressive strength σcb = β·σcb,max [Pa] (SPEC 11b).
+        derived bond_compressive_strength: f64,
+    }
 }
 
-/// Run controls.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawRun {
-    /// Simulated time [s]. Must be > 0 and ≤ 1e6; `icedem run --duration` overrides it.
-    pub duration: f64,
-    /// Fixed time step Δt [s]. Default: Tbc / `time_step_divisor` over the stiffest, lightest
-    /// pair (SPEC 7). Must be > 0 and not above the automatic step.
-    pub time_step: Option<f64>,
-    /// Divisor of the binary contact time Tbc for the automatic time step [-].
-    #[schemars(extend("default" = 50), range(min = 10, max = 1000))]
-    pub time_step_divisor: Option<f64>,
-    /// Interval between rows of the time-history CSV files [s]; each row holds the mean over
-    /// the interval. At least Δt and at most the duration.
-    #[schemars(extend("default" = 0.01), extend("exclusiveMinimum" = 0))]
-    pub output_interval: Option<f64>,
-    /// Interval between animation frames (ANIMATION_3D.DAT, ParaView, frames.bin) [s]. 0 frames are
-    /// written when it exceeds the duration, except the first.
-    #[schemars(extend("default" = 0.1), extend("exclusiveMinimum" = 0))]
-    pub frame_interval: Option<f64>,
-    /// Wall-clock time between checkpoints of a run [s]: the whole state is saved to
-    /// `checkpoint.bin` in the results folder, so `icedem run --resume DIR` continues a killed
-    /// run from there (0: a checkpoint only when the run is stopped).
-    #[schemars(extend("default" = DEFAULT_CHECKPOINT_INTERVAL), range(min = 0))]
-    pub checkpoint_interval: Option<f64>,
-    /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
-    #[schemars(extend("default" = 0.2), range(min = 0.01, max = 1))]
-    pub skin: Option<f64>,
-    /// Random seed [-]. Default 1. The same scenario and seed give the same results.
-    pub seed: Option<u64>,
+/// The crushing contact at the structure as the scenario gives it (SPEC §2.4b).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crushing {
+    /// Crushing pressure pc, or p0 of the pressure–area law [Pa]; `None`: the ice's σc.
+    pub pressure: Option<f64>,
+    /// Exponent n of pc = p0·(A_nom/1 m²)^n [-].
+    pub pressure_area_exponent: f64,
+    /// Remaining volume fraction below which a crushed particle is removed [-].
+    pub removal_fraction: f64,
+}
+
+impl Crushing {
+    /// The crushing law for ice of compressive strength `sigma_c` [Pa].
+    pub fn law(&self, sigma_c: f64) -> crate::physics::crushing::CrushingLaw {
+        crate::physics::crushing::CrushingLaw {
+            pressure: self.pressure.unwrap_or(sigma_c),
+            exponent: self.pressure_area_exponent,
+            removal_fraction: self.removal_fraction,
+        }
+    }
+}
+
+section! {
+    /// Run controls.
+    raw RawRun;
+    /// Run controls.
+    model Run at "run" {
+        /// Simulated time [s]. Must be > 0 and ≤ 1e6; `icedem run --duration` overrides it.
+        code duration: f64 => f64,
+        /// Fixed time step Δt [s]. Default: Tbc / `time_step_divisor` over the stiffest, lightest
+        /// pair (SPEC 7). Must be > 0 and not above the automatic step.
+        code time_step: Option<f64> => Option<f64>,
+        /// Divisor of the binary contact time Tbc for the automatic time step [-].
+        #[schemars(extend("default" = 50), range(min = 10, max = 1000))]
+        time_step_divisor: f64,
+        /// Interval between rows of the time-history CSV files [s]; each row holds the mean over
+        /// the interval. At least Δt and at most the duration.
+        #[schemars(extend("default" = 0.01), extend("exclusiveMinimum" = 0))]
+        output_interval: f64,
+        /// Interval between animation frames (ANIMATION_3D.DAT, ParaView, frames.bin) [s]. 0 frames are
+        /// written when it exceeds the duration, except the first.
+        #[schemars(extend("default" = 0.1), extend("exclusiveMinimum" = 0))]
+        frame_interval: f64,
+        /// Wall-clock time between checkpoints of a run [s]: the whole state is saved to
+        /// `checkpoint.bin` in the results folder, so `icedem run --resume DIR` continues a killed
+        /// run from there (0: a checkpoint only when the run is stopped).
+        #[schemars(extend("default" = DEFAULT_CHECKPOINT_INTERVAL), range(min = 0))]
+        checkpoint_interval: f64,
+        /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
+        #[schemars(extend("default" = 0.2), range(min = 0.01, max = 1))]
+        skin: f64,
+        /// Random seed [-]. Default 1. The same scenario and seed give the same results.
+        code seed: Option<u64> => u64,
+    }
 }

@@ -1,33 +1,9 @@
-//! The resolved scenario: every default filled in, written back as TOML.
+//! The resolved scenario: every default filled in, written back as TOML. The tables declared
+//! with `section!` write their plain keys through the generated `to_keys`; the rest is here.
 
 use super::model::*;
 use super::raw::*;
-
-/// Degrees whose conversion back to radians gives `rad` exactly, preferring a short decimal.
-fn degrees_exact(rad: f64) -> f64 {
-    let d = rad.to_degrees();
-    for digits in [6, 9, 12, 15] {
-        if let Ok(short) = format!("{d:.digits$}").parse::<f64>() {
-            if short.to_radians() == rad {
-                return short;
-            }
-        }
-    }
-    // Nudge by a few ulps until the round trip is exact.
-    let mut lo = d;
-    let mut hi = d;
-    for _ in 0..8 {
-        if lo.to_radians() == rad {
-            return lo;
-        }
-        if hi.to_radians() == rad {
-            return hi;
-        }
-        lo = f64::from_bits(lo.to_bits().wrapping_sub(1));
-        hi = f64::from_bits(hi.to_bits().wrapping_add(1));
-    }
-    d
-}
+use super::section::degrees_exact;
 
 /// The fully populated raw form of `s`: what the file would say with every default written.
 pub fn to_raw(s: &Scenario) -> RawScenario {
@@ -59,10 +35,8 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             brash: i.brash.as_ref().map(raw_brash),
         },
         water: Some(RawWater {
-            density: Some(s.water.density),
-            gravity: Some(s.water.gravity),
-            current: Some(s.water.current.to_array()),
             wave: s.water.wave.as_ref().map(raw_wave),
+            ..s.water.to_keys()
         }),
         structure,
         element: Some(raw_element(&s.element, st.friction)),
@@ -140,27 +114,15 @@ fn raw_structure(st: &Structure) -> RawStructure {
 /// (the model keeps one value for both tables).
 fn raw_element(e: &Element, structure_friction: f64) -> RawElement {
     RawElement {
-        youngs_modulus: Some(e.youngs_modulus),
-        stiffness_ratio: Some(e.stiffness_ratio),
-        friction: Some(e.friction),
-        rolling_friction: Some(e.rolling_friction),
-        restitution: Some(e.restitution),
         structure_friction: Some(structure_friction),
-        structure_restitution: Some(e.structure_restitution),
-        drag_coefficient: Some(e.drag_coefficient),
-        added_mass_coefficient: Some(e.added_mass_coefficient),
-        rotational_drag_coefficient: Some(e.rotational_drag_coefficient),
-        bond_tensile_strength_max: Some(e.bond_tensile_strength_max),
         bond_shear_strength_max: Some(e.bond_shear_strength_max),
-        bond_radius_multiplier: Some(e.bond_radius_multiplier),
-        bond_damping_ratio: Some(e.bond_damping_ratio),
-        failure: Some(e.failure),
-        bond_friction_angle_deg: Some(degrees_exact(e.bond_friction_angle)),
         bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
+        bond_damping_ratio: Some(e.bond_damping_ratio),
         crushing: Some(e.crushing.is_some()),
         crushing_pressure: e.crushing.and_then(|k| k.pressure),
         pressure_area_exponent: e.crushing.map(|k| k.pressure_area_exponent),
         crushing_removal_fraction: e.crushing.map(|k| k.removal_fraction),
+        ..e.to_keys()
     }
 }
 
@@ -169,12 +131,8 @@ fn raw_run(r: &Run) -> RawRun {
     RawRun {
         duration: r.duration,
         time_step: r.time_step,
-        time_step_divisor: Some(r.time_step_divisor),
-        output_interval: Some(r.output_interval),
-        frame_interval: Some(r.frame_interval),
-        checkpoint_interval: Some(r.checkpoint_interval),
-        skin: Some(r.skin),
         seed: Some(r.seed),
+        ..r.to_keys()
     }
 }
 
@@ -216,11 +174,8 @@ fn raw_level(l: &LevelIce) -> RawLevelIce {
         width: l.width,
         thickness: l.thickness,
         particle_diameter: l.particle_diameter,
-        packing: Some(l.packing),
         position: l.position,
-        velocity: Some(l.velocity.to_array()),
-        kb_kn: Some(l.kb_kn),
-        ramp_time: Some(l.ramp_time),
+        ..l.to_keys()
     }
 }
 
@@ -381,8 +336,7 @@ fn raw_wave(w: &Wave) -> RawWave {
         height: w.height,
         length: (!w.period_given).then_some(w.length),
         period: w.period_given.then_some(w.period),
-        depth: Some(w.depth),
-        direction_deg: Some(degrees_exact(w.direction)),
+        ..w.to_keys()
     }
 }
 

@@ -1,6 +1,11 @@
 //! Semantic validation: [`RawScenario`] → [`Scenario`]. Fills every default stated in the doc
 //! comments of [`super::raw`], checks every range and cross-field rule, derives the ice
 //! properties, and collects every violation (not only the first) as a located diagnostic.
+//!
+//! The plain keys of the tables declared with `section!` are read by their generated
+//! `from_keys` (through [`super::section::Checks`], implemented by the `Checker` here, so a
+//! declared default and range give the same messages everywhere); the functions here check
+//! what depends on other keys and fill the `code` keys in with struct update syntax.
 
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -228,6 +233,21 @@ impl Checker<'_, '_> {
     }
 }
 
+/// What the sections declared once ([`super::section`]) ask of validation.
+impl super::section::Checks for Checker<'_, '_> {
+    fn number(&mut self, path: &str, v: Option<f64>) -> f64 {
+        Checker::number(self, path, v)
+    }
+
+    fn vector(&mut self, path: &str, v: [f64; 3]) -> DVec3 {
+        self.vec3(path, v)
+    }
+
+    fn took_default(&mut self, path: &str, text: String) {
+        self.defaults.insert(path.to_string(), text);
+    }
+}
+
 /// A derived number as a short text: five significant digits.
 fn fmt_derived(x: f64) -> String {
     format!("{x:.4e}")
@@ -272,12 +292,17 @@ pub(crate) fn validate(
     let element = element(&mut c, raw.element.clone().unwrap_or_default());
     let water = water(&mut c, &raw.water.clone().unwrap_or_default());
     let ice = ice_section(&mut c, &raw.ice, water.as_ref().map(|w| w.density));
-    let structure = structure(&mut c, &raw.structure, element.as_ref().map(|e| e.1), base);
+    let structure = structure(
+        &mut c,
+        &raw.structure,
+        element.as_ref().map(|e| e.structure_friction),
+        base,
+    );
     let run = run(&mut c, &raw.run);
 
     // Bond strengths are reduced by β of the ice (SPEC 13).
     let element = match (element, &ice) {
-        (Some((mut e, _)), Some(ice)) => {
+        (Some(mut e), Some(ice)) => {
             // SPEC (13): σb = β·σb,max (and τb = β·τb,max)
             e.bond_tensile_strength = ice.beta * e.bond_tensile_strength_max;
             e.bond_shear_strength = ice.beta * e.bond_shear_strength_max;
@@ -306,46 +331,28 @@ pub(crate) fn validate(
     }
 }
 
-/// Returns the element and the default structure friction.
-fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
+/// The element table: its declared keys, then the bond strengths and damping whose defaults
+/// derive from other keys, and the crushing contact.
+fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<Element> {
     let p = |k: &str| format!("element.{k}");
-    let youngs_modulus = c.number(&p("youngs_modulus"), e.youngs_modulus);
-    let stiffness_ratio = c.number(&p("stiffness_ratio"), e.stiffness_ratio);
-    let friction = c.number(&p("friction"), e.friction);
-    let rolling_friction = c.number(&p("rolling_friction"), e.rolling_friction);
-    let restitution = c.number(&p("restitution"), e.restitution);
-    let structure_friction = c.number(&p("structure_friction"), e.structure_friction);
-    let structure_restitution = c.number(&p("structure_restitution"), e.structure_restitution);
-    let drag_coefficient = c.number(&p("drag_coefficient"), e.drag_coefficient);
-    let added_mass_coefficient = c.number(&p("added_mass_coefficient"), e.added_mass_coefficient);
-    let rotational_drag_coefficient = c.number(
-        &p("rotational_drag_coefficient"),
-        e.rotational_drag_coefficient,
-    );
-    let sb = c.number(&p("bond_tensile_strength_max"), e.bond_tensile_strength_max);
+    let keys = Element::from_keys(c, &e);
+    let sb = keys.bond_tensile_strength_max;
     let tb = c.or_default(
         &p("bond_shear_strength_max"),
         e.bond_shear_strength_max,
         2.0 * sb,
     );
     c.declared(&p("bond_shear_strength_max"), tb);
-    let failure = e.failure.unwrap_or(FailureModel::MohrCoulomb);
-    if e.failure.is_none() {
-        c.defaults
-            .insert(p("failure"), "\"mohr-coulomb\"".to_string());
-    }
-    let phi_b = c.number(&p("bond_friction_angle_deg"), e.bond_friction_angle_deg);
     let scb = c.or_default(
         &p("bond_compressive_strength_max"),
         e.bond_compressive_strength_max,
         DEFAULT_COMPRESSIVE_TO_TENSILE * sb,
     );
     c.declared(&p("bond_compressive_strength_max"), scb);
-    let lambda = c.number(&p("bond_radius_multiplier"), e.bond_radius_multiplier);
     // A bad restitution is reported once, not again through the damping derived from it.
     let restitution_ok = c.ok(&[&p("restitution")]);
     let zeta_default = if restitution_ok {
-        crate::physics::contact::damping_ratio(restitution)
+        crate::physics::contact::damping_ratio(keys.restitution)
     } else {
         0.0
     };
@@ -368,47 +375,26 @@ fn element(c: &mut Checker<'_, '_>, e: RawElement) -> Option<(Element, f64)> {
         pressure_area_exponent: exponent,
         removal_fraction: removal,
     });
-    Some((
-        Element {
-            youngs_modulus,
-            stiffness_ratio,
-            friction,
-            rolling_friction,
-            restitution,
-            structure_restitution,
-            drag_coefficient,
-            added_mass_coefficient,
-            rotational_drag_coefficient,
-            bond_tensile_strength_max: sb,
-            bond_shear_strength_max: tb,
-            bond_tensile_strength: f64::NAN,
-            bond_shear_strength: f64::NAN,
-            bond_radius_multiplier: lambda,
-            bond_damping_ratio: zeta,
-            failure,
-            bond_friction_angle: phi_b.to_radians(),
-            bond_compressive_strength_max: scb,
-            bond_compressive_strength: f64::NAN,
-            crushing,
-        },
-        structure_friction,
-    ))
+    Some(Element {
+        bond_shear_strength_max: tb,
+        bond_compressive_strength_max: scb,
+        bond_damping_ratio: zeta,
+        crushing,
+        // Reduced by β of the ice in `validate` (SPEC 13).
+        bond_tensile_strength: f64::NAN,
+        bond_shear_strength: f64::NAN,
+        bond_compressive_strength: f64::NAN,
+        ..keys
+    })
 }
 
 fn water(c: &mut Checker<'_, '_>, w: &RawWater) -> Option<Water> {
-    let density = c.number("water.density", w.density);
-    let gravity = c.number("water.gravity", w.gravity);
-    let current = c.vec3("water.current", w.current.unwrap_or([0.0; 3]));
+    let keys = Water::from_keys(c, w);
     let wave = match &w.wave {
-        Some(raw) => Some(wave(c, raw, gravity)?),
+        Some(raw) => Some(wave(c, raw, keys.gravity)?),
         None => None,
     };
-    Some(Water {
-        density,
-        gravity,
-        current,
-        wave,
-    })
+    Some(Water { wave, ..keys })
 }
 
 /// Depth-limited breaking: a wave higher than this fraction of the depth breaks [-].
@@ -418,10 +404,10 @@ const MAX_STEEPNESS: f64 = 1.0 / 7.0;
 
 fn wave(c: &mut Checker<'_, '_>, w: &RawWave, gravity: f64) -> Option<Wave> {
     let p = |k: &str| format!("water.wave.{k}");
+    let keys = Wave::from_keys(c, w);
+    let depth = keys.depth;
     let height = c.finite(&p("height"), w.height);
     c.positive(&p("height"), height);
-    let depth = c.number(&p("depth"), w.depth);
-    let direction = c.number(&p("direction_deg"), w.direction_deg);
     if let Some(l) = w.length {
         c.finite(&p("length"), l);
         c.declared(&p("length"), l);
@@ -507,12 +493,11 @@ fn wave(c: &mut Checker<'_, '_>, w: &RawWave, gravity: f64) -> Option<Wave> {
         return None;
     }
     Some(Wave {
-        length: l,
         height,
-        depth,
+        length: l,
         period: t,
         period_given: period.is_some(),
-        direction: direction.to_radians(),
+        ..keys
     })
 }
 
@@ -866,19 +851,13 @@ fn level(c: &mut Checker<'_, '_>, l: &RawLevelIce) -> Option<LevelIce> {
     c.reach_in_domain(&p("length"), "ice.level.position[0]", x0, length, "x");
     c.reach_in_domain(&p("width"), "ice.level.position[1]", y0, width, "y");
     c.in_domain(&p("thickness"), thickness);
-    let velocity = c.vec3(&p("velocity"), l.velocity.unwrap_or([0.0; 3]));
-    let kb_kn = c.number(&p("kb_kn"), l.kb_kn);
-    let ramp_time = c.number(&p("ramp_time"), l.ramp_time);
     Some(LevelIce {
         length,
         width,
         thickness,
         particle_diameter: d,
-        packing: l.packing.unwrap_or(Packing::Cubic),
         position: l.position,
-        velocity,
-        kb_kn,
-        ramp_time,
+        ..LevelIce::from_keys(c, l)
     })
 }
 
@@ -1991,8 +1970,8 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
         c.finite("run.time_step", dt);
         c.positive("run.time_step", dt)
     });
-    let divisor = c.number("run.time_step_divisor", r.time_step_divisor);
-    let output_interval = c.number("run.output_interval", r.output_interval);
+    let keys = Run::from_keys(c, r);
+    let output_interval = keys.output_interval;
     if c.ok(&["run.output_interval", "run.duration"]) && output_interval > duration {
         c.err(
             "run.output_interval",
@@ -2007,9 +1986,6 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
             );
         }
     }
-    let frame_interval = c.number("run.frame_interval", r.frame_interval);
-    let checkpoint_interval = c.number("run.checkpoint_interval", r.checkpoint_interval);
-    let skin = c.number("run.skin", r.skin);
     let seed = r.seed.unwrap_or(1);
     if seed > i64::MAX as u64 {
         c.err(
@@ -2020,12 +1996,8 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
     Some(Run {
         duration,
         time_step,
-        time_step_divisor: divisor,
-        output_interval,
-        frame_interval,
-        checkpoint_interval,
-        skin,
         seed,
+        ..keys
     })
 }
 

@@ -1,0 +1,250 @@
+//! One declaration per key: the [`section!`] macro, which turns one list of a table's keys into
+//! the raw serde struct (what the file says), the resolved struct (what the program uses) and
+//! the two conversions between them.
+//!
+//! A key is declared once, in [`super::raw`]: its doc comment (the quantity and its unit in
+//! brackets, which the JSON Schema, `docs/scenario-reference.md` and the editor's forms show),
+//! its name, its type, and, for a number, its default and range as a `#[schemars(...)]`
+//! attribute (`extend("default" = 1025), range(min = 990, max = 1100)`). From that one
+//! declaration:
+//!
+//! - parsing: the raw field `Option<…>` (serde, left out when absent: `skip_serializing_none`);
+//! - the schema, the reference and the editor: `schemars` reads the doc and the attribute
+//!   ([`super::schema`], [`super::reference`]);
+//! - validation: the generated `from_keys` reads each key through [`Key::read`], which for a
+//!   number takes the default and the range from the schema ([`Checks::number`], validation's
+//!   `Checker::number`), so its messages are those of every declared number;
+//! - the resolved struct: a plain field of the key's type;
+//! - the resolved file (`scenario.resolved.toml`): the generated `to_keys` writes every key
+//!   back, its default filled in.
+//!
+//! A key whose rule depends on other keys (a thickness of at least one particle diameter, a
+//! default derived from another key) is declared `code`: its raw and resolved fields come from
+//! the declaration, but validation's code checks it and sets it (`from_keys` leaves it at
+//! `Default::default()`, and the code fills it in with struct update syntax,
+//! `Water { wave, ..Water::from_keys(c, raw) }`), and so does `to_raw` when writing it back.
+//! A `derived` field is the resolved struct's alone (not a key): a value validation derives.
+//!
+//! ```text
+//! section! {
+//!     /// Sea water and gravity.                     // the raw struct's attributes
+//!     #[derive(Default)]
+//!     raw RawWater;
+//!     /// Water and gravity (SPEC §2.3).             // the resolved struct's attributes
+//!     model Water at "water" {
+//!         /// Seawater density ρw [kg/m³].           // a plain key: default and range
+//!         #[schemars(extend("default" = 1025), range(min = 990, max = 1100))]
+//!         density: f64,
+//!         /// Direction of propagation [deg].        // degrees in the file, radians resolved
+//!         #[schemars(extend("default" = 0), range(min = -180, max = 180))]
+//!         degrees direction_deg => direction,
+//!         /// A regular wave. Default: none.         // checked by validation's code
+//!         code wave: Option<RawWave> => Option<Wave>,
+//!         /// Whether the period was given [-].       // the resolved struct's only
+//!         derived period_given: bool,
+//!     }
+//! }
+//! ```
+
+use glam::DVec3;
+
+/// What a section's generated `from_keys` asks of validation (its `Checker`).
+pub trait Checks {
+    /// The number key `path` with the default and range it declares: the value (finite), or
+    /// the default where the file leaves it out; an error where it breaks the range.
+    fn number(&mut self, path: &str, v: Option<f64>) -> f64;
+    /// The vector key `path`, each component finite.
+    fn vector(&mut self, path: &str, v: [f64; 3]) -> DVec3;
+    /// Notes that `path` took its default, written `text`.
+    fn took_default(&mut self, path: &str, text: String);
+}
+
+/// A type a plain key can take: its form in the file (`Raw`), how validation reads it and how
+/// the resolved file writes it back.
+pub trait Key: Sized {
+    /// The value as the file holds it.
+    type Raw: Clone;
+    /// The resolved value of the key `path`, `raw` as the file gives it (`None`: absent).
+    fn read(c: &mut impl Checks, path: &str, raw: Option<Self::Raw>) -> Self;
+    /// The value as the resolved file writes it.
+    fn write(&self) -> Self::Raw;
+}
+
+/// A number [unit of the key]: default and range from its `#[schemars]` attribute.
+impl Key for f64 {
+    type Raw = f64;
+    fn read(c: &mut impl Checks, path: &str, raw: Option<f64>) -> f64 {
+        c.number(path, raw)
+    }
+    fn write(&self) -> f64 {
+        *self
+    }
+}
+
+/// A vector `[x, y, z]`: default `[0, 0, 0]` (the docs say so), each component finite.
+impl Key for DVec3 {
+    type Raw = [f64; 3];
+    fn read(c: &mut impl Checks, path: &str, raw: Option<[f64; 3]>) -> DVec3 {
+        c.vector(path, raw.unwrap_or([0.0; 3]))
+    }
+    fn write(&self) -> [f64; 3] {
+        self.to_array()
+    }
+}
+
+/// Degrees whose conversion back to radians gives `rad` exactly, preferring a short decimal
+/// (how the resolved file writes an angle the program holds in radians).
+pub fn degrees_exact(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    for digits in [6, 9, 12, 15] {
+        if let Ok(short) = format!("{d:.digits$}").parse::<f64>() {
+            if short.to_radians() == rad {
+                return short;
+            }
+        }
+    }
+    // Nudge by a few ulps until the round trip is exact.
+    let mut lo = d;
+    let mut hi = d;
+    for _ in 0..8 {
+        if lo.to_radians() == rad {
+            return lo;
+        }
+        if hi.to_radians() == rad {
+            return hi;
+        }
+        lo = f64::from_bits(lo.to_bits().wrapping_sub(1));
+        hi = f64::from_bits(hi.to_bits().wrapping_add(1));
+    }
+    d
+}
+
+/// Declares a table of the scenario file once: see the [module docs](self). It takes the raw
+/// struct's attributes and name, the resolved struct's attributes, name and dotted path, and
+/// the keys in the file's order (the order of the schema, the reference and the resolved
+/// file), each one of:
+///
+/// - `name: Type,` a plain key (`Type: Key`; a number's default and range in `#[schemars]`);
+/// - `degrees name_deg => name,` a number key in degrees, resolved in radians;
+/// - `code name: RawType => Type,` a key validation's code checks and sets;
+/// - `code name: RawType,` a key validation's code reads into other fields;
+/// - `derived name: Type,` a resolved field that is no key.
+macro_rules! section {
+    (
+        $(#[$rattr:meta])*
+        raw $raw:ident;
+        $(#[$mattr:meta])*
+        model $model:ident at $path:literal { $($fields:tt)* }
+    ) => {
+        // `c`, `raw` and `m` name the checker, the raw table and the resolved struct in the
+        // code each key adds (passed on, so that every expansion means the same variables).
+        $crate::scenario::section::section!(@fields [c raw m]
+            { $(#[$rattr])* } $raw { $(#[$mattr])* } $model $path {} {} {} {} $($fields)*);
+    };
+
+    // Every key taken: the two structs and the two conversions.
+    (@fields [$c:ident $r:ident $m:ident] { $($rhead:tt)* } $raw:ident { $($mhead:tt)* } $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }) => {
+        #[::serde_with::skip_serializing_none]
+        #[derive(Debug, Clone, ::serde::Deserialize, ::serde::Serialize, ::schemars::JsonSchema)]
+        #[serde(deny_unknown_fields)]
+        $($rhead)*
+        pub struct $raw { $($rf)* }
+
+        $($mhead)*
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct $model { $($mf)* }
+
+        impl $model {
+            /// The keys of `raw` (the table at the path of this section) read and checked as
+            /// they declare; the `code` keys and `derived` fields at `Default::default()`, for
+            /// validation's code to set.
+            #[allow(clippy::default_trait_access)]
+            pub(crate) fn from_keys(
+                $c: &mut impl $crate::scenario::section::Checks,
+                $r: &$raw,
+            ) -> Self {
+                let _ = (&$c, &$r);
+                Self { $($rd)* }
+            }
+
+            /// The table with every plain key written; the `code` keys at
+            /// `Default::default()`, for `to_raw` to set.
+            #[allow(clippy::default_trait_access)]
+            pub(crate) fn to_keys(&self) -> $raw {
+                let $m = self;
+                let _ = &$m;
+                $raw { $($wr)* }
+            }
+        }
+    };
+
+    // `derived name: Type,`
+    (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* derived $name:ident : $mty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
+            { $($rf)* }
+            { $($mf)* $(#[doc = $doc])* pub $name: $mty, }
+            { $($rd)* $name: ::core::default::Default::default(), }
+            { $($wr)* }
+            $($rest)*);
+    };
+
+    // `code name: RawType => Type,`
+    (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        code $name:ident : $rty:ty => $mty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])* pub $name: $rty, }
+            { $($mf)* $(#[doc = $doc])* pub $name: $mty, }
+            { $($rd)* $name: ::core::default::Default::default(), }
+            { $($wr)* $name: ::core::default::Default::default(), }
+            $($rest)*);
+    };
+
+    // `code name: RawType,`
+    (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        code $name:ident : $rty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])* pub $name: $rty, }
+            { $($mf)* }
+            { $($rd)* }
+            { $($wr)* $name: ::core::default::Default::default(), }
+            $($rest)*);
+    };
+
+    // `degrees name_deg => name,`
+    (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        degrees $key:ident => $name:ident, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])* pub $key: Option<f64>, }
+            { $($mf)* $(#[doc = $doc])* #[doc = ""] #[doc = "In radians (the file gives degrees)."]
+              pub $name: f64, }
+            { $($rd)* $name: $crate::scenario::section::Checks::number(
+                $c, concat!($path, ".", stringify!($key)), $r.$key).to_radians(), }
+            { $($wr)* $key: Some($crate::scenario::section::degrees_exact($m.$name)), }
+            $($rest)*);
+    };
+
+    // `name: Type,`
+    (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        $name:ident : $ty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])*
+              pub $name: Option<<$ty as $crate::scenario::section::Key>::Raw>, }
+            { $($mf)* $(#[doc = $doc])* pub $name: $ty, }
+            { $($rd)* $name: <$ty as $crate::scenario::section::Key>::read(
+                $c, concat!($path, ".", stringify!($name)), $r.$name.clone()), }
+            { $($wr)* $name: Some($crate::scenario::section::Key::write(&$m.$name)), }
+            $($rest)*);
+    };
+}
+pub(crate) use section;
