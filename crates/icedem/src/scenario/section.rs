@@ -170,7 +170,8 @@ macro_rules! section {
 
             /// The table with every plain key written; the `code` keys at
             /// `Default::default()`, for `to_raw` to set.
-            #[allow(clippy::default_trait_access)]
+            // By reference for every section alike, `Copy` ones (`Wave`) too.
+            #[allow(clippy::default_trait_access, clippy::wrong_self_convention)]
             pub(crate) fn to_keys(&self) -> $raw {
                 let $m = self;
                 let _ = &$m;
