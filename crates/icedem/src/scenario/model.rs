@@ -2,13 +2,13 @@
 //! `Option`s and no strings the physics has to interpret. Built by [`super::validate`].
 //!
 //! The resolved structs of the tables declared once in [`super::raw`] (`Water`, `Wave`,
-//! `Element`, `Run`, `LevelIce`: one `section!` gives each with its raw struct) are
+//! `Element`, `Run`, `LevelIce`, `Ridge`: one `section!` gives each with its raw struct) are
 //! re-exported here; the others are declared below.
 
 // The tables whose keys are plain values are declared once, raw and resolved together, in
 // `raw.rs` (`section!`): their resolved structs are these.
 pub use super::raw::{
-    ConeDirection, Crushing, Element, FailureModel, LevelIce, Packing, Run, Water, Wave,
+    ConeDirection, Crushing, Element, FailureModel, LevelIce, Packing, Ridge, Run, Water, Wave,
 };
 use glam::DVec3;
 
@@ -161,41 +161,6 @@ pub struct FloeField {
     /// Lattice packing inside each floe.
     pub packing: Packing,
     /// Drift velocity of every floe [m/s].
-    pub velocity: DVec3,
-}
-
-/// A first-year ridge (SPEC §1.1): a sail above, a consolidated layer at the waterline and a
-/// keel below, of trapezoidal cross-section, running along y.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ridge {
-    /// Ridge length along its axis (y) [m].
-    pub length: f64,
-    /// Position of the ridge axis: [x of the axis, smallest y] [m].
-    pub position: [f64; 2],
-    /// Sail height above the water line [m].
-    pub sail_height: f64,
-    /// Sail slope angle from the horizontal [rad].
-    pub sail_angle: f64,
-    /// Consolidated-layer thickness [m].
-    pub consolidated_thickness: f64,
-    /// Keel depth below the water line [m].
-    pub keel_depth: f64,
-    /// Keel bottom width [m].
-    pub keel_bottom_width: f64,
-    /// Keel slope angle from the horizontal [rad].
-    pub keel_angle: f64,
-    /// Particle diameter [m].
-    pub particle_diameter: f64,
-    /// Rubble cohesion c [Pa] (strength of the rubble bonds).
-    pub rubble_cohesion: f64,
-    /// Rubble friction angle φ [rad] (rubble contact friction tan φ).
-    pub rubble_friction_angle: f64,
-    /// Rubble porosity [-].
-    pub rubble_porosity: f64,
-    /// Consolidated-layer compressive strength [Pa]; its bonds are the level-ice bonds scaled
-    /// by this over the ice's compressive strength.
-    pub consolidated_compressive_strength: f64,
-    /// Drift velocity [m/s] (the level ice's when embedded).
     pub velocity: DVec3,
 }
 

@@ -10,11 +10,11 @@
 //! back (`Checker::number`) and the docs state.
 //!
 //! The tables whose keys are plain values (`[water]`, `[water.wave]`, `[element]`, `[run]`,
-//! `[ice.level]`) are declared with [`section!`](super::section): one entry per key gives the
+//! `[ice.level]`, `[ice.ridge]`) are declared with [`section!`](super::section): one entry per key gives the
 //! raw struct's field, the resolved struct's field (re-exported by [`super::model`]), its
 //! reading and checking (`from_keys`) and its writing back into the resolved file (`to_keys`).
 //! Their keys whose rules or defaults depend on other keys are marked `code` there and checked
-//! in [`super::validate`]. The other tables (the ice body's floes, ridge and brash, the
+//! in [`super::validate`]. The other tables (`[ice]`, the floes and brash, the
 //! structure's kinds and parts) are raw structs whose resolved form is built in
 //! [`super::validate`] and written back by [`super::to_raw`].
 
@@ -335,58 +335,60 @@ pub struct RawFloes {
     pub aspect_ratio: Option<f64>,
 }
 
-/// A first-year ridge running along y, of trapezoidal cross-section: a rubble sail above the
-/// water line, a consolidated layer at the water line (bonded like level ice) and a rubble keel
-/// below it. The rubble is randomly packed at the given porosity and weakly bonded with the
-/// Mohr–Coulomb cohesion. With `[ice.level]` the ridge is embedded in the sheet.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawRidge {
-    /// Ridge length along its axis (y) [m]. Embedded, its y-range must lie inside the level
-    /// sheet's.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub length: f64,
-    /// Position of the ridge, [x of the axis, smallest y] [m]. Embedded, the axis must lie
-    /// inside the level sheet with the keel's top width inside it too.
-    pub position: [f64; 2],
-    /// Sail height above the water line [m]. Must be ≥ 0 (0: no sail).
-    pub sail_height: f64,
-    /// Consolidated-layer thickness [m]. Must be ≥ particle_diameter.
-    pub consolidated_thickness: f64,
-    /// Keel depth below the water line [m]. Must be > consolidated_thickness. The keel runs
-    /// from the bottom of the consolidated layer, at its floating draft ρi/ρw·hc below the
-    /// water line, down to keel_depth; its top width, which the consolidated layer shares, is
-    /// keel_bottom_width + 2·(keel_depth − ρi/ρw·consolidated_thickness)/tan(keel_angle).
-    pub keel_depth: f64,
-    /// Keel bottom width [m]. Must be ≥ 0.
-    pub keel_bottom_width: f64,
-    /// Particle diameter d [m]. Must be > 0; embedded, it must equal
-    /// ice.level.particle_diameter.
-    pub particle_diameter: f64,
-    /// Sail slope angle from the horizontal [deg]. The sail rises from the top of the consolidated
-    /// layer and is clipped to the keel's top width.
-    #[schemars(extend("default" = 25), range(min = 10, max = 60))]
-    pub sail_angle_deg: Option<f64>,
-    /// Keel slope angle from the horizontal [deg].
-    #[schemars(extend("default" = 30), range(min = 10, max = 60))]
-    pub keel_angle_deg: Option<f64>,
-    /// Rubble cohesion c [Pa] (Mohr–Coulomb; the strength of the rubble bonds).
-    #[schemars(extend("default" = 5e3), range(min = 0))]
-    pub cohesion: Option<f64>,
-    /// Rubble friction angle φ [deg] (rubble contact friction tan φ).
-    #[schemars(extend("default" = 35), range(min = 0, max = 60))]
-    pub friction_angle_deg: Option<f64>,
-    /// Rubble porosity [-].
-    #[schemars(extend("default" = 0.3), range(min = 0.1, max = 0.6))]
-    pub porosity: Option<f64>,
-    /// Compressive strength of the consolidated layer [Pa]. Defaults to the ice's compressive
-    /// strength (given or derived); must be > 0. Its bonds are the level-ice bonds scaled by
-    /// this over the ice's compressive strength.
-    pub consolidated_compressive_strength: Option<f64>,
-    /// Drift velocity of a free ridge, [vx, vy, vz] [m/s]. Default [0, 0, 0]. Embedded, the
-    /// ridge moves with the sheet: leave it out or give ice.level.velocity.
-    pub velocity: Option<[f64; 3]>,
+section! {
+    /// A first-year ridge running along y, of trapezoidal cross-section: a rubble sail above the
+    /// water line, a consolidated layer at the water line (bonded like level ice) and a rubble keel
+    /// below it. The rubble is randomly packed at the given porosity and weakly bonded with the
+    /// Mohr–Coulomb cohesion. With `[ice.level]` the ridge is embedded in the sheet.
+    raw RawRidge;
+    /// A first-year ridge (SPEC §1.1): a sail above, a consolidated layer at the waterline and a
+    /// keel below, of trapezoidal cross-section, running along y.
+    model Ridge at "ice.ridge" {
+        /// Ridge length along its axis (y) [m]. Embedded, its y-range must lie inside the level
+        /// sheet's.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code length: f64 => f64,
+        /// Position of the ridge, [x of the axis, smallest y] [m]. Embedded, the axis must lie
+        /// inside the level sheet with the keel's top width inside it too.
+        code position: [f64; 2] => [f64; 2],
+        /// Sail height above the water line [m]. Must be ≥ 0 (0: no sail).
+        code sail_height: f64 => f64,
+        /// Consolidated-layer thickness [m]. Must be ≥ particle_diameter.
+        code consolidated_thickness: f64 => f64,
+        /// Keel depth below the water line [m]. Must be > consolidated_thickness. The keel runs
+        /// from the bottom of the consolidated layer, at its floating draft ρi/ρw·hc below the
+        /// water line, down to keel_depth; its top width, which the consolidated layer shares, is
+        /// keel_bottom_width + 2·(keel_depth − ρi/ρw·consolidated_thickness)/tan(keel_angle).
+        code keel_depth: f64 => f64,
+        /// Keel bottom width [m]. Must be ≥ 0.
+        code keel_bottom_width: f64 => f64,
+        /// Particle diameter d [m]. Must be > 0; embedded, it must equal
+        /// ice.level.particle_diameter.
+        code particle_diameter: f64 => f64,
+        /// Sail slope angle from the horizontal [deg]. The sail rises from the top of the consolidated
+        /// layer and is clipped to the keel's top width.
+        #[schemars(extend("default" = 25), range(min = 10, max = 60))]
+        degrees sail_angle_deg => sail_angle,
+        /// Keel slope angle from the horizontal [deg].
+        #[schemars(extend("default" = 30), range(min = 10, max = 60))]
+        degrees keel_angle_deg => keel_angle,
+        /// Rubble cohesion c [Pa] (Mohr–Coulomb; the strength of the rubble bonds).
+        #[schemars(extend("default" = 5e3), range(min = 0))]
+        cohesion => rubble_cohesion: f64,
+        /// Rubble friction angle φ [deg] (rubble contact friction tan φ).
+        #[schemars(extend("default" = 35), range(min = 0, max = 60))]
+        degrees friction_angle_deg => rubble_friction_angle,
+        /// Rubble porosity [-].
+        #[schemars(extend("default" = 0.3), range(min = 0.1, max = 0.6))]
+        porosity => rubble_porosity: f64,
+        /// Compressive strength of the consolidated layer [Pa]. Defaults to the ice's compressive
+        /// strength (given or derived); must be > 0. Its bonds are the level-ice bonds scaled by
+        /// this over the ice's compressive strength.
+        code consolidated_compressive_strength: Option<f64> => f64,
+        /// Drift velocity of a free ridge, [vx, vy, vz] [m/s]. Default [0, 0, 0]. Embedded, the
+        /// ridge moves with the sheet: leave it out or give ice.level.velocity.
+        code velocity: Option<[f64; 3]> => DVec3,
+    }
 }
 
 section! {

@@ -318,14 +318,10 @@ fn raw_ridge(r: &Ridge) -> RawRidge {
         keel_depth: r.keel_depth,
         keel_bottom_width: r.keel_bottom_width,
         particle_diameter: r.particle_diameter,
-        sail_angle_deg: Some(degrees_exact(r.sail_angle)),
-        keel_angle_deg: Some(degrees_exact(r.keel_angle)),
-        cohesion: Some(r.rubble_cohesion),
-        friction_angle_deg: Some(degrees_exact(r.rubble_friction_angle)),
-        porosity: Some(r.rubble_porosity),
         consolidated_compressive_strength: Some(r.consolidated_compressive_strength),
         // Embedded, this is the level ice's velocity, which the rules accept.
         velocity: Some(r.velocity.to_array()),
+        ..r.to_keys()
     }
 }
 

@@ -125,7 +125,8 @@ pub fn degrees_exact(rad: f64) -> f64 {
 /// file), each one of:
 ///
 /// - `name: Type,` a plain key (`Type: Key`; a number's default and range in `#[schemars]`);
-/// - `degrees name_deg => name,` a number key in degrees, resolved in radians;
+/// - `key => name: Type,` a plain key whose resolved field has another name;
+/// - `degrees key_deg => name,` a number key in degrees, resolved in radians (as `name`);
 /// - `code name: RawType => Type,` a key validation's code checks and sets;
 /// - `code name: RawType,` a key validation's code reads into other fields;
 /// - `derived name: Type,` a resolved field that is no key.
@@ -230,6 +231,21 @@ macro_rules! section {
             { $($rd)* $name: $crate::scenario::section::Checks::number(
                 $c, concat!($path, ".", stringify!($key)), $r.$key).to_radians(), }
             { $($wr)* $key: Some($crate::scenario::section::degrees_exact($m.$name)), }
+            $($rest)*);
+    };
+
+    // `key => name: Type,`
+    (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        $key:ident => $name:ident : $ty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])*
+              pub $key: Option<<$ty as $crate::scenario::section::Key>::Raw>, }
+            { $($mf)* $(#[doc = $doc])* pub $name: $ty, }
+            { $($rd)* $name: <$ty as $crate::scenario::section::Key>::read(
+                $c, concat!($path, ".", stringify!($key)), $r.$key.clone()), }
+            { $($wr)* $key: Some($crate::scenario::section::Key::write(&$m.$name)), }
             $($rest)*);
     };
 

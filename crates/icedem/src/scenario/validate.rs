@@ -1203,6 +1203,7 @@ fn ridge(
     draft_ratio: Option<f64>,
 ) -> Option<Ridge> {
     let p = |k: &str| format!("ice.ridge.{k}");
+    let keys = Ridge::from_keys(c, r);
     let length = c.finite(&p("length"), r.length);
     c.declared(&p("length"), length);
     for (i, x) in r.position.iter().enumerate() {
@@ -1220,7 +1221,6 @@ fn ridge(
     c.positive(&p("particle_diameter"), d);
     let sail_height = c.finite(&p("sail_height"), r.sail_height);
     c.non_negative(&p("sail_height"), sail_height);
-    let sail_angle = c.number(&p("sail_angle_deg"), r.sail_angle_deg);
     let hc = c.finite(&p("consolidated_thickness"), r.consolidated_thickness);
     c.positive(&p("consolidated_thickness"), hc);
     if c.ok(&[&p("particle_diameter")]) {
@@ -1250,10 +1250,6 @@ fn ridge(
     }
     let keel_bottom_width = c.finite(&p("keel_bottom_width"), r.keel_bottom_width);
     c.non_negative(&p("keel_bottom_width"), keel_bottom_width);
-    let keel_angle = c.number(&p("keel_angle_deg"), r.keel_angle_deg);
-    let cohesion = c.number(&p("cohesion"), r.cohesion);
-    let friction_angle = c.number(&p("friction_angle_deg"), r.friction_angle_deg);
-    let porosity = c.number(&p("porosity"), r.porosity);
     let consolidated_strength = match (r.consolidated_compressive_strength, compressive) {
         (Some(x), _) => {
             c.finite(&p("consolidated_compressive_strength"), x);
@@ -1274,7 +1270,7 @@ fn ridge(
     let velocity = match level {
         None => velocity.unwrap_or(DVec3::ZERO),
         Some(l) => {
-            embedded(c, r, l, keel_angle, draft_ratio);
+            embedded(c, r, l, keys.keel_angle, draft_ratio);
             if let Some(v) = velocity {
                 if c.ok(&[&p("velocity")]) && v != l.velocity {
                     c.err(
@@ -1294,27 +1290,24 @@ fn ridge(
         length,
         position: r.position,
         sail_height,
-        sail_angle: sail_angle.to_radians(),
         consolidated_thickness: hc,
         keel_depth,
         keel_bottom_width,
-        keel_angle: keel_angle.to_radians(),
         particle_diameter: d,
-        rubble_cohesion: cohesion,
-        rubble_friction_angle: friction_angle.to_radians(),
-        rubble_porosity: porosity,
         consolidated_compressive_strength: consolidated_strength?,
         velocity,
+        ..keys
     })
 }
 
 /// The rules of a ridge embedded in level ice `l`: the same particles, and the ridge's
-/// footprint (axis, keel top width, y-range) inside the sheet. `draft_ratio` is ρi/ρw.
+/// footprint (axis, keel top width, y-range) inside the sheet. `draft_ratio` is ρi/ρw;
+/// `keel_angle` is the keel's slope [rad].
 fn embedded(
     c: &mut Checker<'_, '_>,
     r: &RawRidge,
     l: &LevelIce,
-    keel_deg: f64,
+    keel_angle: f64,
     draft_ratio: Option<f64>,
 ) {
     let p = |k: &str| format!("ice.ridge.{k}");
@@ -1348,8 +1341,7 @@ fn embedded(
         // (see the key docs); the consolidated layer is as wide, the sail no wider.
         let keel = draft_ratio.filter(|_| c.ok(&width_keys)).map(|ratio| {
             r.keel_bottom_width
-                + 2.0 * (r.keel_depth - ratio * r.consolidated_thickness)
-                    / keel_deg.to_radians().tan()
+                + 2.0 * (r.keel_depth - ratio * r.consolidated_thickness) / keel_angle.tan()
         });
         if !(x_axis > x_min && x_axis < x_max) {
             c.err(
