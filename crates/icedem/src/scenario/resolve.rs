@@ -39,7 +39,7 @@ pub fn to_raw(s: &Scenario) -> RawScenario {
             ..s.water.to_keys()
         }),
         structure,
-        element: Some(raw_element(&s.element, st.friction)),
+        element: Some(raw_element(&s.element)),
         run: raw_run(&s.run),
     }
 }
@@ -110,11 +110,10 @@ fn raw_structure(st: &Structure) -> RawStructure {
     }
 }
 
-/// The element table, every default written; `structure_friction` [-] is the structure's
-/// (the model keeps one value for both tables).
-fn raw_element(e: &Element, structure_friction: f64) -> RawElement {
+/// The element table, every default written (`structure_friction` as the element gives it,
+/// the default of `structure.friction`).
+fn raw_element(e: &Element) -> RawElement {
     RawElement {
-        structure_friction: Some(structure_friction),
         bond_shear_strength_max: Some(e.bond_shear_strength_max),
         bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
         bond_damping_ratio: Some(e.bond_damping_ratio),
