@@ -33,6 +33,7 @@ for p in prep/points/*.toml; do
     wall="$(echo "$t1 - $t0" | bc -l)"
     stepping="$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_time_s'])" "single/$id/summary.json")"
     single_sum="$(echo "$single_sum + $wall" | bc -l)"
+    echo "$wall" >>single-times
     outside_sum="$(echo "$outside_sum + $wall - $stepping" | bc -l)"
 done
 n="$(ls prep/points/*.toml | wc -l)"
@@ -45,3 +46,16 @@ printf 'single runs, one at a time, 1 thread: sum %.1f s (outside the stepping: 
 printf 'study, --jobs %d --threads-per-job 1: %.1f s\n' "$jobs" "$study_wall"
 printf 'efficiency sum / (jobs x study): %.2f\n' "$(echo "$single_sum / ($jobs * $study_wall)" | bc -l)"
 printf 'study overhead per point, (jobs x study - sum) / points: %.2f s\n' "$(echo "($jobs * $study_wall - $single_sum) / $n" | bc -l)"
+# How much of that is the schedule's tail: the single runs' times packed as the pool packs
+# them (longest first, each on the first free lane), with no cost of running side by side.
+python3 - "$jobs" "$study_wall" single-times <<'PY'
+import sys
+jobs, study = int(sys.argv[1]), float(sys.argv[2])
+times = sorted((float(x) for x in open(sys.argv[3])), reverse=True)
+lanes = [0.0] * jobs
+for t in times:
+    lanes[lanes.index(min(lanes))] += t
+span = max(lanes)
+print(f"single runs: {min(times):.1f} to {max(times):.1f} s; packed longest first on {jobs} lanes: {span:.1f} s "
+      f"(efficiency {sum(times) / (jobs * span):.2f}); the study took {study - span:+.1f} s more")
+PY
