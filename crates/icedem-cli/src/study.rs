@@ -245,7 +245,7 @@ fn check(args: &CheckArgs) -> Result<()> {
     );
     match args.exec.executor {
         Executor::Local => println!(
-            "estimated wall time, local, {jobs} at a time × {threads} thread(s): {} ± {:.0} % ({rate}; without each point's start, about 0.5 s)",
+            "estimated wall time, local, {jobs} at a time × {threads} thread(s): {} ± {:.0} % ({rate}; without each point's start, model build and plots)",
             human(makespan(&times, jobs)),
             100.0 * timing.spread
         ),
