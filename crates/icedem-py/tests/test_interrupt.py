@@ -15,7 +15,10 @@ import icedem
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCRIPT = textwrap.dedent("""
-    import sys
+    import signal, sys
+    # A shell starts a background job with SIGINT ignored, and Python then keeps it ignored;
+    # a user's terminal gives the default, KeyboardInterrupt, which this test is about.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     sys.path.insert(0, {here!r})
     import icedem
     from conftest import short_scenario
@@ -39,8 +42,7 @@ def test_sigint_leaves_a_resumable_folder(tmp_path):
     # Wait until it steps (its first progress report), then Ctrl-C.
     first = child.stdout.readline()
     assert first.startswith("step"), first + child.stderr.read()
-    # At once: the first report means it has stepped, and a loaded machine (a build beside
-    # the tests) could let a longer wait see the short run finish first.
+    # The first report means it is stepping; a short wait more, then the signal.
     time.sleep(0.05)
     child.send_signal(signal.SIGINT)
     try:
