@@ -4,7 +4,7 @@
 A key's places: its declaration in raw.rs (a raw struct's field, or a `section!` entry, which
 gives the resolved struct too), its resolved struct's field in model.rs, the validation
 functions of its table (validate.rs, validate/*.rs) and its table's `to_raw` function
-(resolve.rs) -- each counted once where the key's name (a resolved field may drop `_deg` or
+(resolve.rs) or its section's `finish_keys` there -- each counted once where the key's name (a resolved field may drop `_deg` or
 add `rubble_`) appears in code, comments left out. Usage: tools/key-places.py [SCENARIO_DIR]
 (default crates/icedem/src/scenario); `--keys` lists every key with its places.
 """
@@ -38,29 +38,35 @@ def block(src, head):
 
 def fns(src, names):
     return '\n'.join(block(src, r'\bfn %s\b[^{;]*\{' % n) for n in names)
+def impls(names):
+    """The `impl Name { ... }` blocks of resolve.rs (a section's `finish_keys`)."""
+    return '\n'.join(block(resolve, r'impl %s \{' % n) for n in names)
 def structs(names):
-    return '\n'.join(block(model, r'pub (struct|enum) %s\b[^{;]*\{' % n) for n in names)
+    """The resolved types written by hand (in model.rs, or beside their section in raw.rs: a
+    section's own resolved struct is its declaration, not another place)."""
+    return '\n'.join(block(src, r'pub (struct|enum) %s\b[^{;]*\{' % n)
+                     for n in names for src in (model, raw))
 
 # Table: (raw struct, model structs, validation code, to_raw code).
 T = [
     ('RawScenario', ['Scenario'], fns(validate, ['validate']), fns(resolve, ['to_raw'])),
-    ('RawIce', ['Ice'], fns(validate, ['ice_section', 'physical_properties', 'given_strengths']), fns(resolve, ['to_raw'])),
-    ('RawBrash', ['BrashField', 'Bounded'], brash, fns(resolve, ['raw_brash'])),
+    ('RawIce', ['Ice'], fns(validate, ['ice_section', 'physical_properties', 'given_strengths']), fns(resolve, ['to_raw']) + impls(['Ice'])),
+    ('RawBrash', ['BrashField', 'Bounded'], brash, fns(resolve, ['raw_brash']) + impls(['BrashField'])),
     ('RawLevelIce', ['LevelIce'], fns(validate, ['level']), fns(resolve, ['raw_level'])),
     ('RawFloes', ['FloeField', 'FloeShapes', 'Normal'],
      fns(validate, ['floes', 'floe_keys_match_kind', 'need_floe_key', 'floe_area', 'check_floe_thickness',
                     'polygon_floes', 'random_floes', 'check_floe_size_mean'])
-     + block(validate, r'const FLOE_KIND_KEYS[^=]*= &\[') , fns(resolve, ['raw_floes'])),
+     + block(validate, r'const FLOE_KIND_KEYS[^=]*= &\[') , fns(resolve, ['raw_floes']) + impls(['FloeField'])),
     ('RawRidge', ['Ridge'], fns(validate, ['ridge', 'embedded']), fns(resolve, ['raw_ridge'])),
     ('RawWater', ['Water'], fns(validate, ['water']), fns(resolve, ['to_raw'])),
-    ('RawWave', ['Wave'], fns(validate, ['wave']), fns(resolve, ['raw_wave'])),
+    ('RawWave', ['Wave'], fns(validate, ['wave']), fns(resolve, ['raw_wave']) + impls(['Wave'])),
     ('RawStructure', ['Structure', 'Shape'],
      fns(validate, ['structure', 'shape', 'segments', 'legs_of', 'mesh_file', 'widest_diameter', 'cone_geometry']),
      fns(resolve, ['raw_structure'])),
     ('RawPart', ['Part', 'Shape'], composite, fns(resolve, ['raw_part'])),
     ('RawDynamics', ['Dynamics'], fns(validate, ['dynamics']), fns(resolve, ['raw_dynamics'])),
     ('RawPanels', [], fns(validate, ['panels']), fns(resolve, ['raw_panels'])),
-    ('RawElement', ['Element', 'Crushing'], fns(validate, ['element']), fns(resolve, ['raw_element'])),
+    ('RawElement', ['Element', 'Crushing'], fns(validate, ['element']), fns(resolve, ['raw_element']) + impls(['Element'])),
     ('RawRun', ['Run'], fns(validate, ['run']), fns(resolve, ['raw_run'])),
 ]
 
@@ -77,7 +83,7 @@ def raw_keys(name):
             b = block(raw[start:], r'section! \{')
             b = b[b.index('model '):]
         keys = [(k, t) for k, t in re.findall(
-            r'^\s*(?:code |degrees )?(\w+)(?::| =>) ([^\n]*?),?$', b, re.M)]
+            r'^\s*(?:code(?:\(to_raw\))? |degrees )?(\w+)(?::| =>) ([^\n]*?),?$', b, re.M)]
         keys = [(k, t) for k, t in keys if not re.match(r'^\s*derived ', t)]
         derived = set(re.findall(r'^\s*derived (\w+):', b, re.M))
         keys = [(k, t) for k, t in keys if k not in derived]

@@ -86,13 +86,13 @@ fn size_and_thickness_statistics_match_the_inputs() {
         b.width = 20.0;
         b.position = [-40.0, -10.0];
         b.concentration = 0.6;
-        b.layer_thickness = b.thickness.mean;
-        b.size.variance = 0.015;
-        b.size.min = 0.6 - 3.0 * 0.015f64.sqrt();
-        b.size.max = 0.6 + 3.0 * 0.015f64.sqrt();
-        b.thickness.variance = 0.003;
-        b.thickness.min = 0.3 - 3.0 * 0.003f64.sqrt();
-        b.thickness.max = 0.3 + 3.0 * 0.003f64.sqrt();
+        b.layer_thickness = b.thickness_mean;
+        b.size_variance = 0.015;
+        b.size_min = 0.6 - 3.0 * 0.015f64.sqrt();
+        b.size_max = 0.6 + 3.0 * 0.015f64.sqrt();
+        b.thickness_variance = 0.003;
+        b.thickness_min = 0.3 - 3.0 * 0.003f64.sqrt();
+        b.thickness_max = 0.3 + 3.0 * 0.003f64.sqrt();
     }
     let b = s.ice.brash.clone().unwrap();
     let m = build(&s).expect("builds");
@@ -117,25 +117,25 @@ fn size_and_thickness_statistics_match_the_inputs() {
     eprintln!(
         "{} pieces: size {sm:.4} ± {ss:.4} m (input {} ± {:.4}), thickness {tm:.4} ± {ts:.4} m (input {} ± {:.4})",
         sizes.len(),
-        b.size.mean,
-        b.size.variance.sqrt(),
-        b.thickness.mean,
-        b.thickness.variance.sqrt()
+        b.size_mean,
+        b.size_variance.sqrt(),
+        b.thickness_mean,
+        b.thickness_variance.sqrt()
     );
     let within = |x: f64, want: f64| (x - want).abs() <= 0.1 * want;
-    assert!(within(sm, b.size.mean), "size mean {sm}");
-    assert!(within(ss, b.size.variance.sqrt()), "size std {ss}");
-    assert!(within(tm, b.thickness.mean), "thickness mean {tm}");
+    assert!(within(sm, b.size_mean), "size mean {sm}");
+    assert!(within(ss, b.size_variance.sqrt()), "size std {ss}");
+    assert!(within(tm, b.thickness_mean), "thickness mean {tm}");
     assert!(
-        within(ts, b.thickness.variance.sqrt()),
+        within(ts, b.thickness_variance.sqrt()),
         "thickness std {ts}"
     );
     assert!(sizes
         .iter()
-        .all(|&x| x >= b.size.min - 1e-12 && x <= b.size.max + 1e-12));
+        .all(|&x| x >= b.size_min - 1e-12 && x <= b.size_max + 1e-12));
     assert!(thick
         .iter()
-        .all(|&x| x >= b.thickness.min && x <= b.thickness.max));
+        .all(|&x| x >= b.thickness_min && x <= b.thickness_max));
 }
 
 #[test]
@@ -222,11 +222,11 @@ fn a_released_field_settles_to_its_hydrostatic_draft() {
         b.width = 2.0;
         b.position = [-8.0, -1.0];
         b.concentration = 0.5;
-        b.size.mean = 0.5;
-        b.size.variance = 0.0025;
-        b.size.min = 0.4;
-        b.size.max = 0.6;
-        b.layer_thickness = b.thickness.mean;
+        b.size_mean = 0.5;
+        b.size_variance = 0.0025;
+        b.size_min = 0.4;
+        b.size_max = 0.6;
+        b.layer_thickness = b.thickness_mean;
     }
     s.element.youngs_modulus = 2e6;
     // The template's cone is towed through the field: here it stands still, far away.

@@ -160,7 +160,7 @@ fn random_shares(rng: &mut Pcg64, slack: f64, parts: usize) -> Vec<f64> {
 /// `draft_ratio` is ρi/ρw.
 pub fn generate(field: &BrashField, draft_ratio: f64, seed: u64) -> Result<Vec<Piece>, BrashError> {
     let mut rng = Pcg64::seed_from_u64(seed);
-    let deep = pieces_deep(field.layer_thickness, field.thickness.mean);
+    let deep = pieces_deep(field.layer_thickness, field.thickness_mean);
     let columns = draw_columns(&mut rng, field, deep)?;
     let smallest_d = columns
         .iter()
@@ -185,18 +185,19 @@ fn draw_columns(
     field: &BrashField,
     deep: usize,
 ) -> Result<Vec<Column>, BrashError> {
-    let size_normal = normal_of(&field.size, "size")?;
-    let thickness_normal = normal_of(&field.thickness, "thickness")?;
+    let (size, thickness) = (field.size(), field.thickness());
+    let size_normal = normal_of(&size, "size")?;
+    let thickness_normal = normal_of(&thickness, "thickness")?;
     let target = field.concentration * field.length * field.width;
     let mut columns: Vec<Column> = Vec::new();
     let mut covered = 0.0;
     loop {
-        let s = draw(rng, &size_normal, &field.size, "size")?;
+        let s = draw(rng, &size_normal, &size, "size")?;
         if covered + 0.5 * s * s > target {
             return Ok(columns);
         }
         let h = (0..deep)
-            .map(|_| draw(rng, &thickness_normal, &field.thickness, "thickness"))
+            .map(|_| draw(rng, &thickness_normal, &thickness, "thickness"))
             .collect::<Result<Vec<f64>, _>>()?;
         covered += s * s;
         columns.push((s, h));

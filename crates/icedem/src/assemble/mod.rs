@@ -463,7 +463,7 @@ fn plan(s: &Scenario) -> Result<(Estimate, Fields), BuildError> {
             "ice.brash",
             b.position,
             b.length.max(b.width),
-            b.size.min / f64::from(b.max_particles_across),
+            b.size_min / f64::from(b.max_particles_across),
         ));
         let pieces = brash::generate(b, draft_ratio, s.run.seed)?;
         let smallest = pieces

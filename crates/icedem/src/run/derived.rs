@@ -377,16 +377,16 @@ pub fn brash(s: &Scenario) -> Result<Vec<Line>, BrashError> {
                 "piece size mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m); thickness mean {:.3} m, std {:.3} m (target {} m, {:.3} m, limits {:.3}…{:.3} m)",
                 st.size_mean,
                 st.size_std,
-                b.size.mean,
-                b.size.variance.sqrt(),
-                b.size.min,
-                b.size.max,
+                b.size_mean,
+                b.size_variance.sqrt(),
+                b.size_min,
+                b.size_max,
                 st.thickness_mean,
                 st.thickness_std,
-                b.thickness.mean,
-                b.thickness.variance.sqrt(),
-                b.thickness.min,
-                b.thickness.max
+                b.thickness_mean,
+                b.thickness_variance.sqrt(),
+                b.thickness_min,
+                b.thickness_max
             ),
         )
         .with("brash_size_mean", st.size_mean, "m")
@@ -398,7 +398,7 @@ pub fn brash(s: &Scenario) -> Result<Vec<Line>, BrashError> {
             format!(
                 "brash layer thickness {:.3} m ({} pieces deep; target {} m), porosity {:.3} (water share of field area × layer thickness)",
                 st.layer_thickness,
-                crate::scenario::validate::brash::pieces_deep(b.layer_thickness, b.thickness.mean),
+                crate::scenario::validate::brash::pieces_deep(b.layer_thickness, b.thickness_mean),
                 b.layer_thickness,
                 st.porosity
             ),

@@ -18,7 +18,7 @@ fn the_template_reads_with_its_values() {
     assert_eq!((b.length, b.width, b.concentration), (12.0, 5.0, 0.8));
     assert_eq!(b.position, [-13.15, -2.5]);
     assert_eq!(
-        b.size,
+        b.size(),
         Bounded {
             mean: 0.6,
             variance: 0.01,
@@ -26,7 +26,7 @@ fn the_template_reads_with_its_values() {
             max: 0.9
         }
     );
-    assert_eq!((b.thickness.min, b.thickness.max), (0.2, 0.4));
+    assert_eq!((b.thickness().min, b.thickness().max), (0.2, 0.4));
     assert_eq!((b.layer_thickness, b.max_particles_across), (0.6, 3));
 }
 
@@ -46,9 +46,9 @@ fn defaults_are_three_standard_deviations_and_one_piece_deep() {
     let s = ok(&src);
     let b = s.ice.brash.as_ref().unwrap();
     // σ = √0.01 = 0.1 m: 0.6 ∓ 0.3; σ = √0.0025 = 0.05 m: 0.3 ∓ 0.15.
-    assert!((b.size.min - 0.3).abs() < 1e-12 && (b.size.max - 0.9).abs() < 1e-12);
-    assert!((b.thickness.min - 0.15).abs() < 1e-12);
-    assert!((b.thickness.max - 0.45).abs() < 1e-12);
+    assert!((b.size().min - 0.3).abs() < 1e-12 && (b.size().max - 0.9).abs() < 1e-12);
+    assert!((b.thickness().min - 0.15).abs() < 1e-12);
+    assert!((b.thickness().max - 0.45).abs() < 1e-12);
     assert_eq!(b.layer_thickness, 0.3);
     assert_eq!(b.max_particles_across, 3);
     let back = parse(&resolved_toml(&s), "resolved.toml").unwrap();

@@ -1,14 +1,16 @@
 //! The validated scenario: every value checked, every default filled in, SI units, no
 //! `Option`s and no strings the physics has to interpret. Built by [`super::validate`].
 //!
-//! The resolved structs of the tables declared once in [`super::raw`] (`Water`, `Wave`,
-//! `Element`, `Run`, `LevelIce`, `Ridge`: one `section!` gives each with its raw struct) are
-//! re-exported here; the others are declared below.
+//! The resolved structs of the tables declared once in [`super::raw`] (`Ice`, `LevelIce`,
+//! `FloeField`, `Ridge`, `BrashField`, `Water`, `Wave`, `Element`, `Run`: one `section!` gives
+//! each with its raw struct) are re-exported here; the structure's, whose file form is a
+//! table per kind, are declared below.
 
-// The tables whose keys are plain values are declared once, raw and resolved together, in
-// `raw.rs` (`section!`): their resolved structs are these.
+// The tables declared once, raw and resolved together, in `raw.rs` (`section!`): their
+// resolved structs and the types they hold.
 pub use super::raw::{
-    ConeDirection, Crushing, Element, FailureModel, LevelIce, Packing, Ridge, Run, Water, Wave,
+    BrashField, ConeDirection, Crushing, Element, FailureModel, FloeField, FloeShapes, Ice,
+    LevelIce, Normal, Packing, Ridge, Run, StrengthSource, Water, Wave,
 };
 use glam::DVec3;
 
@@ -29,46 +31,6 @@ pub struct Scenario {
     pub run: Run,
 }
 
-/// Where the ice strength came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StrengthSource {
-    /// Temperature and salinity were given; strengths derived.
-    PhysicalProperties,
-    /// Strengths were given; brine volume derived by inverting Timco & O'Brien (1994).
-    Strengths,
-}
-
-/// Ice properties, given and derived (SPEC §1.1, §2.2).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Ice {
-    /// Ice density ρi [kg/m³].
-    pub density: f64,
-    /// Ice temperature T [°C]; `None` when the strengths were given instead.
-    pub temperature_c: Option<f64>,
-    /// Ice salinity S [‰]; `None` when the strengths were given instead.
-    pub salinity_ppt: Option<f64>,
-    /// Brine volume νb as a fraction [-] (SPEC 15 gives it in ‰; this is ‰/1000).
-    pub brine_volume: f64,
-    /// Strength reduction factor β = exp(−4.29·√νb) [-] (SPEC 14).
-    pub beta: f64,
-    /// Flexural strength σf [Pa] (given, or Timco & O'Brien 1994).
-    pub flexural_strength: f64,
-    /// Uniaxial compressive strength σc [Pa] (given, or Timco & Frederking 1990).
-    pub compressive_strength: f64,
-    /// Strain rate used in the compressive-strength relation [1/s].
-    pub strain_rate: f64,
-    /// Which set the user gave.
-    pub source: StrengthSource,
-    /// A level ice sheet, if any.
-    pub level: Option<LevelIce>,
-    /// A field of floes, if any.
-    pub floes: Option<FloeField>,
-    /// A first-year ridge, if any (embedded in the level ice when both are given).
-    pub ridge: Option<Ridge>,
-    /// A brash ice field, if any.
-    pub brash: Option<BrashField>,
-}
-
 /// A normal distribution truncated to its limits: draws outside [min, max] are drawn again.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounded {
@@ -82,86 +44,26 @@ pub struct Bounded {
     pub max: f64,
 }
 
-/// A brash ice field (SPEC §1.1): loose square pieces over an L × W rectangle, one particle
-/// or a small bonded cluster each, possibly several pieces deep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BrashField {
-    /// Field length along x [m].
-    pub length: f64,
-    /// Field width along y [m].
-    pub width: f64,
-    /// Corner of the field with the smallest x and y [m].
-    pub position: [f64; 2],
-    /// Drift velocity of every piece [m/s].
-    pub velocity: DVec3,
-    /// Target surface concentration: covered area / field area [-].
-    pub concentration: f64,
-    /// Piece size (side of the square seen from above) [m].
-    pub size: Bounded,
-    /// Piece thickness [m].
-    pub thickness: Bounded,
-    /// Target thickness of the brash layer [m].
-    pub layer_thickness: f64,
-    /// Most particles across one piece [-].
-    pub max_particles_across: u32,
-}
+impl BrashField {
+    /// The distribution of the pieces' size (side of the square seen from above) [m].
+    pub fn size(&self) -> Bounded {
+        Bounded {
+            mean: self.size_mean,
+            variance: self.size_variance,
+            min: self.size_min,
+            max: self.size_max,
+        }
+    }
 
-/// A normal distribution as engineers quote it: mean and variance.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Normal {
-    /// Mean [unit of the quantity].
-    pub mean: f64,
-    /// Variance [unit²].
-    pub variance: f64,
-}
-
-/// How the floes of a field are shaped and sized (SPEC §1.1).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum FloeShapes {
-    /// Polygons of a seeded Voronoi tessellation of the area.
-    Polygon {
-        /// Average floe size: the square root of the mean cell area [m].
-        average_size: f64,
-        /// Thickness of every floe [m].
-        thickness: f64,
-    },
-    /// Circular floes.
-    Circle {
-        /// Diameter distribution [m].
-        diameter: Normal,
-        /// Thickness distribution [m].
-        thickness: Normal,
-    },
-    /// Rectangular floes, randomly oriented.
-    Rectangle {
-        /// Long-side length distribution [m].
-        length: Normal,
-        /// Short side / long side [-].
-        aspect_ratio: f64,
-        /// Thickness distribution [m].
-        thickness: Normal,
-    },
-}
-
-/// A field of separate floes over an L × W area (SPEC §1.1).
-#[derive(Debug, Clone, PartialEq)]
-pub struct FloeField {
-    /// Area length along x [m].
-    pub length: f64,
-    /// Area width along y [m].
-    pub width: f64,
-    /// Corner of the area with the smallest x and y [m].
-    pub position: [f64; 2],
-    /// Target concentration: floe area / field area [-].
-    pub concentration: f64,
-    /// Floe shapes and sizes.
-    pub shapes: FloeShapes,
-    /// Particle diameter [m] (each floe adjusts it slightly so its layers fill its thickness).
-    pub particle_diameter: f64,
-    /// Lattice packing inside each floe.
-    pub packing: Packing,
-    /// Drift velocity of every floe [m/s].
-    pub velocity: DVec3,
+    /// The distribution of the pieces' thickness [m].
+    pub fn thickness(&self) -> Bounded {
+        Bounded {
+            mean: self.thickness_mean,
+            variance: self.thickness_variance,
+            min: self.thickness_min,
+            max: self.thickness_max,
+        }
+    }
 }
 
 /// Shape of a structure.

@@ -9,14 +9,14 @@
 //! are its `#[schemars(extend("default" = …), range(…))]` attribute, which validation reads
 //! back (`Checker::number`) and the docs state.
 //!
-//! The tables whose keys are plain values (`[water]`, `[water.wave]`, `[element]`, `[run]`,
-//! `[ice.level]`, `[ice.ridge]`) are declared with [`section!`](super::section): one entry per key gives the
-//! raw struct's field, the resolved struct's field (re-exported by [`super::model`]), its
-//! reading and checking (`from_keys`) and its writing back into the resolved file (`to_keys`).
-//! Their keys whose rules or defaults depend on other keys are marked `code` there and checked
-//! in [`super::validate`]. The other tables (`[ice]`, the floes and brash, the
-//! structure's kinds and parts) are raw structs whose resolved form is built in
-//! [`super::validate`] and written back by [`super::to_raw`].
+//! The tables of the ice, the water, the element parameters and the run are declared with
+//! [`section!`](super::section): one entry per key gives the raw struct's field, the resolved
+//! struct's field (re-exported by [`super::model`]), its reading and checking (`from_keys`)
+//! and its writing back into the resolved file (`to_keys`). Their keys whose rules or defaults
+//! depend on other keys are marked `code` there and checked in [`super::validate`]. The
+//! structure's tables (a table per kind, and the parts) are raw types whose resolved form,
+//! one `Shape` per kind, is built in [`super::validate`] and written back by
+//! [`super::to_raw`].
 
 use glam::DVec3;
 use schemars::JsonSchema;
@@ -28,6 +28,8 @@ use super::section::{section, Checks, Key};
 // The defaults and ranges other code uses too, named (the keys below declare them).
 /// Default facets around a structure's circumference [-].
 pub const DEFAULT_SEGMENTS: u32 = 48;
+/// Default random seed of a run [-].
+pub const DEFAULT_SEED: u64 = 1;
 /// Default wall-clock time between checkpoints of a run [s]: ten minutes of work at most is
 /// lost to a crash, at the cost of one state write (about 200 bytes per particle) each time.
 pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 600.0;
@@ -63,96 +65,127 @@ pub struct RawScenario {
     pub run: RawRun,
 }
 
-/// Sea-ice properties. Give either the physical properties (`temperature_c` and
-/// `salinity_ppt`) or the strengths (`flexural_strength`, optionally `compressive_strength`);
-/// the other set is derived and shown by `icedem check`.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawIce {
-    /// Ice density ρi [kg/m³].
-    #[schemars(extend("default" = 900), range(min = 800, max = 1000))]
-    pub density: Option<f64>,
-    /// Ice temperature T [°C]. Brine volume (SPEC 15) is valid for -22.9 ≤ T ≤ -0.5.
-    pub temperature_c: Option<f64>,
-    /// Ice salinity S [‰].
-    #[schemars(range(min = 0, max = 40))]
-    pub salinity_ppt: Option<f64>,
-    /// Flexural strength σf [Pa]. Give instead of temperature and salinity; the brine volume is
-    /// then derived by inverting Timco & O'Brien (1994).
-    #[schemars(range(min = 0.05e6, max = crate::physics::ice_properties::FLEXURAL_STRENGTH_MAX))]
-    pub flexural_strength: Option<f64>,
-    /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the brine
-    /// volume (Timco & Frederking 1990) when not given.
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub compressive_strength: Option<f64>,
-    /// Nominal strain rate for the compressive-strength relation [1/s].
-    #[schemars(extend("default" = 1e-3), range(min = 1e-8, max = 1e-1))]
-    pub strain_rate: Option<f64>,
-    /// A level ice sheet. Give at least one of `level`, `floes`, `ridge` and `brash`; `floes`
-    /// and `brash` stand alone (a field of floes or of brash is its own scenario), a `ridge`
-    /// with `level` is embedded in the sheet.
-    pub level: Option<RawLevelIce>,
-    /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
-    pub floes: Option<RawFloes>,
-    /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
-    pub ridge: Option<RawRidge>,
-    /// A field of brash ice: loose pieces (single particles or small bonded clusters) over a
-    /// rectangle, possibly several pieces deep. Not with `level`, `floes` or `ridge`.
-    pub brash: Option<RawBrash>,
+section! {
+    /// Sea-ice properties. Give either the physical properties (`temperature_c` and
+    /// `salinity_ppt`) or the strengths (`flexural_strength`, optionally `compressive_strength`);
+    /// the other set is derived and shown by `icedem check`.
+    raw RawIce;
+    /// Ice properties, given and derived (SPEC §1.1, §2.2), and the ice body.
+    model Ice at "ice" {
+        /// Ice density ρi [kg/m³].
+        #[schemars(extend("default" = 900), range(min = 800, max = 1000))]
+        density: f64,
+        // Resolved, the temperature and the salinity are `None` when the strengths were
+        // given, and the strengths are the given or the derived ones.
+        /// Ice temperature T [°C]. Brine volume (SPEC 15) is valid for -22.9 ≤ T ≤ -0.5.
+        code temperature_c: Option<f64> => Option<f64>,
+        /// Ice salinity S [‰].
+        #[schemars(range(min = 0, max = 40))]
+        code salinity_ppt: Option<f64> => Option<f64>,
+        /// Flexural strength σf [Pa]. Give instead of temperature and salinity; the brine volume is
+        /// then derived by inverting Timco & O'Brien (1994).
+        #[schemars(range(min = 0.05e6, max = crate::physics::ice_properties::FLEXURAL_STRENGTH_MAX))]
+        code(to_raw) flexural_strength: Option<f64> => f64,
+        /// Uniaxial compressive strength σc [Pa]. Only with `flexural_strength`; derived from the brine
+        /// volume (Timco & Frederking 1990) when not given.
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code(to_raw) compressive_strength: Option<f64> => f64,
+        /// Nominal strain rate for the compressive-strength relation [1/s].
+        #[schemars(extend("default" = 1e-3), range(min = 1e-8, max = 1e-1))]
+        strain_rate: f64,
+        /// A level ice sheet. Give at least one of `level`, `floes`, `ridge` and `brash`; `floes`
+        /// and `brash` stand alone (a field of floes or of brash is its own scenario), a `ridge`
+        /// with `level` is embedded in the sheet.
+        code level: Option<RawLevelIce> => Option<LevelIce>,
+        /// A field of separate floes (polygon, circle or rectangle). Not with `level` or `ridge`.
+        code floes: Option<RawFloes> => Option<FloeField>,
+        /// A first-year ridge running along y: alone, or embedded in the `level` sheet.
+        code ridge: Option<RawRidge> => Option<Ridge>,
+        /// A field of brash ice: loose pieces (single particles or small bonded clusters) over a
+        /// rectangle, possibly several pieces deep. Not with `level`, `floes` or `ridge`.
+        code brash: Option<RawBrash> => Option<BrashField>,
+        /// Brine volume νb as a fraction [-] (SPEC 15 gives it in ‰; this is ‰/1000).
+        derived brine_volume: f64,
+        /// Strength reduction factor β = exp(−4.29·√νb) [-] (SPEC 14).
+        derived beta: f64,
+        /// Which set the user gave.
+        derived source: StrengthSource,
+    }
 }
 
-/// A brash ice field (SPEC §1.1): loose square pieces over a rectangle, each piece one
-/// particle or a small bonded cluster of n × n particles, n = min(max_particles_across,
-/// ⌈size/thickness⌉), bonded with the scenario's bond model. Piece size and thickness are
-/// drawn from normal distributions truncated to their limits (resampled, so no probability
-/// piles up at a limit). Pieces are placed without overlap until the surface concentration
-/// is met; where the layer is several pieces deep, pieces are stacked in columns under the
-/// surface pieces, and every column floats at its hydrostatic draft.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawBrash {
-    /// Length of the field along x [m]. Must be > 0 and > size_max.
-    pub length: f64,
-    /// Width of the field along y [m]. Must be > 0 and > size_max.
-    pub width: f64,
-    /// Corner of the field with the smallest x and y, [x, y] [m].
-    pub position: [f64; 2],
-    /// Drift velocity of every piece, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    pub velocity: Option<[f64; 3]>,
-    /// Surface concentration C: the area covered by ice seen from above over the field's
-    /// area [-]. Must lie in 0 < C ≤ 0.9.
-    pub concentration: f64,
-    /// Mean piece size [m]: the side of the square piece seen from above. Must be > 0 and
-    /// lie in size_min..=size_max.
-    pub size_mean: f64,
-    /// Variance of the piece size [m²]. Must be ≥ 0.
-    pub size_variance: f64,
-    /// Smallest piece size [m]. Default size_mean − 3·√size_variance; must be > 0.
-    pub size_min: Option<f64>,
-    /// Largest piece size [m]. Default size_mean + 3·√size_variance; must be < min(length,
-    /// width).
-    pub size_max: Option<f64>,
-    /// Mean piece thickness [m]. Must be > 0 and lie in thickness_min..=thickness_max.
-    pub thickness_mean: f64,
-    /// Variance of the piece thickness [m²]. Must be ≥ 0.
-    pub thickness_variance: f64,
-    /// Smallest piece thickness [m]. Default thickness_mean − 3·√thickness_variance; must
-    /// be > 0.
-    pub thickness_min: Option<f64>,
-    /// Largest piece thickness [m]. Default thickness_mean + 3·√thickness_variance.
-    pub thickness_max: Option<f64>,
-    /// Thickness of the brash layer [m]: each column of the field holds
-    /// max(1, round(layer_thickness/thickness_mean)) pieces stacked one under the other (a
-    /// brash channel behind an icebreaker is several pieces deep). Default thickness_mean
-    /// (one piece deep); must be > 0 and give at most 6 pieces per column (deeper, the top
-    /// piece of a column would be lifted out of the water by the buoyancy of those under it).
-    pub layer_thickness: Option<f64>,
-    /// Most particles across one piece, n_max [-]: a piece is n × n particles with
-    /// n = min(n_max, ⌈size/thickness⌉), so its particles are about as wide as it is thick.
-    /// Default 3; must lie in 1..=4 (1: every piece a single particle).
-    pub max_particles_across: Option<u32>,
+/// Where the ice strength came from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum StrengthSource {
+    /// Temperature and salinity were given; strengths derived. (The `Default` is only the
+    /// placeholder `from_keys` leaves for validation to set.)
+    #[default]
+    PhysicalProperties,
+    /// Strengths were given; brine volume derived by inverting Timco & O'Brien (1994).
+    Strengths,
+}
+
+// The brash field's limits, named: validation and the builder use them too.
+/// Default most particles across one brash piece [-].
+pub const DEFAULT_MAX_PARTICLES_ACROSS: u32 = 3;
+/// Largest allowed `max_particles_across` [-]: 4 × 4 = 16 particles is still "a small
+/// cluster"; a larger piece is a floe (`[ice.floes]`).
+pub const MAX_PARTICLES_ACROSS: u32 = 4;
+
+section! {
+    /// A brash ice field (SPEC §1.1): loose square pieces over a rectangle, each piece one
+    /// particle or a small bonded cluster of n × n particles, n = min(max_particles_across,
+    /// ⌈size/thickness⌉), bonded with the scenario's bond model. Piece size and thickness are
+    /// drawn from normal distributions truncated to their limits (resampled, so no probability
+    /// piles up at a limit). Pieces are placed without overlap until the surface concentration
+    /// is met; where the layer is several pieces deep, pieces are stacked in columns under the
+    /// surface pieces, and every column floats at its hydrostatic draft.
+    raw RawBrash;
+    /// A brash ice field (SPEC §1.1): loose square pieces over an L × W rectangle, one particle
+    /// or a small bonded cluster each, possibly several pieces deep. Its size and thickness
+    /// distributions: [`BrashField::size`], [`BrashField::thickness`].
+    model BrashField at "ice.brash" {
+        /// Length of the field along x [m]. Must be > 0 and > size_max.
+        code length: f64 => f64,
+        /// Width of the field along y [m]. Must be > 0 and > size_max.
+        code width: f64 => f64,
+        /// Corner of the field with the smallest x and y, [x, y] [m].
+        code position: [f64; 2] => [f64; 2],
+        /// Drift velocity of every piece, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+        velocity: DVec3,
+        /// Surface concentration C: the area covered by ice seen from above over the field's
+        /// area [-]. Must lie in 0 < C ≤ 0.9.
+        code concentration: f64 => f64,
+        /// Mean piece size [m]: the side of the square piece seen from above. Must be > 0 and
+        /// lie in size_min..=size_max.
+        code size_mean: f64 => f64,
+        /// Variance of the piece size [m²]. Must be ≥ 0.
+        code size_variance: f64 => f64,
+        /// Smallest piece size [m]. Default size_mean − 3·√size_variance; must be > 0.
+        code size_min: Option<f64> => f64,
+        /// Largest piece size [m]. Default size_mean + 3·√size_variance; must be < min(length,
+        /// width).
+        code size_max: Option<f64> => f64,
+        /// Mean piece thickness [m]. Must be > 0 and lie in thickness_min..=thickness_max.
+        code thickness_mean: f64 => f64,
+        /// Variance of the piece thickness [m²]. Must be ≥ 0.
+        code thickness_variance: f64 => f64,
+        /// Smallest piece thickness [m]. Default thickness_mean − 3·√thickness_variance; must
+        /// be > 0.
+        code thickness_min: Option<f64> => f64,
+        /// Largest piece thickness [m]. Default thickness_mean + 3·√thickness_variance.
+        code thickness_max: Option<f64> => f64,
+        /// Thickness of the brash layer [m]: each column of the field holds
+        /// max(1, round(layer_thickness/thickness_mean)) pieces stacked one under the other (a
+        /// brash channel behind an icebreaker is several pieces deep). Default thickness_mean
+        /// (one piece deep); must be > 0 and give at most 6 pieces per column (deeper, the top
+        /// piece of a column would be lifted out of the water by the buoyancy of those under it).
+        code layer_thickness: Option<f64> => f64,
+        /// Most particles across one piece, n_max [-]: a piece is n × n particles with
+        /// n = min(n_max, ⌈size/thickness⌉), so its particles are about as wide as it is thick
+        /// (1: every piece a single particle).
+        #[schemars(extend("default" = DEFAULT_MAX_PARTICLES_ACROSS), range(min = 1, max = MAX_PARTICLES_ACROSS))]
+        max_particles_across: u32,
+    }
 }
 
 /// Lattice packing of the particles in a level ice sheet.
@@ -269,11 +302,13 @@ section! {
 
 /// Shape of the floes of a field.
 #[skip_serializing_none]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum FloeKind {
     /// Polygons of a seeded Voronoi tessellation of the area; floes are removed at random
     /// until the concentration is met.
+    // `Default` only for the placeholder of the written table that `finish_keys` sets.
+    #[default]
     Polygon,
     /// Circular floes of normally distributed diameter and thickness, placed at random
     /// without overlap until the concentration is met.
@@ -283,56 +318,107 @@ pub enum FloeKind {
     Rectangle,
 }
 
-/// A field of separate, unbonded floes over a rectangular area, each floe a bonded plate
-/// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked "polygon
-/// only", "circle and rectangle only" or "rectangle only" belong to those kinds, and a key of
-/// another kind is an error.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct RawFloes {
-    /// Floe shape: "polygon", "circle" or "rectangle".
-    pub kind: FloeKind,
-    /// Length of the field's area along x [m].
-    #[schemars(extend("exclusiveMinimum" = 0))]
-    pub length: f64,
-    /// Width of the field's area along y [m]. Must be > 0.
-    pub width: f64,
-    /// Corner of the area with the smallest x and y, [x, y] [m].
-    pub position: [f64; 2],
-    /// Concentration C: floe area over the area of the field [-]. Must lie in 0 < C ≤ 1; for
-    /// circle and rectangle floes C ≤ 0.7 (random placement without overlap cannot pack
-    /// denser; use polygon floes for close pack).
-    pub concentration: f64,
-    /// Particle diameter d [m]. Must be > 0; each floe adjusts it slightly so that whole
-    /// layers fill its thickness.
-    pub particle_diameter: f64,
-    /// Packing inside each floe: "cubic", "hexagonal", "irregular" or "random". Default
-    /// "cubic".
-    pub packing: Option<Packing>,
-    /// Drift velocity of every floe, [vx, vy, vz] [m/s]. Default [0, 0, 0].
-    pub velocity: Option<[f64; 3]>,
-    /// Average floe size [m]: the square root of the mean Voronoi cell area. Polygon only,
-    /// required there; must be > particle_diameter and < min(length, width).
-    pub average_size: Option<f64>,
-    /// Thickness of every floe [m]. Polygon only, required there; must be ≥ particle_diameter.
-    pub thickness: Option<f64>,
-    /// Mean floe size [m]: the diameter (circle) or the long side (rectangle). Circle and
-    /// rectangle only, required there; must be ≥ 2·particle_diameter and < min(length, width).
-    pub size_mean: Option<f64>,
-    /// Variance of the floe size [m²]. Circle and rectangle only, required there; must be ≥ 0.
-    /// Sizes are drawn from Normal(size_mean, size_variance) truncated at 2·particle_diameter.
-    pub size_variance: Option<f64>,
-    /// Mean floe thickness [m]. Circle and rectangle only, required there; must be ≥
-    /// particle_diameter.
-    pub thickness_mean: Option<f64>,
-    /// Variance of the floe thickness [m²]. Circle and rectangle only, required there; must be
-    /// ≥ 0. Thicknesses are drawn from Normal(thickness_mean, thickness_variance) truncated at
-    /// one particle diameter.
-    pub thickness_variance: Option<f64>,
-    /// Short side over long side of every floe [-]. Rectangle only.
-    #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
-    pub aspect_ratio: Option<f64>,
+section! {
+    /// A field of separate, unbonded floes over a rectangular area, each floe a bonded plate
+    /// floating at its hydrostatic draft. `kind` selects the floe shape; the keys marked "polygon
+    /// only", "circle and rectangle only" or "rectangle only" belong to those kinds, and a key of
+    /// another kind is an error.
+    raw RawFloes;
+    /// A field of separate floes over an L × W area (SPEC §1.1).
+    model FloeField at "ice.floes" {
+        /// Floe shape: "polygon", "circle" or "rectangle".
+        code kind: FloeKind,
+        /// Length of the field's area along x [m].
+        #[schemars(extend("exclusiveMinimum" = 0))]
+        code length: f64 => f64,
+        /// Width of the field's area along y [m]. Must be > 0.
+        code width: f64 => f64,
+        /// Corner of the area with the smallest x and y, [x, y] [m].
+        code position: [f64; 2] => [f64; 2],
+        /// Concentration C: floe area over the area of the field [-]. Must lie in 0 < C ≤ 1; for
+        /// circle and rectangle floes C ≤ 0.7 (random placement without overlap cannot pack
+        /// denser; use polygon floes for close pack).
+        code concentration: f64 => f64,
+        /// Particle diameter d [m]. Must be > 0; each floe adjusts it slightly so that whole
+        /// layers fill its thickness.
+        code particle_diameter: f64 => f64,
+        /// Packing inside each floe: "cubic", "hexagonal", "irregular" or "random". Default
+        /// "cubic".
+        packing: Packing,
+        /// Drift velocity of every floe, [vx, vy, vz] [m/s]. Default [0, 0, 0].
+        velocity: DVec3,
+        /// Average floe size [m]: the square root of the mean Voronoi cell area. Polygon only,
+        /// required there; must be > particle_diameter and < min(length, width).
+        code average_size: Option<f64>,
+        /// Thickness of every floe [m]. Polygon only, required there; must be ≥ particle_diameter.
+        code thickness: Option<f64>,
+        /// Mean floe size [m]: the diameter (circle) or the long side (rectangle). Circle and
+        /// rectangle only, required there; must be ≥ 2·particle_diameter and < min(length, width).
+        code size_mean: Option<f64>,
+        /// Variance of the floe size [m²]. Circle and rectangle only, required there; must be ≥ 0.
+        /// Sizes are drawn from Normal(size_mean, size_variance) truncated at 2·particle_diameter.
+        code size_variance: Option<f64>,
+        /// Mean floe thickness [m]. Circle and rectangle only, required there; must be ≥
+        /// particle_diameter.
+        code thickness_mean: Option<f64>,
+        /// Variance of the floe thickness [m²]. Circle and rectangle only, required there; must be
+        /// ≥ 0. Thicknesses are drawn from Normal(thickness_mean, thickness_variance) truncated at
+        /// one particle diameter.
+        code thickness_variance: Option<f64>,
+        /// Short side over long side of every floe [-]. Rectangle only.
+        #[schemars(extend("default" = 0.5), range(min = 0.1, max = 1))]
+        code aspect_ratio: Option<f64>,
+        /// Floe shapes and sizes (the keys of the floes' `kind`).
+        derived shapes: FloeShapes,
+    }
+}
+
+/// A normal distribution as engineers quote it: mean and variance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Normal {
+    /// Mean [unit of the quantity].
+    pub mean: f64,
+    /// Variance [unit²].
+    pub variance: f64,
+}
+
+/// How the floes of a field are shaped and sized (SPEC §1.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FloeShapes {
+    /// Polygons of a seeded Voronoi tessellation of the area.
+    Polygon {
+        /// Average floe size: the square root of the mean cell area [m].
+        average_size: f64,
+        /// Thickness of every floe [m].
+        thickness: f64,
+    },
+    /// Circular floes.
+    Circle {
+        /// Diameter distribution [m].
+        diameter: Normal,
+        /// Thickness distribution [m].
+        thickness: Normal,
+    },
+    /// Rectangular floes, randomly oriented.
+    Rectangle {
+        /// Long-side length distribution [m].
+        length: Normal,
+        /// Short side / long side [-].
+        aspect_ratio: f64,
+        /// Thickness distribution [m].
+        thickness: Normal,
+    },
+}
+
+/// The placeholder `from_keys` leaves in [`FloeField::shapes`] for validation to set (never a
+/// resolved value: validation sets the shapes of the floes' `kind` or refuses the field).
+impl Default for FloeShapes {
+    fn default() -> Self {
+        FloeShapes::Polygon {
+            average_size: f64::NAN,
+            thickness: f64::NAN,
+        }
+    }
 }
 
 section! {
@@ -423,10 +509,10 @@ section! {
         code height: f64 => f64,
         /// Wave length λ [m]. Give this or `period`, not both.
         #[schemars(extend("exclusiveMinimum" = 0))]
-        code length: Option<f64> => f64,
+        code(to_raw) length: Option<f64> => f64,
         /// Wave period T [s]. Give this or `length`, not both.
         #[schemars(extend("exclusiveMinimum" = 0))]
-        code period: Option<f64> => f64,
+        code(to_raw) period: Option<f64> => f64,
         /// Water depth d [m].
         #[schemars(extend("default" = 20), extend("exclusiveMinimum" = 0))]
         depth: f64,
@@ -503,7 +589,8 @@ pub enum RawStructure {
         /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
         /// diameter, at the waterline). Must be > 0.
         waterline_diameter: f64,
-        /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
+        /// Cone angle α from the horizontal [deg].
+        #[schemars(range(min = 10, max = 85))]
         angle_deg: f64,
         /// Height of the conical part [m] (of each part for upward-downward). Must be > 0.
         /// Geometry: an upward (downward) cone narrows upward (downward) to the shaft diameter
@@ -632,7 +719,8 @@ pub enum RawPart {
         /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
         /// diameter). Must be > 0.
         waterline_diameter: f64,
-        /// Cone angle α from the horizontal [deg]. Must lie in 10..=85.
+        /// Cone angle α from the horizontal [deg].
+        #[schemars(range(min = 10, max = 85))]
         angle_deg: f64,
         /// Height of the conical part [m] (of each part for upward-downward). Must be > 0;
         /// the rules of `[structure] kind = "cone"` apply.
@@ -702,12 +790,14 @@ pub struct RawDynamics {
 pub struct RawPanels {
     /// Height of one row of panels [m]. Must be > 0.
     pub row_height: f64,
-    /// Number of rows [-]. Must lie in 1..=200.
+    /// Number of rows [-].
+    #[schemars(range(min = 1, max = 200))]
     pub rows: u32,
     /// Elevation of the bottom of the lowest row [m]; finite.
     pub bottom: f64,
-    /// Central angle of one panel [deg]. Must lie in 1..=360, and 360/angle_deg must be within
-    /// 0.01 of an integer: the number of columns is round(360/angle_deg).
+    /// Central angle of one panel [deg]. 360/angle_deg must be within 0.01 of an integer: the
+    /// number of columns is round(360/angle_deg).
+    #[schemars(range(min = 1, max = 360))]
     pub angle_deg: f64,
 }
 
@@ -782,7 +872,7 @@ section! {
         /// Crushing at the ice–structure contact (SPEC §2.4b) [-]: true holds each contact's
         /// normal force at pc·A of its patch A = π(2Rδ − δ²) and crushes away the volume pressed
         /// into the wall; false keeps the elastic contact alone. Default true.
-        code crushing: Option<bool> => Option<Crushing>,
+        code(to_raw) crushing: Option<bool> => Option<Crushing>,
         /// Crushing pressure pc of the ice at the structure [Pa] (with `pressure_area_exponent` ≠ 0, p0
         /// at a nominal contact area of 1 m²). Defaults to the ice's uniaxial compressive strength σc
         /// (`ice.compressive_strength`, or from T, S and ε̇). Typical values: 1–3 MPa for field process
@@ -859,7 +949,8 @@ section! {
         /// Verlet skin of the neighbour lists, as a fraction of the largest particle diameter [-].
         #[schemars(extend("default" = 0.2), range(min = 0.01, max = 1))]
         skin: f64,
-        /// Random seed [-]. Default 1. The same scenario and seed give the same results.
+        /// Random seed [-]. The same scenario and seed give the same results.
+        #[schemars(extend("default" = DEFAULT_SEED))]
         code seed: Option<u64> => u64,
     }
 }

@@ -1,5 +1,7 @@
 //! The resolved scenario: every default filled in, written back as TOML. The tables declared
-//! with `section!` write their plain keys through the generated `to_keys`; the rest is here.
+//! with `section!` write themselves through the generated `to_keys`, completed for the keys
+//! whose written form is more than their value by the `finish_keys` here; the structure's
+//! tables are written here.
 
 use super::model::*;
 use super::raw::*;
@@ -7,40 +9,85 @@ use super::section::degrees_exact;
 
 /// The fully populated raw form of `s`: what the file would say with every default written.
 pub fn to_raw(s: &Scenario) -> RawScenario {
-    let i = &s.ice;
-    let (temperature_c, salinity_ppt, flexural_strength, compressive_strength) = match i.source {
-        StrengthSource::PhysicalProperties => (i.temperature_c, i.salinity_ppt, None, None),
-        StrengthSource::Strengths => (
-            None,
-            None,
-            Some(i.flexural_strength),
-            Some(i.compressive_strength),
-        ),
-    };
-    let st = &s.structure;
-    let structure = raw_structure(st);
     RawScenario {
         version: 1,
         title: Some(s.title.clone()),
-        ice: RawIce {
-            density: Some(i.density),
-            temperature_c,
-            salinity_ppt,
-            flexural_strength,
-            compressive_strength,
-            strain_rate: Some(i.strain_rate),
-            level: i.level.as_ref().map(raw_level),
-            floes: i.floes.as_ref().map(raw_floes),
-            ridge: i.ridge.as_ref().map(raw_ridge),
-            brash: i.brash.as_ref().map(raw_brash),
-        },
-        water: Some(RawWater {
-            wave: s.water.wave.as_ref().map(raw_wave),
-            ..s.water.to_keys()
-        }),
-        structure,
-        element: Some(raw_element(&s.element)),
-        run: raw_run(&s.run),
+        ice: s.ice.to_keys(),
+        water: Some(s.water.to_keys()),
+        structure: raw_structure(&s.structure),
+        element: Some(s.element.to_keys()),
+        run: s.run.to_keys(),
+    }
+}
+
+// The keys of the tables declared with `section!` whose written form is more than their
+// resolved value (`code(to_raw)`, and the `code` keys validation reads into other fields).
+
+impl Ice {
+    /// The strengths are written when the user gave them; given the physical properties,
+    /// the strengths are derived again on reading.
+    pub(super) fn finish_keys(&self, raw: &mut RawIce) {
+        if self.source == StrengthSource::Strengths {
+            raw.flexural_strength = Some(self.flexural_strength);
+            raw.compressive_strength = Some(self.compressive_strength);
+        }
+    }
+}
+
+impl Wave {
+    /// The length or the period, whichever the user gave (the other is derived again on
+    /// reading, to the same bits).
+    pub(super) fn finish_keys(&self, raw: &mut RawWave) {
+        raw.length = (!self.period_given).then_some(self.length);
+        raw.period = self.period_given.then_some(self.period);
+    }
+}
+
+impl Element {
+    /// The crushing switch and, with crushing on, its parameters.
+    pub(super) fn finish_keys(&self, raw: &mut RawElement) {
+        raw.crushing = Some(self.crushing.is_some());
+        raw.crushing_pressure = self.crushing.and_then(|k| k.pressure);
+        raw.pressure_area_exponent = self.crushing.map(|k| k.pressure_area_exponent);
+        raw.crushing_removal_fraction = self.crushing.map(|k| k.removal_fraction);
+    }
+}
+
+impl FloeField {
+    /// The kind and its keys, from the floes' shapes.
+    pub(super) fn finish_keys(&self, raw: &mut RawFloes) {
+        let mut normals = |size: &Normal, thickness: &Normal| {
+            raw.size_mean = Some(size.mean);
+            raw.size_variance = Some(size.variance);
+            raw.thickness_mean = Some(thickness.mean);
+            raw.thickness_variance = Some(thickness.variance);
+        };
+        match &self.shapes {
+            FloeShapes::Polygon {
+                average_size,
+                thickness,
+            } => {
+                raw.kind = FloeKind::Polygon;
+                raw.average_size = Some(*average_size);
+                raw.thickness = Some(*thickness);
+            }
+            FloeShapes::Circle {
+                diameter,
+                thickness,
+            } => {
+                normals(diameter, thickness);
+                raw.kind = FloeKind::Circle;
+            }
+            FloeShapes::Rectangle {
+                length,
+                aspect_ratio,
+                thickness,
+            } => {
+                normals(length, thickness);
+                raw.kind = FloeKind::Rectangle;
+                raw.aspect_ratio = Some(*aspect_ratio);
+            }
+        }
     }
 }
 
@@ -110,31 +157,6 @@ fn raw_structure(st: &Structure) -> RawStructure {
     }
 }
 
-/// The element table, every default written (`structure_friction` as the element gives it,
-/// the default of `structure.friction`).
-fn raw_element(e: &Element) -> RawElement {
-    RawElement {
-        bond_shear_strength_max: Some(e.bond_shear_strength_max),
-        bond_compressive_strength_max: Some(e.bond_compressive_strength_max),
-        bond_damping_ratio: Some(e.bond_damping_ratio),
-        crushing: Some(e.crushing.is_some()),
-        crushing_pressure: e.crushing.and_then(|k| k.pressure),
-        pressure_area_exponent: e.crushing.map(|k| k.pressure_area_exponent),
-        crushing_removal_fraction: e.crushing.map(|k| k.removal_fraction),
-        ..e.to_keys()
-    }
-}
-
-/// The run table, every default written.
-fn raw_run(r: &Run) -> RawRun {
-    RawRun {
-        duration: r.duration,
-        time_step: r.time_step,
-        seed: Some(r.seed),
-        ..r.to_keys()
-    }
-}
-
 /// The dynamics table; a fixed structure writes none.
 fn raw_dynamics(d: &Dynamics) -> Option<RawDynamics> {
     match d {
@@ -164,17 +186,6 @@ fn raw_panels(p: &Panels) -> RawPanels {
         rows: p.rows,
         bottom: p.bottom,
         angle_deg: degrees_exact(p.angle),
-    }
-}
-
-fn raw_level(l: &LevelIce) -> RawLevelIce {
-    RawLevelIce {
-        length: l.length,
-        width: l.width,
-        thickness: l.thickness,
-        particle_diameter: l.particle_diameter,
-        position: l.position,
-        ..l.to_keys()
     }
 }
 
@@ -233,105 +244,6 @@ fn raw_part(p: &Part) -> RawPart {
             rotation_deg: None,
             translation: None,
         },
-    }
-}
-
-fn raw_brash(b: &BrashField) -> RawBrash {
-    RawBrash {
-        length: b.length,
-        width: b.width,
-        position: b.position,
-        velocity: Some(b.velocity.to_array()),
-        concentration: b.concentration,
-        size_mean: b.size.mean,
-        size_variance: b.size.variance,
-        size_min: Some(b.size.min),
-        size_max: Some(b.size.max),
-        thickness_mean: b.thickness.mean,
-        thickness_variance: b.thickness.variance,
-        thickness_min: Some(b.thickness.min),
-        thickness_max: Some(b.thickness.max),
-        layer_thickness: Some(b.layer_thickness),
-        max_particles_across: Some(b.max_particles_across),
-    }
-}
-
-fn raw_floes(f: &FloeField) -> RawFloes {
-    let mut r = RawFloes {
-        kind: FloeKind::Polygon,
-        length: f.length,
-        width: f.width,
-        position: f.position,
-        concentration: f.concentration,
-        particle_diameter: f.particle_diameter,
-        packing: Some(f.packing),
-        velocity: Some(f.velocity.to_array()),
-        average_size: None,
-        thickness: None,
-        size_mean: None,
-        size_variance: None,
-        thickness_mean: None,
-        thickness_variance: None,
-        aspect_ratio: None,
-    };
-    let mut normals = |size: &Normal, thickness: &Normal| {
-        r.size_mean = Some(size.mean);
-        r.size_variance = Some(size.variance);
-        r.thickness_mean = Some(thickness.mean);
-        r.thickness_variance = Some(thickness.variance);
-    };
-    match &f.shapes {
-        FloeShapes::Polygon {
-            average_size,
-            thickness,
-        } => {
-            r.average_size = Some(*average_size);
-            r.thickness = Some(*thickness);
-        }
-        FloeShapes::Circle {
-            diameter,
-            thickness,
-        } => {
-            normals(diameter, thickness);
-            r.kind = FloeKind::Circle;
-        }
-        FloeShapes::Rectangle {
-            length,
-            aspect_ratio,
-            thickness,
-        } => {
-            normals(length, thickness);
-            r.kind = FloeKind::Rectangle;
-            r.aspect_ratio = Some(*aspect_ratio);
-        }
-    }
-    r
-}
-
-fn raw_ridge(r: &Ridge) -> RawRidge {
-    RawRidge {
-        length: r.length,
-        position: r.position,
-        sail_height: r.sail_height,
-        consolidated_thickness: r.consolidated_thickness,
-        keel_depth: r.keel_depth,
-        keel_bottom_width: r.keel_bottom_width,
-        particle_diameter: r.particle_diameter,
-        consolidated_compressive_strength: Some(r.consolidated_compressive_strength),
-        // Embedded, this is the level ice's velocity, which the rules accept.
-        velocity: Some(r.velocity.to_array()),
-        ..r.to_keys()
-    }
-}
-
-/// The wave as given: the length or the period, whichever the user gave (the other is
-/// derived again on reading, to the same bits).
-fn raw_wave(w: &Wave) -> RawWave {
-    RawWave {
-        height: w.height,
-        length: (!w.period_given).then_some(w.length),
-        period: w.period_given.then_some(w.period),
-        ..w.to_keys()
     }
 }
 

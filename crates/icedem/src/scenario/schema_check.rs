@@ -240,8 +240,11 @@ impl<'l, 'a> Walker<'l, 'a> {
             return;
         };
         let Some(schema) = schema else { return };
-        let min = schema.get("minimum").and_then(Value::as_i64);
-        let max = match schema.get("format").and_then(Value::as_str) {
+        // The type's own bounds (what the value must fit to be read at all); a range the key
+        // declares is validation's to check, with the other rules of its table.
+        let format = schema.get("format").and_then(Value::as_str);
+        let min = format.filter(|f| f.starts_with("uint")).map(|_| 0);
+        let max = match format {
             Some("uint32") => Some(i64::from(u32::MAX)),
             Some("int32") => Some(i64::from(i32::MAX)),
             Some("uint16") => Some(i64::from(u16::MAX)),

@@ -22,8 +22,14 @@
 //! default derived from another key) is declared `code`: its raw and resolved fields come from
 //! the declaration, but validation's code checks it and sets it (`from_keys` leaves it at
 //! `Default::default()`, and the code fills it in with struct update syntax,
-//! `Water { wave, ..Water::from_keys(c, raw) }`), and so does `to_raw` when writing it back.
-//! A `derived` field is the resolved struct's alone (not a key): a value validation derives.
+//! `Water { wave, ..Water::from_keys(c, raw) }`). `to_keys` writes it back as the resolved
+//! value gives it ([`Written`]: a number as itself, a default filled in as `Some`, a table
+//! declared here through its own `to_keys`). A key whose written form is not its resolved
+//! value alone (the wave's `length`, written only when the user gave it rather than the
+//! period) is `code(to_raw)`, and a key read by validation's code into other fields is
+//! `code name: RawType` with no resolved type: the section's `finish_keys(&self, &mut Raw)`,
+//! written by hand in [`super::resolve`], writes those. A `derived` field is the resolved
+//! struct's alone (not a key): a value validation derives.
 //!
 //! ```text
 //! section! {
@@ -38,8 +44,8 @@
 //!         /// Direction of propagation [deg].        // degrees in the file, radians resolved
 //!         #[schemars(extend("default" = 0), range(min = -180, max = 180))]
 //!         degrees direction_deg => direction,
-//!         /// A regular wave. Default: none.         // checked by validation's code
-//!         code wave: Option<RawWave> => Option<Wave>,
+//!         /// A regular wave. Default: none.         // checked by validation's code,
+//!         code wave: Option<RawWave> => Option<Wave>, // written back by `Wave::to_keys`
 //!         /// Whether the period was given [-].       // the resolved struct's only
 //!         derived period_given: bool,
 //!     }
@@ -81,6 +87,18 @@ impl Key for f64 {
     }
 }
 
+/// A count [-]: default and range from its `#[schemars]` attribute, as a number's.
+impl Key for u32 {
+    type Raw = u32;
+    fn read(c: &mut impl Checks, path: &str, raw: Option<u32>) -> u32 {
+        // A missing key with no default reads NaN (reported): `as` gives 0, never used.
+        c.number(path, raw.map(f64::from)) as u32
+    }
+    fn write(&self) -> u32 {
+        *self
+    }
+}
+
 /// A vector `[x, y, z]`: default `[0, 0, 0]` (the docs say so), each component finite.
 impl Key for DVec3 {
     type Raw = [f64; 3];
@@ -89,6 +107,44 @@ impl Key for DVec3 {
     }
     fn write(&self) -> [f64; 3] {
         self.to_array()
+    }
+}
+
+/// How a `code` key's resolved value is written back into the resolved file: the value the
+/// raw field holds. Only the pairs the scenario uses are implemented, so a key whose written
+/// form is not its value alone fails to compile unless it is declared `code(to_raw)`.
+pub trait Written<R> {
+    /// The raw value that reads back to `self`.
+    fn written(&self) -> R;
+}
+
+/// A value written as itself.
+macro_rules! written_as_itself {
+    ($($t:ty),*) => {$(
+        impl Written<$t> for $t {
+            fn written(&self) -> $t {
+                self.clone()
+            }
+        }
+    )*};
+}
+written_as_itself!(f64, u32, u64, [f64; 2], Option<f64>);
+
+/// A value whose key was optional, written with its default filled in.
+macro_rules! written_as_some {
+    ($($t:ty),*) => {$(
+        impl Written<Option<$t>> for $t {
+            fn written(&self) -> Option<$t> {
+                Some(self.clone())
+            }
+        }
+    )*};
+}
+written_as_some!(f64, u32, u64);
+
+impl Written<Option<[f64; 3]>> for DVec3 {
+    fn written(&self) -> Option<[f64; 3]> {
+        Some(self.to_array())
     }
 }
 
@@ -127,9 +183,15 @@ pub fn degrees_exact(rad: f64) -> f64 {
 /// - `name: Type,` a plain key (`Type: Key`; a number's default and range in `#[schemars]`);
 /// - `key => name: Type,` a plain key whose resolved field has another name;
 /// - `degrees key_deg => name,` a number key in degrees, resolved in radians (as `name`);
-/// - `code name: RawType => Type,` a key validation's code checks and sets;
-/// - `code name: RawType,` a key validation's code reads into other fields;
+/// - `code name: RawType => Type,` a key validation's code checks and sets, written back as
+///   its value ([`Written`]);
+/// - `code(to_raw) name: RawType => Type,` the same, written back by `finish_keys`;
+/// - `code name: RawType,` a key validation's code reads into other fields, written back by
+///   `finish_keys`;
 /// - `derived name: Type,` a resolved field that is no key.
+///
+/// A section with keys written by `finish_keys` needs that method on its resolved struct
+/// (`fn finish_keys(&self, raw: &mut Raw)`, in [`super::resolve`]).
 macro_rules! section {
     (
         $(#[$rattr:meta])*
@@ -139,13 +201,15 @@ macro_rules! section {
     ) => {
         // `c`, `raw` and `m` name the checker, the raw table and the resolved struct in the
         // code each key adds (passed on, so that every expansion means the same variables).
+        // The accumulators: raw fields, resolved fields, reading, writing, and the keys
+        // `finish_keys` writes.
         $crate::scenario::section::section!(@fields [c raw m]
-            { $(#[$rattr])* } $raw { $(#[$mattr])* } $model $path {} {} {} {} $($fields)*);
+            { $(#[$rattr])* } $raw { $(#[$mattr])* } $model $path {} {} {} {} {} $($fields)*);
     };
 
     // Every key taken: the two structs and the two conversions.
     (@fields [$c:ident $r:ident $m:ident] { $($rhead:tt)* } $raw:ident { $($mhead:tt)* } $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }) => {
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }) => {
         #[::serde_with::skip_serializing_none]
         #[derive(Debug, Clone, ::serde::Deserialize, ::serde::Serialize, ::schemars::JsonSchema)]
         #[serde(deny_unknown_fields)]
@@ -169,46 +233,83 @@ macro_rules! section {
                 Self { $($rd)* }
             }
 
-            /// The table with every plain key written; the `code` keys at
-            /// `Default::default()`, for `to_raw` to set.
+            /// The table as the resolved file writes it: every key, its default filled in.
             // By reference for every section alike, `Copy` ones (`Wave`) too.
             #[allow(clippy::default_trait_access, clippy::wrong_self_convention)]
             pub(crate) fn to_keys(&self) -> $raw {
                 let $m = self;
                 let _ = &$m;
-                $raw { $($wr)* }
+                $crate::scenario::section::section!(@finish $m $raw { $($wr)* } { $($cu)* })
+            }
+        }
+
+        impl $crate::scenario::section::Written<$raw> for $model {
+            fn written(&self) -> $raw {
+                self.to_keys()
+            }
+        }
+
+        impl $crate::scenario::section::Written<Option<$raw>> for Option<$model> {
+            fn written(&self) -> Option<$raw> {
+                self.as_ref().map($model::to_keys)
             }
         }
     };
 
+    // The written table: complete, or completed by `finish_keys`.
+    (@finish $m:ident $raw:ident { $($wr:tt)* } {}) => {
+        $raw { $($wr)* }
+    };
+    (@finish $m:ident $raw:ident { $($wr:tt)* } { $($cu:ident)+ }) => {{
+        let mut raw = $raw { $($wr)* };
+        $m.finish_keys(&mut raw);
+        raw
+    }};
+
     // `derived name: Type,`
     (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* derived $name:ident : $mty:ty, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
             { $($rf)* }
             { $($mf)* $(#[doc = $doc])* pub $name: $mty, }
             { $($rd)* $name: ::core::default::Default::default(), }
             { $($wr)* }
+            { $($cu)* }
             $($rest)*);
     };
 
-    // `code name: RawType => Type,`
+    // `code(to_raw) name: RawType => Type,`
     (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
-        code $name:ident : $rty:ty => $mty:ty, $($rest:tt)*) => {
+        code(to_raw) $name:ident : $rty:ty => $mty:ty, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
             { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])* pub $name: $rty, }
             { $($mf)* $(#[doc = $doc])* pub $name: $mty, }
             { $($rd)* $name: ::core::default::Default::default(), }
             { $($wr)* $name: ::core::default::Default::default(), }
+            { $($cu)* $name }
+            $($rest)*);
+    };
+
+    // `code name: RawType => Type,`
+    (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
+        $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
+        code $name:ident : $rty:ty => $mty:ty, $($rest:tt)*) => {
+        $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
+            { $($rf)* $(#[doc = $doc])* $(#[schemars $sch])* pub $name: $rty, }
+            { $($mf)* $(#[doc = $doc])* pub $name: $mty, }
+            { $($rd)* $name: ::core::default::Default::default(), }
+            { $($wr)* $name: <$mty as $crate::scenario::section::Written<$rty>>::written(&$m.$name), }
+            { $($cu)* }
             $($rest)*);
     };
 
     // `code name: RawType,`
     (@fields $v:tt $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
         code $name:ident : $rty:ty, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields $v $rh $raw $mh $model $path
@@ -216,12 +317,13 @@ macro_rules! section {
             { $($mf)* }
             { $($rd)* }
             { $($wr)* $name: ::core::default::Default::default(), }
+            { $($cu)* $name }
             $($rest)*);
     };
 
     // `degrees name_deg => name,`
     (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
         degrees $key:ident => $name:ident, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
@@ -231,12 +333,13 @@ macro_rules! section {
             { $($rd)* $name: $crate::scenario::section::Checks::number(
                 $c, concat!($path, ".", stringify!($key)), $r.$key).to_radians(), }
             { $($wr)* $key: Some($crate::scenario::section::degrees_exact($m.$name)), }
+            { $($cu)* }
             $($rest)*);
     };
 
     // `key => name: Type,`
     (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
         $key:ident => $name:ident : $ty:ty, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
@@ -246,12 +349,13 @@ macro_rules! section {
             { $($rd)* $name: <$ty as $crate::scenario::section::Key>::read(
                 $c, concat!($path, ".", stringify!($key)), $r.$key.clone()), }
             { $($wr)* $key: Some($crate::scenario::section::Key::write(&$m.$name)), }
+            { $($cu)* }
             $($rest)*);
     };
 
     // `name: Type,`
     (@fields [$c:ident $r:ident $m:ident] $rh:tt $raw:ident $mh:tt $model:ident $path:literal
-        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* }
+        { $($rf:tt)* } { $($mf:tt)* } { $($rd:tt)* } { $($wr:tt)* } { $($cu:ident)* }
         $(#[doc = $doc:literal])* $(#[schemars $sch:tt])*
         $name:ident : $ty:ty, $($rest:tt)*) => {
         $crate::scenario::section::section!(@fields [$c $r $m] $rh $raw $mh $model $path
@@ -261,6 +365,7 @@ macro_rules! section {
             { $($rd)* $name: <$ty as $crate::scenario::section::Key>::read(
                 $c, concat!($path, ".", stringify!($name)), $r.$name.clone()), }
             { $($wr)* $name: Some($crate::scenario::section::Key::write(&$m.$name)), }
+            { $($cu)* }
             $($rest)*);
     };
 }

@@ -566,8 +566,8 @@ fn wave_period_and_length(
 
 /// `water_density` is ρw when the water section could be read.
 fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) -> Option<Ice> {
-    let density = c.number("ice.density", i.density);
-    let strain_rate = c.number("ice.strain_rate", i.strain_rate);
+    let keys = Ice::from_keys(c, i);
+    let (density, strain_rate) = (keys.density, keys.strain_rate);
     let physical = i.temperature_c.is_some() || i.salinity_ppt.is_some();
     let strengths = i.flexural_strength.is_some() || i.compressive_strength.is_some();
     let derived = match (physical, strengths) {
@@ -605,7 +605,6 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) 
     let (brine_volume, flexural_strength, compressive_strength, source) = derived?;
     let (level, floes, ridge, brash) = body?;
     Some(Ice {
-        density,
         temperature_c: i
             .temperature_c
             .filter(|_| source == StrengthSource::PhysicalProperties),
@@ -616,12 +615,12 @@ fn ice_section(c: &mut Checker<'_, '_>, i: &RawIce, water_density: Option<f64>) 
         beta: ice::beta(brine_volume),
         flexural_strength,
         compressive_strength,
-        strain_rate,
         source,
         level,
         floes,
         ridge,
         brash,
+        ..keys
     })
 }
 
@@ -904,8 +903,6 @@ struct FloeArea {
     d: f64,
     /// Area concentration [-].
     conc: f64,
-    /// Initial velocity [m/s].
-    velocity: DVec3,
     /// The particle diameter passed its checks.
     d_ok: bool,
     /// Length and width passed their checks.
@@ -920,6 +917,7 @@ impl FloeArea {
 }
 
 fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
+    let keys = FloeField::from_keys(c, f);
     let mut ok = floe_keys_match_kind(c, f);
     let area = floe_area(c, f);
     let shapes = match f.kind {
@@ -934,8 +932,7 @@ fn floes(c: &mut Checker<'_, '_>, f: &RawFloes) -> Option<FloeField> {
         concentration: area.conc,
         shapes,
         particle_diameter: area.d,
-        packing: f.packing.unwrap_or(Packing::Cubic),
-        velocity: area.velocity,
+        ..keys
     })
 }
 
@@ -998,7 +995,7 @@ fn need_floe_key(
 }
 
 /// Checks the keys of `[ice.floes]` every kind has: the field's extent and position, the
-/// particle diameter, the concentration and the velocity.
+/// particle diameter and the concentration.
 fn floe_area(c: &mut Checker<'_, '_>, f: &RawFloes) -> FloeArea {
     let p = floe_key;
     let length = c.finite(&p("length"), f.length);
@@ -1018,7 +1015,6 @@ fn floe_area(c: &mut Checker<'_, '_>, f: &RawFloes) -> FloeArea {
     if c.ok(&[&p("concentration")]) && !(conc > 0.0 && conc <= 1.0) {
         c.err(&p("concentration"), "must lie in 0 < C ≤ 1");
     }
-    let velocity = c.vec3(&p("velocity"), f.velocity.unwrap_or([0.0; 3]));
     let d_ok = c.ok(&[&p("particle_diameter")]);
     let area_ok = c.ok(&[&p("length"), &p("width")]);
     FloeArea {
@@ -1026,7 +1022,6 @@ fn floe_area(c: &mut Checker<'_, '_>, f: &RawFloes) -> FloeArea {
         width,
         d,
         conc,
-        velocity,
         d_ok,
         area_ok,
     }
@@ -1460,7 +1455,11 @@ fn structure(
     let friction = match friction {
         Some(f) => c.finite("structure.friction", *f),
         None => {
-            let f = default_friction.unwrap_or(0.15);
+            // Element's own default where the element table broke its rules (the scenario
+            // is refused then; the value only keeps the rules below quiet).
+            let f = default_friction
+                .or(super::schema::number_rule("element.structure_friction").default)
+                .unwrap_or(f64::NAN);
             c.defaults.insert(
                 "structure.friction".into(),
                 format!("{} (element.structure_friction)", fmt_num(f)),
@@ -1533,7 +1532,7 @@ fn shape(
             c.positive(&k("waterline_diameter"), dw);
             c.in_domain(&k("waterline_diameter"), dw);
             let a = c.finite(&k("angle_deg"), *angle_deg);
-            c.range(&k("angle_deg"), a, 10.0, 85.0);
+            c.declared(&k("angle_deg"), a);
             let hc = c.finite(&k("cone_height"), *cone_height);
             c.positive(&k("cone_height"), hc);
             let ds = c.finite(&k("shaft_diameter"), *shaft_diameter);
@@ -1851,13 +1850,11 @@ fn panels(c: &mut Checker<'_, '_>, r: &RawPanels) -> Panels {
     let p = |k: &str| format!("structure.panels.{k}");
     let row_height = c.finite(&p("row_height"), r.row_height);
     c.positive(&p("row_height"), row_height);
-    if !(1..=200).contains(&r.rows) {
-        c.err(&p("rows"), "must lie in 1..=200");
-    }
+    c.declared(&p("rows"), f64::from(r.rows));
     let bottom = c.finite(&p("bottom"), r.bottom);
     c.in_domain(&p("bottom"), bottom);
     let angle = c.finite(&p("angle_deg"), r.angle_deg);
-    c.range(&p("angle_deg"), angle, 1.0, 360.0);
+    c.declared(&p("angle_deg"), angle);
     if c.ok(&[&p("angle_deg")]) {
         let n = 360.0 / angle;
         if (n - n.round()).abs() > PANEL_COLUMN_TOLERANCE {
@@ -1978,7 +1975,7 @@ fn run(c: &mut Checker<'_, '_>, r: &RawRun) -> Option<Run> {
             );
         }
     }
-    let seed = r.seed.unwrap_or(1);
+    let seed = r.seed.unwrap_or(DEFAULT_SEED);
     if seed > i64::MAX as u64 {
         c.err(
             "run.seed",

@@ -16,11 +16,6 @@ pub const TRUNCATION_STDS: f64 = 3.0;
 /// column by (ρw − ρi)/ρi of its weight, and past about six (ρi/ρw ≈ 0.88) the top piece
 /// would float clear of the water on the pieces below.
 pub const MAX_PIECES_DEEP: usize = 6;
-/// Default most particles across one piece [-].
-pub const DEFAULT_MAX_PARTICLES_ACROSS: u32 = 3;
-/// Largest allowed `max_particles_across` [-]: 4 × 4 = 16 particles is still "a small
-/// cluster"; a larger piece is a floe (`[ice.floes]`).
-pub const MAX_PARTICLES_ACROSS: u32 = 4;
 /// Pieces per column of a layer `layer_thickness` thick of pieces `thickness_mean` thick
 /// [-]: max(1, round(layer/thickness)).
 pub fn pieces_deep(layer_thickness: f64, thickness_mean: f64) -> usize {
@@ -82,6 +77,7 @@ fn bounded(
 
 /// The checked brash field, or `None` with the errors.
 pub(super) fn brash(c: &mut Checker<'_, '_>, b: &RawBrash) -> Option<BrashField> {
+    let plain = BrashField::from_keys(c, b);
     let length = c.finite(&p("length"), b.length);
     c.positive(&p("length"), length);
     let width = c.finite(&p("width"), b.width);
@@ -94,7 +90,6 @@ pub(super) fn brash(c: &mut Checker<'_, '_>, b: &RawBrash) -> Option<BrashField>
     let [x0, y0] = b.position;
     c.reach_in_domain(&p("length"), "ice.brash.position[0]", x0, length, "x");
     c.reach_in_domain(&p("width"), "ice.brash.position[1]", y0, width, "y");
-    let velocity = c.vec3(&p("velocity"), b.velocity.unwrap_or([0.0; 3]));
     let conc = c.finite(&p("concentration"), b.concentration);
     if c.ok(&[&p("concentration")]) && !(conc > 0.0 && conc <= MAX_CONCENTRATION) {
         c.err(
@@ -158,15 +153,6 @@ pub(super) fn brash(c: &mut Checker<'_, '_>, b: &RawBrash) -> Option<BrashField>
             }
         }
     }
-    let across = b
-        .max_particles_across
-        .unwrap_or(DEFAULT_MAX_PARTICLES_ACROSS);
-    if !(1..=MAX_PARTICLES_ACROSS).contains(&across) {
-        c.err(
-            &p("max_particles_across"),
-            format!("must lie in 1..={MAX_PARTICLES_ACROSS}"),
-        );
-    }
     let keys = [
         "length",
         "width",
@@ -185,15 +171,21 @@ pub(super) fn brash(c: &mut Checker<'_, '_>, b: &RawBrash) -> Option<BrashField>
     if !c.ok(&keys) {
         return None;
     }
+    let (size, thickness) = (size?, thickness?);
     Some(BrashField {
         length,
         width,
         position: b.position,
-        velocity,
         concentration: conc,
-        size: size?,
-        thickness: thickness?,
+        size_mean: size.mean,
+        size_variance: size.variance,
+        size_min: size.min,
+        size_max: size.max,
+        thickness_mean: thickness.mean,
+        thickness_variance: thickness.variance,
+        thickness_min: thickness.min,
+        thickness_max: thickness.max,
         layer_thickness: layer,
-        max_particles_across: across,
+        ..plain
     })
 }
