@@ -70,10 +70,28 @@ T = [
     ('RawRun', ['Run'], fns(validate, ['run']), fns(resolve, ['raw_run'])),
 ]
 
+def table_keys(b):
+    return [k for k, t in re.findall(r'^\s*(\w+): ([^\n]*?),?$', b, re.M)]
+
+def structure_keys(name):
+    """The keys of `RawStructure` or `RawPart` from their `structure_tables!` declaration."""
+    b = block(raw, r'structure_tables! \{')
+    groups = {g: table_keys(block(b, r'\n    %s \{' % g)) for g in
+              ('friction', 'legs', 'motion', 'name', 'turn', 'composite')}
+    kinds = [table_keys(block(b[m.end():], r'part_doc\s*\{'))
+             for m in re.finditer(r'\bkind \w+ (turned|placed)', b)]
+    kind = [k for ks in kinds for k in ks]
+    if name == 'RawStructure':
+        return ['position'] + kind + groups['friction'] + groups['legs'] + groups['motion'] + groups['composite']
+    return groups['name'] + ['position'] + groups['turn'] + kind
+
 def raw_keys(name):
-    """The keys of a raw table, from its struct (or enum of variants) or its `section!`."""
+    """The keys of a raw table, from its struct (or enum of variants), its `section!` or the
+    `structure_tables!`."""
     b = block(raw, r'pub (struct|enum) %s\b[^{;]*\{' % name)
-    if b:
+    if name in ('RawStructure', 'RawPart') and not b:
+        keys = [(k, 'Raw' if k in ('dynamics', 'panels', 'parts') else '') for k in structure_keys(name)]
+    elif b:
         keys = re.findall(r'^\s*(?:pub )?(\w+): ([^\n]*?),?$', b, re.M)
     else:
         m = re.search(r'\braw %s;' % name, raw)

@@ -14,16 +14,18 @@
 //! struct's field (re-exported by [`super::model`]), its reading and checking (`from_keys`)
 //! and its writing back into the resolved file (`to_keys`). Their keys whose rules or defaults
 //! depend on other keys are marked `code` there and checked in [`super::validate`]. The
-//! structure's tables (a table per kind, and the parts) are raw types whose resolved form,
-//! one `Shape` per kind, is built in [`super::validate`] and written back by
-//! [`super::to_raw`].
+//! structure's tables, a table per kind for `[structure]` and for `[[structure.parts]]`, are
+//! declared once by [`structure_tables!`](super::section::structure_tables) (a kind's keys
+//! once for the structure and its parts, the keys every structure has once for every kind);
+//! their resolved form, one `Shape` per kind, is built in [`super::validate`] and written back
+//! by [`super::to_raw`].
 
 use glam::DVec3;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_with::skip_serializing_none;
 
-use super::section::{section, Checks, Key};
+use super::section::{section, structure_tables, Checks, Key};
 
 // The defaults and ranges other code uses too, named (the keys below declare them).
 /// Default facets around a structure's circumference [-].
@@ -548,18 +550,57 @@ impl ConeDirection {
     }
 }
 
-/// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
-/// or towed. `kind` selects the shape; `legs` applies to the single shapes,
-/// `[structure.dynamics]` and `[structure.panels]` to every kind.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum RawStructure {
+structure_tables! {
+    /// The structure: one shape repeated on each leg, or a composite of parts, fixed, on springs
+    /// or towed. `kind` selects the shape; `legs` applies to the single shapes,
+    /// `[structure.dynamics]` and `[structure.panels]` to every kind.
+    structure RawStructure;
+    /// One part of a composite structure (`[[structure.parts]]`): a cylinder or cone built on its
+    /// `position` and then turned by `rotation_deg` about it, or a mesh placed as a mesh
+    /// structure is. Every part moves with the structure.
+    part RawPart;
+    // The keys of a structure after its kind's own: `friction`, then (a single shape's only)
+    // `legs`, then `motion`.
+    friction {
+        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
+        #[schemars(range(min = 0, max = 2))]
+        friction: Option<f64>,
+    }
+    legs {
+        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
+        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
+        /// diameter are an error (not checked for meshes).
+        legs: Option<Vec<[f64; 2]>>,
+    }
+    motion {
+        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
+        dynamics: Option<RawDynamics>,
+        /// Local-force panels on each leg, or on each part of a composite (the
+        /// `structure.panels` table). Default: none.
+        panels: Option<RawPanels>,
+    }
+    // Every part's name, first.
+    name {
+        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
+        /// '-' and '_'; unique within the structure.
+        name: String,
+    }
+    // A built part's turn about its position, after the position.
+    turn {
+        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
+        /// [0, 0, 0] (standing upright); finite.
+        rotation_deg: Option<[f64; 3]>,
+    }
     /// A vertical cylinder standing on its reference point.
-    Cylinder {
+    kind Cylinder turned
+    /// A cylinder standing on its position (before the rotation).
+    part_doc
+    {
         /// Reference point: the centre of the cylinder's base, [x, y, z] [m]. Loads' moments
         /// are taken about it.
-        position: [f64; 3],
+        structure_position
+        /// The centre of the cylinder's base, [x, y, z] [m].
+        part_position
         /// Cylinder radius R [m]. Must be > 0.
         radius: f64,
         /// Cylinder height H [m], upward from the base. Must be > 0.
@@ -567,23 +608,19 @@ pub enum RawStructure {
         /// Facets around the circumference [-].
         #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
-        #[schemars(range(min = 0, max = 2))]
-        friction: Option<f64>,
-        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
-        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
-        /// diameter are an error (not checked for meshes).
-        legs: Option<Vec<[f64; 2]>>,
-        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        dynamics: Option<RawDynamics>,
-        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        panels: Option<RawPanels>,
-    },
+    }
     /// An ice-breaking cone on a cylindrical shaft.
-    Cone {
+    kind Cone turned
+    /// An ice-breaking cone on a shaft, its geometry as for `[structure] kind = "cone"` with
+    /// `position` the centre of the shaft at its lowest point (before the rotation).
+    part_doc
+    {
         /// Reference point: the centre of the shaft at its lowest point, [x, y, z] [m]. Loads'
         /// moments are taken about it. Its z must be at or below the cone's lowest point.
-        position: [f64; 3],
+        structure_position
+        /// The centre of the shaft at its lowest point, [x, y, z] [m]. Its z must be at or
+        /// below the cone's lowest point.
+        part_position
         /// "upward", "downward" or "upward-downward".
         direction: ConeDirection,
         /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
@@ -601,8 +638,8 @@ pub enum RawStructure {
         /// waterline_diameter − 2·cone_height/tan α wide, must not be narrower than the shaft.
         cone_height: f64,
         /// Diameter of the shaft (neck) the cone sits on [m]. Must be > 0 and smaller than the
-        /// waterline diameter. The shaft runs from the reference point up to shaft_height above
-        /// the cone's top.
+        /// waterline diameter. The shaft runs from `position` up to shaft_height above the
+        /// cone's top.
         shaft_diameter: f64,
         /// Height of the shaft (neck) above the cone [m].
         #[schemars(extend("default" = 2), range(min = 0))]
@@ -610,25 +647,20 @@ pub enum RawStructure {
         /// Facets around the circumference [-].
         #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
         segments: Option<u32>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
-        #[schemars(range(min = 0, max = 2))]
-        friction: Option<f64>,
-        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
-        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
-        /// diameter are an error (not checked for meshes).
-        legs: Option<Vec<[f64; 2]>>,
-        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        dynamics: Option<RawDynamics>,
-        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        panels: Option<RawPanels>,
-    },
+    }
     /// A triangle mesh read from a file: STL (ASCII or binary), Wavefront OBJ, or the plain-text
     /// node/triangle format (SPEC §5.3). The file's coordinates are scaled, then rotated, then
     /// translated, and placed relative to `position` (and each leg's offset).
-    Mesh {
+    kind Mesh placed
+    /// A triangle mesh from a file, placed as for `[structure] kind = "mesh"`: scaled, rotated,
+    /// translated, relative to `position`.
+    part_doc
+    {
         /// Reference point [x, y, z] [m]: the mesh's own coordinates are placed relative to it
         /// (the file's origin lands here). Loads' moments are taken about it.
-        position: [f64; 3],
+        structure_position
+        /// The point the file's origin lands on, [x, y, z] [m].
+        part_position
         /// Path of the mesh file [-], relative to the scenario file's folder (or absolute). Its
         /// extension must be .stl, .obj, .txt, .mesh or .dat (any case): .stl is STL, .obj is
         /// Wavefront OBJ, the others the plain-text format. The file must exist; it is read
@@ -643,119 +675,23 @@ pub enum RawStructure {
         /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
         /// Default [0, 0, 0]; finite.
         translation: Option<[f64; 3]>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
-        #[schemars(range(min = 0, max = 2))]
-        friction: Option<f64>,
-        /// Horizontal offsets of identical legs from `position`, [[dx, dy], …] [m]. Default one
-        /// leg at [0, 0]; at most 64, finite. Centres closer than the structure's widest
-        /// diameter are an error (not checked for meshes).
-        legs: Option<Vec<[f64; 2]>>,
-        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        dynamics: Option<RawDynamics>,
-        /// Local-force panels on each leg (the `structure.panels` table). Default: none.
-        panels: Option<RawPanels>,
-    },
-    /// A composite structure (SPEC §1.2): several parts, the `[[structure.parts]]` tables,
-    /// each a cylinder, a cone or a mesh with its own position and orientation, moving
-    /// together as one rigid structure with one set of dynamics (the seed's jack-up: a hull
-    /// mesh on cone-fitted legs). Loads are given per part (`ice_force_parts.csv`) and in
-    /// total; panels are laid on every part, around its own vertical axis.
-    Composite {
-        /// Reference point [x, y, z] [m]: loads' moments are taken about it. The parts stand
-        /// at their own (absolute) positions.
-        position: [f64; 3],
-        /// The parts [-]: 1 to 16 `[[structure.parts]]` tables, each with a `kind` of
-        /// "cylinder", "cone" or "mesh" and that kind's keys.
-        parts: Vec<RawPart>,
-        /// Particle–structure friction coefficient [-]. Defaults to element.structure_friction.
-        #[schemars(range(min = 0, max = 2))]
-        friction: Option<f64>,
-        /// How the structure moves (the `structure.dynamics` table): absent, it is fixed in place.
-        dynamics: Option<RawDynamics>,
-        /// Local-force panels on each part (the `structure.panels` table). Default: none.
-        panels: Option<RawPanels>,
-    },
-}
-
-/// One part of a composite structure (`[[structure.parts]]`): a cylinder or cone built on its
-/// `position` and then turned by `rotation_deg` about it, or a mesh placed as a mesh
-/// structure is. Every part moves with the structure.
-#[skip_serializing_none]
-#[derive(Debug, Clone, Deserialize, Serialize, JsonSchema)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum RawPart {
-    /// A cylinder standing on its position (before the rotation).
-    Cylinder {
-        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
-        /// '-' and '_'; unique within the structure.
-        name: String,
-        /// The centre of the cylinder's base, [x, y, z] [m].
-        position: [f64; 3],
-        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
-        /// [0, 0, 0] (standing upright); finite.
-        rotation_deg: Option<[f64; 3]>,
-        /// Cylinder radius R [m]. Must be > 0.
-        radius: f64,
-        /// Cylinder height H [m], upward from the base. Must be > 0.
-        height: f64,
-        /// Facets around the circumference [-].
-        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
-        segments: Option<u32>,
-    },
-    /// An ice-breaking cone on a shaft, its geometry as for `[structure] kind = "cone"` with
-    /// `position` the centre of the shaft at its lowest point (before the rotation).
-    Cone {
-        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
-        /// '-' and '_'; unique within the structure.
-        name: String,
-        /// The centre of the shaft at its lowest point, [x, y, z] [m]. Its z must be at or
-        /// below the cone's lowest point.
-        position: [f64; 3],
-        /// Rotations about x, then y, then z through `position`, [rx, ry, rz] [deg]. Default
-        /// [0, 0, 0]; finite.
-        rotation_deg: Option<[f64; 3]>,
-        /// "upward", "downward" or "upward-downward".
-        direction: ConeDirection,
-        /// Cone diameter at the still-water level z = 0 [m] (for upward-downward: the widest
-        /// diameter). Must be > 0.
-        waterline_diameter: f64,
-        /// Cone angle α from the horizontal [deg].
-        #[schemars(range(min = 10, max = 85))]
-        angle_deg: f64,
-        /// Height of the conical part [m] (of each part for upward-downward). Must be > 0;
-        /// the rules of `[structure] kind = "cone"` apply.
-        cone_height: f64,
-        /// Diameter of the shaft (neck) [m]. Must be > 0 and smaller than the waterline
-        /// diameter.
-        shaft_diameter: f64,
-        /// Height of the shaft (neck) above the cone [m].
-        #[schemars(extend("default" = 2), range(min = 0))]
-        shaft_height: Option<f64>,
-        /// Facets around the circumference [-].
-        #[schemars(extend("default" = DEFAULT_SEGMENTS), range(min = 8, max = 1024))]
-        segments: Option<u32>,
-    },
-    /// A triangle mesh from a file, placed as for `[structure] kind = "mesh"`: scaled, rotated,
-    /// translated, relative to `position`.
-    Mesh {
-        /// Name of the part in outputs and messages [-]: 1 to 40 characters, letters, digits,
-        /// '-' and '_'; unique within the structure.
-        name: String,
-        /// The point the file's origin lands on, [x, y, z] [m].
-        position: [f64; 3],
-        /// Path of the mesh file [-], relative to the scenario file's folder (or absolute):
-        /// .stl, .obj, .txt, .mesh or .dat; it must exist.
-        file: String,
-        /// Uniform scale factor applied to the file's coordinates [-].
-        #[schemars(extend("default" = 1), extend("exclusiveMinimum" = 0))]
-        scale: Option<f64>,
-        /// Rotations of the scaled mesh about x, then y, then z (about the file's origin),
-        /// [rx, ry, rz] [deg]. Default [0, 0, 0]; finite.
-        rotation_deg: Option<[f64; 3]>,
-        /// Translation applied after the rotation, relative to `position`, [tx, ty, tz] [m].
-        /// Default [0, 0, 0]; finite.
-        translation: Option<[f64; 3]>,
-    },
+    }
+    // The composite, a structure kind of its own: its keys, then `friction` and `motion`.
+    composite {
+        /// A composite structure (SPEC §1.2): several parts, the `[[structure.parts]]` tables,
+        /// each a cylinder, a cone or a mesh with its own position and orientation, moving
+        /// together as one rigid structure with one set of dynamics (the seed's jack-up: a hull
+        /// mesh on cone-fitted legs). Loads are given per part (`ice_force_parts.csv`) and in
+        /// total; panels are laid on every part, around its own vertical axis.
+        Composite {
+            /// Reference point [x, y, z] [m]: loads' moments are taken about it. The parts stand
+            /// at their own (absolute) positions.
+            position: [f64; 3],
+            /// The parts [-]: 1 to 16 `[[structure.parts]]` tables, each with a `kind` of
+            /// "cylinder", "cone" or "mesh" and that kind's keys.
+            parts: Vec<RawPart>,
+        }
+    }
 }
 
 /// How the structure moves (SPEC §1.2). Give EITHER `mass` with `stiffness` (and optionally

@@ -6,6 +6,7 @@
 use super::model::*;
 use super::raw::*;
 use super::section::degrees_exact;
+use glam::DVec3;
 
 /// The fully populated raw form of `s`: what the file would say with every default written.
 pub fn to_raw(s: &Scenario) -> RawScenario {
@@ -93,18 +94,42 @@ impl FloeField {
 
 /// The structure table, every default written.
 fn raw_structure(st: &Structure) -> RawStructure {
-    let position = st.position.to_array();
-    let legs = Some(st.legs.iter().map(|l| [l.x, l.y]).collect());
+    let friction = Some(st.friction);
     let dynamics = raw_dynamics(&st.dynamics);
     let panels = st.panels.as_ref().map(raw_panels);
-    match &st.shape {
-        Shape::Composite { parts } => RawStructure::Composite {
-            position,
+    if let Shape::Composite { parts } = &st.shape {
+        return RawStructure::Composite {
+            position: st.position.to_array(),
             parts: parts.iter().map(raw_part).collect(),
-            friction: Some(st.friction),
+            friction,
             dynamics,
             panels,
-        },
+        };
+    }
+    let legs = Some(st.legs.iter().map(|l| [l.x, l.y]).collect());
+    raw_shape(
+        &st.shape,
+        st.position,
+        st.segments,
+        (friction, legs, dynamics, panels),
+    )
+}
+
+/// The keys of a single structure besides its shape's: friction, legs, dynamics, panels
+/// (all `None` for a part).
+type StructureKeys = (
+    Option<f64>,
+    Option<Vec<[f64; 2]>>,
+    Option<RawDynamics>,
+    Option<RawPanels>,
+);
+
+/// The table of the single structure of `shape` at `position` (a composite's part: its
+/// table as a structure, [`RawStructure::into_part`] makes it the part's).
+fn raw_shape(shape: &Shape, position: DVec3, segments: u32, own: StructureKeys) -> RawStructure {
+    let position = position.to_array();
+    let (friction, legs, dynamics, panels) = own;
+    match shape {
         Shape::Mesh {
             path,
             scale,
@@ -118,7 +143,7 @@ fn raw_structure(st: &Structure) -> RawStructure {
             scale: Some(*scale),
             rotation_deg: Some(rotation.to_array().map(degrees_exact)),
             translation: Some(translation.to_array()),
-            friction: Some(st.friction),
+            friction,
             legs,
             dynamics,
             panels,
@@ -127,8 +152,8 @@ fn raw_structure(st: &Structure) -> RawStructure {
             position,
             radius: *radius,
             height: *height,
-            segments: Some(st.segments),
-            friction: Some(st.friction),
+            segments: Some(segments),
+            friction,
             legs,
             dynamics,
             panels,
@@ -148,8 +173,21 @@ fn raw_structure(st: &Structure) -> RawStructure {
             cone_height: *cone_height,
             shaft_diameter: *shaft_diameter,
             shaft_height: Some(*shaft_height),
-            segments: Some(st.segments),
-            friction: Some(st.friction),
+            segments: Some(segments),
+            friction,
+            legs,
+            dynamics,
+            panels,
+        },
+        // Validation never nests composites; written as a mesh of no file it would be
+        // refused on reading, never silently accepted.
+        Shape::Composite { .. } => RawStructure::Mesh {
+            position,
+            file: String::new(),
+            scale: None,
+            rotation_deg: None,
+            translation: None,
+            friction,
             legs,
             dynamics,
             panels,
@@ -189,62 +227,20 @@ fn raw_panels(p: &Panels) -> RawPanels {
     }
 }
 
+/// A composite's part: its shape written as a structure, then made the part's table.
 fn raw_part(p: &Part) -> RawPart {
-    let name = p.name.clone();
-    let position = p.position.to_array();
     let rotation_deg = Some(p.rotation.to_array().map(degrees_exact));
-    match &p.shape {
-        Shape::Cylinder { radius, height } => RawPart::Cylinder {
-            name,
-            position,
-            rotation_deg,
-            radius: *radius,
-            height: *height,
-            segments: Some(p.segments),
-        },
-        Shape::Cone {
-            direction,
-            waterline_diameter,
-            angle,
-            cone_height,
-            shaft_diameter,
-            shaft_height,
-        } => RawPart::Cone {
-            name,
-            position,
-            rotation_deg,
-            direction: *direction,
-            waterline_diameter: *waterline_diameter,
-            angle_deg: degrees_exact(*angle),
-            cone_height: *cone_height,
-            shaft_diameter: *shaft_diameter,
-            shaft_height: Some(*shaft_height),
-            segments: Some(p.segments),
-        },
-        Shape::Mesh {
-            path,
-            scale,
-            rotation,
-            translation,
-        } => RawPart::Mesh {
-            name,
-            position,
-            file: path.to_string_lossy().into_owned(),
-            scale: Some(*scale),
-            rotation_deg: Some(rotation.to_array().map(degrees_exact)),
-            translation: Some(translation.to_array()),
-        },
-        // Validation never nests composites; written as an empty mesh name it would be
-        // refused on reading, never silently accepted.
-        Shape::Composite { .. } => RawPart::Mesh {
-            name,
-            position,
+    raw_shape(&p.shape, p.position, p.segments, (None, None, None, None))
+        .into_part(p.name.clone(), rotation_deg)
+        // Only a composite has no part's table, and `raw_shape` writes none (see there).
+        .unwrap_or_else(|| RawPart::Mesh {
+            name: p.name.clone(),
+            position: p.position.to_array(),
             file: String::new(),
             scale: None,
             rotation_deg: None,
             translation: None,
-        },
-    }
+        })
 }
 
 /// The scenario as TOML with every default filled in (the automatic time step stays

@@ -370,3 +370,140 @@ macro_rules! section {
     };
 }
 pub(crate) use section;
+
+/// Declares the structure's tables once: the `[structure]` table of each kind (`RawStructure`)
+/// and the `[[structure.parts]]` table of each (`RawPart`), both internally tagged by `kind`.
+/// A kind's keys (its shape) are written once for both; the keys every structure has
+/// (`friction`, `legs` of a single shape, `motion`: the dynamics and panels) once for every
+/// kind; a part's `name` and a built part's turn (`turn`: `rotation_deg`) once for every
+/// part. Each kind gives its structure doc, `turned` (a built shape, turned about its
+/// position as a part) or `placed` (a mesh, placed by its own keys), its part doc, and the doc
+/// of its `position` as a structure's reference point and as a part's. The order of the keys
+/// in each table (that of the resolved file): a structure's `position`, its kind's keys,
+/// `friction`, `legs`, `motion`; a part's `name`, `position`, its turn, its kind's keys.
+///
+/// It also gives `RawPart::as_structure` (the part's shape as the structure of its kind, so
+/// the shape is checked by the structure's rules) and `RawStructure::into_part` (the shape of
+/// a single structure as a part, how a part's shape is written back).
+///
+/// (Serde's `flatten`, which would share these keys as nested structs, does not go with
+/// `deny_unknown_fields`; the tables are written out whole instead, by this macro.)
+macro_rules! structure_tables {
+    (
+        $(#[$sattr:meta])* structure $s:ident;
+        $(#[$pattr:meta])* part $p:ident;
+        friction { $(#[$frm:meta])* $fr:ident : $frt:ty, }
+        legs { $(#[$lgm:meta])* $lg:ident : $lgt:ty, }
+        motion { $( $(#[$mom:meta])* $mo:ident : $mot:ty, )* }
+        name { $(#[$nmm:meta])* $nm:ident : $nmt:ty, }
+        turn { $(#[$tnm:meta])* $tn:ident : $tnt:ty, }
+        $($kinds:tt)*
+    ) => {
+        $crate::scenario::section::structure_tables!(@kinds
+            [$s $p
+             { $(#[$frm])* $fr: $frt, } { $(#[$lgm])* $lg: $lgt, }
+             { $( $(#[$mom])* $mo: $mot, )* }
+             { $(#[$nmm])* $nm: $nmt, } { $(#[$tnm])* $tn: $tnt, }
+             [$fr $lg $($mo)*] $nm $tn]
+            { $(#[$sattr])* } { $(#[$pattr])* } {} {} {} {} $($kinds)*);
+    };
+
+    // A built kind (`turned`: its part turns about its position).
+    (@kinds [$s:ident $p:ident { $($fr:tt)* } { $($lg:tt)* } { $($mo:tt)* } { $($nm:tt)* }
+             { $($tn:tt)* } [$($only:ident)*] $name:ident $turn:ident]
+        $sh:tt $ph:tt { $($sv:tt)* } { $($pv:tt)* } { $($asv:tt)* } { $($ipv:tt)* }
+        $(#[$kdoc:meta])* kind $k:ident turned $(#[$pdoc:meta])* part_doc {
+            $(#[$spos:meta])* structure_position $(#[$ppos:meta])* part_position
+            $( $(#[$km:meta])* $key:ident : $kty:ty, )*
+        }
+        $($rest:tt)*) => {
+        $crate::scenario::section::structure_tables!(@kinds
+            [$s $p { $($fr)* } { $($lg)* } { $($mo)* } { $($nm)* } { $($tn)* } [$($only)*] $name $turn]
+            $sh $ph
+            { $($sv)* $(#[$kdoc])* $k {
+                $(#[$spos])* position: [f64; 3], $( $(#[$km])* $key: $kty, )* $($fr)* $($lg)* $($mo)*
+            }, }
+            { $($pv)* $(#[$pdoc])* $k {
+                $($nm)* $(#[$ppos])* position: [f64; 3], $($tn)* $( $(#[$km])* $key: $kty, )*
+            }, }
+            { $($asv)* $p::$k { position, $($key,)* .. } => $s::$k {
+                position, $($key,)* $($only: None,)*
+            }, }
+            { $($ipv)* $s::$k { position, $($key,)* .. } => $p::$k {
+                $name, position, $turn, $($key,)*
+            }, }
+            $($rest)*);
+    };
+
+    // A mesh (`placed`: its part is placed by its own keys).
+    (@kinds [$s:ident $p:ident { $($fr:tt)* } { $($lg:tt)* } { $($mo:tt)* } { $($nm:tt)* }
+             { $($tn:tt)* } [$($only:ident)*] $name:ident $turn:ident]
+        $sh:tt $ph:tt { $($sv:tt)* } { $($pv:tt)* } { $($asv:tt)* } { $($ipv:tt)* }
+        $(#[$kdoc:meta])* kind $k:ident placed $(#[$pdoc:meta])* part_doc {
+            $(#[$spos:meta])* structure_position $(#[$ppos:meta])* part_position
+            $( $(#[$km:meta])* $key:ident : $kty:ty, )*
+        }
+        $($rest:tt)*) => {
+        $crate::scenario::section::structure_tables!(@kinds
+            [$s $p { $($fr)* } { $($lg)* } { $($mo)* } { $($nm)* } { $($tn)* } [$($only)*] $name $turn]
+            $sh $ph
+            { $($sv)* $(#[$kdoc])* $k {
+                $(#[$spos])* position: [f64; 3], $( $(#[$km])* $key: $kty, )* $($fr)* $($lg)* $($mo)*
+            }, }
+            { $($pv)* $(#[$pdoc])* $k {
+                $($nm)* $(#[$ppos])* position: [f64; 3], $( $(#[$km])* $key: $kty, )*
+            }, }
+            { $($asv)* $p::$k { position, $($key,)* .. } => $s::$k {
+                position, $($key,)* $($only: None,)*
+            }, }
+            { $($ipv)* $s::$k { position, $($key,)* .. } => $p::$k {
+                $name, position, $($key,)*
+            }, }
+            $($rest)*);
+    };
+
+    // The composite, last: the two enums and the two conversions.
+    (@kinds [$s:ident $p:ident { $($fr:tt)* } { $($lg:tt)* } { $($mo:tt)* } { $($nm:tt)* }
+             { $($tn:tt)* } [$($only:ident)*] $name:ident $turn:ident]
+        { $($sh:tt)* } { $($ph:tt)* } { $($sv:tt)* } { $($pv:tt)* } { $($asv:tt)* } { $($ipv:tt)* }
+        composite { $(#[$cdoc:meta])* $ck:ident { $($ckeys:tt)* } }) => {
+        #[::serde_with::skip_serializing_none]
+        #[derive(Debug, Clone, ::serde::Deserialize, ::serde::Serialize, ::schemars::JsonSchema)]
+        #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+        $($sh)*
+        pub enum $s {
+            $($sv)*
+            $(#[$cdoc])* $ck { $($ckeys)* $($fr)* $($mo)* },
+        }
+
+        #[::serde_with::skip_serializing_none]
+        #[derive(Debug, Clone, ::serde::Deserialize, ::serde::Serialize, ::schemars::JsonSchema)]
+        #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+        $($ph)*
+        pub enum $p { $($pv)* }
+
+        impl $p {
+            /// The part's shape as the single structure of its kind (its other keys absent),
+            /// so that the shape is checked by the same rules.
+            pub(crate) fn as_structure(&self) -> $s {
+                match self.clone() {
+                    $($asv)*
+                }
+            }
+        }
+
+        impl $s {
+            /// A single structure's shape as the part `name`, turned by `turn` (a built
+            /// shape's `rotation_deg`; a mesh keeps its own); `None` for a composite.
+            pub(crate) fn into_part(self, $name: String, $turn: Option<[f64; 3]>) -> Option<$p> {
+                let _ = &$turn;
+                Some(match self {
+                    $($ipv)*
+                    $s::$ck { .. } => return None,
+                })
+            }
+        }
+    };
+
+}
+pub(crate) use structure_tables;

@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use super::{segments, shape, Checker};
 use crate::scenario::model::{Part, Shape, DEFAULT_PART_ROTATION};
-use crate::scenario::raw::{RawPart, RawStructure};
+use crate::scenario::raw::RawPart;
 
 /// Most parts a composite structure may have [-].
 pub const MAX_PARTS: usize = 16;
@@ -86,7 +86,7 @@ pub(super) fn parts(c: &mut Checker<'_, '_>, raw: &[RawPart], base: &Path) -> Sh
             Some(n) => segments(c, &k("segments"), *n),
             None => super::DEFAULT_SEGMENTS,
         };
-        let as_structure = single(p);
+        let as_structure = p.as_structure();
         let shape = shape(c, &pre, &as_structure, position, base);
         parts.push(Part {
             name: name.clone(),
@@ -97,68 +97,4 @@ pub(super) fn parts(c: &mut Checker<'_, '_>, raw: &[RawPart], base: &Path) -> Sh
         });
     }
     Shape::Composite { parts }
-}
-
-/// A part as the single structure of its kind, so its shape is checked by the same rules.
-fn single(p: &RawPart) -> RawStructure {
-    match p.clone() {
-        RawPart::Cylinder {
-            position,
-            radius,
-            height,
-            segments,
-            ..
-        } => RawStructure::Cylinder {
-            position,
-            radius,
-            height,
-            segments,
-            friction: None,
-            legs: None,
-            dynamics: None,
-            panels: None,
-        },
-        RawPart::Cone {
-            position,
-            direction,
-            waterline_diameter,
-            angle_deg,
-            cone_height,
-            shaft_diameter,
-            shaft_height,
-            segments,
-            ..
-        } => RawStructure::Cone {
-            position,
-            direction,
-            waterline_diameter,
-            angle_deg,
-            cone_height,
-            shaft_diameter,
-            shaft_height,
-            segments,
-            friction: None,
-            legs: None,
-            dynamics: None,
-            panels: None,
-        },
-        RawPart::Mesh {
-            position,
-            file,
-            scale,
-            rotation_deg,
-            translation,
-            ..
-        } => RawStructure::Mesh {
-            position,
-            file,
-            scale,
-            rotation_deg,
-            translation,
-            friction: None,
-            legs: None,
-            dynamics: None,
-            panels: None,
-        },
-    }
 }
