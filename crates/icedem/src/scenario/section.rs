@@ -128,7 +128,7 @@ macro_rules! written_as_itself {
         }
     )*};
 }
-written_as_itself!(f64, u32, u64, [f64; 2], Option<f64>);
+written_as_itself!(f64, [f64; 2], Option<f64>);
 
 /// A value whose key was optional, written with its default filled in.
 macro_rules! written_as_some {
@@ -140,7 +140,7 @@ macro_rules! written_as_some {
         }
     )*};
 }
-written_as_some!(f64, u32, u64);
+written_as_some!(f64, u64);
 
 impl Written<Option<[f64; 3]>> for DVec3 {
     fn written(&self) -> Option<[f64; 3]> {
